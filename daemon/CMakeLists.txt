@@ -1,0 +1,1 @@
+# daemon library: see the helper's work

@@ -1,0 +1,1 @@
+# drivers library: see the helper's work

@@ -1,0 +1,11 @@
+# Catch2 v2 tests, one executable per component, registered with ctest.
+add_library(standcal_catch_main STATIC catch_main.cpp)
+target_link_libraries(standcal_catch_main PUBLIC Catch2::Catch2)
+include(Catch)
+set(STANDCAL_TEST_DATA_DIR ${CMAKE_SOURCE_DIR})
+set(STANDCAL_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared CACHE PATH "Path to shared/ (spec, paper tables)")
+foreach(part estimator drivers sim daemon)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
+  endif()
+endforeach()
