@@ -1,0 +1,9 @@
+# standcal::estimator — pure computation: model, admissible sets, optimal
+# guaranteed estimators (Clp; Ipopt cross-check), estimates, coarse calibration.
+file(GLOB STANDCAL_ESTIMATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(standcal_estimator ${STANDCAL_ESTIMATOR_SOURCES})
+add_library(standcal::estimator ALIAS standcal_estimator)
+target_include_directories(standcal_estimator PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
+target_link_libraries(standcal_estimator PUBLIC Eigen3::Eigen standcal::config
+  PRIVATE PkgConfig::CLP PkgConfig::IPOPT)
