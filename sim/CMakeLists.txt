@@ -1,1 +1,20 @@
-# sim library: see the helper's work
+# standcal::sim — the simulated stand and accelerometer block (docs/simulator.md),
+# and the program standsim serving them over the real wire protocols.
+add_library(standcal_sim
+  src/block.cpp
+  src/exact_model.cpp
+  src/options.cpp
+  src/pty.cpp
+  src/simulator.cpp
+  src/stand.cpp
+)
+add_library(standcal::sim ALIAS standcal_sim)
+target_include_directories(standcal_sim PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
+target_link_libraries(standcal_sim
+  PUBLIC standcal::config standcal::estimator standcal::drivers Eigen3::Eigen
+  PRIVATE PkgConfig::MODBUS spdlog::spdlog Threads::Threads util)
+
+add_executable(standsim src/standsim_main.cpp)
+target_link_libraries(standsim PRIVATE standcal::sim standcal::config spdlog::spdlog Threads::Threads)
+install(TARGETS standsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

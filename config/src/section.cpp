@@ -201,4 +201,24 @@ std::vector<double> Section::Numbers(const std::string& key, std::size_t size,
   return out;
 }
 
+std::vector<std::vector<double>> Section::NumberRows(const std::string& key, std::size_t rows,
+                                                    std::size_t cols) const {
+  YAML::Node n = Get(key);
+  const std::string want = std::to_string(rows) + " rows of " + std::to_string(cols) + " numbers";
+  if (!n.IsSequence() || n.size() != rows)
+    Fail(key, "expected " + want + ", got " + Describe(n));
+  std::vector<std::vector<double>> out;
+  for (std::size_t r = 0; r < rows; ++r) {
+    YAML::Node holder;
+    holder["row"] = n[r];
+    const Section row(file_, KeyPath(key) + "[" + std::to_string(r + 1) + "]", holder);
+    try {
+      out.push_back(row.Numbers("row", cols));
+    } catch (const ConfigError&) {
+      Fail(key, "expected " + want + "; row " + std::to_string(r + 1) + " is " + Describe(n[r]));
+    }
+  }
+  return out;
+}
+
 }  // namespace standcal::config

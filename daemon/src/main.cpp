@@ -1,1 +1,41 @@
-int main(int, char**) { return 0; }
+// standcal: calibration of an accelerometer block on a two-axis stand.
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "standcal/daemon/cli.hpp"
+#include "standcal/version.hpp"
+
+namespace {
+void Usage(FILE* to) {
+  std::fprintf(to,
+               "standcal %s — guaranteed calibration of an accelerometer block on a two-axis stand\n\n"
+               "usage: standcal COMMAND [options]\n\n"
+               "  plan --config FILE --out DIR [--solver clp|ipopt]\n"
+               "        compute the optimal calibration plan: DIR/plan.yaml, DIR/admissible.svg\n"
+               "  --version   print the version\n",
+               standcal::kVersion);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    Usage(stderr);
+    return standcal::daemon::kExitUsage;
+  }
+  const std::string command = argv[1];
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  if (command == "plan") return standcal::daemon::PlanCommand(args);
+  if (command == "--version" || command == "version") {
+    std::printf("standcal %s\n", standcal::kVersion);
+    return 0;
+  }
+  if (command == "--help" || command == "-h" || command == "help") {
+    Usage(stdout);
+    return 0;
+  }
+  std::fprintf(stderr, "standcal: unknown command '%s'\n\n", command.c_str());
+  Usage(stderr);
+  return standcal::daemon::kExitUsage;
+}

@@ -55,6 +55,10 @@ class Section {
   std::vector<double> Numbers(const std::string& key, std::size_t size,
                               std::optional<std::vector<double>> default_value = std::nullopt) const;
 
+  // A matrix given as `rows` lists of `cols` numbers each.
+  std::vector<std::vector<double>> NumberRows(const std::string& key, std::size_t rows,
+                                              std::size_t cols) const;
+
   // Errors at this section's key or one of its children.
   [[noreturn]] void Fail(const std::string& key, const std::string& what_is_allowed) const;
 

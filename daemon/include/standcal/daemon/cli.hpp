@@ -1,0 +1,15 @@
+#pragma once
+// Sub-commands of the `standcal` program. Each returns the process exit code:
+// 0 success, 1 the work failed, 2 bad command line or configuration.
+#include <string>
+#include <vector>
+
+namespace standcal::daemon {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailed = 1;
+inline constexpr int kExitUsage = 2;
+
+int PlanCommand(const std::vector<std::string>& args);
+
+}  // namespace standcal::daemon

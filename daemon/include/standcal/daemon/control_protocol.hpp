@@ -1,0 +1,133 @@
+#pragma once
+// The control socket's wire format: one line of JSON per request, one per reply.
+// Only flat objects are used — string keys mapping to strings, numbers,
+// booleans or null — so this is a small strict reader/writer for exactly that,
+// not a general JSON library. Everything here is pure (no I/O, no globals) so
+// the request parser can be fuzzed on its own.
+//
+//   request:  {"cmd":"status"}            {"cmd":"abort","reason":"operator: block loose"}
+//   reply:    {"ok":true,"cmd":"status","phase":"measuring","position":3,...}
+//             {"ok":false,"error":"unknown cmd 'stats'; expected status|pause|resume|abort|report"}
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "standcal/drivers/accelerometer_block.hpp"
+#include "standcal/drivers/result.hpp"
+#include "standcal/drivers/turntable.hpp"
+
+namespace standcal::daemon {
+
+struct JsonValue {
+  enum class Type { kString, kNumber, kBool, kNull };
+  Type type = Type::kNull;
+  std::string string;  // kString: the decoded text (UTF-8)
+  double number = 0;   // kNumber
+  bool boolean = false;  // kBool
+};
+
+// Members in the order they appeared; keys are unique (duplicates are rejected).
+struct FlatJsonObject {
+  std::vector<std::pair<std::string, JsonValue>> members;
+  const JsonValue* Find(std::string_view key) const;
+};
+
+// Parses exactly one flat JSON object (RFC 8259 grammar, surrounding JSON
+// whitespace allowed) from `text`. Rejected, with a message saying where and
+// why: nesting (objects/arrays as values), duplicate keys, trailing bytes,
+// invalid escapes or UTF-8, control characters in strings, numbers that are not
+// JSON numbers or overflow a double, input longer than `max_bytes`.
+Result<FlatJsonObject> ParseFlatJsonObject(std::string_view text, std::size_t max_bytes = 4096);
+
+// Builds one flat JSON object. Doubles are written with 17 significant digits
+// (round-trip exact); NaN and infinities, which JSON lacks, become null.
+class FlatJsonWriter {
+ public:
+  FlatJsonWriter& Add(std::string_view key, std::string_view value);
+  FlatJsonWriter& Add(std::string_view key, const char* value) {
+    return Add(key, std::string_view(value));
+  }
+  FlatJsonWriter& Add(std::string_view key, const std::string& value) {
+    return Add(key, std::string_view(value));
+  }
+  FlatJsonWriter& Add(std::string_view key, double value);
+  FlatJsonWriter& Add(std::string_view key, int64_t value);
+  FlatJsonWriter& Add(std::string_view key, uint64_t value);
+  FlatJsonWriter& Add(std::string_view key, int value) { return Add(key, int64_t{value}); }
+  FlatJsonWriter& Add(std::string_view key, bool value);
+  FlatJsonWriter& AddNull(std::string_view key);
+  std::string str() const { return out_ + "}"; }  // without a newline
+
+ private:
+  void Key(std::string_view key);
+  std::string out_ = "{";
+  bool first_ = true;
+};
+
+// Appends `s` as a JSON string literal (with quotes) to `out`.
+void AppendJsonString(std::string& out, std::string_view s);
+
+enum class ControlCommandKind { kStatus, kPause, kResume, kAbort, kReport };
+const char* ToString(ControlCommandKind kind);  // "status", …
+
+struct ControlRequest {
+  ControlCommandKind kind = ControlCommandKind::kStatus;
+  std::string reason;  // optional, for pause/abort; at most kMaxReasonBytes
+};
+inline constexpr std::size_t kMaxReasonBytes = 200;
+
+// One request line (without its newline). Keys: "cmd" (required, one of the
+// five commands) and "reason" (optional string, pause/abort only). Anything
+// else is an error whose message is safe to send back to the client.
+Result<ControlRequest> ParseControlRequest(std::string_view line, std::size_t max_bytes = 4096);
+
+// What the daemon is doing, as the control socket and STATUS= report it.
+enum class RunPhase {
+  kStarting, kIdle, kConnecting, kMoving, kSettling, kMeasuring, kPaused, kComputing,
+  kCompleted, kFailed, kAborted, kStopping
+};
+const char* ToString(RunPhase phase);  // "starting", "idle", …
+
+// The run loop's published state. The run loop fills it (StatusBoard::Update);
+// the control socket only reads copies.
+struct StatusSnapshot {
+  std::string run_id;
+  RunPhase phase = RunPhase::kStarting;
+  int position = 0;            // 1-based number of the position being worked on (0: none)
+  int positions_total = 0;
+  int positions_done = 0;      // with a passing measurement
+  int attempt = 0;             // of the current position
+  double planned_alpha_deg = std::numeric_limits<double>::quiet_NaN();
+  double planned_beta_deg = std::numeric_limits<double>::quiet_NaN();
+  double eta_s = std::numeric_limits<double>::quiet_NaN();  // to the end of the run
+  std::string last_error;
+  std::string last_report_dir;
+  // Live check values of the current dwell (NaN until known).
+  double alpha_spread_deg = std::numeric_limits<double>::quiet_NaN();
+  double beta_spread_deg = std::numeric_limits<double>::quiet_NaN();
+  double alpha_trend_deg_s = std::numeric_limits<double>::quiet_NaN();
+  double beta_trend_deg_s = std::numeric_limits<double>::quiet_NaN();
+  double accel_spread[3] = {std::numeric_limits<double>::quiet_NaN(),
+                            std::numeric_limits<double>::quiet_NaN(),
+                            std::numeric_limits<double>::quiet_NaN()};
+  double accel_trend_per_s[3] = {std::numeric_limits<double>::quiet_NaN(),
+                                 std::numeric_limits<double>::quiet_NaN(),
+                                 std::numeric_limits<double>::quiet_NaN()};
+  int64_t dwell_samples = 0;
+  drivers::IoStats turntable;
+  drivers::StreamStats block;
+  std::string updated_utc;  // when the run loop last updated this
+};
+
+// Replies. Every reply has "ok"; failed ones have "error".
+std::string FormatErrorReply(std::string_view message);
+std::string FormatStatusReply(const StatusSnapshot& status);
+// For pause/resume/abort/report: the command was queued for the run loop,
+// which acts on it at its next check (state changes show in status).
+std::string FormatQueuedReply(ControlCommandKind kind, const StatusSnapshot& status);
+
+}  // namespace standcal::daemon

@@ -1,0 +1,139 @@
+#pragma once
+// Raw-data checks of one dwell at one calibration position (MODEL.md §7, the
+// paper's §5): the angle readings must be stable and trend-free (the block is
+// fixed with respect to the Earth), and each accelerometer's mean must be taken
+// only from the time after its initial thermal transient.
+//
+// Everything here is pure computation on in-memory series: no I/O, no clocks,
+// no throws (except Options loading from YAML, which throws ConfigError at
+// start-up like every other config loader).
+#include <array>
+#include <cstddef>
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "standcal/drivers/accelerometer_block.hpp"
+#include "standcal/drivers/result.hpp"
+#include "standcal/drivers/turntable.hpp"
+
+namespace standcal::config {
+class Section;
+}
+
+namespace standcal::daemon {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+inline constexpr int kNumAccelerometers = 3;
+
+// Limits for the checks. Accelerometer quantities are in the block's configured
+// unit (`block.unit`: m/s2, g or counts), so their defaults only suit m/s2 with
+// a navigation-grade block; set them for the block at hand.
+struct CheckOptions {
+  // Angles (degrees, from the turntable encoders).
+  double angle_spread_max_deg = 1e-3;    // std dev of α and of β readings
+  double angle_trend_max_deg_s = 1e-5;   // |slope| of α(t), β(t)
+  long min_angle_samples = 5;            // encoder reads per dwell
+  // Accelerometers (block unit).
+  double accel_spread_max = 1e-3;            // std dev after the transient cut
+  double accel_trend_max = 1e-5;             // |slope| per second after the cut
+  double accel_mean_stability_max = 2e-5;    // |mean(1st half) − mean(2nd half)| after the cut
+  long min_samples = 200;                    // accelerometer samples kept after the cut
+  // Transient cut search (see FindTransientCut).
+  double transient_max_fraction = 0.5;   // the cut may drop at most this fraction of the dwell
+  double transient_step_fraction = 0.02; // candidate cuts every this fraction of the dwell
+  // A slope counts as a trend only if it is both larger than this many of its
+  // standard errors (statistically significant) and larger than the limit
+  // (practically significant). See docs/daemon.md.
+  double trend_significance_sigma = 3.0;
+
+  // "" when consistent, else what is wrong (for people).
+  std::string Validate() const;
+  // Reads the `checks:` mapping; keys absent keep the defaults above. Unknown
+  // keys and out-of-range values throw config::ConfigError (start-up only).
+  static CheckOptions FromYaml(const config::Section& checks);
+};
+
+// Summary statistics of one series (t in seconds, any origin).
+struct SeriesStats {
+  std::size_t count = 0;
+  double mean = kNaN;
+  double spread = kNaN;        // sample standard deviation about the mean (n−1)
+  double slope = kNaN;         // least-squares slope, value unit per second
+  double slope_stderr = kNaN;  // its standard error, assuming independent noise
+  double t_first = kNaN;       // first and last sample time
+  double t_last = kNaN;
+  double duration() const { return t_last - t_first; }
+};
+
+// Statistics of (t[i], v[i]). Sizes must match (else kInvalidArgument); fewer
+// than 2 points leave spread NaN, fewer than 3 leave slope_stderr NaN, all-equal
+// times leave slope NaN. Non-finite values are an error (kInvalidArgument).
+Result<SeriesStats> ComputeStats(std::span<const double> t, std::span<const double> v);
+
+// True when `stats` shows a trend: |slope| > limit AND |slope| > sigma·stderr.
+// A NaN slope (too few points) is not a trend; too few points is checked apart.
+bool HasSignificantTrend(const SeriesStats& stats, double limit, double sigma);
+
+// The thermal-transient cut of one accelerometer series.
+struct TransientCut {
+  bool found = false;          // a reliable interval was found within transient_max_fraction
+  std::size_t first_kept = 0;  // index of the first sample kept
+  double cut_s = 0;            // seconds from the first sample to the cut
+  SeriesStats kept;            // statistics of the kept samples (of the latest
+                               // candidate tried when !found)
+  double half_mean_difference = kNaN;  // mean(2nd half) − mean(1st half) of the kept samples
+  int candidates_tried = 0;
+};
+
+// Scans candidate cut times t0 + k·step·T (T = dwell duration, k = 0, 1, …, up
+// to transient_max_fraction·T) and returns the first from which the remaining
+// samples (a) number at least min_samples, (b) have no significant trend
+// (HasSignificantTrend with accel_trend_max), and (c) have a stable mean: the
+// means of their first and second halves differ by at most
+// accel_mean_stability_max. Requiring (c) as well as (b) catches a decaying
+// transient whose tail still bends the first half while the overall slope is
+// small. t must be non-decreasing and sizes must match (else an error).
+Result<TransientCut> FindTransientCut(std::span<const double> t, std::span<const double> v,
+                                      const CheckOptions& options);
+
+// The raw data of one dwell. Times are seconds from any common origin.
+struct PositionSeries {
+  std::vector<double> angle_t_s;
+  std::vector<double> alpha_deg;
+  std::vector<double> beta_deg;
+  std::vector<double> accel_t_s;
+  std::array<std::vector<double>, kNumAccelerometers> accel;
+  std::vector<double> temperature_c;  // one per accel sample, may be empty
+};
+
+// Converts driver samples to a series, times in seconds since `origin`.
+PositionSeries MakePositionSeries(const std::vector<drivers::EncoderReading>& angles,
+                                  const std::vector<drivers::BlockSample>& samples,
+                                  std::chrono::steady_clock::time_point origin);
+
+struct AccelCheck {
+  SeriesStats full;    // the whole dwell, for the record
+  TransientCut cut;    // cut.kept is what the calibration uses
+  double mean() const { return cut.kept.mean; }
+};
+
+struct PositionCheckResult {
+  SeriesStats alpha;  // angle readings unwrapped around the first reading
+  SeriesStats beta;
+  std::array<AccelCheck, kNumAccelerometers> accel;
+  double temperature_mean_c = kNaN;
+  bool passed = false;
+  // One line per failed check, naming the quantity, its value and the limit,
+  // e.g. "accelerometer 2: spread 1.3e-03 > accel_spread_max 1.0e-03".
+  std::vector<std::string> failures;
+};
+
+// Runs every check. Failed checks are values (passed = false, failures filled);
+// only malformed input (mismatched sizes, decreasing time) is an error.
+// Angles are unwrapped to within ±180° of the first reading before statistics,
+// so a position at 0°/360° reading 359.9999 and 0.0001 is not a 360° spread.
+Result<PositionCheckResult> CheckPosition(const PositionSeries& series, const CheckOptions& options);
+
+}  // namespace standcal::daemon

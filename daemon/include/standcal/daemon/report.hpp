@@ -1,0 +1,98 @@
+#pragma once
+// The run's report, from a plain struct of results:
+//   report.yaml    — machine-readable: metadata, parameters, checks (full precision)
+//   positions.csv  — one row per planned position
+//   report.svg     — the three charts in one picture
+//   report.html    — self-contained page: charts (inline SVG), tables, no external assets
+//
+// The writers know nothing of the estimator or the store; the run loop (or the
+// `standcal report` command) fills ReportData. ReportPositionsFromStore turns
+// stored measurements into ReportPosition rows; residuals and parameters come
+// from the estimator.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "standcal/daemon/position_checks.hpp"
+#include "standcal/daemon/run_store.hpp"
+#include "standcal/drivers/result.hpp"
+
+namespace standcal::daemon {
+
+struct ReportMetadata {
+  std::string run_id;
+  std::string block_serial;
+  std::string stand;
+  std::string config_hash;
+  std::string software_version;
+  std::string started_utc;
+  std::string finished_utc;
+  std::string generated_utc;  // empty: filled with the time of writing
+  std::string state;          // run state, e.g. "completed"
+  bool coarse_calibration_used = false;
+  std::string convention;     // e.g. "A1" (may be empty)
+  // σ, the bound on the averaged measurement error (fractions of ĝ); when set,
+  // the residual chart is drawn in units of σ with the ±σ band.
+  std::optional<double> sigma;
+  std::string accel_unit;     // unit of the accelerometer means (block.unit)
+};
+
+struct ReportAccel {
+  double mean = kNaN;
+  double spread = kNaN;
+  double trend_per_s = kNaN;
+};
+
+struct ReportPosition {
+  int index = 0;  // 0-based plan index, as in the store (files show it as is)
+  int attempts = 1;
+  double planned_alpha_deg = kNaN, planned_beta_deg = kNaN;
+  double reached_alpha_deg = kNaN, reached_beta_deg = kNaN;
+  std::array<ReportAccel, kNumAccelerometers> accel;
+  bool measured = true;  // false: planned but never measured (aborted run)
+  bool passed = false;
+  bool remeasured() const { return attempts > 1; }
+  std::vector<std::string> failures;  // of the attempt reported
+  // z_p − f̄_pᵀx̂ per accelerometer group, fractions of ĝ; NaN if not computed.
+  std::array<double, kNumAccelerometers> residual{kNaN, kNaN, kNaN};
+};
+
+struct ReportParameter {
+  std::string name;
+  double estimate = kNaN;
+  double guaranteed_error = kNaN;  // worst-case |estimate − true| (σ Σ|w|)
+  std::string unit;
+  std::optional<double> truth;  // known true value (simulation)
+  std::optional<double> least_squares_estimate;
+  std::optional<double> least_squares_worst_case_error;
+};
+
+struct ReportData {
+  ReportMetadata metadata;
+  std::vector<ReportPosition> positions;
+  std::vector<ReportParameter> parameters;
+};
+
+struct ReportFiles {
+  std::string yaml, csv, svg, html;
+};
+
+// Report rows from a store: per planned position, the latest passing attempt if
+// any (else the latest attempt, else a not-measured row), attempts = how many
+// were stored. Residuals are left NaN.
+std::vector<ReportPosition> ReportPositionsFromStore(const std::vector<PlannedPosition>& plan,
+                                                     const std::vector<MeasuredPosition>& attempts);
+
+// Text of each file (pure; for tests and for the CLI to print).
+std::string ReportYaml(const ReportData& data);
+std::string PositionsCsv(const ReportData& data);
+std::string ReportSvg(const ReportData& data);
+std::string ReportHtml(const ReportData& data);
+
+// Writes the four files into `out_dir` (created if missing). Each file is
+// written to a temporary name, fsync'ed and renamed, so a reader never sees a
+// half-written report and an earlier report survives a failed write.
+Result<ReportFiles> WriteReport(const ReportData& data, const std::string& out_dir);
+
+}  // namespace standcal::daemon

@@ -1,0 +1,121 @@
+// `standcal plan --config FILE --out DIR [--solver clp|ipopt]`
+// Writes DIR/plan.yaml and DIR/admissible.svg (contracts of issue 2) and prints
+// the table of targets, guaranteed errors and positions.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "standcal/daemon/cli.hpp"
+#include "standcal/daemon/config_file.hpp"
+#include "standcal/daemon/plan_figure.hpp"
+#include "standcal/estimator/plan.hpp"
+
+namespace standcal::daemon {
+
+namespace {
+
+bool WriteFileAtomically(const std::filesystem::path& path, const std::string& text, std::string& error) {
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) { error = "cannot write " + tmp; return false; }
+    out << text;
+    out.flush();
+    if (!out) { error = "write failed for " + tmp + " (disk full?)"; return false; }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) { error = "cannot rename " + tmp + " to " + path.string() + ": " + ec.message(); return false; }
+  return true;
+}
+
+void PrintPlanTable(const estimator::Plan& plan) {
+  const bool has_sigma = plan.options.sigma.has_value();
+  std::printf("\n%-24s %8s  %-14s %6s  %s\n", "target", "unit", "guaranteed", "points", "groups");
+  std::printf("%-24s %8s  %-14s %6s\n", "", "", has_sigma ? "error (sigma)" : "error (sigma)", "");
+  for (const auto& t : plan.targets) {
+    std::string groups;
+    for (int g = 0; g < 3; ++g)
+      for (const auto& w : t.weights)
+        if (w.group == g) { groups += (groups.empty() ? "" : ",") + std::to_string(g + 1); break; }
+    std::printf("%-24s %8s  %-14.6f %6zu  %s", t.target.name.c_str(), t.target.unit.c_str(),
+                t.guaranteed_error, t.weights.size(), groups.c_str());
+    if (has_sigma) std::printf("   = %.3g %s", t.guaranteed_error * *plan.options.sigma, t.target.unit.c_str());
+    if (t.status != estimator::SolveStatus::kOptimal) std::printf("   %s", t.message.c_str());
+    std::printf("\n");
+  }
+  std::printf("\n%zu distinct stand positions in the union of the targets' plans.\n", plan.positions.size());
+}
+
+}  // namespace
+
+int PlanCommand(const std::vector<std::string>& args) {
+  std::string config_path, out_dir, solver;
+  for (size_t i = 0; i < args.size(); ++i) {
+    auto value = [&](const char* flag) -> std::string {
+      if (i + 1 >= args.size()) { std::fprintf(stderr, "standcal plan: %s needs a value\n", flag); return ""; }
+      return args[++i];
+    };
+    if (args[i] == "--config") config_path = value("--config");
+    else if (args[i] == "--out") out_dir = value("--out");
+    else if (args[i] == "--solver") solver = value("--solver");
+    else {
+      std::fprintf(stderr, "standcal plan: unknown argument '%s'\nusage: standcal plan --config FILE --out DIR [--solver clp|ipopt]\n", args[i].c_str());
+      return kExitUsage;
+    }
+  }
+  if (config_path.empty() || out_dir.empty()) {
+    std::fprintf(stderr, "usage: standcal plan --config FILE --out DIR [--solver clp|ipopt]\n");
+    return kExitUsage;
+  }
+  if (!solver.empty() && solver != "clp" && solver != "ipopt") {
+    std::fprintf(stderr, "standcal plan: --solver: expected clp or ipopt, got '%s'\n", solver.c_str());
+    return kExitUsage;
+  }
+
+  estimator::PlanOptions options;
+  try {
+    const auto root = config::Section::LoadFile(config_path);
+    RejectUnknownTopLevelKeys(root);
+    options = estimator::PlanOptions::FromYaml(root);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "standcal plan: configuration error: %s\n", e.what());
+    return kExitUsage;
+  }
+  if (solver == "ipopt") options.solver.kind = estimator::SolverKind::kIpopt;
+  if (solver == "clp") options.solver.kind = estimator::SolverKind::kClp;
+
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "standcal plan: cannot create output directory %s: %s\n", out_dir.c_str(), ec.message().c_str());
+    return kExitFailed;
+  }
+
+  std::printf("Computing the optimal plan: convention %s, grid alpha [%g, %g] step %g, beta [%g, %g] step %g, solver %s\n",
+              estimator::ToString(options.convention), options.grid.alpha.start_deg, options.grid.alpha.stop_deg,
+              options.grid.alpha.step_deg, options.grid.beta.start_deg, options.grid.beta.stop_deg,
+              options.grid.beta.step_deg, estimator::ToString(options.solver.kind));
+  std::fflush(stdout);
+  const estimator::Plan plan = estimator::ComputePlan(options);
+  PrintPlanTable(plan);
+  std::printf("%s\n", plan.summary.BriefReport().c_str());
+
+  std::string error;
+  const auto plan_path = std::filesystem::path(out_dir) / "plan.yaml";
+  if (!WriteFileAtomically(plan_path, estimator::PlanToYaml(plan), error)) {
+    std::fprintf(stderr, "standcal plan: %s\n", error.c_str());
+    return kExitFailed;
+  }
+  const auto set = estimator::BuildAdmissibleSet(options.grid, options.Q, options.bounds);
+  const auto svg_path = std::filesystem::path(out_dir) / "admissible.svg";
+  if (!WriteFileAtomically(svg_path, AdmissibleFigureSvg(set, plan), error)) {
+    std::fprintf(stderr, "standcal plan: %s\n", error.c_str());
+    return kExitFailed;
+  }
+  std::printf("Wrote %s and %s\n", plan_path.c_str(), svg_path.c_str());
+  return plan.summary.ok ? kExitOk : kExitFailed;
+}
+
+}  // namespace standcal::daemon

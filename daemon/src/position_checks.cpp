@@ -1,0 +1,279 @@
+#include "standcal/daemon/position_checks.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "standcal/config/section.hpp"
+
+namespace standcal::daemon {
+
+namespace {
+
+std::string Fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// Two-pass statistics on centred data: readings near 9.8 m/s² vary by 1e-6
+// relative, so raw sums of squares would lose most of the digits.
+SeriesStats StatsOf(const double* t, const double* v, std::size_t n) {
+  SeriesStats s;
+  s.count = n;
+  if (n == 0) return s;
+  s.t_first = t[0];
+  s.t_last = t[n - 1];
+  double tm = 0, vm = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    tm += t[i];
+    vm += v[i];
+  }
+  tm /= static_cast<double>(n);
+  vm /= static_cast<double>(n);
+  s.mean = vm;
+  if (n < 2) return s;
+  double sxx = 0, sxy = 0, syy = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dt = t[i] - tm, dv = v[i] - vm;
+    sxx += dt * dt;
+    sxy += dt * dv;
+    syy += dv * dv;
+  }
+  s.spread = std::sqrt(syy / static_cast<double>(n - 1));
+  if (sxx <= 0) return s;  // all samples at one instant: no slope
+  s.slope = sxy / sxx;
+  if (n < 3) return s;
+  const double residual = std::max(0.0, syy - s.slope * sxy);
+  s.slope_stderr = std::sqrt(residual / static_cast<double>(n - 2) / sxx);
+  return s;
+}
+
+Status CheckSeriesShape(std::span<const double> t, std::span<const double> v, const char* what) {
+  if (t.size() != v.size())
+    return MakeError(Error::Code::kInvalidArgument,
+                     std::string(what) + ": " + std::to_string(t.size()) + " times but " +
+                         std::to_string(v.size()) + " values");
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(t[i]) || !std::isfinite(v[i]))
+      return MakeError(Error::Code::kInvalidArgument,
+                       std::string(what) + ": non-finite sample at index " + std::to_string(i));
+    if (i > 0 && t[i] < t[i - 1])
+      return MakeError(Error::Code::kInvalidArgument,
+                       std::string(what) + ": time decreases at index " + std::to_string(i));
+  }
+  return OkStatus();
+}
+
+// Maps each reading to within ±180° of the first one.
+std::vector<double> Unwrap(const std::vector<double>& deg) {
+  std::vector<double> out(deg);
+  if (out.empty()) return out;
+  const double ref = out[0];
+  for (double& a : out) {
+    const double d = std::remainder(a - ref, 360.0);  // in [−180, 180]
+    a = ref + d;
+  }
+  return out;
+}
+
+void CheckAngle(const char* name, const SeriesStats& s, const CheckOptions& o,
+                std::vector<std::string>& failures) {
+  const std::string n = name;
+  if (static_cast<long>(s.count) < o.min_angle_samples) {
+    failures.push_back(n + ": " + std::to_string(s.count) + " encoder readings < min_angle_samples " +
+                       std::to_string(o.min_angle_samples));
+    return;
+  }
+  if (s.spread > o.angle_spread_max_deg)
+    failures.push_back(n + ": spread " + Fmt(s.spread) + " deg > angle_spread_max_deg " +
+                       Fmt(o.angle_spread_max_deg));
+  if (HasSignificantTrend(s, o.angle_trend_max_deg_s, o.trend_significance_sigma))
+    failures.push_back(n + ": trend " + Fmt(s.slope) + " ± " + Fmt(s.slope_stderr) +
+                       " deg/s exceeds angle_trend_max_deg_s " + Fmt(o.angle_trend_max_deg_s));
+}
+
+}  // namespace
+
+std::string CheckOptions::Validate() const {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+  if (!positive(angle_spread_max_deg)) return "checks.angle_spread_max_deg must be > 0";
+  if (!positive(angle_trend_max_deg_s)) return "checks.angle_trend_max_deg_s must be > 0";
+  if (!positive(accel_spread_max)) return "checks.accel_spread_max must be > 0";
+  if (!positive(accel_trend_max)) return "checks.accel_trend_max must be > 0";
+  if (!positive(accel_mean_stability_max)) return "checks.accel_mean_stability_max must be > 0";
+  if (min_samples < 3) return "checks.min_samples must be >= 3 (a trend needs 3 points)";
+  if (min_angle_samples < 1) return "checks.min_angle_samples must be >= 1";
+  if (!(transient_max_fraction >= 0 && transient_max_fraction < 1))
+    return "checks.transient_max_fraction must be in [0, 1)";
+  if (!(transient_step_fraction > 0 && transient_step_fraction <= 1))
+    return "checks.transient_step_fraction must be in (0, 1]";
+  if (!(trend_significance_sigma >= 0 && std::isfinite(trend_significance_sigma)))
+    return "checks.trend_significance_sigma must be >= 0";
+  return "";
+}
+
+CheckOptions CheckOptions::FromYaml(const config::Section& s) {
+  s.RejectUnknownKeys({"angle_spread_max_deg", "angle_trend_max_deg_s", "min_angle_samples",
+                       "accel_spread_max", "accel_trend_max", "accel_mean_stability_max",
+                       "min_samples", "transient_max_fraction", "transient_step_fraction",
+                       "trend_significance_sigma"});
+  CheckOptions o;
+  o.angle_spread_max_deg = s.Number("angle_spread_max_deg", o.angle_spread_max_deg, 0.0);
+  o.angle_trend_max_deg_s = s.Number("angle_trend_max_deg_s", o.angle_trend_max_deg_s, 0.0);
+  o.min_angle_samples = s.Integer("min_angle_samples", o.min_angle_samples, 1);
+  o.accel_spread_max = s.Number("accel_spread_max", o.accel_spread_max, 0.0);
+  o.accel_trend_max = s.Number("accel_trend_max", o.accel_trend_max, 0.0);
+  o.accel_mean_stability_max =
+      s.Number("accel_mean_stability_max", o.accel_mean_stability_max, 0.0);
+  o.min_samples = s.Integer("min_samples", o.min_samples, 3);
+  o.transient_max_fraction = s.Number("transient_max_fraction", o.transient_max_fraction, 0.0, 0.99);
+  o.transient_step_fraction =
+      s.Number("transient_step_fraction", o.transient_step_fraction, 0.001, 1.0);
+  o.trend_significance_sigma =
+      s.Number("trend_significance_sigma", o.trend_significance_sigma, 0.0, 100.0);
+  if (std::string why = o.Validate(); !why.empty()) s.Fail("", why);
+  return o;
+}
+
+Result<SeriesStats> ComputeStats(std::span<const double> t, std::span<const double> v) {
+  if (Status st = CheckSeriesShape(t, v, "series"); !st) return st.error();
+  return StatsOf(t.data(), v.data(), t.size());
+}
+
+bool HasSignificantTrend(const SeriesStats& s, double limit, double sigma) {
+  if (!std::isfinite(s.slope)) return false;
+  const double magnitude = std::abs(s.slope);
+  if (magnitude <= limit) return false;
+  // Without a standard error (2 points) the slope alone decides: a short dwell
+  // proves nothing about stability.
+  if (!std::isfinite(s.slope_stderr)) return true;
+  return magnitude > sigma * s.slope_stderr;
+}
+
+Result<TransientCut> FindTransientCut(std::span<const double> t, std::span<const double> v,
+                                      const CheckOptions& o) {
+  if (Status st = CheckSeriesShape(t, v, "accelerometer series"); !st) return st.error();
+  TransientCut cut;
+  const std::size_t n = t.size();
+  if (n == 0) return cut;
+  const double t0 = t.front(), duration = t.back() - t.front();
+  const double step = o.transient_step_fraction * duration;
+  // Candidate k drops the samples before t0 + k·step; k stops when the cut would
+  // drop more than transient_max_fraction of the dwell.
+  const int max_k = (step > 0) ? static_cast<int>(std::floor(o.transient_max_fraction /
+                                                              o.transient_step_fraction + 1e-9))
+                               : 0;
+  std::size_t first = 0;
+  for (int k = 0; k <= max_k; ++k) {
+    const double cut_time = t0 + k * step;
+    while (first < n && t[first] < cut_time) ++first;
+    const std::size_t kept = n - first;
+    cut.candidates_tried = k + 1;
+    cut.first_kept = first;
+    cut.cut_s = (first < n ? t[first] : t.back()) - t0;
+    cut.kept = StatsOf(t.data() + first, v.data() + first, kept);
+    const std::size_t half = kept / 2;
+    if (half >= 1) {
+      const SeriesStats a = StatsOf(t.data() + first, v.data() + first, half);
+      const SeriesStats b = StatsOf(t.data() + first + half, v.data() + first + half, kept - half);
+      cut.half_mean_difference = b.mean - a.mean;
+    } else {
+      cut.half_mean_difference = kNaN;
+    }
+    if (static_cast<long>(kept) < o.min_samples) break;  // later cuts keep even fewer
+    const bool trend = HasSignificantTrend(cut.kept, o.accel_trend_max, o.trend_significance_sigma);
+    const bool stable = std::abs(cut.half_mean_difference) <= o.accel_mean_stability_max;
+    if (!trend && stable) {
+      cut.found = true;
+      return cut;
+    }
+  }
+  return cut;
+}
+
+PositionSeries MakePositionSeries(const std::vector<drivers::EncoderReading>& angles,
+                                  const std::vector<drivers::BlockSample>& samples,
+                                  std::chrono::steady_clock::time_point origin) {
+  auto seconds = [&](std::chrono::steady_clock::time_point tp) {
+    return std::chrono::duration<double>(tp - origin).count();
+  };
+  PositionSeries s;
+  s.angle_t_s.reserve(angles.size());
+  s.alpha_deg.reserve(angles.size());
+  s.beta_deg.reserve(angles.size());
+  for (const auto& a : angles) {
+    s.angle_t_s.push_back(seconds(a.time));
+    s.alpha_deg.push_back(a.angles.alpha_deg);
+    s.beta_deg.push_back(a.angles.beta_deg);
+  }
+  s.accel_t_s.reserve(samples.size());
+  for (auto& channel : s.accel) channel.reserve(samples.size());
+  s.temperature_c.reserve(samples.size());
+  for (const auto& b : samples) {
+    s.accel_t_s.push_back(seconds(b.time));
+    for (int p = 0; p < kNumAccelerometers; ++p) s.accel[p].push_back(b.reading[p]);
+    s.temperature_c.push_back(b.temperature_c);
+  }
+  return s;
+}
+
+Result<PositionCheckResult> CheckPosition(const PositionSeries& series, const CheckOptions& o) {
+  if (Status st = CheckSeriesShape(series.angle_t_s, series.alpha_deg, "alpha"); !st)
+    return st.error();
+  if (Status st = CheckSeriesShape(series.angle_t_s, series.beta_deg, "beta"); !st)
+    return st.error();
+  if (!series.temperature_c.empty() && series.temperature_c.size() != series.accel_t_s.size())
+    return MakeError(Error::Code::kInvalidArgument,
+                     "temperature: " + std::to_string(series.temperature_c.size()) +
+                         " values for " + std::to_string(series.accel_t_s.size()) + " samples");
+
+  PositionCheckResult r;
+  const std::vector<double> alpha = Unwrap(series.alpha_deg), beta = Unwrap(series.beta_deg);
+  r.alpha = StatsOf(series.angle_t_s.data(), alpha.data(), alpha.size());
+  r.beta = StatsOf(series.angle_t_s.data(), beta.data(), beta.size());
+  CheckAngle("alpha", r.alpha, o, r.failures);
+  CheckAngle("beta", r.beta, o, r.failures);
+
+  for (int p = 0; p < kNumAccelerometers; ++p) {
+    const std::string name = "accelerometer " + std::to_string(p + 1);
+    const auto& v = series.accel[p];
+    Result<TransientCut> cut = FindTransientCut(series.accel_t_s, v, o);
+    if (!cut) return MakeError(cut.error().code, name + ": " + cut.error().message);
+    AccelCheck& a = r.accel[p];
+    a.cut = std::move(cut).value();
+    a.full = StatsOf(series.accel_t_s.data(), v.data(), v.size());
+    const SeriesStats& k = a.cut.kept;
+    if (static_cast<long>(k.count) < o.min_samples) {
+      r.failures.push_back(name + ": " + std::to_string(k.count) + " samples kept < min_samples " +
+                           std::to_string(o.min_samples));
+      continue;
+    }
+    if (!a.cut.found)
+      r.failures.push_back(
+          name + ": no reliable interval within transient_max_fraction " +
+          Fmt(o.transient_max_fraction) + " (at the latest cut " + Fmt(a.cut.cut_s) +
+          " s: trend " + Fmt(k.slope) + " ± " + Fmt(k.slope_stderr) +
+          "/s, half-mean difference " + Fmt(a.cut.half_mean_difference) + ")");
+    if (k.spread > o.accel_spread_max)
+      r.failures.push_back(name + ": spread " + Fmt(k.spread) + " > accel_spread_max " +
+                           Fmt(o.accel_spread_max));
+    if (a.cut.found) continue;  // trend and stability hold by construction
+    if (HasSignificantTrend(k, o.accel_trend_max, o.trend_significance_sigma))
+      r.failures.push_back(name + ": trend " + Fmt(k.slope) + " ± " + Fmt(k.slope_stderr) +
+                           "/s exceeds accel_trend_max " + Fmt(o.accel_trend_max));
+    if (!(std::abs(a.cut.half_mean_difference) <= o.accel_mean_stability_max))
+      r.failures.push_back(name + ": half-mean difference " + Fmt(a.cut.half_mean_difference) +
+                           " > accel_mean_stability_max " + Fmt(o.accel_mean_stability_max));
+  }
+
+  if (!series.temperature_c.empty()) {
+    double sum = 0;
+    for (double c : series.temperature_c) sum += c;
+    r.temperature_mean_c = sum / static_cast<double>(series.temperature_c.size());
+  }
+  r.passed = r.failures.empty();
+  return r;
+}
+
+}  // namespace standcal::daemon

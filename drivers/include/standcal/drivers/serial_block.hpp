@@ -1,0 +1,70 @@
+#pragma once
+// SerialBlock: the accelerometer block over a serial line (docs/protocols.md §2).
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "standcal/drivers/accelerometer_block.hpp"
+#include "standcal/drivers/block_frame.hpp"
+#include "standcal/drivers/serial_transport.hpp"
+
+namespace standcal::config {
+class Section;
+}
+
+namespace standcal::drivers {
+
+enum class BlockUnit { kMetresPerSecond2, kG, kCounts };
+const char* ToString(BlockUnit unit);  // "m/s2", "g", "counts"
+
+// The `block:` section of the config. Keys (all optional except serial.device):
+//   serial: {device, transport: auto|termios|libserialport, baud, parity: N|E|O,
+//            data_bits, stop_bits}
+//   scale (unit per count), unit: m/s2|g|counts, sample_rate_hz, max_read_bytes
+struct BlockOptions {
+  SerialSettings serial;                     // serial.device has no default
+  TransportKind transport = TransportKind::kAuto;
+  double scale = 1e-6;                       // physical = counts * scale (1 for unit counts)
+  BlockUnit unit = BlockUnit::kMetresPerSecond2;
+  double sample_rate_hz = 100;               // nominal rate, for checks and Describe()
+  size_t max_read_bytes = 65536;             // most bytes one Poll() consumes (bounds its time)
+
+  std::string Validate() const;  // "" or what is wrong
+  // `section` is the `block:` mapping (e.g. root.Child("block")). Throws
+  // config::ConfigError (file, key, allowed values) at start-up only.
+  static BlockOptions FromYaml(const config::Section& section);
+};
+
+class SerialBlock final : public AccelerometerBlock {
+ public:
+  explicit SerialBlock(BlockOptions options);
+  // With an explicit transport (options.serial/transport are then only descriptive).
+  SerialBlock(BlockOptions options, std::unique_ptr<ByteTransport> transport);
+
+  Status Open() override;
+  void Close() override;
+  Status Poll(std::vector<BlockSample>& out, std::chrono::milliseconds timeout) override;
+  void Flush() override;
+  StreamStats Stats() const override;
+  std::string Describe() const override;
+
+  bool IsOpen() const { return transport_ && transport_->IsOpen(); }
+  ParserStats parser_stats() const;
+  const BlockOptions& options() const { return options_; }
+
+ private:
+  void RecordError(const Error& e);
+
+  BlockOptions options_;
+  std::unique_ptr<ByteTransport> transport_;
+  FrameParser parser_;
+  std::vector<uint8_t> buf_;
+  std::vector<RawFrame> frames_;
+  bool opened_before_ = false;
+  mutable std::mutex stats_mutex_;  // Stats() may be called from another thread
+  StreamStats stats_;
+  ParserStats parser_snapshot_;
+};
+
+}  // namespace standcal::drivers

@@ -1,0 +1,166 @@
+#include "standcal/drivers/serial_block.hpp"
+
+#include <cmath>
+
+#include "standcal/config/section.hpp"
+
+namespace standcal::drivers {
+
+const char* ToString(BlockUnit unit) {
+  switch (unit) {
+    case BlockUnit::kMetresPerSecond2: return "m/s2";
+    case BlockUnit::kG: return "g";
+    case BlockUnit::kCounts: return "counts";
+  }
+  return "?";
+}
+
+std::string BlockOptions::Validate() const {
+  if (serial.device.empty()) return "block.serial.device is required (a tty path or usb:VID:PID[:SERIAL])";
+  if (auto v = serial.Validate(); !v.empty()) return "block.serial: " + v;
+  if (IsUsbSpec(serial.device)) {
+    auto m = ParseUsbMatch(serial.device);
+    if (!m.ok()) return "block.serial.device: " + m.error().message;
+  }
+  if (!std::isfinite(scale) || scale == 0) return "block.scale must be a finite non-zero number";
+  if (unit == BlockUnit::kCounts && scale != 1) return "block.scale must be 1 when block.unit is counts";
+  if (!(sample_rate_hz > 0)) return "block.sample_rate_hz must be > 0";
+  if (max_read_bytes < kFrameSize) return "block.max_read_bytes must be >= 22";
+  return "";
+}
+
+BlockOptions BlockOptions::FromYaml(const config::Section& s) {
+  s.RejectUnknownKeys({"serial", "scale", "unit", "sample_rate_hz", "max_read_bytes"});
+  BlockOptions o;
+  const config::Section ser = s.Child("serial");
+  ser.RejectUnknownKeys({"device", "transport", "baud", "parity", "data_bits", "stop_bits"});
+  o.serial.device = ser.String("device");
+  if (IsUsbSpec(o.serial.device) && !ParseUsbMatch(o.serial.device).ok())
+    ser.Fail("device", ParseUsbMatch(o.serial.device).error().message);
+  const std::string t = ser.Choice("transport", {"auto", "termios", "libserialport"}, "auto");
+  o.transport = t == "termios"         ? TransportKind::kTermios
+                : t == "libserialport" ? TransportKind::kLibSerialPort
+                                       : TransportKind::kAuto;
+  o.serial.baud = static_cast<int>(ser.Integer("baud", 115200, 50, 4000000));
+  if (auto v = SerialSettings{"x", o.serial.baud}.Validate(); !v.empty()) ser.Fail("baud", v);
+  o.serial.parity = ser.Choice("parity", {"N", "E", "O"}, "N")[0];
+  o.serial.data_bits = static_cast<int>(ser.Integer("data_bits", 8, 5, 8));
+  const long stop = ser.Integer("stop_bits", 1, 1, 2);
+  o.serial.stop_bits = static_cast<int>(stop);
+  const std::string unit = s.Choice("unit", {"m/s2", "g", "counts"}, "m/s2");
+  o.unit = unit == "g" ? BlockUnit::kG : unit == "counts" ? BlockUnit::kCounts : BlockUnit::kMetresPerSecond2;
+  o.scale = s.Number("scale", o.unit == BlockUnit::kCounts ? 1.0 : 1e-6);
+  if (o.scale == 0) s.Fail("scale", "expected a non-zero number (unit per count)");
+  if (o.unit == BlockUnit::kCounts && o.scale != 1)
+    s.Fail("scale", "must be 1 (or omitted) when unit is counts");
+  o.sample_rate_hz = s.Number("sample_rate_hz", 100, 0.001, 1e6);
+  o.max_read_bytes = static_cast<size_t>(s.Integer("max_read_bytes", 65536, 22, 1 << 24));
+  return o;
+}
+
+SerialBlock::SerialBlock(BlockOptions options)
+    : options_(std::move(options)), transport_(MakeTransport(options_.transport, options_.serial)) {}
+
+SerialBlock::SerialBlock(BlockOptions options, std::unique_ptr<ByteTransport> transport)
+    : options_(std::move(options)), transport_(std::move(transport)) {}
+
+void SerialBlock::RecordError(const Error& e) {
+  std::lock_guard lock(stats_mutex_);
+  ++stats_.io_errors;
+  stats_.last_error = std::string(ToString(e.code)) + ": " + e.message;
+}
+
+Status SerialBlock::Open() {
+  if (auto v = options_.Validate(); !v.empty()) {
+    Error e = MakeError(Error::Code::kInvalidArgument, v);
+    RecordError(e);
+    return e;
+  }
+  if (!transport_) return MakeError(Error::Code::kInternal, "no transport");
+  Status s = transport_->Open();
+  if (!s.ok()) {
+    RecordError(s.error());
+    return s;
+  }
+  // Keep the last counter across a re-open: frames lost while the port was
+  // gone show up as samples_missing.
+  parser_.Reset(false);
+  if (opened_before_) {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.reconnects;
+  }
+  opened_before_ = true;
+  return OkStatus();
+}
+
+void SerialBlock::Close() {
+  if (transport_) transport_->Close();
+  parser_.Reset(false);
+}
+
+Status SerialBlock::Poll(std::vector<BlockSample>& out, std::chrono::milliseconds timeout) {
+  if (!IsOpen())
+    return MakeError(Error::Code::kNotConnected, "block " + Describe() + " is not open");
+  buf_.resize(std::min<size_t>(4096, options_.max_read_bytes));
+  size_t total = 0;
+  std::chrono::milliseconds wait = timeout;
+  Status status = OkStatus();
+  while (total < options_.max_read_bytes) {
+    auto r = transport_->Read(buf_.data(), std::min(buf_.size(), options_.max_read_bytes - total), wait);
+    if (!r.ok()) {
+      RecordError(r.error());
+      status = r.error();
+      break;
+    }
+    if (*r == 0) break;
+    total += *r;
+    wait = std::chrono::milliseconds(0);  // only the first read waits
+    frames_.clear();
+    parser_.Feed(buf_.data(), *r, frames_);
+    const auto now = std::chrono::steady_clock::now();
+    const double k = options_.unit == BlockUnit::kCounts ? 1.0 : options_.scale;
+    for (const auto& f : frames_) {
+      BlockSample s;
+      s.counter = f.counter;
+      for (int i = 0; i < 3; ++i) s.reading[i] = f.counts[i] * k;
+      s.temperature_c = f.temperature_centi_c / 100.0;
+      s.time = now;
+      out.push_back(s);
+    }
+  }
+  {
+    std::lock_guard lock(stats_mutex_);
+    const auto& p = parser_.stats();
+    stats_.frames_ok = p.frames_ok;
+    stats_.frames_bad_crc = p.frames_bad_crc;
+    stats_.garbage_bytes = p.garbage_bytes;
+    stats_.samples_missing = p.samples_missing;
+    parser_snapshot_ = p;
+  }
+  return status;
+}
+
+void SerialBlock::Flush() {
+  if (IsOpen()) {
+    if (auto s = transport_->Flush(); !s.ok()) RecordError(s.error());
+  }
+  // A deliberate discard: the next frame starts a new counter sequence, so the
+  // discarded frames are not reported as missing.
+  parser_.Reset(true);
+}
+
+StreamStats SerialBlock::Stats() const {
+  std::lock_guard lock(stats_mutex_);
+  return stats_;
+}
+
+ParserStats SerialBlock::parser_stats() const {
+  std::lock_guard lock(stats_mutex_);
+  return parser_snapshot_;
+}
+
+std::string SerialBlock::Describe() const {
+  return transport_ ? transport_->Describe() : "serial (no transport)";
+}
+
+}  // namespace standcal::drivers

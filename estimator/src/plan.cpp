@@ -1,0 +1,269 @@
+#include "standcal/estimator/plan.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+namespace standcal::estimator {
+
+namespace {
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+std::string PlanOptions::Validate() const {
+  if (auto e = grid.Validate(); !e.empty()) return e;
+  if (auto e = ValidateRotation(Q); !e.empty()) return "mounting.Q: " + e;
+  if (auto e = bounds.Validate(); !e.empty()) return e;
+  if (sigma && !(*sigma > 0)) return "sigma: must be > 0 (units of z, fractions of g)";
+  if (auto e = solver.Validate(); !e.empty()) return e;
+  return "";
+}
+
+PlanOptions PlanOptions::FromYaml(const config::Section& root) {
+  PlanOptions o;
+  const config::Section grid = root.Child("grid");
+  grid.RejectUnknownKeys({"alpha", "beta"});
+  for (const char* axis : {"alpha", "beta"}) {
+    GridAxis& g = std::string(axis) == "alpha" ? o.grid.alpha : o.grid.beta;
+    const auto v = grid.Numbers(axis, 3, std::vector<double>{g.start_deg, g.stop_deg, g.step_deg});
+    g = {v[0], v[1], v[2]};
+    if (auto e = g.Validate(grid.KeyPath(axis)); !e.empty())
+      grid.Fail(axis, "expected [start, stop, step] in degrees with step > 0, start <= stop, "
+                      "within [-360, 720]: " + e);
+  }
+
+  const config::Section mounting = root.Child("mounting");
+  mounting.RejectUnknownKeys({"Q", "angles_deg"});
+  if (mounting.Has("Q") && mounting.Has("angles_deg"))
+    mounting.Fail("Q", "give either Q (3×3 rotation) or angles_deg ([a, b, c]), not both");
+  if (mounting.Has("Q")) {
+    const auto rows = mounting.NumberRows("Q", 3, 3);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) o.Q(r, c) = rows[r][c];
+    if (auto e = ValidateRotation(o.Q); !e.empty())
+      mounting.Fail("Q", "expected a rotation matrix (orthonormal, det +1): " + e);
+  } else if (mounting.Has("angles_deg")) {
+    const auto a = mounting.Numbers("angles_deg", 3);
+    o.Q = MountingFromAngles(a[0] * kDegToRad, a[1] * kDegToRad, a[2] * kDegToRad);
+  }
+
+  const config::Section bounds = root.Child("bounds");
+  bounds.RejectUnknownKeys({"v_max", "u_max"});
+  const auto v = bounds.Numbers("v_max", 3, std::vector<double>{0, 0, 0});
+  for (int k = 0; k < 3; ++k) {
+    if (!(v[k] >= 0 && v[k] <= 0.5))
+      bounds.Fail("v_max", "expected three bounds in radians, each in [0, 0.5]");
+    o.bounds.v_max(k) = v[k];
+  }
+  const config::Section u = bounds.Child("u_max");
+  u.RejectUnknownKeys({"12", "13", "23"});
+  o.bounds.u12 = u.Number("12", 0.0, 0.0, 0.5);
+  o.bounds.u13 = u.Number("13", 0.0, 0.0, 0.5);
+  o.bounds.u23 = u.Number("23", 0.0, 0.0, 0.5);
+
+  o.convention = *ConventionFromString(root.Choice("convention", {"A1", "A2"}, std::string("A1")));
+  if (root.Has("sigma")) o.sigma = root.Number("sigma", std::nullopt, 1e-15, 1.0);
+
+  const config::Section solver = root.Child("solver");
+  solver.RejectUnknownKeys({"kind", "support_threshold", "polish", "clp_warm_start",
+                            "ipopt_tolerance", "ipopt_max_iterations"});
+  o.solver.kind = solver.Choice("kind", {"clp", "ipopt"}, std::string("clp")) == "ipopt"
+                      ? SolverKind::kIpopt
+                      : SolverKind::kClp;
+  o.solver.support_threshold = solver.Number("support_threshold", o.solver.support_threshold, 1e-15, 1e-3);
+  o.solver.polish = solver.Boolean("polish", o.solver.polish);
+  o.solver.clp_warm_start = solver.Boolean("clp_warm_start", o.solver.clp_warm_start);
+  o.solver.ipopt_tolerance = solver.Number("ipopt_tolerance", o.solver.ipopt_tolerance, 1e-14, 1e-4);
+  o.solver.ipopt_max_iterations = int(solver.Integer("ipopt_max_iterations", o.solver.ipopt_max_iterations, 1, 1000000));
+  if (auto e = o.Validate(); !e.empty()) root.Fail("", e);
+  return o;
+}
+
+std::string PlanSummary::BriefReport() const {
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "%s: %d targets, %d positions; %ld admissible candidates of %ld grid points "
+                "(groups %ld/%ld/%ld); admissible set %.2f s, solve %.2f s%s%s",
+                ok ? "OK" : "FAILED", targets_solved, positions, candidates, grid_points,
+                candidates_per_group[0], candidates_per_group[1], candidates_per_group[2],
+                admissible_seconds, solve_seconds, message.empty() ? "" : "; ", message.c_str());
+  return buf;
+}
+
+std::vector<PlanPosition> UnionOfPositions(const std::vector<TargetSolution>& targets) {
+  // Keyed by angles rounded to 1e-9°, so grid values computed the same way meet.
+  std::map<std::pair<long long, long long>, PlanPosition> by_angle;
+  for (const auto& t : targets)
+    for (const auto& w : t.weights) {
+      const auto key = std::make_pair(std::llround(w.alpha_deg * 1e9), std::llround(w.beta_deg * 1e9));
+      PlanPosition& p = by_angle[key];
+      p.alpha_deg = w.alpha_deg;
+      p.beta_deg = w.beta_deg;
+      if (std::find(p.targets.begin(), p.targets.end(), t.target.name) == p.targets.end())
+        p.targets.push_back(t.target.name);
+      if (std::find(p.groups.begin(), p.groups.end(), w.group) == p.groups.end())
+        p.groups.push_back(w.group);
+    }
+  std::vector<PlanPosition> out;
+  for (auto& [key, p] : by_angle) {
+    std::sort(p.groups.begin(), p.groups.end());
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+Plan ComputePlan(const PlanOptions& options) {
+  Plan plan;
+  plan.options = options;
+  PlanSummary& s = plan.summary;
+  if (auto e = options.Validate(); !e.empty()) {
+    s.message = e;
+    return plan;
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  const AdmissibleSet set = BuildAdmissibleSet(options.grid, options.Q, options.bounds);
+  s.admissible_seconds = Seconds(t0);
+  s.grid_points = options.grid.NumPoints();
+  s.candidates = long(set.candidates.size());
+  s.candidates_per_group = set.per_group;
+  for (int p = 0; p < 3; ++p)
+    if (set.per_group[p] == 0) {
+      s.message = "no grid point is admissible for group " + std::to_string(p + 1) +
+                  " (accelerometer " + std::to_string(p + 1) +
+                  "): widen the grid or lower bounds.v_max / bounds.u_max";
+      return plan;
+    }
+  t0 = std::chrono::steady_clock::now();
+  plan.targets = MakeSolver(options.solver)->SolveAll(set, Targets(options.convention));
+  s.solve_seconds = Seconds(t0);
+  std::string failed;
+  for (const auto& t : plan.targets) {
+    if (t.status == SolveStatus::kOptimal) ++s.targets_solved;
+    else failed += (failed.empty() ? "" : ", ") + t.target.name + " (" + t.message + ")";
+  }
+  plan.positions = UnionOfPositions(plan.targets);
+  s.positions = int(plan.positions.size());
+  s.ok = failed.empty();
+  if (!failed.empty()) s.message = "not solved: " + failed;
+  return plan;
+}
+
+namespace {
+void EmitDouble(YAML::Emitter& out, double v) { out << v; }
+}  // namespace
+
+std::string PlanToYaml(const Plan& plan) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "convention" << YAML::Value << ToString(plan.options.convention);
+  if (plan.options.sigma) {
+    out << YAML::Key << "sigma" << YAML::Value;
+    EmitDouble(out, *plan.options.sigma);
+  }
+  out << YAML::Key << "grid" << YAML::Value << YAML::BeginMap;
+  for (const auto& [name, g] : {std::pair<const char*, GridAxis>{"alpha", plan.options.grid.alpha},
+                                {"beta", plan.options.grid.beta}})
+    out << YAML::Key << name << YAML::Value << YAML::Flow << YAML::BeginSeq << g.start_deg
+        << g.stop_deg << g.step_deg << YAML::EndSeq;
+  out << YAML::EndMap;
+  out << YAML::Key << "mounting" << YAML::Value << YAML::BeginMap << YAML::Key << "Q" << YAML::Value
+      << YAML::BeginSeq;
+  for (int r = 0; r < 3; ++r)
+    out << YAML::Flow << YAML::BeginSeq << plan.options.Q(r, 0) << plan.options.Q(r, 1)
+        << plan.options.Q(r, 2) << YAML::EndSeq;
+  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "bounds" << YAML::Value << YAML::BeginMap << YAML::Key << "v_max"
+      << YAML::Value << YAML::Flow << YAML::BeginSeq << plan.options.bounds.v_max(0)
+      << plan.options.bounds.v_max(1) << plan.options.bounds.v_max(2) << YAML::EndSeq
+      << YAML::Key << "u_max" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "12"
+      << YAML::Value << plan.options.bounds.u12 << YAML::Key << "13" << YAML::Value
+      << plan.options.bounds.u13 << YAML::Key << "23" << YAML::Value << plan.options.bounds.u23
+      << YAML::EndMap << YAML::EndMap;
+  out << YAML::Key << "summary" << YAML::Value << plan.summary.BriefReport();
+
+  out << YAML::Key << "targets" << YAML::Value << YAML::BeginSeq;
+  for (const auto& t : plan.targets) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "name" << YAML::Value << t.target.name;
+    out << YAML::Key << "unit" << YAML::Value << t.target.unit;
+    out << YAML::Key << "a" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    for (int i = 0; i < kNumParameters; ++i)
+      if (t.target.a(i) != 0) out << YAML::Key << (i + 1) << YAML::Value << t.target.a(i);
+    out << YAML::EndMap;
+    out << YAML::Key << "status" << YAML::Value << ToString(t.status);
+    out << YAML::Key << "guaranteed_error" << YAML::Value << t.guaranteed_error;
+    if (plan.options.sigma)
+      out << YAML::Key << "guaranteed_error_physical" << YAML::Value
+          << t.guaranteed_error * *plan.options.sigma;
+    out << YAML::Key << "weights" << YAML::Value << YAML::BeginSeq;
+    for (const auto& w : t.weights)
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "alpha" << YAML::Value << w.alpha_deg
+          << YAML::Key << "beta" << YAML::Value << w.beta_deg << YAML::Key << "group"
+          << YAML::Value << (w.group + 1) << YAML::Key << "weight" << YAML::Value << w.weight
+          << YAML::EndMap;
+    out << YAML::EndSeq << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+
+  out << YAML::Key << "positions" << YAML::Value << YAML::BeginSeq;
+  for (const auto& p : plan.positions) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "alpha" << YAML::Value << p.alpha_deg
+        << YAML::Key << "beta" << YAML::Value << p.beta_deg << YAML::Key << "groups" << YAML::Value
+        << YAML::Flow << YAML::BeginSeq;
+    for (int g : p.groups) out << (g + 1);
+    out << YAML::EndSeq << YAML::Key << "targets" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const auto& n : p.targets) out << n;
+    out << YAML::EndSeq << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+Plan PlanFromYaml(const config::Section& file, const PlanOptions& options) {
+  Plan plan;
+  plan.options = options;
+  const YAML::Node targets = file.node()["targets"];
+  if (!targets.IsSequence()) file.Fail("targets", "expected a list of targets (a plan.yaml written by standcal plan)");
+  const auto known = Targets(options.convention);
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    const std::string key = "targets[" + std::to_string(k) + "]";
+    const config::Section t(file.file(), key, targets[k]);
+    TargetSolution s;
+    const std::string name = t.String("name");
+    auto it = std::find_if(known.begin(), known.end(), [&](const Target& x) { return x.name == name; });
+    if (it == known.end())
+      t.Fail("name", "unknown target '" + name + "' for convention " + ToString(options.convention));
+    s.target = *it;
+    s.status = SolveStatus::kOptimal;
+    s.guaranteed_error = t.Number("guaranteed_error", std::nullopt, 0.0);
+    const YAML::Node ws = targets[k]["weights"];
+    if (!ws.IsSequence()) t.Fail("weights", "expected a list of {alpha, beta, group, weight}");
+    for (std::size_t i = 0; i < ws.size(); ++i) {
+      const config::Section w(file.file(), key + ".weights[" + std::to_string(i) + "]", ws[i]);
+      s.weights.push_back({w.Number("alpha", std::nullopt, -360, 720), w.Number("beta", std::nullopt, -360, 720),
+                           int(w.Integer("group", std::nullopt, 1, 3)) - 1, w.Number("weight")});
+    }
+    s.max_residual = UnbiasednessResidual(options.Q, s.weights, s.target.a).cwiseAbs().maxCoeff();
+    if (s.max_residual > 1e-6)
+      t.Fail("weights", "these weights are not unbiased for target " + name +
+                            " under the configured mounting (max |Σ w f − a| = " +
+                            std::to_string(s.max_residual) + "); recompute the plan");
+    plan.targets.push_back(std::move(s));
+  }
+  plan.positions = UnionOfPositions(plan.targets);
+  plan.summary.ok = true;
+  plan.summary.targets_solved = int(plan.targets.size());
+  plan.summary.positions = int(plan.positions.size());
+  plan.summary.message = "loaded from " + file.file();
+  return plan;
+}
+
+}  // namespace standcal::estimator

@@ -1,0 +1,89 @@
+#pragma once
+// The exact (nonlinear) stand-and-block model of MODEL.md §8 and the truth it
+// implies in the estimator's terms (x̄ and the targets aᵀx̄ of A1 / A2).
+//
+// Angles in radians. Rotations are frame rotations (coordinates in the rotated
+// frame): Rx(t) = [[1,0,0],[0,c,s],[0,-s,c]] etc., as in MODEL.md §8.
+#include <Eigen/Dense>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "standcal/estimator/model.hpp"
+#include "standcal/sim/options.hpp"
+
+namespace standcal::sim {
+
+Eigen::Matrix3d Rx(double t);
+Eigen::Matrix3d Ry(double t);
+Eigen::Matrix3d Rz(double t);
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v);  // [v]ₓ, [v]ₓ b = v × b
+// exp([w]ₓ) by Rodrigues' formula (exact for any |w|).
+Eigen::Matrix3d ExpSkew(const Eigen::Vector3d& w);
+
+// The true constant errors of one run.
+struct TrueErrors {
+  double kappa = 0, alpha_star = 0, epsilon = 0, dalpha = 0, dbeta = 0;  // rad
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d gamma_plus = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gamma_minus = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d gamma_offdiag = Eigen::Matrix3d::Zero();  // diagonal is ignored
+  Eigen::Vector3d vartheta = Eigen::Vector3d::Zero();       // rad
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();           // Δf⁰, m/s²
+  double g = 9.81;
+  double g_model = 9.81;
+
+  // Γ with the diagonal chosen per accelerometer by the sign of its input.
+  Eigen::Matrix3d Gamma(const Eigen::Vector3d& f_z) const;
+  Eigen::Matrix3d GammaPlus() const;   // diagonal = Γ_pp⁺
+  Eigen::Matrix3d GammaMinus() const;  // diagonal = Γ_pp⁻
+};
+
+TrueErrors ErrorsFromOptions(const SimOptions& options);
+
+// Physical angles turned from the encoder readings: α = α̃ − Δα + α*, β = β̃ − Δβ.
+double TurnedAlpha(const TrueErrors& e, double alpha_reading);
+double TurnedBeta(const TrueErrors& e, double beta_reading);
+// Encoder readings (noise-free) for given physical angles (the inverse).
+double AlphaReading(const TrueErrors& e, double alpha_turned);
+double BetaReading(const TrueErrors& e, double beta_turned);
+
+// f_z = exp(−[ϑ]ₓ) Q g Rz(β) Ry(ε) Rx(α) up, up = (−sin κ, 0, cos κ), for the
+// physical angles turned (α, β). m/s².
+Eigen::Vector3d TrueSpecificForce(const TrueErrors& e, double alpha_turned, double beta_turned);
+// f̃ = (I + Γ) f_z + Δf⁰ for a given true specific force (no noise). m/s².
+Eigen::Vector3d ExactReadingFromForce(const TrueErrors& e, const Eigen::Vector3d& f_z);
+// The same, for the encoder readings (α̃, β̃) of a static position.
+Eigen::Vector3d ExactReading(const TrueErrors& e, double alpha_reading, double beta_reading);
+// z = (f̃ − ĝ Q m(α̃, β̃)) / ĝ, the measurement of MODEL.md §2 (noise-free).
+Eigen::Vector3d ExactMeasurement(const TrueErrors& e, double alpha_reading, double beta_reading);
+
+// The true x̄ (MODEL.md §8): (κ, Δα − α*, ε); U_pp± = Γ_pp± − Δg/ĝ;
+// U_pj = Γ_pj + (−[ϑ − Δβ Q e₃]ₓ)_pj; w = Δf⁰ / ĝ.
+estimator::Vector18 TrueParameterVector(const TrueErrors& e);
+
+struct NamedValue {
+  std::string name;
+  double value = 0;
+  std::string unit;
+};
+
+struct Truth {
+  TrueErrors errors;
+  estimator::Vector18 x = estimator::Vector18::Zero();
+  std::vector<NamedValue> parameters;  // x̄ by estimator::ParameterNames()
+  std::vector<NamedValue> targets_a1;  // aᵀx̄ for estimator::Targets(kA1), table order
+  std::vector<NamedValue> targets_a2;
+  // Value of a target by name; throws std::out_of_range if unknown.
+  double Target(estimator::Convention c, const std::string& name) const;
+};
+
+Truth ComputeTruth(const TrueErrors& e);
+
+// YAML text: physical: {...}, x: {name: value}, targets: {A1: {...}, A2: {...}}.
+// `header` lines (e.g. seed, structure) are written first as key: value.
+std::string TruthToYaml(const Truth& truth,
+                        const std::vector<std::pair<std::string, std::string>>& header = {});
+
+}  // namespace standcal::sim

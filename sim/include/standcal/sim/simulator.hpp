@@ -1,0 +1,73 @@
+#pragma once
+// The whole simulator: the stand and the block stepped in a physics thread at
+// a fixed sim-time step (sim time = wall time × time_scale), a Modbus server
+// (TCP on 127.0.0.1 or RTU on a pseudo-terminal) implementing the default
+// register map of docs/protocols.md with the fault knobs 100–139, and the
+// block's frame stream on a pseudo-terminal.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "standcal/sim/block.hpp"
+#include "standcal/sim/exact_model.hpp"
+#include "standcal/sim/options.hpp"
+
+namespace standcal::sim {
+
+struct Endpoints {
+  Transport transport = Transport::kTcp;
+  std::string host = "127.0.0.1";
+  int tcp_port = 0;           // TCP: the bound port
+  std::string rtu_path;       // RTU: the pty slave the client opens
+  std::string block_path;     // the block stream's pty slave
+  // "modbus-tcp 127.0.0.1:PORT" or "modbus-rtu /dev/pts/N", then "block-serial /dev/pts/M".
+  std::vector<std::string> Lines() const;
+};
+
+struct ServerStats {
+  uint64_t connections = 0;       // TCP connections accepted
+  uint64_t requests = 0;          // requests received (any unit id)
+  uint64_t replies = 0;           // normal replies sent
+  uint64_t exceptions = 0;        // exception replies (injected or real)
+  uint64_t dropped = 0;           // requests left unanswered (knob 101)
+  uint64_t crc_corrupted = 0;     // RTU replies with a corrupted CRC (knob 103)
+  uint64_t forced_disconnects = 0;
+  uint64_t block_bytes_lost = 0;  // block bytes the pty could not take (nobody reading)
+  std::string last_rejection;     // why the last command was rejected
+};
+
+// A consistent snapshot of the simulated state (for tests and logs).
+struct SimSnapshot {
+  double sim_time_s = 0;
+  double alpha_encoder_deg = 0, beta_encoder_deg = 0;  // noise-free encoder-frame angles
+  double alpha_velocity_deg_s = 0, beta_velocity_deg_s = 0;
+  uint16_t status = 0, fault_code = 0;
+  uint32_t block_counter = 0;
+  BlockStreamStats block;
+  ServerStats server;
+};
+
+class Simulator {
+ public:
+  explicit Simulator(SimOptions options);
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  // Opens the endpoints and starts the threads. Returns "" or an error message.
+  std::string Start();
+  // Stops the threads and closes the endpoints (idempotent).
+  void Stop();
+
+  const Endpoints& endpoints() const;
+  const SimOptions& options() const;
+  const Truth& truth() const;
+  SimSnapshot Snapshot() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace standcal::sim

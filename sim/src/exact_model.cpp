@@ -1,0 +1,197 @@
+#include "standcal/sim/exact_model.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace standcal::sim {
+
+Eigen::Matrix3d Rx(double t) {
+  const double c = std::cos(t), s = std::sin(t);
+  Eigen::Matrix3d r;
+  r << 1, 0, 0, 0, c, s, 0, -s, c;
+  return r;
+}
+Eigen::Matrix3d Ry(double t) {
+  const double c = std::cos(t), s = std::sin(t);
+  Eigen::Matrix3d r;
+  r << c, 0, -s, 0, 1, 0, s, 0, c;
+  return r;
+}
+Eigen::Matrix3d Rz(double t) {
+  const double c = std::cos(t), s = std::sin(t);
+  Eigen::Matrix3d r;
+  r << c, s, 0, -s, c, 0, 0, 0, 1;
+  return r;
+}
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d k;
+  k << 0, -v(2), v(1), v(2), 0, -v(0), -v(1), v(0), 0;
+  return k;
+}
+Eigen::Matrix3d ExpSkew(const Eigen::Vector3d& w) {
+  const double th = w.norm();
+  const Eigen::Matrix3d k = Skew(w);
+  if (th < 1e-8) return Eigen::Matrix3d::Identity() + k + 0.5 * k * k;
+  return Eigen::Matrix3d::Identity() + std::sin(th) / th * k +
+         (1 - std::cos(th)) / (th * th) * k * k;
+}
+
+Eigen::Matrix3d TrueErrors::Gamma(const Eigen::Vector3d& f_z) const {
+  Eigen::Matrix3d G = gamma_offdiag;
+  for (int p = 0; p < 3; ++p) G(p, p) = f_z(p) > 0 ? gamma_plus(p) : gamma_minus(p);
+  return G;
+}
+Eigen::Matrix3d TrueErrors::GammaPlus() const {
+  Eigen::Matrix3d G = gamma_offdiag;
+  for (int p = 0; p < 3; ++p) G(p, p) = gamma_plus(p);
+  return G;
+}
+Eigen::Matrix3d TrueErrors::GammaMinus() const {
+  Eigen::Matrix3d G = gamma_offdiag;
+  for (int p = 0; p < 3; ++p) G(p, p) = gamma_minus(p);
+  return G;
+}
+
+TrueErrors ErrorsFromOptions(const SimOptions& o) {
+  TrueErrors e;
+  e.kappa = o.stand.kappa;
+  e.alpha_star = o.stand.alpha_star;
+  e.epsilon = o.stand.epsilon;
+  e.dalpha = o.stand.dalpha;
+  e.dbeta = o.stand.dbeta;
+  e.Q = o.block.Q;
+  e.gamma_plus = o.block.gamma_plus;
+  e.gamma_minus = o.block.gamma_minus;
+  e.gamma_offdiag = o.block.gamma_offdiag;
+  for (int p = 0; p < 3; ++p) e.gamma_offdiag(p, p) = 0;
+  e.vartheta = o.block.vartheta;
+  e.bias = o.block.bias;
+  e.g = o.gravity.g;
+  e.g_model = o.gravity.g_model;
+  return e;
+}
+
+double TurnedAlpha(const TrueErrors& e, double a) { return a - e.dalpha + e.alpha_star; }
+double TurnedBeta(const TrueErrors& e, double b) { return b - e.dbeta; }
+double AlphaReading(const TrueErrors& e, double a) { return a + e.dalpha - e.alpha_star; }
+double BetaReading(const TrueErrors& e, double b) { return b + e.dbeta; }
+
+Eigen::Vector3d TrueSpecificForce(const TrueErrors& e, double alpha, double beta) {
+  const Eigen::Vector3d up(-std::sin(e.kappa), 0.0, std::cos(e.kappa));
+  const Eigen::Vector3d f_f = e.g * (Rz(beta) * Ry(e.epsilon) * Rx(alpha) * up);
+  return ExpSkew(-e.vartheta) * e.Q * f_f;
+}
+
+Eigen::Vector3d ExactReadingFromForce(const TrueErrors& e, const Eigen::Vector3d& f_z) {
+  return (Eigen::Matrix3d::Identity() + e.Gamma(f_z)) * f_z + e.bias;
+}
+
+Eigen::Vector3d ExactReading(const TrueErrors& e, double alpha_reading, double beta_reading) {
+  return ExactReadingFromForce(
+      e, TrueSpecificForce(e, TurnedAlpha(e, alpha_reading), TurnedBeta(e, beta_reading)));
+}
+
+Eigen::Vector3d ExactMeasurement(const TrueErrors& e, double alpha_reading, double beta_reading) {
+  const Eigen::Vector3d m = estimator::NominalForce(alpha_reading, beta_reading);
+  return (ExactReading(e, alpha_reading, beta_reading) - e.g_model * e.Q * m) / e.g_model;
+}
+
+estimator::Vector18 TrueParameterVector(const TrueErrors& e) {
+  using estimator::OffDiagonalIndex;
+  using estimator::ScaleIndex;
+  estimator::Vector18 x = estimator::Vector18::Zero();
+  x(0) = e.kappa;
+  x(1) = e.dalpha - e.alpha_star;
+  x(2) = e.epsilon;
+  const double dg_rel = (e.g_model - e.g) / e.g_model;
+  const Eigen::Vector3d theta = e.vartheta - e.dbeta * e.Q.col(2);
+  const Eigen::Matrix3d minus_skew = -Skew(theta);
+  for (int p = 0; p < 3; ++p) {
+    x(ScaleIndex(p, true)) = e.gamma_plus(p) - dg_rel;
+    x(ScaleIndex(p, false)) = e.gamma_minus(p) - dg_rel;
+    for (int j = 0; j < 3; ++j)
+      if (j != p) x(OffDiagonalIndex(p, j)) = e.gamma_offdiag(p, j) + minus_skew(p, j);
+    x(estimator::BiasIndex(p)) = e.bias(p) / e.g_model;
+  }
+  return x;
+}
+
+double Truth::Target(estimator::Convention c, const std::string& name) const {
+  const auto& list = c == estimator::Convention::kA1 ? targets_a1 : targets_a2;
+  for (const auto& t : list)
+    if (t.name == name) return t.value;
+  throw std::out_of_range("no target named '" + name + "'");
+}
+
+Truth ComputeTruth(const TrueErrors& e) {
+  Truth t;
+  t.errors = e;
+  t.x = TrueParameterVector(e);
+  const auto& names = estimator::ParameterNames();
+  for (int i = 0; i < estimator::kNumParameters; ++i) t.parameters.push_back({names[i], t.x(i), ""});
+  for (auto c : {estimator::Convention::kA1, estimator::Convention::kA2}) {
+    auto& out = c == estimator::Convention::kA1 ? t.targets_a1 : t.targets_a2;
+    for (const auto& target : estimator::Targets(c))
+      out.push_back({target.name, target.a.dot(t.x), target.unit});
+  }
+  return t;
+}
+
+namespace {
+std::string Num(double v) {
+  std::ostringstream s;
+  s << std::setprecision(17) << v;
+  return s.str();
+}
+std::string Vec(const Eigen::Vector3d& v) {
+  return "[" + Num(v(0)) + ", " + Num(v(1)) + ", " + Num(v(2)) + "]";
+}
+std::string Mat(const Eigen::Matrix3d& m, const std::string& indent) {
+  std::string s;
+  for (int r = 0; r < 3; ++r) s += "\n" + indent + "- " + Vec(m.row(r).transpose());
+  return s;
+}
+}  // namespace
+
+std::string TruthToYaml(const Truth& t,
+                        const std::vector<std::pair<std::string, std::string>>& header) {
+  const TrueErrors& e = t.errors;
+  std::ostringstream y;
+  y << "# standsim truth: physical errors (angles rad, accelerations m/s^2) and the\n"
+       "# matching estimator parameter vector x and targets a^T x (MODEL.md section 8).\n";
+  for (const auto& [k, v] : header) y << k << ": " << v << "\n";
+  y << "physical:\n";
+  y << "  kappa: " << Num(e.kappa) << "\n";
+  y << "  alpha_star: " << Num(e.alpha_star) << "\n";
+  y << "  epsilon: " << Num(e.epsilon) << "\n";
+  y << "  dalpha: " << Num(e.dalpha) << "\n";
+  y << "  dbeta: " << Num(e.dbeta) << "\n";
+  y << "  Q:" << Mat(e.Q, "    ") << "\n";
+  y << "  Gamma:\n";
+  y << "    plus:" << Mat(e.GammaPlus(), "      ") << "\n";
+  y << "    minus:" << Mat(e.GammaMinus(), "      ") << "\n";
+  y << "  gamma_plus: " << Vec(e.gamma_plus) << "\n";
+  y << "  gamma_minus: " << Vec(e.gamma_minus) << "\n";
+  y << "  vartheta: " << Vec(e.vartheta) << "\n";
+  y << "  theta: " << Vec(e.vartheta - e.dbeta * e.Q.col(2)) << "  # vartheta - dbeta Q e3\n";
+  y << "  bias: " << Vec(e.bias) << "  # m/s^2\n";
+  y << "  bias_normalised: " << Vec(e.bias / e.g_model) << "  # / g_model\n";
+  y << "  g: " << Num(e.g) << "\n";
+  y << "  g_model: " << Num(e.g_model) << "\n";
+  y << "  dg_over_g_model: " << Num((e.g_model - e.g) / e.g_model) << "\n";
+  y << "x:\n";
+  for (const auto& p : t.parameters) y << "  " << p.name << ": " << Num(p.value) << "\n";
+  y << "targets:\n";
+  for (auto c : {estimator::Convention::kA1, estimator::Convention::kA2}) {
+    y << "  " << estimator::ToString(c) << ":\n";
+    for (const auto& v : c == estimator::Convention::kA1 ? t.targets_a1 : t.targets_a2)
+      y << "    " << v.name << ": " << Num(v.value) << "\n";
+  }
+  y << "units:\n";
+  for (const auto& v : t.targets_a1) y << "  " << v.name << ": \"" << v.unit << "\"\n";
+  return y.str();
+}
+
+}  // namespace standcal::sim

@@ -1,0 +1,544 @@
+#include "standcal/sim/simulator.hpp"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <modbus/modbus-rtu.h>
+#include <modbus/modbus-tcp.h>
+#include <modbus/modbus.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <mutex>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "standcal/sim/pty.hpp"
+#include "standcal/sim/registers.hpp"
+#include "standcal/sim/stand.hpp"
+
+namespace standcal::sim {
+
+using Clock = std::chrono::steady_clock;
+
+std::vector<std::string> Endpoints::Lines() const {
+  std::vector<std::string> l;
+  if (transport == Transport::kTcp)
+    l.push_back("modbus-tcp " + host + ":" + std::to_string(tcp_port));
+  else
+    l.push_back("modbus-rtu " + rtu_path);
+  l.push_back("block-serial " + block_path);
+  return l;
+}
+
+namespace {
+constexpr double kDegToRad = M_PI / 180.0;
+
+uint16_t Hi(int32_t v) { return static_cast<uint16_t>(static_cast<uint32_t>(v) >> 16); }
+uint16_t Lo(int32_t v) { return static_cast<uint16_t>(static_cast<uint32_t>(v) & 0xFFFF); }
+int32_t Join(uint16_t hi, uint16_t lo) {
+  return static_cast<int32_t>((static_cast<uint32_t>(hi) << 16) | lo);
+}
+uint16_t Get16(const uint8_t* p) { return static_cast<uint16_t>(p[0] << 8 | p[1]); }
+}  // namespace
+
+struct Simulator::Impl {
+  explicit Impl(SimOptions opt)
+      : o(std::move(opt)),
+        errors(ErrorsFromOptions(o)),
+        truth(ComputeTruth(errors)),
+        stand(o.stand, o.seed * 2 + 1),
+        stream(o.block, errors, o.seed * 2 + 2) {}
+
+  // ---- state (guarded by mu) ----
+  SimOptions o;
+  TrueErrors errors;
+  Truth truth;
+  Endpoints ep;
+  mutable std::mutex mu;
+  Stand stand;
+  BlockStream stream;
+  double t = 0;
+  uint64_t steps = 0;
+  uint64_t moves_seen = 0;
+  std::array<uint16_t, reg::kMapSize> knobs{};
+  uint16_t last_command = 0;
+  Clock::time_point refuse_until{};
+  bool refuse_pending = false;  // knob 104 written: close connections after the reply
+  ServerStats stats;
+
+  // ---- endpoints ----
+  Pty block_pty, rtu_server_pty, rtu_client_pty;
+  std::unique_ptr<PtyRelay> relay;
+  modbus_t* ctx = nullptr;
+  modbus_mapping_t* map = nullptr;
+  int listen_fd = -1;
+  std::vector<int> clients;
+
+  // ---- threads ----
+  std::atomic<bool> stop{false};
+  std::mutex stop_mu;
+  std::condition_variable stop_cv;
+  std::thread physics_thread, server_thread;
+  bool started = false;
+
+  std::string Start();
+  void Stop();
+  bool SleepFor(std::chrono::milliseconds d);  // false if stopping
+
+  // physics
+  void PhysicsLoop();
+  void StepLocked(double dt, std::vector<uint8_t>& out);
+
+  // modbus
+  std::string OpenTcp(int port);
+  void CloseTcp();
+  void TcpLoop();
+  void RtuLoop();
+  // Serves one request on `c`; returns false when the connection must be closed.
+  void Serve(modbus_t* c, const uint8_t* q, int len, bool tcp);
+  void FillMappingLocked();
+  std::string ApplyWriteLocked(int addr, uint16_t v);
+  void ApplyKnobLocked(int addr, uint16_t v);
+  bool ConsumeCorrupt();
+};
+
+bool Simulator::Impl::SleepFor(std::chrono::milliseconds d) {
+  std::unique_lock<std::mutex> l(stop_mu);
+  return !stop_cv.wait_for(l, d, [this] { return stop.load(); });
+}
+
+// ---------------------------------------------------------------- physics
+
+void Simulator::Impl::StepLocked(double dt, std::vector<uint8_t>& out) {
+  ++steps;
+  t = static_cast<double>(steps) * dt;
+  stand.Step(dt);
+  if (stand.MovesCompleted() != moves_seen) {
+    moves_seen = stand.MovesCompleted();
+    stream.model().MoveEnded(t);
+  }
+  const double alpha = TurnedAlpha(errors, stand.EncoderTrueDeg(0) * kDegToRad);
+  const double beta = TurnedBeta(errors, stand.EncoderTrueDeg(1) * kDegToRad);
+  stream.Advance(t, alpha, beta, out);
+}
+
+void Simulator::Impl::PhysicsLoop() {
+  const double dt = o.physics_step_s;
+  const auto start = Clock::now();
+  std::vector<uint8_t> out;
+  while (!stop) {
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    const auto target_steps = static_cast<uint64_t>(wall * o.time_scale / dt);
+    out.clear();
+    {
+      std::lock_guard<std::mutex> l(mu);
+      // Bounded batch so the server thread is never locked out for long.
+      for (int i = 0; i < 5000 && steps < target_steps; ++i) StepLocked(dt, out);
+    }
+    if (!out.empty()) {
+      const size_t n = block_pty.WriteSome(out.data(), out.size());
+      if (n < out.size()) {
+        std::lock_guard<std::mutex> l(mu);
+        stats.block_bytes_lost += out.size() - n;
+      }
+    }
+    bool behind;
+    {
+      std::lock_guard<std::mutex> l(mu);
+      behind = steps < target_steps;
+    }
+    if (!behind) SleepFor(std::chrono::milliseconds(1));
+  }
+}
+
+// ---------------------------------------------------------------- registers
+
+void Simulator::Impl::FillMappingLocked() {
+  uint16_t* r = map->tab_registers;
+  r[reg::kCommand] = last_command;
+  r[reg::kStatus] = stand.StatusWord();
+  for (int i = 0; i < 2; ++i) {
+    const int32_t tc = stand.TargetCounts(i);
+    r[reg::kAlphaTarget + 2 * i] = Hi(tc);
+    r[reg::kAlphaTarget + 2 * i + 1] = Lo(tc);
+  }
+  const int32_t a = stand.ReadEncoderCounts(0), b = stand.ReadEncoderCounts(1);
+  r[reg::kAlphaActual] = Hi(a);
+  r[reg::kAlphaActual + 1] = Lo(a);
+  r[reg::kBetaActual] = Hi(b);
+  r[reg::kBetaActual + 1] = Lo(b);
+  r[reg::kFaultCode] = stand.FaultCode();
+  r[reg::kAlphaSpeed] = static_cast<uint16_t>(std::lround(o.stand.speed_deg_s[0] * 100));
+  r[reg::kBetaSpeed] = static_cast<uint16_t>(std::lround(o.stand.speed_deg_s[1] * 100));
+  r[reg::kAlphaAccel] = static_cast<uint16_t>(std::lround(o.stand.accel_deg_s2[0] * 100));
+  r[reg::kBetaAccel] = static_cast<uint16_t>(std::lround(o.stand.accel_deg_s2[1] * 100));
+  for (int i = reg::kLastStandard + 1; i < reg::kFirstSim; ++i) r[i] = 0;
+  for (int i = reg::kFirstSim; i <= reg::kLastSim; ++i) r[i] = knobs[i];
+  const auto now = Clock::now();
+  r[reg::kDisconnectMs] =
+      refuse_until > now
+          ? static_cast<uint16_t>(std::min<long>(
+                65535, std::chrono::duration_cast<std::chrono::milliseconds>(refuse_until - now).count() + 1))
+          : 0;
+  r[reg::kDropFrames] = static_cast<uint16_t>(std::min<uint32_t>(65535, stream.DropRemaining()));
+  r[reg::kFreezeMs] = static_cast<uint16_t>(std::min(65535.0, std::ceil(stream.FreezeRemainingMs(t))));
+  const auto ms = static_cast<uint32_t>(static_cast<uint64_t>(std::floor(t * 1000.0 + 1e-6)));
+  r[reg::kSimTimeMs] = static_cast<uint16_t>(ms >> 16);
+  r[reg::kSimTimeMs + 1] = static_cast<uint16_t>(ms & 0xFFFF);
+}
+
+void Simulator::Impl::ApplyKnobLocked(int addr, uint16_t v) {
+  knobs[addr] = v;
+  switch (addr) {
+    case reg::kDisconnectMs:
+      if (v > 0) {
+        refuse_until = Clock::now() + std::chrono::milliseconds(v);
+        refuse_pending = true;
+      } else {
+        refuse_until = Clock::time_point{};
+      }
+      break;
+    case reg::kStallMdeg:
+    case reg::kStallAxis:
+      stand.SetStall(knobs[reg::kStallAxis] ? 1 : 0, knobs[reg::kStallMdeg]);
+      break;
+    case reg::kEstop:
+      if (v) stand.TripEstop();
+      break;
+    case reg::kDriveFault:
+      if (v) stand.TripDriveFault();
+      break;
+    case reg::kVibrationUg: stream.model().SetVibration(v); break;
+    case reg::kExtraDriftUgS: stream.model().SetExtraDrift(v, t); break;
+    case reg::kGarbageBytesS: stream.SetGarbageRate(v); break;
+    case reg::kDropFrames: stream.DropFrames(v); break;
+    case reg::kFreezeMs: stream.Freeze(v, t); break;
+    case reg::kCreepMdegS: stand.SetCreep(v); break;
+    default: break;  // 100–103: read where used
+  }
+}
+
+std::string Simulator::Impl::ApplyWriteLocked(int addr, uint16_t v) {
+  if (addr == reg::kCommand) {
+    last_command = v;
+    std::string why = stand.Command(v);
+    if (!why.empty()) {
+      stats.last_rejection = why;
+      spdlog::warn("standsim: command {} rejected: {}", v, why);
+    }
+    return why;
+  }
+  if (addr >= reg::kAlphaTarget && addr <= reg::kBetaTarget + 1) {
+    const int axis = (addr - reg::kAlphaTarget) / 2;
+    const int32_t old = stand.TargetCounts(axis);
+    const bool high = (addr - reg::kAlphaTarget) % 2 == 0;
+    stand.SetTargetCounts(axis, high ? Join(v, Lo(old)) : Join(Hi(old), v));
+    return "";
+  }
+  ApplyKnobLocked(addr, v);
+  return "";
+}
+
+bool Simulator::Impl::ConsumeCorrupt() {
+  std::lock_guard<std::mutex> l(mu);
+  if (knobs[reg::kCorruptCrc] == 0) return false;
+  --knobs[reg::kCorruptCrc];
+  ++stats.crc_corrupted;
+  return true;
+}
+
+void Simulator::Impl::Serve(modbus_t* c, const uint8_t* q, int len, bool tcp) {
+  const int hl = modbus_get_header_length(c);
+  bool inject_exception = false;
+  uint16_t delay_ms;
+  {
+    std::lock_guard<std::mutex> l(mu);
+    ++stats.requests;
+    if (knobs[reg::kDropRequests] > 0) {
+      --knobs[reg::kDropRequests];
+      ++stats.dropped;
+      return;
+    }
+    if (knobs[reg::kExceptionReplies] > 0) {
+      --knobs[reg::kExceptionReplies];
+      inject_exception = true;
+    }
+    delay_ms = knobs[reg::kResponseDelayMs];
+  }
+  if (delay_ms > 0 && !SleepFor(std::chrono::milliseconds(delay_ms))) return;
+
+  std::lock_guard<std::mutex> l(mu);
+  auto exception = [&](int code) {
+    modbus_reply_exception(c, q, static_cast<unsigned>(code));
+    ++stats.exceptions;
+  };
+  if (tcp) {
+    const int unit = q[6];
+    if (unit != o.modbus.unit_id && unit != 0xFF && unit != 0)
+      return exception(MODBUS_EXCEPTION_GATEWAY_TARGET);
+  }
+  if (inject_exception) return exception(MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE);
+  if (len < hl + 5) return exception(MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE);
+  const int fn = q[hl];
+  const int addr = Get16(q + hl + 1);
+  std::vector<std::pair<int, uint16_t>> writes;
+  switch (fn) {
+    case MODBUS_FC_READ_HOLDING_REGISTERS: {
+      const int count = Get16(q + hl + 3);
+      if (count < 1 || count > MODBUS_MAX_READ_REGISTERS) return exception(MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE);
+      for (int a = addr; a < addr + count; ++a)
+        if (!reg::Readable(a)) return exception(MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
+      FillMappingLocked();
+      if (modbus_reply(c, q, len, map) > 0) ++stats.replies;
+      return;
+    }
+    case MODBUS_FC_WRITE_SINGLE_REGISTER:
+      writes.emplace_back(addr, Get16(q + hl + 3));
+      break;
+    case MODBUS_FC_WRITE_MULTIPLE_REGISTERS: {
+      const int count = Get16(q + hl + 3);
+      if (count < 1 || count > MODBUS_MAX_WRITE_REGISTERS || len < hl + 6 + 2 * count)
+        return exception(MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE);
+      for (int i = 0; i < count; ++i) writes.emplace_back(addr + i, Get16(q + hl + 6 + 2 * i));
+      break;
+    }
+    default:
+      return exception(MODBUS_EXCEPTION_ILLEGAL_FUNCTION);
+  }
+  for (const auto& w : writes)
+    if (!reg::Writable(w.first)) return exception(MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
+  // Targets and knobs first, the command last (one 0x10 request may carry all).
+  std::string rejected;
+  for (const auto& w : writes)
+    if (w.first != reg::kCommand) ApplyWriteLocked(w.first, w.second);
+  for (const auto& w : writes)
+    if (w.first == reg::kCommand) rejected = ApplyWriteLocked(w.first, w.second);
+  if (!rejected.empty()) return exception(MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE);
+  FillMappingLocked();
+  if (modbus_reply(c, q, len, map) > 0) ++stats.replies;
+}
+
+// ---------------------------------------------------------------- TCP
+
+std::string Simulator::Impl::OpenTcp(int port) {
+  ctx = modbus_new_tcp("127.0.0.1", port);
+  if (!ctx) return std::string("modbus_new_tcp failed: ") + modbus_strerror(errno);
+  listen_fd = modbus_tcp_listen(ctx, 16);
+  if (listen_fd < 0) {
+    std::string e = "cannot listen on 127.0.0.1:" + std::to_string(port) + ": " + modbus_strerror(errno);
+    modbus_free(ctx);
+    ctx = nullptr;
+    return e;
+  }
+  fcntl(listen_fd, F_SETFD, FD_CLOEXEC);
+  sockaddr_in a{};
+  socklen_t al = sizeof a;
+  if (getsockname(listen_fd, reinterpret_cast<sockaddr*>(&a), &al) != 0)
+    return std::string("getsockname failed: ") + std::strerror(errno);
+  ep.tcp_port = ntohs(a.sin_port);
+  return "";
+}
+
+void Simulator::Impl::CloseTcp() {
+  for (int fd : clients) close(fd);
+  clients.clear();
+  if (listen_fd >= 0) close(listen_fd);
+  listen_fd = -1;
+  if (ctx) modbus_free(ctx);
+  ctx = nullptr;
+}
+
+void Simulator::Impl::TcpLoop() {
+  std::vector<uint8_t> q(MODBUS_TCP_MAX_ADU_LENGTH);
+  while (!stop) {
+    // Knob 104: drop every connection and refuse new ones for a while.
+    bool refuse;
+    Clock::time_point until;
+    {
+      std::lock_guard<std::mutex> l(mu);
+      until = refuse_until;
+      refuse = refuse_pending || Clock::now() < refuse_until;
+      if (refuse_pending) ++stats.forced_disconnects;
+      refuse_pending = false;
+    }
+    if (refuse) {
+      if (listen_fd >= 0 || !clients.empty()) {
+        const int port = ep.tcp_port;
+        CloseTcp();
+        ep.tcp_port = port;
+      }
+      while (!stop && Clock::now() < until) SleepFor(std::chrono::milliseconds(5));
+      continue;
+    }
+    if (listen_fd < 0) {
+      const std::string err = OpenTcp(ep.tcp_port);
+      if (!err.empty()) {
+        spdlog::warn("standsim: re-listen failed ({}), retrying", err);
+        SleepFor(std::chrono::milliseconds(20));
+        continue;
+      }
+    }
+    std::vector<pollfd> fds;
+    fds.push_back({listen_fd, POLLIN, 0});
+    for (int fd : clients) fds.push_back({fd, POLLIN, 0});
+    const int rc = poll(fds.data(), fds.size(), 50);
+    if (rc <= 0) continue;
+    if (fds[0].revents & POLLIN) {
+      const int fd = accept(listen_fd, nullptr, nullptr);
+      if (fd >= 0) {
+        fcntl(fd, F_SETFD, FD_CLOEXEC);
+        clients.push_back(fd);
+        std::lock_guard<std::mutex> l(mu);
+        ++stats.connections;
+      }
+    }
+    std::vector<int> closed;
+    for (size_t i = 1; i < fds.size(); ++i) {
+      if (!(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      modbus_set_socket(ctx, fds[i].fd);
+      const int n = modbus_receive(ctx, q.data());
+      if (n < 0) {
+        closed.push_back(fds[i].fd);  // peer closed or broken request
+        continue;
+      }
+      if (n == 0) continue;
+      Serve(ctx, q.data(), n, true);
+    }
+    for (int fd : closed) {
+      close(fd);
+      clients.erase(std::remove(clients.begin(), clients.end(), fd), clients.end());
+    }
+  }
+}
+
+// ---------------------------------------------------------------- RTU
+
+void Simulator::Impl::RtuLoop() {
+  std::vector<uint8_t> q(MODBUS_RTU_MAX_ADU_LENGTH);
+  while (!stop) {
+    const int n = modbus_receive(ctx, q.data());
+    if (n < 0) {
+      if (errno != ETIMEDOUT) modbus_flush(ctx);  // bad CRC, garbage: wait for the next frame
+      continue;
+    }
+    if (n == 0) continue;  // for another slave id
+    Serve(ctx, q.data(), n, false);
+  }
+}
+
+// ---------------------------------------------------------------- lifecycle
+
+std::string Simulator::Impl::Start() {
+  if (started) return "already started";
+  if (auto e = o.Validate(); !e.empty()) return e;
+  map = modbus_mapping_new(0, 0, reg::kMapSize, 0);
+  if (!map) return "modbus_mapping_new failed";
+  {
+    std::lock_guard<std::mutex> l(mu);
+    const FaultOptions& f = o.faults;
+    const std::pair<int, uint16_t> init[] = {
+        {reg::kResponseDelayMs, f.response_delay_ms}, {reg::kDropRequests, f.drop_requests},
+        {reg::kExceptionReplies, f.exception_replies}, {reg::kCorruptCrc, f.corrupt_crc},
+        {reg::kStallAxis, f.stall_axis},              {reg::kStallMdeg, f.stall_mdeg},
+        {reg::kEstop, f.estop ? uint16_t{1} : uint16_t{0}},
+        {reg::kDriveFault, f.drive_fault ? uint16_t{1} : uint16_t{0}},
+        {reg::kVibrationUg, f.vibration_ug},          {reg::kExtraDriftUgS, f.extra_drift_ug_s},
+        {reg::kGarbageBytesS, f.garbage_bytes_s},     {reg::kDropFrames, f.drop_frames},
+        {reg::kFreezeMs, f.freeze_ms},                {reg::kCreepMdegS, f.creep_mdeg_s}};
+    for (const auto& [a, v] : init)
+      if (v) ApplyKnobLocked(a, v);
+    if (f.disconnect_ms) ApplyKnobLocked(reg::kDisconnectMs, f.disconnect_ms);
+    refuse_pending = false;
+  }
+  ep.transport = o.modbus.transport;
+  if (auto e = block_pty.Open(115200); !e.empty()) return "block pty: " + e;
+  ep.block_path = block_pty.slave_path();
+  if (o.modbus.transport == Transport::kTcp) {
+    if (auto e = OpenTcp(o.modbus.port); !e.empty()) return e;
+    if (o.faults.disconnect_ms) {  // refuse from the start
+      const int port = ep.tcp_port;
+      CloseTcp();
+      ep.tcp_port = port;
+    }
+  } else {
+    if (auto e = rtu_server_pty.Open(o.modbus.baud); !e.empty()) return "rtu pty: " + e;
+    if (auto e = rtu_client_pty.Open(o.modbus.baud); !e.empty()) return "rtu pty: " + e;
+    ep.rtu_path = rtu_client_pty.slave_path();
+    ctx = modbus_new_rtu(rtu_server_pty.slave_path().c_str(), o.modbus.baud, 'N', 8, 1);
+    if (!ctx) return std::string("modbus_new_rtu failed: ") + modbus_strerror(errno);
+    modbus_set_slave(ctx, o.modbus.unit_id);
+    if (modbus_connect(ctx) != 0)
+      return "cannot open " + rtu_server_pty.slave_path() + ": " + modbus_strerror(errno);
+    modbus_set_indication_timeout(ctx, 0, 100000);
+    // 3.5 characters of 11 bits, at least 1 ms (a pty has no real timing).
+    const double gap = std::max(0.001, 3.5 * 11.0 / o.modbus.baud);
+    relay = std::make_unique<PtyRelay>(rtu_server_pty, rtu_client_pty, gap, [this] { return ConsumeCorrupt(); });
+    relay->Start();
+  }
+  stop = false;
+  started = true;
+  physics_thread = std::thread([this] { PhysicsLoop(); });
+  server_thread = std::thread([this] { o.modbus.transport == Transport::kTcp ? TcpLoop() : RtuLoop(); });
+  return "";
+}
+
+void Simulator::Impl::Stop() {
+  {
+    std::lock_guard<std::mutex> l(stop_mu);
+    stop = true;
+  }
+  stop_cv.notify_all();
+  if (physics_thread.joinable()) physics_thread.join();
+  if (server_thread.joinable()) server_thread.join();
+  if (relay) relay->Stop();
+  relay.reset();
+  if (o.modbus.transport == Transport::kTcp) {
+    CloseTcp();
+  } else if (ctx) {
+    modbus_close(ctx);
+    modbus_free(ctx);
+    ctx = nullptr;
+  }
+  if (map) modbus_mapping_free(map);
+  map = nullptr;
+  block_pty.Close();
+  rtu_server_pty.Close();
+  rtu_client_pty.Close();
+  started = false;
+}
+
+Simulator::Simulator(SimOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+Simulator::~Simulator() { impl_->Stop(); }
+std::string Simulator::Start() { return impl_->Start(); }
+void Simulator::Stop() { impl_->Stop(); }
+const Endpoints& Simulator::endpoints() const { return impl_->ep; }
+const SimOptions& Simulator::options() const { return impl_->o; }
+const Truth& Simulator::truth() const { return impl_->truth; }
+
+SimSnapshot Simulator::Snapshot() const {
+  std::lock_guard<std::mutex> l(impl_->mu);
+  SimSnapshot s;
+  s.sim_time_s = impl_->t;
+  s.alpha_encoder_deg = impl_->stand.EncoderTrueDeg(0);
+  s.beta_encoder_deg = impl_->stand.EncoderTrueDeg(1);
+  s.alpha_velocity_deg_s = impl_->stand.axis(0).velocity();
+  s.beta_velocity_deg_s = impl_->stand.axis(1).velocity();
+  s.status = impl_->stand.StatusWord();
+  s.fault_code = impl_->stand.FaultCode();
+  s.block_counter = impl_->stream.counter();
+  s.block = impl_->stream.stats();
+  s.server = impl_->stats;
+  return s;
+}
+
+}  // namespace standcal::sim

@@ -1,0 +1,227 @@
+#pragma once
+// Test helpers for test_sim (header-only, tests only): a libmodbus client, a
+// pty reader feeding the drivers' FrameParser, polling with deadlines, and a
+// child standsim process. Nothing here fakes a protocol: every byte goes
+// through a real socket or pty.
+#include <fcntl.h>
+#include <modbus/modbus.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "standcal/drivers/block_frame.hpp"
+
+namespace simtest {
+
+using Clock = std::chrono::steady_clock;
+
+// Polls `pred` until it is true or `timeout` passes; returns the last value.
+inline bool WaitUntil(const std::function<bool()>& pred, std::chrono::milliseconds timeout,
+                      std::chrono::milliseconds interval = std::chrono::milliseconds(2)) {
+  const auto deadline = Clock::now() + timeout;
+  while (true) {
+    if (pred()) return true;
+    if (Clock::now() > deadline) return false;
+    std::this_thread::sleep_for(interval);  // polling interval, not synchronisation
+  }
+}
+
+class ModbusClient {
+ public:
+  static ModbusClient Tcp(int port, int unit = 1) {
+    ModbusClient c(modbus_new_tcp("127.0.0.1", port));
+    modbus_set_slave(c.ctx_, unit);
+    return c;
+  }
+  static ModbusClient Rtu(const std::string& path, int unit = 1) {
+    ModbusClient c(modbus_new_rtu(path.c_str(), 115200, 'N', 8, 1));
+    modbus_set_slave(c.ctx_, unit);
+    return c;
+  }
+  ModbusClient(ModbusClient&& o) noexcept : ctx_(o.ctx_), connected_(o.connected_) { o.ctx_ = nullptr; }
+  ~ModbusClient() {
+    if (ctx_) {
+      if (connected_) modbus_close(ctx_);
+      modbus_free(ctx_);
+    }
+  }
+  bool Connect() {
+    if (connected_) modbus_close(ctx_);
+    connected_ = modbus_connect(ctx_) == 0;
+    return connected_;
+  }
+  void Close() {
+    if (connected_) modbus_close(ctx_);
+    connected_ = false;
+  }
+  void SetTimeout(double s) {
+    modbus_set_response_timeout(ctx_, static_cast<uint32_t>(s), static_cast<uint32_t>((s - static_cast<uint32_t>(s)) * 1e6));
+  }
+  // Returns false on error (errno set by libmodbus).
+  bool Read(int addr, int count, std::vector<uint16_t>& out) {
+    out.assign(count, 0);
+    return modbus_read_registers(ctx_, addr, count, out.data()) == count;
+  }
+  uint16_t Read1(int addr) {
+    std::vector<uint16_t> v;
+    if (!Read(addr, 1, v)) throw std::runtime_error(std::string("read failed: ") + modbus_strerror(errno));
+    return v[0];
+  }
+  int32_t ReadInt32(int addr) {
+    std::vector<uint16_t> v;
+    if (!Read(addr, 2, v)) throw std::runtime_error(std::string("read failed: ") + modbus_strerror(errno));
+    return static_cast<int32_t>(static_cast<uint32_t>(v[0]) << 16 | v[1]);
+  }
+  uint32_t SimTimeMs() { return static_cast<uint32_t>(ReadInt32(120)); }
+  bool Write1(int addr, uint16_t v) { return modbus_write_register(ctx_, addr, v) == 1; }
+  bool Write(int addr, const std::vector<uint16_t>& v) {
+    return modbus_write_registers(ctx_, addr, static_cast<int>(v.size()), v.data()) == static_cast<int>(v.size());
+  }
+  bool WriteTargets(int32_t a, int32_t b) {
+    const auto ua = static_cast<uint32_t>(a), ub = static_cast<uint32_t>(b);
+    return Write(2, {static_cast<uint16_t>(ua >> 16), static_cast<uint16_t>(ua), static_cast<uint16_t>(ub >> 16),
+                     static_cast<uint16_t>(ub)});
+  }
+  modbus_t* ctx() { return ctx_; }
+
+ private:
+  explicit ModbusClient(modbus_t* c) : ctx_(c) {
+    if (!ctx_) throw std::runtime_error("modbus_new failed");
+    modbus_set_response_timeout(ctx_, 2, 0);
+  }
+  modbus_t* ctx_;
+  bool connected_ = false;
+};
+
+// Reads the block's pty without blocking and feeds the drivers' FrameParser.
+class BlockReader {
+ public:
+  explicit BlockReader(const std::string& path) {
+    fd_ = open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+    if (fd_ < 0) throw std::runtime_error("cannot open " + path);
+    termios t{};
+    tcgetattr(fd_, &t);
+    cfmakeraw(&t);
+    tcsetattr(fd_, TCSANOW, &t);
+    tcflush(fd_, TCIFLUSH);
+  }
+  ~BlockReader() {
+    if (fd_ >= 0) close(fd_);
+  }
+  // Reads what arrived (waiting at most `wait` for the first byte).
+  size_t Pump(std::chrono::milliseconds wait = std::chrono::milliseconds(5)) {
+    pollfd p{fd_, POLLIN, 0};
+    if (poll(&p, 1, static_cast<int>(wait.count())) <= 0) return 0;
+    uint8_t buf[8192];
+    size_t total = 0;
+    while (true) {
+      const ssize_t n = read(fd_, buf, sizeof buf);
+      if (n <= 0) break;
+      total += static_cast<size_t>(n);
+      std::vector<standcal::drivers::RawFrame> got;
+      parser_.Feed(buf, static_cast<size_t>(n), got);
+      frames_.insert(frames_.end(), got.begin(), got.end());
+    }
+    return total;
+  }
+  std::vector<standcal::drivers::RawFrame>& frames() { return frames_; }
+  const standcal::drivers::ParserStats& stats() const { return parser_.stats(); }
+
+ private:
+  int fd_ = -1;
+  standcal::drivers::FrameParser parser_;
+  std::vector<standcal::drivers::RawFrame> frames_;
+};
+
+// Runs a shell command; returns its stdout (and the exit status in *status).
+inline std::string Run(const std::string& cmd, int* status = nullptr) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int st = pclose(p);
+  if (status) *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return out;
+}
+
+// A child standsim; reads its endpoint lines (with a deadline) and stops it
+// with SIGTERM on destruction.
+class StandsimProcess {
+ public:
+  explicit StandsimProcess(std::vector<std::string> args) {
+    int pipefd[2];
+    if (pipe(pipefd) != 0) throw std::runtime_error("pipe failed");
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(pipefd[1], 1);
+      close(pipefd[0]);
+      close(pipefd[1]);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    close(pipefd[1]);
+    fd_ = pipefd[0];
+    std::string buf;
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    while (lines_.size() < 2 && Clock::now() < deadline) {
+      pollfd p{fd_, POLLIN, 0};
+      if (poll(&p, 1, 100) <= 0) continue;
+      char c[256];
+      const ssize_t n = read(fd_, c, sizeof c);
+      if (n <= 0) break;
+      buf.append(c, static_cast<size_t>(n));
+      size_t pos;
+      while ((pos = buf.find('\n')) != std::string::npos) {
+        lines_.push_back(buf.substr(0, pos));
+        buf.erase(0, pos + 1);
+      }
+    }
+  }
+  ~StandsimProcess() { Terminate(); }
+  // SIGTERM and wait; returns the exit status (or -1).
+  int Terminate() {
+    if (pid_ <= 0) return exit_status_;
+    kill(pid_, SIGTERM);
+    int st = 0;
+    waitpid(pid_, &st, 0);
+    pid_ = -1;
+    if (fd_ >= 0) close(fd_);
+    fd_ = -1;
+    exit_status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return exit_status_;
+  }
+  const std::vector<std::string>& lines() const { return lines_; }
+  int TcpPort() const {
+    for (const auto& l : lines_)
+      if (l.rfind("modbus-tcp 127.0.0.1:", 0) == 0) return std::stoi(l.substr(21));
+    return -1;
+  }
+  std::string BlockPath() const {
+    for (const auto& l : lines_)
+      if (l.rfind("block-serial ", 0) == 0) return l.substr(13);
+    return "";
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  int exit_status_ = -1;
+  std::vector<std::string> lines_;
+};
+
+}  // namespace simtest
