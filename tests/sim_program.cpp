@@ -31,3 +31,45 @@ TEST_CASE("standsim: --truth-out, bad config, endpoint lines", "[sim][standsim]"
   CHECK(err.find(bad) != std::string::npos);
   std::remove(bad);
 }
+
+TEST_CASE("standsim --die-with-parent ends with its parent; SIGINT exits cleanly", "[sim][standsim]") {
+  // A parent shell that starts standsim and exits after a moment.
+  int out[2];
+  REQUIRE(pipe(out) == 0);
+  const pid_t sh = fork();
+  if (sh == 0) {
+    dup2(out[1], 1);
+    close(out[0]);
+    close(out[1]);
+    const std::string script = std::string(STANDSIM_PATH) + " --die-with-parent & echo PID $!; sleep 0.5";
+    execl("/bin/sh", "sh", "-c", script.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(out[1]);
+  // The pipe reaches EOF only when both the shell and standsim have exited.
+  std::string text;
+  bool eof = false;
+  const auto deadline = simtest::Clock::now() + std::chrono::seconds(10);
+  while (!eof && simtest::Clock::now() < deadline) {
+    pollfd p{out[0], POLLIN, 0};
+    if (poll(&p, 1, 100) <= 0) continue;
+    char buf[256];
+    const ssize_t n = read(out[0], buf, sizeof buf);
+    if (n <= 0) eof = true;
+    else text.append(buf, static_cast<size_t>(n));
+  }
+  close(out[0]);
+  waitpid(sh, nullptr, 0);
+  INFO(text);
+  CHECK(text.find("modbus-tcp 127.0.0.1:") != std::string::npos);
+  CHECK(eof);
+  if (!eof) {  // clean up the survivor
+    const auto pos = text.find("PID ");
+    if (pos != std::string::npos) kill(std::stoi(text.substr(pos + 4)), SIGKILL);
+  }
+
+  // SIGINT: exit status 0.
+  simtest::StandsimProcess p({STANDSIM_PATH});
+  REQUIRE(p.lines().size() == 2);
+  CHECK(p.Terminate(SIGINT) == 0);
+}

@@ -305,17 +305,7 @@ Error ModbusTurntable::Fail(const std::string& what, int err) {
 
 Status ModbusTurntable::Read(uint16_t address, uint16_t count, uint16_t* out, Clock::time_point* when) {
   if (auto s = EnsureConnected(); !s.ok()) return s;
-  if (dirty_) {
-    // RTU after an error: discard stale bytes until the line has been quiet a moment.
-    const int fd = modbus_get_socket(ctx_);
-    const auto limit = Clock::now() + std::chrono::duration<double>(options_.response_timeout_s);
-    do {
-      modbus_flush(ctx_);
-      pollfd p{fd, POLLIN, 0};
-      if (::poll(&p, 1, 50) <= 0) break;
-    } while (Clock::now() < limit);
-    dirty_ = false;
-  }
+  DrainIfDirty();
   const auto start = Clock::now();
   const int rc = modbus_read_registers(ctx_, address, count, out);
   if (rc == -1)
@@ -332,23 +322,28 @@ Status ModbusTurntable::Read(uint16_t address, uint16_t count, uint16_t* out, Cl
   return OkStatus();
 }
 
-Status ModbusTurntable::Write(uint16_t address, const uint16_t* values, uint16_t count) {
+void ModbusTurntable::DrainIfDirty() {
+  if (!dirty_ || !ctx_) return;
+  // RTU after an error: discard stale bytes until the line has been quiet a moment.
+  const int fd = modbus_get_socket(ctx_);
+  const auto limit = Clock::now() + std::chrono::duration<double>(options_.response_timeout_s);
+  do {
+    modbus_flush(ctx_);
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 50) <= 0) break;
+  } while (Clock::now() < limit);
+  dirty_ = false;
+}
+
+Status ModbusTurntable::Write(uint16_t address, const uint16_t* values, uint16_t count, bool multiple) {
   if (auto s = EnsureConnected(); !s.ok()) return s;
-  if (dirty_) {
-    const int fd = modbus_get_socket(ctx_);
-    const auto limit = Clock::now() + std::chrono::duration<double>(options_.response_timeout_s);
-    do {
-      modbus_flush(ctx_);
-      pollfd p{fd, POLLIN, 0};
-      if (::poll(&p, 1, 50) <= 0) break;
-    } while (Clock::now() < limit);
-    dirty_ = false;
-  }
+  DrainIfDirty();
   const auto start = Clock::now();
-  const int rc = count == 1 ? modbus_write_register(ctx_, address, values[0])
-                            : modbus_write_registers(ctx_, address, count, values);
+  const bool single = count == 1 && !multiple;
+  const int rc = single ? modbus_write_register(ctx_, address, values[0])  // 0x06
+                        : modbus_write_registers(ctx_, address, count, values);  // 0x10
   if (rc == -1) {
-    return Fail((count == 1 ? "write register " : "write " + std::to_string(count) + " registers at ") +
+    return Fail((single ? "write register " : "write " + std::to_string(count) + " registers at ") +
                     std::to_string(address),
                 errno);
   }
@@ -369,16 +364,7 @@ Status ModbusTurntable::WriteRegisters(uint16_t address, const std::vector<uint1
   if (values.empty() || values.size() > MODBUS_MAX_WRITE_REGISTERS)
     return MakeError(Error::Code::kInvalidArgument, "write count must be 1..123");
   std::lock_guard lock(io_mutex_);
-  if (values.size() == 1) {
-    // Always 0x10 here, as asked; WriteRegister uses 0x06.
-    const auto start = Clock::now();
-    if (auto s = EnsureConnected(); !s.ok()) return s;
-    if (modbus_write_registers(ctx_, address, 1, values.data()) == -1)
-      return Fail("write 1 register at " + std::to_string(address), errno);
-    RecordOk(true, start);
-    return OkStatus();
-  }
-  return Write(address, values.data(), static_cast<uint16_t>(values.size()));
+  return Write(address, values.data(), static_cast<uint16_t>(values.size()), /*multiple=*/true);
 }
 
 Status ModbusTurntable::WriteRegister(uint16_t address, uint16_t value) {

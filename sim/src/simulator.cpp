@@ -17,6 +17,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstring>
+#include <deque>
 #include <mutex>
 #include <thread>
 
@@ -100,7 +101,7 @@ struct Simulator::Impl {
   void StepLocked(double dt, std::vector<uint8_t>& out);
 
   // modbus
-  std::string OpenTcp(int port);
+  std::string OpenTcp(int port, int* bound_port);
   void CloseTcp();
   void TcpLoop();
   void RtuLoop();
@@ -110,6 +111,8 @@ struct Simulator::Impl {
   std::string ApplyWriteLocked(int addr, uint16_t v);
   void ApplyKnobLocked(int addr, uint16_t v);
   bool ConsumeCorrupt();
+  // RTU: one entry per reply handed to the relay, in order: corrupt its CRC?
+  std::deque<bool> corrupt_queue;
 };
 
 bool Simulator::Impl::SleepFor(std::chrono::milliseconds d) {
@@ -251,15 +254,16 @@ std::string Simulator::Impl::ApplyWriteLocked(int addr, uint16_t v) {
 
 bool Simulator::Impl::ConsumeCorrupt() {
   std::lock_guard<std::mutex> l(mu);
-  if (knobs[reg::kCorruptCrc] == 0) return false;
-  --knobs[reg::kCorruptCrc];
-  ++stats.crc_corrupted;
-  return true;
+  if (corrupt_queue.empty()) return false;
+  const bool c = corrupt_queue.front();
+  corrupt_queue.pop_front();
+  if (c) ++stats.crc_corrupted;
+  return c;
 }
 
 void Simulator::Impl::Serve(modbus_t* c, const uint8_t* q, int len, bool tcp) {
   const int hl = modbus_get_header_length(c);
-  bool inject_exception = false;
+  bool inject_exception = false, corrupt = false;
   uint16_t delay_ms;
   {
     std::lock_guard<std::mutex> l(mu);
@@ -273,14 +277,24 @@ void Simulator::Impl::Serve(modbus_t* c, const uint8_t* q, int len, bool tcp) {
       --knobs[reg::kExceptionReplies];
       inject_exception = true;
     }
+    if (!tcp && knobs[reg::kCorruptCrc] > 0) {  // decided before this request's own writes
+      --knobs[reg::kCorruptCrc];
+      corrupt = true;
+    }
     delay_ms = knobs[reg::kResponseDelayMs];
   }
   if (delay_ms > 0 && !SleepFor(std::chrono::milliseconds(delay_ms))) return;
 
   std::lock_guard<std::mutex> l(mu);
   auto exception = [&](int code) {
+    if (!tcp && q[0] != 0) corrupt_queue.push_back(corrupt);  // no reply to a broadcast
     modbus_reply_exception(c, q, static_cast<unsigned>(code));
     ++stats.exceptions;
+  };
+  auto reply = [&] {
+    FillMappingLocked();
+    if (!tcp && q[0] != 0) corrupt_queue.push_back(corrupt);
+    if (modbus_reply(c, q, len, map) > 0) ++stats.replies;
   };
   if (tcp) {
     const int unit = q[6];
@@ -298,9 +312,7 @@ void Simulator::Impl::Serve(modbus_t* c, const uint8_t* q, int len, bool tcp) {
       if (count < 1 || count > MODBUS_MAX_READ_REGISTERS) return exception(MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE);
       for (int a = addr; a < addr + count; ++a)
         if (!reg::Readable(a)) return exception(MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
-      FillMappingLocked();
-      if (modbus_reply(c, q, len, map) > 0) ++stats.replies;
-      return;
+      return reply();
     }
     case MODBUS_FC_WRITE_SINGLE_REGISTER:
       writes.emplace_back(addr, Get16(q + hl + 3));
@@ -324,13 +336,12 @@ void Simulator::Impl::Serve(modbus_t* c, const uint8_t* q, int len, bool tcp) {
   for (const auto& w : writes)
     if (w.first == reg::kCommand) rejected = ApplyWriteLocked(w.first, w.second);
   if (!rejected.empty()) return exception(MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE);
-  FillMappingLocked();
-  if (modbus_reply(c, q, len, map) > 0) ++stats.replies;
+  reply();
 }
 
 // ---------------------------------------------------------------- TCP
 
-std::string Simulator::Impl::OpenTcp(int port) {
+std::string Simulator::Impl::OpenTcp(int port, int* bound_port) {
   ctx = modbus_new_tcp("127.0.0.1", port);
   if (!ctx) return std::string("modbus_new_tcp failed: ") + modbus_strerror(errno);
   listen_fd = modbus_tcp_listen(ctx, 16);
@@ -345,7 +356,7 @@ std::string Simulator::Impl::OpenTcp(int port) {
   socklen_t al = sizeof a;
   if (getsockname(listen_fd, reinterpret_cast<sockaddr*>(&a), &al) != 0)
     return std::string("getsockname failed: ") + std::strerror(errno);
-  ep.tcp_port = ntohs(a.sin_port);
+  *bound_port = ntohs(a.sin_port);
   return "";
 }
 
@@ -372,16 +383,13 @@ void Simulator::Impl::TcpLoop() {
       refuse_pending = false;
     }
     if (refuse) {
-      if (listen_fd >= 0 || !clients.empty()) {
-        const int port = ep.tcp_port;
-        CloseTcp();
-        ep.tcp_port = port;
-      }
+      if (listen_fd >= 0 || !clients.empty()) CloseTcp();
       while (!stop && Clock::now() < until) SleepFor(std::chrono::milliseconds(5));
       continue;
     }
     if (listen_fd < 0) {
-      const std::string err = OpenTcp(ep.tcp_port);
+      int bound = 0;
+      const std::string err = OpenTcp(ep.tcp_port, &bound);
       if (!err.empty()) {
         spdlog::warn("standsim: re-listen failed ({}), retrying", err);
         SleepFor(std::chrono::milliseconds(20));
@@ -464,12 +472,8 @@ std::string Simulator::Impl::Start() {
   if (auto e = block_pty.Open(115200); !e.empty()) return "block pty: " + e;
   ep.block_path = block_pty.slave_path();
   if (o.modbus.transport == Transport::kTcp) {
-    if (auto e = OpenTcp(o.modbus.port); !e.empty()) return e;
-    if (o.faults.disconnect_ms) {  // refuse from the start
-      const int port = ep.tcp_port;
-      CloseTcp();
-      ep.tcp_port = port;
-    }
+    if (auto e = OpenTcp(o.modbus.port, &ep.tcp_port); !e.empty()) return e;
+    if (o.faults.disconnect_ms) CloseTcp();  // refuse from the start (the port stays reserved in ep)
   } else {
     if (auto e = rtu_server_pty.Open(o.modbus.baud); !e.empty()) return "rtu pty: " + e;
     if (auto e = rtu_client_pty.Open(o.modbus.baud); !e.empty()) return "rtu pty: " + e;

@@ -193,10 +193,10 @@ class StandsimProcess {
     }
   }
   ~StandsimProcess() { Terminate(); }
-  // SIGTERM and wait; returns the exit status (or -1).
-  int Terminate() {
+  // Sends `sig` (SIGTERM) and waits; returns the exit status (or -1).
+  int Terminate(int sig = SIGTERM) {
     if (pid_ <= 0) return exit_status_;
-    kill(pid_, SIGTERM);
+    kill(pid_, sig);
     int st = 0;
     waitpid(pid_, &st, 0);
     pid_ = -1;

@@ -91,12 +91,14 @@ class ModbusTurntable final : public Turntable {
   void Disconnect();
   bool IsConnected() const;
 
-  // Cancellation hook, polled during MoveTo/Home and reconnect back-off; when it
-  // returns true the axes are stopped and the call ends with kCancelled.
+  // Cancellation hook, polled during MoveTo/Home/Enable/ResetFault waits and the
+  // reconnect back-off; when it returns true the axes are stopped and the call
+  // ends with kCancelled. It must be cheap and must not call this object.
   void SetAbortCheck(std::function<bool()> should_abort);
 
   // Raw holding-register access (diagnostics, simulator knobs). Same error
-  // handling, statistics and reconnects as the other operations.
+  // handling, statistics and reconnects as the other operations. WriteRegisters
+  // always uses 0x10 (also for one register), WriteRegister 0x06.
   Result<std::vector<uint16_t>> ReadRegisters(uint16_t address, uint16_t count);
   Status WriteRegisters(uint16_t address, const std::vector<uint16_t>& values);
   Status WriteRegister(uint16_t address, uint16_t value);
@@ -115,7 +117,9 @@ class ModbusTurntable final : public Turntable {
   void RecordOk(bool write, std::chrono::steady_clock::time_point start);
   void RecordError(const Error& e);
   Status Read(uint16_t address, uint16_t count, uint16_t* out, std::chrono::steady_clock::time_point* when);
-  Status Write(uint16_t address, const uint16_t* values, uint16_t count);
+  // One register: 0x06 unless `multiple`; more: 0x10.
+  Status Write(uint16_t address, const uint16_t* values, uint16_t count, bool multiple = false);
+  void DrainIfDirty();
   Status Command(uint16_t code, const char* name);
   Result<Poll> PollState();
   Result<TurntableStatus> WaitStatus(const char* what, const std::function<bool(const TurntableStatus&)>& done,
