@@ -32,7 +32,7 @@ TEST_CASE("standsim: --truth-out, bad config, endpoint lines", "[sim][standsim]"
   std::remove(bad);
 }
 
-TEST_CASE("standsim --die-with-parent ends with its parent; SIGINT exits cleanly", "[sim][standsim]") {
+TEST_CASE("standsim --die-with-parent ends with its parent, SIGINT exits cleanly", "[sim][standsim]") {
   // A parent shell that starts standsim and exits after a moment.
   int out[2];
   REQUIRE(pipe(out) == 0);
