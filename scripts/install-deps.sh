@@ -6,7 +6,8 @@ PKGS=(build-essential cmake pkg-config git
       libeigen3-dev coinor-libclp-dev coinor-libipopt-dev
       libmodbus-dev libserialport-dev libspdlog-dev libyaml-cpp-dev
       catch2 libsqlite3-dev sqlite3 libsystemd-dev
-      socat mbpoll)
+      socat mbpoll
+      clang libclang-rt-14-dev)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -86,13 +86,18 @@ Section Section::Child(const std::string& key) const {
 void Section::RejectUnknownKeys(std::initializer_list<const char*> allowed) const {
   if (!IsDefined() || !node_.IsMap()) return;
   std::set<std::string> ok(allowed.begin(), allowed.end());
+  auto list = [&] {
+    std::string l;
+    for (const auto& a : allowed) l += (l.empty() ? "" : ", ") + std::string(a);
+    return l;
+  };
   for (const auto& kv : node_) {
+    // A list or mapping used as a key (`[a, b]: 1`, `? {x: 1}`) has no name:
+    // as<std::string>() would throw a yaml-cpp exception, not a ConfigError.
+    if (kv.first.IsSequence() || kv.first.IsMap())
+      Fail("", "a key here is " + Describe(kv.first) + "; keys must be plain names, allowed here: " + list());
     const std::string k = kv.first.as<std::string>();
-    if (!ok.count(k)) {
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      Fail(k, "unknown key; allowed here: " + list);
-    }
+    if (!ok.count(k)) Fail(k, "unknown key; allowed here: " + list());
   }
 }
 

@@ -14,6 +14,14 @@ void Usage(FILE* to) {
                "usage: standcal COMMAND [options]\n\n"
                "  plan --config FILE --out DIR [--solver clp|ipopt]\n"
                "        compute the optimal calibration plan: DIR/plan.yaml, DIR/admissible.svg\n"
+               "  run --config FILE --data-dir DIR\n"
+               "        a calibration run in the foreground (continues an unfinished run in DIR)\n"
+               "  daemon --config FILE [--data-dir DIR]\n"
+               "        the same as the systemd service (sd_notify, watchdog, journal logging)\n"
+               "  status [--json] | pause | resume | abort [--reason TEXT]\n"
+               "        talk to a running run (--socket PATH, --data-dir DIR or --config FILE)\n"
+               "  report [RUN-DIR | RUN-ID --data-dir DIR]\n"
+               "        (re)write a run's report from its store\n"
                "  --version   print the version\n",
                standcal::kVersion);
 }
@@ -27,6 +35,11 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
   const std::vector<std::string> args(argv + 2, argv + argc);
   if (command == "plan") return standcal::daemon::PlanCommand(args);
+  if (command == "run") return standcal::daemon::RunCommand(args);
+  if (command == "daemon") return standcal::daemon::DaemonCommand(args);
+  if (command == "status" || command == "pause" || command == "resume" || command == "abort")
+    return standcal::daemon::ControlSocketCommand(command, args);
+  if (command == "report") return standcal::daemon::ReportCommand(args);
   if (command == "--version" || command == "version") {
     std::printf("standcal %s\n", standcal::kVersion);
     return 0;

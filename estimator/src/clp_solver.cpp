@@ -84,6 +84,7 @@ class ClpSolver : public GuaranteedSolver {
       internal::FinishSolution(set, w, options_, s);
       Vector18 lambda;
       for (int i = 0; i < kNumParameters; ++i) lambda(i) = model.dualRowSolution()[i];
+      s.dual = lambda;
       if (internal::CertifyOptimality(set, lambda, options_, s)) {
         s.status = SolveStatus::kOptimal;
         s.message = "Clp dual simplex: optimal after " + std::to_string(s.iterations) +

@@ -1,5 +1,6 @@
 #include "standcal/estimator/guaranteed_solver.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -7,7 +8,13 @@
 
 namespace standcal::estimator {
 
-const char* ToString(SolverKind k) { return k == SolverKind::kClp ? "clp" : "ipopt"; }
+const char* ToString(SolverKind k) {
+  switch (k) {
+    case SolverKind::kClp: return "clp";
+    case SolverKind::kIpopt: return "ipopt";
+    default: return "fast";
+  }
+}
 
 const char* ToString(SolveStatus s) {
   switch (s) {
@@ -23,6 +30,7 @@ std::string SolverOptions::Validate() const {
   if (!(ipopt_tolerance > 0) || ipopt_tolerance > 1e-4) return "solver.ipopt_tolerance must be in (0, 1e-4]";
   if (ipopt_max_iterations < 1) return "solver.ipopt_max_iterations must be >= 1";
   if (!(optimality_tolerance > 0) || optimality_tolerance > 1e-3) return "solver.optimality_tolerance must be in (0, 1e-3]";
+  if (!(fast_pricing_tolerance > 0) || fast_pricing_tolerance > 1e-6) return "solver.fast_pricing_tolerance must be in (0, 1e-6]";
   return "";
 }
 
@@ -44,7 +52,22 @@ Vector18 UnbiasednessResidual(const Eigen::Matrix3d& Q, const std::vector<Weight
 
 std::unique_ptr<GuaranteedSolver> MakeSolver(const SolverOptions& options) {
   if (options.kind == SolverKind::kIpopt) return MakeIpoptSolver(options);
+  if (options.kind == SolverKind::kFast) return MakeFastSolver(options);
   return MakeClpSolver(options);
+}
+
+std::vector<TargetSolution> GuaranteedSolver::SolveGrid(const Grid& grid, const Eigen::Matrix3d& Q,
+                                                        const SignBounds& bounds,
+                                                        const std::vector<Target>& targets,
+                                                        GridSolveInfo& info) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const AdmissibleSet set = BuildAdmissibleSet(grid, Q, bounds);
+  info.admissible_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  info.candidates = long(set.candidates.size());
+  info.per_group = set.per_group;
+  for (int p = 0; p < 3; ++p)
+    if (set.per_group[p] == 0) return {};
+  return SolveAll(set, targets);
 }
 
 namespace internal {

@@ -73,10 +73,11 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root) {
 
   const config::Section solver = root.Child("solver");
   solver.RejectUnknownKeys({"kind", "support_threshold", "polish", "clp_warm_start",
-                            "ipopt_tolerance", "ipopt_max_iterations"});
-  o.solver.kind = solver.Choice("kind", {"clp", "ipopt"}, std::string("clp")) == "ipopt"
-                      ? SolverKind::kIpopt
-                      : SolverKind::kClp;
+                            "ipopt_tolerance", "ipopt_max_iterations", "fast_pricing_tolerance"});
+  const std::string kind = solver.Choice("kind", {"fast", "clp", "ipopt"}, std::string("fast"));
+  o.solver.kind = kind == "ipopt" ? SolverKind::kIpopt : kind == "clp" ? SolverKind::kClp : SolverKind::kFast;
+  o.solver.fast_pricing_tolerance =
+      solver.Number("fast_pricing_tolerance", o.solver.fast_pricing_tolerance, 1e-15, 1e-6);
   o.solver.support_threshold = solver.Number("support_threshold", o.solver.support_threshold, 1e-15, 1e-3);
   o.solver.polish = solver.Boolean("polish", o.solver.polish);
   o.solver.clp_warm_start = solver.Boolean("clp_warm_start", o.solver.clp_warm_start);
@@ -119,12 +120,51 @@ std::vector<PlanPosition> UnionOfPositions(const std::vector<TargetSolution>& ta
   return out;
 }
 
+namespace {
+// Counts, union of positions and the verdict, once the targets are solved.
+void FinishPlan(Plan& plan) {
+  PlanSummary& s = plan.summary;
+  std::string failed;
+  for (const auto& t : plan.targets) {
+    if (t.status == SolveStatus::kOptimal) ++s.targets_solved;
+    else failed += (failed.empty() ? "" : ", ") + t.target.name + " (" + t.message + ")";
+  }
+  plan.positions = UnionOfPositions(plan.targets);
+  s.positions = int(plan.positions.size());
+  s.ok = failed.empty();
+  if (!failed.empty()) s.message = "not solved: " + failed;
+}
+}  // namespace
+
 Plan ComputePlan(const PlanOptions& options) {
   Plan plan;
   plan.options = options;
   PlanSummary& s = plan.summary;
   if (auto e = options.Validate(); !e.empty()) {
     s.message = e;
+    return plan;
+  }
+  if (options.solver.kind == SolverKind::kFast) {
+    // The fast solver decides admissibility itself while streaming over the
+    // grid; the candidate set is never materialised.
+    const auto t0 = std::chrono::steady_clock::now();
+    GridSolveInfo info;
+    plan.targets = MakeSolver(options.solver)->SolveGrid(options.grid, options.Q, options.bounds,
+                                                         Targets(options.convention), info);
+    s.admissible_seconds = info.admissible_seconds;
+    s.solve_seconds = Seconds(t0) - info.admissible_seconds;
+    s.grid_points = options.grid.NumPoints();
+    s.candidates = info.candidates;
+    s.candidates_per_group = info.per_group;
+    for (int p = 0; p < 3; ++p)
+      if (info.per_group[p] == 0) {
+        s.message = "no grid point is admissible for group " + std::to_string(p + 1) +
+                    " (accelerometer " + std::to_string(p + 1) +
+                    "): widen the grid or lower bounds.v_max / bounds.u_max";
+        plan.targets.clear();
+        return plan;
+      }
+    FinishPlan(plan);
     return plan;
   }
   auto t0 = std::chrono::steady_clock::now();
@@ -143,15 +183,7 @@ Plan ComputePlan(const PlanOptions& options) {
   t0 = std::chrono::steady_clock::now();
   plan.targets = MakeSolver(options.solver)->SolveAll(set, Targets(options.convention));
   s.solve_seconds = Seconds(t0);
-  std::string failed;
-  for (const auto& t : plan.targets) {
-    if (t.status == SolveStatus::kOptimal) ++s.targets_solved;
-    else failed += (failed.empty() ? "" : ", ") + t.target.name + " (" + t.message + ")";
-  }
-  plan.positions = UnionOfPositions(plan.targets);
-  s.positions = int(plan.positions.size());
-  s.ok = failed.empty();
-  if (!failed.empty()) s.message = "not solved: " + failed;
+  FinishPlan(plan);
   return plan;
 }
 

@@ -11,5 +11,10 @@ inline constexpr int kExitFailed = 1;
 inline constexpr int kExitUsage = 2;
 
 int PlanCommand(const std::vector<std::string>& args);
+int RunCommand(const std::vector<std::string>& args);
+int DaemonCommand(const std::vector<std::string>& args);
+// status | pause | resume | abort, over the control socket.
+int ControlSocketCommand(const std::string& command, const std::vector<std::string>& args);
+int ReportCommand(const std::vector<std::string>& args);
 
 }  // namespace standcal::daemon

@@ -15,11 +15,16 @@ namespace standcal::estimator {
 enum class SolverKind {
   kClp,    // COIN-OR Clp dual simplex on the full LP: the reference path
   kIpopt,  // Ipopt interior point on the same LP: the independent cross-check
+  // Column generation on the primal (constraint generation on the 18-variable
+  // dual): a small dense simplex on a shared candidate pool, priced by
+  // streaming passes over the grid; the last pass is the optimality
+  // certificate. Never stores the candidate set (fast_solver.cpp).
+  kFast,
 };
 const char* ToString(SolverKind k);
 
 struct SolverOptions {
-  SolverKind kind = SolverKind::kClp;
+  SolverKind kind = SolverKind::kFast;
   // A weight whose magnitude is below this is not part of the support.
   double support_threshold = 1e-9;
   // Recompute the support's weights from the 18 equations in double precision
@@ -35,6 +40,9 @@ struct SolverOptions {
   int ipopt_max_iterations = 3000;
   // Relative gap between Σ|w| and the dual certificate accepted as optimal.
   double optimality_tolerance = 1e-9;
+  // Fast solver: a candidate improves the restricted LP when |f̄ᵀλ| exceeds
+  // 1 + this; the solve ends when no candidate of the grid does.
+  double fast_pricing_tolerance = 1e-12;
   std::string Validate() const;
 };
 
@@ -65,7 +73,16 @@ struct TargetSolution {
   double seconds = 0;
   int iterations = 0;
   std::vector<WeightedPoint> weights;  // the support, ≤ 18 points for a basic solution
+  // The dual vector λ the lower bound was computed from (zero when none).
+  Vector18 dual = Vector18::Zero();
   std::string BriefReport() const;
+};
+
+// What SolveGrid found about the admissible candidates of a grid.
+struct GridSolveInfo {
+  long candidates = 0;
+  std::array<long, 3> per_group{0, 0, 0};
+  double admissible_seconds = 0;  // time spent deciding admissibility
 };
 
 class GuaranteedSolver {
@@ -75,6 +92,15 @@ class GuaranteedSolver {
   // between targets, e.g. a warm-started basis).
   virtual std::vector<TargetSolution> SolveAll(const AdmissibleSet& set,
                                                const std::vector<Target>& targets) = 0;
+  // Solves every target over the admissible candidates of a grid, i.e. over
+  // BuildAdmissibleSet(grid, Q, bounds). The default builds that set and calls
+  // SolveAll; the fast solver never materialises it (memory independent of the
+  // grid). When some group has no admissible candidate nothing is solved: the
+  // result is empty and `info` tells which group.
+  virtual std::vector<TargetSolution> SolveGrid(const Grid& grid, const Eigen::Matrix3d& Q,
+                                                const SignBounds& bounds,
+                                                const std::vector<Target>& targets,
+                                                GridSolveInfo& info);
 };
 
 std::unique_ptr<GuaranteedSolver> MakeSolver(const SolverOptions& options);

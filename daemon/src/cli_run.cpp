@@ -1,0 +1,222 @@
+// `standcal run | daemon | status | pause | resume | abort | report`.
+#include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "standcal/daemon/cli.hpp"
+#include "standcal/daemon/control_protocol.hpp"
+#include "standcal/daemon/run.hpp"
+
+namespace standcal::daemon {
+
+namespace {
+
+namespace fs = std::filesystem;
+std::atomic<bool> g_stop_requested{false};
+
+void OnSignal(int) { g_stop_requested.store(true); }
+
+struct Args {
+  std::string config, data_dir, socket, reason, run;
+  bool json = false;
+  std::string error;
+};
+
+Args ParseArgs(const std::vector<std::string>& args, bool allow_positional) {
+  Args a;
+  for (size_t i = 0; i < args.size(); ++i) {
+    auto value = [&](std::string& into) {
+      if (i + 1 >= args.size()) a.error = args[i] + " needs a value";
+      else into = args[++i];
+    };
+    if (args[i] == "--config") value(a.config);
+    else if (args[i] == "--data-dir") value(a.data_dir);
+    else if (args[i] == "--socket") value(a.socket);
+    else if (args[i] == "--reason") value(a.reason);
+    else if (args[i] == "--json") a.json = true;
+    else if (allow_positional && a.run.empty() && args[i][0] != '-') a.run = args[i];
+    else a.error = "unknown argument '" + args[i] + "'";
+  }
+  return a;
+}
+
+int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
+  const char* name = daemon_mode ? "daemon" : "run";
+  Args a = ParseArgs(args, false);
+  if (!a.error.empty() || a.config.empty() || (!daemon_mode && a.data_dir.empty())) {
+    std::fprintf(stderr, "standcal %s: %s\nusage: standcal %s --config FILE %s\n", name,
+                 a.error.empty() ? "missing arguments" : a.error.c_str(), name,
+                 daemon_mode ? "[--data-dir DIR]" : "--data-dir DIR");
+    return kExitUsage;
+  }
+  DaemonConfig config;
+  try {
+    config = LoadDaemonConfig(a.config);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "standcal %s: configuration error: %s\n", name, e.what());
+    return kExitUsage;
+  }
+  spdlog::set_default_logger(spdlog::stderr_color_mt("standcal"));
+  spdlog::set_pattern(daemon_mode ? "%l: %v" : "%H:%M:%S %l: %v");  // the journal adds its own time stamps
+  if (!daemon_mode) spdlog::set_level(spdlog::level::warn);
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  RunContext ctx;
+  ctx.data_dir = a.data_dir.empty() ? config.store.data_dir : a.data_dir;
+  ctx.foreground = !daemon_mode;
+  ctx.stop_requested = &g_stop_requested;
+  Notifier notifier = Notifier::FromEnvironment();
+  ctx.notifier = &notifier;
+  std::error_code ec;
+  fs::create_directories(ctx.data_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "standcal %s: cannot create the data directory %s: %s\n", name, ctx.data_dir.c_str(), ec.message().c_str());
+    return kExitFailed;
+  }
+  const RunSummary summary = ExecuteRun(config, ctx);
+  notifier.NotifyStopping(summary.BriefReport());
+  if (daemon_mode) spdlog::info("{}", summary.BriefReport());
+  else std::printf("\n%s\n", summary.BriefReport().c_str());
+  return summary.completed ? kExitOk : kExitFailed;
+}
+
+std::string SocketPath(const Args& a) {
+  if (!a.socket.empty()) return a.socket;
+  if (!a.data_dir.empty()) return (fs::path(a.data_dir) / "control.sock").string();
+  if (!a.config.empty()) {
+    try {
+      return LoadDaemonConfig(a.config).control.socket_path;
+    } catch (const config::ConfigError&) {
+    }
+  }
+  return ControlSocketOptions{}.socket_path;
+}
+
+std::string Number(const FlatJsonObject& o, const char* key, const char* format) {
+  const JsonValue* v = o.Find(key);
+  if (!v || v->type != JsonValue::Type::kNumber) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v->number);
+  return buf;
+}
+std::string Text(const FlatJsonObject& o, const char* key) {
+  const JsonValue* v = o.Find(key);
+  return v && v->type == JsonValue::Type::kString ? v->string : "";
+}
+
+int Control(const std::string& cmd, const std::vector<std::string>& args) {
+  Args a = ParseArgs(args, false);
+  if (!a.error.empty()) {
+    std::fprintf(stderr, "standcal %s: %s\nusage: standcal %s [--socket PATH | --data-dir DIR | --config FILE]%s\n",
+                 cmd.c_str(), a.error.c_str(), cmd.c_str(), cmd == "status" ? " [--json]" : " [--reason TEXT]");
+    return kExitUsage;
+  }
+  FlatJsonWriter request;
+  request.Add("cmd", cmd);
+  if (!a.reason.empty()) request.Add("reason", a.reason);
+  const std::string path = SocketPath(a);
+  auto reply = SendControlRequest(path, request.str());
+  if (!reply.ok()) {
+    std::fprintf(stderr, "standcal %s: no daemon answers on %s: %s\n", cmd.c_str(), path.c_str(), reply.error().message.c_str());
+    return kExitFailed;
+  }
+  auto parsed = ParseFlatJsonObject(reply.value(), 1 << 20);
+  if (a.json || !parsed.ok()) {
+    std::printf("%s\n", reply.value().c_str());
+    return parsed.ok() ? kExitOk : kExitFailed;
+  }
+  const FlatJsonObject& o = parsed.value();
+  const JsonValue* ok = o.Find("ok");
+  if (ok && ok->type == JsonValue::Type::kBool && !ok->boolean) {
+    std::fprintf(stderr, "standcal %s: %s\n", cmd.c_str(), Text(o, "error").c_str());
+    return kExitFailed;
+  }
+  if (cmd != "status") {
+    std::printf("%s: sent (run %s, now %s)\n", cmd.c_str(), Text(o, "run_id").c_str(), Text(o, "phase").c_str());
+    return kExitOk;
+  }
+  const JsonValue* done = o.Find("positions_done");
+  const JsonValue* total = o.Find("positions_total");
+  const double d = done && done->type == JsonValue::Type::kNumber ? done->number : 0;
+  const double t = total && total->type == JsonValue::Type::kNumber ? total->number : 0;
+  std::printf("run %s: %s\n", Text(o, "run_id").c_str(), Text(o, "phase").c_str());
+  std::printf("position %s of %s (attempt %s), alpha %s°, beta %s°\n", Number(o, "position", "%.0f").c_str(),
+              Number(o, "positions_total", "%.0f").c_str(), Number(o, "attempt", "%.0f").c_str(),
+              Number(o, "planned_alpha_deg", "%.3f").c_str(), Number(o, "planned_beta_deg", "%.3f").c_str());
+  if (isatty(STDOUT_FILENO) && t > 0) {
+    const int width = 40, filled = int(width * d / t);
+    std::printf("[%s%s] %.0f/%.0f\n", std::string(size_t(filled), '#').c_str(), std::string(size_t(width - filled), '.').c_str(), d, t);
+  } else {
+    std::printf("done %.0f of %.0f\n", d, t);
+  }
+  std::printf("ETA %s s; checks: alpha spread %s°, accel spread %s / %s / %s\n", Number(o, "eta_s", "%.0f").c_str(),
+              Number(o, "alpha_spread_deg", "%.2e").c_str(), Number(o, "a1_spread", "%.2e").c_str(),
+              Number(o, "a2_spread", "%.2e").c_str(), Number(o, "a3_spread", "%.2e").c_str());
+  if (!Text(o, "last_error").empty()) std::printf("last error: %s\n", Text(o, "last_error").c_str());
+  return kExitOk;
+}
+
+int Report(const std::vector<std::string>& args) {
+  Args a = ParseArgs(args, true);
+  if (!a.error.empty()) {
+    std::fprintf(stderr, "standcal report: %s\nusage: standcal report [RUN-DIR | RUN-ID --data-dir DIR]\n", a.error.c_str());
+    return kExitUsage;
+  }
+  std::string dir = a.run;
+  if (dir.empty() || !fs::exists(dir)) {
+    if (a.data_dir.empty()) {
+      std::fprintf(stderr, "standcal report: give a run directory, or a run id with --data-dir DIR\n");
+      return kExitUsage;
+    }
+    if (dir.empty()) {
+      // The newest run in the data directory.
+      fs::file_time_type newest{};
+      for (const auto& e : fs::directory_iterator(a.data_dir))
+        if (e.is_directory() && fs::exists(e.path() / "run.sqlite") && e.last_write_time() >= newest) {
+          newest = e.last_write_time();
+          dir = e.path().string();
+        }
+    } else {
+      dir = (fs::path(a.data_dir) / dir).string();
+    }
+  }
+  auto store = RunStore::Open(dir, RunStore::Mode::kReadOnly);
+  if (!store.ok()) {
+    std::fprintf(stderr, "standcal report: %s\n", store.error().message.c_str());
+    return kExitFailed;
+  }
+  auto meta = store->Metadata();
+  if (!meta.ok()) {
+    std::fprintf(stderr, "standcal report: %s\n", meta.error().message.c_str());
+    return kExitFailed;
+  }
+  try {
+    const DaemonConfig config = ParseDaemonConfig(meta->config_text, dir + " (configuration stored with the run)");
+    const auto plan = estimator::PlanFromYaml(config::Section::LoadFile((fs::path(dir) / "plan.yaml").string()), config.plan);
+    const ReportOutcome r = BuildReport(config, store.value(), plan);
+    std::printf("%s\nreport: %s/report.yaml, report.html, report.svg, positions.csv\n", r.message.c_str(), r.report_dir.c_str());
+    return r.ok ? kExitOk : kExitFailed;
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "standcal report: %s\n", e.what());
+    return kExitFailed;
+  }
+}
+
+}  // namespace
+
+int RunCommand(const std::vector<std::string>& args) { return RunOrDaemon(args, false); }
+int DaemonCommand(const std::vector<std::string>& args) { return RunOrDaemon(args, true); }
+int ControlSocketCommand(const std::string& cmd, const std::vector<std::string>& args) { return Control(cmd, args); }
+int ReportCommand(const std::vector<std::string>& args) { return Report(args); }
+
+}  // namespace standcal::daemon

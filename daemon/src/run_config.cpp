@@ -1,0 +1,126 @@
+// Parsing the whole configuration file once, at start-up (exceptions allowed
+// here only; the run loop works with the validated structs).
+#include <fstream>
+#include <sstream>
+
+#include "standcal/daemon/config_file.hpp"
+#include "standcal/daemon/run.hpp"
+
+namespace standcal::daemon {
+
+std::string RunOptions::Validate() const {
+  if (!(settle_time_s >= 0)) return "run.settle_time_s must be >= 0";
+  if (!(settle_timeout_s > settle_time_s)) return "run.settle_timeout_s must be greater than run.settle_time_s";
+  if (!(dwell_s > 0)) return "run.dwell_s must be > 0";
+  if (!(angle_read_interval_s > 0) || angle_read_interval_s > dwell_s)
+    return "run.angle_read_interval_s must be in (0, run.dwell_s]";
+  if (max_attempts < 1) return "run.max_attempts must be >= 1";
+  if (!(g_model > 0)) return "run.g_model must be > 0";
+  if (order != "nearest" && order != "plan") return "run.order must be nearest or plan";
+  return "";
+}
+
+RunOptions RunOptions::FromYaml(const config::Section& s) {
+  s.RejectUnknownKeys({"settle_time_s", "settle_timeout_s", "dwell_s", "angle_read_interval_s",
+                       "max_attempts", "g_model", "order", "plan_file", "block_serial", "stand"});
+  RunOptions o;
+  o.settle_time_s = s.Number("settle_time_s", o.settle_time_s, 0.0, 3600.0);
+  o.settle_timeout_s = s.Number("settle_timeout_s", o.settle_timeout_s, 0.001, 36000.0);
+  o.dwell_s = s.Number("dwell_s", o.dwell_s, 0.01, 36000.0);
+  o.angle_read_interval_s = s.Number("angle_read_interval_s", o.angle_read_interval_s, 1e-4, 3600.0);
+  o.max_attempts = int(s.Integer("max_attempts", o.max_attempts, 1, 100));
+  o.g_model = s.Number("g_model", o.g_model, 1e-9);
+  o.order = s.Choice("order", {"nearest", "plan"}, o.order);
+  o.plan_file = s.String("plan_file", "");
+  o.block_serial = s.String("block_serial", o.block_serial);
+  o.stand = s.String("stand", o.stand);
+  if (o.settle_timeout_s <= o.settle_time_s)
+    s.Fail("settle_timeout_s", "must be greater than run.settle_time_s (" + std::to_string(o.settle_time_s) + ")");
+  if (o.angle_read_interval_s > o.dwell_s)
+    s.Fail("angle_read_interval_s", "must not exceed run.dwell_s (" + std::to_string(o.dwell_s) + ")");
+  return o;
+}
+
+HardwareOptions HardwareOptions::FromYaml(const config::Section& s) {
+  s.RejectUnknownKeys({"backend", "standsim_path", "simulator"});
+  HardwareOptions o;
+  o.backend = s.Choice("backend", {"simulated", "real"}, o.backend);
+  o.standsim_path = s.String("standsim_path", "");
+  const config::Section sim_section = s.Child("simulator");
+  if (sim_section.IsDefined()) {
+    YAML::Emitter out;
+    out << sim_section.node();
+    o.simulator_yaml = std::string(out.c_str()) + "\n";
+  }
+  // Parsed here so that a bad simulator key is reported at start-up with its
+  // full path (hardware.simulator.…), not by the child process later.
+  o.simulator = sim::LoadSimOptions(sim_section);
+  return o;
+}
+
+DaemonConfig LoadDaemonConfig(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw config::ConfigError(file, "(file)", "cannot open the file for reading");
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseDaemonConfig(text.str(), file);
+}
+
+DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file) {
+  DaemonConfig c;
+  c.file = file;
+  c.text = text;
+  const auto root = config::Section::LoadString(c.text, file);
+  RejectUnknownTopLevelKeys(root);
+  c.plan = estimator::PlanOptions::FromYaml(root);
+
+  const config::Section coarse = root.Child("coarse");
+  coarse.RejectUnknownKeys({"enabled", "force", "scale_threshold"});
+  c.coarse.enabled = coarse.Boolean("enabled", c.coarse.enabled);
+  c.coarse.force = coarse.Boolean("force", c.coarse.force);
+  c.coarse.scale_threshold = coarse.Number("scale_threshold", c.coarse.scale_threshold, 1e-9, 0.5);
+
+  c.run = RunOptions::FromYaml(root.Child("run"));
+  c.hardware = HardwareOptions::FromYaml(root.Child("hardware"));
+  const bool simulated = c.hardware.backend == "simulated";
+
+  // With the simulator the endpoints are only known once it runs: fill in
+  // placeholders that pass validation and are replaced at connect time.
+  YAML::Node turntable = YAML::Clone(root.Child("turntable").node());
+  YAML::Node block = YAML::Clone(root.Child("block").node());
+  if (simulated) {
+    if (!turntable.IsMap()) turntable = YAML::Node(YAML::NodeType::Map);
+    if (!block.IsMap()) block = YAML::Node(YAML::NodeType::Map);
+    const bool rtu = c.hardware.simulator.modbus.transport == sim::Transport::kRtu;
+    turntable["transport"] = rtu ? "rtu" : "tcp";
+    if (rtu) turntable["rtu"]["device"] = "/dev/null";
+    if (!block["serial"].IsMap()) block["serial"] = YAML::Node(YAML::NodeType::Map);
+    block["serial"]["device"] = "/dev/null";
+    block["sample_rate_hz"] = c.hardware.simulator.block.sample_rate_hz;
+    block["scale"] = c.hardware.simulator.block.scale;
+    block["unit"] = "m/s2";
+  }
+  c.turntable = drivers::TurntableOptions::FromYaml(config::Section(file, "turntable", turntable));
+  c.block = drivers::BlockOptions::FromYaml(config::Section(file, "block", block));
+  c.checks = CheckOptions::FromYaml(root.Child("checks"));
+  c.store = RunStoreOptions::FromYaml(root.Child("store"));
+  const config::Section control = root.Child("control");
+  c.control = ControlSocketOptions::FromYaml(control);
+  c.control_configured = control.Has("socket_path");
+  if (!c.plan.sigma)
+    root.Fail("sigma", "required for a run: the bound on the averaged measurement error, fractions of g "
+                       "(e.g. 2.0e-5); every guaranteed error is sigma times the estimator's sum of |weights|");
+
+  // Cross-section consistency.
+  const double min_step = std::min(c.plan.grid.alpha.step_deg, c.plan.grid.beta.step_deg);
+  if (c.turntable.deadband_deg >= min_step / 2)
+    root.Child("turntable").Fail("deadband_deg", "must be smaller than half the grid step (" +
+                                                     std::to_string(min_step / 2) + "°) so neighbouring positions stay distinct");
+  if (simulated && c.hardware.simulator.gravity.g_model != c.run.g_model)
+    root.Child("run").Fail("g_model", "must equal hardware.simulator.gravity.g_model (" +
+                                          std::to_string(c.hardware.simulator.gravity.g_model) +
+                                          ") so estimates and the simulator's truth use the same ĝ");
+  return c;
+}
+
+}  // namespace standcal::daemon

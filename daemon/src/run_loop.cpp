@@ -1,0 +1,662 @@
+// The run loop (issue 4): plan → for each position move, settle, acquire,
+// check, store → estimates → report. It never throws: every failure is a value
+// that ends in a safe state (axes stopped, run marked with a reason people
+// understand, everything measured so far kept in the store).
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "standcal/daemon/run.hpp"
+#include "standcal/daemon/sim_process.hpp"
+#include "standcal/drivers/register_map.hpp"
+#include "standcal/version.hpp"
+
+namespace standcal::daemon {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+bool WriteTextFile(const fs::path& path, const std::string& text, std::string& error) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      error = "cannot write " + tmp.string() + " (disk full or read-only?)";
+      return false;
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    error = "cannot rename " + tmp.string() + ": " + ec.message();
+    return false;
+  }
+  return true;
+}
+
+// Visiting order: greedy nearest neighbour from the stand's start, distance =
+// the slower axis' travel (both axes move together), then 2-opt improvement.
+std::vector<estimator::PlanPosition> OrderPositions(std::vector<estimator::PlanPosition> positions) {
+  if (positions.size() < 3) return positions;
+  auto cost = [](const estimator::PlanPosition& a, const estimator::PlanPosition& b) {
+    return std::max(std::abs(a.alpha_deg - b.alpha_deg), std::abs(a.beta_deg - b.beta_deg));
+  };
+  std::vector<estimator::PlanPosition> ordered;
+  estimator::PlanPosition here;  // the stand starts at (0, 0)
+  std::vector<bool> used(positions.size(), false);
+  for (size_t n = 0; n < positions.size(); ++n) {
+    size_t best = 0;
+    double best_cost = 1e300;
+    for (size_t i = 0; i < positions.size(); ++i)
+      if (!used[i] && cost(here, positions[i]) < best_cost) {
+        best_cost = cost(here, positions[i]);
+        best = i;
+      }
+    used[best] = true;
+    ordered.push_back(positions[best]);
+    here = positions[best];
+  }
+  // 2-opt on the open path starting at (0, 0).
+  bool improved = true;
+  estimator::PlanPosition origin;
+  for (int pass = 0; improved && pass < 50; ++pass) {
+    improved = false;
+    for (size_t i = 0; i + 1 < ordered.size(); ++i)
+      for (size_t k = i + 1; k < ordered.size(); ++k) {
+        const auto& before = i == 0 ? origin : ordered[i - 1];
+        const double old_cost = cost(before, ordered[i]) + (k + 1 < ordered.size() ? cost(ordered[k], ordered[k + 1]) : 0);
+        const double new_cost = cost(before, ordered[k]) + (k + 1 < ordered.size() ? cost(ordered[i], ordered[k + 1]) : 0);
+        if (new_cost < old_cost - 1e-9) {
+          std::reverse(ordered.begin() + long(i), ordered.begin() + long(k) + 1);
+          improved = true;
+        }
+      }
+  }
+  return ordered;
+}
+
+class RunLoop {
+ public:
+  RunLoop(const DaemonConfig& config, const RunContext& context) : config_(config), ctx_(context) {}
+
+  RunSummary Execute() {
+    const auto t0 = Clock::now();
+    summary_.state = RunState::kFailed;
+    if (!OpenOrCreateRun()) return Finish(t0);
+    StartControl();
+    if (!StartHardware()) {
+      SafeStop("hardware: " + summary_.message, RunState::kFailed);
+      return Finish(t0);
+    }
+    MeasureAllPositions();
+    if (!stopped_) Conclude();
+    return Finish(t0);
+  }
+
+ private:
+  // ---- run set-up and resume -------------------------------------------
+  bool OpenOrCreateRun() {
+    auto unfinished = FindUnfinishedRun(ctx_.data_dir);
+    if (!unfinished.ok()) {
+      summary_.message = unfinished.error().message;
+      return false;
+    }
+    if (unfinished.value()) {
+      auto opened = RunStore::Open(*unfinished.value());
+      if (!opened.ok()) {
+        summary_.message = opened.error().message;
+        return false;
+      }
+      store_ = std::make_unique<RunStore>(std::move(opened).value());
+      try {
+        const auto file = config::Section::LoadFile((fs::path(store_->run_dir()) / "plan.yaml").string());
+        plan_ = estimator::PlanFromYaml(file, config_.plan);
+      } catch (const config::ConfigError& e) {
+        summary_.message = std::string("cannot resume: the run's plan is unreadable: ") + e.what();
+        return false;
+      }
+      Log(EventLevel::kInfo, "resuming run " + RunIdOf() + " in " + store_->run_dir());
+      if (auto s = store_->MarkState(RunState::kRunning); !s.ok()) Warn("cannot mark the run running: " + s.error().message);
+    } else {
+      if (!config_.run.plan_file.empty()) {
+        try {
+          plan_ = estimator::PlanFromYaml(config::Section::LoadFile(config_.run.plan_file), config_.plan);
+        } catch (const config::ConfigError& e) {
+          summary_.message = e.what();
+          return false;
+        }
+      } else {
+        Print("Computing the optimal plan (%s, grid step %g°/%g°)...\n", estimator::ToString(config_.plan.convention),
+              config_.plan.grid.alpha.step_deg, config_.plan.grid.beta.step_deg);
+        plan_ = estimator::ComputePlan(config_.plan);
+        if (!plan_.summary.ok) {
+          summary_.message = "plan: " + plan_.summary.message;
+          return false;
+        }
+        Print("%s\n", plan_.summary.BriefReport().c_str());
+      }
+      if (config_.run.order == "nearest") plan_.positions = OrderPositions(plan_.positions);
+      std::vector<PlannedPosition> planned;
+      for (size_t i = 0; i < plan_.positions.size(); ++i)
+        planned.push_back({int(i), plan_.positions[i].alpha_deg, plan_.positions[i].beta_deg});
+      RunStoreOptions store_options = config_.store;
+      store_options.data_dir = ctx_.data_dir;
+      NewRun run;
+      run.config_text = config_.text;
+      run.software_version = kVersion;
+      run.block_serial = config_.run.block_serial;
+      run.stand = config_.hardware.backend == "simulated" ? "standsim (simulated)" : config_.run.stand;
+      auto created = RunStore::Create(store_options, run, planned);
+      if (!created.ok()) {
+        summary_.message = created.error().message;
+        return false;
+      }
+      store_ = std::make_unique<RunStore>(std::move(created).value());
+      std::string error;
+      if (!WriteTextFile(fs::path(store_->run_dir()) / "plan.yaml", estimator::PlanToYaml(plan_), error)) {
+        summary_.message = error;
+        store_->MarkState(RunState::kFailed, error);
+        return false;
+      }
+      Log(EventLevel::kInfo, "new run " + RunIdOf() + " with " + std::to_string(planned.size()) + " positions");
+    }
+    summary_.run_id = RunIdOf();
+    summary_.run_dir = store_->run_dir();
+    auto planned = store_->Plan();
+    if (!planned.ok()) {
+      summary_.message = planned.error().message;
+      return false;
+    }
+    planned_ = planned.value();
+    summary_.positions_total = int(planned_.size());
+    auto done = store_->CompletedPositions();
+    summary_.positions_resumed = done.ok() ? int(done.value().size()) : 0;
+    board_.Update([&](StatusSnapshot& s) {
+      s.run_id = summary_.run_id;
+      s.positions_total = summary_.positions_total;
+      s.positions_done = summary_.positions_resumed;
+      s.phase = RunPhase::kConnecting;
+    });
+    return true;
+  }
+
+  std::string RunIdOf() const {
+    auto m = store_->Metadata();
+    return m.ok() ? m.value().run_id : fs::path(store_->run_dir()).filename().string();
+  }
+
+  void StartControl() {
+    ControlSocketOptions options = config_.control;
+    if (!config_.control_configured && ctx_.foreground)
+      options.socket_path = (fs::path(ctx_.data_dir) / "control.sock").string();
+    server_ = std::make_unique<ControlServer>(options, board_, commands_);
+    if (auto s = server_->Start(); !s.ok()) {
+      Warn("control socket unavailable (" + s.error().message + "); the run continues without it");
+      server_.reset();
+    }
+  }
+
+  bool StartHardware() {
+    drivers::TurntableOptions tt = config_.turntable;
+    drivers::BlockOptions bl = config_.block;
+    if (config_.hardware.backend == "simulated") {
+      time_scale_ = config_.hardware.simulator.time_scale;
+      const fs::path dir = store_->run_dir();
+      std::string error;
+      if (!WriteTextFile(dir / "simulator.yaml", config_.hardware.simulator_yaml, error)) {
+        summary_.message = error;
+        return false;
+      }
+      const std::string path = config_.hardware.standsim_path.empty() ? DefaultStandsimPath() : config_.hardware.standsim_path;
+      sim_ = std::make_unique<SimulatorProcess>();
+      if (auto s = sim_->Start(path, (dir / "simulator.yaml").string(), (dir / "truth.yaml").string()); !s.ok()) {
+        summary_.message = s.error().message;
+        return false;
+      }
+      const auto& e = sim_->endpoints();
+      if (e.modbus_kind == "modbus-tcp") {
+        tt.transport = drivers::ModbusTransport::kTcp;
+        tt.tcp.host = e.host;
+        tt.tcp.port = e.port;
+      } else {
+        tt.transport = drivers::ModbusTransport::kRtu;
+        tt.rtu.device = e.rtu_device;
+        tt.rtu.rs485 = false;  // a pty cannot do RS-485 mode
+      }
+      bl.serial.device = e.block_device;
+      bl.transport = drivers::TransportKind::kTermios;
+      Log(EventLevel::kInfo, "simulator pid " + std::to_string(sim_->pid()) + ": " + e.modbus_kind + " " +
+                                 (e.rtu_device.empty() ? e.host + ":" + std::to_string(e.port) : e.rtu_device) +
+                                 ", block " + e.block_device + ", time scale " + std::to_string(time_scale_));
+    }
+    turntable_ = std::make_unique<drivers::ModbusTurntable>(tt);
+    turntable_->SetAbortCheck([this] { return AbortWanted(); });
+    block_ = std::make_unique<drivers::SerialBlock>(bl);
+    if (auto s = turntable_->Connect(); !s.ok()) {
+      summary_.message = s.error().message;
+      return false;
+    }
+    if (auto s = turntable_->Enable(); !s.ok()) {
+      summary_.message = s.error().message;
+      return false;
+    }
+    if (auto s = block_->Open(); !s.ok()) {
+      summary_.message = s.error().message;
+      return false;
+    }
+    Log(EventLevel::kInfo, "connected: " + turntable_->Describe() + "; " + block_->Describe());
+    if (ctx_.notifier) ctx_.notifier->NotifyReady("run " + summary_.run_id + ": connected");
+    return true;
+  }
+
+  // ---- the positions ------------------------------------------------------
+  void MeasureAllPositions() {
+    const auto loop_start = Clock::now();
+    int measured_here = 0;
+    for (size_t i = 0; i < planned_.size(); ++i) {
+      const PlannedPosition& p = planned_[i];
+      auto attempts = store_->AttemptCount(p.index);
+      auto completed = store_->CompletedPositions();
+      if (!attempts.ok() || !completed.ok()) {
+        SafeStop("store unreadable: " + (!attempts.ok() ? attempts.error().message : completed.error().message), RunState::kFailed);
+        return;
+      }
+      const bool done = std::any_of(completed.value().begin(), completed.value().end(),
+                                    [&](const MeasuredPosition& m) { return m.index == p.index; });
+      if (done) continue;
+      int attempt = attempts.value();
+      bool passed = false;
+      while (!passed && attempt < config_.run.max_attempts) {
+        ++attempt;
+        if (!HandleCommands()) return;
+        board_.Update([&](StatusSnapshot& s) {
+          s.position = int(i) + 1;
+          s.attempt = attempt;
+          s.planned_alpha_deg = p.alpha_deg;
+          s.planned_beta_deg = p.beta_deg;
+        });
+        const auto outcome = MeasureOnce(p, attempt);
+        if (stopped_) return;
+        if (outcome == Outcome::kFatal) return;
+        passed = outcome == Outcome::kPassed;
+      }
+      if (attempt > 1) ++summary_.remeasured;
+      if (passed) {
+        ++summary_.positions_measured_now;
+        ++measured_here;
+      } else {
+        ++summary_.failed_positions;
+        Log(EventLevel::kError, "position " + std::to_string(p.index + 1) + " failed its checks " +
+                                    std::to_string(config_.run.max_attempts) + " times; it is reported, not used");
+      }
+      const double per_position = SecondsSince(loop_start) / std::max(measured_here, 1);
+      board_.Update([&](StatusSnapshot& s) {
+        s.positions_done += passed ? 1 : 0;
+        s.eta_s = per_position * double(planned_.size() - i - 1);
+      });
+    }
+  }
+
+  enum class Outcome { kPassed, kFailedCheck, kFatal };
+
+  Outcome MeasureOnce(const PlannedPosition& p, int attempt) {
+    const std::string started = UtcNowIso8601();
+    char where[96];
+    std::snprintf(where, sizeof where, "position %d/%zu (alpha %.4f°, beta %.4f°) attempt %d", p.index + 1,
+                  planned_.size(), p.alpha_deg, p.beta_deg, attempt);
+    SetPhase(RunPhase::kMoving, where);
+    auto move = MoveWithRecovery({p.alpha_deg, p.beta_deg});
+    if (!move.ok()) {
+      if (stopped_) return Outcome::kFatal;
+      SafeStop(std::string(where) + ": " + move.error().message, RunState::kFailed);
+      return Outcome::kFatal;
+    }
+    SetPhase(RunPhase::kSettling, where);
+    auto settled = Settle({p.alpha_deg, p.beta_deg});
+    if (!settled.ok()) {
+      if (stopped_) return Outcome::kFatal;
+      Log(EventLevel::kWarning, std::string(where) + ": " + settled.error().message);
+      return StoreFailedAttempt(p, attempt, started, settled.error().message);
+    }
+    SetPhase(RunPhase::kMeasuring, where);
+    PositionSeries series;
+    auto acquired = Acquire(series);
+    if (!acquired.ok()) {
+      if (stopped_) return Outcome::kFatal;
+      Log(EventLevel::kWarning, std::string(where) + ": " + acquired.error().message);
+      return StoreFailedAttempt(p, attempt, started, acquired.error().message);
+    }
+    auto checked = CheckPosition(series, config_.checks);
+    if (!checked.ok()) return StoreFailedAttempt(p, attempt, started, checked.error().message);
+    const PositionCheckResult& check = checked.value();
+    board_.Update([&](StatusSnapshot& s) {
+      s.alpha_spread_deg = check.alpha.spread;
+      s.beta_spread_deg = check.beta.spread;
+      s.alpha_trend_deg_s = check.alpha.slope;
+      s.beta_trend_deg_s = check.beta.slope;
+      for (int k = 0; k < 3; ++k) {
+        s.accel_spread[k] = check.accel[k].cut.kept.spread;
+        s.accel_trend_per_s[k] = check.accel[k].cut.kept.slope;
+      }
+      s.dwell_samples = int64_t(series.accel_t_s.size());
+    });
+    const drivers::AnglePair reached{check.alpha.mean, check.beta.mean};
+    MeasuredPosition record = MakeMeasuredPosition(p, attempt, reached, check, started, UtcNowIso8601());
+    if (auto s = store_->StorePosition(record, config_.store.store_raw_samples ? &series : nullptr); !s.ok()) {
+      SafeStop("cannot store " + std::string(where) + ": " + s.error().message +
+                   " — the positions stored before are intact; free space or fix permissions and restart to resume",
+               RunState::kFailed);
+      return Outcome::kFatal;
+    }
+    std::string line = std::string(where) + (check.passed ? ": passed" : ": FAILED");
+    for (const auto& f : check.failures) line += "; " + f;
+    Log(check.passed ? EventLevel::kInfo : EventLevel::kWarning, line);
+    Print("[%3d/%zu] alpha %8.3f beta %8.3f  attempt %d  %s\n", p.index + 1, planned_.size(), p.alpha_deg,
+          p.beta_deg, attempt, check.passed ? "ok" : ("re-measure: " + (check.failures.empty() ? "" : check.failures[0])).c_str());
+    return check.passed ? Outcome::kPassed : Outcome::kFailedCheck;
+  }
+
+  Outcome StoreFailedAttempt(const PlannedPosition& p, int attempt, const std::string& started, const std::string& why) {
+    PositionCheckResult none;
+    none.passed = false;
+    none.failures = {why};
+    MeasuredPosition record = MakeMeasuredPosition(p, attempt, {std::nan(""), std::nan("")}, none, started, UtcNowIso8601());
+    if (auto s = store_->StorePosition(record); !s.ok()) {
+      SafeStop("cannot store a failed attempt: " + s.error().message, RunState::kFailed);
+      return Outcome::kFatal;
+    }
+    Print("[%3d/%zu] alpha %8.3f beta %8.3f  attempt %d  re-measure: %s\n", p.index + 1, planned_.size(), p.alpha_deg,
+          p.beta_deg, attempt, why.c_str());
+    return Outcome::kFailedCheck;
+  }
+
+  // A device fault or e-stop during a move: reset, enable, try again (bounded).
+  Result<drivers::MoveReport> MoveWithRecovery(drivers::AnglePair target) {
+    for (int tries = 0;; ++tries) {
+      auto move = turntable_->MoveTo(target);
+      if (move.ok() || AbortWanted() || tries >= 2) {
+        if (!move.ok() && AbortWanted()) stopped_ = true;
+        return move;
+      }
+      const auto code = move.error().code;
+      Log(EventLevel::kWarning, "move failed (" + move.error().message + "); recovering");
+      if (code == Error::Code::kDeviceFault) {
+        if (auto s = turntable_->ResetFault(); !s.ok()) return s.error();
+        if (auto s = turntable_->Enable(); !s.ok()) return s.error();
+      } else if (code == Error::Code::kMissedTarget) {
+        return move;  // the driver already retried RTRY times: a real miss
+      }
+      // Timeouts, I/O errors: the driver reconnects on the next request.
+    }
+  }
+
+  Status Settle(drivers::AnglePair target) {
+    const double settle_wall = config_.run.settle_time_s / time_scale_;
+    const double timeout_wall = config_.run.settle_timeout_s / time_scale_ + 2.0;
+    const auto t0 = Clock::now();
+    std::optional<Clock::time_point> inside_since;
+    const auto poll = std::chrono::duration<double>(std::min(0.05, std::max(settle_wall / 20, 0.001)));
+    while (true) {
+      if (AbortWanted()) {
+        stopped_ = true;
+        return MakeError(Error::Code::kCancelled, "stopped while settling");
+      }
+      auto reading = turntable_->ReadAngles();
+      if (reading.ok()) {
+        const double ea = drivers::AngleErrorDeg(reading->angles.alpha_deg, target.alpha_deg);
+        const double eb = drivers::AngleErrorDeg(reading->angles.beta_deg, target.beta_deg);
+        if (std::abs(ea) <= config_.turntable.deadband_deg && std::abs(eb) <= config_.turntable.deadband_deg) {
+          if (!inside_since) inside_since = reading->time;
+          if (std::chrono::duration<double>(reading->time - *inside_since).count() >= settle_wall) return OkStatus();
+        } else {
+          inside_since.reset();
+        }
+      }
+      if (SecondsSince(t0) > timeout_wall)
+        return MakeError(Error::Code::kTimeout, "did not settle inside the deadband (" +
+                                                    std::to_string(config_.turntable.deadband_deg) + "°) for " +
+                                                    std::to_string(config_.run.settle_time_s) + " s within " +
+                                                    std::to_string(config_.run.settle_timeout_s) + " s");
+      Tick();
+      std::this_thread::sleep_for(poll);
+    }
+  }
+
+  Status Acquire(PositionSeries& series) {
+    const double rate = config_.block.sample_rate_hz;
+    const size_t need = size_t(std::ceil(config_.run.dwell_s * rate));
+    const double dwell_wall = config_.run.dwell_s / time_scale_;
+    const auto angle_interval = std::chrono::duration<double>(config_.run.angle_read_interval_s / time_scale_);
+    std::vector<drivers::BlockSample> samples;
+    std::vector<drivers::EncoderReading> angles;
+    block_->Flush();
+    const auto t0 = Clock::now();
+    auto next_angle = t0;
+    auto last_sample = t0;
+    int reopen_attempts = 0;
+    while (samples.size() < need) {
+      if (AbortWanted()) {
+        stopped_ = true;
+        return MakeError(Error::Code::kCancelled, "stopped while measuring");
+      }
+      const size_t before = samples.size();
+      auto polled = block_->Poll(samples, std::chrono::milliseconds(5));
+      if (!polled.ok()) {
+        if (++reopen_attempts > 5) return MakeError(Error::Code::kIo, "block stream lost: " + polled.error().message);
+        Log(EventLevel::kWarning, "block stream error (" + polled.error().message + "); reopening");
+        block_->Close();
+        std::this_thread::sleep_for(std::chrono::milliseconds(100 * reopen_attempts));
+        block_->Open();
+        samples.clear();  // a gap in the dwell: start it again
+        angles.clear();
+        continue;
+      }
+      if (samples.size() > before) last_sample = Clock::now();
+      if (SecondsSince(last_sample) > std::max(2.0, 50.0 / rate / time_scale_))
+        return MakeError(Error::Code::kTimeout, "the block stream went silent for " +
+                                                    std::to_string(SecondsSince(last_sample)) + " s");
+      if (Clock::now() >= next_angle) {
+        auto reading = turntable_->ReadAngles();
+        if (reading.ok()) angles.push_back(reading.value());
+        next_angle += std::chrono::duration_cast<Clock::duration>(angle_interval);
+      }
+      if (SecondsSince(t0) > 3 * dwell_wall + 10)
+        return MakeError(Error::Code::kTimeout, "acquisition took more than 3× the dwell");
+      Tick();
+    }
+    samples.resize(need);
+    // Stand time: accelerometer samples from the block's own counter (exact and
+    // independent of the host's scheduling), angles from the host clock scaled
+    // by the simulator's time scale.
+    series = PositionSeries{};
+    const uint32_t c0 = samples.front().counter;
+    for (const auto& s : samples) {
+      series.accel_t_s.push_back(double(uint32_t(s.counter - c0)) / rate);
+      for (int k = 0; k < 3; ++k) series.accel[k].push_back(s.reading[k]);
+      series.temperature_c.push_back(s.temperature_c);
+    }
+    for (const auto& a : angles) {
+      series.angle_t_s.push_back(std::chrono::duration<double>(a.time - t0).count() * time_scale_);
+      series.alpha_deg.push_back(a.angles.alpha_deg);
+      series.beta_deg.push_back(a.angles.beta_deg);
+    }
+    return OkStatus();
+  }
+
+  // ---- commands, signals, safety -------------------------------------------
+  bool AbortWanted() const {
+    return commands_.abort_requested() || (ctx_.stop_requested && ctx_.stop_requested->load());
+  }
+
+  // Pause/resume/abort between positions. False: the run must end now.
+  bool HandleCommands() {
+    bool paused = false;
+    while (true) {
+      if (ctx_.stop_requested && ctx_.stop_requested->load()) {
+        SafeStop("stopped by a signal; start again with the same data directory to resume", RunState::kRunning);
+        return false;
+      }
+      if (commands_.abort_requested()) {
+        SafeStop("aborted by the operator", RunState::kAborted);
+        return false;
+      }
+      auto cmd = paused ? commands_.WaitPop(std::chrono::milliseconds(200)) : commands_.TryPop();
+      if (cmd) {
+        if (cmd->kind == ControlCommandKind::kPause && !paused) {
+          paused = true;
+          turntable_->Stop();
+          store_->MarkState(RunState::kPaused);
+          Log(EventLevel::kInfo, "paused by the operator" + (cmd->reason.empty() ? "" : ": " + cmd->reason));
+          SetPhase(RunPhase::kPaused, "paused");
+        } else if (cmd->kind == ControlCommandKind::kResume && paused) {
+          paused = false;
+          store_->MarkState(RunState::kRunning);
+          Log(EventLevel::kInfo, "resumed by the operator");
+          if (auto s = turntable_->Enable(); !s.ok()) Warn("enable after resume: " + s.error().message);
+        }
+      }
+      if (!paused) return true;
+      Tick();
+    }
+  }
+
+  void SafeStop(const std::string& reason, RunState state) {
+    stopped_ = true;
+    if (turntable_) turntable_->Stop();  // axes first
+    summary_.state = state;
+    summary_.message = reason;
+    if (store_) {
+      store_->MarkState(state, state == RunState::kRunning ? "" : reason);
+      store_->AddEvent(state == RunState::kRunning ? EventLevel::kWarning : EventLevel::kError, reason);
+    }
+    spdlog::error("{}", reason);
+    SetPhase(state == RunState::kAborted ? RunPhase::kAborted : state == RunState::kRunning ? RunPhase::kStopping : RunPhase::kFailed, reason);
+  }
+
+  // ---- the end ------------------------------------------------------------
+  void Conclude() {
+    SetPhase(RunPhase::kComputing, "computing estimates");
+    if (summary_.failed_positions > 0) {
+      const std::string reason = std::to_string(summary_.failed_positions) +
+                                 " position(s) failed their checks after " + std::to_string(config_.run.max_attempts) +
+                                 " attempts; no estimate uses them, so the calibration is incomplete (see report)";
+      BuildReport(config_, *store_, plan_);
+      SafeStop(reason, RunState::kFailed);
+      return;
+    }
+    const ReportOutcome report = BuildReport(config_, *store_, plan_);
+    if (!report.ok) {
+      SafeStop("estimation: " + report.message, RunState::kFailed);
+      return;
+    }
+    turntable_->Stop();
+    store_->MarkState(RunState::kCompleted);
+    store_->AddEvent(EventLevel::kInfo, "completed; report in " + report.report_dir);
+    summary_.completed = true;
+    summary_.state = RunState::kCompleted;
+    summary_.message = "report in " + report.report_dir;
+    board_.Update([&](StatusSnapshot& s) { s.last_report_dir = report.report_dir; });
+    SetPhase(RunPhase::kCompleted, "completed");
+    if (ctx_.foreground) PrintEstimates(report);
+  }
+
+  void PrintEstimates(const ReportOutcome& r) {
+    const bool truth = !r.truth.empty();
+    std::printf("\n%-24s %5s %14s %14s %12s %10s%s\n", "parameter", "unit", "estimate", truth ? "true value" : "",
+                "|error|", "bound", truth ? "  inside" : "");
+    int inside = 0;
+    for (const auto& e : r.estimates) {
+      double t = std::nan("");
+      for (const auto& [name, value] : r.truth)
+        if (name == e.name) t = value;
+      const double bound = e.guaranteed_error.value_or(std::nan(""));
+      const bool ok = std::abs(e.estimate - t) <= bound;
+      inside += ok;
+      if (truth)
+        std::printf("%-24s %5s %14.6e %14.6e %12.3e %10.3e  %s\n", e.name.c_str(), e.unit.c_str(), e.estimate, t,
+                    std::abs(e.estimate - t), bound, ok ? "yes" : "NO");
+      else
+        std::printf("%-24s %5s %14.6e %14s %12s %10.3e\n", e.name.c_str(), e.unit.c_str(), e.estimate, "", "", bound);
+    }
+    if (truth) std::printf("\n%d of %zu estimates lie within their guaranteed bounds of the simulator's truth.\n", inside, r.estimates.size());
+    std::printf("Coarse calibration %s. Report: %s/report.html\n", r.coarse_applied ? "was applied" : "was not needed", r.report_dir.c_str());
+  }
+
+  RunSummary Finish(Clock::time_point t0) {
+    if (turntable_) turntable_->Stop();
+    if (server_) server_->Stop();
+    if (sim_) sim_->Stop();
+    summary_.wall_seconds = SecondsSince(t0);
+    return summary_;
+  }
+
+  // ---- helpers ------------------------------------------------------------
+  void Tick() {
+    if (ctx_.notifier) ctx_.notifier->KickWatchdogIfDue();
+  }
+  void SetPhase(RunPhase phase, const std::string& text) {
+    board_.Update([&](StatusSnapshot& s) {
+      s.phase = phase;
+      s.updated_utc = UtcNowIso8601();
+      if (turntable_) s.turntable = turntable_->Stats();
+      if (block_) s.block = block_->Stats();
+      if (phase == RunPhase::kFailed || phase == RunPhase::kAborted) s.last_error = text;
+    });
+    if (ctx_.notifier) ctx_.notifier->SetStatus(std::string(ToString(phase)) + ": " + text);
+    Tick();
+  }
+  void Log(EventLevel level, const std::string& text) {
+    if (store_) store_->AddEvent(level, text);
+    if (level == EventLevel::kError) spdlog::error("{}", text);
+    else if (level == EventLevel::kWarning) spdlog::warn("{}", text);
+    else spdlog::info("{}", text);
+  }
+  void Warn(const std::string& text) { Log(EventLevel::kWarning, text); }
+  template <typename... Args>
+  void Print(const char* format, Args... args) {
+    if (!ctx_.foreground) return;
+    std::printf(format, args...);
+    std::fflush(stdout);
+  }
+
+  const DaemonConfig& config_;
+  const RunContext& ctx_;
+  RunSummary summary_;
+  estimator::Plan plan_;
+  std::vector<PlannedPosition> planned_;
+  std::unique_ptr<RunStore> store_;
+  std::unique_ptr<SimulatorProcess> sim_;
+  std::unique_ptr<drivers::ModbusTurntable> turntable_;
+  std::unique_ptr<drivers::SerialBlock> block_;
+  StatusBoard board_;
+  CommandQueue commands_;
+  std::unique_ptr<ControlServer> server_;
+  double time_scale_ = 1.0;
+  bool stopped_ = false;
+};
+
+}  // namespace
+
+std::string RunSummary::BriefReport() const {
+  char buf[400];
+  std::snprintf(buf, sizeof buf, "%s: run %s, %d positions (%d measured now, %d resumed, %d re-measured, %d failed), %.1f s%s%s",
+                ToString(state), run_id.c_str(), positions_total, positions_measured_now, positions_resumed, remeasured,
+                failed_positions, wall_seconds, message.empty() ? "" : "; ", message.c_str());
+  return buf;
+}
+
+RunSummary ExecuteRun(const DaemonConfig& config, const RunContext& context) {
+  return RunLoop(config, context).Execute();
+}
+
+}  // namespace standcal::daemon

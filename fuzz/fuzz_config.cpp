@@ -1,0 +1,123 @@
+// libFuzzer target: the configuration loaders.
+//
+// Random YAML text goes through config::Section::LoadString and then every
+// component's loader: PlanOptions::FromYaml (top level: grid, mounting, bounds,
+// convention, sigma, solver), TurntableOptions::FromYaml (`turntable`, with
+// RegisterMap::FromYaml for `turntable.registers`), BlockOptions::FromYaml
+// (`block`) and CheckOptions::FromYaml (`checks`), plus one typed Section
+// accessor on each of the first top-level keys. config::ConfigError is the only exception a
+// loader may throw (start-up errors for people); anything else — a yaml-cpp
+// exception leaking out, std::bad_alloc, std::out_of_range, ... — aborts. A
+// loader that returns must return options whose own Validate() accepts them.
+#include <cstdint>
+#include <cstdlib>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "standcal/config/section.hpp"
+#include "standcal/daemon/position_checks.hpp"
+#include "standcal/drivers/modbus_turntable.hpp"
+#include "standcal/drivers/register_map.hpp"
+#include "standcal/drivers/serial_block.hpp"
+#include "standcal/estimator/plan.hpp"
+
+using standcal::config::ConfigError;
+using standcal::config::Section;
+
+namespace {
+
+#define CHECK(cond)                \
+  do {                             \
+    if (!(cond)) __builtin_trap(); \
+  } while (0)
+
+// Runs one loader; ConfigError must carry a message naming the file.
+template <typename F>
+void Guarded(const char* what, F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    CHECK(msg.rfind("fuzz.yaml: key '", 0) == 0);
+    CHECK(e.file() == "fuzz.yaml");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: exception other than ConfigError: %s\n", what, e.what());
+    std::abort();
+  } catch (...) {
+    std::fprintf(stderr, "%s: non-standard exception\n", what);
+    std::abort();
+  }
+}
+
+// One typed accessor on one key, picked by `which` (most fail; none may fail
+// other than with ConfigError). One per key keeps the target fast: exceptions
+// are the expensive part.
+void Accessor(const Section& s, const std::string& key, size_t which) {
+  switch (which % 10) {
+    case 0: Guarded("Number", [&] { s.Number(key, 1.0, -1e9, 1e9); }); break;
+    case 1: Guarded("Integer", [&] { s.Integer(key, 1, -1000000, 1000000); }); break;
+    case 2: Guarded("Integer(no default)", [&] { s.Integer(key); }); break;
+    case 3: Guarded("Boolean", [&] { s.Boolean(key, false); }); break;
+    case 4: Guarded("String", [&] { s.String(key); }); break;
+    case 5: Guarded("Choice", [&] { s.Choice(key, {"a", "b", "tcp"}, std::string("a")); }); break;
+    case 6: Guarded("Numbers", [&] { s.Numbers(key, 0); }); break;
+    case 7: Guarded("Numbers(3)", [&] { s.Numbers(key, 3, std::vector<double>{1, 2, 3}); }); break;
+    case 8: Guarded("NumberRows", [&] { s.NumberRows(key, 2, 2); }); break;
+    case 9:
+      Guarded("Child", [&] {
+        const Section c = s.Child(key);
+        c.RejectUnknownKeys({"a", "b"});
+        (void)c.Has("a");
+      });
+      break;
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  std::vector<Section> roots;
+  Guarded("LoadString", [&] { roots.push_back(Section::LoadString(text, "fuzz.yaml")); });
+  if (roots.empty()) return 0;
+  const Section& root = roots.front();
+
+  Guarded("PlanOptions", [&] {
+    const auto o = standcal::estimator::PlanOptions::FromYaml(root);
+    CHECK(o.Validate().empty());
+  });
+  Guarded("TurntableOptions", [&] {
+    const auto o = standcal::drivers::TurntableOptions::FromYaml(root.Child("turntable"));
+    CHECK(o.Validate().empty());
+    CHECK(o.registers.Validate().empty());
+  });
+  Guarded("RegisterMap", [&] {
+    const auto m = standcal::drivers::RegisterMap::FromYaml(root.Child("registers"));
+    CHECK(m.Validate().empty());
+  });
+  Guarded("BlockOptions", [&] {
+    const auto o = standcal::drivers::BlockOptions::FromYaml(root.Child("block"));
+    CHECK(o.Validate().empty());
+  });
+  Guarded("CheckOptions", [&] {
+    const auto o = standcal::daemon::CheckOptions::FromYaml(root.Child("checks"));
+    CHECK(o.Validate().empty());
+  });
+
+  // The generic accessors on (at most 4 of) the top-level keys, one each; the
+  // choice depends on the input so every accessor sees every kind of node.
+  if (root.IsDefined() && root.node().IsMap()) {
+    size_t n = 0;
+    Guarded("iterate", [&] {
+      for (const auto& kv : root.node()) {
+        if (n >= 4) break;
+        if (!kv.first.IsScalar()) continue;
+        const std::string& key = kv.first.Scalar();
+        Accessor(root, key, key.size() + size + n++);
+      }
+    });
+    Guarded("RejectUnknownKeys", [&] { root.RejectUnknownKeys({"grid", "turntable", "block", "checks"}); });
+  }
+  return 0;
+}

@@ -1,0 +1,119 @@
+// libFuzzer target: the control-socket request parser (daemon/control_protocol.hpp).
+//
+// Random lines through ParseFlatJsonObject and ParseControlRequest. Checked:
+//  - an accepted object has unique keys, and writing it back with
+//    FlatJsonWriter and parsing that again gives the same members (strings
+//    byte for byte, numbers exactly);
+//  - an accepted request has a known command, a reason only with pause/abort
+//    and at most kMaxReasonBytes of it;
+//  - every error message is short printable ASCII (it is sent back to the
+//    client and logged: no raw bytes from the request may leak into it);
+//  - the byte limit is enforced;
+//  - FormatErrorReply(any message) is itself a parseable object.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+
+#include "standcal/daemon/control_protocol.hpp"
+
+using namespace standcal::daemon;
+
+namespace {
+
+#define CHECK(cond)                \
+  do {                             \
+    if (!(cond)) __builtin_trap(); \
+  } while (0)
+
+bool SafeMessage(const std::string& m) {
+  if (m.empty() || m.size() > 400) return false;
+  for (char ch : m) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c > 0x7E) return false;
+  }
+  return true;
+}
+
+bool SameValue(const JsonValue& a, const JsonValue& b) {
+  if (a.type != b.type) return false;
+  switch (a.type) {
+    case JsonValue::Type::kString: return a.string == b.string;
+    case JsonValue::Type::kNumber:
+      return a.number == b.number && std::signbit(a.number) == std::signbit(b.number);
+    case JsonValue::Type::kBool: return a.boolean == b.boolean;
+    case JsonValue::Type::kNull: return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+
+  // --- the flat object reader
+  const auto obj = ParseFlatJsonObject(text);
+  if (size > 4096) CHECK(!obj.ok());
+  if (obj.ok()) {
+    FlatJsonWriter w;
+    for (size_t i = 0; i < obj->members.size(); ++i) {
+      const auto& [key, value] = obj->members[i];
+      for (size_t j = i + 1; j < obj->members.size(); ++j) CHECK(obj->members[j].first != key);
+      CHECK(obj->Find(key) == &value);
+      CHECK(std::isfinite(value.number));
+      switch (value.type) {
+        case JsonValue::Type::kString: w.Add(key, value.string); break;
+        case JsonValue::Type::kNumber: w.Add(key, value.number); break;
+        case JsonValue::Type::kBool: w.Add(key, value.boolean); break;
+        case JsonValue::Type::kNull: w.AddNull(key); break;
+      }
+    }
+    const std::string again = w.str();
+    const auto reparsed = ParseFlatJsonObject(again, again.size());
+    CHECK(reparsed.ok());
+    CHECK(reparsed->members.size() == obj->members.size());
+    for (size_t i = 0; i < obj->members.size(); ++i) {
+      CHECK(reparsed->members[i].first == obj->members[i].first);
+      CHECK(SameValue(reparsed->members[i].second, obj->members[i].second));
+    }
+  } else {
+    CHECK(SafeMessage(obj.error().message));
+  }
+
+  // A tighter limit than the input: always refused, whatever the bytes.
+  if (size > 0) CHECK(!ParseFlatJsonObject(text, size - 1).ok());
+
+  // --- the request parser
+  const auto req = ParseControlRequest(text);
+  if (req.ok()) {
+    CHECK(obj.ok());
+    CHECK(obj->Find("cmd") != nullptr);
+    CHECK(std::string_view(ToString(req->kind)) == obj->Find("cmd")->string);
+    CHECK(req->reason.size() <= kMaxReasonBytes);
+    if (!req->reason.empty())
+      CHECK(req->kind == ControlCommandKind::kPause || req->kind == ControlCommandKind::kAbort);
+    for (const auto& m : obj->members) CHECK(m.first == "cmd" || m.first == "reason");
+  } else {
+    CHECK(SafeMessage(req.error().message));
+  }
+
+  // --- replies quoting arbitrary text stay valid JSON (if the text is valid UTF-8
+  // without NUL; the reader refuses NUL and invalid UTF-8 by design).
+  const std::string reply = FormatErrorReply(text);
+  const auto parsed_reply = ParseFlatJsonObject(reply, reply.size());
+  if (parsed_reply.ok()) {
+    const JsonValue* e = parsed_reply->Find("error");
+    CHECK(e != nullptr && e->type == JsonValue::Type::kString && e->string == text);
+    const JsonValue* ok = parsed_reply->Find("ok");
+    CHECK(ok != nullptr && ok->type == JsonValue::Type::kBool && !ok->boolean);
+  } else {
+    // Only raw bytes the reader refuses by design can make it fail.
+    bool has_nul_or_high = false;
+    for (char c : text)
+      if (c == '\0' || static_cast<unsigned char>(c) >= 0x80) has_nul_or_high = true;
+    CHECK(has_nul_or_high);
+  }
+  return 0;
+}
