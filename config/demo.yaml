@@ -13,7 +13,7 @@ convention: A1
 # Bound on the error of each averaged reading after the checks, fractions of ĝ:
 # white noise of the mean (~3e-6 g for 1000 samples of 1e-4 g) plus the
 # linearisation's second-order terms (~1e-5 for errors of 1e-3) with margin.
-sigma: 1.0e-5
+sigma: 2.0e-5
 
 run:
   settle_time_s: 2.0

@@ -39,6 +39,7 @@ set(STANDCAL_FUZZ_ENV
 set(dict_fuzz_config ${CMAKE_CURRENT_SOURCE_DIR}/dict/yaml.dict)
 set(dict_fuzz_control_request ${CMAKE_CURRENT_SOURCE_DIR}/dict/json.dict)
 set(maxlen_fuzz_control_request 5000)  # a little past the 4096-byte request limit
+math(EXPR STANDCAL_FUZZ_TIMEOUT "${STANDCAL_FUZZ_SECONDS} * 2 + 120")
 if(BUILD_TESTING)
   foreach(t fuzz_block_frame fuzz_register_decode fuzz_config fuzz_control_request)
     set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${t})
@@ -54,6 +55,6 @@ if(BUILD_TESTING)
       COMMAND ${t} -max_total_time=${STANDCAL_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
               -print_final_stats=1 ${extra} ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
     set_tests_properties(fuzz:${t} PROPERTIES LABELS fuzz
-      TIMEOUT 600 ENVIRONMENT "${STANDCAL_FUZZ_ENV}")
+      TIMEOUT ${STANDCAL_FUZZ_TIMEOUT} ENVIRONMENT "${STANDCAL_FUZZ_ENV}")
   endforeach()
 endif()

@@ -83,31 +83,42 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (roots.empty()) return 0;
   const Section& root = roots.front();
 
-  Guarded("PlanOptions", [&] {
-    const auto o = standcal::estimator::PlanOptions::FromYaml(root);
-    CHECK(o.Validate().empty());
-  });
-  Guarded("TurntableOptions", [&] {
-    const auto o = standcal::drivers::TurntableOptions::FromYaml(root.Child("turntable"));
-    CHECK(o.Validate().empty());
-    CHECK(o.registers.Validate().empty());
-  });
-  Guarded("RegisterMap", [&] {
-    const auto m = standcal::drivers::RegisterMap::FromYaml(root.Child("registers"));
-    CHECK(m.Validate().empty());
-  });
-  Guarded("BlockOptions", [&] {
-    const auto o = standcal::drivers::BlockOptions::FromYaml(root.Child("block"));
-    CHECK(o.Validate().empty());
-  });
-  Guarded("CheckOptions", [&] {
-    const auto o = standcal::daemon::CheckOptions::FromYaml(root.Child("checks"));
-    CHECK(o.Validate().empty());
-  });
+  // Each loader runs when its section is present (an absent section means
+  // defaults, covered by the seeds and the unit tests); this keeps the target
+  // fast enough for the 10-million-execution run.
+  const bool map = root.IsDefined() && root.node().IsMap();
+  auto has = [&](const char* key) { return map && root.node()[key].IsDefined(); };
+  if (!map || has("grid") || has("mounting") || has("bounds") || has("convention") || has("sigma") ||
+      has("solver"))
+    Guarded("PlanOptions", [&] {
+      const auto o = standcal::estimator::PlanOptions::FromYaml(root);
+      CHECK(o.Validate().empty());
+    });
+  if (has("turntable"))
+    Guarded("TurntableOptions", [&] {
+      const auto o = standcal::drivers::TurntableOptions::FromYaml(root.Child("turntable"));
+      CHECK(o.Validate().empty());
+      CHECK(o.registers.Validate().empty());
+    });
+  if (has("registers"))  // a bare register map, as `turntable.registers` holds
+    Guarded("RegisterMap", [&] {
+      const auto m = standcal::drivers::RegisterMap::FromYaml(root.Child("registers"));
+      CHECK(m.Validate().empty());
+    });
+  if (has("block"))
+    Guarded("BlockOptions", [&] {
+      const auto o = standcal::drivers::BlockOptions::FromYaml(root.Child("block"));
+      CHECK(o.Validate().empty());
+    });
+  if (has("checks"))
+    Guarded("CheckOptions", [&] {
+      const auto o = standcal::daemon::CheckOptions::FromYaml(root.Child("checks"));
+      CHECK(o.Validate().empty());
+    });
 
   // The generic accessors on (at most 4 of) the top-level keys, one each; the
   // choice depends on the input so every accessor sees every kind of node.
-  if (root.IsDefined() && root.node().IsMap()) {
+  if (map) {
     size_t n = 0;
     Guarded("iterate", [&] {
       for (const auto& kv : root.node()) {

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# The main job: installs dependencies, builds, and computes the seed paper's
-# optimal calibration plan (table of targets and guaranteed errors, plan.yaml,
-# admissible.svg in ./out/paper-2022).
+# The main job: installs dependencies, builds, and runs a full simulated
+# calibration with config/demo.yaml (the built-in simulator stands in for the
+# stand and the block, over loopback Modbus TCP and a pty). Prints progress and
+# ends with a table of estimates vs the simulator's true values and bounds.
+# The run's files (report.yaml, report.html, ...) go to out/demo/<run-id>/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-./build/bin/standcal plan --config config/paper-2022.yaml --out out/paper-2022
+rm -rf out/demo
+./build/bin/standcal run --config config/demo.yaml --data-dir out/demo

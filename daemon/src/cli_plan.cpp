@@ -1,6 +1,7 @@
-// `standcal plan --config FILE --out DIR [--solver clp|ipopt]`
+// `standcal plan --config FILE --out DIR [--solver fast|clp|ipopt]`
 // Writes DIR/plan.yaml and DIR/admissible.svg (contracts of issue 2) and prints
 // the table of targets, guaranteed errors and positions.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -61,16 +62,16 @@ int PlanCommand(const std::vector<std::string>& args) {
     else if (args[i] == "--out") out_dir = value("--out");
     else if (args[i] == "--solver") solver = value("--solver");
     else {
-      std::fprintf(stderr, "standcal plan: unknown argument '%s'\nusage: standcal plan --config FILE --out DIR [--solver clp|ipopt]\n", args[i].c_str());
+      std::fprintf(stderr, "standcal plan: unknown argument '%s'\nusage: standcal plan --config FILE --out DIR [--solver fast|clp|ipopt]\n", args[i].c_str());
       return kExitUsage;
     }
   }
   if (config_path.empty() || out_dir.empty()) {
-    std::fprintf(stderr, "usage: standcal plan --config FILE --out DIR [--solver clp|ipopt]\n");
+    std::fprintf(stderr, "usage: standcal plan --config FILE --out DIR [--solver fast|clp|ipopt]\n");
     return kExitUsage;
   }
-  if (!solver.empty() && solver != "clp" && solver != "ipopt") {
-    std::fprintf(stderr, "standcal plan: --solver: expected clp or ipopt, got '%s'\n", solver.c_str());
+  if (!solver.empty() && solver != "fast" && solver != "clp" && solver != "ipopt") {
+    std::fprintf(stderr, "standcal plan: --solver: expected fast, clp or ipopt, got '%s'\n", solver.c_str());
     return kExitUsage;
   }
 
@@ -85,6 +86,7 @@ int PlanCommand(const std::vector<std::string>& args) {
   }
   if (solver == "ipopt") options.solver.kind = estimator::SolverKind::kIpopt;
   if (solver == "clp") options.solver.kind = estimator::SolverKind::kClp;
+  if (solver == "fast") options.solver.kind = estimator::SolverKind::kFast;
 
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
@@ -108,7 +110,19 @@ int PlanCommand(const std::vector<std::string>& args) {
     std::fprintf(stderr, "standcal plan: %s\n", error.c_str());
     return kExitFailed;
   }
-  const auto set = estimator::BuildAdmissibleSet(options.grid, options.Q, options.bounds);
+  // The figure shades admissible grid cells; on a fine grid (the fast solver
+  // never builds the candidate set) it is drawn on a sub-grid of at most
+  // ~500,000 points, which a 300-pixel panel cannot tell apart anyway.
+  estimator::Grid figure_grid = options.grid;
+  const long kFigurePoints = 500000;
+  if (figure_grid.NumPoints() > kFigurePoints) {
+    const int factor = int(std::ceil(std::sqrt(double(figure_grid.NumPoints()) / kFigurePoints)));
+    figure_grid.alpha.step_deg *= factor;
+    figure_grid.beta.step_deg *= factor;
+    std::printf("admissible.svg: drawn on a %gx%g degree sub-grid\n", figure_grid.alpha.step_deg,
+                figure_grid.beta.step_deg);
+  }
+  const auto set = estimator::BuildAdmissibleSet(figure_grid, options.Q, options.bounds);
   const auto svg_path = std::filesystem::path(out_dir) / "admissible.svg";
   if (!WriteFileAtomically(svg_path, AdmissibleFigureSvg(set, plan), error)) {
     std::fprintf(stderr, "standcal plan: %s\n", error.c_str());

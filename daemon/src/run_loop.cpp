@@ -197,8 +197,11 @@ class RunLoop {
 
   void StartControl() {
     ControlSocketOptions options = config_.control;
-    if (!config_.control_configured && ctx_.foreground)
+    if (!config_.control_configured && ctx_.foreground) {
+      // A foreground run talks to its own user: socket beside the data, no group.
       options.socket_path = (fs::path(ctx_.data_dir) / "control.sock").string();
+      options.group.clear();
+    }
     server_ = std::make_unique<ControlServer>(options, board_, commands_);
     if (auto s = server_->Start(); !s.ok()) {
       Warn("control socket unavailable (" + s.error().message + "); the run continues without it");
@@ -432,52 +435,64 @@ class RunLoop {
     }
   }
 
+  // Acquires one dwell: `dwell_s × rate` consecutive samples by the block's
+  // counter, and the encoders every `angle_read_interval_s` of *sample* time.
+  // Both series are timed by the counter (stand time), so the statistics do not
+  // depend on how the host scheduled this process, nor on the simulator's time
+  // scale.
   Status Acquire(PositionSeries& series) {
     const double rate = config_.block.sample_rate_hz;
     const size_t need = size_t(std::ceil(config_.run.dwell_s * rate));
+    const size_t angle_every = std::max<size_t>(1, size_t(std::llround(config_.run.angle_read_interval_s * rate)));
     const double dwell_wall = config_.run.dwell_s / time_scale_;
-    const auto angle_interval = std::chrono::duration<double>(config_.run.angle_read_interval_s / time_scale_);
     std::vector<drivers::BlockSample> samples;
-    std::vector<drivers::EncoderReading> angles;
+    std::vector<std::pair<double, drivers::AnglePair>> angles;  // (stand time, angles)
     block_->Flush();
     const auto t0 = Clock::now();
-    auto next_angle = t0;
     auto last_sample = t0;
-    int reopen_attempts = 0;
-    while (samples.size() < need) {
+    int reopen_attempts = 0, angle_errors = 0;
+    size_t next_angle_at = 0;
+    while (samples.size() < need || angles.size() * angle_every < need) {
       if (AbortWanted()) {
         stopped_ = true;
         return MakeError(Error::Code::kCancelled, "stopped while measuring");
       }
       const size_t before = samples.size();
-      auto polled = block_->Poll(samples, std::chrono::milliseconds(5));
-      if (!polled.ok()) {
-        if (++reopen_attempts > 5) return MakeError(Error::Code::kIo, "block stream lost: " + polled.error().message);
-        Log(EventLevel::kWarning, "block stream error (" + polled.error().message + "); reopening");
-        block_->Close();
-        std::this_thread::sleep_for(std::chrono::milliseconds(100 * reopen_attempts));
-        block_->Open();
-        samples.clear();  // a gap in the dwell: start it again
-        angles.clear();
-        continue;
+      if (samples.size() < need) {
+        auto polled = block_->Poll(samples, std::chrono::milliseconds(5));
+        if (!polled.ok()) {
+          if (++reopen_attempts > 5) return MakeError(Error::Code::kIo, "block stream lost: " + polled.error().message);
+          Log(EventLevel::kWarning, "block stream error (" + polled.error().message + "); reopening");
+          block_->Close();
+          std::this_thread::sleep_for(std::chrono::milliseconds(100 * reopen_attempts));
+          block_->Open();
+          samples.clear();  // a gap in the dwell: start it again
+          angles.clear();
+          next_angle_at = 0;
+          continue;
+        }
       }
       if (samples.size() > before) last_sample = Clock::now();
-      if (SecondsSince(last_sample) > std::max(2.0, 50.0 / rate / time_scale_))
+      if (samples.size() < need && SecondsSince(last_sample) > std::max(2.0, 50.0 / rate / time_scale_))
         return MakeError(Error::Code::kTimeout, "the block stream went silent for " +
                                                     std::to_string(SecondsSince(last_sample)) + " s");
-      if (Clock::now() >= next_angle) {
+      // One encoder read per `angle_every` samples received, stamped with the
+      // stand time of the latest sample.
+      while (!samples.empty() && next_angle_at < samples.size() && angles.size() * angle_every < need) {
         auto reading = turntable_->ReadAngles();
-        if (reading.ok()) angles.push_back(reading.value());
-        next_angle += std::chrono::duration_cast<Clock::duration>(angle_interval);
+        if (!reading.ok()) {
+          if (++angle_errors > 5) return MakeError(Error::Code::kIo, "encoders unreadable: " + reading.error().message);
+          break;
+        }
+        const double t = double(uint32_t(samples.back().counter - samples.front().counter)) / rate;
+        angles.push_back({t, reading->angles});
+        next_angle_at += angle_every;
       }
       if (SecondsSince(t0) > 3 * dwell_wall + 10)
         return MakeError(Error::Code::kTimeout, "acquisition took more than 3× the dwell");
       Tick();
     }
     samples.resize(need);
-    // Stand time: accelerometer samples from the block's own counter (exact and
-    // independent of the host's scheduling), angles from the host clock scaled
-    // by the simulator's time scale.
     series = PositionSeries{};
     const uint32_t c0 = samples.front().counter;
     for (const auto& s : samples) {
@@ -485,10 +500,10 @@ class RunLoop {
       for (int k = 0; k < 3; ++k) series.accel[k].push_back(s.reading[k]);
       series.temperature_c.push_back(s.temperature_c);
     }
-    for (const auto& a : angles) {
-      series.angle_t_s.push_back(std::chrono::duration<double>(a.time - t0).count() * time_scale_);
-      series.alpha_deg.push_back(a.angles.alpha_deg);
-      series.beta_deg.push_back(a.angles.beta_deg);
+    for (const auto& [t, a] : angles) {
+      series.angle_t_s.push_back(t);
+      series.alpha_deg.push_back(a.alpha_deg);
+      series.beta_deg.push_back(a.beta_deg);
     }
     return OkStatus();
   }

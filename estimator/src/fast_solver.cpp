@@ -35,7 +35,7 @@
 #include <limits>
 #include <numeric>
 #include <tuple>
-#include <unordered_set>
+#include <unordered_map>
 
 #include "solvers.hpp"
 
@@ -273,10 +273,16 @@ void MaxAbsScalar(const double* cb, const double* sb, int n, const double* r, do
   }
 }
 
-const bool kHaveAvx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+bool HaveAvx2() {
+  static const bool have = [] {
+    __builtin_cpu_init();  // may run before libgcc's own initialisation
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }();
+  return have;
+}
 
 void MaxAbs(int nt, const double* cb, const double* sb, int n, const double* r, double* out) {
-  if (kHaveAvx2) {
+  if (HaveAvx2()) {
     switch (nt) {
       case 4: return MaxAbsAvx2<4>(cb, sb, n, r, out);
       case 3: return MaxAbsAvx2<3>(cb, sb, n, r, out);
@@ -337,19 +343,21 @@ class DiverseTop {
 struct Pool {
   std::vector<Candidate> cand;
   std::vector<double> F;  // row-major P×18: F[18 j + i] = f̄_j(i)
-  std::unordered_set<uint64_t> index;
+  std::unordered_map<uint64_t, int> index;
   static uint64_t Key(int i, int k, int p) { return (uint64_t(uint32_t(i)) << 34) | (uint64_t(uint32_t(k)) << 2) | uint64_t(p); }
   int size() const { return int(cand.size()); }
   Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, kNumParameters, Eigen::RowMajor>> Matrix() const {
     return {F.data(), Eigen::Index(cand.size()), kNumParameters};
   }
   Eigen::Map<const Vector18> Column(int j) const { return Eigen::Map<const Vector18>(F.data() + 18 * size_t(j)); }
-  bool Add(const Grid& grid, const Eigen::Matrix3d& Q, int i, int k, int p) {
-    if (!index.insert(Key(i, k, p)).second) return false;
+  // Adds a candidate (once); returns its index in the pool.
+  int Add(const Grid& grid, const Eigen::Matrix3d& Q, int i, int k, int p) {
+    const auto [it, inserted] = index.emplace(Key(i, k, p), size());
+    if (!inserted) return it->second;
     cand.push_back({i, k, p});
     const Vector18 f = Regressor(Q, grid.alpha.Value(i) * kDegToRad, grid.beta.Value(k) * kDegToRad, p);
     F.insert(F.end(), f.data(), f.data() + kNumParameters);
-    return true;
+    return it->second;
   }
 };
 
@@ -368,6 +376,11 @@ struct TargetState {
   std::string failure;
 };
 
+// Relative restricted duality gap at which the pool LP counts as solved.
+constexpr double kPoolGap = 1e-13;
+// ... and at which a level of the grid counts as priced out.
+constexpr double kGridGap = 1e-12;
+
 // Returns false when the iteration limit is hit or the basis becomes singular.
 bool SimplexOnPool(const Pool& pool, const Vector18& a, double tol, TargetState& st) {
   const auto F = pool.Matrix();
@@ -379,6 +392,8 @@ bool SimplexOnPool(const Pool& pool, const Vector18& a, double tol, TargetState&
   std::vector<Break> br;
   br.reserve(kNumParameters);
   int degenerate_run = 0;
+  double best_obj = std::numeric_limits<double>::infinity();
+  int stall = 0;
   for (int it = 0;; ++it) {
     if (it > 20000) {
       st.failure = "simplex iteration limit on the pool";
@@ -411,6 +426,15 @@ bool SimplexOnPool(const Pool& pool, const Vector18& a, double tol, TargetState&
     }
     for (int i = 0; i < kNumParameters; ++i) basic[st.basis[i]] = 0;
     if (enter < 0) return true;
+    // Optimal to rounding on the pool: the restricted duality gap
+    // Σ|w| − aᵀλ / max|v| is already below what the certificate needs, and
+    // pivoting further only trades rounding noise (bases of nearly parallel
+    // neighbouring columns).
+    const double obj = st.w.cwiseAbs().sum();
+    const double vmax = std::max(best, v.cwiseAbs().maxCoeff());
+    if (obj > 0 && obj - a.dot(st.lambda) / vmax <= kPoolGap * obj) return true;
+    if (obj < best_obj * (1 - 1e-14)) best_obj = obj, stall = 0;
+    else if (++stall > 500) return true;  // the certificate decides
     ++st.iterations;
     const double d = v(enter) > 0 ? 1.0 : -1.0;
     const Vector18 u = lu.solve(pool.Column(enter).eval());
@@ -435,7 +459,7 @@ bool SimplexOnPool(const Pool& pool, const Vector18& a, double tol, TargetState&
     // Among ties at t*, the largest pivot leaves.
     const double tstar = br[m].t;
     int leave_q = m;
-    for (int q = 0; q < int(br.size()) && br[q].t <= tstar * (1 + 1e-12) + 1e-300; ++q)
+    for (int q = 0; q < int(br.size()) && br[q].t <= tstar * (1 + 1e-9) + 1e-14; ++q)
       if (br[q].du > br[leave_q].du) leave_q = q;
     for (int q = 0; q < int(br.size()); ++q)
       if (q != leave_q && br[q].t < tstar * (1 - 1e-12)) st.sign[br[q].i] = -st.sign[br[q].i];
@@ -445,6 +469,9 @@ bool SimplexOnPool(const Pool& pool, const Vector18& a, double tol, TargetState&
     degenerate_run = tstar <= 1e-15 ? degenerate_run + 1 : 0;
   }
 }
+
+// Above this many candidates the Clp fallback is not attempted (memory).
+constexpr long kMaxFallbackCandidates = 4000000;
 
 // ---------------------------------------------------------------------------
 class FastSolver : public GuaranteedSolver {
@@ -533,6 +560,15 @@ class FastSolver : public GuaranteedSolver {
     if (!have_basis) return Fallback(grid, Q, bounds, targets, given, out, "the candidates do not span all 18 parameters");
     first_level = std::min(first_level - 1, levels.size() - 1);
 
+    std::vector<Vector18> perturbed(T);
+    for (int k = 0; k < T; ++k) {
+      uint64_t x = 0x9e3779b97f4a7c15ull * uint64_t(k + 1);
+      const double scale = 1e-10 * std::max(1.0, targets[k].a.cwiseAbs().maxCoeff());
+      for (int i = 0; i < kNumParameters; ++i) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;  // xorshift: deterministic
+        perturbed[k](i) = targets[k].a(i) + scale * (0.5 + double(x >> 11) * 0x1.0p-53) * ((x & 1) ? 1 : -1);
+      }
+    }
     std::vector<TargetState> st(T);
     for (auto& s : st) {
       s.basis = initial_basis;
@@ -557,8 +593,14 @@ class FastSolver : public GuaranteedSolver {
           break;
         }
         // 1. Restricted LPs.
+        // The right-hand side is perturbed by ~1e-10 so that no basic weight
+        // is exactly zero (the optimal supports have far fewer than 18 points:
+        // the unperturbed LP is highly degenerate and Dantzig pivoting stalls);
+        // a clean-up pass on the true right-hand side follows from the
+        // perturbed optimal basis, usually without a pivot.
         for (int k : active) {
-          if (!SimplexOnPool(pool, targets[k].a, tol, st[k])) st[k].failed = true;
+          if (!SimplexOnPool(pool, perturbed[k], tol, st[k]) || !SimplexOnPool(pool, targets[k].a, tol, st[k]))
+            st[k].failed = true;
           ++st[k].rounds;
         }
         active.erase(std::remove_if(active.begin(), active.end(), [&](int k) { return st[k].failed; }), active.end());
@@ -617,10 +659,12 @@ class FastSolver : public GuaranteedSolver {
         // 3. Converged targets leave; the others' violators (and their
         // neighbours at this level) join the pool.
         std::vector<int> still;
+        const int pool_before = pool.size();  // columns the restricted LPs of this round saw
         for (int q = 0; q < A; ++q) {
           TargetState& ts = st[active[q]];
           ts.max_dot = best[q];
-          if (best[q] <= 1.0 + tol) {
+          const double obj = ts.w.cwiseAbs().sum();
+          if (best[q] <= 1.0 + tol || obj - targets[active[q]].a.dot(ts.lambda) / best[q] <= kGridGap * obj) {
             if (last) ts.done = true;
             continue;
           }
@@ -632,18 +676,18 @@ class FastSolver : public GuaranteedSolver {
                 if (ii < 0 || ii >= na || kk < 0 || kk >= nb) continue;
                 // The runs are exactly the admissible set (or the given set).
                 if ((di != 0 || dk != 0) && !InRuns(runs, ii, kk, v.p)) continue;
-                added += pool.Add(grid, Q, ii, kk, v.p);
+                added += pool.Add(grid, Q, ii, kk, v.p) >= pool_before;
               }
           if (added == 0) {
             // Every violator is already in the pool: the restricted optimum's
             // own tolerance; accept when the certificate closes anyway.
-            if (best[q] <= 1.0 + 1e3 * tol) {
+            if (obj - targets[active[q]].a.dot(ts.lambda) / best[q] <= 1e-2 * options_.optimality_tolerance * obj) {
               if (last) ts.done = true;
               continue;
             }
             ts.failed = true;
             ts.failure = "pricing found violated candidates that are already in the pool";
-            if (std::getenv("STANDCAL_FAST_DEBUG"))
+            if (debug_)
               for (const auto& v : top[q].items()) {
                 const Vector18 fe = Regressor(Q, grid.alpha.Value(v.i) * kDegToRad, grid.beta.Value(v.k) * kDegToRad, v.p);
                 std::fprintf(stderr, "viol %s i %d k %d p %d priced %.6f exact %.6f stride %d\n", targets[active[q]].name.c_str(),
@@ -698,12 +742,21 @@ class FastSolver : public GuaranteedSolver {
     }
     const double shared = Since(t_start) / T;
     for (auto& sol : out) sol.seconds = shared;  // one shared computation, split evenly
-    if (std::getenv("STANDCAL_FAST_DEBUG")) {
+    if (debug_) {
       std::fprintf(stderr, "fast: %zu levels (top stride %d), pool %d, %ld pricing passes, %.3f s\n", levels.size(),
                    levels[first_level].stride, pool.size(), pricing_passes, Since(t_start));
       for (int k = 0; k < T; ++k)
         std::fprintf(stderr, "  %-24s rounds %3d iterations %5d max_dot-1 %+.2e %s\n", targets[k].name.c_str(),
                      st[k].rounds, st[k].iterations, st[k].max_dot - 1, st[k].failure.c_str());
+    }
+    if (!fallback.empty() && runs.total() > kMaxFallbackCandidates && !given) {
+      // Materialising this grid for Clp would take gigabytes: report instead.
+      for (int k : fallback) {
+        out[k].status = SolveStatus::kFailed;
+        out[k].message = "fast solver: " + st[k].failure + " (no Clp fallback on a grid of " +
+                         std::to_string(runs.total()) + " candidates; use a coarser grid or solver.kind: clp)";
+      }
+      fallback.clear();
     }
     if (!fallback.empty()) {
       std::vector<Target> rest;
@@ -746,6 +799,7 @@ class FastSolver : public GuaranteedSolver {
   }
 
   SolverOptions options_;
+  const bool debug_ = std::getenv("STANDCAL_FAST_DEBUG") != nullptr;  // per-target statistics on stderr
 };
 
 }  // namespace

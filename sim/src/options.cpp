@@ -291,7 +291,7 @@ SimOptions LoadSimOptions(const Section& root) {
   const Section f = root.Child("faults");
   f.RejectUnknownKeys({"response_delay_ms", "drop_requests", "exception_replies", "corrupt_crc",
                        "disconnect_ms", "stall_mdeg", "stall_axis", "estop", "drive_fault",
-                       "vibration_ug", "extra_drift_ug_s", "garbage_bytes_s", "drop_frames",
+                       "vibration_ug", "vibration_until_s", "extra_drift_ug_s", "garbage_bytes_s", "drop_frames",
                        "freeze_ms", "creep_mdeg_s"});
   FaultOptions& fo = o.faults;
   fo.response_delay_ms = Knob(f, "response_delay_ms", fo.response_delay_ms);
@@ -304,6 +304,7 @@ SimOptions LoadSimOptions(const Section& root) {
   fo.estop = f.Boolean("estop", fo.estop);
   fo.drive_fault = f.Boolean("drive_fault", fo.drive_fault);
   fo.vibration_ug = Knob(f, "vibration_ug", fo.vibration_ug);
+  fo.vibration_until_s = f.Number("vibration_until_s", fo.vibration_until_s, 0.0, 1e9);
   fo.extra_drift_ug_s = Knob(f, "extra_drift_ug_s", fo.extra_drift_ug_s);
   fo.garbage_bytes_s = Knob(f, "garbage_bytes_s", fo.garbage_bytes_s);
   fo.drop_frames = Knob(f, "drop_frames", fo.drop_frames);

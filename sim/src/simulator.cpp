@@ -465,6 +465,7 @@ std::string Simulator::Impl::Start() {
         {reg::kFreezeMs, f.freeze_ms},                {reg::kCreepMdegS, f.creep_mdeg_s}};
     for (const auto& [a, v] : init)
       if (v) ApplyKnobLocked(a, v);
+    stream.model().SetVibrationUntil(f.vibration_until_s);
     if (f.disconnect_ms) ApplyKnobLocked(reg::kDisconnectMs, f.disconnect_ms);
     refuse_pending = false;
   }

@@ -34,6 +34,9 @@ class BlockModel {
   void MoveEnded(double t) { move_end_t_ = t; }
   // Knob 109: vibration amplitude, µg (of ĝ), 0 = off.
   void SetVibration(double ug) { vibration_ug_ = ug; }
+  // Vibration stops at this sim time (0: never); lets a test make exactly the
+  // first positions of a run unstable (faults.vibration_until_s).
+  void SetVibrationUntil(double t_s) { vibration_until_s_ = t_s; }
   // Knob 110: extra drift, µg/s, counted from time t; 0 removes it.
   void SetExtraDrift(double ug_per_s, double t);
 
@@ -47,6 +50,7 @@ class BlockModel {
   Eigen::Vector3d vib_phase_;
   double move_end_t_ = -std::numeric_limits<double>::infinity();
   double vibration_ug_ = 0;
+  double vibration_until_s_ = 0;
   double extra_drift_ug_s_ = 0, extra_drift_t0_ = 0;
 };
 

@@ -108,6 +108,7 @@ struct FaultOptions {
   bool estop = false;               // 107
   bool drive_fault = false;         // 108
   uint16_t vibration_ug = 0;        // 109
+  double vibration_until_s = 0;     // config only: vibration ends at this sim time (0 = never)
   uint16_t extra_drift_ug_s = 0;    // 110
   uint16_t garbage_bytes_s = 0;     // 111
   uint16_t drop_frames = 0;         // 112

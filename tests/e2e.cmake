@@ -1,0 +1,10 @@
+# End-to-end: the `standcal` binary against `standsim` (started by standcal as
+# its child) over loopback Modbus TCP / RTU on a pty and the block pty.
+file(GLOB E2E_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_*.cpp)
+add_executable(test_e2e ${E2E_TEST_SOURCES})
+target_link_libraries(test_e2e PRIVATE standcal_catch_main standcal::daemon yaml-cpp)
+target_compile_definitions(test_e2e PRIVATE
+  STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  STANDCAL_BINARY="$<TARGET_FILE:standcal>")
+add_dependencies(test_e2e standcal standsim)
+catch_discover_tests(test_e2e TEST_PREFIX "e2e: " PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
