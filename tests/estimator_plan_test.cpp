@@ -128,6 +128,7 @@ TEST_CASE("Clp and Ipopt agree to 1e-6 relative (A1, A2, non-identity Q)") {
     PlanOptions o = CoarseGridOptions(10);
     o.convention = c.convention;
     o.Q = c.Q;
+    o.solver.kind = SolverKind::kClp;
     const Plan clp = ComputePlan(o);
     REQUIRE(clp.summary.ok);
     CheckSolutionContract(clp);

@@ -388,7 +388,7 @@ class RunLoop {
     for (int tries = 0;; ++tries) {
       auto move = turntable_->MoveTo(target);
       if (move.ok() || AbortWanted() || tries >= 2) {
-        if (!move.ok() && AbortWanted()) stopped_ = true;
+        if (!move.ok() && AbortWanted()) StopForRequest();
         return move;
       }
       const auto code = move.error().code;
@@ -407,11 +407,12 @@ class RunLoop {
     const double settle_wall = config_.run.settle_time_s / time_scale_;
     const double timeout_wall = config_.run.settle_timeout_s / time_scale_ + 2.0;
     const auto t0 = Clock::now();
-    std::optional<Clock::time_point> inside_since;
+    bool inside = false;
+    Clock::time_point inside_since{};
     const auto poll = std::chrono::duration<double>(std::min(0.05, std::max(settle_wall / 20, 0.001)));
     while (true) {
       if (AbortWanted()) {
-        stopped_ = true;
+        StopForRequest();
         return MakeError(Error::Code::kCancelled, "stopped while settling");
       }
       auto reading = turntable_->ReadAngles();
@@ -419,10 +420,13 @@ class RunLoop {
         const double ea = drivers::AngleErrorDeg(reading->angles.alpha_deg, target.alpha_deg);
         const double eb = drivers::AngleErrorDeg(reading->angles.beta_deg, target.beta_deg);
         if (std::abs(ea) <= config_.turntable.deadband_deg && std::abs(eb) <= config_.turntable.deadband_deg) {
-          if (!inside_since) inside_since = reading->time;
-          if (std::chrono::duration<double>(reading->time - *inside_since).count() >= settle_wall) return OkStatus();
+          if (!inside) {
+            inside = true;
+            inside_since = reading->time;
+          }
+          if (std::chrono::duration<double>(reading->time - inside_since).count() >= settle_wall) return OkStatus();
         } else {
-          inside_since.reset();
+          inside = false;
         }
       }
       if (SecondsSince(t0) > timeout_wall)
@@ -454,7 +458,7 @@ class RunLoop {
     size_t next_angle_at = 0;
     while (samples.size() < need || angles.size() * angle_every < need) {
       if (AbortWanted()) {
-        stopped_ = true;
+        StopForRequest();
         return MakeError(Error::Code::kCancelled, "stopped while measuring");
       }
       const size_t before = samples.size();
@@ -543,6 +547,14 @@ class RunLoop {
       if (!paused) return true;
       Tick();
     }
+  }
+
+  // An operator's abort or a signal arrived during a step: end the run safely,
+  // aborted (operator) or still resumable (signal).
+  void StopForRequest() {
+    if (stopped_) return;
+    if (commands_.abort_requested()) SafeStop("aborted by the operator", RunState::kAborted);
+    else SafeStop("stopped by a signal; start again with the same data directory to resume", RunState::kRunning);
   }
 
   void SafeStop(const std::string& reason, RunState state) {
