@@ -61,3 +61,23 @@ endif()
 if(STANDCAL_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# systemd unit (ExecStart points at the installed binary), sysusers, tmpfiles,
+# and the example configuration as /etc/standcal/standcal.yaml (never
+# overwriting an existing one).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/systemd/standcal.service STANDCAL_UNIT)
+string(REPLACE "/usr/bin/standcal" "${CMAKE_INSTALL_FULL_BINDIR}/standcal" STANDCAL_UNIT "${STANDCAL_UNIT}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/standcal.service "${STANDCAL_UNIT}")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/standcal.service DESTINATION lib/systemd/system)
+install(FILES systemd/standcal.sysusers DESTINATION lib/sysusers.d RENAME standcal.conf)
+install(FILES systemd/standcal.tmpfiles DESTINATION lib/tmpfiles.d RENAME standcal.conf)
+install(FILES config/standcal.example.yaml config/demo.yaml config/paper-2022.yaml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/standcal/examples)
+install(FILES docs/daemon.md docs/protocols.md docs/estimator.md docs/simulator.md
+        DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(CODE "
+  set(dest \"\$ENV{DESTDIR}/etc/standcal/standcal.yaml\")
+  if(NOT EXISTS \"\${dest}\")
+    file(INSTALL \"${CMAKE_CURRENT_SOURCE_DIR}/config/standcal.example.yaml\" DESTINATION \"/etc/standcal\"
+         RENAME standcal.yaml)
+  endif()")

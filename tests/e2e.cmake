@@ -8,3 +8,9 @@ target_compile_definitions(test_e2e PRIVATE
   STANDCAL_BINARY="$<TARGET_FILE:standcal>")
 add_dependencies(test_e2e standcal standsim)
 catch_discover_tests(test_e2e TEST_PREFIX "e2e: " PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
+
+find_program(SYSTEMD_ANALYZE systemd-analyze)
+if(SYSTEMD_ANALYZE)
+  add_test(NAME "e2e: systemd unit passes systemd-analyze verify"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_unit.sh ${CMAKE_SOURCE_DIR}/systemd/standcal.service $<TARGET_FILE:standcal>)
+endif()
