@@ -299,7 +299,7 @@ Chart EstimatesChart(const ReportData& d) {
   const bool any_ls = std::any_of(params.begin(), params.end(), [](const ReportParameter& p) {
     return p.least_squares_estimate.has_value();
   });
-  const int width = 900;
+  const int width = 960;  // room for the longest name (dalpha_minus_alpha_star)
   const double row_h = 26, top = 84;
   const int height = static_cast<int>(top + std::max<std::size_t>(params.size(), 1) * row_h + 96);
   Svg svg(width, height);
@@ -310,10 +310,10 @@ Chart EstimatesChart(const ReportData& d) {
   }
   // Columns: names | A: the estimates, scaled per unit | B: the bound, with truth
   // and least squares relative to it | the numbers.
-  const double name_right = 105;
-  const double a_left = 120, a_right = any_reference ? 390 : 600;
-  const double b_left = 425, b_right = 655;
-  const double text_left = any_reference ? 672 : 620;
+  const double name_right = 160;
+  const double a_left = 175, a_right = any_reference ? 445 : 655;
+  const double b_left = 480, b_right = 710;
+  const double text_left = any_reference ? 727 : 675;
   const double bottom = top + params.size() * row_h;
 
   // Panel A scale: per unit, the largest |estimate| + bound, so parameters of
