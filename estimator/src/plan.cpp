@@ -84,6 +84,25 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root) {
   o.solver.ipopt_tolerance = solver.Number("ipopt_tolerance", o.solver.ipopt_tolerance, 1e-14, 1e-4);
   o.solver.ipopt_max_iterations = int(solver.Integer("ipopt_max_iterations", o.solver.ipopt_max_iterations, 1, 1000000));
   if (auto e = o.Validate(); !e.empty()) root.Fail("", e);
+
+  // A group (accelerometer) without one admissible grid point has no plan:
+  // say so here, as a configuration error naming grid and bounds, rather than
+  // when the plan is computed. Early exit per group; very large grids are left
+  // to the plan computation (which reports the same).
+  if (o.grid.NumPoints() <= 4'000'000) {
+    const int na = o.grid.alpha.Count(), nb = o.grid.beta.Count();
+    for (int p = 0; p < 3; ++p) {
+      bool found = false;
+      for (int i = 0; i < na && !found; ++i)
+        for (int j = 0; j < nb && !found; ++j)
+          found = SignMargin(o.Q, o.bounds, o.grid.alpha.Value(i) * kDegToRad, o.grid.beta.Value(j) * kDegToRad, p) >
+                  kMinSignMargin;
+      if (!found)
+        grid.Fail("", "no grid point is admissible for group " + std::to_string(p + 1) + " (accelerometer " +
+                          std::to_string(p + 1) + ") with bounds.v_max / bounds.u_max and this mounting: "
+                          "widen the grid (grid.alpha, grid.beta) or lower bounds.v_max / bounds.u_max");
+    }
+  }
   return o;
 }
 

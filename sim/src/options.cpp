@@ -142,8 +142,40 @@ std::string GravityOptions::Validate() const {
   return "";
 }
 
+namespace {
+const std::pair<const char*, int> kKnobRegisters[] = {
+    {"response_delay_ms", 100}, {"drop_requests", 101}, {"exception_replies", 102}, {"corrupt_crc", 103},
+    {"disconnect_ms", 104},     {"stall_mdeg", 105},    {"stall_axis", 106},        {"estop", 107},
+    {"drive_fault", 108},       {"vibration_ug", 109},  {"extra_drift_ug_s", 110},  {"garbage_bytes_s", 111},
+    {"drop_frames", 112},       {"freeze_ms", 113},     {"creep_mdeg_s", 114},      {"block_port_gone_ms", -1}};
+std::string KnobNames() {
+  std::string all;
+  for (const auto& [name, r] : kKnobRegisters) all += (all.empty() ? "" : ", ") + std::string(name);
+  return all;
+}
+}  // namespace
+
+int FaultKnobRegister(const std::string& key) {
+  for (const auto& [name, r] : kKnobRegisters)
+    if (key == name) return r;
+  return -2;
+}
+
+bool FaultOptions::NeedsStableBlockPath() const {
+  for (const auto& e : schedule)
+    if (e.knob == "block_port_gone_ms") return true;
+  return false;
+}
+
 std::string FaultOptions::Validate() const {
   if (stall_axis > 1) return "faults.stall_axis must be 0 (alpha) or 1 (beta)";
+  for (size_t i = 0; i < schedule.size(); ++i) {
+    const auto& e = schedule[i];
+    if (FaultKnobRegister(e.knob) == -2)
+      return "faults.schedule[" + std::to_string(i) + "].knob must be one of " + KnobNames() + ", got '" + e.knob + "'";
+    if (!(e.at_s >= 0)) return "faults.schedule[" + std::to_string(i) + "].at_s must be >= 0";
+    if (i > 0 && e.at_s < schedule[i - 1].at_s) return "faults.schedule must be sorted by at_s";
+  }
   return "";
 }
 
@@ -292,8 +324,28 @@ SimOptions LoadSimOptions(const Section& root) {
   f.RejectUnknownKeys({"response_delay_ms", "drop_requests", "exception_replies", "corrupt_crc",
                        "disconnect_ms", "stall_mdeg", "stall_axis", "estop", "drive_fault",
                        "vibration_ug", "vibration_until_s", "extra_drift_ug_s", "garbage_bytes_s", "drop_frames",
-                       "freeze_ms", "creep_mdeg_s"});
+                       "freeze_ms", "creep_mdeg_s", "schedule"});
   FaultOptions& fo = o.faults;
+  if (f.Has("schedule")) {
+    const YAML::Node list = f.node()["schedule"];
+    if (!list.IsSequence())
+      f.Fail("schedule", "must be a list of {at_s: sim seconds, knob: NAME, value: 0..65535}, e.g. "
+                         "[{at_s: 30, knob: freeze_ms, value: 2000}]");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Section e(f.file(), f.KeyPath("schedule") + "[" + std::to_string(i) + "]", list[i]);
+      if (!list[i].IsMap()) f.Fail("schedule", "entry " + std::to_string(i) + " must be a mapping {at_s, knob, value}");
+      e.RejectUnknownKeys({"at_s", "knob", "value"});
+      FaultOptions::Scheduled s;
+      s.at_s = e.Number("at_s", std::nullopt, 0.0, 1e9);
+      s.knob = e.String("knob");
+      if (FaultKnobRegister(s.knob) == -2 || s.knob == "vibration_until_s")
+        e.Fail("knob", "must be one of " + KnobNames() + ", got '" + s.knob + "'");
+      s.value = Knob(e, "value", 0);
+      if (!fo.schedule.empty() && s.at_s < fo.schedule.back().at_s)
+        e.Fail("at_s", "entries must be sorted by at_s (the previous one is at " + Num(fo.schedule.back().at_s) + " s)");
+      fo.schedule.push_back(s);
+    }
+  }
   fo.response_delay_ms = Knob(f, "response_delay_ms", fo.response_delay_ms);
   fo.drop_requests = Knob(f, "drop_requests", fo.drop_requests);
   fo.exception_replies = Knob(f, "exception_replies", fo.exception_replies);

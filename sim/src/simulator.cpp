@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <mutex>
@@ -76,8 +77,12 @@ struct Simulator::Impl {
   Clock::time_point refuse_until{};
   bool refuse_pending = false;  // knob 104 written: close connections after the reply
   ServerStats stats;
+  size_t next_scheduled = 0;  // faults.schedule entries applied so far
 
   // ---- endpoints ----
+  std::string block_link_dir;  // with a scheduled block_port_gone_ms: ep.block_path is a symlink in here
+  bool block_gone = false;     // physics thread only
+  Clock::time_point block_back_at{};
   Pty block_pty, rtu_server_pty, rtu_client_pty;
   std::unique_ptr<PtyRelay> relay;
   modbus_t* ctx = nullptr;
@@ -99,6 +104,11 @@ struct Simulator::Impl {
   // physics
   void PhysicsLoop();
   void StepLocked(double dt, std::vector<uint8_t>& out);
+  // Applies due faults.schedule entries; returns a pending block_port_gone_ms (0 = none).
+  uint16_t ApplyScheduleLocked();
+  void BlockPortGone(uint16_t ms);   // physics thread
+  void BlockPortBackIfDue();         // physics thread
+  std::string LinkBlockPath();
 
   // modbus
   std::string OpenTcp(int port, int* bound_port);
@@ -135,6 +145,49 @@ void Simulator::Impl::StepLocked(double dt, std::vector<uint8_t>& out) {
   stream.Advance(t, alpha, beta, out);
 }
 
+uint16_t Simulator::Impl::ApplyScheduleLocked() {
+  uint16_t gone_ms = 0;
+  const auto& sched = o.faults.schedule;
+  while (next_scheduled < sched.size() && sched[next_scheduled].at_s <= t) {
+    const auto& e = sched[next_scheduled++];
+    const int r = FaultKnobRegister(e.knob);
+    spdlog::warn("standsim: {} {} = {} at t = {:.3f} s (faults.schedule)", e.value ? "injecting" : "clearing", e.knob, e.value, t);
+    if (r == -1) gone_ms = std::max<uint16_t>(gone_ms, std::max<uint16_t>(e.value, 1));
+    else if (r >= reg::kFirstSim) ApplyKnobLocked(r, e.value);
+  }
+  return gone_ms;
+}
+
+std::string Simulator::Impl::LinkBlockPath() {
+  const std::string link = block_link_dir + "/block";
+  ::unlink(link.c_str());
+  if (::symlink(block_pty.slave_path().c_str(), link.c_str()) != 0)
+    return "cannot link " + link + " -> " + block_pty.slave_path() + ": " + std::strerror(errno);
+  return "";
+}
+
+void Simulator::Impl::BlockPortGone(uint16_t ms) {
+  if (block_link_dir.empty()) return;
+  if (!block_gone) {
+    ::unlink((block_link_dir + "/block").c_str());
+    block_pty.Close();  // the reader's fd hangs up (EIO / POLLHUP)
+    block_gone = true;
+    spdlog::warn("standsim: block port gone for {} ms", ms);
+  }
+  block_back_at = std::max(block_back_at, Clock::now() + std::chrono::milliseconds(ms));
+}
+
+void Simulator::Impl::BlockPortBackIfDue() {
+  if (!block_gone || Clock::now() < block_back_at) return;
+  if (auto e = block_pty.Open(115200); !e.empty()) {
+    spdlog::warn("standsim: block pty: {}", e);
+    return;
+  }
+  if (auto e = LinkBlockPath(); !e.empty()) spdlog::warn("standsim: {}", e);
+  block_gone = false;
+  spdlog::warn("standsim: block port back at {}", block_pty.slave_path());
+}
+
 void Simulator::Impl::PhysicsLoop() {
   const double dt = o.physics_step_s;
   const auto start = Clock::now();
@@ -143,11 +196,18 @@ void Simulator::Impl::PhysicsLoop() {
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     const auto target_steps = static_cast<uint64_t>(wall * o.time_scale / dt);
     out.clear();
+    uint16_t gone_ms = 0;
     {
       std::lock_guard<std::mutex> l(mu);
       // Bounded batch so the server thread is never locked out for long.
-      for (int i = 0; i < 5000 && steps < target_steps; ++i) StepLocked(dt, out);
+      for (int i = 0; i < 5000 && steps < target_steps; ++i) {
+        StepLocked(dt, out);
+        if (next_scheduled < o.faults.schedule.size()) gone_ms = std::max(gone_ms, ApplyScheduleLocked());
+      }
     }
+    if (gone_ms) BlockPortGone(gone_ms);
+    BlockPortBackIfDue();
+    if (block_gone) out.clear();  // nobody can receive them
     if (!out.empty()) {
       const size_t n = block_pty.WriteSome(out.data(), out.size());
       if (n < out.size()) {
@@ -472,6 +532,15 @@ std::string Simulator::Impl::Start() {
   ep.transport = o.modbus.transport;
   if (auto e = block_pty.Open(115200); !e.empty()) return "block pty: " + e;
   ep.block_path = block_pty.slave_path();
+  if (o.faults.NeedsStableBlockPath()) {
+    // The port must come back at the same path: publish a symlink (like
+    // /dev/serial/by-id/…) and re-point it at the new pty.
+    char dir[] = "/tmp/standsim-XXXXXX";
+    if (!::mkdtemp(dir)) return std::string("mkdtemp: ") + std::strerror(errno);
+    block_link_dir = dir;
+    if (auto e = LinkBlockPath(); !e.empty()) return e;
+    ep.block_path = block_link_dir + "/block";
+  }
   if (o.modbus.transport == Transport::kTcp) {
     if (auto e = OpenTcp(o.modbus.port, &ep.tcp_port); !e.empty()) return e;
     if (o.faults.disconnect_ms) CloseTcp();  // refuse from the start (the port stays reserved in ep)
@@ -517,6 +586,11 @@ void Simulator::Impl::Stop() {
   if (map) modbus_mapping_free(map);
   map = nullptr;
   block_pty.Close();
+  if (!block_link_dir.empty()) {
+    ::unlink((block_link_dir + "/block").c_str());
+    ::rmdir(block_link_dir.c_str());
+    block_link_dir.clear();
+  }
   rtu_server_pty.Close();
   rtu_client_pty.Close();
   started = false;

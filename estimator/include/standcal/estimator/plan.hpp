@@ -9,8 +9,24 @@
 #include "standcal/config/section.hpp"
 #include "standcal/estimator/admissible.hpp"
 #include "standcal/estimator/guaranteed_solver.hpp"
+#include "standcal/estimator/motion.hpp"
 
 namespace standcal::estimator {
+
+// `plan: {joint, tolerance, milp_time_limit_s, pool_slack}` (issue 6 §2): the
+// joint plan chooses one set of stand positions for all targets, every target
+// using every admissible group at every chosen position, such that each
+// target's guaranteed error stays within (1 + tolerance)× its own optimum on
+// the full grid (joint_plan.hpp).
+struct JointOptions {
+  bool joint = false;           // false: the per-target plans' union (the paper's plan)
+  double tolerance = 0.0;       // relative; 0 = every target at its optimum (to 1e-6)
+  double milp_time_limit_s = 30.0;  // Cbc branch and bound on the reduced pool
+  // Candidate pool: (target, candidate) pairs whose dual slack 1 − |f̄ᵀλ| is at
+  // most this; < 0 = automatic (1e-6 at tolerance 0, else 2·tolerance).
+  double pool_slack = -1.0;
+  std::string Validate() const;
+};
 
 // Everything a plan depends on, filled from YAML once at start-up.
 struct PlanOptions {
@@ -20,8 +36,10 @@ struct PlanOptions {
   Convention convention = Convention::kA1;
   std::optional<double> sigma;                        // |ρ| bound, units of z (fractions of ĝ)
   SolverOptions solver;
+  JointOptions joint;                                 // `plan:` section
+  MotionOptions motion;                               // `plan:` section (ordering, run time)
   std::string Validate() const;
-  // Reads `grid`, `mounting`, `bounds`, `convention`, `sigma`, `solver` from the
+  // Reads `grid`, `mounting`, `bounds`, `convention`, `sigma`, `solver`, `plan` from the
   // top level of `root` (other top-level keys are left to their owners).
   // Throws config::ConfigError (start-up only).
   static PlanOptions FromYaml(const config::Section& root);
@@ -47,11 +65,37 @@ struct PlanSummary {
   std::string BriefReport() const;
 };
 
+// What the joint plan found (only when options.joint.joint).
+struct JointTargetReport {
+  std::string name;
+  double own_optimum = 0;   // Σ|w| of the target's own plan on the full grid
+  double joint_error = 0;   // Σ|w| re-solved on the chosen positions only
+  double ratio = 0;         // joint_error / own_optimum
+};
+struct JointReport {
+  double tolerance = 0;
+  int pool_positions = 0;          // positions of the candidate pool
+  long pool_columns = 0;           // (target, candidate) pairs in the pool
+  int heuristic_positions = 0;     // reweighted-ℓ1 + pruning
+  int milp_positions = 0;          // Cbc's best (0: none better than the heuristic)
+  int lower_bound = 0;             // Cbc's best bound on the number of positions (over the pool)
+  bool proven_optimal = false;     // lower_bound == positions
+  bool pool_exact = false;         // pool provably contains every usable candidate (tolerance 0)
+  double seconds = 0;
+  std::string milp_status;
+  std::vector<JointTargetReport> targets;
+  int union_positions = 0;         // the per-target plans' union
+  RunTime union_run_time;          // that union, ordered by the same method
+};
+
 struct Plan {
   PlanOptions options;
   std::vector<TargetSolution> targets;
   std::vector<PlanPosition> positions;
   PlanSummary summary;
+  // Joint plans only: positions ordered for move time and the expected run time.
+  std::optional<JointReport> joint;
+  std::optional<RunTime> run_time;
 };
 
 // Builds the admissible set and solves every target of the convention.
@@ -59,12 +103,22 @@ Plan ComputePlan(const PlanOptions& options);
 // The union of the targets' supports (positions compared to 1e-9°).
 std::vector<PlanPosition> UnionOfPositions(const std::vector<TargetSolution>& targets);
 
-// plan.yaml (contract, issue 2): `targets:` list of {name, a: {index: coeff},
+// `positions` reordered to minimise the total move time from (0°, 0°)
+// (OrderPointsForMoveTime), and the expected run time of an order.
+std::vector<PlanPosition> OrderForMoveTime(const std::vector<PlanPosition>& positions,
+                                           const MotionOptions& motion);
+RunTime ExpectedRunTime(const std::vector<PlanPosition>& positions, const MotionOptions& motion);
+
+// plan.yaml (contract, issue 2); a joint plan adds `joint:` (per-target
+// errors next to their own optima) and `run_time: {moves_s, settle_s, dwell_s,
+// total_s, positions}`, its `positions:` being in visiting order.: `targets:` list of {name, a: {index: coeff},
 // guaranteed_error, weights: [{alpha, beta, group, weight}]}, 1-based indices
 // and groups; `positions:` list of {alpha, beta, targets: [names]}. Doubles at
 // full precision (17 significant digits) so Σ w f̄ = a holds to 1e-8 on reading.
 std::string PlanToYaml(const Plan& plan);
-// Reads a plan.yaml back (for `standcal run` with a precomputed plan).
+// Reads a plan.yaml back (for `standcal run` with a precomputed plan). The
+// positions are the union of the weights' points, in the order of the file's
+// `positions:` list when that lists each of them once (else sorted).
 // Throws config::ConfigError naming the file and key.
 Plan PlanFromYaml(const config::Section& plan_file, const PlanOptions& options);
 

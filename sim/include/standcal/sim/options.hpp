@@ -12,6 +12,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "standcal/config/section.hpp"
 
@@ -114,6 +115,18 @@ struct FaultOptions {
   uint16_t drop_frames = 0;         // 112
   uint16_t freeze_ms = 0;           // 113
   uint16_t creep_mdeg_s = 0;        // 114
+  // Config only: knob writes at given sim times (faults.schedule), for
+  // injecting a fault at a chosen moment of a run. `knob` is one of the keys
+  // above (not vibration_until_s) or `block_port_gone_ms`: the block's serial
+  // port disappears (its pty hangs up and the published path is removed) for
+  // `value` wall-clock ms, then comes back at the same path.
+  struct Scheduled {
+    double at_s = 0;     // sim time
+    std::string knob;
+    uint16_t value = 0;
+  };
+  std::vector<Scheduled> schedule;  // sorted by at_s
+  bool NeedsStableBlockPath() const;  // a scheduled block_port_gone_ms
   std::string Validate() const;
 };
 
@@ -133,6 +146,10 @@ struct SimOptions {
 // of range throw config::ConfigError naming file, key and what is allowed;
 // cross-field checks (Validate()) are reported the same way.
 SimOptions LoadSimOptions(const config::Section& root);
+
+// The fault knob register (100–114) of a `faults:` key, -1 for
+// `block_port_gone_ms` (no register), -2 for anything else.
+int FaultKnobRegister(const std::string& key);
 SimOptions LoadSimOptionsFile(const std::string& file);
 
 }  // namespace standcal::sim
