@@ -15,6 +15,7 @@ std::string RunOptions::Validate() const {
   if (!(angle_read_interval_s > 0) || angle_read_interval_s > dwell_s)
     return "run.angle_read_interval_s must be in (0, run.dwell_s]";
   if (max_attempts < 1) return "run.max_attempts must be >= 1";
+  if (max_consecutive_failed < 0) return "run.max_consecutive_failed must be >= 0";
   if (!(g_model > 0)) return "run.g_model must be > 0";
   if (order != "nearest" && order != "plan") return "run.order must be nearest or plan";
   return "";
@@ -22,13 +23,14 @@ std::string RunOptions::Validate() const {
 
 RunOptions RunOptions::FromYaml(const config::Section& s) {
   s.RejectUnknownKeys({"settle_time_s", "settle_timeout_s", "dwell_s", "angle_read_interval_s",
-                       "max_attempts", "g_model", "order", "plan_file", "block_serial", "stand"});
+                       "max_attempts", "max_consecutive_failed", "g_model", "order", "plan_file", "block_serial", "stand"});
   RunOptions o;
   o.settle_time_s = s.Number("settle_time_s", o.settle_time_s, 0.0, 3600.0);
   o.settle_timeout_s = s.Number("settle_timeout_s", o.settle_timeout_s, 0.001, 36000.0);
   o.dwell_s = s.Number("dwell_s", o.dwell_s, 0.01, 36000.0);
   o.angle_read_interval_s = s.Number("angle_read_interval_s", o.angle_read_interval_s, 1e-4, 3600.0);
   o.max_attempts = int(s.Integer("max_attempts", o.max_attempts, 1, 100));
+  o.max_consecutive_failed = int(s.Integer("max_consecutive_failed", o.max_consecutive_failed, 0, 100000));
   o.g_model = s.Number("g_model", o.g_model, 1e-9);
   o.order = s.Choice("order", {"nearest", "plan"}, o.order);
   o.plan_file = s.String("plan_file", "");

@@ -297,10 +297,21 @@ class RunLoop {
       if (passed) {
         ++summary_.positions_measured_now;
         ++measured_here;
+        consecutive_failed_ = 0;
       } else {
         ++summary_.failed_positions;
+        ++consecutive_failed_;
         Log(EventLevel::kError, "position " + std::to_string(p.index + 1) + " failed its checks " +
                                     std::to_string(config_.run.max_attempts) + " times; it is reported, not used");
+        if (config_.run.max_consecutive_failed > 0 && consecutive_failed_ >= config_.run.max_consecutive_failed) {
+          SafeStop(std::to_string(consecutive_failed_) + " positions in a row failed their checks " +
+                       std::to_string(config_.run.max_attempts) + " times each (last: " +
+                       LastFailureOf(p.index) + "); the stand or block is not fit to measure, so the run stops "
+                       "instead of using bench time (run.max_consecutive_failed)",
+                   RunState::kFailed);
+          BuildReport(config_, *store_, plan_);
+          return;
+        }
       }
       const double per_position = SecondsSince(loop_start) / std::max(measured_here, 1);
       board_.Update([&](StatusSnapshot& s) {
@@ -308,6 +319,14 @@ class RunLoop {
         s.eta_s = per_position * double(planned_.size() - i - 1);
       });
     }
+  }
+
+  std::string LastFailureOf(int index) {
+    auto measured = store_->MeasuredPositions();
+    if (!measured.ok()) return "unknown";
+    for (auto it = measured->rbegin(); it != measured->rend(); ++it)
+      if (it->index == index && !it->failures.empty()) return it->failures.front();
+    return "unknown";
   }
 
   enum class Outcome { kPassed, kFailedCheck, kFatal };
@@ -392,15 +411,27 @@ class RunLoop {
         return move;
       }
       const auto code = move.error().code;
+      if (code == Error::Code::kDeviceFault && EstopActive()) {
+        // Someone pressed the emergency stop: software never releases it.
+        return MakeError(Error::Code::kDeviceFault,
+                         "emergency stop is active (" + move.error().message +
+                             "); the run is stopped. Release the e-stop, check the stand, then start a new run; "
+                             "every position measured so far is kept in the store");
+      }
+      if (code == Error::Code::kMissedTarget) return move;  // the driver already retried RTRY times: a real miss
       Log(EventLevel::kWarning, "move failed (" + move.error().message + "); recovering");
       if (code == Error::Code::kDeviceFault) {
         if (auto s = turntable_->ResetFault(); !s.ok()) return s.error();
         if (auto s = turntable_->Enable(); !s.ok()) return s.error();
-      } else if (code == Error::Code::kMissedTarget) {
-        return move;  // the driver already retried RTRY times: a real miss
       }
       // Timeouts, I/O errors: the driver reconnects on the next request.
     }
+  }
+
+  // The e-stop bit as the controller reports it now (false if unreadable).
+  bool EstopActive() {
+    auto st = turntable_->ReadStatus();
+    return st.ok() && st->estop;
   }
 
   Status Settle(drivers::AnglePair target) {
@@ -559,12 +590,23 @@ class RunLoop {
 
   void SafeStop(const std::string& reason, RunState state) {
     stopped_ = true;
-    if (turntable_) turntable_->Stop();  // axes first
+    std::string axes = "axes stopped";
+    if (turntable_) {  // axes first
+      if (auto s = turntable_->Stop(); !s.ok()) {
+        // The stop command did not get through (link down): try once more on a
+        // fresh connection; an e-stop or drive fault has already stopped them.
+        auto again = turntable_->Stop();
+        axes = again.ok() ? "axes stopped (second try)" : "could not command the axes to stop: " + again.error().message;
+      }
+    } else {
+      axes = "axes stopped (never connected)";
+    }
     summary_.state = state;
     summary_.message = reason;
     if (store_) {
       store_->MarkState(state, state == RunState::kRunning ? "" : reason);
       store_->AddEvent(state == RunState::kRunning ? EventLevel::kWarning : EventLevel::kError, reason);
+      store_->AddEvent(EventLevel::kInfo, axes);
     }
     spdlog::error("{}", reason);
     SetPhase(state == RunState::kAborted ? RunPhase::kAborted : state == RunState::kRunning ? RunPhase::kStopping : RunPhase::kFailed, reason);
@@ -670,6 +712,7 @@ class RunLoop {
   std::unique_ptr<ControlServer> server_;
   double time_scale_ = 1.0;
   bool stopped_ = false;
+  int consecutive_failed_ = 0;
 };
 
 }  // namespace

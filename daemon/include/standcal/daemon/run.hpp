@@ -28,6 +28,7 @@ struct RunOptions {
   double dwell_s = 10.0;             // acquisition per position (samples = dwell × sample rate)
   double angle_read_interval_s = 0.2;  // encoder reads during the dwell
   int max_attempts = 3;              // measurements of one position before it is reported failed
+  int max_consecutive_failed = 5;    // this many failed positions in a row stop the run (0 = never)
   double g_model = 9.80665;          // ĝ in the block's unit (1 for g, counts per g for counts)
   std::string order = "nearest";     // nearest (short stand travel) | plan
   std::string plan_file;             // a precomputed plan.yaml; empty: compute
