@@ -3,7 +3,7 @@
 # Safe to run twice: apt-get skips what is already installed.
 set -euo pipefail
 PKGS=(build-essential cmake pkg-config git
-      libeigen3-dev coinor-libclp-dev coinor-libipopt-dev
+      libeigen3-dev coinor-libclp-dev coinor-libipopt-dev coinor-libcbc-dev
       libmodbus-dev libserialport-dev libspdlog-dev libyaml-cpp-dev
       catch2 libsqlite3-dev sqlite3 libsystemd-dev
       socat mbpoll

@@ -14,3 +14,12 @@ if(SYSTEMD_ANALYZE)
   add_test(NAME "e2e: systemd unit passes systemd-analyze verify"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_unit.sh ${CMAKE_SOURCE_DIR}/systemd/standcal.service $<TARGET_FILE:standcal>)
 endif()
+
+# The fault-injection campaign (not a test: scripts/fault-campaign.sh runs it,
+# docs/reliability.md holds its table). Its fast subset is e2e_faults_test.cpp.
+add_executable(fault_campaign ${CMAKE_CURRENT_SOURCE_DIR}/fault_campaign.cpp)
+target_link_libraries(fault_campaign PRIVATE standcal::daemon yaml-cpp)
+target_compile_definitions(fault_campaign PRIVATE
+  STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  STANDCAL_BINARY="$<TARGET_FILE:standcal>")
+add_dependencies(fault_campaign standcal standsim)

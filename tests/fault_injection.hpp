@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <optional>
 #include <random>
@@ -34,7 +35,7 @@ struct Knob {
 
 // config/demo.yaml made short: a 20° grid (52 positions), 4 s dwell, 1 s settle,
 // time scale 200 — about 6 s of wall time and ~1200 s of sim time per run.
-inline constexpr double kRunSimSeconds = 1100;  // injections are scheduled in [5, this]
+inline constexpr double kRunSimSeconds = 950;  // injections are scheduled in [5, this] (runs last ~1200 s)
 
 inline YAML::Node BaseConfig() {
   YAML::Node c = YAML::LoadFile(std::string(STANDCAL_SOURCE_DIR) + "/config/demo.yaml");
@@ -42,6 +43,7 @@ inline YAML::Node BaseConfig() {
   c["grid"]["beta"] = std::vector<double>{0, 360, 20};
   c["run"]["dwell_s"] = 4.0;
   c["run"]["settle_time_s"] = 1.0;
+  c["run"]["remeasure_failed_at_end"] = true;  // a transient fault has passed by the end
   c["turntable"]["response_timeout_s"] = 0.5;
   c["hardware"]["simulator"]["time_scale"] = 200;
   return c;
@@ -129,18 +131,51 @@ inline int CountOf(const std::string& text, const std::string& what) {
   return n;
 }
 
-// Judges the run in `data_dir` after `logs` (all processes that worked on it).
+// The run directory created last (run ids start with the UTC time).
+inline fs::path NewestRunDir(const fs::path& data_dir) {
+  fs::path newest;
+  std::error_code ec;
+  if (!fs::is_directory(data_dir, ec)) return {};
+  for (const auto& e : fs::directory_iterator(data_dir))
+    if (e.is_directory() && fs::exists(e.path() / "run.sqlite") && (newest.empty() || e.path().filename() > newest.filename()))
+      newest = e.path();
+  return newest;
+}
+
+// The run directories under data_dir.
+inline std::set<fs::path> RunDirs(const fs::path& data_dir) {
+  std::set<fs::path> dirs;
+  std::error_code ec;
+  if (!fs::is_directory(data_dir, ec)) return dirs;
+  for (const auto& e : fs::directory_iterator(data_dir))
+    if (e.is_directory() && fs::exists(e.path() / "run.sqlite")) dirs.insert(e.path());
+  return dirs;
+}
+// The run directory that is not in `before` (a new run), else the only one.
+inline fs::path NewRunDir(const fs::path& data_dir, const std::set<fs::path>& before) {
+  const auto now = RunDirs(data_dir);
+  for (const auto& d : now)
+    if (!before.count(d)) return d;
+  return now.size() == 1 ? *now.begin() : fs::path();
+}
+
+// Judges the run in `run_dir` after `logs` (all processes that worked on it).
+inline Verdict JudgeRun(const fs::path& run_dir, int exit_code, const std::vector<std::string>& logs);
 inline Verdict Judge(const fs::path& data_dir, int exit_code, const std::vector<std::string>& logs) {
+  return JudgeRun(e2e::RunDir(data_dir), exit_code, logs);
+}
+inline Verdict JudgeRun(const fs::path& run_dir, int exit_code, const std::vector<std::string>& logs) {
   Verdict v;
   v.exit_code = exit_code;
   std::set<std::pair<int, int>> reported;
   for (const auto& log : logs) {
     auto r = ReportedStored(log);
     reported.insert(r.begin(), r.end());
-    v.injections_fired += CountOf(log, "standsim: injecting");
+    // Knob writes that switch a fault on (not the stall's axis selection).
+    v.injections_fired += CountOf(log, "standsim: injecting") - CountOf(log, "standsim: injecting stall_axis");
   }
   v.reported_stored = reported.size();
-  v.run_dir = e2e::RunDir(data_dir);
+  v.run_dir = run_dir;
   if (v.run_dir.empty()) {
     v.missing = reported.size();
     v.integrity_ok = reported.empty();
@@ -205,6 +240,16 @@ inline std::string Remount(const fs::path& dir, bool read_only) {
   return "";
 }
 inline void Unmount(const fs::path& dir) { ::umount2(dir.c_str(), MNT_DETACH); }
+// `dir` made read-only in place (a read-only bind mount over itself).
+inline std::string BindReadOnly(const fs::path& dir) {
+  if (::mount(dir.c_str(), dir.c_str(), nullptr, MS_BIND, nullptr) != 0)
+    return std::string("bind mount: ") + std::strerror(errno);
+  if (::mount(nullptr, dir.c_str(), nullptr, MS_REMOUNT | MS_BIND | MS_RDONLY, nullptr) != 0) {
+    ::umount2(dir.c_str(), MNT_DETACH);
+    return std::string("read-only remount: ") + std::strerror(errno);
+  }
+  return "";
+}
 
 // Fills the file system of `dir` until at most `leave` bytes are free.
 inline void FillUntilFree(const fs::path& dir, uintmax_t leave) {

@@ -46,7 +46,29 @@ void PrintPlanTable(const estimator::Plan& plan) {
     if (t.status != estimator::SolveStatus::kOptimal) std::printf("   %s", t.message.c_str());
     std::printf("\n");
   }
-  std::printf("\n%zu distinct stand positions in the union of the targets' plans.\n", plan.positions.size());
+  if (!plan.joint) {
+    std::printf("\n%zu distinct stand positions in the union of the targets' plans.\n", plan.positions.size());
+    return;
+  }
+  // Joint plan: every target re-solved on the chosen positions, next to its own optimum.
+  const estimator::JointReport& j = *plan.joint;
+  std::printf("\nJoint plan (tolerance %g): every target uses every admissible group at the chosen positions\n",
+              j.tolerance);
+  std::printf("%-24s %14s %14s %10s\n", "target", "own optimum", "joint", "ratio");
+  for (const auto& t : j.targets)
+    std::printf("%-24s %14.10f %14.10f %10.7f\n", t.name.c_str(), t.own_optimum, t.joint_error, t.ratio);
+  std::printf("\n%-34s %10s %14s\n", "", "positions", "run time (s)");
+  if (plan.run_time)
+    std::printf("%-34s %10zu %14.1f   (moves %.1f + settle %.1f + dwell %.1f)\n", "joint plan, optimised order",
+                plan.positions.size(), plan.run_time->total_s, plan.run_time->moves_s, plan.run_time->settle_s,
+                plan.run_time->dwell_s);
+  std::printf("%-34s %10d %14.1f   (moves %.1f + settle %.1f + dwell %.1f)\n", "union of per-target plans",
+              j.union_positions, j.union_run_time.total_s, j.union_run_time.moves_s, j.union_run_time.settle_s,
+              j.union_run_time.dwell_s);
+  std::printf("lower bound on the number of positions: %d (%s); candidate pool %d positions; "
+              "reweighted-l1 + pruning %d, Cbc: %s\n",
+              j.lower_bound, j.pool_exact ? "whole grid" : "over the candidate pool", j.pool_positions,
+              j.heuristic_positions, j.milp_status.c_str());
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Parsing the whole configuration file once, at start-up (exceptions allowed
 // here only; the run loop works with the validated structs).
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -23,7 +24,7 @@ std::string RunOptions::Validate() const {
 
 RunOptions RunOptions::FromYaml(const config::Section& s) {
   s.RejectUnknownKeys({"settle_time_s", "settle_timeout_s", "dwell_s", "angle_read_interval_s",
-                       "max_attempts", "max_consecutive_failed", "g_model", "order", "plan_file", "block_serial", "stand"});
+                       "max_attempts", "max_consecutive_failed", "io_recovery_s", "remeasure_failed_at_end", "g_model", "order", "plan_file", "block_serial", "stand"});
   RunOptions o;
   o.settle_time_s = s.Number("settle_time_s", o.settle_time_s, 0.0, 3600.0);
   o.settle_timeout_s = s.Number("settle_timeout_s", o.settle_timeout_s, 0.001, 36000.0);
@@ -31,6 +32,8 @@ RunOptions RunOptions::FromYaml(const config::Section& s) {
   o.angle_read_interval_s = s.Number("angle_read_interval_s", o.angle_read_interval_s, 1e-4, 3600.0);
   o.max_attempts = int(s.Integer("max_attempts", o.max_attempts, 1, 100));
   o.max_consecutive_failed = int(s.Integer("max_consecutive_failed", o.max_consecutive_failed, 0, 100000));
+  o.remeasure_failed_at_end = s.Boolean("remeasure_failed_at_end", o.remeasure_failed_at_end);
+  o.io_recovery_s = s.Number("io_recovery_s", o.io_recovery_s, 0.0, 86400.0);
   o.g_model = s.Number("g_model", o.g_model, 1e-9);
   o.order = s.Choice("order", {"nearest", "plan"}, o.order);
   o.plan_file = s.String("plan_file", "");
@@ -118,6 +121,15 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   if (c.turntable.deadband_deg >= min_step / 2)
     root.Child("turntable").Fail("deadband_deg", "must be smaller than half the grid step (" +
                                                      std::to_string(min_step / 2) + "°) so neighbouring positions stay distinct");
+  const double dwell_samples = std::floor(c.run.dwell_s * c.block.sample_rate_hz + 1e-9);
+  if (double(c.checks.min_samples) > dwell_samples)
+    root.Child("checks").Fail("min_samples", "must not exceed the samples per dwell (run.dwell_s × the block's sample rate = " +
+                                                 std::to_string(long(dwell_samples)) + "): no position could ever pass");
+  const double angle_reads = std::floor(c.run.dwell_s / c.run.angle_read_interval_s + 1e-9);
+  if (double(c.checks.min_angle_samples) > angle_reads)
+    root.Child("checks").Fail("min_angle_samples", "must not exceed the encoder reads per dwell (run.dwell_s / "
+                                                   "run.angle_read_interval_s = " + std::to_string(long(angle_reads)) +
+                                                   "): no position could ever pass");
   if (simulated && c.hardware.simulator.gravity.g_model != c.run.g_model)
     root.Child("run").Fail("g_model", "must equal hardware.simulator.gravity.g_model (" +
                                           std::to_string(c.hardware.simulator.gravity.g_model) +

@@ -4,8 +4,13 @@
 // understand, everything measured so far kept in the store).
 #include <spdlog/spdlog.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -44,53 +49,28 @@ bool WriteTextFile(const fs::path& path, const std::string& text, std::string& e
   return true;
 }
 
-// Visiting order: greedy nearest neighbour from the stand's start, distance =
-// the slower axis' travel (both axes move together), then 2-opt improvement.
-std::vector<estimator::PlanPosition> OrderPositions(std::vector<estimator::PlanPosition> positions) {
-  if (positions.size() < 3) return positions;
-  auto cost = [](const estimator::PlanPosition& a, const estimator::PlanPosition& b) {
-    return std::max(std::abs(a.alpha_deg - b.alpha_deg), std::abs(a.beta_deg - b.beta_deg));
-  };
-  std::vector<estimator::PlanPosition> ordered;
-  estimator::PlanPosition here;  // the stand starts at (0, 0)
-  std::vector<bool> used(positions.size(), false);
-  for (size_t n = 0; n < positions.size(); ++n) {
-    size_t best = 0;
-    double best_cost = 1e300;
-    for (size_t i = 0; i < positions.size(); ++i)
-      if (!used[i] && cost(here, positions[i]) < best_cost) {
-        best_cost = cost(here, positions[i]);
-        best = i;
-      }
-    used[best] = true;
-    ordered.push_back(positions[best]);
-    here = positions[best];
-  }
-  // 2-opt on the open path starting at (0, 0).
-  bool improved = true;
-  estimator::PlanPosition origin;
-  for (int pass = 0; improved && pass < 50; ++pass) {
-    improved = false;
-    for (size_t i = 0; i + 1 < ordered.size(); ++i)
-      for (size_t k = i + 1; k < ordered.size(); ++k) {
-        const auto& before = i == 0 ? origin : ordered[i - 1];
-        const double old_cost = cost(before, ordered[i]) + (k + 1 < ordered.size() ? cost(ordered[k], ordered[k + 1]) : 0);
-        const double new_cost = cost(before, ordered[k]) + (k + 1 < ordered.size() ? cost(ordered[i], ordered[k + 1]) : 0);
-        if (new_cost < old_cost - 1e-9) {
-          std::reverse(ordered.begin() + long(i), ordered.begin() + long(k) + 1);
-          improved = true;
-        }
-      }
-  }
-  return ordered;
-}
-
 class RunLoop {
  public:
   RunLoop(const DaemonConfig& config, const RunContext& context) : config_(config), ctx_(context) {}
 
   RunSummary Execute() {
     const auto t0 = Clock::now();
+    try {
+      return ExecuteSteps(t0);
+    } catch (const std::exception& e) {
+      // Nothing below should throw; if something does (a library), stop safely.
+      SafeStop(std::string("internal error: ") + e.what() + "; everything stored so far is kept", RunState::kFailed);
+    } catch (...) {
+      SafeStop("internal error (unknown exception); everything stored so far is kept", RunState::kFailed);
+    }
+    try {
+      return Finish(t0);
+    } catch (...) {
+      return summary_;
+    }
+  }
+
+  RunSummary ExecuteSteps(Clock::time_point t0) {
     summary_.state = RunState::kFailed;
     if (!OpenOrCreateRun()) return Finish(t0);
     StartControl();
@@ -105,7 +85,25 @@ class RunLoop {
 
  private:
   // ---- run set-up and resume -------------------------------------------
+  // The data directory must take new files (a read-only mount would otherwise
+  // surface as an obscure SQLite error about the store).
+  bool DataDirWritable() {
+    const fs::path probe = fs::path(ctx_.data_dir) / (".standcal-write-test-" + std::to_string(::getpid()));
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    if (fd < 0) {
+      const int err = errno;
+      summary_.message = "the data directory " + ctx_.data_dir + " is not writable (" + std::strerror(err) +
+                         (err == EROFS ? ": a read-only file system" : err == ENOSPC ? ": the disk is full" : "") +
+                         "); nothing was changed — make it writable and start again to continue";
+      return false;
+    }
+    ::close(fd);
+    ::unlink(probe.c_str());
+    return true;
+  }
+
   bool OpenOrCreateRun() {
+    if (!DataDirWritable()) return false;
     auto unfinished = FindUnfinishedRun(ctx_.data_dir);
     if (!unfinished.ok()) {
       summary_.message = unfinished.error().message;
@@ -123,6 +121,10 @@ class RunLoop {
         plan_ = estimator::PlanFromYaml(file, config_.plan);
       } catch (const config::ConfigError& e) {
         summary_.message = std::string("cannot resume: the run's plan is unreadable: ") + e.what();
+        return false;
+      } catch (const std::exception& e) {
+        summary_.message = "cannot resume: the run's plan " + (fs::path(store_->run_dir()) / "plan.yaml").string() +
+                           " is unreadable: " + e.what();
         return false;
       }
       Log(EventLevel::kInfo, "resuming run " + RunIdOf() + " in " + store_->run_dir());
@@ -145,7 +147,10 @@ class RunLoop {
         }
         Print("%s\n", plan_.summary.BriefReport().c_str());
       }
-      if (config_.run.order == "nearest") plan_.positions = OrderPositions(plan_.positions);
+      // Shortest expected move time from the axes' speed/acceleration limits
+      // (plan.speed_deg_s, plan.accel_deg_s2); a joint plan comes ordered.
+      if (config_.run.order == "nearest" && !plan_.run_time)
+        plan_.positions = estimator::OrderForMoveTime(plan_.positions, config_.plan.motion);
       std::vector<PlannedPosition> planned;
       for (size_t i = 0; i < plan_.positions.size(); ++i)
         planned.push_back({int(i), plan_.positions[i].alpha_deg, plan_.positions[i].beta_deg});
@@ -156,16 +161,34 @@ class RunLoop {
       run.software_version = kVersion;
       run.block_serial = config_.run.block_serial;
       run.stand = config_.hardware.backend == "simulated" ? "standsim (simulated)" : config_.run.stand;
+      run.run_id = MakeRunId();
+      const fs::path new_dir = fs::path(ctx_.data_dir) / run.run_id;
+      const bool existed = fs::exists(new_dir);
       auto created = RunStore::Create(store_options, run, planned);
       if (!created.ok()) {
         summary_.message = created.error().message;
+        // A store half-written on a full disk would block every later start
+        // ("cannot inspect run"): remove what this attempt created (it holds
+        // no measurement).
+        std::error_code ec;
+        if (!existed && fs::exists(new_dir, ec)) {
+          fs::remove_all(new_dir, ec);
+          summary_.message += ec ? "; the partial run directory " + new_dir.string() + " could not be removed: " + ec.message()
+                                 : "; the partial run directory was removed";
+        }
         return false;
       }
       store_ = std::make_unique<RunStore>(std::move(created).value());
       std::string error;
       if (!WriteTextFile(fs::path(store_->run_dir()) / "plan.yaml", estimator::PlanToYaml(plan_), error)) {
-        summary_.message = error;
-        store_->MarkState(RunState::kFailed, error);
+        // Without its plan the run can never be resumed, and it holds no
+        // measurement yet: remove it rather than leave a run that blocks every
+        // later start (its failure could not be recorded on a full disk either).
+        store_.reset();
+        std::error_code ec;
+        fs::remove_all(new_dir, ec);
+        summary_.message = error + (ec ? "; the new run directory " + new_dir.string() + " could not be removed: " + ec.message()
+                                       : "; the new run directory was removed");
         return false;
       }
       Log(EventLevel::kInfo, "new run " + RunIdOf() + " with " + std::to_string(planned.size()) + " positions");
@@ -263,61 +286,83 @@ class RunLoop {
   }
 
   // ---- the positions ------------------------------------------------------
+  // Every planned position, up to run.max_attempts attempts each; with
+  // run.remeasure_failed_at_end the positions that failed get a second round
+  // of max_attempts at the end (a transient — creep, a thermal trend — has
+  // usually passed by then).
   void MeasureAllPositions() {
     const auto loop_start = Clock::now();
     int measured_here = 0;
-    for (size_t i = 0; i < planned_.size(); ++i) {
-      const PlannedPosition& p = planned_[i];
-      auto attempts = store_->AttemptCount(p.index);
-      auto completed = store_->CompletedPositions();
-      if (!attempts.ok() || !completed.ok()) {
-        SafeStop("store unreadable: " + (!attempts.ok() ? attempts.error().message : completed.error().message), RunState::kFailed);
-        return;
-      }
-      const bool done = std::any_of(completed.value().begin(), completed.value().end(),
-                                    [&](const MeasuredPosition& m) { return m.index == p.index; });
-      if (done) continue;
-      int attempt = attempts.value();
-      bool passed = false;
-      while (!passed && attempt < config_.run.max_attempts) {
-        ++attempt;
-        if (!HandleCommands()) return;
-        board_.Update([&](StatusSnapshot& s) {
-          s.position = int(i) + 1;
-          s.attempt = attempt;
-          s.planned_alpha_deg = p.alpha_deg;
-          s.planned_beta_deg = p.beta_deg;
-        });
-        const auto outcome = MeasureOnce(p, attempt);
-        if (stopped_) return;
-        if (outcome == Outcome::kFatal) return;
-        passed = outcome == Outcome::kPassed;
-      }
-      if (attempt > 1) ++summary_.remeasured;
-      if (passed) {
-        ++summary_.positions_measured_now;
-        ++measured_here;
-        consecutive_failed_ = 0;
-      } else {
-        ++summary_.failed_positions;
-        ++consecutive_failed_;
-        Log(EventLevel::kError, "position " + std::to_string(p.index + 1) + " failed its checks " +
-                                    std::to_string(config_.run.max_attempts) + " times; it is reported, not used");
-        if (config_.run.max_consecutive_failed > 0 && consecutive_failed_ >= config_.run.max_consecutive_failed) {
-          SafeStop(std::to_string(consecutive_failed_) + " positions in a row failed their checks " +
-                       std::to_string(config_.run.max_attempts) + " times each (last: " +
-                       LastFailureOf(p.index) + "); the stand or block is not fit to measure, so the run stops "
-                       "instead of using bench time (run.max_consecutive_failed)",
-                   RunState::kFailed);
-          BuildReport(config_, *store_, plan_);
+    const int rounds = config_.run.remeasure_failed_at_end ? 2 : 1;
+    for (int round = 0; round < rounds; ++round) {
+      const bool last_round = round + 1 == rounds;
+      const int attempt_limit = config_.run.max_attempts * (round + 1);
+      bool any_left = false;
+      consecutive_failed_ = 0;
+      for (size_t i = 0; i < planned_.size(); ++i) {
+        const PlannedPosition& p = planned_[i];
+        auto attempts = store_->AttemptCount(p.index);
+        auto completed = store_->CompletedPositions();
+        if (!attempts.ok() || !completed.ok()) {
+          SafeStop("store unreadable: " + (!attempts.ok() ? attempts.error().message : completed.error().message), RunState::kFailed);
           return;
         }
+        const bool done = std::any_of(completed.value().begin(), completed.value().end(),
+                                      [&](const MeasuredPosition& m) { return m.index == p.index; });
+        if (done) continue;
+        int attempt = attempts.value();
+        if (round > 0 && attempt < attempt_limit) {
+          Log(EventLevel::kInfo, "position " + std::to_string(p.index + 1) + ": measured again at the end of the run");
+        }
+        bool passed = false;
+        while (!passed && attempt < attempt_limit) {
+          ++attempt;
+          if (!HandleCommands()) return;
+          board_.Update([&](StatusSnapshot& s) {
+            s.position = int(i) + 1;
+            s.attempt = attempt;
+            s.planned_alpha_deg = p.alpha_deg;
+            s.planned_beta_deg = p.beta_deg;
+          });
+          const auto outcome = MeasureOnce(p, attempt);
+          if (stopped_) return;
+          if (outcome == Outcome::kFatal) return;
+          passed = outcome == Outcome::kPassed;
+        }
+        if (passed) {
+          if (attempt > 1) ++summary_.remeasured;
+          ++summary_.positions_measured_now;
+          ++measured_here;
+          consecutive_failed_ = 0;
+        } else {
+          ++consecutive_failed_;
+          if (last_round) {
+            if (attempt > 1) ++summary_.remeasured;
+            ++summary_.failed_positions;
+            Log(EventLevel::kError, "position " + std::to_string(p.index + 1) + " failed its checks " +
+                                        std::to_string(attempt) + " times; it is reported, not used");
+          } else {
+            any_left = true;
+            Log(EventLevel::kWarning, "position " + std::to_string(p.index + 1) + " failed its checks " +
+                                          std::to_string(attempt) + " times; it is measured again at the end");
+          }
+          if (config_.run.max_consecutive_failed > 0 && consecutive_failed_ >= config_.run.max_consecutive_failed) {
+            SafeStop(std::to_string(consecutive_failed_) + " positions in a row failed their checks " +
+                         std::to_string(config_.run.max_attempts) + " times each (last: " + LastFailureOf(p.index) +
+                         "); the stand or block is not fit to measure, so the run stops instead of using bench "
+                         "time (run.max_consecutive_failed)",
+                     RunState::kFailed);
+            BuildReport(config_, *store_, plan_);
+            return;
+          }
+        }
+        const double per_position = SecondsSince(loop_start) / std::max(measured_here, 1);
+        board_.Update([&](StatusSnapshot& s) {
+          s.positions_done += passed ? 1 : 0;
+          s.eta_s = per_position * double(planned_.size() - i - 1);
+        });
       }
-      const double per_position = SecondsSince(loop_start) / std::max(measured_here, 1);
-      board_.Update([&](StatusSnapshot& s) {
-        s.positions_done += passed ? 1 : 0;
-        s.eta_s = per_position * double(planned_.size() - i - 1);
-      });
+      if (!any_left) break;
     }
   }
 
@@ -338,6 +383,14 @@ class RunLoop {
                   planned_.size(), p.alpha_deg, p.beta_deg, attempt);
     SetPhase(RunPhase::kMoving, where);
     auto move = MoveWithRecovery({p.alpha_deg, p.beta_deg});
+    if (!move.ok() && move.error().code == Error::Code::kMissedTarget && !stopped_) {
+      // The stand did not hold the target (a stall, creep): this attempt
+      // fails, the position is measured again (and a persistent problem stops
+      // the run through run.max_consecutive_failed).
+      turntable_->Stop();
+      Log(EventLevel::kWarning, std::string(where) + ": " + move.error().message);
+      return StoreFailedAttempt(p, attempt, started, move.error().message);
+    }
     if (!move.ok()) {
       if (stopped_) return Outcome::kFatal;
       SafeStop(std::string(where) + ": " + move.error().message, RunState::kFailed);
@@ -402,12 +455,35 @@ class RunLoop {
     return Outcome::kFailedCheck;
   }
 
-  // A device fault or e-stop during a move: reset, enable, try again (bounded).
+  static bool LinkError(Error::Code c) {
+    return c == Error::Code::kTimeout || c == Error::Code::kIo || c == Error::Code::kProtocol ||
+           c == Error::Code::kNotConnected;
+  }
+
+  // Waits `seconds` of wall time unless an abort or signal arrives; false then.
+  bool Backoff(double seconds) {
+    const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+    while (Clock::now() < until) {
+      if (AbortWanted()) return false;
+      Tick();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return true;
+  }
+
+  // A move that failed: a drive fault is reset and the move re-commanded (at
+  // most twice); a link problem (timeouts, bad CRCs, exception replies, a lost
+  // connection) is retried with back-off for up to run.io_recovery_s; an
+  // e-stop or a missed target ends the move.
   Result<drivers::MoveReport> MoveWithRecovery(drivers::AnglePair target) {
-    for (int tries = 0;; ++tries) {
+    const auto t0 = Clock::now();
+    int fault_resets = 0;
+    double delay = 0.2;
+    for (;;) {
       auto move = turntable_->MoveTo(target);
-      if (move.ok() || AbortWanted() || tries >= 2) {
-        if (!move.ok() && AbortWanted()) StopForRequest();
+      if (move.ok()) return move;
+      if (AbortWanted()) {
+        StopForRequest();
         return move;
       }
       const auto code = move.error().code;
@@ -419,13 +495,43 @@ class RunLoop {
                              "every position measured so far is kept in the store");
       }
       if (code == Error::Code::kMissedTarget) return move;  // the driver already retried RTRY times: a real miss
-      Log(EventLevel::kWarning, "move failed (" + move.error().message + "); recovering");
       if (code == Error::Code::kDeviceFault) {
-        if (auto s = turntable_->ResetFault(); !s.ok()) return s.error();
-        if (auto s = turntable_->Enable(); !s.ok()) return s.error();
+        if (++fault_resets > 2) return move;
+        Log(EventLevel::kWarning, "move failed (" + move.error().message + "); resetting the fault");
+        if (auto s = turntable_->ResetFault(); !s.ok()) {
+          if (!LinkError(s.error().code)) return s.error();
+          continue;  // the link again: retried below on the next round
+        }
+        if (auto s = turntable_->Enable(); !s.ok() && !LinkError(s.error().code)) return s.error();
+        continue;
       }
-      // Timeouts, I/O errors: the driver reconnects on the next request.
+      if (!LinkError(code) || SecondsSince(t0) + delay > config_.run.io_recovery_s) return move;
+      Log(EventLevel::kWarning, "move failed (" + move.error().message + "); retrying in " +
+                                    std::to_string(int(delay * 1000)) + " ms");
+      if (!Backoff(delay)) {
+        StopForRequest();
+        return move;
+      }
+      delay = std::min(delay * 2, 3.0);
+      // The driver reconnects on the next request. A fault that appeared
+      // meanwhile (the link was down) shows in the next MoveTo's first poll.
     }
+  }
+
+  // The stop command, insisted on: a lost request is retried with back-off
+  // (bounded, about 3 s) on a fresh connection if need be.
+  Status StopAxes() {
+    Status last = OkStatus();
+    double delay = 0.1;
+    const auto t0 = Clock::now();
+    for (int i = 0; i < 6 && (i == 0 || SecondsSince(t0) < 8); ++i) {  // each try may reconnect (seconds)
+      last = turntable_->Stop();
+      if (last.ok()) return last;
+      std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+      delay *= 2;
+      Tick();
+    }
+    return last;
   }
 
   // The e-stop bit as the controller reports it now (false if unreadable).
@@ -496,14 +602,32 @@ class RunLoop {
       if (samples.size() < need) {
         auto polled = block_->Poll(samples, std::chrono::milliseconds(5));
         if (!polled.ok()) {
-          if (++reopen_attempts > 5) return MakeError(Error::Code::kIo, "block stream lost: " + polled.error().message);
+          // The port failed (unplugged, hung up): reopen it with back-off for
+          // up to run.io_recovery_s, then start the dwell again.
           Log(EventLevel::kWarning, "block stream error (" + polled.error().message + "); reopening");
           block_->Close();
-          std::this_thread::sleep_for(std::chrono::milliseconds(100 * reopen_attempts));
-          block_->Open();
+          const auto lost_at = Clock::now();
+          double delay = 0.05;
+          Status reopened = MakeError(Error::Code::kIo, "not reopened");
+          while (!(reopened = block_->Open()).ok()) {
+            if (SecondsSince(lost_at) + delay > config_.run.io_recovery_s)
+              return MakeError(Error::Code::kIo, "block stream lost: " + polled.error().message + "; reopening for " +
+                                                     std::to_string(int(config_.run.io_recovery_s)) +
+                                                     " s failed: " + reopened.error().message);
+            if (!Backoff(delay)) {
+              StopForRequest();
+              return MakeError(Error::Code::kCancelled, "stopped while the block was disconnected");
+            }
+            delay = std::min(delay * 2, 2.0);
+          }
+          if (++reopen_attempts > 10)
+            return MakeError(Error::Code::kIo, "block stream keeps failing after reopening: " + polled.error().message);
+          Log(EventLevel::kInfo, "block reopened after " + std::to_string(SecondsSince(lost_at)) + " s");
+          block_->Flush();
           samples.clear();  // a gap in the dwell: start it again
           angles.clear();
           next_angle_at = 0;
+          last_sample = Clock::now();
           continue;
         }
       }
@@ -592,12 +716,7 @@ class RunLoop {
     stopped_ = true;
     std::string axes = "axes stopped";
     if (turntable_) {  // axes first
-      if (auto s = turntable_->Stop(); !s.ok()) {
-        // The stop command did not get through (link down): try once more on a
-        // fresh connection; an e-stop or drive fault has already stopped them.
-        auto again = turntable_->Stop();
-        axes = again.ok() ? "axes stopped (second try)" : "could not command the axes to stop: " + again.error().message;
-      }
+      if (auto s = StopAxes(); !s.ok()) axes = "could not command the axes to stop: " + s.error().message;
     } else {
       axes = "axes stopped (never connected)";
     }
@@ -628,6 +747,11 @@ class RunLoop {
       SafeStop("estimation: " + report.message, RunState::kFailed);
       return;
     }
+    if (const std::string problem = ConsistencyProblem(report); !problem.empty()) {
+      SafeStop(problem, RunState::kFailed);
+      MarkReportFailed(report.report_dir, problem);
+      return;
+    }
     turntable_->Stop();
     store_->MarkState(RunState::kCompleted);
     store_->AddEvent(EventLevel::kInfo, "completed; report in " + report.report_dir);
@@ -637,6 +761,77 @@ class RunLoop {
     board_.Update([&](StatusSnapshot& s) { s.last_report_dir = report.report_dir; });
     SetPhase(RunPhase::kCompleted, "completed");
     if (ctx_.foreground) PrintEstimates(report);
+  }
+
+  // The guaranteed bounds hold only if every averaged measurement is within σ
+  // of the model. Then each residual r = z − F x̂ obeys
+  //   |r_i| ≤ σ + Σ_j |(F A⁻¹)_ij| · guaranteed_error_j
+  // (x̂ − x̄ = A⁻¹ (l̂ − l), |l̂_j − l_j| ≤ guaranteed_error_j). A residual above
+  // that falsifies the assumption — an error the per-position checks could not
+  // see (a slow transient, an offset that changed between positions) — and the
+  // estimates must not be trusted. "" when consistent.
+  std::string ConsistencyProblem(const ReportOutcome& r) {
+    if (!config_.plan.sigma || r.coarse_applied || r.estimates.size() != plan_.targets.size() ||
+        plan_.targets.size() != size_t(estimator::kNumParameters))
+      return "";
+    const double sigma = *config_.plan.sigma;
+    estimator::Matrix18 A;
+    estimator::Vector18 l, bound;
+    for (size_t k = 0; k < plan_.targets.size(); ++k) {
+      A.row(long(k)) = plan_.targets[k].target.a.transpose();
+      l(long(k)) = r.estimates[k].estimate;
+      bound(long(k)) = r.estimates[k].guaranteed_error.value_or(std::nan(""));
+    }
+    if (!bound.allFinite()) return "";
+    const auto lu = A.fullPivLu();
+    if (!lu.isInvertible()) return "";
+    const estimator::Vector18 x = lu.solve(l);
+    const estimator::Matrix18 Ainv = lu.inverse();
+    auto completed = store_->CompletedPositions();
+    if (!completed.ok()) return "";
+    double worst_ratio = 0;
+    std::string worst;
+    for (const auto& m : completed.value()) {
+      const Eigen::Vector3d f(m.accel[0].kept.mean, m.accel[1].kept.mean, m.accel[2].kept.mean);
+      if (!f.allFinite() || !std::isfinite(m.reached_alpha_deg) || !std::isfinite(m.reached_beta_deg)) continue;
+      const Eigen::Vector3d z =
+          estimator::MeasurementZ(f, config_.run.g_model, plan_.options.Q, m.reached_alpha_deg, m.reached_beta_deg);
+      const auto F = estimator::Regressors(plan_.options.Q, m.reached_alpha_deg * estimator::kDegToRad,
+                                           m.reached_beta_deg * estimator::kDegToRad);
+      const Eigen::Vector3d res = z - F * x;
+      const Eigen::Matrix<double, 3, estimator::kNumParameters> G = F * Ainv;
+      for (int i = 0; i < 3; ++i) {
+        const double allowed = sigma + G.row(i).cwiseAbs().dot(bound.cwiseAbs());
+        const double ratio = std::abs(res(i)) / allowed;
+        if (ratio > worst_ratio) {
+          worst_ratio = ratio;
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "position %d accelerometer %d: residual %.3g exceeds %.3g", m.index + 1, i + 1,
+                        std::abs(res(i)), allowed);
+          worst = buf;
+        }
+      }
+    }
+    if (worst_ratio <= 1 + 1e-9) return "";
+    return "the measurements are inconsistent with sigma = " + std::to_string(sigma) + " (" + worst +
+           ", the most a residual can be if every measurement error is within sigma): an error the position "
+           "checks did not catch (a slow warm-up or drift, an offset that changed between positions) — the "
+           "estimates and their bounds are not trustworthy; see the residuals in the report";
+  }
+
+  void MarkReportFailed(const std::string& dir, const std::string& reason) {
+    const fs::path file = fs::path(dir) / "report.yaml";
+    try {
+      YAML::Node report = YAML::LoadFile(file.string());
+      report["metadata"]["state"] = "failed";
+      report["metadata"]["failure_reason"] = reason;
+      YAML::Emitter out;
+      out << report;
+      std::string error;
+      if (!WriteTextFile(file, std::string(out.c_str()) + "\n", error)) Warn(error);
+    } catch (const std::exception& e) {
+      Warn(std::string("cannot mark the report failed: ") + e.what());
+    }
   }
 
   void PrintEstimates(const ReportOutcome& r) {
@@ -662,7 +857,10 @@ class RunLoop {
   }
 
   RunSummary Finish(Clock::time_point t0) {
-    if (turntable_) turntable_->Stop();
+    if (turntable_) {
+      if (stopped_) turntable_->Stop();  // SafeStop insisted already: once more, quietly
+      else StopAxes();
+    }
     if (server_) server_->Stop();
     if (sim_) sim_->Stop();
     summary_.wall_seconds = SecondsSince(t0);

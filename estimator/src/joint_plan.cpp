@@ -99,31 +99,97 @@ class JointSolver {
     for (int k = 0; k < K; ++k)
       if (maxabs[k] > 0) lambda[k] /= maxabs[k];
     const int nb = set_.grid.beta.Count();
-    std::map<long, int> point_id;
-    pool_.columns.assign(K, {});
-    std::vector<std::vector<int>> tight(N);
+    auto key_of = [&](size_t j) {
+      return long(set_.candidates[j].alpha_index) * nb + set_.candidates[j].beta_index;
+    };
+    // Near-tight pairs per target, and each point's popularity (the number of
+    // targets with a near-tight candidate there).
+    struct Entry { int candidate; float slack; };
+    std::vector<std::vector<Entry>> near(K);
+    std::map<long, int> popularity;
     for (size_t j = 0; j < N; ++j) {
       const Vector18 f = set_.RegressorOf(set_.candidates[j]);
-      for (int k = 0; k < K; ++k)
-        if (1.0 - std::abs(f.dot(lambda[k])) <= slack) tight[j].push_back(k);
-      if (tight[j].empty()) continue;
-      const long key = long(set_.candidates[j].alpha_index) * nb + set_.candidates[j].beta_index;
+      for (int k = 0; k < K; ++k) {
+        const double sl = 1.0 - std::abs(f.dot(lambda[k]));
+        if (sl <= slack) near[k].push_back({int(j), float(std::max(sl, 0.0))});
+      }
+    }
+    for (int k = 0; k < K; ++k) {
+      std::set<long> seen;
+      for (const auto& e : near[k]) seen.insert(key_of(e.candidate));
+      for (long key : seen) ++popularity[key];
+    }
+    // Own optimal supports are always in (they make every target feasible).
+    std::vector<std::set<long>> support_keys(K);
+    for (int k = 0; k < K; ++k)
+      for (const auto& w : own_[k].weights) {
+        const long key = long(std::llround((w.alpha_deg - set_.grid.alpha.start_deg) / set_.grid.alpha.step_deg)) * nb +
+                         std::llround((w.beta_deg - set_.grid.beta.start_deg) / set_.grid.beta.step_deg);
+        support_keys[k].insert(key);
+      }
+    // Rank each target's pairs: popular points first, then smaller slack.
+    auto rank = [&](std::vector<Entry>& v) {
+      std::stable_sort(v.begin(), v.end(), [&](const Entry& a, const Entry& b) {
+        const int pa = popularity[key_of(a.candidate)], pb = popularity[key_of(b.candidate)];
+        if (pa != pb) return pa > pb;
+        return a.slack < b.slack;
+      });
+    };
+    std::map<long, int> point_id;
+    auto add_point = [&](long key, size_t j) {
       auto [it, inserted] = point_id.emplace(key, int(pool_.points.size()));
       if (inserted) pool_.points.push_back({set_.candidates[j].alpha_index, set_.candidates[j].beta_index});
-      for (int k : tight[j]) pool_.columns[k].push_back({int(j), it->second});
+      return it->second;
+    };
+    exact_ = true;
+    for (int k = 0; k < K; ++k) {
+      rank(near[k]);
+      if (int(near[k].size()) > kPointsPerTarget) exact_ = false;
+      int taken = 0;
+      for (const auto& e : near[k]) {
+        const long key = key_of(e.candidate);
+        if (taken < kPointsPerTarget || support_keys[k].count(key)) {
+          add_point(key, e.candidate);
+          ++taken;
+        }
+      }
+    }
+    own_support_points_.clear();
+    for (int k = 0; k < K; ++k)
+      for (long key : support_keys[k])
+        if (auto it = point_id.find(key); it != point_id.end()) own_support_points_.push_back(it->second);
+    std::sort(own_support_points_.begin(), own_support_points_.end());
+    own_support_points_.erase(std::unique(own_support_points_.begin(), own_support_points_.end()),
+                              own_support_points_.end());
+    pool_.columns.assign(K, {});
+    for (int k = 0; k < K; ++k) {
+      int taken = 0;
+      for (const auto& e : near[k]) {
+        const long key = key_of(e.candidate);
+        auto it = point_id.find(key);
+        if (it == point_id.end()) continue;
+        if (taken < kColumnsPerTarget || support_keys[k].count(key)) {
+          pool_.columns[k].push_back({e.candidate, it->second});
+          ++taken;
+        } else {
+          exact_ = false;
+        }
+      }
     }
     // All admissible candidates (every group) at each pool point.
     pool_.candidates_at.assign(pool_.points.size(), {});
     for (size_t j = 0; j < N; ++j) {
-      const long key = long(set_.candidates[j].alpha_index) * nb + set_.candidates[j].beta_index;
-      auto it = point_id.find(key);
+      auto it = point_id.find(key_of(j));
       if (it == point_id.end()) continue;
       pool_.candidates_at[it->second].push_back(int(j));
       pool_.regressor[int(j)] = set_.RegressorOf(set_.candidates[j]);
     }
-    if (Debug())
-      std::fprintf(stderr, "joint: pool slack %g: %zu points, %ld columns\n", slack, pool_.points.size(),
+    if (Debug()) {
+      std::fprintf(stderr, "joint: pool slack %g: %zu points, %ld columns:", slack, pool_.points.size(),
                    pool_.NumColumns());
+      for (int k = 0; k < K; ++k) std::fprintf(stderr, " %zu", pool_.columns[k].size());
+      std::fprintf(stderr, "\n");
+    }
   }
 
   // Every target within budget on all candidates of these pool points?
@@ -216,11 +282,9 @@ class JointSolver {
     ClpSimplex lp;
     lp.setLogLevel(0);
     lp.loadProblem(matrix_, col_lo_.data(), col_up_.data(), cost.data(), row_lo_.data(), row_up_.data());
-    std::vector<int> best;
-    for (int p = 0; p < P; ++p) best.push_back(p);
+    // Fallback: the union of the own optimal supports (always feasible).
+    std::vector<int> best = own_support_points_;
     if (!Feasible(best)) return {};
-    best = Prune(best, std::vector<double>(P, 0.0));  // plain greedy, pool order
-    if (Debug()) std::fprintf(stderr, "joint: greedy over the pool: %zu\n", best.size());
     for (int it = 0; it < iterations; ++it) {
       lp.dual();
       if (lp.status() != 0) lp.primal();
@@ -238,7 +302,7 @@ class JointSolver {
                        support.size(), pruned.size());
         if (pruned.size() < best.size()) best = pruned;
       }
-      const double eps = it < 2 ? 0.1 : 0.02;
+      const double eps = it < 3 ? 0.2 : it < 6 ? 0.05 : 0.01;
       for (int p = 0; p < P; ++p) lp.setObjectiveCoefficient(p, 1.0 / (t[p] + eps));
     }
     return best;
@@ -301,6 +365,7 @@ class JointSolver {
   }
 
   const Pool& pool() const { return pool_; }
+  bool exact() const { return exact_; }
   long checks() const { return checks_; }
 
  private:
@@ -312,6 +377,10 @@ class JointSolver {
   int first_check_ = 0;
   long checks_ = 0;
   double lp_bound_ = 0;
+  bool exact_ = false;
+  std::vector<int> own_support_points_;
+  static constexpr int kPointsPerTarget = 1500;
+  static constexpr int kColumnsPerTarget = 3000;
   int ncols_ = 0;
   std::vector<int> col_start_;
   CoinPackedMatrix matrix_;
@@ -348,9 +417,9 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
   js.BuildPool();
   r.report.pool_positions = int(js.pool().points.size());
   r.report.pool_columns = js.pool().NumColumns();
-  r.report.pool_exact = joint.tolerance <= 0 && joint.pool_slack < 0;
+  r.report.pool_exact = joint.tolerance <= 0 && joint.pool_slack < 0 && js.exact();
   js.BuildModel();
-  std::vector<int> best = js.Reweight(8);
+  std::vector<int> best = js.Reweight(10);
   if (best.empty()) {
     r.message = "the candidate pool cannot keep every target within tolerance (raise plan.pool_slack)";
     return r;

@@ -1,5 +1,7 @@
 #include "standcal/estimator/plan.hpp"
 
+#include "standcal/estimator/joint_plan.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -23,6 +25,8 @@ std::string PlanOptions::Validate() const {
   if (auto e = bounds.Validate(); !e.empty()) return e;
   if (sigma && !(*sigma > 0)) return "sigma: must be > 0 (units of z, fractions of g)";
   if (auto e = solver.Validate(); !e.empty()) return e;
+  if (auto e = joint.Validate(); !e.empty()) return e;
+  if (auto e = motion.Validate(); !e.empty()) return e;
   return "";
 }
 
@@ -32,6 +36,8 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root) {
   grid.RejectUnknownKeys({"alpha", "beta"});
   for (const char* axis : {"alpha", "beta"}) {
     GridAxis& g = std::string(axis) == "alpha" ? o.grid.alpha : o.grid.beta;
+    if (grid.Has(axis) && !grid.node()[axis].IsSequence())
+      grid.Fail(axis, "expected [start, stop, step] in degrees (e.g. [0, 360, 1]), not a single value");
     const auto v = grid.Numbers(axis, 3, std::vector<double>{g.start_deg, g.stop_deg, g.step_deg});
     g = {v[0], v[1], v[2]};
     if (auto e = g.Validate(grid.KeyPath(axis)); !e.empty())
@@ -83,6 +89,23 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root) {
   o.solver.clp_warm_start = solver.Boolean("clp_warm_start", o.solver.clp_warm_start);
   o.solver.ipopt_tolerance = solver.Number("ipopt_tolerance", o.solver.ipopt_tolerance, 1e-14, 1e-4);
   o.solver.ipopt_max_iterations = int(solver.Integer("ipopt_max_iterations", o.solver.ipopt_max_iterations, 1, 1000000));
+
+  // `plan:` joint plan and motion (issue 6 §2).
+  const config::Section plan = root.Child("plan");
+  plan.RejectUnknownKeys({"joint", "tolerance", "milp_time_limit_s", "pool_slack", "speed_deg_s",
+                          "accel_deg_s2", "settle_s", "dwell_s"});
+  o.joint.joint = plan.Boolean("joint", o.joint.joint);
+  o.joint.tolerance = plan.Number("tolerance", o.joint.tolerance, 0.0, 10.0);
+  o.joint.milp_time_limit_s = plan.Number("milp_time_limit_s", o.joint.milp_time_limit_s, 0.0, 86400.0);
+  if (plan.Has("pool_slack")) o.joint.pool_slack = plan.Number("pool_slack", std::nullopt, 0.0, 1.0);
+  for (const char* key : {"speed_deg_s", "accel_deg_s2"}) {
+    auto& dst = std::string(key) == "speed_deg_s" ? o.motion.speed_deg_s : o.motion.accel_deg_s2;
+    const auto v = plan.Numbers(key, 2, std::vector<double>{dst[0], dst[1]});
+    if (!(v[0] > 0 && v[1] > 0)) plan.Fail(key, "expected [alpha, beta] in degrees per second (squared), each > 0");
+    dst = {v[0], v[1]};
+  }
+  o.motion.settle_s = plan.Number("settle_s", o.motion.settle_s, 0.0, 3600.0);
+  o.motion.dwell_s = plan.Number("dwell_s", o.motion.dwell_s, 0.0, 36000.0);
   if (auto e = o.Validate(); !e.empty()) root.Fail("", e);
 
   // A group (accelerometer) without one admissible grid point has no plan:
@@ -155,7 +178,75 @@ void FinishPlan(Plan& plan) {
 }
 }  // namespace
 
+std::vector<PlanPosition> OrderForMoveTime(const std::vector<PlanPosition>& positions,
+                                           const MotionOptions& motion) {
+  std::vector<std::pair<double, double>> points;
+  for (const auto& p : positions) points.push_back({p.alpha_deg, p.beta_deg});
+  std::vector<PlanPosition> out;
+  for (int i : OrderPointsForMoveTime(points, motion)) out.push_back(positions[i]);
+  return out;
+}
+
+RunTime ExpectedRunTime(const std::vector<PlanPosition>& positions, const MotionOptions& motion) {
+  std::vector<std::pair<double, double>> points;
+  for (const auto& p : positions) points.push_back({p.alpha_deg, p.beta_deg});
+  return ExpectedRunTime(points, motion);
+}
+
+namespace {
+Plan ComputeOwnPlan(const PlanOptions& options);
+
+// Joint plan: own optima first (the fast solver on the admissible set, for
+// its dual certificates), then ComputeJointPlan, then the visiting order.
+Plan ComputeJoint(const PlanOptions& options) {
+  PlanOptions own_options = options;
+  own_options.joint.joint = false;
+  own_options.solver.kind = SolverKind::kFast;
+  Plan own = ComputeOwnPlan(own_options);
+  Plan plan;
+  plan.options = options;
+  plan.summary = own.summary;
+  if (!own.summary.ok) {
+    own.options = options;
+    return own;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const AdmissibleSet set = BuildAdmissibleSet(options.grid, options.Q, options.bounds);
+  JointResult jr = ComputeJointPlan(set, own.targets, options.joint, options.solver);
+  PlanSummary& s = plan.summary;
+  s.solve_seconds += Seconds(t0);
+  if (jr.targets.empty()) {
+    s.ok = false;
+    s.message = "joint plan: " + jr.message;
+    plan.targets = own.targets;
+    return plan;
+  }
+  plan.targets = std::move(jr.targets);
+  plan.positions = OrderForMoveTime(UnionOfPositions(plan.targets), options.motion);
+  plan.run_time = ExpectedRunTime(plan.positions, options.motion);
+  jr.report.union_positions = int(own.positions.size());
+  jr.report.union_run_time = ExpectedRunTime(OrderForMoveTime(own.positions, options.motion), options.motion);
+  plan.joint = std::move(jr.report);
+  s.targets_solved = 0;
+  for (const auto& t : plan.targets) s.targets_solved += t.status == SolveStatus::kOptimal;
+  s.positions = int(plan.positions.size());
+  s.ok = jr.ok && s.targets_solved == int(plan.targets.size());
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "joint plan, tolerance %g: %d positions (lower bound %d; union of own plans %d)",
+                options.joint.tolerance, s.positions, plan.joint->lower_bound, plan.joint->union_positions);
+  s.message = buf;
+  if (!jr.ok) s.message += "; " + jr.message;
+  return plan;
+}
+}  // namespace
+
 Plan ComputePlan(const PlanOptions& options) {
+  if (options.joint.joint && options.Validate().empty()) return ComputeJoint(options);
+  return ComputeOwnPlan(options);
+}
+
+namespace {
+Plan ComputeOwnPlan(const PlanOptions& options) {
   Plan plan;
   plan.options = options;
   PlanSummary& s = plan.summary;
@@ -205,6 +296,7 @@ Plan ComputePlan(const PlanOptions& options) {
   FinishPlan(plan);
   return plan;
 }
+}  // namespace
 
 namespace {
 void EmitDouble(YAML::Emitter& out, double v) { out << v; }
@@ -239,6 +331,34 @@ std::string PlanToYaml(const Plan& plan) {
       << plan.options.bounds.u13 << YAML::Key << "23" << YAML::Value << plan.options.bounds.u23
       << YAML::EndMap << YAML::EndMap;
   out << YAML::Key << "summary" << YAML::Value << plan.summary.BriefReport();
+  if (plan.joint) {
+    const JointReport& j = *plan.joint;
+    out << YAML::Key << "joint" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "tolerance" << YAML::Value << j.tolerance;
+    out << YAML::Key << "positions" << YAML::Value << int(plan.positions.size());
+    out << YAML::Key << "lower_bound" << YAML::Value << j.lower_bound;
+    out << YAML::Key << "lower_bound_scope" << YAML::Value
+        << (j.pool_exact ? "whole grid (tolerance 0: the pool holds every usable candidate)"
+                         : "the candidate pool");
+    out << YAML::Key << "pool_positions" << YAML::Value << j.pool_positions;
+    out << YAML::Key << "heuristic_positions" << YAML::Value << j.heuristic_positions;
+    out << YAML::Key << "milp_status" << YAML::Value << j.milp_status;
+    out << YAML::Key << "union_positions" << YAML::Value << j.union_positions;
+    out << YAML::Key << "union_run_time_s" << YAML::Value << j.union_run_time.total_s;
+    out << YAML::Key << "targets" << YAML::Value << YAML::BeginSeq;
+    for (const auto& t : j.targets)
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << t.name << YAML::Key
+          << "own_optimum" << YAML::Value << t.own_optimum << YAML::Key << "joint_error" << YAML::Value
+          << t.joint_error << YAML::Key << "ratio" << YAML::Value << t.ratio << YAML::EndMap;
+    out << YAML::EndSeq << YAML::EndMap;
+  }
+  if (plan.run_time) {
+    const RunTime& r = *plan.run_time;
+    out << YAML::Key << "run_time" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "moves_s"
+        << YAML::Value << r.moves_s << YAML::Key << "settle_s" << YAML::Value << r.settle_s << YAML::Key
+        << "dwell_s" << YAML::Value << r.dwell_s << YAML::Key << "total_s" << YAML::Value << r.total_s
+        << YAML::Key << "positions" << YAML::Value << r.positions << YAML::EndMap;
+  }
 
   out << YAML::Key << "targets" << YAML::Value << YAML::BeginSeq;
   for (const auto& t : plan.targets) {
@@ -310,6 +430,42 @@ Plan PlanFromYaml(const config::Section& file, const PlanOptions& options) {
     plan.targets.push_back(std::move(s));
   }
   plan.positions = UnionOfPositions(plan.targets);
+  // Keep the file's visiting order when its `positions:` lists each point once.
+  const YAML::Node listed = file.node()["positions"];
+  if (listed.IsSequence() && listed.size() == plan.positions.size()) {
+    std::vector<PlanPosition> ordered;
+    std::vector<bool> taken(plan.positions.size(), false);
+    for (std::size_t i = 0; i < listed.size(); ++i) {
+      if (!listed[i].IsMap() || !listed[i]["alpha"] || !listed[i]["beta"]) break;
+      double a = 0, b = 0;
+      try {
+        a = listed[i]["alpha"].as<double>();
+        b = listed[i]["beta"].as<double>();
+      } catch (const YAML::Exception&) {
+        break;
+      }
+      for (std::size_t k = 0; k < plan.positions.size(); ++k)
+        if (!taken[k] && std::abs(plan.positions[k].alpha_deg - a) < 1e-9 &&
+            std::abs(plan.positions[k].beta_deg - b) < 1e-9) {
+          taken[k] = true;
+          ordered.push_back(plan.positions[k]);
+          break;
+        }
+    }
+    if (ordered.size() == plan.positions.size()) plan.positions = std::move(ordered);
+  }
+  if (const YAML::Node rt = file.node()["run_time"]; rt.IsDefined() && rt.IsMap()) {  // a missing key is an invalid node: IsMap() would throw
+    try {
+      RunTime r;
+      r.moves_s = rt["moves_s"].as<double>();
+      r.settle_s = rt["settle_s"].as<double>();
+      r.dwell_s = rt["dwell_s"].as<double>();
+      r.total_s = rt["total_s"].as<double>();
+      r.positions = rt["positions"].as<int>();
+      plan.run_time = r;
+    } catch (const YAML::Exception&) {
+    }
+  }
   plan.summary.ok = true;
   plan.summary.targets_solved = int(plan.targets.size());
   plan.summary.positions = int(plan.positions.size());

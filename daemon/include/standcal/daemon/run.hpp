@@ -29,6 +29,8 @@ struct RunOptions {
   double angle_read_interval_s = 0.2;  // encoder reads during the dwell
   int max_attempts = 3;              // measurements of one position before it is reported failed
   int max_consecutive_failed = 5;    // this many failed positions in a row stop the run (0 = never)
+  bool remeasure_failed_at_end = false;  // positions failing max_attempts get max_attempts more at the end
+  double io_recovery_s = 30;         // wall s: keep retrying a lost Modbus link / block port this long
   double g_model = 9.80665;          // ĝ in the block's unit (1 for g, counts per g for counts)
   std::string order = "nearest";     // nearest (short stand travel) | plan
   std::string plan_file;             // a precomputed plan.yaml; empty: compute

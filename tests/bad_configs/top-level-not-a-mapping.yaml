@@ -1,0 +1,4 @@
+# expect: expected a mapping
+# key: (top level)
+- grid
+- sigma

@@ -1,0 +1,194 @@
+// Joint plan (issue 6 §2): one set of positions for all targets, every group
+// used at every chosen position, each target within tolerance of its own optimum.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "standcal/estimator/estimates.hpp"
+#include "standcal/estimator/joint_plan.hpp"
+#include "standcal/estimator/plan.hpp"
+
+using namespace standcal;
+using namespace standcal::estimator;
+
+namespace {
+
+PlanOptions CoarseOptions(double step, bool joint, double tolerance) {
+  PlanOptions o;
+  o.grid.alpha.step_deg = o.grid.beta.step_deg = step;
+  o.bounds.v_max << 0.01356, 0, 0;
+  o.bounds.u12 = 0.00408;
+  o.bounds.u13 = o.bounds.u23 = 0.01764;
+  o.sigma = 1e-6;
+  o.joint.joint = joint;
+  o.joint.tolerance = tolerance;
+  o.joint.milp_time_limit_s = 3;
+  return o;
+}
+
+const Plan& OwnPlan() {
+  static const Plan p = ComputePlan(CoarseOptions(10, false, 0));
+  return p;
+}
+const Plan& JointPlan(double tolerance) {
+  static const Plan p0 = ComputePlan(CoarseOptions(10, true, 0.0));
+  static const Plan p5 = ComputePlan(CoarseOptions(10, true, 0.05));
+  return tolerance == 0 ? p0 : p5;
+}
+
+// Re-solve every target independently (Clp) on exactly the plan's positions.
+std::vector<TargetSolution> ResolveOnPositions(const Plan& plan) {
+  const AdmissibleSet full = BuildAdmissibleSet(plan.options.grid, plan.options.Q, plan.options.bounds);
+  AdmissibleSet sub;
+  sub.grid = full.grid;
+  sub.Q = full.Q;
+  sub.bounds = full.bounds;
+  for (const auto& c : full.candidates)
+    for (const auto& p : plan.positions)
+      if (std::abs(full.AlphaDeg(c) - p.alpha_deg) < 1e-9 && std::abs(full.BetaDeg(c) - p.beta_deg) < 1e-9) {
+        sub.candidates.push_back(c);
+        ++sub.per_group[c.group];
+      }
+  SolverOptions clp;
+  clp.kind = SolverKind::kClp;
+  std::vector<Target> targets;
+  for (const auto& t : plan.targets) targets.push_back(t.target);
+  return MakeSolver(clp)->SolveAll(sub, targets);
+}
+
+void CheckJointPlan(const Plan& plan, double tolerance) {
+  const Plan& own = OwnPlan();
+  REQUIRE(own.summary.ok);
+  INFO(plan.summary.BriefReport());
+  REQUIRE(plan.summary.ok);
+  REQUIRE(plan.joint.has_value());
+  REQUIRE(plan.targets.size() == own.targets.size());
+  // Independent re-solve on the chosen positions keeps every target within tolerance.
+  const auto resolved = ResolveOnPositions(plan);
+  for (size_t k = 0; k < own.targets.size(); ++k) {
+    INFO(own.targets[k].target.name);
+    REQUIRE(resolved[k].status == SolveStatus::kOptimal);
+    CHECK(resolved[k].guaranteed_error <= own.targets[k].guaranteed_error * (1 + tolerance) * (1 + 1e-6));
+    CHECK(plan.targets[k].guaranteed_error <= own.targets[k].guaranteed_error * (1 + tolerance) * (1 + 1e-6));
+    CHECK(plan.targets[k].guaranteed_error == Approx(resolved[k].guaranteed_error).epsilon(1e-7));
+    CHECK(plan.joint->targets[k].own_optimum == Approx(own.targets[k].guaranteed_error).epsilon(1e-9));
+    // Unbiased, every weight at a chosen, admissible position.
+    CHECK(UnbiasednessResidual(plan.options.Q, plan.targets[k].weights, plan.targets[k].target.a).cwiseAbs().maxCoeff() <
+          1e-8);
+    for (const auto& w : plan.targets[k].weights) {
+      const bool chosen = std::any_of(plan.positions.begin(), plan.positions.end(), [&](const PlanPosition& p) {
+        return p.alpha_deg == w.alpha_deg && p.beta_deg == w.beta_deg;
+      });
+      CHECK(chosen);
+      CHECK(SignMargin(plan.options.Q, plan.options.bounds, w.alpha_deg * kDegToRad, w.beta_deg * kDegToRad, w.group) >
+            kMinSignMargin);
+    }
+  }
+  // No more positions than the union of the per-target plans; each listed once.
+  CHECK(plan.positions.size() <= own.positions.size());
+  CHECK(plan.joint->union_positions == int(own.positions.size()));
+  std::set<std::pair<double, double>> seen;
+  for (const auto& p : plan.positions) CHECK(seen.insert({p.alpha_deg, p.beta_deg}).second);
+  CHECK(plan.joint->lower_bound >= 1);
+  CHECK(plan.joint->lower_bound <= int(plan.positions.size()));
+  // Run time reported for the plan's (optimised) order.
+  REQUIRE(plan.run_time.has_value());
+  const RunTime r = ExpectedRunTime(plan.positions, plan.options.motion);
+  CHECK(plan.run_time->total_s == Approx(r.total_s).epsilon(1e-12));
+  CHECK(plan.run_time->positions == int(plan.positions.size()));
+  CHECK(r.total_s == Approx(r.moves_s + plan.positions.size() * (plan.options.motion.settle_s + plan.options.motion.dwell_s)));
+}
+
+}  // namespace
+
+TEST_CASE("joint plan at tolerance 0 keeps every target at its own optimum with fewer positions") {
+  CheckJointPlan(JointPlan(0.0), 0.0);
+}
+
+TEST_CASE("joint plan at tolerance 0.05: within 5 % and no more positions than at tolerance 0") {
+  CheckJointPlan(JointPlan(0.05), 0.05);
+  CHECK(JointPlan(0.05).positions.size() <= JointPlan(0.0).positions.size());
+}
+
+TEST_CASE("joint plan: the default (joint: false) plan is unchanged") {
+  const Plan& own = OwnPlan();
+  CHECK(!own.joint.has_value());
+  CHECK(!own.run_time.has_value());
+  CHECK(own.positions.size() == UnionOfPositions(own.targets).size());
+  CHECK(PlanToYaml(own).find("run_time") == std::string::npos);
+}
+
+TEST_CASE("joint plan.yaml round-trips: weights, visiting order and run time") {
+  const Plan& plan = JointPlan(0.05);
+  const std::string text = PlanToYaml(plan);
+  CHECK(text.find("run_time:") != std::string::npos);
+  CHECK(text.find("joint:") != std::string::npos);
+  const Plan back = PlanFromYaml(config::Section::LoadString(text, "plan.yaml"), plan.options);
+  REQUIRE(back.targets.size() == plan.targets.size());
+  REQUIRE(back.positions.size() == plan.positions.size());
+  for (size_t i = 0; i < plan.positions.size(); ++i) {
+    CHECK(back.positions[i].alpha_deg == plan.positions[i].alpha_deg);
+    CHECK(back.positions[i].beta_deg == plan.positions[i].beta_deg);
+  }
+  REQUIRE(back.run_time.has_value());
+  CHECK(back.run_time->total_s == Approx(plan.run_time->total_s).epsilon(1e-12));
+  for (const auto& t : back.targets) CHECK(t.max_residual < 1e-8);
+}
+
+TEST_CASE("joint plan: estimates from linear-model measurements lie within their bounds") {
+  const Plan& plan = JointPlan(0.05);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  EstimationOptions options;
+  options.sigma = 1e-6;
+  options.g_model = 9.81;
+  for (int trial = 0; trial < 3; ++trial) {
+    Vector18 x;
+    for (int i = 0; i < 18; ++i) x(i) = u(rng) * 5e-4;
+    std::vector<PositionMeasurement> m;
+    for (size_t i = 0; i < plan.positions.size(); ++i) {
+      PositionMeasurement pm;
+      pm.plan_index = int(i);
+      pm.alpha_deg = plan.positions[i].alpha_deg;
+      pm.beta_deg = plan.positions[i].beta_deg;
+      const auto F = Regressors(plan.options.Q, pm.alpha_deg * kDegToRad, pm.beta_deg * kDegToRad);
+      Eigen::Vector3d z = F * x;
+      for (int p = 0; p < 3; ++p) z(p) += *options.sigma * u(rng);
+      pm.mean_reading = options.g_model * (plan.options.Q * NominalForce(pm.alpha_deg * kDegToRad, pm.beta_deg * kDegToRad) + z);
+      m.push_back(pm);
+    }
+    const auto r = EstimateFromMeasurements(plan, m, options);
+    REQUIRE(r.summary.ok);
+    REQUIRE(r.parameters.size() == plan.targets.size());
+    for (size_t k = 0; k < r.parameters.size(); ++k) {
+      INFO(r.parameters[k].name);
+      const double truth = plan.targets[k].target.a.dot(x);
+      REQUIRE(r.parameters[k].guaranteed_error.has_value());
+      CHECK(std::abs(r.parameters[k].estimate - truth) <= *r.parameters[k].guaranteed_error * (1 + 1e-9));
+    }
+  }
+}
+
+TEST_CASE("plan: section is parsed and checked") {
+  const auto o = PlanOptions::FromYaml(config::Section::LoadString(
+      "plan: {joint: true, tolerance: 0.05, speed_deg_s: [10, 15], accel_deg_s2: [20, 25], settle_s: 1, dwell_s: 5}\n",
+      "p.yaml"));
+  CHECK(o.joint.joint);
+  CHECK(o.joint.tolerance == 0.05);
+  CHECK(o.motion.speed_deg_s[1] == 15);
+  CHECK(o.motion.accel_deg_s2[0] == 20);
+  CHECK(o.motion.settle_s == 1);
+  CHECK(o.motion.dwell_s == 5);
+  const auto d = PlanOptions::FromYaml(config::Section::LoadString("convention: A1\n", "p.yaml"));
+  CHECK(!d.joint.joint);
+  CHECK(d.motion.speed_deg_s[0] == 20);
+  CHECK(d.motion.accel_deg_s2[1] == 60);
+  for (const char* bad : {"plan: {joint: maybe}\n", "plan: {tolerance: -1}\n", "plan: {speed_deg_s: [0, 1]}\n",
+                          "plan: {order: fast}\n"}) {
+    INFO(bad);
+    CHECK_THROWS_AS(PlanOptions::FromYaml(config::Section::LoadString(bad, "p.yaml")), config::ConfigError);
+  }
+}
