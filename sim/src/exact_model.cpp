@@ -1,4 +1,5 @@
 #include "standcal/sim/exact_model.hpp"
+#include "standcal/estimator/model.hpp"
 
 #include <cmath>
 #include <iomanip>
@@ -7,24 +8,10 @@
 
 namespace standcal::sim {
 
-Eigen::Matrix3d Rx(double t) {
-  const double c = std::cos(t), s = std::sin(t);
-  Eigen::Matrix3d r;
-  r << 1, 0, 0, 0, c, s, 0, -s, c;
-  return r;
-}
-Eigen::Matrix3d Ry(double t) {
-  const double c = std::cos(t), s = std::sin(t);
-  Eigen::Matrix3d r;
-  r << c, 0, -s, 0, 1, 0, s, 0, c;
-  return r;
-}
-Eigen::Matrix3d Rz(double t) {
-  const double c = std::cos(t), s = std::sin(t);
-  Eigen::Matrix3d r;
-  r << c, s, 0, -s, c, 0, 0, 0, 1;
-  return r;
-}
+// MODEL.md §8's frame rotations are the estimator's (one definition).
+Eigen::Matrix3d Rx(double t) { return estimator::FrameRotationX(t); }
+Eigen::Matrix3d Ry(double t) { return estimator::FrameRotationY(t); }
+Eigen::Matrix3d Rz(double t) { return estimator::FrameRotationZ(t); }
 Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d k;
   k << 0, -v(2), v(1), v(2), 0, -v(0), -v(1), v(0), 0;
