@@ -101,16 +101,6 @@ struct Verdict {
   }
 };
 
-inline const char* StateName(RunState s) {
-  switch (s) {
-    case RunState::kRunning: return "running";
-    case RunState::kPaused: return "paused";
-    case RunState::kCompleted: return "completed";
-    case RunState::kFailed: return "failed";
-    case RunState::kAborted: return "aborted";
-  }
-  return "?";
-}
 
 // (index, attempt) of every position a run's output reported stored.
 inline std::set<std::pair<int, int>> ReportedStored(const std::string& log) {
@@ -198,7 +188,7 @@ inline Verdict JudgeRun(const fs::path& run_dir, int exit_code, const std::vecto
     for (const auto& m : measured.value()) have.insert({m.index, m.attempt});
   for (const auto& r : reported) v.missing += have.count(r) ? 0 : 1;
   if (auto m = store->Metadata(); m.ok()) {
-    v.state = StateName(m->state);
+    v.state = standcal::daemon::ToString(m->state);
     v.reason = m->failure_reason;
   }
   if (auto ev = store->Events(); ev.ok())
