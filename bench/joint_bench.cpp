@@ -83,13 +83,14 @@ int main(int argc, char** argv) {
     std::printf("\n== joint plan, tolerance %g: %s ==\n", tol, plan.summary.ok ? "OK" : plan.summary.message.c_str());
     if (!plan.joint) continue;
     const JointReport& j = *plan.joint;
-    std::printf("positions %zu (union of per-target plans %d); lower bound %d (%s); pool %d positions, %ld "
-                "(target, candidate) columns; reweighted-l1 + pruning %d, Cbc %s%s; %.2f s total (joint %.2f s)\n",
+    std::string bound_targets;
+    for (const auto& t : j.lower_bound_targets) bound_targets += (bound_targets.empty() ? "" : ", ") + t;
+    std::printf("positions %zu (union of per-target plans %d); lower bound %d (%s; MILP over %s: %s); pool %d "
+                "positions, %ld (target, candidate, sign) columns; best of %d greedy restarts %d; %.2f s total "
+                "(joint %.2f s)\n",
                 plan.positions.size(), j.union_positions, j.lower_bound,
-                j.pool_exact ? "whole grid" : "over the pool", j.pool_positions, j.pool_columns,
-                j.heuristic_positions, j.milp_status.c_str(),
-                j.milp_positions ? (" improved to " + std::to_string(j.milp_positions)).c_str() : " no improvement",
-                seconds, j.seconds);
+                j.pool_exact ? "whole grid" : "over the pool", bound_targets.c_str(), j.milp_status.c_str(),
+                j.pool_positions, j.pool_columns, j.restarts, j.heuristic_positions, seconds, j.seconds);
     std::printf("  %-24s %14s %14s %10s\n", "target", "own optimum", "joint", "ratio");
     double worst = 0;
     for (const auto& t : j.targets) {

@@ -113,6 +113,28 @@ TEST_CASE("joint plan at tolerance 0.05: within 5 % and no more positions than a
   CHECK(JointPlan(0.05).positions.size() <= JointPlan(0.0).positions.size());
 }
 
+TEST_CASE("joint plan at tolerance 0 is minimal: dropping any one position loses some target's optimum") {
+  const Plan& plan = JointPlan(0.0);
+  const Plan& own = OwnPlan();
+  REQUIRE(plan.summary.ok);
+  REQUIRE(plan.positions.size() >= 2);
+  for (size_t drop = 0; drop < plan.positions.size(); ++drop) {
+    Plan fewer = plan;
+    fewer.positions.erase(fewer.positions.begin() + long(drop));
+    const auto resolved = ResolveOnPositions(fewer);
+    bool some_target_worse = false;
+    for (size_t k = 0; k < own.targets.size(); ++k)
+      some_target_worse = some_target_worse || resolved[k].status != SolveStatus::kOptimal ||
+                          resolved[k].guaranteed_error > own.targets[k].guaranteed_error * (1 + 1e-6);
+    INFO("dropped (" << plan.positions[drop].alpha_deg << ", " << plan.positions[drop].beta_deg << ")");
+    CHECK(some_target_worse);
+  }
+  // The lower bound is the MILP's over named targets, and a number of positions.
+  CHECK(!plan.joint->lower_bound_targets.empty());
+  CHECK(plan.joint->restarts == plan.options.joint.restarts);
+  CHECK(plan.joint->heuristic_positions >= int(plan.positions.size()));
+}
+
 TEST_CASE("joint plan: the default (joint: false) plan is unchanged") {
   const Plan& own = OwnPlan();
   CHECK(!own.joint.has_value());
@@ -174,10 +196,11 @@ TEST_CASE("joint plan: estimates from linear-model measurements lie within their
 
 TEST_CASE("plan: section is parsed and checked") {
   const auto o = PlanOptions::FromYaml(config::Section::LoadString(
-      "plan: {joint: true, tolerance: 0.05, speed_deg_s: [10, 15], accel_deg_s2: [20, 25], settle_s: 1, dwell_s: 5}\n",
+      "plan: {joint: true, tolerance: 0.05, restarts: 7, speed_deg_s: [10, 15], accel_deg_s2: [20, 25], settle_s: 1, dwell_s: 5}\n",
       "p.yaml"));
   CHECK(o.joint.joint);
   CHECK(o.joint.tolerance == 0.05);
+  CHECK(o.joint.restarts == 7);
   CHECK(o.motion.speed_deg_s[1] == 15);
   CHECK(o.motion.accel_deg_s2[0] == 20);
   CHECK(o.motion.settle_s == 1);
@@ -187,7 +210,7 @@ TEST_CASE("plan: section is parsed and checked") {
   CHECK(d.motion.speed_deg_s[0] == 20);
   CHECK(d.motion.accel_deg_s2[1] == 60);
   for (const char* bad : {"plan: {joint: maybe}\n", "plan: {tolerance: -1}\n", "plan: {speed_deg_s: [0, 1]}\n",
-                          "plan: {order: fast}\n"}) {
+                          "plan: {order: fast}\n", "plan: {restarts: 0}\n", "plan: {restarts: 2.5}\n"}) {
     INFO(bad);
     CHECK_THROWS_AS(PlanOptions::FromYaml(config::Section::LoadString(bad, "p.yaml")), config::ConfigError);
   }

@@ -65,10 +65,12 @@ void PrintPlanTable(const estimator::Plan& plan) {
   std::printf("%-34s %10d %14.1f   (moves %.1f + settle %.1f + dwell %.1f)\n", "union of per-target plans",
               j.union_positions, j.union_run_time.total_s, j.union_run_time.moves_s, j.union_run_time.settle_s,
               j.union_run_time.dwell_s);
-  std::printf("lower bound on the number of positions: %d (%s); candidate pool %d positions; "
-              "reweighted-l1 + pruning %d, Cbc: %s\n",
-              j.lower_bound, j.pool_exact ? "whole grid" : "over the candidate pool", j.pool_positions,
-              j.heuristic_positions, j.milp_status.c_str());
+  std::string bound_targets;
+  for (const auto& t : j.lower_bound_targets) bound_targets += (bound_targets.empty() ? "" : ", ") + t;
+  std::printf("lower bound on the number of positions: %d (%s; MILP over %s: %s); candidate pool %d positions; "
+              "best of %d greedy restarts %d\n",
+              j.lower_bound, j.pool_exact ? "whole grid" : "over the candidate pool", bound_targets.c_str(),
+              j.milp_status.c_str(), j.pool_positions, j.restarts, j.heuristic_positions);
 }
 
 }  // namespace

@@ -15,7 +15,9 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <random>
 #include <set>
+#include <unordered_map>
 
 #include "solvers.hpp"
 
@@ -31,47 +33,29 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Relative slack accepted as "at the optimum" (tolerance 0).
 constexpr double kExactSlack = 1e-6;
 
-// min Σ|w| subject to Σ w f̄ = a over the given regressors; +inf when infeasible.
-double MinL1(const std::vector<const Vector18*>& F, const Vector18& a) {
-  const int n = int(F.size());
-  if (n == 0) return a.isZero() ? 0.0 : kInf;
-  std::vector<int> rows, cols;
-  std::vector<double> vals;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < kNumParameters; ++i)
-      if ((*F[j])(i) != 0.0) {
-        for (int s = 0; s < 2; ++s) {
-          rows.push_back(i);
-          cols.push_back(2 * j + s);
-          vals.push_back(s ? -(*F[j])(i) : (*F[j])(i));
-        }
-      }
-  CoinPackedMatrix m(true, rows.data(), cols.data(), vals.data(), CoinBigIndex(vals.size()));
-  m.setDimensions(kNumParameters, 2 * n);
-  std::vector<double> lo(2 * n, 0.0), up(2 * n, COIN_DBL_MAX), cost(2 * n, 1.0);
-  std::vector<double> rb(a.data(), a.data() + kNumParameters);
-  ClpSimplex model;
-  model.setLogLevel(0);
-  model.loadProblem(m, lo.data(), up.data(), cost.data(), rb.data(), rb.data());
-  model.scaling(0);
-  model.dual();
-  if (model.status() != 0) {
-    model.primal();
-    if (model.status() != 0) return kInf;
+// One target's feasibility model over the pool: min Σ w over signed columns
+// s·f̄_j (w ≥ 0) with Σ w s f̄ = a. A column's sign is the one its dual
+// product allows (1 − s·f̄_jᵀλ̂ ≤ pool slack), so at tolerance 0 every column
+// is tight and Σ w = aᵀλ̂ = the optimum for any feasible w; at tolerance > 0
+// the objective is Σ|w| and is compared with the budget (1 + tol)·opt.
+// Removing a position sets its columns' upper bounds to 0, so a re-check is
+// a warm-started dual simplex from the previous basis (bounds changed only).
+struct TargetModel {
+  std::vector<int> position;               // per column: pool position id
+  std::vector<std::vector<int>> columns_at;  // per pool position: its columns
+  ClpSimplex lp;
+  double budget = 0;
+  // Row 18 is the budget Σ w ≤ B, so feasibility is all that is asked; the
+  // objective only steers which vertex (which positions) the target uses.
+  bool Ok() const { return lp.status() == 0; }
+  bool Uses(int p) const {
+    const double* x = lp.primalColumnSolution();
+    for (int c : columns_at[p])
+      if (x[c] > 1e-12) return true;
+    return false;
   }
-  return model.objectiveValue();
-}
-
-struct Pool {
-  std::vector<std::pair<int, int>> points;          // pool grid points
-  std::vector<std::vector<int>> candidates_at;      // per pool point: set candidate indices (all groups)
-  struct Column { int candidate; int point; };
-  std::vector<std::vector<Column>> columns;         // per target
-  std::map<int, Vector18> regressor;                // candidate → f̄ (pool points only)
-  long NumColumns() const {
-    long n = 0;
-    for (const auto& c : columns) n += long(c.size());
-    return n;
+  void SetPosition(int p, bool on) {
+    for (int c : columns_at[p]) lp.setColumnUpper(c, on ? COIN_DBL_MAX : 0.0);
   }
 };
 
@@ -83,308 +67,333 @@ class JointSolver {
     for (const auto& s : own) budget_.push_back(s.guaranteed_error * (1 + tol) * (1 + kExactSlack));
   }
 
+  // The pool: every target's own optimal support (so the pool is feasible),
+  // every tight position of the targets with small tight sets (so the lower
+  // bound below is over their whole tight sets), and the positions that are
+  // tight for the most targets, down to the popularity at which the pool
+  // would exceed kMaxPoolPositions.
   void BuildPool() {
-    const double slack = o_.pool_slack >= 0 ? o_.pool_slack
-                         : o_.tolerance <= 0 ? kExactSlack : std::max(2 * o_.tolerance, kExactSlack);
+    slack_ = o_.pool_slack >= 0 ? o_.pool_slack
+             : o_.tolerance <= 0 ? kTightSlack : std::max(2 * o_.tolerance, kTightSlack);
     const int K = int(own_.size());
+    const size_t N = set_.candidates.size();
+    const int nb = set_.grid.beta.Count();
+    // Normalise each dual to feasibility: max_j |f̄_jᵀλ| = 1.
     std::vector<Vector18> lambda(K);
     for (int k = 0; k < K; ++k) lambda[k] = own_[k].dual;
-    // Normalise each dual to feasibility: max_j |f̄_jᵀλ| = 1.
     std::vector<double> maxabs(K, 0.0);
-    const size_t N = set_.candidates.size();
     for (size_t j = 0; j < N; ++j) {
       const Vector18 f = set_.RegressorOf(set_.candidates[j]);
       for (int k = 0; k < K; ++k) maxabs[k] = std::max(maxabs[k], std::abs(f.dot(lambda[k])));
     }
     for (int k = 0; k < K; ++k)
       if (maxabs[k] > 0) lambda[k] /= maxabs[k];
-    const int nb = set_.grid.beta.Count();
-    auto key_of = [&](size_t j) {
-      return long(set_.candidates[j].alpha_index) * nb + set_.candidates[j].beta_index;
-    };
-    // Near-tight pairs per target, and each point's popularity (the number of
-    // targets with a near-tight candidate there).
-    struct Entry { int candidate; float slack; };
-    std::vector<std::vector<Entry>> near(K);
-    std::map<long, int> popularity;
+    auto key_of = [&](const Candidate& c) { return long(c.alpha_index) * nb + c.beta_index; };
+    // Dual products of every candidate with every target (float: only the
+    // slack test uses them), popularity of each position (targets tight there).
+    dots_.assign(size_t(K) * N, 0.0f);
+    std::unordered_map<long, uint32_t> tight_mask;  // position → targets tight there (bit k)
+    tight_count_.assign(K, 0);
     for (size_t j = 0; j < N; ++j) {
       const Vector18 f = set_.RegressorOf(set_.candidates[j]);
       for (int k = 0; k < K; ++k) {
-        const double sl = 1.0 - std::abs(f.dot(lambda[k]));
-        if (sl <= slack) near[k].push_back({int(j), float(std::max(sl, 0.0))});
-      }
-    }
-    for (int k = 0; k < K; ++k) {
-      std::set<long> seen;
-      for (const auto& e : near[k]) seen.insert(key_of(e.candidate));
-      for (long key : seen) ++popularity[key];
-    }
-    // Own optimal supports are always in (they make every target feasible).
-    std::vector<std::set<long>> support_keys(K);
-    for (int k = 0; k < K; ++k)
-      for (const auto& w : own_[k].weights) {
-        const long key = long(std::llround((w.alpha_deg - set_.grid.alpha.start_deg) / set_.grid.alpha.step_deg)) * nb +
-                         std::llround((w.beta_deg - set_.grid.beta.start_deg) / set_.grid.beta.step_deg);
-        support_keys[k].insert(key);
-      }
-    // Rank each target's pairs: popular points first, then smaller slack.
-    auto rank = [&](std::vector<Entry>& v) {
-      std::stable_sort(v.begin(), v.end(), [&](const Entry& a, const Entry& b) {
-        const int pa = popularity[key_of(a.candidate)], pb = popularity[key_of(b.candidate)];
-        if (pa != pb) return pa > pb;
-        return a.slack < b.slack;
-      });
-    };
-    std::map<long, int> point_id;
-    auto add_point = [&](long key, size_t j) {
-      auto [it, inserted] = point_id.emplace(key, int(pool_.points.size()));
-      if (inserted) pool_.points.push_back({set_.candidates[j].alpha_index, set_.candidates[j].beta_index});
-      return it->second;
-    };
-    exact_ = true;
-    for (int k = 0; k < K; ++k) {
-      rank(near[k]);
-      if (int(near[k].size()) > kPointsPerTarget) exact_ = false;
-      int taken = 0;
-      for (const auto& e : near[k]) {
-        const long key = key_of(e.candidate);
-        if (taken < kPointsPerTarget || support_keys[k].count(key)) {
-          add_point(key, e.candidate);
-          ++taken;
+        const double d = f.dot(lambda[k]);
+        dots_[size_t(k) * N + j] = float(d);
+        if (1.0 - std::abs(d) <= kTightSlack) {
+          tight_mask[key_of(set_.candidates[j])] |= 1u << k;
+          ++tight_count_[k];
         }
       }
     }
-    own_support_points_.clear();
+    std::map<long, int> id;  // ordered: deterministic pool order
+    auto add = [&](long key) { id.emplace(key, 0); };
     for (int k = 0; k < K; ++k)
-      for (long key : support_keys[k])
-        if (auto it = point_id.find(key); it != point_id.end()) own_support_points_.push_back(it->second);
-    std::sort(own_support_points_.begin(), own_support_points_.end());
-    own_support_points_.erase(std::unique(own_support_points_.begin(), own_support_points_.end()),
-                              own_support_points_.end());
-    pool_.columns.assign(K, {});
+      for (const auto& w : own_[k].weights)
+        add(std::llround((w.alpha_deg - set_.grid.alpha.start_deg) / set_.grid.alpha.step_deg) * nb +
+            std::llround((w.beta_deg - set_.grid.beta.start_deg) / set_.grid.beta.step_deg));
+    small_targets_.clear();
+    for (int k = 0; k < K; ++k)
+      if (tight_count_[k] <= kSmallTightSet) small_targets_.push_back(k);
+    for (const auto& [key, mask] : tight_mask) {
+      bool small = false;
+      for (int k : small_targets_) small = small || (mask >> k & 1u);
+      if (small) add(key);
+    }
+    std::vector<int> by_popularity(K + 1, 0);
+    for (const auto& [key, mask] : tight_mask) ++by_popularity[__builtin_popcount(mask)];
+    min_popularity_ = K + 1;
+    for (long total = long(id.size()); min_popularity_ > 1; --min_popularity_) {
+      total += by_popularity[min_popularity_ - 1];
+      if (total > kMaxPoolPositions) break;
+    }
+    for (const auto& [key, mask] : tight_mask)
+      if (__builtin_popcount(mask) >= min_popularity_) add(key);
+    keys_.clear();
+    popularity_.clear();
+    for (auto& [key, v] : id) {
+      v = int(keys_.size());
+      keys_.push_back(key);
+      auto it = tight_mask.find(key);
+      popularity_.push_back(it == tight_mask.end() ? 0 : __builtin_popcount(it->second));
+    }
+    const int P = int(keys_.size());
+    // Per-target models over the pool's columns.
+    models_ = std::vector<TargetModel>(K);
+    columns_ = 0;
     for (int k = 0; k < K; ++k) {
-      int taken = 0;
-      for (const auto& e : near[k]) {
-        const long key = key_of(e.candidate);
-        auto it = point_id.find(key);
-        if (it == point_id.end()) continue;
-        if (taken < kColumnsPerTarget || support_keys[k].count(key)) {
-          pool_.columns[k].push_back({e.candidate, it->second});
-          ++taken;
-        } else {
-          exact_ = false;
+      TargetModel& m = models_[k];
+      m.budget = budget_[k];
+      m.columns_at.assign(P, {});
+      std::vector<int> rows, cols;
+      std::vector<double> vals;
+      for (size_t j = 0; j < N; ++j) {
+        const auto it = id.find(key_of(set_.candidates[j]));
+        if (it == id.end()) continue;
+        const double d = dots_[size_t(k) * N + j];
+        for (const double sign : {1.0, -1.0}) {
+          if (1.0 - sign * d > slack_) continue;
+          const int c = int(m.position.size());
+          m.position.push_back(it->second);
+          m.columns_at[it->second].push_back(c);
+          const Vector18 f = set_.RegressorOf(set_.candidates[j]);
+          for (int i = 0; i < kNumParameters; ++i)
+            if (f(i) != 0.0) {
+              rows.push_back(i);
+              cols.push_back(c);
+              vals.push_back(sign * f(i));
+            }
         }
       }
-    }
-    // All admissible candidates (every group) at each pool point.
-    pool_.candidates_at.assign(pool_.points.size(), {});
-    for (size_t j = 0; j < N; ++j) {
-      auto it = point_id.find(key_of(j));
-      if (it == point_id.end()) continue;
-      pool_.candidates_at[it->second].push_back(int(j));
-      pool_.regressor[int(j)] = set_.RegressorOf(set_.candidates[j]);
+      const int n = int(m.position.size());
+      columns_ += n;
+      for (int c = 0; c < n; ++c) {
+        rows.push_back(kNumParameters);
+        cols.push_back(c);
+        vals.push_back(1.0);
+      }
+      CoinPackedMatrix matrix(true, rows.data(), cols.data(), vals.data(), CoinBigIndex(vals.size()));
+      matrix.setDimensions(kNumParameters + 1, n);
+      std::vector<double> lo(n, 0.0), up(n, COIN_DBL_MAX), cost(n, 1.0);
+      std::vector<double> rlo(own_[k].target.a.data(), own_[k].target.a.data() + kNumParameters);
+      std::vector<double> rup = rlo;
+      rlo.push_back(-COIN_DBL_MAX);
+      rup.push_back(m.budget);
+      m.lp.setLogLevel(0);
+      m.lp.loadProblem(matrix, lo.data(), up.data(), cost.data(), rlo.data(), rup.data());
+      m.lp.scaling(0);  // see clp_solver.cpp: scaled Clp misreported optimality here
+      m.lp.dual();
     }
     if (Debug()) {
-      std::fprintf(stderr, "joint: pool slack %g: %zu points, %ld columns:", slack, pool_.points.size(),
-                   pool_.NumColumns());
-      for (int k = 0; k < K; ++k) std::fprintf(stderr, " %zu", pool_.columns[k].size());
+      std::fprintf(stderr, "joint: slack %g, pool %d positions (popularity >= %d), %ld columns:", slack_, P,
+                   min_popularity_, columns_);
+      for (int k = 0; k < K; ++k) std::fprintf(stderr, " %zu", models_[k].position.size());
       std::fprintf(stderr, "\n");
     }
   }
 
-  // Every target within budget on all candidates of these pool points?
-  bool Feasible(const std::vector<int>& points) {
-    std::vector<const Vector18*> F;
-    for (int p : points)
-      for (int j : pool_.candidates_at[p]) F.push_back(&pool_.regressor.at(j));
-    const int K = int(own_.size());
-    for (int step = 0; step < K; ++step) {
-      const int k = (first_check_ + step) % K;
-      ++checks_;
-      if (MinL1(F, own_[k].target.a) > budget_[k] * (1 + 1e-9)) {
-        first_check_ = k;
-        return false;
-      }
+  // Every target feasible with all pool positions enabled?
+  bool PoolFeasible() {
+    for (auto& m : models_) {
+      for (size_t p = 0; p < m.columns_at.size(); ++p) m.SetPosition(int(p), true);
+      m.lp.dual();
+      if (!m.Ok()) return false;
     }
     return true;
   }
 
-  // Greedy removal, lowest score first.
-  std::vector<int> Prune(std::vector<int> points, const std::vector<double>& score) {
-    std::vector<int> order = points;
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return score[a] < score[b]; });
+  // Greedy removal from the whole pool in the given order: a position goes
+  // when every target whose current solution uses it stays within budget
+  // without it (warm-started re-solves; targets that do not use it are
+  // unaffected). The result is minimal: no single position can be removed.
+  std::vector<int> GreedyRemoval(const std::vector<int>& order) {
+    const int P = int(keys_.size());
+    for (auto& m : models_) {
+      for (int p = 0; p < P; ++p) m.SetPosition(p, true);
+      m.lp.dual();
+    }
+    std::vector<char> in(P, 1);
+    std::vector<int> affected;
     for (int p : order) {
-      std::vector<int> trial;
-      for (int q : points)
-        if (q != p) trial.push_back(q);
-      if (Feasible(trial)) points = std::move(trial);
-    }
-    return points;
-  }
-
-  // The joint LP / MILP over the pool. Columns: t_p, then per target (u, v) per column.
-  void BuildModel() {
-    const int P = int(pool_.points.size());
-    const int K = int(own_.size());
-    ncols_ = P;
-    col_start_.clear();
-    for (int k = 0; k < K; ++k) {
-      col_start_.push_back(ncols_);
-      ncols_ += 2 * int(pool_.columns[k].size());
-    }
-    std::vector<int> rows, cols;
-    std::vector<double> vals;
-    row_lo_.clear();
-    row_up_.clear();
-    auto add_row = [&](double lo, double up) {
-      row_lo_.push_back(lo);
-      row_up_.push_back(up);
-      return int(row_lo_.size()) - 1;
-    };
-    for (int k = 0; k < K; ++k) {
-      const auto& C = pool_.columns[k];
-      const int base = col_start_[k];
-      const int eq0 = int(row_lo_.size());
-      for (int i = 0; i < kNumParameters; ++i) add_row(own_[k].target.a(i), own_[k].target.a(i));
-      const int budget_row = add_row(-COIN_DBL_MAX, budget_[k]);
-      std::map<int, int> link_row;
-      for (size_t c = 0; c < C.size(); ++c) {
-        const Vector18& f = pool_.regressor.at(C[c].candidate);
-        for (int i = 0; i < kNumParameters; ++i)
-          if (f(i) != 0.0) {
-            rows.push_back(eq0 + i); cols.push_back(base + 2 * int(c)); vals.push_back(f(i));
-            rows.push_back(eq0 + i); cols.push_back(base + 2 * int(c) + 1); vals.push_back(-f(i));
-          }
-        auto it = link_row.find(C[c].point);
-        if (it == link_row.end()) {
-          const int r = add_row(-COIN_DBL_MAX, 0.0);
-          it = link_row.emplace(C[c].point, r).first;
-          rows.push_back(r); cols.push_back(C[c].point); vals.push_back(-budget_[k]);
+      affected.clear();
+      for (int k = 0; k < int(models_.size()); ++k)
+        if (models_[k].Uses(p)) affected.push_back(k);
+      size_t done = 0;
+      bool removable = true;
+      for (int k : affected) {
+        models_[k].SetPosition(p, false);
+        models_[k].lp.dual();
+        ++checks_;
+        ++done;
+        if (!models_[k].Ok()) {
+          removable = false;
+          break;
         }
-        for (int s = 0; s < 2; ++s) {
-          rows.push_back(budget_row); cols.push_back(base + 2 * int(c) + s); vals.push_back(1.0);
-          rows.push_back(it->second); cols.push_back(base + 2 * int(c) + s); vals.push_back(1.0);
+      }
+      if (removable) {
+        in[p] = 0;
+        for (auto& m : models_) m.SetPosition(p, false);
+      } else {
+        for (size_t i = 0; i < done; ++i) {
+          models_[affected[i]].SetPosition(p, true);
+          models_[affected[i]].lp.dual();
+          ++checks_;
         }
       }
     }
-    matrix_ = CoinPackedMatrix(true, rows.data(), cols.data(), vals.data(), CoinBigIndex(vals.size()));
-    matrix_.setDimensions(int(row_lo_.size()), ncols_);
-    col_lo_.assign(ncols_, 0.0);
-    col_up_.assign(ncols_, COIN_DBL_MAX);
-    for (int p = 0; p < P; ++p) col_up_[p] = 1.0;
+    std::vector<int> out;
+    for (int p = 0; p < P; ++p)
+      if (in[p]) out.push_back(p);
+    return out;
   }
 
-  // Reweighted ℓ1 on the LP relaxation + pruning. Returns the best pruned set.
-  std::vector<int> Reweight(int iterations) {
-    const int P = int(pool_.points.size());
-    std::vector<double> cost(ncols_, 0.0);
-    for (int p = 0; p < P; ++p) cost[p] = 1.0;
-    ClpSimplex lp;
-    lp.setLogLevel(0);
-    lp.loadProblem(matrix_, col_lo_.data(), col_up_.data(), cost.data(), row_lo_.data(), row_up_.data());
-    // Fallback: the union of the own optimal supports (always feasible).
-    std::vector<int> best = own_support_points_;
-    if (!Feasible(best)) return {};
-    for (int it = 0; it < iterations; ++it) {
-      lp.dual();
-      if (lp.status() != 0) lp.primal();
-      if (lp.status() != 0) break;
-      const double* x = lp.primalColumnSolution();
-      std::vector<double> t(x, x + P);
-      if (it == 0) lp_bound_ = lp.objectiveValue();
-      std::vector<int> support;
-      for (int p = 0; p < P; ++p)
-        if (t[p] > 1e-7) support.push_back(p);
-      if (Feasible(support)) {
-        auto pruned = Prune(support, t);
-        if (Debug())
-          std::fprintf(stderr, "joint: reweight %d: LP %.4f, support %zu, pruned %zu\n", it, lp.objectiveValue(),
-                       support.size(), pruned.size());
-        if (pruned.size() < best.size()) best = pruned;
-      }
-      const double eps = it < 3 ? 0.2 : it < 6 ? 0.05 : 0.01;
-      for (int p = 0; p < P; ++p) lp.setObjectiveCoefficient(p, 1.0 / (t[p] + eps));
+  // Randomised greedy removal, restarted: even restarts try the least popular
+  // positions first (random among equals), odd ones a uniformly random order.
+  std::vector<int> Search(int restarts) {
+    const int P = int(keys_.size());
+    std::mt19937 rng(20221);  // fixed seed: the same plan every time
+    std::vector<int> best;
+    for (int r = 0; r < std::max(restarts, 1); ++r) {
+      std::vector<int> order(P);
+      std::iota(order.begin(), order.end(), 0);
+      std::shuffle(order.begin(), order.end(), rng);
+      if (r % 2 == 0)
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return popularity_[a] < popularity_[b]; });
+      // Costs steer each target's vertex towards popular positions (the ones
+      // other targets can share), randomised so restarts differ.
+      std::uniform_real_distribution<double> noise(0.5, 1.5);
+      std::vector<double> position_cost(P);
+      for (int p = 0; p < P; ++p) position_cost[p] = noise(rng) / (1.0 + popularity_[p]);
+      for (auto& m : models_)
+        for (size_t c = 0; c < m.position.size(); ++c) m.lp.setObjectiveCoefficient(int(c), position_cost[m.position[c]]);
+      std::vector<int> found = GreedyRemoval(order);
+      if (Debug() && r < 4) std::fprintf(stderr, "joint: restart %d: %zu positions\n", r, found.size());
+      if (best.empty() || found.size() < best.size()) best = std::move(found);
     }
     return best;
   }
 
-  // Cbc on the binary model, started from `incumbent`. Returns its best set (maybe empty).
-  std::vector<int> Milp(const std::vector<int>& incumbent, double seconds, JointReport& report) {
-    const int P = int(pool_.points.size());
-    std::vector<double> cost(ncols_, 0.0);
-    for (int p = 0; p < P; ++p) cost[p] = 1.0;
+  // Lower bound on the number of positions: an exact MILP over the targets
+  // with small tight sets only (dropping targets relaxes the problem). At
+  // tolerance 0 their pool columns are their whole tight sets, so by
+  // complementary slackness the bound holds for the whole grid; at
+  // tolerance > 0 it holds over the pool. Model: binary t_p, w ≥ 0 on the
+  // signed columns, Σ w s f̄ = a_k, Σ_{columns at p} w ≤ B_k t_p.
+  int LowerBound(double seconds, JointReport& report) {
+    std::vector<int> sub;
+    long total = 0;
+    std::vector<int> order(models_.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return models_[a].position.size() < models_[b].position.size(); });
+    for (int k : order) {
+      if (!sub.empty() && total + long(models_[k].position.size()) > kLowerBoundColumns) break;
+      if (o_.tolerance <= 0 && tight_count_[k] > kSmallTightSet) break;
+      sub.push_back(k);
+      total += long(models_[k].position.size());
+    }
+    std::map<int, int> tcol;
+    std::vector<int> tpos;
+    for (int k : sub)
+      for (int p : models_[k].position)
+        if (tcol.emplace(p, int(tpos.size())).second) tpos.push_back(p);
+    const int nt = int(tpos.size());
+    int ncol = nt;
+    std::vector<int> rows, cols;
+    std::vector<double> vals, rlo, rup;
+    for (int k : sub) {
+      const TargetModel& m = models_[k];
+      const int r0 = int(rlo.size());
+      for (int i = 0; i < kNumParameters; ++i) {
+        rlo.push_back(own_[k].target.a(i));
+        rup.push_back(own_[k].target.a(i));
+      }
+      std::map<int, int> link;
+      const int n = int(m.position.size());
+      const CoinPackedMatrix* a = m.lp.matrix();
+      for (int c = 0; c < n; ++c) {
+        const int col = ncol++;
+        const CoinBigIndex b = a->getVectorStarts()[c];
+        for (int e = 0; e < a->getVectorLengths()[c]; ++e) {
+          if (a->getIndices()[b + e] >= kNumParameters) continue;  // the budget row
+          rows.push_back(r0 + a->getIndices()[b + e]);
+          cols.push_back(col);
+          vals.push_back(a->getElements()[b + e]);
+        }
+        auto it = link.find(m.position[c]);
+        if (it == link.end()) {
+          it = link.emplace(m.position[c], int(rlo.size())).first;
+          rlo.push_back(-COIN_DBL_MAX);
+          rup.push_back(0.0);
+          rows.push_back(it->second);
+          cols.push_back(tcol.at(m.position[c]));
+          vals.push_back(-m.budget);
+        }
+        rows.push_back(it->second);
+        cols.push_back(col);
+        vals.push_back(1.0);
+      }
+    }
+    CoinPackedMatrix matrix(true, rows.data(), cols.data(), vals.data(), CoinBigIndex(vals.size()));
+    matrix.setDimensions(int(rlo.size()), ncol);
+    std::vector<double> lo(ncol, 0.0), up(ncol, COIN_DBL_MAX), cost(ncol, 0.0);
+    for (int p = 0; p < nt; ++p) up[p] = cost[p] = 1.0;
     OsiClpSolverInterface si;
     si.messageHandler()->setLogLevel(0);
-    si.loadProblem(matrix_, col_lo_.data(), col_up_.data(), cost.data(), row_lo_.data(), row_up_.data());
-    for (int p = 0; p < P; ++p) si.setInteger(p);
-    // Incumbent: fix t to it and find weights (feasibility LP over the pool columns).
-    std::vector<double> start;
-    {
-      ClpSimplex lp;
-      lp.setLogLevel(0);
-      std::vector<double> lo = col_lo_, up = col_up_;
-      for (int p = 0; p < P; ++p) lo[p] = up[p] = 0.0;
-      for (int p : incumbent) lo[p] = up[p] = 1.0;
-      lp.loadProblem(matrix_, lo.data(), up.data(), std::vector<double>(ncols_, 0.0).data(), row_lo_.data(),
-                     row_up_.data());
-      lp.primal();
-      if (lp.status() == 0) start.assign(lp.primalColumnSolution(), lp.primalColumnSolution() + ncols_);
-    }
+    si.loadProblem(matrix, lo.data(), up.data(), cost.data(), rlo.data(), rup.data());
+    for (int p = 0; p < nt; ++p) si.setInteger(p);
     CbcModel model(si);
     CbcMain0(model);
     model.setLogLevel(0);
     model.messageHandler()->setLogLevel(0);
-    if (!start.empty()) model.setBestSolution(start.data(), ncols_, double(incumbent.size()), true);
-    else model.setCutoff(double(incumbent.size()) - 1 + 1e-3);
     const std::string sec = std::to_string(std::max(1.0, seconds));
     const char* argv[] = {"standcal", "-log", "0", "-sec", sec.c_str(), "-threads", "0", "-solve", "-quit"};
     CbcMain1(int(sizeof argv / sizeof *argv), argv, model);
+    const bool proven = model.isProvenOptimal();
     const double bound = model.getBestPossibleObjValue();
-    const bool proven = model.isProvenOptimal() || model.isProvenInfeasible();
-    std::vector<int> out;
-    if (model.bestSolution() && model.getObjValue() < double(incumbent.size()) + 0.5) {
-      const double* x = model.bestSolution();
-      for (int p = 0; p < P; ++p)
-        if (x[p] > 0.5) out.push_back(p);
-    }
-    const int best_count = out.empty() ? int(incumbent.size()) : int(std::min(out.size(), incumbent.size()));
-    report.lower_bound = proven ? best_count : std::min(best_count, int(std::ceil(bound - 1e-6)));
-    report.lower_bound = std::max(report.lower_bound, int(std::ceil(lp_bound_ - 1e-6)));
-    report.lower_bound = std::min(report.lower_bound, best_count);
+    int lb = proven && model.bestSolution() ? int(std::llround(model.getObjValue()))
+                                             : int(std::ceil(std::max(bound, 0.0) - 1e-6));
+    for (int k : sub) report.lower_bound_targets.push_back(own_[k].target.name);
     report.milp_status = proven ? "search complete" : model.isSecondsLimitReached() ? "time limit" : "stopped";
     if (Debug())
-      std::fprintf(stderr, "joint: Cbc %s: best %d, bound %.3f (status %d, %d nodes)\n", report.milp_status.c_str(),
-                   out.empty() ? -1 : int(out.size()), bound, model.status(), model.getNodeCount());
-    return out;
+      std::fprintf(stderr, "joint: lower-bound MILP over %zu targets, %d positions: %s, bound %d\n", sub.size(), nt,
+                   report.milp_status.c_str(), lb);
+    return std::max(lb, 1);
   }
 
   std::vector<std::pair<int, int>> Points(const std::vector<int>& ids) const {
+    const int nb = set_.grid.beta.Count();
     std::vector<std::pair<int, int>> out;
-    for (int p : ids) out.push_back(pool_.points[p]);
+    for (int p : ids) out.push_back({int(keys_[p] / nb), int(keys_[p] % nb)});
     return out;
   }
 
-  const Pool& pool() const { return pool_; }
-  bool exact() const { return exact_; }
+  int pool_positions() const { return int(keys_.size()); }
+  long pool_columns() const { return columns_; }
   long checks() const { return checks_; }
+  bool small_targets_exact() const { return o_.tolerance <= 0; }
 
  private:
   const AdmissibleSet& set_;
   const std::vector<TargetSolution>& own_;
   JointOptions o_;
   std::vector<double> budget_;
-  Pool pool_;
-  int first_check_ = 0;
+  double slack_ = 0;
+  std::vector<float> dots_;
+  std::vector<long> tight_count_;
+  std::vector<int> small_targets_;
+  int min_popularity_ = 0;
+  std::vector<long> keys_;       // pool position → α index · nβ + β index
+  std::vector<int> popularity_;  // pool position → targets tight there
+  std::vector<TargetModel> models_;
+  long columns_ = 0;
   long checks_ = 0;
-  double lp_bound_ = 0;
-  bool exact_ = false;
-  std::vector<int> own_support_points_;
-  static constexpr int kPointsPerTarget = 1500;
-  static constexpr int kColumnsPerTarget = 3000;
-  int ncols_ = 0;
-  std::vector<int> col_start_;
-  CoinPackedMatrix matrix_;
-  std::vector<double> col_lo_, col_up_, row_lo_, row_up_;
+  // Tight: relative dual slack below which a candidate counts as at the optimum.
+  static constexpr double kTightSlack = 1e-7;
+  // Targets with at most this many tight candidates have their whole tight set in the pool.
+  static constexpr long kSmallTightSet = 1000;
+  static constexpr long kMaxPoolPositions = 5000;
+  // Column budget of the lower-bound MILP (Cbc proves 4 paper targets, 268 columns, in seconds).
+  static constexpr long kLowerBoundColumns = 400;
 };
 
 }  // namespace
@@ -415,27 +424,17 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
     }
   JointSolver js(set, own, joint);
   js.BuildPool();
-  r.report.pool_positions = int(js.pool().points.size());
-  r.report.pool_columns = js.pool().NumColumns();
-  r.report.pool_exact = joint.tolerance <= 0 && joint.pool_slack < 0 && js.exact();
-  js.BuildModel();
-  std::vector<int> best = js.Reweight(10);
-  if (best.empty()) {
+  r.report.pool_positions = js.pool_positions();
+  r.report.pool_columns = js.pool_columns();
+  if (!js.PoolFeasible()) {
     r.message = "the candidate pool cannot keep every target within tolerance (raise plan.pool_slack)";
     return r;
   }
+  std::vector<int> best = js.Search(joint.restarts);
   r.report.heuristic_positions = int(best.size());
-  const double left = joint.milp_time_limit_s - Since(t0);
-  std::vector<int> milp = js.Milp(best, std::max(1.0, left), r.report);
-  if (!milp.empty() && milp.size() < best.size()) {
-    if (js.Feasible(milp)) {
-      // Cbc's set may carry a position that the exact re-solve does not need.
-      milp = js.Prune(milp, std::vector<double>(js.pool().points.size(), 0.0));
-      r.report.milp_positions = int(milp.size());
-      best = milp;
-    }
-  }
-  r.report.lower_bound = std::min(r.report.lower_bound, int(best.size()));
+  r.report.restarts = std::max(joint.restarts, 1);
+  r.report.lower_bound = std::min(js.LowerBound(joint.milp_time_limit_s, r.report), int(best.size()));
+  r.report.pool_exact = joint.tolerance <= 0 && joint.pool_slack < 0;
 
   // Re-solve every target on exactly the chosen positions (Clp, certified).
   const AdmissibleSet chosen = RestrictToPoints(set, js.Points(best));
@@ -463,7 +462,7 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
   }
   r.report.proven_optimal = r.report.lower_bound >= int(best.size());
   r.report.seconds = Since(t0);
-  if (Debug()) std::fprintf(stderr, "joint: %ld exact checks, %.2f s\n", js.checks(), r.report.seconds);
+  if (Debug()) std::fprintf(stderr, "joint: %ld warm re-solves, %.2f s\n", js.checks(), r.report.seconds);
   return r;
 }
 
@@ -471,6 +470,7 @@ std::string JointOptions::Validate() const {
   if (!(tolerance >= 0 && tolerance <= 10)) return "plan.tolerance must be in [0, 10]";
   if (!(milp_time_limit_s >= 0)) return "plan.milp_time_limit_s must be >= 0";
   if (!(pool_slack < 0 || pool_slack <= 1)) return "plan.pool_slack must be <= 1";
+  if (!(restarts >= 1 && restarts <= 100000)) return "plan.restarts must be in [1, 100000]";
   return "";
 }
 

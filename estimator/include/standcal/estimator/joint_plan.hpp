@@ -9,19 +9,23 @@
 //  1. Own optima and dual certificates λ_k on the full grid (fast solver). By
 //     complementary slackness a candidate j can carry weight in an optimal
 //     estimator of target k only when |f̄_jᵀλ̂_k| = 1 (λ̂_k = λ_k normalised to
-//     dual feasibility); within (1+tol) of the optimum the weight on j is
-//     bounded by tol·opt_k / (1 − |f̄_jᵀλ̂_k|). The pool keeps the pairs
-//     (k, j) with slack 1 − |f̄_jᵀλ̂_k| ≤ pool_slack: at tolerance 0 (slack
-//     1e-6) it provably contains every usable candidate, so the MILP bound
-//     below is a lower bound on the whole grid.
-//  2. Group-sparse LP over the pool: minimise Σ_p c_p t_p subject to, for each
-//     target k, Σ w_k f̄ = a_k, Σ|w_k| ≤ B_k = (1+tol)·opt_k, and
-//     Σ_{j at p} |w_kj| ≤ B_k t_p; iteratively reweighted (c_p = 1/(t_p + ε)),
-//     each support pruned greedily with exact re-solves on the candidates of
-//     the remaining positions (all groups).
-//  3. The same model with binary t_p solved by Cbc (time limit), started from
-//     the best pruned set; its best bound is the reported lower bound.
-//  4. Every target re-solved (Clp, dual-certified) on exactly the chosen
+//     dual feasibility), with the sign of f̄_jᵀλ̂_k; and any sign-consistent
+//     unbiased combination of such candidates is optimal (Σ|w| = aᵀλ̂). Within
+//     (1+tol) the weight on j is bounded by tol·opt_k / (1 − |f̄_jᵀλ̂_k|).
+//  2. Pool of positions: every own optimal support, the whole tight sets of
+//     the targets with few tight candidates, and the positions tight for the
+//     most targets (up to a size cap). Columns: (target, candidate, sign) with
+//     dual slack ≤ pool_slack (automatic: 1e-7 at tolerance 0, else 2·tol).
+//  3. Randomised greedy removal (plan.restarts, fixed seed): starting from the
+//     whole pool, drop positions one at a time while every target stays
+//     within budget; one Clp model per target, re-checked by warm-started
+//     dual simplex only when its current solution uses the dropped position.
+//     Each result is minimal; the smallest is kept.
+//  4. Lower bound: an exact Cbc MILP over the targets with the smallest tight
+//     sets (binary t_p; Σ_{j at p} w_kj ≤ B_k t_p). Dropping targets only
+//     relaxes the problem, and at tolerance 0 those targets' columns are
+//     their whole tight sets, so the bound holds on the whole grid.
+//  5. Every target re-solved (Clp, dual-certified) on exactly the chosen
 //     positions' admissible candidates.
 #include <vector>
 

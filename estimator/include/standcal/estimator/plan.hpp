@@ -25,6 +25,8 @@ struct JointOptions {
   // Candidate pool: (target, candidate) pairs whose dual slack 1 − |f̄ᵀλ| is at
   // most this; < 0 = automatic (1e-6 at tolerance 0, else 2·tolerance).
   double pool_slack = -1.0;
+  // Restarts of the randomised greedy removal (joint_plan.hpp); fixed seed.
+  int restarts = 100;
   std::string Validate() const;
 };
 
@@ -76,9 +78,11 @@ struct JointReport {
   double tolerance = 0;
   int pool_positions = 0;          // positions of the candidate pool
   long pool_columns = 0;           // (target, candidate) pairs in the pool
-  int heuristic_positions = 0;     // reweighted-ℓ1 + pruning
-  int milp_positions = 0;          // Cbc's best (0: none better than the heuristic)
-  int lower_bound = 0;             // Cbc's best bound on the number of positions (over the pool)
+  int heuristic_positions = 0;     // best of the randomised greedy removals
+  int restarts = 0;                // greedy restarts run
+  int milp_positions = 0;          // unused since the greedy search (kept for readers of plan.yaml)
+  int lower_bound = 0;             // positions any plan needs (MILP over lower_bound_targets)
+  std::vector<std::string> lower_bound_targets;  // targets the lower-bound MILP used
   bool proven_optimal = false;     // lower_bound == positions
   bool pool_exact = false;         // pool provably contains every usable candidate (tolerance 0)
   double seconds = 0;
