@@ -30,6 +30,9 @@ double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 bool Debug() { static const bool d = std::getenv("STANDCAL_JOINT_DEBUG") != nullptr; return d; }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Swap moves of the plateau local search after the greedy restarts.
+constexpr int kLocalSearchIterations = 40000;
+
 // Relative slack accepted as "at the optimum" (tolerance 0).
 constexpr double kExactSlack = 1e-6;
 
@@ -61,6 +64,10 @@ struct TargetModel {
 
 class JointSolver {
  public:
+  // Wide pool (sampling, lower bound): positions by popularity up to this many
+  // (a quarter at tolerance > 0, where far more columns per position qualify).
+  static constexpr long kWidePoolPositions = 40000;
+  static constexpr int kSampleRounds = 40;
   JointSolver(const AdmissibleSet& set, const std::vector<TargetSolution>& own, const JointOptions& o)
       : set_(set), own_(own), o_(o) {
     const double tol = std::max(o.tolerance, 0.0);
@@ -72,7 +79,7 @@ class JointSolver {
   // bound below is over their whole tight sets), and the positions that are
   // tight for the most targets, down to the popularity at which the pool
   // would exceed kMaxPoolPositions.
-  void BuildPool() {
+  void BuildPool(long max_positions) {
     slack_ = o_.pool_slack >= 0 ? o_.pool_slack
              : o_.tolerance <= 0 ? kTightSlack : std::max(2 * o_.tolerance, kTightSlack);
     const int K = int(own_.size());
@@ -92,21 +99,24 @@ class JointSolver {
     // Dual products of every candidate with every target (float: only the
     // slack test uses them), popularity of each position (targets tight there).
     dots_.assign(size_t(K) * N, 0.0f);
-    std::unordered_map<long, uint32_t> tight_mask;  // position → targets tight there (bit k)
+    tight_mask_.clear();
     tight_count_.assign(K, 0);
     for (size_t j = 0; j < N; ++j) {
       const Vector18 f = set_.RegressorOf(set_.candidates[j]);
       for (int k = 0; k < K; ++k) {
         const double d = f.dot(lambda[k]);
         dots_[size_t(k) * N + j] = float(d);
+        // Popularity counts exactly tight targets also at tolerance > 0
+        // (counting within the pool slack was tried: 19 instead of 15 at 0.05).
         if (1.0 - std::abs(d) <= kTightSlack) {
-          tight_mask[key_of(set_.candidates[j])] |= 1u << k;
+          tight_mask_[key_of(set_.candidates[j])] |= 1u << k;
           ++tight_count_[k];
         }
       }
     }
     std::map<long, int> id;  // ordered: deterministic pool order
     auto add = [&](long key) { id.emplace(key, 0); };
+    (void)key_of;
     for (int k = 0; k < K; ++k)
       for (const auto& w : own_[k].weights)
         add(std::llround((w.alpha_deg - set_.grid.alpha.start_deg) / set_.grid.alpha.step_deg) * nb +
@@ -114,30 +124,40 @@ class JointSolver {
     small_targets_.clear();
     for (int k = 0; k < K; ++k)
       if (tight_count_[k] <= kSmallTightSet) small_targets_.push_back(k);
-    for (const auto& [key, mask] : tight_mask) {
+    for (const auto& [key, mask] : tight_mask_) {
       bool small = false;
       for (int k : small_targets_) small = small || (mask >> k & 1u);
       if (small) add(key);
     }
     std::vector<int> by_popularity(K + 1, 0);
-    for (const auto& [key, mask] : tight_mask) ++by_popularity[__builtin_popcount(mask)];
+    for (const auto& [key, mask] : tight_mask_) ++by_popularity[__builtin_popcount(mask)];
     min_popularity_ = K + 1;
     for (long total = long(id.size()); min_popularity_ > 1; --min_popularity_) {
       total += by_popularity[min_popularity_ - 1];
-      if (total > kMaxPoolPositions) break;
+      if (total > max_positions) break;
     }
-    for (const auto& [key, mask] : tight_mask)
+    for (const auto& [key, mask] : tight_mask_)
       if (__builtin_popcount(mask) >= min_popularity_) add(key);
-    keys_.clear();
+    std::vector<long> keys;
+    for (const auto& [key, v] : id) keys.push_back(key);
+    BuildModels(keys);
+  }
+
+  // One feasibility model per target over the columns at `keys` (sorted).
+  void BuildModels(const std::vector<long>& keys) {
+    const int K = int(own_.size());
+    const size_t N = set_.candidates.size();
+    const int nb = set_.grid.beta.Count();
+    auto key_of = [&](const Candidate& c) { return long(c.alpha_index) * nb + c.beta_index; };
+    std::unordered_map<long, int> id;
+    keys_ = keys;
     popularity_.clear();
-    for (auto& [key, v] : id) {
-      v = int(keys_.size());
-      keys_.push_back(key);
-      auto it = tight_mask.find(key);
-      popularity_.push_back(it == tight_mask.end() ? 0 : __builtin_popcount(it->second));
+    for (long key : keys_) {
+      id.emplace(key, int(popularity_.size()));
+      auto it = tight_mask_.find(key);
+      popularity_.push_back(it == tight_mask_.end() ? 0 : __builtin_popcount(it->second));
     }
     const int P = int(keys_.size());
-    // Per-target models over the pool's columns.
     models_ = std::vector<TargetModel>(K);
     columns_ = 0;
     for (int k = 0; k < K; ++k) {
@@ -191,6 +211,42 @@ class JointSolver {
     }
   }
 
+  // Positions of random-cost optimal vertices: each target's LP over the
+  // current pool with costs that favour popular positions, randomised per
+  // round; plus every own optimal support. A smaller pool of positions that
+  // some target can really use at its optimum, on which greedy removal
+  // does better than on the popularity-ranked pool (paper grid: 27–28 vs 30).
+  std::vector<long> SamplePositions(int rounds, std::mt19937& rng) {
+    const int P = int(keys_.size());
+    const int nb = set_.grid.beta.Count();
+    std::vector<char> used(P, 0);
+    std::unordered_map<long, int> id;
+    for (int p = 0; p < P; ++p) id.emplace(keys_[p], p);
+    for (const auto& o : own_)
+      for (const auto& w : o.weights) {
+        const long key = std::llround((w.alpha_deg - set_.grid.alpha.start_deg) / set_.grid.alpha.step_deg) * nb +
+                         std::llround((w.beta_deg - set_.grid.beta.start_deg) / set_.grid.beta.step_deg);
+        if (auto it = id.find(key); it != id.end()) used[it->second] = 1;
+      }
+    std::uniform_real_distribution<double> noise(0.5, 1.5);
+    std::vector<double> position_cost(P);
+    for (int r = 0; r < rounds; ++r) {
+      for (int p = 0; p < P; ++p) position_cost[p] = noise(rng) / std::pow(1.0 + popularity_[p], 2.0);
+      for (auto& m : models_) {
+        for (size_t c = 0; c < m.position.size(); ++c) m.lp.setObjectiveCoefficient(int(c), position_cost[m.position[c]]);
+        m.lp.dual();
+        if (!m.Ok()) continue;
+        const double* x = m.lp.primalColumnSolution();
+        for (size_t c = 0; c < m.position.size(); ++c)
+          if (x[c] > 1e-12) used[m.position[c]] = 1;
+      }
+    }
+    std::vector<long> out;
+    for (int p = 0; p < P; ++p)
+      if (used[p]) out.push_back(keys_[p]);
+    return out;
+  }
+
   // Every target feasible with all pool positions enabled?
   bool PoolFeasible() {
     for (auto& m : models_) {
@@ -207,50 +263,107 @@ class JointSolver {
   // unaffected). The result is minimal: no single position can be removed.
   std::vector<int> GreedyRemoval(const std::vector<int>& order) {
     const int P = int(keys_.size());
+    SetActive(std::vector<char>(P, 1));
+    std::vector<char> in(P, 1);
+    for (int p : order)
+      if (TryRemove(p)) in[p] = 0;
+    return Members(in);
+  }
+
+  // Exactly the positions with in[p] enabled, every model re-solved.
+  void SetActive(const std::vector<char>& in) {
     for (auto& m : models_) {
-      for (int p = 0; p < P; ++p) m.SetPosition(p, true);
+      for (size_t p = 0; p < in.size(); ++p) m.SetPosition(int(p), in[p] != 0);
       m.lp.dual();
     }
-    std::vector<char> in(P, 1);
+  }
+
+  // Drops position p if every target whose current solution uses it stays
+  // within budget without it (warm-started re-solves); else restores it.
+  bool TryRemove(int p) {
     std::vector<int> affected;
-    for (int p : order) {
-      affected.clear();
-      for (int k = 0; k < int(models_.size()); ++k)
-        if (models_[k].Uses(p)) affected.push_back(k);
-      size_t done = 0;
-      bool removable = true;
-      for (int k : affected) {
-        models_[k].SetPosition(p, false);
-        models_[k].lp.dual();
-        ++checks_;
-        ++done;
-        if (!models_[k].Ok()) {
-          removable = false;
-          break;
-        }
-      }
-      if (removable) {
-        in[p] = 0;
-        for (auto& m : models_) m.SetPosition(p, false);
-      } else {
-        for (size_t i = 0; i < done; ++i) {
-          models_[affected[i]].SetPosition(p, true);
-          models_[affected[i]].lp.dual();
-          ++checks_;
-        }
+    for (int k = 0; k < int(models_.size()); ++k)
+      if (models_[k].Uses(p)) affected.push_back(k);
+    size_t done = 0;
+    bool removable = true;
+    for (int k : affected) {
+      models_[k].SetPosition(p, false);
+      models_[k].lp.dual();
+      ++checks_;
+      ++done;
+      if (!models_[k].Ok()) {
+        removable = false;
+        break;
       }
     }
+    if (removable) {
+      for (auto& m : models_) m.SetPosition(p, false);
+      return true;
+    }
+    for (size_t i = 0; i < done; ++i) {
+      models_[affected[i]].SetPosition(p, true);
+      models_[affected[i]].lp.dual();
+      ++checks_;
+    }
+    return false;
+  }
+
+  static std::vector<int> Members(const std::vector<char>& in) {
     std::vector<int> out;
-    for (int p = 0; p < P; ++p)
+    for (int p = 0; p < int(in.size()); ++p)
       if (in[p]) out.push_back(p);
     return out;
   }
 
+  // Plateau local search from a minimal set: swap a chosen position p for an
+  // unchosen q when every target stays within budget (a move between
+  // feasible sets of the same size), then try to drop each chosen position.
+  // Keeps the smallest set seen.
+  std::vector<int> LocalSearch(std::vector<int> best, int iterations, std::mt19937& rng) {
+    const int P = int(keys_.size());
+    std::vector<char> in(P, 0);
+    for (int p : best) in[p] = 1;
+    SetActive(in);
+    std::vector<int> cur = best;
+    std::vector<int> outside;
+
+    for (int it = 0; it < iterations && cur.size() > 1; ++it) {
+      outside.clear();
+      for (int q = 0; q < P; ++q)
+        if (!in[q]) outside.push_back(q);
+      if (outside.empty()) break;
+      const int p = cur[std::uniform_int_distribution<size_t>(0, cur.size() - 1)(rng)];
+      const int q = outside[std::uniform_int_distribution<size_t>(0, outside.size() - 1)(rng)];
+      for (auto& m : models_) m.SetPosition(q, true);  // adding a position never hurts
+      in[q] = 1;
+      if (!TryRemove(p)) {
+        // Back to the set before the move: q goes again (always possible).
+        if (!TryRemove(q)) {
+          SetActive(in);  // cannot happen in exact arithmetic; stay consistent
+          cur = Members(in);
+          continue;
+        }
+        in[q] = 0;
+        continue;
+      }
+      in[p] = 0;
+      std::vector<int> order = Members(in);
+      std::shuffle(order.begin(), order.end(), rng);
+      for (int r : order)
+        if (TryRemove(r)) in[r] = 0;
+      cur = Members(in);
+      if (cur.size() < best.size()) {
+        best = cur;
+        if (Debug()) std::fprintf(stderr, "joint: local search %d: %zu positions\n", it, best.size());
+      }
+    }
+    return best;
+  }
+
   // Randomised greedy removal, restarted: even restarts try the least popular
   // positions first (random among equals), odd ones a uniformly random order.
-  std::vector<int> Search(int restarts) {
+  std::vector<int> Search(int restarts, std::mt19937& rng) {
     const int P = int(keys_.size());
-    std::mt19937 rng(20221);  // fixed seed: the same plan every time
     std::vector<int> best;
     for (int r = 0; r < std::max(restarts, 1); ++r) {
       std::vector<int> order(P);
@@ -380,6 +493,7 @@ class JointSolver {
   double slack_ = 0;
   std::vector<float> dots_;
   std::vector<long> tight_count_;
+  std::unordered_map<long, uint32_t> tight_mask_;  // position → targets tight there (bit k)
   std::vector<int> small_targets_;
   int min_popularity_ = 0;
   std::vector<long> keys_;       // pool position → α index · nβ + β index
@@ -391,7 +505,6 @@ class JointSolver {
   static constexpr double kTightSlack = 1e-7;
   // Targets with at most this many tight candidates have their whole tight set in the pool.
   static constexpr long kSmallTightSet = 1000;
-  static constexpr long kMaxPoolPositions = 5000;
   // Column budget of the lower-bound MILP (Cbc proves 4 paper targets, 268 columns, in seconds).
   static constexpr long kLowerBoundColumns = 400;
 };
@@ -423,17 +536,25 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
       return r;
     }
   JointSolver js(set, own, joint);
-  js.BuildPool();
-  r.report.pool_positions = js.pool_positions();
-  r.report.pool_columns = js.pool_columns();
+  std::mt19937 rng(20221);  // fixed seed: the same plan every time
+  js.BuildPool(joint.tolerance <= 0 ? JointSolver::kWidePoolPositions : JointSolver::kWidePoolPositions / 4);
   if (!js.PoolFeasible()) {
     r.message = "the candidate pool cannot keep every target within tolerance (raise plan.pool_slack)";
     return r;
   }
-  std::vector<int> best = js.Search(joint.restarts);
+  const int lower_bound = js.LowerBound(joint.milp_time_limit_s, r.report);
+  js.BuildModels(js.SamplePositions(JointSolver::kSampleRounds, rng));
+  r.report.pool_positions = js.pool_positions();
+  r.report.pool_columns = js.pool_columns();
+  if (!js.PoolFeasible()) {
+    r.message = "the sampled candidate pool cannot keep every target within tolerance";
+    return r;
+  }
+  std::vector<int> best = js.Search(joint.restarts, rng);
   r.report.heuristic_positions = int(best.size());
+  best = js.LocalSearch(best, kLocalSearchIterations, rng);
   r.report.restarts = std::max(joint.restarts, 1);
-  r.report.lower_bound = std::min(js.LowerBound(joint.milp_time_limit_s, r.report), int(best.size()));
+  r.report.lower_bound = std::min(lower_bound, int(best.size()));
   r.report.pool_exact = joint.tolerance <= 0 && joint.pool_slack < 0;
 
   // Re-solve every target on exactly the chosen positions (Clp, certified).

@@ -12,15 +12,18 @@
 //     dual feasibility), with the sign of f̄_jᵀλ̂_k; and any sign-consistent
 //     unbiased combination of such candidates is optimal (Σ|w| = aᵀλ̂). Within
 //     (1+tol) the weight on j is bounded by tol·opt_k / (1 − |f̄_jᵀλ̂_k|).
-//  2. Pool of positions: every own optimal support, the whole tight sets of
-//     the targets with few tight candidates, and the positions tight for the
-//     most targets (up to a size cap). Columns: (target, candidate, sign) with
+//  2. Wide pool: every own optimal support, the whole tight sets of the
+//     targets with few tight candidates, and the positions tight for the most
+//     targets (up to a size cap). Columns: (target, candidate, sign) with
 //     dual slack ≤ pool_slack (automatic: 1e-7 at tolerance 0, else 2·tol).
-//  3. Randomised greedy removal (plan.restarts, fixed seed): starting from the
-//     whole pool, drop positions one at a time while every target stays
-//     within budget; one Clp model per target, re-checked by warm-started
-//     dual simplex only when its current solution uses the dropped position.
-//     Each result is minimal; the smallest is kept.
+//     Sampled pool: the positions of random-cost optimal vertices of each
+//     target over the wide pool (costs favour popular positions).
+//  3. Randomised greedy removal on the sampled pool (plan.restarts, fixed
+//     seed): drop positions one at a time while every target stays within
+//     budget; one Clp model per target, re-checked by warm-started dual
+//     simplex only when its current solution uses the dropped position. Then
+//     a plateau local search (swap a chosen position for an unchosen one when
+//     feasible, then try to drop each). Results are minimal.
 //  4. Lower bound: an exact Cbc MILP over the targets with the smallest tight
 //     sets (binary t_p; Σ_{j at p} w_kj ≤ B_k t_p). Dropping targets only
 //     relaxes the problem, and at tolerance 0 those targets' columns are

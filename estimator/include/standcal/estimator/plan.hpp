@@ -78,7 +78,7 @@ struct JointReport {
   double tolerance = 0;
   int pool_positions = 0;          // positions of the candidate pool
   long pool_columns = 0;           // (target, candidate) pairs in the pool
-  int heuristic_positions = 0;     // best of the randomised greedy removals
+  int heuristic_positions = 0;     // best of the randomised greedy removals (before the local search)
   int restarts = 0;                // greedy restarts run
   int milp_positions = 0;          // unused since the greedy search (kept for readers of plan.yaml)
   int lower_bound = 0;             // positions any plan needs (MILP over lower_bound_targets)
