@@ -72,7 +72,7 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/standcal.service "${STANDCAL_UNIT}")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/standcal.service DESTINATION lib/systemd/system)
 install(FILES systemd/standcal.sysusers DESTINATION lib/sysusers.d RENAME standcal.conf)
 install(FILES systemd/standcal.tmpfiles DESTINATION lib/tmpfiles.d RENAME standcal.conf)
-install(FILES config/standcal.example.yaml config/demo.yaml config/paper-2022.yaml
+install(FILES config/standcal.example.yaml config/demo.yaml config/paper-2022.yaml config/paper-2022-joint.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/standcal/examples)
 install(FILES docs/daemon.md docs/protocols.md docs/estimator.md docs/simulator.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
                 "positions, %ld (target, candidate, sign) columns; best of %d greedy restarts %d; %.2f s total "
                 "(joint %.2f s)\n",
                 plan.positions.size(), j.union_positions, j.lower_bound,
-                j.pool_exact ? "whole grid" : "over the pool", bound_targets.c_str(), j.milp_status.c_str(),
+                j.LowerBoundScope().c_str(), bound_targets.c_str(), j.milp_status.c_str(),
                 j.pool_positions, j.pool_columns, j.restarts, j.heuristic_positions, seconds, j.seconds);
     std::printf("  %-24s %14s %14s %10s\n", "target", "own optimum", "joint", "ratio");
     double worst = 0;

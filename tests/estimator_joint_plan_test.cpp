@@ -131,6 +131,9 @@ TEST_CASE("joint plan at tolerance 0 is minimal: dropping any one position loses
   }
   // The lower bound is the MILP's over named targets, and a number of positions.
   CHECK(!plan.joint->lower_bound_targets.empty());
+  // 18 linearly independent targets, at most 3 regressors per position.
+  CHECK(plan.joint->rank_bound == 6);
+  CHECK(JointPlan(0.05).joint->lower_bound >= 6);
   CHECK(plan.joint->restarts == plan.options.joint.restarts);
   CHECK(plan.joint->heuristic_positions >= int(plan.positions.size()));
 }
@@ -205,6 +208,11 @@ TEST_CASE("plan: section is parsed and checked") {
   CHECK(o.motion.accel_deg_s2[0] == 20);
   CHECK(o.motion.settle_s == 1);
   CHECK(o.motion.dwell_s == 5);
+  const auto shipped = PlanOptions::FromYaml(
+      config::Section::LoadFile(std::string(STANDCAL_SOURCE_DIR) + "/config/paper-2022-joint.yaml"));
+  CHECK(shipped.joint.joint);
+  CHECK(shipped.joint.tolerance == 0.0);
+  CHECK(shipped.Validate().empty());
   const auto d = PlanOptions::FromYaml(config::Section::LoadString("convention: A1\n", "p.yaml"));
   CHECK(!d.joint.joint);
   CHECK(d.motion.speed_deg_s[0] == 20);

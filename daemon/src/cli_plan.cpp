@@ -69,7 +69,7 @@ void PrintPlanTable(const estimator::Plan& plan) {
   for (const auto& t : j.lower_bound_targets) bound_targets += (bound_targets.empty() ? "" : ", ") + t;
   std::printf("lower bound on the number of positions: %d (%s; MILP over %s: %s); candidate pool %d positions; "
               "best of %d greedy restarts %d\n",
-              j.lower_bound, j.pool_exact ? "whole grid" : "over the candidate pool", bound_targets.c_str(),
+              j.lower_bound, j.LowerBoundScope().c_str(), bound_targets.c_str(),
               j.milp_status.c_str(), j.pool_positions, j.restarts, j.heuristic_positions);
 }
 

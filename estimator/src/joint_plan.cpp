@@ -542,7 +542,13 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
     r.message = "the candidate pool cannot keep every target within tolerance (raise plan.pool_slack)";
     return r;
   }
-  const int lower_bound = js.LowerBound(joint.milp_time_limit_s, r.report);
+  // Whatever the tolerance, Σ w f̄ = a_k for every k needs the used regressors
+  // to span every a_k, and a position gives at most 3 (one per group): at
+  // least ⌈rank[a_1 … a_K] / 3⌉ positions (6 for the 18 targets of A1/A2).
+  Eigen::Matrix<double, kNumParameters, Eigen::Dynamic> A(kNumParameters, int(own.size()));
+  for (size_t k = 0; k < own.size(); ++k) A.col(int(k)) = own[k].target.a;
+  r.report.rank_bound = (int(Eigen::FullPivLU<Eigen::MatrixXd>(A).rank()) + 2) / 3;
+  const int lower_bound = std::max(js.LowerBound(joint.milp_time_limit_s, r.report), r.report.rank_bound);
   js.BuildModels(js.SamplePositions(JointSolver::kSampleRounds, rng));
   r.report.pool_positions = js.pool_positions();
   r.report.pool_columns = js.pool_columns();

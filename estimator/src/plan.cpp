@@ -338,13 +338,12 @@ std::string PlanToYaml(const Plan& plan) {
     out << YAML::Key << "tolerance" << YAML::Value << j.tolerance;
     out << YAML::Key << "positions" << YAML::Value << int(plan.positions.size());
     out << YAML::Key << "lower_bound" << YAML::Value << j.lower_bound;
-    out << YAML::Key << "lower_bound_scope" << YAML::Value
-        << (j.pool_exact ? "whole grid (tolerance 0: the pool holds every usable candidate)"
-                         : "the candidate pool");
+    out << YAML::Key << "lower_bound_scope" << YAML::Value << j.LowerBoundScope();
     out << YAML::Key << "pool_positions" << YAML::Value << j.pool_positions;
     out << YAML::Key << "heuristic_positions" << YAML::Value << j.heuristic_positions;
     out << YAML::Key << "restarts" << YAML::Value << j.restarts;
     out << YAML::Key << "lower_bound_targets" << YAML::Value << YAML::Flow << j.lower_bound_targets;
+    out << YAML::Key << "rank_bound" << YAML::Value << j.rank_bound;
     out << YAML::Key << "milp_status" << YAML::Value << j.milp_status;
     out << YAML::Key << "union_positions" << YAML::Value << j.union_positions;
     out << YAML::Key << "union_run_time_s" << YAML::Value << j.union_run_time.total_s;

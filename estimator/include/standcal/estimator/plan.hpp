@@ -83,6 +83,14 @@ struct JointReport {
   int milp_positions = 0;          // unused since the greedy search (kept for readers of plan.yaml)
   int lower_bound = 0;             // positions any plan needs (MILP over lower_bound_targets)
   std::vector<std::string> lower_bound_targets;  // targets the lower-bound MILP used
+  int rank_bound = 0;              // ⌈rank of the targets' a / 3⌉: a bound at any tolerance
+  // Where lower_bound holds: the whole grid (the MILP at tolerance 0, or the
+  // rank bound) or only the candidate pool.
+  std::string LowerBoundScope() const {
+    if (pool_exact) return "whole grid (tolerance 0: the MILP's targets keep their whole tight sets)";
+    if (lower_bound <= rank_bound) return "whole grid (rank bound)";
+    return "the candidate pool";
+  }
   bool proven_optimal = false;     // lower_bound == positions
   bool pool_exact = false;         // pool provably contains every usable candidate (tolerance 0)
   double seconds = 0;
