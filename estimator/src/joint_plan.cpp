@@ -556,22 +556,52 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
     r.message = "the sampled candidate pool cannot keep every target within tolerance";
     return r;
   }
-  std::vector<int> best = js.Search(joint.restarts, rng);
-  r.report.heuristic_positions = int(best.size());
-  best = js.LocalSearch(best, kLocalSearchIterations, rng);
+  const std::vector<int> greedy_best = js.Search(joint.restarts, rng);
+  r.report.heuristic_positions = int(greedy_best.size());
+  const std::vector<int> best = js.LocalSearch(greedy_best, kLocalSearchIterations, rng);
   r.report.restarts = std::max(joint.restarts, 1);
-  r.report.lower_bound = std::min(lower_bound, int(best.size()));
   r.report.pool_exact = joint.tolerance <= 0 && joint.pool_slack < 0;
 
   // Re-solve every target on exactly the chosen positions (Clp, certified).
-  const AdmissibleSet chosen = RestrictToPoints(set, js.Points(best));
+  // The search's LPs use Clp's feasibility tolerances; should the certified
+  // re-solve disagree, fall back to the greedy set, then to the union of the
+  // own optimal supports (always within tolerance), and say so.
   SolverOptions clp = solver;
   clp.kind = SolverKind::kClp;
   std::vector<Target> targets;
   for (const auto& s : own) targets.push_back(s.target);
-  r.targets = MakeSolver(clp)->SolveAll(chosen, targets);
-  r.ok = true;
-  std::string bad;
+  auto resolve = [&](const std::vector<std::pair<int, int>>& points, std::vector<TargetSolution>& out) {
+    out = MakeSolver(clp)->SolveAll(RestrictToPoints(set, points), targets);
+    std::string bad;
+    for (size_t k = 0; k < own.size(); ++k)
+      if (out[k].status != SolveStatus::kOptimal ||
+          out[k].guaranteed_error / own[k].guaranteed_error >
+              (1 + std::max(joint.tolerance, 0.0)) * (1 + kExactSlack) + 1e-9)
+        bad += (bad.empty() ? "" : ", ") + own[k].target.name;
+    return bad;
+  };
+  std::vector<std::pair<int, int>> own_points;
+  for (const auto& s : own)
+    for (const auto& w : s.weights)
+      own_points.push_back({int(std::llround((w.alpha_deg - set.grid.alpha.start_deg) / set.grid.alpha.step_deg)),
+                            int(std::llround((w.beta_deg - set.grid.beta.start_deg) / set.grid.beta.step_deg))});
+  std::string bad = resolve(js.Points(best), r.targets);
+  int chosen_count = int(best.size());
+  if (!bad.empty()) {
+    r.message = "the certified re-solve refused the searched set (" + bad + ")";
+    bad = resolve(js.Points(greedy_best), r.targets);
+    chosen_count = int(greedy_best.size());
+    if (!bad.empty()) {
+      bad = resolve(own_points, r.targets);
+      std::sort(own_points.begin(), own_points.end());
+      chosen_count = int(std::unique(own_points.begin(), own_points.end()) - own_points.begin());
+      r.message += "; fell back to the union of the own plans";
+    } else {
+      r.message += "; fell back to the best greedy set";
+    }
+  }
+  r.ok = bad.empty();
+  if (!r.ok) r.message = "re-solved on the chosen positions, not within tolerance: " + bad;
   for (size_t k = 0; k < own.size(); ++k) {
     JointTargetReport t;
     t.name = own[k].target.name;
@@ -579,15 +609,9 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
     t.joint_error = r.targets[k].guaranteed_error;
     t.ratio = t.joint_error / t.own_optimum;
     r.report.targets.push_back(t);
-    if (r.targets[k].status != SolveStatus::kOptimal ||
-        t.ratio > (1 + std::max(joint.tolerance, 0.0)) * (1 + kExactSlack) + 1e-9)
-      bad += (bad.empty() ? "" : ", ") + t.name;
   }
-  if (!bad.empty()) {
-    r.ok = false;
-    r.message = "re-solved on the chosen positions, not within tolerance: " + bad;
-  }
-  r.report.proven_optimal = r.report.lower_bound >= int(best.size());
+  r.report.lower_bound = std::min(lower_bound, chosen_count);
+  r.report.proven_optimal = r.report.lower_bound >= chosen_count;
   r.report.seconds = Since(t0);
   if (Debug()) std::fprintf(stderr, "joint: %ld warm re-solves, %.2f s\n", js.checks(), r.report.seconds);
   return r;

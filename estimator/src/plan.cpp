@@ -236,7 +236,7 @@ Plan ComputeJoint(const PlanOptions& options) {
   std::snprintf(buf, sizeof buf, "joint plan, tolerance %g: %d positions (lower bound %d; union of own plans %d)",
                 options.joint.tolerance, s.positions, plan.joint->lower_bound, plan.joint->union_positions);
   s.message = buf;
-  if (!jr.ok) s.message += "; " + jr.message;
+  if (!jr.message.empty()) s.message += "; " + jr.message;
   return plan;
 }
 }  // namespace
