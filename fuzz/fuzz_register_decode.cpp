@@ -6,12 +6,18 @@
 //    so ASan reports any over-read) and never hits UB;
 //  - the big/little word orders are each other's mirror image;
 //  - registers -> degrees -> registers is exact for integer types when offset
-//    is 0 and the scale is moderate, and for float32 with scale 1, offset 0;
+//    is 0, and for float32 with scale 1, offset 0;
 //  - degrees -> registers -> degrees is within half a count (plus float32's
 //    rounding) whenever EncodeAngle accepts; when it refuses, the value really
 //    does not fit (or is not finite) and nothing was written;
+//  - ScaleProblem/OffsetProblem (and so RegisterMap::Validate) accept exactly
+//    1e-3 <= |scale| <= 1e9 and |offset| <= 360; with such a register every
+//    finite register value decodes to a finite angle, and the read-back check
+//    holds for every accepted scale (it used to be limited to 1e-3..1e9 while
+//    Validate accepted any finite non-zero scale);
 //  - DecodeStatus sets exactly the configured bits; AngleErrorDeg stays in
-//    [-180, 180); RegisterMap::Validate never misbehaves on random maps.
+//    [-180, 180); RegisterMap::Validate never misbehaves on random maps and
+//    never accepts a map with an out-of-bounds scale or offset.
 #include <fuzzer/FuzzedDataProvider.h>
 
 #include <cmath>
@@ -40,8 +46,9 @@ double PickDouble(FuzzedDataProvider& in) {
     case 0: return in.ConsumeFloatingPoint<double>();  // anything, incl. huge and tiny
     case 1: return in.ConsumeFloatingPointInRange<double>(-1e6, 1e6);
     case 2: return static_cast<double>(in.ConsumeIntegral<int32_t>());
-    case 3: {  // special values (finite ones are also legal scales/offsets)
+    case 3: {  // special values, and the scale/offset bounds and their neighbours
       constexpr double v[] = {0.0, -0.0, 1.0, -1.0, 10000.0, 1e-300, 1e300,
+                              1e-3, -1e-3, 0.99999e-3, 1e9, -1e9, 1.00001e9, 360.0, -360.0, 360.00001,
                               std::numeric_limits<double>::denorm_min(),
                               std::numeric_limits<double>::max(),
                               std::numeric_limits<double>::infinity(),
@@ -99,12 +106,19 @@ void FuzzAxis(FuzzedDataProvider& in) {
   reg.address = in.ConsumeIntegral<uint16_t>();
   reg.type = kTypes[in.ConsumeIntegralInRange<size_t>(0, std::size(kTypes) - 1)];
   reg.word_order = in.ConsumeBool() ? WordOrder::kBig : WordOrder::kLittle;
-  // Only register descriptions that RegisterMap::Validate accepts: finite,
-  // non-zero scale, finite offset.
+  // Only register descriptions that RegisterMap::Validate accepts. The
+  // bounds are checked against an independent statement of them first: a
+  // scale outside 1e-3 <= |scale| <= 1e9 (or non-finite) or an offset beyond
+  // ±360° must be refused, anything inside accepted.
   reg.scale = PickDouble(in);
-  if (!std::isfinite(reg.scale) || reg.scale == 0) reg.scale = 10000;
+  const double smag = std::fabs(reg.scale);
+  const bool scale_ok = std::isfinite(reg.scale) && smag >= 1e-3 && smag <= 1e9;
+  CHECK(ScaleProblem(reg.scale).empty() == scale_ok);
+  if (!scale_ok) reg.scale = 10000;
   reg.offset = in.ConsumeBool() ? 0.0 : PickDouble(in);
-  if (!std::isfinite(reg.offset)) reg.offset = 0;
+  const bool offset_ok = std::isfinite(reg.offset) && std::fabs(reg.offset) <= 360;
+  CHECK(OffsetProblem(reg.offset).empty() == offset_ok);
+  if (!offset_ok) reg.offset = 0;
   const size_t words = static_cast<size_t>(reg.Words());
   CHECK(words == 1 || words == 2);
 
@@ -114,7 +128,11 @@ void FuzzAxis(FuzzedDataProvider& in) {
   const double deg = DecodeAngle(regs.data(), reg);
   const double raw = RawValue(regs, reg);
   CHECK(Same(deg, raw / reg.scale + reg.offset));
-  if (reg.type != RegType::kFloat32) CHECK(!std::isnan(deg));
+  // With an accepted scale and offset every finite register value is a
+  // finite angle (float32 registers may hold inf/NaN bit patterns; the
+  // turntable driver refuses those readings).
+  if (std::isfinite(raw)) CHECK(std::isfinite(deg));
+  if (std::isfinite(deg)) CHECK(std::isfinite(AngleErrorDeg(deg, 0.0)));
   if (words == 2) {  // the other word order reads the mirrored registers identically
     AxisRegister other = reg;
     other.word_order = reg.word_order == WordOrder::kBig ? WordOrder::kLittle : WordOrder::kBig;
@@ -124,7 +142,7 @@ void FuzzAxis(FuzzedDataProvider& in) {
 
   // --- ... -> registers again
   const double mag = std::fabs(reg.scale);
-  const bool moderate = mag >= 1e-3 && mag <= 1e9;
+  const bool moderate = true;  // every accepted scale now (was: a filter for 1e-3..1e9)
   if (std::isfinite(deg)) {
     std::vector<uint16_t> back(words, 0xBEEF);
     const Status s = EncodeAngle(deg, reg, back.data());
@@ -158,9 +176,10 @@ void FuzzAxis(FuzzedDataProvider& in) {
     return;
   }
   const double got = DecodeAngle(out.data(), reg);
-  // Read back close to the request, for sane scales (an absurd but accepted
-  // scale such as 1e-310 counts/degree can overflow to inf on the way back).
-  if (moderate && std::fabs(reg.offset) < 1e12 && std::fabs(want) < 1e12) {
+  // Read back close to the request. Before the scale bounds an accepted
+  // scale such as 1e-310 counts/degree overflowed to inf on the way back; now
+  // every accepted register must read back (requests up to 1e12 degrees).
+  if (moderate && std::fabs(want) < 1e12) {
     CHECK(std::isfinite(got));
     const double tol = (0.5 + std::fabs(value) * 1e-7) / mag + 1e-9 * (std::fabs(want) + std::fabs(reg.offset) + 1);
     CHECK(std::fabs(got - want) <= tol);
@@ -207,10 +226,15 @@ void FuzzMap(FuzzedDataProvider& in) {
                    &m.status_bits.fault, &m.status_bits.estop, &m.status_bits.limit, &m.status_bits.homed})
     *bit = in.ConsumeIntegralInRange<int>(-3, 18);
   const std::string why = m.Validate();
+  bool bounds_ok = true;
+  for (const AxisRegister* r : {&m.alpha_target, &m.beta_target, &m.alpha_actual, &m.beta_actual})
+    bounds_ok = bounds_ok && std::isfinite(r->scale) && std::fabs(r->scale) >= 1e-3 && std::fabs(r->scale) <= 1e9 &&
+                std::isfinite(r->offset) && std::fabs(r->offset) <= 360;
+  if (!bounds_ok) CHECK(!why.empty());  // an out-of-bounds scale/offset is never accepted
   if (!why.empty()) return;
-  // An accepted map: scales finite and non-zero, bits in range, no overlaps.
+  // An accepted map: scales and offsets within bounds, bits in range, no overlaps.
   for (const AxisRegister* r : {&m.alpha_target, &m.beta_target, &m.alpha_actual, &m.beta_actual}) {
-    CHECK(std::isfinite(r->scale) && r->scale != 0 && std::isfinite(r->offset));
+    CHECK(std::fabs(r->scale) >= 1e-3 && std::fabs(r->scale) <= 1e9 && std::fabs(r->offset) <= 360);
     CHECK(static_cast<uint32_t>(r->address) + static_cast<uint32_t>(r->Words()) - 1 <= 65535);
   }
   CHECK(m.status_bits.moving >= 0 && m.status_bits.moving <= 15);

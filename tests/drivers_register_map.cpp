@@ -1,8 +1,12 @@
 // Register map: angle decode/encode for every type and word order, status bits, validation.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
+#include <string>
 
+#include "standcal/config/section.hpp"
 #include "standcal/drivers/register_map.hpp"
 
 using namespace standcal;
@@ -161,4 +165,69 @@ TEST_CASE("Validate names both overlapping fields", "[register_map]") {
   m = RegisterMap{};
   m.beta_actual.address = 65535;
   CHECK_THAT(m.Validate(), Catch::Contains("65535"));
+}
+
+// Scales and offsets that are finite and non-zero but absurd used to be
+// accepted; a subnormal scale turned a legal register value into ±inf degrees
+// (and a NaN angle error that passes every deadband comparison).
+TEST_CASE("Validate refuses non-finite, zero, subnormal and absurd scales and offsets", "[register_map]") {
+  const double bad_scales[] = {0.0, -0.0, 1e-310, -1e-310, 1e-4, 1e10, -1e12, std::numeric_limits<double>::infinity(),
+                               std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::denorm_min()};
+  for (double s : bad_scales) {
+    INFO("scale " << s);
+    RegisterMap m;
+    m.beta_actual.scale = s;
+    const std::string v = m.Validate();
+    CHECK_THAT(v, Catch::Contains("beta_actual.scale") && Catch::Contains("1e-3 <= |scale| <= 1e9"));
+  }
+  for (double s : {1e-3, -1e-3, 1.0, -10000.0, 1e9, -1e9, 11930464.7}) {
+    INFO("scale " << s);
+    RegisterMap m;
+    m.alpha_target.scale = s;
+    CHECK(m.Validate() == "");
+  }
+  for (double o : {361.0, -400.0, 1e300, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    INFO("offset " << o);
+    RegisterMap m;
+    m.alpha_actual.offset = o;
+    CHECK_THAT(m.Validate(), Catch::Contains("alpha_actual.offset") && Catch::Contains("|offset| <= 360"));
+  }
+  RegisterMap m;
+  m.alpha_actual.offset = -360;
+  CHECK(m.Validate() == "");
+}
+
+// Within the allowed range every register value of every type decodes to a
+// finite angle: the property the bounds exist for.
+TEST_CASE("at the scale bounds the extreme register values decode to finite angles", "[register_map]") {
+  const uint16_t extremes[][2] = {{0xFFFF, 0xFFFF}, {0x7FFF, 0xFFFF}, {0x8000, 0x0000}, {0x7F7F, 0xFFFF}, {0xFF7F, 0xFFFF}};
+  for (RegType t : {RegType::kInt16, RegType::kUint16, RegType::kInt32, RegType::kUint32, RegType::kFloat32})
+    for (double s : {kMinAngleScale, -kMinAngleScale, kMaxAngleScale})
+      for (const auto& r : extremes) {
+        const double d = DecodeAngle(r, Reg(t, WordOrder::kBig, s, kMaxAngleOffsetDeg));
+        INFO(ToString(t) << " scale " << s << " regs " << r[0] << "," << r[1] << " -> " << d);
+        // An all-ones exponent is inf/NaN as float32 (the driver refuses those readings).
+        const bool float_nan = t == RegType::kFloat32 && (r[0] & 0x7F80) == 0x7F80;
+        if (!float_nan) CHECK(std::isfinite(d));
+      }
+}
+
+TEST_CASE("turntable.registers: a bad scale or offset is a config error naming the key", "[register_map]") {
+  auto load = [](const std::string& yaml) {
+    return RegisterMap::FromYaml(config::Section::LoadString(yaml, "t.yaml").Child("registers"));
+  };
+  try {
+    load("registers: {alpha_actual: {scale: 1.0e-310}}");
+    FAIL("accepted");
+  } catch (const config::ConfigError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains("registers.alpha_actual.scale") &&
+                                          Catch::Contains("1e-3 <= |scale| <= 1e9"));
+  }
+  try {
+    load("registers: {beta_target: {offset: 3600}}");
+    FAIL("accepted");
+  } catch (const config::ConfigError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains("registers.beta_target.offset") && Catch::Contains("<= 360"));
+  }
+  CHECK(load("registers: {alpha_actual: {scale: -11930464.71, offset: -180}}").alpha_actual.scale == -11930464.71);
 }

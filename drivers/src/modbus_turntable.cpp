@@ -46,6 +46,15 @@ std::vector<Span> Group(std::vector<std::pair<uint16_t, int>> fields) {
   }
   return out;
 }
+// A float32 encoder register can hold NaN or inf bit patterns (a controller
+// fault, a wrong word order). Such a reading must not reach the deadband
+// comparisons (NaN compares false), so it is a protocol error like a bad CRC.
+Status NonFiniteAngles(const AnglePair& a) {
+  if (std::isfinite(a.alpha_deg) && std::isfinite(a.beta_deg)) return OkStatus();
+  return MakeError(Error::Code::kProtocol, "encoder registers decode to a non-finite angle (alpha " +
+                                               Num(a.alpha_deg) + ", beta " + Num(a.beta_deg) +
+                                               "): check turntable.registers type and word_order");
+}
 }  // namespace
 
 // ---------------------------------------------------------------- options
@@ -399,6 +408,7 @@ Result<ModbusTurntable::Poll> ModbusTurntable::PollState() {
   };
   p.status = DecodeStatus(regs[m.status], regs[m.fault_code], m.status_bits);
   p.reading.angles = {at(m.alpha_actual), at(m.beta_actual)};
+  if (auto e = NonFiniteAngles(p.reading.angles); !e.ok()) return e.error();
   return p;
 }
 
@@ -419,6 +429,7 @@ Result<EncoderReading> ModbusTurntable::ReadAngles() {
     return DecodeAngle(w, a);
   };
   r.angles = {at(m.alpha_actual), at(m.beta_actual)};
+  if (auto e = NonFiniteAngles(r.angles); !e.ok()) return e.error();
   return r;
 }
 

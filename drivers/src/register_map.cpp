@@ -45,6 +45,31 @@ std::string Num(double v) {
 }
 }  // namespace
 
+// Why bounded and not just finite and non-zero: DecodeAngle divides the raw
+// register value (up to ±3.4e38 for float32, ±4.3e9 for 32-bit integers) by
+// the scale, so a tiny or subnormal scale (1e-310) turns a legal register
+// value into ±inf degrees, and AngleErrorDeg(inf, target) is NaN, which
+// compares false against every deadband. A huge scale makes one count a
+// vanishing angle and EncodeAngle's products overflow. Real encoders have
+// 1e0–1e7 counts per degree (2^32 counts per revolution is 1.2e7), so the
+// allowed range leaves three decades either side; within it every integer
+// register value decodes to a finite angle and back exactly.
+std::string ScaleProblem(double scale) {
+  const double a = std::abs(scale);
+  if (!std::isfinite(scale) || !(a >= kMinAngleScale && a <= kMaxAngleScale))
+    return "must be a number with 1e-3 <= |scale| <= 1e9 (counts per degree; negative reverses the axis), not " +
+           Num(scale);
+  return "";
+}
+// An offset beyond one turn is a unit mistake (counts instead of degrees);
+// the angles it shifts are within [-360, 720] everywhere else. (The texts
+// spell out kMinAngleScale, kMaxAngleScale and kMaxAngleOffsetDeg.)
+std::string OffsetProblem(double offset) {
+  if (!std::isfinite(offset) || !(std::abs(offset) <= kMaxAngleOffsetDeg))
+    return "must be a number of degrees with |offset| <= 360, not " + Num(offset);
+  return "";
+}
+
 double DecodeAngle(const uint16_t* regs, const AxisRegister& reg) {
   double raw = 0;
   switch (reg.type) {
@@ -145,8 +170,8 @@ std::string RegisterMap::Validate() const {
   }
   for (auto [name, r] : {std::pair{"alpha_target", &alpha_target}, std::pair{"beta_target", &beta_target},
                          std::pair{"alpha_actual", &alpha_actual}, std::pair{"beta_actual", &beta_actual}}) {
-    if (!std::isfinite(r->scale) || r->scale == 0) return std::string(name) + ".scale must be finite and non-zero";
-    if (!std::isfinite(r->offset)) return std::string(name) + ".offset must be finite";
+    if (auto e = ScaleProblem(r->scale); !e.empty()) return std::string(name) + ".scale " + e;
+    if (auto e = OffsetProblem(r->offset); !e.empty()) return std::string(name) + ".offset " + e;
   }
   const std::vector<std::pair<const char*, int>> bits = {
       {"enabled", status_bits.enabled}, {"moving", status_bits.moving},
@@ -188,8 +213,10 @@ AxisRegister AxisFromYaml(const config::Section& parent, const std::string& key,
                      ? WordOrder::kLittle
                      : WordOrder::kBig;
   d.scale = s.Number("scale", d.scale);
-  if (d.scale == 0) s.Fail("scale", "expected a non-zero number (counts per degree)");
+  // Checked here as well as in Validate() so the message names the key.
+  if (auto e = ScaleProblem(d.scale); !e.empty()) s.Fail("scale", "expected counts per degree: " + e);
   d.offset = s.Number("offset", d.offset);
+  if (auto e = OffsetProblem(d.offset); !e.empty()) s.Fail("offset", "expected degrees: " + e);
   return d;
 }
 uint16_t U16(const config::Section& s, const char* key, uint16_t d) {

@@ -43,6 +43,15 @@ struct StatusBits {
   int enabled = 0, moving = 1, in_position = 2, fault = 3, estop = 4, limit = 5, homed = 6;
 };
 
+// Allowed |scale| (counts per degree) and |offset| (degrees) of an angle
+// register; register_map.cpp says why.
+inline constexpr double kMinAngleScale = 1e-3;
+inline constexpr double kMaxAngleScale = 1e9;
+inline constexpr double kMaxAngleOffsetDeg = 360;
+// "" or what is wrong with one scale / offset ("must be …, not …").
+std::string ScaleProblem(double scale);
+std::string OffsetProblem(double offset);
+
 struct RegisterMap {
   AxisRegister alpha_target{2};
   AxisRegister beta_target{4};
