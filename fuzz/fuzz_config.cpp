@@ -74,6 +74,18 @@ void Accessor(const Section& s, const std::string& key, size_t which) {
   }
 }
 
+// Work per input is bounded here. PlanOptions::FromYaml scans the grid for an
+// admissible point per group (SignMargin, a few 3×3 products per point) for
+// grids of up to 4 million points; with the default 1° grid (361×361) and
+// bounds that admit nothing, one input cost ~130 000 × 3 evaluations (tenths
+// of a second under ASan), and profiling showed that scan as the largest part
+// of the target's time (1–3k exec/s). The harness lowers the scan limit to
+// 10 000 points: grids up to that size (e.g. 5° steps) are scanned exactly as
+// in production, larger ones take the same no-scan branch production takes
+// above 4 million points. Both branches and the scan's error path stay
+// reachable; only the number of loop iterations per input is bounded.
+constexpr long kScanMaxPoints = 10'000;
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -91,7 +103,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!map || has("grid") || has("mounting") || has("bounds") || has("convention") || has("sigma") ||
       has("solver"))
     Guarded("PlanOptions", [&] {
-      const auto o = standcal::estimator::PlanOptions::FromYaml(root);
+      const auto o = standcal::estimator::PlanOptions::FromYaml(root, kScanMaxPoints);
       CHECK(o.Validate().empty());
     });
   if (has("turntable"))

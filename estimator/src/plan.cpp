@@ -30,7 +30,7 @@ std::string PlanOptions::Validate() const {
   return "";
 }
 
-PlanOptions PlanOptions::FromYaml(const config::Section& root) {
+PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibility_scan_max_points) {
   PlanOptions o;
   const config::Section grid = root.Child("grid");
   grid.RejectUnknownKeys({"alpha", "beta"});
@@ -112,7 +112,7 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root) {
   // say so here, as a configuration error naming grid and bounds, rather than
   // when the plan is computed. Early exit per group; very large grids are left
   // to the plan computation (which reports the same).
-  if (o.grid.NumPoints() <= 4'000'000) {
+  if (o.grid.NumPoints() <= admissibility_scan_max_points) {
     const int na = o.grid.alpha.Count(), nb = o.grid.beta.Count();
     for (int p = 0; p < 3; ++p) {
       bool found = false;

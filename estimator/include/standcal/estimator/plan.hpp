@@ -42,7 +42,14 @@ struct PlanOptions {
   // Reads `grid`, `mounting`, `bounds`, `convention`, `sigma`, `solver`, `plan` from the
   // top level of `root` (other top-level keys are left to their owners).
   // Throws config::ConfigError (start-up only).
-  static PlanOptions FromYaml(const config::Section& root);
+  //
+  // It also refuses a grid on which some group has no admissible point; that
+  // scan is done for grids of at most `admissibility_scan_max_points` points
+  // (larger ones are left to the plan computation, which reports the same).
+  // Only the fuzz target lowers the limit, to bound its work per input.
+  static constexpr long kAdmissibilityScanMaxPoints = 4'000'000;
+  static PlanOptions FromYaml(const config::Section& root,
+                              long admissibility_scan_max_points = kAdmissibilityScanMaxPoints);
 };
 
 struct PlanPosition {
