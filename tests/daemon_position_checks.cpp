@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -285,4 +286,37 @@ TEST_CASE("CheckOptions: YAML overrides defaults - typos and bad values are reje
   manual = CheckOptions{};
   manual.accel_spread_max = -1;
   CHECK(manual.Validate().find("accel_spread_max") != std::string::npos);
+}
+
+// The block-settle step compares consecutive window means; a decaying
+// transient must keep it "not settled" until its change per window is below
+// the limit, and a NaN must never count as settled.
+TEST_CASE("CompareSettleWindows: settled only when every accelerometer changed by at most the limit") {
+  const double limit = 0.25 * 2e-5 * kG;  // 0.25 sigma·g, as in the campaign
+  auto step = CompareSettleWindows({1.0, 2.0, 3.0}, {1.0 + limit / 2, 2.0 - limit / 2, 3.0}, limit);
+  CHECK(step.settled);
+  step = CompareSettleWindows({1.0, 2.0, 3.0}, {1.0, 2.0, 3.0 - 1.01 * limit}, limit);
+  CHECK_FALSE(step.settled);
+  CHECK(step.worst == 2);
+  CHECK(step.change == Approx(-1.01 * limit));
+  step = CompareSettleWindows({1.0, 2.0, 3.0}, {1.0, std::nan(""), 3.0}, limit);
+  CHECK_FALSE(step.settled);
+  CHECK(step.worst == 1);
+
+  // Windows of 10 s over r·e^(−t/τ), τ = 6 s, r = 20 mm/s² at the move: the
+  // test must not pass until the residual is a fraction of sigma·g.
+  const double tau = 6, r0 = 0.02, w = 10;
+  auto window_mean = [&](double t0) { return r0 * tau / w * (std::exp(-t0 / tau) - std::exp(-(t0 + w) / tau)); };
+  double t = 40;  // block_settle_min_s
+  std::array<double, 3> prev{window_mean(t), 0, 0};
+  t += w;
+  while (true) {
+    const std::array<double, 3> cur{window_mean(t), 0, 0};
+    t += w;
+    if (CompareSettleWindows(prev, cur, limit).settled) break;
+    prev = cur;
+    REQUIRE(t < 1000);
+  }
+  const double residual = r0 * std::exp(-t / tau);  // what is left when the dwell starts
+  CHECK(residual < 0.5 * 2e-5 * kG);
 }

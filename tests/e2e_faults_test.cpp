@@ -112,12 +112,32 @@ TEST_CASE("faults: an axis stalling short of its target stops the run safely", "
                       "missed target");
 }
 
+// Finding 11: a warm-up of 20 mm/s² re-triggered by every move, τ = 6 s. Without
+// the block settle the dwell (which starts a few τ after the move) sees a
+// residual offset: either the checks fail every attempt and the run stops, or
+// (smaller residuals) the run "completes" with bias estimates outside their
+// bounds. With run.block_settle_* it must complete with all 18 inside.
+TEST_CASE("faults: a warm-up re-triggered by every move is waited out by the block settle", "[e2e][faults]") {
+  ExpectRecovered(Prepare("warmup", [](YAML::Node& y) {
+                    auto w = y["hardware"]["simulator"]["block"]["warmup"];
+                    w["amplitude"] = 0.03;
+                    w["after_move"] = 0.02;
+                    w["tau_s"] = 6.0;
+                    fi::BlockSettleForWarmup(y);
+                  }),
+                  0);
+}
+
+// The same block settle with a transient far slower than configured for
+// (τ = 60 s): consecutive windows keep changing, every attempt fails with the
+// reason, and run.max_consecutive_failed stops the run safely.
 TEST_CASE("faults: a warm-up that never settles stops the run safely after a few positions", "[e2e][faults]") {
-  ExpectStoppedSafely(Prepare("warmup", [](YAML::Node& y) {
+  ExpectStoppedSafely(Prepare("warmup-slow", [](YAML::Node& y) {
                         auto w = y["hardware"]["simulator"]["block"]["warmup"];
                         w["amplitude"] = 0.03;
                         w["after_move"] = 0.02;
-                        w["tau_s"] = 6.0;
+                        w["tau_s"] = 60.0;
+                        fi::BlockSettleForWarmup(y);
                       }),
                       "in a row failed");
 }

@@ -6,6 +6,7 @@
 // neither recovered nor stopped safely.
 //
 //   fault_campaign [--seed N] [--jobs J] [--only CLASS[,CLASS…]] [--scale X] [--keep DIR] [--markdown FILE]
+//                  [--no-block-settle]
 //
 // --scale multiplies the number of runs per class (0.25: a quick look).
 // Needs root for the tmpfs classes (mount); they are skipped otherwise.
@@ -37,6 +38,10 @@ struct Class {
   // Edits the config for run `r` with random source `rng`; returns scheduled knobs (may be empty).
   std::function<std::vector<Knob>(YAML::Node&, std::mt19937_64&)> edit;
 };
+
+// --no-block-settle: the warm-up rows without run.block_settle_* (the
+// daemon's behaviour before finding 11 was fixed), for comparison.
+bool g_block_settle = true;
 
 double Uniform(std::mt19937_64& rng, double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
 int Int(std::mt19937_64& rng, int a, int b) { return std::uniform_int_distribution<int>(a, b)(rng); }
@@ -121,6 +126,7 @@ std::vector<Class> Classes() {
         w["amplitude"] = Uniform(r, 5e-3, 5e-2) * (Int(r, 0, 1) ? 1 : -1);
         w["after_move"] = Uniform(r, 5e-3, 5e-2) * (Int(r, 0, 1) ? 1 : -1);
         w["tau_s"] = Uniform(r, 1.5, 8);
+        if (g_block_settle) fi::BlockSettleForWarmup(y);
         return std::vector<Knob>{};
       });
   add("block", "slow-warm-up", "the same with τ 8–20 s", 20, 1, K::kKnobs,
@@ -129,6 +135,7 @@ std::vector<Class> Classes() {
         w["amplitude"] = Uniform(r, 5e-3, 5e-2) * (Int(r, 0, 1) ? 1 : -1);
         w["after_move"] = Uniform(r, 5e-3, 5e-2) * (Int(r, 0, 1) ? 1 : -1);
         w["tau_s"] = Uniform(r, 8, 20);
+        if (g_block_settle) fi::BlockSettleForWarmup(y);
         return std::vector<Knob>{};
       });
   // ---- process ----
@@ -360,8 +367,10 @@ int main(int argc, char** argv) {
     else if (a == "--scale") scale = std::stod(next());
     else if (a == "--keep") keep = next();
     else if (a == "--markdown") markdown = next();
+    else if (a == "--no-block-settle") g_block_settle = false;
     else {
-      std::fprintf(stderr, "usage: fault_campaign [--seed N] [--jobs J] [--only CLASS,…] [--scale X] [--keep DIR] [--markdown FILE]\n");
+      std::fprintf(stderr, "usage: fault_campaign [--seed N] [--jobs J] [--only CLASS,…] [--scale X] [--keep DIR] "
+                           "[--markdown FILE] [--no-block-settle]\n");
       return 2;
     }
   }

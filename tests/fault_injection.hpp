@@ -49,6 +49,19 @@ inline YAML::Node BaseConfig() {
   return c;
 }
 
+// The daemon's block settle (run.block_settle_*) as a lab would set it for a
+// block whose warm-up, re-triggered by every move, has τ of at most 8 s (the
+// warm-up rows of the campaign): 5 τ dropped, then 10 s windows until two
+// consecutive means agree to within 0.25 σ·ĝ (σ·ĝ = 2e-5 · 9.81 m/s²); a
+// block still changing after 150 s fails the attempt. The daemon is not told
+// the simulated τ: runs with τ up to 20 s (slow-warm-up) use the same settings.
+inline void BlockSettleForWarmup(YAML::Node& c) {
+  c["run"]["block_settle_min_s"] = 40.0;
+  c["run"]["block_settle_window_s"] = 10.0;
+  c["run"]["block_settle_max_change_sigma"] = 0.25;
+  c["run"]["block_settle_timeout_s"] = 150.0;
+}
+
 inline void Schedule(YAML::Node& c, std::vector<Knob> knobs) {
   std::sort(knobs.begin(), knobs.end(), [](const Knob& a, const Knob& b) { return a.at_s < b.at_s; });
   YAML::Node list(YAML::NodeType::Sequence);

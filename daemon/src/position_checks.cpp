@@ -276,4 +276,27 @@ Result<PositionCheckResult> CheckPosition(const PositionSeries& series, const Ch
   return r;
 }
 
+BlockSettleStep CompareSettleWindows(const std::array<double, kNumAccelerometers>& previous,
+                                     const std::array<double, kNumAccelerometers>& current, double max_change) {
+  BlockSettleStep step;
+  step.settled = true;
+  double worst = -1;
+  for (int k = 0; k < kNumAccelerometers; ++k) {
+    const double d = current[k] - previous[k];
+    if (!std::isfinite(d)) {  // never "settled" on a NaN: it compares false
+      step.settled = false;
+      step.worst = k;
+      step.change = kNaN;
+      return step;
+    }
+    if (std::abs(d) > worst) {
+      worst = std::abs(d);
+      step.worst = k;
+      step.change = d;
+    }
+    if (!(std::abs(d) <= max_change)) step.settled = false;
+  }
+  return step;
+}
+
 }  // namespace standcal::daemon

@@ -19,12 +19,18 @@ std::string RunOptions::Validate() const {
   if (max_consecutive_failed < 0) return "run.max_consecutive_failed must be >= 0";
   if (!(g_model > 0)) return "run.g_model must be > 0";
   if (order != "nearest" && order != "plan") return "run.order must be nearest or plan";
+  if (!(block_settle_min_s >= 0 && block_settle_window_s >= 0)) return "run.block_settle_* times must be >= 0";
+  if (!(block_settle_max_change_sigma > 0)) return "run.block_settle_max_change_sigma must be > 0";
+  if (block_settle_window_s > 0 && !(block_settle_timeout_s >= block_settle_min_s + 2 * block_settle_window_s))
+    return "run.block_settle_timeout_s must be at least run.block_settle_min_s + 2 × run.block_settle_window_s";
   return "";
 }
 
 RunOptions RunOptions::FromYaml(const config::Section& s) {
   s.RejectUnknownKeys({"settle_time_s", "settle_timeout_s", "dwell_s", "angle_read_interval_s",
-                       "max_attempts", "max_consecutive_failed", "io_recovery_s", "remeasure_failed_at_end", "g_model", "order", "plan_file", "block_serial", "stand"});
+                       "max_attempts", "max_consecutive_failed", "io_recovery_s", "remeasure_failed_at_end", "g_model", "order", "plan_file", "block_serial", "stand",
+                       "block_settle_min_s", "block_settle_window_s", "block_settle_max_change_sigma",
+                       "block_settle_timeout_s"});
   RunOptions o;
   o.settle_time_s = s.Number("settle_time_s", o.settle_time_s, 0.0, 3600.0);
   o.settle_timeout_s = s.Number("settle_timeout_s", o.settle_timeout_s, 0.001, 36000.0);
@@ -39,6 +45,16 @@ RunOptions RunOptions::FromYaml(const config::Section& s) {
   o.plan_file = s.String("plan_file", "");
   o.block_serial = s.String("block_serial", o.block_serial);
   o.stand = s.String("stand", o.stand);
+  o.block_settle_min_s = s.Number("block_settle_min_s", o.block_settle_min_s, 0.0, 36000.0);
+  o.block_settle_window_s = s.Number("block_settle_window_s", o.block_settle_window_s, 0.0, 3600.0);
+  o.block_settle_max_change_sigma =
+      s.Number("block_settle_max_change_sigma", o.block_settle_max_change_sigma, 0.01, 100.0);
+  o.block_settle_timeout_s = s.Number("block_settle_timeout_s", o.block_settle_timeout_s, 0.0, 86400.0);
+  // Two windows are the least the consecutive-means test needs.
+  if (o.block_settle_window_s > 0 && o.block_settle_timeout_s < o.block_settle_min_s + 2 * o.block_settle_window_s)
+    s.Fail("block_settle_timeout_s", "must be at least run.block_settle_min_s + 2 × run.block_settle_window_s (" +
+                                         std::to_string(o.block_settle_min_s + 2 * o.block_settle_window_s) +
+                                         " s): the settle test compares two consecutive windows");
   if (o.settle_timeout_s <= o.settle_time_s)
     s.Fail("settle_timeout_s", "must be greater than run.settle_time_s (" + std::to_string(o.settle_time_s) + ")");
   if (o.angle_read_interval_s > o.dwell_s)
@@ -125,6 +141,9 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   if (double(c.checks.min_samples) > dwell_samples)
     root.Child("checks").Fail("min_samples", "must not exceed the samples per dwell (run.dwell_s × the block's sample rate = " +
                                                  std::to_string(long(dwell_samples)) + "): no position could ever pass");
+  if (c.run.block_settle_window_s > 0 && c.run.block_settle_window_s * c.block.sample_rate_hz < 10)
+    root.Child("run").Fail("block_settle_window_s", "must hold at least 10 samples (× the block's sample rate " +
+                                                        std::to_string(c.block.sample_rate_hz) + " Hz), or be 0 (off)");
   const double angle_reads = std::floor(c.run.dwell_s / c.run.angle_read_interval_s + 1e-9);
   if (double(c.checks.min_angle_samples) > angle_reads)
     root.Child("checks").Fail("min_angle_samples", "must not exceed the encoder reads per dwell (run.dwell_s / "

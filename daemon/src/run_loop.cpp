@@ -7,12 +7,14 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <thread>
 
 #include "standcal/daemon/run.hpp"
@@ -403,9 +405,14 @@ class RunLoop {
       Log(EventLevel::kWarning, std::string(where) + ": " + settled.error().message);
       return StoreFailedAttempt(p, attempt, started, settled.error().message);
     }
+    if (auto block_settled = SettleBlock(); !block_settled.ok()) {
+      if (stopped_) return Outcome::kFatal;
+      Log(EventLevel::kWarning, std::string(where) + ": " + block_settled.error().message);
+      return StoreFailedAttempt(p, attempt, started, block_settled.error().message);
+    }
     SetPhase(RunPhase::kMeasuring, where);
     PositionSeries series;
-    auto acquired = Acquire(series);
+    auto acquired = Acquire(series, config_.run.dwell_s, true);
     if (!acquired.ok()) {
       if (stopped_) return Outcome::kFatal;
       Log(EventLevel::kWarning, std::string(where) + ": " + acquired.error().message);
@@ -576,16 +583,63 @@ class RunLoop {
     }
   }
 
-  // Acquires one dwell: `dwell_s × rate` consecutive samples by the block's
-  // counter, and the encoders every `angle_read_interval_s` of *sample* time.
-  // Both series are timed by the counter (stand time), so the statistics do not
-  // depend on how the host scheduled this process, nor on the simulator's time
-  // scale.
-  Status Acquire(PositionSeries& series) {
+  // The block-settle phase (run.block_settle_*): first block_settle_min_s of
+  // samples are read and dropped, then windows of block_settle_window_s are
+  // read until two consecutive windows' means agree to within
+  // block_settle_max_change_sigma·sigma·ĝ for every accelerometer. Time is
+  // the block's (sample counts), so it does not depend on the host or on the
+  // simulator's time scale. Why: the encoders settling says nothing about the
+  // block; a warm-up re-triggered by the move can leave an offset of a few σ
+  // in the dwell that no per-position check sees (finding 11).
+  Status SettleBlock() {
+    const RunOptions& r = config_.run;
+    if (r.block_settle_min_s <= 0 && r.block_settle_window_s <= 0) return OkStatus();
+    PositionSeries discard;
+    if (r.block_settle_min_s > 0)
+      if (auto s = Acquire(discard, r.block_settle_min_s, false); !s.ok()) return s;
+    if (r.block_settle_window_s <= 0) return OkStatus();
+    // sigma is required for a run (checked at start-up); without it there is no scale for "settled".
+    const double limit = r.block_settle_max_change_sigma * config_.plan.sigma.value_or(0) * r.g_model;
+    std::optional<std::array<double, kNumAccelerometers>> previous;
+    double waited = r.block_settle_min_s;
+    std::string last = "no window compared";
+    while (true) {
+      PositionSeries w;
+      if (auto s = Acquire(w, r.block_settle_window_s, false); !s.ok()) return s;
+      waited += r.block_settle_window_s;
+      std::array<double, kNumAccelerometers> means{};
+      for (int k = 0; k < kNumAccelerometers; ++k) {
+        double sum = 0;
+        for (double v : w.accel[k]) sum += v;
+        means[k] = w.accel[k].empty() ? kNaN : sum / double(w.accel[k].size());
+      }
+      if (previous) {
+        const BlockSettleStep step = CompareSettleWindows(*previous, means, limit);
+        if (step.settled) return OkStatus();
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "accelerometer %d window mean changed by %.3g > %.3g (%.2f sigma·g_model)",
+                      step.worst + 1, step.change, limit, r.block_settle_max_change_sigma);
+        last = buf;
+      }
+      previous = means;
+      if (waited + r.block_settle_window_s > r.block_settle_timeout_s + 1e-9)
+        return MakeError(Error::Code::kTimeout, "the block did not settle within run.block_settle_timeout_s (" +
+                                                    std::to_string(r.block_settle_timeout_s) + " s): " + last);
+    }
+  }
+
+  // Acquires `seconds` of block data: `seconds × rate` consecutive samples by
+  // the block's counter, and (with_angles) the encoders every
+  // `angle_read_interval_s` of *sample* time. Both series are timed by the
+  // counter (stand time), so the statistics do not depend on how the host
+  // scheduled this process, nor on the simulator's time scale.
+  Status Acquire(PositionSeries& series, double seconds, bool with_angles) {
     const double rate = config_.block.sample_rate_hz;
-    const size_t need = size_t(std::ceil(config_.run.dwell_s * rate));
+    const size_t need = size_t(std::ceil(seconds * rate));
     const size_t angle_every = std::max<size_t>(1, size_t(std::llround(config_.run.angle_read_interval_s * rate)));
-    const double dwell_wall = config_.run.dwell_s / time_scale_;
+    const double dwell_wall = seconds / time_scale_;
+    // Without encoder reads the angle condition below is met from the start.
+    auto angles_done = [&](size_t n) { return !with_angles || n * angle_every >= need; };
     std::vector<drivers::BlockSample> samples;
     std::vector<std::pair<double, drivers::AnglePair>> angles;  // (stand time, angles)
     block_->Flush();
@@ -593,7 +647,7 @@ class RunLoop {
     auto last_sample = t0;
     int reopen_attempts = 0, angle_errors = 0;
     size_t next_angle_at = 0;
-    while (samples.size() < need || angles.size() * angle_every < need) {
+    while (samples.size() < need || !angles_done(angles.size())) {
       if (AbortWanted()) {
         StopForRequest();
         return MakeError(Error::Code::kCancelled, "stopped while measuring");
@@ -637,7 +691,7 @@ class RunLoop {
                                                     std::to_string(SecondsSince(last_sample)) + " s");
       // One encoder read per `angle_every` samples received, stamped with the
       // stand time of the latest sample.
-      while (!samples.empty() && next_angle_at < samples.size() && angles.size() * angle_every < need) {
+      while (!samples.empty() && next_angle_at < samples.size() && !angles_done(angles.size())) {
         auto reading = turntable_->ReadAngles();
         if (!reading.ok()) {
           if (++angle_errors > 5) return MakeError(Error::Code::kIo, "encoders unreadable: " + reading.error().message);
@@ -648,7 +702,8 @@ class RunLoop {
         next_angle_at += angle_every;
       }
       if (SecondsSince(t0) > 3 * dwell_wall + 10)
-        return MakeError(Error::Code::kTimeout, "acquisition took more than 3× the dwell");
+        return MakeError(Error::Code::kTimeout, std::string(with_angles ? "acquisition" : "block settling") +
+                                                    " took more than 3× its stand time in wall time");
       Tick();
     }
     samples.resize(need);

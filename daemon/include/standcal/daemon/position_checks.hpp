@@ -130,6 +130,19 @@ struct PositionCheckResult {
   std::vector<std::string> failures;
 };
 
+// One step of the block-settle test (RunOptions::block_settle_*): the means
+// of two consecutive windows of every accelerometer. A decaying transient
+// r·e^(−t/τ) changes a window mean by r·(1 − e^(−W/τ)) from one window of
+// length W to the next, so "no accelerometer changed by more than
+// max_change" bounds what is left of it (for W ≳ τ, to about 1.6·max_change).
+struct BlockSettleStep {
+  bool settled = false;
+  int worst = 0;         // 0-based accelerometer with the largest |change|
+  double change = kNaN;  // its current − previous (NaN if a mean is not finite)
+};
+BlockSettleStep CompareSettleWindows(const std::array<double, kNumAccelerometers>& previous,
+                                     const std::array<double, kNumAccelerometers>& current, double max_change);
+
 // Runs every check. Failed checks are values (passed = false, failures filled);
 // only malformed input (mismatched sizes, decreasing time) is an error.
 // Angles are unwrapped to within ±180° of the first reading before statistics,

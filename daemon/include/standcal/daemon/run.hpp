@@ -31,6 +31,16 @@ struct RunOptions {
   int max_consecutive_failed = 5;    // this many failed positions in a row stop the run (0 = never)
   bool remeasure_failed_at_end = false;  // positions failing max_attempts get max_attempts more at the end
   double io_recovery_s = 30;         // wall s: keep retrying a lost Modbus link / block port this long
+  // Block settle (after the encoders settled, before the dwell; stand seconds,
+  // timed by the block's sample counter). A block whose warm-up transient is
+  // re-triggered by every move needs it: what is left of the transient when
+  // the dwell starts is nearly the same offset at every position and passes
+  // the per-position checks (docs/reliability.md, finding 11). 0 = off.
+  double block_settle_min_s = 0;     // samples read and discarded first (set to several warm-up τ)
+  double block_settle_window_s = 0;  // then windows of this length until two consecutive means agree
+  // ... to within this many sigma·g_model, for every accelerometer.
+  double block_settle_max_change_sigma = 0.25;
+  double block_settle_timeout_s = 300;  // not settled after this long: the attempt fails
   double g_model = 9.80665;          // ĝ in the block's unit (1 for g, counts per g for counts)
   std::string order = "nearest";     // nearest (short stand travel) | plan
   std::string plan_file;             // a precomputed plan.yaml; empty: compute
