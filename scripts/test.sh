@@ -1,6 +1,36 @@
 #!/usr/bin/env bash
-# Installs dependencies, builds, and runs every test (ctest).
+# The one test command (README, CI's .ci/run): installs dependencies, then runs
+# three stages, each of which must pass:
+#   normal     build (./build) and the whole ctest suite
+#   fuzz       the four libFuzzer targets, each for STANDCAL_FUZZ_SECONDS
+#              (default 30) as ctest tests in ./build-fuzz (scripts/fuzz.sh)
+#   sanitized  the whole ctest suite again under ASan+UBSan in ./build-asan
+#              (scripts/test-sanitized.sh)
+# STANDCAL_TEST_STAGES picks stages (default "normal fuzz sanitized"), e.g.
+# STANDCAL_TEST_STAGES=normal for a quick local check. Extra arguments go to
+# ctest in the normal and sanitized stages (e.g. -R run). Each stage's wall
+# time is printed at the end; docs/reliability.md lists measured times.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh
-cd build && ctest --output-on-failure -j"$(nproc)" "$@"
+stages="${STANDCAL_TEST_STAGES:-normal fuzz sanitized}"
+for s in $stages; do
+  case "$s" in normal|fuzz|sanitized) ;; *) echo "test.sh: unknown stage '$s' (normal, fuzz, sanitized)" >&2; exit 2 ;; esac
+done
+summary=()
+run_stage() {
+  local name="$1"; shift
+  local t0=$SECONDS
+  echo "=== test.sh: stage $name ==="
+  "$@"
+  summary+=("$name: $((SECONDS - t0)) s")
+  echo "=== test.sh: stage $name passed in $((SECONDS - t0)) s ==="
+}
+normal() { bash scripts/build.sh && (cd build && ctest --output-on-failure -j"$(nproc)" "$@"); }
+for s in $stages; do
+  case "$s" in
+    normal) run_stage normal normal "$@" ;;
+    fuzz) run_stage fuzz bash scripts/fuzz.sh "${STANDCAL_FUZZ_SECONDS:-30}" ;;
+    sanitized) run_stage sanitized bash scripts/test-sanitized.sh "$@" ;;
+  esac
+done
+printf 'test.sh: all stages passed (%s)\n' "$(IFS=';'; echo "${summary[*]}")"
