@@ -15,6 +15,13 @@ if(SYSTEMD_ANALYZE)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_unit.sh ${CMAKE_SOURCE_DIR}/systemd/standcal.service $<TARGET_FILE:standcal>)
 endif()
 
+# Data directory made unwritable mid-run (a shell test: it needs another user
+# when run as root; skipped, exit 77, when that is impossible).
+add_test(NAME "e2e: data directory unwritable mid-run: no data lost, run failed with the reason, report rewritten later"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/data_dir_unwritable_midrun.sh $<TARGET_FILE:standcal>)
+set_tests_properties("e2e: data directory unwritable mid-run: no data lost, run failed with the reason, report rewritten later"
+                     PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+
 # The fault-injection campaign (not a test: scripts/fault-campaign.sh runs it,
 # docs/reliability.md holds its table). Its fast subset is e2e_faults_test.cpp.
 add_executable(fault_campaign ${CMAKE_CURRENT_SOURCE_DIR}/fault_campaign.cpp)
