@@ -33,7 +33,12 @@ start=$(date +%s)
 rc=$?
 secs=$(( $(date +%s) - start ))
 execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$out/$t.log" | awk '{print $2}')
-crashes=$(find "$out/$t-artifacts" -type f | wc -l)
+# Failures are crash-/leak-/timeout-/oom- files. libFuzzer also writes a
+# slow-unit- file for its slowest input when that took > 10 s, which is not a
+# failure (e.g. the process was paused) and is counted apart.
+crashes=$(find "$out/$t-artifacts" -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l)
+slow=$(find "$out/$t-artifacts" -type f -name 'slow-unit-*' | wc -l)
+[ "$slow" -gt 0 ] && echo "note: $slow slow-unit file(s) in $out/$t-artifacts (not failures; replay with $bin <file>)" >>"$out/$t.log"
 files=$(find "$out/$t" -type f | wc -l)
 bytes=$(du -sb "$out/$t" | awk '{print $1}')
 echo "rc=$rc seconds=$secs" >>"$out/$t.log"
