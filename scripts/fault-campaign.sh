@@ -5,7 +5,7 @@
 # of the real `standcal run`. Prints the table (and writes it to
 # out/fault-campaign.md); exits 1 if any data was lost or a run ended neither
 # recovered nor stopped safely. Run as root for the tmpfs classes (disk full,
-# read-only data directory); they are skipped otherwise. About 10–15 minutes
+# read-only data directory); they are skipped otherwise. About 20 minutes (the two warm-up rows, with the block settle, take ~11 of them)
 # on 2 cores. Extra arguments go to the driver, e.g.
 #   scripts/fault-campaign.sh --only Modbus,serial --scale 0.25 --seed 7 --jobs 2
 set -euo pipefail
