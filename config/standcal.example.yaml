@@ -19,6 +19,14 @@ run:
   dwell_s: 60
   angle_read_interval_s: 0.5
   max_attempts: 3
+  # Block settle after each move (docs/daemon.md): accelerometers often show a
+  # decaying transient after the stand moves that passes every per-position
+  # check yet biases the mean by a few σ. Drop data for several time constants,
+  # then wait until two consecutive 5 s window means agree to 0.25 σ.
+  block_settle_min_s: 30
+  block_settle_window_s: 5
+  block_settle_max_change_sigma: 0.25
+  block_settle_timeout_s: 300
   g_model: 9.81562            # local gravity, m/s² (the block's unit)
   block_serial: CHANGE-ME
   stand: CHANGE-ME
