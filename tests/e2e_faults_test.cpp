@@ -5,6 +5,8 @@
 // passes integrity_check and holds every position the run reported stored.
 #include <catch2/catch.hpp>
 
+#include <functional>
+
 #include "fault_injection.hpp"
 
 using namespace e2e;
@@ -117,29 +119,29 @@ TEST_CASE("faults: an axis stalling short of its target stops the run safely", "
 // residual offset: either the checks fail every attempt and the run stops, or
 // (smaller residuals) the run "completes" with bias estimates outside their
 // bounds. With run.block_settle_* it must complete with all 18 inside.
+namespace {
+// A warm-up of 20 mm/s² after every move with time constant tau_s, and the
+// block settle of the fault campaign.
+std::function<void(YAML::Node&)> WarmupAfterEveryMove(double tau_s) {
+  return [tau_s](YAML::Node& y) {
+    auto w = y["hardware"]["simulator"]["block"]["warmup"];
+    w["amplitude"] = 0.03;
+    w["after_move"] = 0.02;
+    w["tau_s"] = tau_s;
+    fi::BlockSettleForWarmup(y);
+  };
+}
+}  // namespace
+
 TEST_CASE("faults: a warm-up re-triggered by every move is waited out by the block settle", "[e2e][faults]") {
-  ExpectRecovered(Prepare("warmup", [](YAML::Node& y) {
-                    auto w = y["hardware"]["simulator"]["block"]["warmup"];
-                    w["amplitude"] = 0.03;
-                    w["after_move"] = 0.02;
-                    w["tau_s"] = 6.0;
-                    fi::BlockSettleForWarmup(y);
-                  }),
-                  0);
+  ExpectRecovered(Prepare("warmup", WarmupAfterEveryMove(6.0)), 0);
 }
 
 // The same block settle with a transient far slower than configured for
 // (τ = 60 s): consecutive windows keep changing, every attempt fails with the
 // reason, and run.max_consecutive_failed stops the run safely.
 TEST_CASE("faults: a warm-up that never settles stops the run safely after a few positions", "[e2e][faults]") {
-  ExpectStoppedSafely(Prepare("warmup-slow", [](YAML::Node& y) {
-                        auto w = y["hardware"]["simulator"]["block"]["warmup"];
-                        w["amplitude"] = 0.03;
-                        w["after_move"] = 0.02;
-                        w["tau_s"] = 60.0;
-                        fi::BlockSettleForWarmup(y);
-                      }),
-                      "in a row failed");
+  ExpectStoppedSafely(Prepare("warmup-slow", WarmupAfterEveryMove(60.0)), "in a row failed");
 }
 
 TEST_CASE("faults: SIGKILL mid-run, then resume: nothing reported stored is lost, the run completes", "[e2e][faults]") {
