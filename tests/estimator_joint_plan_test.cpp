@@ -33,10 +33,14 @@ const Plan& OwnPlan() {
   static const Plan p = ComputePlan(CoarseOptions(10, false, 0));
   return p;
 }
+// Each computed on first use only (ctest runs every test case in its own process).
 const Plan& JointPlan(double tolerance) {
-  static const Plan p0 = ComputePlan(CoarseOptions(10, true, 0.0));
+  if (tolerance == 0) {
+    static const Plan p0 = ComputePlan(CoarseOptions(10, true, 0.0));
+    return p0;
+  }
   static const Plan p5 = ComputePlan(CoarseOptions(10, true, 0.05));
-  return tolerance == 0 ? p0 : p5;
+  return p5;
 }
 
 // Re-solve every target independently (Clp) on exactly the plan's positions.
