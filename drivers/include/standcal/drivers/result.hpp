@@ -34,7 +34,9 @@ class Result {
   explicit operator bool() const { return ok(); }
   const T& value() const& { return std::get<0>(v_); }
   T& value() & { return std::get<0>(v_); }
-  T&& value() && { return std::get<0>(std::move(v_)); }
+  // By value, not T&&: `for (auto& e : f().value())` must not dangle (the
+  // temporary Result dies before the loop runs; ASan caught a test doing it).
+  T value() && { return std::get<0>(std::move(v_)); }
   const T& operator*() const& { return value(); }
   const T* operator->() const { return &value(); }
   T* operator->() { return &value(); }
