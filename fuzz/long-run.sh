@@ -24,6 +24,10 @@ esac
 out="$root/build-fuzz/long"
 mkdir -p "$out/$t" "$out/$t-artifacts"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1"
+# yaml-cpp allocates for every node: recording 30 frames per allocation was the
+# largest cost of fuzz_config under ASan. 2 frames keep every check (a report
+# still has the full stack of the bad access) and speed it up by about a fifth.
+[ "$t" = fuzz_config ] && ASAN_OPTIONS="$ASAN_OPTIONS:malloc_context_size=2"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp"
 cmd=("$bin" -runs="$runs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1

@@ -320,3 +320,35 @@ TEST_CASE("CompareSettleWindows: settled only when every accelerometer changed b
   const double residual = r0 * std::exp(-t / tau);  // what is left when the dwell starts
   CHECK(residual < 0.5 * 2e-5 * kG);
 }
+
+TEST_CASE("AngleCoverageProblem: encoder readings must bracket the samples used, without long gaps") {
+  // Readings every 0.2 s over a 4 s dwell whose samples are used from 1 s on.
+  std::vector<double> t;
+  for (int i = 0; i <= 20; ++i) t.push_back(0.2 * i);
+  CHECK(AngleCoverageProblem(t, 1.0, 4.0, 0.8) == "");
+  SECTION("readings that start late (the host fell behind the stream) leave the start uncovered") {
+    std::vector<double> late(t.begin() + 10, t.end());  // from 2.0 s
+    const std::string why = AngleCoverageProblem(late, 1.0, 4.0, 0.8);
+    CHECK(why.find("first encoder reading is 1 s after the start") != std::string::npos);
+    // ...but are enough when the samples used start later too.
+    CHECK(AngleCoverageProblem(late, 1.5, 4.0, 0.8) == "");
+  }
+  SECTION("readings that stop early leave the end uncovered") {
+    std::vector<double> early(t.begin(), t.begin() + 14);  // to 2.6 s
+    CHECK(AngleCoverageProblem(early, 1.0, 4.0, 0.8).find("last encoder reading is 1.4 s before the end") !=
+          std::string::npos);
+  }
+  SECTION("a gap inside the window fails; the same gap before the window does not") {
+    std::vector<double> gap;
+    for (double x : t)
+      if (x < 1.9 || x > 2.9) gap.push_back(x);  // 1.8 → 3.0
+    CHECK(AngleCoverageProblem(gap, 1.0, 4.0, 0.8).find("no encoder reading for 1.2 s at 1.8 s") !=
+          std::string::npos);
+    CHECK(AngleCoverageProblem(gap, 1.0, 4.0, 1.3) == "");
+    std::vector<double> before;
+    for (double x : t)
+      if (x < 0.1 || x > 0.7) before.push_back(x);  // 0 → 0.8, before the window at 1 s
+    CHECK(AngleCoverageProblem(before, 1.0, 4.0, 0.5) == "");
+  }
+  CHECK(AngleCoverageProblem({}, 1.0, 4.0, 0.8) == "no encoder readings");
+}

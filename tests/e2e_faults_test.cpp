@@ -103,6 +103,40 @@ TEST_CASE("faults: a drive fault, creep after settling, vibration and extra drif
                   4);
 }
 
+// A constant offset of 300 µg (15 σ) for 60 sim s: the dwells wholly inside
+// it pass every per-position check (the offset does not change within them),
+// those it starts or ends in fail theirs and are re-measured. Only the
+// consistency check after estimation can see the former; it has their
+// positions measured again (run.consistency_remeasure), so the run completes
+// with every estimate inside its bound. An attempt takes about 5–16 sim s
+// here, so 60 s hold several whole dwells and at least one of them passes.
+TEST_CASE("faults: an offset step no position check can see is found by the consistency check and re-measured", "[e2e][faults]") {
+  const Case c = Prepare("offset", [](YAML::Node& y) {
+    fi::Schedule(y, {{400, "offset_ug", 300}, {460, "offset_ug", 0}});
+  });
+  const fi::Verdict v = RunAndJudge(c);
+  const std::string log = ReadFile(c.dir / "log");
+  INFO(v.Brief() << "\n" << log);
+  CHECK(v.injections_fired == 1);
+  CHECK(v.integrity_ok);
+  CHECK(v.missing == 0);
+  CHECK(v.recovered());
+  CHECK(log.find("the measurements are inconsistent with sigma (position") != std::string::npos);
+  CHECK(log.find("again (1 of run.consistency_remeasure 5)") != std::string::npos);
+  fs::remove_all(c.dir);
+}
+
+// The same with run.consistency_remeasure: 0: the run stops safely with the
+// reason instead of reporting estimates the data contradict.
+TEST_CASE("faults: with consistency_remeasure 0 the same offset step stops the run safely as inconsistent", "[e2e][faults]") {
+  ExpectStoppedSafely(Prepare("offset-no-remeasure",
+                              [](YAML::Node& y) {
+                                y["run"]["consistency_remeasure"] = 0;
+                                fi::Schedule(y, {{400, "offset_ug", 300}, {460, "offset_ug", 0}});
+                              }),
+                      "the measurements are inconsistent with sigma");
+}
+
 TEST_CASE("faults: an e-stop stops the run safely, never released by software", "[e2e][faults]") {
   ExpectStoppedSafely(Prepare("estop", [](YAML::Node& y) { fi::Schedule(y, {{400, "estop", 1}}); }), "emergency stop");
 }

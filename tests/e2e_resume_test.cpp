@@ -50,7 +50,9 @@ TEST_CASE("SIGKILL at several points: the restarted run continues and its report
   std::vector<MeasuredPosition> before_kill;
   for (size_t kill_after : {3u, 11u, 24u}) {
     const pid_t pid = Spawn({"run", "--config", config.string(), "--data-dir", data.string()}, dir / ("log" + std::to_string(kill_after)));
-    REQUIRE(WaitFor([&] { return StoredCount(data) >= kill_after; }, 120));
+    if (!WaitFor([&] { return StoredCount(data) >= kill_after; }, 120))
+      FAIL("fewer than " << kill_after << " positions stored after 120 s; the run's output:\n"
+                         << ReadFile(dir / ("log" + std::to_string(kill_after))));
     kill(pid, SIGKILL);
     waitpid(pid, nullptr, 0);
     // The simulator child never outlives its parent.

@@ -120,6 +120,10 @@ std::vector<Class> Classes() {
       [](YAML::Node&, std::mt19937_64& r) { return Windows(r, 5, "vibration_ug", 500, 5000, 5, 40); });
   add("block", "thermal-drift", "extra drift 5–200 µg/s for 5–40 sim s (knob 110)", 5, 5, K::kKnobs,
       [](YAML::Node&, std::mt19937_64& r) { return Windows(r, 5, "extra_drift_ug_s", 5, 200, 5, 40); });
+  add("block", "offset-step",
+      "a constant offset of 100–1000 µg on all three for 5–20 sim s (knob 115): over a whole dwell only the "
+      "consistency check after estimation sees it",
+      10, 2, K::kKnobs, [](YAML::Node&, std::mt19937_64& r) { return Windows(r, 2, "offset_ug", 100, 1000, 5, 20); });
   add("block", "warm-up-never-settles", "a warm-up of 5–50 mm/s² (τ 1.5–8 s) re-triggered after every move", 20, 1,
       K::kKnobs, [](YAML::Node& y, std::mt19937_64& r) {
         auto w = y["hardware"]["simulator"]["block"]["warmup"];

@@ -276,6 +276,24 @@ Result<PositionCheckResult> CheckPosition(const PositionSeries& series, const Ch
   return r;
 }
 
+std::string AngleCoverageProblem(std::span<const double> t, double window_start_s, double window_end_s,
+                                 double max_gap_s) {
+  if (t.empty()) return "no encoder readings";
+  if (t.front() > window_start_s + max_gap_s)
+    return "the first encoder reading is " + Fmt(t.front() - window_start_s) +
+           " s after the start of the samples used (at most " + Fmt(max_gap_s) + " s)";
+  if (t.back() < window_end_s - max_gap_s)
+    return "the last encoder reading is " + Fmt(window_end_s - t.back()) +
+           " s before the end of the samples used (at most " + Fmt(max_gap_s) + " s)";
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    if (t[i] < window_start_s || t[i - 1] > window_end_s) continue;  // the gap lies outside the window
+    if (t[i] - t[i - 1] > max_gap_s)
+      return "no encoder reading for " + Fmt(t[i] - t[i - 1]) + " s at " + Fmt(t[i - 1]) +
+             " s of the dwell (at most " + Fmt(max_gap_s) + " s)";
+  }
+  return "";
+}
+
 BlockSettleStep CompareSettleWindows(const std::array<double, kNumAccelerometers>& previous,
                                      const std::array<double, kNumAccelerometers>& current, double max_change) {
   BlockSettleStep step;

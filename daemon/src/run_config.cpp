@@ -17,6 +17,7 @@ std::string RunOptions::Validate() const {
     return "run.angle_read_interval_s must be in (0, run.dwell_s]";
   if (max_attempts < 1) return "run.max_attempts must be >= 1";
   if (max_consecutive_failed < 0) return "run.max_consecutive_failed must be >= 0";
+  if (consistency_remeasure < 0) return "run.consistency_remeasure must be >= 0";
   if (!(g_model > 0)) return "run.g_model must be > 0";
   if (order != "nearest" && order != "plan") return "run.order must be nearest or plan";
   if (!(block_settle_min_s >= 0 && block_settle_window_s >= 0)) return "run.block_settle_* times must be >= 0";
@@ -28,7 +29,7 @@ std::string RunOptions::Validate() const {
 
 RunOptions RunOptions::FromYaml(const config::Section& s) {
   s.RejectUnknownKeys({"settle_time_s", "settle_timeout_s", "dwell_s", "angle_read_interval_s",
-                       "max_attempts", "max_consecutive_failed", "io_recovery_s", "remeasure_failed_at_end", "g_model", "order", "plan_file", "block_serial", "stand",
+                       "max_attempts", "max_consecutive_failed", "io_recovery_s", "remeasure_failed_at_end", "consistency_remeasure", "g_model", "order", "plan_file", "block_serial", "stand",
                        "block_settle_min_s", "block_settle_window_s", "block_settle_max_change_sigma",
                        "block_settle_timeout_s"});
   RunOptions o;
@@ -39,6 +40,7 @@ RunOptions RunOptions::FromYaml(const config::Section& s) {
   o.max_attempts = int(s.Integer("max_attempts", o.max_attempts, 1, 100));
   o.max_consecutive_failed = int(s.Integer("max_consecutive_failed", o.max_consecutive_failed, 0, 100000));
   o.remeasure_failed_at_end = s.Boolean("remeasure_failed_at_end", o.remeasure_failed_at_end);
+  o.consistency_remeasure = int(s.Integer("consistency_remeasure", o.consistency_remeasure, 0, 1000));
   o.io_recovery_s = s.Number("io_recovery_s", o.io_recovery_s, 0.0, 86400.0);
   o.g_model = s.Number("g_model", o.g_model, 1e-9);
   o.order = s.Choice("order", {"nearest", "plan"}, o.order);

@@ -7,6 +7,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cmath>
@@ -420,7 +421,13 @@ class RunLoop {
     }
     auto checked = CheckPosition(series, config_.checks);
     if (!checked.ok()) return StoreFailedAttempt(p, attempt, started, checked.error().message);
-    const PositionCheckResult& check = checked.value();
+    PositionCheckResult& check = checked.value();
+    if (const std::string gap = AngleCoverageOf(series, check); !gap.empty()) {
+      check.passed = false;
+      check.failures.push_back("encoders: " + gap +
+                               " — the host fell behind the block stream, so the angle checks cannot vouch for "
+                               "the stand while the samples were taken");
+    }
     board_.Update([&](StatusSnapshot& s) {
       s.alpha_spread_deg = check.alpha.spread;
       s.beta_spread_deg = check.beta.spread;
@@ -446,6 +453,28 @@ class RunLoop {
     Print("[%3d/%zu] alpha %8.3f beta %8.3f  attempt %d  %s\n", p.index + 1, planned_.size(), p.alpha_deg,
           p.beta_deg, attempt, check.passed ? "ok" : ("re-measure: " + (check.failures.empty() ? "" : check.failures[0])).c_str());
     return check.passed ? Outcome::kPassed : Outcome::kFailedCheck;
+  }
+
+  // The encoder readings must cover the samples the calibration uses (the
+  // earliest sample any accelerometer keeps after its transient cut, to the
+  // last sample),
+  // with no gap longer than 3 read intervals, a quarter of the dwell, or
+  // 50 ms of wall time (host scheduling jitter, × the simulator's time
+  // scale), whichever is longest. On a real stand (time scale 1) that is a
+  // quarter of the dwell or 3 reads: far tighter than the host stall that
+  // hides a creep. A simulator running 200× faster turns 50 ms of jitter into
+  // 10 stand seconds, more than a test's dwell: sub-dwell timing of encoder
+  // reads cannot be verified there, and only the consistency check after
+  // estimation catches what a late read missed.
+  std::string AngleCoverageOf(const PositionSeries& series, const PositionCheckResult& check) const {
+    if (series.accel_t_s.empty()) return "";
+    double start = series.accel_t_s.back();
+    for (const auto& a : check.accel)
+      if (a.cut.first_kept < series.accel_t_s.size()) start = std::min(start, series.accel_t_s[a.cut.first_kept]);
+    constexpr double kHostJitterWallS = 0.05;
+    const double max_gap = std::max({3 * config_.run.angle_read_interval_s, 0.25 * config_.run.dwell_s,
+                                     kHostJitterWallS * time_scale_});
+    return AngleCoverageProblem(series.angle_t_s, start, series.accel_t_s.back(), max_gap);
   }
 
   Outcome StoreFailedAttempt(const PlannedPosition& p, int attempt, const std::string& started, const std::string& why) {
@@ -630,9 +659,18 @@ class RunLoop {
 
   // Acquires `seconds` of block data: `seconds × rate` consecutive samples by
   // the block's counter, and (with_angles) the encoders every
-  // `angle_read_interval_s` of *sample* time. Both series are timed by the
-  // counter (stand time), so the statistics do not depend on how the host
+  // `angle_read_interval_s` of *sample* time. The samples are timed by the
+  // counter (stand time), so their statistics do not depend on how the host
   // scheduled this process, nor on the simulator's time scale.
+  //
+  // An encoder reading happens *now*, while the samples may have waited in
+  // the serial buffers: when the host falls behind the stream, readings are
+  // later than the samples they sit beside. So each reading is stamped with
+  // the host time of the read, in stand time (× the simulator's time scale),
+  // minus the smallest latency seen in this dwell (host arrival − counter
+  // time of each sample): a reading taken while the freshest samples were
+  // arriving gets its counter time, a late one a later time. The run loop then
+  // checks that the readings cover the samples used (AngleCoverageProblem).
   Status Acquire(PositionSeries& series, double seconds, bool with_angles) {
     const double rate = config_.block.sample_rate_hz;
     const size_t need = size_t(std::ceil(seconds * rate));
@@ -641,7 +679,9 @@ class RunLoop {
     // Without encoder reads the angle condition below is met from the start.
     auto angles_done = [&](size_t n) { return !with_angles || n * angle_every >= need; };
     std::vector<drivers::BlockSample> samples;
-    std::vector<std::pair<double, drivers::AnglePair>> angles;  // (stand time, angles)
+    std::vector<std::pair<double, drivers::AnglePair>> angles;  // (host time since t0, angles)
+    // Smallest (host arrival × time scale − counter time) over the samples.
+    double min_latency = std::numeric_limits<double>::infinity();
     block_->Flush();
     const auto t0 = Clock::now();
     auto last_sample = t0;
@@ -680,25 +720,33 @@ class RunLoop {
           block_->Flush();
           samples.clear();  // a gap in the dwell: start it again
           angles.clear();
+          min_latency = std::numeric_limits<double>::infinity();
           next_angle_at = 0;
           last_sample = Clock::now();
           continue;
         }
       }
-      if (samples.size() > before) last_sample = Clock::now();
+      if (samples.size() > before) {
+        last_sample = Clock::now();
+        const double arrived = SecondsSince(t0) * time_scale_;
+        for (size_t k = before; k < samples.size(); ++k) {
+          const double counter_time = double(uint32_t(samples[k].counter - samples.front().counter)) / rate;
+          min_latency = std::min(min_latency, arrived - counter_time);
+        }
+      }
       if (samples.size() < need && SecondsSince(last_sample) > std::max(2.0, 50.0 / rate / time_scale_))
         return MakeError(Error::Code::kTimeout, "the block stream went silent for " +
                                                     std::to_string(SecondsSince(last_sample)) + " s");
       // One encoder read per `angle_every` samples received, stamped with the
       // stand time of the latest sample.
       while (!samples.empty() && next_angle_at < samples.size() && !angles_done(angles.size())) {
+        const double asked = SecondsSince(t0);
         auto reading = turntable_->ReadAngles();
         if (!reading.ok()) {
           if (++angle_errors > 5) return MakeError(Error::Code::kIo, "encoders unreadable: " + reading.error().message);
           break;
         }
-        const double t = double(uint32_t(samples.back().counter - samples.front().counter)) / rate;
-        angles.push_back({t, reading->angles});
+        angles.push_back({(asked + SecondsSince(t0)) / 2, reading->angles});
         next_angle_at += angle_every;
       }
       if (SecondsSince(t0) > 3 * dwell_wall + 10)
@@ -714,8 +762,9 @@ class RunLoop {
       for (int k = 0; k < 3; ++k) series.accel[k].push_back(s.reading[k]);
       series.temperature_c.push_back(s.temperature_c);
     }
-    for (const auto& [t, a] : angles) {
-      series.angle_t_s.push_back(t);
+    if (!std::isfinite(min_latency)) min_latency = 0;
+    for (const auto& [host_s, a] : angles) {
+      series.angle_t_s.push_back(host_s * time_scale_ - min_latency);
       series.alpha_deg.push_back(a.alpha_deg);
       series.beta_deg.push_back(a.beta_deg);
     }
@@ -797,15 +846,35 @@ class RunLoop {
       SafeStop(reason, RunState::kFailed);
       return;
     }
-    const ReportOutcome report = BuildReport(config_, *store_, plan_);
-    if (!report.ok) {
-      SafeStop("estimation: " + report.message, RunState::kFailed);
-      return;
-    }
-    if (const std::string problem = ConsistencyProblem(report); !problem.empty()) {
-      SafeStop(problem, RunState::kFailed);
-      MarkReportFailed(report.report_dir, problem);
-      return;
+    // A measurement the position checks passed can still be wrong (a step
+    // of the block's offset between two dwells, a creep the encoders were
+    // read too late to see). The consistency check finds it after estimation;
+    // the position with the largest residual is then measured again and the
+    // estimates recomputed, up to run.consistency_remeasure times, before the
+    // run is failed as inconsistent.
+    ReportOutcome report;
+    for (int round = 0;; ++round) {
+      report = BuildReport(config_, *store_, plan_);
+      if (!report.ok) {
+        SafeStop("estimation: " + report.message, RunState::kFailed);
+        return;
+      }
+      const Consistency consistency = CheckConsistency(report);
+      if (consistency.checked) {
+        char line[300];
+        std::snprintf(line, sizeof line,
+                      "consistency with sigma: the largest residual is %.3f of the most it can be (%s)",
+                      consistency.worst_ratio, consistency.worst.c_str());
+        Log(EventLevel::kInfo, line);
+      }
+      const std::string problem = ConsistencyProblem(consistency);
+      if (problem.empty()) break;
+      if (round >= config_.run.consistency_remeasure) {
+        SafeStop(problem, RunState::kFailed);
+        MarkReportFailed(report.report_dir, problem);
+        return;
+      }
+      if (!RemeasureForConsistency(consistency, round)) return;
     }
     turntable_->Stop();
     store_->MarkState(RunState::kCompleted);
@@ -825,10 +894,63 @@ class RunLoop {
   // that falsifies the assumption — an error the per-position checks could not
   // see (a slow transient, an offset that changed between positions) — and the
   // estimates must not be trusted. "" when consistent.
-  std::string ConsistencyProblem(const ReportOutcome& r) {
+  struct Consistency {
+    double worst_ratio = 0;  // largest |residual| / allowed; > 1 falsifies sigma
+    std::string worst;       // where, for the message
+    int worst_index = -1;    // its planned position (0-based)
+    bool checked = false;
+  };
+
+  // Measures the position with the largest residual again (up to
+  // run.max_attempts attempts); its newest passed attempt then replaces the
+  // suspect one in the estimates — both stay in the store. False when the run
+  // must end now (stopped, fatal, or the position no longer passes).
+  bool RemeasureForConsistency(const Consistency& c, int round) {
+    const auto it = std::find_if(planned_.begin(), planned_.end(),
+                                 [&](const PlannedPosition& p) { return p.index == c.worst_index; });
+    if (it == planned_.end()) {
+      SafeStop("the consistency check names position " + std::to_string(c.worst_index + 1) + ", which is not planned",
+               RunState::kFailed);
+      return false;
+    }
+    Log(EventLevel::kWarning, "the measurements are inconsistent with sigma (" + c.worst +
+                                  "): measuring position " + std::to_string(it->index + 1) + " again (" +
+                                  std::to_string(round + 1) + " of run.consistency_remeasure " +
+                                  std::to_string(config_.run.consistency_remeasure) + ")");
+    auto attempts = store_->AttemptCount(it->index);
+    if (!attempts.ok()) {
+      SafeStop("store unreadable: " + attempts.error().message, RunState::kFailed);
+      return false;
+    }
+    int attempt = attempts.value();
+    const int limit = attempt + config_.run.max_attempts;
+    while (attempt < limit) {
+      ++attempt;
+      if (!HandleCommands()) return false;
+      board_.Update([&](StatusSnapshot& s) {
+        s.position = int(it - planned_.begin()) + 1;
+        s.attempt = attempt;
+        s.planned_alpha_deg = it->alpha_deg;
+        s.planned_beta_deg = it->beta_deg;
+      });
+      const Outcome outcome = MeasureOnce(*it, attempt);
+      if (stopped_ || outcome == Outcome::kFatal) return false;
+      if (outcome == Outcome::kPassed) {
+        ++summary_.remeasured;
+        return true;
+      }
+    }
+    SafeStop("the measurements are inconsistent with sigma (" + c.worst + ") and position " +
+                 std::to_string(it->index + 1) + ", measured again for that, failed its checks " +
+                 std::to_string(config_.run.max_attempts) + " times (last: " + LastFailureOf(it->index) + ")",
+             RunState::kFailed);
+    return false;
+  }
+  Consistency CheckConsistency(const ReportOutcome& r) {
+    Consistency c;
     if (!config_.plan.sigma || r.coarse_applied || r.estimates.size() != plan_.targets.size() ||
         plan_.targets.size() != size_t(estimator::kNumParameters))
-      return "";
+      return c;
     const double sigma = *config_.plan.sigma;
     estimator::Matrix18 A;
     estimator::Vector18 l, bound;
@@ -837,13 +959,13 @@ class RunLoop {
       l(long(k)) = r.estimates[k].estimate;
       bound(long(k)) = r.estimates[k].guaranteed_error.value_or(std::nan(""));
     }
-    if (!bound.allFinite()) return "";
+    if (!bound.allFinite()) return c;
     const auto lu = A.fullPivLu();
-    if (!lu.isInvertible()) return "";
+    if (!lu.isInvertible()) return c;
     const estimator::Vector18 x = lu.solve(l);
     const estimator::Matrix18 Ainv = lu.inverse();
     auto completed = store_->CompletedPositions();
-    if (!completed.ok()) return "";
+    if (!completed.ok()) return c;
     double worst_ratio = 0;
     std::string worst;
     for (const auto& m : completed.value()) {
@@ -860,14 +982,24 @@ class RunLoop {
         const double ratio = std::abs(res(i)) / allowed;
         if (ratio > worst_ratio) {
           worst_ratio = ratio;
+          c.worst_index = m.index;
           char buf[200];
-          std::snprintf(buf, sizeof buf, "position %d accelerometer %d: residual %.3g exceeds %.3g", m.index + 1, i + 1,
+          std::snprintf(buf, sizeof buf, "position %d accelerometer %d: residual %.3g, allowed %.3g", m.index + 1, i + 1,
                         std::abs(res(i)), allowed);
           worst = buf;
         }
       }
     }
-    if (worst_ratio <= 1 + 1e-9) return "";
+    c.worst_ratio = worst_ratio;
+    c.worst = worst;
+    c.checked = true;
+    return c;
+  }
+
+  std::string ConsistencyProblem(const Consistency& c) {
+    if (!c.checked || c.worst_ratio <= 1 + 1e-9) return "";
+    const std::string& worst = c.worst;
+    const double sigma = *config_.plan.sigma;
     return "the measurements are inconsistent with sigma = " + std::to_string(sigma) + " (" + worst +
            ", the most a residual can be if every measurement error is within sigma): an error the position "
            "checks did not catch (a slow warm-up or drift, an offset that changed between positions) — the "

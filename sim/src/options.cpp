@@ -147,7 +147,8 @@ const std::pair<const char*, int> kKnobRegisters[] = {
     {"response_delay_ms", 100}, {"drop_requests", 101}, {"exception_replies", 102}, {"corrupt_crc", 103},
     {"disconnect_ms", 104},     {"stall_mdeg", 105},    {"stall_axis", 106},        {"estop", 107},
     {"drive_fault", 108},       {"vibration_ug", 109},  {"extra_drift_ug_s", 110},  {"garbage_bytes_s", 111},
-    {"drop_frames", 112},       {"freeze_ms", 113},     {"creep_mdeg_s", 114},      {"block_port_gone_ms", -1}};
+    {"drop_frames", 112},       {"freeze_ms", 113},     {"creep_mdeg_s", 114},      {"offset_ug", 115},
+    {"block_port_gone_ms", -1}};
 std::string KnobNames() {
   std::string all;
   for (const auto& [name, r] : kKnobRegisters) all += (all.empty() ? "" : ", ") + std::string(name);
@@ -324,7 +325,7 @@ SimOptions LoadSimOptions(const Section& root) {
   f.RejectUnknownKeys({"response_delay_ms", "drop_requests", "exception_replies", "corrupt_crc",
                        "disconnect_ms", "stall_mdeg", "stall_axis", "estop", "drive_fault",
                        "vibration_ug", "vibration_until_s", "extra_drift_ug_s", "garbage_bytes_s", "drop_frames",
-                       "freeze_ms", "creep_mdeg_s", "schedule"});
+                       "freeze_ms", "creep_mdeg_s", "offset_ug", "schedule"});
   FaultOptions& fo = o.faults;
   if (f.Has("schedule")) {
     const YAML::Node list = f.node()["schedule"];
@@ -362,6 +363,7 @@ SimOptions LoadSimOptions(const Section& root) {
   fo.drop_frames = Knob(f, "drop_frames", fo.drop_frames);
   fo.freeze_ms = Knob(f, "freeze_ms", fo.freeze_ms);
   fo.creep_mdeg_s = Knob(f, "creep_mdeg_s", fo.creep_mdeg_s);
+  fo.offset_ug = Knob(f, "offset_ug", fo.offset_ug);
 
   if (auto e = o.Validate(); !e.empty()) root.Fail("", e);
   return o;

@@ -287,6 +287,7 @@ void Simulator::Impl::ApplyKnobLocked(int addr, uint16_t v) {
     case reg::kDropFrames: stream.DropFrames(v); break;
     case reg::kFreezeMs: stream.Freeze(v, t); break;
     case reg::kCreepMdegS: stand.SetCreep(v); break;
+    case reg::kOffsetUg: stream.model().SetOffset(v); break;
     default: break;  // 100–103: read where used
   }
 }
@@ -522,7 +523,8 @@ std::string Simulator::Impl::Start() {
         {reg::kDriveFault, f.drive_fault ? uint16_t{1} : uint16_t{0}},
         {reg::kVibrationUg, f.vibration_ug},          {reg::kExtraDriftUgS, f.extra_drift_ug_s},
         {reg::kGarbageBytesS, f.garbage_bytes_s},     {reg::kDropFrames, f.drop_frames},
-        {reg::kFreezeMs, f.freeze_ms},                {reg::kCreepMdegS, f.creep_mdeg_s}};
+        {reg::kFreezeMs, f.freeze_ms},                {reg::kCreepMdegS, f.creep_mdeg_s},
+        {reg::kOffsetUg, f.offset_ug}};
     for (const auto& [a, v] : init)
       if (v) ApplyKnobLocked(a, v);
     stream.model().SetVibrationUntil(f.vibration_until_s);

@@ -149,4 +149,16 @@ BlockSettleStep CompareSettleWindows(const std::array<double, kNumAccelerometers
 // so a position at 0°/360° reading 359.9999 and 0.0001 is not a 360° spread.
 Result<PositionCheckResult> CheckPosition(const PositionSeries& series, const CheckOptions& options);
 
+// Do the encoder readings (series.angle_t_s, in the samples' time base) cover
+// the accelerometer interval the calibration uses, [window_start_s,
+// window_end_s]? The angle statistics can only vouch for the stand during
+// that interval if readings bracket it — one at most `max_gap_s` after its
+// start and one at most `max_gap_s` before its end — with no gap between
+// consecutive readings inside it longer than `max_gap_s`. They do not when
+// the host fell behind the block stream (buffered samples read late, so the
+// encoders were read after the stand time of the samples): a creep that
+// stopped in the meantime would then go unseen. "" when covered, else why.
+std::string AngleCoverageProblem(std::span<const double> angle_t_s, double window_start_s, double window_end_s,
+                                 double max_gap_s);
+
 }  // namespace standcal::daemon

@@ -30,6 +30,10 @@ struct RunOptions {
   int max_attempts = 3;              // measurements of one position before it is reported failed
   int max_consecutive_failed = 5;    // this many failed positions in a row stop the run (0 = never)
   bool remeasure_failed_at_end = false;  // positions failing max_attempts get max_attempts more at the end
+  // After estimation, a residual larger than sigma allows (the consistency
+  // check) has its position measured again and the estimates recomputed, up
+  // to this many times; then the run fails as inconsistent. 0 = fail at once.
+  int consistency_remeasure = 5;
   double io_recovery_s = 30;         // wall s: keep retrying a lost Modbus link / block port this long
   // Block settle (after the encoders settled, before the dwell; stand seconds,
   // timed by the block's sample counter). A block whose warm-up transient is

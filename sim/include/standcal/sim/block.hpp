@@ -39,6 +39,11 @@ class BlockModel {
   void SetVibrationUntil(double t_s) { vibration_until_s_ = t_s; }
   // Knob 110: extra drift, µg/s, counted from time t; 0 removes it.
   void SetExtraDrift(double ug_per_s, double t);
+  // Knob 115: a constant offset of N µg (of ĝ) on all three while set, 0 =
+  // off. Set and cleared between two dwells it is a step no per-position check
+  // can see (a block that slipped in its fixture and back, a bias jump): only
+  // the consistency check after estimation can.
+  void SetOffset(double ug) { offset_ug_ = ug; }
 
   const TrueErrors& errors() const { return e_; }
 
@@ -52,6 +57,7 @@ class BlockModel {
   double vibration_ug_ = 0;
   double vibration_until_s_ = 0;
   double extra_drift_ug_s_ = 0, extra_drift_t0_ = 0;
+  double offset_ug_ = 0;
 };
 
 struct BlockStreamStats {
