@@ -19,6 +19,10 @@ run:
   dwell_s: 60
   angle_read_interval_s: 0.5
   max_attempts: 3
+  # After estimation, a residual larger than sigma allows means a measurement
+  # passed its checks while wrong: its position is measured again (up to this
+  # many times) before the run fails as inconsistent.
+  consistency_remeasure: 5
   # Block settle after each move (docs/daemon.md): accelerometers often show a
   # decaying transient after the stand moves that passes every per-position
   # check yet biases the mean by a few σ. Drop data for several time constants,

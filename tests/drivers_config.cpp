@@ -115,6 +115,11 @@ TEST_CASE("wrong types and values are rejected with the allowed values", "[confi
   CHECK_THAT(e, Catch::Contains("turntable.transport") && Catch::Contains("tcp | rtu"));
   e = TurntableError("turntable:\n  transport: rtu\n");
   CHECK_THAT(e, Catch::Contains("turntable.rtu.device") && Catch::Contains("required"));
+  // The same for the turntable's strings (found with the block's, by fuzz_config).
+  e = TurntableError("turntable:\n  tcp: {host: ''}\n");
+  CHECK_THAT(e, Catch::Contains("turntable.tcp.host") && Catch::Contains("must not be empty"));
+  e = TurntableError("turntable:\n  transport: rtu\n  rtu: {device: ''}\n");
+  CHECK_THAT(e, Catch::Contains("turntable.rtu.device") && Catch::Contains("must not be empty"));
   e = TurntableError("turntable:\n  reconnect: {initial_ms: 500, max_ms: 100}\n");
   CHECK_THAT(e, Catch::Contains("turntable.reconnect.max_ms"));
   e = TurntableError("turntable:\n  rtu: {parity: X}\n");
@@ -149,6 +154,9 @@ TEST_CASE("block YAML is parsed and checked", "[config]") {
   CHECK_THAT(BlockError("block:\n  serial: {device: /dev/x}\n  unit: mg\n"),
              Catch::Contains("block.unit") && Catch::Contains("m/s2 | g | counts"));
   CHECK_THAT(BlockError("block:\n  serial: {}\n"), Catch::Contains("block.serial.device") && Catch::Contains("required"));
+  // Found by fuzz_config: an empty string was accepted, and Validate() refused it later.
+  CHECK_THAT(BlockError("block:\n serial: {device: \"\" }\n  "),
+             Catch::Contains("block.serial.device") && Catch::Contains("must not be empty"));
   CHECK_THAT(BlockError("block:\n  serial: {device: /dev/x, transport: serial}\n"),
              Catch::Contains("block.serial.transport") && Catch::Contains("auto | termios | libserialport"));
   CHECK_THAT(BlockError("block:\n  serial: {device: /dev/x, baud: 12345}\n"),

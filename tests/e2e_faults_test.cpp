@@ -103,16 +103,19 @@ TEST_CASE("faults: a drive fault, creep after settling, vibration and extra drif
                   4);
 }
 
-// A constant offset of 300 µg (15 σ) for 60 sim s: the dwells wholly inside
+// A constant offset of 300 µg (15 σ) for 120 sim s: the dwells wholly inside
 // it pass every per-position check (the offset does not change within them),
 // those it starts or ends in fail theirs and are re-measured. Only the
 // consistency check after estimation can see the former; it has their
 // positions measured again (run.consistency_remeasure), so the run completes
-// with every estimate inside its bound. An attempt takes about 5–16 sim s
-// here, so 60 s hold several whole dwells and at least one of them passes.
+// with every estimate inside its bound. A position takes about 16 sim s here
+// (more under the sanitizers, whose slower host stretches sim time), so
+// 120 s hold several whole dwells and at least one of them passes — up to
+// about 8, hence 20 re-measures allowed rather than the default 5.
 TEST_CASE("faults: an offset step no position check can see is found by the consistency check and re-measured", "[e2e][faults]") {
   const Case c = Prepare("offset", [](YAML::Node& y) {
-    fi::Schedule(y, {{400, "offset_ug", 300}, {460, "offset_ug", 0}});
+    y["run"]["consistency_remeasure"] = 20;
+    fi::Schedule(y, {{400, "offset_ug", 300}, {520, "offset_ug", 0}});
   });
   const fi::Verdict v = RunAndJudge(c);
   const std::string log = ReadFile(c.dir / "log");
@@ -122,7 +125,7 @@ TEST_CASE("faults: an offset step no position check can see is found by the cons
   CHECK(v.missing == 0);
   CHECK(v.recovered());
   CHECK(log.find("the measurements are inconsistent with sigma (position") != std::string::npos);
-  CHECK(log.find("again (1 of run.consistency_remeasure 5)") != std::string::npos);
+  CHECK(log.find("again (1 of run.consistency_remeasure 20)") != std::string::npos);
   fs::remove_all(c.dir);
 }
 
@@ -132,7 +135,7 @@ TEST_CASE("faults: with consistency_remeasure 0 the same offset step stops the r
   ExpectStoppedSafely(Prepare("offset-no-remeasure",
                               [](YAML::Node& y) {
                                 y["run"]["consistency_remeasure"] = 0;
-                                fi::Schedule(y, {{400, "offset_ug", 300}, {460, "offset_ug", 0}});
+                                fi::Schedule(y, {{400, "offset_ug", 300}, {520, "offset_ug", 0}});
                               }),
                       "the measurements are inconsistent with sigma");
 }

@@ -97,13 +97,15 @@ TurntableOptions TurntableOptions::FromYaml(const config::Section& s) {
   const config::Section tcp = s.Child("tcp");
   tcp.RejectUnknownKeys({"host", "port", "unit_id"});
   o.tcp.host = tcp.String("host", o.tcp.host);
+  if (o.tcp.host.empty()) tcp.Fail("host", "must not be empty: the controller's IP address or host name");
   o.tcp.port = static_cast<int>(tcp.Integer("port", o.tcp.port, 1, 65535));
   o.tcp.unit_id = static_cast<int>(tcp.Integer("unit_id", o.tcp.unit_id, 0, 255));
   const config::Section rtu = s.Child("rtu");
   rtu.RejectUnknownKeys({"device", "baud", "parity", "data_bits", "stop_bits", "slave_id", "rs485"});
-  if (o.transport == ModbusTransport::kRtu)
+  if (o.transport == ModbusTransport::kRtu) {
     o.rtu.device = rtu.String("device");
-  else
+    if (o.rtu.device.empty()) rtu.Fail("device", "must not be empty for transport rtu: a tty path, e.g. /dev/ttyUSB0");
+  } else
     o.rtu.device = rtu.String("device", "");
   o.rtu.baud = static_cast<int>(rtu.Integer("baud", o.rtu.baud, 50, 4000000));
   o.rtu.parity = rtu.Choice("parity", {"N", "E", "O"}, "N")[0];

@@ -35,6 +35,8 @@ BlockOptions BlockOptions::FromYaml(const config::Section& s) {
   const config::Section ser = s.Child("serial");
   ser.RejectUnknownKeys({"device", "transport", "baud", "parity", "data_bits", "stop_bits"});
   o.serial.device = ser.String("device");
+  if (o.serial.device.empty())
+    ser.Fail("device", "must not be empty: a tty path (e.g. /dev/ttyUSB0) or usb:VID:PID[:SERIAL]");
   if (IsUsbSpec(o.serial.device) && !ParseUsbMatch(o.serial.device).ok())
     ser.Fail("device", ParseUsbMatch(o.serial.device).error().message);
   const std::string t = ser.Choice("transport", {"auto", "termios", "libserialport"}, "auto");

@@ -1,0 +1,3 @@
+block:
+ serial: {device: "" }
+  
