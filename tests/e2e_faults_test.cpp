@@ -103,20 +103,15 @@ TEST_CASE("faults: a drive fault, creep after settling, vibration and extra drif
                   4);
 }
 
-// A constant offset of 300 µg (15 σ) for 120 sim s: the dwells wholly inside
-// it pass every per-position check (the offset does not change within them),
-// those it starts or ends in fail theirs and are re-measured. Only the
-// consistency check after estimation can see the former; it has their
-// positions measured again (run.consistency_remeasure), so the run completes
-// with every estimate inside its bound. A position takes about 16 sim s here
-// (more under the sanitizers, whose slower host stretches sim time), so
-// 120 s hold several whole dwells and at least one of them passes — up to
-// about 8, hence 20 re-measures allowed rather than the default 5.
+// A constant offset of 500 µg (25 σ) on the block for exactly one position
+// (knob 116: from the end of one move to the end of the next), set at a
+// moment in the middle of the run. The offset does not change within the
+// dwell, so the attempt passes every per-position check; only the consistency
+// check after estimation can see it. The deletion residuals point at that
+// position, it is measured again (run.consistency_remeasure), and the run
+// completes with every estimate inside its bound.
 TEST_CASE("faults: an offset step no position check can see is found by the consistency check and re-measured", "[e2e][faults]") {
-  const Case c = Prepare("offset", [](YAML::Node& y) {
-    y["run"]["consistency_remeasure"] = 20;
-    fi::Schedule(y, {{400, "offset_ug", 300}, {520, "offset_ug", 0}});
-  });
+  const Case c = Prepare("offset", [](YAML::Node& y) { fi::Schedule(y, {{400, "offset_next_position_ug", 500}}); });
   const fi::Verdict v = RunAndJudge(c);
   const std::string log = ReadFile(c.dir / "log");
   INFO(v.Brief() << "\n" << log);
@@ -125,7 +120,9 @@ TEST_CASE("faults: an offset step no position check can see is found by the cons
   CHECK(v.missing == 0);
   CHECK(v.recovered());
   CHECK(log.find("the measurements are inconsistent with sigma (position") != std::string::npos);
-  CHECK(log.find("again (1 of run.consistency_remeasure 20)") != std::string::npos);
+  CHECK(log.find("again; the other positions predict it worst") != std::string::npos);
+  // One biased position: the first position measured again is the right one.
+  CHECK(log.find("(2 of run.consistency_remeasure") == std::string::npos);
   fs::remove_all(c.dir);
 }
 
@@ -135,7 +132,7 @@ TEST_CASE("faults: with consistency_remeasure 0 the same offset step stops the r
   ExpectStoppedSafely(Prepare("offset-no-remeasure",
                               [](YAML::Node& y) {
                                 y["run"]["consistency_remeasure"] = 0;
-                                fi::Schedule(y, {{400, "offset_ug", 300}, {520, "offset_ug", 0}});
+                                fi::Schedule(y, {{400, "offset_next_position_ug", 500}});
                               }),
                       "the measurements are inconsistent with sigma");
 }

@@ -184,3 +184,42 @@ TEST_CASE("with large scale errors the coarse-corrected fine estimates keep thei
     CHECK(std::abs(e.estimate - truth) <= *e.guaranteed_error * (1 + 1e-6) + 1e-7);
   }
 }
+
+TEST_CASE("DeletionResiduals: equal to refitting without the position, and point at a biased one") {
+  const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 2e-6);
+  Vector18 x_true;
+  for (int j = 0; j < kNumParameters; ++j) x_true(j) = 1e-3 * std::sin(1.0 + j);
+  std::vector<Eigen::Matrix<double, 3, kNumParameters>> F;
+  std::vector<Eigen::Vector3d> z;
+  for (int a = 0; a < 360; a += 45)
+    for (int b = 0; b < 360; b += 60) {
+      F.push_back(Regressors(Q, a * kDegToRad, b * kDegToRad));
+      z.push_back(F.back() * x_true + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+    }
+  const size_t biased = 17;
+  z[biased] += Eigen::Vector3d(5e-4, 5e-4, 5e-4);
+  const std::vector<double> d = DeletionResiduals(F, z);
+  REQUIRE(d.size() == F.size());
+  // The closed form against an explicit refit of the others, for a few positions.
+  for (size_t k : {size_t(0), biased, F.size() - 1}) {
+    Matrix18 normal = Matrix18::Zero();
+    Vector18 rhs = Vector18::Zero();
+    for (size_t i = 0; i < F.size(); ++i) {
+      if (i == k) continue;
+      normal += F[i].transpose() * F[i];
+      rhs += F[i].transpose() * z[i];
+    }
+    const Vector18 x_without = normal.fullPivLu().solve(rhs);
+    const double direct = (z[k] - F[k] * x_without).cwiseAbs().maxCoeff();
+    CHECK(d[k] == Approx(direct).epsilon(1e-6));
+  }
+  const size_t argmax = size_t(std::max_element(d.begin(), d.end()) - d.begin());
+  CHECK(argmax == biased);
+  CHECK(d[biased] > 4e-4);
+  // Too few positions to determine x: no verdict.
+  const std::vector<Eigen::Matrix<double, 3, kNumParameters>> few(F.begin(), F.begin() + 3);
+  const std::vector<Eigen::Vector3d> few_z(z.begin(), z.begin() + 3);
+  for (double v : DeletionResiduals(few, few_z)) CHECK(std::isnan(v));
+}

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "standcal/daemon/run.hpp"
@@ -898,8 +899,14 @@ class RunLoop {
     double worst_ratio = 0;  // largest |residual| / allowed; > 1 falsifies sigma
     std::string worst;       // where, for the message
     int worst_index = -1;    // its planned position (0-based)
+    // The position to measure again: the largest deletion residual
+    // (estimator::DeletionResiduals) among those not yet measured again for
+    // consistency; the largest residual is often not where the error is.
+    int suspect_index = -1;
+    double suspect_deletion_residual = 0;  // in units of sigma
     bool checked = false;
   };
+  std::set<int> remeasured_for_consistency_;
 
   // Measures the position with the largest residual again (up to
   // run.max_attempts attempts); its newest passed attempt then replaces the
@@ -907,16 +914,22 @@ class RunLoop {
   // must end now (stopped, fatal, or the position no longer passes).
   bool RemeasureForConsistency(const Consistency& c, int round) {
     const auto it = std::find_if(planned_.begin(), planned_.end(),
-                                 [&](const PlannedPosition& p) { return p.index == c.worst_index; });
+                                 [&](const PlannedPosition& p) { return p.index == c.suspect_index; });
     if (it == planned_.end()) {
-      SafeStop("the consistency check names position " + std::to_string(c.worst_index + 1) + ", which is not planned",
+      SafeStop("the measurements are inconsistent with sigma (" + c.worst +
+                   ") and every position that could explain it was measured again already",
                RunState::kFailed);
       return false;
     }
-    Log(EventLevel::kWarning, "the measurements are inconsistent with sigma (" + c.worst +
-                                  "): measuring position " + std::to_string(it->index + 1) + " again (" +
-                                  std::to_string(round + 1) + " of run.consistency_remeasure " +
-                                  std::to_string(config_.run.consistency_remeasure) + ")");
+    remeasured_for_consistency_.insert(it->index);
+    char why[160] = "";
+    if (c.suspect_deletion_residual > 0)
+      std::snprintf(why, sizeof why, "; the other positions predict it worst: deletion residual %.1f sigma",
+                    c.suspect_deletion_residual);
+    Log(EventLevel::kWarning, "the measurements are inconsistent with sigma (" + c.worst + "): measuring position " +
+                                  std::to_string(it->index + 1) + " again" + why + " (" + std::to_string(round + 1) +
+                                  " of run.consistency_remeasure " + std::to_string(config_.run.consistency_remeasure) +
+                                  ")");
     auto attempts = store_->AttemptCount(it->index);
     if (!attempts.ok()) {
       SafeStop("store unreadable: " + attempts.error().message, RunState::kFailed);
@@ -968,6 +981,9 @@ class RunLoop {
     if (!completed.ok()) return c;
     double worst_ratio = 0;
     std::string worst;
+    std::vector<Eigen::Matrix<double, 3, estimator::kNumParameters>> all_F;
+    std::vector<Eigen::Vector3d> all_z;
+    std::vector<int> all_index;
     for (const auto& m : completed.value()) {
       const Eigen::Vector3d f(m.accel[0].kept.mean, m.accel[1].kept.mean, m.accel[2].kept.mean);
       if (!f.allFinite() || !std::isfinite(m.reached_alpha_deg) || !std::isfinite(m.reached_beta_deg)) continue;
@@ -975,6 +991,9 @@ class RunLoop {
           estimator::MeasurementZ(f, config_.run.g_model, plan_.options.Q, m.reached_alpha_deg, m.reached_beta_deg);
       const auto F = estimator::Regressors(plan_.options.Q, m.reached_alpha_deg * estimator::kDegToRad,
                                            m.reached_beta_deg * estimator::kDegToRad);
+      all_F.push_back(F);
+      all_z.push_back(z);
+      all_index.push_back(m.index);
       const Eigen::Vector3d res = z - F * x;
       const Eigen::Matrix<double, 3, estimator::kNumParameters> G = F * Ainv;
       for (int i = 0; i < 3; ++i) {
@@ -993,6 +1012,17 @@ class RunLoop {
     c.worst_ratio = worst_ratio;
     c.worst = worst;
     c.checked = true;
+    const std::vector<double> deletion = estimator::DeletionResiduals(all_F, all_z);
+    double best = -1;
+    for (size_t k = 0; k < deletion.size(); ++k) {
+      if (!std::isfinite(deletion[k]) || remeasured_for_consistency_.count(all_index[k])) continue;
+      if (deletion[k] > best) {
+        best = deletion[k];
+        c.suspect_index = all_index[k];
+        c.suspect_deletion_residual = deletion[k] / sigma;
+      }
+    }
+    if (c.suspect_index < 0 && !remeasured_for_consistency_.count(c.worst_index)) c.suspect_index = c.worst_index;
     return c;
   }
 

@@ -1,6 +1,7 @@
 #include "standcal/estimator/estimates.hpp"
 
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <map>
 
@@ -244,6 +245,32 @@ EstimationResult EstimateFromMeasurements(const Plan& plan,
   if (!ls_ok) summary.message = "least-squares comparison unavailable (fewer than 18 independent measurements)";
   if (coarse) summary.message += (summary.message.empty() ? "" : "; ") + result.coarse.message;
   return result;
+}
+
+std::vector<double> DeletionResiduals(const std::vector<Eigen::Matrix<double, 3, kNumParameters>>& F,
+                                      const std::vector<Eigen::Vector3d>& z) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> out(F.size(), nan);
+  if (F.size() != z.size() || F.empty()) return out;
+  Matrix18 normal = Matrix18::Zero();
+  Vector18 rhs = Vector18::Zero();
+  for (size_t k = 0; k < F.size(); ++k) {
+    normal += F[k].transpose() * F[k];
+    rhs += F[k].transpose() * z[k];
+  }
+  const Eigen::FullPivLU<Matrix18> lu(normal);
+  if (!lu.isInvertible()) return out;
+  const Matrix18 M = lu.inverse();
+  const Vector18 x = lu.solve(rhs);
+  for (size_t k = 0; k < F.size(); ++k) {
+    const Eigen::Vector3d r = z[k] - F[k] * x;
+    const Eigen::Matrix3d I_minus_H = Eigen::Matrix3d::Identity() - F[k] * M * F[k].transpose();
+    // A leverage of 1 in some direction: the other positions say nothing there.
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(I_minus_H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    if (!(svd.singularValues()(2) > 1e-9)) continue;
+    out[k] = svd.solve(r).cwiseAbs().maxCoeff();
+  }
+  return out;
 }
 
 }  // namespace standcal::estimator

@@ -483,7 +483,6 @@ class JointSolver {
   int pool_positions() const { return int(keys_.size()); }
   long pool_columns() const { return columns_; }
   long checks() const { return checks_; }
-  bool small_targets_exact() const { return o_.tolerance <= 0; }
 
  private:
   const AdmissibleSet& set_;

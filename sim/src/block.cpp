@@ -37,7 +37,7 @@ Eigen::Vector3d BlockModel::Offset(double t) const {
   off += o_.drift * t;
   const double ug = 1e-6 * e_.g_model;
   if (extra_drift_ug_s_ != 0) off.array() += extra_drift_ug_s_ * (t - extra_drift_t0_) * ug;
-  if (offset_ug_ != 0) off.array() += offset_ug_ * ug;
+  if (offset_ug_ + position_offset_ug_ != 0) off.array() += (offset_ug_ + position_offset_ug_) * ug;
   if (vibration_ug_ != 0 && (vibration_until_s_ <= 0 || t < vibration_until_s_))
     for (int p = 0; p < 3; ++p)
       off(p) += vibration_ug_ * ug * std::sin(2 * M_PI * kVibrationHz * t + vib_phase_(p));

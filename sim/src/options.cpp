@@ -148,7 +148,7 @@ const std::pair<const char*, int> kKnobRegisters[] = {
     {"disconnect_ms", 104},     {"stall_mdeg", 105},    {"stall_axis", 106},        {"estop", 107},
     {"drive_fault", 108},       {"vibration_ug", 109},  {"extra_drift_ug_s", 110},  {"garbage_bytes_s", 111},
     {"drop_frames", 112},       {"freeze_ms", 113},     {"creep_mdeg_s", 114},      {"offset_ug", 115},
-    {"block_port_gone_ms", -1}};
+    {"offset_next_position_ug", 116}, {"block_port_gone_ms", -1}};
 std::string KnobNames() {
   std::string all;
   for (const auto& [name, r] : kKnobRegisters) all += (all.empty() ? "" : ", ") + std::string(name);
@@ -325,7 +325,7 @@ SimOptions LoadSimOptions(const Section& root) {
   f.RejectUnknownKeys({"response_delay_ms", "drop_requests", "exception_replies", "corrupt_crc",
                        "disconnect_ms", "stall_mdeg", "stall_axis", "estop", "drive_fault",
                        "vibration_ug", "vibration_until_s", "extra_drift_ug_s", "garbage_bytes_s", "drop_frames",
-                       "freeze_ms", "creep_mdeg_s", "offset_ug", "schedule"});
+                       "freeze_ms", "creep_mdeg_s", "offset_ug", "offset_next_position_ug", "schedule"});
   FaultOptions& fo = o.faults;
   if (f.Has("schedule")) {
     const YAML::Node list = f.node()["schedule"];
@@ -364,6 +364,7 @@ SimOptions LoadSimOptions(const Section& root) {
   fo.freeze_ms = Knob(f, "freeze_ms", fo.freeze_ms);
   fo.creep_mdeg_s = Knob(f, "creep_mdeg_s", fo.creep_mdeg_s);
   fo.offset_ug = Knob(f, "offset_ug", fo.offset_ug);
+  fo.offset_next_position_ug = Knob(f, "offset_next_position_ug", fo.offset_next_position_ug);
 
   if (auto e = o.Validate(); !e.empty()) root.Fail("", e);
   return o;

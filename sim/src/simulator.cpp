@@ -288,6 +288,7 @@ void Simulator::Impl::ApplyKnobLocked(int addr, uint16_t v) {
     case reg::kFreezeMs: stream.Freeze(v, t); break;
     case reg::kCreepMdegS: stand.SetCreep(v); break;
     case reg::kOffsetUg: stream.model().SetOffset(v); break;
+    case reg::kOffsetNextPositionUg: stream.model().SetOffsetNextPosition(v); break;
     default: break;  // 100–103: read where used
   }
 }
@@ -524,7 +525,7 @@ std::string Simulator::Impl::Start() {
         {reg::kVibrationUg, f.vibration_ug},          {reg::kExtraDriftUgS, f.extra_drift_ug_s},
         {reg::kGarbageBytesS, f.garbage_bytes_s},     {reg::kDropFrames, f.drop_frames},
         {reg::kFreezeMs, f.freeze_ms},                {reg::kCreepMdegS, f.creep_mdeg_s},
-        {reg::kOffsetUg, f.offset_ug}};
+        {reg::kOffsetUg, f.offset_ug},                {reg::kOffsetNextPositionUg, f.offset_next_position_ug}};
     for (const auto& [a, v] : init)
       if (v) ApplyKnobLocked(a, v);
     stream.model().SetVibrationUntil(f.vibration_until_s);

@@ -101,4 +101,18 @@ EstimationResult EstimateFromMeasurements(const Plan& plan,
                                           const std::vector<PositionMeasurement>& positions,
                                           const EstimationOptions& options);
 
+// Which measured position is most likely wrong? For each position k (its
+// three rows F_k, z_k of the linear model z = F x + ρ, MODEL.md §3), the
+// deletion residual d_k = z_k − F_k x̂₍₋ₖ₎, where x̂₍₋ₖ₎ is the least-squares
+// fit to all the *other* positions, computed without refitting as
+// d_k = (I − H_kk)⁻¹ r_k (r = z − F x̂ of the full fit, H_kk = F_k (FᵀF)⁻¹ F_kᵀ).
+// A bias at a position the estimators lean on (an optimal plan's support
+// point, H_kk near I) hardly shows in its own residual — the fit follows it
+// and the other positions' residuals grow — but it does in its deletion
+// residual. Returns max_i |d_k,i| per position, in the units of z; NaN for a
+// position the others cannot predict (I − H_kk singular) or when the
+// positions do not determine x (FᵀF singular).
+std::vector<double> DeletionResiduals(const std::vector<Eigen::Matrix<double, 3, kNumParameters>>& F,
+                                      const std::vector<Eigen::Vector3d>& z);
+
 }  // namespace standcal::estimator

@@ -31,7 +31,11 @@ class BlockModel {
   std::array<int32_t, 3> ToCounts(const Eigen::Vector3d& reading_m_s2) const;
 
   // A move ended at time t: re-triggers the after-move warm-up transient.
-  void MoveEnded(double t) { move_end_t_ = t; }
+  void MoveEnded(double t) {
+    move_end_t_ = t;
+    position_offset_ug_ = pending_position_offset_ug_;
+    pending_position_offset_ug_ = 0;
+  }
   // Knob 109: vibration amplitude, µg (of ĝ), 0 = off.
   void SetVibration(double ug) { vibration_ug_ = ug; }
   // Vibration stops at this sim time (0: never); lets a test make exactly the
@@ -44,6 +48,10 @@ class BlockModel {
   // can see (a block that slipped in its fixture and back, a bias jump): only
   // the consistency check after estimation can.
   void SetOffset(double ug) { offset_ug_ = ug; }
+  // Knob 116: the same offset, from the end of the next move to the end of
+  // the move after it — exactly one position's settle and dwell, whatever
+  // the host's timing (0 cancels one not yet started).
+  void SetOffsetNextPosition(double ug) { pending_position_offset_ug_ = ug; }
 
   const TrueErrors& errors() const { return e_; }
 
@@ -58,6 +66,7 @@ class BlockModel {
   double vibration_until_s_ = 0;
   double extra_drift_ug_s_ = 0, extra_drift_t0_ = 0;
   double offset_ug_ = 0;
+  double position_offset_ug_ = 0, pending_position_offset_ug_ = 0;
 };
 
 struct BlockStreamStats {

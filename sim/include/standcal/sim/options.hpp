@@ -116,6 +116,7 @@ struct FaultOptions {
   uint16_t freeze_ms = 0;           // 113
   uint16_t creep_mdeg_s = 0;        // 114
   uint16_t offset_ug = 0;           // 115
+  uint16_t offset_next_position_ug = 0;  // 116
   // Config only: knob writes at given sim times (faults.schedule), for
   // injecting a fault at a chosen moment of a run. `knob` is one of the keys
   // above (not vibration_until_s) or `block_port_gone_ms`: the block's serial
