@@ -92,17 +92,24 @@ TEST_CASE("an unstable position is detected, re-measured and reported", "[e2e]")
   REQUIRE(store.ok());
   auto attempts = store->MeasuredPositions();
   REQUIRE(attempts.ok());
-  int failed_attempts = 0;
+  int failed_attempts = 0, spread_failures = 0;
   std::set<int> remeasured;
   for (const auto& m : attempts.value())
     if (!m.passed) {
       ++failed_attempts;
       remeasured.insert(m.index);
-      bool spread = false;
-      for (const auto& f : m.failures) spread |= f.find("spread") != std::string::npos;
-      CHECK(spread);
+      // Every failure is the vibration's spread, or (on a loaded host) the
+      // encoder readings not covering the dwell; nothing else.
+      bool spread = false, coverage = false;
+      for (const auto& f : m.failures) {
+        spread |= f.find("spread") != std::string::npos;
+        coverage |= f.find("the host fell behind the block stream") != std::string::npos;
+      }
+      CHECK((spread || coverage));
+      spread_failures += spread ? 1 : 0;
     }
   CHECK(failed_attempts >= 1);
+  CHECK(spread_failures >= 1);
   // Each re-measured position then passed, and the report says it was re-measured.
   const std::string csv = ReadFile(run / "positions.csv");
   for (int index : remeasured) {

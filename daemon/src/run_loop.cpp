@@ -318,21 +318,9 @@ class RunLoop {
         if (round > 0 && attempt < attempt_limit) {
           Log(EventLevel::kInfo, "position " + std::to_string(p.index + 1) + ": measured again at the end of the run");
         }
-        bool passed = false;
-        while (!passed && attempt < attempt_limit) {
-          ++attempt;
-          if (!HandleCommands()) return;
-          board_.Update([&](StatusSnapshot& s) {
-            s.position = int(i) + 1;
-            s.attempt = attempt;
-            s.planned_alpha_deg = p.alpha_deg;
-            s.planned_beta_deg = p.beta_deg;
-          });
-          const auto outcome = MeasureOnce(p, attempt);
-          if (stopped_) return;
-          if (outcome == Outcome::kFatal) return;
-          passed = outcome == Outcome::kPassed;
-        }
+        const Attempts result = AttemptUntilPassed(p, int(i) + 1, attempt, attempt_limit);
+        if (result == Attempts::kStop) return;
+        const bool passed = result == Attempts::kPassed;
         if (passed) {
           if (attempt > 1) ++summary_.remeasured;
           ++summary_.positions_measured_now;
@@ -379,6 +367,27 @@ class RunLoop {
   }
 
   enum class Outcome { kPassed, kFailedCheck, kFatal };
+  enum class Attempts { kPassed, kFailed, kStop };
+
+  // Measures `p` (shown as position `shown` of the plan) until an attempt
+  // passes or `attempt` reaches `limit`; `attempt` is the number of the last
+  // one. kStop: the run must end now (a command, a signal, a fatal error).
+  Attempts AttemptUntilPassed(const PlannedPosition& p, int shown, int& attempt, int limit) {
+    while (attempt < limit) {
+      ++attempt;
+      if (!HandleCommands()) return Attempts::kStop;
+      board_.Update([&](StatusSnapshot& s) {
+        s.position = shown;
+        s.attempt = attempt;
+        s.planned_alpha_deg = p.alpha_deg;
+        s.planned_beta_deg = p.beta_deg;
+      });
+      const Outcome outcome = MeasureOnce(p, attempt);
+      if (stopped_ || outcome == Outcome::kFatal) return Attempts::kStop;
+      if (outcome == Outcome::kPassed) return Attempts::kPassed;
+    }
+    return Attempts::kFailed;
+  }
 
   Outcome MeasureOnce(const PlannedPosition& p, int attempt) {
     const std::string started = UtcNowIso8601();
@@ -458,8 +467,7 @@ class RunLoop {
 
   // The encoder readings must cover the samples the calibration uses (the
   // earliest sample any accelerometer keeps after its transient cut, to the
-  // last sample),
-  // with no gap longer than 3 read intervals, a quarter of the dwell, or
+  // last sample), with no gap longer than 3 read intervals, a quarter of the dwell, or
   // 50 ms of wall time (host scheduling jitter, × the simulator's time
   // scale), whichever is longest. On a real stand (time scale 1) that is a
   // quarter of the dwell or 3 reads: far tighter than the host stall that
@@ -739,7 +747,7 @@ class RunLoop {
         return MakeError(Error::Code::kTimeout, "the block stream went silent for " +
                                                     std::to_string(SecondsSince(last_sample)) + " s");
       // One encoder read per `angle_every` samples received, stamped with the
-      // stand time of the latest sample.
+      // host time of the read (converted to stand time after the dwell).
       while (!samples.empty() && next_angle_at < samples.size() && !angles_done(angles.size())) {
         const double asked = SecondsSince(t0);
         auto reading = turntable_->ReadAngles();
@@ -850,9 +858,10 @@ class RunLoop {
     // A measurement the position checks passed can still be wrong (a step
     // of the block's offset between two dwells, a creep the encoders were
     // read too late to see). The consistency check finds it after estimation;
-    // the position with the largest residual is then measured again and the
-    // estimates recomputed, up to run.consistency_remeasure times, before the
-    // run is failed as inconsistent.
+    // the position the others predict worst (largest deletion residual) is
+    // then measured again and the estimates recomputed, up to
+    // run.consistency_remeasure times, before the run is failed as
+    // inconsistent.
     ReportOutcome report;
     for (int round = 0;; ++round) {
       report = BuildReport(config_, *store_, plan_);
@@ -908,7 +917,7 @@ class RunLoop {
   };
   std::set<int> remeasured_for_consistency_;
 
-  // Measures the position with the largest residual again (up to
+  // Measures the suspect position (Consistency::suspect_index) again (up to
   // run.max_attempts attempts); its newest passed attempt then replaces the
   // suspect one in the estimates — both stay in the store. False when the run
   // must end now (stopped, fatal, or the position no longer passes).
@@ -936,22 +945,12 @@ class RunLoop {
       return false;
     }
     int attempt = attempts.value();
-    const int limit = attempt + config_.run.max_attempts;
-    while (attempt < limit) {
-      ++attempt;
-      if (!HandleCommands()) return false;
-      board_.Update([&](StatusSnapshot& s) {
-        s.position = int(it - planned_.begin()) + 1;
-        s.attempt = attempt;
-        s.planned_alpha_deg = it->alpha_deg;
-        s.planned_beta_deg = it->beta_deg;
-      });
-      const Outcome outcome = MeasureOnce(*it, attempt);
-      if (stopped_ || outcome == Outcome::kFatal) return false;
-      if (outcome == Outcome::kPassed) {
-        ++summary_.remeasured;
-        return true;
-      }
+    const Attempts result =
+        AttemptUntilPassed(*it, int(it - planned_.begin()) + 1, attempt, attempt + config_.run.max_attempts);
+    if (result == Attempts::kStop) return false;
+    if (result == Attempts::kPassed) {
+      ++summary_.remeasured;
+      return true;
     }
     SafeStop("the measurements are inconsistent with sigma (" + c.worst + ") and position " +
                  std::to_string(it->index + 1) + ", measured again for that, failed its checks " +
