@@ -16,7 +16,7 @@ using namespace standcal::estimator;
 
 namespace {
 
-PlanOptions CoarseOptions(double step, bool joint, double tolerance) {
+PlanOptions CoarseGridOptions(double step, bool joint, double tolerance) {
   PlanOptions o;
   o.grid.alpha.step_deg = o.grid.beta.step_deg = step;
   o.bounds.v_max << 0.01356, 0, 0;
@@ -26,20 +26,24 @@ PlanOptions CoarseOptions(double step, bool joint, double tolerance) {
   o.joint.joint = joint;
   o.joint.tolerance = tolerance;
   o.joint.milp_time_limit_s = 3;
+  // Less search than the defaults: the suite also runs under ASan, and the
+  // exact stage finishes what the search leaves.
+  o.joint.restarts = 20;
+  o.joint.local_search_iterations = 4000;
   return o;
 }
 
 const Plan& OwnPlan() {
-  static const Plan p = ComputePlan(CoarseOptions(10, false, 0));
+  static const Plan p = ComputePlan(CoarseGridOptions(10, false, 0));
   return p;
 }
 // Each computed on first use only (ctest runs every test case in its own process).
 const Plan& JointPlan(double tolerance) {
   if (tolerance == 0) {
-    static const Plan p0 = ComputePlan(CoarseOptions(10, true, 0.0));
+    static const Plan p0 = ComputePlan(CoarseGridOptions(10, true, 0.0));
     return p0;
   }
-  static const Plan p5 = ComputePlan(CoarseOptions(10, true, 0.05));
+  static const Plan p5 = ComputePlan(CoarseGridOptions(10, true, 0.05));
   return p5;
 }
 
@@ -142,6 +146,51 @@ TEST_CASE("joint plan at tolerance 0 is minimal: dropping any one position loses
   CHECK(plan.joint->heuristic_positions >= int(plan.positions.size()));
 }
 
+TEST_CASE("joint plan exact stage: improves a weak search, stays minimal, and bounds from below") {
+  // One greedy restart and no local search leave a poor set; the exact
+  // stage (Cbc on the core targets' tight sets) must find a smaller one that
+  // an independent re-solve accepts, and with no exact stage the bound falls
+  // back to the rank bound.
+  PlanOptions o = CoarseGridOptions(15, true, 0.0);
+  o.joint.restarts = 1;
+  o.joint.local_search_iterations = 0;
+  o.joint.milp_time_limit_s = 20;
+  const Plan plan = ComputePlan(o);
+  REQUIRE(plan.summary.ok);
+  REQUIRE(plan.joint.has_value());
+  INFO(plan.joint->milp_status);
+  CHECK(plan.joint->milp_positions > 0);
+  CHECK(int(plan.positions.size()) == plan.joint->milp_positions);
+  CHECK(plan.joint->milp_positions < plan.joint->heuristic_positions);
+  CHECK(plan.joint->lower_bound > plan.joint->rank_bound);
+  CHECK(plan.joint->lower_bound <= int(plan.positions.size()));
+  // 15° grid: Cbc completes both MILPs in about a second, so optimality is proven.
+  CHECK(plan.joint->proven_optimal);
+  const auto resolved = ResolveOnPositions(plan);
+  for (size_t k = 0; k < plan.targets.size(); ++k) {
+    INFO(plan.targets[k].target.name);
+    CHECK(resolved[k].guaranteed_error <= plan.joint->targets[k].own_optimum * (1 + 1e-6));
+  }
+  // Minimal: dropping any one position loses some target's optimum.
+  for (size_t drop = 0; drop < plan.positions.size(); ++drop) {
+    Plan fewer = plan;
+    fewer.positions.erase(fewer.positions.begin() + long(drop));
+    const auto r = ResolveOnPositions(fewer);
+    bool lost = false;
+    for (size_t k = 0; k < r.size(); ++k)
+      lost = lost || r[k].status != SolveStatus::kOptimal ||
+             r[k].guaranteed_error > plan.joint->targets[k].own_optimum * (1 + 1e-6);
+    CHECK(lost);
+  }
+  PlanOptions none = o;
+  none.joint.milp_time_limit_s = 0;
+  const Plan weak = ComputePlan(none);
+  REQUIRE(weak.joint.has_value());
+  CHECK(weak.joint->milp_positions == 0);
+  CHECK(weak.joint->lower_bound == std::min(weak.joint->rank_bound, int(weak.positions.size())));
+  CHECK(weak.positions.size() > plan.positions.size());
+}
+
 TEST_CASE("joint plan: the default (joint: false) plan is unchanged") {
   const Plan& own = OwnPlan();
   CHECK(!own.joint.has_value());
@@ -203,11 +252,12 @@ TEST_CASE("joint plan: estimates from linear-model measurements lie within their
 
 TEST_CASE("plan: section is parsed and checked") {
   const auto o = PlanOptions::FromYaml(config::Section::LoadString(
-      "plan: {joint: true, tolerance: 0.05, restarts: 7, speed_deg_s: [10, 15], accel_deg_s2: [20, 25], settle_s: 1, dwell_s: 5}\n",
+      "plan: {joint: true, tolerance: 0.05, restarts: 7, local_search_iterations: 123, speed_deg_s: [10, 15], accel_deg_s2: [20, 25], settle_s: 1, dwell_s: 5}\n",
       "p.yaml"));
   CHECK(o.joint.joint);
   CHECK(o.joint.tolerance == 0.05);
   CHECK(o.joint.restarts == 7);
+  CHECK(o.joint.local_search_iterations == 123);
   CHECK(o.motion.speed_deg_s[1] == 15);
   CHECK(o.motion.accel_deg_s2[0] == 20);
   CHECK(o.motion.settle_s == 1);

@@ -67,10 +67,11 @@ void PrintPlanTable(const estimator::Plan& plan) {
               j.union_run_time.dwell_s);
   std::string bound_targets;
   for (const auto& t : j.lower_bound_targets) bound_targets += (bound_targets.empty() ? "" : ", ") + t;
-  std::printf("lower bound on the number of positions: %d (%s; MILP over %s: %s); candidate pool %d positions; "
-              "best of %d greedy restarts %d\n",
-              j.lower_bound, j.LowerBoundScope().c_str(), bound_targets.c_str(),
-              j.milp_status.c_str(), j.pool_positions, j.restarts, j.heuristic_positions);
+  std::printf("lower bound on the number of positions: %d%s (%s; MILP over %s: %s); candidate pool %d positions; "
+              "best of %d greedy restarts %d%s\n",
+              j.lower_bound, j.proven_optimal ? ", so the plan is optimal" : "", j.LowerBoundScope().c_str(),
+              bound_targets.c_str(), j.milp_status.c_str(), j.pool_positions, j.restarts, j.heuristic_positions,
+              j.milp_positions ? (", exact stage " + std::to_string(j.milp_positions)).c_str() : "");
 }
 
 }  // namespace

@@ -30,8 +30,6 @@ double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 bool Debug() { static const bool d = std::getenv("STANDCAL_JOINT_DEBUG") != nullptr; return d; }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Swap moves of the plateau local search after the greedy restarts.
-constexpr int kLocalSearchIterations = 40000;
 
 // Relative slack accepted as "at the optimum" (tolerance 0).
 constexpr double kExactSlack = 1e-6;
@@ -68,6 +66,12 @@ class JointSolver {
   // (a quarter at tolerance > 0, where far more columns per position qualify).
   static constexpr long kWidePoolPositions = 40000;
   static constexpr int kSampleRounds = 40;
+  // Reweighted LP relaxations at tolerance > 0 (runs, rounds per run).
+  static constexpr int kReweightRuns = 8;
+  static constexpr int kReweightRounds = 10;
+  // Core targets of the exact stage at tolerance 0: at most this many tight
+  // candidates (paper grid: 13 targets with 54–3727; the other 5 have 63,000).
+  static constexpr long kCoreTightSet = 10000;
   JointSolver(const AdmissibleSet& set, const std::vector<TargetSolution>& own, const JointOptions& o)
       : set_(set), own_(own), o_(o) {
     const double tol = std::max(o.tolerance, 0.0);
@@ -121,6 +125,11 @@ class JointSolver {
       for (const auto& w : own_[k].weights)
         add(std::llround((w.alpha_deg - set_.grid.alpha.start_deg) / set_.grid.alpha.step_deg) * nb +
             std::llround((w.beta_deg - set_.grid.beta.start_deg) / set_.grid.beta.step_deg));
+    if (Debug()) {
+      std::fprintf(stderr, "joint: tight candidates per target:");
+      for (int k = 0; k < K; ++k) std::fprintf(stderr, " %ld", tight_count_[k]);
+      std::fprintf(stderr, "\n");
+    }
     small_targets_.clear();
     for (int k = 0; k < K; ++k)
       if (tight_count_[k] <= kSmallTightSet) small_targets_.push_back(k);
@@ -308,6 +317,17 @@ class JointSolver {
     return false;
   }
 
+  // A set made minimal: each position dropped if every target stays within
+  // budget without it (a time-limited MILP's incumbent need not be minimal).
+  std::vector<int> Minimal(const std::vector<int>& ids) {
+    std::vector<char> in(keys_.size(), 0);
+    for (int p : ids) in[p] = 1;
+    SetActive(in);
+    for (int p : ids)
+      if (TryRemove(p)) in[p] = 0;
+    return Members(in);
+  }
+
   static std::vector<int> Members(const std::vector<char>& in) {
     std::vector<int> out;
     for (int p = 0; p < int(in.size()); ++p)
@@ -385,98 +405,223 @@ class JointSolver {
     return best;
   }
 
-  // Lower bound on the number of positions: an exact MILP over the targets
-  // with small tight sets only (dropping targets relaxes the problem). At
-  // tolerance 0 their pool columns are their whole tight sets, so by
-  // complementary slackness the bound holds for the whole grid; at
-  // tolerance > 0 it holds over the pool. Model: binary t_p, w ≥ 0 on the
-  // signed columns, Σ w s f̄ = a_k, Σ_{columns at p} w ≤ B_k t_p.
-  int LowerBound(double seconds, JointReport& report) {
-    std::vector<int> sub;
-    long total = 0;
-    std::vector<int> order(models_.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return models_[a].position.size() < models_[b].position.size(); });
-    for (int k : order) {
-      if (!sub.empty() && total + long(models_[k].position.size()) > kLowerBoundColumns) break;
-      if (o_.tolerance <= 0 && tight_count_[k] > kSmallTightSet) break;
-      sub.push_back(k);
-      total += long(models_[k].position.size());
+  // Largest weight each column can carry in a within-budget solution of its
+  // target with every pool position enabled (one primal simplex per column,
+  // warm-started): the tightest big-M for the linking rows w_c ≤ u_c t_p.
+  // With B_k instead (the previous formulation) the LP relaxation is worth
+  // about one position and Cbc needed 43 minutes for a bound of 17 over six
+  // targets; with u_c the relaxation is 25.9 against the optimum 27 (paper
+  // grid, tolerance 0) and both MILPs of the exact stage finish in seconds.
+  // A screening pass first finds the columns that can carry weight at all
+  // (a third of them on the paper grid); the others get u_c = 0 and leave
+  // the MILP. Targets outside `mask` keep u_c = B_k on the capable columns.
+  std::vector<std::vector<double>> ColumnBounds(uint32_t mask) {
+    SetActive(std::vector<char>(keys_.size(), 1));
+    std::vector<std::vector<double>> u(models_.size());
+    for (size_t k = 0; k < models_.size(); ++k) {
+      TargetModel& m = models_[k];
+      const int n = int(m.position.size());
+      u[k].assign(n, 0.0);
+      if (!m.Ok()) continue;
+      const std::vector<double> saved(m.lp.objective(), m.lp.objective() + n);
+      // Screening: maximise the total weight of the columns not yet seen
+      // positive; a vertex has at most 19 positive columns, and when the
+      // maximum is 0 the rest can carry nothing (most columns, typically).
+      std::vector<char> open(n, 1);
+      std::vector<int> capable;
+      for (;;) {
+        for (int c = 0; c < n; ++c) m.lp.setObjectiveCoefficient(c, open[c] ? -1.0 : 0.0);
+        m.lp.primal();
+        if (m.lp.status() != 0) {  // numerical trouble: keep every unscreened column
+          for (int c = 0; c < n; ++c)
+            if (open[c]) capable.push_back(c);
+          break;
+        }
+        const double* x = m.lp.primalColumnSolution();
+        int found = 0;
+        for (int c = 0; c < n; ++c)
+          if (open[c] && x[c] > 1e-9 * m.budget) {
+            open[c] = 0;
+            capable.push_back(c);
+            ++found;
+          }
+        if (!found) break;
+      }
+      for (int c : capable) u[k][c] = m.budget;
+      if (mask >> k & 1u) {
+        for (int c = 0; c < n; ++c) m.lp.setObjectiveCoefficient(c, 0.0);
+        for (int c : capable) {
+          m.lp.setObjectiveCoefficient(c, -1.0);
+          m.lp.primal();
+          // Widened a little so Clp's tolerances never cut off a feasible set.
+          if (m.lp.status() == 0) u[k][c] = std::min(m.budget, m.lp.primalColumnSolution()[c] * (1 + 1e-7) + 1e-12 * m.budget);
+          m.lp.setObjectiveCoefficient(c, 0.0);
+        }
+      }
+      for (int c = 0; c < n; ++c) m.lp.setObjectiveCoefficient(c, saved[c]);
+      m.lp.dual();
     }
-    std::map<int, int> tcol;
-    std::vector<int> tpos;
-    for (int k : sub)
-      for (int p : models_[k].position)
-        if (tcol.emplace(p, int(tpos.size())).second) tpos.push_back(p);
-    const int nt = int(tpos.size());
-    int ncol = nt;
+    return u;
+  }
+
+  struct MilpResult {
+    std::vector<int> positions;  // best set found below the cutoff (empty: none)
+    double bound = 0;            // no set of the masked targets on the pool is smaller
+    bool complete = false;       // search complete: bound is exact on the pool
+    std::string status;
+  };
+
+  // Exact MILP over the targets in `mask` on the current pool: binary t_p,
+  // w ≥ 0 on each target's signed columns, Σ w s f̄ = a_k (18 rows), Σ w ≤ B_k,
+  // w_c ≤ u_c t_p; minimise Σ t_p. Only sets smaller than `cutoff` count.
+  struct MilpMatrix {
+    CoinPackedMatrix matrix;
+    std::vector<double> lo, up, cost, rlo, rup;
+  };
+  MilpMatrix BuildMilpMatrix(uint32_t mask, const std::vector<std::vector<double>>& u) const {
+    const int P = int(keys_.size());
+    int ncol = P;
     std::vector<int> rows, cols;
     std::vector<double> vals, rlo, rup;
-    for (int k : sub) {
+    for (size_t k = 0; k < models_.size(); ++k) {
+      if (!(mask >> k & 1u)) continue;
       const TargetModel& m = models_[k];
       const int r0 = int(rlo.size());
       for (int i = 0; i < kNumParameters; ++i) {
         rlo.push_back(own_[k].target.a(i));
         rup.push_back(own_[k].target.a(i));
       }
-      std::map<int, int> link;
-      const int n = int(m.position.size());
+      const int budget_row = int(rlo.size());
+      rlo.push_back(-COIN_DBL_MAX);
+      rup.push_back(m.budget);
       const CoinPackedMatrix* a = m.lp.matrix();
-      for (int c = 0; c < n; ++c) {
+      for (int c = 0; c < int(m.position.size()); ++c) {
+        if (u[k][c] <= 0) continue;  // no within-budget solution uses it
         const int col = ncol++;
         const CoinBigIndex b = a->getVectorStarts()[c];
         for (int e = 0; e < a->getVectorLengths()[c]; ++e) {
-          if (a->getIndices()[b + e] >= kNumParameters) continue;  // the budget row
-          rows.push_back(r0 + a->getIndices()[b + e]);
+          const int row = a->getIndices()[b + e];
+          rows.push_back(row >= kNumParameters ? budget_row : r0 + row);
           cols.push_back(col);
           vals.push_back(a->getElements()[b + e]);
         }
-        auto it = link.find(m.position[c]);
-        if (it == link.end()) {
-          it = link.emplace(m.position[c], int(rlo.size())).first;
-          rlo.push_back(-COIN_DBL_MAX);
-          rup.push_back(0.0);
-          rows.push_back(it->second);
-          cols.push_back(tcol.at(m.position[c]));
-          vals.push_back(-m.budget);
-        }
-        rows.push_back(it->second);
-        cols.push_back(col);
-        vals.push_back(1.0);
+        const int link = int(rlo.size());
+        rlo.push_back(-COIN_DBL_MAX);
+        rup.push_back(0.0);
+        rows.insert(rows.end(), {link, link});
+        cols.insert(cols.end(), {col, m.position[c]});
+        vals.insert(vals.end(), {1.0, -u[k][c]});
       }
     }
-    CoinPackedMatrix matrix(true, rows.data(), cols.data(), vals.data(), CoinBigIndex(vals.size()));
-    matrix.setDimensions(int(rlo.size()), ncol);
-    std::vector<double> lo(ncol, 0.0), up(ncol, COIN_DBL_MAX), cost(ncol, 0.0);
-    for (int p = 0; p < nt; ++p) up[p] = cost[p] = 1.0;
+    MilpMatrix mm;
+    mm.matrix = CoinPackedMatrix(true, rows.data(), cols.data(), vals.data(), CoinBigIndex(vals.size()));
+    mm.matrix.setDimensions(int(rlo.size()), ncol);
+    mm.lo.assign(ncol, 0.0);
+    mm.up.assign(ncol, COIN_DBL_MAX);
+    mm.cost.assign(ncol, 0.0);
+    for (int p = 0; p < P; ++p) mm.up[p] = mm.cost[p] = 1.0;
+    mm.rlo = std::move(rlo);
+    mm.rup = std::move(rup);
+    return mm;
+  }
+
+  // Iteratively reweighted LP relaxation of the MILP (weights 1/(t_p + ε),
+  // the usual log-sum surrogate of the number of positions): the positions
+  // with t_p > 0 in any of the last rounds, most weight first.
+  std::vector<std::vector<int>> ReweightedSupports(uint32_t mask, const std::vector<std::vector<double>>& u, int runs,
+                                                   int rounds, std::mt19937& rng, double* relaxation = nullptr) {
+    const int P = int(keys_.size());
+    MilpMatrix mm = BuildMilpMatrix(mask, u);
+    ClpSimplex lp;
+    lp.setLogLevel(0);
+    lp.loadProblem(mm.matrix, mm.lo.data(), mm.up.data(), mm.cost.data(), mm.rlo.data(), mm.rup.data());
+    std::vector<double> t(P, 0.0);
+    std::uniform_real_distribution<double> noise(0.5, 1.5);
+    std::vector<std::vector<int>> out;
+    for (int run = 0; run < runs; ++run) {
+      for (int r = 0; r < rounds; ++r) {
+        // Run 0 starts from the plain relaxation (its value bounds the
+        // MILP); later runs from random costs, so their supports differ.
+        for (int p = 0; p < P; ++p)
+          lp.setObjectiveCoefficient(p, r > 0 ? 1.0 / (t[p] + 1e-3) : run == 0 ? 1.0 : noise(rng));
+        lp.primal();
+        if (lp.status() != 0) return out;
+        if (run == 0 && r == 0 && relaxation) *relaxation = lp.objectiveValue();
+        std::copy(lp.primalColumnSolution(), lp.primalColumnSolution() + P, t.begin());
+      }
+      out.emplace_back();
+      for (int p = 0; p < P; ++p)
+        if (t[p] > 1e-7) out.back().push_back(p);
+      if (Debug()) std::fprintf(stderr, "joint: reweighted LP run %d: %zu positions with t > 0\n", run, out.back().size());
+    }
+    return out;
+  }
+
+  MilpResult Milp(uint32_t mask, const std::vector<std::vector<double>>& u, double cutoff, double seconds) {
+    const int P = int(keys_.size());
+    MilpMatrix mm = BuildMilpMatrix(mask, u);
     OsiClpSolverInterface si;
     si.messageHandler()->setLogLevel(0);
-    si.loadProblem(matrix, lo.data(), up.data(), cost.data(), rlo.data(), rup.data());
-    for (int p = 0; p < nt; ++p) si.setInteger(p);
+    si.loadProblem(mm.matrix, mm.lo.data(), mm.up.data(), mm.cost.data(), mm.rlo.data(), mm.rup.data());
+    for (int p = 0; p < P; ++p) si.setInteger(p);
     CbcModel model(si);
     CbcMain0(model);
     model.setLogLevel(0);
     model.messageHandler()->setLogLevel(0);
     const std::string sec = std::to_string(std::max(1.0, seconds));
-    const char* argv[] = {"standcal", "-log", "0", "-sec", sec.c_str(), "-threads", "0", "-solve", "-quit"};
+    const std::string cut = std::to_string(cutoff);
+    // -increment 1: the objective counts positions, so a new incumbent must
+    // be better by a whole position.
+    const char* argv[] = {"standcal", "-log", "0", "-sec", sec.c_str(), "-cutoff", cut.c_str(),
+                          "-increment", "1", "-threads", "0", "-solve", "-quit"};
     CbcMain1(int(sizeof argv / sizeof *argv), argv, model);
-    const bool proven = model.isProvenOptimal();
-    const double bound = model.getBestPossibleObjValue();
-    int lb = proven && model.bestSolution() ? int(std::llround(model.getObjValue()))
-                                             : int(std::ceil(std::max(bound, 0.0) - 1e-6));
-    for (int k : sub) report.lower_bound_targets.push_back(own_[k].target.name);
-    report.milp_status = proven ? "search complete" : model.isSecondsLimitReached() ? "time limit" : "stopped";
+    MilpResult r;
+    r.complete = model.isProvenOptimal() || model.isProvenInfeasible() ||
+                 (!model.isSecondsLimitReached() && !model.isNodeLimitReached() && model.status() == 0);
+    r.status = r.complete ? "search complete" : model.isSecondsLimitReached() ? "time limit" : "stopped";
+    if (const double* x = model.bestSolution(); x && model.getObjValue() < cutoff)
+      for (int p = 0; p < P; ++p)
+        if (x[p] > 0.5) r.positions.push_back(p);
+    // Complete with no set below the cutoff: the cutoff itself bounds.
+    r.bound = r.complete ? (r.positions.empty() ? cutoff : double(r.positions.size()))
+                         : std::max(0.0, model.getBestPossibleObjValue());
     if (Debug())
-      std::fprintf(stderr, "joint: lower-bound MILP over %zu targets, %d positions: %s, bound %d\n", sub.size(), nt,
-                   report.milp_status.c_str(), lb);
-    return std::max(lb, 1);
+      std::fprintf(stderr, "joint: MILP over %d targets, %d positions, %d columns, cutoff %g: %s, bound %g, found %zu\n",
+                   __builtin_popcount(mask), P, mm.matrix.getNumCols() - P, cutoff, r.status.c_str(), r.bound, r.positions.size());
+    return r;
   }
 
-  std::vector<std::pair<int, int>> Points(const std::vector<int>& ids) const {
+  // Every position tight for a target in `mask`, plus `extra`.
+  std::vector<long> TightPositions(uint32_t mask, const std::vector<long>& extra) const {
+    std::set<long> out(extra.begin(), extra.end());
+    for (const auto& [key, m] : tight_mask_)
+      if (m & mask) out.insert(key);
+    return {out.begin(), out.end()};
+  }
+  // Targets with at most `max_tight` tight candidates (bit k).
+  uint32_t SmallTargets(long max_tight) const {
+    uint32_t mask = 0;
+    for (int k = 0; k < int(own_.size()); ++k)
+      if (tight_count_[k] <= max_tight) mask |= 1u << k;
+    return mask;
+  }
+  std::vector<long> KeysOf(const std::vector<int>& ids) const {
+    std::vector<long> out;
+    for (int p : ids) out.push_back(keys_[p]);
+    return out;
+  }
+  std::vector<int> IdsOf(const std::vector<long>& keys) const {
+    std::vector<int> out;
+    for (long key : keys) out.push_back(int(std::lower_bound(keys_.begin(), keys_.end(), key) - keys_.begin()));
+    return out;
+  }
+  const std::vector<long>& keys() const { return keys_; }
+  const TargetSolution& own(int k) const { return own_[k]; }
+
+  std::vector<std::pair<int, int>> PointsOfKeys(const std::vector<long>& keys) const {
     const int nb = set_.grid.beta.Count();
     std::vector<std::pair<int, int>> out;
-    for (int p : ids) out.push_back({int(keys_[p] / nb), int(keys_[p] % nb)});
+    for (long key : keys) out.push_back({int(key / nb), int(key % nb)});
     return out;
   }
 
@@ -504,8 +649,6 @@ class JointSolver {
   static constexpr double kTightSlack = 1e-7;
   // Targets with at most this many tight candidates have their whole tight set in the pool.
   static constexpr long kSmallTightSet = 1000;
-  // Column budget of the lower-bound MILP (Cbc proves 4 paper targets, 268 columns, in seconds).
-  static constexpr long kLowerBoundColumns = 400;
 };
 
 }  // namespace
@@ -547,7 +690,6 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
   Eigen::Matrix<double, kNumParameters, Eigen::Dynamic> A(kNumParameters, int(own.size()));
   for (size_t k = 0; k < own.size(); ++k) A.col(int(k)) = own[k].target.a;
   r.report.rank_bound = (int(Eigen::FullPivLU<Eigen::MatrixXd>(A).rank()) + 2) / 3;
-  const int lower_bound = std::max(js.LowerBound(joint.milp_time_limit_s, r.report), r.report.rank_bound);
   js.BuildModels(js.SamplePositions(JointSolver::kSampleRounds, rng));
   r.report.pool_positions = js.pool_positions();
   r.report.pool_columns = js.pool_columns();
@@ -555,11 +697,83 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
     r.message = "the sampled candidate pool cannot keep every target within tolerance";
     return r;
   }
-  const std::vector<int> greedy_best = js.Search(joint.restarts, rng);
+  const std::vector<long> greedy_best = js.KeysOf(js.Search(joint.restarts, rng));
   r.report.heuristic_positions = int(greedy_best.size());
-  const std::vector<int> best = js.LocalSearch(greedy_best, kLocalSearchIterations, rng);
+  const std::vector<long> searched = js.KeysOf(js.LocalSearch(js.IdsOf(greedy_best), joint.local_search_iterations, rng));
+  std::vector<long> best = searched;
   r.report.restarts = std::max(joint.restarts, 1);
   r.report.pool_exact = joint.tolerance <= 0 && joint.pool_slack < 0;
+
+  // Exact stage (Cbc, tight big-M: JointSolver::ColumnBounds).
+  int lower_bound = r.report.rank_bound;
+  const uint32_t all = joint.joint && own.size() < 32 ? (1u << own.size()) - 1 : 0;
+  if (joint.milp_time_limit_s > 0 && all) {
+    if (r.report.pool_exact) {
+      const double cutoff = double(best.size()) - 0.5;
+      // Core targets: the ones with at most kCoreTightSet tight candidates.
+      // On a pool holding their whole tight sets, (1) the MILP over every
+      // target finds the smallest set there (or proves the heuristic's is);
+      // (2) the MILP over the core targets alone bounds every plan on the
+      // whole grid: only tight candidates carry weight at the optimum, and
+      // dropping targets relaxes. If (1) is complete at s positions and (2)
+      // shows the core targets need s − 1, then s is optimal on the whole
+      // grid: a set of s − 1 would serve the core targets with all its
+      // positions, so it would lie in the pool, where (1) found none.
+      uint32_t core = js.SmallTargets(JointSolver::kCoreTightSet);
+      if (!core) core = js.SmallTargets(std::numeric_limits<long>::max());
+      std::vector<long> keys = js.keys();
+      keys.insert(keys.end(), best.begin(), best.end());
+      std::sort(keys.begin(), keys.end());
+      js.BuildModels(js.TightPositions(core, keys));
+      const auto u = js.ColumnBounds(all);
+      const auto every = js.Milp(all, u, cutoff, joint.milp_time_limit_s);
+      if (!every.positions.empty()) {
+        best = js.KeysOf(js.Minimal(every.positions));
+        r.report.milp_positions = int(best.size());
+      }
+      const int s = int(best.size());
+      // (2) asks only whether the core targets fit in s − 2 (cutoff s − 1.5).
+      const auto lb = js.Milp(core, u, s - 1.5, joint.milp_time_limit_s);
+      const int core_bound = lb.complete && lb.positions.empty() ? s - 1 : int(std::ceil(lb.bound - 1e-6));
+      for (int k = 0; k < int(own.size()); ++k)
+        if (core >> k & 1u) r.report.lower_bound_targets.push_back(own[k].target.name);
+      lower_bound = std::max(lower_bound, every.complete && core_bound >= s - 1 ? s : core_bound);
+      r.report.milp_status = "every target on the core pool: " + every.status + "; core targets: " + lb.status;
+    } else {
+      // Tolerance > 0: far more columns can carry weight and Cbc on the
+      // whole sampled pool stalls (LP bound 8.2 against 15 after 60 s on
+      // the paper grid at 0.05). So: the LP relaxation bounds (over the
+      // pool only: columns beyond the pool slack are left out), and each
+      // of kReweightRuns reweighted relaxations picks a small pool (its
+      // support, 20–30 positions, plus the best set) on which the MILP is
+      // exact within seconds.
+      const auto u = js.ColumnBounds(all);
+      double relaxation = 0;
+      std::vector<std::vector<long>> supports;
+      for (const auto& s : js.ReweightedSupports(all, u, JointSolver::kReweightRuns, JointSolver::kReweightRounds, rng,
+                                                 &relaxation))
+        supports.push_back(js.KeysOf(s));
+      lower_bound = std::max(lower_bound, int(std::ceil(relaxation - 1e-6)));
+      int complete = 0;
+      for (const auto& support : supports) {
+        std::vector<long> keys = support;
+        keys.insert(keys.end(), best.begin(), best.end());
+        std::sort(keys.begin(), keys.end());
+        keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+        js.BuildModels(keys);
+        const auto m = js.Milp(all, js.ColumnBounds(all), double(best.size()) - 0.5,
+                               joint.milp_time_limit_s / double(supports.size()));
+        complete += m.complete;
+        if (!m.positions.empty()) {
+          best = js.KeysOf(js.Minimal(m.positions));
+          r.report.milp_positions = int(best.size());
+        }
+      }
+      for (const auto& s : own) r.report.lower_bound_targets.push_back(s.target.name);
+      r.report.milp_status = "LP relaxation over the pool; MILP on " + std::to_string(supports.size()) +
+                             " reweighted pools, " + std::to_string(complete) + " complete";
+    }
+  }
 
   // Re-solve every target on exactly the chosen positions (Clp, certified).
   // The search's LPs use Clp's feasibility tolerances; should the certified
@@ -584,19 +798,24 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
     for (const auto& w : s.weights)
       own_points.push_back({int(std::llround((w.alpha_deg - set.grid.alpha.start_deg) / set.grid.alpha.step_deg)),
                             int(std::llround((w.beta_deg - set.grid.beta.start_deg) / set.grid.beta.step_deg))});
-  std::string bad = resolve(js.Points(best), r.targets);
+  // Fallbacks, each weaker: the local search's set, the best greedy set,
+  // the union of the own optimal supports (always within tolerance).
+  std::string bad = resolve(js.PointsOfKeys(best), r.targets);
   int chosen_count = int(best.size());
   if (!bad.empty()) {
     r.message = "the certified re-solve refused the searched set (" + bad + ")";
-    bad = resolve(js.Points(greedy_best), r.targets);
-    chosen_count = int(greedy_best.size());
+    for (const auto* fallback : {&searched, &greedy_best}) {
+      bad = resolve(js.PointsOfKeys(*fallback), r.targets);
+      chosen_count = int(fallback->size());
+      if (bad.empty()) break;
+    }
     if (!bad.empty()) {
       bad = resolve(own_points, r.targets);
       std::sort(own_points.begin(), own_points.end());
       chosen_count = int(std::unique(own_points.begin(), own_points.end()) - own_points.begin());
       r.message += "; fell back to the union of the own plans";
     } else {
-      r.message += "; fell back to the best greedy set";
+      r.message += "; fell back to a searched set of " + std::to_string(chosen_count) + " positions";
     }
   }
   r.ok = bad.empty();
@@ -621,6 +840,8 @@ std::string JointOptions::Validate() const {
   if (!(milp_time_limit_s >= 0)) return "plan.milp_time_limit_s must be >= 0";
   if (!(pool_slack < 0 || pool_slack <= 1)) return "plan.pool_slack must be <= 1";
   if (!(restarts >= 1 && restarts <= 100000)) return "plan.restarts must be in [1, 100000]";
+  if (!(local_search_iterations >= 0 && local_search_iterations <= 10000000))
+    return "plan.local_search_iterations must be in [0, 10000000]";
   return "";
 }
 

@@ -24,10 +24,23 @@
 //     simplex only when its current solution uses the dropped position. Then
 //     a plateau local search (swap a chosen position for an unchosen one when
 //     feasible, then try to drop each). Results are minimal.
-//  4. Lower bound: an exact Cbc MILP over the targets with the smallest tight
-//     sets (binary t_p; Σ_{j at p} w_kj ≤ B_k t_p). Dropping targets only
-//     relaxes the problem, and at tolerance 0 those targets' columns are
-//     their whole tight sets, so the bound holds on the whole grid.
+//  4. Exact stage (Cbc; binary t_p per position, w ≥ 0 per column, the
+//     target's 18 unbiasedness rows and budget row, and w_c ≤ u_c t_p with
+//     u_c the largest weight column c can carry within budget — found by one
+//     LP per column after a screening pass; this tight big-M is what makes
+//     the MILP solvable, see JointSolver::ColumnBounds).
+//     Tolerance 0: the pool is rebuilt to hold the whole tight sets of the
+//     "core" targets (at most 10,000 tight candidates; 13 of the paper's 18).
+//     The MILP over every target there looks for a set smaller than the
+//     search's (cutoff); the MILP over the core targets alone bounds every
+//     plan on the whole grid. If the first is complete at s positions and the
+//     core targets need at least s − 1, s is optimal on the whole grid (a set
+//     of s − 1 would be core-tight throughout, so it would lie in the pool).
+//     Paper grid: 27 positions, proven optimal.
+//     Tolerance > 0: the LP relaxation over the sampled pool bounds (on that
+//     pool only); iteratively reweighted relaxations (costs 1/(t_p + ε))
+//     each pick a small pool — their support plus the best set — on which
+//     the MILP is exact in seconds. Paper grid at 0.05: 14 positions.
 //  5. Every target re-solved (Clp, dual-certified) on exactly the chosen
 //     positions' admissible candidates.
 #include <vector>

@@ -21,12 +21,14 @@ namespace standcal::estimator {
 struct JointOptions {
   bool joint = false;           // false: the per-target plans' union (the paper's plan)
   double tolerance = 0.0;       // relative; 0 = every target at its optimum (to 1e-6)
-  double milp_time_limit_s = 30.0;  // Cbc branch and bound on the reduced pool
+  double milp_time_limit_s = 30.0;  // each Cbc run of the exact stage; 0 = no exact stage
   // Candidate pool: (target, candidate) pairs whose dual slack 1 − |f̄ᵀλ| is at
   // most this; < 0 = automatic (1e-6 at tolerance 0, else 2·tolerance).
   double pool_slack = -1.0;
   // Restarts of the randomised greedy removal (joint_plan.hpp); fixed seed.
   int restarts = 100;
+  // Swap moves of the plateau local search after the restarts.
+  int local_search_iterations = 40000;
   std::string Validate() const;
 };
 
@@ -87,7 +89,7 @@ struct JointReport {
   long pool_columns = 0;           // (target, candidate) pairs in the pool
   int heuristic_positions = 0;     // best of the randomised greedy removals (before the local search)
   int restarts = 0;                // greedy restarts run
-  int milp_positions = 0;          // unused since the greedy search (kept for readers of plan.yaml)
+  int milp_positions = 0;          // set found by the exact stage when smaller than the search's (0: none)
   int lower_bound = 0;             // positions any plan needs (MILP over lower_bound_targets)
   std::vector<std::string> lower_bound_targets;  // targets the lower-bound MILP used
   int rank_bound = 0;              // ⌈rank of the targets' a / 3⌉: a bound at any tolerance
