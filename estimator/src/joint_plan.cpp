@@ -72,6 +72,7 @@ class JointSolver {
   // Core targets of the exact stage at tolerance 0: at most this many tight
   // candidates (paper grid: 13 targets with 54–3727; the other 5 have 63,000).
   static constexpr long kCoreTightSet = 10000;
+  static constexpr long kCoreTotal = 60000;  // tight candidates of all core targets together
   JointSolver(const AdmissibleSet& set, const std::vector<TargetSolution>& own, const JointOptions& o)
       : set_(set), own_(own), o_(o) {
     const double tol = std::max(o.tolerance, 0.0);
@@ -598,11 +599,20 @@ class JointSolver {
       if (m & mask) out.insert(key);
     return {out.begin(), out.end()};
   }
-  // Targets with at most `max_tight` tight candidates (bit k).
-  uint32_t SmallTargets(long max_tight) const {
+  // Targets with at most `max_tight` tight candidates (bit k), smallest
+  // first while their tight candidates total at most `max_total` (a finer
+  // grid has larger tight sets; past the cap the exact stage would not fit).
+  uint32_t SmallTargets(long max_tight, long max_total) const {
+    std::vector<int> order(own_.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return tight_count_[a] < tight_count_[b]; });
     uint32_t mask = 0;
-    for (int k = 0; k < int(own_.size()); ++k)
-      if (tight_count_[k] <= max_tight) mask |= 1u << k;
+    long total = 0;
+    for (int k : order) {
+      if (tight_count_[k] > max_tight || total + tight_count_[k] > max_total) break;
+      total += tight_count_[k];
+      mask |= 1u << k;
+    }
     return mask;
   }
   std::vector<long> KeysOf(const std::vector<int>& ids) const {
@@ -707,9 +717,14 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
   // Exact stage (Cbc, tight big-M: JointSolver::ColumnBounds).
   int lower_bound = r.report.rank_bound;
   const uint32_t all = joint.joint && own.size() < 32 ? (1u << own.size()) - 1 : 0;
+  if (!(joint.milp_time_limit_s > 0 && all)) r.report.pool_exact = false;  // only the rank bound then
   if (joint.milp_time_limit_s > 0 && all) {
+    // Core targets (below); none on a grid so fine that every tight set is
+    // large: then the pool path of tolerance > 0, its bound over the pool.
+    const uint32_t core =
+        r.report.pool_exact ? js.SmallTargets(JointSolver::kCoreTightSet, JointSolver::kCoreTotal) : 0;
+    if (!core) r.report.pool_exact = false;
     if (r.report.pool_exact) {
-      const double cutoff = double(best.size()) - 0.5;
       // Core targets: the ones with at most kCoreTightSet tight candidates.
       // On a pool holding their whole tight sets, (1) the MILP over every
       // target finds the smallest set there (or proves the heuristic's is);
@@ -719,8 +734,7 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
       // shows the core targets need s − 1, then s is optimal on the whole
       // grid: a set of s − 1 would serve the core targets with all its
       // positions, so it would lie in the pool, where (1) found none.
-      uint32_t core = js.SmallTargets(JointSolver::kCoreTightSet);
-      if (!core) core = js.SmallTargets(std::numeric_limits<long>::max());
+      const double cutoff = double(best.size()) - 0.5;
       std::vector<long> keys = js.keys();
       keys.insert(keys.end(), best.begin(), best.end());
       std::sort(keys.begin(), keys.end());
