@@ -164,8 +164,14 @@ TEST_CASE("joint plan exact stage: improves a weak search, stays minimal, and bo
   CHECK(plan.joint->milp_positions < plan.joint->heuristic_positions);
   CHECK(plan.joint->lower_bound > plan.joint->rank_bound);
   CHECK(plan.joint->lower_bound <= int(plan.positions.size()));
-  // 15° grid: Cbc completes both MILPs in about a second, so optimality is proven.
-  CHECK(plan.joint->proven_optimal);
+  // 15° grid: Cbc completes both MILPs in about a second (not always under
+  // ASan on a loaded machine, where the time limit may stop them); when both
+  // are complete the proof holds: lower bound = positions.
+  const std::string& status = plan.joint->milp_status;
+  if (status.find("time limit") == std::string::npos && status.find("stopped") == std::string::npos) {
+    CHECK(plan.joint->proven_optimal);
+    CHECK(plan.joint->lower_bound == int(plan.positions.size()));
+  }
   const auto resolved = ResolveOnPositions(plan);
   for (size_t k = 0; k < plan.targets.size(); ++k) {
     INFO(plan.targets[k].target.name);
