@@ -29,8 +29,6 @@ using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 bool Debug() { static const bool d = std::getenv("STANDCAL_JOINT_DEBUG") != nullptr; return d; }
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // Relative slack accepted as "at the optimum" (tolerance 0).
 constexpr double kExactSlack = 1e-6;
 
@@ -626,7 +624,6 @@ class JointSolver {
     return out;
   }
   const std::vector<long>& keys() const { return keys_; }
-  const TargetSolution& own(int k) const { return own_[k]; }
 
   std::vector<std::pair<int, int>> PointsOfKeys(const std::vector<long>& keys) const {
     const int nb = set_.grid.beta.Count();
@@ -718,6 +715,12 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
   int lower_bound = r.report.rank_bound;
   const uint32_t all = joint.joint && own.size() < 32 ? (1u << own.size()) - 1 : 0;
   if (!(joint.milp_time_limit_s > 0 && all)) r.report.pool_exact = false;  // only the rank bound then
+  // A set the MILP found below the cutoff, made minimal, becomes the best.
+  auto adopt = [&](const JointSolver::MilpResult& m) {
+    if (m.positions.empty()) return;
+    best = js.KeysOf(js.Minimal(m.positions));
+    r.report.milp_positions = int(best.size());
+  };
   if (joint.milp_time_limit_s > 0 && all) {
     // Core targets (below); none on a grid so fine that every tight set is
     // large: then the pool path of tolerance > 0, its bound over the pool.
@@ -741,10 +744,7 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
       js.BuildModels(js.TightPositions(core, keys));
       const auto u = js.ColumnBounds(all);
       const auto every = js.Milp(all, u, cutoff, joint.milp_time_limit_s);
-      if (!every.positions.empty()) {
-        best = js.KeysOf(js.Minimal(every.positions));
-        r.report.milp_positions = int(best.size());
-      }
+      adopt(every);
       const int s = int(best.size());
       // (2) asks only whether the core targets fit in s − 2 (cutoff s − 1.5).
       const auto lb = js.Milp(core, u, s - 1.5, joint.milp_time_limit_s);
@@ -778,10 +778,7 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
         const auto m = js.Milp(all, js.ColumnBounds(all), double(best.size()) - 0.5,
                                joint.milp_time_limit_s / double(supports.size()));
         complete += m.complete;
-        if (!m.positions.empty()) {
-          best = js.KeysOf(js.Minimal(m.positions));
-          r.report.milp_positions = int(best.size());
-        }
+        adopt(m);
       }
       for (const auto& s : own) r.report.lower_bound_targets.push_back(s.target.name);
       r.report.milp_status = "LP relaxation over the pool; MILP on " + std::to_string(supports.size()) +
