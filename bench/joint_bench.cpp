@@ -91,6 +91,12 @@ int main(int argc, char** argv) {
                 plan.positions.size(), j.union_positions, j.lower_bound,
                 j.LowerBoundScope().c_str(), bound_targets.c_str(), j.milp_status.c_str(),
                 j.pool_positions, j.pool_columns, j.restarts, j.heuristic_positions, seconds, j.seconds);
+    const std::string exchange =
+        j.exchange_status.empty() ? "not run (tolerance 0)"
+                                  : (j.exchange_positions ? std::to_string(j.exchange_positions) : "no smaller set") +
+                                        " (" + j.exchange_status + ")";
+    std::printf("stages: greedy %d; exact stage %s; whole-grid exchange %s\n", j.heuristic_positions,
+                j.milp_positions ? std::to_string(j.milp_positions).c_str() : "no smaller set", exchange.c_str());
     std::printf("  %-24s %14s %14s %10s\n", "target", "own optimum", "joint", "ratio");
     double worst = 0;
     for (const auto& t : j.targets) {

@@ -67,6 +67,19 @@ std::vector<TargetSolution> ResolveOnPositions(const Plan& plan) {
   return MakeSolver(clp)->SolveAll(sub, targets);
 }
 
+// Re-solved on the plan's positions without the one at `drop`: does some
+// target lose its budget (own optimum × `factor`) or its solution?
+bool DropLosesSomeTarget(const Plan& plan, size_t drop, double factor) {
+  Plan fewer = plan;
+  fewer.positions.erase(fewer.positions.begin() + long(drop));
+  const auto r = ResolveOnPositions(fewer);
+  bool lost = false;
+  for (size_t k = 0; k < r.size(); ++k)
+    lost = lost || r[k].status != SolveStatus::kOptimal ||
+           r[k].guaranteed_error > plan.joint->targets[k].own_optimum * factor;
+  return lost;
+}
+
 void CheckJointPlan(const Plan& plan, double tolerance) {
   const Plan& own = OwnPlan();
   REQUIRE(own.summary.ok);
@@ -178,16 +191,7 @@ TEST_CASE("joint plan exact stage: improves a weak search, stays minimal, and bo
     CHECK(resolved[k].guaranteed_error <= plan.joint->targets[k].own_optimum * (1 + 1e-6));
   }
   // Minimal: dropping any one position loses some target's optimum.
-  for (size_t drop = 0; drop < plan.positions.size(); ++drop) {
-    Plan fewer = plan;
-    fewer.positions.erase(fewer.positions.begin() + long(drop));
-    const auto r = ResolveOnPositions(fewer);
-    bool lost = false;
-    for (size_t k = 0; k < r.size(); ++k)
-      lost = lost || r[k].status != SolveStatus::kOptimal ||
-             r[k].guaranteed_error > plan.joint->targets[k].own_optimum * (1 + 1e-6);
-    CHECK(lost);
-  }
+  for (size_t drop = 0; drop < plan.positions.size(); ++drop) CHECK(DropLosesSomeTarget(plan, drop, 1 + 1e-6));
   PlanOptions none = o;
   none.joint.milp_time_limit_s = 0;
   const Plan weak = ComputePlan(none);
@@ -258,12 +262,13 @@ TEST_CASE("joint plan: estimates from linear-model measurements lie within their
 
 TEST_CASE("plan: section is parsed and checked") {
   const auto o = PlanOptions::FromYaml(config::Section::LoadString(
-      "plan: {joint: true, tolerance: 0.05, restarts: 7, local_search_iterations: 123, speed_deg_s: [10, 15], accel_deg_s2: [20, 25], settle_s: 1, dwell_s: 5}\n",
+      "plan: {joint: true, tolerance: 0.05, restarts: 7, local_search_iterations: 123, exchange_time_limit_s: 7.5, speed_deg_s: [10, 15], accel_deg_s2: [20, 25], settle_s: 1, dwell_s: 5}\n",
       "p.yaml"));
   CHECK(o.joint.joint);
   CHECK(o.joint.tolerance == 0.05);
   CHECK(o.joint.restarts == 7);
   CHECK(o.joint.local_search_iterations == 123);
+  CHECK(o.joint.exchange_time_limit_s == 7.5);
   CHECK(o.motion.speed_deg_s[1] == 15);
   CHECK(o.motion.accel_deg_s2[0] == 20);
   CHECK(o.motion.settle_s == 1);
@@ -278,8 +283,33 @@ TEST_CASE("plan: section is parsed and checked") {
   CHECK(d.motion.speed_deg_s[0] == 20);
   CHECK(d.motion.accel_deg_s2[1] == 60);
   for (const char* bad : {"plan: {joint: maybe}\n", "plan: {tolerance: -1}\n", "plan: {speed_deg_s: [0, 1]}\n",
-                          "plan: {order: fast}\n", "plan: {restarts: 0}\n", "plan: {restarts: 2.5}\n"}) {
+                          "plan: {order: fast}\n", "plan: {restarts: 0}\n", "plan: {restarts: 2.5}\n",
+                          "plan: {exchange_time_limit_s: -1}\n"}) {
     INFO(bad);
     CHECK_THROWS_AS(PlanOptions::FromYaml(config::Section::LoadString(bad, "p.yaml")), config::ConfigError);
+  }
+}
+
+TEST_CASE("joint plan whole-grid exchange at tolerance 0.05 finds fewer positions than the pool stages and a minimal set") {
+  // The pool stages see only positions tight for some target and columns
+  // within the pool slack; the exchange searches the whole grid. On the 10°
+  // grid it must find a smaller set than the pool stages alone, one that an
+  // independent re-solve accepts and from which no position can be dropped.
+  PlanOptions o = CoarseGridOptions(10, true, 0.05);
+  o.joint.exchange_time_limit_s = 0;
+  const Plan pool_only = ComputePlan(o);
+  REQUIRE(pool_only.summary.ok);
+  CHECK(pool_only.joint->exchange_positions == 0);
+  CHECK(pool_only.joint->exchange_status.empty());
+  const Plan& plan = JointPlan(0.05);  // default exchange time limit
+  CheckJointPlan(plan, 0.05);
+  INFO(plan.joint->exchange_status);
+  CHECK(!plan.joint->exchange_status.empty());
+  CHECK(plan.positions.size() < pool_only.positions.size());
+  CHECK(plan.joint->exchange_positions == int(plan.positions.size()));
+  // Minimal: dropping any one position takes some target past 5 %.
+  for (size_t drop = 0; drop < plan.positions.size(); ++drop) {
+    INFO("dropped (" << plan.positions[drop].alpha_deg << ", " << plan.positions[drop].beta_deg << ")");
+    CHECK(DropLosesSomeTarget(plan, drop, 1.05));
   }
 }

@@ -72,6 +72,9 @@ void PrintPlanTable(const estimator::Plan& plan) {
               j.lower_bound, j.proven_optimal ? ", so the plan is optimal" : "", j.LowerBoundScope().c_str(),
               bound_targets.c_str(), j.milp_status.c_str(), j.pool_positions, j.restarts, j.heuristic_positions,
               j.milp_positions ? (", exact stage " + std::to_string(j.milp_positions)).c_str() : "");
+  if (!j.exchange_status.empty())
+    std::printf("whole-grid exchange: %s%s\n", j.exchange_status.c_str(),
+                j.exchange_positions ? (", found " + std::to_string(j.exchange_positions) + " positions").c_str() : "");
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include <set>
 #include <unordered_map>
 
+#include "joint_exchange.hpp"
 #include "solvers.hpp"
 
 namespace standcal::estimator {
@@ -786,6 +787,32 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
     }
   }
 
+  // Whole-grid exchange (tolerance > 0): the pool stages only see positions
+  // tight for some target; a smaller plan may need others.
+  const std::vector<long> before_exchange = best;
+  if (joint.tolerance > 0 && joint.exchange_time_limit_s > 0) {
+    std::vector<Vector18> a;
+    std::vector<double> budget;
+    for (const auto& s : own) {
+      a.push_back(s.target.a);
+      budget.push_back(s.guaranteed_error * (1 + joint.tolerance));  // no kExactSlack: margin for the re-solve
+    }
+    const ExchangeResult x = WholeGridExchange(set, a, budget, best, joint.exchange_time_limit_s);
+    if (Debug())
+      std::fprintf(stderr, "joint: exchange %s: %zu positions, %d moves, %ld LPs, %.1f s\n", x.status.c_str(),
+                   x.positions.size(), x.iterations, x.lp_solves, x.seconds);
+    char status[160];
+    std::snprintf(status, sizeof status, "%s after %d moves, %ld subset LPs, %.1f s", x.status.c_str(), x.iterations,
+                  x.lp_solves, x.seconds);
+    r.report.exchange_status = x.status == "skipped" ? "skipped: more than " + std::to_string(kExchangeMaxCandidates) +
+                                                           " admissible candidates"
+                                                     : std::string(status);
+    if (x.positions.size() < best.size()) {
+      best = x.positions;
+      r.report.exchange_positions = int(best.size());
+    }
+  }
+
   // Re-solve every target on exactly the chosen positions (Clp, certified).
   // The search's LPs use Clp's feasibility tolerances; should the certified
   // re-solve disagree, fall back to the greedy set, then to the union of the
@@ -815,7 +842,7 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
   int chosen_count = int(best.size());
   if (!bad.empty()) {
     r.message = "the certified re-solve refused the searched set (" + bad + ")";
-    for (const auto* fallback : {&searched, &greedy_best}) {
+    for (const auto* fallback : {&before_exchange, &searched, &greedy_best}) {
       bad = resolve(js.PointsOfKeys(*fallback), r.targets);
       chosen_count = int(fallback->size());
       if (bad.empty()) break;
@@ -849,6 +876,7 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
 std::string JointOptions::Validate() const {
   if (!(tolerance >= 0 && tolerance <= 10)) return "plan.tolerance must be in [0, 10]";
   if (!(milp_time_limit_s >= 0)) return "plan.milp_time_limit_s must be >= 0";
+  if (!(exchange_time_limit_s >= 0)) return "plan.exchange_time_limit_s must be >= 0";
   if (!(pool_slack < 0 || pool_slack <= 1)) return "plan.pool_slack must be <= 1";
   if (!(restarts >= 1 && restarts <= 100000)) return "plan.restarts must be in [1, 100000]";
   if (!(local_search_iterations >= 0 && local_search_iterations <= 10000000))

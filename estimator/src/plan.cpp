@@ -93,7 +93,7 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   // `plan:` joint plan and motion (issue 6 §2).
   const config::Section plan = root.Child("plan");
   plan.RejectUnknownKeys({"joint", "tolerance", "milp_time_limit_s", "pool_slack", "restarts",
-                          "local_search_iterations", "speed_deg_s",
+                          "local_search_iterations", "exchange_time_limit_s", "speed_deg_s",
                           "accel_deg_s2", "settle_s", "dwell_s"});
   o.joint.joint = plan.Boolean("joint", o.joint.joint);
   o.joint.tolerance = plan.Number("tolerance", o.joint.tolerance, 0.0, 10.0);
@@ -102,6 +102,7 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   o.joint.restarts = int(plan.Integer("restarts", o.joint.restarts, 1, 100000));
   o.joint.local_search_iterations =
       int(plan.Integer("local_search_iterations", o.joint.local_search_iterations, 0, 10000000));
+  o.joint.exchange_time_limit_s = plan.Number("exchange_time_limit_s", o.joint.exchange_time_limit_s, 0.0, 86400.0);
   for (const char* key : {"speed_deg_s", "accel_deg_s2"}) {
     auto& dst = std::string(key) == "speed_deg_s" ? o.motion.speed_deg_s : o.motion.accel_deg_s2;
     const auto v = plan.Numbers(key, 2, std::vector<double>{dst[0], dst[1]});
@@ -349,6 +350,8 @@ std::string PlanToYaml(const Plan& plan) {
     out << YAML::Key << "rank_bound" << YAML::Value << j.rank_bound;
     out << YAML::Key << "milp_status" << YAML::Value << j.milp_status;
     out << YAML::Key << "milp_positions" << YAML::Value << j.milp_positions;
+    out << YAML::Key << "exchange_positions" << YAML::Value << j.exchange_positions;
+    out << YAML::Key << "exchange_status" << YAML::Value << j.exchange_status;
     out << YAML::Key << "proven_optimal" << YAML::Value << j.proven_optimal;
     out << YAML::Key << "union_positions" << YAML::Value << j.union_positions;
     out << YAML::Key << "union_run_time_s" << YAML::Value << j.union_run_time.total_s;

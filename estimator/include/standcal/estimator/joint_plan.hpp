@@ -41,7 +41,13 @@
 //     pool only); iteratively reweighted relaxations (costs 1/(t_p + ε))
 //     each pick a small pool — their support plus the best set — on which
 //     the MILP is exact in seconds. Paper grid at 0.05: 14 positions.
-//  5. Every target re-solved (Clp, dual-certified) on exactly the chosen
+//  5. Tolerance > 0: whole-grid exchange (joint_exchange.cpp). The pool
+//     holds only positions tight for some target; the exchange drops a
+//     position and swaps members for positions of the whole grid (priced by
+//     the violated targets' duals, tried by exact subset LPs) until every
+//     target is back within budget, then drops again. Paper grid at 0.05:
+//     11 positions.
+//  6. Every target re-solved (Clp, dual-certified) on exactly the chosen
 //     positions' admissible candidates.
 #include <vector>
 

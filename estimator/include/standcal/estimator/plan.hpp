@@ -29,6 +29,9 @@ struct JointOptions {
   int restarts = 100;
   // Swap moves of the plateau local search after the restarts.
   int local_search_iterations = 40000;
+  // Tolerance > 0: seconds of the whole-grid exchange search after the exact
+  // stage (joint_exchange.cpp); 0 = no exchange stage.
+  double exchange_time_limit_s = 60.0;
   std::string Validate() const;
 };
 
@@ -90,6 +93,8 @@ struct JointReport {
   int heuristic_positions = 0;     // best of the randomised greedy removals (before the local search)
   int restarts = 0;                // greedy restarts run
   int milp_positions = 0;          // set found by the exact stage when smaller than the search's (0: none)
+  int exchange_positions = 0;      // set found by the whole-grid exchange when smaller (0: none)
+  std::string exchange_status;     // what the exchange did ("" when it did not run)
   int lower_bound = 0;             // positions any plan needs (MILP over lower_bound_targets)
   std::vector<std::string> lower_bound_targets;  // targets the lower-bound MILP used
   int rank_bound = 0;              // ⌈rank of the targets' a / 3⌉: a bound at any tolerance
