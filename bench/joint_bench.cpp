@@ -1,4 +1,4 @@
-// bench_joint [CONFIG] [--tolerance T ...] [--milp-seconds S]
+// bench_joint [CONFIG] [--tolerance T ...] [--milp-seconds S] [--exchange-seconds S]
 //
 // The joint plan of issue 6 §2 on the paper's setup (default
 // config/paper-2022.yaml, 1° grid, all 18 targets of A1): for each tolerance
@@ -53,18 +53,21 @@ int main(int argc, char** argv) {
   std::string config = std::string(STANDCAL_SOURCE_DIR) + "/config/paper-2022.yaml";
   std::vector<double> tolerances;
   double milp_seconds = 30;
+  double exchange_seconds = -1;  // < 0: the configuration's (default 60 s)
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--tolerance") && i + 1 < argc) tolerances.push_back(std::atof(argv[++i]));
     else if (!std::strcmp(argv[i], "--milp-seconds") && i + 1 < argc) milp_seconds = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--exchange-seconds") && i + 1 < argc) exchange_seconds = std::atof(argv[++i]);
     else config = argv[i];
   }
   if (tolerances.empty()) tolerances = {0.0, 0.05};
   const PlanOptions base = PlanOptions::FromYaml(standcal::config::Section::LoadFile(config));
   std::printf("bench_joint: %s, grid step %g/%g deg, motion speed [%g, %g] deg/s, accel [%g, %g] deg/s^2, "
-              "settle %g s, dwell %g s per position, Cbc limit %g s\n",
+              "settle %g s, dwell %g s per position, Cbc limit %g s, exchange limit %g s\n",
               config.c_str(), base.grid.alpha.step_deg, base.grid.beta.step_deg, base.motion.speed_deg_s[0],
               base.motion.speed_deg_s[1], base.motion.accel_deg_s2[0], base.motion.accel_deg_s2[1],
-              base.motion.settle_s, base.motion.dwell_s, milp_seconds);
+              base.motion.settle_s, base.motion.dwell_s, milp_seconds,
+              exchange_seconds >= 0 ? exchange_seconds : base.joint.exchange_time_limit_s);
   PlanOptions own_options = base;
   own_options.joint.joint = false;
   auto t0 = std::chrono::steady_clock::now();
@@ -77,6 +80,7 @@ int main(int argc, char** argv) {
     o.joint.joint = true;
     o.joint.tolerance = tol;
     o.joint.milp_time_limit_s = milp_seconds;
+    if (exchange_seconds >= 0) o.joint.exchange_time_limit_s = exchange_seconds;
     t0 = std::chrono::steady_clock::now();
     const Plan plan = ComputePlan(o);
     const double seconds = Since(t0);

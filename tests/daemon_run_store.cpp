@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <sqlite3.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -228,6 +229,33 @@ TEST_CASE("RunStore: an existing store is never overwritten") {
   Result<RunStore> store = RunStore::Open(dir / "runs/run-5");
   REQUIRE(store.ok());
   CHECK(store.value().MeasuredPositions()->size() == 1);
+}
+
+TEST_CASE("RunStore: Open waits out a lock for busy_timeout_ms and then says locked, not corrupt") {
+  TempDir dir;
+  { REQUIRE(RunStore::Create(Options(dir), Run("run-lock"), Plan3()).ok()); }
+  const fs::path file = dir / "runs/run-lock/run.sqlite";
+  // Another connection holds the store exclusively (WAL with exclusive
+  // locking mode: no reader gets in until it closes), as WAL recovery after
+  // a crash does for a moment.
+  sqlite3* holder = nullptr;
+  REQUIRE(sqlite3_open_v2(file.c_str(), &holder, SQLITE_OPEN_READWRITE, nullptr) == SQLITE_OK);
+  REQUIRE(sqlite3_exec(holder, "PRAGMA locking_mode=EXCLUSIVE; BEGIN EXCLUSIVE; COMMIT;", nullptr, nullptr,
+                       nullptr) == SQLITE_OK);
+  const auto t0 = std::chrono::steady_clock::now();
+  Result<RunStore> locked = RunStore::Open(file.string(), RunStore::Mode::kReadOnly, 300);
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  REQUIRE_FALSE(locked.ok());
+  INFO(locked.error().message);
+  CHECK(locked.error().message.find("locked") != std::string::npos);
+  CHECK(locked.error().message.find("corrupt") == std::string::npos);
+  // The busy timeout applies to the very first read (a lower bound only:
+  // without it the open fails at once).
+  CHECK(waited >= 0.25);
+  sqlite3_close(holder);
+  Result<RunStore> free = RunStore::Open(file.string(), RunStore::Mode::kReadOnly, 300);
+  REQUIRE(free.ok());
+  CHECK(free.value().Plan()->size() == 3);
 }
 
 TEST_CASE("RunStore: corrupt, foreign, empty or missing files are clear errors") {

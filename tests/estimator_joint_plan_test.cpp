@@ -30,6 +30,7 @@ PlanOptions CoarseGridOptions(double step, bool joint, double tolerance) {
   // exact stage finishes what the search leaves.
   o.joint.restarts = 20;
   o.joint.local_search_iterations = 4000;
+  o.joint.exchange_time_limit_s = 15;  // 10° grid: the first improvements come within a second
   return o;
 }
 
@@ -301,7 +302,7 @@ TEST_CASE("joint plan whole-grid exchange at tolerance 0.05 finds fewer position
   REQUIRE(pool_only.summary.ok);
   CHECK(pool_only.joint->exchange_positions == 0);
   CHECK(pool_only.joint->exchange_status.empty());
-  const Plan& plan = JointPlan(0.05);  // default exchange time limit
+  const Plan& plan = JointPlan(0.05);  // the same options with the exchange
   CheckJointPlan(plan, 0.05);
   INFO(plan.joint->exchange_status);
   CHECK(!plan.joint->exchange_status.empty());

@@ -520,9 +520,20 @@ Result<RunStore> RunStore::Open(const std::string& path, Mode mode, int busy_tim
   }
   RunStore store(db, file.string(), file.parent_path().string());
   const std::string& f = store.file_;
+  // The busy timeout before the first read: after a crash the first
+  // connection to a WAL store recovers the WAL under an exclusive lock, and a
+  // second one (a resuming daemon and a report, say) opening at that moment
+  // must wait for it, not fail (seen: "database is locked" at resume).
+  sqlite3_busy_timeout(db, busy_timeout_ms);
   // The first read is where SQLite notices a file that is not a database.
   Result<int64_t> app = QueryInt(db, "PRAGMA application_id", f + ": read header");
-  if (!app) return MakeError(Error::Code::kIo, app.error().message + " (corrupt or not SQLite)");
+  if (!app) {
+    const int code = sqlite3_errcode(db);
+    if (code == SQLITE_BUSY || code == SQLITE_LOCKED)
+      return MakeError(Error::Code::kIo, app.error().message + " (another process held the store locked for " +
+                                             std::to_string(busy_timeout_ms) + " ms)");
+    return MakeError(Error::Code::kIo, app.error().message + " (corrupt or not SQLite)");
+  }
   if (*app != kApplicationId)
     return MakeError(Error::Code::kIo, f + ": not a standcal run store (application_id " +
                                            std::to_string(*app) + ")");

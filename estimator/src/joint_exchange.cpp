@@ -210,6 +210,7 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
   constexpr int kProbes = 32;       // whole-grid positions tried exactly per move
   constexpr int kTabu = 6;          // moves during which a swapped pair may not swap back
   constexpr int kStall = 40;        // moves without a new lowest penalty before giving up
+  constexpr int kDropAttempts = 3;  // walks from one within-budget set, each from another drop
   constexpr double kWithin = 1e-9;  // penalty counted as 0 (Clp's own tolerances are 1e-7)
 
   std::vector<int> cur;
@@ -264,21 +265,27 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
     return out;
   };
   bool timed_out = false;
-  while (!timed_out && cur.size() > 1) {
-    // Drop the member whose loss raises Φ least.
+  // The last within-budget set; a failed search from it is retried with the
+  // next-best drop (a different start of the walk), up to kDropAttempts.
+  std::vector<int> feasible = cur;
+  int attempt = 0;
+  while (!timed_out && feasible.size() > 1 && attempt < std::min(kDropAttempts, int(feasible.size()))) {
+    cur = feasible;
+    std::fill(in.begin(), in.end(), 0);
+    for (int p : cur) in[size_t(p)] = 1;
+    // Rank the members by how much their loss raises Φ.
     load({});
-    int drop = -1;
-    double drop_penalty = kInf;
+    std::vector<std::pair<double, int>> drops;
     for (int u = 0; u < int(cur.size()); ++u) {
       lps.Set(u, false);
       lps.SolveAll();
-      if (const double phi = lps.Penalty(); phi < drop_penalty) {
-        drop_penalty = phi;
-        drop = u;
-      }
+      drops.push_back({lps.Penalty(), u});
       lps.Set(u, true);
     }
-    if (drop < 0) break;  // every subset LP failed (numerical trouble): keep the last set
+    std::stable_sort(drops.begin(), drops.end());
+    const double drop_penalty = drops[size_t(attempt)].first;
+    const int drop = drops[size_t(attempt)].second;
+    if (!(drop_penalty < kInf)) break;  // the subset LPs failed (numerical trouble): keep the last set
     in[size_t(cur[size_t(drop)])] = 0;
     removed_at[size_t(cur[size_t(drop)])] = iteration;
     cur.erase(cur.begin() + drop);
@@ -340,8 +347,13 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
         std::fprintf(stderr, "joint exchange: move %d, %zu positions, penalty %.4g (lowest %.4g), %.1f s\n", iteration,
                      cur.size(), move_phi, best_phi, Since(t0));
     }
-    if (best_phi > kWithin) break;
+    if (best_phi > kWithin) {
+      ++attempt;
+      continue;
+    }
     // Φ = 0 was reached by the last move (or the drop): cur is within budget.
+    feasible = cur;
+    attempt = 0;
     r.positions.clear();
     for (int p : cur) r.positions.push_back(grid.key[size_t(p)]);
     std::sort(r.positions.begin(), r.positions.end());
