@@ -90,7 +90,6 @@ class SubsetLps {
       : set_(set), grid_(grid), targets_(targets), budget_(budget) {}
 
   void Build(const std::vector<int>& universe) {
-    universe_ = universe;
     columns_of_.assign(universe.size(), {});
     std::vector<int> rows, cols;
     std::vector<double> vals;
@@ -130,12 +129,10 @@ class SubsetLps {
       m.loadProblem(matrix, lo.data(), up.data(), cost.data(), rhs.data(), rhs.data());
       m.scaling(0);
     }
-    on_.assign(universe.size(), 0);
     value_.assign(targets_.size(), kInf);
   }
 
   void Set(int u, bool on) {
-    on_[size_t(u)] = on;
     for (auto& m : models_)
       for (int c : columns_of_[size_t(u)]) m.setColumnUpper(c, on ? COIN_DBL_MAX : 0.0);
   }
@@ -171,7 +168,6 @@ class SubsetLps {
     return y;
   }
   double value(int k) const { return value_[size_t(k)]; }
-  const std::vector<int>& universe() const { return universe_; }
   long solves() const { return solves_; }
 
  private:
@@ -179,9 +175,7 @@ class SubsetLps {
   const GridPositions& grid_;
   const std::vector<Vector18>& targets_;
   const std::vector<double>& budget_;
-  std::vector<int> universe_;
   std::vector<std::vector<int>> columns_of_;
-  std::vector<char> on_;
   std::vector<ClpSimplex> models_;
   std::vector<double> value_;
   long solves_ = 0;
@@ -217,28 +211,25 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
   for (long k : start)
     if (auto it = grid.id.find(k); it != grid.id.end()) cur.push_back(it->second);
   std::vector<int> added_at(size_t(G), -1000), removed_at(size_t(G), -1000);
-  std::vector<char> in(size_t(G), 0);
-  for (int p : cur) in[size_t(p)] = 1;
+  std::vector<char> in(size_t(G), 0);  // cur's members (set at each walk's start)
 
-  // Builds the LPs over cur ∪ extra with cur switched on; returns Φ(cur).
-  auto load = [&](const std::vector<int>& extra) {
-    std::vector<int> universe = cur;
-    universe.insert(universe.end(), extra.begin(), extra.end());
+  // The subset LPs over `members` ∪ `probes`, solved with the members on
+  // (universe index u < members.size()) and the probes off.
+  auto solve_on = [&](const std::vector<int>& members, const std::vector<int>& probes = {}) {
+    std::vector<int> universe = members;
+    universe.insert(universe.end(), probes.begin(), probes.end());
     lps.Build(universe);
-    for (int u = 0; u < int(cur.size()); ++u) lps.Set(u, true);
-    lps.SolveAll();
-    return lps.Penalty();
-  };
-
-  // The positions of the whole grid (not just removed)
-  // outside the current set that the violated targets' duals on `members` price best: Σ over the
-  // violated k and the position's candidates of (|f̄ᵀy_k| − 1)/B_k when
-  // positive, the rate at which weight there would lower the penalty.
-  int iteration = 0;
-  auto Price = [&](const std::vector<int>& members) {
-    lps.Build(members);
     for (int u = 0; u < int(members.size()); ++u) lps.Set(u, true);
     lps.SolveAll();
+  };
+
+  // The positions of the whole grid, outside the current set and not just
+  // removed, that the violated targets' duals on `members` price best: Σ
+  // over the violated k and the position's candidates of (|f̄ᵀy_k| − 1)/B_k
+  // when positive, the rate at which weight there would lower the penalty.
+  int iteration = 0;
+  auto Price = [&](const std::vector<int>& members) {
+    solve_on(members);
     std::vector<int> violated;
     for (int k = 0; k < K; ++k)
       if (lps.Excess(k) > 0) violated.push_back(k);
@@ -274,7 +265,7 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
     std::fill(in.begin(), in.end(), 0);
     for (int p : cur) in[size_t(p)] = 1;
     // Rank the members by how much their loss raises Φ.
-    load({});
+    solve_on(cur);
     std::vector<std::pair<double, int>> drops;
     for (int u = 0; u < int(cur.size()); ++u) {
       lps.Set(u, false);
@@ -309,11 +300,7 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
         rest.erase(rest.begin() + out);
         const std::vector<int> probes = Price(rest);
         if (probes.empty()) continue;
-        std::vector<int> universe = rest;
-        universe.insert(universe.end(), probes.begin(), probes.end());
-        lps.Build(universe);
-        for (int u = 0; u < n - 1; ++u) lps.Set(u, true);
-        lps.SolveAll();
+        solve_on(rest, probes);
         std::vector<int> violated;
         for (int k = 0; k < K; ++k)
           if (lps.Excess(k) > 0) violated.push_back(k);
