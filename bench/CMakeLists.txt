@@ -5,3 +5,10 @@ target_link_libraries(bench_plan PRIVATE standcal::estimator PkgConfig::CLP)
 add_executable(bench_joint joint_bench.cpp)
 target_link_libraries(bench_joint PRIVATE standcal::estimator standcal::config)
 target_compile_definitions(bench_joint PRIVATE STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Monte Carlo validation of the guarantee: the real binary against the simulator.
+add_executable(bench_guarantee guarantee_bench.cpp)
+target_include_directories(bench_guarantee PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(bench_guarantee PRIVATE yaml-cpp Eigen3::Eigen)
+target_compile_definitions(bench_guarantee PRIVATE STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           STANDCAL_BINARY="$<TARGET_FILE:standcal>")
+add_dependencies(bench_guarantee standcal standsim)

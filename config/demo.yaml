@@ -6,13 +6,19 @@ grid:
   beta: [0, 360, 1]
 mounting:
   Q: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
-bounds:                       # a priori bounds, used only for admissibility (MODEL.md §4)
-  v_max: [0.005, 0.005, 0.005]        # |κ|, |Δα − α*|, |ε|, rad
-  u_max: {"12": 0.005, "13": 0.005, "23": 0.005}
+bounds:                       # a priori bounds (MODEL.md §4; docs/estimator.md §The envelope)
+  v_max: [0.005, 0.005, 0.005]        # |κ|, |Δα − α*|, |ε|, rad: admissibility
+  u_max: {"12": 0.005, "13": 0.005, "23": 0.005}   # mounting angles |θ3|, |θ2|, |θ1|: admissibility
+  scale_max: 0.1                      # |scale errors| (not used by the plan; the envelope)
+  misalignment_max: 0.05              # |Γ21|, |Γ31|, |Γ32|, rad
+  bias_max: 0.1                       # |biases|, fractions of ĝ
 convention: A1
 # Bound on the error of each averaged reading after the checks, fractions of ĝ:
-# white noise of the mean (~3e-6 g for 1000 samples of 1e-4 g) plus the
-# linearisation's second-order terms (~1e-5 for errors of 1e-3) with margin.
+# white noise of the mean (~3e-6 g for 1000 samples of 1e-4 g) plus what the
+# checks let pass (a slow drift, the tail of a warm-up), with margin. (The fine
+# stage works on the exact model, so the linearisation adds only its bounded
+# remainder, < 0.001 σ: docs/estimator.md.) Every run tests this number on its
+# own data: the report's consistency ratio sigma_min / sigma must be ≤ 1.
 sigma: 2.0e-5
 
 run:

@@ -119,7 +119,7 @@ TEST_CASE("faults: an offset step no position check can see is found by the cons
   CHECK(v.integrity_ok);
   CHECK(v.missing == 0);
   CHECK(v.recovered());
-  CHECK(log.find("the measurements are inconsistent with sigma (position") != std::string::npos);
+  CHECK(log.find("the measurements are inconsistent with sigma: the smallest sigma any parameter vector fits") != std::string::npos);
   CHECK(log.find("again; the other positions predict it worst") != std::string::npos);
   // One biased position: the first position measured again is the right one.
   CHECK(log.find("(2 of run.consistency_remeasure") == std::string::npos);

@@ -1,135 +1,286 @@
-// Estimates from measurements: guaranteed bounds hold, reached-angle
-// recomputation (MODEL.md §6), least squares comparison, coarse calibration (§7).
+// Estimates from measurements: the guarantee holds for blocks across the
+// envelope (data from an independent exact model), the consistency test, the
+// a-posteriori intervals, the envelope refused, coarse calibration (§7),
+// deletion residuals.
 #include <catch2/catch.hpp>
 
 #include <random>
 
 #include "standcal/estimator/estimates.hpp"
+#include "support/reference_model.hpp"
 
 using namespace standcal::estimator;
 
 namespace {
 
-const Plan& TestPlan() {
-  static const Plan plan = [] {
+namespace ref = standcal::reference;
+
+// A 10° grid with the demo's a-priori bounds (config/demo.yaml).
+const Plan& TestPlan(Convention c = Convention::kA1) {
+  static const Plan a1 = [] {
     PlanOptions o;
     o.grid.alpha.step_deg = o.grid.beta.step_deg = 10;
-    o.bounds.v_max << 0.01356, 0, 0;
-    o.bounds.u12 = 0.00408;
-    o.bounds.u13 = o.bounds.u23 = 0.01764;
-    o.sigma = 1e-6;
+    o.bounds.v_max << 0.005, 0.005, 0.005;
+    o.bounds.u12 = o.bounds.u13 = o.bounds.u23 = 0.005;
+    o.sigma = 2e-5;
     return ComputePlan(o);
   }();
-  return plan;
+  static const Plan a2 = [] {
+    PlanOptions o;
+    o.grid.alpha.step_deg = o.grid.beta.step_deg = 10;
+    o.bounds.v_max << 0.005, 0.005, 0.005;
+    o.bounds.u12 = o.bounds.u13 = o.bounds.u23 = 0.005;
+    o.convention = Convention::kA2;
+    o.sigma = 2e-5;
+    return ComputePlan(o);
+  }();
+  return c == Convention::kA1 ? a1 : a2;
 }
 
-Vector18 RandomParameters(std::mt19937& rng, double stand, double scale, double other) {
+// Averaged readings from the independent exact model (MODEL.md §8,
+// tests/support/reference_model.hpp) at angles within `angle_error_deg` of the
+// plan's, each reading within σ·ĝ of the truth (|ρ| ≤ σ, the run's assumption;
+// half the rows at ±σ exactly, the worst case for the bounds).
+std::vector<PositionMeasurement> Measure(const Plan& plan, const ref::Block& block, double sigma,
+                                         double angle_error_deg, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1, 1);
-  Vector18 x;
-  for (int i = 0; i < 18; ++i) x(i) = u(rng) * (i < 3 ? stand : other);
-  for (int p = 0; p < 3; ++p) {
-    x(ScaleIndex(p, true)) = u(rng) * scale;
-    x(ScaleIndex(p, false)) = u(rng) * scale;
-  }
-  return x;
-}
-
-// Readings that obey the linear model exactly at the reached angles, with
-// |ρ| ≤ sigma: the guaranteed bounds must then hold without exception.
-std::vector<PositionMeasurement> Measure(const Plan& plan, const Vector18& x, double g, double sigma,
-                                         double angle_error_deg, std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-1, 1);
+  std::bernoulli_distribution extreme(0.5);
   std::vector<PositionMeasurement> out;
   for (size_t i = 0; i < plan.positions.size(); ++i) {
     PositionMeasurement m;
     m.plan_index = int(i);
     m.alpha_deg = plan.positions[i].alpha_deg + angle_error_deg * u(rng);
     m.beta_deg = plan.positions[i].beta_deg + angle_error_deg * u(rng);
-    const auto F = Regressors(plan.options.Q, m.alpha_deg * kDegToRad, m.beta_deg * kDegToRad);
-    Eigen::Vector3d z = F * x;
-    for (int p = 0; p < 3; ++p) z(p) += sigma * u(rng);
-    m.mean_reading = g * (plan.options.Q * NominalForce(m.alpha_deg * kDegToRad, m.beta_deg * kDegToRad) + z);
+    Eigen::Vector3d f = ref::Reading(block, m.alpha_deg * kDegToRad, m.beta_deg * kDegToRad);
+    for (int p = 0; p < 3; ++p) {
+      const double rho = extreme(rng) ? (u(rng) > 0 ? 1.0 : -1.0) : u(rng);
+      f(p) += sigma * block.g_model * rho;
+    }
+    m.mean_reading = f;
     out.push_back(m);
   }
   return out;
 }
 
+EstimationOptions Options(const ref::Block& block, double sigma) {
+  EstimationOptions o;
+  o.sigma = sigma;
+  o.g_model = block.g_model;
+  return o;
+}
+
+// Every estimate and a-posteriori interval holds the truth; the data are
+// consistent; nothing is contradicted.
+void CheckGuarantee(const Plan& plan, const ref::Block& block, const EstimationResult& r) {
+  REQUIRE(r.summary.ok);
+  INFO(r.Problem());
+  CHECK(r.Trustworthy());
+  CHECK(r.fine.converged);
+  CHECK(r.fine.remainder_max_sigma < 0.01);
+  CHECK(r.consistency.checked);
+  CHECK(r.consistency.consistent);
+  // With the truth the exact residuals are ρ (|ρ| ≤ σ); on the linearised
+  // model that is σ plus at most the remainder bound.
+  CHECK(r.consistency.ratio <= 1.0 + r.consistency.remainder_max / 2e-5);
+  CHECK(r.consistency.sigma_min_lower <= r.consistency.sigma_min);
+  const Vector18 truth = ref::Targets(block);
+  for (size_t k = 0; k < r.parameters.size(); ++k) {
+    const auto& e = r.parameters[k];
+    INFO(e.name << ": estimate " << e.estimate << ", truth " << truth(k) << ", bound " << *e.guaranteed_error);
+    REQUIRE(e.name == plan.targets[k].target.name);
+    CHECK(std::abs(e.estimate - truth(k)) <= *e.guaranteed_error);
+    REQUIRE(e.a_posteriori);
+    CHECK(std::abs(e.a_posteriori->estimate - truth(k)) <= e.a_posteriori->half_width);
+    CHECK(e.a_posteriori->half_width <= *e.guaranteed_error * (1 + 1e-9));
+    // The remainder is a small part of the bound once the fine stage has converged.
+    CHECK(e.remainder_error < 0.01 * *e.guaranteed_error);
+  }
+}
+
 }  // namespace
 
-TEST_CASE("at the planned angles every estimate lies within its guaranteed bound of the truth") {
-  const Plan& plan = TestPlan();
-  REQUIRE(plan.summary.ok);
-  std::mt19937 rng(7);
-  EstimationOptions options;
-  options.sigma = 1e-6;
-  options.g_model = 9.81;
-  for (int trial = 0; trial < 5; ++trial) {
-    const Vector18 x = RandomParameters(rng, 1e-4, 5e-4, 5e-4);
-    const auto m = Measure(plan, x, options.g_model, *options.sigma, 0.0, rng);
-    const auto r = EstimateFromMeasurements(plan, m, options);
-    REQUIRE(r.summary.ok);
-    CHECK(!r.summary.coarse_applied);
-    for (size_t k = 0; k < r.parameters.size(); ++k) {
-      const auto& e = r.parameters[k];
-      INFO(e.name);
-      CHECK(e.recompute_method == "as-planned");
-      CHECK(e.guaranteed_error_sigma == Approx(plan.targets[k].guaranteed_error).epsilon(1e-12));
-      const double truth = plan.targets[k].target.a.dot(x);
-      CHECK(std::abs(e.estimate - truth) <= *e.guaranteed_error * (1 + 1e-9));
-      // Least squares uses every admissible measurement; its worst case for the
-      // same σ is never better than the optimal guaranteed estimator's.
-      CHECK(e.least_squares_error_sigma >= e.guaranteed_error_sigma * (1 - 1e-9));
-      CHECK(std::abs(e.least_squares_estimate - truth) <= e.least_squares_error_sigma * 1e-6 * (1 + 1e-9));
+TEST_CASE("blocks across the envelope: every estimate and a-posteriori interval holds the truth") {
+  struct Case {
+    const char* name;
+    ref::Draw draw;
+    double angle_error_deg;
+  };
+  auto draw = [](double angle, double scale, double misalignment, double bias, bool q) {
+    ref::Draw d;
+    d.angle = angle;
+    d.scale = scale;
+    d.misalignment = misalignment;
+    d.bias = bias;
+    d.random_q = q;
+    return d;
+  };
+  const Case cases[] = {
+      {"navigation grade, errors near the bounds", draw(4.8e-3, 4.5e-3, 4.5e-3, 0.01, false), 0.0},
+      {"MEMS, 2 % scale errors", draw(3e-3, 0.02, 5e-3, 0.05, false), 0.0},
+      {"MEMS, 5 % scale errors, reached angles off by 0.01°", draw(3e-3, 0.05, 5e-3, 0.05, false), 0.01},
+      {"random mounting Q, 5 % scale errors", draw(3e-3, 0.05, 5e-3, 0.05, true), 0.002},
+  };
+  std::mt19937_64 rng(21);
+  const double sigma = 2e-5;
+  for (const Case& c : cases) {
+    for (int trial = 0; trial < 3; ++trial) {
+      INFO(c.name << ", trial " << trial);
+      const ref::Block block = ref::RandomBlock(rng, c.draw);
+      // A random mounting changes which positions are admissible: plan for it.
+      Plan plan_q;
+      const Plan* plan = &TestPlan();
+      if (c.draw.random_q) {
+        PlanOptions o = TestPlan().options;
+        o.Q = block.Q;
+        plan_q = ComputePlan(o);
+        REQUIRE(plan_q.summary.ok);
+        plan = &plan_q;
+      }
+      const auto m = Measure(*plan, block, sigma, c.angle_error_deg, rng);
+      CheckGuarantee(*plan, block, EstimateFromMeasurements(*plan, m, Options(block, sigma)));
     }
   }
 }
 
-TEST_CASE("angles not reached exactly: recomputed weights stay unbiased and close to optimal") {
-  const Plan& plan = TestPlan();
-  std::mt19937 rng(11);
-  EstimationOptions options;
-  options.sigma = 1e-6;
-  options.coarse.enabled = false;  // the data are exactly linear; no coarse step wanted
-  const Vector18 x = RandomParameters(rng, 1e-2, 1e-2, 1e-2);
-  const auto m = Measure(plan, x, 1.0, *options.sigma, 0.1, rng);
-  const auto r = EstimateFromMeasurements(plan, m, options);
-  REQUIRE(r.summary.ok);
-  int recomputed = 0;
-  for (size_t k = 0; k < r.parameters.size(); ++k) {
-    const auto& e = r.parameters[k];
-    INFO(e.name << " via " << e.recompute_method);
-    CHECK(e.recompute_method != "as-planned");
-    recomputed++;
-    const double truth = plan.targets[k].target.a.dot(x);
-    CHECK(std::abs(e.estimate - truth) <= *e.guaranteed_error * (1 + 1e-9));
-    CHECK(std::abs(e.guaranteed_error_sigma / e.planned_guaranteed_error_sigma - 1) < 0.05);
+TEST_CASE("convention A2 with a symmetric block: the guarantee holds") {
+  std::mt19937_64 rng(22);
+  ref::Draw d;
+  d.angle = 4e-3;
+  d.scale = 0.03;
+  d.misalignment = 4e-3;
+  d.symmetric = true;
+  const Plan& plan = TestPlan(Convention::kA2);
+  for (int trial = 0; trial < 3; ++trial) {
+    const ref::Block block = ref::RandomBlock(rng, d);
+    const auto m = Measure(plan, block, 2e-5, 0.0, rng);
+    CheckGuarantee(plan, block, EstimateFromMeasurements(plan, m, Options(block, 2e-5)));
   }
-  CHECK(recomputed == 18);
-  CHECK(r.summary.max_error_change > 0);
-  CHECK(r.summary.max_error_change < 0.05);
+}
 
-  // The planned weights applied blindly at the reached angles are biased by
-  // Σ w (f̃ − f̄)·x̄, which for these parameters exceeds the noise bound for
-  // some target: the recomputation is doing real work.
-  double worst_blind_excess = 0;
-  for (size_t k = 0; k < plan.targets.size(); ++k) {
-    double blind = 0;
-    for (const auto& w : plan.targets[k].weights)
-      for (const auto& mm : m) {
-        const auto& p = plan.positions[mm.plan_index];
-        if (p.alpha_deg == w.alpha_deg && p.beta_deg == w.beta_deg)
-          blind += w.weight * MeasurementZ(mm.mean_reading, 1.0, plan.options.Q, mm.alpha_deg, mm.beta_deg)(w.group);
-      }
-    const double truth = plan.targets[k].target.a.dot(x);
-    worst_blind_excess = std::max(worst_blind_excess, std::abs(blind - truth) - plan.targets[k].guaranteed_error * 1e-6);
+TEST_CASE("the linearisation about zero alone would be wrong here: the fine stage iterates") {
+  // The size of what the iteration fixes: with 5 % scale errors and mounting
+  // angles of 3e-3 the second-order products Γ·θ are ~1.5e-4, several bounds.
+  std::mt19937_64 rng(23);
+  ref::Draw d;
+  d.angle = 3e-3;
+  d.scale = 0.05;
+  const ref::Block block = ref::RandomBlock(rng, d);
+  const Plan& plan = TestPlan();
+  const auto m = Measure(plan, block, 0.0, 0.0, rng);
+  EstimationOptions one = Options(block, 2e-5);
+  one.fine.max_iterations = 1;
+  const auto r1 = EstimateFromMeasurements(plan, m, one);
+  CHECK(!r1.summary.ok);  // not converged after one step
+  CHECK(r1.summary.message.find("did not converge") != std::string::npos);
+  const auto r = EstimateFromMeasurements(plan, m, Options(block, 2e-5));
+  REQUIRE(r.summary.ok);
+  CHECK(r.fine.iterations >= 2);
+  CHECK(r.fine.iterations <= 6);
+  // Noise-free data fit the exact model: sigma_min is rounding only.
+  CHECK(r.consistency.sigma_min < 1e-9);
+}
+
+TEST_CASE("an offset at one position makes the data inconsistent, and the deletion residual points at it") {
+  std::mt19937_64 rng(24);
+  ref::Draw d;
+  d.scale = 0.02;
+  const ref::Block block = ref::RandomBlock(rng, d);
+  const Plan& plan = TestPlan();
+  auto m = Measure(plan, block, 0.5 * 2e-5, 0.0, rng);
+  const size_t bad = 5;
+  m[bad].mean_reading += Eigen::Vector3d(4, -4, 4) * 2e-5 * block.g_model;  // 4σ on every accelerometer
+  const auto r = EstimateFromMeasurements(plan, m, Options(block, 2e-5));
+  REQUIRE(r.summary.ok);
+  CHECK(r.consistency.checked);
+  CHECK(!r.consistency.consistent);
+  CHECK(r.consistency.ratio > 1.0);
+  CHECK(r.consistency.sigma_min_lower > 2e-5);  // certified from below, not just by the witness
+  CHECK(!r.Trustworthy());
+  CHECK(r.Problem().find("inconsistent with sigma") != std::string::npos);
+  CHECK(!r.consistency.active_positions.empty());
+  int argmax = -1;
+  double best = -1;
+  for (const auto& pr : r.residuals)
+    if (std::isfinite(pr.deletion_residual_sigma) && pr.deletion_residual_sigma > best) {
+      best = pr.deletion_residual_sigma;
+      argmax = pr.plan_index;
+    }
+  CHECK(argmax == int(bad));
+}
+
+TEST_CASE("a stand error outside its a-priori bound is refused, not reported") {
+  std::mt19937_64 rng(25);
+  ref::Block block = ref::RandomBlock(rng, ref::Draw{});
+  block.kappa = 0.02;  // bounds.v_max is 0.005: the plan's admissible signs assumed less
+  const Plan& plan = TestPlan();
+  const auto m = Measure(plan, block, 1e-5, 0.0, rng);
+  const auto r = EstimateFromMeasurements(plan, m, Options(block, 2e-5));
+  CHECK(!r.Trustworthy());
+  bool named = false;
+  for (const auto& v : r.violations) named |= v.find("kappa") != std::string::npos || v.find("sign") != std::string::npos;
+  CHECK(named);
+}
+
+TEST_CASE("a coarse-stage scale error outside the envelope is refused with the reason") {
+  std::mt19937_64 rng(26);
+  ref::Block block = ref::RandomBlock(rng, ref::Draw{});
+  block.gamma_plus(1) = block.gamma_minus(1) = 0.15;  // bounds.scale_max is 0.1
+  const Plan& plan = TestPlan();
+  const auto m = Measure(plan, block, 0.0, 0.0, rng);
+  const auto r = EstimateFromMeasurements(plan, m, Options(block, 2e-5));
+  CHECK(!r.Trustworthy());
+  bool named = false;
+  for (const auto& v : r.violations) named |= v.find("scale error") != std::string::npos && v.find("accelerometer 2") != std::string::npos;
+  CHECK(named);
+}
+
+TEST_CASE("a gross outlier is named by the coarse fit") {
+  std::mt19937_64 rng(27);
+  const ref::Block block = ref::RandomBlock(rng, ref::Draw{});
+  const Plan& plan = TestPlan();
+  auto m = Measure(plan, block, 1e-5, 0.0, rng);
+  m[7].mean_reading(2) = m[3].mean_reading(2) + 0.3 * block.g_model;  // a channel stuck at another value
+  const auto r = EstimateFromMeasurements(plan, m, Options(block, 2e-5));
+  CHECK(r.coarse.outlier == 7);
+  CHECK(r.coarse_outlier_position == 7);
+  CHECK(!r.Trustworthy());
+}
+
+TEST_CASE("without sigma: estimates, no bounds, no consistency verdict") {
+  std::mt19937_64 rng(28);
+  const ref::Block block = ref::RandomBlock(rng, ref::Draw{});
+  const Plan& plan = TestPlan();
+  const auto m = Measure(plan, block, 0.0, 0.0, rng);
+  EstimationOptions o;
+  o.g_model = block.g_model;
+  const auto r = EstimateFromMeasurements(plan, m, o);
+  REQUIRE(r.summary.ok);
+  CHECK(!r.consistency.checked);
+  CHECK(!r.Trustworthy());
+  const Vector18 truth = ref::Targets(block);
+  for (size_t k = 0; k < r.parameters.size(); ++k) {
+    CHECK(!r.parameters[k].guaranteed_error);
+    CHECK(std::abs(r.parameters[k].estimate - truth(k)) < 1e-10);
   }
-  CHECK(worst_blind_excess > 0);
+}
+
+TEST_CASE("least squares is never better than the optimal guaranteed estimator (same sigma)") {
+  std::mt19937_64 rng(29);
+  const ref::Block block = ref::RandomBlock(rng, ref::Draw{});
+  const Plan& plan = TestPlan();
+  const auto m = Measure(plan, block, 1e-5, 0.0, rng);
+  const auto r = EstimateFromMeasurements(plan, m, Options(block, 2e-5));
+  REQUIRE(r.summary.ok);
+  for (const auto& e : r.parameters) {
+    INFO(e.name);
+    CHECK(e.least_squares_error_sigma >= e.guaranteed_error_sigma * (1 - 1e-6));
+  }
 }
 
 TEST_CASE("a missing position is an error value naming it") {
   const Plan& plan = TestPlan();
-  std::mt19937 rng(3);
-  auto m = Measure(plan, Vector18::Zero(), 1.0, 0.0, 0.0, rng);
+  std::mt19937_64 rng(3);
+  auto m = Measure(plan, ref::Block{}, 0.0, 0.0, rng);
   m.erase(m.begin() + 3);
   const auto r = EstimateFromMeasurements(plan, m, EstimationOptions{});
   CHECK(!r.summary.ok);
@@ -156,33 +307,9 @@ TEST_CASE("coarse calibration recovers large scale factors and biases from the m
   CHECK((c.scale - s).cwiseAbs().maxCoeff() < 1e-7);
   CHECK((c.bias - b).cwiseAbs().maxCoeff() < 1e-6);
   CHECK(c.message.find("applied") != std::string::npos);
-}
-
-TEST_CASE("with large scale errors the coarse-corrected fine estimates keep their bounds") {
-  const Plan& plan = TestPlan();
-  std::mt19937 rng(5);
-  EstimationOptions options;
-  options.sigma = 1e-6;
-  Vector18 x = RandomParameters(rng, 1e-6, 0, 5e-4);
-  // Scale errors of 1–2 %, asymmetric; biases of 1 %.
-  x(ScaleIndex(0, true)) = 0.020;
-  x(ScaleIndex(0, false)) = 0.019;
-  x(ScaleIndex(1, true)) = -0.015;
-  x(ScaleIndex(1, false)) = -0.0152;
-  x(ScaleIndex(2, true)) = 0.012;
-  x(ScaleIndex(2, false)) = 0.0121;
-  x(15) = 0.01;
-  const auto m = Measure(plan, x, 1.0, *options.sigma, 0.0, rng);
-  const auto r = EstimateFromMeasurements(plan, m, options);
-  REQUIRE(r.summary.ok);
-  CHECK(r.summary.coarse_applied);
-  for (size_t k = 0; k < r.parameters.size(); ++k) {
-    const auto& e = r.parameters[k];
-    INFO(e.name);
-    const double truth = plan.targets[k].target.a.dot(x);
-    // First-order composition: the residual (s − 1)·v term is ~2e-8 here.
-    CHECK(std::abs(e.estimate - truth) <= *e.guaranteed_error * (1 + 1e-6) + 1e-7);
-  }
+  CHECK(c.outlier == -1);
+  REQUIRE(c.residuals.size() == positions.size());
+  for (double r : c.residuals) CHECK(std::abs(r) < 1e-7);
 }
 
 TEST_CASE("DeletionResiduals: equal to refitting without the position, and point at a biased one") {

@@ -2,6 +2,8 @@
 // used at every chosen position, each target within tolerance of its own optimum.
 #include <catch2/catch.hpp>
 
+#include "support/reference_model.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -227,36 +229,40 @@ TEST_CASE("joint plan.yaml round-trips: weights, visiting order and run time") {
   for (const auto& t : back.targets) CHECK(t.max_residual < 1e-8);
 }
 
-TEST_CASE("joint plan: estimates from linear-model measurements lie within their bounds") {
+TEST_CASE("joint plan: estimates from exact-model measurements lie within their bounds") {
   const Plan& plan = JointPlan(0.05);
-  std::mt19937 rng(3);
+  std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
   EstimationOptions options;
   options.sigma = 1e-6;
-  options.g_model = 9.81;
   for (int trial = 0; trial < 3; ++trial) {
-    Vector18 x;
-    for (int i = 0; i < 18; ++i) x(i) = u(rng) * 5e-4;
+    // Within this plan's a-priori bounds (v_max = [0.01356, 0, 0]: Δα − α* and ε are 0).
+    standcal::reference::Draw d;
+    d.angle = 3e-3;
+    standcal::reference::Block block = standcal::reference::RandomBlock(rng, d);
+    block.dalpha = block.alpha_star;
+    block.epsilon = 0;
+    options.g_model = block.g_model;
     std::vector<PositionMeasurement> m;
     for (size_t i = 0; i < plan.positions.size(); ++i) {
       PositionMeasurement pm;
       pm.plan_index = int(i);
       pm.alpha_deg = plan.positions[i].alpha_deg;
       pm.beta_deg = plan.positions[i].beta_deg;
-      const auto F = Regressors(plan.options.Q, pm.alpha_deg * kDegToRad, pm.beta_deg * kDegToRad);
-      Eigen::Vector3d z = F * x;
-      for (int p = 0; p < 3; ++p) z(p) += *options.sigma * u(rng);
-      pm.mean_reading = options.g_model * (plan.options.Q * NominalForce(pm.alpha_deg * kDegToRad, pm.beta_deg * kDegToRad) + z);
+      pm.mean_reading = standcal::reference::Reading(block, pm.alpha_deg * kDegToRad, pm.beta_deg * kDegToRad);
+      for (int p = 0; p < 3; ++p) pm.mean_reading(p) += *options.sigma * block.g_model * u(rng);
       m.push_back(pm);
     }
     const auto r = EstimateFromMeasurements(plan, m, options);
     REQUIRE(r.summary.ok);
+    INFO(r.Problem());
+    CHECK(r.Trustworthy());
     REQUIRE(r.parameters.size() == plan.targets.size());
+    const Vector18 truth = standcal::reference::Targets(block);
     for (size_t k = 0; k < r.parameters.size(); ++k) {
       INFO(r.parameters[k].name);
-      const double truth = plan.targets[k].target.a.dot(x);
       REQUIRE(r.parameters[k].guaranteed_error.has_value());
-      CHECK(std::abs(r.parameters[k].estimate - truth) <= *r.parameters[k].guaranteed_error * (1 + 1e-9));
+      CHECK(std::abs(r.parameters[k].estimate - truth(long(k))) <= *r.parameters[k].guaranteed_error);
     }
   }
 }

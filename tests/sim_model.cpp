@@ -7,6 +7,7 @@
 #include <random>
 
 #include "standcal/config/section.hpp"
+#include "standcal/estimator/measurement_model.hpp"
 #include "standcal/estimator/model.hpp"
 #include "standcal/sim/exact_model.hpp"
 #include "standcal/sim/options.hpp"
@@ -119,51 +120,91 @@ TEST_CASE("exact model: the encoder relation of MODEL.md §8", "[sim][model]") {
   CHECK(reading == Approx(e.g * std::cos(M_PI / 2 - 2e-3 - 1e-3)).epsilon(1e-9));
 }
 
-TEST_CASE("truth: A1 targets equal the physical parameters for a lower-triangular Gamma", "[sim][truth]") {
+// The exact truth, recomputed here with quaternions (an independent route):
+// θ is the rotation vector of exp(−[ϑ]ₓ)·exp(Δβ[Qe₃]ₓ) = the active rotation
+// by −ϑ followed by +Δβ·Qe₃.
+Eigen::Vector3d CompositeTheta(const TrueErrors& e) {
+  const auto active = [](const Eigen::Vector3d& phi) {
+    return phi.norm() == 0 ? Eigen::Quaterniond::Identity()
+                           : Eigen::Quaterniond(Eigen::AngleAxisd(phi.norm(), phi.normalized()));
+  };
+  const Eigen::AngleAxisd aa(active(-e.vartheta) * active(e.dbeta * e.Q.col(2)));
+  return -aa.angle() * aa.axis();
+}
+
+TEST_CASE("truth: A1 targets are the exact parameters for a lower-triangular Gamma", "[sim][truth]") {
   std::mt19937_64 rng(5);
   for (bool random_q : {false, true}) {
     const TrueErrors e = RandomErrors(rng, 1e-3, random_q, sim::GammaStructure::kLower);
     const sim::Truth t = sim::ComputeTruth(e);
     using estimator::Convention;
     const auto A1 = Convention::kA1;
-    const Eigen::Vector3d theta = e.vartheta - e.dbeta * e.Q.col(2);
-    const double dg = (e.g_model - e.g) / e.g_model;
+    const Eigen::Vector3d theta = CompositeTheta(e);
+    const double k = e.g / e.g_model;
     CHECK(t.Target(A1, "kappa") == Approx(e.kappa).margin(1e-15));
     CHECK(t.Target(A1, "dalpha_minus_alpha_star") == Approx(e.dalpha - e.alpha_star).margin(1e-15));
     CHECK(t.Target(A1, "epsilon") == Approx(e.epsilon).margin(1e-15));
-    CHECK(t.Target(A1, "theta3") == Approx(e.vartheta(2) - e.dbeta * e.Q(2, 2)).margin(1e-15));
-    CHECK(t.Target(A1, "theta2") == Approx(theta(1)).margin(1e-15));
-    CHECK(t.Target(A1, "theta1") == Approx(theta(0)).margin(1e-15));
-    CHECK(t.Target(A1, "Gamma21") == Approx(e.gamma_offdiag(1, 0)).margin(1e-15));
-    CHECK(t.Target(A1, "Gamma31") == Approx(e.gamma_offdiag(2, 0)).margin(1e-15));
-    CHECK(t.Target(A1, "Gamma32") == Approx(e.gamma_offdiag(2, 1)).margin(1e-15));
+    CHECK(t.Target(A1, "theta3") == Approx(theta(2)).margin(1e-14));
+    CHECK(t.Target(A1, "theta2") == Approx(theta(1)).margin(1e-14));
+    CHECK(t.Target(A1, "theta1") == Approx(theta(0)).margin(1e-14));
+    CHECK(t.Target(A1, "Gamma21") == Approx(k * e.gamma_offdiag(1, 0)).margin(1e-14));
+    CHECK(t.Target(A1, "Gamma31") == Approx(k * e.gamma_offdiag(2, 0)).margin(1e-14));
+    CHECK(t.Target(A1, "Gamma32") == Approx(k * e.gamma_offdiag(2, 1)).margin(1e-14));
     const char* plus[] = {"U11_plus", "U22_plus", "U33_plus"};
     const char* minus[] = {"U11_minus", "U22_minus", "U33_minus"};
     const char* w[] = {"w1", "w2", "w3"};
     for (int p = 0; p < 3; ++p) {
-      CHECK(t.Target(A1, plus[p]) == Approx(e.gamma_plus(p) - dg).margin(1e-15));
-      CHECK(t.Target(A1, minus[p]) == Approx(e.gamma_minus(p) - dg).margin(1e-15));
+      CHECK(t.Target(A1, plus[p]) == Approx(k * (1 + e.gamma_plus(p)) - 1).margin(1e-14));
+      CHECK(t.Target(A1, minus[p]) == Approx(k * (1 + e.gamma_minus(p)) - 1).margin(1e-14));
       CHECK(t.Target(A1, w[p]) == Approx(e.bias(p) / e.g_model).margin(1e-15));
+    }
+    // MODEL.md §8's first-order truth is kept beside it and differs only at second order.
+    const Eigen::Vector3d theta1 = e.vartheta - e.dbeta * e.Q.col(2);
+    const double dg = (e.g_model - e.g) / e.g_model;
+    REQUIRE(t.first_order_a1.size() == 18);
+    for (const auto& v : t.first_order_a1) {
+      if (v.name == "theta3") CHECK(v.value == Approx(theta1(2)).margin(1e-15));
+      if (v.name == "U11_plus") CHECK(v.value == Approx(e.gamma_plus(0) - dg).margin(1e-15));
+      CHECK(std::abs(v.value - t.Target(A1, v.name)) < 1e-5);  // (1e-3)² × a few
     }
     CHECK(t.targets_a1.size() == 18);
     CHECK(t.parameters.size() == 18);
   }
 }
 
-TEST_CASE("truth: A2 targets equal the physical parameters for a symmetric Gamma", "[sim][truth]") {
+TEST_CASE("truth: A2 targets are the exact parameters for a symmetric Gamma", "[sim][truth]") {
   std::mt19937_64 rng(6);
   const TrueErrors e = RandomErrors(rng, 1e-3, true, sim::GammaStructure::kSymmetric);
   const sim::Truth t = sim::ComputeTruth(e);
   const auto A2 = estimator::Convention::kA2;
-  const Eigen::Vector3d theta = e.vartheta - e.dbeta * e.Q.col(2);
-  CHECK(t.Target(A2, "Gamma21") == Approx(e.gamma_offdiag(1, 0)).margin(1e-15));
-  CHECK(t.Target(A2, "Gamma31") == Approx(e.gamma_offdiag(2, 0)).margin(1e-15));
-  CHECK(t.Target(A2, "Gamma32") == Approx(e.gamma_offdiag(2, 1)).margin(1e-15));
-  CHECK(t.Target(A2, "theta1") == Approx(theta(0)).margin(1e-15));
-  CHECK(t.Target(A2, "theta2") == Approx(theta(1)).margin(1e-15));
-  CHECK(t.Target(A2, "theta3") == Approx(theta(2)).margin(1e-15));
+  const Eigen::Vector3d theta = CompositeTheta(e);
+  const double k = e.g / e.g_model;
+  CHECK(t.Target(A2, "Gamma21") == Approx(k * e.gamma_offdiag(1, 0)).margin(1e-14));
+  CHECK(t.Target(A2, "Gamma31") == Approx(k * e.gamma_offdiag(2, 0)).margin(1e-14));
+  CHECK(t.Target(A2, "Gamma32") == Approx(k * e.gamma_offdiag(2, 1)).margin(1e-14));
+  CHECK(t.Target(A2, "theta1") == Approx(theta(0)).margin(1e-14));
+  CHECK(t.Target(A2, "theta2") == Approx(theta(1)).margin(1e-14));
+  CHECK(t.Target(A2, "theta3") == Approx(theta(2)).margin(1e-14));
   // And A1 is *not* the physical misalignment here (the convention matters).
   CHECK(std::abs(t.Target(estimator::Convention::kA1, "Gamma21") - e.gamma_offdiag(1, 0)) > 1e-6);
+}
+
+TEST_CASE("truth: the exact targets reproduce the simulator's readings through the estimator's model",
+          "[sim][truth]") {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ang(0, 2 * M_PI);
+  for (auto structure : {sim::GammaStructure::kLower, sim::GammaStructure::kSymmetric}) {
+    const auto c = structure == sim::GammaStructure::kLower ? estimator::Convention::kA1 : estimator::Convention::kA2;
+    for (int trial = 0; trial < 10; ++trial) {
+      const TrueErrors e = RandomErrors(rng, trial % 2 ? 0.04 : 3e-3, trial % 3 == 0, structure);
+      const estimator::ExactMeasurementModel model(c, e.Q);
+      const estimator::Vector18 t = sim::ExactTargets(e, c);
+      for (int s = 0; s < 20; ++s) {
+        const double a = ang(rng), b = ang(rng);
+        CHECK((model.Evaluate(t, a, b).z - sim::ExactMeasurement(e, a, b)).cwiseAbs().maxCoeff() < 1e-14);
+      }
+    }
+  }
 }
 
 TEST_CASE("truth YAML round-trips through yaml-cpp", "[sim][truth]") {
@@ -177,8 +218,10 @@ TEST_CASE("truth YAML round-trips through yaml-cpp", "[sim][truth]") {
   CHECK(y["physical"]["g_model"].as<double>() == o.gravity.g_model);
   const auto& names = estimator::ParameterNames();
   for (int i = 0; i < 18; ++i) CHECK(y["x"][names[i]].as<double>() == t.x(i));
-  for (const auto& target : estimator::Targets(estimator::Convention::kA2))
-    CHECK(y["targets"]["A2"][target.name].as<double>() == Approx(target.a.dot(t.x)).margin(1e-18));
+  for (const auto& target : estimator::Targets(estimator::Convention::kA2)) {
+    CHECK(y["targets_first_order"]["A2"][target.name].as<double>() == Approx(target.a.dot(t.x)).margin(1e-18));
+    CHECK(y["targets"]["A2"][target.name].as<double>() == t.Target(estimator::Convention::kA2, target.name));
+  }
   CHECK(y["targets"]["A1"].size() == 18);
 }
 

@@ -162,6 +162,9 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
   std::printf("ETA %s s; checks: alpha spread %s°, accel spread %s / %s / %s\n", Number(o, "eta_s", "%.0f").c_str(),
               Number(o, "alpha_spread_deg", "%.2e").c_str(), Number(o, "a1_spread", "%.2e").c_str(),
               Number(o, "a2_spread", "%.2e").c_str(), Number(o, "a3_spread", "%.2e").c_str());
+  if (Number(o, "consistency_ratio", "%.3f") != "-")
+    std::printf("consistency: sigma_min / sigma = %s (<= 1: the data fit the model within sigma)\n",
+                Number(o, "consistency_ratio", "%.3f").c_str());
   if (!Text(o, "last_error").empty()) std::printf("last error: %s\n", Text(o, "last_error").c_str());
   return kExitOk;
 }

@@ -424,6 +424,7 @@ std::string FormatStatusReply(const StatusSnapshot& s) {
     w.Add("a" + n + "_spread", s.accel_spread[p]).Add("a" + n + "_trend_per_s", s.accel_trend_per_s[p]);
   }
   w.Add("dwell_samples", s.dwell_samples);
+  w.Add("consistency_ratio", s.consistency_ratio);
   w.Add("turntable_reads_ok", s.turntable.reads_ok).Add("turntable_writes_ok", s.turntable.writes_ok);
   w.Add("turntable_errors", s.turntable.errors).Add("turntable_reconnects", s.turntable.reconnects);
   w.Add("turntable_last_latency_ms", s.turntable.last_latency_ms);

@@ -169,7 +169,12 @@ std::string ReportYaml(const ReportData& d) {
     e << YAML::Key << "name" << YAML::Value << p.name;
     e << YAML::Key << "estimate" << YAML::Value << p.estimate;
     e << YAML::Key << "guaranteed_error" << YAML::Value << p.guaranteed_error;
+    if (std::isfinite(p.remainder_error)) e << YAML::Key << "remainder_error" << YAML::Value << p.remainder_error;
     e << YAML::Key << "unit" << YAML::Value << p.unit;
+    if (p.aposteriori_estimate && p.aposteriori_half_width)
+      e << YAML::Key << "a_posteriori" << YAML::Value << YAML::BeginMap << YAML::Key << "estimate" << YAML::Value
+        << *p.aposteriori_estimate << YAML::Key << "half_width" << YAML::Value << *p.aposteriori_half_width
+        << YAML::EndMap;
     if (p.truth) e << YAML::Key << "truth" << YAML::Value << *p.truth;
     if (p.least_squares_estimate)
       e << YAML::Key << "least_squares_estimate" << YAML::Value << *p.least_squares_estimate;
@@ -179,6 +184,37 @@ std::string ReportYaml(const ReportData& d) {
     e << YAML::EndMap;
   }
   e << YAML::EndSeq;
+
+  if (d.consistency) {
+    const ReportConsistency& k = *d.consistency;
+    e << YAML::Key << "consistency" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "checked" << YAML::Value << k.checked;
+    if (k.checked) {
+      e << YAML::Key << "sigma_min" << YAML::Value << k.sigma_min;
+      e << YAML::Key << "sigma_min_lower" << YAML::Value << k.sigma_min_lower;
+      e << YAML::Key << "ratio" << YAML::Value << k.ratio;
+      e << YAML::Key << "measurements" << YAML::Value << k.measurements;
+      e << YAML::Key << "consistent" << YAML::Value << k.consistent;
+      e << YAML::Key << "active_positions" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (int i : k.active_positions) e << i;
+      e << YAML::EndSeq;
+    }
+    e << YAML::EndMap;
+  }
+  if (d.fine_stage) {
+    const ReportFineStage& f = *d.fine_stage;
+    e << YAML::Key << "fine_stage" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "iterations" << YAML::Value << f.iterations;
+    e << YAML::Key << "converged" << YAML::Value << f.converged;
+    e << YAML::Key << "remainder_bound_max" << YAML::Value << f.remainder_bound_max;
+    e << YAML::Key << "remainder_bound_max_sigma" << YAML::Value << f.remainder_bound_max_sigma;
+    e << YAML::EndMap;
+  }
+  if (!d.assumption_violations.empty()) {
+    e << YAML::Key << "assumption_violations" << YAML::Value << YAML::BeginSeq;
+    for (const std::string& v : d.assumption_violations) e << v;
+    e << YAML::EndSeq;
+  }
 
   const CheckCounts c = Count(d);
   e << YAML::Key << "checks" << YAML::Value << YAML::BeginMap;
@@ -295,6 +331,17 @@ std::string ReportHtml(const ReportData& d) {
   row("Coarse calibration used", m.coarse_calibration_used ? "yes" : "no");
   if (!m.convention.empty()) row("Convention", m.convention);
   if (m.sigma) row("σ (bound on averaged measurement error, fractions of ĝ)", FormatNumber(*m.sigma, 6));
+  if (d.consistency && d.consistency->checked)
+    row("Consistency: σ_min / σ (≤ 1: the data fit the model within σ)",
+        FormatNumber(d.consistency->ratio, 3) + " (σ_min " + FormatNumber(d.consistency->sigma_min, 3) + ", " +
+            std::to_string(d.consistency->measurements) + " measurements" +
+            (d.consistency->consistent ? ")" : "; INCONSISTENT)"));
+  if (d.fine_stage)
+    row("Fine stage", std::to_string(d.fine_stage->iterations) + " iteration(s)" +
+                          (d.fine_stage->converged ? ", converged" : ", NOT converged") +
+                          "; linearisation remainder ≤ " + FormatNumber(d.fine_stage->remainder_bound_max_sigma, 3) +
+                          " σ per measurement");
+  for (const std::string& v : d.assumption_violations) row("Assumption contradicted", v);
   row("Positions", std::to_string(c.planned) + " planned, " + std::to_string(c.passed) +
                        " passed, " + std::to_string(c.failed) + " failed, " +
                        std::to_string(c.remeasured) + " re-measured, " +
@@ -303,14 +350,18 @@ std::string ReportHtml(const ReportData& d) {
 
   h += "<h2>Estimates</h2>\n" + charts::EstimatesChart(d).svg + "\n";
   h += "<table>\n<tr><th>parameter</th><th>estimate</th><th>guaranteed error</th><th>unit</th>"
-       "<th>truth</th><th>least squares</th><th>LS worst-case error</th></tr>\n";
+       "<th>a-posteriori interval</th><th>truth</th><th>least squares</th><th>LS worst-case error</th></tr>\n";
   for (const ReportParameter& p : d.parameters) {
     std::string truth_cell = p.truth ? FormatNumber(*p.truth, 6) : "";
     std::string cls;
     if (p.truth && std::abs(p.estimate - *p.truth) > p.guaranteed_error) cls = " class=\"fail\"";
     h += "<tr><td>" + XmlEscape(p.name) + "</td><td class=\"num\">" + FormatNumber(p.estimate, 6) +
          "</td><td class=\"num\">" + FormatNumber(p.guaranteed_error, 3) + "</td><td>" +
-         XmlEscape(p.unit) + "</td><td class=\"num\"" + cls + ">" + truth_cell +
+         XmlEscape(p.unit) + "</td><td class=\"num\">" +
+         (p.aposteriori_estimate ? FormatNumber(*p.aposteriori_estimate, 6) + " ± " +
+                                       FormatNumber(p.aposteriori_half_width.value_or(kNaN), 3)
+                                 : "") +
+         "</td><td class=\"num\"" + cls + ">" + truth_cell +
          "</td><td class=\"num\">" +
          (p.least_squares_estimate ? FormatNumber(*p.least_squares_estimate, 6) : "") +
          "</td><td class=\"num\">" +

@@ -292,12 +292,15 @@ Chart ResidualsChart(const ReportData& d) {
 Chart EstimatesChart(const ReportData& d) {
   const auto& params = d.parameters;
   const bool any_reference = std::any_of(params.begin(), params.end(), [](const ReportParameter& p) {
-    return p.truth.has_value() || p.least_squares_estimate.has_value();
+    return p.truth.has_value() || p.least_squares_estimate.has_value() || p.aposteriori_estimate.has_value();
   });
   const bool any_truth = std::any_of(params.begin(), params.end(),
                                      [](const ReportParameter& p) { return p.truth.has_value(); });
   const bool any_ls = std::any_of(params.begin(), params.end(), [](const ReportParameter& p) {
     return p.least_squares_estimate.has_value();
+  });
+  const bool any_post = std::any_of(params.begin(), params.end(), [](const ReportParameter& p) {
+    return p.aposteriori_estimate.has_value() && p.aposteriori_half_width.has_value();
   });
   const int width = 960;  // room for the longest name (dalpha_minus_alpha_star)
   const double row_h = 26, top = 84;
@@ -386,6 +389,11 @@ Chart EstimatesChart(const ReportData& d) {
       svg.Line(BX(-1), yc - 5, BX(-1), yc + 5, "#1f4e9c", 1.5);
       svg.Line(BX(1), yc - 5, BX(1), yc + 5, "#1f4e9c", 1.5);
       svg.Circle(BX(0), yc, 3.5, "#1f4e9c");
+      if (p.aposteriori_estimate && p.aposteriori_half_width) {
+        // The a-posteriori interval: where the data at hand put the truth.
+        const double c = (*p.aposteriori_estimate - p.estimate) / err, h = *p.aposteriori_half_width / err;
+        svg.Rect(BX(c - h), yc - 9, std::max(BX(c + h) - BX(c - h), 1.0), 5, "#f0a830", "#a0660a", 0.9);
+      }
       if (p.least_squares_estimate) {
         const double v = (*p.least_squares_estimate - p.estimate) / err;
         const double e = p.least_squares_worst_case_error.value_or(0) / err;
@@ -441,6 +449,11 @@ Chart EstimatesChart(const ReportData& d) {
     svg.Diamond(lx + 5, ly - 5, 5, "white", "#111");
     svg.Text(lx + 15, ly, "truth (red: outside the bound)", 11);
     lx += 200;
+  }
+  if (any_post) {
+    svg.Rect(lx, ly - 9, 16, 5, "#f0a830", "#a0660a", 0.9);
+    svg.Text(lx + 22, ly, "a-posteriori interval", 11);
+    lx += 150;
   }
   if (any_ls) {
     svg.Rect(lx, ly - 9, 7, 7, "white", "#555");

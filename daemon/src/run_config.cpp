@@ -126,6 +126,8 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   c.turntable = drivers::TurntableOptions::FromYaml(config::Section(file, "turntable", turntable));
   c.block = drivers::BlockOptions::FromYaml(config::Section(file, "block", block));
   c.checks = CheckOptions::FromYaml(root.Child("checks"));
+  // The converter's limit of the block frame (docs/protocols.md §2: int32 counts).
+  if (std::isnan(c.checks.accel_abs_max)) c.checks.accel_abs_max = 2147483647.0 * std::abs(c.block.scale) * (1 - 1e-12);
   c.store = RunStoreOptions::FromYaml(root.Child("store"));
   const config::Section control = root.Child("control");
   c.control = ControlSocketOptions::FromYaml(control);

@@ -19,6 +19,7 @@
 #include <set>
 #include <thread>
 
+#include "standcal/daemon/plausibility_check.hpp"
 #include "standcal/daemon/run.hpp"
 #include "standcal/daemon/sim_process.hpp"
 #include "standcal/drivers/register_map.hpp"
@@ -432,6 +433,11 @@ class RunLoop {
     auto checked = CheckPosition(series, config_.checks);
     if (!checked.ok()) return StoreFailedAttempt(p, attempt, started, checked.error().message);
     PositionCheckResult& check = checked.value();
+    // Plausibility before anything is used (frozen, saturated, impossible values).
+    for (std::string& f : CheckPlausibility(series, check, MakePlausibilityLimits(config_.plan, config_.run.g_model, config_.checks))) {
+      check.passed = false;
+      check.failures.push_back(std::move(f));
+    }
     if (const std::string gap = AngleCoverageOf(series, check); !gap.empty()) {
       check.passed = false;
       check.failures.push_back("encoders: " + gap +
@@ -869,22 +875,31 @@ class RunLoop {
         SafeStop("estimation: " + report.message, RunState::kFailed);
         return;
       }
-      const Consistency consistency = CheckConsistency(report);
+      const estimator::EstimationResult& est = report.estimation;
+      const Consistency consistency = CheckConsistency(est);
       if (consistency.checked) {
         char line[300];
         std::snprintf(line, sizeof line,
-                      "consistency with sigma: the largest residual is %.3f of the most it can be (%s)",
-                      consistency.worst_ratio, consistency.worst.c_str());
+                      "consistency with sigma: sigma_min / sigma = %.3f over %d measurements (fine stage: %d "
+                      "iterations, linearisation remainder <= %.2g sigma)",
+                      est.consistency.ratio, est.consistency.measurements, est.fine.iterations,
+                      est.fine.remainder_max_sigma);
         Log(EventLevel::kInfo, line);
+        board_.Update([&](StatusSnapshot& s) { s.consistency_ratio = est.consistency.ratio; });
       }
-      const std::string problem = ConsistencyProblem(consistency);
-      if (problem.empty()) break;
-      if (round >= config_.run.consistency_remeasure) {
+      if (est.Trustworthy()) break;
+      const std::string problem = est.Problem();
+      if (!consistency.remeasurable) {
         SafeStop(problem, RunState::kFailed);
         MarkReportFailed(report.report_dir, problem);
         return;
       }
-      if (!RemeasureForConsistency(consistency, round)) return;
+      if (round >= config_.run.consistency_remeasure) {
+        SafeStop(problem + " (after measuring " + std::to_string(round) + " position(s) again)", RunState::kFailed);
+        MarkReportFailed(report.report_dir, problem);
+        return;
+      }
+      if (!RemeasureForConsistency(consistency, problem, round)) return;
     }
     turntable_->Stop();
     store_->MarkState(RunState::kCompleted);
@@ -898,36 +913,52 @@ class RunLoop {
   }
 
   // The guaranteed bounds hold only if every averaged measurement is within σ
-  // of the model. Then each residual r = z − F x̂ obeys
-  //   |r_i| ≤ σ + Σ_j |(F A⁻¹)_ij| · guaranteed_error_j
-  // (x̂ − x̄ = A⁻¹ (l̂ − l), |l̂_j − l_j| ≤ guaranteed_error_j). A residual above
-  // that falsifies the assumption — an error the per-position checks could not
-  // see (a slow transient, an offset that changed between positions) — and the
-  // estimates must not be trusted. "" when consistent.
+  // of the exact model. The estimator's consistency test (a Chebyshev LP,
+  // docs/estimator.md §Consistency) decides that on every usable measurement,
+  // with or without the coarse stage. When it fails, or the coarse fit names
+  // an outlier, one position is measured again per round: among the positions
+  // at the Chebyshev maximum (and the coarse outlier), the one the others
+  // predict worst (largest deletion residual) not yet measured again — the
+  // largest residual is often not where the error is.
   struct Consistency {
-    double worst_ratio = 0;  // largest |residual| / allowed; > 1 falsifies sigma
-    std::string worst;       // where, for the message
-    int worst_index = -1;    // its planned position (0-based)
-    // The position to measure again: the largest deletion residual
-    // (estimator::DeletionResiduals) among those not yet measured again for
-    // consistency; the largest residual is often not where the error is.
-    int suspect_index = -1;
-    double suspect_deletion_residual = 0;  // in units of sigma
     bool checked = false;
+    bool remeasurable = false;  // a measurement error could explain the problem
+    int suspect_index = -1;     // the position to measure again (0-based plan index)
+    double suspect_deletion_residual = 0;  // in units of sigma
   };
   std::set<int> remeasured_for_consistency_;
+
+  Consistency CheckConsistency(const estimator::EstimationResult& est) {
+    Consistency c;
+    c.checked = est.consistency.checked;
+    std::vector<int> candidates;
+    if (est.consistency.checked && !est.consistency.consistent) candidates = est.consistency.active_positions;
+    if (est.coarse_outlier_position >= 0) candidates.push_back(est.coarse_outlier_position);
+    c.remeasurable = !candidates.empty();
+    double best = -1;
+    for (int pos : candidates) {
+      if (pos < 0 || remeasured_for_consistency_.count(pos)) continue;
+      double d = 0;
+      for (const auto& r : est.residuals)
+        if (r.plan_index == pos && std::isfinite(r.deletion_residual_sigma)) d = r.deletion_residual_sigma;
+      if (d > best) {
+        best = d;
+        c.suspect_index = pos;
+        c.suspect_deletion_residual = d;
+      }
+    }
+    return c;
+  }
 
   // Measures the suspect position (Consistency::suspect_index) again (up to
   // run.max_attempts attempts); its newest passed attempt then replaces the
   // suspect one in the estimates — both stay in the store. False when the run
   // must end now (stopped, fatal, or the position no longer passes).
-  bool RemeasureForConsistency(const Consistency& c, int round) {
+  bool RemeasureForConsistency(const Consistency& c, const std::string& problem, int round) {
     const auto it = std::find_if(planned_.begin(), planned_.end(),
                                  [&](const PlannedPosition& p) { return p.index == c.suspect_index; });
     if (it == planned_.end()) {
-      SafeStop("the measurements are inconsistent with sigma (" + c.worst +
-                   ") and every position that could explain it was measured again already",
-               RunState::kFailed);
+      SafeStop(problem + "; every position that could explain it was measured again already", RunState::kFailed);
       return false;
     }
     remeasured_for_consistency_.insert(it->index);
@@ -935,10 +966,9 @@ class RunLoop {
     if (c.suspect_deletion_residual > 0)
       std::snprintf(why, sizeof why, "; the other positions predict it worst: deletion residual %.1f sigma",
                     c.suspect_deletion_residual);
-    Log(EventLevel::kWarning, "the measurements are inconsistent with sigma (" + c.worst + "): measuring position " +
-                                  std::to_string(it->index + 1) + " again" + why + " (" + std::to_string(round + 1) +
-                                  " of run.consistency_remeasure " + std::to_string(config_.run.consistency_remeasure) +
-                                  ")");
+    Log(EventLevel::kWarning, problem + ": measuring position " + std::to_string(it->index + 1) + " again" + why +
+                                  " (" + std::to_string(round + 1) + " of run.consistency_remeasure " +
+                                  std::to_string(config_.run.consistency_remeasure) + ")");
     auto attempts = store_->AttemptCount(it->index);
     if (!attempts.ok()) {
       SafeStop("store unreadable: " + attempts.error().message, RunState::kFailed);
@@ -952,87 +982,10 @@ class RunLoop {
       ++summary_.remeasured;
       return true;
     }
-    SafeStop("the measurements are inconsistent with sigma (" + c.worst + ") and position " +
-                 std::to_string(it->index + 1) + ", measured again for that, failed its checks " +
+    SafeStop(problem + "; position " + std::to_string(it->index + 1) + ", measured again for that, failed its checks " +
                  std::to_string(config_.run.max_attempts) + " times (last: " + LastFailureOf(it->index) + ")",
              RunState::kFailed);
     return false;
-  }
-  Consistency CheckConsistency(const ReportOutcome& r) {
-    Consistency c;
-    if (!config_.plan.sigma || r.coarse_applied || r.estimates.size() != plan_.targets.size() ||
-        plan_.targets.size() != size_t(estimator::kNumParameters))
-      return c;
-    const double sigma = *config_.plan.sigma;
-    estimator::Matrix18 A;
-    estimator::Vector18 l, bound;
-    for (size_t k = 0; k < plan_.targets.size(); ++k) {
-      A.row(long(k)) = plan_.targets[k].target.a.transpose();
-      l(long(k)) = r.estimates[k].estimate;
-      bound(long(k)) = r.estimates[k].guaranteed_error.value_or(std::nan(""));
-    }
-    if (!bound.allFinite()) return c;
-    const auto lu = A.fullPivLu();
-    if (!lu.isInvertible()) return c;
-    const estimator::Vector18 x = lu.solve(l);
-    const estimator::Matrix18 Ainv = lu.inverse();
-    auto completed = store_->CompletedPositions();
-    if (!completed.ok()) return c;
-    double worst_ratio = 0;
-    std::string worst;
-    std::vector<Eigen::Matrix<double, 3, estimator::kNumParameters>> all_F;
-    std::vector<Eigen::Vector3d> all_z;
-    std::vector<int> all_index;
-    for (const auto& m : completed.value()) {
-      const Eigen::Vector3d f(m.accel[0].kept.mean, m.accel[1].kept.mean, m.accel[2].kept.mean);
-      if (!f.allFinite() || !std::isfinite(m.reached_alpha_deg) || !std::isfinite(m.reached_beta_deg)) continue;
-      const Eigen::Vector3d z =
-          estimator::MeasurementZ(f, config_.run.g_model, plan_.options.Q, m.reached_alpha_deg, m.reached_beta_deg);
-      const auto F = estimator::Regressors(plan_.options.Q, m.reached_alpha_deg * estimator::kDegToRad,
-                                           m.reached_beta_deg * estimator::kDegToRad);
-      all_F.push_back(F);
-      all_z.push_back(z);
-      all_index.push_back(m.index);
-      const Eigen::Vector3d res = z - F * x;
-      const Eigen::Matrix<double, 3, estimator::kNumParameters> G = F * Ainv;
-      for (int i = 0; i < 3; ++i) {
-        const double allowed = sigma + G.row(i).cwiseAbs().dot(bound.cwiseAbs());
-        const double ratio = std::abs(res(i)) / allowed;
-        if (ratio > worst_ratio) {
-          worst_ratio = ratio;
-          c.worst_index = m.index;
-          char buf[200];
-          std::snprintf(buf, sizeof buf, "position %d accelerometer %d: residual %.3g, allowed %.3g", m.index + 1, i + 1,
-                        std::abs(res(i)), allowed);
-          worst = buf;
-        }
-      }
-    }
-    c.worst_ratio = worst_ratio;
-    c.worst = worst;
-    c.checked = true;
-    const std::vector<double> deletion = estimator::DeletionResiduals(all_F, all_z);
-    double best = -1;
-    for (size_t k = 0; k < deletion.size(); ++k) {
-      if (!std::isfinite(deletion[k]) || remeasured_for_consistency_.count(all_index[k])) continue;
-      if (deletion[k] > best) {
-        best = deletion[k];
-        c.suspect_index = all_index[k];
-        c.suspect_deletion_residual = deletion[k] / sigma;
-      }
-    }
-    if (c.suspect_index < 0 && !remeasured_for_consistency_.count(c.worst_index)) c.suspect_index = c.worst_index;
-    return c;
-  }
-
-  std::string ConsistencyProblem(const Consistency& c) {
-    if (!c.checked || c.worst_ratio <= 1 + 1e-9) return "";
-    const std::string& worst = c.worst;
-    const double sigma = *config_.plan.sigma;
-    return "the measurements are inconsistent with sigma = " + std::to_string(sigma) + " (" + worst +
-           ", the most a residual can be if every measurement error is within sigma): an error the position "
-           "checks did not catch (a slow warm-up or drift, an offset that changed between positions) — the "
-           "estimates and their bounds are not trustworthy; see the residuals in the report";
   }
 
   void MarkReportFailed(const std::string& dir, const std::string& reason) {
@@ -1052,23 +1005,34 @@ class RunLoop {
 
   void PrintEstimates(const ReportOutcome& r) {
     const bool truth = !r.truth.empty();
-    std::printf("\n%-24s %5s %14s %14s %12s %10s%s\n", "parameter", "unit", "estimate", truth ? "true value" : "",
-                "|error|", "bound", truth ? "  inside" : "");
+    std::printf("\n%-24s %5s %14s %10s %22s %14s %12s%s\n", "parameter", "unit", "estimate", "bound",
+                "a-posteriori interval", truth ? "true value" : "", truth ? "|error|" : "", truth ? "  inside" : "");
     int inside = 0;
     for (const auto& e : r.estimates) {
       double t = std::nan("");
       for (const auto& [name, value] : r.truth)
         if (name == e.name) t = value;
       const double bound = e.guaranteed_error.value_or(std::nan(""));
-      const bool ok = std::abs(e.estimate - t) <= bound;
+      char post[40] = "";
+      if (e.a_posteriori)
+        std::snprintf(post, sizeof post, "%12.5e ± %.2e", e.a_posteriori->estimate, e.a_posteriori->half_width);
+      const bool ok = std::abs(e.estimate - t) <= bound &&
+                      (!e.a_posteriori || std::abs(e.a_posteriori->estimate - t) <= e.a_posteriori->half_width);
       inside += ok;
       if (truth)
-        std::printf("%-24s %5s %14.6e %14.6e %12.3e %10.3e  %s\n", e.name.c_str(), e.unit.c_str(), e.estimate, t,
-                    std::abs(e.estimate - t), bound, ok ? "yes" : "NO");
+        std::printf("%-24s %5s %14.6e %10.3e %22s %14.6e %12.3e  %s\n", e.name.c_str(), e.unit.c_str(), e.estimate,
+                    bound, post, t, std::abs(e.estimate - t), ok ? "yes" : "NO");
       else
-        std::printf("%-24s %5s %14.6e %14s %12s %10.3e\n", e.name.c_str(), e.unit.c_str(), e.estimate, "", "", bound);
+        std::printf("%-24s %5s %14.6e %10.3e %22s\n", e.name.c_str(), e.unit.c_str(), e.estimate, bound, post);
     }
-    if (truth) std::printf("\n%d of %zu estimates lie within their guaranteed bounds of the simulator's truth.\n", inside, r.estimates.size());
+    const auto& c = r.estimation.consistency;
+    if (truth)
+      std::printf("\n%d of %zu estimates lie within their guaranteed bounds (and a-posteriori intervals) of the "
+                  "simulator's truth.\n", inside, r.estimates.size());
+    if (c.checked)
+      std::printf("Consistency: sigma_min / sigma = %.3f (%d measurements; <= 1: every measurement fits the model "
+                  "within sigma). Fine stage: %d iteration(s), linearisation remainder <= %.2g sigma.\n",
+                  c.ratio, c.measurements, r.estimation.fine.iterations, r.estimation.fine.remainder_max_sigma);
     std::printf("Coarse calibration %s. Report: %s/report.html\n", r.coarse_applied ? "was applied" : "was not needed", r.report_dir.c_str());
   }
 

@@ -82,38 +82,45 @@ ReportOutcome BuildReport(const DaemonConfig& config, RunStore& store, const est
   data.positions = ReportPositionsFromStore(planned.value(), attempts.value());
 
   if (result.summary.ok) {
-    // Residuals z − f̄ᵀx̂ with x̂ = A⁻¹ l̂ (the 18 targets determine x̄).
-    estimator::Matrix18 A;
-    estimator::Vector18 l;
-    for (size_t k = 0; k < plan.targets.size(); ++k) {
-      A.row(long(k)) = plan.targets[k].target.a.transpose();
-      l(long(k)) = result.parameters[k].estimate;
-    }
-    const estimator::Vector18 x = A.fullPivLu().solve(l);
+    // Residuals z − h(x̂) of the exact model at the estimate (the estimator's).
     for (auto& row : data.positions) {
       if (!row.measured || !row.passed) continue;
-      Eigen::Vector3d f(row.accel[0].mean, row.accel[1].mean, row.accel[2].mean);
-      if (result.summary.coarse_applied) f = result.coarse.Correct(f);
-      const Eigen::Vector3d z = estimator::MeasurementZ(f, config.run.g_model, plan.options.Q, row.reached_alpha_deg, row.reached_beta_deg);
-      const auto F = estimator::Regressors(plan.options.Q, row.reached_alpha_deg * estimator::kDegToRad,
-                                           row.reached_beta_deg * estimator::kDegToRad);
-      if (!result.summary.coarse_applied) {
-        const Eigen::Vector3d r = z - F * x;
-        for (int k = 0; k < 3; ++k) row.residual[k] = r(k);
-      }
+      const int plan_index = PlanIndexOf(plan, row.planned_alpha_deg, row.planned_beta_deg);
+      for (const auto& r : result.residuals)
+        if (r.plan_index == plan_index)
+          for (int k = 0; k < 3; ++k) row.residual[k] = r.residual(k);
     }
     for (const auto& e : result.parameters) {
       ReportParameter p;
       p.name = e.name;
       p.estimate = e.estimate;
       p.guaranteed_error = e.guaranteed_error.value_or(std::nan(""));
+      p.remainder_error = e.remainder_error;
       p.unit = e.unit;
+      if (e.a_posteriori) {
+        p.aposteriori_estimate = e.a_posteriori->estimate;
+        p.aposteriori_half_width = e.a_posteriori->half_width;
+      }
       for (const auto& [name, value] : out.truth)
         if (name == e.name) p.truth = value;
       p.least_squares_estimate = e.least_squares_estimate;
       if (config.plan.sigma) p.least_squares_worst_case_error = e.least_squares_error_sigma * *config.plan.sigma;
       data.parameters.push_back(p);
     }
+    const auto& c = result.consistency;
+    ReportConsistency rc;
+    rc.checked = c.checked;
+    rc.sigma_min = c.sigma_min;
+    rc.sigma_min_lower = c.sigma_min_lower;
+    rc.ratio = c.ratio;
+    rc.measurements = c.measurements;
+    rc.consistent = c.consistent;
+    rc.active_positions = c.active_positions;
+    data.consistency = rc;
+    data.fine_stage = ReportFineStage{result.fine.iterations, result.fine.converged, result.fine.remainder_max,
+                                      result.fine.remainder_max_sigma};
+    data.assumption_violations = result.violations;
+    if (!result.Trustworthy()) data.metadata.state = ToString(meta.value().state);
     out.estimates = result.parameters;
     out.coarse_applied = result.summary.coarse_applied;
   }
@@ -132,6 +139,7 @@ ReportOutcome BuildReport(const DaemonConfig& config, RunStore& store, const est
   }
   out.ok = true;
   out.message = result.summary.BriefReport();
+  out.estimation = std::move(result);
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -16,6 +17,8 @@
 
 namespace standcal::estimator {
 namespace {
+
+constexpr double kCoarseOutlierFloor = 0.02;  // fractions of ĝ (see FitCoarseCalibration)
 
 using Ipopt::Index;
 using Ipopt::Number;
@@ -121,8 +124,35 @@ CoarseCalibration FitCoarseCalibration(const std::vector<PositionMeasurement>& p
     c.bias(p) = fit->x_[3 + p];
   }
   double ss = 0;
-  for (size_t i = 0; i < readings.size(); ++i) ss += std::pow(fit->Residual(fit->x_, i), 2);
+  for (size_t i = 0; i < readings.size(); ++i) {
+    // |S⁻¹(f̄ − b)|/ĝ − 1 (Residual is |·|²/ĝ² − 1).
+    const double r = std::sqrt(std::max(0.0, 1.0 + fit->Residual(fit->x_, i))) - 1.0;
+    c.residuals.push_back(r);
+    ss += r * r;
+  }
   c.rms_residual = std::sqrt(ss / readings.size());
+  // A gross error screen. The modulus model ignores asymmetry and the
+  // symmetric part of the misalignments, which change |f| to first order —
+  // up to a few 1e-3 for a block at the a-priori bounds — so a residual only
+  // marks an outlier when it is 2 % of ĝ away from the median and ten robust
+  // standard deviations from it. Errors below that are the exact consistency
+  // test's (consistency_test.hpp).
+  {
+    std::vector<double> sorted = c.residuals;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    std::vector<double> dev;
+    for (double r : c.residuals) dev.push_back(std::abs(r - median));
+    std::vector<double> dev_sorted = dev;
+    std::sort(dev_sorted.begin(), dev_sorted.end());
+    const double robust_sd = 1.4826 * dev_sorted[dev_sorted.size() / 2];
+    const double limit = std::max(kCoarseOutlierFloor, 10 * robust_sd);
+    for (size_t i = 0; i < dev.size(); ++i)
+      if (dev[i] > limit && (c.outlier < 0 || dev[i] > std::abs(c.outlier_residual - median))) {
+        c.outlier = int(i);
+        c.outlier_residual = c.residuals[i];
+      }
+  }
   const double worst = (c.scale - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff();
   c.needed = options.force || worst > options.scale_threshold;
   char buf[256];

@@ -1,9 +1,17 @@
+// From averaged readings to estimates with guaranteed bounds (estimates.hpp;
+// method in docs/estimator.md §Estimates from measurements).
 #include "standcal/estimator/estimates.hpp"
 
+#include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstdio>
+#include <limits>
 #include <map>
+
+#include "fine_stage.hpp"
+#include "standcal/estimator/aposteriori_bounds.hpp"
+#include "standcal/estimator/consistency_test.hpp"
+#include "standcal/estimator/measurement_model.hpp"
 
 namespace standcal::estimator {
 
@@ -18,9 +26,23 @@ std::string CoarseOptions::Validate() const {
   return "";
 }
 
+std::string EnvelopeBounds::Validate() const {
+  if (!(scale_max > 0 && scale_max <= 0.2)) return "bounds.scale_max must be in (0, 0.2]";
+  if (!(misalignment_max > 0 && misalignment_max <= 0.2)) return "bounds.misalignment_max must be in (0, 0.2] rad";
+  if (!(bias_max > 0 && bias_max <= 0.5)) return "bounds.bias_max must be in (0, 0.5] (fractions of g)";
+  return "";
+}
+
+std::string FineStageOptions::Validate() const {
+  if (max_iterations < 1 || max_iterations > 1000) return "fine.max_iterations must be in [1, 1000]";
+  if (!(update_tolerance > 0 && update_tolerance <= 0.5)) return "fine.update_tolerance must be in (0, 0.5]";
+  return "";
+}
+
 std::string EstimationOptions::Validate() const {
   if (!(g_model > 0)) return "g_model must be > 0";
   if (sigma && !(*sigma > 0)) return "sigma must be > 0";
+  if (auto e = fine.Validate(); !e.empty()) return e;
   return coarse.Validate();
 }
 
@@ -37,30 +59,84 @@ std::string EstimationSummary::BriefReport() const {
   return buf;
 }
 
+std::string EstimationResult::Problem() const {
+  if (!summary.ok) return summary.message.empty() ? "the estimates could not be computed" : summary.message;
+  std::string out;
+  for (const auto& v : violations) out += (out.empty() ? "" : "; ") + v;
+  if (consistency.checked && !consistency.consistent) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "the measurements are inconsistent with sigma: the smallest sigma any parameter vector fits is "
+                  "%.3g, %.2f times the configured sigma (%d measurements) — an error the position checks did not "
+                  "catch (a slow warm-up or drift, an offset that changed between positions, a faulty channel); "
+                  "the estimates and their bounds are not trustworthy",
+                  consistency.sigma_min, consistency.ratio, consistency.measurements);
+    out += (out.empty() ? "" : "; ") + std::string(buf);
+  } else if (!consistency.checked) {
+    out += (out.empty() ? "" : "; ") + std::string("consistency not tested: ") + consistency.message;
+  }
+  return out;
+}
+
 namespace {
 
-struct MeasuredPoint {
-  int position;  // index into Plan::positions
-  int group;
-};
+using internal::FineMeasured;
+using internal::FinePoint;
+using internal::FineProblem;
 
-// The affine map x̄ = C x̄' + d from the parameters of the coarse-corrected
-// readings (x̄') to those of the raw readings (x̄), first order (see
-// EstimateFromMeasurements): U = S(I + U') − I, w = S w' + b/ĝ, v = v'.
-void CoarseComposition(const CoarseCalibration& coarse, double g_model, Vector18& c, Vector18& d) {
-  c.setOnes();
-  d.setZero();
-  for (int p = 0; p < 3; ++p) {
-    const double s = coarse.scale(p);
-    for (bool positive : {true, false}) {
-      c(ScaleIndex(p, positive)) = s;
-      d(ScaleIndex(p, positive)) = s - 1.0;
-    }
-    for (int j = 0; j < 3; ++j)
-      if (j != p) c(OffDiagonalIndex(p, j)) = s;
-    c(BiasIndex(p)) = s;
-    d(BiasIndex(p)) = coarse.bias(p) / g_model;
+std::string Fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// The a-priori half-widths |t_k| ≤ prior_k in the model's target order:
+// the admissibility bounds on the stand errors and the mounting angles
+// (u12 bounds |θ3|, u13 |θ2|, u23 |θ1|: U⁰ = −[θ]ₓ), the envelope on the
+// rest; the biases have none (the model is linear in them).
+Vector18 PriorHalfWidths(const PlanOptions& o) {
+  const CanonicalIndex& ix = CanonicalIndices();
+  Vector18 p = Vector18::Constant(std::numeric_limits<double>::infinity());
+  for (int k = 0; k < 3; ++k) {
+    p(ix.v[k]) = o.bounds.v_max(k);
+    p(ix.scale_plus[k]) = p(ix.scale_minus[k]) = o.envelope.scale_max;
   }
+  p(ix.gamma21) = p(ix.gamma31) = p(ix.gamma32) = o.envelope.misalignment_max;
+  p(ix.theta[0]) = o.bounds.u23;
+  p(ix.theta[1]) = o.bounds.u13;
+  p(ix.theta[2]) = o.bounds.u12;
+  return p;
+}
+
+// Deletion residuals on blocks of rows (one block per position): see
+// DeletionResiduals below.
+std::vector<double> BlockDeletionResiduals(const std::vector<Eigen::MatrixXd>& F,
+                                           const std::vector<Eigen::VectorXd>& z) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> out(F.size(), nan);
+  if (F.size() != z.size() || F.empty()) return out;
+  Matrix18 normal = Matrix18::Zero();
+  Vector18 rhs = Vector18::Zero();
+  for (size_t k = 0; k < F.size(); ++k) {
+    if (F[k].rows() == 0) continue;
+    normal += F[k].transpose() * F[k];
+    rhs += F[k].transpose() * z[k];
+  }
+  const Eigen::FullPivLU<Matrix18> lu(normal);
+  if (!lu.isInvertible()) return out;
+  const Matrix18 M = lu.inverse();
+  const Vector18 x = lu.solve(rhs);
+  for (size_t k = 0; k < F.size(); ++k) {
+    if (F[k].rows() == 0) continue;
+    const Eigen::VectorXd r = z[k] - F[k] * x;
+    const Eigen::MatrixXd I_minus_H =
+        Eigen::MatrixXd::Identity(F[k].rows(), F[k].rows()) - F[k] * M * F[k].transpose();
+    // A leverage of 1 in some direction: the other positions say nothing there.
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(I_minus_H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    if (!(svd.singularValues().minCoeff() > 1e-9)) continue;
+    out[k] = svd.solve(r).cwiseAbs().maxCoeff();
+  }
+  return out;
 }
 
 }  // namespace
@@ -80,6 +156,22 @@ EstimationResult EstimateFromMeasurements(const Plan& plan,
     summary.message = "the plan has " + std::to_string(n_targets) + " targets; all 18 are needed";
     return result;
   }
+  const ExactMeasurementModel model(plan.options.convention, Q);
+  // The model's parameters are the convention's targets in Targets() order;
+  // map the plan's targets onto them by name.
+  const std::vector<Target> canonical = Targets(plan.options.convention);
+  std::vector<int> to_canonical(n_targets, -1);
+  for (int k = 0; k < n_targets; ++k)
+    for (int c = 0; c < kNumParameters; ++c)
+      if (canonical[c].name == plan.targets[k].target.name &&
+          (canonical[c].a - plan.targets[k].target.a).cwiseAbs().maxCoeff() < 1e-12)
+        to_canonical[k] = c;
+  for (int k = 0; k < n_targets; ++k)
+    if (to_canonical[k] < 0) {
+      summary.message = "plan target '" + plan.targets[k].target.name + "' is not one of convention " +
+                        ToString(plan.options.convention) + "'s 18 targets";
+      return result;
+    }
 
   // Measurements by plan position.
   std::map<int, const PositionMeasurement*> measured;
@@ -87,6 +179,10 @@ EstimationResult EstimateFromMeasurements(const Plan& plan,
     if (m.plan_index < 0 || m.plan_index >= int(plan.positions.size())) {
       summary.message = "measurement for plan position " + std::to_string(m.plan_index) +
                         " which the plan does not have";
+      return result;
+    }
+    if (!m.mean_reading.allFinite() || !std::isfinite(m.alpha_deg) || !std::isfinite(m.beta_deg)) {
+      summary.message = "measurement of plan position " + std::to_string(m.plan_index + 1) + " is not finite";
       return result;
     }
     measured[m.plan_index] = &m;
@@ -98,11 +194,13 @@ EstimationResult EstimateFromMeasurements(const Plan& plan,
     return -1;
   };
 
-  // J: every (position, group) that some target's estimator uses; W: planned weights.
-  std::vector<MeasuredPoint> points;
+  // The estimators' points and planned weights (rows in the model's order).
+  FineProblem problem;
+  problem.model = &model;
   std::map<std::pair<int, int>, int> point_index;
-  std::vector<std::vector<std::pair<int, double>>> target_weights(n_targets);
-  for (int k = 0; k < n_targets; ++k)
+  std::vector<std::vector<std::pair<int, double>>> target_weights(kNumParameters);
+  for (int k = 0; k < n_targets; ++k) {
+    const int c = to_canonical[k];
     for (const auto& w : plan.targets[k].weights) {
       const int pos = position_of(w.alpha_deg, w.beta_deg);
       if (pos < 0 || !measured.count(pos)) {
@@ -112,129 +210,231 @@ EstimationResult EstimateFromMeasurements(const Plan& plan,
         summary.message = buf;
         return result;
       }
-      auto [it, inserted] = point_index.try_emplace({pos, w.group}, int(points.size()));
-      if (inserted) points.push_back({pos, w.group});
-      target_weights[k].push_back({it->second, w.weight});
+      auto [it, inserted] = point_index.try_emplace({pos, w.group}, int(problem.points.size()));
+      if (inserted) {
+        const auto& pp = plan.positions[pos];
+        const Eigen::Vector3d M = Q * NominalForce(pp.alpha_deg * kDegToRad, pp.beta_deg * kDegToRad);
+        problem.points.push_back({pos, w.group, M(w.group) >= 0});
+      }
+      target_weights[c].push_back({it->second, w.weight});
     }
-  const int J = int(points.size());
+  }
+  const int J = int(problem.points.size());
   summary.positions_used = int(measured.size());
+  problem.planned_weights = Eigen::MatrixXd::Zero(kNumParameters, J);
+  problem.support_size.assign(kNumParameters, 0);
+  for (int c = 0; c < kNumParameters; ++c) {
+    for (const auto& [j, w] : target_weights[c]) problem.planned_weights(c, j) += w;
+    problem.support_size[c] = int(target_weights[c].size());
+    problem.A.row(c) = canonical[c].a.transpose();
+  }
+  for (const auto& [pos, m] : measured)
+    problem.measured[pos] = {m->alpha_deg * kDegToRad, m->beta_deg * kDegToRad,
+                             MeasurementZ(m->mean_reading, options.g_model, Q, m->alpha_deg, m->beta_deg)};
 
-  // Coarse calibration first (MODEL.md §7.3), on every measured position.
+  // 1. The coarse stage (MODEL.md §7.3): the fine stage's starting point.
+  const CanonicalIndex& ix = CanonicalIndices();
+  Vector18 start = Vector18::Zero();
   if (options.coarse.enabled) {
     result.coarse = FitCoarseCalibration(positions, options.g_model, options.coarse);
-    summary.coarse_applied = result.coarse.needed;
-  }
-  const bool coarse = summary.coarse_applied;
-
-  // z and the regressors at the reached angles.
-  std::map<int, Eigen::Vector3d> z_of;
-  for (const auto& [pos, m] : measured) {
-    const Eigen::Vector3d f = coarse ? result.coarse.Correct(m->mean_reading) : m->mean_reading;
-    z_of[pos] = MeasurementZ(f, options.g_model, Q, m->alpha_deg, m->beta_deg);
-  }
-  Eigen::MatrixXd F(J, kNumParameters);  // rows f̃_j at reached angles
-  Eigen::VectorXd z(J);
-  for (int j = 0; j < J; ++j) {
-    const PositionMeasurement& m = *measured[points[j].position];
-    F.row(j) = Regressor(Q, m.alpha_deg * kDegToRad, m.beta_deg * kDegToRad, points[j].group).transpose();
-    z(j) = z_of[points[j].position](points[j].group);
-  }
-  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(n_targets, J);
-  Matrix18 A;
-  for (int k = 0; k < n_targets; ++k) {
-    for (const auto& [j, w] : target_weights[k]) W(k, j) += w;
-    A.row(k) = plan.targets[k].target.a.transpose();
-  }
-
-  // MODEL.md §6. Compensation across targets (paper (4.2)): Ã = W F̃, and the
-  // rows of A Ã⁻¹ W are unbiased estimators of the targets at the reached angles.
-  const Matrix18 A_tilde = W * F;
-  Eigen::FullPivLU<Matrix18> lu_tilde(A_tilde);
-  const bool can_compensate = lu_tilde.isInvertible();
-  Eigen::MatrixXd W_comp;
-  if (can_compensate) W_comp = A * lu_tilde.inverse() * W;
-
-  Eigen::MatrixXd W_final = Eigen::MatrixXd::Zero(n_targets, J);
-  std::vector<std::string> method(n_targets);
-  for (int k = 0; k < n_targets; ++k) {
-    const auto& tw = target_weights[k];
-    const Vector18 bias = (W.row(k) * F).transpose() - A.row(k).transpose();
-    if (bias.cwiseAbs().maxCoeff() < 1e-13) {
-      W_final.row(k) = W.row(k);
-      method[k] = "as-planned";
-      continue;
-    }
-    if (int(tw.size()) == kNumParameters) {
-      // A full support: the 18 equations Σ w̃ f̃ = a determine new weights.
-      Eigen::MatrixXd Fs(kNumParameters, kNumParameters);
-      for (int s = 0; s < kNumParameters; ++s) Fs.col(s) = F.row(tw[s].first).transpose();
-      Eigen::FullPivLU<Eigen::MatrixXd> lu(Fs);
-      if (lu.isInvertible()) {
-        const Eigen::VectorXd w = lu.solve(A.row(k).transpose());
-        for (int s = 0; s < kNumParameters; ++s) W_final(k, tw[s].first) = w(s);
-        method[k] = "exact-support";
-        continue;
+    summary.coarse_applied = result.coarse.fitted && result.coarse.needed;
+    if (result.coarse.fitted) {
+      for (int p = 0; p < 3; ++p) {
+        const double scale_error = result.coarse.scale(p) - 1;
+        if (std::abs(scale_error) > plan.options.envelope.scale_max) {
+          result.violations.push_back("the coarse stage finds a scale error of " + Fmt(scale_error) +
+                                      " on accelerometer " + std::to_string(p + 1) +
+                                      ", outside bounds.scale_max " + Fmt(plan.options.envelope.scale_max) +
+                                      " (the envelope the guarantee is established for)");
+        }
+        start(ix.scale_plus[p]) = start(ix.scale_minus[p]) = scale_error;
+        start(ix.w[p]) = result.coarse.bias(p) / options.g_model;
+      }
+      if (result.coarse.outlier >= 0) {
+        const PositionMeasurement& m = positions[result.coarse.outlier];
+        result.coarse_outlier_position = m.plan_index;
+        result.violations.push_back("position " + std::to_string(m.plan_index + 1) +
+                                    " is an outlier of the coarse fit (|f|/g_model − 1 = " +
+                                    Fmt(result.coarse.outlier_residual) + " against the others' spread)");
       }
     }
-    if (!can_compensate) {
-      summary.message = "the reached angles make the compensation matrix singular (target " +
-                        plan.targets[k].target.name + "); re-measure closer to the plan";
-      return result;
+  }
+
+  // 2. The fine stage on the exact model.
+  const double sigma = options.sigma.value_or(0.0);
+  internal::FineResult fine = internal::RunFineStage(problem, start, sigma, options.fine);
+  result.fine = fine.report;
+  if (!fine.ok) {
+    summary.message = fine.message;
+    return result;
+  }
+  const Vector18 t_hat = fine.estimate;
+  const Vector18& t0 = fine.last.t0;
+
+  // 3. Guaranteed errors with the remainder of the final linearisation.
+  internal::GuaranteedErrors errors;
+  if (options.sigma) {
+    errors = internal::ComputeGuaranteedErrors(problem, fine, sigma, PriorHalfWidths(plan.options));
+    result.fine.remainder_max = errors.remainder_max;
+    result.fine.remainder_max_sigma = errors.remainder_max / sigma;
+    if (!errors.established) result.violations.push_back(errors.message);
+  }
+
+  // 4. Every measured (position, group): its input sign, certain over the box?
+  //    The estimators' own points must have the sign their plan assumed.
+  const double D = options.sigma ? ExactMeasurementModel::InputDeviationBound(errors.box) : 0.0;
+  LinearizedData data;
+  data.t0 = t0;
+  std::vector<Eigen::MatrixXd> block_F;
+  std::vector<Eigen::VectorXd> block_z;
+  std::vector<int> block_position;
+  std::vector<std::pair<int, int>> ls_rows;  // (data row, a-priori admissible) for least squares
+  for (const auto& [pos, m] : problem.measured) {
+    const auto e0 = model.Evaluate(t0, m.alpha, m.beta);
+    const auto e_hat = model.Evaluate(t_hat, m.alpha, m.beta);
+    PositionResidual pr;
+    pr.plan_index = pos;
+    std::vector<int> rows;
+    for (int p = 0; p < 3; ++p) {
+      const bool certain = std::abs(e0.input(p)) > D + 1e-12;
+      const bool used = point_index.count({pos, p}) > 0;
+      if (used) {
+        const FinePoint& pt = problem.points[point_index[{pos, p}]];
+        if (!certain || (e0.input(p) > 0) != pt.positive) {
+          char buf[300];
+          std::snprintf(buf, sizeof buf,
+                        "the sign of accelerometer %d's input at position %d is not the one the plan assumed for "
+                        "every parameter vector within the guaranteed errors (input %.3g, uncertainty %.3g): the "
+                        "a-priori bounds (bounds.v_max, bounds.u_max) do not hold for this stand and block",
+                        p + 1, pos + 1, e0.input(p), D);
+          result.violations.push_back(buf);
+        }
+      }
+      if (!certain) continue;
+      pr.residual(p) = m.z(p) - e_hat.z(p);
+      LinearizedRow row;
+      row.position = pos;
+      row.group = p;
+      row.residual = m.z(p) - e0.z(p);
+      row.jacobian = e0.jacobian.row(p).transpose();
+      if (options.sigma) row.remainder = model.RemainderBound(t0, errors.box, p, e0.input(p) > 0);
+      const auto& pp = plan.positions[pos];
+      const bool admissible =
+          SignMargin(Q, plan.options.bounds, pp.alpha_deg * kDegToRad, pp.beta_deg * kDegToRad, p) > 0;
+      if (admissible) ls_rows.push_back({int(data.rows.size()), 1});
+      rows.push_back(int(data.rows.size()));
+      data.rows.push_back(row);
     }
-    W_final.row(k) = W_comp.row(k);
-    method[k] = "compensated";
+    Eigen::MatrixXd Fk(rows.size(), kNumParameters);
+    Eigen::VectorXd zk(rows.size());
+    for (size_t r = 0; r < rows.size(); ++r) {
+      Fk.row(r) = data.rows[rows[r]].jacobian.transpose();
+      zk(r) = data.rows[rows[r]].residual;
+    }
+    block_F.push_back(Fk);
+    block_z.push_back(zk);
+    block_position.push_back(pos);
+    result.residuals.push_back(pr);
+  }
+  if (options.sigma) {
+    const std::vector<double> deletion = BlockDeletionResiduals(block_F, block_z);
+    for (size_t k = 0; k < deletion.size(); ++k) result.residuals[k].deletion_residual_sigma = deletion[k] / sigma;
   }
 
-  // With coarse correction the fine estimators estimate x̄' of the corrected
-  // readings; the raw parameters are x̄ = C x̄' + d, so l = (C a)ᵀ x̄' + aᵀd with
-  // (C a)ᵀ x̄' estimated through any complete set of targets: (C a)ᵀ A⁻¹ (A x̄').
-  Vector18 c = Vector18::Ones(), d = Vector18::Zero();
-  if (coarse) CoarseComposition(result.coarse, options.g_model, c, d);
-  const Matrix18 A_inv = A.inverse();
-  Eigen::MatrixXd W_out(n_targets, J);
-  for (int k = 0; k < n_targets; ++k) {
-    if (coarse) W_out.row(k) = (c.cwiseProduct(A.row(k).transpose())).transpose() * A_inv * W_final;
-    else W_out.row(k) = W_final.row(k);
+  // 5. The exact consistency test and the a-posteriori intervals.
+  ConsistencyTest& consistency = result.consistency;
+  std::optional<AposterioriBox> box;
+  if (options.sigma) {
+    consistency.measurements = int(data.rows.size());
+    for (const auto& row : data.rows) consistency.remainder_max = std::max(consistency.remainder_max, row.remainder);
+    const ChebyshevFit cheb = FitChebyshev(data, sigma);
+    if (cheb.solved) {
+      consistency.checked = true;
+      consistency.sigma_min = cheb.sigma_min;
+      consistency.sigma_min_lower = cheb.sigma_min_lower;
+      consistency.ratio = cheb.sigma_min / sigma;
+      consistency.consistent = cheb.sigma_min <= sigma + consistency.remainder_max;
+      for (int r : cheb.active_rows) {
+        const int pos = data.rows[r].position;
+        if (std::find(consistency.active_positions.begin(), consistency.active_positions.end(), pos) ==
+            consistency.active_positions.end())
+          consistency.active_positions.push_back(pos);
+      }
+    } else {
+      consistency.message = cheb.message;
+    }
+    box = ComputeAposterioriBox(data, sigma, errors.box);
+    if (!box->feasible) {
+      if (consistency.consistent) {
+        // Feasible in the Chebyshev LP (no box) but not inside the a-priori
+        // box: the data put the parameters outside their guaranteed errors.
+        consistency.consistent = false;
+        consistency.message = box->message;
+      }
+      box.reset();
+    }
+  } else {
+    consistency.message = "no sigma configured";
   }
 
-  // Least squares on all measured (position, group) pairs whose sign is
-  // guaranteed at the planned angles (the same admissibility as the plan).
-  std::vector<std::pair<int, int>> ls_points;
-  for (const auto& [pos, m] : measured) {
-    const auto& pp = plan.positions[pos];
-    for (int g = 0; g < 3; ++g)
-      if (SignMargin(Q, plan.options.bounds, pp.alpha_deg * kDegToRad, pp.beta_deg * kDegToRad, g) > 0)
-        ls_points.push_back({pos, g});
+  // 6. The a-priori bounds and the envelope, against the estimates: an
+  //    interval wholly outside its bound contradicts the assumption.
+  if (options.sigma) {
+    const Vector18 prior = PriorHalfWidths(plan.options);
+    for (int c = 0; c < kNumParameters; ++c) {
+      if (!std::isfinite(prior(c))) continue;
+      const double lowest = std::abs(t_hat(c)) - errors.total(c);
+      if (lowest > prior(c) * (1 + 1e-9) + 1e-15)
+        result.violations.push_back("the data put " + canonical[c].name + " at " + Fmt(t_hat(c)) + " ± " +
+                                    Fmt(errors.total(c)) + ", outside its a-priori bound " + Fmt(prior(c)) +
+                                    " (bounds.*): the plan's admissible positions assumed it");
+    }
+    for (int p = 0; p < 3; ++p) {
+      const double lowest = std::abs(t_hat(ix.w[p])) - errors.total(ix.w[p]);
+      if (lowest > plan.options.envelope.bias_max)
+        result.violations.push_back("the bias of accelerometer " + std::to_string(p + 1) + " is " +
+                                    Fmt(t_hat(ix.w[p])) + " g_model, outside bounds.bias_max " +
+                                    Fmt(plan.options.envelope.bias_max));
+    }
   }
-  Eigen::MatrixXd F_ls(ls_points.size(), kNumParameters);
-  Eigen::VectorXd z_ls(ls_points.size());
-  for (size_t r = 0; r < ls_points.size(); ++r) {
-    const PositionMeasurement& m = *measured[ls_points[r].first];
-    F_ls.row(r) = Regressor(Q, m.alpha_deg * kDegToRad, m.beta_deg * kDegToRad, ls_points[r].second).transpose();
-    z_ls(r) = z_of[ls_points[r].first](ls_points[r].second);
+
+  // 7. Least squares on the a-priori admissible rows (comparison only).
+  Eigen::MatrixXd F_ls(ls_rows.size(), kNumParameters);
+  Eigen::VectorXd z_ls(ls_rows.size());
+  for (size_t r = 0; r < ls_rows.size(); ++r) {
+    F_ls.row(r) = data.rows[ls_rows[r].first].jacobian.transpose();
+    z_ls(r) = data.rows[ls_rows[r].first].residual;
   }
   const Matrix18 normal = F_ls.transpose() * F_ls;
   Eigen::LDLT<Matrix18> ldlt(normal);
-  const bool ls_ok = ls_points.size() >= size_t(kNumParameters) && ldlt.info() == Eigen::Success &&
+  const bool ls_ok = ls_rows.size() >= size_t(kNumParameters) && ldlt.info() == Eigen::Success &&
                      Eigen::FullPivLU<Matrix18>(normal).rank() == kNumParameters;
 
+  // 8. The parameters, in the plan's order.
+  const Eigen::MatrixXd& W = fine.weights.W;
   for (int k = 0; k < n_targets; ++k) {
+    const int c = to_canonical[k];
     ParameterEstimate e;
     const Target& t = plan.targets[k].target;
     e.name = t.name;
     e.unit = t.unit;
-    e.estimate = W_out.row(k).dot(z) + t.a.dot(d);
-    e.guaranteed_error_sigma = W_out.row(k).cwiseAbs().sum();
-    if (options.sigma) e.guaranteed_error = e.guaranteed_error_sigma * *options.sigma;
+    e.estimate = t_hat(c);
+    e.guaranteed_error_sigma = W.row(c).cwiseAbs().sum();
+    if (options.sigma) {
+      e.remainder_error = errors.remainder(c);
+      e.guaranteed_error = errors.total(c);
+    }
     e.planned_guaranteed_error_sigma = plan.targets[k].guaranteed_error;
-    e.recompute_method = method[k];
-    e.points = int((W_out.row(k).array().abs() > 1e-12).count());
+    e.recompute_method = fine.weights.method[c];
+    e.points = int((W.row(c).array().abs() > 1e-12).count());
     if (ls_ok) {
-      const Vector18 ca = c.cwiseProduct(t.a);
-      const Eigen::VectorXd weights = F_ls * ldlt.solve(ca);
-      e.least_squares_estimate = weights.dot(z_ls) + t.a.dot(d);
+      Vector18 unit = Vector18::Zero();
+      unit(c) = 1.0;
+      const Eigen::VectorXd weights = F_ls * ldlt.solve(unit);
+      e.least_squares_estimate = t0(c) + weights.dot(z_ls);
       e.least_squares_error_sigma = weights.cwiseAbs().sum();
     }
+    if (box) e.a_posteriori = AposterioriInterval{box->centre()(c), box->half_width()(c)};
     if (e.planned_guaranteed_error_sigma > 0)
       summary.max_error_change = std::max(summary.max_error_change,
           std::abs(e.guaranteed_error_sigma - e.planned_guaranteed_error_sigma) / e.planned_guaranteed_error_sigma);
@@ -243,34 +443,16 @@ EstimationResult EstimateFromMeasurements(const Plan& plan,
   summary.targets = n_targets;
   summary.ok = true;
   if (!ls_ok) summary.message = "least-squares comparison unavailable (fewer than 18 independent measurements)";
-  if (coarse) summary.message += (summary.message.empty() ? "" : "; ") + result.coarse.message;
+  if (result.coarse.fitted && summary.coarse_applied)
+    summary.message += (summary.message.empty() ? "" : "; ") + result.coarse.message;
   return result;
 }
 
 std::vector<double> DeletionResiduals(const std::vector<Eigen::Matrix<double, 3, kNumParameters>>& F,
                                       const std::vector<Eigen::Vector3d>& z) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<double> out(F.size(), nan);
-  if (F.size() != z.size() || F.empty()) return out;
-  Matrix18 normal = Matrix18::Zero();
-  Vector18 rhs = Vector18::Zero();
-  for (size_t k = 0; k < F.size(); ++k) {
-    normal += F[k].transpose() * F[k];
-    rhs += F[k].transpose() * z[k];
-  }
-  const Eigen::FullPivLU<Matrix18> lu(normal);
-  if (!lu.isInvertible()) return out;
-  const Matrix18 M = lu.inverse();
-  const Vector18 x = lu.solve(rhs);
-  for (size_t k = 0; k < F.size(); ++k) {
-    const Eigen::Vector3d r = z[k] - F[k] * x;
-    const Eigen::Matrix3d I_minus_H = Eigen::Matrix3d::Identity() - F[k] * M * F[k].transpose();
-    // A leverage of 1 in some direction: the other positions say nothing there.
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(I_minus_H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    if (!(svd.singularValues()(2) > 1e-9)) continue;
-    out[k] = svd.solve(r).cwiseAbs().maxCoeff();
-  }
-  return out;
+  std::vector<Eigen::MatrixXd> blocks(F.begin(), F.end());
+  std::vector<Eigen::VectorXd> values(z.begin(), z.end());
+  return BlockDeletionResiduals(blocks, values);
 }
 
 }  // namespace standcal::estimator

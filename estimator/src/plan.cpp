@@ -23,6 +23,7 @@ std::string PlanOptions::Validate() const {
   if (auto e = grid.Validate(); !e.empty()) return e;
   if (auto e = ValidateRotation(Q); !e.empty()) return "mounting.Q: " + e;
   if (auto e = bounds.Validate(); !e.empty()) return e;
+  if (auto e = envelope.Validate(); !e.empty()) return e;
   if (sigma && !(*sigma > 0)) return "sigma: must be > 0 (units of z, fractions of g)";
   if (auto e = solver.Validate(); !e.empty()) return e;
   if (auto e = joint.Validate(); !e.empty()) return e;
@@ -61,7 +62,7 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   }
 
   const config::Section bounds = root.Child("bounds");
-  bounds.RejectUnknownKeys({"v_max", "u_max"});
+  bounds.RejectUnknownKeys({"v_max", "u_max", "scale_max", "misalignment_max", "bias_max"});
   const auto v = bounds.Numbers("v_max", 3, std::vector<double>{0, 0, 0});
   for (int k = 0; k < 3; ++k) {
     if (!(v[k] >= 0 && v[k] <= 0.5))
@@ -73,6 +74,10 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   o.bounds.u12 = u.Number("12", 0.0, 0.0, 0.5);
   o.bounds.u13 = u.Number("13", 0.0, 0.0, 0.5);
   o.bounds.u23 = u.Number("23", 0.0, 0.0, 0.5);
+  // The envelope (envelope.hpp): not used by the plan.
+  o.envelope.scale_max = bounds.Number("scale_max", o.envelope.scale_max, 1e-6, 0.2);
+  o.envelope.misalignment_max = bounds.Number("misalignment_max", o.envelope.misalignment_max, 1e-6, 0.2);
+  o.envelope.bias_max = bounds.Number("bias_max", o.envelope.bias_max, 1e-6, 0.5);
 
   o.convention = *ConventionFromString(root.Choice("convention", {"A1", "A2"}, std::string("A1")));
   if (root.Has("sigma")) o.sigma = root.Number("sigma", std::nullopt, 1e-15, 1.0);

@@ -93,6 +93,8 @@ void BlockStream::Advance(double t, double alpha, double beta, std::vector<uint8
     drivers::RawFrame frame;
     frame.counter = counter_++;
     frame.counts = model_.ToCounts(f);
+    if (ts < hold_until_ && stats_.samples > 0) frame.counts = last_frame_.counts;
+    if (ts < saturate_until_) frame.counts = {2147483647, 2147483647, 2147483647};
     frame.temperature_centi_c = static_cast<int16_t>(std::lround(model_.TemperatureC(ts) * 100.0));
     ++stats_.samples;
     last_frame_ = frame;

@@ -1,4 +1,5 @@
 #include "standcal/sim/exact_model.hpp"
+#include "standcal/estimator/measurement_model.hpp"
 #include "standcal/estimator/model.hpp"
 
 #include <cmath>
@@ -12,18 +13,8 @@ namespace standcal::sim {
 Eigen::Matrix3d Rx(double t) { return estimator::FrameRotationX(t); }
 Eigen::Matrix3d Ry(double t) { return estimator::FrameRotationY(t); }
 Eigen::Matrix3d Rz(double t) { return estimator::FrameRotationZ(t); }
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d k;
-  k << 0, -v(2), v(1), v(2), 0, -v(0), -v(1), v(0), 0;
-  return k;
-}
-Eigen::Matrix3d ExpSkew(const Eigen::Vector3d& w) {
-  const double th = w.norm();
-  const Eigen::Matrix3d k = Skew(w);
-  if (th < 1e-8) return Eigen::Matrix3d::Identity() + k + 0.5 * k * k;
-  return Eigen::Matrix3d::Identity() + std::sin(th) / th * k +
-         (1 - std::cos(th)) / (th * th) * k * k;
-}
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) { return estimator::CrossMatrix(v); }
+Eigen::Matrix3d ExpSkew(const Eigen::Vector3d& w) { return estimator::RotationFromVector(w); }
 
 Eigen::Matrix3d TrueErrors::Gamma(const Eigen::Vector3d& f_z) const {
   Eigen::Matrix3d G = gamma_offdiag;
@@ -105,6 +96,46 @@ estimator::Vector18 TrueParameterVector(const TrueErrors& e) {
   return x;
 }
 
+// The estimator's exact parameters for these physical errors
+// (estimator/measurement_model.hpp): the whole block matrix
+// M± = (g/ĝ)(I + Γ±)·exp(−[ϑ]ₓ)·exp(Δβ[Qe₃]ₓ) split as (I + Γ′±)·exp(−[θ]ₓ) with
+// Γ′ lower-triangular (A1: the LQ decomposition) or symmetric (A2: the polar
+// decomposition). For a block whose Γ has the convention's structure this is
+// exactly Γ′ = (g/ĝ)(I + Γ) − I and θ = the composite rotation; otherwise the
+// convention decides how Γ's other part is read (as a rotation).
+estimator::Vector18 ExactTargets(const TrueErrors& e, estimator::Convention c) {
+  const double k = e.g / e.g_model;
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d Rm = ExpSkew(-e.vartheta) * ExpSkew(e.dbeta * e.Q.col(2));
+  const Eigen::Matrix3d M = k * (I + e.GammaPlus()) * Rm;
+  Eigen::Matrix3d L, R;
+  if (c == estimator::Convention::kA1) {
+    // Mᵀ = Q_r R_r  ⇒  M = R_rᵀ Q_rᵀ; signs so that L has a positive diagonal.
+    const Eigen::HouseholderQR<Eigen::Matrix3d> qr(M.transpose());
+    const Eigen::Matrix3d Qr = qr.householderQ();
+    const Eigen::Matrix3d Rr = qr.matrixQR().triangularView<Eigen::Upper>();
+    Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < 3; ++i) D(i, i) = Rr(i, i) < 0 ? -1.0 : 1.0;
+    L = Rr.transpose() * D;
+    R = D * Qr.transpose();
+  } else {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M * M.transpose());
+    L = es.eigenvectors() * es.eigenvalues().cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+    R = L.inverse() * M;
+  }
+  estimator::ExactParameters p;
+  p.v << e.kappa, e.dalpha - e.alpha_star, e.epsilon;
+  for (int q = 0; q < 3; ++q) {
+    p.scale_plus(q) = L(q, q) - 1.0;
+    p.scale_minus(q) = L(q, q) - 1.0 + k * (e.gamma_minus(q) - e.gamma_plus(q));
+    p.w(q) = e.bias(q) / e.g_model;
+  }
+  p.misalignment = L - Eigen::Matrix3d(L.diagonal().asDiagonal());
+  if (c == estimator::Convention::kA1) p.misalignment.triangularView<Eigen::StrictlyUpper>().setZero();
+  p.theta = -estimator::VectorFromRotation(R);
+  return estimator::ExactMeasurementModel(c, e.Q).ToTargets(p);
+}
+
 double Truth::Target(estimator::Convention c, const std::string& name) const {
   const auto& list = c == estimator::Convention::kA1 ? targets_a1 : targets_a2;
   for (const auto& t : list)
@@ -120,8 +151,13 @@ Truth ComputeTruth(const TrueErrors& e) {
   for (int i = 0; i < estimator::kNumParameters; ++i) t.parameters.push_back({names[i], t.x(i), ""});
   for (auto c : {estimator::Convention::kA1, estimator::Convention::kA2}) {
     auto& out = c == estimator::Convention::kA1 ? t.targets_a1 : t.targets_a2;
-    for (const auto& target : estimator::Targets(c))
-      out.push_back({target.name, target.a.dot(t.x), target.unit});
+    auto& first = c == estimator::Convention::kA1 ? t.first_order_a1 : t.first_order_a2;
+    const estimator::Vector18 exact = ExactTargets(e, c);
+    const auto targets = estimator::Targets(c);
+    for (size_t k = 0; k < targets.size(); ++k) {
+      out.push_back({targets[k].name, exact(long(k)), targets[k].unit});
+      first.push_back({targets[k].name, targets[k].a.dot(t.x), targets[k].unit});
+    }
   }
   return t;
 }
@@ -170,11 +206,18 @@ std::string TruthToYaml(const Truth& t,
   y << "  dg_over_g_model: " << Num((e.g_model - e.g) / e.g_model) << "\n";
   y << "x:\n";
   for (const auto& p : t.parameters) y << "  " << p.name << ": " << Num(p.value) << "\n";
-  y << "targets:\n";
-  for (auto c : {estimator::Convention::kA1, estimator::Convention::kA2}) {
-    y << "  " << estimator::ToString(c) << ":\n";
-    for (const auto& v : c == estimator::Convention::kA1 ? t.targets_a1 : t.targets_a2)
-      y << "    " << v.name << ": " << Num(v.value) << "\n";
+  y << "# targets: the estimator's exact parameters (docs/simulator.md §Truth): what an\n"
+       "# exact estimate is compared with. targets_first_order: a^T x, MODEL.md section 8's\n"
+       "# first-order form of the same; the two differ by second-order terms.\n";
+  for (const char* section : {"targets", "targets_first_order"}) {
+    const bool exact = std::string(section) == "targets";
+    y << section << ":\n";
+    for (auto c : {estimator::Convention::kA1, estimator::Convention::kA2}) {
+      y << "  " << estimator::ToString(c) << ":\n";
+      const bool a1 = c == estimator::Convention::kA1;
+      for (const auto& v : exact ? (a1 ? t.targets_a1 : t.targets_a2) : (a1 ? t.first_order_a1 : t.first_order_a2))
+        y << "    " << v.name << ": " << Num(v.value) << "\n";
+    }
   }
   y << "units:\n";
   for (const auto& v : t.targets_a1) y << "  " << v.name << ": \"" << v.unit << "\"\n";

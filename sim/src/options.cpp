@@ -148,7 +148,8 @@ const std::pair<const char*, int> kKnobRegisters[] = {
     {"disconnect_ms", 104},     {"stall_mdeg", 105},    {"stall_axis", 106},        {"estop", 107},
     {"drive_fault", 108},       {"vibration_ug", 109},  {"extra_drift_ug_s", 110},  {"garbage_bytes_s", 111},
     {"drop_frames", 112},       {"freeze_ms", 113},     {"creep_mdeg_s", 114},      {"offset_ug", 115},
-    {"offset_next_position_ug", 116}, {"block_port_gone_ms", -1}};
+    {"offset_next_position_ug", 116}, {"adc_hold_next_position_ms", 118},
+    {"adc_saturate_next_position_ms", 119}, {"block_port_gone_ms", -1}};
 std::string KnobNames() {
   std::string all;
   for (const auto& [name, r] : kKnobRegisters) all += (all.empty() ? "" : ", ") + std::string(name);
@@ -325,7 +326,8 @@ SimOptions LoadSimOptions(const Section& root) {
   f.RejectUnknownKeys({"response_delay_ms", "drop_requests", "exception_replies", "corrupt_crc",
                        "disconnect_ms", "stall_mdeg", "stall_axis", "estop", "drive_fault",
                        "vibration_ug", "vibration_until_s", "extra_drift_ug_s", "garbage_bytes_s", "drop_frames",
-                       "freeze_ms", "creep_mdeg_s", "offset_ug", "offset_next_position_ug", "schedule"});
+                       "freeze_ms", "creep_mdeg_s", "offset_ug", "offset_next_position_ug", "adc_hold_next_position_ms",
+                       "adc_saturate_next_position_ms", "schedule"});
   FaultOptions& fo = o.faults;
   if (f.Has("schedule")) {
     const YAML::Node list = f.node()["schedule"];
@@ -365,6 +367,8 @@ SimOptions LoadSimOptions(const Section& root) {
   fo.creep_mdeg_s = Knob(f, "creep_mdeg_s", fo.creep_mdeg_s);
   fo.offset_ug = Knob(f, "offset_ug", fo.offset_ug);
   fo.offset_next_position_ug = Knob(f, "offset_next_position_ug", fo.offset_next_position_ug);
+  fo.adc_hold_next_position_ms = Knob(f, "adc_hold_next_position_ms", fo.adc_hold_next_position_ms);
+  fo.adc_saturate_next_position_ms = Knob(f, "adc_saturate_next_position_ms", fo.adc_saturate_next_position_ms);
 
   if (auto e = o.Validate(); !e.empty()) root.Fail("", e);
   return o;

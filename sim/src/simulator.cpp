@@ -139,6 +139,7 @@ void Simulator::Impl::StepLocked(double dt, std::vector<uint8_t>& out) {
   if (stand.MovesCompleted() != moves_seen) {
     moves_seen = stand.MovesCompleted();
     stream.model().MoveEnded(t);
+    stream.MoveEnded(t);
   }
   const double alpha = TurnedAlpha(errors, stand.EncoderTrueDeg(0) * kDegToRad);
   const double beta = TurnedBeta(errors, stand.EncoderTrueDeg(1) * kDegToRad);
@@ -289,6 +290,8 @@ void Simulator::Impl::ApplyKnobLocked(int addr, uint16_t v) {
     case reg::kCreepMdegS: stand.SetCreep(v); break;
     case reg::kOffsetUg: stream.model().SetOffset(v); break;
     case reg::kOffsetNextPositionUg: stream.model().SetOffsetNextPosition(v); break;
+    case reg::kAdcHoldNextPositionMs: stream.HoldNextPosition(v); break;
+    case reg::kAdcSaturateNextPositionMs: stream.SaturateNextPosition(v); break;
     default: break;  // 100–103: read where used
   }
 }
@@ -525,7 +528,9 @@ std::string Simulator::Impl::Start() {
         {reg::kVibrationUg, f.vibration_ug},          {reg::kExtraDriftUgS, f.extra_drift_ug_s},
         {reg::kGarbageBytesS, f.garbage_bytes_s},     {reg::kDropFrames, f.drop_frames},
         {reg::kFreezeMs, f.freeze_ms},                {reg::kCreepMdegS, f.creep_mdeg_s},
-        {reg::kOffsetUg, f.offset_ug},                {reg::kOffsetNextPositionUg, f.offset_next_position_ug}};
+        {reg::kOffsetUg, f.offset_ug},                {reg::kOffsetNextPositionUg, f.offset_next_position_ug},
+        {reg::kAdcHoldNextPositionMs, f.adc_hold_next_position_ms},
+        {reg::kAdcSaturateNextPositionMs, f.adc_saturate_next_position_ms}};
     for (const auto& [a, v] : init)
       if (v) ApplyKnobLocked(a, v);
     stream.model().SetVibrationUntil(f.vibration_until_s);

@@ -118,6 +118,8 @@ struct StatusSnapshot {
                                  std::numeric_limits<double>::quiet_NaN(),
                                  std::numeric_limits<double>::quiet_NaN()};
   int64_t dwell_samples = 0;
+  // σ_min / σ of the last estimation (docs/estimator.md §Consistency; NaN before).
+  double consistency_ratio = std::numeric_limits<double>::quiet_NaN();
   drivers::IoStats turntable;
   drivers::StreamStats block;
   std::string updated_utc;  // when the run loop last updated this

@@ -47,6 +47,19 @@ struct CheckOptions {
   // standard errors (statistically significant) and larger than the limit
   // (practically significant). See docs/daemon.md.
   double trend_significance_sigma = 3.0;
+  // Plausibility (plausibility_check.hpp). A real accelerometer always shows
+  // noise: a channel whose spread is not above accel_spread_min, or that
+  // repeats one value for more than accel_constant_max_fraction of the dwell
+  // in a row, is frozen or saturated. accel_abs_max (block unit): a sample at
+  // or beyond it is at the converter's limit; NaN = the frame's own limit
+  // (int32 counts × |block.scale|), filled in when the configuration loads.
+  double accel_spread_min = 0.0;
+  double accel_constant_max_fraction = 0.25;
+  double accel_abs_max = kNaN;
+  // σ must cover at least this many standard errors of each accelerometer's
+  // mean (spread / √samples kept): the white noise of one dwell is a floor
+  // under what σ has to bound (plausibility_check.hpp).
+  double sigma_coverage = 3.0;
 
   // "" when consistent, else what is wrong (for people).
   std::string Validate() const;

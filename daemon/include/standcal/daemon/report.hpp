@@ -61,17 +61,43 @@ struct ReportPosition {
 struct ReportParameter {
   std::string name;
   double estimate = kNaN;
-  double guaranteed_error = kNaN;  // worst-case |estimate − true| (σ Σ|w|)
+  double guaranteed_error = kNaN;  // worst-case |estimate − true| (σ Σ|w| + remainder_error)
   std::string unit;
   std::optional<double> truth;  // known true value (simulation)
   std::optional<double> least_squares_estimate;
   std::optional<double> least_squares_worst_case_error;
+  double remainder_error = kNaN;   // the linearisation remainder's part of guaranteed_error
+  // The a-posteriori guaranteed interval (docs/estimator.md): centre ± half width.
+  std::optional<double> aposteriori_estimate;
+  std::optional<double> aposteriori_half_width;
+};
+
+// The exact consistency test (docs/estimator.md §Consistency).
+struct ReportConsistency {
+  bool checked = false;
+  double sigma_min = kNaN;        // smallest σ some parameter vector fits, fractions of ĝ
+  double sigma_min_lower = kNaN;  // its certified lower bound
+  double ratio = kNaN;            // sigma_min / σ; > 1: the data contradict σ
+  int measurements = 0;
+  bool consistent = false;
+  std::vector<int> active_positions;  // 0-based plan indices at the Chebyshev maximum
+};
+
+// The fine stage (docs/estimator.md §Estimates from measurements).
+struct ReportFineStage {
+  int iterations = 0;
+  bool converged = false;
+  double remainder_bound_max = kNaN;        // largest remainder bound of a used measurement, fractions of ĝ
+  double remainder_bound_max_sigma = kNaN;  // the same in units of σ
 };
 
 struct ReportData {
   ReportMetadata metadata;
   std::vector<ReportPosition> positions;
   std::vector<ReportParameter> parameters;
+  std::optional<ReportConsistency> consistency;
+  std::optional<ReportFineStage> fine_stage;
+  std::vector<std::string> assumption_violations;  // what the data contradict (empty: nothing)
 };
 
 struct ReportFiles {

@@ -112,12 +112,13 @@ RunSummary ExecuteRun(const DaemonConfig& config, const RunContext& context);
 
 // Report from a run directory's store (used by `standcal report` and at the end of a run).
 struct ReportOutcome {
-  bool ok = false;
+  bool ok = false;  // estimates computed (trustworthy only if `estimation.Trustworthy()`)
   std::string message;
   std::string report_dir;
   std::vector<estimator::ParameterEstimate> estimates;
   std::vector<std::pair<std::string, double>> truth;  // when simulated
   bool coarse_applied = false;
+  estimator::EstimationResult estimation;  // everything the estimator found (consistency, residuals, …)
 };
 ReportOutcome BuildReport(const DaemonConfig& config, RunStore& store, const estimator::Plan& plan);
 

@@ -1,16 +1,22 @@
 #pragma once
-// From averaged readings to estimates with guaranteed error bounds.
+// From averaged readings to estimates with guaranteed error bounds
+// (docs/estimator.md §Estimates from measurements).
 //
-//  * z (MODEL.md §2) from averaged readings and measured angles;
-//  * the plan's optimal estimators applied to z, with weights recomputed for
-//    the angles actually reached (MODEL.md §6, the paper's §4: re-solve the
-//    18×18 system on a full support, otherwise compensate across targets with
-//    l̂ = A Ã⁻¹ ŷ, the paper's (4.2));
-//  * an ordinary least-squares fit of all 18 parameters on the same data, with
-//    its own worst-case error for the same σ, for comparison;
 //  * a coarse calibration (MODEL.md §7, paper §5): scale factors and biases
-//    from a nonlinear fit (Ipopt), used to correct the readings first when
-//    scale errors are too large for the linear model.
+//    from the modulus of the readings (Ipopt), the fine stage's starting point;
+//  * the fine stage on the exact model (measurement_model.hpp, MODEL.md §8):
+//    linearised at the current estimate, the plan's optimal estimators with
+//    their weights recomputed for the reached angles and the linearisation
+//    (MODEL.md §6, the paper's §4: re-solve the 18×18 system on a full
+//    support, otherwise compensate across targets with l̂ = A Ã⁻¹ ŷ, the
+//    paper's (4.2)), iterated until the update is negligible;
+//  * guaranteed errors σΣ|w̃| plus a rigorous bound on the remainder of the
+//    final linearisation;
+//  * the exact consistency test (a Chebyshev LP) and a-posteriori intervals
+//    (two LPs per target) on every measurement whose input sign is certain;
+//  * an ordinary least-squares fit on the same data, with its own worst-case
+//    error for the same σ, for comparison.
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,9 +38,11 @@ struct PositionMeasurement {
 };
 
 struct CoarseOptions {
-  // Coarse calibration is applied when a fitted scale factor differs from 1 by
-  // more than this (the linearisation's second-order terms, ~Γ², would exceed
-  // a few σ), or when `force` is set.
+  // The coarse stage always runs (when enabled and at least 6 positions are
+  // measured) and gives the fine stage its starting point. It is reported as
+  // "applied" when a fitted scale factor differs from 1 by more than this
+  // (the size at which a linearisation about zero would leave second-order
+  // terms of a few σ), or when `force` is set.
   double scale_threshold = 2e-3;
   bool force = false;
   bool enabled = true;
@@ -48,6 +56,12 @@ struct CoarseCalibration {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();  // s_p: reading ≈ s_p·input + b_p
   Eigen::Vector3d bias = Eigen::Vector3d::Zero();   // b_p, units of ĝ·(reading units)
   double rms_residual = 0;                          // of |f|/ĝ − 1 after the fit
+  // Per measured position (in the order given), |S⁻¹(f̄ − b)|/ĝ − 1.
+  std::vector<double> residuals;
+  // A position whose residual is far outside the others' (a gross error the
+  // per-position checks missed): index into the positions given, or -1.
+  int outlier = -1;
+  double outlier_residual = 0;
   // The corrected reading S⁻¹(f̄ − b).
   Eigen::Vector3d Correct(const Eigen::Vector3d& reading) const;
 };
@@ -58,32 +72,83 @@ struct CoarseCalibration {
 CoarseCalibration FitCoarseCalibration(const std::vector<PositionMeasurement>& positions,
                                        double g_model, const CoarseOptions& options);
 
+struct FineStageOptions {
+  int max_iterations = 30;
+  // Iterate until every target's update is below this fraction of the smallest
+  // guaranteed error (without sigma: of 1e-9).
+  double update_tolerance = 1e-3;
+  std::string Validate() const;
+};
+
 struct EstimationOptions {
   double g_model = 1.0;            // ĝ in the readings' units (1 when readings are in g)
   std::optional<double> sigma;     // |ρ| bound, fractions of ĝ
   CoarseOptions coarse;
+  FineStageOptions fine;
+  // The a-priori bounds are the plan's (plan.options.bounds, .envelope).
   std::string Validate() const;
+};
+
+// The interval of a target over every parameter vector that fits the data
+// within σ (aposteriori_bounds.hpp), physical units.
+struct AposterioriInterval {
+  double estimate = 0;    // the centre
+  double half_width = 0;  // guaranteed: the truth lies within estimate ± half_width
 };
 
 struct ParameterEstimate {
   std::string name;
   std::string unit;
   double estimate = 0;
-  double guaranteed_error_sigma = 0;          // Σ|w̃| at the reached angles, units of σ
-  std::optional<double> guaranteed_error;     // σ·Σ|w̃|, physical units
+  // Σ|w̃| at the reached angles and the final linearisation, units of σ.
+  double guaranteed_error_sigma = 0;
+  // σ·Σ|w̃| + the linearisation remainder (remainder_error), physical units:
+  // the a-priori guaranteed error.
+  std::optional<double> guaranteed_error;
+  double remainder_error = 0;                 // Σ|w̃_i|·(remainder bound of measurement i)
   double planned_guaranteed_error_sigma = 0;  // Σ|w| of the plan (planned angles)
   std::string recompute_method;               // "exact-support" | "compensated" | "as-planned"
   double least_squares_estimate = 0;
   double least_squares_error_sigma = 0;       // Σ|c| of the LS estimator's weights
   int points = 0;                             // non-zero weights of the final estimator
+  std::optional<AposterioriInterval> a_posteriori;
+};
+
+// The exact consistency test (consistency_test.hpp) on every usable measurement.
+struct ConsistencyTest {
+  bool checked = false;
+  double sigma_min = 0;        // smallest σ some parameter vector fits (a witness)
+  double sigma_min_lower = 0;  // its certified lower bound (the LP's dual)
+  double ratio = 0;            // sigma_min / σ
+  double remainder_max = 0;    // largest remainder bound of a row (units of z)
+  int measurements = 0;        // rows tested
+  bool consistent = false;     // sigma_min ≤ σ + remainder_max
+  // Plan positions of the measurements at the Chebyshev maximum (largest first).
+  std::vector<int> active_positions;
+  std::string message;
+};
+
+struct FineStageReport {
+  int iterations = 0;
+  bool converged = false;
+  double last_update_ratio = 0;   // max |update| / smallest guaranteed error at the last iteration
+  double remainder_max = 0;       // largest remainder bound of an estimator measurement (units of z)
+  double remainder_max_sigma = 0; // the same / σ
+};
+
+// One measured position's residuals z − h(t̂) and how far the others predict it.
+struct PositionResidual {
+  int plan_index = -1;
+  Eigen::Vector3d residual = Eigen::Vector3d::Constant(std::nan(""));  // NaN: sign of that input not certain
+  double deletion_residual_sigma = std::nan("");  // max |z − h| when fitted without it, units of σ
 };
 
 struct EstimationSummary {
-  bool ok = false;
+  bool ok = false;  // estimates computed (see EstimationResult::Trustworthy for whether they can be used)
   std::string message;
   int positions_used = 0;
   int targets = 0;
-  bool coarse_applied = false;
+  bool coarse_applied = false;  // the coarse stage's scale errors exceeded its threshold
   double max_error_change = 0;  // max relative change of Σ|w| from plan to reached angles
   std::string BriefReport() const;
 };
@@ -91,12 +156,29 @@ struct EstimationSummary {
 struct EstimationResult {
   std::vector<ParameterEstimate> parameters;
   CoarseCalibration coarse;
+  int coarse_outlier_position = -1;  // plan index of coarse.outlier, -1 if none
+  FineStageReport fine;
+  ConsistencyTest consistency;
+  std::vector<PositionResidual> residuals;  // every measured position
+  // Assumptions the data contradict (envelope, a-priori bounds, input signs);
+  // each line says which and by how much. Empty when none.
+  std::vector<std::string> violations;
   EstimationSummary summary;
+  // Computed, consistent with σ, and inside every assumption: only then do the
+  // guaranteed errors hold.
+  bool Trustworthy() const { return summary.ok && consistency.consistent && violations.empty(); }
+  // Why not Trustworthy(), for people ("" when it is).
+  std::string Problem() const;
 };
 
 // `positions` must cover every plan position that some target uses (matched by
-// plan_index). Errors (missing position, singular systems) are reported in the
-// summary, not thrown.
+// plan_index); other measured positions enter the consistency test and the
+// a-posteriori intervals. Steps (docs/estimator.md §Estimates from
+// measurements): coarse stage (starting point, envelope), the fine stage on
+// the exact model iterated to convergence, guaranteed errors with the
+// remainder bound, the input signs verified, the consistency LP, the
+// a-posteriori LPs, least squares for comparison. Errors (missing position,
+// singular systems) are reported in the summary, not thrown.
 EstimationResult EstimateFromMeasurements(const Plan& plan,
                                           const std::vector<PositionMeasurement>& positions,
                                           const EstimationOptions& options);

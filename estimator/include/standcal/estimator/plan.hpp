@@ -8,6 +8,7 @@
 
 #include "standcal/config/section.hpp"
 #include "standcal/estimator/admissible.hpp"
+#include "standcal/estimator/envelope.hpp"
 #include "standcal/estimator/guaranteed_solver.hpp"
 #include "standcal/estimator/motion.hpp"
 
@@ -40,6 +41,7 @@ struct PlanOptions {
   Grid grid;                                          // default: the paper's 1° grid
   Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();    // mounting: x_z = Q x_f
   SignBounds bounds;
+  EnvelopeBounds envelope;                            // bounds.scale_max, .misalignment_max, .bias_max
   Convention convention = Convention::kA1;
   std::optional<double> sigma;                        // |ρ| bound, units of z (fractions of ĝ)
   SolverOptions solver;

@@ -91,6 +91,17 @@ class BlockStream {
   void DropFrames(uint32_t n) { drop_remaining_ = n; }
   void Freeze(double ms, double now) { freeze_until_ = ms > 0 ? now + ms / 1000.0 : 0; }
   uint32_t DropRemaining() const { return drop_remaining_; }
+  // Knobs 118–119: from the end of the next move, for `ms` sim ms, the ADC
+  // holds every channel's counts at their last value (a frozen converter:
+  // frames and counter go on), or reads its positive limit on every channel
+  // (saturated). One position's settle and dwell, whatever the host's timing.
+  void HoldNextPosition(double ms) { pending_hold_ms_ = ms; }
+  void SaturateNextPosition(double ms) { pending_saturate_ms_ = ms; }
+  void MoveEnded(double t) {
+    if (pending_hold_ms_ > 0) hold_until_ = t + pending_hold_ms_ / 1000.0;
+    if (pending_saturate_ms_ > 0) saturate_until_ = t + pending_saturate_ms_ / 1000.0;
+    pending_hold_ms_ = pending_saturate_ms_ = 0;
+  }
   // Remaining freeze time at sim time t, ms (0 = not frozen).
   double FreezeRemainingMs(double t) const;
 
@@ -108,6 +119,8 @@ class BlockStream {
   double garbage_rate_ = 0, garbage_budget_ = 0, last_t_ = 0;
   uint32_t drop_remaining_ = 0;
   double freeze_until_ = 0;
+  double pending_hold_ms_ = 0, pending_saturate_ms_ = 0;
+  double hold_until_ = 0, saturate_until_ = 0;
   drivers::RawFrame last_frame_;
   BlockStreamStats stats_;
 };

@@ -69,12 +69,23 @@ struct NamedValue {
   std::string unit;
 };
 
+// The estimator's exact parameters (its 18 targets, estimator::Targets(c)
+// order) for these physical errors: see estimator/measurement_model.hpp. For a
+// Γ of the convention's structure they are (κ, Δα − α*, ε), U_pp± =
+// (g/ĝ)(1 + Γ_pp±) − 1, Γ′ = (g/ĝ)Γ, θ = the rotation vector of
+// exp(−[ϑ]ₓ)·exp(Δβ[Qe₃]ₓ), w = Δf⁰/ĝ — MODEL.md §8's x̄ to first order.
+estimator::Vector18 ExactTargets(const TrueErrors& e, estimator::Convention c);
+
 struct Truth {
   TrueErrors errors;
-  estimator::Vector18 x = estimator::Vector18::Zero();
+  estimator::Vector18 x = estimator::Vector18::Zero();  // MODEL.md §8's x̄ (first order)
   std::vector<NamedValue> parameters;  // x̄ by estimator::ParameterNames()
-  std::vector<NamedValue> targets_a1;  // aᵀx̄ for estimator::Targets(kA1), table order
+  // ExactTargets(kA1 / kA2): what estimates are compared with.
+  std::vector<NamedValue> targets_a1;
   std::vector<NamedValue> targets_a2;
+  // aᵀx̄ (MODEL.md §8's first-order truth), for reference.
+  std::vector<NamedValue> first_order_a1;
+  std::vector<NamedValue> first_order_a2;
   // Value of a target by name; throws std::out_of_range if unknown.
   double Target(estimator::Convention c, const std::string& name) const;
 };

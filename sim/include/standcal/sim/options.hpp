@@ -96,7 +96,7 @@ struct GravityOptions {
   std::string Validate() const;
 };
 
-// Fault knobs (docs/protocols.md, registers 100–114); values are the register
+// Fault knobs (docs/simulator.md, registers 100–119); values are the register
 // values written at start. 0 = off.
 struct FaultOptions {
   uint16_t response_delay_ms = 0;   // 100
@@ -117,6 +117,8 @@ struct FaultOptions {
   uint16_t creep_mdeg_s = 0;        // 114
   uint16_t offset_ug = 0;           // 115
   uint16_t offset_next_position_ug = 0;  // 116
+  uint16_t adc_hold_next_position_ms = 0;      // 118
+  uint16_t adc_saturate_next_position_ms = 0;  // 119
   // Config only: knob writes at given sim times (faults.schedule), for
   // injecting a fault at a chosen moment of a run. `knob` is one of the keys
   // above (not vibration_until_s) or `block_port_gone_ms`: the block's serial
