@@ -48,6 +48,7 @@ set(STANDCAL_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 configure_file(config/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/standcal/version.hpp @ONLY)
 
 add_subdirectory(config)
+add_subdirectory(calibration)
 add_subdirectory(estimator)
 add_subdirectory(drivers)
 add_subdirectory(sim)

@@ -1,5 +1,6 @@
-# standcal::config — checked YAML access shared by every component's Options loader.
-add_library(standcal_config src/section.cpp)
+# standcal::config — checked YAML access shared by every component's Options loader,
+# and whole-file atomic writes (atomic_file.hpp).
+add_library(standcal_config src/section.cpp src/atomic_file.cpp)
 add_library(standcal::config ALIAS standcal_config)
 target_include_directories(standcal_config PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

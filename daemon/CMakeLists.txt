@@ -6,7 +6,7 @@ add_library(standcal_daemon ${STANDCAL_DAEMON_SOURCES})
 add_library(standcal::daemon ALIAS standcal_daemon)
 target_include_directories(standcal_daemon PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
-target_link_libraries(standcal_daemon PUBLIC standcal::estimator standcal::drivers standcal::sim standcal::config
+target_link_libraries(standcal_daemon PUBLIC standcal::calibration standcal::estimator standcal::drivers standcal::sim standcal::config
   spdlog::spdlog PkgConfig::SQLITE3 PkgConfig::SYSTEMD Threads::Threads)
 
 add_executable(standcal src/main.cpp)

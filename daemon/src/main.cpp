@@ -22,6 +22,12 @@ void Usage(FILE* to) {
                "        talk to a running run (--socket PATH, --data-dir DIR or --config FILE)\n"
                "  report [RUN-DIR | RUN-ID --data-dir DIR]\n"
                "        (re)write a run's report from its store\n"
+               "  calibration RUN-DIR\n"
+               "        (re)write a completed run's calibration.yaml from its store; register it in the block history\n"
+               "  apply --calibration FILE [--in CSV] [--out CSV]\n"
+               "        compensate raw readings (a1,a2,a3 or a1_counts,..) with a calibration file\n"
+               "  history --data-dir DIR --block SERIAL [--json] [--svg FILE]\n"
+               "        a block's registered calibrations over time; flags runs that disagree\n"
                "  --version   print the version\n",
                standcal::kVersion);
 }
@@ -40,6 +46,9 @@ int main(int argc, char** argv) {
   if (command == "status" || command == "pause" || command == "resume" || command == "abort")
     return standcal::daemon::ControlSocketCommand(command, args);
   if (command == "report") return standcal::daemon::ReportCommand(args);
+  if (command == "calibration") return standcal::daemon::CalibrationCommand(args);
+  if (command == "apply") return standcal::daemon::ApplyCommand(args);
+  if (command == "history") return standcal::daemon::HistoryCommand(args);
   if (command == "--version" || command == "version") {
     std::printf("standcal %s\n", standcal::kVersion);
     return 0;

@@ -16,6 +16,7 @@
 
 #include "standcal/config/section.hpp"
 #include "standcal/daemon/sha256.hpp"
+#include "sqlite_db.hpp"
 
 namespace standcal::daemon {
 
@@ -100,149 +101,19 @@ CREATE TABLE raw_sample (
 CREATE INDEX raw_sample_by_attempt ON raw_sample(idx, attempt, source);
 )sql";
 
-Error SqlError(sqlite3* db, const std::string& what) {
-  return MakeError(Error::Code::kIo,
-                   what + ": " + (db ? sqlite3_errmsg(db) : "cannot allocate SQLite handle"));
-}
-
-// A prepared statement that finalises itself. Binding NaN stores NULL (SQLite
-// has no NaN), and reading NULL as a double gives NaN back.
-class Stmt {
- public:
-  Stmt(sqlite3* db, const char* sql) : db_(db) {
-    rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
-  }
-  ~Stmt() { sqlite3_finalize(stmt_); }
-  Stmt(const Stmt&) = delete;
-  Stmt& operator=(const Stmt&) = delete;
-  bool ok() const { return rc_ == SQLITE_OK; }
-  Stmt& Bind(int i, double v) {
-    if (rc_ != SQLITE_OK) return *this;
-    rc_ = std::isnan(v) ? sqlite3_bind_null(stmt_, i) : sqlite3_bind_double(stmt_, i, v);
-    return *this;
-  }
-  Stmt& Bind(int i, int64_t v) {
-    if (rc_ == SQLITE_OK) rc_ = sqlite3_bind_int64(stmt_, i, v);
-    return *this;
-  }
-  Stmt& Bind(int i, int v) { return Bind(i, static_cast<int64_t>(v)); }
-  Stmt& Bind(int i, const std::string& v) {
-    if (rc_ == SQLITE_OK)
-      rc_ = sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
-    return *this;
-  }
-  Stmt& Bind(int i, const char* v) { return Bind(i, std::string(v)); }
-  // SQLITE_ROW, SQLITE_DONE, or an error code (sticky after bind errors).
-  int Step() {
-    if (rc_ != SQLITE_OK && rc_ != SQLITE_ROW && rc_ != SQLITE_DONE) return rc_;
-    rc_ = sqlite3_step(stmt_);
-    return rc_;
-  }
-  Status Run(const std::string& what) {
-    int rc = Step();
-    if (rc != SQLITE_DONE && rc != SQLITE_ROW) return SqlError(db_, what);
-    return OkStatus();
-  }
-  void Reset() {
-    sqlite3_reset(stmt_);
-    sqlite3_clear_bindings(stmt_);
-    rc_ = SQLITE_OK;
-  }
-  double Double(int c) const {
-    return sqlite3_column_type(stmt_, c) == SQLITE_NULL ? kNaN : sqlite3_column_double(stmt_, c);
-  }
-  int64_t Int(int c) const { return sqlite3_column_int64(stmt_, c); }
-  std::string Text(int c) const {
-    const auto* p = sqlite3_column_text(stmt_, c);
-    return p ? std::string(reinterpret_cast<const char*>(p), sqlite3_column_bytes(stmt_, c)) : "";
-  }
-
- private:
-  sqlite3* db_;
-  sqlite3_stmt* stmt_ = nullptr;
-  int rc_;
-};
-
-Status Exec(sqlite3* db, const char* sql, const std::string& what) {
-  char* msg = nullptr;
-  if (sqlite3_exec(db, sql, nullptr, nullptr, &msg) != SQLITE_OK) {
-    std::string m = msg ? msg : sqlite3_errmsg(db);
-    sqlite3_free(msg);
-    return MakeError(Error::Code::kIo, what + ": " + m);
-  }
-  return OkStatus();
-}
-
-// A transaction rolled back unless committed: an error half-way through a
-// position leaves nothing of it behind.
-class Transaction {
- public:
-  explicit Transaction(sqlite3* db) : db_(db) {}
-  Status Begin() {
-    // IMMEDIATE takes the write lock now, so a concurrent reader's lock shows up
-    // here (honouring busy_timeout) rather than half-way through the inserts.
-    Status s = Exec(db_, "BEGIN IMMEDIATE", "begin transaction");
-    active_ = s.ok();
-    return s;
-  }
-  Status Commit() {
-    Status s = Exec(db_, "COMMIT", "commit");
-    if (s) active_ = false;
-    return s;
-  }
-  ~Transaction() {
-    if (active_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-  }
-
- private:
-  sqlite3* db_;
-  bool active_ = false;
-};
-
-Result<std::string> QueryText(sqlite3* db, const char* sql, const std::string& what) {
-  Stmt s(db, sql);
-  if (!s.ok()) return SqlError(db, what);
-  int rc = s.Step();
-  if (rc == SQLITE_ROW) return s.Text(0);
-  if (rc == SQLITE_DONE) return std::string();
-  return SqlError(db, what);
-}
-
-Result<int64_t> QueryInt(sqlite3* db, const char* sql, const std::string& what) {
-  Stmt s(db, sql);
-  if (!s.ok()) return SqlError(db, what);
-  int rc = s.Step();
-  if (rc == SQLITE_ROW) return s.Int(0);
-  if (rc == SQLITE_DONE) return int64_t{0};
-  return SqlError(db, what);
-}
-
-// Makes the directory entries of a new file/directory durable.
-void SyncDirectory(const fs::path& dir) {
-  int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
-}
+using sql::ApplyConnectionPragmas;
+using sql::Exec;
+using sql::QueryInt;
+using sql::QueryText;
+using sql::SqlError;
+using sql::Stmt;
+using sql::SyncDirectory;
+using sql::Transaction;
 
 std::string OneLine(std::string s) {
   std::replace(s.begin(), s.end(), '\n', ' ');
   std::replace(s.begin(), s.end(), '\r', ' ');
   return s;
-}
-
-Status ApplyConnectionPragmas(sqlite3* db, const std::string& file, int busy_timeout_ms,
-                              bool writable) {
-  sqlite3_busy_timeout(db, busy_timeout_ms);
-  if (Status s = Exec(db, "PRAGMA foreign_keys=ON", file + ": enable foreign keys"); !s) return s;
-  if (!writable) return OkStatus();
-  Result<std::string> mode = QueryText(db, "PRAGMA journal_mode=WAL", file + ": set WAL mode");
-  if (!mode) return mode.error();
-  if (*mode != "wal")
-    return MakeError(Error::Code::kIo,
-                     file + ": journal_mode is '" + *mode + "', WAL could not be enabled");
-  return Exec(db, "PRAGMA synchronous=FULL", file + ": set synchronous=FULL");
 }
 
 // Reads a measured_position row (columns as in kSelectMeasured) into `m`.

@@ -16,5 +16,11 @@ int DaemonCommand(const std::vector<std::string>& args);
 // status | pause | resume | abort, over the control socket.
 int ControlSocketCommand(const std::string& command, const std::vector<std::string>& args);
 int ReportCommand(const std::vector<std::string>& args);
+// apply --calibration FILE [--in CSV] [--out CSV]: compensate raw readings.
+int ApplyCommand(const std::vector<std::string>& args);
+// calibration RUN-DIR: write calibration.yaml again from the store, register the run.
+int CalibrationCommand(const std::vector<std::string>& args);
+// history --data-dir DIR --block SERIAL [--json] [--svg FILE].
+int HistoryCommand(const std::vector<std::string>& args);
 
 }  // namespace standcal::daemon

@@ -1,0 +1,258 @@
+#include "standcal/daemon/block_history.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "standcal/daemon/control_protocol.hpp"
+
+namespace standcal::daemon {
+
+namespace {
+
+using calibration::FindParameterSpec;
+using calibration::ParameterRole;
+using calibration::ParameterValue;
+
+const ParameterValue* FindParameter(const RegisteredRun& r, const std::string& name) {
+  for (const ParameterValue& p : r.parameters)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+bool SameScale(const RegisteredRun& a, const RegisteredRun& b) {
+  return a.reading_unit == b.reading_unit && a.g_model == b.g_model;
+}
+
+std::string Fixed(double v, const char* format) {
+  if (!std::isfinite(v)) return "-";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+// Width in characters of UTF-8 text (± counts once).
+std::size_t Chars(const std::string& s) {
+  std::size_t chars = 0;
+  for (unsigned char c : s) chars += (c & 0xC0) != 0x80;
+  return chars;
+}
+
+std::string Pad(std::string s, std::size_t width) {
+  const std::size_t chars = Chars(s);
+  if (chars < width) s.append(width - chars, ' ');
+  return s;
+}
+
+// 2024-05-01T10:15:30.123Z → "2024-05-01 10:15".
+std::string ShortDate(const std::string& iso) {
+  if (iso.size() < 16) return iso;
+  return iso.substr(0, 10) + " " + iso.substr(11, 5);
+}
+
+void AppendNumber(std::string& out, double v) {
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
+  }
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  out += buf;
+}
+
+}  // namespace
+
+int BlockHistory::FlaggedRuns() const {
+  int n = 0;
+  for (const HistoryRow& r : rows) n += r.flagged();
+  return n;
+}
+
+BlockHistory AnalyseBlockHistory(const std::string& block_serial, std::vector<RegisteredRun> runs) {
+  BlockHistory h;
+  h.block_serial = block_serial;
+  for (RegisteredRun& r : runs) h.rows.push_back(HistoryRow{std::move(r), {}, {}});
+  for (std::size_t i = 0; i < h.rows.size(); ++i) {
+    HistoryRow& later = h.rows[i];
+    for (std::size_t j = 0; j < i; ++j) {
+      const RegisteredRun& earlier = h.rows[j].run;
+      const bool same_convention = earlier.convention == later.run.convention;
+      const bool same_scale = SameScale(earlier, later.run);
+      if (!same_convention)
+        later.notes.push_back("misalignments not compared with #" + std::to_string(j + 1) + " (convention " +
+                              earlier.convention + ", this run " + later.run.convention + ")");
+      if (!same_scale)
+        later.notes.push_back("scale factors and biases not compared with #" + std::to_string(j + 1) +
+                              " (another ĝ or reading unit)");
+      RunDisagreement d;
+      d.earlier = static_cast<int>(j);
+      for (const ParameterValue& p : later.run.parameters) {
+        const calibration::ParameterSpec* spec = FindParameterSpec(p.name);
+        if (!spec || !calibration::IsBlockParameter(spec->role)) continue;
+        if (spec->role == ParameterRole::kMisalignment && !same_convention) continue;
+        if (spec->role != ParameterRole::kMisalignment && !same_scale) continue;
+        const ParameterValue* q = FindParameter(earlier, p.name);
+        if (!q) continue;
+        const double diff = p.estimate - q->estimate;
+        const double allowed = p.guaranteed_error + q->guaranteed_error;
+        if (std::abs(diff) > allowed) {
+          d.parameters.push_back({p.name, diff, allowed, false});
+          continue;
+        }
+        if (p.a_posteriori && q->a_posteriori) {
+          const double c = p.a_posteriori->estimate - q->a_posteriori->estimate;
+          const double h2 = p.a_posteriori->half_width + q->a_posteriori->half_width;
+          if (std::abs(c) > h2) d.parameters.push_back({p.name, c, h2, true});
+        }
+      }
+      if (!d.parameters.empty()) later.disagreements.push_back(std::move(d));
+    }
+  }
+  return h;
+}
+
+std::string HistoryTable(const BlockHistory& h) {
+  std::vector<const calibration::ParameterSpec*> block;
+  for (const auto& s : calibration::ParameterSpecs())
+    if (calibration::IsBlockParameter(s.role)) block.push_back(&s);
+  std::string out = "block " + h.block_serial + ": " + std::to_string(h.rows.size()) + " registered run" +
+                    (h.rows.size() == 1 ? "" : "s") + ", " + std::to_string(h.FlaggedRuns()) + " flagged\n";
+  out += "estimate ± guaranteed error; scale factors U and misalignments G in ppm (1e-6), biases w in µg (1e-6 ĝ)\n\n";
+  // Cells first, then each column as wide as its widest cell.
+  std::vector<std::vector<std::string>> cells(1);
+  for (const char* head : {"#", "run", "finished (UTC)", "stand", "conv"}) cells[0].push_back(head);
+  for (const auto* s : block) {
+    std::string name = s->name;
+    if (name.rfind("Gamma", 0) == 0) name = "G" + name.substr(5);
+    if (const auto at = name.find("_plus"); at != std::string::npos) name = name.substr(0, at) + "+";
+    if (const auto at = name.find("_minus"); at != std::string::npos) name = name.substr(0, at) + "-";
+    cells[0].push_back(name);
+  }
+  cells[0].push_back("flag");
+  for (std::size_t i = 0; i < h.rows.size(); ++i) {
+    const HistoryRow& row = h.rows[i];
+    std::vector<std::string> c = {std::to_string(i + 1), row.run.run_id, ShortDate(row.run.run_finished_utc),
+                                  row.run.stand, row.run.convention};
+    for (const auto* s : block) {
+      const ParameterValue* p = FindParameter(row.run, s->name);
+      c.push_back(p ? Fixed(p->estimate * 1e6, "%.0f") + "±" + Fixed(p->guaranteed_error * 1e6, "%.0f") : "-");
+    }
+    std::string flag;
+    if (row.flagged()) {
+      flag = "CHANGED vs";
+      for (const RunDisagreement& d : row.disagreements) flag += " #" + std::to_string(d.earlier + 1);
+    }
+    c.push_back(flag);
+    cells.push_back(std::move(c));
+  }
+  std::vector<std::size_t> width(cells[0].size(), 0);
+  for (const auto& c : cells)
+    for (std::size_t k = 0; k < c.size(); ++k) width[k] = std::max(width[k], Chars(c[k]));
+  for (const auto& c : cells) {
+    std::string line;
+    for (std::size_t k = 0; k < c.size(); ++k) line += k + 1 < c.size() ? Pad(c[k], width[k] + 2) : c[k];
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    out += line + "\n";
+  }
+  if (h.FlaggedRuns() > 0) {
+    out += "\nflagged (" + std::string(kDisagreementMeaning) + "):\n";
+    for (std::size_t i = 0; i < h.rows.size(); ++i)
+      for (const RunDisagreement& d : h.rows[i].disagreements) {
+        out += "  #" + std::to_string(i + 1) + " " + h.rows[i].run.run_id + " vs #" + std::to_string(d.earlier + 1) +
+               " " + h.rows[d.earlier].run.run_id + ":";
+        for (std::size_t k = 0; k < d.parameters.size(); ++k) {
+          const ParameterDisagreement& p = d.parameters[k];
+          out += std::string(k ? "," : "") + " " + p.name + " differs by " + Fixed(p.difference, "%.3g") +
+                 " > " + Fixed(p.allowed, "%.3g") + (p.a_posteriori ? " (a-posteriori intervals)" : "");
+        }
+        out += "\n";
+      }
+  }
+  for (std::size_t i = 0; i < h.rows.size(); ++i)
+    for (const std::string& n : h.rows[i].notes) out += "  note #" + std::to_string(i + 1) + ": " + n + "\n";
+  return out;
+}
+
+std::string HistoryJson(const BlockHistory& h) {
+  std::string o = "{\"block_serial\":";
+  AppendJsonString(o, h.block_serial);
+  o += ",\"flagged_runs\":" + std::to_string(h.FlaggedRuns()) + ",\"meaning_of_a_flag\":";
+  AppendJsonString(o, kDisagreementMeaning);
+  o += ",\"runs\":[";
+  for (std::size_t i = 0; i < h.rows.size(); ++i) {
+    const HistoryRow& row = h.rows[i];
+    const RegisteredRun& r = row.run;
+    o += i ? ",{" : "{";
+    auto str = [&](const char* key, const std::string& v, bool first = false) {
+      o += first ? "\"" : ",\"";
+      o += key;
+      o += "\":";
+      AppendJsonString(o, v);
+    };
+    str("run_id", r.run_id, true);
+    str("block_serial", r.block_serial);
+    str("stand", r.stand);
+    str("run_started_utc", r.run_started_utc);
+    str("run_finished_utc", r.run_finished_utc);
+    str("registered_utc", r.registered_utc);
+    str("software_version", r.software_version);
+    str("config_hash", r.config_hash);
+    str("convention", r.convention);
+    o += ",\"sigma\":";
+    AppendNumber(o, r.sigma.value_or(NAN));
+    o += ",\"g_model\":";
+    AppendNumber(o, r.g_model);
+    str("reading_unit", r.reading_unit);
+    o += ",\"flagged\":";
+    o += row.flagged() ? "true" : "false";
+    o += ",\"parameters\":[";
+    for (std::size_t k = 0; k < r.parameters.size(); ++k) {
+      const ParameterValue& p = r.parameters[k];
+      o += k ? ",{\"name\":" : "{\"name\":";
+      AppendJsonString(o, p.name);
+      o += ",\"unit\":";
+      AppendJsonString(o, p.unit);
+      o += ",\"estimate\":";
+      AppendNumber(o, p.estimate);
+      o += ",\"guaranteed_error\":";
+      AppendNumber(o, p.guaranteed_error);
+      if (p.a_posteriori) {
+        o += ",\"a_posteriori\":{\"estimate\":";
+        AppendNumber(o, p.a_posteriori->estimate);
+        o += ",\"half_width\":";
+        AppendNumber(o, p.a_posteriori->half_width);
+        o += "}";
+      }
+      o += "}";
+    }
+    o += "],\"disagreements\":[";
+    for (std::size_t k = 0; k < row.disagreements.size(); ++k) {
+      const RunDisagreement& d = row.disagreements[k];
+      o += k ? ",{\"earlier_run_id\":" : "{\"earlier_run_id\":";
+      AppendJsonString(o, h.rows[d.earlier].run.run_id);
+      o += ",\"parameters\":[";
+      for (std::size_t m = 0; m < d.parameters.size(); ++m) {
+        const ParameterDisagreement& p = d.parameters[m];
+        o += m ? ",{\"name\":" : "{\"name\":";
+        AppendJsonString(o, p.name);
+        o += ",\"difference\":";
+        AppendNumber(o, p.difference);
+        o += ",\"allowed\":";
+        AppendNumber(o, p.allowed);
+        o += ",\"by\":";
+        AppendJsonString(o, p.a_posteriori ? "a_posteriori" : "guaranteed_error");
+        o += "}";
+      }
+      o += "]}";
+    }
+    o += "],\"notes\":[";
+    for (std::size_t k = 0; k < row.notes.size(); ++k) {
+      if (k) o += ",";
+      AppendJsonString(o, row.notes[k]);
+    }
+    o += "]}";
+  }
+  o += "]}\n";
+  return o;
+}
+
+}  // namespace standcal::daemon

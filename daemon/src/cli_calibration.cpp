@@ -1,0 +1,69 @@
+// `standcal calibration RUN_DIR`: write a completed run's calibration.yaml
+// again from its store and register the run in the data directory's block
+// history (docs/calibration.md §5).
+#include <cstdio>
+#include <filesystem>
+
+#include "standcal/daemon/cli.hpp"
+#include "standcal/daemon/run.hpp"
+#include "standcal/daemon/run_calibration.hpp"
+
+namespace standcal::daemon {
+
+namespace fs = std::filesystem;
+
+int CalibrationCommand(const std::vector<std::string>& args) {
+  constexpr const char* kUsage = "usage: standcal calibration RUN-DIR\n";
+  if (args.size() != 1 || args[0].empty() || args[0][0] == '-') {
+    std::fprintf(stderr, "standcal calibration: %s\n%s",
+                 args.empty() ? "give the run directory" : ("unexpected arguments starting at '" + args[0] + "'").c_str(),
+                 kUsage);
+    return kExitUsage;
+  }
+  // Without a trailing separator, so that the parent is the data directory.
+  fs::path run_path = fs::path(args[0]).lexically_normal();
+  if (!run_path.has_filename()) run_path = run_path.parent_path();
+  const std::string dir = run_path.string();
+  auto store = RunStore::Open(dir, RunStore::Mode::kReadOnly);
+  if (!store.ok()) {
+    std::fprintf(stderr, "standcal calibration: %s\n", store.error().message.c_str());
+    return kExitFailed;
+  }
+  auto meta = store->Metadata();
+  if (!meta.ok()) {
+    std::fprintf(stderr, "standcal calibration: %s\n", meta.error().message.c_str());
+    return kExitFailed;
+  }
+  if (meta->state != RunState::kCompleted) {
+    // Only a completed run passed every check, including the consistency of
+    // its residuals with σ: anything else is no calibration to deliver.
+    std::fprintf(stderr, "standcal calibration: run %s is %s%s; a calibration is written only for a completed run\n",
+                 meta->run_id.c_str(), ToString(meta->state),
+                 meta->failure_reason.empty() ? "" : (" (" + meta->failure_reason + ")").c_str());
+    return kExitFailed;
+  }
+  try {
+    const DaemonConfig config = ParseDaemonConfig(meta->config_text, dir + " (configuration stored with the run)");
+    const auto plan = estimator::PlanFromYaml(config::Section::LoadFile((fs::path(dir) / "plan.yaml").string()), config.plan);
+    // The estimates exactly as `standcal report` computes them (the report is rewritten too).
+    const ReportOutcome r = BuildReport(config, store.value(), plan);
+    if (!r.ok) {
+      std::fprintf(stderr, "standcal calibration: %s\n", r.message.c_str());
+      return kExitFailed;
+    }
+    const std::string data_dir = fs::absolute(run_path).lexically_normal().parent_path().string();
+    auto written = WriteRunCalibration(config, meta.value(), r.estimates, dir, data_dir);
+    if (!written.ok()) {
+      std::fprintf(stderr, "standcal calibration: %s\n", written.error().message.c_str());
+      return kExitFailed;
+    }
+    std::printf("%s\ncalibration: %s\nblock history: %s (run %s)\n", r.message.c_str(), written->file.c_str(),
+                written->registry_file.c_str(), ToString(written->registered));
+    return kExitOk;
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "standcal calibration: %s\n", e.what());
+    return kExitFailed;
+  }
+}
+
+}  // namespace standcal::daemon
