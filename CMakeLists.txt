@@ -75,7 +75,7 @@ install(FILES systemd/standcal.sysusers DESTINATION lib/sysusers.d RENAME standc
 install(FILES systemd/standcal.tmpfiles DESTINATION lib/tmpfiles.d RENAME standcal.conf)
 install(FILES config/standcal.example.yaml config/demo.yaml config/paper-2022.yaml config/paper-2022-joint.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/standcal/examples)
-install(FILES docs/daemon.md docs/protocols.md docs/estimator.md docs/simulator.md
+install(FILES docs/daemon.md docs/protocols.md docs/estimator.md docs/simulator.md docs/calibration.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(CODE "
   set(dest \"\$ENV{DESTDIR}/etc/standcal/standcal.yaml\")

@@ -27,6 +27,7 @@ standcal_fuzz_target(fuzz_block_frame standcal::drivers)
 standcal_fuzz_target(fuzz_register_decode standcal::drivers)
 standcal_fuzz_target(fuzz_config standcal::drivers standcal::estimator standcal_fuzz_daemon_parts)
 standcal_fuzz_target(fuzz_control_request standcal_fuzz_daemon_parts)
+standcal_fuzz_target(fuzz_calibration standcal::calibration)
 
 # Bounded runs as ctest tests (label "fuzz"). New inputs go to a corpus dir in
 # the build tree (the first corpus dir is the one libFuzzer writes to); the
@@ -37,11 +38,12 @@ set(STANDCAL_FUZZ_ENV
   "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1"
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 set(dict_fuzz_config ${CMAKE_CURRENT_SOURCE_DIR}/dict/yaml.dict)
+set(dict_fuzz_calibration ${CMAKE_CURRENT_SOURCE_DIR}/dict/calibration.dict)
 set(dict_fuzz_control_request ${CMAKE_CURRENT_SOURCE_DIR}/dict/json.dict)
 set(maxlen_fuzz_control_request 5000)  # a little past the 4096-byte request limit
 math(EXPR STANDCAL_FUZZ_TIMEOUT "${STANDCAL_FUZZ_SECONDS} * 2 + 120")
 if(BUILD_TESTING)
-  foreach(t fuzz_block_frame fuzz_register_decode fuzz_config fuzz_control_request)
+  foreach(t fuzz_block_frame fuzz_register_decode fuzz_config fuzz_control_request fuzz_calibration)
     set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${t})
     file(MAKE_DIRECTORY ${work})
     set(extra)

@@ -88,15 +88,18 @@ std::string HistorySvg(const BlockHistory& h) {
 
   const int columns = 3, panel_w = 330, panel_h = 190;
   const int rows = std::max(1, static_cast<int>((names.size() + columns - 1) / columns));
-  const int top = 78;
+  const int top = 92;
   Svg svg(columns * panel_w + 20, top + rows * panel_h + 40);
   svg.Text(20, 28, "Block " + h.block_serial + ": calibrations over time", 16, "start", "#222", "bold");
-  svg.Text(20, 48,
+  svg.Text(20, 46,
            std::to_string(h.rows.size()) + " registered runs; points: estimates, whiskers: guaranteed error, "
-           "bars: a-posteriori interval; red: differs from another run by more than both bounds (" +
-               std::string(kDisagreementMeaning) + ")",
+           "bars: a-posteriori interval",
            11, "start", "#555");
-  svg.Text(20, 64,
+  svg.Text(20, 60,
+           "red: differs from another run by more than the sum of both bounds (" + std::string(kDisagreementMeaning) +
+               "); only the block's parameters are compared",
+           11, "start", kFlag);
+  svg.Text(20, 74,
            by_time ? "x: run finish time, " + h.rows.front().run.run_finished_utc.substr(0, 16) + " to " +
                          h.rows.back().run.run_finished_utc.substr(0, 16) + " UTC; labels: run number (as in the table)"
                    : "x: run number (as in the table)",
@@ -166,7 +169,7 @@ std::string HistorySvg(const BlockHistory& h) {
     }
     const auto* last = Find(h.rows.back().run, name);
     if (last)
-      svg.Text(right, py + 14, "last " + FormatNumber(last->estimate, 4) + " ± " + FormatNumber(last->guaranteed_error, 2),
+      svg.Text(right, bottom + 28, "last: " + FormatNumber(last->estimate, 4) + " ± " + FormatNumber(last->guaranteed_error, 2),
                10, "end", "#444");
   }
   return svg.Done().svg;
