@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "calibration_test_util.hpp"
+#include "cli_test_util.hpp"
 #include "standcal/calibration/calibration_file.hpp"
 #include "standcal/calibration/compensation.hpp"
 
@@ -17,18 +18,6 @@ using calibration_test::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
-
-int Run(const std::string& args) {
-  const int status = std::system((std::string(STANDCAL_BINARY) + " " + args).c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::vector<std::vector<std::string>> Rows(const std::string& text) {
   std::vector<std::vector<std::string>> rows;
@@ -70,11 +59,11 @@ TEST_CASE("standcal apply compensates a CSV of readings into f1..f3 with bounds,
     for (int i = 0; i < 4; ++i)
       in << i * 0.1 << "," << kReadings[i][0] << "," << kReadings[i][1] << "," << kReadings[i][2] << ",\"x, y\"\n";
   }
-  REQUIRE(Run("apply --calibration " + fx.file + " --in " + (fx.dir / "in.csv") + " --out " + (fx.dir / "out.csv") +
+  REQUIRE(cli_test::RunStandcal("apply --calibration " + fx.file + " --in " + (fx.dir / "in.csv") + " --out " + (fx.dir / "out.csv") +
               " 2> " + (fx.dir / "err")) == 0);
-  CHECK(ReadAll(fx.dir / "err").find("4 samples compensated") != std::string::npos);
+  CHECK(cli_test::ReadAll(fx.dir / "err").find("4 samples compensated") != std::string::npos);
   CHECK_FALSE(fs::exists(fx.dir / "out.csv.tmp"));
-  const auto rows = Rows(ReadAll(fx.dir / "out.csv"));
+  const auto rows = Rows(cli_test::ReadAll(fx.dir / "out.csv"));
   REQUIRE(rows.size() == 5);
   CHECK(rows[0] == std::vector<std::string>{"t", "a1", "a2", "a3", "note", "f1", "f2", "f3", "f1_bound", "f2_bound",
                                             "f3_bound"});
@@ -98,8 +87,8 @@ TEST_CASE("standcal apply reads standard input and writes standard output; count
     in << "a1_counts,a2_counts,a3_counts\r\n";  // CRLF accepted
     in << "10000,-20000,9810000\r\n";
   }
-  REQUIRE(Run("apply --calibration " + fx.file + " < " + (fx.dir / "in.csv") + " > " + (fx.dir / "out.csv") + " 2>/dev/null") == 0);
-  const auto rows = Rows(ReadAll(fx.dir / "out.csv"));
+  REQUIRE(cli_test::RunStandcal("apply --calibration " + fx.file + " < " + (fx.dir / "in.csv") + " > " + (fx.dir / "out.csv") + " 2>/dev/null") == 0);
+  const auto rows = Rows(cli_test::ReadAll(fx.dir / "out.csv"));
   REQUIRE(rows.size() == 2);
   const Eigen::Vector3d f = Compensate(fx.cal, Eigen::Vector3d(10000, -20000, 9810000) * 1e-6);
   for (int p = 0; p < 3; ++p) CHECK(std::stod(rows[1][3 + p]) == f(p));
@@ -112,8 +101,8 @@ TEST_CASE("standcal apply: a bad row fails with its line and column and leaves n
     in << "a1,a2,a3\n0,0,9.81\n0,abc,9.81\n";
   }
   const std::string out = fx.dir / "out.csv";
-  CHECK(Run("apply --calibration " + fx.file + " --in " + (fx.dir / "in.csv") + " --out " + out + " 2> " + (fx.dir / "err")) == 1);
-  CHECK(ReadAll(fx.dir / "err").find("in.csv line 3 column 2: 'abc' is not a finite number") != std::string::npos);
+  CHECK(cli_test::RunStandcal("apply --calibration " + fx.file + " --in " + (fx.dir / "in.csv") + " --out " + out + " 2> " + (fx.dir / "err")) == 1);
+  CHECK(cli_test::ReadAll(fx.dir / "err").find("in.csv line 3 column 2: 'abc' is not a finite number") != std::string::npos);
   CHECK_FALSE(fs::exists(out));
   CHECK_FALSE(fs::exists(out + ".tmp"));
 
@@ -121,14 +110,14 @@ TEST_CASE("standcal apply: a bad row fails with its line and column and leaves n
     std::ofstream in(fx.dir / "noheader.csv");
     in << "x,y,z\n1,2,3\n";
   }
-  CHECK(Run("apply --calibration " + fx.file + " --in " + (fx.dir / "noheader.csv") + " 2> " + (fx.dir / "err") + " >/dev/null") == 1);
-  CHECK(ReadAll(fx.dir / "err").find("the header must name the readings") != std::string::npos);
+  CHECK(cli_test::RunStandcal("apply --calibration " + fx.file + " --in " + (fx.dir / "noheader.csv") + " 2> " + (fx.dir / "err") + " >/dev/null") == 1);
+  CHECK(cli_test::ReadAll(fx.dir / "err").find("the header must name the readings") != std::string::npos);
 
-  std::string text = ReadAll(fx.file);
+  std::string text = cli_test::ReadAll(fx.file);
   text.replace(text.find("standcal-calibration/1"), 22, "standcal-calibration/9");
   std::ofstream(fx.dir / "newer.yaml") << text;
-  CHECK(Run("apply --calibration " + (fx.dir / "newer.yaml") + " --in " + (fx.dir / "in.csv") + " 2> " + (fx.dir / "err") + " >/dev/null") == 2);
-  CHECK(ReadAll(fx.dir / "err").find("newer.yaml: key 'schema': 'standcal-calibration/9'") != std::string::npos);
-  CHECK(Run("apply --in x.csv 2>/dev/null") == 2);
-  CHECK(Run("apply --calibration 2>/dev/null") == 2);
+  CHECK(cli_test::RunStandcal("apply --calibration " + (fx.dir / "newer.yaml") + " --in " + (fx.dir / "in.csv") + " 2> " + (fx.dir / "err") + " >/dev/null") == 2);
+  CHECK(cli_test::ReadAll(fx.dir / "err").find("newer.yaml: key 'schema': 'standcal-calibration/9'") != std::string::npos);
+  CHECK(cli_test::RunStandcal("apply --in x.csv 2>/dev/null") == 2);
+  CHECK(cli_test::RunStandcal("apply --calibration 2>/dev/null") == 2);
 }

@@ -1,11 +1,10 @@
 // calibration.yaml: writer and validating loader (docs/calibration.md §1).
 #include <catch2/catch.hpp>
 
-#include <fstream>
 #include <regex>
-#include <sstream>
 
 #include "calibration_test_util.hpp"
+#include "cli_test_util.hpp"
 #include "standcal/calibration/calibration_file.hpp"
 #include "standcal/estimator/model.hpp"
 
@@ -20,13 +19,6 @@ Calibration Built(const CalibrationInput& in) {
   INFO(r.error);
   REQUIRE(r.ok());
   return *r.calibration;
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // The sample's text with one line replaced (the first line matching `from`).
@@ -93,7 +85,7 @@ TEST_CASE("calibration.yaml round trip: write then load gives the same calibrati
     CHECK(d.bias == c.bias);
     for (SignPattern s = 0; s < kSignPatterns; ++s) CHECK(d.compensation[s] == c.compensation[s]);
     // The file's compensation is what the formula in its header says.
-    const std::string text = ReadAll(path);
+    const std::string text = cli_test::ReadAll(path);
     CHECK(text.rfind("# standcal calibration of accelerometer block BLK-0042", 0) == 0);
     CHECK(text.find("#     f = C[s] * (r - b)") != std::string::npos);
     CHECK(text.find("schema: standcal-calibration/1") != std::string::npos);

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli_test_util.hpp"
 #include "daemon_test_util.hpp"
 #include "standcal/calibration/calibration_file.hpp"
 #include "standcal/daemon/block_history.hpp"
@@ -55,18 +56,6 @@ RegisteredRun Run(const std::string& run_id, const std::string& finished, double
     ++k;
   }
   return r;
-}
-
-int RunBinary(const std::string& args) {
-  const int status = std::system((std::string(STANDCAL_BINARY) + " " + args).c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 }  // namespace
@@ -165,8 +154,8 @@ TEST_CASE("history: three runs of a block and a fourth whose scale factor moved 
 
   // The same through the binary: table, JSON and the figure.
   const std::string svg = dir / "h.svg";
-  REQUIRE(RunBinary("history --data-dir " + dir.path() + " --block BLK-7 --svg " + svg + " > " + (dir / "out.txt")) == 0);
-  const std::string table = ReadAll(dir / "out.txt");
+  REQUIRE(cli_test::RunStandcal("history --data-dir " + dir.path() + " --block BLK-7 --svg " + svg + " > " + (dir / "out.txt")) == 0);
+  const std::string table = cli_test::ReadAll(dir / "out.txt");
   CHECK(table.find("block BLK-7: 4 registered runs, 1 flagged") != std::string::npos);
   CHECK(table.find("CHANGED vs #1 #2 #3") != std::string::npos);
   CHECK(table.find("U11_plus differs by 0.000") != std::string::npos);
@@ -176,14 +165,14 @@ TEST_CASE("history: three runs of a block and a fourth whose scale factor moved 
     rows += table.find(std::string(id) + "  2026-") != std::string::npos;
   CHECK(rows == 4);
   CHECK(table.find("20260102T100000Z-0009") == std::string::npos);  // another block
-  const std::string figure = ReadAll(svg);
+  const std::string figure = cli_test::ReadAll(svg);
   CHECK(figure.rfind("<svg ", 0) == 0);
   CHECK(figure.find("U11_plus") != std::string::npos);
   CHECK(figure.find("#d62728") != std::string::npos);  // the flagged run in red
   CHECK(figure.find("theta1 (rad)") != std::string::npos);
 
-  REQUIRE(RunBinary("history --json --data-dir " + dir.path() + " --block BLK-7 --svg " + svg + " > " + (dir / "out.json")) == 0);
-  const std::string json = ReadAll(dir / "out.json");
+  REQUIRE(cli_test::RunStandcal("history --json --data-dir " + dir.path() + " --block BLK-7 --svg " + svg + " > " + (dir / "out.json")) == 0);
+  const std::string json = cli_test::ReadAll(dir / "out.json");
   CHECK(json.find("\"flagged_runs\":1") != std::string::npos);
   CHECK(json.find("\"earlier_run_id\":\"20260101T100000Z-0001\",\"parameters\":[{\"name\":\"U11_plus\"") != std::string::npos);
   std::size_t flagged_true = 0;
@@ -191,9 +180,9 @@ TEST_CASE("history: three runs of a block and a fourth whose scale factor moved 
     ++flagged_true;
   CHECK(flagged_true == 1);
 
-  CHECK(RunBinary("history --data-dir " + dir.path() + " --block NOPE 2> " + (dir / "err")) == 1);
-  CHECK(ReadAll(dir / "err").find("registered blocks: BLK-7, BLK-8") != std::string::npos);
-  CHECK(RunBinary("history --data-dir " + dir.path() + " 2>/dev/null") == 2);
+  CHECK(cli_test::RunStandcal("history --data-dir " + dir.path() + " --block NOPE 2> " + (dir / "err")) == 1);
+  CHECK(cli_test::ReadAll(dir / "err").find("registered blocks: BLK-7, BLK-8") != std::string::npos);
+  CHECK(cli_test::RunStandcal("history --data-dir " + dir.path() + " 2>/dev/null") == 2);
 }
 
 TEST_CASE("history: runs are compared only where the comparison means something; a-posteriori intervals also prove a change") {

@@ -5,6 +5,7 @@
 // bound its guaranteed errors predict plus σ for the averaging.
 #include <catch2/catch.hpp>
 
+#include "cli_test_util.hpp"
 #include "e2e_util.hpp"
 #include "independent_exact_model.hpp"
 #include "standcal/calibration/calibration_file.hpp"
@@ -13,13 +14,6 @@
 #include "standcal/daemon/run_store.hpp"
 
 using namespace e2e;
-
-namespace {
-int Shell(const std::string& args) {
-  const int status = std::system((std::string(STANDCAL_BINARY) + " " + args).c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-}  // namespace
 
 TEST_CASE("standcal calibration on a completed simulated run: calibration.yaml, the block history, and the true force within the bound") {
   const fs::path dir = TempDir("calibration");
@@ -32,12 +26,12 @@ TEST_CASE("standcal calibration on a completed simulated run: calibration.yaml, 
   const fs::path run = RunDir(data);
   REQUIRE(!run.empty());
 
-  REQUIRE(Shell("calibration " + run.string() + " > " + (dir / "cal1.txt").string()) == 0);
+  REQUIRE(cli_test::RunStandcal("calibration " + run.string() + " > " + (dir / "cal1.txt").string()) == 0);
   CHECK(ReadFile(dir / "cal1.txt").find("(run added)") != std::string::npos);
-  REQUIRE(Shell("calibration " + run.string() + "/ > " + (dir / "cal2.txt").string()) == 0);
+  REQUIRE(cli_test::RunStandcal("calibration " + run.string() + "/ > " + (dir / "cal2.txt").string()) == 0);
   CHECK(ReadFile(dir / "cal2.txt").find((data / "block_history.sqlite").string() + " (run unchanged)") != std::string::npos);
-  CHECK(Shell("calibration 2>/dev/null") == 2);
-  CHECK(Shell("calibration " + (dir / "nothing").string() + " 2>/dev/null") == 1);
+  CHECK(cli_test::RunStandcal("calibration 2>/dev/null") == 2);
+  CHECK(cli_test::RunStandcal("calibration " + (dir / "nothing").string() + " 2>/dev/null") == 1);
 
   const auto loaded = standcal::calibration::LoadCalibrationFile((run / "calibration.yaml").string());
   INFO(loaded.error);
@@ -93,7 +87,7 @@ TEST_CASE("standcal calibration on a completed simulated run: calibration.yaml, 
   WARN("largest |f - f_true| / (bound + sigma): " << worst);
 
   // standcal apply on the run's positions.csv (means in the block's unit).
-  REQUIRE(Shell("apply --calibration " + (run / "calibration.yaml").string() + " --in " + (run / "positions.csv").string() +
+  REQUIRE(cli_test::RunStandcal("apply --calibration " + (run / "calibration.yaml").string() + " --in " + (run / "positions.csv").string() +
                 " --out " + (dir / "compensated.csv").string() + " 2>/dev/null") == 0);
   const std::string csv = ReadFile(dir / "compensated.csv");
   CHECK(csv.find(",f1,f2,f3,f1_bound,f2_bound,f3_bound\n") != std::string::npos);

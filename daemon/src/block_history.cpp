@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string_view>
+#include <vector>
 
 #include "standcal/daemon/control_protocol.hpp"
 
@@ -49,15 +51,67 @@ std::string ShortDate(const std::string& iso) {
   return iso.substr(0, 10) + " " + iso.substr(11, 5);
 }
 
-void AppendNumber(std::string& out, double v) {
-  if (!std::isfinite(v)) {
-    out += "null";
-    return;
+// A small nested-JSON writer: commas between members and elements are its
+// business. Doubles with 17 significant digits; NaN and infinities as null.
+class JsonOut {
+ public:
+  JsonOut& Begin(char bracket) {
+    Separate();
+    out_ += bracket;
+    first_.push_back(true);
+    return *this;
   }
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  out += buf;
-}
+  JsonOut& End(char bracket) {
+    out_ += bracket;
+    first_.pop_back();
+    return *this;
+  }
+  JsonOut& Key(std::string_view key) {
+    Separate();
+    AppendJsonString(out_, key);
+    out_ += ':';
+    after_key_ = true;
+    return *this;
+  }
+  JsonOut& String(std::string_view v) {
+    Separate();
+    AppendJsonString(out_, v);
+    return *this;
+  }
+  JsonOut& Number(double v) {
+    Separate();
+    if (!std::isfinite(v)) {
+      out_ += "null";
+      return *this;
+    }
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    out_ += buf;
+    return *this;
+  }
+  JsonOut& Bool(bool v) {
+    Separate();
+    out_ += v ? "true" : "false";
+    return *this;
+  }
+  const std::string& str() const { return out_; }
+
+ private:
+  // Before a key or a value: a comma unless first in its container; nothing
+  // between a key and its value.
+  void Separate() {
+    if (after_key_) {
+      after_key_ = false;
+      return;
+    }
+    if (first_.empty()) return;
+    if (!first_.back()) out_ += ',';
+    first_.back() = false;
+  }
+  std::string out_;
+  std::vector<bool> first_;
+  bool after_key_ = false;
+};
 
 }  // namespace
 
@@ -173,86 +227,69 @@ std::string HistoryTable(const BlockHistory& h) {
 }
 
 std::string HistoryJson(const BlockHistory& h) {
-  std::string o = "{\"block_serial\":";
-  AppendJsonString(o, h.block_serial);
-  o += ",\"flagged_runs\":" + std::to_string(h.FlaggedRuns()) + ",\"meaning_of_a_flag\":";
-  AppendJsonString(o, kDisagreementMeaning);
-  o += ",\"runs\":[";
-  for (std::size_t i = 0; i < h.rows.size(); ++i) {
-    const HistoryRow& row = h.rows[i];
+  JsonOut j;
+  j.Begin('{');
+  j.Key("block_serial").String(h.block_serial);
+  j.Key("flagged_runs").Number(h.FlaggedRuns());
+  j.Key("meaning_of_a_flag").String(kDisagreementMeaning);
+  j.Key("runs").Begin('[');
+  for (const HistoryRow& row : h.rows) {
     const RegisteredRun& r = row.run;
-    o += i ? ",{" : "{";
-    auto str = [&](const char* key, const std::string& v, bool first = false) {
-      o += first ? "\"" : ",\"";
-      o += key;
-      o += "\":";
-      AppendJsonString(o, v);
-    };
-    str("run_id", r.run_id, true);
-    str("block_serial", r.block_serial);
-    str("stand", r.stand);
-    str("run_started_utc", r.run_started_utc);
-    str("run_finished_utc", r.run_finished_utc);
-    str("registered_utc", r.registered_utc);
-    str("software_version", r.software_version);
-    str("config_hash", r.config_hash);
-    str("convention", r.convention);
-    o += ",\"sigma\":";
-    AppendNumber(o, r.sigma.value_or(NAN));
-    o += ",\"g_model\":";
-    AppendNumber(o, r.g_model);
-    str("reading_unit", r.reading_unit);
-    o += ",\"flagged\":";
-    o += row.flagged() ? "true" : "false";
-    o += ",\"parameters\":[";
-    for (std::size_t k = 0; k < r.parameters.size(); ++k) {
-      const ParameterValue& p = r.parameters[k];
-      o += k ? ",{\"name\":" : "{\"name\":";
-      AppendJsonString(o, p.name);
-      o += ",\"unit\":";
-      AppendJsonString(o, p.unit);
-      o += ",\"estimate\":";
-      AppendNumber(o, p.estimate);
-      o += ",\"guaranteed_error\":";
-      AppendNumber(o, p.guaranteed_error);
+    j.Begin('{');
+    j.Key("run_id").String(r.run_id);
+    j.Key("block_serial").String(r.block_serial);
+    j.Key("stand").String(r.stand);
+    j.Key("run_started_utc").String(r.run_started_utc);
+    j.Key("run_finished_utc").String(r.run_finished_utc);
+    j.Key("registered_utc").String(r.registered_utc);
+    j.Key("software_version").String(r.software_version);
+    j.Key("config_hash").String(r.config_hash);
+    j.Key("convention").String(r.convention);
+    j.Key("sigma").Number(r.sigma.value_or(NAN));
+    j.Key("g_model").Number(r.g_model);
+    j.Key("reading_unit").String(r.reading_unit);
+    j.Key("flagged").Bool(row.flagged());
+    j.Key("parameters").Begin('[');
+    for (const ParameterValue& p : r.parameters) {
+      j.Begin('{');
+      j.Key("name").String(p.name);
+      j.Key("unit").String(p.unit);
+      j.Key("estimate").Number(p.estimate);
+      j.Key("guaranteed_error").Number(p.guaranteed_error);
       if (p.a_posteriori) {
-        o += ",\"a_posteriori\":{\"estimate\":";
-        AppendNumber(o, p.a_posteriori->estimate);
-        o += ",\"half_width\":";
-        AppendNumber(o, p.a_posteriori->half_width);
-        o += "}";
+        j.Key("a_posteriori").Begin('{');
+        j.Key("estimate").Number(p.a_posteriori->estimate);
+        j.Key("half_width").Number(p.a_posteriori->half_width);
+        j.End('}');
       }
-      o += "}";
+      j.End('}');
     }
-    o += "],\"disagreements\":[";
-    for (std::size_t k = 0; k < row.disagreements.size(); ++k) {
-      const RunDisagreement& d = row.disagreements[k];
-      o += k ? ",{\"earlier_run_id\":" : "{\"earlier_run_id\":";
-      AppendJsonString(o, h.rows[d.earlier].run.run_id);
-      o += ",\"parameters\":[";
-      for (std::size_t m = 0; m < d.parameters.size(); ++m) {
-        const ParameterDisagreement& p = d.parameters[m];
-        o += m ? ",{\"name\":" : "{\"name\":";
-        AppendJsonString(o, p.name);
-        o += ",\"difference\":";
-        AppendNumber(o, p.difference);
-        o += ",\"allowed\":";
-        AppendNumber(o, p.allowed);
-        o += ",\"by\":";
-        AppendJsonString(o, p.a_posteriori ? "a_posteriori" : "guaranteed_error");
-        o += "}";
+    j.End(']');
+    j.Key("disagreements").Begin('[');
+    for (const RunDisagreement& d : row.disagreements) {
+      j.Begin('{');
+      j.Key("earlier_run_id").String(h.rows[d.earlier].run.run_id);
+      j.Key("parameters").Begin('[');
+      for (const ParameterDisagreement& p : d.parameters) {
+        j.Begin('{');
+        j.Key("name").String(p.name);
+        j.Key("difference").Number(p.difference);
+        j.Key("allowed").Number(p.allowed);
+        j.Key("by").String(p.a_posteriori ? "a_posteriori" : "guaranteed_error");
+        j.End('}');
       }
-      o += "]}";
+      j.End(']');
+      j.End('}');
     }
-    o += "],\"notes\":[";
-    for (std::size_t k = 0; k < row.notes.size(); ++k) {
-      if (k) o += ",";
-      AppendJsonString(o, row.notes[k]);
-    }
-    o += "]}";
+    j.End(']');
+    j.Key("notes").Begin('[');
+    for (const std::string& n : row.notes) j.String(n);
+    j.End(']');
+    j.End('}');
   }
-  o += "]}\n";
-  return o;
+  j.End(']');
+  j.End('}');
+  return j.str() + "\n";
 }
 
 }  // namespace standcal::daemon

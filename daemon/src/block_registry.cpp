@@ -11,9 +11,9 @@ namespace standcal::daemon {
 
 namespace fs = std::filesystem;
 using sql::ApplyConnectionPragmas;
+using sql::CheckHeader;
 using sql::Exec;
 using sql::QueryInt;
-using sql::QueryText;
 using sql::SqlError;
 using sql::Stmt;
 using sql::SyncDirectory;
@@ -85,28 +85,7 @@ bool SameContent(const RegisteredRun& a, const RegisteredRun& b) {
   return true;
 }
 
-Status CheckHeader(sqlite3* db, const std::string& f, int busy_timeout_ms) {
-  Result<int64_t> app = QueryInt(db, "PRAGMA application_id", f + ": read header");
-  if (!app) {
-    const int code = sqlite3_errcode(db);
-    if (code == SQLITE_BUSY || code == SQLITE_LOCKED)
-      return MakeError(Error::Code::kIo, app.error().message + " (another process held the registry locked for " +
-                                             std::to_string(busy_timeout_ms) + " ms)");
-    return MakeError(Error::Code::kIo, app.error().message + " (corrupt or not SQLite)");
-  }
-  if (*app != kApplicationId)
-    return MakeError(Error::Code::kIo, f + ": not a standcal block history (application_id " +
-                                           std::to_string(*app) + ")");
-  Result<int64_t> version = QueryInt(db, "PRAGMA user_version", f + ": read schema version");
-  if (!version) return version.error();
-  if (*version != kSchemaVersion)
-    return MakeError(Error::Code::kIo, f + ": schema version " + std::to_string(*version) +
-                                           ", this software reads version " + std::to_string(kSchemaVersion));
-  Result<std::string> quick = QueryText(db, "PRAGMA quick_check", f + ": quick_check");
-  if (!quick) return quick.error();
-  if (*quick != "ok") return MakeError(Error::Code::kIo, f + ": damaged: " + *quick);
-  return OkStatus();
-}
+const sql::StoreKind kRegistryKind{kApplicationId, kSchemaVersion, "standcal block history", "registry"};
 
 // Under the write lock: a brand-new (empty) database gets the schema; anything
 // else must already be ours. Two processes creating the registry at once are
@@ -205,7 +184,7 @@ Result<BlockRegistry> BlockRegistry::Open(const std::string& data_dir, Mode mode
     if (Status s = InitialiseIfNew(db, registry.file_); !s) return s.error();
     if (!existed) SyncDirectory(data_dir);
   }
-  if (Status s = CheckHeader(db, registry.file_, busy_timeout_ms); !s) return s.error();
+  if (Status s = CheckHeader(db, registry.file_, kRegistryKind, busy_timeout_ms); !s) return s.error();
   if (Status s = ApplyConnectionPragmas(db, registry.file_, busy_timeout_ms, mode == Mode::kReadWrite); !s)
     return s.error();
   return registry;

@@ -102,6 +102,7 @@ CREATE INDEX raw_sample_by_attempt ON raw_sample(idx, attempt, source);
 )sql";
 
 using sql::ApplyConnectionPragmas;
+using sql::CheckHeader;
 using sql::Exec;
 using sql::QueryInt;
 using sql::QueryText;
@@ -396,27 +397,8 @@ Result<RunStore> RunStore::Open(const std::string& path, Mode mode, int busy_tim
   // second one (a resuming daemon and a report, say) opening at that moment
   // must wait for it, not fail (seen: "database is locked" at resume).
   sqlite3_busy_timeout(db, busy_timeout_ms);
-  // The first read is where SQLite notices a file that is not a database.
-  Result<int64_t> app = QueryInt(db, "PRAGMA application_id", f + ": read header");
-  if (!app) {
-    const int code = sqlite3_errcode(db);
-    if (code == SQLITE_BUSY || code == SQLITE_LOCKED)
-      return MakeError(Error::Code::kIo, app.error().message + " (another process held the store locked for " +
-                                             std::to_string(busy_timeout_ms) + " ms)");
-    return MakeError(Error::Code::kIo, app.error().message + " (corrupt or not SQLite)");
-  }
-  if (*app != kApplicationId)
-    return MakeError(Error::Code::kIo, f + ": not a standcal run store (application_id " +
-                                           std::to_string(*app) + ")");
-  Result<int64_t> version = QueryInt(db, "PRAGMA user_version", f + ": read schema version");
-  if (!version) return version.error();
-  if (*version != kSchemaVersion)
-    return MakeError(Error::Code::kIo, f + ": schema version " + std::to_string(*version) +
-                                           ", this software reads version " +
-                                           std::to_string(kSchemaVersion));
-  Result<std::string> quick = QueryText(db, "PRAGMA quick_check", f + ": quick_check");
-  if (!quick) return quick.error();
-  if (*quick != "ok") return MakeError(Error::Code::kIo, f + ": damaged: " + *quick);
+  if (Status s = CheckHeader(db, f, {kApplicationId, kSchemaVersion, "standcal run store", "store"}, busy_timeout_ms); !s)
+    return s.error();
   if (Status s = ApplyConnectionPragmas(db, f, busy_timeout_ms, mode == Mode::kReadWrite); !s)
     return s.error();
   return store;

@@ -157,4 +157,39 @@ inline Status ApplyConnectionPragmas(sqlite3* db, const std::string& file, int b
   return Exec(db, "PRAGMA synchronous=FULL", file + ": set synchronous=FULL");
 }
 
+// What a store's header must say: application_id, user_version, and names for messages.
+struct StoreKind {
+  int application_id;
+  int schema_version;
+  const char* name;   // "standcal run store"
+  const char* short_name;  // "store"
+};
+
+// The checks every open of an existing store makes before using it: the first
+// read is where SQLite notices a file that is not a database (or one locked by
+// a process recovering its WAL, which is waited for up to busy_timeout_ms,
+// set by the caller); then ours (application_id), of the schema version this
+// software reads, and passing PRAGMA quick_check. Errors name the file.
+inline Status CheckHeader(sqlite3* db, const std::string& f, const StoreKind& kind, int busy_timeout_ms) {
+  Result<int64_t> app = QueryInt(db, "PRAGMA application_id", f + ": read header");
+  if (!app) {
+    const int code = sqlite3_errcode(db);
+    if (code == SQLITE_BUSY || code == SQLITE_LOCKED)
+      return MakeError(Error::Code::kIo, app.error().message + " (another process held the " + kind.short_name +
+                                             " locked for " + std::to_string(busy_timeout_ms) + " ms)");
+    return MakeError(Error::Code::kIo, app.error().message + " (corrupt or not SQLite)");
+  }
+  if (*app != kind.application_id)
+    return MakeError(Error::Code::kIo, f + ": not a " + kind.name + " (application_id " + std::to_string(*app) + ")");
+  Result<int64_t> version = QueryInt(db, "PRAGMA user_version", f + ": read schema version");
+  if (!version) return version.error();
+  if (*version != kind.schema_version)
+    return MakeError(Error::Code::kIo, f + ": schema version " + std::to_string(*version) +
+                                           ", this software reads version " + std::to_string(kind.schema_version));
+  Result<std::string> quick = QueryText(db, "PRAGMA quick_check", f + ": quick_check");
+  if (!quick) return quick.error();
+  if (*quick != "ok") return MakeError(Error::Code::kIo, f + ": damaged: " + *quick);
+  return OkStatus();
+}
+
 }  // namespace standcal::daemon::sql
