@@ -1,14 +1,14 @@
 #pragma once
 // Helpers of the calibration tests: a plausible calibration input (the 18
-// parameters with their bounds) and a temporary directory.
-#include <unistd.h>
-
-#include <filesystem>
+// parameters with their bounds).
 #include <string>
 
+#include "daemon_test_util.hpp"  // TempDir (header only, no daemon code)
 #include "standcal/calibration/calibration.hpp"
 
 namespace calibration_test {
+
+using standcal::daemon::testing::TempDir;
 
 inline standcal::calibration::CalibrationInput SampleInput(const std::string& convention = "A1") {
   standcal::calibration::CalibrationInput in;
@@ -41,22 +41,5 @@ inline standcal::calibration::CalibrationInput SampleInput(const std::string& co
   }
   return in;
 }
-
-class TempDir {
- public:
-  TempDir() {
-    std::string templ = (std::filesystem::temp_directory_path() / "standcal-cal-XXXXXX").string();
-    path_ = ::mkdtemp(templ.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
 
 }  // namespace calibration_test
