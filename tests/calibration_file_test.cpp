@@ -94,6 +94,24 @@ TEST_CASE("calibration.yaml round trip: write then load gives the same calibrati
   }
 }
 
+TEST_CASE("metadata strings that look like other YAML survive the round trip") {
+  CalibrationInput in = SampleInput();
+  in.metadata.block_serial = "007";
+  in.metadata.stand = "";
+  in.metadata.software_version = "yes";
+  in.metadata.config_hash = "null";
+  in.metadata.run_id = "- [a]: #b";
+  in.metadata.block_serial = "007\nschema: x";  // also in the header comment
+  const CalibrationResult back = ParseCalibration(CalibrationYaml(Built(in)), "cal.yaml");
+  INFO(back.error);
+  REQUIRE(back.ok());
+  CHECK(back.calibration->metadata.block_serial == "007\nschema: x");
+  CHECK(back.calibration->metadata.stand == "");
+  CHECK(back.calibration->metadata.software_version == "yes");
+  CHECK(back.calibration->metadata.config_hash == "null");
+  CHECK(back.calibration->metadata.run_id == "- [a]: #b");
+}
+
 TEST_CASE("the compensation matrices are (I + Γ_s)⁻¹ with Γ lower-triangular (A1) or symmetric (A2)") {
   for (const std::string convention : {"A1", "A2"}) {
     const Calibration c = Built(SampleInput(convention));

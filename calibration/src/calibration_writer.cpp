@@ -20,13 +20,22 @@ std::string UtcNow() {
   return buf;
 }
 
+// Text for a comment line: line breaks and other control characters would end
+// the comment and turn the rest into YAML.
+std::string OneLine(const std::string& s) {
+  std::string out = s;
+  for (char& ch : out)
+    if (static_cast<unsigned char>(ch) < 0x20) ch = ' ';
+  return out;
+}
+
 // The header comment: how to use the file without reading any documentation.
 std::string Header(const Calibration& c) {
   const CalibrationMetadata& m = c.metadata;
   const std::string unit = m.reading_unit;
   std::string h;
-  h += "# standcal calibration of accelerometer block " + m.block_serial + " (run " + m.run_id +
-       ", stand " + m.stand + ")\n";
+  h += "# standcal calibration of accelerometer block " + OneLine(m.block_serial) + " (run " + OneLine(m.run_id) +
+       ", stand " + OneLine(m.stand) + ")\n";
   h += "#\n";
   h += "# To apply it: for raw readings r = (r1, r2, r3) of this block in " + unit + "\n";
   h += "# (raw counts: r = counts * readings.counts_scale), the specific force in the\n";

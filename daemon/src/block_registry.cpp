@@ -282,6 +282,8 @@ Result<RegisterOutcome> BlockRegistry::Register(const RegisteredRun& run) {
 }
 
 Result<std::vector<RegisteredRun>> BlockRegistry::Runs(const std::string& block_serial) const {
+  Transaction snapshot(db_);  // the list and every run's rows from one snapshot (ended by its destructor)
+  if (Status st = snapshot.BeginRead(); !st) return MakeError(Error::Code::kIo, file_ + ": " + st.error().message);
   Stmt s(db_, "SELECT run_id FROM registered_run WHERE block_serial = ?1 ORDER BY run_finished_utc, run_id");
   s.Bind(1, block_serial);
   std::vector<std::string> ids;

@@ -103,6 +103,13 @@ class Transaction {
     active_ = s.ok();
     return s;
   }
+  // A read transaction (deferred, works on a read-only connection): several
+  // SELECTs see one snapshot, even while another process commits.
+  Status BeginRead() {
+    Status s = Exec(db_, "BEGIN", "begin read transaction");
+    active_ = s.ok();
+    return s;
+  }
   Status Commit() {
     Status s = Exec(db_, "COMMIT", "commit");
     if (s) active_ = false;
