@@ -202,6 +202,13 @@ TEST_CASE("a hand-edited compensation matrix or bias that no longer matches the 
   CHECK(r.error.find("key 'compensation.C.+++'") != std::string::npos);
   CHECK(r.error.find("does not match (I + Γ_s)⁻¹") != std::string::npos);
 
+  // A1's Γ has no upper triangle: a number there is refused, naming the key.
+  const CalibrationResult upper = ParseCalibration(
+      Edited(text, "  misalignment_matrix:\n    estimate:\n      - [0, 0, 0]", "  misalignment_matrix:\n    estimate:\n      - [0, 0.001, 0]"),
+      "cal.yaml");
+  REQUIRE_FALSE(upper.ok());
+  CHECK(upper.error.find("key 'block.misalignment_matrix.estimate': does not match the lower-triangular Γ") != std::string::npos);
+
   const std::size_t b = text.find("  b: [");
   std::string edited_b = text;
   edited_b.insert(b + 6, "1");

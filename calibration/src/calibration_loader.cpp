@@ -139,7 +139,7 @@ Calibration Parse(const Section& root) {
 
   const Section block = root.Child("block");
   if (!block.IsDefined()) root.Fail("block", "required: {scale_factors, misalignment, bias}");
-  block.RejectUnknownKeys({"scale_factors", "misalignment", "bias"});
+  block.RejectUnknownKeys({"scale_factors", "misalignment", "bias", "misalignment_matrix"});
   ReadGroup(block.Child("scale_factors"), {ParameterRole::kScaleFactor}, in.parameters);
   ReadGroup(block.Child("misalignment"), {ParameterRole::kMisalignment}, in.parameters);
   ReadGroup(block.Child("bias"), {ParameterRole::kBias}, in.parameters);
@@ -156,6 +156,16 @@ Calibration Parse(const Section& root) {
   CalibrationResult built = BuildCalibration(in);
   if (!built.ok()) root.Fail("block", built.error);
   Calibration c = std::move(*built.calibration);
+
+  const Section mm = block.Child("misalignment_matrix");
+  if (!mm.IsDefined()) block.Fail("misalignment_matrix", "required: {estimate, guaranteed_error} (3 rows of 3 numbers each)");
+  mm.RejectUnknownKeys({"estimate", "guaranteed_error"});
+  const std::string layout = c.metadata.convention == "A2" ? "symmetric" : "lower-triangular";
+  CheckAgrees(mm, "estimate", (ReadMatrix(mm, "estimate") - c.block.misalignment).cwiseAbs().maxCoeff(),
+              "the " + layout + " Γ of block.misalignment (" + c.metadata.convention + ", zero diagonal)");
+  CheckAgrees(mm, "guaranteed_error",
+              (ReadMatrix(mm, "guaranteed_error") - c.block.misalignment_error).cwiseAbs().maxCoeff(),
+              "the guaranteed errors of block.misalignment, placed as in estimate");
 
   const Section comp = root.Child("compensation");
   if (!comp.IsDefined()) root.Fail("compensation", "required: {b, b_guaranteed_error, C}");

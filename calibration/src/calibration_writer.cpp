@@ -50,10 +50,10 @@ std::string Header(const Calibration& c) {
   h += "#\n";
   h += "# C[s] = (I + G_s)^-1: G_s has the scale factors U_pp of block.scale_factors on\n";
   h += "# its diagonal (U_pp_plus or U_pp_minus by the sign of axis p) and the\n";
-  h += "# misalignments Gamma_pj of block.misalignment off it (" +
-       std::string(m.convention == "A2" ? "A2: symmetric, Gamma_jp = Gamma_pj)"
-                                        : "A1: lower triangle; Gamma_12 = Gamma_13 = Gamma_23 = 0)") +
-       ".\n# The block's model is r = (I + G_s) f + b, with b = g_model.value * (w1, w2, w3).\n";
+  h += "# misalignments Gamma_pj of block.misalignment off it\n# (" +
+       std::string(m.convention == "A2" ? "A2: symmetric, Gamma_jp = Gamma_pj"
+                                        : "A1: lower triangle, Gamma_12 = Gamma_13 = Gamma_23 = 0") +
+       "). The block's model is r = (I + G_s) f + b,\n# with b = g_model.value * (w1, w2, w3).\n";
   h += "# Every estimate has its guaranteed (worst-case) error; with them |f - f_true|\n";
   h += "# is bounded per axis as docs/calibration.md section 3 derives (standcal apply\n";
   h += "# prints it). stand_and_mounting is recorded here but is not part of the block.\n";
@@ -129,6 +129,14 @@ std::string CalibrationYaml(const Calibration& c) {
   EmitGroup(e, c, "scale_factors", {ParameterRole::kScaleFactor});
   EmitGroup(e, c, "misalignment", {ParameterRole::kMisalignment});
   EmitGroup(e, c, "bias", {ParameterRole::kBias});
+  // The misalignments as the matrix Γ off the diagonal (zero diagonal), for
+  // reading; derived from block.misalignment by the convention.
+  e << YAML::Key << "misalignment_matrix" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "estimate" << YAML::Value;
+  EmitMatrix(e, c.block.misalignment);
+  e << YAML::Key << "guaranteed_error" << YAML::Value;
+  EmitMatrix(e, c.block.misalignment_error);
+  e << YAML::EndMap;
   e << YAML::EndMap;
   EmitGroup(e, c, "stand_and_mounting", {ParameterRole::kStand, ParameterRole::kMounting});
 

@@ -13,8 +13,9 @@
 #
 # C[s] = (I + G_s)^-1: G_s has the scale factors U_pp of block.scale_factors on
 # its diagonal (U_pp_plus or U_pp_minus by the sign of axis p) and the
-# misalignments Gamma_pj of block.misalignment off it (A1: lower triangle; Gamma_12 = Gamma_13 = Gamma_23 = 0).
-# The block's model is r = (I + G_s) f + b, with b = g_model.value * (w1, w2, w3).
+# misalignments Gamma_pj of block.misalignment off it
+# (A1: lower triangle, Gamma_12 = Gamma_13 = Gamma_23 = 0). The block's model is r = (I + G_s) f + b,
+# with b = g_model.value * (w1, w2, w3).
 # Every estimate has its guaranteed (worst-case) error; with them |f - f_true|
 # is bounded per axis as docs/calibration.md section 3 derives (standcal apply
 # prints it). stand_and_mounting is recorded here but is not part of the block.
@@ -25,7 +26,7 @@ stand: standsim (simulated)
 run_id: 20261216T074232Z-5075
 run_started_utc: 2026-12-16T07:42:32.211Z
 run_finished_utc: 2026-12-16T07:42:40.211Z
-written_utc: 2026-12-16T07:43:25.358Z
+written_utc: 2026-12-16T09:18:37.620Z
 software_version: 0.1.0
 config_hash: be6ada3ff5003bf3ecd7ac29a2941124ffb2311c526dde97561098363a38e1cc
 convention: A1
@@ -54,6 +55,15 @@ block:
     w1: {unit: "g", estimate: 0.0012192476105395396, guaranteed_error: 2.1243648670972086e-05}
     w2: {unit: "g", estimate: -0.00081469535565086861, guaranteed_error: 2.1243649132811512e-05}
     w3: {unit: "g", estimate: 0.001527337367959852, guaranteed_error: 2.8405533398941752e-05}
+  misalignment_matrix:
+    estimate:
+      - [0, 0, 0]
+      - [0.00090725403205039665, 0, 0]
+      - [-0.0010975503323273851, 0.00069355978863292215, 0]
+    guaranteed_error:
+      - [0, 0, 0]
+      - [4.0617067670519532e-05, 0, 0]
+      - [4.061706484602349e-05, 4.0617067751502096e-05, 0]
 stand_and_mounting:
   kappa: {unit: "rad", estimate: 0.00030248667623701694, guaranteed_error: 2.0308532488576418e-05}
   dalpha_minus_alpha_star: {unit: "rad", estimate: 0.00060023878686481257, guaranteed_error: 2.0308533372770947e-05}
