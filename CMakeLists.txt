@@ -48,6 +48,7 @@ set(STANDCAL_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 configure_file(config/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/standcal/version.hpp @ONLY)
 
 add_subdirectory(config)
+add_subdirectory(calibration)
 add_subdirectory(estimator)
 add_subdirectory(drivers)
 add_subdirectory(sim)
@@ -74,7 +75,7 @@ install(FILES systemd/standcal.sysusers DESTINATION lib/sysusers.d RENAME standc
 install(FILES systemd/standcal.tmpfiles DESTINATION lib/tmpfiles.d RENAME standcal.conf)
 install(FILES config/standcal.example.yaml config/demo.yaml config/paper-2022.yaml config/paper-2022-joint.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/standcal/examples)
-install(FILES docs/daemon.md docs/protocols.md docs/estimator.md docs/simulator.md
+install(FILES docs/daemon.md docs/protocols.md docs/estimator.md docs/simulator.md docs/calibration.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(CODE "
   set(dest \"\$ENV{DESTDIR}/etc/standcal/standcal.yaml\")
