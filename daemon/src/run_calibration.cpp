@@ -35,7 +35,7 @@ calibration::CalibrationInput CalibrationInputForRun(const DaemonConfig& config,
     p.unit = e.unit;
     p.estimate = e.estimate;
     p.guaranteed_error = e.guaranteed_error.value_or(std::nan(""));
-    // The a-posteriori interval, once the estimator gives one, goes in p.a_posteriori.
+    if (e.a_posteriori) p.a_posteriori = calibration::Interval{e.a_posteriori->estimate, e.a_posteriori->half_width};
     in.parameters.push_back(std::move(p));
   }
   return in;
