@@ -8,7 +8,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
-add_compile_options(-Wall -Wextra)
+# A dropped Result/Status is an error: every failure is handled or passed on
+# (standcal/common/result.hpp).
+add_compile_options(-Wall -Wextra -Werror=unused-result)
 
 # Sanitizers / fuzzing (docs/reliability.md). Both instrument every target, so
 # they are set before the components are added. Use separate build dirs.
@@ -47,6 +49,7 @@ pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 set(STANDCAL_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 configure_file(config/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/standcal/version.hpp @ONLY)
 
+add_subdirectory(common)
 add_subdirectory(config)
 add_subdirectory(estimator)
 add_subdirectory(drivers)

@@ -1,16 +1,16 @@
 # standcal::drivers — turntable (Modbus TCP/RTU via libmodbus) and accelerometer
 # block (framed serial stream via termios or libserialport). docs/protocols.md.
 add_library(standcal_drivers
-  src/result.cpp
   src/block_frame.cpp
   src/termios_transport.cpp
   src/libserialport_transport.cpp
   src/serial_block.cpp
   src/register_map.cpp
   src/modbus_turntable.cpp
+  src/factory.cpp
 )
 add_library(standcal::drivers ALIAS standcal_drivers)
 target_include_directories(standcal_drivers PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
-target_link_libraries(standcal_drivers PUBLIC standcal::config
+target_link_libraries(standcal_drivers PUBLIC standcal::common standcal::config
   PRIVATE PkgConfig::MODBUS PkgConfig::SERIALPORT spdlog::spdlog Threads::Threads)

@@ -2,17 +2,22 @@
 # and the program standsim serving them over the real wire protocols.
 add_library(standcal_sim
   src/block.cpp
+  src/endpoints.cpp
   src/exact_model.cpp
+  src/in_process_devices.cpp
+  src/in_process_rig.cpp
   src/options.cpp
   src/pty.cpp
+  src/rig.cpp
   src/simulator.cpp
+  src/standsim_process.cpp
   src/stand.cpp
 )
 add_library(standcal::sim ALIAS standcal_sim)
 target_include_directories(standcal_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
 target_link_libraries(standcal_sim
-  PUBLIC standcal::config standcal::estimator standcal::drivers Eigen3::Eigen
+  PUBLIC standcal::common standcal::config standcal::estimator standcal::drivers Eigen3::Eigen
   PRIVATE PkgConfig::MODBUS spdlog::spdlog Threads::Threads util)
 
 add_executable(standsim src/standsim_main.cpp)

@@ -84,7 +84,7 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
     return kExitFailed;
   }
   const RunSummary summary = ExecuteRun(config, ctx);
-  notifier.NotifyStopping(summary.BriefReport());
+  (void)notifier.NotifyStopping(summary.BriefReport());  // no systemd listening is not an error
   if (daemon_mode) spdlog::info("{}", summary.BriefReport());
   else std::printf("\n%s\n", summary.BriefReport().c_str());
   return summary.completed ? kExitOk : kExitFailed;

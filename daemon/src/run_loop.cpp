@@ -285,7 +285,7 @@ class RunLoop {
       return false;
     }
     Log(EventLevel::kInfo, "connected: " + turntable_->Describe() + "; " + block_->Describe());
-    if (ctx_.notifier) ctx_.notifier->NotifyReady("run " + summary_.run_id + ": connected");
+    if (ctx_.notifier) (void)ctx_.notifier->NotifyReady("run " + summary_.run_id + ": connected");
     return true;
   }
 
@@ -400,7 +400,7 @@ class RunLoop {
       // The stand did not hold the target (a stall, creep): this attempt
       // fails, the position is measured again (and a persistent problem stops
       // the run through run.max_consecutive_failed).
-      turntable_->Stop();
+      (void)turntable_->Stop();
       Log(EventLevel::kWarning, std::string(where) + ": " + move.error().message);
       return StoreFailedAttempt(p, attempt, started, move.error().message);
     }
@@ -801,13 +801,13 @@ class RunLoop {
       if (cmd) {
         if (cmd->kind == ControlCommandKind::kPause && !paused) {
           paused = true;
-          turntable_->Stop();
-          store_->MarkState(RunState::kPaused);
+          (void)turntable_->Stop();
+          (void)store_->MarkState(RunState::kPaused);
           Log(EventLevel::kInfo, "paused by the operator" + (cmd->reason.empty() ? "" : ": " + cmd->reason));
           SetPhase(RunPhase::kPaused, "paused");
         } else if (cmd->kind == ControlCommandKind::kResume && paused) {
           paused = false;
-          store_->MarkState(RunState::kRunning);
+          (void)store_->MarkState(RunState::kRunning);
           Log(EventLevel::kInfo, "resumed by the operator");
           if (auto s = turntable_->Enable(); !s.ok()) Warn("enable after resume: " + s.error().message);
         }
@@ -836,9 +836,9 @@ class RunLoop {
     summary_.state = state;
     summary_.message = reason;
     if (store_) {
-      store_->MarkState(state, state == RunState::kRunning ? "" : reason);
-      store_->AddEvent(state == RunState::kRunning ? EventLevel::kWarning : EventLevel::kError, reason);
-      store_->AddEvent(EventLevel::kInfo, axes);
+      (void)store_->MarkState(state, state == RunState::kRunning ? "" : reason);
+      (void)store_->AddEvent(state == RunState::kRunning ? EventLevel::kWarning : EventLevel::kError, reason);
+      (void)store_->AddEvent(EventLevel::kInfo, axes);
     }
     spdlog::error("{}", reason);
     SetPhase(state == RunState::kAborted ? RunPhase::kAborted : state == RunState::kRunning ? RunPhase::kStopping : RunPhase::kFailed, reason);
@@ -886,9 +886,9 @@ class RunLoop {
       }
       if (!RemeasureForConsistency(consistency, round)) return;
     }
-    turntable_->Stop();
-    store_->MarkState(RunState::kCompleted);
-    store_->AddEvent(EventLevel::kInfo, "completed; report in " + report.report_dir);
+    (void)turntable_->Stop();
+    (void)store_->MarkState(RunState::kCompleted);
+    (void)store_->AddEvent(EventLevel::kInfo, "completed; report in " + report.report_dir);
     summary_.completed = true;
     summary_.state = RunState::kCompleted;
     summary_.message = "report in " + report.report_dir;
@@ -1074,8 +1074,8 @@ class RunLoop {
 
   RunSummary Finish(Clock::time_point t0) {
     if (turntable_) {
-      if (stopped_) turntable_->Stop();  // SafeStop insisted already: once more, quietly
-      else StopAxes();
+      if (stopped_) (void)turntable_->Stop();  // SafeStop insisted already: once more, quietly
+      else (void)StopAxes();
     }
     if (server_) server_->Stop();
     if (sim_) sim_->Stop();
@@ -1085,7 +1085,7 @@ class RunLoop {
 
   // ---- helpers ------------------------------------------------------------
   void Tick() {
-    if (ctx_.notifier) ctx_.notifier->KickWatchdogIfDue();
+    if (ctx_.notifier) (void)ctx_.notifier->KickWatchdogIfDue();
   }
   void SetPhase(RunPhase phase, const std::string& text) {
     board_.Update([&](StatusSnapshot& s) {
@@ -1095,11 +1095,11 @@ class RunLoop {
       if (block_) s.block = block_->Stats();
       if (phase == RunPhase::kFailed || phase == RunPhase::kAborted) s.last_error = text;
     });
-    if (ctx_.notifier) ctx_.notifier->SetStatus(std::string(ToString(phase)) + ": " + text);
+    if (ctx_.notifier) (void)ctx_.notifier->SetStatus(std::string(ToString(phase)) + ": " + text);
     Tick();
   }
   void Log(EventLevel level, const std::string& text) {
-    if (store_) store_->AddEvent(level, text);
+    if (store_) (void)store_->AddEvent(level, text);
     if (level == EventLevel::kError) spdlog::error("{}", text);
     else if (level == EventLevel::kWarning) spdlog::warn("{}", text);
     else spdlog::info("{}", text);

@@ -148,7 +148,7 @@ const std::pair<const char*, int> kKnobRegisters[] = {
     {"disconnect_ms", 104},     {"stall_mdeg", 105},    {"stall_axis", 106},        {"estop", 107},
     {"drive_fault", 108},       {"vibration_ug", 109},  {"extra_drift_ug_s", 110},  {"garbage_bytes_s", 111},
     {"drop_frames", 112},       {"freeze_ms", 113},     {"creep_mdeg_s", 114},      {"offset_ug", 115},
-    {"offset_next_position_ug", 116}, {"block_port_gone_ms", -1}};
+    {"offset_next_position_ug", 116}, {"block_port_gone_ms", -1}, {"controller_restart_ms", -3}};
 std::string KnobNames() {
   std::string all;
   for (const auto& [name, r] : kKnobRegisters) all += (all.empty() ? "" : ", ") + std::string(name);

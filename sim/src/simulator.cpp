@@ -26,25 +26,13 @@
 
 #include "standcal/sim/pty.hpp"
 #include "standcal/sim/registers.hpp"
-#include "standcal/sim/stand.hpp"
+#include "standcal/sim/rig.hpp"
 
 namespace standcal::sim {
 
 using Clock = std::chrono::steady_clock;
 
-std::vector<std::string> Endpoints::Lines() const {
-  std::vector<std::string> l;
-  if (transport == Transport::kTcp)
-    l.push_back("modbus-tcp " + host + ":" + std::to_string(tcp_port));
-  else
-    l.push_back("modbus-rtu " + rtu_path);
-  l.push_back("block-serial " + block_path);
-  return l;
-}
-
 namespace {
-constexpr double kDegToRad = M_PI / 180.0;
-
 uint16_t Hi(int32_t v) { return static_cast<uint16_t>(static_cast<uint32_t>(v) >> 16); }
 uint16_t Lo(int32_t v) { return static_cast<uint16_t>(static_cast<uint32_t>(v) & 0xFFFF); }
 int32_t Join(uint16_t hi, uint16_t lo) {
@@ -54,30 +42,20 @@ uint16_t Get16(const uint8_t* p) { return static_cast<uint16_t>(p[0] << 8 | p[1]
 }  // namespace
 
 struct Simulator::Impl {
-  explicit Impl(SimOptions opt)
-      : o(std::move(opt)),
-        errors(ErrorsFromOptions(o)),
-        truth(ComputeTruth(errors)),
-        stand(o.stand, o.seed * 2 + 1),
-        stream(o.block, errors, o.seed * 2 + 2) {}
+  explicit Impl(SimOptions opt) : o(std::move(opt)), rig(o) {
+    rig.SetOwnerFaultHandler([this](const OwnerFault& f) { OwnerFaultLocked(f); });
+  }
 
   // ---- state (guarded by mu) ----
   SimOptions o;
-  TrueErrors errors;
-  Truth truth;
   Endpoints ep;
   mutable std::mutex mu;
-  Stand stand;
-  BlockStream stream;
-  double t = 0;
-  uint64_t steps = 0;
-  uint64_t moves_seen = 0;
-  std::array<uint16_t, reg::kMapSize> knobs{};
+  Rig rig;  // the stand and the block, the physics knobs, faults.schedule
+  uint16_t pending_gone_ms = 0;  // a scheduled block_port_gone_ms, for the physics thread
   uint16_t last_command = 0;
   Clock::time_point refuse_until{};
   bool refuse_pending = false;  // knob 104 written: close connections after the reply
   ServerStats stats;
-  size_t next_scheduled = 0;  // faults.schedule entries applied so far
 
   // ---- endpoints ----
   std::string block_link_dir;  // with a scheduled block_port_gone_ms: ep.block_path is a symlink in here
@@ -103,9 +81,9 @@ struct Simulator::Impl {
 
   // physics
   void PhysicsLoop();
-  void StepLocked(double dt, std::vector<uint8_t>& out);
-  // Applies due faults.schedule entries; returns a pending block_port_gone_ms (0 = none).
-  uint16_t ApplyScheduleLocked();
+  // Link knobs and pseudo-knobs the rig passes on (knob 104, port gone, controller restart).
+  void OwnerFaultLocked(const OwnerFault& f);
+  void RefuseConnectionsLocked(uint16_t ms);
   void BlockPortGone(uint16_t ms);   // physics thread
   void BlockPortBackIfDue();         // physics thread
   std::string LinkBlockPath();
@@ -119,7 +97,6 @@ struct Simulator::Impl {
   void Serve(modbus_t* c, const uint8_t* q, int len, bool tcp);
   void FillMappingLocked();
   std::string ApplyWriteLocked(int addr, uint16_t v);
-  void ApplyKnobLocked(int addr, uint16_t v);
   bool ConsumeCorrupt();
   // RTU: one entry per reply handed to the relay, in order: corrupt its CRC?
   std::deque<bool> corrupt_queue;
@@ -132,30 +109,20 @@ bool Simulator::Impl::SleepFor(std::chrono::milliseconds d) {
 
 // ---------------------------------------------------------------- physics
 
-void Simulator::Impl::StepLocked(double dt, std::vector<uint8_t>& out) {
-  ++steps;
-  t = static_cast<double>(steps) * dt;
-  stand.Step(dt);
-  if (stand.MovesCompleted() != moves_seen) {
-    moves_seen = stand.MovesCompleted();
-    stream.model().MoveEnded(t);
+void Simulator::Impl::RefuseConnectionsLocked(uint16_t ms) {
+  if (ms > 0) {
+    refuse_until = Clock::now() + std::chrono::milliseconds(ms);
+    refuse_pending = true;
+  } else {
+    refuse_until = Clock::time_point{};
   }
-  const double alpha = TurnedAlpha(errors, stand.EncoderTrueDeg(0) * kDegToRad);
-  const double beta = TurnedBeta(errors, stand.EncoderTrueDeg(1) * kDegToRad);
-  stream.Advance(t, alpha, beta, out);
 }
 
-uint16_t Simulator::Impl::ApplyScheduleLocked() {
-  uint16_t gone_ms = 0;
-  const auto& sched = o.faults.schedule;
-  while (next_scheduled < sched.size() && sched[next_scheduled].at_s <= t) {
-    const auto& e = sched[next_scheduled++];
-    const int r = FaultKnobRegister(e.knob);
-    spdlog::warn("standsim: {} {} = {} at t = {:.3f} s (faults.schedule)", e.value ? "injecting" : "clearing", e.knob, e.value, t);
-    if (r == -1) gone_ms = std::max<uint16_t>(gone_ms, std::max<uint16_t>(e.value, 1));
-    else if (r >= reg::kFirstSim) ApplyKnobLocked(r, e.value);
-  }
-  return gone_ms;
+void Simulator::Impl::OwnerFaultLocked(const OwnerFault& f) {
+  if (f.reg == reg::kDisconnectMs) RefuseConnectionsLocked(f.value);
+  else if (f.reg == -3) RefuseConnectionsLocked(f.value);  // a restarting controller (the rig restarted the stand)
+  else if (f.reg == -1) pending_gone_ms = std::max(pending_gone_ms, f.value);
+  // 100–103 are read where used (Serve).
 }
 
 std::string Simulator::Impl::LinkBlockPath() {
@@ -200,10 +167,9 @@ void Simulator::Impl::PhysicsLoop() {
     {
       std::lock_guard<std::mutex> l(mu);
       // Bounded batch so the server thread is never locked out for long.
-      for (int i = 0; i < 5000 && steps < target_steps; ++i) {
-        StepLocked(dt, out);
-        if (next_scheduled < o.faults.schedule.size()) gone_ms = std::max(gone_ms, ApplyScheduleLocked());
-      }
+      rig.AdvanceTo(rig.StepTime(target_steps), out, 5000);
+      gone_ms = pending_gone_ms;
+      pending_gone_ms = 0;
     }
     if (gone_ms) BlockPortGone(gone_ms);
     BlockPortBackIfDue();
@@ -218,7 +184,7 @@ void Simulator::Impl::PhysicsLoop() {
     bool behind;
     {
       std::lock_guard<std::mutex> l(mu);
-      behind = steps < target_steps;
+      behind = rig.steps() < target_steps;
     }
     if (!behind) SleepFor(std::chrono::milliseconds(1));
   }
@@ -228,6 +194,9 @@ void Simulator::Impl::PhysicsLoop() {
 
 void Simulator::Impl::FillMappingLocked() {
   uint16_t* r = map->tab_registers;
+  Stand& stand = rig.stand();
+  const BlockStream& stream = rig.stream();
+  const double t = rig.time_s();
   r[reg::kCommand] = last_command;
   r[reg::kStatus] = stand.StatusWord();
   for (int i = 0; i < 2; ++i) {
@@ -246,7 +215,7 @@ void Simulator::Impl::FillMappingLocked() {
   r[reg::kAlphaAccel] = static_cast<uint16_t>(std::lround(o.stand.accel_deg_s2[0] * 100));
   r[reg::kBetaAccel] = static_cast<uint16_t>(std::lround(o.stand.accel_deg_s2[1] * 100));
   for (int i = reg::kLastStandard + 1; i < reg::kFirstSim; ++i) r[i] = 0;
-  for (int i = reg::kFirstSim; i <= reg::kLastSim; ++i) r[i] = knobs[i];
+  for (int i = reg::kFirstSim; i <= reg::kLastSim; ++i) r[i] = rig.knobs()[i];
   const auto now = Clock::now();
   r[reg::kDisconnectMs] =
       refuse_until > now
@@ -260,43 +229,10 @@ void Simulator::Impl::FillMappingLocked() {
   r[reg::kSimTimeMs + 1] = static_cast<uint16_t>(ms & 0xFFFF);
 }
 
-void Simulator::Impl::ApplyKnobLocked(int addr, uint16_t v) {
-  knobs[addr] = v;
-  switch (addr) {
-    case reg::kDisconnectMs:
-      if (v > 0) {
-        refuse_until = Clock::now() + std::chrono::milliseconds(v);
-        refuse_pending = true;
-      } else {
-        refuse_until = Clock::time_point{};
-      }
-      break;
-    case reg::kStallMdeg:
-    case reg::kStallAxis:
-      stand.SetStall(knobs[reg::kStallAxis] ? 1 : 0, knobs[reg::kStallMdeg]);
-      break;
-    case reg::kEstop:
-      if (v) stand.TripEstop();
-      break;
-    case reg::kDriveFault:
-      if (v) stand.TripDriveFault();
-      break;
-    case reg::kVibrationUg: stream.model().SetVibration(v); break;
-    case reg::kExtraDriftUgS: stream.model().SetExtraDrift(v, t); break;
-    case reg::kGarbageBytesS: stream.SetGarbageRate(v); break;
-    case reg::kDropFrames: stream.DropFrames(v); break;
-    case reg::kFreezeMs: stream.Freeze(v, t); break;
-    case reg::kCreepMdegS: stand.SetCreep(v); break;
-    case reg::kOffsetUg: stream.model().SetOffset(v); break;
-    case reg::kOffsetNextPositionUg: stream.model().SetOffsetNextPosition(v); break;
-    default: break;  // 100–103: read where used
-  }
-}
-
 std::string Simulator::Impl::ApplyWriteLocked(int addr, uint16_t v) {
   if (addr == reg::kCommand) {
     last_command = v;
-    std::string why = stand.Command(v);
+    std::string why = rig.stand().Command(v);
     if (!why.empty()) {
       stats.last_rejection = why;
       spdlog::warn("standsim: command {} rejected: {}", v, why);
@@ -305,12 +241,12 @@ std::string Simulator::Impl::ApplyWriteLocked(int addr, uint16_t v) {
   }
   if (addr >= reg::kAlphaTarget && addr <= reg::kBetaTarget + 1) {
     const int axis = (addr - reg::kAlphaTarget) / 2;
-    const int32_t old = stand.TargetCounts(axis);
+    const int32_t old = rig.stand().TargetCounts(axis);
     const bool high = (addr - reg::kAlphaTarget) % 2 == 0;
-    stand.SetTargetCounts(axis, high ? Join(v, Lo(old)) : Join(Hi(old), v));
+    rig.stand().SetTargetCounts(axis, high ? Join(v, Lo(old)) : Join(Hi(old), v));
     return "";
   }
-  ApplyKnobLocked(addr, v);
+  rig.ApplyKnob(addr, v);
   return "";
 }
 
@@ -330,6 +266,7 @@ void Simulator::Impl::Serve(modbus_t* c, const uint8_t* q, int len, bool tcp) {
   {
     std::lock_guard<std::mutex> l(mu);
     ++stats.requests;
+    auto& knobs = rig.knobs();
     if (knobs[reg::kDropRequests] > 0) {
       --knobs[reg::kDropRequests];
       ++stats.dropped;
@@ -515,22 +452,8 @@ std::string Simulator::Impl::Start() {
   if (!map) return "modbus_mapping_new failed";
   {
     std::lock_guard<std::mutex> l(mu);
-    const FaultOptions& f = o.faults;
-    const std::pair<int, uint16_t> init[] = {
-        {reg::kResponseDelayMs, f.response_delay_ms}, {reg::kDropRequests, f.drop_requests},
-        {reg::kExceptionReplies, f.exception_replies}, {reg::kCorruptCrc, f.corrupt_crc},
-        {reg::kStallAxis, f.stall_axis},              {reg::kStallMdeg, f.stall_mdeg},
-        {reg::kEstop, f.estop ? uint16_t{1} : uint16_t{0}},
-        {reg::kDriveFault, f.drive_fault ? uint16_t{1} : uint16_t{0}},
-        {reg::kVibrationUg, f.vibration_ug},          {reg::kExtraDriftUgS, f.extra_drift_ug_s},
-        {reg::kGarbageBytesS, f.garbage_bytes_s},     {reg::kDropFrames, f.drop_frames},
-        {reg::kFreezeMs, f.freeze_ms},                {reg::kCreepMdegS, f.creep_mdeg_s},
-        {reg::kOffsetUg, f.offset_ug},                {reg::kOffsetNextPositionUg, f.offset_next_position_ug}};
-    for (const auto& [a, v] : init)
-      if (v) ApplyKnobLocked(a, v);
-    stream.model().SetVibrationUntil(f.vibration_until_s);
-    if (f.disconnect_ms) ApplyKnobLocked(reg::kDisconnectMs, f.disconnect_ms);
-    refuse_pending = false;
+    rig.ApplyStartFaults();
+    refuse_pending = false;  // refusing from the start: the listener is closed below
   }
   ep.transport = o.modbus.transport;
   if (auto e = block_pty.Open(115200); !e.empty()) return "block pty: " + e;
@@ -605,20 +528,21 @@ std::string Simulator::Start() { return impl_->Start(); }
 void Simulator::Stop() { impl_->Stop(); }
 const Endpoints& Simulator::endpoints() const { return impl_->ep; }
 const SimOptions& Simulator::options() const { return impl_->o; }
-const Truth& Simulator::truth() const { return impl_->truth; }
+const Truth& Simulator::truth() const { return impl_->rig.truth(); }
 
 SimSnapshot Simulator::Snapshot() const {
   std::lock_guard<std::mutex> l(impl_->mu);
   SimSnapshot s;
-  s.sim_time_s = impl_->t;
-  s.alpha_encoder_deg = impl_->stand.EncoderTrueDeg(0);
-  s.beta_encoder_deg = impl_->stand.EncoderTrueDeg(1);
-  s.alpha_velocity_deg_s = impl_->stand.axis(0).velocity();
-  s.beta_velocity_deg_s = impl_->stand.axis(1).velocity();
-  s.status = impl_->stand.StatusWord();
-  s.fault_code = impl_->stand.FaultCode();
-  s.block_counter = impl_->stream.counter();
-  s.block = impl_->stream.stats();
+  const Rig& rig = impl_->rig;
+  s.sim_time_s = rig.time_s();
+  s.alpha_encoder_deg = rig.stand().EncoderTrueDeg(0);
+  s.beta_encoder_deg = rig.stand().EncoderTrueDeg(1);
+  s.alpha_velocity_deg_s = rig.stand().axis(0).velocity();
+  s.beta_velocity_deg_s = rig.stand().axis(1).velocity();
+  s.status = rig.stand().StatusWord();
+  s.fault_code = rig.stand().FaultCode();
+  s.block_counter = rig.stream().counter();
+  s.block = rig.stream().stats();
   s.server = impl_->stats;
   return s;
 }

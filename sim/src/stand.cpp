@@ -168,6 +168,13 @@ void Stand::TripDriveFault() {
   StopAll(true);
 }
 
+void Stand::Restart() {
+  StopAll(true);
+  enabled_ = false;
+  in_position_ = false;
+  for (int i = 0; i < 2; ++i) target_counts_[i] = static_cast<int32_t>(std::llround(axes_[i].position() * kCountsPerDegree));
+}
+
 std::string Stand::Command(uint16_t c) {
   using namespace commands;
   switch (c) {

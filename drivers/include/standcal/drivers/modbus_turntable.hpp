@@ -91,10 +91,8 @@ class ModbusTurntable final : public Turntable {
   void Disconnect();
   bool IsConnected() const;
 
-  // Cancellation hook, polled during MoveTo/Home/Enable/ResetFault waits and the
-  // reconnect back-off; when it returns true the axes are stopped and the call
-  // ends with kCancelled. It must be cheap and must not call this object.
-  void SetAbortCheck(std::function<bool()> should_abort);
+  // Polled during MoveTo/Home/Enable/ResetFault waits and the reconnect back-off.
+  void SetAbortCheck(std::function<bool()> should_abort) override;
 
   // Raw holding-register access (diagnostics, simulator knobs). Same error
   // handling, statistics and reconnects as the other operations. WriteRegisters

@@ -1,10 +1,12 @@
 #pragma once
 // The two-axis turntable, as the daemon sees it. Implemented by ModbusTurntable
-// (drivers/) for real controllers and the simulator alike: the simulator speaks
-// Modbus, so the daemon always uses ModbusTurntable; this interface exists so
-// the run logic can also be driven by other transports or in-process fakes.
+// (drivers/: real controllers and standsim, which speaks Modbus) and by the
+// in-process fake stand (sim/in_process_turntable.hpp, hardware.backend:
+// fake). The run loop sees only this interface; drivers::MakeTurntable
+// (factory.hpp) builds the configured one.
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "standcal/drivers/result.hpp"
@@ -60,6 +62,11 @@ class Turntable {
   virtual Status ResetFault() = 0;
   virtual IoStats Stats() const = 0;
   virtual std::string Describe() const = 0;  // e.g. "modbus-tcp 127.0.0.1:1502 unit 1"
+  // Cancellation hook, polled during long waits (a move, enable and fault
+  // reset waits, reconnect back-off); when it returns true the axes are
+  // stopped and the call ends with kCancelled. It must be cheap and must not
+  // call this object. An implementation without long waits may ignore it.
+  virtual void SetAbortCheck(std::function<bool()> should_abort) { (void)should_abort; }
 };
 
 }  // namespace standcal::drivers

@@ -121,7 +121,10 @@ struct FaultOptions {
   // injecting a fault at a chosen moment of a run. `knob` is one of the keys
   // above (not vibration_until_s) or `block_port_gone_ms`: the block's serial
   // port disappears (its pty hangs up and the published path is removed) for
-  // `value` wall-clock ms, then comes back at the same path.
+  // `value` wall-clock ms, then comes back at the same path; or
+  // `controller_restart_ms`: the turntable controller restarts — its
+  // connections drop and are refused for `value` wall-clock ms, and it comes
+  // back with the axes stopped and not enabled (no fault).
   struct Scheduled {
     double at_s = 0;     // sim time
     std::string knob;
@@ -149,8 +152,9 @@ struct SimOptions {
 // cross-field checks (Validate()) are reported the same way.
 SimOptions LoadSimOptions(const config::Section& root);
 
-// The fault knob register (100–114) of a `faults:` key, -1 for
-// `block_port_gone_ms` (no register), -2 for anything else.
+// The fault knob register (100–116) of a `faults:` key; the schedule-only
+// pseudo-knobs without a register: -1 `block_port_gone_ms`, -3
+// `controller_restart_ms`; -2 for anything else.
 int FaultKnobRegister(const std::string& key);
 SimOptions LoadSimOptionsFile(const std::string& file);
 

@@ -10,20 +10,11 @@
 #include <vector>
 
 #include "standcal/sim/block.hpp"
+#include "standcal/sim/endpoints.hpp"
 #include "standcal/sim/exact_model.hpp"
 #include "standcal/sim/options.hpp"
 
 namespace standcal::sim {
-
-struct Endpoints {
-  Transport transport = Transport::kTcp;
-  std::string host = "127.0.0.1";
-  int tcp_port = 0;           // TCP: the bound port
-  std::string rtu_path;       // RTU: the pty slave the client opens
-  std::string block_path;     // the block stream's pty slave
-  // "modbus-tcp 127.0.0.1:PORT" or "modbus-rtu /dev/pts/N", then "block-serial /dev/pts/M".
-  std::vector<std::string> Lines() const;
-};
 
 struct ServerStats {
   uint64_t connections = 0;       // TCP connections accepted

@@ -111,6 +111,9 @@ class Stand {
   void SetCreep(double mdeg_per_s) { creep_mdeg_s_ = mdeg_per_s; }
   void TripEstop();
   void TripDriveFault();
+  // The controller restarted: the axes stop where they are (hard), the
+  // drive is not enabled, the targets are the positions now. Not a fault.
+  void Restart();
 
  private:
   void StartMove(double a_deg, double b_deg);
