@@ -203,7 +203,15 @@ int Report(const std::vector<std::string>& args) {
   try {
     const DaemonConfig config = ParseDaemonConfig(meta->config_text, dir + " (configuration stored with the run)");
     const auto plan = estimator::PlanFromYaml(config::Section::LoadFile((fs::path(dir) / "plan.yaml").string()), config.plan);
-    const ReportOutcome r = BuildReport(config, store.value(), plan);
+    auto planned = store->Plan();
+    auto completed = store->CompletedPositions();
+    if (!planned.ok() || !completed.ok()) {
+      std::fprintf(stderr, "standcal report: %s\n",
+                   (planned.ok() ? completed.error() : planned.error()).message.c_str());
+      return kExitFailed;
+    }
+    const RunEstimation estimation = EstimateRun(config, plan, completed.value(), planned->size());
+    const ReportOutcome r = BuildReport(config, store.value(), estimation, SimulatedTruth(config, dir));
     std::printf("%s\nreport: %s/report.yaml, report.html, report.svg, positions.csv\n", r.message.c_str(), r.report_dir.c_str());
     return r.ok ? kExitOk : kExitFailed;
   } catch (const config::ConfigError& e) {

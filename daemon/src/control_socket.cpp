@@ -123,11 +123,18 @@ bool CommandQueue::Push(ControlCommand command) {
   {
     std::lock_guard lock(mutex_);
     if (queue_.size() >= capacity_) return false;
-    if (command.kind == ControlCommandKind::kAbort) abort_requested_.store(true);
+    if (command.kind == ControlCommandKind::kAbort && !abort_requested_.load()) {
+      abort_reason_ = command.reason;
+      abort_requested_.store(true);
+    }
     queue_.push_back(std::move(command));
   }
   ready_.notify_one();
   return true;
+}
+std::string CommandQueue::abort_reason() const {
+  std::lock_guard lock(mutex_);
+  return abort_reason_;
 }
 std::optional<ControlCommand> CommandQueue::TryPop() {
   std::lock_guard lock(mutex_);

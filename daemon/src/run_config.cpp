@@ -4,28 +4,14 @@
 #include <fstream>
 #include <sstream>
 
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
 #include "standcal/daemon/config_file.hpp"
-#include "standcal/daemon/run.hpp"
+#include "standcal/daemon/daemon_config.hpp"
 
 namespace standcal::daemon {
-
-std::string RunOptions::Validate() const {
-  if (!(settle_time_s >= 0)) return "run.settle_time_s must be >= 0";
-  if (!(settle_timeout_s > settle_time_s)) return "run.settle_timeout_s must be greater than run.settle_time_s";
-  if (!(dwell_s > 0)) return "run.dwell_s must be > 0";
-  if (!(angle_read_interval_s > 0) || angle_read_interval_s > dwell_s)
-    return "run.angle_read_interval_s must be in (0, run.dwell_s]";
-  if (max_attempts < 1) return "run.max_attempts must be >= 1";
-  if (max_consecutive_failed < 0) return "run.max_consecutive_failed must be >= 0";
-  if (consistency_remeasure < 0) return "run.consistency_remeasure must be >= 0";
-  if (!(g_model > 0)) return "run.g_model must be > 0";
-  if (order != "nearest" && order != "plan") return "run.order must be nearest or plan";
-  if (!(block_settle_min_s >= 0 && block_settle_window_s >= 0)) return "run.block_settle_* times must be >= 0";
-  if (!(block_settle_max_change_sigma > 0)) return "run.block_settle_max_change_sigma must be > 0";
-  if (block_settle_window_s > 0 && !(block_settle_timeout_s >= block_settle_min_s + 2 * block_settle_window_s))
-    return "run.block_settle_timeout_s must be at least run.block_settle_min_s + 2 × run.block_settle_window_s";
-  return "";
-}
 
 RunOptions RunOptions::FromYaml(const config::Section& s) {
   s.RejectUnknownKeys({"settle_time_s", "settle_timeout_s", "dwell_s", "angle_read_interval_s",
@@ -64,29 +50,27 @@ RunOptions RunOptions::FromYaml(const config::Section& s) {
   return o;
 }
 
-HardwareOptions HardwareOptions::FromYaml(const config::Section& s) {
-  s.RejectUnknownKeys({"backend", "standsim_path", "simulator"});
-  HardwareOptions o;
-  o.backend = s.Choice("backend", {"simulated", "real"}, o.backend);
-  o.standsim_path = s.String("standsim_path", "");
-  const config::Section sim_section = s.Child("simulator");
-  if (sim_section.IsDefined()) {
-    YAML::Emitter out;
-    out << sim_section.node();
-    o.simulator_yaml = std::string(out.c_str()) + "\n";
-  }
-  // Parsed here so that a bad simulator key is reported at start-up with its
-  // full path (hardware.simulator.…), not by the child process later.
-  o.simulator = sim::LoadSimOptions(sim_section);
-  return o;
-}
-
 DaemonConfig LoadDaemonConfig(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw config::ConfigError(file, "(file)", "cannot open the file for reading");
   std::stringstream text;
   text << in.rdbuf();
-  return ParseDaemonConfig(text.str(), file);
+  DaemonConfig c = ParseDaemonConfig(text.str(), file);
+  if (!c.run.plan_file.empty()) {
+    // Relative to the configuration file, not to wherever standcal was started.
+    namespace fs = std::filesystem;
+    fs::path plan = c.run.plan_file;
+    if (plan.is_relative()) plan = fs::absolute(fs::path(file)).parent_path() / plan;
+    plan = plan.lexically_normal();
+    std::ifstream probe(plan, std::ios::binary);
+    if (!probe)
+      throw config::ConfigError(file, "run.plan_file",
+                                "a readable plan.yaml (from `standcal plan`); cannot open " + plan.string() + ": " +
+                                    std::strerror(errno) + " (a relative path is relative to the configuration file's directory)");
+    c.run.plan_file = plan.string();
+    c.plan_from_file = estimator::PlanFromYaml(config::Section::LoadFile(plan.string()), c.plan);
+  }
+  return c;
 }
 
 DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file) {
@@ -105,24 +89,9 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
 
   c.run = RunOptions::FromYaml(root.Child("run"));
   c.hardware = HardwareOptions::FromYaml(root.Child("hardware"));
-  const bool simulated = c.hardware.backend == "simulated";
-
-  // With the simulator the endpoints are only known once it runs: fill in
-  // placeholders that pass validation and are replaced at connect time.
   YAML::Node turntable = YAML::Clone(root.Child("turntable").node());
   YAML::Node block = YAML::Clone(root.Child("block").node());
-  if (simulated) {
-    if (!turntable.IsMap()) turntable = YAML::Node(YAML::NodeType::Map);
-    if (!block.IsMap()) block = YAML::Node(YAML::NodeType::Map);
-    const bool rtu = c.hardware.simulator.modbus.transport == sim::Transport::kRtu;
-    turntable["transport"] = rtu ? "rtu" : "tcp";
-    if (rtu) turntable["rtu"]["device"] = "/dev/null";
-    if (!block["serial"].IsMap()) block["serial"] = YAML::Node(YAML::NodeType::Map);
-    block["serial"]["device"] = "/dev/null";
-    block["sample_rate_hz"] = c.hardware.simulator.block.sample_rate_hz;
-    block["scale"] = c.hardware.simulator.block.scale;
-    block["unit"] = "m/s2";
-  }
+  FillSimulatedDeviceSections(c.hardware, turntable, block);
   c.turntable = drivers::TurntableOptions::FromYaml(config::Section(file, "turntable", turntable));
   c.block = drivers::BlockOptions::FromYaml(config::Section(file, "block", block));
   c.checks = CheckOptions::FromYaml(root.Child("checks"));
@@ -151,7 +120,7 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
     root.Child("checks").Fail("min_angle_samples", "must not exceed the encoder reads per dwell (run.dwell_s / "
                                                    "run.angle_read_interval_s = " + std::to_string(long(angle_reads)) +
                                                    "): no position could ever pass");
-  if (simulated && c.hardware.simulator.gravity.g_model != c.run.g_model)
+  if (c.hardware.Simulated() && c.hardware.simulator.gravity.g_model != c.run.g_model)
     root.Child("run").Fail("g_model", "must equal hardware.simulator.gravity.g_model (" +
                                           std::to_string(c.hardware.simulator.gravity.g_model) +
                                           ") so estimates and the simulator's truth use the same ĝ");

@@ -1,106 +1,48 @@
-// From a run's store to estimates and the report files (issue 4, step 5–6).
+// Report: from a run's store and estimation to the report files. Nothing is
+// estimated here (run_estimation.cpp does that, once).
+#include "standcal/daemon/run_report.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <filesystem>
 
 #include "standcal/daemon/report.hpp"
-#include "standcal/daemon/run.hpp"
+#include "text_file.hpp"
 
 namespace standcal::daemon {
 
-namespace {
-namespace fs = std::filesystem;
-
-int PlanIndexOf(const estimator::Plan& plan, double alpha, double beta) {
-  for (size_t i = 0; i < plan.positions.size(); ++i)
-    if (std::abs(plan.positions[i].alpha_deg - alpha) < 1e-9 && std::abs(plan.positions[i].beta_deg - beta) < 1e-9)
-      return int(i);
-  return -1;
-}
-}  // namespace
-
-ReportOutcome BuildReport(const DaemonConfig& config, RunStore& store, const estimator::Plan& plan) {
+ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, const RunEstimation& estimation,
+                          const std::vector<std::pair<std::string, double>>& truth) {
   ReportOutcome out;
   out.report_dir = store.run_dir();
   auto planned = store.Plan();
   auto attempts = store.MeasuredPositions();
-  auto completed = store.CompletedPositions();
   auto meta = store.Metadata();
-  if (!planned.ok() || !attempts.ok() || !completed.ok() || !meta.ok()) {
+  if (!planned.ok() || !attempts.ok() || !meta.ok()) {
     out.message = "the run's store cannot be read";
     return out;
   }
-
-  // Averaged readings and reached angles of every passing position.
-  std::vector<estimator::PositionMeasurement> measurements;
-  for (const auto& m : completed.value()) {
-    estimator::PositionMeasurement pm;
-    pm.plan_index = PlanIndexOf(plan, m.planned_alpha_deg, m.planned_beta_deg);
-    if (pm.plan_index < 0) {
-      out.message = "stored position " + std::to_string(m.index + 1) + " is not in the run's plan";
-      return out;
-    }
-    pm.alpha_deg = m.alpha.mean;
-    pm.beta_deg = m.beta.mean;
-    for (int k = 0; k < 3; ++k) pm.mean_reading(k) = m.accel[k].kept.mean;
-    measurements.push_back(pm);
-  }
-
-  estimator::EstimationOptions options;
-  options.g_model = config.run.g_model;
-  options.sigma = config.plan.sigma;
-  options.coarse = config.coarse;
-  const bool all_measured = completed.value().size() == planned.value().size();
-  estimator::EstimationResult result;
-  if (all_measured) result = estimator::EstimateFromMeasurements(plan, measurements, options);
-
-  // The simulator's truth, in the estimator's names (MODEL.md §8).
-  if (config.hardware.backend == "simulated") {
-    try {
-      const YAML::Node truth = YAML::LoadFile((fs::path(store.run_dir()) / "truth.yaml").string());
-      const YAML::Node targets = truth["targets"][estimator::ToString(config.plan.convention)];
-      for (const auto& kv : targets) out.truth.push_back({kv.first.as<std::string>(), kv.second.as<double>()});
-    } catch (const YAML::Exception&) {
-      // No truth file (e.g. the simulator never started): the report has none.
-    }
-  }
-
+  const estimator::EstimationResult& result = estimation.result;
   ReportData data;
-  data.metadata.run_id = meta.value().run_id;
-  data.metadata.block_serial = meta.value().block_serial;
-  data.metadata.stand = meta.value().stand;
-  data.metadata.config_hash = meta.value().config_hash;
-  data.metadata.software_version = meta.value().software_version;
-  data.metadata.started_utc = meta.value().created_utc;
+  data.metadata.run_id = meta->run_id;
+  data.metadata.block_serial = meta->block_serial;
+  data.metadata.stand = meta->stand;
+  data.metadata.config_hash = meta->config_hash;
+  data.metadata.software_version = meta->software_version;
+  data.metadata.started_utc = meta->created_utc;
   data.metadata.finished_utc = UtcNowIso8601();
-  data.metadata.state = result.summary.ok ? "completed" : ToString(meta.value().state);
+  data.metadata.state = estimation.ok() ? "completed" : ToString(meta->state);
   data.metadata.coarse_calibration_used = result.summary.coarse_applied;
   data.metadata.convention = estimator::ToString(config.plan.convention);
   data.metadata.sigma = config.plan.sigma;
-  data.metadata.accel_unit = config.block.unit == drivers::BlockUnit::kG ? "g" : config.block.unit == drivers::BlockUnit::kCounts ? "counts" : "m/s2";
+  data.metadata.accel_unit = drivers::ToString(config.block.unit);
   data.positions = ReportPositionsFromStore(planned.value(), attempts.value());
-
-  if (result.summary.ok) {
-    // Residuals z − f̄ᵀx̂ with x̂ = A⁻¹ l̂ (the 18 targets determine x̄).
-    estimator::Matrix18 A;
-    estimator::Vector18 l;
-    for (size_t k = 0; k < plan.targets.size(); ++k) {
-      A.row(long(k)) = plan.targets[k].target.a.transpose();
-      l(long(k)) = result.parameters[k].estimate;
-    }
-    const estimator::Vector18 x = A.fullPivLu().solve(l);
+  if (estimation.ok()) {
     for (auto& row : data.positions) {
       if (!row.measured || !row.passed) continue;
-      Eigen::Vector3d f(row.accel[0].mean, row.accel[1].mean, row.accel[2].mean);
-      if (result.summary.coarse_applied) f = result.coarse.Correct(f);
-      const Eigen::Vector3d z = estimator::MeasurementZ(f, config.run.g_model, plan.options.Q, row.reached_alpha_deg, row.reached_beta_deg);
-      const auto F = estimator::Regressors(plan.options.Q, row.reached_alpha_deg * estimator::kDegToRad,
-                                           row.reached_beta_deg * estimator::kDegToRad);
-      if (!result.summary.coarse_applied) {
-        const Eigen::Vector3d r = z - F * x;
-        for (int k = 0; k < 3; ++k) row.residual[k] = r(k);
-      }
+      for (const auto& r : estimation.residuals)
+        if (r.index == row.index) row.residual = r.residual;
     }
     for (const auto& e : result.parameters) {
       ReportParameter p;
@@ -108,31 +50,40 @@ ReportOutcome BuildReport(const DaemonConfig& config, RunStore& store, const est
       p.estimate = e.estimate;
       p.guaranteed_error = e.guaranteed_error.value_or(std::nan(""));
       p.unit = e.unit;
-      for (const auto& [name, value] : out.truth)
+      for (const auto& [name, value] : truth)
         if (name == e.name) p.truth = value;
       p.least_squares_estimate = e.least_squares_estimate;
       if (config.plan.sigma) p.least_squares_worst_case_error = e.least_squares_error_sigma * *config.plan.sigma;
       data.parameters.push_back(p);
     }
-    out.estimates = result.parameters;
-    out.coarse_applied = result.summary.coarse_applied;
   }
   auto written = WriteReport(data, store.run_dir());
   if (!written.ok()) {
     out.message = "cannot write the report: " + written.error().message;
     return out;
   }
-  if (!all_measured) {
-    out.message = "not every planned position has a passing measurement";
-    return out;
-  }
-  if (!result.summary.ok) {
-    out.message = result.summary.message;
+  out.written = true;
+  if (!estimation.ok()) {
+    out.message = estimation.message;
     return out;
   }
   out.ok = true;
   out.message = result.summary.BriefReport();
   return out;
+}
+
+Status MarkReportFailed(const std::string& report_dir, const std::string& reason) {
+  const std::string file = (std::filesystem::path(report_dir) / "report.yaml").string();
+  try {
+    YAML::Node report = YAML::LoadFile(file);
+    report["metadata"]["state"] = "failed";
+    report["metadata"]["failure_reason"] = reason;
+    YAML::Emitter out;
+    out << report;
+    return WriteTextFile(file, std::string(out.c_str()) + "\n");
+  } catch (const std::exception& e) {
+    return MakeError(Error::Code::kIo, "cannot mark " + file + " failed: " + e.what());
+  }
 }
 
 }  // namespace standcal::daemon

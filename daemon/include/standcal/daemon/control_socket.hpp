@@ -87,6 +87,8 @@ class CommandQueue {
   // Set by Push of an abort; cleared only by ClearAbort (the run loop, once it
   // has acted on it).
   bool abort_requested() const { return abort_requested_.load(); }
+  // The reason given with the first abort (`abort --reason TEXT`), "" if none.
+  std::string abort_reason() const;
   void ClearAbort() { abort_requested_.store(false); }
 
  private:
@@ -95,6 +97,7 @@ class CommandQueue {
   std::deque<ControlCommand> queue_;
   std::size_t capacity_;
   std::atomic<bool> abort_requested_{false};
+  std::string abort_reason_;  // guarded by mutex_
 };
 
 struct PeerCredentials {

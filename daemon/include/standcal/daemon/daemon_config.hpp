@@ -1,0 +1,79 @@
+#pragma once
+// The whole configuration of a run (`standcal run` / `standcal daemon`),
+// parsed and validated once at start-up: the only place of the daemon that
+// throws (config::ConfigError naming file, key and what is allowed).
+#include <optional>
+#include <string>
+
+#include "standcal/daemon/control_socket.hpp"
+#include "standcal/daemon/hardware_options.hpp"
+#include "standcal/daemon/position_checks.hpp"
+#include "standcal/daemon/run_store.hpp"
+#include "standcal/drivers/modbus_turntable.hpp"
+#include "standcal/drivers/serial_block.hpp"
+#include "standcal/estimator/estimates.hpp"
+#include "standcal/estimator/plan.hpp"
+
+namespace standcal::daemon {
+
+// `run:` — how each position is measured. Times are stand seconds (with a
+// simulated stand, the simulator's time: wall time × time_scale), except
+// io_recovery_s, which is wall seconds.
+struct RunOptions {
+  double settle_time_s = 2.0;        // encoders inside the deadband this long before acquiring
+  double settle_timeout_s = 60.0;    // give up settling after this
+  double dwell_s = 10.0;             // acquisition per position (samples = dwell × sample rate)
+  double angle_read_interval_s = 0.2;  // encoder reads during the dwell
+  int max_attempts = 3;              // measurements of one position before it is reported failed
+  int max_consecutive_failed = 5;    // this many failed positions in a row stop the run (0 = never)
+  bool remeasure_failed_at_end = false;  // positions failing max_attempts get max_attempts more at the end
+  // After estimation, a residual larger than sigma allows (the consistency
+  // check) has its position measured again and the estimates recomputed, up
+  // to this many times; then the run fails as inconsistent. 0 = fail at once.
+  int consistency_remeasure = 5;
+  double io_recovery_s = 30;         // wall s: keep retrying a lost Modbus link / block port this long
+  // Block settle (after the encoders settled, before the dwell; stand seconds,
+  // timed by the block's sample counter). A block whose warm-up transient is
+  // re-triggered by every move needs it: what is left of the transient when
+  // the dwell starts is nearly the same offset at every position and passes
+  // the per-position checks (docs/reliability.md, finding 11). 0 = off.
+  double block_settle_min_s = 0;     // samples read and discarded first (set to several warm-up τ)
+  double block_settle_window_s = 0;  // then windows of this length until two consecutive means agree
+  // ... to within this many sigma·g_model, for every accelerometer.
+  double block_settle_max_change_sigma = 0.25;
+  double block_settle_timeout_s = 300;  // not settled after this long: the attempt fails
+  double g_model = 9.80665;          // ĝ in the block's unit (1 for g, counts per g for counts)
+  std::string order = "nearest";     // nearest (short stand travel) | plan
+  // A precomputed plan.yaml; empty: compute. LoadDaemonConfig resolves a
+  // relative path against the configuration file's directory.
+  std::string plan_file;
+  std::string block_serial = "unknown";
+  std::string stand = "unknown";
+  static RunOptions FromYaml(const config::Section& run);
+};
+
+struct DaemonConfig {
+  std::string file;
+  std::string text;  // the file's bytes (stored with the run, hashed)
+  estimator::PlanOptions plan;
+  estimator::CoarseOptions coarse;
+  RunOptions run;
+  HardwareOptions hardware;
+  drivers::TurntableOptions turntable;
+  drivers::BlockOptions block;
+  CheckOptions checks;
+  RunStoreOptions store;
+  ControlSocketOptions control;
+  bool control_configured = false;  // `control.socket_path` given explicitly
+  // run.plan_file, read by LoadDaemonConfig (a missing or malformed file is
+  // a configuration error at start-up, like any other key).
+  std::optional<estimator::Plan> plan_from_file;
+};
+// Reads and checks the file, and the plan file it names. Throws
+// config::ConfigError naming file, key and what is allowed.
+DaemonConfig LoadDaemonConfig(const std::string& file);
+// The same from text (e.g. the configuration stored with a run); `file` names
+// it in messages. run.plan_file is neither resolved nor read.
+DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file);
+
+}  // namespace standcal::daemon

@@ -1,0 +1,68 @@
+#pragma once
+// The hardware factory: the one place that turns `hardware.backend` into
+// devices (docs/daemon.md §6, "Hardware"). The run loop gets a Hardware and
+// sees only drivers::Turntable, drivers::AccelerometerBlock, a WallClock and
+// the TimeBase relating stand seconds to wall seconds.
+//
+//   real       drivers::MakeTurntable / MakeBlock for the `turntable:` and
+//              `block:` sections; the steady clock; stand time = wall time.
+//   simulated  standsim started as a child (hardware_simulated.cpp: its
+//              configuration and truth files in the run directory, its
+//              endpoints, its time_scale), and the same real drivers
+//              connected to it.
+//   fake       the in-process stand and block (sim/in_process_devices.hpp)
+//              on a virtual clock (hardware_fake.cpp).
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "standcal/common/clock.hpp"
+#include "standcal/common/result.hpp"
+#include "standcal/common/virtual_clock.hpp"
+#include "standcal/daemon/daemon_config.hpp"
+#include "standcal/drivers/accelerometer_block.hpp"
+#include "standcal/drivers/turntable.hpp"
+
+namespace standcal::sim {
+class InProcessRig;
+}
+
+namespace standcal::daemon {
+
+struct Hardware {
+  // Whatever must outlive the devices (the standsim child); declared first,
+  // so it is released last.
+  std::shared_ptr<void> keep_alive;
+  std::shared_ptr<WallClock> clock;
+  TimeBase time;  // stand seconds per wall second
+  std::unique_ptr<drivers::Turntable> turntable;
+  std::unique_ptr<drivers::AccelerometerBlock> block;
+  std::string description;  // one line for the run's events: what the devices are
+};
+
+// Builds the configured backend's devices (not yet connected). `run_dir`
+// holds what a simulated backend writes (simulator.yaml, truth.yaml).
+Result<Hardware> MakeHardware(const DaemonConfig& config, const std::string& run_dir);
+
+// The fake backend's parts, for tests that script faults or operator
+// commands on its clock, or reach into the simulated stand.
+struct FakeHardware {
+  std::shared_ptr<VirtualWallClock> clock;
+  std::shared_ptr<sim::InProcessRig> rig;
+};
+// The fake backend on `clock` (a fresh one when null); `parts`, when given,
+// receives the clock and the rig.
+Result<Hardware> MakeFakeHardware(const DaemonConfig& config, const std::string& run_dir,
+                                  std::shared_ptr<VirtualWallClock> clock = nullptr, FakeHardware* parts = nullptr);
+
+// Connects the turntable, enables the axes, opens the block.
+Status ConnectHardware(Hardware& hardware);
+
+// The simulated stand's true target values (MODEL.md §8) for the report,
+// from the run directory's truth.yaml; empty for real hardware (or when the
+// simulator never started).
+std::vector<std::pair<std::string, double>> SimulatedTruth(const DaemonConfig& config, const std::string& run_dir);
+
+}  // namespace standcal::daemon

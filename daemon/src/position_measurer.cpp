@@ -1,0 +1,98 @@
+#include "position_measurer.hpp"
+
+#include <cstdio>
+
+#include "acquire.hpp"
+#include "block_settle.hpp"
+#include "move.hpp"
+#include "run_stop.hpp"
+#include "settle.hpp"
+#include "store_attempt.hpp"
+#include "standcal/daemon/dwell_checks.hpp"
+
+namespace standcal::daemon {
+
+namespace {
+
+std::string Where(const RunSession& s, const PlannedPosition& p, int attempt) {
+  char where[128];
+  std::snprintf(where, sizeof where, "position %d/%zu (alpha %.4f°, beta %.4f°) attempt %d", p.index + 1,
+                s.planned.size(), p.alpha_deg, p.beta_deg, attempt);
+  return where;
+}
+
+}  // namespace
+
+AttemptOutcome MeasureOnce(RunSession& s, const PlannedPosition& p, int attempt) {
+  const std::string started = UtcNowIso8601();
+  const std::string where = Where(s, p, attempt);
+  // A step failed: stop the run, or store the failed attempt to measure it again.
+  auto failed = [&](const Error& e) {
+    if (s.stopped) return AttemptOutcome::kStop;
+    switch (e.code) {
+      case Error::Code::kCancelled:
+        StopForRequest(s);
+        return AttemptOutcome::kStop;
+      case Error::Code::kNotConnected:
+        SafeStop(s, where + ": " + e.message, StopKind::kResumable);
+        return AttemptOutcome::kStop;
+      case Error::Code::kDeviceFault:
+        SafeStop(s, where + ": " + e.message, StopKind::kFailed);
+        return AttemptOutcome::kStop;
+      default: break;
+    }
+    s.Warn(where + ": " + e.message);
+    if (auto st = StoreFailedAttempt(s, p, attempt, started, e.message); !st.ok()) {
+      SafeStop(s, "cannot store a failed attempt: " + st.error().message, StopKind::kFailed);
+      return AttemptOutcome::kStop;
+    }
+    return AttemptOutcome::kFailed;
+  };
+
+  s.Step(RunStep::kMove, p.index);
+  s.SetPhase(RunPhase::kMoving, where);
+  if (auto moved = MoveWithRecovery(s, {p.alpha_deg, p.beta_deg}); !moved.ok()) {
+    // A stand that did not hold the target (stall, creep) is stopped before the attempt is stored.
+    if (moved.error().code == Error::Code::kMissedTarget)
+      if (auto st = StopAxes(s); !st.ok()) s.Warn("could not command the axes to stop: " + st.error().message);
+    return failed(moved.error());
+  }
+  s.Step(RunStep::kSettle, p.index);
+  s.SetPhase(RunPhase::kSettling, where);
+  if (auto settled = Settle(s, {p.alpha_deg, p.beta_deg}); !settled.ok()) return failed(settled.error());
+  s.Step(RunStep::kBlockSettle, p.index);
+  if (auto settled = SettleBlock(s); !settled.ok()) return failed(settled.error());
+  s.Step(RunStep::kAcquire, p.index);
+  s.SetPhase(RunPhase::kMeasuring, where);
+  auto acquired = Acquire(s, StandSeconds(s.config.run.dwell_s), true);
+  if (!acquired.ok()) return failed(acquired.error());
+  s.Step(RunStep::kCheck, p.index);
+  auto checked = CheckDwell(acquired->series, acquired->timing, s.config.checks, s.config.run.angle_read_interval_s,
+                            s.config.run.dwell_s);
+  if (!checked.ok()) return failed(MakeError(Error::Code::kInvalidArgument, checked.error().message));
+  const PositionCheckResult& check = checked.value();
+  s.board.Update([&](StatusSnapshot& b) {
+    b.alpha_spread_deg = check.alpha.spread;
+    b.beta_spread_deg = check.beta.spread;
+    b.alpha_trend_deg_s = check.alpha.slope;
+    b.beta_trend_deg_s = check.beta.slope;
+    for (int k = 0; k < 3; ++k) {
+      b.accel_spread[k] = check.accel[k].cut.kept.spread;
+      b.accel_trend_per_s[k] = check.accel[k].cut.kept.slope;
+    }
+    b.dwell_samples = int64_t(acquired->series.accel_t_s.size());
+  });
+  s.Step(RunStep::kStore, p.index);
+  if (auto st = StoreAttempt(s, p, attempt, started, check, acquired->series); !st.ok()) {
+    SafeStop(s, "cannot store " + where + ": " + st.error().message +
+                    " — the positions stored before are intact; free space or fix permissions and restart to resume",
+             StopKind::kFailed);
+    return AttemptOutcome::kStop;
+  }
+  std::string line = where + (check.passed ? ": passed" : ": FAILED");
+  for (const auto& f : check.failures) line += "; " + f;
+  s.Log(check.passed ? EventLevel::kInfo : EventLevel::kWarning, line);
+  return check.passed ? AttemptOutcome::kPassed : AttemptOutcome::kFailed;
+}
+
+}  // namespace standcal::daemon

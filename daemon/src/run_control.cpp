@@ -1,0 +1,81 @@
+#include "run_control.hpp"
+
+#include "move.hpp"
+#include "run_stop.hpp"
+
+namespace standcal::daemon {
+
+std::string WriteReportNow(RunSession& s) {
+  auto completed = s.store->CompletedPositions();
+  if (!completed.ok()) {
+    s.Warn("report: " + completed.error().message);
+    return "";
+  }
+  s.Step(RunStep::kReport, -1);
+  const RunEstimation estimation =
+      EstimateRun(s.config, s.plan, completed.value(), s.planned.size(), s.remeasured_for_consistency);
+  const ReportOutcome r = BuildReport(s.config, *s.store, estimation, SimulatedTruth(s.config, s.store->run_dir()));
+  if (!r.written) {
+    s.Warn("report: " + r.message);
+    return "";
+  }
+  s.report_current = true;
+  s.board.Update([&](StatusSnapshot& b) { b.last_report_dir = r.report_dir; });
+  return r.report_dir;
+}
+
+namespace {
+
+void Pause(RunSession& s, const ControlCommand& cmd) {
+  if (auto st = StopAxes(s); !st.ok()) s.Warn("pause: could not command the axes to stop: " + st.error().message);
+  if (auto st = s.store->MarkState(RunState::kPaused); !st.ok())
+    s.Warn("pause: cannot mark the run paused in the store: " + st.error().message);
+  s.Log(EventLevel::kInfo, "paused by the operator" + (cmd.reason.empty() ? "" : ": " + cmd.reason));
+  s.SetPhase(RunPhase::kPaused, "paused");
+}
+
+void Resume(RunSession& s) {
+  if (auto st = s.store->MarkState(RunState::kRunning); !st.ok())
+    s.Warn("resume: cannot mark the run running in the store: " + st.error().message);
+  s.Log(EventLevel::kInfo, "resumed by the operator");
+  // A failure here is not final: the next move enables the axes again or
+  // reports why it cannot (move.cpp).
+  if (auto st = s.turntable().Enable(); !st.ok()) s.Warn("enable after resume: " + st.error().message);
+}
+
+}  // namespace
+
+bool HandleCommands(RunSession& s) {
+  bool paused = false;
+  while (true) {
+    if (s.StopWanted()) {
+      StopForRequest(s);
+      return false;
+    }
+    std::optional<ControlCommand> cmd = s.commands.TryPop();
+    if (!cmd && paused) {
+      // Interruptible wait: a command, an abort or a signal ends it at once.
+      (void)SleepUnless(s.clock(), WallSeconds(0.2), [&] {
+        s.Heartbeat();
+        return s.commands.size() > 0 || s.StopWanted();
+      });
+      continue;
+    }
+    if (cmd) {
+      if (cmd->kind == ControlCommandKind::kPause && !paused) {
+        paused = true;
+        Pause(s, *cmd);
+      } else if (cmd->kind == ControlCommandKind::kResume && paused) {
+        paused = false;
+        Resume(s);
+      } else if (cmd->kind == ControlCommandKind::kReport) {
+        const std::string dir = WriteReportNow(s);
+        if (!dir.empty()) s.Log(EventLevel::kInfo, "report written on request: " + dir);
+      }
+      continue;  // drain what is queued before measuring
+    }
+    return true;
+  }
+}
+
+}  // namespace standcal::daemon

@@ -1,0 +1,68 @@
+#include "run_session.hpp"
+
+#include <spdlog/spdlog.h>
+
+namespace standcal::daemon {
+
+RunSession::RunSession(const DaemonConfig& c, const RunContext& ctx)
+    : config(c), context(ctx), commands(ctx.commands ? *ctx.commands : own_commands_) {
+  summary.state = RunState::kFailed;
+}
+
+void RunSession::Log(EventLevel level, const std::string& text) {
+  if (store)
+    if (auto s = store->AddEvent(level, text); !s.ok()) spdlog::error("cannot record an event in the store: {}", s.error().message);
+  if (level == EventLevel::kError) spdlog::error("{}", text);
+  else if (level == EventLevel::kWarning) spdlog::warn("{}", text);
+  else spdlog::info("{}", text);
+  if (level == EventLevel::kWarning || level == EventLevel::kError) {
+    board.Update([&](StatusSnapshot& s) { s.last_error = text; });
+    PublishDevices();
+  }
+}
+
+void RunSession::PublishDevices() {
+  const bool devices = HasDevices();
+  board.Update([&](StatusSnapshot& s) {
+    s.updated_utc = UtcNowIso8601();
+    if (devices) {
+      s.turntable = hardware.turntable->Stats();
+      s.block = hardware.block->Stats();
+    }
+  });
+}
+
+void RunSession::SetPhase(RunPhase phase, const std::string& text) {
+  board.Update([&](StatusSnapshot& s) {
+    s.phase = phase;
+    if (phase == RunPhase::kFailed || phase == RunPhase::kAborted) s.last_error = text;
+  });
+  PublishDevices();
+  if (context.notifier)
+    if (auto s = context.notifier->SetStatus(std::string(ToString(phase)) + ": " + text); !s.ok())
+      spdlog::warn("systemd status: {}", s.error().message);
+  Heartbeat();
+}
+
+void RunSession::Heartbeat() {
+  if (context.notifier)
+    if (auto s = context.notifier->KickWatchdogIfDue(); !s.ok()) spdlog::warn("systemd watchdog: {}", s.error().message);
+  // updated_utc at most every 0.2 s of wall time: this runs in tight loops.
+  const WallTime now = clock().Now();
+  if (now < last_heartbeat_ + WallSeconds(0.2)) return;
+  last_heartbeat_ = now;
+  board.Update([&](StatusSnapshot& s) { s.updated_utc = UtcNowIso8601(); });
+}
+
+bool RunSession::StopWanted() const {
+  return commands.abort_requested() || (context.stop_requested && context.stop_requested->load());
+}
+
+bool RunSession::Backoff(WallSeconds d) {
+  return SleepUnless(clock(), d, [this] {
+    Heartbeat();
+    return StopWanted();
+  });
+}
+
+}  // namespace standcal::daemon

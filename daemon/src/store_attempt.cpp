@@ -1,0 +1,32 @@
+#include "store_attempt.hpp"
+
+#include <cmath>
+
+#include "console.hpp"
+
+namespace standcal::daemon {
+
+Status StoreAttempt(RunSession& s, const PlannedPosition& p, int attempt, const std::string& started_utc,
+                    const PositionCheckResult& check, const PositionSeries& raw) {
+  const drivers::AnglePair reached{check.alpha.mean, check.beta.mean};
+  const MeasuredPosition record = MakeMeasuredPosition(p, attempt, reached, check, started_utc, UtcNowIso8601());
+  if (auto st = s.store->StorePosition(record, s.config.store.store_raw_samples ? &raw : nullptr); !st.ok()) return st;
+  s.report_current = false;
+  PrintStoredAttempt(s, p, attempt, check.passed, check.failures.empty() ? "" : check.failures[0]);
+  return OkStatus();
+}
+
+Status StoreFailedAttempt(RunSession& s, const PlannedPosition& p, int attempt, const std::string& started_utc,
+                          const std::string& why) {
+  PositionCheckResult none;
+  none.passed = false;
+  none.failures = {why};
+  const MeasuredPosition record =
+      MakeMeasuredPosition(p, attempt, {std::nan(""), std::nan("")}, none, started_utc, UtcNowIso8601());
+  if (auto st = s.store->StorePosition(record); !st.ok()) return st;
+  s.report_current = false;
+  PrintStoredAttempt(s, p, attempt, false, why);
+  return OkStatus();
+}
+
+}  // namespace standcal::daemon
