@@ -75,7 +75,11 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
   size_t next_angle_at = 0;
   int reopen_attempts = 0;
   WallTime next_angle_try{};
-  WallSeconds angle_delay(0.05);
+  // Encoder reads that fail are retried from 20 ms, doubling up to one read
+  // interval: a short glitch costs a few readings, not the coverage.
+  const WallSeconds angle_delay_min(0.02);
+  const WallSeconds angle_delay_max = Min(WallSeconds(1.0), Max(angle_delay_min, time.ToWall(StandSeconds(r.angle_read_interval_s))));
+  WallSeconds angle_delay = angle_delay_min;
   std::optional<WallTime> encoders_lost_since;
   std::string encoder_error;
   auto start = [&] {
@@ -114,8 +118,9 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
       arrival_wall.resize(samples.size(), Between(t0, now).count());
     }
     if (samples.size() < need && Between(last_sample, now) > Max(WallSeconds(2.0), time.ToWall(StandSeconds(50.0 / rate))))
-      return MakeError(Error::Code::kTimeout,
-                       "the block stream went silent for " + std::to_string(Between(last_sample, now).count()) + " s");
+      return MakeError(Error::Code::kTimeout, "block stream: no sample for " +
+                                                  std::to_string(time.ToStand(Between(last_sample, now)).count()) +
+                                                  " s: the block stopped sending (or its line is broken)");
     // One encoder read per `angle_every` samples received, stamped with the
     // host time of the read (converted to stand time after the dwell). A
     // failing read is retried with back-off while the samples keep coming.
@@ -136,12 +141,12 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
                                                            " s) during the dwell: " + encoder_error);
         }
         next_angle_try = clock.Now() + angle_delay;
-        angle_delay = Min(angle_delay * 2, WallSeconds(1.0));
+        angle_delay = Min(angle_delay * 2, angle_delay_max);
         break;
       }
       if (encoders_lost_since) s.Log(EventLevel::kInfo, "encoders readable again");
       encoders_lost_since.reset();
-      angle_delay = WallSeconds(0.05);
+      angle_delay = angle_delay_min;
       angles.push_back({(Between(t0, asked) + clock.Since(asked) / 2).count(), reading->angles});
       next_angle_at += angle_every;
     }

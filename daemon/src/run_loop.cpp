@@ -26,7 +26,8 @@ void StartControl(RunSession& s) {
   ControlSocketOptions options = s.config.control;
   if (!s.config.control_configured && s.context.foreground) {
     // A foreground run talks to its own user: socket beside the data, no group.
-    options.socket_path = (fs::path(s.context.data_dir) / "control.sock").string();
+    std::error_code ec;
+    options.socket_path = (fs::absolute(s.context.data_dir, ec) / "control.sock").string();
     options.group.clear();
   }
   s.server = std::make_unique<ControlServer>(options, s.board, s.commands);

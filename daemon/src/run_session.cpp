@@ -5,7 +5,10 @@
 namespace standcal::daemon {
 
 RunSession::RunSession(const DaemonConfig& c, const RunContext& ctx)
-    : config(c), context(ctx), commands(ctx.commands ? *ctx.commands : own_commands_) {
+    : config(c),
+      context(ctx),
+      board(ctx.status ? *ctx.status : own_board_),
+      commands(ctx.commands ? *ctx.commands : own_commands_) {
   summary.state = RunState::kFailed;
 }
 

@@ -20,7 +20,7 @@ class RunSession {
 
   const DaemonConfig& config;
   const RunContext& context;
-  StatusBoard board;
+  StatusBoard& board;
   CommandQueue& commands;
   std::unique_ptr<ControlServer> server;
   std::unique_ptr<RunStore> store;
@@ -65,6 +65,7 @@ class RunSession {
   }
 
  private:
+  StatusBoard own_board_;
   CommandQueue own_commands_;
   SteadyWallClock steady_;
   WallTime last_heartbeat_{};

@@ -36,6 +36,7 @@ Status Settle(RunSession& s, drivers::AnglePair target) {
         inside = false;
       }
     } else {
+      if (read_error.empty()) s.Warn("encoder read failed while settling (" + reading.error().message + "); retrying");
       read_error = reading.error().message;
     }
     if (clock.Since(t0) > timeout)

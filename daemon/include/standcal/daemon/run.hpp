@@ -59,6 +59,7 @@ struct RunContext {
   // Operator commands in-process; default: the run's own queue, fed by the
   // control socket. The socket (when started) feeds this one too.
   CommandQueue* commands = nullptr;
+  StatusBoard* status = nullptr;  // the published status; default: the run's own
   bool control_socket = true;  // serve the control socket
 };
 
