@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "daemon_test_util.hpp"
+#include "test_skip.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/daemon/control_socket.hpp"
 
@@ -329,10 +330,7 @@ TEST_CASE("ControlServer: unknown group and bad options fail Start with a messag
 }
 
 TEST_CASE("ControlServer: peer credentials are checked even if the socket file is open to all") {
-  if (geteuid() != 0) {
-    WARN("not root: cannot connect as another user; skipping");
-    return;
-  }
+  if (geteuid() != 0) standcal::testing::SkipTest("not root: cannot connect as another user");
   TempDir dir;
   StatusBoard board;
   CommandQueue queue;

@@ -1,11 +1,9 @@
 # test_drivers: unit tests of the drivers library, and integration tests against
-# the simulator (standsim) when that target exists.
+# the simulator (standsim), started by sim::StandsimProcess.
 file(GLOB STANDCAL_DRIVERS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/drivers_*.cpp)
 add_executable(test_drivers ${STANDCAL_DRIVERS_TEST_SOURCES})
-target_link_libraries(test_drivers PRIVATE standcal_catch_main standcal::drivers standcal::config
+target_link_libraries(test_drivers PRIVATE standcal_catch_main standcal::drivers standcal::sim standcal::config
   PkgConfig::MODBUS Threads::Threads)
-if(TARGET standsim)
-  target_compile_definitions(test_drivers PRIVATE STANDSIM_PATH="$<TARGET_FILE:standsim>")
-  add_dependencies(test_drivers standsim)
-endif()
-catch_discover_tests(test_drivers TEST_PREFIX "drivers: " PROPERTIES TIMEOUT 120)
+target_compile_definitions(test_drivers PRIVATE STANDSIM_PATH="$<TARGET_FILE:standsim>")
+add_dependencies(test_drivers standsim)
+catch_discover_tests(test_drivers TEST_PREFIX "drivers: " PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -5,13 +5,8 @@
 #include <catch2/catch.hpp>
 
 #ifndef STANDSIM_PATH
-
-TEST_CASE("standsim integration tests are not built (no standsim target)", "[sim]") {
-  WARN("standsim was not a CMake target when test_drivers was configured: integration tests skipped");
-  SUCCEED();
-}
-
-#else
+#error "test_drivers needs the standsim target (STANDSIM_PATH): its integration tests must run, not pass unrun"
+#endif
 
 #include <fcntl.h>
 #include <poll.h>
@@ -32,6 +27,7 @@ TEST_CASE("standsim integration tests are not built (no standsim target)", "[sim
 
 #include "standcal/drivers/modbus_turntable.hpp"
 #include "standcal/drivers/serial_block.hpp"
+#include "standcal/sim/standsim_process.hpp"
 
 using namespace standcal;
 using namespace standcal::drivers;
@@ -45,8 +41,8 @@ constexpr uint16_t kKnobDelayMs = 100, kKnobDrop = 101, kKnobException = 102, kK
                    kKnobDisconnectMs = 104, kKnobStallMdeg = 105, kKnobStallAxis = 106, kKnobEstop = 107,
                    kKnobDriveFault = 108, kKnobGarbage = 111, kKnobDropFrames = 112, kSimTime = 120;
 
-// Spawns standsim with a config, reads its endpoint lines, kills it at teardown.
-// The child gets PR_SET_PDEATHSIG so it never outlives the test process.
+// standsim with a config, started by the project's one launcher
+// (sim::StandsimProcess: endpoint lines, PR_SET_PDEATHSIG), stopped at teardown.
 class SimProcess {
  public:
   explicit SimProcess(const std::string& yaml) {
@@ -56,44 +52,21 @@ class SimProcess {
     config_path_ = path;
     REQUIRE(::write(cfd, yaml.data(), yaml.size()) == static_cast<ssize_t>(yaml.size()));
     ::close(cfd);
-    int out[2];
-    REQUIRE(::pipe2(out, O_CLOEXEC) == 0);
-    const pid_t parent = ::getpid();
-    pid_ = ::fork();
-    REQUIRE(pid_ >= 0);
-    if (pid_ == 0) {
-      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-      if (::getppid() != parent) ::_exit(127);
-      ::dup2(out[1], STDOUT_FILENO);
-      const char* argv[] = {STANDSIM_PATH, "--config", config_path_.c_str(), nullptr};
-      ::execv(STANDSIM_PATH, const_cast<char**>(argv));
-      ::_exit(127);
-    }
-    ::close(out[1]);
-    out_fd_ = out[0];
-    ReadEndpoints();
+    const Status started = process_.Start(STANDSIM_PATH, {"--config", config_path_}, 15);
+    INFO((started.ok() ? std::string() : started.error().message));
+    REQUIRE(started.ok());
+    const sim::Endpoints& e = process_.endpoints();
+    tcp_host = e.host;
+    tcp_port = e.tcp_port;
+    rtu_device = e.rtu_path;
+    block_device = e.block_path;
   }
   ~SimProcess() { Kill(); }
   SimProcess(const SimProcess&) = delete;
   SimProcess& operator=(const SimProcess&) = delete;
 
   void Kill() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      const auto end = Clock::now() + 3s;
-      int status = 0;
-      while (::waitpid(pid_, &status, WNOHANG) == 0) {
-        if (Clock::now() > end) {
-          ::kill(pid_, SIGKILL);
-          ::waitpid(pid_, &status, 0);
-          break;
-        }
-        std::this_thread::sleep_for(5ms);  // reaping a child: there is no fd to wait on
-      }
-      pid_ = -1;
-    }
-    if (out_fd_ >= 0) ::close(out_fd_);
-    out_fd_ = -1;
+    process_.Stop();
     if (!config_path_.empty()) ::unlink(config_path_.c_str());
     config_path_.clear();
   }
@@ -104,46 +77,7 @@ class SimProcess {
   std::string block_device;
 
  private:
-  void ReadEndpoints() {
-    std::string text;
-    const auto end = Clock::now() + 15s;
-    auto complete = [&] {
-      return text.find("block-serial ") != std::string::npos &&
-             (text.find("modbus-tcp ") != std::string::npos || text.find("modbus-rtu ") != std::string::npos) &&
-             text.back() == '\n' && std::count(text.begin(), text.end(), '\n') >= 2;
-    };
-    while (!(!text.empty() && complete())) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now()).count();
-      REQUIRE(left > 0);  // standsim did not print its endpoints in time
-      pollfd p{out_fd_, POLLIN, 0};
-      if (::poll(&p, 1, static_cast<int>(left)) <= 0) continue;
-      char buf[512];
-      const ssize_t n = ::read(out_fd_, buf, sizeof buf);
-      INFO("standsim output so far: " << text);
-      REQUIRE(n > 0);  // standsim exited before printing endpoints (see its stderr)
-      text.append(buf, static_cast<size_t>(n));
-    }
-    size_t pos = 0;
-    while (pos < text.size()) {
-      const size_t nl = text.find('\n', pos);
-      const std::string line = text.substr(pos, nl - pos);
-      pos = nl == std::string::npos ? text.size() : nl + 1;
-      if (line.rfind("modbus-tcp ", 0) == 0) {
-        const std::string hp = line.substr(11);
-        const size_t colon = hp.rfind(':');
-        tcp_host = hp.substr(0, colon);
-        tcp_port = std::stoi(hp.substr(colon + 1));
-      } else if (line.rfind("modbus-rtu ", 0) == 0) {
-        rtu_device = line.substr(11);
-      } else if (line.rfind("block-serial ", 0) == 0) {
-        block_device = line.substr(13);
-      }
-    }
-    REQUIRE_FALSE(block_device.empty());
-  }
-
-  pid_t pid_ = -1;
-  int out_fd_ = -1;
+  sim::StandsimProcess process_;
   std::string config_path_;
 };
 
@@ -632,5 +566,3 @@ TEST_CASE("sim gone: ports vanish as error values, no throw", "[sim][block][tcp]
   CHECK(r.error().code == Error::Code::kNotConnected);
   CHECK_THAT(r.error().message, Catch::Contains("gave up after 2 attempts"));
 }
-
-#endif  // STANDSIM_PATH

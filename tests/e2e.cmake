@@ -1,13 +1,28 @@
 # End-to-end: the `standcal` binary against `standsim` (started by standcal as
 # its child) over loopback Modbus TCP / RTU on a pty and the block pty.
+# The run loop's policies are tested in-process (runloop.cmake); these keep
+# the wire: whole runs over TCP, RTU and ptys, signals, the control socket,
+# systemd notification, the file system. They are timing-sensitive (the
+# simulator runs 100–200× faster than real time), hence RUN_SERIAL.
 file(GLOB E2E_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_*.cpp)
+list(FILTER E2E_TEST_SOURCES EXCLUDE REGEX "e2e_bad_config_test\\.cpp$")
 add_executable(test_e2e ${E2E_TEST_SOURCES})
 target_link_libraries(test_e2e PRIVATE standcal_catch_main standcal::daemon yaml-cpp)
 target_compile_definitions(test_e2e PRIVATE
   STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   STANDCAL_BINARY="$<TARGET_FILE:standcal>")
 add_dependencies(test_e2e standcal standsim)
-catch_discover_tests(test_e2e TEST_PREFIX "e2e: " PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
+catch_discover_tests(test_e2e TEST_PREFIX "e2e: " PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
+
+# Bad configurations refused by the binary (exit 2, one message): no simulator,
+# no timing, so not serial.
+add_executable(test_e2e_config ${CMAKE_CURRENT_SOURCE_DIR}/e2e_bad_config_test.cpp)
+target_link_libraries(test_e2e_config PRIVATE standcal_catch_main yaml-cpp)
+target_compile_definitions(test_e2e_config PRIVATE
+  STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  STANDCAL_BINARY="$<TARGET_FILE:standcal>")
+add_dependencies(test_e2e_config standcal)
+catch_discover_tests(test_e2e_config TEST_PREFIX "e2e: " PROPERTIES TIMEOUT 300)
 
 find_program(SYSTEMD_ANALYZE systemd-analyze)
 if(SYSTEMD_ANALYZE)

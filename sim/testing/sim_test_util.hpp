@@ -1,7 +1,7 @@
 #pragma once
 // Test helpers for test_sim (header-only, tests only): a libmodbus client, a
 // pty reader feeding the drivers' FrameParser, polling with deadlines, and a
-// child standsim process. Nothing here fakes a protocol: every byte goes
+// child standsim process (the project's launcher). Nothing here fakes a protocol: every byte goes
 // through a real socket or pty.
 #include <fcntl.h>
 #include <modbus/modbus.h>
@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "standcal/drivers/block_frame.hpp"
+#include "standcal/sim/standsim_process.hpp"
 
 namespace simtest {
 
@@ -156,72 +157,30 @@ inline std::string Run(const std::string& cmd, int* status = nullptr) {
   return out;
 }
 
-// A child standsim; reads its endpoint lines (with a deadline) and stops it
-// with SIGTERM on destruction.
+// A child standsim, started by the project's one launcher
+// (sim::StandsimProcess); stopped with SIGTERM on destruction.
 class StandsimProcess {
  public:
+  // args[0] is the program.
   explicit StandsimProcess(std::vector<std::string> args) {
-    int pipefd[2];
-    if (pipe(pipefd) != 0) throw std::runtime_error("pipe failed");
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(pipefd[1], 1);
-      close(pipefd[0]);
-      close(pipefd[1]);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    close(pipefd[1]);
-    fd_ = pipefd[0];
-    std::string buf;
-    const auto deadline = Clock::now() + std::chrono::seconds(10);
-    while (lines_.size() < 2 && Clock::now() < deadline) {
-      pollfd p{fd_, POLLIN, 0};
-      if (poll(&p, 1, 100) <= 0) continue;
-      char c[256];
-      const ssize_t n = read(fd_, c, sizeof c);
-      if (n <= 0) break;
-      buf.append(c, static_cast<size_t>(n));
-      size_t pos;
-      while ((pos = buf.find('\n')) != std::string::npos) {
-        lines_.push_back(buf.substr(0, pos));
-        buf.erase(0, pos + 1);
-      }
-    }
+    const std::string program = args.front();
+    args.erase(args.begin());
+    started_ = process_.Start(program, args, 10).ok();
   }
   ~StandsimProcess() { Terminate(); }
   // Sends `sig` (SIGTERM) and waits; returns the exit status (or -1).
   int Terminate(int sig = SIGTERM) {
-    if (pid_ <= 0) return exit_status_;
-    kill(pid_, sig);
-    int st = 0;
-    waitpid(pid_, &st, 0);
-    pid_ = -1;
-    if (fd_ >= 0) close(fd_);
-    fd_ = -1;
-    exit_status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    if (process_.running()) exit_status_ = process_.Stop(sig);
     return exit_status_;
   }
-  const std::vector<std::string>& lines() const { return lines_; }
-  int TcpPort() const {
-    for (const auto& l : lines_)
-      if (l.rfind("modbus-tcp 127.0.0.1:", 0) == 0) return std::stoi(l.substr(21));
-    return -1;
-  }
-  std::string BlockPath() const {
-    for (const auto& l : lines_)
-      if (l.rfind("block-serial ", 0) == 0) return l.substr(13);
-    return "";
-  }
+  const std::vector<std::string>& lines() const { return process_.lines(); }
+  int TcpPort() const { return started_ && process_.endpoints().transport == standcal::sim::Transport::kTcp ? process_.endpoints().tcp_port : -1; }
+  std::string BlockPath() const { return process_.endpoints().block_path; }
 
  private:
-  pid_t pid_ = -1;
-  int fd_ = -1;
+  standcal::sim::StandsimProcess process_;
+  bool started_ = false;
   int exit_status_ = -1;
-  std::vector<std::string> lines_;
 };
 
 }  // namespace simtest
