@@ -15,7 +15,7 @@ ControlCommand Command(ControlCommandKind kind, std::string reason = "") {
 int Planned(const Harness& h, size_t n) { return h.Store().Plan().value()[n].index; }
 }  // namespace
 
-TEST_CASE("pause stops the axes and marks the run paused between positions; resume continues it", "[runloop][control]") {
+TEST_CASE("pause stops the axes and marks the run paused between positions, resume continues it", "[runloop][control]") {
   Harness h;
   bool paused_seen = false, resumed = false;
   size_t stored_at_pause = 0;
@@ -53,7 +53,7 @@ TEST_CASE("pause stops the axes and marks the run paused between positions; resu
   CHECK(EstimatesInsideBounds(h.Report()) == 18);
 }
 
-TEST_CASE("abort with a reason stops at once, mid-dwell; the attempt in progress is dropped and the reason kept", "[runloop][control]") {
+TEST_CASE("abort with a reason stops at once, mid-dwell, the attempt in progress is dropped and the reason kept", "[runloop][control]") {
   Harness h;
   int aborted_index = -1;
   h.on_hardware = [&](FakeHardware& parts) {

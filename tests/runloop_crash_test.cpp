@@ -93,7 +93,7 @@ TEST_CASE("crash at moments inside moves, settles and dwells, then restart: the 
   }
 }
 
-TEST_CASE("a corrupt store at start is refused, naming the file, untouched; a missing one is skipped", "[runloop][crash]") {
+TEST_CASE("a corrupt store at start is refused, naming the file, untouched, a missing one is skipped", "[runloop][crash]") {
   Harness h;
   int stored = 0;
   h.on_step = [&](RunStep s, int) {

@@ -29,7 +29,7 @@ TEST_CASE("an e-stop stops the run safely and is never released by software", "[
   CHECK((h.parts.rig->rig().stand().StatusWord() & sim::status_bits::kEstop) != 0);
 }
 
-TEST_CASE("after a controller restart the axes are enabled again; no fault is reset", "[runloop][stand]") {
+TEST_CASE("after a controller restart the axes are enabled again, no fault is reset", "[runloop][stand]") {
   Harness h;
   Schedule(h.yaml, {{100, "controller_restart_ms", 2000}});
   const RunSummary s = h.Run();
@@ -55,7 +55,7 @@ TEST_CASE("Modbus timeouts, exception replies, slow replies and refused connecti
   CHECK(EstimatesInsideBounds(h.Report()) == 18);
 }
 
-TEST_CASE("encoder reads that fail during a dwell are retried with back-off; six exception replies do not fail the attempt", "[runloop][stand]") {
+TEST_CASE("encoder reads that fail during a dwell are retried with back-off, six exception replies do not fail the attempt", "[runloop][stand]") {
   Harness h;
   Schedule(h.yaml, {{4.0, "exception_replies", 6}});  // in the first dwell (3.3 s – 7.3 s of virtual time)
   const RunSummary s = h.Run();
@@ -69,7 +69,7 @@ TEST_CASE("encoder reads that fail during a dwell are retried with back-off; six
   CHECK(h.FailuresWith("encoders").empty());
 }
 
-TEST_CASE("a link lost longer than run.io_recovery_s stops the run to be continued; the next start reuses the positions", "[runloop][stand]") {
+TEST_CASE("a link lost longer than run.io_recovery_s stops the run to be continued, the next start reuses the positions", "[runloop][stand]") {
   Harness h;
   h.yaml["run"]["io_recovery_s"] = 5;
   Schedule(h.yaml, {{100, "disconnect_ms", 20000}});

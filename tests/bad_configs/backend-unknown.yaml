@@ -1,4 +1,4 @@
-# expect: expected one of simulated | real
+# expect: expected one of simulated | real | fake
 # key: hardware.backend
 grid:
   alpha: [0, 360, 20]
