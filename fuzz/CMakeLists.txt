@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 5). Included only with -DSTANDCAL_FUZZ=ON and clang;
+# libFuzzer targets (docs/reliability.md). Included only with -DSTANDCAL_FUZZ=ON and clang;
 # the top-level CMakeLists adds -fsanitize=fuzzer-no-link,address,undefined to
 # every library so the parsers' coverage guides the fuzzer. See docs/reliability.md
 # and scripts/fuzz.sh.
@@ -11,7 +11,7 @@ add_library(standcal_fuzz_daemon_parts STATIC
   ${CMAKE_SOURCE_DIR}/daemon/src/position_checks.cpp)
 target_include_directories(standcal_fuzz_daemon_parts PUBLIC
   ${CMAKE_SOURCE_DIR}/daemon/include ${CMAKE_SOURCE_DIR}/drivers/include)
-target_link_libraries(standcal_fuzz_daemon_parts PUBLIC standcal::config yaml-cpp)
+target_link_libraries(standcal_fuzz_daemon_parts PUBLIC standcal::common standcal::config yaml-cpp)
 
 set(STANDCAL_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer
     -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage-ignorelist.txt

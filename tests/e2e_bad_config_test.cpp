@@ -1,4 +1,4 @@
-// Bad configurations (issue 5, "Bad input: Config"): every file in
+// Bad configurations (docs/reliability.md): every file in
 // tests/bad_configs/ is refused by `standcal run` (and `standcal plan` for the
 // files that concern the plan) with exit 2 and one message naming the file,
 // the key and what is allowed; no run directory is created.

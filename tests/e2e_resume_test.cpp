@@ -1,4 +1,6 @@
-// SIGKILL at several moments, restart, continue (issue 4, "Resume").
+// SIGKILL at several moments, restart, continue (docs/daemon.md §6, "Resume"), with
+// the real binaries: the simulator child dies with its parent every time. The
+// same policy at every step of a run is tested in-process (runloop_crash_test.cpp).
 #include <catch2/catch.hpp>
 
 #include <regex>

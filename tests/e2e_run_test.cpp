@@ -1,4 +1,5 @@
-// End-to-end runs of `standcal run` against the simulator (issue 4).
+// End-to-end runs of `standcal run` against the simulator over the wire
+// (loopback Modbus TCP, Modbus RTU and the block on ptys).
 #include <catch2/catch.hpp>
 
 #include <map>

@@ -1,4 +1,4 @@
-// The fault-injection campaign (issue 5, "Faults"): every fault class injected
+// The fault-injection campaign (docs/reliability.md): every fault class injected
 // at least 20 times across short simulated runs of the real `standcal run`, at
 // random moments (faults.schedule in sim time) with random durations and
 // sizes; each run judged by tests/fault_injection.hpp. Prints the table of

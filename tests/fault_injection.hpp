@@ -1,10 +1,10 @@
 #pragma once
-// Fault injection against the real `standcal run` (issue 5, "Faults"): the
+// Fault injection against the real `standcal run` (docs/reliability.md): the
 // configurations, the injections (simulator fault knobs scheduled at chosen
 // sim times, signals, a small tmpfs, store files damaged at start) and the
 // judgement of one run: recovered, stopped safely, or neither, and whether any
 // data was lost. Used by tests/fault_campaign.cpp (the campaign behind the
-// table in docs/reliability.md) and tests/e2e_faults_test.cpp (its fast subset).
+// table in docs/reliability.md) and tests/e2e_faults_test.cpp (its wire subset; the policies are tested in-process by runloop_*_test.cpp).
 #include <sys/mount.h>
 #include <yaml-cpp/yaml.h>
 

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "standcal/drivers/accelerometer_block.hpp"
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/turntable.hpp"
 
 namespace standcal::daemon {

@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "standcal/daemon/control_protocol.hpp"
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 
 namespace standcal::config {
 class Section;

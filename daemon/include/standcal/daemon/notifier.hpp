@@ -13,7 +13,7 @@
 #include <optional>
 #include <string>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 
 namespace standcal::daemon {
 

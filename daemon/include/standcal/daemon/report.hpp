@@ -16,7 +16,7 @@
 
 #include "standcal/daemon/position_checks.hpp"
 #include "standcal/daemon/run_store.hpp"
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 
 namespace standcal::daemon {
 

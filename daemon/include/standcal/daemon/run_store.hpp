@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "standcal/daemon/position_checks.hpp"
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 
 struct sqlite3;
 
