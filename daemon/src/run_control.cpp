@@ -1,28 +1,10 @@
 #include "run_control.hpp"
 
 #include "move.hpp"
+#include "report_now.hpp"
 #include "run_stop.hpp"
 
 namespace standcal::daemon {
-
-std::string WriteReportNow(RunSession& s) {
-  auto completed = s.store->CompletedPositions();
-  if (!completed.ok()) {
-    s.Warn("report: " + completed.error().message);
-    return "";
-  }
-  s.Step(RunStep::kReport, -1);
-  const RunEstimation estimation =
-      EstimateRun(s.config, s.plan, completed.value(), s.planned.size(), s.remeasured_for_consistency);
-  const ReportOutcome r = BuildReport(s.config, *s.store, estimation, SimulatedTruth(s.config, s.store->run_dir()));
-  if (!r.written) {
-    s.Warn("report: " + r.message);
-    return "";
-  }
-  s.report_current = true;
-  s.board.Update([&](StatusSnapshot& b) { b.last_report_dir = r.report_dir; });
-  return r.report_dir;
-}
 
 namespace {
 

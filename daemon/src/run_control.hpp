@@ -13,7 +13,4 @@ namespace standcal::daemon {
 // False when the run must end now (SafeStop has run).
 bool HandleCommands(RunSession& session);
 
-// Writes the report from the store as it is now; its directory, or "" (a warning says why).
-std::string WriteReportNow(RunSession& session);
-
 }  // namespace standcal::daemon

@@ -9,6 +9,7 @@
 
 #include "move.hpp"
 #include "position_sequencer.hpp"
+#include "report_now.hpp"
 #include "run_conclusion.hpp"
 #include "run_control.hpp"
 #include "run_plan.hpp"
