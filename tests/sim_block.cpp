@@ -119,8 +119,8 @@ TEST_CASE("block stream: frames, counter, drop and freeze, garbage", "[sim][bloc
 namespace {
 struct Running {
   explicit Running(sim::SimOptions o) : sim(std::move(o)) {
-    const std::string err = sim.Start();
-    if (!err.empty()) throw std::runtime_error(err);
+    const Status started = sim.Start();
+    if (!started.ok()) throw std::runtime_error(started.error().message);
   }
   sim::Simulator sim;
 };

@@ -59,7 +59,7 @@ TEST_CASE("faults.schedule: an e-stop trips at its sim time, the port goes and c
       "time_scale: 100\nfaults:\n  schedule:\n    - {at_s: 2, knob: estop, value: 1}\n"
       "    - {at_s: 3, knob: block_port_gone_ms, value: 200}\n");
   sim::Simulator s(o);
-  REQUIRE(s.Start() == "");
+  REQUIRE(s.Start().ok());
   const std::string path = s.endpoints().block_path;
   CHECK(path.rfind("/tmp/standsim-", 0) == 0);
   CHECK((s.Snapshot().status & sim::status_bits::kEstop) == 0);

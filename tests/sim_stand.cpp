@@ -212,7 +212,7 @@ sim::SimOptions FastSim(double time_scale = 20) {
 
 TEST_CASE("modbus tcp: a move commanded over the wire, timed in sim time", "[sim][modbus]") {
   sim::Simulator s(FastSim());
-  REQUIRE(s.Start().empty());
+  REQUIRE(s.Start().ok());
   REQUIRE(s.endpoints().tcp_port > 0);
   auto c = simtest::ModbusClient::Tcp(s.endpoints().tcp_port);
   REQUIRE(c.Connect());
@@ -275,7 +275,7 @@ TEST_CASE("modbus tcp: a move commanded over the wire, timed in sim time", "[sim
 
 TEST_CASE("modbus tcp: fault knobs over the wire", "[sim][modbus][faults]") {
   sim::Simulator s(FastSim());
-  REQUIRE(s.Start().empty());
+  REQUIRE(s.Start().ok());
   auto c = simtest::ModbusClient::Tcp(s.endpoints().tcp_port);
   c.SetTimeout(0.3);
   REQUIRE(c.Connect());
@@ -347,7 +347,7 @@ TEST_CASE("modbus rtu over a pty pair: reads, writes and corrupted CRCs", "[sim]
   o.modbus.transport = sim::Transport::kRtu;
   o.modbus.unit_id = 7;
   sim::Simulator s(o);
-  REQUIRE(s.Start().empty());
+  REQUIRE(s.Start().ok());
   const auto lines = s.endpoints().Lines();
   REQUIRE(lines[0].rfind("modbus-rtu /dev/pts/", 0) == 0);
   auto c = simtest::ModbusClient::Rtu(s.endpoints().rtu_path, 7);

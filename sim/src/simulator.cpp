@@ -524,7 +524,11 @@ void Simulator::Impl::Stop() {
 
 Simulator::Simulator(SimOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
 Simulator::~Simulator() { impl_->Stop(); }
-std::string Simulator::Start() { return impl_->Start(); }
+Status Simulator::Start() {
+  const std::string e = impl_->Start();
+  if (e.empty()) return OkStatus();
+  return MakeError(Error::Code::kIo, e);
+}
 void Simulator::Stop() { impl_->Stop(); }
 const Endpoints& Simulator::endpoints() const { return impl_->ep; }
 const SimOptions& Simulator::options() const { return impl_->o; }

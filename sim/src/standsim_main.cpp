@@ -111,8 +111,8 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  if (auto err = simulator.Start(); !err.empty()) {
-    std::fprintf(stderr, "standsim: %s\n", err.c_str());
+  if (auto started = simulator.Start(); !started.ok()) {
+    std::fprintf(stderr, "standsim: %s\n", started.error().message.c_str());
     return 1;
   }
   for (const auto& line : simulator.endpoints().Lines()) std::printf("%s\n", line.c_str());

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/sim/block.hpp"
 #include "standcal/sim/endpoints.hpp"
 #include "standcal/sim/exact_model.hpp"
@@ -46,8 +47,8 @@ class Simulator {
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;
 
-  // Opens the endpoints and starts the threads. Returns "" or an error message.
-  std::string Start();
+  // Opens the endpoints and starts the threads; an error says which failed.
+  Status Start();
   // Stops the threads and closes the endpoints (idempotent).
   void Stop();
 
