@@ -115,10 +115,7 @@ void WarmupAfterEveryMove(YAML::Node& y, double tau_s) {
   w["amplitude"] = 0.03;
   w["after_move"] = 0.02;
   w["tau_s"] = tau_s;
-  y["run"]["block_settle_min_s"] = 40.0;
-  y["run"]["block_settle_window_s"] = 10.0;
-  y["run"]["block_settle_max_change_sigma"] = 0.25;
-  y["run"]["block_settle_timeout_s"] = 150.0;
+  BlockSettleForWarmup(y);
 }
 }  // namespace
 

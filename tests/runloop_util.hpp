@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "fault_config.hpp"
 #include "standcal/daemon/run.hpp"
 #include "standcal/sim/in_process_rig.hpp"
 
@@ -46,36 +47,15 @@ class TempDir {
   fs::path path_;
 };
 
-// config/demo.yaml made short, as the fault campaign's runs (a 20° grid: 52
-// positions, 4 s dwells, 1 s settle), on the fake backend.
+// The fault campaign's short runs (52 positions, 4 s dwells, 1 s settle) on the fake backend.
 inline YAML::Node BaseYaml() {
-  YAML::Node c = YAML::LoadFile(std::string(STANDCAL_SOURCE_DIR) + "/config/demo.yaml");
-  c["grid"]["alpha"] = std::vector<double>{0, 360, 20};
-  c["grid"]["beta"] = std::vector<double>{0, 360, 20};
-  c["run"]["dwell_s"] = 4.0;
-  c["run"]["settle_time_s"] = 1.0;
-  c["turntable"]["response_timeout_s"] = 0.5;
+  YAML::Node c = fi::ShortRunConfig();
   c["hardware"]["backend"] = "fake";
   return c;
 }
-
-struct Knob {
-  double at_s;
-  std::string knob;
-  int value;
-};
-inline void Schedule(YAML::Node& c, std::vector<Knob> knobs) {
-  std::sort(knobs.begin(), knobs.end(), [](const Knob& a, const Knob& b) { return a.at_s < b.at_s; });
-  YAML::Node list(YAML::NodeType::Sequence);
-  for (const auto& k : knobs) {
-    YAML::Node e;
-    e["at_s"] = k.at_s;
-    e["knob"] = k.knob;
-    e["value"] = k.value;
-    list.push_back(e);
-  }
-  c["hardware"]["simulator"]["faults"]["schedule"] = list;
-}
+using fi::BlockSettleForWarmup;
+using fi::Knob;
+using fi::Schedule;
 
 // The plan of the base grid, computed once per test process.
 inline const estimator::Plan& BasePlan(const DaemonConfig& config) {
