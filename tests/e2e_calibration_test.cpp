@@ -26,8 +26,12 @@ TEST_CASE("standcal calibration on a completed simulated run: calibration.yaml, 
   const fs::path run = RunDir(data);
   REQUIRE(!run.empty());
 
+  // The completed run wrote calibration.yaml and registered itself; writing
+  // it again from the store leaves the history as it is.
+  CHECK(fs::exists(run / "calibration.yaml"));
+  CHECK(ReadFile(dir / "run.log").find((data / "block_history.sqlite").string() + " (added)") != std::string::npos);
   REQUIRE(cli_test::RunStandcal("calibration " + run.string() + " > " + (dir / "cal1.txt").string()) == 0);
-  CHECK(ReadFile(dir / "cal1.txt").find("(run added)") != std::string::npos);
+  CHECK(ReadFile(dir / "cal1.txt").find("(run unchanged)") != std::string::npos);
   REQUIRE(cli_test::RunStandcal("calibration " + run.string() + "/ > " + (dir / "cal2.txt").string()) == 0);
   CHECK(ReadFile(dir / "cal2.txt").find((data / "block_history.sqlite").string() + " (run unchanged)") != std::string::npos);
   CHECK(cli_test::RunStandcal("calibration 2>/dev/null") == 2);

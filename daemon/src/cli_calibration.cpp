@@ -7,6 +7,8 @@
 #include "standcal/daemon/cli.hpp"
 #include "standcal/daemon/run.hpp"
 #include "standcal/daemon/run_calibration.hpp"
+#include "standcal/daemon/run_estimation.hpp"
+#include "standcal/daemon/run_report.hpp"
 
 namespace standcal::daemon {
 
@@ -46,13 +48,22 @@ int CalibrationCommand(const std::vector<std::string>& args) {
     const DaemonConfig config = ParseDaemonConfig(meta->config_text, dir + " (configuration stored with the run)");
     const auto plan = estimator::PlanFromYaml(config::Section::LoadFile((fs::path(dir) / "plan.yaml").string()), config.plan);
     // The estimates exactly as `standcal report` computes them (the report is rewritten too).
-    const ReportOutcome r = BuildReport(config, store.value(), plan);
-    if (!r.ok) {
-      std::fprintf(stderr, "standcal calibration: %s\n", r.message.c_str());
+    auto planned = store->Plan();
+    auto completed = store->CompletedPositions();
+    if (!planned.ok() || !completed.ok()) {
+      std::fprintf(stderr, "standcal calibration: %s\n",
+                   (planned.ok() ? completed.error() : planned.error()).message.c_str());
+      return kExitFailed;
+    }
+    const RunEstimation estimation = EstimateRun(config, plan, completed.value(), planned->size());
+    const ReportOutcome r = BuildReport(config, store.value(), estimation, SimulatedTruth(config, dir));
+    if (!r.ok || !estimation.consistency.consistent()) {
+      std::fprintf(stderr, "standcal calibration: %s\n",
+                   (r.ok ? estimation.consistency.problem : r.message).c_str());
       return kExitFailed;
     }
     const std::string data_dir = fs::absolute(run_path).lexically_normal().parent_path().string();
-    auto written = WriteRunCalibration(config, meta.value(), r.estimates, dir, data_dir);
+    auto written = WriteRunCalibration(config, meta.value(), estimation.result.parameters, dir, data_dir);
     if (!written.ok()) {
       std::fprintf(stderr, "standcal calibration: %s\n", written.error().message.c_str());
       return kExitFailed;

@@ -9,21 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/sim/block.hpp"
+#include "standcal/sim/endpoints.hpp"
 #include "standcal/sim/exact_model.hpp"
 #include "standcal/sim/options.hpp"
 
 namespace standcal::sim {
-
-struct Endpoints {
-  Transport transport = Transport::kTcp;
-  std::string host = "127.0.0.1";
-  int tcp_port = 0;           // TCP: the bound port
-  std::string rtu_path;       // RTU: the pty slave the client opens
-  std::string block_path;     // the block stream's pty slave
-  // "modbus-tcp 127.0.0.1:PORT" or "modbus-rtu /dev/pts/N", then "block-serial /dev/pts/M".
-  std::vector<std::string> Lines() const;
-};
 
 struct ServerStats {
   uint64_t connections = 0;       // TCP connections accepted
@@ -55,8 +47,8 @@ class Simulator {
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;
 
-  // Opens the endpoints and starts the threads. Returns "" or an error message.
-  std::string Start();
+  // Opens the endpoints and starts the threads; an error says which failed.
+  Status Start();
   // Stops the threads and closes the endpoints (idempotent).
   void Stop();
 
