@@ -3,9 +3,12 @@
 file(GLOB E2E_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_*.cpp)
 add_executable(test_e2e ${E2E_TEST_SOURCES})
 target_link_libraries(test_e2e PRIVATE standcal_catch_main standcal::daemon yaml-cpp)
+# One joint-plan cache shared by every run of the suite (e2e_util.hpp).
+set(STANDCAL_TEST_PLAN_CACHE ${CMAKE_BINARY_DIR}/test-plan-cache)
 target_compile_definitions(test_e2e PRIVATE
   STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  STANDCAL_BINARY="$<TARGET_FILE:standcal>")
+  STANDCAL_BINARY="$<TARGET_FILE:standcal>"
+  STANDCAL_TEST_PLAN_CACHE="${STANDCAL_TEST_PLAN_CACHE}")
 add_dependencies(test_e2e standcal standsim)
 catch_discover_tests(test_e2e TEST_PREFIX "e2e: " PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
 
@@ -28,5 +31,6 @@ add_executable(fault_campaign ${CMAKE_CURRENT_SOURCE_DIR}/fault_campaign.cpp)
 target_link_libraries(fault_campaign PRIVATE standcal::daemon yaml-cpp)
 target_compile_definitions(fault_campaign PRIVATE
   STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  STANDCAL_BINARY="$<TARGET_FILE:standcal>")
+  STANDCAL_BINARY="$<TARGET_FILE:standcal>"
+  STANDCAL_TEST_PLAN_CACHE="${STANDCAL_TEST_PLAN_CACHE}")
 add_dependencies(fault_campaign standcal standsim)

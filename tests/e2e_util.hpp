@@ -29,6 +29,13 @@ inline fs::path TempDir(const std::string& name) {
   return dir;
 }
 
+// One joint-plan cache for every run of the suite (store.plan_cache_dir):
+// the runs share a few plan-relevant configurations, so each joint plan is
+// computed once per build directory and then only proved (plan_cache.hpp) —
+// a proof takes a few hundredths of a second on these grids. A test about the
+// computation itself points plan_cache_dir elsewhere.
+inline std::string SharedPlanCache() { return STANDCAL_TEST_PLAN_CACHE; }
+
 // config/demo.yaml on a coarser grid and shorter dwell, so a run takes seconds;
 // `edit` changes anything else.
 inline fs::path WriteConfig(const fs::path& dir, const std::function<void(YAML::Node&)>& edit = {}) {
@@ -37,6 +44,7 @@ inline fs::path WriteConfig(const fs::path& dir, const std::function<void(YAML::
   c["grid"]["beta"] = std::vector<double>{0, 360, 10};
   c["run"]["dwell_s"] = 6.0;
   c["hardware"]["simulator"]["time_scale"] = 100;
+  c["store"]["plan_cache_dir"] = SharedPlanCache();
   if (edit) edit(c);
   YAML::Emitter out;
   out << c;

@@ -3,7 +3,6 @@ add_executable(test_estimator ${ESTIMATOR_TEST_SOURCES})
 target_link_libraries(test_estimator PRIVATE standcal_catch_main standcal::estimator standcal::daemon)
 target_compile_definitions(test_estimator PRIVATE
   STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  STANDCAL_SHARED_DIR="${STANDCAL_SHARED_DIR}"
   STANDCAL_BINARY="$<TARGET_FILE:standcal>")
 add_dependencies(test_estimator standcal)
 catch_discover_tests(test_estimator TEST_PREFIX "estimator: ")

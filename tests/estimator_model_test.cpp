@@ -66,7 +66,7 @@ TEST_CASE("both conventions have 18 independent named targets") {
 }
 
 TEST_CASE("the paper's printed weights satisfy our unbiasedness equations to 1e-5") {
-  const YAML::Node tables = YAML::LoadFile(std::string(STANDCAL_SHARED_DIR) + "/spec/paper_tables.yaml");
+  const YAML::Node tables = YAML::LoadFile(std::string(STANDCAL_SOURCE_DIR) + "/config/paper-2022-tables.yaml");
   const auto targets = Targets(Convention::kA1);
   REQUIRE(tables["targets"].size() == 18);
   for (const auto& row : tables["targets"]) {

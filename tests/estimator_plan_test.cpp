@@ -25,7 +25,7 @@ const Plan& PaperPlan() {
 
 std::map<std::string, double> PaperSumAbs() {
   std::map<std::string, double> out;
-  const YAML::Node tables = YAML::LoadFile(std::string(STANDCAL_SHARED_DIR) + "/spec/paper_tables.yaml");
+  const YAML::Node tables = YAML::LoadFile(std::string(STANDCAL_SOURCE_DIR) + "/config/paper-2022-tables.yaml");
   for (const auto& row : tables["targets"]) out[row["name"].as<std::string>()] = row["sum_abs_weights"].as<double>();
   return out;
 }

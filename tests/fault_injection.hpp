@@ -46,6 +46,7 @@ inline YAML::Node BaseConfig() {
   c["run"]["remeasure_failed_at_end"] = true;  // a transient fault has passed by the end
   c["turntable"]["response_timeout_s"] = 0.5;
   c["hardware"]["simulator"]["time_scale"] = 200;
+  c["store"]["plan_cache_dir"] = e2e::SharedPlanCache();
   return c;
 }
 

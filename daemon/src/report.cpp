@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <map>
 
+#include "report_bench_time.hpp"
 #include "report_charts.hpp"
 
 namespace standcal::daemon {
@@ -216,6 +217,8 @@ std::string ReportYaml(const ReportData& d) {
     e << YAML::EndSeq;
   }
 
+  EmitBenchTimeYaml(e, d);
+
   const CheckCounts c = Count(d);
   e << YAML::Key << "checks" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "positions_planned" << YAML::Value << c.planned;
@@ -370,6 +373,7 @@ std::string ReportHtml(const ReportData& d) {
   }
   h += "</table>\n";
 
+  h += BenchTimeHtml(d);
   h += "<h2>Positions</h2>\n" + charts::PositionsChart(d).svg + "\n";
   h += "<h2>Residuals</h2>\n" + charts::ResidualsChart(d).svg + "\n";
 

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "standcal/daemon/bench_time.hpp"
 #include "standcal/daemon/config_file.hpp"
 #include "standcal/daemon/run.hpp"
 
@@ -95,7 +96,9 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   c.text = text;
   const auto root = config::Section::LoadString(c.text, file);
   RejectUnknownTopLevelKeys(root);
-  c.plan = estimator::PlanOptions::FromYaml(root);
+  // A run plans jointly with the quick search unless `plan:` says otherwise (PlanDefaults).
+  c.plan = estimator::PlanOptions::FromYaml(root, estimator::PlanOptions::kAdmissibilityScanMaxPoints,
+                                            estimator::PlanDefaults::ForRun());
 
   const config::Section coarse = root.Child("coarse");
   coarse.RejectUnknownKeys({"enabled", "force", "scale_threshold"});
@@ -104,6 +107,8 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   c.coarse.scale_threshold = coarse.Number("scale_threshold", c.coarse.scale_threshold, 1e-9, 0.5);
 
   c.run = RunOptions::FromYaml(root.Child("run"));
+  // The prediction of the bench time uses what the run does at each position.
+  c.plan.motion = RunMotion(c.plan.motion, c.run);
   c.hardware = HardwareOptions::FromYaml(root.Child("hardware"));
   const bool simulated = c.hardware.backend == "simulated";
 

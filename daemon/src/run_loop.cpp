@@ -19,8 +19,10 @@
 #include <set>
 #include <thread>
 
+#include "standcal/daemon/bench_time.hpp"
 #include "standcal/daemon/plausibility_check.hpp"
 #include "standcal/daemon/run.hpp"
+#include "standcal/daemon/run_plan_source.hpp"
 #include "standcal/daemon/sim_process.hpp"
 #include "standcal/drivers/register_map.hpp"
 #include "standcal/version.hpp"
@@ -78,6 +80,7 @@ class RunLoop {
   RunSummary ExecuteSteps(Clock::time_point t0) {
     summary_.state = RunState::kFailed;
     if (!OpenOrCreateRun()) return Finish(t0);
+    AnnouncePlan();
     StartControl();
     if (!StartHardware()) {
       SafeStop("hardware: " + summary_.message, RunState::kFailed);
@@ -145,17 +148,14 @@ class RunLoop {
       } else {
         Print("Computing the optimal plan (%s, grid step %g°/%g°)...\n", estimator::ToString(config_.plan.convention),
               config_.plan.grid.alpha.step_deg, config_.plan.grid.beta.step_deg);
-        plan_ = estimator::ComputePlan(config_.plan);
+        plan_ = ComputeRunPlan(config_, ctx_.data_dir, plan_provenance_);
         if (!plan_.summary.ok) {
           summary_.message = "plan: " + plan_.summary.message;
           return false;
         }
         Print("%s\n", plan_.summary.BriefReport().c_str());
       }
-      // Shortest expected move time from the axes' speed/acceleration limits
-      // (plan.speed_deg_s, plan.accel_deg_s2); a joint plan comes ordered.
-      if (config_.run.order == "nearest" && !plan_.run_time)
-        plan_.positions = estimator::OrderForMoveTime(plan_.positions, config_.plan.motion);
+      OrderForRun(plan_, config_);
       std::vector<PlannedPosition> planned;
       for (size_t i = 0; i < plan_.positions.size(); ++i)
         planned.push_back({int(i), plan_.positions[i].alpha_deg, plan_.positions[i].beta_deg});
@@ -216,6 +216,15 @@ class RunLoop {
       s.phase = RunPhase::kConnecting;
     });
     return true;
+  }
+
+  // The plan and its predicted bench time with the breakdown, before the
+  // first move (bench_time.hpp); kept in the run's events too.
+  void AnnouncePlan() {
+    for (const std::string& line : PlanAndBenchTimeLines(plan_, plan_provenance_)) {
+      Print("%s\n", line.c_str());
+      Log(EventLevel::kInfo, line);
+    }
   }
 
   std::string RunIdOf() const {
@@ -296,6 +305,7 @@ class RunLoop {
   // of max_attempts at the end (a transient — creep, a thermal trend — has
   // usually passed by then).
   void MeasureAllPositions() {
+    bench_ = BenchTimer::Resume(store_->run_dir(), time_scale_);
     const auto loop_start = Clock::now();
     int measured_here = 0;
     const int rounds = config_.run.remeasure_failed_at_end ? 2 : 1;
@@ -383,7 +393,9 @@ class RunLoop {
         s.planned_alpha_deg = p.alpha_deg;
         s.planned_beta_deg = p.beta_deg;
       });
+      const auto attempt_start = Clock::now();
       const Outcome outcome = MeasureOnce(p, attempt);
+      if (auto s = bench_.EndAttempt(Clock::now() - attempt_start); !s.ok()) Warn(s.error().message);
       if (stopped_ || outcome == Outcome::kFatal) return Attempts::kStop;
       if (outcome == Outcome::kPassed) return Attempts::kPassed;
     }
@@ -396,7 +408,9 @@ class RunLoop {
     std::snprintf(where, sizeof where, "position %d/%zu (alpha %.4f°, beta %.4f°) attempt %d", p.index + 1,
                   planned_.size(), p.alpha_deg, p.beta_deg, attempt);
     SetPhase(RunPhase::kMoving, where);
+    auto phase_start = Clock::now();
     auto move = MoveWithRecovery({p.alpha_deg, p.beta_deg});
+    bench_.Add(BenchPhase::kMove, Clock::now() - phase_start);
     if (!move.ok() && move.error().code == Error::Code::kMissedTarget && !stopped_) {
       // The stand did not hold the target (a stall, creep): this attempt
       // fails, the position is measured again (and a persistent problem stops
@@ -411,20 +425,27 @@ class RunLoop {
       return Outcome::kFatal;
     }
     SetPhase(RunPhase::kSettling, where);
+    phase_start = Clock::now();
     auto settled = Settle({p.alpha_deg, p.beta_deg});
+    bench_.Add(BenchPhase::kSettle, Clock::now() - phase_start);
     if (!settled.ok()) {
       if (stopped_) return Outcome::kFatal;
       Log(EventLevel::kWarning, std::string(where) + ": " + settled.error().message);
       return StoreFailedAttempt(p, attempt, started, settled.error().message);
     }
-    if (auto block_settled = SettleBlock(); !block_settled.ok()) {
+    phase_start = Clock::now();
+    auto block_settled = SettleBlock();
+    bench_.Add(BenchPhase::kBlockSettle, Clock::now() - phase_start);
+    if (!block_settled.ok()) {
       if (stopped_) return Outcome::kFatal;
       Log(EventLevel::kWarning, std::string(where) + ": " + block_settled.error().message);
       return StoreFailedAttempt(p, attempt, started, block_settled.error().message);
     }
     SetPhase(RunPhase::kMeasuring, where);
     PositionSeries series;
+    phase_start = Clock::now();
     auto acquired = Acquire(series, config_.run.dwell_s, true);
+    bench_.Add(BenchPhase::kDwell, Clock::now() - phase_start);
     if (!acquired.ok()) {
       if (stopped_) return Outcome::kFatal;
       Log(EventLevel::kWarning, std::string(where) + ": " + acquired.error().message);
@@ -1080,6 +1101,8 @@ class RunLoop {
   const RunContext& ctx_;
   RunSummary summary_;
   estimator::Plan plan_;
+  std::string plan_provenance_;  // where a new run's plan came from (ComputeRunPlan)
+  BenchTimer bench_;             // what the attempts took (bench_time.yaml)
   std::vector<PlannedPosition> planned_;
   std::unique_ptr<RunStore> store_;
   std::unique_ptr<SimulatorProcess> sim_;

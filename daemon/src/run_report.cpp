@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "standcal/daemon/bench_time.hpp"
 #include "standcal/daemon/report.hpp"
 #include "standcal/daemon/run.hpp"
 
@@ -80,6 +81,7 @@ ReportOutcome BuildReport(const DaemonConfig& config, RunStore& store, const est
   data.metadata.sigma = config.plan.sigma;
   data.metadata.accel_unit = config.block.unit == drivers::BlockUnit::kG ? "g" : config.block.unit == drivers::BlockUnit::kCounts ? "counts" : "m/s2";
   data.positions = ReportPositionsFromStore(planned.value(), attempts.value());
+  data.bench_time = ReportBenchTimeOf(plan, store.run_dir());
 
   if (result.summary.ok) {
     // Residuals z − h(x̂) of the exact model at the estimate (the estimator's).

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -29,6 +30,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 bool Debug() { static const bool d = std::getenv("STANDCAL_JOINT_DEBUG") != nullptr; return d; }
+// Debug: a stage boundary with the process CPU time and the wall time since t0.
+void Mark(const char* what, Clock::time_point t0) {
+  if (Debug()) std::fprintf(stderr, "joint: [%.2f s cpu, %.2f s wall] %s\n", double(std::clock()) / CLOCKS_PER_SEC, Since(t0), what);
+}
 
 // Relative slack accepted as "at the optimum" (tolerance 0).
 constexpr double kExactSlack = 1e-6;
@@ -675,6 +680,36 @@ AdmissibleSet RestrictToPoints(const AdmissibleSet& set, const std::vector<std::
   return out;
 }
 
+std::string ResolveOnPoints(const AdmissibleSet& set, const std::vector<TargetSolution>& own,
+                            const std::vector<std::pair<int, int>>& points, double tolerance,
+                            const SolverOptions& solver, std::vector<TargetSolution>& out) {
+  SolverOptions clp = solver;
+  clp.kind = SolverKind::kClp;
+  std::vector<Target> targets;
+  for (const auto& s : own) targets.push_back(s.target);
+  out = MakeSolver(clp)->SolveAll(RestrictToPoints(set, points), targets);
+  std::string bad;
+  for (size_t k = 0; k < own.size(); ++k)
+    if (k >= out.size() || out[k].status != SolveStatus::kOptimal ||
+        out[k].guaranteed_error / own[k].guaranteed_error > (1 + std::max(tolerance, 0.0)) * (1 + kExactSlack) + 1e-9)
+      bad += (bad.empty() ? "" : ", ") + own[k].target.name;
+  return bad;
+}
+
+std::vector<JointTargetReport> CompareWithOwn(const std::vector<TargetSolution>& own,
+                                              const std::vector<TargetSolution>& joint) {
+  std::vector<JointTargetReport> out;
+  for (size_t k = 0; k < own.size() && k < joint.size(); ++k) {
+    JointTargetReport t;
+    t.name = own[k].target.name;
+    t.own_optimum = own[k].guaranteed_error;
+    t.joint_error = joint[k].guaranteed_error;
+    t.ratio = t.joint_error / t.own_optimum;
+    out.push_back(t);
+  }
+  return out;
+}
+
 JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetSolution>& own,
                              const JointOptions& joint, const SolverOptions& solver) {
   const auto t0 = Clock::now();
@@ -687,6 +722,7 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
     }
   JointSolver js(set, own, joint);
   std::mt19937 rng(20221);  // fixed seed: the same plan every time
+  Mark("start", t0);
   js.BuildPool(joint.tolerance <= 0 ? JointSolver::kWidePoolPositions : JointSolver::kWidePoolPositions / 4);
   if (!js.PoolFeasible()) {
     r.message = "the candidate pool cannot keep every target within tolerance (raise plan.pool_slack)";
@@ -698,6 +734,7 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
   Eigen::Matrix<double, kNumParameters, Eigen::Dynamic> A(kNumParameters, int(own.size()));
   for (size_t k = 0; k < own.size(); ++k) A.col(int(k)) = own[k].target.a;
   r.report.rank_bound = (int(Eigen::FullPivLU<Eigen::MatrixXd>(A).rank()) + 2) / 3;
+  Mark("wide pool built", t0);
   js.BuildModels(js.SamplePositions(JointSolver::kSampleRounds, rng));
   r.report.pool_positions = js.pool_positions();
   r.report.pool_columns = js.pool_columns();
@@ -705,12 +742,18 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
     r.message = "the sampled candidate pool cannot keep every target within tolerance";
     return r;
   }
+  Mark("sampled pool built", t0);
   const std::vector<long> greedy_best = js.KeysOf(js.Search(joint.restarts, rng));
   r.report.heuristic_positions = int(greedy_best.size());
+  Mark("greedy done", t0);
   const std::vector<long> searched = js.KeysOf(js.LocalSearch(js.IdsOf(greedy_best), joint.local_search_iterations, rng));
+  Mark("local search done", t0);
   std::vector<long> best = searched;
   r.report.restarts = std::max(joint.restarts, 1);
-  r.report.pool_exact = joint.tolerance <= 0 && joint.pool_slack < 0;
+  // Tolerance 0, thorough search: the exact stage over the core targets'
+  // whole tight sets (a bound on the whole grid). The quick search takes the
+  // reweighted-pool path of tolerance > 0 at every tolerance.
+  r.report.pool_exact = joint.tolerance <= 0 && joint.pool_slack < 0 && joint.search == JointSearch::kThorough;
 
   // Exact stage (Cbc, tight big-M: JointSolver::ColumnBounds).
   int lower_bound = r.report.rank_bound;
@@ -743,12 +786,16 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
       keys.insert(keys.end(), best.begin(), best.end());
       std::sort(keys.begin(), keys.end());
       js.BuildModels(js.TightPositions(core, keys));
+      Mark("core pool built", t0);
       const auto u = js.ColumnBounds(all);
+      Mark("column bounds done", t0);
       const auto every = js.Milp(all, u, cutoff, joint.milp_time_limit_s);
       adopt(every);
       const int s = int(best.size());
       // (2) asks only whether the core targets fit in s − 2 (cutoff s − 1.5).
+      Mark("every-target MILP done", t0);
       const auto lb = js.Milp(core, u, s - 1.5, joint.milp_time_limit_s);
+      Mark("core MILP done", t0);
       const int core_bound = lb.complete && lb.positions.empty() ? s - 1 : int(std::ceil(lb.bound - 1e-6));
       for (int k = 0; k < int(own.size()); ++k)
         if (core >> k & 1u) r.report.lower_bound_targets.push_back(own[k].target.name);
@@ -817,19 +864,8 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
   // The search's LPs use Clp's feasibility tolerances; should the certified
   // re-solve disagree, fall back to the greedy set, then to the union of the
   // own optimal supports (always within tolerance), and say so.
-  SolverOptions clp = solver;
-  clp.kind = SolverKind::kClp;
-  std::vector<Target> targets;
-  for (const auto& s : own) targets.push_back(s.target);
   auto resolve = [&](const std::vector<std::pair<int, int>>& points, std::vector<TargetSolution>& out) {
-    out = MakeSolver(clp)->SolveAll(RestrictToPoints(set, points), targets);
-    std::string bad;
-    for (size_t k = 0; k < own.size(); ++k)
-      if (out[k].status != SolveStatus::kOptimal ||
-          out[k].guaranteed_error / own[k].guaranteed_error >
-              (1 + std::max(joint.tolerance, 0.0)) * (1 + kExactSlack) + 1e-9)
-        bad += (bad.empty() ? "" : ", ") + own[k].target.name;
-    return bad;
+    return ResolveOnPoints(set, own, points, joint.tolerance, solver, out);
   };
   std::vector<std::pair<int, int>> own_points;
   for (const auto& s : own)
@@ -838,6 +874,7 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
                             int(std::llround((w.beta_deg - set.grid.beta.start_deg) / set.grid.beta.step_deg))});
   // Fallbacks, each weaker: the local search's set, the best greedy set,
   // the union of the own optimal supports (always within tolerance).
+  Mark("search done", t0);
   std::string bad = resolve(js.PointsOfKeys(best), r.targets);
   int chosen_count = int(best.size());
   if (!bad.empty()) {
@@ -858,19 +895,28 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
   }
   r.ok = bad.empty();
   if (!r.ok) r.message = "re-solved on the chosen positions, not within tolerance: " + bad;
-  for (size_t k = 0; k < own.size(); ++k) {
-    JointTargetReport t;
-    t.name = own[k].target.name;
-    t.own_optimum = own[k].guaranteed_error;
-    t.joint_error = r.targets[k].guaranteed_error;
-    t.ratio = t.joint_error / t.own_optimum;
-    r.report.targets.push_back(t);
-  }
+  r.report.targets = CompareWithOwn(own, r.targets);
   r.report.lower_bound = std::min(lower_bound, chosen_count);
   r.report.proven_optimal = r.report.lower_bound >= chosen_count;
   r.report.seconds = Since(t0);
   if (Debug()) std::fprintf(stderr, "joint: %ld warm re-solves, %.2f s\n", js.checks(), r.report.seconds);
   return r;
+}
+
+const char* ToString(JointSearch s) { return s == JointSearch::kQuick ? "quick" : "thorough"; }
+
+JointOptions JointOptions::ForSearch(JointSearch search) {
+  JointOptions o;
+  o.search = search;
+  if (search == JointSearch::kQuick) {
+    // Measured on the 1° grid (docs/estimator.md §Quick search): at tolerance
+    // 0 the reweighted pools' MILPs reach 27 on the paper's and the demo's
+    // bounds from any greedy start, so few restarts and no local search.
+    o.restarts = 20;
+    o.local_search_iterations = 0;
+    o.exchange_time_limit_s = 10.0;
+  }
+  return o;
 }
 
 std::string JointOptions::Validate() const {

@@ -14,6 +14,7 @@ std::string MotionOptions::Validate() const {
   }
   if (!(settle_s >= 0)) return "plan.settle_s must be >= 0";
   if (!(dwell_s >= 0)) return "plan.dwell_s must be >= 0";
+  if (!(block_settle_s >= 0)) return "the block settle time must be >= 0";
   return "";
 }
 
@@ -38,9 +39,15 @@ RunTime ExpectedRunTime(const std::vector<std::pair<double, double>>& points, co
     b = pb;
   }
   r.positions = int(points.size());
+  return WithPerPositionTimes(r, m);
+}
+
+RunTime WithPerPositionTimes(const RunTime& in, const MotionOptions& m) {
+  RunTime r = in;
   r.settle_s = m.settle_s * r.positions;
   r.dwell_s = m.dwell_s * r.positions;
-  r.total_s = r.moves_s + r.settle_s + r.dwell_s;
+  r.block_settle_s = m.block_settle_s * r.positions;
+  r.total_s = r.moves_s + r.settle_s + r.block_settle_s + r.dwell_s;
   return r;
 }
 

@@ -31,7 +31,8 @@ std::string PlanOptions::Validate() const {
   return "";
 }
 
-PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibility_scan_max_points) {
+PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibility_scan_max_points,
+                                  PlanDefaults defaults) {
   PlanOptions o;
   const config::Section grid = root.Child("grid");
   grid.RejectUnknownKeys({"alpha", "beta"});
@@ -97,10 +98,15 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
 
   // `plan:` joint plan and motion (issue 6 §2).
   const config::Section plan = root.Child("plan");
-  plan.RejectUnknownKeys({"joint", "tolerance", "milp_time_limit_s", "pool_slack", "restarts",
+  plan.RejectUnknownKeys({"joint", "search", "tolerance", "milp_time_limit_s", "pool_slack", "restarts",
                           "local_search_iterations", "exchange_time_limit_s", "speed_deg_s",
                           "accel_deg_s2", "settle_s", "dwell_s"});
-  o.joint.joint = plan.Boolean("joint", o.joint.joint);
+  // The search's preset first: restarts, local_search_iterations and
+  // exchange_time_limit_s given explicitly override it.
+  const std::string search =
+      plan.Choice("search", {"thorough", "quick"}, std::string(ToString(defaults.search)));
+  o.joint = JointOptions::ForSearch(search == "quick" ? JointSearch::kQuick : JointSearch::kThorough);
+  o.joint.joint = plan.Boolean("joint", defaults.joint);
   o.joint.tolerance = plan.Number("tolerance", o.joint.tolerance, 0.0, 10.0);
   o.joint.milp_time_limit_s = plan.Number("milp_time_limit_s", o.joint.milp_time_limit_s, 0.0, 86400.0);
   if (plan.Has("pool_slack")) o.joint.pool_slack = plan.Number("pool_slack", std::nullopt, 0.0, 1.0);
@@ -205,26 +211,21 @@ RunTime ExpectedRunTime(const std::vector<PlanPosition>& positions, const Motion
 
 namespace {
 Plan ComputeOwnPlan(const PlanOptions& options);
+}  // namespace
 
-// Joint plan: own optima first (the fast solver on the admissible set, for
-// its dual certificates), then ComputeJointPlan, then the visiting order.
-Plan ComputeJoint(const PlanOptions& options) {
+Plan ComputeOwnOptima(const PlanOptions& options) {
   PlanOptions own_options = options;
   own_options.joint.joint = false;
   own_options.solver.kind = SolverKind::kFast;
-  Plan own = ComputeOwnPlan(own_options);
+  return ComputeOwnPlan(own_options);
+}
+
+Plan FinishJointPlan(const PlanOptions& options, const Plan& own, JointResult jr, double seconds) {
   Plan plan;
   plan.options = options;
   plan.summary = own.summary;
-  if (!own.summary.ok) {
-    own.options = options;
-    return own;
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  const AdmissibleSet set = BuildAdmissibleSet(options.grid, options.Q, options.bounds);
-  JointResult jr = ComputeJointPlan(set, own.targets, options.joint, options.solver);
   PlanSummary& s = plan.summary;
-  s.solve_seconds += Seconds(t0);
+  s.solve_seconds += seconds;
   if (jr.targets.empty()) {
     s.ok = false;
     s.message = "joint plan: " + jr.message;
@@ -245,13 +246,27 @@ Plan ComputeJoint(const PlanOptions& options) {
   std::snprintf(buf, sizeof buf, "joint plan, tolerance %g: %d positions (lower bound %d; union of own plans %d)",
                 options.joint.tolerance, s.positions, plan.joint->lower_bound, plan.joint->union_positions);
   s.message = buf;
+  if (plan.joint->source != "computed") s.message += "; " + plan.joint->source;
   if (!jr.message.empty()) s.message += "; " + jr.message;
   return plan;
 }
-}  // namespace
+
+// Joint plan: own optima first (the fast solver on the admissible set, for
+// its dual certificates), then ComputeJointPlan, then the visiting order.
+Plan ComputeJointFromOwn(const PlanOptions& options, const Plan& own) {
+  if (!own.summary.ok) {
+    Plan failed = own;
+    failed.options = options;
+    return failed;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const AdmissibleSet set = BuildAdmissibleSet(options.grid, options.Q, options.bounds);
+  JointResult jr = ComputeJointPlan(set, own.targets, options.joint, options.solver);
+  return FinishJointPlan(options, own, std::move(jr), Seconds(t0));
+}
 
 Plan ComputePlan(const PlanOptions& options) {
-  if (options.joint.joint && options.Validate().empty()) return ComputeJoint(options);
+  if (options.joint.joint && options.Validate().empty()) return ComputeJointFromOwn(options, ComputeOwnOptima(options));
   return ComputeOwnPlan(options);
 }
 
@@ -345,6 +360,8 @@ std::string PlanToYaml(const Plan& plan) {
     const JointReport& j = *plan.joint;
     out << YAML::Key << "joint" << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "tolerance" << YAML::Value << j.tolerance;
+    out << YAML::Key << "search" << YAML::Value << ToString(plan.options.joint.search);
+    out << YAML::Key << "source" << YAML::Value << j.source;
     out << YAML::Key << "positions" << YAML::Value << int(plan.positions.size());
     out << YAML::Key << "lower_bound" << YAML::Value << j.lower_bound;
     out << YAML::Key << "lower_bound_scope" << YAML::Value << j.LowerBoundScope();
@@ -372,7 +389,8 @@ std::string PlanToYaml(const Plan& plan) {
     out << YAML::Key << "run_time" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "moves_s"
         << YAML::Value << r.moves_s << YAML::Key << "settle_s" << YAML::Value << r.settle_s << YAML::Key
         << "dwell_s" << YAML::Value << r.dwell_s << YAML::Key << "total_s" << YAML::Value << r.total_s
-        << YAML::Key << "positions" << YAML::Value << r.positions << YAML::EndMap;
+        << YAML::Key << "positions" << YAML::Value << r.positions << YAML::Key << "block_settle_s" << YAML::Value
+        << r.block_settle_s << YAML::EndMap;
   }
 
   out << YAML::Key << "targets" << YAML::Value << YAML::BeginSeq;
@@ -477,6 +495,7 @@ Plan PlanFromYaml(const config::Section& file, const PlanOptions& options) {
       r.dwell_s = rt["dwell_s"].as<double>();
       r.total_s = rt["total_s"].as<double>();
       r.positions = rt["positions"].as<int>();
+      if (rt["block_settle_s"]) r.block_settle_s = rt["block_settle_s"].as<double>();  // absent before block settle was predicted
       plan.run_time = r;
     } catch (const YAML::Exception&) {
     }

@@ -91,6 +91,22 @@ struct ReportFineStage {
   double remainder_bound_max_sigma = kNaN;  // the same in units of σ
 };
 
+// Bench time, stand seconds (docs/daemon.md §Bench time): what the plan
+// predicted before the first move against what the run's attempts took.
+struct ReportBenchTimes {
+  double moves_s = kNaN, settle_s = kNaN, block_settle_s = kNaN, dwell_s = kNaN;
+  double other_s = kNaN;  // taken only: checks, storing, host time between the phases
+  double total_s = kNaN;
+  int count = 0;          // predicted: positions; taken: attempts
+};
+struct ReportBenchTime {
+  std::string plan;                         // what was planned, e.g. "joint plan, tolerance 0, 27 positions"
+  ReportBenchTimes predicted;
+  std::optional<ReportBenchTimes> actual;   // absent: the run kept no record (older runs)
+  int union_positions = 0;
+  std::optional<double> union_total_s;      // a joint plan: the per-target union's prediction
+};
+
 struct ReportData {
   ReportMetadata metadata;
   std::vector<ReportPosition> positions;
@@ -98,6 +114,7 @@ struct ReportData {
   std::optional<ReportConsistency> consistency;
   std::optional<ReportFineStage> fine_stage;
   std::vector<std::string> assumption_violations;  // what the data contradict (empty: nothing)
+  std::optional<ReportBenchTime> bench_time;
 };
 
 struct ReportFiles {

@@ -70,4 +70,22 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
 // The admissible candidates of `set` at the given grid points (alpha_index, beta_index).
 AdmissibleSet RestrictToPoints(const AdmissibleSet& set, const std::vector<std::pair<int, int>>& points);
 
+// Every target re-solved (Clp, dual-certified) on exactly the admissible
+// candidates of `set` at `points` (grid indices), into `out`. Returns the
+// names of the targets not certified optimal there or not within
+// (1 + tolerance)(1 + 1e-6) of their own optimum in `own` (empty: all are).
+// The last step of every joint plan, and the proof of a cached one.
+std::string ResolveOnPoints(const AdmissibleSet& set, const std::vector<TargetSolution>& own,
+                            const std::vector<std::pair<int, int>>& points, double tolerance,
+                            const SolverOptions& solver, std::vector<TargetSolution>& out);
+
+// Each target's joint error next to its own optimum (same target order).
+std::vector<JointTargetReport> CompareWithOwn(const std::vector<TargetSolution>& own,
+                                              const std::vector<TargetSolution>& joint);
+
+// The Plan of a joint result: positions in visiting order (options.motion),
+// the expected run time, the union of `own`'s plans and its run time for
+// comparison, the summary. `seconds`: wall time added to the summary's solve time.
+Plan FinishJointPlan(const PlanOptions& options, const Plan& own, JointResult result, double seconds);
+
 }  // namespace standcal::estimator

@@ -14,12 +14,19 @@ namespace standcal::estimator {
 
 // `plan: {speed_deg_s: [α, β], accel_deg_s2: [α, β], settle_s, dwell_s}`.
 // Defaults: the simulator's StandOptions limits (sim/include/standcal/sim/options.hpp)
-// and the daemon's run.settle_time_s / run.dwell_s defaults.
+// and the daemon's run.settle_time_s / run.dwell_s defaults. A run takes
+// settle, block settle and dwell from its `run:` keys (docs/daemon.md).
+// All times are stand seconds (the stand's own clock; a simulator's runs
+// time_scale × faster on the wall).
 struct MotionOptions {
   std::array<double, 2> speed_deg_s{20.0, 30.0};
   std::array<double, 2> accel_deg_s2{40.0, 60.0};
   double settle_s = 2.0;   // per position, after the move
   double dwell_s = 10.0;   // acquisition per position
+  // Per position after the encoders settled, before the dwell: the block's
+  // settle (run.block_settle_min_s + 2 × run.block_settle_window_s, the least
+  // the settle test can take); no `plan:` key, 0 for `standcal plan`.
+  double block_settle_s = 0.0;
   std::string Validate() const;
 };
 
@@ -30,12 +37,19 @@ double TrapezoidMoveTime(double distance_deg, double speed_deg_s, double accel_d
 double MoveTime(const MotionOptions& motion, double alpha0_deg, double beta0_deg, double alpha1_deg,
                 double beta1_deg);
 
+// Predicted bench time of an ordered plan, stand seconds: the moves from
+// (0°, 0°) through every position, and per position the settle, block settle
+// and dwell times.
 struct RunTime {
   double moves_s = 0, settle_s = 0, dwell_s = 0, total_s = 0;
+  double block_settle_s = 0;
   int positions = 0;
 };
 // Expected run time visiting `points` (α, β in degrees) in the given order from (0, 0).
 RunTime ExpectedRunTime(const std::vector<std::pair<double, double>>& points, const MotionOptions& motion);
+// The same order with other per-position times (settle, block settle, dwell
+// of `motion`): the moves are kept (they depend on the path and the speeds only).
+RunTime WithPerPositionTimes(const RunTime& r, const MotionOptions& motion);
 
 // Open-path ordering on a symmetric cost matrix `cost` of size (n+1)×(n+1),
 // node 0 being the fixed start; an order is a permutation of 1..n.

@@ -14,13 +14,27 @@
 
 namespace standcal::estimator {
 
-// `plan: {joint, tolerance, milp_time_limit_s, pool_slack}` (issue 6 §2): the
-// joint plan chooses one set of stand positions for all targets, every target
-// using every admissible group at every chosen position, such that each
-// target's guaranteed error stays within (1 + tolerance)× its own optimum on
-// the full grid (joint_plan.hpp).
+// How hard the joint plan searches (`plan.search`).
+//  - thorough (`standcal plan`'s default): 100 greedy restarts, 40,000 local
+//    search moves, and at tolerance 0 the exact stage over the core targets'
+//    whole tight sets, which proves the plan optimal on the whole grid (or
+//    bounds it) — a minute or two on the 1° grid.
+//  - quick (the default of `standcal run` / `daemon`): 20 restarts, no local
+//    search, and at tolerance 0 the exact stage on small reweighted pools
+//    (as at tolerance > 0), exact on each within a second; its lower bound
+//    holds over the pool only. Seconds on the 1° grid, with the same 27
+//    positions on the paper's and the demo's bounds (docs/estimator.md).
+enum class JointSearch { kThorough, kQuick };
+const char* ToString(JointSearch s);
+
+// `plan: {joint, search, tolerance, milp_time_limit_s, pool_slack, ...}`
+// (issue 6 §2): the joint plan chooses one set of stand positions for all
+// targets, every target using every admissible group at every chosen
+// position, such that each target's guaranteed error stays within
+// (1 + tolerance)× its own optimum on the full grid (joint_plan.hpp).
 struct JointOptions {
   bool joint = false;           // false: the per-target plans' union (the paper's plan)
+  JointSearch search = JointSearch::kThorough;
   double tolerance = 0.0;       // relative; 0 = every target at its optimum (to 1e-6)
   double milp_time_limit_s = 30.0;  // each Cbc run of the exact stage; 0 = no exact stage
   // Candidate pool: (target, candidate) pairs whose dual slack 1 − |f̄ᵀλ| is at
@@ -33,7 +47,21 @@ struct JointOptions {
   // Tolerance > 0: seconds of the whole-grid exchange search after the exact
   // stage (joint_exchange.cpp); 0 = no exchange stage.
   double exchange_time_limit_s = 60.0;
+  // The defaults of `search` (restarts, local_search_iterations,
+  // exchange_time_limit_s); the other keys override them.
+  static JointOptions ForSearch(JointSearch search);
   std::string Validate() const;
+};
+
+// The defaults that depend on the command: `standcal plan` keeps the
+// per-target union (`plan.joint: false`) and the thorough search; a run
+// (`standcal run` / `daemon`) plans jointly with the quick search. Explicit
+// `plan:` keys win in both.
+struct PlanDefaults {
+  bool joint = false;
+  JointSearch search = JointSearch::kThorough;
+  static PlanDefaults ForPlanCommand() { return {}; }
+  static PlanDefaults ForRun() { return {true, JointSearch::kQuick}; }
 };
 
 // Everything a plan depends on, filled from YAML once at start-up.
@@ -58,7 +86,8 @@ struct PlanOptions {
   // Only the fuzz target lowers the limit, to bound its work per input.
   static constexpr long kAdmissibilityScanMaxPoints = 4'000'000;
   static PlanOptions FromYaml(const config::Section& root,
-                              long admissibility_scan_max_points = kAdmissibilityScanMaxPoints);
+                              long admissibility_scan_max_points = kAdmissibilityScanMaxPoints,
+                              PlanDefaults defaults = PlanDefaults::ForPlanCommand());
 };
 
 struct PlanPosition {
@@ -109,7 +138,11 @@ struct JointReport {
   }
   bool proven_optimal = false;     // lower_bound == positions
   bool pool_exact = false;         // pool provably contains every usable candidate (tolerance 0)
-  double seconds = 0;
+  double seconds = 0;              // wall seconds of the search (of the original search for a cached plan)
+  // Where the positions come from: "computed", or "cache <file>" for a
+  // cached plan proved on loading (plan_cache.hpp). The search's record
+  // above (lower bound, stages) is then the entry's, made for the same key.
+  std::string source = "computed";
   std::string milp_status;
   std::vector<JointTargetReport> targets;
   int union_positions = 0;         // the per-target plans' union
@@ -128,6 +161,12 @@ struct Plan {
 
 // Builds the admissible set and solves every target of the convention.
 Plan ComputePlan(const PlanOptions& options);
+// What a joint plan starts from: every target's own optimum on the full grid
+// with its dual certificate (the fast solver; `options.joint` ignored).
+Plan ComputeOwnOptima(const PlanOptions& options);
+// The joint plan (options.joint.joint must be true) from ComputeOwnOptima's
+// result for the same grid, mounting, bounds, convention and solver.
+Plan ComputeJointFromOwn(const PlanOptions& options, const Plan& own);
 // The union of the targets' supports (positions compared to 1e-9°).
 std::vector<PlanPosition> UnionOfPositions(const std::vector<TargetSolution>& targets);
 
@@ -139,7 +178,7 @@ RunTime ExpectedRunTime(const std::vector<PlanPosition>& positions, const Motion
 
 // plan.yaml (contract, issue 2); a joint plan adds `joint:` (per-target
 // errors next to their own optima) and `run_time: {moves_s, settle_s, dwell_s,
-// total_s, positions}`, its `positions:` being in visiting order.: `targets:` list of {name, a: {index: coeff},
+// total_s, positions, block_settle_s}`, its `positions:` being in visiting order.: `targets:` list of {name, a: {index: coeff},
 // guaranteed_error, weights: [{alpha, beta, group, weight}]}, 1-based indices
 // and groups; `positions:` list of {alpha, beta, targets: [names]}. Doubles at
 // full precision (17 significant digits) so Σ w f̄ = a holds to 1e-8 on reading.

@@ -1,0 +1,73 @@
+#pragma once
+// A run's bench time: what its plan predicts (before the first move) and
+// what the attempts took (BenchTimer, kept in the run directory's
+// bench_time.yaml after every attempt, so a resumed run adds to it and
+// `standcal report` finds it). Times are stand seconds: the stand's own
+// clock, which for the simulator runs hardware.simulator.time_scale × faster
+// than the wall.
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "standcal/daemon/report.hpp"
+#include "standcal/drivers/result.hpp"
+#include "standcal/estimator/motion.hpp"
+#include "standcal/estimator/plan.hpp"
+
+namespace standcal::daemon {
+
+struct RunOptions;
+
+// The per-position times of a run's prediction from its `run:` keys: settle
+// run.settle_time_s, dwell run.dwell_s, block settle run.block_settle_min_s
+// + 2 × run.block_settle_window_s (the least the settle test can take: it
+// compares two consecutive windows) or run.block_settle_min_s without windows.
+// The axes' speeds and accelerations stay plan.speed_deg_s / plan.accel_deg_s2.
+estimator::MotionOptions RunMotion(const estimator::MotionOptions& plan_motion, const RunOptions& run);
+
+// What the run's attempts took, stand seconds. `other_s`: the rest of each
+// attempt (checks, storing, host time between the phases).
+struct BenchTimeRecord {
+  double moves_s = 0, settle_s = 0, block_settle_s = 0, dwell_s = 0, other_s = 0;
+  int attempts = 0;
+  double total_s() const { return moves_s + settle_s + block_settle_s + dwell_s + other_s; }
+};
+
+enum class BenchPhase { kMove, kSettle, kBlockSettle, kDwell };
+
+class BenchTimer {
+ public:
+  using WallDuration = std::chrono::steady_clock::duration;
+  BenchTimer() = default;
+  // Continues `run_dir`'s record if there is a readable one. `stand_per_wall`:
+  // stand seconds per wall second (the simulator's time scale; 1 on hardware).
+  static BenchTimer Resume(const std::string& run_dir, double stand_per_wall);
+  // Wall time spent in a phase of the current attempt.
+  void Add(BenchPhase phase, WallDuration wall);
+  // A whole attempt ended (its wall time, phases included); written to the run directory.
+  [[nodiscard]] Status EndAttempt(WallDuration wall);
+  const BenchTimeRecord& record() const { return record_; }
+
+ private:
+  double StandSeconds(WallDuration wall) const;
+  std::string file_;
+  double stand_per_wall_ = 1.0;
+  double phases_in_attempt_s_ = 0;  // stand seconds
+  BenchTimeRecord record_;
+};
+
+// The run directory's record; an error when there is none (a run from before
+// the record was kept) or it is unreadable.
+Result<BenchTimeRecord> LoadBenchTime(const std::string& run_dir);
+
+// The report's bench-time section: the plan's prediction (plan.run_time) and
+// the run directory's record. Nothing when the plan has no prediction.
+std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, const std::string& run_dir);
+
+// Lines printed before the first move: the plan (kind, positions, where it
+// came from) and its predicted bench time with the breakdown; for a joint
+// plan also the per-target union's prediction at the same errors.
+std::vector<std::string> PlanAndBenchTimeLines(const estimator::Plan& plan, const std::string& provenance);
+
+}  // namespace standcal::daemon

@@ -1,0 +1,154 @@
+// A run's predicted and actual bench time: see bench_time.hpp.
+#include "standcal/daemon/bench_time.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "standcal/config/atomic_file.hpp"
+#include "standcal/daemon/run.hpp"
+
+namespace standcal::daemon {
+
+namespace {
+namespace fs = std::filesystem;
+constexpr const char* kFileName = "bench_time.yaml";
+
+std::string Seconds(double s) {
+  char buf[48];
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%.0f s (%.1f h)", s, s / 3600);
+  else if (s >= 120) std::snprintf(buf, sizeof buf, "%.0f s (%.1f min)", s, s / 60);
+  else std::snprintf(buf, sizeof buf, "%.1f s", s);
+  return buf;
+}
+}  // namespace
+
+estimator::MotionOptions RunMotion(const estimator::MotionOptions& plan_motion, const RunOptions& run) {
+  estimator::MotionOptions m = plan_motion;
+  m.settle_s = run.settle_time_s;
+  m.dwell_s = run.dwell_s;
+  m.block_settle_s = run.block_settle_min_s + (run.block_settle_window_s > 0 ? 2 * run.block_settle_window_s : 0.0);
+  return m;
+}
+
+BenchTimer BenchTimer::Resume(const std::string& run_dir, double stand_per_wall) {
+  BenchTimer t;
+  t.file_ = (fs::path(run_dir) / kFileName).string();
+  t.stand_per_wall_ = stand_per_wall;
+  if (auto loaded = LoadBenchTime(run_dir); loaded.ok()) t.record_ = loaded.value();
+  return t;
+}
+
+double BenchTimer::StandSeconds(WallDuration wall) const {
+  return std::chrono::duration<double>(wall).count() * stand_per_wall_;
+}
+
+void BenchTimer::Add(BenchPhase phase, WallDuration wall) {
+  const double s = StandSeconds(wall);
+  phases_in_attempt_s_ += s;
+  switch (phase) {
+    case BenchPhase::kMove: record_.moves_s += s; break;
+    case BenchPhase::kSettle: record_.settle_s += s; break;
+    case BenchPhase::kBlockSettle: record_.block_settle_s += s; break;
+    case BenchPhase::kDwell: record_.dwell_s += s; break;
+  }
+}
+
+Status BenchTimer::EndAttempt(WallDuration wall) {
+  record_.other_s += std::max(0.0, StandSeconds(wall) - phases_in_attempt_s_);
+  phases_in_attempt_s_ = 0;
+  ++record_.attempts;
+  if (file_.empty()) return OkStatus();
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment("stand seconds the run's attempts took (standcal, written after every attempt)");
+  out << YAML::BeginMap;
+  out << YAML::Key << "stand_per_wall" << YAML::Value << stand_per_wall_;
+  out << YAML::Key << "attempts" << YAML::Value << record_.attempts;
+  out << YAML::Key << "moves_s" << YAML::Value << record_.moves_s;
+  out << YAML::Key << "settle_s" << YAML::Value << record_.settle_s;
+  out << YAML::Key << "block_settle_s" << YAML::Value << record_.block_settle_s;
+  out << YAML::Key << "dwell_s" << YAML::Value << record_.dwell_s;
+  out << YAML::Key << "other_s" << YAML::Value << record_.other_s;
+  out << YAML::Key << "total_s" << YAML::Value << record_.total_s();
+  out << YAML::EndMap;
+  if (std::string e = config::WriteFileAtomically(file_, std::string(out.c_str()) + "\n"); !e.empty())
+    return MakeError(Error::Code::kIo, "bench time record: " + e);
+  return OkStatus();
+}
+
+Result<BenchTimeRecord> LoadBenchTime(const std::string& run_dir) {
+  const std::string file = (fs::path(run_dir) / kFileName).string();
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return MakeError(Error::Code::kIo, file + ": no bench time record");
+  try {
+    const YAML::Node n = YAML::LoadFile(file);
+    BenchTimeRecord r;
+    r.attempts = n["attempts"].as<int>();
+    r.moves_s = n["moves_s"].as<double>();
+    r.settle_s = n["settle_s"].as<double>();
+    r.block_settle_s = n["block_settle_s"].as<double>();
+    r.dwell_s = n["dwell_s"].as<double>();
+    r.other_s = n["other_s"].as<double>();
+    return r;
+  } catch (const YAML::Exception& e) {
+    return MakeError(Error::Code::kIo, file + ": unreadable bench time record: " + e.what());
+  }
+}
+
+namespace {
+std::string PlanKind(const estimator::Plan& plan) {
+  char buf[200];
+  if (plan.joint) {
+    if (plan.joint->tolerance > 0)
+      std::snprintf(buf, sizeof buf, "joint plan (plan.search %s), %zu positions, every target within %g %% of its own optimum",
+                    estimator::ToString(plan.options.joint.search), plan.positions.size(), 100 * plan.joint->tolerance);
+    else
+      std::snprintf(buf, sizeof buf, "joint plan (plan.search %s), %zu positions, every target at its own optimum",
+                    estimator::ToString(plan.options.joint.search), plan.positions.size());
+  } else if (plan.summary.message.rfind("loaded from ", 0) == 0) {
+    std::snprintf(buf, sizeof buf, "%zu positions, %s", plan.positions.size(), plan.summary.message.c_str());
+  } else {
+    std::snprintf(buf, sizeof buf, "%zu positions, the union of the per-target plans", plan.positions.size());
+  }
+  return buf;
+}
+}  // namespace
+
+std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, const std::string& run_dir) {
+  if (!plan.run_time) return std::nullopt;
+  const estimator::RunTime& r = *plan.run_time;
+  ReportBenchTime b;
+  b.plan = PlanKind(plan);
+  b.predicted = {r.moves_s, r.settle_s, r.block_settle_s, r.dwell_s, kNaN, r.total_s, r.positions};
+  if (auto rec = LoadBenchTime(run_dir); rec.ok()) {
+    const BenchTimeRecord& a = rec.value();
+    b.actual = ReportBenchTimes{a.moves_s, a.settle_s, a.block_settle_s, a.dwell_s, a.other_s, a.total_s(), a.attempts};
+  }
+  if (plan.joint && plan.joint->union_positions > 0) {
+    b.union_positions = plan.joint->union_positions;
+    b.union_total_s = plan.joint->union_run_time.total_s;
+  }
+  return b;
+}
+
+std::vector<std::string> PlanAndBenchTimeLines(const estimator::Plan& plan, const std::string& provenance) {
+  std::vector<std::string> lines;
+  char buf[400];
+  lines.push_back("Plan: " + PlanKind(plan) + (provenance.empty() ? std::string() : "; " + provenance));
+  if (!plan.run_time) return lines;
+  const estimator::RunTime& r = *plan.run_time;
+  lines.push_back("Predicted bench time: " + Seconds(r.total_s) + " = moves " + Seconds(r.moves_s) + " + settle " +
+                  Seconds(r.settle_s) + " + block settle " + Seconds(r.block_settle_s) + " + dwell " +
+                  Seconds(r.dwell_s) + " (stand time, " + std::to_string(r.positions) + " positions)");
+  if (plan.joint && plan.joint->union_positions > 0 && plan.joint->union_run_time.total_s > 0) {
+    const estimator::RunTime& u = plan.joint->union_run_time;
+    std::snprintf(buf, sizeof buf, "  the union of the per-target plans (every target at its optimum): %d positions, %s; joint/union %.2f",
+                  u.positions, Seconds(u.total_s).c_str(), r.total_s / u.total_s);
+    lines.push_back(buf);
+  }
+  return lines;
+}
+
+}  // namespace standcal::daemon

@@ -1,0 +1,71 @@
+// The report's bench-time section: see report_bench_time.hpp.
+#include "report_bench_time.hpp"
+
+#include <cmath>
+
+#include "report_charts.hpp"
+
+namespace standcal::daemon {
+
+namespace {
+void EmitTimes(YAML::Emitter& e, const ReportBenchTimes& t, const char* count_key) {
+  e << YAML::BeginMap;
+  e << YAML::Key << "moves_s" << YAML::Value << t.moves_s;
+  e << YAML::Key << "settle_s" << YAML::Value << t.settle_s;
+  e << YAML::Key << "block_settle_s" << YAML::Value << t.block_settle_s;
+  e << YAML::Key << "dwell_s" << YAML::Value << t.dwell_s;
+  if (std::isfinite(t.other_s)) e << YAML::Key << "other_s" << YAML::Value << t.other_s;
+  e << YAML::Key << "total_s" << YAML::Value << t.total_s;
+  e << YAML::Key << count_key << YAML::Value << t.count;
+  e << YAML::EndMap;
+}
+}  // namespace
+
+void EmitBenchTimeYaml(YAML::Emitter& e, const ReportData& d) {
+  if (!d.bench_time) return;
+  const ReportBenchTime& b = *d.bench_time;
+  e << YAML::Key << "bench_time" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "unit" << YAML::Value << "stand seconds";
+  e << YAML::Key << "plan" << YAML::Value << b.plan;
+  e << YAML::Key << "predicted" << YAML::Value;
+  EmitTimes(e, b.predicted, "positions");
+  if (b.actual) {
+    e << YAML::Key << "actual" << YAML::Value;
+    EmitTimes(e, *b.actual, "attempts");
+    if (b.predicted.total_s > 0)
+      e << YAML::Key << "actual_over_predicted" << YAML::Value << b.actual->total_s / b.predicted.total_s;
+  }
+  if (b.union_total_s) {
+    e << YAML::Key << "union_positions" << YAML::Value << b.union_positions;
+    e << YAML::Key << "union_predicted_total_s" << YAML::Value << *b.union_total_s;
+  }
+  e << YAML::EndMap;
+}
+
+std::string BenchTimeHtml(const ReportData& d) {
+  if (!d.bench_time) return "";
+  using charts::FormatNumber;
+  using charts::XmlEscape;
+  const ReportBenchTime& b = *d.bench_time;
+  auto cell = [](double v) { return "<td class=\"num\">" + (std::isfinite(v) ? FormatNumber(v, 4) : std::string()) + "</td>"; };
+  auto row = [&](const std::string& name, const ReportBenchTimes& t, const std::string& count) {
+    return "<tr><th>" + name + "</th>" + cell(t.moves_s) + cell(t.settle_s) + cell(t.block_settle_s) + cell(t.dwell_s) +
+           cell(t.other_s) + cell(t.total_s) + "<td class=\"num\">" + count + "</td></tr>\n";
+  };
+  std::string h = "<h2>Bench time</h2>\n<p>" + XmlEscape(b.plan) +
+                  ". Stand seconds (a simulator's stand clock runs faster than the wall by its time scale, "
+                  "so host overheads count multiplied).</p>\n";
+  h += "<table>\n<tr><th></th><th>moves</th><th>settle</th><th>block settle</th><th>dwell</th><th>other</th>"
+       "<th>total</th><th>positions / attempts</th></tr>\n";
+  h += row("predicted by the plan", b.predicted, std::to_string(b.predicted.count) + " positions");
+  if (b.actual) h += row("taken by the run", *b.actual, std::to_string(b.actual->count) + " attempts");
+  h += "</table>\n";
+  if (b.actual && b.predicted.total_s > 0)
+    h += "<p>actual / predicted: " + FormatNumber(b.actual->total_s / b.predicted.total_s, 3) + "</p>\n";
+  if (b.union_total_s)
+    h += "<p>The union of the per-target plans would take " + std::to_string(b.union_positions) + " positions, " +
+         FormatNumber(*b.union_total_s, 4) + " s predicted.</p>\n";
+  return h;
+}
+
+}  // namespace standcal::daemon
