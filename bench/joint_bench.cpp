@@ -1,6 +1,6 @@
 // bench_joint [CONFIG] [--tolerance T ...] [--milp-seconds S] [--exchange-seconds S]
 //
-// The joint plan of issue 6 §2 on the paper's setup (default
+// The joint plan on the paper's setup (default
 // config/paper-2022.yaml, 1° grid, all 18 targets of A1): for each tolerance
 // (default 0 and 0.05) the number of positions next to the union of the
 // per-target plans, the lower bound, and every target's guaranteed error

@@ -1,5 +1,5 @@
 # The seed paper's setup (config/paper-2022.yaml) with one joint plan for all
-# 18 targets (issue 6 §2): every target at its own optimum (tolerance 0),
+# 18 targets: every target at its own optimum (tolerance 0),
 # every admissible group used at every chosen position, positions ordered for
 # the stand's move time. `standcal plan --config config/paper-2022-joint.yaml
 # --out out/paper-2022-joint` (about 15–30 s on 2 cores).

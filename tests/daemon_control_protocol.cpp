@@ -171,6 +171,7 @@ TEST_CASE("Status and queued replies are flat JSON with the documented keys") {
   REQUIRE(q.ok());
   CHECK(q->Find("queued")->boolean);
   CHECK(q->Find("cmd")->string == "pause");
+  CHECK(q->Find("run_id")->string == s.run_id);  // the operator sees which run took it
   Result<FlatJsonObject> e = ParseFlatJsonObject(FormatErrorReply("bad \"thing\""));
   REQUIRE(e.ok());
   CHECK_FALSE(e->Find("ok")->boolean);

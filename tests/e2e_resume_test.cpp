@@ -50,7 +50,7 @@ TEST_CASE("SIGKILL at several points: the restarted run continues and its report
   const fs::path config = WriteConfig(dir);
   const fs::path data = dir / "data";
   std::vector<MeasuredPosition> before_kill;
-  for (size_t kill_after : {3u, 11u, 24u}) {
+  for (size_t kill_after : {3u, 9u, 17u}) {  // of the joint plan's 22 positions
     const pid_t pid = Spawn({"run", "--config", config.string(), "--data-dir", data.string()}, dir / ("log" + std::to_string(kill_after)));
     if (!WaitFor([&] { return StoredCount(data) >= kill_after; }, 120))
       FAIL("fewer than " << kill_after << " positions stored after 120 s; the run's output:\n"

@@ -1,4 +1,4 @@
-// The fast plan solver (solver.kind: fast, issue 6) against the Clp reference:
+// The fast plan solver (solver.kind: fast) against the Clp reference:
 // same optimal values to 1e-9 relative on every target, basic supports,
 // unbiasedness, admissibility identical to BuildAdmissibleSet, and a
 // certificate equal to the reference certificate.

@@ -1,4 +1,4 @@
-// Move-time ordering (issue 6 §2): trapezoidal move times, nearest neighbour,
+// Move-time ordering: trapezoidal move times, nearest neighbour,
 // 2-opt / Or-opt, exact small cases.
 #include <catch2/catch.hpp>
 

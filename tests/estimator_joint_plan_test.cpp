@@ -1,4 +1,4 @@
-// Joint plan (issue 6 §2): one set of positions for all targets, every group
+// Joint plan: one set of positions for all targets, every group
 // used at every chosen position, each target within tolerance of its own optimum.
 #include <catch2/catch.hpp>
 

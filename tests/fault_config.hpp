@@ -26,6 +26,9 @@ inline YAML::Node ShortRunConfig() {
   c["run"]["dwell_s"] = 4.0;
   c["run"]["settle_time_s"] = 1.0;
   c["turntable"]["response_timeout_s"] = 0.5;
+  // The per-target union's 52 positions (a run's default is the joint plan):
+  // the fault schedules (kRunSimSeconds) are laid out over that run's length.
+  c["plan"]["joint"] = false;
   return c;
 }
 

@@ -35,6 +35,7 @@ inline YAML::Node BaseConfig() {
   YAML::Node c = ShortRunConfig();
   c["run"]["remeasure_failed_at_end"] = true;  // a transient fault has passed by the end
   c["hardware"]["simulator"]["time_scale"] = 200;
+  c["store"]["plan_cache_dir"] = e2e::SharedPlanCache();
   return c;
 }
 

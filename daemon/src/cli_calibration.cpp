@@ -56,7 +56,7 @@ int CalibrationCommand(const std::vector<std::string>& args) {
       return kExitFailed;
     }
     const RunEstimation estimation = EstimateRun(config, plan, completed.value(), planned->size());
-    const ReportOutcome r = BuildReport(config, store.value(), estimation, SimulatedTruth(config, dir));
+    const ReportOutcome r = BuildReport(config, store.value(), plan, estimation, SimulatedTruth(config, dir));
     if (!r.ok || !estimation.consistency.consistent()) {
       std::fprintf(stderr, "standcal calibration: %s\n",
                    (r.ok ? estimation.consistency.problem : r.message).c_str());

@@ -1,5 +1,5 @@
 // `standcal plan --config FILE --out DIR [--solver fast|clp|ipopt]`
-// Writes DIR/plan.yaml and DIR/admissible.svg (contracts of issue 2) and prints
+// Writes DIR/plan.yaml and DIR/admissible.svg (contracts) and prints
 // the table of targets, guaranteed errors and positions.
 #include <cmath>
 #include <cstdio>

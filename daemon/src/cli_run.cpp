@@ -95,7 +95,13 @@ std::string SocketPath(const Args& a) {
   if (!a.data_dir.empty()) return (fs::path(a.data_dir) / "control.sock").string();
   if (!a.config.empty()) {
     try {
-      return LoadDaemonConfig(a.config).control.socket_path;
+      // A foreground run of a config without control.socket_path listens
+      // beside its data (run_loop.cpp); the service on control.socket_path.
+      const DaemonConfig config = LoadDaemonConfig(a.config);
+      const std::string beside_data = (fs::path(config.store.data_dir) / "control.sock").string();
+      std::error_code ec;
+      if (!config.control_configured && fs::exists(beside_data, ec)) return beside_data;
+      return config.control.socket_path;
     } catch (const config::ConfigError&) {
     }
   }
@@ -214,7 +220,7 @@ int Report(const std::vector<std::string>& args) {
       return kExitFailed;
     }
     const RunEstimation estimation = EstimateRun(config, plan, completed.value(), planned->size());
-    const ReportOutcome r = BuildReport(config, store.value(), estimation, SimulatedTruth(config, dir));
+    const ReportOutcome r = BuildReport(config, store.value(), plan, estimation, SimulatedTruth(config, dir));
     std::printf("%s\nreport: %s/report.yaml, report.html, report.svg, positions.csv\n", r.message.c_str(), r.report_dir.c_str());
     return r.ok ? kExitOk : kExitFailed;
   } catch (const config::ConfigError& e) {

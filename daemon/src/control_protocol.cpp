@@ -441,7 +441,7 @@ std::string FormatStatusReply(const StatusSnapshot& s) {
 
 std::string FormatQueuedReply(ControlCommandKind kind, const StatusSnapshot& s) {
   FlatJsonWriter w;
-  w.Add("ok", true).Add("cmd", ToString(kind)).Add("queued", true).Add("phase", ToString(s.phase));
+  w.Add("ok", true).Add("cmd", ToString(kind)).Add("queued", true).Add("run_id", s.run_id).Add("phase", ToString(s.phase));
   if (kind == ControlCommandKind::kReport) w.Add("last_report_dir", s.last_report_dir);
   return w.str();
 }

@@ -22,9 +22,8 @@ std::string Where(const RunSession& s, const PlannedPosition& p, int attempt) {
   return where;
 }
 
-}  // namespace
-
-AttemptOutcome MeasureOnce(RunSession& s, const PlannedPosition& p, int attempt) {
+// One attempt; MeasureOnce times it.
+AttemptOutcome MeasureAttempt(RunSession& s, const PlannedPosition& p, int attempt) {
   const std::string started = UtcNowIso8601();
   const std::string where = Where(s, p, attempt);
   // A step failed: stop the run, or store the failed attempt to measure it again.
@@ -52,7 +51,15 @@ AttemptOutcome MeasureOnce(RunSession& s, const PlannedPosition& p, int attempt)
 
   s.Step(RunStep::kMove, p.index);
   s.SetPhase(RunPhase::kMoving, where);
-  if (auto moved = MoveWithRecovery(s, {p.alpha_deg, p.beta_deg}); !moved.ok()) {
+  // Each phase's stand time goes to the bench-time record (bench_time.hpp).
+  WallTime phase_start = s.clock().Now();
+  auto phase_done = [&](BenchPhase phase) {
+    s.bench.Add(phase, s.time().ToStand(s.clock().Since(phase_start)));
+    phase_start = s.clock().Now();
+  };
+  auto moved = MoveWithRecovery(s, {p.alpha_deg, p.beta_deg});
+  phase_done(BenchPhase::kMove);
+  if (!moved.ok()) {
     // A stand that did not hold the target (stall, creep) is stopped before the attempt is stored.
     if (moved.error().code == Error::Code::kMissedTarget)
       if (auto st = StopAxes(s); !st.ok()) s.Warn("could not command the axes to stop: " + st.error().message);
@@ -60,12 +67,17 @@ AttemptOutcome MeasureOnce(RunSession& s, const PlannedPosition& p, int attempt)
   }
   s.Step(RunStep::kSettle, p.index);
   s.SetPhase(RunPhase::kSettling, where);
-  if (auto settled = Settle(s, {p.alpha_deg, p.beta_deg}); !settled.ok()) return failed(settled.error());
+  auto settled = Settle(s, {p.alpha_deg, p.beta_deg});
+  phase_done(BenchPhase::kSettle);
+  if (!settled.ok()) return failed(settled.error());
   s.Step(RunStep::kBlockSettle, p.index);
-  if (auto settled = SettleBlock(s); !settled.ok()) return failed(settled.error());
+  auto block_settled = SettleBlock(s);
+  phase_done(BenchPhase::kBlockSettle);
+  if (!block_settled.ok()) return failed(block_settled.error());
   s.Step(RunStep::kAcquire, p.index);
   s.SetPhase(RunPhase::kMeasuring, where);
   auto acquired = Acquire(s, StandSeconds(s.config.run.dwell_s), true);
+  phase_done(BenchPhase::kDwell);
   if (!acquired.ok()) return failed(acquired.error());
   s.Step(RunStep::kCheck, p.index);
   auto checked = CheckDwell(acquired->series, acquired->timing, s.config.checks, s.config.run.angle_read_interval_s,
@@ -101,6 +113,15 @@ AttemptOutcome MeasureOnce(RunSession& s, const PlannedPosition& p, int attempt)
   for (const auto& f : check.failures) line += "; " + f;
   s.Log(check.passed ? EventLevel::kInfo : EventLevel::kWarning, line);
   return check.passed ? AttemptOutcome::kPassed : AttemptOutcome::kFailed;
+}
+
+}  // namespace
+
+AttemptOutcome MeasureOnce(RunSession& s, const PlannedPosition& p, int attempt) {
+  const WallTime start = s.clock().Now();
+  const AttemptOutcome outcome = MeasureAttempt(s, p, attempt);
+  if (auto st = s.bench.EndAttempt(s.time().ToStand(s.clock().Since(start))); !st.ok()) s.Warn(st.error().message);
+  return outcome;
 }
 
 }  // namespace standcal::daemon

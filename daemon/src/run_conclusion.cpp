@@ -23,7 +23,7 @@ void Conclude(RunSession& s) {
     s.Step(RunStep::kEstimate, -1);
     estimation = EstimateRun(s.config, s.plan, completed.value(), s.planned.size(), s.remeasured_for_consistency);
     s.Step(RunStep::kReport, -1);
-    report = BuildReport(s.config, *s.store, estimation, truth);
+    report = BuildReport(s.config, *s.store, s.plan, estimation, truth);
     s.report_current = report.written;
     if (report.written) s.board.Update([&](StatusSnapshot& b) { b.last_report_dir = report.report_dir; });
     return true;

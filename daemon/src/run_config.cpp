@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "standcal/daemon/bench_time.hpp"
 #include "standcal/daemon/config_file.hpp"
 #include "standcal/daemon/daemon_config.hpp"
 
@@ -79,7 +80,9 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   c.text = text;
   const auto root = config::Section::LoadString(c.text, file);
   RejectUnknownTopLevelKeys(root);
-  c.plan = estimator::PlanOptions::FromYaml(root);
+  // A run plans jointly with the quick search unless `plan:` says otherwise (PlanDefaults).
+  c.plan = estimator::PlanOptions::FromYaml(root, estimator::PlanOptions::kAdmissibilityScanMaxPoints,
+                                            estimator::PlanDefaults::ForRun());
 
   const config::Section coarse = root.Child("coarse");
   coarse.RejectUnknownKeys({"enabled", "force", "scale_threshold"});
@@ -88,6 +91,8 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   c.coarse.scale_threshold = coarse.Number("scale_threshold", c.coarse.scale_threshold, 1e-9, 0.5);
 
   c.run = RunOptions::FromYaml(root.Child("run"));
+  // The prediction of the bench time uses what the run does at each position.
+  c.plan.motion = RunMotion(c.plan.motion, c.run);
   c.hardware = HardwareOptions::FromYaml(root.Child("hardware"));
   YAML::Node turntable = YAML::Clone(root.Child("turntable").node());
   YAML::Node block = YAML::Clone(root.Child("block").node());

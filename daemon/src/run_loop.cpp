@@ -68,6 +68,12 @@ bool StartHardware(RunSession& s) {
 
 void RunSteps(RunSession& s) {
   if (!OpenOrCreateRun(s)) return;
+  // The plan and its predicted bench time, before the first move (bench_time.hpp).
+  for (const std::string& line : PlanAndBenchTimeLines(s.plan, s.plan_provenance)) {
+    s.Print("%s\n", line.c_str());
+    s.Log(EventLevel::kInfo, line);
+  }
+  s.bench = BenchTimer::Resume(s.store->run_dir());
   StartControl(s);
   if (!StartHardware(s)) return;
   MeasureAllPositions(s);

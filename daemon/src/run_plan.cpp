@@ -1,3 +1,4 @@
+#include "standcal/daemon/run_plan_source.hpp"
 #include "run_plan.hpp"
 
 #include <fcntl.h>
@@ -69,17 +70,14 @@ bool CreateRun(RunSession& s) {
   } else {
     s.Print("Computing the optimal plan (%s, grid step %g°/%g°)...\n", estimator::ToString(c.plan.convention),
             c.plan.grid.alpha.step_deg, c.plan.grid.beta.step_deg);
-    s.plan = estimator::ComputePlan(c.plan);
+    s.plan = ComputeRunPlan(c, s.context.data_dir, s.plan_provenance);
     if (!s.plan.summary.ok) {
       s.summary.message = "plan: " + s.plan.summary.message;
       return false;
     }
     s.Print("%s\n", s.plan.summary.BriefReport().c_str());
   }
-  // Shortest expected move time from the axes' speed/acceleration limits
-  // (plan.speed_deg_s, plan.accel_deg_s2); a joint plan comes ordered.
-  if (c.run.order == "nearest" && !s.plan.run_time)
-    s.plan.positions = estimator::OrderForMoveTime(s.plan.positions, c.plan.motion);
+  OrderForRun(s.plan, c);
   std::vector<PlannedPosition> planned;
   for (size_t i = 0; i < s.plan.positions.size(); ++i)
     planned.push_back({int(i), s.plan.positions[i].alpha_deg, s.plan.positions[i].beta_deg});

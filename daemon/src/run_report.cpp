@@ -7,12 +7,14 @@
 #include <cmath>
 #include <filesystem>
 
+#include "standcal/daemon/bench_time.hpp"
 #include "standcal/daemon/report.hpp"
 #include "text_file.hpp"
 
 namespace standcal::daemon {
 
-ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, const RunEstimation& estimation,
+ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, const estimator::Plan& plan,
+                          const RunEstimation& estimation,
                           const std::vector<std::pair<std::string, double>>& truth) {
   ReportOutcome out;
   out.report_dir = store.run_dir();
@@ -38,6 +40,7 @@ ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, con
   data.metadata.sigma = config.plan.sigma;
   data.metadata.accel_unit = drivers::ToString(config.block.unit);
   data.positions = ReportPositionsFromStore(planned.value(), attempts.value());
+  data.bench_time = ReportBenchTimeOf(plan, store.run_dir());
   if (estimation.ok()) {
     for (auto& row : data.positions) {
       if (!row.measured || !row.passed) continue;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "standcal/daemon/bench_time.hpp"
 #include "standcal/daemon/run.hpp"
 
 namespace standcal::daemon {
@@ -25,7 +26,9 @@ class RunSession {
   std::unique_ptr<ControlServer> server;
   std::unique_ptr<RunStore> store;
   estimator::Plan plan;
+  std::string plan_provenance;  // where a new run's plan came from (run_plan_source.hpp)
   std::vector<PlannedPosition> planned;
+  BenchTimer bench;             // what the attempts took, stand seconds (bench_time.yaml)
   Hardware hardware;  // empty until the devices are made
   RunSummary summary;
   bool stopped = false;         // SafeStop ran: the run ends now

@@ -22,7 +22,8 @@ struct ReportOutcome {
 
 // Writes the report files into the run directory. `truth`: the simulated
 // stand's true values by target name (SimulatedTruth), empty for hardware.
-ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, const RunEstimation& estimation,
+ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, const estimator::Plan& plan,
+                          const RunEstimation& estimation,
                           const std::vector<std::pair<std::string, double>>& truth);
 
 // Marks an already written report.yaml as failed with the reason (a run
