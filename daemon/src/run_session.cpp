@@ -8,13 +8,16 @@ RunSession::RunSession(const DaemonConfig& c, const RunContext& ctx)
     : config(c),
       context(ctx),
       board(ctx.status ? *ctx.status : own_board_),
-      commands(ctx.commands ? *ctx.commands : own_commands_) {
+      commands(ctx.commands ? *ctx.commands : own_commands_),
+      progress_(ctx.foreground && ProgressLine::StdoutIsTerminal()),
+      started_(steady_.Now()) {
   summary.state = RunState::kFailed;
 }
 
 void RunSession::Log(EventLevel level, const std::string& text) {
   if (store)
     if (auto s = store->AddEvent(level, text); !s.ok()) spdlog::error("cannot record an event in the store: {}", s.error().message);
+  if (level != EventLevel::kInfo) progress_.Clear();  // the log line starts on a clean line
   if (level == EventLevel::kError) spdlog::error("{}", text);
   else if (level == EventLevel::kWarning) spdlog::warn("{}", text);
   else spdlog::info("{}", text);
@@ -41,6 +44,7 @@ void RunSession::SetPhase(RunPhase phase, const std::string& text) {
     if (phase == RunPhase::kFailed || phase == RunPhase::kAborted) s.last_error = text;
   });
   PublishDevices();
+  progress_.Show(board.Get(), steady_.Since(started_));
   if (context.notifier)
     if (auto s = context.notifier->SetStatus(std::string(ToString(phase)) + ": " + text); !s.ok())
       spdlog::warn("systemd status: {}", s.error().message);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "standcal/daemon/bench_time.hpp"
+#include "standcal/daemon/progress_line.hpp"
 #include "standcal/daemon/run.hpp"
 
 namespace standcal::daemon {
@@ -63,6 +64,7 @@ class RunSession {
   template <typename... Args>
   void Print(const char* format, Args... args) {
     if (!context.foreground) return;
+    progress_.Clear();
     std::printf(format, args...);
     std::fflush(stdout);
   }
@@ -72,6 +74,8 @@ class RunSession {
   CommandQueue own_commands_;
   SteadyWallClock steady_;
   WallTime last_heartbeat_{};
+  ProgressLine progress_;
+  WallTime started_;
 };
 
 }  // namespace standcal::daemon
