@@ -50,3 +50,9 @@ target_compile_definitions(fault_campaign PRIVATE
   STANDCAL_BINARY="$<TARGET_FILE:standcal>"
   STANDCAL_TEST_PLAN_CACHE="${STANDCAL_TEST_PLAN_CACHE}")
 add_dependencies(fault_campaign standcal standsim)
+
+# The per-bench template unit, verified as an instance (standcal@bench1).
+if(SYSTEMD_ANALYZE)
+  add_test(NAME "e2e: systemd template unit standcal@.service passes systemd-analyze verify as an instance"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_unit.sh ${CMAKE_SOURCE_DIR}/systemd/standcal@.service $<TARGET_FILE:standcal> bench1)
+endif()

@@ -73,6 +73,36 @@ TEST_CASE("status, pause, resume and abort over the control socket", "[e2e]") {
   fs::remove_all(dir);
 }
 
+// standcal@.service gives each bench its own socket with --socket.
+TEST_CASE("a socket given with --socket: the daemon listens where the command line says, and control replies name the run", "[e2e]") {
+  const fs::path dir = TempDir("socket");
+  const fs::path config = WriteConfig(dir, [](YAML::Node& c) {
+    c["hardware"]["simulator"]["time_scale"] = 20;
+    c["control"]["group"] = "";  // the unit's group exists on a lab PC, not here
+  });
+  const fs::path socket = dir / "bench1.sock";
+  const pid_t pid = Spawn({"daemon", "--config", config.string(), "--data-dir", (dir / "data").string(), "--socket",
+                           socket.string()},
+                          dir / "log");
+  REQUIRE(WaitFor([&] { return Phase(socket) == "measuring"; }, 120));
+  CHECK(!fs::exists(dir / "data" / "control.sock"));
+  const std::string run_id = Status(socket)->Find("run_id")->string;
+  REQUIRE(!run_id.empty());
+  const std::string out = (dir / "pause.txt").string();
+  CHECK(std::system((std::string(STANDCAL_BINARY) + " pause --socket " + socket.string() + " > " + out).c_str()) == 0);
+  CHECK(ReadFile(out).find("pause: sent (run " + run_id + ",") != std::string::npos);
+  CHECK(std::system((std::string(STANDCAL_BINARY) + " abort --socket " + socket.string() + " > /dev/null").c_str()) == 0);
+  INFO(ReadFile(dir / "log"));
+  CHECK(WaitExit(pid, 60) == 1);
+  // A bad --socket is a usage error naming it, before anything runs.
+  const std::string bad = std::string(STANDCAL_BINARY) + " run --config " + config.string() + " --data-dir " +
+                          (dir / "data2").string() + " --socket relative.sock 2> " + (dir / "bad.txt").string();
+  CHECK(WEXITSTATUS(std::system(bad.c_str())) == 2);
+  CHECK(ReadFile(dir / "bad.txt").find("--socket") != std::string::npos);
+  CHECK(!fs::exists(dir / "data2"));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("the daemon speaks sd_notify: READY, STATUS, WATCHDOG, STOPPING", "[e2e]") {
   const fs::path dir = TempDir("notify");
   const fs::path config = WriteConfig(dir);

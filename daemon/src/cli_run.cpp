@@ -50,7 +50,7 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
   const char* name = daemon_mode ? "daemon" : "run";
   Args a = ParseArgs(args, false);
   if (!a.error.empty() || a.config.empty() || (!daemon_mode && a.data_dir.empty())) {
-    std::fprintf(stderr, "standcal %s: %s\nusage: standcal %s --config FILE %s\n", name,
+    std::fprintf(stderr, "standcal %s: %s\nusage: standcal %s --config FILE %s [--socket PATH]\n", name,
                  a.error.empty() ? "missing arguments" : a.error.c_str(), name,
                  daemon_mode ? "[--data-dir DIR]" : "--data-dir DIR");
     return kExitUsage;
@@ -58,6 +58,14 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
   DaemonConfig config;
   try {
     config = LoadDaemonConfig(a.config);
+    // --socket: the control socket of this instance (standcal@.service gives
+    // each bench its own), over control.socket_path.
+    if (!a.socket.empty()) {
+      config.control.socket_path = a.socket;
+      config.control_configured = true;
+      if (std::string why = config.control.Validate(); !why.empty())
+        throw config::ConfigError("(command line)", "--socket", why);
+    }
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "standcal %s: configuration error: %s\n", name, e.what());
     return kExitUsage;
