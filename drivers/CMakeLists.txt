@@ -2,6 +2,12 @@
 # block (framed serial stream via termios or libserialport). docs/protocols.md.
 add_library(standcal_drivers
   src/result.cpp
+  src/checksum.cpp
+  src/description_file.cpp
+  src/block_format.cpp
+  src/arrival_gap_detector.cpp
+  src/stream_parser.cpp
+  src/sample_encoder.cpp
   src/block_frame.cpp
   src/termios_transport.cpp
   src/libserialport_transport.cpp

@@ -1,6 +1,7 @@
 #include "standcal/drivers/serial_block.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "standcal/config/section.hpp"
 
@@ -25,12 +26,17 @@ std::string BlockOptions::Validate() const {
   if (!std::isfinite(scale) || scale == 0) return "block.scale must be a finite non-zero number";
   if (unit == BlockUnit::kCounts && scale != 1) return "block.scale must be 1 when block.unit is counts";
   if (!(sample_rate_hz > 0)) return "block.sample_rate_hz must be > 0";
-  if (max_read_bytes < kFrameSize) return "block.max_read_bytes must be >= 22";
+  if (auto v = format.Validate(); !v.empty()) return "block.format (" + format.source + "): " + v;
+  if (max_read_bytes < format.MaxFrameBytes())
+    return "block.max_read_bytes must be >= " + std::to_string(format.MaxFrameBytes()) +
+           " (the longest frame of block.format " + format.name + ")";
+  if (!(gap_confirm_s > 0)) return "block.gap_confirm_s must be > 0";
+  if (!(time_scale > 0)) return "block time_scale must be > 0";
   return "";
 }
 
 BlockOptions BlockOptions::FromYaml(const config::Section& s) {
-  s.RejectUnknownKeys({"serial", "scale", "unit", "sample_rate_hz", "max_read_bytes"});
+  s.RejectUnknownKeys({"serial", "scale", "unit", "sample_rate_hz", "max_read_bytes", "format", "gap_confirm_s"});
   BlockOptions o;
   const config::Section ser = s.Child("serial");
   ser.RejectUnknownKeys({"device", "transport", "baud", "parity", "data_bits", "stop_bits"});
@@ -56,15 +62,20 @@ BlockOptions BlockOptions::FromYaml(const config::Section& s) {
   if (o.unit == BlockUnit::kCounts && o.scale != 1)
     s.Fail("scale", "must be 1 (or omitted) when unit is counts");
   o.sample_rate_hz = s.Number("sample_rate_hz", 100, 0.001, 1e6);
-  o.max_read_bytes = static_cast<size_t>(s.Integer("max_read_bytes", 65536, 22, 1 << 24));
+  o.format = BlockFormat::FromConfig(s, "format");
+  const long longest = static_cast<long>(o.format.MaxFrameBytes());
+  o.max_read_bytes = static_cast<size_t>(s.Integer("max_read_bytes", std::max(65536L, longest), longest, 1 << 24));
+  o.gap_confirm_s = s.Number("gap_confirm_s", o.gap_confirm_s, 0.01, 60);
   return o;
 }
 
 SerialBlock::SerialBlock(BlockOptions options)
-    : options_(std::move(options)), transport_(MakeTransport(options_.transport, options_.serial)) {}
+    : SerialBlock(options, MakeTransport(options.transport, options.serial)) {}
 
 SerialBlock::SerialBlock(BlockOptions options, std::unique_ptr<ByteTransport> transport)
-    : options_(std::move(options)), transport_(std::move(transport)) {}
+    : options_(std::move(options)),
+      transport_(std::move(transport)),
+      parser_(options_.format, options_.sample_rate_hz * options_.time_scale, options_.gap_confirm_s) {}
 
 void SerialBlock::RecordError(const Error& e) {
   std::lock_guard lock(stats_mutex_);
@@ -118,14 +129,14 @@ Status SerialBlock::Poll(std::vector<BlockSample>& out, std::chrono::millisecond
     total += *r;
     wait = std::chrono::milliseconds(0);  // only the first read waits
     frames_.clear();
-    parser_.Feed(buf_.data(), *r, frames_);
     const auto now = std::chrono::steady_clock::now();
+    parser_.Feed(buf_.data(), *r, frames_, std::chrono::duration<double>(now.time_since_epoch()).count());
     const double k = options_.unit == BlockUnit::kCounts ? 1.0 : options_.scale;
     for (const auto& f : frames_) {
       BlockSample s;
       s.counter = f.counter;
       for (int i = 0; i < 3; ++i) s.reading[i] = f.counts[i] * k;
-      s.temperature_c = f.temperature_centi_c / 100.0;
+      s.temperature_c = f.has_temperature ? f.temperature_c : std::numeric_limits<double>::quiet_NaN();
       s.time = now;
       out.push_back(s);
     }
@@ -137,6 +148,7 @@ Status SerialBlock::Poll(std::vector<BlockSample>& out, std::chrono::millisecond
     stats_.frames_bad_crc = p.frames_bad_crc;
     stats_.garbage_bytes = p.garbage_bytes;
     stats_.samples_missing = p.samples_missing;
+    stats_.samples_invalid = p.samples_invalid;
     parser_snapshot_ = p;
   }
   return status;
@@ -162,7 +174,9 @@ ParserStats SerialBlock::parser_stats() const {
 }
 
 std::string SerialBlock::Describe() const {
-  return transport_ ? transport_->Describe() : "serial (no transport)";
+  std::string d = transport_ ? transport_->Describe() : "serial (no transport)";
+  if (options_.format.name != "standcal-22") d += ", format " + options_.format.name;
+  return d;
 }
 
 }  // namespace standcal::drivers

@@ -1,10 +1,15 @@
 #pragma once
-// Accelerometer block frame codec (docs/protocols.md §2). Pure, no I/O: used by
-// SerialBlock and by the simulator (which encodes with EncodeFrame).
+// The original accelerometer block frame (docs/protocols.md §2): 22 bytes,
+// sync A5 5A, CRC-16/CCITT-FALSE. It is the built-in block stream
+// description "standcal-22" (BlockFormat::Standard22()); FrameParser and
+// EncodeFrame are that description's StreamParser and SampleEncoder with the
+// frame's integer fields. Pure, no I/O.
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
+
+#include "standcal/drivers/stream_parser.hpp"
 
 namespace standcal::drivers {
 
@@ -26,40 +31,23 @@ struct RawFrame {
 // sync A5 5A, counter, a1, a2, a3, temperature, crc (all little-endian; CRC over bytes 2..19).
 std::array<uint8_t, kFrameSize> EncodeFrame(const RawFrame& frame);
 
-struct ParserStats {
-  uint64_t frames_ok = 0;
-  uint64_t frames_bad_crc = 0;
-  // Bytes consumed that were not part of a valid frame: bytes skipped while
-  // hunting for sync, including the sync word of a frame dropped for a bad CRC.
-  // Invariant: bytes fed = 22 * frames_ok + garbage_bytes + Buffered().
-  uint64_t garbage_bytes = 0;
-  uint64_t samples_missing = 0;   // sum of gaps in `counter` (wrap-aware)
-  uint64_t counter_resets = 0;    // counter jumped backwards (device restart): gap not counted
-};
-
 // Incremental parser. Feed() consumes whatever bytes arrived, appends complete
 // CRC-valid frames to `out` and keeps at most kFrameSize-1 bytes of a partial
-// frame between calls (bounded; never waits for more data).
+// frame between calls (bounded; never waits for more data). stats():
+// bytes fed = 22 * frames_ok + garbage_bytes + Buffered().
 class FrameParser {
  public:
+  FrameParser();
   void Feed(const uint8_t* data, size_t size, std::vector<RawFrame>& out);
   // Drops the partial frame. With forget_counter the next frame starts a new
   // counter sequence (no gap is counted across the reset), e.g. after a flush.
-  void Reset(bool forget_counter = true);
-  const ParserStats& stats() const { return stats_; }
-  size_t Buffered() const { return len_; }
+  void Reset(bool forget_counter = true) { parser_.Reset(forget_counter); }
+  const ParserStats& stats() const { return parser_.stats(); }
+  size_t Buffered() const { return parser_.Buffered(); }
 
  private:
-  void Process(std::vector<RawFrame>& out);
-  void Accept(const RawFrame& f, std::vector<RawFrame>& out);
-
-  // Holds at most one frame's worth of bytes plus one chunk being scanned.
-  static constexpr size_t kChunk = 1024;
-  std::array<uint8_t, kFrameSize + kChunk> buf_{};
-  size_t len_ = 0;
-  bool have_last_ = false;
-  uint32_t last_counter_ = 0;
-  ParserStats stats_;
+  StreamParser parser_;
+  std::vector<StreamSample> samples_;
 };
 
 }  // namespace standcal::drivers

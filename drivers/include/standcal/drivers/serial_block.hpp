@@ -6,8 +6,9 @@
 #include <vector>
 
 #include "standcal/drivers/accelerometer_block.hpp"
-#include "standcal/drivers/block_frame.hpp"
+#include "standcal/drivers/block_format.hpp"
 #include "standcal/drivers/serial_transport.hpp"
+#include "standcal/drivers/stream_parser.hpp"
 
 namespace standcal::config {
 class Section;
@@ -21,7 +22,8 @@ const char* ToString(BlockUnit unit);  // "m/s2", "g", "counts"
 // The `block:` section of the config. Keys (all optional except serial.device):
 //   serial: {device, transport: auto|termios|libserialport, baud, parity: N|E|O,
 //            data_bits, stop_bits}
-//   scale (unit per count), unit: m/s2|g|counts, sample_rate_hz, max_read_bytes
+//   scale (unit per count), unit: m/s2|g|counts, sample_rate_hz, max_read_bytes,
+//   format (a block stream description, docs/protocols.md §4), gap_confirm_s
 struct BlockOptions {
   SerialSettings serial;                     // serial.device has no default
   TransportKind transport = TransportKind::kAuto;
@@ -29,6 +31,14 @@ struct BlockOptions {
   BlockUnit unit = BlockUnit::kMetresPerSecond2;
   double sample_rate_hz = 100;               // nominal rate, for checks and Describe()
   size_t max_read_bytes = 65536;             // most bytes one Poll() consumes (bounds its time)
+  BlockFormat format = BlockFormat::Standard22();  // how samples are framed on the wire
+  // Formats without a counter: a deficit of samples against the nominal rate
+  // counts as missing once it has lasted this long (ArrivalGapDetector).
+  double gap_confirm_s = 0.5;
+  // Not a config key: sim seconds per wall second of a simulated block (its
+  // samples arrive sample_rate_hz * time_scale per wall second). Set by the
+  // simulated backend; 1 for hardware.
+  double time_scale = 1.0;
 
   std::string Validate() const;  // "" or what is wrong
   // `section` is the `block:` mapping (e.g. root.Child("block")). Throws
@@ -51,6 +61,9 @@ class SerialBlock final : public AccelerometerBlock {
 
   bool IsOpen() const { return transport_ && transport_->IsOpen(); }
   ParserStats parser_stats() const;
+  // Samples per second of host time the parser expects (gap detection of
+  // formats without a counter).
+  double NominalWallRateHz() const { return options_.sample_rate_hz * options_.time_scale; }
   const BlockOptions& options() const { return options_; }
 
  private:
@@ -58,9 +71,9 @@ class SerialBlock final : public AccelerometerBlock {
 
   BlockOptions options_;
   std::unique_ptr<ByteTransport> transport_;
-  FrameParser parser_;
+  StreamParser parser_;
   std::vector<uint8_t> buf_;
-  std::vector<RawFrame> frames_;
+  std::vector<StreamSample> frames_;
   bool opened_before_ = false;
   mutable std::mutex stats_mutex_;  // Stats() may be called from another thread
   StreamStats stats_;
