@@ -12,7 +12,18 @@ add_library(standcal_drivers
   src/termios_transport.cpp
   src/libserialport_transport.cpp
   src/serial_block.cpp
+  src/serial_options.cpp
+  src/tcp_transport.cpp
+  src/status_bits.cpp
   src/register_map.cpp
+  src/io_stats_recorder.cpp
+  src/reconnect_backoff.cpp
+  src/motion_supervisor.cpp
+  src/value_converter.cpp
+  src/command_template.cpp
+  src/command_set.cpp
+  src/turntable_options.cpp
+  src/modbus_axis_controller.cpp
   src/modbus_turntable.cpp
 )
 add_library(standcal::drivers ALIAS standcal_drivers)

@@ -173,19 +173,7 @@ std::string RegisterMap::Validate() const {
     if (auto e = ScaleProblem(r->scale); !e.empty()) return std::string(name) + ".scale " + e;
     if (auto e = OffsetProblem(r->offset); !e.empty()) return std::string(name) + ".offset " + e;
   }
-  const std::vector<std::pair<const char*, int>> bits = {
-      {"enabled", status_bits.enabled}, {"moving", status_bits.moving},
-      {"in_position", status_bits.in_position}, {"fault", status_bits.fault},
-      {"estop", status_bits.estop}, {"limit", status_bits.limit}, {"homed", status_bits.homed}};
-  for (size_t i = 0; i < bits.size(); ++i) {
-    if (bits[i].second < -1 || bits[i].second > 15)
-      return std::string("status bit ") + bits[i].first + " must be 0..15 (or -1: not present)";
-    for (size_t j = i + 1; j < bits.size(); ++j)
-      if (bits[i].second >= 0 && bits[i].second == bits[j].second)
-        return std::string("status bits ") + bits[i].first + " and " + bits[j].first + " are both bit " +
-               std::to_string(bits[i].second);
-  }
-  if (status_bits.moving < 0) return "status bit moving is required";
+  if (auto e = status_bits.Validate(); !e.empty()) return e;
   const std::vector<std::pair<const char*, uint16_t>> codes = {
       {"enable", commands.enable}, {"disable", commands.disable}, {"move", commands.move},
       {"stop", commands.stop}, {"estop_reset", commands.estop_reset}, {"home", commands.home},
@@ -222,9 +210,6 @@ AxisRegister AxisFromYaml(const config::Section& parent, const std::string& key,
 uint16_t U16(const config::Section& s, const char* key, uint16_t d) {
   return static_cast<uint16_t>(s.Integer(key, d, 0, 65535));
 }
-int Bit(const config::Section& s, const char* key, int d) {
-  return static_cast<int>(s.Integer(key, d, -1, 15));
-}
 }  // namespace
 
 RegisterMap RegisterMap::FromYaml(const config::Section& s) {
@@ -252,15 +237,7 @@ RegisterMap RegisterMap::FromYaml(const config::Section& s) {
   const config::Section st = s.Child("status");
   st.RejectUnknownKeys({"address", "bits"});
   m.status = U16(st, "address", m.status);
-  const config::Section bits = st.Child("bits");
-  bits.RejectUnknownKeys({"enabled", "moving", "in_position", "fault", "estop", "limit", "homed"});
-  m.status_bits.enabled = Bit(bits, "enabled", m.status_bits.enabled);
-  m.status_bits.moving = Bit(bits, "moving", m.status_bits.moving);
-  m.status_bits.in_position = Bit(bits, "in_position", m.status_bits.in_position);
-  m.status_bits.fault = Bit(bits, "fault", m.status_bits.fault);
-  m.status_bits.estop = Bit(bits, "estop", m.status_bits.estop);
-  m.status_bits.limit = Bit(bits, "limit", m.status_bits.limit);
-  m.status_bits.homed = Bit(bits, "homed", m.status_bits.homed);
+  m.status_bits = StatusBits::FromYaml(st.Child("bits"), m.status_bits);
 
   const config::Section fc = s.Child("fault_code");
   fc.RejectUnknownKeys({"address"});
@@ -268,32 +245,6 @@ RegisterMap RegisterMap::FromYaml(const config::Section& s) {
 
   if (auto v = m.Validate(); !v.empty()) s.Fail("", v);
   return m;
-}
-
-TurntableStatus DecodeStatus(uint16_t raw, uint16_t fault_code, const StatusBits& b) {
-  auto bit = [raw](int n) { return n >= 0 && ((raw >> n) & 1u) != 0; };
-  TurntableStatus s;
-  s.enabled = bit(b.enabled);
-  s.moving = bit(b.moving);
-  s.in_position = bit(b.in_position);
-  s.fault = bit(b.fault);
-  s.estop = bit(b.estop);
-  s.limit = bit(b.limit);
-  s.homed = bit(b.homed);
-  s.fault_code = fault_code;
-  s.raw = raw;
-  return s;
-}
-
-const char* FaultCodeText(uint16_t code) {
-  switch (code) {
-    case 0: return "none";
-    case 1: return "following error / stall";
-    case 2: return "e-stop";
-    case 3: return "limit";
-    case 4: return "drive fault";
-  }
-  return "unknown fault code";
 }
 
 double AngleErrorDeg(double actual_deg, double target_deg) {

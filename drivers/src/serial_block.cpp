@@ -38,23 +38,7 @@ std::string BlockOptions::Validate() const {
 BlockOptions BlockOptions::FromYaml(const config::Section& s) {
   s.RejectUnknownKeys({"serial", "scale", "unit", "sample_rate_hz", "max_read_bytes", "format", "gap_confirm_s"});
   BlockOptions o;
-  const config::Section ser = s.Child("serial");
-  ser.RejectUnknownKeys({"device", "transport", "baud", "parity", "data_bits", "stop_bits"});
-  o.serial.device = ser.String("device");
-  if (o.serial.device.empty())
-    ser.Fail("device", "must not be empty: a tty path (e.g. /dev/ttyUSB0) or usb:VID:PID[:SERIAL]");
-  if (IsUsbSpec(o.serial.device) && !ParseUsbMatch(o.serial.device).ok())
-    ser.Fail("device", ParseUsbMatch(o.serial.device).error().message);
-  const std::string t = ser.Choice("transport", {"auto", "termios", "libserialport"}, "auto");
-  o.transport = t == "termios"         ? TransportKind::kTermios
-                : t == "libserialport" ? TransportKind::kLibSerialPort
-                                       : TransportKind::kAuto;
-  o.serial.baud = static_cast<int>(ser.Integer("baud", 115200, 50, 4000000));
-  if (auto v = SerialSettings{"x", o.serial.baud}.Validate(); !v.empty()) ser.Fail("baud", v);
-  o.serial.parity = ser.Choice("parity", {"N", "E", "O"}, "N")[0];
-  o.serial.data_bits = static_cast<int>(ser.Integer("data_bits", 8, 5, 8));
-  const long stop = ser.Integer("stop_bits", 1, 1, 2);
-  o.serial.stop_bits = static_cast<int>(stop);
+  SerialFromYaml(s.Child("serial"), o.serial, o.transport);
   const std::string unit = s.Choice("unit", {"m/s2", "g", "counts"}, "m/s2");
   o.unit = unit == "g" ? BlockUnit::kG : unit == "counts" ? BlockUnit::kCounts : BlockUnit::kMetresPerSecond2;
   o.scale = s.Number("scale", o.unit == BlockUnit::kCounts ? 1.0 : 1e-6);

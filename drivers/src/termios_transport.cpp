@@ -1,5 +1,6 @@
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/socket.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -159,11 +160,11 @@ Result<size_t> PollRead(int fd, uint8_t* buf, size_t size, std::chrono::millisec
 }
 
 Status PollWrite(int fd, const uint8_t* buf, size_t size, std::chrono::milliseconds timeout,
-                 const std::string& name) {
+                 const std::string& name, bool socket) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   size_t done = 0;
   while (done < size) {
-    ssize_t n = ::write(fd, buf + done, size - done);
+    ssize_t n = socket ? ::send(fd, buf + done, size - done, MSG_NOSIGNAL) : ::write(fd, buf + done, size - done);
     if (n > 0) {
       done += static_cast<size_t>(n);
       continue;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "standcal/drivers/result.hpp"
+#include "standcal/drivers/status_bits.hpp"
 #include "standcal/drivers/turntable.hpp"
 
 namespace standcal::config {
@@ -38,11 +39,6 @@ struct CommandCodes {
   uint16_t enable = 1, disable = 2, move = 3, stop = 4, estop_reset = 5, home = 6, fault_reset = 7;
 };
 
-// Bit numbers 0..15 in the status register; -1 = the controller has no such bit.
-struct StatusBits {
-  int enabled = 0, moving = 1, in_position = 2, fault = 3, estop = 4, limit = 5, homed = 6;
-};
-
 // Allowed |scale| (counts per degree) and |offset| (degrees) of an angle
 // register; register_map.cpp says why.
 inline constexpr double kMinAngleScale = 1e-3;
@@ -71,9 +67,6 @@ struct RegisterMap {
   // default map. Throws config::ConfigError (also for Validate() problems).
   static RegisterMap FromYaml(const config::Section& section);
 };
-
-TurntableStatus DecodeStatus(uint16_t raw, uint16_t fault_code, const StatusBits& bits);
-const char* FaultCodeText(uint16_t code);  // documented fault codes, "unknown" otherwise
 
 // Angle difference actual - target folded into [-180, 180): 360 and 0 are the same attitude.
 double AngleErrorDeg(double actual_deg, double target_deg);

@@ -14,6 +14,10 @@
 
 #include "standcal/drivers/result.hpp"
 
+namespace standcal::config {
+class Section;
+}
+
 namespace standcal::drivers {
 
 struct SerialSettings {
@@ -115,5 +119,10 @@ Result<std::string> FindUsbPort(const UsbMatch& match);
 enum class TransportKind { kAuto, kTermios, kLibSerialPort };
 // auto: libserialport for a usb: match, termios for a path.
 std::unique_ptr<ByteTransport> MakeTransport(TransportKind kind, const SerialSettings& settings);
+
+// A `serial:` mapping {device (required), transport: auto|termios|libserialport,
+// baud, parity: N|E|O, data_bits, stop_bits}. Throws config::ConfigError.
+void SerialFromYaml(const config::Section& section, SerialSettings& out, TransportKind& kind,
+                    int default_baud = 115200);
 
 }  // namespace standcal::drivers
