@@ -1,5 +1,6 @@
-# standcal::drivers — turntable (Modbus TCP/RTU via libmodbus) and accelerometer
-# block (framed serial stream via termios or libserialport). docs/protocols.md.
+# standcal::drivers — turntable (Modbus TCP/RTU via libmodbus, or a command set
+# described in YAML over TCP or serial) and accelerometer block (a stream
+# described in YAML, via termios or libserialport). docs/protocols.md.
 add_library(standcal_drivers
   src/result.cpp
   src/checksum.cpp
@@ -25,6 +26,10 @@ add_library(standcal_drivers
   src/turntable_options.cpp
   src/modbus_axis_controller.cpp
   src/modbus_turntable.cpp
+  src/command_link.cpp
+  src/command_axis_controller.cpp
+  src/command_turntable.cpp
+  src/device_factory.cpp
 )
 add_library(standcal::drivers ALIAS standcal_drivers)
 target_include_directories(standcal_drivers PUBLIC

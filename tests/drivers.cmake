@@ -3,7 +3,9 @@
 file(GLOB STANDCAL_DRIVERS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/drivers_*.cpp)
 add_executable(test_drivers ${STANDCAL_DRIVERS_TEST_SOURCES})
 target_link_libraries(test_drivers PRIVATE standcal_catch_main standcal::drivers standcal::config
-  PkgConfig::MODBUS Threads::Threads)
+  PkgConfig::MODBUS Threads::Threads util)
+# The shipped device descriptions (config/devices/), read by the tests.
+target_compile_definitions(test_drivers PRIVATE STANDCAL_DEVICES_DIR="${CMAKE_SOURCE_DIR}/config/devices")
 if(TARGET standsim)
   target_compile_definitions(test_drivers PRIVATE STANDSIM_PATH="$<TARGET_FILE:standsim>")
   add_dependencies(test_drivers standsim)

@@ -30,6 +30,7 @@ TEST_CASE("standsim integration tests are not built (no standsim target)", "[sim
 #include <thread>
 #include <vector>
 
+#include "drivers_test_util.hpp"
 #include "standcal/drivers/modbus_turntable.hpp"
 #include "standcal/drivers/serial_block.hpp"
 
@@ -37,6 +38,9 @@ using namespace standcal;
 using namespace standcal::drivers;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+using drivertest::RequireOk;
+using drivertest::SimProcess;
+using drivertest::WaitFor;
 
 namespace {
 
@@ -44,108 +48,6 @@ namespace {
 constexpr uint16_t kKnobDelayMs = 100, kKnobDrop = 101, kKnobException = 102, kKnobCorruptCrc = 103,
                    kKnobDisconnectMs = 104, kKnobStallMdeg = 105, kKnobStallAxis = 106, kKnobEstop = 107,
                    kKnobDriveFault = 108, kKnobGarbage = 111, kKnobDropFrames = 112, kSimTime = 120;
-
-// Spawns standsim with a config, reads its endpoint lines, kills it at teardown.
-// The child gets PR_SET_PDEATHSIG so it never outlives the test process.
-class SimProcess {
- public:
-  explicit SimProcess(const std::string& yaml) {
-    char path[] = "/tmp/standcal-drivers-sim-XXXXXX.yaml";
-    const int cfd = ::mkstemps(path, 5);
-    REQUIRE(cfd >= 0);
-    config_path_ = path;
-    REQUIRE(::write(cfd, yaml.data(), yaml.size()) == static_cast<ssize_t>(yaml.size()));
-    ::close(cfd);
-    int out[2];
-    REQUIRE(::pipe2(out, O_CLOEXEC) == 0);
-    const pid_t parent = ::getpid();
-    pid_ = ::fork();
-    REQUIRE(pid_ >= 0);
-    if (pid_ == 0) {
-      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-      if (::getppid() != parent) ::_exit(127);
-      ::dup2(out[1], STDOUT_FILENO);
-      const char* argv[] = {STANDSIM_PATH, "--config", config_path_.c_str(), nullptr};
-      ::execv(STANDSIM_PATH, const_cast<char**>(argv));
-      ::_exit(127);
-    }
-    ::close(out[1]);
-    out_fd_ = out[0];
-    ReadEndpoints();
-  }
-  ~SimProcess() { Kill(); }
-  SimProcess(const SimProcess&) = delete;
-  SimProcess& operator=(const SimProcess&) = delete;
-
-  void Kill() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      const auto end = Clock::now() + 3s;
-      int status = 0;
-      while (::waitpid(pid_, &status, WNOHANG) == 0) {
-        if (Clock::now() > end) {
-          ::kill(pid_, SIGKILL);
-          ::waitpid(pid_, &status, 0);
-          break;
-        }
-        std::this_thread::sleep_for(5ms);  // reaping a child: there is no fd to wait on
-      }
-      pid_ = -1;
-    }
-    if (out_fd_ >= 0) ::close(out_fd_);
-    out_fd_ = -1;
-    if (!config_path_.empty()) ::unlink(config_path_.c_str());
-    config_path_.clear();
-  }
-
-  std::string tcp_host;
-  int tcp_port = 0;
-  std::string rtu_device;
-  std::string block_device;
-
- private:
-  void ReadEndpoints() {
-    std::string text;
-    const auto end = Clock::now() + 15s;
-    auto complete = [&] {
-      return text.find("block-serial ") != std::string::npos &&
-             (text.find("modbus-tcp ") != std::string::npos || text.find("modbus-rtu ") != std::string::npos) &&
-             text.back() == '\n' && std::count(text.begin(), text.end(), '\n') >= 2;
-    };
-    while (!(!text.empty() && complete())) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now()).count();
-      REQUIRE(left > 0);  // standsim did not print its endpoints in time
-      pollfd p{out_fd_, POLLIN, 0};
-      if (::poll(&p, 1, static_cast<int>(left)) <= 0) continue;
-      char buf[512];
-      const ssize_t n = ::read(out_fd_, buf, sizeof buf);
-      INFO("standsim output so far: " << text);
-      REQUIRE(n > 0);  // standsim exited before printing endpoints (see its stderr)
-      text.append(buf, static_cast<size_t>(n));
-    }
-    size_t pos = 0;
-    while (pos < text.size()) {
-      const size_t nl = text.find('\n', pos);
-      const std::string line = text.substr(pos, nl - pos);
-      pos = nl == std::string::npos ? text.size() : nl + 1;
-      if (line.rfind("modbus-tcp ", 0) == 0) {
-        const std::string hp = line.substr(11);
-        const size_t colon = hp.rfind(':');
-        tcp_host = hp.substr(0, colon);
-        tcp_port = std::stoi(hp.substr(colon + 1));
-      } else if (line.rfind("modbus-rtu ", 0) == 0) {
-        rtu_device = line.substr(11);
-      } else if (line.rfind("block-serial ", 0) == 0) {
-        block_device = line.substr(13);
-      }
-    }
-    REQUIRE_FALSE(block_device.empty());
-  }
-
-  pid_t pid_ = -1;
-  int out_fd_ = -1;
-  std::string config_path_;
-};
 
 TurntableOptions TcpOptions(const SimProcess& sim) {
   TurntableOptions o;
@@ -172,27 +74,6 @@ double SimTimeS(ModbusTurntable& tt) {
   auto r = tt.ReadRegisters(kSimTime, 2);
   REQUIRE(r.ok());
   return ((static_cast<uint32_t>((*r)[0]) << 16) | (*r)[1]) / 1000.0;
-}
-
-void RequireOk(const Status& s) {
-  INFO((s.ok() ? std::string() : std::string(ToString(s.error().code)) + ": " + s.error().message));
-  REQUIRE(s.ok());
-}
-
-template <typename T>
-void RequireOk(const Result<T>& r) {
-  INFO((r.ok() ? std::string() : std::string(ToString(r.error().code)) + ": " + r.error().message));
-  REQUIRE(r.ok());
-}
-
-// Polls `cond` until it holds or the deadline passes.
-bool WaitFor(const std::function<bool()>& cond, std::chrono::milliseconds deadline = 5000ms) {
-  const auto end = Clock::now() + deadline;
-  while (Clock::now() < end) {
-    if (cond()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return cond();
 }
 
 void MoveAndCheck(ModbusTurntable& tt, AnglePair target) {

@@ -267,6 +267,10 @@ std::string BlockFormat::Validate() const {
   } else if (size > kMaxFrameBytes) {
     return "size must be <= 4096 bytes";
   }
+  for (const Span& s : spans)
+    if (s.from + s.bytes > smallest)
+      return s.what + " (" + Range(s.from, s.bytes) + ") ends past the " +
+             (length.present ? "shortest (length.min) " : "") + std::to_string(smallest) + "-byte frame";
   if (checksum.spec.kind != ChecksumSpec::Kind::kNone) {
     if (auto v = checksum.spec.Validate(); !v.empty()) return "checksum: " + v;
     for (size_t s : {smallest, length.present ? max_size : smallest}) {
@@ -281,10 +285,6 @@ std::string BlockFormat::Validate() const {
     // Where the checksum sits in the shortest frame, for the overlap test.
     spans.push_back({"checksum", static_cast<size_t>(At(checksum.at, smallest)), checksum.spec.Bytes()});
   }
-  for (const Span& s : spans)
-    if (s.from + s.bytes > smallest)
-      return s.what + " (" + Range(s.from, s.bytes) + ") ends past the " +
-             (length.present ? "shortest (length.min) " : "") + std::to_string(smallest) + "-byte frame";
   for (size_t i = 0; i < spans.size(); ++i)
     for (size_t j = 0; j < i; ++j) {
       const Span &a = spans[j], &b = spans[i];
@@ -333,10 +333,17 @@ BlockFormat BlockFormat::FromYaml(const config::Section& s) {
     if (!fs.Has(ToString(a))) fs.Fail(ToString(a), "required: the three accelerometer channels a1, a2, a3");
 
   if (f.encoding == Encoding::kBinary) {
-    const std::vector<double> sync = s.Numbers("sync", 0);
-    if (sync.empty() || sync.size() > kMaxSync) s.Fail("sync", "expected a list of 1..8 bytes, e.g. [0xA5, 0x5A]");
-    for (double b : sync) {
-      if (b < 0 || b > 255 || b != static_cast<int>(b)) s.Fail("sync", "every sync byte must be an integer 0..255");
+    const YAML::Node sync = s.Has("sync") ? s.node()["sync"] : YAML::Node();
+    if (!sync.IsSequence() || sync.size() < 1 || sync.size() > kMaxSync)
+      s.Fail("sync", "expected a list of 1..8 bytes, e.g. [0xA5, 0x5A]");
+    for (const auto& e : sync) {
+      long b = -1;
+      try {
+        if (e.IsScalar()) b = e.as<long>();
+      } catch (const YAML::Exception&) {
+      }
+      if (b < 0 || b > 255) s.Fail("sync", "every sync byte must be an integer 0..255 (decimal or 0x..), got " +
+                                               (e.IsScalar() ? "'" + e.Scalar() + "'" : std::string("a list or mapping")));
       f.sync.push_back(static_cast<uint8_t>(b));
     }
     const ByteOrder order = ReadOrder(s, "byte_order", ByteOrder::kLittle);

@@ -66,7 +66,7 @@ std::array<int32_t, 3> BlockModel::ToCounts(const Eigen::Vector3d& f) const {
 
 BlockStream::BlockStream(const BlockOptions& o, const TrueErrors& e, uint64_t seed,
                          uint32_t first_counter)
-    : o_(o), model_(o, e, seed), rng_(seed ^ 0x9e3779b97f4a7c15ULL), counter_(first_counter) {}
+    : o_(o), model_(o, e, seed), rng_(seed ^ 0x9e3779b97f4a7c15ULL), counter_(first_counter), encoder_(o.format) {}
 
 double BlockStream::FreezeRemainingMs(double t) const {
   return freeze_until_ > t ? (freeze_until_ - t) * 1000.0 : 0.0;
@@ -101,8 +101,20 @@ void BlockStream::Advance(double t, double alpha, double beta, std::vector<uint8
       ++stats_.frames_dropped;
       continue;
     }
-    const auto bytes = drivers::EncodeFrame(frame);
-    out.insert(out.end(), bytes.begin(), bytes.end());
+    // The encoder rounds and saturates per field type; for the default
+    // format that is exactly ToCounts() and the 0.01 degC temperature.
+    drivers::SampleValues v;
+    v.counter = frame.counter;
+    for (int p = 0; p < 3; ++p) v.counts[p] = f(p) / o_.scale;
+    v.temperature_c = frame.temperature_centi_c * 0.01;
+    v.status = o_.format.validity.present ? o_.format.validity.value : 0;
+    const size_t at = out.size();
+    encoder_.Encode(v, out);
+    if (corrupt_remaining_ > 0) {
+      --corrupt_remaining_;
+      encoder_.Corrupt(&out[at], out.size() - at);
+      ++stats_.frames_corrupted;
+    }
     ++stats_.frames_sent;
   }
   if (garbage_rate_ == 0) garbage_budget_ = 0;

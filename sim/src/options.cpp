@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "standcal/drivers/sample_encoder.hpp"
 #include "standcal/estimator/model.hpp"
 
 namespace standcal::sim {
@@ -130,6 +131,18 @@ std::string BlockOptions::Validate() const {
     return "block.sample_rate_hz must be in [1, 1000], got " + Num(sample_rate_hz);
   if (!(scale > 0)) return "block.scale must be > 0 (m/s^2 per count), got " + Num(scale);
   if (30.0 / scale > 2.1e9) return "block.scale too small: 3 g would overflow int32 counts";
+  if (auto e = format.Validate(); !e.empty()) return "block.format (" + format.source + "): " + e;
+  if (auto e = drivers::EncodeProblem(format); !e.empty()) return "block.format " + format.name + ": " + e;
+  // Every integer channel must hold 3 g (30 m/s^2) at this scale.
+  for (int p = 0; p < 3; ++p) {
+    const drivers::FieldSpec& f = format.fields[static_cast<size_t>(p)];
+    if (format.encoding != drivers::BlockFormat::Encoding::kBinary || drivers::IsFloat(f.type)) continue;
+    const double raw = 30.0 / scale / std::abs(f.scale);
+    const double max = std::ldexp(1.0, static_cast<int>(drivers::FieldBytes(f.type) * 8) - (drivers::IsSigned(f.type) ? 1 : 0));
+    if (raw >= max)
+      return "block.scale " + Num(scale) + " too small for block.format " + format.name + ": 3 g is " + Num(raw) +
+             " on a " + drivers::ToString(f.type) + " channel (at most " + Num(max - 1) + ")";
+  }
   if (!Finite3(drift)) return "block.drift must be finite";
   if (auto e = warmup.Validate(); !e.empty()) return e;
   if (auto e = temperature.Validate(); !e.empty()) return e;
@@ -148,7 +161,7 @@ const std::pair<const char*, int> kKnobRegisters[] = {
     {"disconnect_ms", 104},     {"stall_mdeg", 105},    {"stall_axis", 106},        {"estop", 107},
     {"drive_fault", 108},       {"vibration_ug", 109},  {"extra_drift_ug_s", 110},  {"garbage_bytes_s", 111},
     {"drop_frames", 112},       {"freeze_ms", 113},     {"creep_mdeg_s", 114},      {"offset_ug", 115},
-    {"offset_next_position_ug", 116}, {"block_port_gone_ms", -1}};
+    {"offset_next_position_ug", 116}, {"corrupt_frames", 117}, {"block_port_gone_ms", -1}};
 std::string KnobNames() {
   std::string all;
   for (const auto& [name, r] : kKnobRegisters) all += (all.empty() ? "" : ", ") + std::string(name);
@@ -186,15 +199,23 @@ std::string SimOptions::Validate() const {
   if (!(physics_step_s >= 1e-5 && physics_step_s <= 0.01))
     return "physics_step_s must be in [1e-5, 0.01], got " + Num(physics_step_s);
   for (auto e : {modbus.Validate(), stand.Validate(), block.Validate(), gravity.Validate(),
-                 faults.Validate()})
+                 faults.Validate(), command.Validate()})
     if (!e.empty()) return e;
+  return "";
+}
+
+std::string CommandServerOptions::Validate() const {
+  if (!enabled) return "";
+  if (auto e = set.Validate(); !e.empty()) return "command.description (" + set.source + "): " + e;
+  if (set.UsesAddress() && Address() < 0) return "command.address is required: the command set sends {address}";
+  if (port < 0 || port > 65535) return "command.port must be 0..65535";
   return "";
 }
 
 SimOptions LoadSimOptions(const Section& root) {
   SimOptions o;
   root.RejectUnknownKeys({"seed", "time_scale", "physics_step_s", "modbus", "stand", "block",
-                          "gravity", "faults"});
+                          "gravity", "faults", "command"});
   o.seed = static_cast<uint64_t>(root.Integer("seed", 1, 0));
   o.time_scale = root.Number("time_scale", o.time_scale, 0.01, 10000);
   o.physics_step_s = root.Number("physics_step_s", o.physics_step_s, 1e-5, 0.01);
@@ -231,8 +252,9 @@ SimOptions LoadSimOptions(const Section& root) {
   const Section b = root.Child("block");
   b.RejectUnknownKeys({"Q", "mounting", "gamma_plus", "gamma_minus", "gamma_offdiag",
                        "gamma_structure", "vartheta", "bias", "noise", "sample_rate_hz", "scale",
-                       "warmup", "drift", "temperature"});
+                       "warmup", "drift", "temperature", "format"});
   BlockOptions& bl = o.block;
+  bl.format = drivers::BlockFormat::FromConfig(b, "format");
   if (b.Has("Q") && b.Has("mounting")) b.Fail("Q", "give either Q or mounting, not both");
   if (b.Has("Q")) {
     const YAML::Node q = b.node()["Q"];
@@ -325,7 +347,8 @@ SimOptions LoadSimOptions(const Section& root) {
   f.RejectUnknownKeys({"response_delay_ms", "drop_requests", "exception_replies", "corrupt_crc",
                        "disconnect_ms", "stall_mdeg", "stall_axis", "estop", "drive_fault",
                        "vibration_ug", "vibration_until_s", "extra_drift_ug_s", "garbage_bytes_s", "drop_frames",
-                       "freeze_ms", "creep_mdeg_s", "offset_ug", "offset_next_position_ug", "schedule"});
+                       "freeze_ms", "creep_mdeg_s", "offset_ug", "offset_next_position_ug", "corrupt_frames",
+                       "schedule"});
   FaultOptions& fo = o.faults;
   if (f.Has("schedule")) {
     const YAML::Node list = f.node()["schedule"];
@@ -365,6 +388,21 @@ SimOptions LoadSimOptions(const Section& root) {
   fo.creep_mdeg_s = Knob(f, "creep_mdeg_s", fo.creep_mdeg_s);
   fo.offset_ug = Knob(f, "offset_ug", fo.offset_ug);
   fo.offset_next_position_ug = Knob(f, "offset_next_position_ug", fo.offset_next_position_ug);
+  fo.corrupt_frames = Knob(f, "corrupt_frames", fo.corrupt_frames);
+
+  const Section c = root.Child("command");
+  if (c.IsDefined()) {
+    c.RejectUnknownKeys({"description", "transport", "port", "address"});
+    CommandServerOptions& co = o.command;
+    co.enabled = true;
+    co.set = drivers::CommandSet::FromConfig(c, "description");
+    co.transport = c.Choice("transport", {"tcp", "pty"}, "tcp") == "pty" ? CommandServerOptions::Transport::kPty
+                                                                        : CommandServerOptions::Transport::kTcp;
+    co.port = static_cast<int>(c.Integer("port", 0, 0, 65535));
+    if (co.transport == CommandServerOptions::Transport::kPty && c.Has("port")) c.Fail("port", "only for transport tcp");
+    co.address = c.Integer("address", -1, -1, 99999999);
+    if (auto e = co.Validate(); !e.empty()) c.Fail("", e);
+  }
 
   if (auto e = o.Validate(); !e.empty()) root.Fail("", e);
   return o;

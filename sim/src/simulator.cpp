@@ -38,6 +38,7 @@ std::vector<std::string> Endpoints::Lines() const {
     l.push_back("modbus-tcp " + host + ":" + std::to_string(tcp_port));
   else
     l.push_back("modbus-rtu " + rtu_path);
+  if (!command_line.empty()) l.push_back(command_line);
   l.push_back("block-serial " + block_path);
   return l;
 }
@@ -53,7 +54,7 @@ int32_t Join(uint16_t hi, uint16_t lo) {
 uint16_t Get16(const uint8_t* p) { return static_cast<uint16_t>(p[0] << 8 | p[1]); }
 }  // namespace
 
-struct Simulator::Impl {
+struct Simulator::Impl final : CommandPort {
   explicit Impl(SimOptions opt)
       : o(std::move(opt)),
         errors(ErrorsFromOptions(o)),
@@ -123,7 +124,74 @@ struct Simulator::Impl {
   bool ConsumeCorrupt();
   // RTU: one entry per reply handed to the relay, in order: corrupt its CRC?
   std::deque<bool> corrupt_queue;
+
+  // command set (`command:`): the request knobs 100–104 act on it, not on Modbus
+  std::unique_ptr<CommandServer> command_server;
+  bool command_refuse_pending = false;
+  bool CommandServed() const { return o.command.enabled; }
+  Faults NextRequest() override;
+  std::string Command(uint16_t command) override;
+  std::string Move(double alpha_deg, double beta_deg) override;
+  std::pair<double, double> Encoders() override;
+  std::pair<uint16_t, uint16_t> Status() override;
+  bool RefuseConnections(bool* pending) override;
 };
+
+// ---------------------------------------------------------------- command set
+
+CommandPort::Faults Simulator::Impl::NextRequest() {
+  std::lock_guard<std::mutex> l(mu);
+  Faults f;
+  if (knobs[reg::kDropRequests] > 0) {
+    --knobs[reg::kDropRequests];
+    f.drop = true;
+    return f;
+  }
+  if (knobs[reg::kExceptionReplies] > 0) {
+    --knobs[reg::kExceptionReplies];
+    f.refuse = true;
+  }
+  if (knobs[reg::kCorruptCrc] > 0) {
+    --knobs[reg::kCorruptCrc];
+    f.garble = true;
+  }
+  f.delay_ms = knobs[reg::kResponseDelayMs];
+  return f;
+}
+
+std::string Simulator::Impl::Command(uint16_t command) {
+  std::lock_guard<std::mutex> l(mu);
+  return ApplyWriteLocked(reg::kCommand, command);
+}
+
+std::string Simulator::Impl::Move(double alpha_deg, double beta_deg) {
+  std::lock_guard<std::mutex> l(mu);
+  auto counts = [](double deg) {
+    return static_cast<int32_t>(std::clamp(std::llround(deg * kCountsPerDegree), -2147483647LL, 2147483647LL));
+  };
+  stand.SetTargetCounts(0, counts(alpha_deg));
+  stand.SetTargetCounts(1, counts(beta_deg));
+  return ApplyWriteLocked(reg::kCommand, commands::kMove);
+}
+
+std::pair<double, double> Simulator::Impl::Encoders() {
+  std::lock_guard<std::mutex> l(mu);
+  const int32_t a = stand.ReadEncoderCounts(0), b = stand.ReadEncoderCounts(1);
+  return {a / kCountsPerDegree, b / kCountsPerDegree};
+}
+
+std::pair<uint16_t, uint16_t> Simulator::Impl::Status() {
+  std::lock_guard<std::mutex> l(mu);
+  return {stand.StatusWord(), stand.FaultCode()};
+}
+
+bool Simulator::Impl::RefuseConnections(bool* pending) {
+  std::lock_guard<std::mutex> l(mu);
+  *pending = command_refuse_pending;
+  if (command_refuse_pending) ++stats.forced_disconnects;
+  command_refuse_pending = false;
+  return Clock::now() < refuse_until;
+}
 
 bool Simulator::Impl::SleepFor(std::chrono::milliseconds d) {
   std::unique_lock<std::mutex> l(stop_mu);
@@ -254,6 +322,7 @@ void Simulator::Impl::FillMappingLocked() {
                 65535, std::chrono::duration_cast<std::chrono::milliseconds>(refuse_until - now).count() + 1))
           : 0;
   r[reg::kDropFrames] = static_cast<uint16_t>(std::min<uint32_t>(65535, stream.DropRemaining()));
+  r[reg::kCorruptFrames] = static_cast<uint16_t>(std::min<uint32_t>(65535, stream.CorruptRemaining()));
   r[reg::kFreezeMs] = static_cast<uint16_t>(std::min(65535.0, std::ceil(stream.FreezeRemainingMs(t))));
   const auto ms = static_cast<uint32_t>(static_cast<uint64_t>(std::floor(t * 1000.0 + 1e-6)));
   r[reg::kSimTimeMs] = static_cast<uint16_t>(ms >> 16);
@@ -266,7 +335,7 @@ void Simulator::Impl::ApplyKnobLocked(int addr, uint16_t v) {
     case reg::kDisconnectMs:
       if (v > 0) {
         refuse_until = Clock::now() + std::chrono::milliseconds(v);
-        refuse_pending = true;
+        (CommandServed() ? command_refuse_pending : refuse_pending) = true;
       } else {
         refuse_until = Clock::time_point{};
       }
@@ -289,6 +358,7 @@ void Simulator::Impl::ApplyKnobLocked(int addr, uint16_t v) {
     case reg::kCreepMdegS: stand.SetCreep(v); break;
     case reg::kOffsetUg: stream.model().SetOffset(v); break;
     case reg::kOffsetNextPositionUg: stream.model().SetOffsetNextPosition(v); break;
+    case reg::kCorruptFrames: stream.CorruptFrames(v); break;
     default: break;  // 100–103: read where used
   }
 }
@@ -330,20 +400,23 @@ void Simulator::Impl::Serve(modbus_t* c, const uint8_t* q, int len, bool tcp) {
   {
     std::lock_guard<std::mutex> l(mu);
     ++stats.requests;
-    if (knobs[reg::kDropRequests] > 0) {
+    // With a command set served, Modbus is the control port: never faulted
+    // (the request knobs act on the command-set server).
+    const bool faulted = !CommandServed();
+    if (faulted && knobs[reg::kDropRequests] > 0) {
       --knobs[reg::kDropRequests];
       ++stats.dropped;
       return;
     }
-    if (knobs[reg::kExceptionReplies] > 0) {
+    if (faulted && knobs[reg::kExceptionReplies] > 0) {
       --knobs[reg::kExceptionReplies];
       inject_exception = true;
     }
-    if (!tcp && knobs[reg::kCorruptCrc] > 0) {  // decided before this request's own writes
+    if (faulted && !tcp && knobs[reg::kCorruptCrc] > 0) {  // decided before this request's own writes
       --knobs[reg::kCorruptCrc];
       corrupt = true;
     }
-    delay_ms = knobs[reg::kResponseDelayMs];
+    delay_ms = faulted ? knobs[reg::kResponseDelayMs] : 0;
   }
   if (delay_ms > 0 && !SleepFor(std::chrono::milliseconds(delay_ms))) return;
 
@@ -440,7 +513,7 @@ void Simulator::Impl::TcpLoop() {
     {
       std::lock_guard<std::mutex> l(mu);
       until = refuse_until;
-      refuse = refuse_pending || Clock::now() < refuse_until;
+      refuse = !CommandServed() && (refuse_pending || Clock::now() < refuse_until);
       if (refuse_pending) ++stats.forced_disconnects;
       refuse_pending = false;
     }
@@ -525,12 +598,14 @@ std::string Simulator::Impl::Start() {
         {reg::kVibrationUg, f.vibration_ug},          {reg::kExtraDriftUgS, f.extra_drift_ug_s},
         {reg::kGarbageBytesS, f.garbage_bytes_s},     {reg::kDropFrames, f.drop_frames},
         {reg::kFreezeMs, f.freeze_ms},                {reg::kCreepMdegS, f.creep_mdeg_s},
-        {reg::kOffsetUg, f.offset_ug},                {reg::kOffsetNextPositionUg, f.offset_next_position_ug}};
+        {reg::kOffsetUg, f.offset_ug},                {reg::kOffsetNextPositionUg, f.offset_next_position_ug},
+        {reg::kCorruptFrames, f.corrupt_frames}};
     for (const auto& [a, v] : init)
       if (v) ApplyKnobLocked(a, v);
     stream.model().SetVibrationUntil(f.vibration_until_s);
     if (f.disconnect_ms) ApplyKnobLocked(reg::kDisconnectMs, f.disconnect_ms);
     refuse_pending = false;
+    command_refuse_pending = false;
   }
   ep.transport = o.modbus.transport;
   if (auto e = block_pty.Open(115200); !e.empty()) return "block pty: " + e;
@@ -546,7 +621,7 @@ std::string Simulator::Impl::Start() {
   }
   if (o.modbus.transport == Transport::kTcp) {
     if (auto e = OpenTcp(o.modbus.port, &ep.tcp_port); !e.empty()) return e;
-    if (o.faults.disconnect_ms) CloseTcp();  // refuse from the start (the port stays reserved in ep)
+    if (o.faults.disconnect_ms && !CommandServed()) CloseTcp();  // refuse from the start (the port stays reserved in ep)
   } else {
     if (auto e = rtu_server_pty.Open(o.modbus.baud); !e.empty()) return "rtu pty: " + e;
     if (auto e = rtu_client_pty.Open(o.modbus.baud); !e.empty()) return "rtu pty: " + e;
@@ -562,6 +637,11 @@ std::string Simulator::Impl::Start() {
     relay = std::make_unique<PtyRelay>(rtu_server_pty, rtu_client_pty, gap, [this] { return ConsumeCorrupt(); });
     relay->Start();
   }
+  if (CommandServed()) {
+    command_server = std::make_unique<CommandServer>(o.command, *this);
+    if (auto e = command_server->Start(); !e.empty()) return e;
+    ep.command_line = command_server->EndpointLine();
+  }
   stop = false;
   started = true;
   physics_thread = std::thread([this] { PhysicsLoop(); });
@@ -575,6 +655,7 @@ void Simulator::Impl::Stop() {
     stop = true;
   }
   stop_cv.notify_all();
+  if (command_server) command_server->Stop();
   if (physics_thread.joinable()) physics_thread.join();
   if (server_thread.joinable()) server_thread.join();
   if (relay) relay->Stop();
@@ -620,6 +701,7 @@ SimSnapshot Simulator::Snapshot() const {
   s.block_counter = impl_->stream.counter();
   s.block = impl_->stream.stats();
   s.server = impl_->stats;
+  if (impl_->command_server) s.command = impl_->command_server->Stats();
   return s;
 }
 

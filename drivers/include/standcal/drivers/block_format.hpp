@@ -43,6 +43,7 @@ struct FieldSpec {
   int column = 0;  // lines
   double scale = 1;
   double offset_value = 0;
+  bool operator==(const FieldSpec&) const = default;
 };
 
 // A length-prefixed binary frame: total size = value * unit + adds.
@@ -53,6 +54,7 @@ struct LengthSpec {
   ByteOrder order = ByteOrder::kLittle;
   long unit = 1;
   long adds = 0;
+  bool operator==(const LengthSpec&) const = default;
 };
 
 // Binary frames: where the checksum is stored and which bytes it covers.
@@ -64,6 +66,7 @@ struct FrameChecksum {
   long from = 0;      // covered bytes [from, to)
   long to = 0;
   ByteOrder order = ByteOrder::kLittle;
+  bool operator==(const FrameChecksum&) const = default;
 };
 
 // Lines: a checksum after `separator`, as `digits` hex digits, over the
@@ -72,6 +75,7 @@ struct LineChecksum {
   ChecksumSpec spec;
   std::string separator = "*";
   size_t from = 0;
+  bool operator==(const LineChecksum&) const = default;
 };
 
 // A sample whose status field fails (status & mask) == value is dropped and
@@ -80,6 +84,7 @@ struct ValiditySpec {
   bool present = false;
   uint64_t mask = 0;
   uint64_t value = 0;
+  bool operator==(const ValiditySpec&) const = default;
 };
 
 struct BlockFormat {
@@ -109,6 +114,7 @@ struct BlockFormat {
   int decimals = 6;       // writing (simulator): digits after the point
   bool plus_sign = false; // writing: "+1.5" rather than "1.5"
 
+  bool operator==(const BlockFormat&) const = default;
   const FieldSpec& field(SampleField f) const { return fields[static_cast<size_t>(f)]; }
   FieldSpec& field(SampleField f) { return fields[static_cast<size_t>(f)]; }
   bool HasCounter() const { return counter_bits > 0; }

@@ -1,8 +1,8 @@
 #pragma once
 // The simulated accelerometer block: exact readings (MODEL.md §8) plus white
 // noise, thermal warm-up transients, slow drift, temperature; and the framed
-// byte stream (docs/protocols.md §2) with its fault knobs (garbage bytes,
-// dropped frames, frozen stream). Pure computation stepped by the caller with
+// byte stream in the block's format (docs/protocols.md §2, §4) with its fault
+// knobs (garbage bytes, dropped, corrupted frames, frozen stream). Pure computation stepped by the caller with
 // sim time; not thread-safe.
 #include <Eigen/Dense>
 
@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "standcal/drivers/block_frame.hpp"
+#include "standcal/drivers/sample_encoder.hpp"
 #include "standcal/sim/exact_model.hpp"
 #include "standcal/sim/options.hpp"
 
@@ -75,6 +76,7 @@ struct BlockStreamStats {
   uint64_t frames_dropped = 0;  // samples taken but not sent (knob 112)
   uint64_t garbage_bytes = 0;   // injected garbage bytes (knob 111)
   uint64_t frozen_samples = 0;  // sample instants skipped while frozen (knob 113)
+  uint64_t frames_corrupted = 0;  // frames sent with a failing integrity check (knob 117)
 };
 
 class BlockStream {
@@ -90,7 +92,9 @@ class BlockStream {
   void SetGarbageRate(double bytes_per_s) { garbage_rate_ = bytes_per_s; }
   void DropFrames(uint32_t n) { drop_remaining_ = n; }
   void Freeze(double ms, double now) { freeze_until_ = ms > 0 ? now + ms / 1000.0 : 0; }
+  void CorruptFrames(uint32_t n) { corrupt_remaining_ = n; }
   uint32_t DropRemaining() const { return drop_remaining_; }
+  uint32_t CorruptRemaining() const { return corrupt_remaining_; }
   // Remaining freeze time at sim time t, ms (0 = not frozen).
   double FreezeRemainingMs(double t) const;
 
@@ -107,7 +111,9 @@ class BlockStream {
   uint32_t counter_;
   double garbage_rate_ = 0, garbage_budget_ = 0, last_t_ = 0;
   uint32_t drop_remaining_ = 0;
+  uint32_t corrupt_remaining_ = 0;
   double freeze_until_ = 0;
+  drivers::SampleEncoder encoder_;
   drivers::RawFrame last_frame_;
   BlockStreamStats stats_;
 };

@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "standcal/config/section.hpp"
+#include "standcal/drivers/block_format.hpp"
+#include "standcal/drivers/command_set.hpp"
 
 namespace standcal::sim {
 
@@ -84,6 +86,9 @@ struct BlockOptions {
   Eigen::Vector3d noise{1e-3, 1e-3, 1e-3};             // white noise per sample, m/s² (1 σ)
   double sample_rate_hz = 100.0;
   double scale = 1e-6;  // m/s² per count
+  // How samples go on the wire (docs/protocols.md §4): today's 22-byte frame
+  // by default, or any description EncodeSample can write.
+  drivers::BlockFormat format = drivers::BlockFormat::Standard22();
   WarmupOptions warmup;
   Eigen::Vector3d drift{2e-6, -1e-6, 1.5e-6};  // slow linear drift, m/s² per s
   TemperatureOptions temperature;
@@ -117,6 +122,7 @@ struct FaultOptions {
   uint16_t creep_mdeg_s = 0;        // 114
   uint16_t offset_ug = 0;           // 115
   uint16_t offset_next_position_ug = 0;  // 116
+  uint16_t corrupt_frames = 0;      // 117: the next N block frames fail their integrity check
   // Config only: knob writes at given sim times (faults.schedule), for
   // injecting a fault at a chosen moment of a run. `knob` is one of the keys
   // above (not vibration_until_s) or `block_port_gone_ms`: the block's serial
@@ -132,6 +138,21 @@ struct FaultOptions {
   std::string Validate() const;
 };
 
+// `command:` — serve a command-set stand (docs/protocols.md §5) instead of
+// the Modbus register map. The Modbus server keeps running as the
+// simulator's control port (knob registers 100–139); the request knobs
+// 100–104 then act on the command-set server.
+struct CommandServerOptions {
+  enum class Transport { kTcp, kPty };
+  bool enabled = false;
+  drivers::CommandSet set;
+  Transport transport = Transport::kTcp;
+  int port = 0;       // TCP on 127.0.0.1; 0 = any free port
+  long address = -1;  // the stand's address; -1: the description's default
+  long Address() const { return address >= 0 ? address : set.address ? *set.address : -1; }
+  std::string Validate() const;
+};
+
 struct SimOptions {
   uint64_t seed = 1;
   double time_scale = 1.0;  // sim seconds per wall second
@@ -141,6 +162,7 @@ struct SimOptions {
   BlockOptions block;
   GravityOptions gravity;
   FaultOptions faults;
+  CommandServerOptions command;
   std::string Validate() const;
 };
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "standcal/sim/block.hpp"
+#include "standcal/sim/command_server.hpp"
 #include "standcal/sim/exact_model.hpp"
 #include "standcal/sim/options.hpp"
 
@@ -21,7 +22,9 @@ struct Endpoints {
   int tcp_port = 0;           // TCP: the bound port
   std::string rtu_path;       // RTU: the pty slave the client opens
   std::string block_path;     // the block stream's pty slave
-  // "modbus-tcp 127.0.0.1:PORT" or "modbus-rtu /dev/pts/N", then "block-serial /dev/pts/M".
+  std::string command_line;   // with `command:`: "command-tcp 127.0.0.1:PORT" or "command-serial /dev/pts/K"
+  // "modbus-tcp 127.0.0.1:PORT" or "modbus-rtu /dev/pts/N", then the command
+  // line when a command set is served, then "block-serial /dev/pts/M".
   std::vector<std::string> Lines() const;
 };
 
@@ -46,6 +49,7 @@ struct SimSnapshot {
   uint32_t block_counter = 0;
   BlockStreamStats block;
   ServerStats server;
+  CommandServerStats command;  // zero unless a command set is served
 };
 
 class Simulator {

@@ -1,0 +1,44 @@
+#pragma once
+// One request, one reply line, over any ByteTransport (TCP, a serial line):
+// the transport layer of command-set controllers (docs/protocols.md §5).
+// Not thread-safe: the caller serialises requests.
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "standcal/drivers/serial_transport.hpp"
+
+namespace standcal::drivers {
+
+class CommandLink {
+ public:
+  CommandLink(std::unique_ptr<ByteTransport> transport, std::string send_terminator, std::string reply_terminator,
+              size_t max_reply_bytes);
+
+  Status Open() { return transport_->Open(); }
+  void Close();
+  bool IsOpen() const { return transport_->IsOpen(); }
+
+  // Discards whatever arrived unasked (a late reply to an earlier request:
+  // counted in stale_bytes), sends `request` + the send terminator and
+  // returns the next reply line without its terminator. kTimeout when no
+  // complete line arrives within `timeout` (the message shows any partial
+  // bytes), kProtocol when the line exceeds max_reply_bytes, kIo when the
+  // link fails.
+  Result<std::string> Transact(const std::string& request, std::chrono::milliseconds timeout);
+  // Reads and discards until the line has been quiet for `quiet`, at most `limit`.
+  void Drain(std::chrono::milliseconds quiet, std::chrono::milliseconds limit);
+
+  uint64_t stale_bytes() const { return stale_bytes_; }
+  std::string Describe() const { return transport_->Describe(); }
+
+ private:
+  std::unique_ptr<ByteTransport> transport_;
+  std::string send_term_, reply_term_;
+  size_t max_reply_;
+  std::string pending_;  // bytes after the last reply's terminator
+  uint64_t stale_bytes_ = 0;
+};
+
+}  // namespace standcal::drivers
