@@ -83,12 +83,17 @@ void BlockStream::Advance(double t, double alpha, double beta, std::vector<uint8
       ++stats_.frozen_samples;
       continue;
     }
-    // Garbage goes between frames, as a line glitch would.
+    // Garbage goes between frames, as a line glitch would. A line format's
+    // burst ends with the terminator: noise on the idle line that the
+    // reader sees as one malformed line, costing no sample.
+    const bool burst = garbage_budget_ >= 1.0;
     while (garbage_budget_ >= 1.0) {
       out.push_back(static_cast<uint8_t>(byte(rng_)));
       garbage_budget_ -= 1.0;
       ++stats_.garbage_bytes;
     }
+    if (burst && o_.format.encoding == drivers::BlockFormat::Encoding::kLines)
+      out.insert(out.end(), o_.format.terminator.begin(), o_.format.terminator.end());
     const Eigen::Vector3d f = model_.Reading(ts, alpha, beta);
     drivers::RawFrame frame;
     frame.counter = counter_++;

@@ -133,14 +133,15 @@ std::string BlockOptions::Validate() const {
   if (30.0 / scale > 2.1e9) return "block.scale too small: 3 g would overflow int32 counts";
   if (auto e = format.Validate(); !e.empty()) return "block.format (" + format.source + "): " + e;
   if (auto e = drivers::EncodeProblem(format); !e.empty()) return "block.format " + format.name + ": " + e;
-  // Every integer channel must hold 3 g (30 m/s^2) at this scale.
+  // Every integer channel must hold 1.5 g (15 m/s^2) at this scale: the
+  // readings at rest are 1 g plus the block's errors.
   for (int p = 0; p < 3; ++p) {
     const drivers::FieldSpec& f = format.fields[static_cast<size_t>(p)];
     if (format.encoding != drivers::BlockFormat::Encoding::kBinary || drivers::IsFloat(f.type)) continue;
-    const double raw = 30.0 / scale / std::abs(f.scale);
+    const double raw = 15.0 / scale / std::abs(f.scale);
     const double max = std::ldexp(1.0, static_cast<int>(drivers::FieldBytes(f.type) * 8) - (drivers::IsSigned(f.type) ? 1 : 0));
     if (raw >= max)
-      return "block.scale " + Num(scale) + " too small for block.format " + format.name + ": 3 g is " + Num(raw) +
+      return "block.scale " + Num(scale) + " too small for block.format " + format.name + ": 1.5 g is " + Num(raw) +
              " on a " + drivers::ToString(f.type) + " channel (at most " + Num(max - 1) + ")";
   }
   if (!Finite3(drift)) return "block.drift must be finite";
