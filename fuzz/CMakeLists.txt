@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 5). Included only with -DSTANDCAL_FUZZ=ON and clang;
+# libFuzzer targets. Included only with -DSTANDCAL_FUZZ=ON and clang;
 # the top-level CMakeLists adds -fsanitize=fuzzer-no-link,address,undefined to
 # every library so the parsers' coverage guides the fuzzer. See docs/reliability.md
 # and scripts/fuzz.sh.
@@ -27,6 +27,13 @@ standcal_fuzz_target(fuzz_block_frame standcal::drivers)
 standcal_fuzz_target(fuzz_register_decode standcal::drivers)
 standcal_fuzz_target(fuzz_config standcal::drivers standcal::estimator standcal_fuzz_daemon_parts)
 standcal_fuzz_target(fuzz_control_request standcal_fuzz_daemon_parts)
+standcal_fuzz_target(fuzz_device_description standcal::drivers)
+standcal_fuzz_target(fuzz_command_reply standcal::drivers)
+standcal_fuzz_target(fuzz_stream_parser standcal::drivers)
+# The last two read the shipped descriptions (config/devices/) at start.
+foreach(t fuzz_command_reply fuzz_stream_parser)
+  target_compile_definitions(${t} PRIVATE STANDCAL_DEVICES_DIR="${CMAKE_SOURCE_DIR}/config/devices")
+endforeach()
 
 # Bounded runs as ctest tests (label "fuzz"). New inputs go to a corpus dir in
 # the build tree (the first corpus dir is the one libFuzzer writes to); the
@@ -38,10 +45,14 @@ set(STANDCAL_FUZZ_ENV
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 set(dict_fuzz_config ${CMAKE_CURRENT_SOURCE_DIR}/dict/yaml.dict)
 set(dict_fuzz_control_request ${CMAKE_CURRENT_SOURCE_DIR}/dict/json.dict)
+set(dict_fuzz_device_description ${CMAKE_CURRENT_SOURCE_DIR}/dict/description.dict)
+set(dict_fuzz_command_reply ${CMAKE_CURRENT_SOURCE_DIR}/dict/reply.dict)
+set(maxlen_fuzz_device_description 4096)
 set(maxlen_fuzz_control_request 5000)  # a little past the 4096-byte request limit
 math(EXPR STANDCAL_FUZZ_TIMEOUT "${STANDCAL_FUZZ_SECONDS} * 2 + 120")
 if(BUILD_TESTING)
-  foreach(t fuzz_block_frame fuzz_register_decode fuzz_config fuzz_control_request)
+  foreach(t fuzz_block_frame fuzz_register_decode fuzz_config fuzz_control_request
+            fuzz_device_description fuzz_command_reply fuzz_stream_parser)
     set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${t})
     file(MAKE_DIRECTORY ${work})
     set(extra)

@@ -20,6 +20,8 @@ extra=()
 case "$t" in
   fuzz_config) extra=(-dict="$root/fuzz/dict/yaml.dict" -max_len=2048) ;;
   fuzz_control_request) extra=(-dict="$root/fuzz/dict/json.dict" -max_len=5000) ;;
+  fuzz_device_description) extra=(-dict="$root/fuzz/dict/description.dict" -max_len=4096) ;;
+  fuzz_command_reply) extra=(-dict="$root/fuzz/dict/reply.dict") ;;
 esac
 out="$root/build-fuzz/long"
 mkdir -p "$out/$t" "$out/$t-artifacts"

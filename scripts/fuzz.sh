@@ -11,7 +11,8 @@ bash scripts/install-deps.sh
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DSTANDCAL_FUZZ=ON -DSTANDCAL_FUZZ_SECONDS="$seconds" >/dev/null
-targets=(fuzz_block_frame fuzz_register_decode fuzz_config fuzz_control_request)
+targets=(fuzz_block_frame fuzz_register_decode fuzz_config fuzz_control_request
+         fuzz_device_description fuzz_command_reply fuzz_stream_parser)
 cmake --build build-fuzz -j"$(nproc)" --target "${targets[@]}"
 # One target at a time: each is a single-process libFuzzer run.
 cd build-fuzz && ctest -L fuzz --output-on-failure -j1

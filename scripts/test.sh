@@ -2,7 +2,7 @@
 # The one test command (README, CI's .ci/run): installs dependencies, then runs
 # three stages, each of which must pass:
 #   normal     build (./build) and the whole ctest suite
-#   fuzz       the four libFuzzer targets, each for STANDCAL_FUZZ_SECONDS
+#   fuzz       the libFuzzer targets, each for STANDCAL_FUZZ_SECONDS
 #              (default 30) as ctest tests in ./build-fuzz (scripts/fuzz.sh)
 #   sanitized  the whole ctest suite again under ASan+UBSan in ./build-asan
 #              (scripts/test-sanitized.sh)

@@ -11,7 +11,8 @@ add_executable(test_sim ${STANDCAL_SIM_TEST_SOURCES})
 target_include_directories(test_sim PRIVATE ${CMAKE_SOURCE_DIR}/sim/testing)
 target_link_libraries(test_sim PRIVATE standcal_catch_main standcal::sim standcal::estimator
   standcal::drivers standcal::config PkgConfig::MODBUS yaml-cpp Threads::Threads)
-target_compile_definitions(test_sim PRIVATE STANDSIM_PATH="$<TARGET_FILE:standsim>")
+target_compile_definitions(test_sim PRIVATE STANDSIM_PATH="$<TARGET_FILE:standsim>"
+  STANDCAL_DEVICES_DIR="${CMAKE_SOURCE_DIR}/config/devices")
 if(MBPOLL_EXECUTABLE)
   target_compile_definitions(test_sim PRIVATE MBPOLL_PATH="${MBPOLL_EXECUTABLE}")
 endif()

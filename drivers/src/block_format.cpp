@@ -201,6 +201,11 @@ std::string BlockFormat::Validate() const {
     if (terminator.empty()) return "terminator must not be empty";
     if (max_line < 8 || max_line > kMaxFrameBytes) return "max_line must be 8..4096 bytes";
     if (regex.empty() && delimiter.empty()) return "give a delimiter or a regex";
+    if (delimiter.find_first_of("0123456789+-.eE") != std::string::npos)
+      return "delimiter '" + delimiter + "' contains characters of numbers (digits, sign, point, exponent)";
+    for (const std::string* t : {&delimiter, &prefix, &line_checksum.separator})
+      if (!t->empty() && t->find(terminator) != std::string::npos)
+        return "delimiter, prefix and checksum.separator must not contain the terminator";
     if (columns < 0 || columns > kMaxColumns) return "columns must be 0..64";
     std::vector<int> used;
     for (size_t i = 0; i < kSampleFields; ++i) {
@@ -223,6 +228,9 @@ std::string BlockFormat::Validate() const {
     }
     if (decimals < 0 || decimals > 12) return "decimals must be 0..12";
     if (!regex.empty()) {
+      // std::regex matches by backtracking, recursively: a bounded line keeps
+      // one match's time and stack bounded.
+      if (max_line > 1024) return "max_line must be <= 1024 with a regex";
       try {
         std::regex re(regex, std::regex::ECMAScript);
         const int groups = static_cast<int>(re.mark_count());
@@ -262,6 +270,11 @@ std::string BlockFormat::Validate() const {
     if (length.unit < 1 || length.unit > 64) return "length.unit must be 1..64";
     if (max_size > kMaxFrameBytes) return "length.max must be <= 4096";
     if (min_size < 1 || min_size > max_size) return "need 1 <= length.min <= length.max";
+    const double most = std::ldexp(1.0, static_cast<int>(8 * FieldBytes(length.type))) - 1;
+    if ((static_cast<double>(max_size) - static_cast<double>(length.adds)) / static_cast<double>(length.unit) > most)
+      return "length (" + std::string(ToString(length.type)) + ") cannot hold the length of a " +
+             std::to_string(max_size) + "-byte frame (length.max): at most " + std::to_string(static_cast<long>(most)) +
+             " * unit + adds";
     spans.push_back({"length", length.offset, FieldBytes(length.type)});
     smallest = min_size;
   } else if (size > kMaxFrameBytes) {
