@@ -123,7 +123,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   CommandTurntable tt(o, std::move(transport));
   int steps = 0;
   while (in.remaining_bytes() > 0 && steps++ < 16) {
-    switch (in.ConsumeIntegralInRange<int>(0, 5)) {
+    // Reads most often: the calls that wait (enable, fault reset, a move)
+    // sleep a poll interval per poll.
+    int pick = in.ConsumeIntegralInRange<int>(0, 11);
+    pick = pick < 4 ? 0 : pick < 8 ? 1 : pick - 6;
+    switch (pick) {
       case 0: {
         auto r = tt.ReadStatus();
         if (!r.ok()) CheckError(r.error());

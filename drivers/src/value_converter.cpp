@@ -18,6 +18,7 @@ std::string Num(double v) {
   return s.str();
 }
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
+constexpr double kMaxDecimal = 1e15;
 int HexValue(char c) {
   if (IsDigit(c)) return c - '0';
   if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -89,8 +90,13 @@ Result<std::string> ValueConverter::Format(double value) const {
       return out;
     }
     case Kind::kDecimal: {
+      // Written in full (no exponent), so bounded: beyond 1e15 the text would
+      // not fit and a double has no digits after the point left anyway.
+      const double w = value * scale;
+      if (!(std::abs(w) < kMaxDecimal))
+        return MakeError(Error::Code::kInvalidArgument, "value " + Num(value) + " is beyond the +-1e15 a decimal holds");
       char b[64];
-      std::snprintf(b, sizeof b, plus_sign ? "%+.*f" : "%.*f", decimals, value * scale);
+      std::snprintf(b, sizeof b, plus_sign ? "%+.*f" : "%.*f", decimals, w);
       return std::string(b);
     }
     case Kind::kBinaryAngle: {
@@ -184,7 +190,7 @@ long ValueConverter::Scan(std::string_view in, char stop, double* value, std::st
       if (num.front() == '+') num.remove_prefix(1);
       double v = 0;
       const auto r = std::from_chars(num.data(), num.data() + num.size(), v);
-      if (r.ec != std::errc() || !std::isfinite(v)) return fail("a decimal number in range");
+      if (r.ec != std::errc() || !(std::abs(v) < kMaxDecimal)) return fail("a decimal number within +-1e15");
       if (value) *value = v / scale;
       return static_cast<long>(i);
     }
