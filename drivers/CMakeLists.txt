@@ -20,6 +20,7 @@ add_library(standcal_drivers
   src/io_stats_recorder.cpp
   src/reconnect_backoff.cpp
   src/motion_supervisor.cpp
+  src/supervised_turntable.cpp
   src/value_converter.cpp
   src/command_template.cpp
   src/command_set.cpp

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "fuzz_check.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/drivers/command_turntable.hpp"
 #include "standcal/drivers/serial_transport.hpp"
@@ -28,11 +29,6 @@ using namespace standcal;
 using namespace standcal::drivers;
 
 namespace {
-
-#define CHECK(cond)                \
-  do {                             \
-    if (!(cond)) __builtin_trap(); \
-  } while (0)
 
 // Replies come from the fuzzer: each Read returns the next piece.
 class ScriptedTransport final : public ByteTransport {

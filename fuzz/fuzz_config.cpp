@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "fuzz_check.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/daemon/position_checks.hpp"
 #include "standcal/drivers/modbus_turntable.hpp"
@@ -27,28 +28,7 @@ using standcal::config::Section;
 
 namespace {
 
-#define CHECK(cond)                \
-  do {                             \
-    if (!(cond)) __builtin_trap(); \
-  } while (0)
-
-// Runs one loader; ConfigError must carry a message naming the file.
-template <typename F>
-void Guarded(const char* what, F&& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    const std::string msg = e.what();
-    CHECK(msg.rfind("fuzz.yaml: key '", 0) == 0);
-    CHECK(e.file() == "fuzz.yaml");
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: exception other than ConfigError: %s\n", what, e.what());
-    std::abort();
-  } catch (...) {
-    std::fprintf(stderr, "%s: non-standard exception\n", what);
-    std::abort();
-  }
-}
+using fuzzcheck::Guarded;
 
 // One typed accessor on one key, picked by `which` (most fail; none may fail
 // other than with ConfigError). One per key keeps the target fast: exceptions

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "fuzz_check.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/drivers/block_format.hpp"
 #include "standcal/drivers/command_set.hpp"
@@ -31,25 +32,7 @@ using namespace standcal::drivers;
 
 namespace {
 
-#define CHECK(cond)                \
-  do {                             \
-    if (!(cond)) __builtin_trap(); \
-  } while (0)
-
-template <typename F>
-void Guarded(const char* what, F&& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    CHECK(std::string(e.what()).rfind("fuzz.yaml: key '", 0) == 0);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: exception other than ConfigError: %s\n", what, e.what());
-    std::abort();
-  } catch (...) {
-    std::fprintf(stderr, "%s: non-standard exception\n", what);
-    std::abort();
-  }
-}
+using fuzzcheck::Guarded;
 
 void UseBlockFormat(const BlockFormat& f) {
   CHECK(f.Validate().empty());

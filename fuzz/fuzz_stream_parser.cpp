@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "fuzz_check.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/drivers/arrival_gap_detector.hpp"
 #include "standcal/drivers/sample_encoder.hpp"
@@ -32,11 +33,6 @@ using namespace standcal;
 using namespace standcal::drivers;
 
 namespace {
-
-#define CHECK(cond)                \
-  do {                             \
-    if (!(cond)) __builtin_trap(); \
-  } while (0)
 
 std::vector<BlockFormat> LoadFormats() {
   std::vector<BlockFormat> v;

@@ -32,6 +32,7 @@ TEST_CASE("standsim device tests are not built (no standsim target)", "[devices]
 using namespace standcal;
 using namespace standcal::drivers;
 using namespace std::chrono_literals;
+using drivertest::MoveAndCheck;
 using drivertest::RequireOk;
 using drivertest::SimProcess;
 using drivertest::WaitFor;
@@ -88,23 +89,6 @@ TurntableOptions CommandOptionsFor(const SimProcess& sim, const Stand& s) {
   return o;
 }
 
-void MoveAndCheck(Turntable& tt, AnglePair target, double db) {
-  INFO("move to " << target.alpha_deg << ", " << target.beta_deg);
-  auto r = tt.MoveTo(target);
-  RequireOk(r);
-  CHECK(std::fabs(AngleErrorDeg(r->reached.angles.alpha_deg, target.alpha_deg)) <= db);
-  CHECK(std::fabs(AngleErrorDeg(r->reached.angles.beta_deg, target.beta_deg)) <= db);
-  auto a = tt.ReadAngles();
-  RequireOk(a);
-  CHECK(std::fabs(AngleErrorDeg(a->angles.alpha_deg, target.alpha_deg)) <= 2 * db);
-  CHECK(std::fabs(AngleErrorDeg(a->angles.beta_deg, target.beta_deg)) <= 2 * db);
-  auto st = tt.ReadStatus();
-  RequireOk(st);
-  CHECK(st->enabled);
-  CHECK_FALSE(st->moving);
-  CHECK_FALSE(st->fault);
-}
-
 }  // namespace
 
 TEST_CASE("every shipped command set: enable, moves incl. 0/360, encoders and status over TCP and a pty",
@@ -122,7 +106,7 @@ TEST_CASE("every shipped command set: enable, moves incl. 0/360, encoders and st
     RequireOk(tt->Enable());
     for (AnglePair t : {AnglePair{10, 20}, AnglePair{359.5, 0.25}, AnglePair{360, 360}, AnglePair{0, 0},
                         AnglePair{45.1234, 270.5}})
-      MoveAndCheck(*tt, t, o.deadband_deg);
+      MoveAndCheck(*tt, t, o);
     const IoStats io = tt->Stats();
     CHECK(io.errors == 0);
     CHECK(io.reads_ok > 10);
@@ -219,7 +203,7 @@ TEST_CASE("command sets: e-stop, fault reset, a stalled axis is a miss, Stop() c
     CHECK_THAT(m.error().message, Catch::Contains("e-stop") && Catch::Contains("fault code 2: e-stop"));
     RequireOk(tt.ResetFault());
     RequireOk(tt.Enable());
-    MoveAndCheck(tt, {20, 20}, tt.options().deadband_deg);
+    MoveAndCheck(tt, {20, 20}, tt.options());
     // A stalled axis: the controller says in position, the encoders do not.
     RequireOk(control.WriteRegister(kKnobStallMdeg, 50));
     auto miss = tt.MoveTo({60, 30});

@@ -38,6 +38,7 @@ using namespace standcal;
 using namespace standcal::drivers;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+using drivertest::MoveAndCheck;
 using drivertest::RequireOk;
 using drivertest::SimProcess;
 using drivertest::WaitFor;
@@ -76,26 +77,6 @@ double SimTimeS(ModbusTurntable& tt) {
   return ((static_cast<uint32_t>((*r)[0]) << 16) | (*r)[1]) / 1000.0;
 }
 
-void MoveAndCheck(ModbusTurntable& tt, AnglePair target) {
-  auto r = tt.MoveTo(target);
-  INFO("move to " << target.alpha_deg << ", " << target.beta_deg);
-  RequireOk(r);
-  const double db = tt.options().deadband_deg;
-  CHECK(std::fabs(AngleErrorDeg(r->reached.angles.alpha_deg, target.alpha_deg)) <= db);
-  CHECK(std::fabs(AngleErrorDeg(r->reached.angles.beta_deg, target.beta_deg)) <= db);
-  CHECK(r->attempts >= 1);
-  CHECK(r->attempts <= tt.options().retries + 1);
-  auto a = tt.ReadAngles();
-  RequireOk(a);
-  CHECK(std::fabs(AngleErrorDeg(a->angles.alpha_deg, target.alpha_deg)) <= 2 * db);
-  CHECK(std::fabs(AngleErrorDeg(a->angles.beta_deg, target.beta_deg)) <= 2 * db);
-  auto st = tt.ReadStatus();
-  RequireOk(st);
-  CHECK_FALSE(st->moving);
-  CHECK(st->enabled);
-  CHECK_FALSE(st->fault);
-}
-
 void BasicMoves(ModbusTurntable& tt) {
   RequireOk(tt.Connect());
   auto st = tt.ReadStatus();
@@ -108,7 +89,7 @@ void BasicMoves(ModbusTurntable& tt) {
   CHECK(st->enabled);
   for (AnglePair t : {AnglePair{10, 20}, AnglePair{90, 180}, AnglePair{359.5, 0.25}, AnglePair{360, 360},
                       AnglePair{0, 0}, AnglePair{45.1234, 270.5}})
-    MoveAndCheck(tt, t);
+    MoveAndCheck(tt, t, tt.options());
   const auto before = Clock::now();
   auto a = tt.ReadAngles();
   RequireOk(a);
@@ -257,7 +238,7 @@ TEST_CASE("sim TCP: a stall is a missed target with the numbers; clearing it rec
   RequireOk(st);
   if (st->fault) RequireOk(tt.ResetFault());  // a controller may flag the stall as a following error
   if (!st->enabled || st->fault) RequireOk(tt.Enable());
-  MoveAndCheck(tt, {30, 60});
+  MoveAndCheck(tt, {30, 60}, tt.options());
 }
 
 TEST_CASE("sim TCP: e-stop during a move is a device fault; reset recovers", "[sim][tcp][faults]") {
@@ -292,7 +273,7 @@ TEST_CASE("sim TCP: e-stop during a move is a device fault; reset recovers", "[s
   CHECK_FALSE(st->estop);
   CHECK_FALSE(st->fault);
   if (!st->enabled) RequireOk(tt.Enable());
-  MoveAndCheck(tt, {270, 200});
+  MoveAndCheck(tt, {270, 200}, tt.options());
 }
 
 TEST_CASE("sim TCP: drive fault bit is a device fault with its code", "[sim][tcp][faults]") {
@@ -314,7 +295,7 @@ TEST_CASE("sim TCP: drive fault bit is a device fault with its code", "[sim][tcp
   st = tt.ReadStatus();
   RequireOk(st);
   if (!st->enabled) RequireOk(tt.Enable());
-  MoveAndCheck(tt, {5, 5});
+  MoveAndCheck(tt, {5, 5}, tt.options());
 }
 
 TEST_CASE("sim TCP: the abort hook interrupts a long move and stops the axes", "[sim][tcp]") {
@@ -405,7 +386,7 @@ TEST_CASE("sim RTU: corrupted CRC and exception replies are values; the driver r
   CHECK(d.error().code == Error::Code::kTimeout);
   RequireOk(tt.ReadStatus());
   RequireOk(tt.Enable());
-  MoveAndCheck(tt, {123, 321});
+  MoveAndCheck(tt, {123, 321}, tt.options());
   CHECK(tt.Stats().errors == 4);
 }
 

@@ -13,12 +13,16 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <functional>
 #include <string>
 #include <thread>
 
+#include "standcal/drivers/register_map.hpp"
 #include "standcal/drivers/result.hpp"
+#include "standcal/drivers/turntable.hpp"
+#include "standcal/drivers/turntable_options.hpp"
 
 namespace drivertest {
 
@@ -162,6 +166,30 @@ inline bool WaitFor(const std::function<bool()>& cond, std::chrono::milliseconds
     std::this_thread::sleep_for(5ms);
   }
   return cond();
+}
+
+// A move that must succeed: reached within the deadband in at most
+// retries + 1 attempts, the encoders read there afterwards, enabled, still.
+inline void MoveAndCheck(standcal::drivers::Turntable& tt, standcal::drivers::AnglePair target,
+                         const standcal::drivers::TurntableOptions& o) {
+  using standcal::drivers::AngleErrorDeg;
+  auto r = tt.MoveTo(target);
+  INFO("move to " << target.alpha_deg << ", " << target.beta_deg);
+  RequireOk(r);
+  const double db = o.deadband_deg;
+  CHECK(std::fabs(AngleErrorDeg(r->reached.angles.alpha_deg, target.alpha_deg)) <= db);
+  CHECK(std::fabs(AngleErrorDeg(r->reached.angles.beta_deg, target.beta_deg)) <= db);
+  CHECK(r->attempts >= 1);
+  CHECK(r->attempts <= o.retries + 1);
+  auto a = tt.ReadAngles();
+  RequireOk(a);
+  CHECK(std::fabs(AngleErrorDeg(a->angles.alpha_deg, target.alpha_deg)) <= 2 * db);
+  CHECK(std::fabs(AngleErrorDeg(a->angles.beta_deg, target.beta_deg)) <= 2 * db);
+  auto st = tt.ReadStatus();
+  RequireOk(st);
+  CHECK_FALSE(st->moving);
+  CHECK(st->enabled);
+  CHECK_FALSE(st->fault);
 }
 
 }  // namespace drivertest

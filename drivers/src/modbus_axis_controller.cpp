@@ -1,12 +1,13 @@
 #include "modbus_axis_controller.hpp"
 
+#include "number_text.hpp"
+
 #include <modbus/modbus.h>
 #include <poll.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <sstream>
 
 #include "standcal/drivers/reconnect_backoff.hpp"
 
@@ -15,14 +16,8 @@ namespace standcal::drivers {
 using Clock = std::chrono::steady_clock;
 
 namespace {
-std::string Num(double v, int precision = 6) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
-std::string Angles(const AnglePair& a) { return "(" + Num(a.alpha_deg, 4) + ", " + Num(a.beta_deg, 4) + ") deg"; }
+std::string Num(double v, int decimals = 6) { return detail::FixedText(v, decimals); }
+std::string Angles(const AnglePair& a) { return detail::AnglesText(a); }
 bool IsException(int err) { return err >= EMBXILFUN && err <= EMBXGTAR; }
 // Sorted ranges [address, address+words) merged into requests of <= 125 registers.
 struct Span {

@@ -3,9 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 #include <thread>
 
+#include "number_text.hpp"
 #include "standcal/drivers/register_map.hpp"
 
 namespace standcal::drivers {
@@ -13,14 +13,8 @@ namespace standcal::drivers {
 using Clock = std::chrono::steady_clock;
 
 namespace {
-std::string Num(double v, int precision) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
-std::string Angles(const AnglePair& a) { return "(" + Num(a.alpha_deg, 4) + ", " + Num(a.beta_deg, 4) + ") deg"; }
+std::string Num(double v, int decimals) { return detail::FixedText(v, decimals); }
+std::string Angles(const AnglePair& a) { return detail::AnglesText(a); }
 }  // namespace
 
 const char* ToString(MotionCommand c) {

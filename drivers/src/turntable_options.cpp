@@ -1,19 +1,14 @@
 #include "standcal/drivers/turntable_options.hpp"
 
 #include <cmath>
-#include <sstream>
 
+#include "number_text.hpp"
 #include "standcal/config/section.hpp"
 
 namespace standcal::drivers {
 
 namespace {
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
+std::string Num(double v) { return detail::ShortText(v, 6); }
 // Keys of `turntable:` that only Modbus has.
 constexpr const char* kModbusOnly[] = {"transport", "tcp", "rtu", "registers", "response_timeout_s", "byte_timeout_s"};
 }  // namespace

@@ -4,19 +4,14 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 
+#include "number_text.hpp"
 #include "standcal/config/section.hpp"
 
 namespace standcal::drivers {
 
 namespace {
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
+std::string Num(double v) { return detail::ShortText(v, 10); }
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 constexpr double kMaxDecimal = 1e15;
 int HexValue(char c) {

@@ -1,52 +1,33 @@
 #pragma once
 // ModbusTurntable: the two-axis turntable over Modbus TCP or RTU (libmodbus),
-// with the register map from the config (docs/protocols.md §1).
-// The register protocol is a ModbusAxisController; the motion semantics
-// (deadband, retries, miss, abort, timeouts) are the MotionSupervisor shared
-// with the command-set driver.
-#include <functional>
-#include <memory>
+// with the register map from the config (docs/protocols.md §1). The register
+// protocol is a ModbusAxisController; the motion semantics (deadband,
+// retries, miss, abort, timeouts) are the MotionSupervisor shared with the
+// command-set driver (SupervisedTurntable).
+#include <cstdint>
 #include <string>
 #include <vector>
 
-#include "standcal/drivers/motion_supervisor.hpp"
 #include "standcal/drivers/register_map.hpp"
-#include "standcal/drivers/turntable.hpp"
+#include "standcal/drivers/supervised_turntable.hpp"
 #include "standcal/drivers/turntable_options.hpp"
 
 namespace standcal::drivers {
 
 class ModbusAxisController;
 
-class ModbusTurntable final : public Turntable {
+class ModbusTurntable final : public SupervisedTurntable {
  public:
   explicit ModbusTurntable(TurntableOptions options);
   ~ModbusTurntable() override;
-  ModbusTurntable(const ModbusTurntable&) = delete;
-  ModbusTurntable& operator=(const ModbusTurntable&) = delete;
 
-  Status Connect() override;
-  Status Enable() override;
-  Result<MoveReport> MoveTo(AnglePair target) override;
-  Result<EncoderReading> ReadAngles() override;
-  Result<TurntableStatus> ReadStatus() override;
-  // Writes the stop command. Safe to call from another thread during MoveTo,
-  // which then ends with kCancelled.
-  Status Stop() override;
-  // Clears e-stop (command estop_reset) and fault (fault_reset), then checks the bits cleared.
-  Status ResetFault() override;
-  IoStats Stats() const override;
-  std::string Describe() const override;
-
-  Status Disable();
-  Status Home();  // command home; waits for the homed bit (move_timeout_s)
+  // Connect, Enable, MoveTo, ReadAngles, ReadStatus, Stop (safe from another
+  // thread during MoveTo, which then ends with kCancelled), ResetFault (clears
+  // e-stop and fault, then checks the bits cleared), Stats, Describe, Disable,
+  // Home and SetAbortCheck (a hook polled during MoveTo/Home/Enable/ResetFault
+  // waits and the reconnect back-off): SupervisedTurntable's.
   void Disconnect();
   bool IsConnected() const;
-
-  // Cancellation hook, polled during MoveTo/Home/Enable/ResetFault waits and the
-  // reconnect back-off; when it returns true the axes are stopped and the call
-  // ends with kCancelled. It must be cheap and must not call this object.
-  void SetAbortCheck(std::function<bool()> should_abort);
 
   // Raw holding-register access (diagnostics, simulator knobs). Same error
   // handling, statistics and reconnects as the other operations. WriteRegisters
@@ -58,9 +39,9 @@ class ModbusTurntable final : public Turntable {
   const TurntableOptions& options() const { return options_; }
 
  private:
+  ModbusTurntable(TurntableOptions options, ModbusAxisController* controller);
   TurntableOptions options_;
-  std::unique_ptr<ModbusAxisController> controller_;
-  MotionSupervisor motion_;
+  ModbusAxisController* modbus_;  // owned by SupervisedTurntable
 };
 
 }  // namespace standcal::drivers
