@@ -5,6 +5,7 @@ add_library(standcal_drivers
   src/result.cpp
   src/checksum.cpp
   src/description_file.cpp
+  src/line_regex.cpp
   src/block_format.cpp
   src/arrival_gap_detector.cpp
   src/stream_parser.cpp

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <regex>
 
+#include "line_regex.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/drivers/description_file.hpp"
 
@@ -231,16 +231,12 @@ std::string BlockFormat::Validate() const {
       // std::regex matches by backtracking, recursively: a bounded line keeps
       // one match's time and stack bounded.
       if (max_line > 1024) return "max_line must be <= 1024 with a regex";
-      try {
-        std::regex re(regex, std::regex::ECMAScript);
-        const int groups = static_cast<int>(re.mark_count());
-        for (int c : used)
-          if (c > groups)
-            return "regex has " + std::to_string(groups) + " capture groups but a field uses column " +
-                   std::to_string(c);
-      } catch (const std::regex_error& e) {
-        return std::string("regex does not compile: ") + e.what();
-      }
+      const detail::LineRegex re(regex);
+      if (!re.ok()) return "regex does not compile: " + re.error();
+      for (int c : used)
+        if (c > re.groups())
+          return "regex has " + std::to_string(re.groups()) + " capture groups but a field uses column " +
+                 std::to_string(c);
     }
     return "";
   }

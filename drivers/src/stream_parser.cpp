@@ -1,10 +1,11 @@
 #include "standcal/drivers/stream_parser.hpp"
 
+#include "line_regex.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <regex>
 #include <string_view>
 
 namespace standcal::drivers {
@@ -50,10 +51,6 @@ int HexDigit(char c) {
 }
 }  // namespace
 
-struct StreamParser::Regex {
-  std::regex re;
-};
-
 uint64_t DecodeUnsigned(const uint8_t* p, size_t bytes, ByteOrder order) {
   uint64_t v = 0;
   for (size_t i = 0; i < bytes; ++i) {
@@ -94,16 +91,10 @@ StreamParser::StreamParser(BlockFormat format, double nominal_rate_hz, double co
   max_frame_ = std::max<size_t>(f_.MaxFrameBytes(), 1);
   buf_.resize(max_frame_ + kChunk);
   detect_gaps_ = !f_.HasCounter() && nominal_rate_hz > 0;
-  if (f_.encoding == BlockFormat::Encoding::kLines && !f_.regex.empty()) {
-    auto r = std::make_shared<Regex>();
-    try {
-      r->re = std::regex(f_.regex, std::regex::ECMAScript);
-      regex_ = r;
-    } catch (const std::regex_error&) {
-      // Validate() refuses such a description at load; a parser built from an
-      // unchecked one treats every line as malformed.
-    }
-  }
+  // A regex that does not compile (Validate() refuses it at load) leaves
+  // every line malformed.
+  if (f_.encoding == BlockFormat::Encoding::kLines && !f_.regex.empty())
+    regex_ = std::make_shared<const detail::LineRegex>(f_.regex);
 }
 
 void StreamParser::Reset(bool forget_counter) {
@@ -266,15 +257,10 @@ StreamParser::LineResult StreamParser::ParseLine(const char* line, size_t n, Str
   std::array<std::string_view, 65> cols;  // cols[c] = column c (1-based)
   int count = 0;
   if (regex_) {
-    std::match_results<std::string_view::const_iterator> m;
-    if (!std::regex_match(text.begin(), text.end(), m, regex_->re)) return LineResult::kMalformed;
-    count = std::min<int>(static_cast<int>(m.size()) - 1, 64);
-    for (int c = 1; c <= count; ++c)
-      cols[static_cast<size_t>(c)] =
-          m[c].matched ? text.substr(static_cast<size_t>(m[c].first - text.begin()), static_cast<size_t>(m[c].length()))
-                       : std::string_view();
-  } else if (!f_.regex.empty()) {
-    return LineResult::kMalformed;  // a regex that did not compile
+    std::vector<std::string_view> groups;
+    if (!regex_->Match(text, groups)) return LineResult::kMalformed;
+    count = std::min<int>(static_cast<int>(groups.size()), 64);
+    for (int c = 1; c <= count; ++c) cols[static_cast<size_t>(c)] = groups[static_cast<size_t>(c - 1)];
   } else {
     size_t at = 0;
     while (true) {

@@ -19,6 +19,10 @@
 
 namespace standcal::drivers {
 
+namespace detail {
+class LineRegex;
+}
+
 struct StreamSample {
   // The device's counter carried on past its wrap to 32 bits (a 16-bit
   // counter keeps counting at 65536), or without a counter the running
@@ -73,8 +77,7 @@ class StreamParser {
 
   BlockFormat f_;
   Checksum checksum_;
-  struct Regex;
-  std::shared_ptr<const Regex> regex_;  // compiled once (lines with a regex)
+  std::shared_ptr<const detail::LineRegex> regex_;  // compiled once (lines with a regex)
   std::vector<uint8_t> buf_;
   size_t len_ = 0;
   size_t max_frame_ = 0;
