@@ -2,7 +2,6 @@
 # described in YAML over TCP or serial) and accelerometer block (a stream
 # described in YAML, via termios or libserialport). docs/protocols.md.
 add_library(standcal_drivers
-  src/result.cpp
   src/checksum.cpp
   src/description_file.cpp
   src/line_regex.cpp
@@ -31,10 +30,10 @@ add_library(standcal_drivers
   src/command_link.cpp
   src/command_axis_controller.cpp
   src/command_turntable.cpp
-  src/device_factory.cpp
+  src/factory.cpp
 )
 add_library(standcal::drivers ALIAS standcal_drivers)
 target_include_directories(standcal_drivers PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
-target_link_libraries(standcal_drivers PUBLIC standcal::config
+target_link_libraries(standcal_drivers PUBLIC standcal::common standcal::config
   PRIVATE PkgConfig::MODBUS PkgConfig::SERIALPORT spdlog::spdlog Threads::Threads)

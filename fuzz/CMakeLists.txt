@@ -1,4 +1,4 @@
-# libFuzzer targets. Included only with -DSTANDCAL_FUZZ=ON and clang;
+# libFuzzer targets (docs/reliability.md). Included only with -DSTANDCAL_FUZZ=ON and clang;
 # the top-level CMakeLists adds -fsanitize=fuzzer-no-link,address,undefined to
 # every library so the parsers' coverage guides the fuzzer. See docs/reliability.md
 # and scripts/fuzz.sh.
@@ -11,7 +11,7 @@ add_library(standcal_fuzz_daemon_parts STATIC
   ${CMAKE_SOURCE_DIR}/daemon/src/position_checks.cpp)
 target_include_directories(standcal_fuzz_daemon_parts PUBLIC
   ${CMAKE_SOURCE_DIR}/daemon/include ${CMAKE_SOURCE_DIR}/drivers/include)
-target_link_libraries(standcal_fuzz_daemon_parts PUBLIC standcal::config yaml-cpp)
+target_link_libraries(standcal_fuzz_daemon_parts PUBLIC standcal::common standcal::config yaml-cpp)
 
 set(STANDCAL_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer
     -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage-ignorelist.txt
@@ -27,6 +27,7 @@ standcal_fuzz_target(fuzz_block_frame standcal::drivers)
 standcal_fuzz_target(fuzz_register_decode standcal::drivers)
 standcal_fuzz_target(fuzz_config standcal::drivers standcal::estimator standcal_fuzz_daemon_parts)
 standcal_fuzz_target(fuzz_control_request standcal_fuzz_daemon_parts)
+standcal_fuzz_target(fuzz_calibration standcal::calibration)
 standcal_fuzz_target(fuzz_device_description standcal::drivers)
 standcal_fuzz_target(fuzz_command_reply standcal::drivers)
 standcal_fuzz_target(fuzz_stream_parser standcal::drivers)
@@ -44,6 +45,7 @@ set(STANDCAL_FUZZ_ENV
   "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1"
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 set(dict_fuzz_config ${CMAKE_CURRENT_SOURCE_DIR}/dict/yaml.dict)
+set(dict_fuzz_calibration ${CMAKE_CURRENT_SOURCE_DIR}/dict/calibration.dict)
 set(dict_fuzz_control_request ${CMAKE_CURRENT_SOURCE_DIR}/dict/json.dict)
 set(dict_fuzz_device_description ${CMAKE_CURRENT_SOURCE_DIR}/dict/description.dict)
 set(dict_fuzz_command_reply ${CMAKE_CURRENT_SOURCE_DIR}/dict/reply.dict)
@@ -51,7 +53,7 @@ set(maxlen_fuzz_device_description 4096)
 set(maxlen_fuzz_control_request 5000)  # a little past the 4096-byte request limit
 math(EXPR STANDCAL_FUZZ_TIMEOUT "${STANDCAL_FUZZ_SECONDS} * 2 + 120")
 if(BUILD_TESTING)
-  foreach(t fuzz_block_frame fuzz_register_decode fuzz_config fuzz_control_request
+  foreach(t fuzz_block_frame fuzz_register_decode fuzz_config fuzz_control_request fuzz_calibration
             fuzz_device_description fuzz_command_reply fuzz_stream_parser)
     set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${t})
     file(MAKE_DIRECTORY ${work})

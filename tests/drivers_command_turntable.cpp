@@ -25,7 +25,7 @@
 #include "drivers_test_util.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/drivers/command_turntable.hpp"
-#include "standcal/drivers/device_factory.hpp"
+#include "standcal/drivers/factory.hpp"
 
 using namespace standcal;
 using namespace standcal::drivers;

@@ -25,7 +25,7 @@ TEST_CASE("standsim device tests are not built (no standsim target)", "[devices]
 #include "drivers_test_util.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/drivers/command_turntable.hpp"
-#include "standcal/drivers/device_factory.hpp"
+#include "standcal/drivers/factory.hpp"
 #include "standcal/drivers/modbus_turntable.hpp"
 #include "standcal/drivers/serial_block.hpp"
 

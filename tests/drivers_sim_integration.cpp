@@ -5,13 +5,8 @@
 #include <catch2/catch.hpp>
 
 #ifndef STANDSIM_PATH
-
-TEST_CASE("standsim integration tests are not built (no standsim target)", "[sim]") {
-  WARN("standsim was not a CMake target when test_drivers was configured: integration tests skipped");
-  SUCCEED();
-}
-
-#else
+#error "test_drivers needs the standsim target (STANDSIM_PATH): its integration tests must run, not pass unrun"
+#endif
 
 #include <fcntl.h>
 #include <poll.h>
@@ -33,6 +28,7 @@ TEST_CASE("standsim integration tests are not built (no standsim target)", "[sim
 #include "drivers_test_util.hpp"
 #include "standcal/drivers/modbus_turntable.hpp"
 #include "standcal/drivers/serial_block.hpp"
+#include "standcal/sim/standsim_process.hpp"
 
 using namespace standcal;
 using namespace standcal::drivers;
@@ -494,5 +490,3 @@ TEST_CASE("sim gone: ports vanish as error values, no throw", "[sim][block][tcp]
   CHECK(r.error().code == Error::Code::kNotConnected);
   CHECK_THAT(r.error().message, Catch::Contains("gave up after 2 attempts"));
 }
-
-#endif  // STANDSIM_PATH

@@ -84,7 +84,7 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
     return kExitFailed;
   }
   const RunSummary summary = ExecuteRun(config, ctx);
-  notifier.NotifyStopping(summary.BriefReport());
+  (void)notifier.NotifyStopping(summary.BriefReport());  // no systemd listening is not an error
   if (daemon_mode) spdlog::info("{}", summary.BriefReport());
   else std::printf("\n%s\n", summary.BriefReport().c_str());
   return summary.completed ? kExitOk : kExitFailed;
@@ -162,6 +162,9 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
   std::printf("ETA %s s; checks: alpha spread %s°, accel spread %s / %s / %s\n", Number(o, "eta_s", "%.0f").c_str(),
               Number(o, "alpha_spread_deg", "%.2e").c_str(), Number(o, "a1_spread", "%.2e").c_str(),
               Number(o, "a2_spread", "%.2e").c_str(), Number(o, "a3_spread", "%.2e").c_str());
+  if (Number(o, "consistency_ratio", "%.3f") != "-")
+    std::printf("consistency: sigma_min / sigma = %s (<= 1: the data fit the model within sigma)\n",
+                Number(o, "consistency_ratio", "%.3f").c_str());
   if (!Text(o, "last_error").empty()) std::printf("last error: %s\n", Text(o, "last_error").c_str());
   return kExitOk;
 }
@@ -203,7 +206,15 @@ int Report(const std::vector<std::string>& args) {
   try {
     const DaemonConfig config = ParseDaemonConfig(meta->config_text, dir + " (configuration stored with the run)");
     const auto plan = estimator::PlanFromYaml(config::Section::LoadFile((fs::path(dir) / "plan.yaml").string()), config.plan);
-    const ReportOutcome r = BuildReport(config, store.value(), plan);
+    auto planned = store->Plan();
+    auto completed = store->CompletedPositions();
+    if (!planned.ok() || !completed.ok()) {
+      std::fprintf(stderr, "standcal report: %s\n",
+                   (planned.ok() ? completed.error() : planned.error()).message.c_str());
+      return kExitFailed;
+    }
+    const RunEstimation estimation = EstimateRun(config, plan, completed.value(), planned->size());
+    const ReportOutcome r = BuildReport(config, store.value(), estimation, SimulatedTruth(config, dir));
     std::printf("%s\nreport: %s/report.yaml, report.html, report.svg, positions.csv\n", r.message.c_str(), r.report_dir.c_str());
     return r.ok ? kExitOk : kExitFailed;
   } catch (const config::ConfigError& e) {

@@ -5,102 +5,18 @@
 #include <cstdio>
 
 #include "report_charts.hpp"
+#include "svg_canvas.hpp"
 
 namespace standcal::daemon::charts {
 
 namespace {
 
-constexpr const char* kFont = "DejaVu Sans, Arial, sans-serif";
 constexpr const char* kGroupColour[3] = {"#1f77b4", "#ff7f0e", "#9467bd"};
 constexpr const char* kPass = "#2e9d4f";
 constexpr const char* kRemeasured = "#e08a00";
 constexpr const char* kFail = "#d62728";
 constexpr const char* kGrid = "#e4e4e4";
 constexpr const char* kAxis = "#333";
-
-std::string F(double v) {  // coordinates: 0.1 px is plenty
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f", v);
-  return buf;
-}
-
-class Svg {
- public:
-  Svg(int width, int height) : width_(width), height_(height) {
-    s_ = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(width) +
-         "\" height=\"" + std::to_string(height) + "\" viewBox=\"0 0 " + std::to_string(width) +
-         " " + std::to_string(height) + "\" font-family=\"" + kFont + "\">\n";
-    s_ += "<rect width=\"" + std::to_string(width) + "\" height=\"" + std::to_string(height) +
-          "\" fill=\"white\"/>\n";
-  }
-  void Line(double x1, double y1, double x2, double y2, const char* colour, double w = 1,
-            const char* dash = nullptr) {
-    s_ += "<line x1=\"" + F(x1) + "\" y1=\"" + F(y1) + "\" x2=\"" + F(x2) + "\" y2=\"" + F(y2) +
-          "\" stroke=\"" + colour + "\" stroke-width=\"" + F(w) + "\"" +
-          (dash ? std::string(" stroke-dasharray=\"") + dash + "\"" : "") + "/>\n";
-  }
-  void Rect(double x, double y, double w, double h, const char* fill, const char* stroke = "none",
-            double opacity = 1) {
-    s_ += "<rect x=\"" + F(x) + "\" y=\"" + F(y) + "\" width=\"" + F(std::max(0.0, w)) +
-          "\" height=\"" + F(std::max(0.0, h)) + "\" fill=\"" + fill + "\" stroke=\"" + stroke +
-          "\"" + (opacity < 1 ? " fill-opacity=\"" + F(opacity) + "\"" : "") + "/>\n";
-  }
-  void Circle(double x, double y, double r, const char* fill, const char* stroke = "none",
-              double sw = 1) {
-    s_ += "<circle cx=\"" + F(x) + "\" cy=\"" + F(y) + "\" r=\"" + F(r) + "\" fill=\"" + fill +
-          "\" stroke=\"" + stroke + "\" stroke-width=\"" + F(sw) + "\"/>\n";
-  }
-  void Cross(double x, double y, double r, const char* colour) {
-    Line(x - r, y - r, x + r, y + r, colour, 2.2);
-    Line(x - r, y + r, x + r, y - r, colour, 2.2);
-  }
-  void Diamond(double x, double y, double r, const char* fill, const char* stroke) {
-    s_ += "<polygon points=\"" + F(x) + "," + F(y - r) + " " + F(x + r) + "," + F(y) + " " + F(x) +
-          "," + F(y + r) + " " + F(x - r) + "," + F(y) + "\" fill=\"" + fill + "\" stroke=\"" +
-          stroke + "\" stroke-width=\"1.5\"/>\n";
-  }
-  void Triangle(double x, double y, double r, bool pointing_right, const char* fill) {
-    const double d = pointing_right ? r : -r;
-    s_ += "<polygon points=\"" + F(x + d) + "," + F(y) + " " + F(x - d) + "," + F(y - r) + " " +
-          F(x - d) + "," + F(y + r) + "\" fill=\"" + fill + "\"/>\n";
-  }
-  // anchor: start | middle | end
-  void Text(double x, double y, std::string_view text, int size = 12, const char* anchor = "start",
-            const char* colour = "#222", const char* weight = "normal", double rotate = 0) {
-    s_ += "<text x=\"" + F(x) + "\" y=\"" + F(y) + "\" font-size=\"" + std::to_string(size) +
-          "\" text-anchor=\"" + anchor + "\" fill=\"" + colour + "\"" +
-          (std::string(weight) != "normal" ? std::string(" font-weight=\"") + weight + "\"" : "") +
-          (rotate != 0 ? " transform=\"rotate(" + F(rotate) + " " + F(x) + " " + F(y) + ")\"" : "") +
-          ">" + XmlEscape(text) + "</text>\n";
-  }
-  void Raw(const std::string& s) { s_ += s; }
-  Chart Done() {
-    s_ += "</svg>";
-    return Chart{std::move(s_), width_, height_};
-  }
-
- private:
-  int width_, height_;
-  std::string s_;
-};
-
-// A "nice" tick step (1, 2 or 5 × 10^k) giving about `target` intervals over `range`.
-double NiceStep(double range, int target) {
-  if (!(range > 0)) return 1;
-  const double raw = range / target;
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double r = raw / mag;
-  return (r < 1.5 ? 1 : r < 3.5 ? 2 : r < 7.5 ? 5 : 10) * mag;
-}
-
-std::string Tick(double v) {
-  if (std::abs(v) < 1e-12) return "0";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  std::string s = buf;
-  if (s[0] == '-') s = "\u2212" + s.substr(1);  // a real minus sign
-  return s;
-}
 
 }  // namespace
 
@@ -292,12 +208,15 @@ Chart ResidualsChart(const ReportData& d) {
 Chart EstimatesChart(const ReportData& d) {
   const auto& params = d.parameters;
   const bool any_reference = std::any_of(params.begin(), params.end(), [](const ReportParameter& p) {
-    return p.truth.has_value() || p.least_squares_estimate.has_value();
+    return p.truth.has_value() || p.least_squares_estimate.has_value() || p.aposteriori_estimate.has_value();
   });
   const bool any_truth = std::any_of(params.begin(), params.end(),
                                      [](const ReportParameter& p) { return p.truth.has_value(); });
   const bool any_ls = std::any_of(params.begin(), params.end(), [](const ReportParameter& p) {
     return p.least_squares_estimate.has_value();
+  });
+  const bool any_post = std::any_of(params.begin(), params.end(), [](const ReportParameter& p) {
+    return p.aposteriori_estimate.has_value() && p.aposteriori_half_width.has_value();
   });
   const int width = 960;  // room for the longest name (dalpha_minus_alpha_star)
   const double row_h = 26, top = 84;
@@ -386,6 +305,11 @@ Chart EstimatesChart(const ReportData& d) {
       svg.Line(BX(-1), yc - 5, BX(-1), yc + 5, "#1f4e9c", 1.5);
       svg.Line(BX(1), yc - 5, BX(1), yc + 5, "#1f4e9c", 1.5);
       svg.Circle(BX(0), yc, 3.5, "#1f4e9c");
+      if (p.aposteriori_estimate && p.aposteriori_half_width) {
+        // The a-posteriori interval: where the data at hand put the truth.
+        const double c = (*p.aposteriori_estimate - p.estimate) / err, h = *p.aposteriori_half_width / err;
+        svg.Rect(BX(c - h), yc - 9, std::max(BX(c + h) - BX(c - h), 1.0), 5, "#f0a830", "#a0660a", 0.9);
+      }
       if (p.least_squares_estimate) {
         const double v = (*p.least_squares_estimate - p.estimate) / err;
         const double e = p.least_squares_worst_case_error.value_or(0) / err;
@@ -441,6 +365,11 @@ Chart EstimatesChart(const ReportData& d) {
     svg.Diamond(lx + 5, ly - 5, 5, "white", "#111");
     svg.Text(lx + 15, ly, "truth (red: outside the bound)", 11);
     lx += 200;
+  }
+  if (any_post) {
+    svg.Rect(lx, ly - 9, 16, 5, "#f0a830", "#a0660a", 0.9);
+    svg.Text(lx + 22, ly, "a-posteriori interval", 11);
+    lx += 150;
   }
   if (any_ls) {
     svg.Rect(lx, ly - 9, 7, 7, "white", "#555");

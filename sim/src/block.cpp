@@ -98,6 +98,8 @@ void BlockStream::Advance(double t, double alpha, double beta, std::vector<uint8
     drivers::RawFrame frame;
     frame.counter = counter_++;
     frame.counts = model_.ToCounts(f);
+    if (ts < hold_until_ && stats_.samples > 0) frame.counts = last_frame_.counts;
+    if (ts < saturate_until_) frame.counts = {2147483647, 2147483647, 2147483647};
     frame.temperature_centi_c = static_cast<int16_t>(std::lround(model_.TemperatureC(ts) * 100.0));
     ++stats_.samples;
     last_frame_ = frame;
@@ -110,7 +112,10 @@ void BlockStream::Advance(double t, double alpha, double beta, std::vector<uint8
     // format that is exactly ToCounts() and the 0.01 degC temperature.
     drivers::SampleValues v;
     v.counter = frame.counter;
-    for (int p = 0; p < 3; ++p) v.counts[p] = f(p) / o_.scale;
+    // A held or saturated converter (knobs 118-119) sends the frame's counts
+    // as they are (saturation: the encoder clamps to each field's limit).
+    const bool stuck = (ts < hold_until_ && stats_.samples > 1) || ts < saturate_until_;
+    for (int p = 0; p < 3; ++p) v.counts[p] = stuck ? double(frame.counts[p]) : f(p) / o_.scale;
     v.temperature_c = frame.temperature_centi_c * 0.01;
     v.status = o_.format.validity.present ? o_.format.validity.value : 0;
     const size_t at = out.size();

@@ -162,7 +162,8 @@ const std::pair<const char*, int> kKnobRegisters[] = {
     {"disconnect_ms", 104},     {"stall_mdeg", 105},    {"stall_axis", 106},        {"estop", 107},
     {"drive_fault", 108},       {"vibration_ug", 109},  {"extra_drift_ug_s", 110},  {"garbage_bytes_s", 111},
     {"drop_frames", 112},       {"freeze_ms", 113},     {"creep_mdeg_s", 114},      {"offset_ug", 115},
-    {"offset_next_position_ug", 116}, {"corrupt_frames", 117}, {"block_port_gone_ms", -1}};
+    {"offset_next_position_ug", 116}, {"corrupt_frames", 117}, {"adc_hold_next_position_ms", 118},
+    {"adc_saturate_next_position_ms", 119}, {"block_port_gone_ms", -1}, {"controller_restart_ms", -3}};
 std::string KnobNames() {
   std::string all;
   for (const auto& [name, r] : kKnobRegisters) all += (all.empty() ? "" : ", ") + std::string(name);
@@ -349,7 +350,7 @@ SimOptions LoadSimOptions(const Section& root) {
                        "disconnect_ms", "stall_mdeg", "stall_axis", "estop", "drive_fault",
                        "vibration_ug", "vibration_until_s", "extra_drift_ug_s", "garbage_bytes_s", "drop_frames",
                        "freeze_ms", "creep_mdeg_s", "offset_ug", "offset_next_position_ug", "corrupt_frames",
-                       "schedule"});
+                       "adc_hold_next_position_ms", "adc_saturate_next_position_ms", "schedule"});
   FaultOptions& fo = o.faults;
   if (f.Has("schedule")) {
     const YAML::Node list = f.node()["schedule"];
@@ -390,6 +391,8 @@ SimOptions LoadSimOptions(const Section& root) {
   fo.offset_ug = Knob(f, "offset_ug", fo.offset_ug);
   fo.offset_next_position_ug = Knob(f, "offset_next_position_ug", fo.offset_next_position_ug);
   fo.corrupt_frames = Knob(f, "corrupt_frames", fo.corrupt_frames);
+  fo.adc_hold_next_position_ms = Knob(f, "adc_hold_next_position_ms", fo.adc_hold_next_position_ms);
+  fo.adc_saturate_next_position_ms = Knob(f, "adc_saturate_next_position_ms", fo.adc_saturate_next_position_ms);
 
   const Section c = root.Child("command");
   if (c.IsDefined()) {

@@ -37,7 +37,7 @@ class SupervisedTurntable : public Turntable {
   // Cancellation hook, polled during MoveTo/Home/Enable/ResetFault waits and the
   // reconnect back-off; when it returns true the axes are stopped and the call
   // ends with kCancelled. It must be cheap and must not call this object.
-  void SetAbortCheck(std::function<bool()> should_abort);
+  void SetAbortCheck(std::function<bool()> should_abort) override;
 
  private:
   std::unique_ptr<AxisController> controller_;

@@ -95,6 +95,17 @@ class BlockStream {
   void CorruptFrames(uint32_t n) { corrupt_remaining_ = n; }
   uint32_t DropRemaining() const { return drop_remaining_; }
   uint32_t CorruptRemaining() const { return corrupt_remaining_; }
+  // Knobs 118–119: from the end of the next move, for `ms` sim ms, the ADC
+  // holds every channel's counts at their last value (a frozen converter:
+  // frames and counter go on), or reads its positive limit on every channel
+  // (saturated). One position's settle and dwell, whatever the host's timing.
+  void HoldNextPosition(double ms) { pending_hold_ms_ = ms; }
+  void SaturateNextPosition(double ms) { pending_saturate_ms_ = ms; }
+  void MoveEnded(double t) {
+    if (pending_hold_ms_ > 0) hold_until_ = t + pending_hold_ms_ / 1000.0;
+    if (pending_saturate_ms_ > 0) saturate_until_ = t + pending_saturate_ms_ / 1000.0;
+    pending_hold_ms_ = pending_saturate_ms_ = 0;
+  }
   // Remaining freeze time at sim time t, ms (0 = not frozen).
   double FreezeRemainingMs(double t) const;
 
@@ -114,6 +125,8 @@ class BlockStream {
   uint32_t corrupt_remaining_ = 0;
   double freeze_until_ = 0;
   drivers::SampleEncoder encoder_;
+  double pending_hold_ms_ = 0, pending_saturate_ms_ = 0;
+  double hold_until_ = 0, saturate_until_ = 0;
   drivers::RawFrame last_frame_;
   BlockStreamStats stats_;
 };

@@ -101,7 +101,7 @@ struct GravityOptions {
   std::string Validate() const;
 };
 
-// Fault knobs (docs/protocols.md, registers 100–114); values are the register
+// Fault knobs (docs/simulator.md, registers 100–119); values are the register
 // values written at start. 0 = off.
 struct FaultOptions {
   uint16_t response_delay_ms = 0;   // 100
@@ -123,11 +123,16 @@ struct FaultOptions {
   uint16_t offset_ug = 0;           // 115
   uint16_t offset_next_position_ug = 0;  // 116
   uint16_t corrupt_frames = 0;      // 117: the next N block frames fail their integrity check
+  uint16_t adc_hold_next_position_ms = 0;      // 118
+  uint16_t adc_saturate_next_position_ms = 0;  // 119
   // Config only: knob writes at given sim times (faults.schedule), for
   // injecting a fault at a chosen moment of a run. `knob` is one of the keys
   // above (not vibration_until_s) or `block_port_gone_ms`: the block's serial
   // port disappears (its pty hangs up and the published path is removed) for
-  // `value` wall-clock ms, then comes back at the same path.
+  // `value` wall-clock ms, then comes back at the same path; or
+  // `controller_restart_ms`: the turntable controller restarts — its
+  // connections drop and are refused for `value` wall-clock ms, and it comes
+  // back with the axes stopped and not enabled (no fault).
   struct Scheduled {
     double at_s = 0;     // sim time
     std::string knob;
@@ -171,8 +176,9 @@ struct SimOptions {
 // cross-field checks (Validate()) are reported the same way.
 SimOptions LoadSimOptions(const config::Section& root);
 
-// The fault knob register (100–114) of a `faults:` key, -1 for
-// `block_port_gone_ms` (no register), -2 for anything else.
+// The fault knob register (100–116) of a `faults:` key; the schedule-only
+// pseudo-knobs without a register: -1 `block_port_gone_ms`, -3
+// `controller_restart_ms`; -2 for anything else.
 int FaultKnobRegister(const std::string& key);
 SimOptions LoadSimOptionsFile(const std::string& file);
 

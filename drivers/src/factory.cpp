@@ -1,4 +1,4 @@
-#include "standcal/drivers/device_factory.hpp"
+#include "standcal/drivers/factory.hpp"
 
 #include "standcal/drivers/command_turntable.hpp"
 #include "standcal/drivers/modbus_turntable.hpp"
@@ -15,6 +15,10 @@ std::unique_ptr<Turntable> MakeTurntable(const TurntableOptions& options) {
 
 std::unique_ptr<AccelerometerBlock> MakeBlock(const BlockOptions& options) {
   return std::make_unique<SerialBlock>(options);
+}
+
+std::unique_ptr<AccelerometerBlock> MakeBlock(const BlockOptions& options, std::unique_ptr<ByteTransport> transport) {
+  return std::make_unique<SerialBlock>(options, std::move(transport));
 }
 
 }  // namespace standcal::drivers

@@ -1,0 +1,69 @@
+#pragma once
+// The estimation-and-consistency step of a run, shared by the run loop and
+// `standcal report`: from the stored positions to the estimates, the
+// residuals and the consistency check, computed once. The report only
+// writes files from it (run_report.hpp).
+//
+// EstimateRun is the one function the run loop and the report call. The
+// estimator (EstimateFromMeasurements: the exact-model fine stage, the
+// consistency test, a-posteriori intervals) does the work; this file turns
+// its result into what the run needs: the estimates, per-position residuals
+// for the report, whether they can be trusted, and which position to measure
+// again when they cannot.
+#include <array>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "standcal/daemon/daemon_config.hpp"
+#include "standcal/daemon/run_store.hpp"
+#include "standcal/estimator/estimates.hpp"
+#include "standcal/estimator/plan.hpp"
+
+namespace standcal::daemon {
+
+// z − h(x̂) of one stored position under the exact model (fractions of ĝ,
+// per accelerometer group; NaN where the sign of that input is not certain).
+struct PositionResidual {
+  int index = 0;  // planned position (0-based)
+  std::array<double, kNumAccelerometers> residual{kNaN, kNaN, kNaN};
+};
+
+// The estimator's verdict on the run's data (docs/estimator.md §Estimates
+// from measurements): consistent with σ (the Chebyshev test, σ_min ≤ σ) and
+// no assumption contradicted (the envelope, the a-priori bounds, the input
+// signs). When not, and a measurement error could explain it (inconsistent
+// data, a gross outlier of the coarse fit), which position to measure again.
+struct ConsistencyResult {
+  bool checked = false;      // the consistency test ran (sigma given, estimates computed)
+  double ratio = kNaN;       // sigma_min / sigma
+  int measurements = 0;      // measurements tested
+  std::string problem;       // "" when the estimates can be trusted
+  bool remeasurable = false; // measuring a position again may cure the problem
+  // The position to measure again: among the positions at the Chebyshev
+  // maximum (and the coarse fit's outlier), the one the others predict worst
+  // (largest deletion residual) not yet measured again.
+  int suspect_index = -1;
+  double suspect_deletion_residual = 0;  // in units of sigma
+  bool consistent() const { return problem.empty(); }
+};
+
+struct RunEstimation {
+  bool all_measured = false;  // every planned position has a passing measurement
+  // Why there are no estimates (""): a position not in the plan, not every
+  // position measured, or the estimator's own message.
+  std::string message;
+  estimator::EstimationResult result;  // result.summary.ok when estimated
+  std::vector<PositionResidual> residuals;  // of the completed positions
+  ConsistencyResult consistency;
+  bool ok() const { return message.empty() && result.summary.ok; }
+};
+
+// `completed`: RunStore::CompletedPositions(); `planned_count`: the run's
+// planned positions; `not_suspects`: positions already measured again for
+// consistency (they are not chosen again).
+RunEstimation EstimateRun(const DaemonConfig& config, const estimator::Plan& plan,
+                          const std::vector<MeasuredPosition>& completed, size_t planned_count,
+                          const std::set<int>& not_suspects = {});
+
+}  // namespace standcal::daemon
