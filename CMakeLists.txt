@@ -77,7 +77,10 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/standcal.service DESTINATION lib/syste
 install(FILES systemd/standcal.sysusers DESTINATION lib/sysusers.d RENAME standcal.conf)
 install(FILES systemd/standcal.tmpfiles DESTINATION lib/tmpfiles.d RENAME standcal.conf)
 install(FILES config/standcal.example.yaml config/demo.yaml config/paper-2022.yaml config/paper-2022-joint.yaml
+              config/command-stand.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/standcal/examples)
+# The shipped device descriptions, next to the examples that name them.
+install(DIRECTORY config/devices DESTINATION ${CMAKE_INSTALL_DATADIR}/standcal/examples)
 install(FILES docs/daemon.md docs/protocols.md docs/estimator.md docs/simulator.md docs/calibration.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(CODE "

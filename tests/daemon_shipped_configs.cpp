@@ -18,3 +18,22 @@ TEST_CASE("shipped configs: the example and demo configurations load and validat
   const daemon::DaemonConfig demo = daemon::LoadDaemonConfig(dir + "/demo.yaml");
   CHECK(demo.hardware.backend == daemon::Backend::kSimulated);
 }
+
+TEST_CASE("shipped configs: the command-set example serves its own descriptions to the simulator") {
+  const std::string dir = STANDCAL_SHIPPED_CONFIG_DIR;
+  const daemon::DaemonConfig c = daemon::LoadDaemonConfig(dir + "/command-stand.yaml");
+  CHECK(c.hardware.backend == daemon::Backend::kSimulated);
+  CHECK(c.turntable.protocol == drivers::TurntableProtocol::kCommand);
+  CHECK(c.turntable.command.set.name == "addressed-bam32");
+  CHECK(c.block.format.name == "binary24-crc16modbus");
+  // The simulator speaks the same: ServeConfiguredDevices copied both.
+  REQUIRE(c.hardware.simulator.command.enabled);
+  CHECK(c.hardware.simulator.command.set.name == c.turntable.command.set.name);
+  CHECK(c.hardware.simulator.command.Address() == 8);
+  drivers::BlockFormat served = c.hardware.simulator.block.format;
+  served.source = c.block.format.source;  // the same file, perhaps spelt differently
+  CHECK(served == c.block.format);
+  CHECK(c.hardware.simulator_yaml.find(dir + "/devices/turntable-addressed-bam32.yaml") != std::string::npos);
+  // The saturation check follows the 24-bit channels (not int32 counts).
+  CHECK(c.checks.accel_abs_max == Approx(8388607 * 2e-6).epsilon(1e-9));
+}

@@ -10,7 +10,8 @@ add_executable(test_e2e ${E2E_TEST_SOURCES})
 target_link_libraries(test_e2e PRIVATE standcal_catch_main standcal::daemon yaml-cpp)
 target_compile_definitions(test_e2e PRIVATE
   STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  STANDCAL_BINARY="$<TARGET_FILE:standcal>")
+  STANDCAL_BINARY="$<TARGET_FILE:standcal>"
+  STANDSIM_BINARY="$<TARGET_FILE:standsim>")
 add_dependencies(test_e2e standcal standsim)
 catch_discover_tests(test_e2e TEST_PREFIX "e2e: " PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
 

@@ -1,5 +1,9 @@
 #include "standcal/daemon/hardware_options.hpp"
 
+#include <filesystem>
+
+#include "standcal/drivers/turntable_options.hpp"
+
 namespace standcal::daemon {
 
 const char* ToString(Backend backend) {
@@ -29,20 +33,90 @@ HardwareOptions HardwareOptions::FromYaml(const config::Section& s) {
   return o;
 }
 
-void FillSimulatedDeviceSections(const HardwareOptions& hardware, YAML::Node& turntable, YAML::Node& block) {
+void FillSimulatedDeviceSections(const HardwareOptions& hardware, const std::string& file, YAML::Node& turntable,
+                                 YAML::Node& block) {
   if (!hardware.Simulated()) return;
   if (!turntable.IsMap()) turntable = YAML::Node(YAML::NodeType::Map);
   if (!block.IsMap()) block = YAML::Node(YAML::NodeType::Map);
   // Placeholders that pass validation: standsim's endpoints replace them
   // when it runs (hardware_simulated.cpp); the fake has no wire at all.
-  const bool rtu = hardware.backend == Backend::kSimulated && hardware.simulator.modbus.transport == sim::Transport::kRtu;
-  turntable["transport"] = rtu ? "rtu" : "tcp";
-  if (rtu) turntable["rtu"]["device"] = "/dev/null";
+  const auto protocol = drivers::TurntableOptions::ProtocolFromYaml(config::Section(file, "turntable", turntable));
+  if (protocol == drivers::TurntableProtocol::kCommand && turntable["command"].IsMap()) {
+    YAML::Node command = turntable["command"];
+    const bool pty = hardware.backend == Backend::kSimulated && hardware.simulator.command.enabled &&
+                     hardware.simulator.command.transport == sim::CommandServerOptions::Transport::kPty;
+    command.remove("tcp");
+    command.remove("serial");
+    command["transport"] = pty ? "serial" : "tcp";
+    if (pty) {
+      command["serial"]["device"] = "/dev/null";
+    } else {
+      command["tcp"]["host"] = "127.0.0.1";
+      command["tcp"]["port"] = 1;
+    }
+  } else if (protocol == drivers::TurntableProtocol::kModbus) {
+    const bool rtu =
+        hardware.backend == Backend::kSimulated && hardware.simulator.modbus.transport == sim::Transport::kRtu;
+    turntable["transport"] = rtu ? "rtu" : "tcp";
+    if (rtu) turntable["rtu"]["device"] = "/dev/null";
+  }
   if (!block["serial"].IsMap()) block["serial"] = YAML::Node(YAML::NodeType::Map);
   block["serial"]["device"] = "/dev/null";
   block["sample_rate_hz"] = hardware.simulator.block.sample_rate_hz;
   block["scale"] = hardware.simulator.block.scale;
   block["unit"] = "m/s2";
+}
+
+namespace {
+// A description key's value for a copy read from another folder: a relative
+// path that names a file next to the configuration (as
+// drivers::LoadDescriptionFile resolves it) made absolute; a built-in name or
+// an inline mapping as it is.
+YAML::Node PortableDescription(const config::Section& parent, const std::string& key) {
+  namespace fs = std::filesystem;
+  YAML::Node n = YAML::Clone(parent.node()[key]);
+  if (!n.IsScalar()) return n;
+  fs::path p(n.as<std::string>());
+  std::error_code ec;
+  if (p.is_relative()) {
+    const fs::path cfg(parent.file());
+    if (cfg.has_parent_path() && fs::is_regular_file(cfg, ec)) p = cfg.parent_path() / p;
+  }
+  if (!fs::is_regular_file(p, ec)) return n;  // a built-in name ("standcal-22")
+  return YAML::Node(fs::absolute(p, ec).lexically_normal().string());
+}
+}  // namespace
+
+void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& turntable, const config::Section& block) {
+  if (!hardware.Simulated()) return;
+  YAML::Node sim = hardware.simulator_yaml.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::Load(hardware.simulator_yaml);
+  if (!sim.IsMap()) sim = YAML::Node(YAML::NodeType::Map);
+  bool changed = false;
+  if (drivers::TurntableOptions::ProtocolFromYaml(turntable) == drivers::TurntableProtocol::kCommand) {
+    const config::Section command = turntable.Child("command");
+    if (!sim["command"].IsMap()) sim["command"] = YAML::Node(YAML::NodeType::Map);
+    YAML::Node served = sim["command"];
+    if (!served["description"]) {
+      served["description"] = PortableDescription(command, "description");
+      changed = true;
+    }
+    if (!served["address"] && command.Has("address")) {
+      served["address"] = YAML::Clone(command.node()["address"]);
+      changed = true;
+    }
+  }
+  if (block.Has("format")) {
+    if (!sim["block"].IsMap()) sim["block"] = YAML::Node(YAML::NodeType::Map);
+    if (!sim["block"]["format"]) {
+      sim["block"]["format"] = PortableDescription(block, "format");
+      changed = true;
+    }
+  }
+  if (!changed) return;
+  YAML::Emitter out;
+  out << sim;
+  hardware.simulator_yaml = std::string(out.c_str()) + "\n";
+  hardware.simulator = sim::LoadSimOptions(config::Section(turntable.file(), "hardware.simulator", sim));
 }
 
 std::string StandName(const HardwareOptions& hardware, const std::string& configured_stand) {

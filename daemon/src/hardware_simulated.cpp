@@ -37,25 +37,49 @@ Result<Hardware> MakeSimulatedHardware(const DaemonConfig& config, const std::st
     return s.error();
   const sim::Endpoints& e = process->endpoints();
   drivers::TurntableOptions tt = config.turntable;
-  if (e.transport == sim::Transport::kTcp) {
-    tt.transport = drivers::ModbusTransport::kTcp;
-    tt.tcp.host = e.host;
-    tt.tcp.port = e.tcp_port;
-  } else {
-    tt.transport = drivers::ModbusTransport::kRtu;
-    tt.rtu.device = e.rtu_path;
-    tt.rtu.rs485 = false;  // a pty cannot do RS-485 mode
+  std::string turntable_at = e.ModbusText();
+  switch (tt.protocol) {
+    case drivers::TurntableProtocol::kModbus:
+      if (e.transport == sim::Transport::kTcp) {
+        tt.transport = drivers::ModbusTransport::kTcp;
+        tt.tcp.host = e.host;
+        tt.tcp.port = e.tcp_port;
+      } else {
+        tt.transport = drivers::ModbusTransport::kRtu;
+        tt.rtu.device = e.rtu_path;
+        tt.rtu.rs485 = false;  // a pty cannot do RS-485 mode
+      }
+      break;
+    case drivers::TurntableProtocol::kCommand:
+      // ServeConfiguredDevices gave the simulator the same command set.
+      if (!e.HasCommand())
+        return MakeError(Error::Code::kInternal, program + " printed no command-set endpoint (command-tcp or "
+                                                           "command-serial) although the turntable speaks a command set");
+      if (e.command_tcp_port > 0) {
+        tt.command.transport = drivers::CommandOptions::Transport::kTcp;
+        tt.command.host = e.command_host;
+        tt.command.port = e.command_tcp_port;
+      } else {
+        tt.command.transport = drivers::CommandOptions::Transport::kSerial;
+        tt.command.serial.device = e.command_path;
+        tt.command.serial_transport = drivers::TransportKind::kTermios;  // libserialport cannot open ptys
+      }
+      turntable_at = e.CommandText();
+      break;
   }
   drivers::BlockOptions bl = config.block;
   bl.serial.device = e.block_path;
   bl.transport = drivers::TransportKind::kTermios;  // libserialport cannot open ptys
+  // Samples arrive time_scale times faster than the nominal rate: what a
+  // format without a counter judges gaps against (ArrivalGapDetector).
+  bl.time_scale = config.hardware.simulator.time_scale;
   Hardware h;
   h.keep_alive = process;
   h.clock = std::make_shared<SteadyWallClock>();
   h.time = TimeBase(config.hardware.simulator.time_scale);
   h.turntable = drivers::MakeTurntable(tt);
   h.block = drivers::MakeBlock(bl);
-  h.description = "simulator pid " + std::to_string(process->pid()) + ": " + e.ModbusText() + ", block " +
+  h.description = "simulator pid " + std::to_string(process->pid()) + ": " + turntable_at + ", block " +
                   e.block_path + ", time scale " + std::to_string(h.time.stand_per_wall());
   return h;
 }

@@ -91,12 +91,16 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   c.hardware = HardwareOptions::FromYaml(root.Child("hardware"));
   YAML::Node turntable = YAML::Clone(root.Child("turntable").node());
   YAML::Node block = YAML::Clone(root.Child("block").node());
-  FillSimulatedDeviceSections(c.hardware, turntable, block);
+  FillSimulatedDeviceSections(c.hardware, file, turntable, block);
   c.turntable = drivers::TurntableOptions::FromYaml(config::Section(file, "turntable", turntable));
   c.block = drivers::BlockOptions::FromYaml(config::Section(file, "block", block));
+  ServeConfiguredDevices(c.hardware, config::Section(file, "turntable", turntable), config::Section(file, "block", block));
   c.checks = CheckOptions::FromYaml(root.Child("checks"));
-  // The converter's limit of the block frame (docs/protocols.md §2: int32 counts).
-  if (std::isnan(c.checks.accel_abs_max)) c.checks.accel_abs_max = 2147483647.0 * std::abs(c.block.scale) * (1 - 1e-12);
+  // The converter's limit in the block's format (docs/protocols.md §2: int32
+  // counts for the default frame; a 24-bit format's channel range; none for
+  // decimal lines or floats).
+  if (std::isnan(c.checks.accel_abs_max) && std::isfinite(c.block.format.ChannelLimitCounts()))
+    c.checks.accel_abs_max = c.block.format.ChannelLimitCounts() * std::abs(c.block.scale) * (1 - 1e-12);
   c.store = RunStoreOptions::FromYaml(root.Child("store"));
   const config::Section control = root.Child("control");
   c.control = ControlSocketOptions::FromYaml(control);

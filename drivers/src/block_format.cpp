@@ -153,6 +153,34 @@ bool IsSigned(FieldType t) {
 }
 const char* ToString(SampleField f) { return kFieldNames[static_cast<size_t>(f)]; }
 
+void FieldRange(FieldType t, double& lo, double& hi) {
+  const int bits = static_cast<int>(FieldBytes(t) * 8);
+  if (IsFloat(t)) {
+    lo = t == FieldType::kFloat32 ? -3.4e38 : -1.7e308;
+    hi = -lo;
+  } else if (IsSigned(t)) {
+    lo = -std::ldexp(1.0, bits - 1);
+    hi = std::ldexp(1.0, bits - 1) - 1;
+  } else {
+    lo = 0;
+    hi = std::ldexp(1.0, bits) - 1;
+  }
+}
+
+double BlockFormat::ChannelLimitCounts() const {
+  double limit = HUGE_VAL;
+  if (encoding != Encoding::kBinary) return limit;
+  for (SampleField c : {SampleField::kA1, SampleField::kA2, SampleField::kA3}) {
+    const FieldSpec& f = field(c);
+    if (!f.present || IsFloat(f.type)) return HUGE_VAL;
+    double lo, hi;
+    FieldRange(f.type, lo, hi);
+    const double a = lo * f.scale + f.offset_value, b = hi * f.scale + f.offset_value;
+    limit = std::min(limit, std::min(std::abs(a), std::abs(b)));
+  }
+  return limit;
+}
+
 size_t BlockFormat::MaxFrameBytes() const {
   if (encoding == Encoding::kLines) return max_line + terminator.size();
   return length.present ? max_size : size;

@@ -8,19 +8,6 @@
 namespace standcal::drivers {
 
 namespace {
-void Range(FieldType t, double& lo, double& hi) {
-  const int bits = static_cast<int>(FieldBytes(t) * 8);
-  if (IsFloat(t)) {
-    lo = t == FieldType::kFloat32 ? -3.4e38 : -1.7e308;
-    hi = -lo;
-  } else if (IsSigned(t)) {
-    lo = -std::ldexp(1.0, bits - 1);
-    hi = std::ldexp(1.0, bits - 1) - 1;
-  } else {
-    lo = 0;
-    hi = std::ldexp(1.0, bits) - 1;
-  }
-}
 size_t EncodedSize(const BlockFormat& f) { return f.length.present ? f.min_size : f.size; }
 std::string Number(double v, int decimals, bool plus) {
   char b[64];
@@ -38,7 +25,7 @@ void EncodeUnsigned(uint64_t v, size_t bytes, ByteOrder order, uint8_t* p) {
 
 void EncodeField(double raw, FieldType type, ByteOrder order, uint8_t* p) {
   double lo, hi;
-  Range(type, lo, hi);
+  FieldRange(type, lo, hi);
   if (!std::isfinite(raw)) raw = 0;
   if (type == FieldType::kFloat32) {
     const float f = static_cast<float>(std::clamp(raw, lo, hi));

@@ -165,13 +165,17 @@ void ReadCommand(const config::Section& parent, TurntableOptions& o) {
 }
 }  // namespace
 
+TurntableProtocol TurntableOptions::ProtocolFromYaml(const config::Section& s) {
+  return s.Choice("protocol", {"modbus", "command"}, "modbus") == "command" ? TurntableProtocol::kCommand
+                                                                           : TurntableProtocol::kModbus;
+}
+
 TurntableOptions TurntableOptions::FromYaml(const config::Section& s) {
   s.RejectUnknownKeys({"protocol", "transport", "tcp", "rtu", "response_timeout_s", "byte_timeout_s", "deadband_deg",
                        "retries", "move_timeout_s", "command_timeout_s", "poll_interval_ms", "move_start_grace_ms",
                        "max_poll_errors", "reconnect", "registers", "command"});
   TurntableOptions o;
-  o.protocol = s.Choice("protocol", {"modbus", "command"}, "modbus") == "command" ? TurntableProtocol::kCommand
-                                                                                 : TurntableProtocol::kModbus;
+  o.protocol = ProtocolFromYaml(s);
   if (o.protocol == TurntableProtocol::kModbus) {
     if (s.Has("command")) s.Fail("command", "only for protocol command (a command set described in YAML)");
     ReadModbus(s, o);

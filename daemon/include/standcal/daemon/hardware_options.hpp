@@ -33,7 +33,23 @@ struct HardwareOptions {
 // device (standsim's endpoints are known only once it runs; the fake has
 // none): fills what the loaders require, and the block's rate, scale and
 // unit from the simulator's, into copies of the two sections.
-void FillSimulatedDeviceSections(const HardwareOptions& hardware, YAML::Node& turntable, YAML::Node& block);
+// `file` is the configuration file (for messages). With turntable.protocol
+// command the placeholders are the command set's link
+// (turntable.command.transport / tcp / serial).
+void FillSimulatedDeviceSections(const HardwareOptions& hardware, const std::string& file, YAML::Node& turntable,
+                                 YAML::Node& block);
+
+// With a simulated backend the simulator speaks what the devices are
+// configured to speak: the turntable's command set (turntable.protocol:
+// command, turntable.command.description and .address) becomes the
+// simulator's `command:` section, the block's stream description
+// (block.format) its block.format — unless hardware.simulator sets them
+// itself (an emulator deliberately unlike the configured description). A
+// relative description path is made absolute (from the configuration file's
+// folder): the simulator reads its copy of the options from the run
+// directory. `hardware.simulator` is parsed again with them.
+void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& turntable,
+                            const config::Section& block);
 
 // What the run store records as the stand (run.stand for real hardware).
 std::string StandName(const HardwareOptions& hardware, const std::string& configured_stand);

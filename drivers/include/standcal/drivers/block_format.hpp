@@ -25,6 +25,8 @@ const char* ToString(FieldType t);  // "int16", ...
 size_t FieldBytes(FieldType t);
 bool IsFloat(FieldType t);
 bool IsSigned(FieldType t);
+// The values a field of type `t` can hold (floats: their finite range).
+void FieldRange(FieldType t, double& lo, double& hi);
 
 // The values a sample carries. The three accelerometer channels are required.
 enum class SampleField { kA1, kA2, kA3, kTemperature, kCounter, kStatus };
@@ -123,6 +125,11 @@ struct BlockFormat {
   // "" or the first problem: overlapping fields, a frame shorter than its
   // fields, a checksum outside the frame, a counter wider than its field, ...
   std::string Validate() const;
+  // The largest |counts| all three accelerometer channels can carry: an
+  // integer binary field's range through its scale and offset (the
+  // converter's limit, where a saturated ADC reads); infinity when a channel
+  // is a float or a line's decimal text (no limit in the format).
+  double ChannelLimitCounts() const;
   // One line: "standcal-22 (built-in): binary, 22-byte frames, sync A5 5A, CRC-16/CCITT-FALSE, 32-bit counter".
   std::string Describe() const;
 

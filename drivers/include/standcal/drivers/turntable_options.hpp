@@ -79,6 +79,9 @@ struct TurntableOptions {
   // `section` is the `turntable:` mapping (e.g. root.Child("turntable")).
   // Throws config::ConfigError (file, key, allowed values) at start-up only.
   static TurntableOptions FromYaml(const config::Section& section);
+  // Only `turntable.protocol` (default modbus), for what must be known
+  // before the rest of the section is read (the simulated backends' placeholders).
+  static TurntableProtocol ProtocolFromYaml(const config::Section& section);
 };
 
 }  // namespace standcal::drivers
