@@ -2,8 +2,9 @@
 // (docs/protocols.md §4-6): every shipped command-set stand and every shipped
 // block format of config/devices/, served by standsim from the same
 // descriptions (hardware.backend: simulated) over loopback TCP or a pty, and
-// the shipped worked example config/command-stand.yaml. Each is a full
-// calibration on the coarse grid of the other e2e tests, whose every
+// the shipped worked example config/command-stand.yaml; and `backend: real`
+// against a standsim started apart, as independent devices. Each run is a
+// full calibration on the coarse grid of the other e2e tests, whose every
 // estimate must lie within its guaranteed bound of the simulator's truth.
 #include <catch2/catch.hpp>
 
@@ -221,5 +222,66 @@ TEST_CASE("backend real: the hardware factory builds the described drivers for e
   CHECK(hw->block->Stats().frames_bad_crc == 0);
   CHECK(hw->block->Stats().frames_ok >= samples.size());
   hw->block->Close();
+  fs::remove_all(dir);
+}
+
+TEST_CASE("backend real: a full calibration on described devices started apart, every estimate within its bound",
+          "[e2e][devices]") {
+  // standsim as an independent stand and block: the SCPI-style command set on
+  // TCP, NMEA-style lines (no counter) on a pty, 100x faster than real time.
+  // standcal knows only their endpoints and descriptions (backend real), so
+  // the run is configured as for a stand and block that fast: times / 100,
+  // the block's rate and the trend limit per second x 100.
+  const fs::path dir = TempDir("real-run");
+  const std::string stand = kDevices + "turntable-scpi-decimal.yaml", lines = kDevices + "block-ascii-nmea-mg.yaml";
+  {
+    std::ofstream(dir / "standsim.yaml") << "time_scale: 100\nseed: 7\nmodbus: {transport: tcp, port: 0}\n"
+                                         << "command: {description: " << stand << ", transport: tcp}\n"
+                                         << "block:\n  scale: 9.80665e-3\n  format: " << lines << "\n"
+                                         << "  drift: [1.0e-9, -1.0e-9, 1.0e-9]\n"
+                                         << "  warmup: {amplitude: [2.0e-3, -1.5e-3, 3.0e-3], tau_s: 2.0}\n";
+  }
+  sim::StandsimProcess standsim;
+  const Status started = standsim.Start(
+      STANDSIM_BINARY, {"--config", (dir / "standsim.yaml").string(), "--truth-out", (dir / "truth.yaml").string()}, 15);
+  INFO((started.ok() ? std::string() : started.error().message));
+  REQUIRE(started.ok());
+  const sim::Endpoints& e = standsim.endpoints();
+  REQUIRE(e.command_tcp_port > 0);
+  const fs::path config = WriteConfig(dir, [&](YAML::Node& c) {
+    c["hardware"] = YAML::Node(YAML::NodeType::Map);
+    c["hardware"]["backend"] = "real";
+    c["run"]["settle_time_s"] = 0.01;
+    c["run"]["settle_timeout_s"] = 2.0;
+    c["run"]["dwell_s"] = 0.04;
+    c["run"]["angle_read_interval_s"] = 0.004;
+    c["checks"]["accel_trend_max"] = 2.0e-3;
+    c["turntable"] = YAML::Node(YAML::NodeType::Map);
+    c["turntable"]["protocol"] = "command";
+    c["turntable"]["deadband_deg"] = 0.002;
+    c["turntable"]["poll_interval_ms"] = 2;
+    c["turntable"]["command"]["description"] = stand;
+    c["turntable"]["command"]["tcp"]["host"] = e.command_host;
+    c["turntable"]["command"]["tcp"]["port"] = e.command_tcp_port;
+    c["block"]["format"] = lines;
+    c["block"]["serial"]["device"] = e.block_path;
+    c["block"]["serial"]["transport"] = "termios";  // libserialport cannot open ptys
+    c["block"]["scale"] = 9.80665e-3;
+    c["block"]["sample_rate_hz"] = 10000;
+  });
+  const fs::path run = RunOk(dir, config);
+  CHECK(EventsWith(run, "connected: command set scpi-decimal over tcp 127.0.0.1:") == 1);
+  CHECK(EventsWith(run, "format ascii-nmea-mg") == 1);
+  // The report has no truth for real hardware: compare with standsim's.
+  const YAML::Node truth = YAML::LoadFile((dir / "truth.yaml").string())["targets"]["A1"];
+  const YAML::Node report = YAML::LoadFile((run / "report.yaml").string());
+  CHECK(report["metadata"]["state"].as<std::string>() == "completed");
+  REQUIRE(report["parameters"].size() == 18);
+  for (const auto& p : report["parameters"]) {
+    const std::string name = p["name"].as<std::string>();
+    INFO(name);
+    REQUIRE(truth[name]);
+    CHECK(std::abs(p["estimate"].as<double>() - truth[name].as<double>()) <= p["guaranteed_error"].as<double>());
+  }
   fs::remove_all(dir);
 }
