@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -64,4 +65,51 @@ TEST_CASE("run.plan_file: relative to the configuration file, read at load, a mi
     CHECK(e.key() == "run.plan_file");
     CHECK_THAT(std::string(e.what()), Contains(dir / "sub/nope.yaml") && Contains("relative to the configuration file"));
   }
+}
+
+TEST_CASE("simulated backends serve the configured descriptions; what hardware.simulator sets itself wins",
+          "[daemon][config][devices]") {
+  const std::string devices = STANDCAL_SHIPPED_CONFIG_DIR "/devices/";
+  // An inline block format is copied as it is; a command set by its file.
+  const std::string inline_format =
+      "block:\n  format:\n    name: inline-lines\n    encoding: lines\n    delimiter: \",\"\n"
+      "    fields: {a1: 1, a2: 2, a3: 3}\n";
+  const DaemonConfig c = ParseDaemonConfig(std::string(kBase) + inline_format +
+                                               "turntable:\n  protocol: command\n  deadband_deg: 0.002\n"
+                                               "  command: {description: " + devices +
+                                               "turntable-scpi-decimal.yaml, transport: serial, serial: {device: "
+                                               "/dev/ttyS9}}\nhardware: {backend: simulated}\n",
+                                           "t.yaml");
+  CHECK(c.block.format.name == "inline-lines");
+  CHECK(c.hardware.simulator.block.format.name == "inline-lines");
+  REQUIRE(c.hardware.simulator.command.enabled);
+  CHECK(c.hardware.simulator.command.set.name == "scpi-decimal");
+  CHECK(c.hardware.simulator.command.transport == sim::CommandServerOptions::Transport::kTcp);
+  // The driver's link is a placeholder until standsim prints its endpoint.
+  CHECK(c.turntable.command.transport == drivers::CommandOptions::Transport::kTcp);
+  CHECK(c.hardware.simulator_yaml.find("inline-lines") != std::string::npos);
+  CHECK_FALSE(std::isfinite(c.checks.accel_abs_max));  // decimal lines: no converter limit in the format
+
+  // hardware.simulator's own block.format and command transport are kept.
+  const DaemonConfig own = ParseDaemonConfig(
+      std::string(kBase) + "block: {format: " + devices + "block-binary24-crc16modbus.yaml}\n" +
+          "turntable:\n  protocol: command\n  deadband_deg: 0.002\n  command: {description: " + devices +
+          "turntable-scpi-decimal.yaml, tcp: {port: 4001}}\n" +
+          "hardware:\n  backend: simulated\n  simulator:\n    block: {format: standcal-22, scale: 2.0e-6}\n" +
+          "    command: {description: " + devices + "turntable-scpi-decimal.yaml, transport: pty}\n",
+      "t.yaml");
+  CHECK(own.block.format.name == "binary24-crc16modbus");
+  CHECK(own.hardware.simulator.block.format.name == "standcal-22");
+  CHECK(own.hardware.simulator.command.transport == sim::CommandServerOptions::Transport::kPty);
+  CHECK(own.turntable.command.transport == drivers::CommandOptions::Transport::kSerial);
+
+  // Real hardware: nothing is served, the configured link is kept.
+  const DaemonConfig real = ParseDaemonConfig(
+      std::string(kBase) + "turntable:\n  protocol: command\n  deadband_deg: 0.002\n  command: {description: " +
+          devices + "turntable-scpi-decimal.yaml, tcp: {host: 10.0.0.7, port: 4001}}\n" +
+          "block: {serial: {device: /dev/ttyUSB0}}\nhardware: {backend: real}\n",
+      "t.yaml");
+  CHECK_FALSE(real.hardware.simulator.command.enabled);
+  CHECK(real.turntable.command.host == "10.0.0.7");
+  CHECK(real.turntable.command.port == 4001);
 }
