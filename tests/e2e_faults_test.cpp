@@ -79,6 +79,29 @@ TEST_CASE("faults: serial garbage, dropped frames, a frozen stream and the port 
                   4);
 }
 
+TEST_CASE("faults: a command-set stand's lost, refused and garbled replies and a 24-bit block's bad frames are survived",
+          "[e2e][faults][devices]") {
+  // The same link faults as the Modbus cases, on the command-set server
+  // (knobs 100-104 act on it when a command set is served), and corrupted
+  // frames and garbage on a length-prefixed CRC-16/MODBUS block stream.
+  const std::string devices = std::string(STANDCAL_SOURCE_DIR) + "/config/devices/";
+  ExpectRecovered(Prepare("command", [&](YAML::Node& y) {
+                    y["turntable"]["protocol"] = "command";
+                    y["turntable"].remove("response_timeout_s");
+                    y["turntable"]["command"]["description"] = devices + "turntable-addressed-bam32.yaml";
+                    y["block"]["format"] = devices + "block-binary24-crc16modbus.yaml";
+                    y["hardware"]["simulator"]["block"]["scale"] = 2.0e-6;
+                    fi::Schedule(y, {{60, "drop_requests", 2},
+                                     {250, "exception_replies", 3},
+                                     {350, "corrupt_crc", 2},
+                                     {450, "disconnect_ms", 300},
+                                     {600, "corrupt_frames", 5},
+                                     {650, "garbage_bytes_s", 3000},
+                                     {690, "garbage_bytes_s", 0}});
+                  }),
+                  6);
+}
+
 TEST_CASE("faults: a read-only data directory at resume, and a full disk mid-run, stop safely and the run then resumes", "[e2e][faults]") {
   if (geteuid() != 0) standcal::testing::SkipTest("not root: cannot mount a tmpfs");
   Case c = Prepare("readonly", {});
