@@ -253,8 +253,8 @@ TEST_CASE("backend real: a full calibration on described devices started apart, 
     c["hardware"]["backend"] = "real";
     c["run"]["settle_time_s"] = 0.01;
     c["run"]["settle_timeout_s"] = 2.0;
-    c["run"]["dwell_s"] = 0.04;
-    c["run"]["angle_read_interval_s"] = 0.004;
+    c["run"]["dwell_s"] = 0.06;  // 600 samples
+    c["run"]["angle_read_interval_s"] = 0.006;  // 10 reads, 5 needed: margin for a slow host
     c["checks"]["accel_trend_max"] = 2.0e-3;
     c["turntable"] = YAML::Node(YAML::NodeType::Map);
     c["turntable"]["protocol"] = "command";
