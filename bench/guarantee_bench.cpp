@@ -70,6 +70,9 @@ void WriteConfig(const Job& job, uint64_t seed, double sigma) {
   for (int r = 0; r < 3; ++r) q.push_back(Seq(b.Q.row(r).transpose()));
   c["mounting"]["Q"] = q;
   c["run"]["dwell_s"] = 6.0;
+  // The runs' joint plans (a run's default) shared: runs with the same
+  // mounting prove the cached plan instead of computing it again.
+  c["store"]["plan_cache_dir"] = (job.dir.parent_path() / "plan-cache").string();
   if (sigma > 0) c["sigma"] = sigma;
   c["run"]["g_model"] = b.g_model;
   c["run"]["block_serial"] = "MC-" + std::to_string(job.index);

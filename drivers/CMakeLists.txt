@@ -1,12 +1,35 @@
-# standcal::drivers — turntable (Modbus TCP/RTU via libmodbus) and accelerometer
-# block (framed serial stream via termios or libserialport). docs/protocols.md.
+# standcal::drivers — turntable (Modbus TCP/RTU via libmodbus, or a command set
+# described in YAML over TCP or serial) and accelerometer block (a stream
+# described in YAML, via termios or libserialport). docs/protocols.md.
 add_library(standcal_drivers
+  src/checksum.cpp
+  src/description_file.cpp
+  src/line_regex.cpp
+  src/block_format.cpp
+  src/arrival_gap_detector.cpp
+  src/stream_parser.cpp
+  src/sample_encoder.cpp
   src/block_frame.cpp
   src/termios_transport.cpp
   src/libserialport_transport.cpp
   src/serial_block.cpp
+  src/serial_options.cpp
+  src/tcp_transport.cpp
+  src/status_bits.cpp
   src/register_map.cpp
+  src/io_stats_recorder.cpp
+  src/reconnect_backoff.cpp
+  src/motion_supervisor.cpp
+  src/supervised_turntable.cpp
+  src/value_converter.cpp
+  src/command_template.cpp
+  src/command_set.cpp
+  src/turntable_options.cpp
+  src/modbus_axis_controller.cpp
   src/modbus_turntable.cpp
+  src/command_link.cpp
+  src/command_axis_controller.cpp
+  src/command_turntable.cpp
   src/factory.cpp
 )
 add_library(standcal::drivers ALIAS standcal_drivers)

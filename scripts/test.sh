@@ -2,7 +2,7 @@
 # The one test command (README, CI's .ci/run): installs dependencies, then runs
 # three stages, each of which must pass:
 #   normal     build (./build) and the whole ctest suite
-#   fuzz       the five libFuzzer targets, each for STANDCAL_FUZZ_SECONDS
+#   fuzz       the libFuzzer targets, each for STANDCAL_FUZZ_SECONDS
 #              (default 30) as ctest tests in ./build-fuzz (scripts/fuzz.sh)
 #   sanitized  the ctest suite again under ASan+UBSan in ./build-asan (but for
 #              six long plan-search cases; scripts/test-sanitized.sh)

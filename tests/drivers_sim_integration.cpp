@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "drivers_test_util.hpp"
 #include "standcal/drivers/modbus_turntable.hpp"
 #include "standcal/drivers/serial_block.hpp"
 #include "standcal/sim/standsim_process.hpp"
@@ -33,6 +34,10 @@ using namespace standcal;
 using namespace standcal::drivers;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+using drivertest::MoveAndCheck;
+using drivertest::RequireOk;
+using drivertest::SimProcess;
+using drivertest::WaitFor;
 
 namespace {
 
@@ -40,46 +45,6 @@ namespace {
 constexpr uint16_t kKnobDelayMs = 100, kKnobDrop = 101, kKnobException = 102, kKnobCorruptCrc = 103,
                    kKnobDisconnectMs = 104, kKnobStallMdeg = 105, kKnobStallAxis = 106, kKnobEstop = 107,
                    kKnobDriveFault = 108, kKnobGarbage = 111, kKnobDropFrames = 112, kSimTime = 120;
-
-// standsim with a config, started by the project's one launcher
-// (sim::StandsimProcess: endpoint lines, PR_SET_PDEATHSIG), stopped at teardown.
-class SimProcess {
- public:
-  explicit SimProcess(const std::string& yaml) {
-    char path[] = "/tmp/standcal-drivers-sim-XXXXXX.yaml";
-    const int cfd = ::mkstemps(path, 5);
-    REQUIRE(cfd >= 0);
-    config_path_ = path;
-    REQUIRE(::write(cfd, yaml.data(), yaml.size()) == static_cast<ssize_t>(yaml.size()));
-    ::close(cfd);
-    const Status started = process_.Start(STANDSIM_PATH, {"--config", config_path_}, 15);
-    INFO((started.ok() ? std::string() : started.error().message));
-    REQUIRE(started.ok());
-    const sim::Endpoints& e = process_.endpoints();
-    tcp_host = e.host;
-    tcp_port = e.tcp_port;
-    rtu_device = e.rtu_path;
-    block_device = e.block_path;
-  }
-  ~SimProcess() { Kill(); }
-  SimProcess(const SimProcess&) = delete;
-  SimProcess& operator=(const SimProcess&) = delete;
-
-  void Kill() {
-    process_.Stop();
-    if (!config_path_.empty()) ::unlink(config_path_.c_str());
-    config_path_.clear();
-  }
-
-  std::string tcp_host;
-  int tcp_port = 0;
-  std::string rtu_device;
-  std::string block_device;
-
- private:
-  sim::StandsimProcess process_;
-  std::string config_path_;
-};
 
 TurntableOptions TcpOptions(const SimProcess& sim) {
   TurntableOptions o;
@@ -108,47 +73,6 @@ double SimTimeS(ModbusTurntable& tt) {
   return ((static_cast<uint32_t>((*r)[0]) << 16) | (*r)[1]) / 1000.0;
 }
 
-void RequireOk(const Status& s) {
-  INFO((s.ok() ? std::string() : std::string(ToString(s.error().code)) + ": " + s.error().message));
-  REQUIRE(s.ok());
-}
-
-template <typename T>
-void RequireOk(const Result<T>& r) {
-  INFO((r.ok() ? std::string() : std::string(ToString(r.error().code)) + ": " + r.error().message));
-  REQUIRE(r.ok());
-}
-
-// Polls `cond` until it holds or the deadline passes.
-bool WaitFor(const std::function<bool()>& cond, std::chrono::milliseconds deadline = 5000ms) {
-  const auto end = Clock::now() + deadline;
-  while (Clock::now() < end) {
-    if (cond()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return cond();
-}
-
-void MoveAndCheck(ModbusTurntable& tt, AnglePair target) {
-  auto r = tt.MoveTo(target);
-  INFO("move to " << target.alpha_deg << ", " << target.beta_deg);
-  RequireOk(r);
-  const double db = tt.options().deadband_deg;
-  CHECK(std::fabs(AngleErrorDeg(r->reached.angles.alpha_deg, target.alpha_deg)) <= db);
-  CHECK(std::fabs(AngleErrorDeg(r->reached.angles.beta_deg, target.beta_deg)) <= db);
-  CHECK(r->attempts >= 1);
-  CHECK(r->attempts <= tt.options().retries + 1);
-  auto a = tt.ReadAngles();
-  RequireOk(a);
-  CHECK(std::fabs(AngleErrorDeg(a->angles.alpha_deg, target.alpha_deg)) <= 2 * db);
-  CHECK(std::fabs(AngleErrorDeg(a->angles.beta_deg, target.beta_deg)) <= 2 * db);
-  auto st = tt.ReadStatus();
-  RequireOk(st);
-  CHECK_FALSE(st->moving);
-  CHECK(st->enabled);
-  CHECK_FALSE(st->fault);
-}
-
 void BasicMoves(ModbusTurntable& tt) {
   RequireOk(tt.Connect());
   auto st = tt.ReadStatus();
@@ -161,7 +85,7 @@ void BasicMoves(ModbusTurntable& tt) {
   CHECK(st->enabled);
   for (AnglePair t : {AnglePair{10, 20}, AnglePair{90, 180}, AnglePair{359.5, 0.25}, AnglePair{360, 360},
                       AnglePair{0, 0}, AnglePair{45.1234, 270.5}})
-    MoveAndCheck(tt, t);
+    MoveAndCheck(tt, t, tt.options());
   const auto before = Clock::now();
   auto a = tt.ReadAngles();
   RequireOk(a);
@@ -310,7 +234,7 @@ TEST_CASE("sim TCP: a stall is a missed target with the numbers; clearing it rec
   RequireOk(st);
   if (st->fault) RequireOk(tt.ResetFault());  // a controller may flag the stall as a following error
   if (!st->enabled || st->fault) RequireOk(tt.Enable());
-  MoveAndCheck(tt, {30, 60});
+  MoveAndCheck(tt, {30, 60}, tt.options());
 }
 
 TEST_CASE("sim TCP: e-stop during a move is a device fault; reset recovers", "[sim][tcp][faults]") {
@@ -345,7 +269,7 @@ TEST_CASE("sim TCP: e-stop during a move is a device fault; reset recovers", "[s
   CHECK_FALSE(st->estop);
   CHECK_FALSE(st->fault);
   if (!st->enabled) RequireOk(tt.Enable());
-  MoveAndCheck(tt, {270, 200});
+  MoveAndCheck(tt, {270, 200}, tt.options());
 }
 
 TEST_CASE("sim TCP: drive fault bit is a device fault with its code", "[sim][tcp][faults]") {
@@ -367,7 +291,7 @@ TEST_CASE("sim TCP: drive fault bit is a device fault with its code", "[sim][tcp
   st = tt.ReadStatus();
   RequireOk(st);
   if (!st->enabled) RequireOk(tt.Enable());
-  MoveAndCheck(tt, {5, 5});
+  MoveAndCheck(tt, {5, 5}, tt.options());
 }
 
 TEST_CASE("sim TCP: the abort hook interrupts a long move and stops the axes", "[sim][tcp]") {
@@ -458,7 +382,7 @@ TEST_CASE("sim RTU: corrupted CRC and exception replies are values; the driver r
   CHECK(d.error().code == Error::Code::kTimeout);
   RequireOk(tt.ReadStatus());
   RequireOk(tt.Enable());
-  MoveAndCheck(tt, {123, 321});
+  MoveAndCheck(tt, {123, 321}, tt.options());
   CHECK(tt.Stats().errors == 4);
 }
 

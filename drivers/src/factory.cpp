@@ -1,8 +1,15 @@
 #include "standcal/drivers/factory.hpp"
 
+#include "standcal/drivers/command_turntable.hpp"
+#include "standcal/drivers/modbus_turntable.hpp"
+
 namespace standcal::drivers {
 
 std::unique_ptr<Turntable> MakeTurntable(const TurntableOptions& options) {
+  switch (options.protocol) {
+    case TurntableProtocol::kCommand: return std::make_unique<CommandTurntable>(options);
+    case TurntableProtocol::kModbus: break;
+  }
   return std::make_unique<ModbusTurntable>(options);
 }
 

@@ -66,7 +66,7 @@ std::array<int32_t, 3> BlockModel::ToCounts(const Eigen::Vector3d& f) const {
 
 BlockStream::BlockStream(const BlockOptions& o, const TrueErrors& e, uint64_t seed,
                          uint32_t first_counter)
-    : o_(o), model_(o, e, seed), rng_(seed ^ 0x9e3779b97f4a7c15ULL), counter_(first_counter) {}
+    : o_(o), model_(o, e, seed), rng_(seed ^ 0x9e3779b97f4a7c15ULL), counter_(first_counter), encoder_(o.format) {}
 
 double BlockStream::FreezeRemainingMs(double t) const {
   return freeze_until_ > t ? (freeze_until_ - t) * 1000.0 : 0.0;
@@ -83,12 +83,17 @@ void BlockStream::Advance(double t, double alpha, double beta, std::vector<uint8
       ++stats_.frozen_samples;
       continue;
     }
-    // Garbage goes between frames, as a line glitch would.
+    // Garbage goes between frames, as a line glitch would. A line format's
+    // burst ends with the terminator: noise on the idle line that the
+    // reader sees as one malformed line, costing no sample.
+    const bool burst = garbage_budget_ >= 1.0;
     while (garbage_budget_ >= 1.0) {
       out.push_back(static_cast<uint8_t>(byte(rng_)));
       garbage_budget_ -= 1.0;
       ++stats_.garbage_bytes;
     }
+    if (burst && o_.format.encoding == drivers::BlockFormat::Encoding::kLines)
+      out.insert(out.end(), o_.format.terminator.begin(), o_.format.terminator.end());
     const Eigen::Vector3d f = model_.Reading(ts, alpha, beta);
     drivers::RawFrame frame;
     frame.counter = counter_++;
@@ -103,8 +108,23 @@ void BlockStream::Advance(double t, double alpha, double beta, std::vector<uint8
       ++stats_.frames_dropped;
       continue;
     }
-    const auto bytes = drivers::EncodeFrame(frame);
-    out.insert(out.end(), bytes.begin(), bytes.end());
+    // The encoder rounds and saturates per field type; for the default
+    // format that is exactly ToCounts() and the 0.01 degC temperature.
+    drivers::SampleValues v;
+    v.counter = frame.counter;
+    // A held or saturated converter (knobs 118-119) sends the frame's counts
+    // as they are (saturation: the encoder clamps to each field's limit).
+    const bool stuck = (ts < hold_until_ && stats_.samples > 1) || ts < saturate_until_;
+    for (int p = 0; p < 3; ++p) v.counts[p] = stuck ? double(frame.counts[p]) : f(p) / o_.scale;
+    v.temperature_c = frame.temperature_centi_c * 0.01;
+    v.status = o_.format.validity.present ? o_.format.validity.value : 0;
+    const size_t at = out.size();
+    encoder_.Encode(v, out);
+    if (corrupt_remaining_ > 0) {
+      --corrupt_remaining_;
+      encoder_.Corrupt(&out[at], out.size() - at);
+      ++stats_.frames_corrupted;
+    }
     ++stats_.frames_sent;
   }
   if (garbage_rate_ == 0) garbage_budget_ = 0;

@@ -9,7 +9,31 @@ std::string Endpoints::ModbusText() const {
   return transport == Transport::kTcp ? "modbus-tcp " + host + ":" + std::to_string(tcp_port) : "modbus-rtu " + rtu_path;
 }
 
-std::vector<std::string> Endpoints::Lines() const { return {ModbusText(), "block-serial " + block_path}; }
+std::string Endpoints::CommandText() const {
+  if (command_tcp_port > 0) return "command-tcp " + command_host + ":" + std::to_string(command_tcp_port);
+  if (!command_path.empty()) return "command-serial " + command_path;
+  return "";
+}
+
+std::vector<std::string> Endpoints::Lines() const {
+  std::vector<std::string> l{ModbusText()};
+  if (HasCommand()) l.push_back(CommandText());
+  l.push_back("block-serial " + block_path);
+  return l;
+}
+
+namespace {
+// "host:port" -> host, port; false unless the port is 1..65535.
+bool SplitHostPort(const std::string& where, std::string* host, int* port) {
+  const auto colon = where.rfind(':');
+  if (colon == std::string::npos) return false;
+  const int p = std::atoi(where.substr(colon + 1).c_str());
+  if (p <= 0 || p > 65535) return false;
+  *host = where.substr(0, colon);
+  *port = p;
+  return true;
+}
+}  // namespace
 
 bool Endpoints::Parse(const std::string& line) {
   std::istringstream in(line);
@@ -17,14 +41,14 @@ bool Endpoints::Parse(const std::string& line) {
   in >> kind >> where;
   if (where.empty()) return false;
   if (kind == "modbus-tcp") {
-    const auto colon = where.rfind(':');
-    if (colon == std::string::npos) return false;
-    const int port = std::atoi(where.substr(colon + 1).c_str());
-    if (port <= 0 || port > 65535) return false;
+    if (!SplitHostPort(where, &host, &tcp_port)) return false;
     transport = Transport::kTcp;
-    host = where.substr(0, colon);
-    tcp_port = port;
     have_modbus_ = true;
+    return true;
+  }
+  if (kind == "command-tcp") return SplitHostPort(where, &command_host, &command_tcp_port);
+  if (kind == "command-serial") {
+    command_path = where;
     return true;
   }
   if (kind == "modbus-rtu") {

@@ -28,6 +28,7 @@ void Rig::ApplyStartFaults() {
       {reg::kGarbageBytesS, f.garbage_bytes_s},     {reg::kDropFrames, f.drop_frames},
       {reg::kFreezeMs, f.freeze_ms},                {reg::kCreepMdegS, f.creep_mdeg_s},
       {reg::kOffsetUg, f.offset_ug},                {reg::kOffsetNextPositionUg, f.offset_next_position_ug},
+      {reg::kCorruptFrames, f.corrupt_frames},
       {reg::kAdcHoldNextPositionMs, f.adc_hold_next_position_ms},
       {reg::kAdcSaturateNextPositionMs, f.adc_saturate_next_position_ms},
       {reg::kDisconnectMs, f.disconnect_ms}};
@@ -98,6 +99,7 @@ void Rig::ApplyKnob(int addr, uint16_t v) {
     case reg::kCreepMdegS: stand_.SetCreep(v); break;
     case reg::kOffsetUg: stream_.model().SetOffset(v); break;
     case reg::kOffsetNextPositionUg: stream_.model().SetOffsetNextPosition(v); break;
+    case reg::kCorruptFrames: stream_.CorruptFrames(v); break;
     case reg::kAdcHoldNextPositionMs: stream_.HoldNextPosition(v); break;
     case reg::kAdcSaturateNextPositionMs: stream_.SaturateNextPosition(v); break;
     case reg::kResponseDelayMs:

@@ -35,6 +35,7 @@ inline constexpr int kFreezeMs = 113;
 inline constexpr int kCreepMdegS = 114;
 inline constexpr int kOffsetUg = 115;
 inline constexpr int kOffsetNextPositionUg = 116;
+inline constexpr int kCorruptFrames = 117;
 inline constexpr int kAdcHoldNextPositionMs = 118;
 inline constexpr int kAdcSaturateNextPositionMs = 119;
 inline constexpr int kLastKnob = 119;

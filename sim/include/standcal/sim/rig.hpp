@@ -1,6 +1,6 @@
 #pragma once
 // The simulated stand and block stepped together in sim time: the physics of
-// docs/simulator.md, the fault knobs 105–116 that act on it, and
+// docs/simulator.md, the fault knobs 105–119 that act on it, and
 // faults.schedule. Shared by standsim (Simulator, which adds the Modbus
 // server and the ptys around it) and the in-process devices
 // (in_process_rig.hpp), so both use the same exact model and dynamics.
@@ -37,7 +37,7 @@ class Rig {
   // every due faults.schedule entry; the block's bytes are appended to `out`.
   // Returns the steps taken.
   uint64_t AdvanceTo(double t_s, std::vector<uint8_t>& out, uint64_t max_steps = UINT64_MAX);
-  // A knob register (100–116) written: effects on the stand and the block
+  // A knob register (100–119) written: effects on the stand and the block
   // here, link knobs passed to the owner's handler.
   void ApplyKnob(int reg, uint16_t value);
   void SetOwnerFaultHandler(std::function<void(const OwnerFault&)> handler) { owner_ = std::move(handler); }

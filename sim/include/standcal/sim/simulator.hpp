@@ -11,6 +11,7 @@
 
 #include "standcal/common/result.hpp"
 #include "standcal/sim/block.hpp"
+#include "standcal/sim/command_server.hpp"
 #include "standcal/sim/endpoints.hpp"
 #include "standcal/sim/exact_model.hpp"
 #include "standcal/sim/options.hpp"
@@ -38,6 +39,7 @@ struct SimSnapshot {
   uint32_t block_counter = 0;
   BlockStreamStats block;
   ServerStats server;
+  CommandServerStats command;  // zero unless a command set is served
 };
 
 class Simulator {
