@@ -141,7 +141,13 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
   const std::string path = SocketPath(a);
   auto reply = SendControlRequest(path, request.str());
   if (!reply.ok()) {
-    std::fprintf(stderr, "standcal %s: no daemon answers on %s: %s\n", cmd.c_str(), path.c_str(), reply.error().message.c_str());
+    // Without --data-dir the operator may have meant a foreground run, which
+    // listens in its own data directory.
+    const char* hint = a.data_dir.empty() && a.socket.empty()
+                           ? "\n(a foreground `standcal run` listens in its data directory: use --data-dir DIR)"
+                           : "";
+    std::fprintf(stderr, "standcal %s: no daemon answers on %s: %s%s\n", cmd.c_str(), path.c_str(),
+                 reply.error().message.c_str(), hint);
     return kExitFailed;
   }
   auto parsed = ParseFlatJsonObject(reply.value(), 1 << 20);
