@@ -97,6 +97,7 @@ bool InProcessRig::LineHungUp() {
 
 size_t InProcessRig::ReadLine(uint8_t* buf, size_t size) {
   const size_t n = std::min(size, LineAvailable());
+  if (n == 0) return 0;  // an empty line buffer has no data() to copy from (memcpy of null is undefined)
   std::memcpy(buf, line_.data() + line_read_, n);
   line_read_ += n;
   return n;
