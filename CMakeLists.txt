@@ -67,13 +67,20 @@ if(STANDCAL_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-# systemd unit (ExecStart points at the installed binary), sysusers, tmpfiles,
+# systemd units (ExecStart points at the installed binary), sysusers, tmpfiles,
 # and the example configuration as /etc/standcal/standcal.yaml (never
-# overwriting an existing one).
-file(READ ${CMAKE_CURRENT_SOURCE_DIR}/systemd/standcal.service STANDCAL_UNIT)
-string(REPLACE "/usr/bin/standcal" "${CMAKE_INSTALL_FULL_BINDIR}/standcal" STANDCAL_UNIT "${STANDCAL_UNIT}")
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/standcal.service "${STANDCAL_UNIT}")
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/standcal.service DESTINATION lib/systemd/system)
+# overwriting an existing one). The units are written at install time, so
+# that ExecStart follows the prefix of that install: `cmake --install
+# --prefix`, or /usr in the Debian package (cmake/Packaging.cmake).
+install(CODE "
+  foreach(unit standcal.service standcal@.service)
+    file(READ \"${CMAKE_CURRENT_SOURCE_DIR}/systemd/\${unit}\" text)
+    string(REPLACE \"/usr/bin/standcal\" \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}/standcal\" text \"\${text}\")
+    file(WRITE \"${CMAKE_CURRENT_BINARY_DIR}/installed-units/\${unit}\" \"\${text}\")
+  endforeach()
+  file(INSTALL DESTINATION \"\${CMAKE_INSTALL_PREFIX}/lib/systemd/system\" TYPE FILE
+       FILES \"${CMAKE_CURRENT_BINARY_DIR}/installed-units/standcal.service\"
+             \"${CMAKE_CURRENT_BINARY_DIR}/installed-units/standcal@.service\")")
 install(FILES systemd/standcal.sysusers DESTINATION lib/sysusers.d RENAME standcal.conf)
 install(FILES systemd/standcal.tmpfiles DESTINATION lib/tmpfiles.d RENAME standcal.conf)
 install(FILES config/standcal.example.yaml config/demo.yaml config/paper-2022.yaml config/paper-2022-joint.yaml
@@ -81,7 +88,7 @@ install(FILES config/standcal.example.yaml config/demo.yaml config/paper-2022.ya
         DESTINATION ${CMAKE_INSTALL_DATADIR}/standcal/examples)
 # The shipped device descriptions, next to the examples that name them.
 install(DIRECTORY config/devices DESTINATION ${CMAKE_INSTALL_DATADIR}/standcal/examples)
-install(FILES docs/daemon.md docs/protocols.md docs/estimator.md docs/simulator.md docs/calibration.md
+install(FILES README.md docs/daemon.md docs/protocols.md docs/estimator.md docs/simulator.md docs/calibration.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(CODE "
   set(dest \"\$ENV{DESTDIR}/etc/standcal/standcal.yaml\")
@@ -89,3 +96,4 @@ install(CODE "
     file(INSTALL \"${CMAKE_CURRENT_SOURCE_DIR}/config/standcal.example.yaml\" DESTINATION \"/etc/standcal\"
          RENAME standcal.yaml)
   endif()")
+include(cmake/Packaging.cmake)

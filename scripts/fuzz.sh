@@ -14,5 +14,5 @@ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 targets=(fuzz_block_frame fuzz_register_decode fuzz_config fuzz_control_request fuzz_calibration
          fuzz_device_description fuzz_command_reply fuzz_stream_parser)
 cmake --build build-fuzz -j"$(nproc)" --target "${targets[@]}"
-# One target at a time: each is a single-process libFuzzer run.
-cd build-fuzz && ctest -L fuzz --output-on-failure -j1
+# Each target is a single-process libFuzzer run: one per core.
+cd build-fuzz && ctest -L fuzz --output-on-failure -j"$(nproc)"

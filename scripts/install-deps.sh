@@ -6,7 +6,7 @@ PKGS=(build-essential cmake pkg-config git
       libeigen3-dev coinor-libclp-dev coinor-libipopt-dev coinor-libcbc-dev
       libmodbus-dev libserialport-dev libspdlog-dev libyaml-cpp-dev
       catch2 libsqlite3-dev sqlite3 libsystemd-dev
-      socat mbpoll
+      socat mbpoll dpkg-dev systemd
       clang libclang-rt-14-dev)
 missing=()
 for p in "${PKGS[@]}"; do

@@ -3,7 +3,19 @@ add_library(standcal_catch_main STATIC catch_main.cpp)
 target_link_libraries(standcal_catch_main PUBLIC Catch2::Catch2)
 include(Catch)
 set(STANDCAL_TEST_DATA_DIR ${CMAKE_SOURCE_DIR})
-foreach(part calibration estimator drivers sim daemon runloop e2e)
+# Registers a Catch2 executable's cases with ctest, labelled by length: cases
+# tagged [long] (whole plan searches, whole fault/guarantee runs; the longest
+# tenth of the suite) get the ctest label "long", all others "short". The
+# sanitized stage runs the short ones (scripts/test-sanitized.sh,
+# docs/reliability.md); the normal stage runs all.
+function(standcal_discover_tests target)
+  cmake_parse_arguments(D "" "TEST_PREFIX" "PROPERTIES" ${ARGN})
+  catch_discover_tests(${target} TEST_SPEC "~[long]" TEST_PREFIX "${D_TEST_PREFIX}"
+                       PROPERTIES ${D_PROPERTIES} LABELS short)
+  catch_discover_tests(${target} TEST_SPEC "[long]" TEST_PREFIX "${D_TEST_PREFIX}"
+                       PROPERTIES ${D_PROPERTIES} LABELS long)
+endfunction()
+foreach(part calibration estimator drivers sim daemon runloop e2e package)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
   endif()

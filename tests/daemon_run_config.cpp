@@ -40,7 +40,9 @@ TEST_CASE("run.plan_file: relative to the configuration file, read at load, a mi
   TempDir dir;
   std::filesystem::create_directories(dir / "sub");
   const DaemonConfig base = ParseDaemonConfig(std::string(kBase) + "hardware: {backend: fake}\n", "t.yaml");
-  const estimator::Plan plan = estimator::ComputePlan(base.plan);
+  estimator::PlanOptions union_plan = base.plan;  // any plan will do; the union is quick
+  union_plan.joint.joint = false;
+  const estimator::Plan plan = estimator::ComputePlan(union_plan);
   REQUIRE(plan.summary.ok);
   std::ofstream(dir / "sub/plan.yaml") << estimator::PlanToYaml(plan);
   std::ofstream(dir / "sub/config.yaml")

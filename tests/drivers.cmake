@@ -8,4 +8,4 @@ target_link_libraries(test_drivers PRIVATE standcal_catch_main standcal::drivers
 target_compile_definitions(test_drivers PRIVATE STANDCAL_DEVICES_DIR="${CMAKE_SOURCE_DIR}/config/devices"
   STANDSIM_PATH="$<TARGET_FILE:standsim>")
 add_dependencies(test_drivers standsim)
-catch_discover_tests(test_drivers TEST_PREFIX "drivers: " PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+standcal_discover_tests(test_drivers TEST_PREFIX "drivers: " PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -16,7 +16,7 @@ target_compile_definitions(test_e2e PRIVATE
   STANDCAL_TEST_PLAN_CACHE="${STANDCAL_TEST_PLAN_CACHE}"
   STANDSIM_BINARY="$<TARGET_FILE:standsim>")
 add_dependencies(test_e2e standcal standsim)
-catch_discover_tests(test_e2e TEST_PREFIX "e2e: " PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
+standcal_discover_tests(test_e2e TEST_PREFIX "e2e: " PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
 
 # Bad configurations refused by the binary (exit 2, one message): no simulator,
 # no timing, so not serial.
@@ -27,7 +27,7 @@ target_compile_definitions(test_e2e_config PRIVATE
   STANDCAL_BINARY="$<TARGET_FILE:standcal>"
   STANDCAL_TEST_PLAN_CACHE="${STANDCAL_TEST_PLAN_CACHE}")
 add_dependencies(test_e2e_config standcal)
-catch_discover_tests(test_e2e_config TEST_PREFIX "e2e: " PROPERTIES TIMEOUT 300)
+standcal_discover_tests(test_e2e_config TEST_PREFIX "e2e: " PROPERTIES TIMEOUT 300)
 
 find_program(SYSTEMD_ANALYZE systemd-analyze)
 if(SYSTEMD_ANALYZE)

@@ -105,11 +105,11 @@ void BlockFormatRun(const std::string& file, const std::string& name, double sca
 
 }  // namespace
 
-TEST_CASE("simulated run, command set addressed-bam32 over TCP: every estimate within its bound", "[e2e][devices]") {
+TEST_CASE("simulated run, command set addressed-bam32 over TCP: every estimate within its bound", "[e2e][devices][long]") {
   CommandStandOverTcp("turntable-addressed-bam32.yaml", "addressed-bam32");
 }
 
-TEST_CASE("simulated run, command set scpi-decimal over TCP: every estimate within its bound", "[e2e][devices]") {
+TEST_CASE("simulated run, command set scpi-decimal over TCP: every estimate within its bound", "[e2e][devices][long]") {
   CommandStandOverTcp("turntable-scpi-decimal.yaml", "scpi-decimal");
 }
 
@@ -131,20 +131,20 @@ TEST_CASE("simulated run, a command-set stand on a serial line (pty): every esti
 }
 
 TEST_CASE("simulated run, block format file block-standcal-22.yaml: every estimate within its bound",
-          "[e2e][devices]") {
+          "[e2e][devices][long]") {
   BlockFormatRun("block-standcal-22.yaml", "standcal-22", 1e-6);
 }
 
-TEST_CASE("simulated run, block format binary24-crc16modbus: every estimate within its bound", "[e2e][devices]") {
+TEST_CASE("simulated run, block format binary24-crc16modbus: every estimate within its bound", "[e2e][devices][long]") {
   BlockFormatRun("block-binary24-crc16modbus.yaml", "binary24-crc16modbus", 2e-6);
 }
 
 TEST_CASE("simulated run, block format ascii-nmea-mg (lines, no counter): every estimate within its bound",
-          "[e2e][devices]") {
+          "[e2e][devices][long]") {
   BlockFormatRun("block-ascii-nmea-mg.yaml", "ascii-nmea-mg", 9.80665e-3);
 }
 
-TEST_CASE("the shipped example config/command-stand.yaml runs: every estimate within its bound", "[e2e][devices]") {
+TEST_CASE("the shipped example config/command-stand.yaml runs: every estimate within its bound", "[e2e][devices][long]") {
   const fs::path dir = TempDir("command-stand");
   // The example as shipped, on the coarse grid, next to a copy of
   // config/devices/ (its description paths are relative to its folder).

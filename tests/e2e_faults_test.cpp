@@ -48,7 +48,7 @@ void ExpectRecovered(const Case& c, int injections) {
 
 }  // namespace
 
-TEST_CASE("faults: Modbus TCP timeouts, exception replies, disconnects and refused reconnects are survived", "[e2e][faults]") {
+TEST_CASE("faults: Modbus TCP timeouts, exception replies, disconnects and refused reconnects are survived", "[e2e][faults][long]") {
   ExpectRecovered(Prepare("modbus", [](YAML::Node& y) {
                     fi::Schedule(y, {{60, "drop_requests", 2},
                                      {250, "exception_replies", 3},
@@ -60,7 +60,7 @@ TEST_CASE("faults: Modbus TCP timeouts, exception replies, disconnects and refus
                   5);
 }
 
-TEST_CASE("faults: Modbus RTU replies with bad CRCs are survived", "[e2e][faults]") {
+TEST_CASE("faults: Modbus RTU replies with bad CRCs are survived", "[e2e][faults][long]") {
   ExpectRecovered(Prepare("crc", [](YAML::Node& y) {
                     y["hardware"]["simulator"]["modbus"]["transport"] = "rtu";
                     fi::Schedule(y, {{100, "corrupt_crc", 2}, {600, "corrupt_crc", 4}});
@@ -68,7 +68,7 @@ TEST_CASE("faults: Modbus RTU replies with bad CRCs are survived", "[e2e][faults
                   2);
 }
 
-TEST_CASE("faults: serial garbage, dropped frames, a frozen stream and the port disappearing are survived", "[e2e][faults]") {
+TEST_CASE("faults: serial garbage, dropped frames, a frozen stream and the port disappearing are survived", "[e2e][faults][long]") {
   ExpectRecovered(Prepare("serial", [](YAML::Node& y) {
                     fi::Schedule(y, {{80, "garbage_bytes_s", 3000},
                                      {120, "garbage_bytes_s", 0},
@@ -80,7 +80,7 @@ TEST_CASE("faults: serial garbage, dropped frames, a frozen stream and the port 
 }
 
 TEST_CASE("faults: a command-set stand's lost, refused and garbled replies and a 24-bit block's bad frames are survived",
-          "[e2e][faults][devices]") {
+          "[e2e][faults][devices][long]") {
   // The same link faults as the Modbus cases, on the command-set server
   // (knobs 100-104 act on it when a command set is served), and corrupted
   // frames and garbage on a length-prefixed CRC-16/MODBUS block stream.
@@ -102,7 +102,7 @@ TEST_CASE("faults: a command-set stand's lost, refused and garbled replies and a
                   6);
 }
 
-TEST_CASE("faults: a read-only data directory at resume, and a full disk mid-run, stop safely and the run then resumes", "[e2e][faults]") {
+TEST_CASE("faults: a read-only data directory at resume, and a full disk mid-run, stop safely and the run then resumes", "[e2e][faults][long]") {
   if (geteuid() != 0) standcal::testing::SkipTest("not root: cannot mount a tmpfs");
   Case c = Prepare("readonly", {});
   c.data = c.dir / "mnt";

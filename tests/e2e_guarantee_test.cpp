@@ -87,14 +87,14 @@ void ExpectDwellRejected(const Outcome& o, const std::string& reason) {
 
 }  // namespace
 
-TEST_CASE("guarantee: a navigation-grade block with errors near the a-priori bounds", "[e2e][guarantee]") {
+TEST_CASE("guarantee: a navigation-grade block with errors near the a-priori bounds", "[e2e][guarantee][long]") {
   ExpectGuaranteeHeld(Run("near-bounds", [](YAML::Node& c) {
     SetBlock(c, {4.0e-3, -3.8e-3, 4.2e-3}, {3.7e-3, -4.1e-3, 3.9e-3}, 3.0e-3, {2.5e-3, -3.0e-3, 2.0e-3},
              {3.5e-3, -1.5e-3, 3.0e-3, 2.0e-3, -1.0e-3});
   }));
 }
 
-TEST_CASE("guarantee: a MEMS block with 5 % scale errors", "[e2e][guarantee]") {
+TEST_CASE("guarantee: a MEMS block with 5 % scale errors", "[e2e][guarantee][long]") {
   ExpectGuaranteeHeld(Run("mems5", [](YAML::Node& c) {
     SetMems5(c);
     c["hardware"]["simulator"]["block"]["bias"] = std::vector<double>{0.3, -0.4, 0.25};  // ~0.04 g
@@ -102,7 +102,7 @@ TEST_CASE("guarantee: a MEMS block with 5 % scale errors", "[e2e][guarantee]") {
 }
 
 TEST_CASE("guarantee: a frozen converter during a dwell of a 2 % block never reaches the estimates",
-          "[e2e][guarantee]") {
+          "[e2e][guarantee][long]") {
   const Outcome o = Run("frozen-mems2", [](YAML::Node& c) {
     SetBlock(c, {2.0e-2, -1.8e-2, 2.1e-2}, {1.9e-2, -2.0e-2, 2.05e-2}, 2.0e-3, {2.0e-3, -2.0e-3, 1.5e-3},
              {2.0e-3, -1.0e-3, 2.0e-3, 1.0e-3, -5.0e-4});
@@ -122,7 +122,7 @@ TEST_CASE("guarantee: a frozen converter during a dwell of a small-error block n
 }
 
 TEST_CASE("guarantee: a saturated converter during a dwell of a 5 % block never reaches the estimates",
-          "[e2e][guarantee]") {
+          "[e2e][guarantee][long]") {
   const Outcome o = Run("saturated", [](YAML::Node& c) {
     SetMems5(c);
     c["hardware"]["simulator"]["faults"]["adc_saturate_next_position_ms"] = 20000;
@@ -132,7 +132,7 @@ TEST_CASE("guarantee: a saturated converter during a dwell of a 5 % block never 
 }
 
 TEST_CASE("guarantee: data inconsistent with sigma never end completed, with or without the coarse stage",
-          "[e2e][guarantee]") {
+          "[e2e][guarantee][long]") {
   for (bool mems : {false, true}) {
     INFO((mems ? "5 % scale errors (coarse stage applied)" : "small errors"));
     const Outcome o = Run(mems ? "inconsistent-mems" : "inconsistent", [&](YAML::Node& c) {

@@ -5,4 +5,4 @@ target_compile_definitions(test_estimator PRIVATE
   STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   STANDCAL_BINARY="$<TARGET_FILE:standcal>")
 add_dependencies(test_estimator standcal)
-catch_discover_tests(test_estimator TEST_PREFIX "estimator: ")
+standcal_discover_tests(test_estimator TEST_PREFIX "estimator: ")

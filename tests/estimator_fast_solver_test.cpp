@@ -114,7 +114,7 @@ TEST_CASE("fast and Clp agree on every target: A1, A2, rotated mounting; 5° and
   }
 }
 
-TEST_CASE("fast and Clp agree on the paper's 1° grid (all 18 targets)") {
+TEST_CASE("fast and Clp agree on the paper's 1° grid (all 18 targets)", "[long]") {
   const auto root = config::Section::LoadFile(std::string(STANDCAL_SOURCE_DIR) + "/config/paper-2022.yaml");
   CheckFastAgainstClp(PlanOptions::FromYaml(root));
 }

@@ -128,16 +128,16 @@ void CheckJointPlan(const Plan& plan, double tolerance) {
 
 }  // namespace
 
-TEST_CASE("joint plan at tolerance 0 keeps every target at its own optimum with fewer positions") {
+TEST_CASE("joint plan at tolerance 0 keeps every target at its own optimum with fewer positions", "[long]") {
   CheckJointPlan(JointPlan(0.0), 0.0);
 }
 
-TEST_CASE("joint plan at tolerance 0.05: within 5 % and no more positions than at tolerance 0") {
+TEST_CASE("joint plan at tolerance 0.05: within 5 % and no more positions than at tolerance 0", "[long]") {
   CheckJointPlan(JointPlan(0.05), 0.05);
   CHECK(JointPlan(0.05).positions.size() <= JointPlan(0.0).positions.size());
 }
 
-TEST_CASE("joint plan at tolerance 0 is minimal: dropping any one position loses some target's optimum") {
+TEST_CASE("joint plan at tolerance 0 is minimal: dropping any one position loses some target's optimum", "[long]") {
   const Plan& plan = JointPlan(0.0);
   const Plan& own = OwnPlan();
   REQUIRE(plan.summary.ok);
@@ -162,7 +162,7 @@ TEST_CASE("joint plan at tolerance 0 is minimal: dropping any one position loses
   CHECK(plan.joint->heuristic_positions >= int(plan.positions.size()));
 }
 
-TEST_CASE("joint plan exact stage: improves a weak search, stays minimal, and bounds from below") {
+TEST_CASE("joint plan exact stage: improves a weak search, stays minimal, and bounds from below", "[long]") {
   // One greedy restart and no local search leave a poor set; the exact
   // stage (Cbc on the core targets' tight sets) must find a smaller one that
   // an independent re-solve accepts, and with no exact stage the bound falls
@@ -170,7 +170,9 @@ TEST_CASE("joint plan exact stage: improves a weak search, stays minimal, and bo
   PlanOptions o = CoarseGridOptions(15, true, 0.0);
   o.joint.restarts = 1;
   o.joint.local_search_iterations = 0;
-  o.joint.milp_time_limit_s = 20;
+  // Cbc needs about a second here; the limit is generous so that a slow or
+  // loaded machine does not stop the exact stage this case is about.
+  o.joint.milp_time_limit_s = 300;
   const Plan plan = ComputePlan(o);
   REQUIRE(plan.summary.ok);
   REQUIRE(plan.joint.has_value());
@@ -212,7 +214,7 @@ TEST_CASE("joint plan: the default (joint: false) plan is unchanged") {
   CHECK(PlanToYaml(own).find("run_time") == std::string::npos);
 }
 
-TEST_CASE("joint plan.yaml round-trips: weights, visiting order and run time") {
+TEST_CASE("joint plan.yaml round-trips: weights, visiting order and run time", "[long]") {
   const Plan& plan = JointPlan(0.05);
   const std::string text = PlanToYaml(plan);
   CHECK(text.find("run_time:") != std::string::npos);
@@ -229,7 +231,7 @@ TEST_CASE("joint plan.yaml round-trips: weights, visiting order and run time") {
   for (const auto& t : back.targets) CHECK(t.max_residual < 1e-8);
 }
 
-TEST_CASE("joint plan: estimates from exact-model measurements lie within their bounds") {
+TEST_CASE("joint plan: estimates from exact-model measurements lie within their bounds", "[long]") {
   const Plan& plan = JointPlan(0.05);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -297,7 +299,7 @@ TEST_CASE("plan: section is parsed and checked") {
   }
 }
 
-TEST_CASE("joint plan whole-grid exchange at tolerance 0.05 finds fewer positions than the pool stages and a minimal set") {
+TEST_CASE("joint plan whole-grid exchange at tolerance 0.05 finds fewer positions than the pool stages and a minimal set", "[long]") {
   // The pool stages see only positions tight for some target and columns
   // within the pool slack; the exchange searches the whole grid. On the 10°
   // grid it must find a smaller set than the pool stages alone, one that an

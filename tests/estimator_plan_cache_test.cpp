@@ -105,7 +105,7 @@ TEST_CASE("a computed joint plan is cached, and a new planner proves and uses it
   CHECK(cached.joint->lower_bound == computed.joint->lower_bound);
 }
 
-TEST_CASE("a cached plan that does not keep every target within tolerance is refused and the plan computed") {
+TEST_CASE("a cached plan that does not keep every target within tolerance is refused and the plan computed", "[long]") {
   const Computed& c = ComputedOnce();
   REQUIRE(c.plan.summary.ok);
   TempCache cache;
@@ -128,7 +128,7 @@ TEST_CASE("a cached plan that does not keep every target within tolerance is ref
   CHECK(again.from_cache);
 }
 
-TEST_CASE("the tolerance is checked, not trusted: a plan made for 5 % is refused at tolerance 0") {
+TEST_CASE("the tolerance is checked, not trusted: a plan made for 5 % is refused at tolerance 0", "[long]") {
   const Computed& zero = ComputedOnce();
   TempCache cache;
   PlanOptions loose = DemoOptions(0.05);
@@ -150,7 +150,7 @@ TEST_CASE("the tolerance is checked, not trusted: a plan made for 5 % is refused
   CHECK(plan.positions.size() == zero.plan.positions.size());
 }
 
-TEST_CASE("cache entries for another key, unreadable ones and positions off the grid are not used") {
+TEST_CASE("cache entries for another key, unreadable ones and positions off the grid are not used", "[long]") {
   const Computed& c = ComputedOnce();
   const std::string hash_file = PlanCacheKeyHash(PlanCacheKey(c.options)) + ".yaml";
   struct Case {

@@ -112,7 +112,7 @@ TEST_CASE("plan.yaml carries full precision: weights read back are unbiased to 1
   }
 }
 
-TEST_CASE("Clp and Ipopt agree to 1e-6 relative (A1, A2, non-identity Q)") {
+TEST_CASE("Clp and Ipopt agree to 1e-6 relative (A1, A2, non-identity Q)", "[long]") {
   struct Case {
     const char* name;
     Convention convention;
