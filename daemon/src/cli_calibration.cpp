@@ -9,6 +9,7 @@
 #include "standcal/daemon/run_calibration.hpp"
 #include "standcal/daemon/run_estimation.hpp"
 #include "standcal/daemon/run_report.hpp"
+#include "standcal/daemon/stored_run.hpp"
 
 namespace standcal::daemon {
 
@@ -44,37 +45,27 @@ int CalibrationCommand(const std::vector<std::string>& args) {
                  meta->failure_reason.empty() ? "" : (" (" + meta->failure_reason + ")").c_str());
     return kExitFailed;
   }
-  try {
-    const DaemonConfig config = ParseDaemonConfig(meta->config_text, dir + " (configuration stored with the run)");
-    const auto plan = estimator::PlanFromYaml(config::Section::LoadFile((fs::path(dir) / "plan.yaml").string()), config.plan);
-    // The estimates exactly as `standcal report` computes them (the report is rewritten too).
-    auto planned = store->Plan();
-    auto completed = store->CompletedPositions();
-    if (!planned.ok() || !completed.ok()) {
-      std::fprintf(stderr, "standcal calibration: %s\n",
-                   (planned.ok() ? completed.error() : planned.error()).message.c_str());
-      return kExitFailed;
-    }
-    const RunEstimation estimation = EstimateRun(config, plan, completed.value(), planned->size());
-    const ReportOutcome r = BuildReport(config, store.value(), plan, estimation, SimulatedTruth(config, dir));
-    if (!r.ok || !estimation.consistency.consistent()) {
-      std::fprintf(stderr, "standcal calibration: %s\n",
-                   (r.ok ? estimation.consistency.problem : r.message).c_str());
-      return kExitFailed;
-    }
-    const std::string data_dir = fs::absolute(run_path).lexically_normal().parent_path().string();
-    auto written = WriteRunCalibration(config, meta.value(), estimation.result.parameters, dir, data_dir);
-    if (!written.ok()) {
-      std::fprintf(stderr, "standcal calibration: %s\n", written.error().message.c_str());
-      return kExitFailed;
-    }
-    std::printf("%s\ncalibration: %s\nblock history: %s (run %s)\n", r.message.c_str(), written->file.c_str(),
-                written->registry_file.c_str(), ToString(written->registered));
-    return kExitOk;
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "standcal calibration: %s\n", e.what());
+  // The estimates exactly as `standcal report` computes them (the report is rewritten too).
+  auto stored = EstimateStoredRun(store.value(), meta.value(), dir);
+  if (!stored.ok()) {
+    std::fprintf(stderr, "standcal calibration: %s\n", stored.error().message.c_str());
     return kExitFailed;
   }
+  const ReportOutcome& r = stored->report;
+  const RunEstimation& estimation = stored->estimation;
+  if (!r.ok || !estimation.consistency.consistent()) {
+    std::fprintf(stderr, "standcal calibration: %s\n", (r.ok ? estimation.consistency.problem : r.message).c_str());
+    return kExitFailed;
+  }
+  const std::string data_dir = fs::absolute(run_path).lexically_normal().parent_path().string();
+  auto written = WriteRunCalibration(stored->config, meta.value(), estimation.result.parameters, dir, data_dir);
+  if (!written.ok()) {
+    std::fprintf(stderr, "standcal calibration: %s\n", written.error().message.c_str());
+    return kExitFailed;
+  }
+  std::printf("%s\ncalibration: %s\nblock history: %s (run %s)\n", r.message.c_str(), written->file.c_str(),
+              written->registry_file.c_str(), ToString(written->registered));
+  return kExitOk;
 }
 
 }  // namespace standcal::daemon

@@ -12,6 +12,7 @@
 #include "standcal/daemon/cli.hpp"
 #include "standcal/daemon/control_protocol.hpp"
 #include "standcal/daemon/run.hpp"
+#include "standcal/daemon/stored_run.hpp"
 
 namespace standcal::daemon {
 
@@ -223,24 +224,14 @@ int Report(const std::vector<std::string>& args) {
     std::fprintf(stderr, "standcal report: %s\n", meta.error().message.c_str());
     return kExitFailed;
   }
-  try {
-    const DaemonConfig config = ParseDaemonConfig(meta->config_text, dir + " (configuration stored with the run)");
-    const auto plan = estimator::PlanFromYaml(config::Section::LoadFile((fs::path(dir) / "plan.yaml").string()), config.plan);
-    auto planned = store->Plan();
-    auto completed = store->CompletedPositions();
-    if (!planned.ok() || !completed.ok()) {
-      std::fprintf(stderr, "standcal report: %s\n",
-                   (planned.ok() ? completed.error() : planned.error()).message.c_str());
-      return kExitFailed;
-    }
-    const RunEstimation estimation = EstimateRun(config, plan, completed.value(), planned->size());
-    const ReportOutcome r = BuildReport(config, store.value(), plan, estimation, SimulatedTruth(config, dir));
-    std::printf("%s\nreport: %s/report.yaml, report.html, report.svg, positions.csv\n", r.message.c_str(), r.report_dir.c_str());
-    return r.ok ? kExitOk : kExitFailed;
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "standcal report: %s\n", e.what());
+  auto stored = EstimateStoredRun(store.value(), meta.value(), dir);
+  if (!stored.ok()) {
+    std::fprintf(stderr, "standcal report: %s\n", stored.error().message.c_str());
     return kExitFailed;
   }
+  const ReportOutcome& r = stored->report;
+  std::printf("%s\nreport: %s/report.yaml, report.html, report.svg, positions.csv\n", r.message.c_str(), r.report_dir.c_str());
+  return r.ok ? kExitOk : kExitFailed;
 }
 
 }  // namespace

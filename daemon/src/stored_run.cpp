@@ -1,0 +1,28 @@
+#include "standcal/daemon/stored_run.hpp"
+
+#include <filesystem>
+
+#include "standcal/config/section.hpp"
+#include "standcal/daemon/hardware.hpp"
+
+namespace standcal::daemon {
+
+Result<StoredRunEstimate> EstimateStoredRun(const RunStore& store, const RunMetadata& meta, const std::string& run_dir) {
+  StoredRunEstimate out;
+  try {
+    out.config = ParseDaemonConfig(meta.config_text, run_dir + " (configuration stored with the run)");
+    out.plan = estimator::PlanFromYaml(
+        config::Section::LoadFile((std::filesystem::path(run_dir) / "plan.yaml").string()), out.config.plan);
+  } catch (const config::ConfigError& e) {
+    return MakeError(Error::Code::kInvalidArgument, e.what());
+  }
+  auto planned = store.Plan();
+  if (!planned.ok()) return planned.error();
+  auto completed = store.CompletedPositions();
+  if (!completed.ok()) return completed.error();
+  out.estimation = EstimateRun(out.config, out.plan, completed.value(), planned->size());
+  out.report = BuildReport(out.config, store, out.plan, out.estimation, SimulatedTruth(out.config, run_dir));
+  return out;
+}
+
+}  // namespace standcal::daemon
