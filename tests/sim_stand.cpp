@@ -304,15 +304,17 @@ TEST_CASE("modbus tcp: fault knobs over the wire", "[sim][modbus][faults]") {
     CHECK(simtest::Clock::now() - t1 < 100ms);
   }
   SECTION("104 closes the connection and refuses reconnects for N ms") {
-    REQUIRE(c.Write1(sim::reg::kDisconnectMs, 600));
+    // A window long enough that a loaded machine (the sanitized stage) still
+    // tries the refused reconnect inside it.
+    REQUIRE(c.Write1(sim::reg::kDisconnectMs, 3000));
     const auto t0 = simtest::Clock::now();
     // The old connection is closed by the server.
     CHECK(simtest::WaitUntil([&] { std::vector<uint16_t> v; return !c.Read(sim::reg::kStatus, 1, v); }, 2s));
     c.Close();
     CHECK_FALSE(c.Connect());  // refused inside the window
     CHECK(errno == ECONNREFUSED);
-    CHECK(simtest::WaitUntil([&] { return c.Connect(); }, 5s, 20ms));
-    CHECK(simtest::Clock::now() - t0 >= 550ms);
+    CHECK(simtest::WaitUntil([&] { return c.Connect(); }, 8s, 20ms));
+    CHECK(simtest::Clock::now() - t0 >= 2500ms);
     CHECK(c.Read1(sim::reg::kStatus) == c.Read1(sim::reg::kStatus));
     CHECK(s.Snapshot().server.forced_disconnects == 1);
   }
