@@ -45,4 +45,16 @@ void PrintEstimates(RunSession& s, const estimator::EstimationResult& r,
           report_dir.c_str());
 }
 
+void PrintVerification(RunSession& s, const VerificationResult& v) {
+  s.Print("\nVerification: %zu of %d positions no estimate used (%s; residual = compensated - stand's force)\n",
+          v.points.size(), v.expected_positions, v.unit.c_str());
+  if (!v.points.empty())
+    s.Print("%9s %9s %9s %12s %12s  %s\n", "position", "alpha", "beta", "|residual|", "bound", "result");
+  for (const VerificationPoint& p : v.points)
+    s.Print("%9d %9.3f %9.3f %12.3e %12.3e  %s\n", p.index + 1, p.alpha_deg, p.beta_deg, p.residual_norm, p.bound_norm,
+            p.pass ? "pass" : "FAIL");
+  if (!v.error.empty()) s.Print("%s\n", v.error.c_str());
+  s.Print("Verification %s.\n", v.pass() ? "passed: every residual inside its bound" : "FAILED");
+}
+
 }  // namespace standcal::daemon

@@ -16,5 +16,7 @@ void PrintStoredAttempt(RunSession& session, const PlannedPosition& p, int attem
 // simulator's truth when there is one), then σ_min/σ and the fine stage.
 void PrintEstimates(RunSession& session, const estimator::EstimationResult& result,
                     const std::vector<std::pair<std::string, double>>& truth, const std::string& report_dir);
+// The verification block: each verification position's |residual| against its bound, and the verdict.
+void PrintVerification(RunSession& session, const VerificationResult& verification);
 
 }  // namespace standcal::daemon

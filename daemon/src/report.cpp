@@ -12,6 +12,7 @@
 #include <map>
 
 #include "report_bench_time.hpp"
+#include "report_verification.hpp"
 #include "report_charts.hpp"
 
 namespace standcal::daemon {
@@ -218,6 +219,7 @@ std::string ReportYaml(const ReportData& d) {
   }
 
   EmitBenchTimeYaml(e, d);
+  EmitVerificationYaml(e, d);
 
   const CheckCounts c = Count(d);
   e << YAML::Key << "checks" << YAML::Value << YAML::BeginMap;
@@ -373,6 +375,7 @@ std::string ReportHtml(const ReportData& d) {
   }
   h += "</table>\n";
 
+  h += VerificationHtml(d);
   h += BenchTimeHtml(d);
   h += "<h2>Positions</h2>\n" + charts::PositionsChart(d).svg + "\n";
   h += "<h2>Residuals</h2>\n" + charts::ResidualsChart(d).svg + "\n";

@@ -1,5 +1,6 @@
 #include "run_conclusion.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "console.hpp"
@@ -9,6 +10,24 @@
 #include "standcal/daemon/run_calibration.hpp"
 
 namespace standcal::daemon {
+
+namespace {
+
+void LogVerification(RunSession& s, const VerificationResult& v) {
+  int passed = 0;
+  double worst = 0;
+  for (const VerificationPoint& p : v.points) {
+    passed += p.pass;
+    if (p.bound_norm > 0) worst = std::max(worst, p.residual_norm / p.bound_norm);
+  }
+  char line[240];
+  std::snprintf(line, sizeof line,
+                "verification: %d of %d verification positions inside their bounds (largest |residual| / bound %.2f)",
+                passed, v.expected_positions, worst);
+  s.Log(v.pass() ? EventLevel::kInfo : EventLevel::kError, line);
+}
+
+}  // namespace
 
 void Conclude(RunSession& s) {
   s.SetPhase(RunPhase::kComputing, "computing estimates");
@@ -72,6 +91,18 @@ void Conclude(RunSession& s) {
     }
     if (!RemeasureForConsistency(s, c, round)) return;
   }
+  // The calibration on positions no estimate used (verification.hpp): a
+  // residual outside its bound means it cannot be trusted.
+  if (const VerificationResult& v = estimation.verification; v.active()) {
+    LogVerification(s, v);
+    if (!v.pass()) {
+      const std::string reason = v.FailureReason();
+      SafeStop(s, reason, StopKind::kFailed);
+      if (auto st = MarkReportFailed(report.report_dir, reason); !st.ok()) s.Warn(st.error().message);
+      PrintVerification(s, v);
+      return;
+    }
+  }
   if (auto st = StopAxes(s); !st.ok()) s.Warn("could not command the axes to stop: " + st.error().message);
   if (auto st = s.store->MarkState(RunState::kCompleted); !st.ok()) {
     // Completed in this process but not on record: a restart would measure
@@ -104,6 +135,7 @@ void Conclude(RunSession& s) {
   s.summary.message = "report in " + report.report_dir;
   s.SetPhase(RunPhase::kCompleted, "completed");
   PrintEstimates(s, estimation.result, truth, report.report_dir);
+  if (estimation.verification.active()) PrintVerification(s, estimation.verification);
   if (!calibration_line.empty()) s.Print("%s\n", calibration_line.c_str());
 }
 

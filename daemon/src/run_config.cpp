@@ -91,6 +91,7 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   c.coarse.scale_threshold = coarse.Number("scale_threshold", c.coarse.scale_threshold, 1e-9, 0.5);
 
   c.run = RunOptions::FromYaml(root.Child("run"));
+  c.verify = VerifyOptions::FromYaml(root.Child("verify"));
   // The prediction of the bench time uses what the run does at each position.
   c.plan.motion = RunMotion(c.plan.motion, c.run);
   c.hardware = HardwareOptions::FromYaml(root.Child("hardware"));

@@ -22,8 +22,15 @@ RunEstimation EstimateRun(const DaemonConfig& config, const estimator::Plan& pla
                           const std::set<int>& not_suspects) {
   RunEstimation e;
   // Averaged readings and reached angles of every passing position.
+  // Positions from the plan's size on are verification positions: measured
+  // like the others, never estimated from (verification.hpp).
   std::vector<estimator::PositionMeasurement> measurements;
+  std::vector<MeasuredPosition> verification;
   for (const auto& m : completed) {
+    if (m.index >= int(plan.positions.size())) {
+      verification.push_back(m);
+      continue;
+    }
     estimator::PositionMeasurement pm;
     pm.plan_index = PlanIndexOf(plan, m.planned_alpha_deg, m.planned_beta_deg);
     if (pm.plan_index < 0) {
@@ -49,6 +56,8 @@ RunEstimation EstimateRun(const DaemonConfig& config, const estimator::Plan& pla
     e.message = e.result.summary.message;
     return e;
   }
+  e.verification =
+      VerifyCalibration(config, e.result, verification, int(planned_count) - int(plan.positions.size()));
   for (const auto& r : e.result.residuals)
     e.residuals.push_back({r.plan_index, {r.residual(0), r.residual(1), r.residual(2)}});
   // The verdict, and what to measure again.

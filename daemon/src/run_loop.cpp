@@ -69,7 +69,14 @@ bool StartHardware(RunSession& s) {
 void RunSteps(RunSession& s) {
   if (!OpenOrCreateRun(s)) return;
   // The plan and its predicted bench time, before the first move (bench_time.hpp).
-  for (const std::string& line : PlanAndBenchTimeLines(s.plan, s.plan_provenance)) {
+  // With verification positions the prediction covers them too.
+  const estimator::Plan timed = PlanTimedWithVerification(s.plan, s.planned, s.config.plan.motion);
+  std::vector<std::string> lines = PlanAndBenchTimeLines(timed, s.plan_provenance);
+  if (s.planned.size() > s.plan.positions.size())
+    lines.push_back("  of the " + std::to_string(s.planned.size()) + " positions, " +
+                    std::to_string(s.planned.size() - s.plan.positions.size()) +
+                    " verification positions after the plan's (no estimate uses them; verify.positions)");
+  for (const std::string& line : lines) {
     s.Print("%s\n", line.c_str());
     s.Log(EventLevel::kInfo, line);
   }

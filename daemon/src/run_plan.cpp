@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 
@@ -81,6 +82,23 @@ bool CreateRun(RunSession& s) {
   std::vector<PlannedPosition> planned;
   for (size_t i = 0; i < s.plan.positions.size(); ++i)
     planned.push_back({int(i), s.plan.positions[i].alpha_deg, s.plan.positions[i].beta_deg});
+  // The verification positions go into the store after the plan's (indices
+  // from the plan's size on): measured last, resumed like any other, never
+  // estimated from (verification.hpp).
+  std::string verify_line;
+  if (c.verify.positions > 0) {
+    const VerificationPositions v =
+        ChooseVerificationPositions(c.plan.grid, s.plan.positions, c.verify.positions, c.plan.motion);
+    if (!v.error.empty()) {
+      s.summary.message = v.error;
+      return false;
+    }
+    for (const auto& [alpha, beta] : v.positions) planned.push_back({int(planned.size()), alpha, beta});
+    char line[160];
+    std::snprintf(line, sizeof line, "%zu verification positions after the plan's, at least %.1f° from every plan position",
+                  v.positions.size(), v.min_separation_deg);
+    verify_line = line;
+  }
   RunStoreOptions store_options = c.store;
   store_options.data_dir = s.context.data_dir;
   NewRun run;
@@ -120,6 +138,7 @@ bool CreateRun(RunSession& s) {
     return false;
   }
   s.Log(EventLevel::kInfo, "new run " + RunIdOf(*s.store) + " with " + std::to_string(planned.size()) + " positions");
+  if (!verify_line.empty()) s.Log(EventLevel::kInfo, verify_line);
   return true;
 }
 

@@ -40,7 +40,8 @@ ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, con
   data.metadata.sigma = config.plan.sigma;
   data.metadata.accel_unit = drivers::ToString(config.block.unit);
   data.positions = ReportPositionsFromStore(planned.value(), attempts.value());
-  data.bench_time = ReportBenchTimeOf(plan, store.run_dir());
+  data.bench_time =
+      ReportBenchTimeOf(PlanTimedWithVerification(plan, planned.value(), config.plan.motion), store.run_dir());
   if (estimation.ok()) {
     for (auto& row : data.positions) {
       if (!row.measured || !row.passed) continue;
@@ -80,6 +81,20 @@ ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, con
     // Estimated but not trustworthy: the report shows the run's own state
     // (and the conclusion marks it failed with the reason).
     if (!estimation.consistency.consistent()) data.metadata.state = ToString(meta->state);
+    const VerificationResult& v = estimation.verification;
+    if (v.active()) {
+      ReportVerification rv;
+      rv.positions = v.expected_positions;
+      rv.unit = v.unit;
+      rv.error = v.error;
+      rv.pass = v.pass();
+      auto array = [](const Eigen::Vector3d& x) { return std::array<double, kNumAccelerometers>{x(0), x(1), x(2)}; };
+      for (const VerificationPoint& p : v.points)
+        rv.points.push_back({p.index, p.alpha_deg, p.beta_deg, array(p.compensated), array(p.expected),
+                             array(p.residual), array(p.bound), p.residual_norm, p.bound_norm, p.pass});
+      data.verification = rv;
+      if (!rv.pass) data.metadata.state = ToString(meta->state);
+    }
   }
   auto written = WriteReport(data, store.run_dir());
   if (!written.ok()) {

@@ -62,6 +62,13 @@ Result<BenchTimeRecord> LoadBenchTime(const std::string& run_dir);
 // the run directory's record. Nothing when the plan has no prediction.
 std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, const std::string& run_dir);
 
+// The plan with its prediction (run_time) extended to the run's whole stored
+// sequence: the verification positions after the plan's (planned[i] for i ≥
+// the plan's positions) are moved to, settled, and dwelt at like the others.
+// The plan itself when there are none or it has no prediction.
+estimator::Plan PlanTimedWithVerification(const estimator::Plan& plan, const std::vector<PlannedPosition>& planned,
+                                          const estimator::MotionOptions& motion);
+
 // Lines printed before the first move: the plan (kind, positions, where it
 // came from) and its predicted bench time with the breakdown; for a joint
 // plan also the per-target union's prediction at the same errors.

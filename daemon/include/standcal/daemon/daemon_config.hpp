@@ -9,6 +9,7 @@
 #include "standcal/daemon/hardware_options.hpp"
 #include "standcal/daemon/position_checks.hpp"
 #include "standcal/daemon/run_store.hpp"
+#include "standcal/daemon/verification.hpp"
 #include "standcal/drivers/modbus_turntable.hpp"
 #include "standcal/drivers/serial_block.hpp"
 #include "standcal/estimator/estimates.hpp"
@@ -58,6 +59,7 @@ struct DaemonConfig {
   estimator::PlanOptions plan;
   estimator::CoarseOptions coarse;
   RunOptions run;
+  VerifyOptions verify;  // `verify:` — positions after the plan that check the calibration
   HardwareOptions hardware;
   drivers::TurntableOptions turntable;
   drivers::BlockOptions block;

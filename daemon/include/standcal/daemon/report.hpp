@@ -107,6 +107,27 @@ struct ReportBenchTime {
   std::optional<double> union_total_s;      // a joint plan: the per-target union's prediction
 };
 
+// The calibration checked on the verification positions (docs/calibration.md
+// §9): per position the compensated reading against the stand's specific
+// force, in the readings' unit.
+struct ReportVerificationPoint {
+  int index = 0;  // 0-based stored position
+  double alpha_deg = kNaN, beta_deg = kNaN;  // reached
+  std::array<double, kNumAccelerometers> compensated{kNaN, kNaN, kNaN};
+  std::array<double, kNumAccelerometers> expected{kNaN, kNaN, kNaN};
+  std::array<double, kNumAccelerometers> residual{kNaN, kNaN, kNaN};
+  std::array<double, kNumAccelerometers> bound{kNaN, kNaN, kNaN};
+  double residual_norm = kNaN, bound_norm = kNaN;
+  bool pass = false;
+};
+struct ReportVerification {
+  int positions = 0;  // verification positions of the run
+  std::string unit;
+  std::vector<ReportVerificationPoint> points;
+  std::string error;  // why it could not be evaluated
+  bool pass = false;  // every position evaluated and inside its bound
+};
+
 struct ReportData {
   ReportMetadata metadata;
   std::vector<ReportPosition> positions;
@@ -115,6 +136,7 @@ struct ReportData {
   std::optional<ReportFineStage> fine_stage;
   std::vector<std::string> assumption_violations;  // what the data contradict (empty: nothing)
   std::optional<ReportBenchTime> bench_time;
+  std::optional<ReportVerification> verification;  // only for a run with verification positions
 };
 
 struct ReportFiles {

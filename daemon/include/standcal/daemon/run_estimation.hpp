@@ -17,6 +17,7 @@
 
 #include "standcal/daemon/daemon_config.hpp"
 #include "standcal/daemon/run_store.hpp"
+#include "standcal/daemon/verification.hpp"
 #include "standcal/estimator/estimates.hpp"
 #include "standcal/estimator/plan.hpp"
 
@@ -56,11 +57,14 @@ struct RunEstimation {
   estimator::EstimationResult result;  // result.summary.ok when estimated
   std::vector<PositionResidual> residuals;  // of the completed positions
   ConsistencyResult consistency;
+  // The calibration checked on the verification positions (planned positions
+  // from the plan's size on); not active when the run has none.
+  VerificationResult verification;
   bool ok() const { return message.empty() && result.summary.ok; }
 };
 
 // `completed`: RunStore::CompletedPositions(); `planned_count`: the run's
-// planned positions; `not_suspects`: positions already measured again for
+// planned positions (the plan's and the verification positions after them); `not_suspects`: positions already measured again for
 // consistency (they are not chosen again).
 RunEstimation EstimateRun(const DaemonConfig& config, const estimator::Plan& plan,
                           const std::vector<MeasuredPosition>& completed, size_t planned_count,

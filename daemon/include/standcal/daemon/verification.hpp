@@ -1,0 +1,90 @@
+#pragma once
+// Verification positions (docs/calibration.md §9): `verify: {positions: N}`
+// adds N stand positions after the plan's. They are measured like every
+// planned position (same checks, same store, so a resumed run finishes them)
+// but no estimator uses them: at each, the run's own calibration
+// (standcal::calibration, f = C_s(r − b)) is applied to the averaged reading
+// and compared with the specific force the stand says the block felt there
+// (ĝ times the direction from the encoder angles and the estimated stand and
+// mounting errors, the exact model of MODEL.md §8). A residual outside its
+// predicted bound means the calibration cannot be trusted: the run fails.
+#include <Eigen/Dense>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "standcal/config/section.hpp"
+#include "standcal/daemon/run_store.hpp"
+#include "standcal/estimator/estimates.hpp"
+#include "standcal/estimator/motion.hpp"
+#include "standcal/estimator/plan.hpp"
+
+namespace standcal::daemon {
+
+struct DaemonConfig;
+
+// `verify:` of the run configuration.
+struct VerifyOptions {
+  int positions = 0;  // 0: no verification
+  static constexpr int kMaxPositions = 64;
+  static VerifyOptions FromYaml(const config::Section& verify);
+};
+
+// Every verification direction is at least this far from every plan
+// position's and every other verification position's nominal direction.
+inline constexpr double kVerificationMinSeparationDeg = 5.0;
+
+struct VerificationPositions {
+  std::vector<std::pair<double, double>> positions;  // (α, β) in degrees, in visiting order
+  double min_separation_deg = 0;  // the smallest angle to a plan or other verification direction
+  std::string error;              // "" when chosen
+};
+
+// The rule (deterministic): candidates are the points of the plan's grid (the
+// angles the stand is configured to reach); the direction of a point is the
+// nominal gravity direction m(α, β) of MODEL.md §1. Greedily, each next
+// position is the candidate whose direction is farthest (largest smallest
+// angle) from the directions of the plan's positions and of the verification
+// positions chosen so far (first in grid order on ties): a farthest-point
+// spread over the sphere, away from the plan. An error when a chosen point is
+// closer than kVerificationMinSeparationDeg (a grid too coarse, or too many
+// positions). Visiting order: nearest neighbour by move time from the plan's
+// last position, then improved (estimator::ImproveOrder).
+VerificationPositions ChooseVerificationPositions(const estimator::Grid& grid,
+                                                  const std::vector<estimator::PlanPosition>& plan, int count,
+                                                  const estimator::MotionOptions& motion);
+
+// One verification position's comparison, in the block's reading unit.
+struct VerificationPoint {
+  int index = 0;  // the stored position (0-based; ≥ the plan's positions)
+  double alpha_deg = 0, beta_deg = 0;  // reached (encoder means)
+  Eigen::Vector3d compensated = Eigen::Vector3d::Zero();  // C_s(r − b)
+  Eigen::Vector3d expected = Eigen::Vector3d::Zero();     // ĝ·u(x̂; α̃, β̃)
+  Eigen::Vector3d residual = Eigen::Vector3d::Zero();     // compensated − expected
+  Eigen::Vector3d bound = Eigen::Vector3d::Zero();        // per axis
+  double residual_norm = 0;
+  double bound_norm = 0;
+  bool pass = false;
+};
+
+struct VerificationResult {
+  int expected_positions = 0;  // verification positions of the run
+  std::string unit;            // of the readings (block.unit)
+  std::vector<VerificationPoint> points;
+  std::string error;  // why it could not be evaluated ("" when it was)
+  bool active() const { return expected_positions > 0; }
+  // Every position evaluated and inside its bound.
+  bool pass() const;
+  // For the run's failure reason: which positions failed, by how much.
+  std::string FailureReason() const;
+};
+
+// `verification`: the stored passing measurements of the verification
+// positions; `expected_positions`: how many the run has. The calibration is
+// built from `result.parameters` with calibration::BuildCalibration and
+// applied with calibration::CompensateWithBound; the bound is derived in
+// docs/calibration.md §9.
+VerificationResult VerifyCalibration(const DaemonConfig& config, const estimator::EstimationResult& result,
+                                     const std::vector<MeasuredPosition>& verification, int expected_positions);
+
+}  // namespace standcal::daemon

@@ -1,0 +1,18 @@
+#pragma once
+// The report's verification section (report.yaml `verification:`, the HTML
+// table): the calibration applied at the verification positions against the
+// stand's specific force there (docs/calibration.md §9).
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+
+#include "standcal/daemon/report.hpp"
+
+namespace standcal::daemon {
+
+// `verification:` into an open map of report.yaml (nothing without data).
+void EmitVerificationYaml(YAML::Emitter& e, const ReportData& data);
+// The "Verification" section of report.html ("" without data).
+std::string VerificationHtml(const ReportData& data);
+
+}  // namespace standcal::daemon
