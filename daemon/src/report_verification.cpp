@@ -44,7 +44,7 @@ std::string VerificationHtml(const ReportData& d) {
   std::string h = "<h2>Verification</h2>\n<p>The calibration applied to the averaged readings at " +
                   std::to_string(v.positions) +
                   " positions no estimate uses, against the specific force the stand gives there "
-                  "(docs/calibration.md §9); unit " + XmlEscape(v.unit) + ". Overall: <span class=\"" +
+                  "(docs/calibration.md §8); unit " + XmlEscape(v.unit) + ". Overall: <span class=\"" +
                   (v.pass ? "pass\">PASS" : "fail\">FAIL") + "</span></p>\n";
   if (!v.error.empty()) h += "<p class=\"fail\">" + XmlEscape(v.error) + "</p>\n";
   h += "<table>\n<tr><th>#</th><th>reached α, β (°)</th><th>residual per axis</th><th>bound per axis</th>"

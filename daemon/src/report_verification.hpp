@@ -1,7 +1,7 @@
 #pragma once
 // The report's verification section (report.yaml `verification:`, the HTML
 // table): the calibration applied at the verification positions against the
-// stand's specific force there (docs/calibration.md §9).
+// stand's specific force there (docs/calibration.md §8).
 #include <yaml-cpp/yaml.h>
 
 #include <string>

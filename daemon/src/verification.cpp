@@ -1,5 +1,5 @@
 // The verification of a run's calibration on its verification positions:
-// see verification.hpp; the bound is derived in docs/calibration.md §9.
+// see verification.hpp; the bound is derived in docs/calibration.md §8.
 #include "standcal/daemon/verification.hpp"
 
 #include <algorithm>
@@ -115,6 +115,22 @@ VerificationResult VerifyCalibration(const DaemonConfig& config, const estimator
     const double coupling = kappa < 1 ? noise.maxCoeff() * kappa / (1 - kappa) : INFINITY;
     Eigen::Vector3d force_bound;
     for (int k = 0; k < 3; ++k) force_bound(k) = c.bound(k) + noise(k) + coupling;
+    // An axis whose sign the noise makes uncertain (|f_p| ≤ its bound, not
+    // already widened by CompensateWithBound) may take the other scale factor:
+    // column p of C_s carries |U_pp⁺ − U_pp⁻|·(|f_p| + bound_p) into every
+    // axis, amplified by at most 1/(1 − κ). Repeated until no axis is added.
+    int uncertain = c.uncertain_sign_axes;
+    for (bool added = true; added;) {
+      added = false;
+      for (int q = 0; q < 3; ++q) {
+        if ((uncertain >> q) & 1 || std::abs(c.force(q)) > force_bound(q)) continue;
+        uncertain |= 1 << q;
+        added = true;
+        const double spread = std::abs(cal.block.scale_plus(q) - cal.block.scale_minus(q)) *
+                              (std::abs(c.force(q)) + force_bound(q)) / (kappa < 1 ? 1 - kappa : 0);
+        for (int k = 0; k < 3; ++k) force_bound(k) += std::abs(C(k, q)) * spread;
+      }
+    }
     p.bound = force_bound.array() + direction_bound;
     p.residual_norm = p.residual.norm();
     p.bound_norm = force_bound.norm() + direction_bound;

@@ -1,5 +1,5 @@
 // Choosing the verification positions: see verification.hpp (the rule) and
-// docs/calibration.md §9.
+// docs/calibration.md §8.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

@@ -108,7 +108,7 @@ struct ReportBenchTime {
 };
 
 // The calibration checked on the verification positions (docs/calibration.md
-// §9): per position the compensated reading against the stand's specific
+// §8): per position the compensated reading against the stand's specific
 // force, in the readings' unit.
 struct ReportVerificationPoint {
   int index = 0;  // 0-based stored position

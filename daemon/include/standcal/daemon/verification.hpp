@@ -1,5 +1,5 @@
 #pragma once
-// Verification positions (docs/calibration.md §9): `verify: {positions: N}`
+// Verification positions (docs/calibration.md §8): `verify: {positions: N}`
 // adds N stand positions after the plan's. They are measured like every
 // planned position (same checks, same store, so a resumed run finishes them)
 // but no estimator uses them: at each, the run's own calibration
@@ -83,7 +83,7 @@ struct VerificationResult {
 // positions; `expected_positions`: how many the run has. The calibration is
 // built from `result.parameters` with calibration::BuildCalibration and
 // applied with calibration::CompensateWithBound; the bound is derived in
-// docs/calibration.md §9.
+// docs/calibration.md §8.
 VerificationResult VerifyCalibration(const DaemonConfig& config, const estimator::EstimationResult& result,
                                      const std::vector<MeasuredPosition>& verification, int expected_positions);
 
