@@ -2,7 +2,8 @@
 // writes calibration.yaml and registers the run; the calibration applied to
 // the run's averaged readings gives the true specific force (from the
 // simulator's truth and MODEL.md §8, independent_exact_model.hpp) within the
-// bound its guaranteed errors predict plus σ for the averaging.
+// bound its guaranteed errors predict plus σ for the averaging — also at the
+// run's verification positions, which no estimate used.
 #include <catch2/catch.hpp>
 
 #include "cli_test_util.hpp"
@@ -17,7 +18,9 @@ using namespace e2e;
 
 TEST_CASE("standcal calibration on a completed simulated run: calibration.yaml, the block history, and the true force within the bound") {
   const fs::path dir = TempDir("calibration");
-  const fs::path config = WriteConfig(dir);
+  // With six verification positions (docs/calibration.md §8): the real
+  // binary checks its calibration there and says so.
+  const fs::path config = WriteConfig(dir, [](YAML::Node& c) { c["verify"]["positions"] = 6; });
   const fs::path data = dir / "data";
   const pid_t pid = Spawn({"run", "--config", config.string(), "--data-dir", data.string()}, dir / "run.log");
   const int rc = WaitExit(pid, 300);
@@ -25,6 +28,11 @@ TEST_CASE("standcal calibration on a completed simulated run: calibration.yaml, 
   REQUIRE(rc == 0);
   const fs::path run = RunDir(data);
   REQUIRE(!run.empty());
+  const YAML::Node verification = YAML::LoadFile((run / "report.yaml").string())["verification"];
+  REQUIRE(verification);
+  CHECK(verification["pass"].as<bool>());
+  CHECK(verification["points"].size() == 6);
+  CHECK(ReadFile(dir / "run.log").find("Verification passed: every residual inside its bound.") != std::string::npos);
 
   // The completed run wrote calibration.yaml and registered itself; writing
   // it again from the store leaves the history as it is.

@@ -5,6 +5,9 @@
 
 namespace standcal::daemon {
 
+using charts::FormatNumber;
+using charts::XmlEscape;
+
 namespace {
 void EmitTriple(YAML::Emitter& e, const char* key, const std::array<double, kNumAccelerometers>& v) {
   e << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << v[0] << v[1] << v[2] << YAML::EndSeq;

@@ -13,6 +13,23 @@
 
 namespace standcal::daemon {
 
+namespace {
+
+ReportVerification ReportVerificationOf(const VerificationResult& v) {
+  ReportVerification rv;
+  rv.positions = v.expected_positions;
+  rv.unit = v.unit;
+  rv.error = v.error;
+  rv.pass = v.pass();
+  auto array = [](const Eigen::Vector3d& x) { return std::array<double, kNumAccelerometers>{x(0), x(1), x(2)}; };
+  for (const VerificationPoint& p : v.points)
+    rv.points.push_back({p.index, p.alpha_deg, p.beta_deg, array(p.compensated), array(p.expected), array(p.residual),
+                         array(p.bound), p.residual_norm, p.bound_norm, p.pass});
+  return rv;
+}
+
+}  // namespace
+
 ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, const estimator::Plan& plan,
                           const RunEstimation& estimation,
                           const std::vector<std::pair<std::string, double>>& truth) {
@@ -81,19 +98,9 @@ ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, con
     // Estimated but not trustworthy: the report shows the run's own state
     // (and the conclusion marks it failed with the reason).
     if (!estimation.consistency.consistent()) data.metadata.state = ToString(meta->state);
-    const VerificationResult& v = estimation.verification;
-    if (v.active()) {
-      ReportVerification rv;
-      rv.positions = v.expected_positions;
-      rv.unit = v.unit;
-      rv.error = v.error;
-      rv.pass = v.pass();
-      auto array = [](const Eigen::Vector3d& x) { return std::array<double, kNumAccelerometers>{x(0), x(1), x(2)}; };
-      for (const VerificationPoint& p : v.points)
-        rv.points.push_back({p.index, p.alpha_deg, p.beta_deg, array(p.compensated), array(p.expected),
-                             array(p.residual), array(p.bound), p.residual_norm, p.bound_norm, p.pass});
-      data.verification = rv;
-      if (!rv.pass) data.metadata.state = ToString(meta->state);
+    if (estimation.verification.active()) {
+      data.verification = ReportVerificationOf(estimation.verification);
+      if (!data.verification->pass) data.metadata.state = ToString(meta->state);
     }
   }
   auto written = WriteReport(data, store.run_dir());
