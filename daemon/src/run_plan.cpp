@@ -94,8 +94,8 @@ bool CreateRun(RunSession& s) {
       return false;
     }
     for (const auto& [alpha, beta] : v.positions) planned.push_back({int(planned.size()), alpha, beta});
-    char line[160];
-    std::snprintf(line, sizeof line, "%zu verification positions after the plan's, at least %.1f° from every plan position",
+    char line[200];
+    std::snprintf(line, sizeof line, "%zu verification positions after the plan's, at least %.1f° from every plan position and each other",
                   v.positions.size(), v.min_separation_deg);
     verify_line = line;
   }
