@@ -347,6 +347,9 @@ std::string ReportHtml(const ReportData& d) {
                           "; linearisation remainder ≤ " + FormatNumber(d.fine_stage->remainder_bound_max_sigma, 3) +
                           " σ per measurement");
   for (const std::string& v : d.assumption_violations) row("Assumption contradicted", v);
+  if (d.verification)
+    row("Verification (positions no estimate used)",
+        std::to_string(d.verification->positions) + " positions: " + (d.verification->pass ? "PASS" : "FAIL"));
   row("Positions", std::to_string(c.planned) + " planned, " + std::to_string(c.passed) +
                        " passed, " + std::to_string(c.failed) + " failed, " +
                        std::to_string(c.remeasured) + " re-measured, " +
