@@ -5,7 +5,7 @@
 // (daemon/src/): run_plan (plan and the run's store), position_sequencer
 // (rounds, attempts, consecutive-failure stop), position_measurer (one
 // attempt: move, settle, block_settle, acquire, check_dwell, store_attempt),
-// run_conclusion (estimate, consistency re-measure, report), report_now, run_control
+// run_conclusion (estimate, consistency re-measure, verification, report), report_now, run_control
 // (operator commands, signals), run_stop (ending safely), run_loop (this).
 #include <atomic>
 #include <functional>
