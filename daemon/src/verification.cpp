@@ -120,14 +120,15 @@ VerificationResult VerifyCalibration(const DaemonConfig& config, const estimator
     // column p of C_s carries |U_pp⁺ − U_pp⁻|·(|f_p| + bound_p) into every
     // axis, amplified by at most 1/(1 − κ). Repeated until no axis is added.
     int uncertain = c.uncertain_sign_axes;
-    for (bool added = true; added;) {
+    if (!(kappa < 1)) force_bound.setConstant(INFINITY);  // the series does not close: no bound, no pass
+    for (bool added = kappa < 1; added;) {
       added = false;
       for (int q = 0; q < 3; ++q) {
         if ((uncertain >> q) & 1 || std::abs(c.force(q)) > force_bound(q)) continue;
         uncertain |= 1 << q;
         added = true;
         const double spread = std::abs(cal.block.scale_plus(q) - cal.block.scale_minus(q)) *
-                              (std::abs(c.force(q)) + force_bound(q)) / (kappa < 1 ? 1 - kappa : 0);
+                              (std::abs(c.force(q)) + force_bound(q)) / (1 - kappa);
         for (int k = 0; k < 3; ++k) force_bound(k) += std::abs(C(k, q)) * spread;
       }
     }
