@@ -12,6 +12,7 @@
 #include <map>
 
 #include "report_bench_time.hpp"
+#include "report_verification.hpp"
 #include "report_charts.hpp"
 
 namespace standcal::daemon {
@@ -218,6 +219,7 @@ std::string ReportYaml(const ReportData& d) {
   }
 
   EmitBenchTimeYaml(e, d);
+  EmitVerificationYaml(e, d);
 
   const CheckCounts c = Count(d);
   e << YAML::Key << "checks" << YAML::Value << YAML::BeginMap;
@@ -345,6 +347,9 @@ std::string ReportHtml(const ReportData& d) {
                           "; linearisation remainder ≤ " + FormatNumber(d.fine_stage->remainder_bound_max_sigma, 3) +
                           " σ per measurement");
   for (const std::string& v : d.assumption_violations) row("Assumption contradicted", v);
+  if (d.verification)
+    row("Verification (positions no estimate used)",
+        std::to_string(d.verification->positions) + " positions: " + (d.verification->pass ? "PASS" : "FAIL"));
   row("Positions", std::to_string(c.planned) + " planned, " + std::to_string(c.passed) +
                        " passed, " + std::to_string(c.failed) + " failed, " +
                        std::to_string(c.remeasured) + " re-measured, " +
@@ -373,6 +378,7 @@ std::string ReportHtml(const ReportData& d) {
   }
   h += "</table>\n";
 
+  h += VerificationHtml(d);
   h += BenchTimeHtml(d);
   h += "<h2>Positions</h2>\n" + charts::PositionsChart(d).svg + "\n";
   h += "<h2>Residuals</h2>\n" + charts::ResidualsChart(d).svg + "\n";
