@@ -87,24 +87,6 @@ bool SameContent(const RegisteredRun& a, const RegisteredRun& b) {
 
 const sql::StoreKind kRegistryKind{kApplicationId, kSchemaVersion, "standcal block history", "registry"};
 
-// Under the write lock: a brand-new (empty) database gets the schema; anything
-// else must already be ours. Two processes creating the registry at once are
-// serialised by BEGIN IMMEDIATE, so the second finds the schema in place.
-Status InitialiseIfNew(sqlite3* db, const std::string& f) {
-  Transaction tx(db);
-  if (Status s = tx.Begin(); !s) return MakeError(Error::Code::kIo, f + ": " + s.error().message);
-  Result<int64_t> app = QueryInt(db, "PRAGMA application_id", f + ": read header");
-  if (!app) return MakeError(Error::Code::kIo, app.error().message + " (corrupt or not SQLite)");
-  Result<int64_t> tables = QueryInt(db, "SELECT COUNT(*) FROM sqlite_master", f + ": list tables");
-  if (!tables) return tables.error();
-  if (*app != 0 || *tables != 0) return OkStatus();  // existing: CheckHeader decides (rolled back: nothing written)
-  if (Status s = Exec(db, kSchema, f + ": create schema"); !s) return s;
-  const std::string pragmas = "PRAGMA application_id=" + std::to_string(kApplicationId) +
-                              "; PRAGMA user_version=" + std::to_string(kSchemaVersion);
-  if (Status s = Exec(db, pragmas.c_str(), f + ": set schema version"); !s) return s;
-  return tx.Commit();
-}
-
 std::optional<double> OptionalDouble(double v) {
   return std::isnan(v) ? std::nullopt : std::optional<double>(v);
 }
@@ -181,7 +163,7 @@ Result<BlockRegistry> BlockRegistry::Open(const std::string& data_dir, Mode mode
   BlockRegistry registry(db, file.string());
   sqlite3_busy_timeout(db, busy_timeout_ms);
   if (mode == Mode::kReadWrite) {
-    if (Status s = InitialiseIfNew(db, registry.file_); !s) return s.error();
+    if (Status s = sql::InitialiseIfNew(db, registry.file_, kRegistryKind, kSchema); !s) return s.error();
     if (!existed) SyncDirectory(data_dir);
   }
   if (Status s = CheckHeader(db, registry.file_, kRegistryKind, busy_timeout_ms); !s) return s.error();

@@ -11,6 +11,7 @@
 
 #include "standcal/daemon/cli.hpp"
 #include "standcal/daemon/control_protocol.hpp"
+#include "standcal/daemon/queue_daemon.hpp"
 #include "standcal/daemon/run.hpp"
 
 namespace standcal::daemon {
@@ -25,6 +26,7 @@ void OnSignal(int) { g_stop_requested.store(true); }
 struct Args {
   std::string config, data_dir, socket, reason, run;
   bool json = false;
+  bool once = false;  // daemon --once
   std::string error;
 };
 
@@ -40,6 +42,7 @@ Args ParseArgs(const std::vector<std::string>& args, bool allow_positional) {
     else if (args[i] == "--socket") value(a.socket);
     else if (args[i] == "--reason") value(a.reason);
     else if (args[i] == "--json") a.json = true;
+    else if (args[i] == "--once") a.once = true;
     else if (allow_positional && a.run.empty() && args[i][0] != '-') a.run = args[i];
     else a.error = "unknown argument '" + args[i] + "'";
   }
@@ -49,10 +52,11 @@ Args ParseArgs(const std::vector<std::string>& args, bool allow_positional) {
 int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
   const char* name = daemon_mode ? "daemon" : "run";
   Args a = ParseArgs(args, false);
+  if (a.once && !daemon_mode) a.error = "--once is an option of `standcal daemon`";
   if (!a.error.empty() || a.config.empty() || (!daemon_mode && a.data_dir.empty())) {
     std::fprintf(stderr, "standcal %s: %s\nusage: standcal %s --config FILE %s [--socket PATH]\n", name,
                  a.error.empty() ? "missing arguments" : a.error.c_str(), name,
-                 daemon_mode ? "[--data-dir DIR]" : "--data-dir DIR");
+                 daemon_mode ? "[--data-dir DIR] [--once]" : "--data-dir DIR");
     return kExitUsage;
   }
   DaemonConfig config;
@@ -91,10 +95,19 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
     std::fprintf(stderr, "standcal %s: cannot create the data directory %s: %s\n", name, ctx.data_dir.c_str(), ec.message().c_str());
     return kExitFailed;
   }
+  if (daemon_mode) {
+    // The daemon stays up between runs, working through its queue
+    // (queue_daemon.hpp); --once: until nothing is pending.
+    QueueDaemonContext q;
+    q.data_dir = ctx.data_dir;
+    q.once = a.once;
+    q.stop_requested = &g_stop_requested;
+    q.notifier = &notifier;
+    return RunQueueDaemon(config, q);
+  }
   const RunSummary summary = ExecuteRun(config, ctx);
   (void)notifier.NotifyStopping(summary.BriefReport());  // no systemd listening is not an error
-  if (daemon_mode) spdlog::info("{}", summary.BriefReport());
-  else std::printf("\n%s\n", summary.BriefReport().c_str());
+  std::printf("\n%s\n", summary.BriefReport().c_str());
   return summary.completed ? kExitOk : kExitFailed;
 }
 

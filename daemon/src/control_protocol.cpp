@@ -342,23 +342,43 @@ const char* ToString(ControlCommandKind kind) {
     case ControlCommandKind::kResume: return "resume";
     case ControlCommandKind::kAbort: return "abort";
     case ControlCommandKind::kReport: return "report";
+    case ControlCommandKind::kSubmit: return "submit";
+    case ControlCommandKind::kQueue: return "queue";
+    case ControlCommandKind::kCancel: return "cancel";
+    case ControlCommandKind::kQueuePause: return "queue_pause";
+    case ControlCommandKind::kQueueResume: return "queue_resume";
   }
   return "?";
 }
+
+namespace {
+
+constexpr ControlCommandKind kAllCommands[] = {
+    ControlCommandKind::kStatus, ControlCommandKind::kPause,      ControlCommandKind::kResume,
+    ControlCommandKind::kAbort,  ControlCommandKind::kReport,     ControlCommandKind::kSubmit,
+    ControlCommandKind::kQueue,  ControlCommandKind::kCancel,     ControlCommandKind::kQueuePause,
+    ControlCommandKind::kQueueResume};
+constexpr const char* kCommandList = "status|pause|resume|abort|report|submit|queue|cancel|queue_pause|queue_resume";
+
+Error RequestError(const std::string& what) { return MakeError(Error::Code::kProtocol, what); }
+
+// An integer-valued JSON number in [lo, hi].
+bool IntegerIn(const JsonValue& v, double lo, double hi) {
+  return v.type == JsonValue::Type::kNumber && v.number >= lo && v.number <= hi && v.number == std::floor(v.number);
+}
+
+}  // namespace
 
 Result<ControlRequest> ParseControlRequest(std::string_view line, std::size_t max_bytes) {
   Result<FlatJsonObject> obj = ParseFlatJsonObject(line, max_bytes);
   if (!obj) return obj.error();
   ControlRequest req;
-  bool have_cmd = false;
+  bool have_cmd = false, have_reason = false, have_config = false, have_repeat = false, have_id = false;
   for (const auto& [key, value] : obj->members) {
     if (key == "cmd") {
-      if (value.type != JsonValue::Type::kString)
-        return MakeError(Error::Code::kProtocol, "\"cmd\" must be a string");
+      if (value.type != JsonValue::Type::kString) return RequestError("\"cmd\" must be a string");
       bool known = false;
-      for (ControlCommandKind k : {ControlCommandKind::kStatus, ControlCommandKind::kPause,
-                                   ControlCommandKind::kResume, ControlCommandKind::kAbort,
-                                   ControlCommandKind::kReport})
+      for (ControlCommandKind k : kAllCommands)
         if (value.string == ToString(k)) {
           req.kind = k;
           known = true;
@@ -366,25 +386,45 @@ Result<ControlRequest> ParseControlRequest(std::string_view line, std::size_t ma
       if (!known) {
         std::string shown;
         for (char c : value.string.substr(0, 32)) shown += (c >= 0x20 && c < 0x7F) ? c : '?';
-        return MakeError(Error::Code::kProtocol,
-                         "unknown cmd '" + shown + "'; expected status|pause|resume|abort|report");
+        return RequestError("unknown cmd '" + shown + "'; expected " + kCommandList);
       }
       have_cmd = true;
     } else if (key == "reason") {
-      if (value.type != JsonValue::Type::kString)
-        return MakeError(Error::Code::kProtocol, "\"reason\" must be a string");
+      if (value.type != JsonValue::Type::kString) return RequestError("\"reason\" must be a string");
       if (value.string.size() > kMaxReasonBytes)
-        return MakeError(Error::Code::kProtocol, "\"reason\" longer than " +
-                                                     std::to_string(kMaxReasonBytes) + " bytes");
+        return RequestError("\"reason\" longer than " + std::to_string(kMaxReasonBytes) + " bytes");
       req.reason = value.string;
+      have_reason = !value.string.empty();
+    } else if (key == "config") {
+      if (value.type != JsonValue::Type::kString || value.string.empty() || value.string[0] != '/')
+        return RequestError("\"config\" must be an absolute path (a string starting with '/')");
+      if (value.string.size() > kMaxConfigPathBytes)
+        return RequestError("\"config\" longer than " + std::to_string(kMaxConfigPathBytes) + " bytes");
+      req.config_path = value.string;
+      have_config = true;
+    } else if (key == "repeat") {
+      if (!IntegerIn(value, 1, kMaxSubmitRepeat))
+        return RequestError("\"repeat\" must be an integer in [1, " + std::to_string(kMaxSubmitRepeat) + "]");
+      req.repeat = static_cast<int>(value.number);
+      have_repeat = true;
+    } else if (key == "id") {
+      if (!IntegerIn(value, 1, 9007199254740992.0)) return RequestError("\"id\" must be an integer >= 1");
+      req.item_id = static_cast<int64_t>(value.number);
+      have_id = true;
     } else {
-      return MakeError(Error::Code::kProtocol, "unknown key; expected \"cmd\" and optional \"reason\"");
+      return RequestError("unknown key; expected \"cmd\" and, by command, \"reason\", \"config\", \"repeat\", \"id\"");
     }
   }
-  if (!have_cmd) return MakeError(Error::Code::kProtocol, "missing \"cmd\"");
-  if (!req.reason.empty() && req.kind != ControlCommandKind::kPause &&
-      req.kind != ControlCommandKind::kAbort)
-    return MakeError(Error::Code::kProtocol, "\"reason\" is only accepted with pause and abort");
+  if (!have_cmd) return RequestError("missing \"cmd\"");
+  const ControlCommandKind k = req.kind;
+  if (have_reason && k != ControlCommandKind::kPause && k != ControlCommandKind::kAbort &&
+      k != ControlCommandKind::kQueuePause)
+    return RequestError("\"reason\" is only accepted with pause, abort and queue_pause");
+  if ((have_config || have_repeat) && k != ControlCommandKind::kSubmit)
+    return RequestError("\"config\" and \"repeat\" are only accepted with submit");
+  if (k == ControlCommandKind::kSubmit && !have_config) return RequestError("submit needs \"config\"");
+  if (have_id && k != ControlCommandKind::kCancel) return RequestError("\"id\" is only accepted with cancel");
+  if (k == ControlCommandKind::kCancel && !have_id) return RequestError("cancel needs \"id\"");
   return req;
 }
 

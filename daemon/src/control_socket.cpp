@@ -164,9 +164,14 @@ bool IsPeerAuthorised(const PeerCredentials& peer, uid_t daemon_uid, std::option
 
 std::string HandleControlLine(std::string_view line, const StatusSnapshot& status,
                               CommandQueue& commands, const PeerCredentials& peer,
-                              std::size_t max_request_bytes) {
+                              std::size_t max_request_bytes, ControlRequestHandler* handler) {
   Result<ControlRequest> req = ParseControlRequest(line, max_request_bytes);
   if (!req) return FormatErrorReply(req.error().message);
+  if (handler)
+    if (std::optional<std::string> reply = handler->Handle(*req, peer)) return *reply;
+  if (IsQueueCommand(req->kind))
+    return FormatErrorReply(std::string(ToString(req->kind)) +
+                            ": no run queue here (a foreground `standcal run`); the queue is `standcal daemon`'s");
   if (req->kind == ControlCommandKind::kStatus) return FormatStatusReply(status);
   ControlCommand cmd;
   cmd.kind = req->kind;
@@ -180,8 +185,8 @@ std::string HandleControlLine(std::string_view line, const StatusSnapshot& statu
 }
 
 ControlServer::ControlServer(ControlSocketOptions options, StatusBoard& status,
-                             CommandQueue& commands)
-    : options_(std::move(options)), status_(status), commands_(commands) {}
+                             CommandQueue& commands, ControlRequestHandler* handler)
+    : options_(std::move(options)), status_(status), commands_(commands), handler_(handler) {}
 
 ControlServer::~ControlServer() { Stop(); }
 
@@ -347,7 +352,7 @@ void ControlServer::Loop() {
           // EOF: a final request without a newline still gets its answer.
           if (!c.in.empty() && !c.close_after_flush && c.in.size() <= max_line) {
             bump(&Stats::requests);
-            std::string reply = HandleControlLine(c.in, status_.Get(), commands_, c.peer, max_line);
+            std::string reply = HandleControlLine(c.in, status_.Get(), commands_, c.peer, max_line, handler_);
             if (reply.rfind("{\"ok\":false", 0) == 0) bump(&Stats::malformed);
             c.out += reply + "\n";
           }
@@ -369,7 +374,7 @@ void ControlServer::Loop() {
           reply = FormatErrorReply("request longer than " + std::to_string(max_line) + " bytes");
           c.close_after_flush = true;
         } else {
-          reply = HandleControlLine(line, status_.Get(), commands_, c.peer, max_line);
+          reply = HandleControlLine(line, status_.Get(), commands_, c.peer, max_line, handler_);
           if (reply.rfind("{\"ok\":false", 0) == 0) bump(&Stats::malformed);
         }
         c.out += reply + "\n";

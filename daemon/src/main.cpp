@@ -16,10 +16,18 @@ void Usage(FILE* to) {
                "        compute the optimal calibration plan: DIR/plan.yaml, DIR/admissible.svg\n"
                "  run --config FILE --data-dir DIR\n"
                "        a calibration run in the foreground (continues an unfinished run in DIR)\n"
-               "  daemon --config FILE [--data-dir DIR]\n"
-               "        the same as the systemd service (sd_notify, watchdog, journal logging)\n"
+               "  daemon --config FILE [--data-dir DIR] [--socket PATH] [--once]\n"
+               "        the systemd service: works through its run queue and stays up (sd_notify, watchdog,\n"
+               "        journal logging); FILE's own run is queued when the queue is empty; --once: exit when\n"
+               "        nothing is pending, with the last run's exit code\n"
                "  status [--json] | pause | resume | abort [--reason TEXT]\n"
                "        talk to a running run (--socket PATH, --data-dir DIR or --config FILE)\n"
+               "  submit --config FILE [--repeat N]\n"
+               "        queue N runs (1..100) of FILE in the daemon (--socket PATH or --data-dir DIR)\n"
+               "  queue [--json] | queue pause [--reason TEXT] | queue resume\n"
+               "        the daemon's queue: pending, running, finished with end state, run id, reason\n"
+               "  cancel ID\n"
+               "        cancel a pending item, or abort the running one (reason \"cancelled\")\n"
                "  report [RUN-DIR | RUN-ID --data-dir DIR]\n"
                "        (re)write a run's report from its store\n"
                "  calibration RUN-DIR\n"
@@ -45,6 +53,8 @@ int main(int argc, char** argv) {
   if (command == "daemon") return standcal::daemon::DaemonCommand(args);
   if (command == "status" || command == "pause" || command == "resume" || command == "abort")
     return standcal::daemon::ControlSocketCommand(command, args);
+  if (command == "submit" || command == "queue" || command == "cancel")
+    return standcal::daemon::QueueCommand(command, args);
   if (command == "report") return standcal::daemon::ReportCommand(args);
   if (command == "calibration") return standcal::daemon::CalibrationCommand(args);
   if (command == "apply") return standcal::daemon::ApplyCommand(args);

@@ -43,13 +43,16 @@ Status Notifier::Send(const std::string& message) {
 }
 
 Status Notifier::NotifyReady(const std::string& status_line) {
+  if (ready_sent_) return status_line.empty() ? OkStatus() : SetStatus(status_line);
   std::string m = "READY=1";
-  if (!status_line.empty()) m += "\nSTATUS=" + OneLine(status_line);
-  return Send(m);
+  if (!status_line.empty()) m += "\nSTATUS=" + OneLine(status_line + (status_context_.empty() ? "" : " " + status_context_));
+  Status s = Send(m);
+  if (s) ready_sent_ = true;
+  return s;
 }
 
 Status Notifier::SetStatus(const std::string& status_line) {
-  return Send("STATUS=" + OneLine(status_line));
+  return Send("STATUS=" + OneLine(status_line + (status_context_.empty() ? "" : " " + status_context_)));
 }
 
 Status Notifier::KickWatchdog() {

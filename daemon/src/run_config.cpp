@@ -74,6 +74,14 @@ DaemonConfig LoadDaemonConfig(const std::string& file) {
   return c;
 }
 
+QueueOptions QueueOptions::FromYaml(const config::Section& s) {
+  s.RejectUnknownKeys({"stop_on_failure", "run_at_start"});
+  QueueOptions o;
+  o.stop_on_failure = s.Boolean("stop_on_failure", o.stop_on_failure);
+  o.run_at_start = s.Boolean("run_at_start", o.run_at_start);
+  return o;
+}
+
 DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file) {
   DaemonConfig c;
   c.file = file;
@@ -110,6 +118,7 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   const config::Section control = root.Child("control");
   c.control = ControlSocketOptions::FromYaml(control);
   c.control_configured = control.Has("socket_path");
+  c.queue = QueueOptions::FromYaml(root.Child("queue"));
   if (!c.plan.sigma)
     root.Fail("sigma", "required for a run: the bound on the averaged measurement error, fractions of g "
                        "(e.g. 2.0e-5); every guaranteed error is sigma times the estimator's sum of |weights|");

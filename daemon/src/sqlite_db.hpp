@@ -199,4 +199,23 @@ inline Status CheckHeader(sqlite3* db, const std::string& f, const StoreKind& ki
   return OkStatus();
 }
 
+// Under the write lock: a brand-new (empty) database gets `schema` and the
+// kind's header; anything else must already be ours (CheckHeader decides,
+// after this). Two processes creating the store at once are serialised by
+// BEGIN IMMEDIATE, so the second finds the schema in place.
+inline Status InitialiseIfNew(sqlite3* db, const std::string& f, const StoreKind& kind, const char* schema) {
+  Transaction tx(db);
+  if (Status s = tx.Begin(); !s) return MakeError(Error::Code::kIo, f + ": " + s.error().message);
+  Result<int64_t> app = QueryInt(db, "PRAGMA application_id", f + ": read header");
+  if (!app) return MakeError(Error::Code::kIo, app.error().message + " (corrupt or not SQLite)");
+  Result<int64_t> tables = QueryInt(db, "SELECT COUNT(*) FROM sqlite_master", f + ": list tables");
+  if (!tables) return tables.error();
+  if (*app != 0 || *tables != 0) return OkStatus();  // existing (rolled back: nothing written)
+  if (Status s = Exec(db, schema, f + ": create schema"); !s) return s;
+  const std::string pragmas = "PRAGMA application_id=" + std::to_string(kind.application_id) +
+                              "; PRAGMA user_version=" + std::to_string(kind.schema_version);
+  if (Status s = Exec(db, pragmas.c_str(), f + ": set schema version"); !s) return s;
+  return tx.Commit();
+}
+
 }  // namespace standcal::daemon::sql

@@ -15,6 +15,8 @@ int RunCommand(const std::vector<std::string>& args);
 int DaemonCommand(const std::vector<std::string>& args);
 // status | pause | resume | abort, over the control socket.
 int ControlSocketCommand(const std::string& command, const std::vector<std::string>& args);
+// submit | queue | cancel: the daemon's run queue, over the control socket.
+int QueueCommand(const std::string& command, const std::vector<std::string>& args);
 int ReportCommand(const std::vector<std::string>& args);
 // apply --calibration FILE [--in CSV] [--out CSV]: compensate raw readings.
 int ApplyCommand(const std::vector<std::string>& args);

@@ -7,7 +7,10 @@
 //
 //   request:  {"cmd":"status"}            {"cmd":"abort","reason":"operator: block loose"}
 //   reply:    {"ok":true,"cmd":"status","phase":"measuring","position":3,...}
-//             {"ok":false,"error":"unknown cmd 'stats'; expected status|pause|resume|abort|report"}
+//             {"ok":false,"error":"unknown cmd 'stats'; expected status|pause|resume|abort|report|..."}
+//   the daemon's run queue (docs/daemon.md §3, §7):
+//             {"cmd":"submit","config":"/etc/standcal/verify.yaml","repeat":3}
+//             {"cmd":"queue"}  {"cmd":"cancel","id":7}  {"cmd":"queue_pause"}  {"cmd":"queue_resume"}
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -71,18 +74,30 @@ class FlatJsonWriter {
 // Appends `s` as a JSON string literal (with quotes) to `out`.
 void AppendJsonString(std::string& out, std::string_view s);
 
-enum class ControlCommandKind { kStatus, kPause, kResume, kAbort, kReport };
-const char* ToString(ControlCommandKind kind);  // "status", …
+// The first five act on the run in progress; the others on the daemon's
+// run queue (IsQueueCommand).
+enum class ControlCommandKind {
+  kStatus, kPause, kResume, kAbort, kReport, kSubmit, kQueue, kCancel, kQueuePause, kQueueResume
+};
+const char* ToString(ControlCommandKind kind);  // "status", …, "queue_pause"
+inline bool IsQueueCommand(ControlCommandKind k) { return k >= ControlCommandKind::kSubmit; }
 
 struct ControlRequest {
   ControlCommandKind kind = ControlCommandKind::kStatus;
-  std::string reason;  // optional, for pause/abort; at most kMaxReasonBytes
+  std::string reason;  // optional, for pause/abort/queue_pause; at most kMaxReasonBytes
+  std::string config_path;  // submit: absolute, at most kMaxConfigPathBytes
+  int repeat = 1;           // submit: 1 ≤ repeat ≤ kMaxSubmitRepeat
+  int64_t item_id = 0;      // cancel: ≥ 1
 };
 inline constexpr std::size_t kMaxReasonBytes = 200;
+inline constexpr std::size_t kMaxConfigPathBytes = 1024;
+inline constexpr int kMaxSubmitRepeat = 100;
 
 // One request line (without its newline). Keys: "cmd" (required, one of the
-// five commands) and "reason" (optional string, pause/abort only). Anything
-// else is an error whose message is safe to send back to the client.
+// commands), "reason" (optional string, pause/abort/queue_pause only),
+// "config" (submit: required, an absolute path), "repeat" (submit: optional
+// integer, 1..100), "id" (cancel: required integer ≥ 1). Anything else is an
+// error whose message is safe to send back to the client.
 Result<ControlRequest> ParseControlRequest(std::string_view line, std::size_t max_bytes = 4096);
 
 // What the daemon is doing, as the control socket and STATUS= report it.

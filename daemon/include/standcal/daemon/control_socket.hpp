@@ -112,12 +112,25 @@ struct PeerCredentials {
 bool IsPeerAuthorised(const PeerCredentials& peer, uid_t daemon_uid,
                       std::optional<gid_t> group);
 
-// Handles one request line: parses it, answers status from `status`, queues
-// other commands. Always returns one reply line (without newline). This is
-// what the server calls per line; separate so it is testable without sockets.
+// What the daemon adds to the run's own commands: its run queue
+// (queue_requests.hpp). The server thread calls it with every parsed request
+// before the run's handling; it returns a reply line, or nullopt to let the
+// request go to the run (status from the board, the others queued). It keeps
+// the queue's logic out of the socket code. Called from the server's thread.
+class ControlRequestHandler {
+ public:
+  virtual ~ControlRequestHandler() = default;
+  virtual std::optional<std::string> Handle(const ControlRequest& request, const PeerCredentials& peer) = 0;
+};
+
+// Handles one request line: parses it, offers it to `handler` (if any),
+// answers status from `status`, queues other commands. Always returns one
+// reply line (without newline). Queue commands without a handler (a
+// foreground `standcal run`) get an error reply. This is what the server
+// calls per line; separate so it is testable without sockets.
 std::string HandleControlLine(std::string_view line, const StatusSnapshot& status,
                               CommandQueue& commands, const PeerCredentials& peer,
-                              std::size_t max_request_bytes);
+                              std::size_t max_request_bytes, ControlRequestHandler* handler = nullptr);
 
 class ControlServer {
  public:
@@ -130,7 +143,9 @@ class ControlServer {
     uint64_t refused_busy = 0;   // over max_clients
   };
 
-  ControlServer(ControlSocketOptions options, StatusBoard& status, CommandQueue& commands);
+  // `handler` (optional, outlives the server): the daemon's queue requests.
+  ControlServer(ControlSocketOptions options, StatusBoard& status, CommandQueue& commands,
+                ControlRequestHandler* handler = nullptr);
   ~ControlServer();  // Stop()
   ControlServer(const ControlServer&) = delete;
   ControlServer& operator=(const ControlServer&) = delete;
@@ -150,6 +165,7 @@ class ControlServer {
   ControlSocketOptions options_;
   StatusBoard& status_;
   CommandQueue& commands_;
+  ControlRequestHandler* handler_;
   std::optional<gid_t> group_gid_;
   int listen_fd_ = -1;
   int wake_fd_ = -1;  // eventfd: Stop() wakes the poll loop

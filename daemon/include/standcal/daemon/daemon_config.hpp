@@ -52,6 +52,18 @@ struct RunOptions {
   static RunOptions FromYaml(const config::Section& run);
 };
 
+// `queue:` — what `standcal daemon` does with its run queue (docs/daemon.md §7).
+struct QueueOptions {
+  // A run that ends failed pauses the queue (with the reason) instead of
+  // going on with the next item.
+  bool stop_on_failure = false;
+  // With an empty queue at start, the daemon submits this configuration's own
+  // run (so `systemctl start standcal` calibrates as before the queue); false:
+  // it starts idle and waits for `standcal submit`.
+  bool run_at_start = true;
+  static QueueOptions FromYaml(const config::Section& queue);
+};
+
 struct DaemonConfig {
   std::string file;
   std::string text;  // the file's bytes (stored with the run, hashed)
@@ -65,6 +77,7 @@ struct DaemonConfig {
   RunStoreOptions store;
   ControlSocketOptions control;
   bool control_configured = false;  // `control.socket_path` given explicitly
+  QueueOptions queue;
   // run.plan_file, read by LoadDaemonConfig (a missing or malformed file is
   // a configuration error at start-up, like any other key).
   std::optional<estimator::Plan> plan_from_file;

@@ -32,8 +32,14 @@ class Notifier {
   // one late loop iteration does not cost a restart.
   std::optional<std::chrono::microseconds> watchdog_interval() const;
 
+  // READY=1 is sent once per process (the queue daemon is ready before its
+  // first run, and each run reports "connected"): later calls send only the
+  // status line.
   Status NotifyReady(const std::string& status_line = "");
   Status SetStatus(const std::string& status_line);  // newlines become spaces
+  // Appended to every later status line, e.g. "(queue: item 7, run 2 of 3,
+  // 1 pending)": where the run in progress stands in the daemon's queue.
+  void SetStatusContext(std::string context) { status_context_ = std::move(context); }
   Status KickWatchdog();
   // Sends WATCHDOG=1 if the watchdog is on and half the timeout has passed since
   // the last ping; true if it sent one. Call this from every loop iteration.
@@ -48,6 +54,8 @@ class Notifier {
   std::optional<std::chrono::microseconds> watchdog_timeout_;
   std::optional<Clock::time_point> last_watchdog_;
   uint64_t messages_sent_ = 0;
+  bool ready_sent_ = false;
+  std::string status_context_;
 };
 
 }  // namespace standcal::daemon

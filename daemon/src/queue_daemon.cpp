@@ -1,0 +1,276 @@
+// The queue loop of `standcal daemon` (queue_daemon.hpp says what it does).
+#include "standcal/daemon/queue_daemon.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+#include "standcal/daemon/cli.hpp"
+#include "standcal/daemon/queue_requests.hpp"
+
+namespace standcal::daemon {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// How long the idle loop sleeps at most: a submission wakes it at once (the
+// condition variable); a signal is seen within this.
+constexpr std::chrono::milliseconds kIdleWake{200};
+
+QueueItemState EndStateOf(const RunSummary& s) {
+  if (s.completed || s.state == RunState::kCompleted) return QueueItemState::kCompleted;
+  if (s.state == RunState::kAborted) return QueueItemState::kAborted;
+  return QueueItemState::kFailed;
+}
+
+std::string RepeatText(const QueueItem& item) {
+  return "run " + std::to_string(item.repeat_index) + " of " + std::to_string(item.repeat_total);
+}
+
+class QueueLoop {
+ public:
+  QueueLoop(const DaemonConfig& daemon_config, const QueueDaemonContext& ctx, RunQueue queue)
+      : daemon_config_(daemon_config), ctx_(ctx), queue_(std::move(queue)) {}
+
+  int Run() {
+    SubmitOwnRunIfEmpty();
+    handler_ = std::make_unique<QueueRequestHandler>(queue_, commands_);
+    server_ = std::make_unique<ControlServer>(daemon_config_.control, board_, commands_, handler_.get());
+    if (auto st = server_->Start(); !st.ok()) {
+      spdlog::warn("control socket unavailable ({}); the queue runs without it", st.error().message);
+      server_.reset();
+    }
+    Idle(true);
+    if (ctx_.notifier)
+      if (auto st = ctx_.notifier->NotifyReady(idle_text_); !st.ok()) spdlog::warn("systemd notify: {}", st.error().message);
+    bool startup = true;
+    while (!StopRequested()) {
+      auto next = TakeNext(startup);
+      startup = false;
+      if (!next.ok()) {
+        spdlog::error("queue: {}", next.error().message);
+        fatal_ = true;
+        break;
+      }
+      if (!next.value()) {
+        if (ctx_.once) break;
+        Idle(false);
+        queue_.WaitForChange(kIdleWake);
+        continue;
+      }
+      RunItem(*next.value());
+      if (interrupted_) break;
+    }
+    if (server_) server_->Stop();
+    Idle(false);
+    if (ctx_.notifier) (void)ctx_.notifier->NotifyStopping("stopping; " + idle_text_);  // no systemd listening is fine
+    if (fatal_ || interrupted_) return kExitFailed;
+    return ctx_.once ? exit_code_ : kExitOk;
+  }
+
+ private:
+  bool StopRequested() const { return ctx_.stop_requested && ctx_.stop_requested->load(); }
+
+  // The backwards-compatible start: `standcal daemon --config FILE` with
+  // nothing queued calibrates FILE, as the daemon did before the queue.
+  void SubmitOwnRunIfEmpty() {
+    if (!daemon_config_.queue.run_at_start) return;
+    std::error_code ec;
+    const std::string file = fs::absolute(daemon_config_.file, ec).lexically_normal().string();
+    auto submitted = queue_.With([&](RunQueue& q) -> Result<bool> {
+      auto running = q.Running();
+      if (!running) return running.error();
+      auto pending = q.PendingCount();
+      if (!pending) return pending.error();
+      if (*running || *pending > 0) return false;
+      auto ids = q.Submit(file, 1);
+      if (!ids) return ids.error();
+      return true;
+    });
+    if (!submitted.ok()) spdlog::error("queue: cannot submit {}: {}", file, submitted.error().message);
+    else if (submitted.value()) spdlog::info("queue: empty at start; submitted {} (queue.run_at_start)", file);
+  }
+
+  // The item to run now, marked running; nullopt when there is none (or the
+  // queue is paused). An item already running (its process died) is
+  // continued at start-up, and later only while the queue is not paused.
+  // Under the queue's lock, with the run's command queue emptied: a command
+  // or abort meant for the previous run must not reach this one.
+  Result<std::optional<QueueItem>> TakeNext(bool startup) {
+    return queue_.With([&](RunQueue& q) -> Result<std::optional<QueueItem>> {
+      while (commands_.TryPop()) {
+      }
+      commands_.ClearAbort();
+      auto flags = q.Flags();
+      if (!flags) return flags.error();
+      auto running = q.Running();
+      if (!running) return running.error();
+      if (*running) {
+        if (startup || !flags->paused) return running;
+        return std::optional<QueueItem>();
+      }
+      if (flags->paused) return std::optional<QueueItem>();
+      auto next = q.NextPending();
+      if (!next || !*next) return next;
+      if (Status s = q.Start((*next)->id); !s) return s.error();
+      return q.Get((*next)->id);
+    });
+  }
+
+  void Finish(const QueueItem& item, QueueItemState end, const std::string& reason) {
+    if (auto st = queue_.With([&](RunQueue& q) { return q.Finish(item.id, end, reason); }); !st.ok())
+      spdlog::error("queue: cannot record the end of item {}: {}", item.id, st.error().message);
+    spdlog::info("queue: item {} {}{}", item.id, ToString(end), reason.empty() ? "" : ": " + reason);
+  }
+
+  void PauseQueue(const std::string& reason) {
+    if (auto st = queue_.With([&](RunQueue& q) { return q.SetPaused(true, reason); }); !st.ok())
+      spdlog::error("queue: cannot pause: {}", st.error().message);
+    spdlog::warn("queue paused: {}", reason);
+  }
+
+  // A running item whose run had already ended before the daemon stopped
+  // (killed between the run's end and the queue's record of it) is recorded
+  // as it ended, not run again. True when that was the case.
+  bool RecordEndedRun(const QueueItem& item) {
+    if (item.run_id.empty()) return false;
+    auto store = RunStore::Open((fs::path(ctx_.data_dir) / item.run_id).string(), RunStore::Mode::kReadOnly);
+    if (!store.ok()) return false;  // the run will say what is wrong with it
+    auto meta = store->Metadata();
+    if (!meta.ok() || IsUnfinished(meta->state)) return false;
+    const QueueItemState end = meta->state == RunState::kCompleted ? QueueItemState::kCompleted
+                               : meta->state == RunState::kAborted ? QueueItemState::kAborted
+                                                                    : QueueItemState::kFailed;
+    Finish(item, end, meta->failure_reason);
+    return true;
+  }
+
+  void RunItem(const QueueItem& item) {
+    DaemonConfig config;
+    try {
+      config = LoadDaemonConfig(item.config_path);
+    } catch (const config::ConfigError& e) {
+      // Changed or removed since it was submitted.
+      const std::string why = std::string("configuration error: ") + e.what();
+      Finish(item, QueueItemState::kFailed, why);
+      exit_code_ = kExitFailed;
+      if (daemon_config_.queue.stop_on_failure) PauseQueue("item " + std::to_string(item.id) + " failed: " + why);
+      return;
+    }
+    if (RecordEndedRun(item)) return;
+    auto pending = queue_.With([](RunQueue& q) { return q.PendingCount(); });
+    const std::string context = "(queue: item " + std::to_string(item.id) + ", " + RepeatText(item) + ", " +
+                                std::to_string(pending.ok() ? pending.value() : 0) + " pending)";
+    spdlog::info("queue: item {} started: {} {}", item.id, item.config_path, context);
+    if (ctx_.notifier) ctx_.notifier->SetStatusContext(context);
+    StatusSnapshot fresh;
+    fresh.phase = RunPhase::kStarting;
+    board_.Set(fresh);
+
+    RunContext rc;
+    rc.data_dir = ctx_.data_dir;
+    rc.foreground = false;
+    rc.stop_requested = ctx_.stop_requested;
+    rc.notifier = ctx_.notifier;
+    rc.make_hardware = ctx_.make_hardware;
+    rc.commands = &commands_;
+    rc.status = &board_;
+    rc.control_socket = false;  // the daemon's server serves the whole queue
+    std::string recorded = item.run_id;
+    auto record = [&](const std::string& run_id) {
+      if (!recorded.empty() || run_id.empty()) return;
+      recorded = run_id;
+      if (auto st = queue_.With([&](RunQueue& q) { return q.SetRunId(item.id, run_id); }); !st.ok())
+        spdlog::error("queue: cannot record the run id of item {}: {}", item.id, st.error().message);
+    };
+    // The run's id is on the board once its store is open, before the first
+    // step that touches the devices.
+    rc.on_step = [&](RunStep step, int position) {
+      record(board_.Get().run_id);
+      if (ctx_.on_step) ctx_.on_step(step, position);
+    };
+    const RunSummary summary = ExecuteRun(config, rc);
+    record(summary.run_id);
+    if (ctx_.notifier) ctx_.notifier->SetStatusContext("");
+    spdlog::info("{}", summary.BriefReport());
+    exit_code_ = summary.completed ? kExitOk : kExitFailed;
+    if (summary.resumable) {
+      if (StopRequested()) {
+        interrupted_ = true;  // the item stays running: the next start continues it
+        return;
+      }
+      PauseQueue("item " + std::to_string(item.id) + ": " + summary.message +
+                 " (the item stays running: `standcal queue resume` continues it)");
+      return;
+    }
+    const QueueItemState end = EndStateOf(summary);
+    Finish(item, end, end == QueueItemState::kCompleted ? "" : summary.message);
+    if (end == QueueItemState::kFailed && (daemon_config_.queue.stop_on_failure || config.queue.stop_on_failure))
+      PauseQueue("item " + std::to_string(item.id) + " failed (queue.stop_on_failure): " + summary.message);
+  }
+
+  // The board and STATUS= while nothing runs: "idle, 2 pending".
+  void Idle(bool force) {
+    auto state = queue_.With([](RunQueue& q) -> Result<std::pair<int, QueueFlags>> {
+      auto pending = q.PendingCount();
+      if (!pending) return pending.error();
+      auto flags = q.Flags();
+      if (!flags) return flags.error();
+      return std::make_pair(pending.value(), flags.value());
+    });
+    std::string text = "idle";
+    if (state.ok()) {
+      text += ", " + std::to_string(state->first) + " pending";
+      if (state->second.paused) text += "; queue paused: " + state->second.pause_reason;
+    }
+    board_.Update([&](StatusSnapshot& s) {
+      if (s.phase == RunPhase::kIdle && text == idle_text_) return;
+      StatusSnapshot idle;
+      idle.phase = RunPhase::kIdle;
+      idle.last_report_dir = s.last_report_dir;
+      idle.last_error = state.ok() ? "" : state.error().message;
+      idle.updated_utc = UtcNowIso8601();
+      s = idle;
+    });
+    if (ctx_.notifier) {
+      if (force || text != idle_text_)
+        if (auto st = ctx_.notifier->SetStatus(text); !st.ok()) spdlog::warn("systemd status: {}", st.error().message);
+      if (auto st = ctx_.notifier->KickWatchdogIfDue(); !st.ok()) spdlog::warn("systemd watchdog: {}", st.error().message);
+    }
+    idle_text_ = text;
+  }
+
+  const DaemonConfig& daemon_config_;
+  const QueueDaemonContext& ctx_;
+  LockedRunQueue queue_;
+  StatusBoard board_;
+  CommandQueue commands_;
+  std::unique_ptr<QueueRequestHandler> handler_;
+  std::unique_ptr<ControlServer> server_;
+  std::string idle_text_;
+  int exit_code_ = kExitOk;
+  bool fatal_ = false;  // the queue file failed
+  bool interrupted_ = false;
+};
+
+}  // namespace
+
+int RunQueueDaemon(const DaemonConfig& daemon_config, const QueueDaemonContext& context) {
+  try {
+    auto queue = RunQueue::Open(context.data_dir);
+    if (!queue.ok()) {
+      spdlog::error("queue: {}", queue.error().message);
+      return kExitFailed;
+    }
+    QueueLoop loop(daemon_config, context, std::move(queue).value());
+    return loop.Run();
+  } catch (const std::exception& e) {
+    spdlog::error("queue: internal error: {}", e.what());
+  } catch (...) {
+    spdlog::error("queue: internal error (unknown exception)");
+  }
+  return kExitFailed;
+}
+
+}  // namespace standcal::daemon
