@@ -129,3 +129,23 @@ TEST_CASE("Notifier: an unreachable NOTIFY_SOCKET is an error value, not a crash
   CHECK_FALSE(s.ok());
   CHECK(s.error().message.find("sd_notify") != std::string::npos);
 }
+
+TEST_CASE("Notifier: READY=1 once per process; later runs' readiness is a status line with the queue's context") {
+  TempDir dir;
+  EnvGuard env;
+  const std::string path = dir / "notify.sock";
+  FakeSystemd systemd(path);
+  REQUIRE(systemd.bound());
+  setenv("NOTIFY_SOCKET", path.c_str(), 1);
+  Notifier n = Notifier::FromEnvironment();
+  REQUIRE(n.NotifyReady("idle, 0 pending").ok());
+  CHECK(systemd.Receive() == "READY=1\nSTATUS=idle, 0 pending");
+  n.SetStatusContext("(queue: item 3, run 2 of 5, 3 pending)");
+  REQUIRE(n.NotifyReady("run r2: connected").ok());
+  CHECK(systemd.Receive() == "STATUS=run r2: connected (queue: item 3, run 2 of 5, 3 pending)");
+  REQUIRE(n.SetStatus("measuring: position 12 of 27").ok());
+  CHECK(systemd.Receive() == "STATUS=measuring: position 12 of 27 (queue: item 3, run 2 of 5, 3 pending)");
+  n.SetStatusContext("");
+  REQUIRE(n.SetStatus("idle, 3 pending").ok());
+  CHECK(systemd.Receive() == "STATUS=idle, 3 pending");
+}

@@ -81,7 +81,7 @@ TEST_CASE("a socket given with --socket: the daemon listens where the command li
     c["control"]["group"] = "";  // the unit's group exists on a lab PC, not here
   });
   const fs::path socket = dir / "bench1.sock";
-  const pid_t pid = Spawn({"daemon", "--config", config.string(), "--data-dir", (dir / "data").string(), "--socket",
+  const pid_t pid = Spawn({"daemon", "--once", "--config", config.string(), "--data-dir", (dir / "data").string(), "--socket",
                            socket.string()},
                           dir / "log");
   REQUIRE(WaitFor([&] { return Phase(socket) == "measuring"; }, 120));
@@ -114,7 +114,7 @@ TEST_CASE("the daemon speaks sd_notify: READY, STATUS, WATCHDOG, STOPPING", "[e2
   REQUIRE(bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0);
   timeval tv{0, 200000};
   setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  const pid_t pid = Spawn({"daemon", "--config", config.string(), "--data-dir", (dir / "data").string()}, dir / "log",
+  const pid_t pid = Spawn({"daemon", "--once", "--config", config.string(), "--data-dir", (dir / "data").string()}, dir / "log",
                           {{"NOTIFY_SOCKET", notify_path}, {"WATCHDOG_USEC", "1000000"}}, true);
   std::vector<std::string> messages;
   bool exited = false;
