@@ -39,26 +39,25 @@ void Failing(YAML::Node& c) {
   c["run"]["max_consecutive_failed"] = 1;
 }
 
-std::optional<QueueListing> Listing(const fs::path& socket) {
-  auto reply = SendControlRequest(socket.string(), "{\"cmd\":\"queue\"}", std::chrono::milliseconds(2000));
+// One request to the daemon; its parsed reply.
+std::optional<FlatJsonObject> Ask(const fs::path& socket, const char* request) {
+  auto reply = SendControlRequest(socket.string(), request, std::chrono::milliseconds(2000));
   if (!reply.ok()) return std::nullopt;
   auto parsed = ParseFlatJsonObject(reply.value(), 1 << 20);
   if (!parsed.ok()) return std::nullopt;
-  auto l = ParseQueueReply(parsed.value());
+  return parsed.value();
+}
+std::optional<FlatJsonObject> Status(const fs::path& socket) { return Ask(socket, "{\"cmd\":\"status\"}"); }
+std::optional<QueueListing> Listing(const fs::path& socket) {
+  auto reply = Ask(socket, "{\"cmd\":\"queue\"}");
+  if (!reply) return std::nullopt;
+  auto l = ParseQueueReply(*reply);
   if (!l.ok()) return std::nullopt;
   return l.value();
 }
 
 int CountState(const QueueListing& l, QueueItemState s) {
   return int(std::count_if(l.items.begin(), l.items.end(), [&](const QueueItem& q) { return q.state == s; }));
-}
-
-std::optional<FlatJsonObject> Status(const fs::path& socket) {
-  auto reply = SendControlRequest(socket.string(), "{\"cmd\":\"status\"}", std::chrono::milliseconds(2000));
-  if (!reply.ok()) return std::nullopt;
-  auto parsed = ParseFlatJsonObject(reply.value(), 1 << 20);
-  if (!parsed.ok()) return std::nullopt;
-  return parsed.value();
 }
 
 int Cli(const std::string& args, const fs::path& out) {

@@ -153,6 +153,15 @@ class QueueLoop {
     } catch (const config::ConfigError& e) {
       // Changed or removed since it was submitted.
       const std::string why = std::string("configuration error: ") + e.what();
+      if (!item.run_id.empty() && !RecordEndedRun(item)) {
+        // Its run holds measurements and stays unfinished: failing the item
+        // would hand that run to the next item (a run resumes the data
+        // directory's unfinished run). Wait for the operator instead.
+        exit_code_ = kExitFailed;
+        PauseQueue("item " + std::to_string(item.id) + ": " + why + "; its run " + item.run_id +
+                   " stays unfinished: fix the file, then `standcal queue resume` continues it");
+        return;
+      }
       Finish(item, QueueItemState::kFailed, why);
       exit_code_ = kExitFailed;
       if (daemon_config_.queue.stop_on_failure) PauseQueue("item " + std::to_string(item.id) + " failed: " + why);
@@ -192,6 +201,9 @@ class QueueLoop {
     };
     const RunSummary summary = ExecuteRun(config, rc);
     record(summary.run_id);
+    if (!item.run_id.empty() && !summary.run_id.empty() && summary.run_id != item.run_id)
+      spdlog::warn("queue: item {} was run {} but continued run {} (the data directory's newest unfinished run)", item.id,
+                   item.run_id, summary.run_id);
     if (ctx_.notifier) ctx_.notifier->SetStatusContext("");
     spdlog::info("{}", summary.BriefReport());
     exit_code_ = summary.completed ? kExitOk : kExitFailed;

@@ -80,20 +80,8 @@ std::optional<QueueItemState> QueueItemStateFromString(const std::string& text) 
   return std::nullopt;
 }
 
-RunQueue::RunQueue(sqlite3* db, std::string file) : db_(db), file_(std::move(file)) {}
-RunQueue::RunQueue(RunQueue&& o) noexcept : db_(o.db_), file_(std::move(o.file_)) { o.db_ = nullptr; }
-RunQueue& RunQueue::operator=(RunQueue&& o) noexcept {
-  if (this != &o) {
-    if (db_) sqlite3_close(db_);
-    db_ = o.db_;
-    o.db_ = nullptr;
-    file_ = std::move(o.file_);
-  }
-  return *this;
-}
-RunQueue::~RunQueue() {
-  if (db_) sqlite3_close(db_);
-}
+void RunQueue::Closer::operator()(sqlite3* db) const { sqlite3_close(db); }
+RunQueue::RunQueue(sqlite3* db, std::string file) : handle_(db), file_(std::move(file)) {}
 
 Result<RunQueue> RunQueue::Open(const std::string& data_dir, int busy_timeout_ms) {
   std::error_code ec;
@@ -123,41 +111,41 @@ Result<std::vector<int64_t>> RunQueue::Submit(const std::string& config_path, in
                      "repeat must be in [1, " + std::to_string(kMaxRepeat) + "], not " + std::to_string(repeat));
   if (config_path.empty() || config_path[0] != '/')
     return MakeError(Error::Code::kInvalidArgument, "the configuration path must be absolute: '" + config_path + "'");
-  sql::Transaction tx(db_);
+  sql::Transaction tx(db());
   if (Status s = tx.Begin(); !s) return s.error();
-  sql::Stmt ins(db_,
+  sql::Stmt ins(db(),
                 "INSERT INTO item (config_path, submitted_utc, repeat_index, repeat_total, state)"
                 " VALUES (?1, ?2, ?3, ?4, 'pending')");
-  if (!ins.ok()) return sql::SqlError(db_, file_ + ": prepare submit");
+  if (!ins.ok()) return sql::SqlError(db(), file_ + ": prepare submit");
   const std::string now = UtcNowIso8601();
   std::vector<int64_t> ids;
   for (int k = 1; k <= repeat; ++k) {
     ins.Reset();
     ins.Bind(1, config_path).Bind(2, now).Bind(3, k).Bind(4, repeat);
     if (Status s = ins.Run(file_ + ": submit"); !s) return s.error();
-    ids.push_back(sqlite3_last_insert_rowid(db_));
+    ids.push_back(sqlite3_last_insert_rowid(db()));
   }
   if (Status s = tx.Commit(); !s) return s.error();
   return ids;
 }
 
 Result<std::vector<QueueItem>> RunQueue::List() const {
-  sql::Stmt s(db_, (std::string(kSelectItem) + "ORDER BY id").c_str());
-  if (!s.ok()) return sql::SqlError(db_, file_ + ": prepare list");
+  sql::Stmt s(db(), (std::string(kSelectItem) + "ORDER BY id").c_str());
+  if (!s.ok()) return sql::SqlError(db(), file_ + ": prepare list");
   std::vector<QueueItem> items;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) items.push_back(ReadItem(s));
-  if (rc != SQLITE_DONE) return sql::SqlError(db_, file_ + ": list");
+  if (rc != SQLITE_DONE) return sql::SqlError(db(), file_ + ": list");
   return items;
 }
 
 Result<std::optional<QueueItem>> RunQueue::QueryOne(const char* where, int64_t id, const std::string& what) const {
-  sql::Stmt s(db_, (std::string(kSelectItem) + where).c_str());
-  if (!s.ok()) return sql::SqlError(db_, file_ + ": prepare " + what);
+  sql::Stmt s(db(), (std::string(kSelectItem) + where).c_str());
+  if (!s.ok()) return sql::SqlError(db(), file_ + ": prepare " + what);
   if (id != 0) s.Bind(1, id);
   const int rc = s.Step();
   if (rc == SQLITE_DONE) return std::optional<QueueItem>();
-  if (rc != SQLITE_ROW) return sql::SqlError(db_, file_ + ": " + what);
+  if (rc != SQLITE_ROW) return sql::SqlError(db(), file_ + ": " + what);
   return std::optional<QueueItem>(ReadItem(s));
 }
 
@@ -171,7 +159,7 @@ Result<std::optional<QueueItem>> RunQueue::NextPending() const {
   return QueryOne("WHERE state = 'pending' ORDER BY id LIMIT 1", 0, "find the next pending item");
 }
 Result<int> RunQueue::PendingCount() const {
-  Result<int64_t> n = sql::QueryInt(db_, "SELECT COUNT(*) FROM item WHERE state = 'pending'", file_ + ": count pending");
+  Result<int64_t> n = sql::QueryInt(db(), "SELECT COUNT(*) FROM item WHERE state = 'pending'", file_ + ": count pending");
   if (!n) return n.error();
   return static_cast<int>(*n);
 }
@@ -181,10 +169,10 @@ Status RunQueue::Transition(int64_t id, const char* from, QueueItemState to, con
   const bool starting = to == QueueItemState::kRunning;
   const std::string sql = std::string("UPDATE item SET state = ?2, reason = ?3, ") +
                           (starting ? "started_utc" : "ended_utc") + " = ?4 WHERE id = ?1 AND state = '" + from + "'";
-  sql::Stmt s(db_, sql.c_str());
+  sql::Stmt s(db(), sql.c_str());
   s.Bind(1, id).Bind(2, ToString(to)).Bind(3, reason).Bind(4, UtcNowIso8601());
   if (Status st = s.Run(file_ + ": " + what); !st) return st;
-  if (sqlite3_changes(db_) != 1)
+  if (sqlite3_changes(db()) != 1)
     return MakeError(Error::Code::kInvalidArgument,
                      file_ + ": " + what + ": item " + std::to_string(id) + " is not " + from);
   return OkStatus();
@@ -195,7 +183,7 @@ Status RunQueue::Start(int64_t id) {
 }
 
 Status RunQueue::SetRunId(int64_t id, const std::string& run_id) {
-  sql::Stmt s(db_, "UPDATE item SET run_id = ?2 WHERE id = ?1");
+  sql::Stmt s(db(), "UPDATE item SET run_id = ?2 WHERE id = ?1");
   s.Bind(1, id).Bind(2, run_id);
   return s.Run(file_ + ": record the run id of item " + std::to_string(id));
 }
@@ -221,13 +209,13 @@ Result<QueueItemState> RunQueue::Cancel(int64_t id, const std::string& reason) {
 }
 
 Result<QueueFlags> RunQueue::Flags() const {
-  sql::Stmt s(db_, "SELECT paused, pause_reason FROM flags WHERE id = 1");
-  if (s.Step() != SQLITE_ROW) return sql::SqlError(db_, file_ + ": read the queue's flags");
+  sql::Stmt s(db(), "SELECT paused, pause_reason FROM flags WHERE id = 1");
+  if (s.Step() != SQLITE_ROW) return sql::SqlError(db(), file_ + ": read the queue's flags");
   return QueueFlags{s.Int(0) != 0, s.Text(1)};
 }
 
 Status RunQueue::SetPaused(bool paused, const std::string& reason) {
-  sql::Stmt s(db_, "UPDATE flags SET paused = ?1, pause_reason = ?2 WHERE id = 1");
+  sql::Stmt s(db(), "UPDATE flags SET paused = ?1, pause_reason = ?2 WHERE id = 1");
   s.Bind(1, paused ? 1 : 0).Bind(2, paused ? reason : std::string());
   return s.Run(file_ + ": set paused");
 }

@@ -19,6 +19,7 @@
 // One connection per RunQueue; it is not thread-safe (the daemon serialises
 // its calls, queue_daemon.cpp).
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,12 +60,6 @@ class RunQueue {
   // Opens DATA_DIR/queue.sqlite, creating it (and DATA_DIR) when missing.
   static Result<RunQueue> Open(const std::string& data_dir, int busy_timeout_ms = 5000);
 
-  RunQueue(RunQueue&& other) noexcept;
-  RunQueue& operator=(RunQueue&& other) noexcept;
-  RunQueue(const RunQueue&) = delete;
-  RunQueue& operator=(const RunQueue&) = delete;
-  ~RunQueue();
-
   const std::string& file() const { return file_; }
 
   // `repeat` items (1 ≤ repeat ≤ kMaxRepeat) for an absolute config path, in
@@ -92,11 +87,15 @@ class RunQueue {
   Status SetPaused(bool paused, const std::string& reason = "");
 
  private:
+  struct Closer {
+    void operator()(sqlite3* db) const;
+  };
   RunQueue(sqlite3* db, std::string file);
   Result<std::optional<QueueItem>> QueryOne(const char* where, int64_t id, const std::string& what) const;
   Status Transition(int64_t id, const char* from, QueueItemState to, const std::string& reason,
                     const std::string& what);
-  sqlite3* db_ = nullptr;
+  sqlite3* db() const { return handle_.get(); }
+  std::unique_ptr<sqlite3, Closer> handle_;
   std::string file_;
 };
 
