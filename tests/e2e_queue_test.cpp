@@ -92,8 +92,12 @@ TEST_CASE("queue: three runs submitted to an idle daemon complete unattended; `s
   REQUIRE(WaitFor([&] { return Listing(socket).has_value(); }, 60));
   CHECK(Listing(socket)->items.empty());
   CHECK(Status(socket)->Find("phase")->string == "idle");
-
   const fs::path out = dir / "out.txt";
+  REQUIRE(Cli("status --socket " + socket.string(), out) == 0);
+  CHECK(ReadFile(out).find("idle: no run in progress") != std::string::npos);
+  CHECK(Cli("pause --socket " + socket.string(), out) == 1);  // nothing to pause
+  CHECK(ReadFile(out).find("no run in progress") != std::string::npos);
+
   REQUIRE(Cli("submit --config " + run_config.string() + " --repeat 3 --socket " + socket.string(), out) == 0);
   CHECK(ReadFile(out).find("items 1 to 3") != std::string::npos);
   INFO(ReadFile(dir / "log"));

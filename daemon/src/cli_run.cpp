@@ -178,6 +178,10 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
     std::printf("%s: sent (run %s, now %s)\n", cmd.c_str(), Text(o, "run_id").c_str(), Text(o, "phase").c_str());
     return kExitOk;
   }
+  if (Text(o, "phase") == "idle") {
+    std::printf("idle: no run in progress (`standcal queue` lists the daemon's queue)\n");
+    return kExitOk;
+  }
   const JsonValue* done = o.Find("positions_done");
   const JsonValue* total = o.Find("positions_total");
   const double d = done && done->type == JsonValue::Type::kNumber ? done->number : 0;
