@@ -267,3 +267,39 @@ TEST_CASE("queue: a failed run does not block the next; with queue.stop_on_failu
   }
   fs::remove_all(dir);
 }
+
+TEST_CASE("queue: SIGTERM stops the running item safely; it stays running and the next start finishes it", "[e2e][queue]") {
+  const fs::path dir = TempDir("queue-term");
+  const fs::path data = dir / "data", socket = dir / "control.sock";
+  // run_at_start: the daemon's own file is the slow run, submitted at start (the old one-run behaviour).
+  const fs::path slow = Config(dir, "slow", [](YAML::Node& c) { c["hardware"]["backend"] = "simulated"; });
+  const std::vector<std::string> args = {"daemon", "--config", slow.string(), "--data-dir", data.string(),
+                                         "--socket", socket.string()};
+  const pid_t pid = Spawn(args, dir / "log");
+  INFO(ReadFile(dir / "log"));
+  REQUIRE(WaitFor([&] {
+    auto s = Status(socket);
+    return s && s->Find("positions_done")->number >= 2;
+  }, 120));
+  kill(pid, SIGTERM);
+  CHECK(WaitExit(pid, 60) == 1);  // it interrupted a run
+  std::vector<QueueItem> items = Items(data);
+  REQUIRE(items.size() == 1);
+  CHECK(items[0].state == QueueItemState::kRunning);
+  CHECK(items[0].config_path == slow.string());
+  const std::string run_id = items[0].run_id;
+  CHECK(StoredState(data, run_id) == RunState::kRunning);  // resumable
+
+  // Started again (with a queue that is not empty: nothing new is submitted).
+  std::vector<std::string> once = args;
+  once.insert(once.begin() + 1, "--once");
+  const pid_t again = Spawn(once, dir / "log2");
+  INFO(ReadFile(dir / "log2"));
+  REQUIRE(WaitExit(again, 180) == 0);
+  items = Items(data);
+  REQUIRE(items.size() == 1);
+  CHECK(items[0].state == QueueItemState::kCompleted);
+  CHECK(items[0].run_id == run_id);
+  CHECK(StoredState(data, run_id) == RunState::kCompleted);
+  fs::remove_all(dir);
+}
