@@ -4,8 +4,10 @@
 //  - an accepted object has unique keys, and writing it back with
 //    FlatJsonWriter and parsing that again gives the same members (strings
 //    byte for byte, numbers exactly);
-//  - an accepted request has a known command, a reason only with pause/abort
-//    and at most kMaxReasonBytes of it;
+//  - an accepted request has a known command, a reason only with
+//    pause/abort/queue_pause and at most kMaxReasonBytes of it, a config path
+//    (absolute) and repeat (1..100) only with submit, an id (>= 1) only with
+//    cancel;
 //  - every error message is short printable ASCII (it is sent back to the
 //    client and logged: no raw bytes from the request may leak into it);
 //  - the byte limit is enforced;
@@ -93,8 +95,20 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     CHECK(std::string_view(ToString(req->kind)) == obj->Find("cmd")->string);
     CHECK(req->reason.size() <= kMaxReasonBytes);
     if (!req->reason.empty())
-      CHECK(req->kind == ControlCommandKind::kPause || req->kind == ControlCommandKind::kAbort);
-    for (const auto& m : obj->members) CHECK(m.first == "cmd" || m.first == "reason");
+      CHECK(req->kind == ControlCommandKind::kPause || req->kind == ControlCommandKind::kAbort ||
+            req->kind == ControlCommandKind::kQueuePause);
+    for (const auto& m : obj->members)
+      CHECK(m.first == "cmd" || m.first == "reason" || m.first == "config" || m.first == "repeat" || m.first == "id");
+    // submit: an absolute path and 1..100 repeats; the other commands take neither.
+    if (req->kind == ControlCommandKind::kSubmit) {
+      CHECK(!req->config_path.empty() && req->config_path[0] == '/' && req->config_path.size() <= kMaxConfigPathBytes);
+      CHECK(req->repeat >= 1 && req->repeat <= kMaxSubmitRepeat);
+    } else {
+      CHECK(req->config_path.empty() && obj->Find("config") == nullptr && obj->Find("repeat") == nullptr);
+    }
+    // cancel: an item id >= 1; the other commands take none.
+    if (req->kind == ControlCommandKind::kCancel) CHECK(req->item_id >= 1);
+    else CHECK(obj->Find("id") == nullptr);
   } else {
     CHECK(SafeMessage(req.error().message));
   }
