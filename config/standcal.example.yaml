@@ -1,7 +1,7 @@
 # /etc/standcal/standcal.yaml — the systemd service's configuration (example for
 # real hardware). Every key is documented in docs/estimator.md (plan),
 # docs/protocols.md (turntable, block), docs/daemon.md (run, checks, store,
-# control). For a simulated run see config/demo.yaml.
+# control, queue). For a simulated run see config/demo.yaml.
 grid:
   alpha: [0, 360, 1]
   beta: [0, 360, 1]
@@ -64,3 +64,10 @@ store:
 control:
   socket_path: /run/standcal/control.sock
   group: standcal
+
+# The run queue (docs/daemon.md §7). With an empty queue the service runs
+# this file's calibration at start; `standcal submit --config FILE
+# [--repeat N]` queues more, run one after another unattended.
+queue:
+  run_at_start: true
+  stop_on_failure: false   # true: a failed run pauses the queue
