@@ -303,3 +303,34 @@ TEST_CASE("queue: SIGTERM stops the running item safely; it stays running and th
   CHECK(StoredState(data, run_id) == RunState::kCompleted);
   fs::remove_all(dir);
 }
+
+TEST_CASE("queue: cancel of the running item aborts its run with the reason \"cancelled\"; the next item runs", "[e2e][queue]") {
+  const fs::path dir = TempDir("queue-cancel");
+  const fs::path data = dir / "data", socket = dir / "control.sock";
+  const fs::path fast = Config(dir, "fast", [](YAML::Node& c) { c["queue"]["run_at_start"] = false; });
+  const fs::path slow = Config(dir, "slow", [](YAML::Node& c) { c["hardware"]["backend"] = "simulated"; });
+  const pid_t pid = Spawn({"daemon", "--config", fast.string(), "--data-dir", data.string(), "--socket", socket.string()},
+                          dir / "log");
+  REQUIRE(WaitFor([&] { return Listing(socket).has_value(); }, 60));
+  const fs::path out = dir / "out.txt";
+  REQUIRE(Cli("submit --config " + slow.string() + " --socket " + socket.string(), out) == 0);
+  REQUIRE(Cli("submit --config " + fast.string() + " --socket " + socket.string(), out) == 0);
+  INFO(ReadFile(dir / "log"));
+  REQUIRE(WaitFor([&] {
+    auto s = Status(socket);
+    return s && s->Find("positions_done")->number >= 1;
+  }, 120));
+  REQUIRE(Cli("cancel 1 --socket " + socket.string(), out) == 0);
+  CHECK(ReadFile(out).find("its run is being aborted") != std::string::npos);
+  REQUIRE(WaitFor([&] {
+    auto l = Listing(socket);
+    return l && l->items.size() == 2 && l->items[1].state == QueueItemState::kCompleted;
+  }, 120));
+  const QueueListing l = *Listing(socket);
+  CHECK(l.items[0].state == QueueItemState::kAborted);
+  CHECK(l.items[0].reason.find("cancelled") != std::string::npos);
+  CHECK(StoredState(data, l.items[0].run_id) == RunState::kAborted);
+  kill(pid, SIGTERM);
+  CHECK(WaitExit(pid, 60) == 0);
+  fs::remove_all(dir);
+}
