@@ -130,7 +130,7 @@ TEST_CASE("Notifier: an unreachable NOTIFY_SOCKET is an error value, not a crash
   CHECK(s.error().message.find("sd_notify") != std::string::npos);
 }
 
-TEST_CASE("Notifier: READY=1 once per process; later runs' readiness is a status line with the queue's context") {
+TEST_CASE("Notifier: READY=1 once per process, later runs' readiness is a status line with the queue's context") {
   TempDir dir;
   EnvGuard env;
   const std::string path = dir / "notify.sock";

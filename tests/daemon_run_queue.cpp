@@ -80,7 +80,7 @@ TEST_CASE("run queue: submissions are pending in order, repeats numbered, and ru
   CHECK_FALSE(q.Finish(items[2].id, S::kCompleted, "").ok());  // pending, not running
 }
 
-TEST_CASE("run queue: cancel ends a pending item; a running one is left to its run; a finished one is refused", "[queue]") {
+TEST_CASE("run queue: cancel ends a pending item, a running one is left to its run, a finished one is refused", "[queue]") {
   TempDir dir;
   RunQueue q = OpenQueue(dir);
   const auto ids = q.Submit("/c.yaml", 3).value();

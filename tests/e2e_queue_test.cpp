@@ -80,7 +80,7 @@ RunState StoredState(const fs::path& data, const std::string& run_id) {
 
 }  // namespace
 
-TEST_CASE("queue: three runs submitted to an idle daemon complete unattended; `standcal queue` lists them with run ids", "[e2e][queue]") {
+TEST_CASE("queue: three runs submitted to an idle daemon complete unattended, standcal queue lists them with run ids", "[e2e][queue]") {
   const fs::path dir = TempDir("queue");
   const fs::path data = dir / "data", socket = dir / "control.sock";
   const fs::path daemon_config = Config(dir, "daemon", [](YAML::Node& c) { c["queue"]["run_at_start"] = false; });
@@ -153,7 +153,7 @@ TEST_CASE("queue: three runs submitted to an idle daemon complete unattended; `s
   fs::remove_all(dir);
 }
 
-TEST_CASE("queue: SIGKILL during the second run; after a restart it completes without re-measuring, then the third runs", "[e2e][queue]") {
+TEST_CASE("queue: SIGKILL during the second run, after a restart it completes without re-measuring, then the third runs", "[e2e][queue]") {
   const fs::path dir = TempDir("queue-kill");
   const fs::path data = dir / "data", socket = dir / "control.sock";
   const fs::path fast = Config(dir, "fast", [](YAML::Node& c) { c["queue"]["run_at_start"] = false; });
@@ -224,7 +224,7 @@ TEST_CASE("queue: SIGKILL during the second run; after a restart it completes wi
   fs::remove_all(dir);
 }
 
-TEST_CASE("queue: a failed run does not block the next; with queue.stop_on_failure the queue pauses with the reason", "[e2e][queue]") {
+TEST_CASE("queue: a failed run does not block the next, with queue.stop_on_failure the queue pauses with the reason", "[e2e][queue]") {
   const fs::path dir = TempDir("queue-fail");
   const fs::path failing = Config(dir, "failing", Failing);
   const fs::path good = Config(dir, "good");
@@ -268,7 +268,7 @@ TEST_CASE("queue: a failed run does not block the next; with queue.stop_on_failu
   fs::remove_all(dir);
 }
 
-TEST_CASE("queue: SIGTERM stops the running item safely; it stays running and the next start finishes it", "[e2e][queue]") {
+TEST_CASE("queue: SIGTERM stops the running item safely, it stays running and the next start finishes it", "[e2e][queue]") {
   const fs::path dir = TempDir("queue-term");
   const fs::path data = dir / "data", socket = dir / "control.sock";
   // run_at_start: the daemon's own file is the slow run, submitted at start (the old one-run behaviour).
@@ -304,7 +304,7 @@ TEST_CASE("queue: SIGTERM stops the running item safely; it stays running and th
   fs::remove_all(dir);
 }
 
-TEST_CASE("queue: cancel of the running item aborts its run with the reason \"cancelled\"; the next item runs", "[e2e][queue]") {
+TEST_CASE("queue: cancel of the running item aborts its run with the reason cancelled, the next item runs", "[e2e][queue]") {
   const fs::path dir = TempDir("queue-cancel");
   const fs::path data = dir / "data", socket = dir / "control.sock";
   const fs::path fast = Config(dir, "fast", [](YAML::Node& c) { c["queue"]["run_at_start"] = false; });
