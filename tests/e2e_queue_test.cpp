@@ -78,6 +78,26 @@ RunState StoredState(const fs::path& data, const std::string& run_id) {
   return store->Metadata()->state;
 }
 
+// A daemon's directory with two configurations: `fast` (fake backend, the
+// daemon's own: idle at start) and `slow` (the simulator at 100× real time:
+// seconds per run, time to act while it runs).
+struct Bench {
+  fs::path dir, data, socket, fast, slow;
+  explicit Bench(const std::string& name) : dir(TempDir(name)), data(dir / "data"), socket(dir / "control.sock") {
+    fast = Config(dir, "fast", [](YAML::Node& c) { c["queue"]["run_at_start"] = false; });
+    slow = Config(dir, "slow", [](YAML::Node& c) { c["hardware"]["backend"] = "simulated"; });
+  }
+  std::vector<std::string> Args(const fs::path& config) const {
+    return {"daemon", "--config", config.string(), "--data-dir", data.string(), "--socket", socket.string()};
+  }
+  // The daemon on `fast`, idle and answering.
+  pid_t StartIdle() const {
+    const pid_t pid = Spawn(Args(fast), dir / "log");
+    REQUIRE(WaitFor([&] { return Listing(socket).has_value(); }, 60));
+    return pid;
+  }
+};
+
 }  // namespace
 
 TEST_CASE("queue: three runs submitted to an idle daemon complete unattended, standcal queue lists them with run ids", "[e2e][queue]") {
@@ -154,15 +174,10 @@ TEST_CASE("queue: three runs submitted to an idle daemon complete unattended, st
 }
 
 TEST_CASE("queue: SIGKILL during the second run, after a restart it completes without re-measuring, then the third runs", "[e2e][queue]") {
-  const fs::path dir = TempDir("queue-kill");
-  const fs::path data = dir / "data", socket = dir / "control.sock";
-  const fs::path fast = Config(dir, "fast", [](YAML::Node& c) { c["queue"]["run_at_start"] = false; });
-  // The simulator at 100× real time: seconds per run, time to kill it mid-way.
-  const fs::path slow = Config(dir, "slow", [](YAML::Node& c) { c["hardware"]["backend"] = "simulated"; });
-  const std::vector<std::string> args = {"daemon", "--config", fast.string(), "--data-dir", data.string(),
-                                         "--socket", socket.string()};
-  const pid_t pid = Spawn(args, dir / "log");
-  REQUIRE(WaitFor([&] { return Listing(socket).has_value(); }, 60));
+  const Bench b("queue-kill");
+  const fs::path &dir = b.dir, &data = b.data, &socket = b.socket, &fast = b.fast, &slow = b.slow;
+  const std::vector<std::string> args = b.Args(fast);
+  const pid_t pid = b.StartIdle();
   for (const fs::path& c : {fast, slow, fast}) {
     auto r = SendControlRequest(socket.string(), FlatJsonWriter().Add("cmd", "submit").Add("config", c.string()).str());
     REQUIRE(r.ok());
@@ -269,12 +284,10 @@ TEST_CASE("queue: a failed run does not block the next, with queue.stop_on_failu
 }
 
 TEST_CASE("queue: SIGTERM stops the running item safely, it stays running and the next start finishes it", "[e2e][queue]") {
-  const fs::path dir = TempDir("queue-term");
-  const fs::path data = dir / "data", socket = dir / "control.sock";
+  const Bench b("queue-term");
+  const fs::path &dir = b.dir, &data = b.data, &socket = b.socket, &slow = b.slow;
   // run_at_start: the daemon's own file is the slow run, submitted at start (the old one-run behaviour).
-  const fs::path slow = Config(dir, "slow", [](YAML::Node& c) { c["hardware"]["backend"] = "simulated"; });
-  const std::vector<std::string> args = {"daemon", "--config", slow.string(), "--data-dir", data.string(),
-                                         "--socket", socket.string()};
+  const std::vector<std::string> args = b.Args(slow);
   const pid_t pid = Spawn(args, dir / "log");
   INFO(ReadFile(dir / "log"));
   REQUIRE(WaitFor([&] {
@@ -305,13 +318,9 @@ TEST_CASE("queue: SIGTERM stops the running item safely, it stays running and th
 }
 
 TEST_CASE("queue: cancel of the running item aborts its run with the reason cancelled, the next item runs", "[e2e][queue]") {
-  const fs::path dir = TempDir("queue-cancel");
-  const fs::path data = dir / "data", socket = dir / "control.sock";
-  const fs::path fast = Config(dir, "fast", [](YAML::Node& c) { c["queue"]["run_at_start"] = false; });
-  const fs::path slow = Config(dir, "slow", [](YAML::Node& c) { c["hardware"]["backend"] = "simulated"; });
-  const pid_t pid = Spawn({"daemon", "--config", fast.string(), "--data-dir", data.string(), "--socket", socket.string()},
-                          dir / "log");
-  REQUIRE(WaitFor([&] { return Listing(socket).has_value(); }, 60));
+  const Bench b("queue-cancel");
+  const fs::path &dir = b.dir, &data = b.data, &socket = b.socket, &fast = b.fast, &slow = b.slow;
+  const pid_t pid = b.StartIdle();
   const fs::path out = dir / "out.txt";
   REQUIRE(Cli("submit --config " + slow.string() + " --socket " + socket.string(), out) == 0);
   REQUIRE(Cli("submit --config " + fast.string() + " --socket " + socket.string(), out) == 0);
