@@ -90,6 +90,15 @@ struct Bench {
   std::vector<std::string> Args(const fs::path& config) const {
     return {"daemon", "--config", config.string(), "--data-dir", data.string(), "--socket", socket.string()};
   }
+  // The daemon on `config` started again with --once (exit when nothing is
+  // pending, with the last run's code), to its exit; its exit code.
+  int RunOnce(const fs::path& config) const {
+    std::vector<std::string> a = Args(config);
+    a.insert(a.begin() + 1, "--once");
+    const int code = WaitExit(Spawn(a, dir / "log2"), 180);
+    UNSCOPED_INFO(ReadFile(dir / "log2"));
+    return code;
+  }
   // The daemon on `fast`, idle and answering.
   pid_t StartIdle() const {
     const pid_t pid = Spawn(Args(fast), dir / "log");
@@ -176,7 +185,6 @@ TEST_CASE("queue: three runs submitted to an idle daemon complete unattended, st
 TEST_CASE("queue: SIGKILL during the second run, after a restart it completes without re-measuring, then the third runs", "[e2e][queue]") {
   const Bench b("queue-kill");
   const fs::path &dir = b.dir, &data = b.data, &socket = b.socket, &fast = b.fast, &slow = b.slow;
-  const std::vector<std::string> args = b.Args(fast);
   const pid_t pid = b.StartIdle();
   for (const fs::path& c : {fast, slow, fast}) {
     auto r = SendControlRequest(socket.string(), FlatJsonWriter().Add("cmd", "submit").Add("config", c.string()).str());
@@ -214,11 +222,7 @@ TEST_CASE("queue: SIGKILL during the second run, after a restart it completes wi
   REQUIRE(before.size() < planned);
 
   // Restarted (--once: exit when nothing is pending, with the last run's code).
-  std::vector<std::string> once = args;
-  once.insert(once.begin() + 1, "--once");
-  const pid_t again = Spawn(once, dir / "log2");
-  INFO(ReadFile(dir / "log2"));
-  REQUIRE(WaitExit(again, 180) == 0);
+  REQUIRE(b.RunOnce(fast) == 0);
   items = Items(data);
   REQUIRE(items.size() == 3);
   for (const QueueItem& q : items) CHECK(q.state == QueueItemState::kCompleted);
@@ -287,8 +291,7 @@ TEST_CASE("queue: SIGTERM stops the running item safely, it stays running and th
   const Bench b("queue-term");
   const fs::path &dir = b.dir, &data = b.data, &socket = b.socket, &slow = b.slow;
   // run_at_start: the daemon's own file is the slow run, submitted at start (the old one-run behaviour).
-  const std::vector<std::string> args = b.Args(slow);
-  const pid_t pid = Spawn(args, dir / "log");
+  const pid_t pid = Spawn(b.Args(slow), dir / "log");
   INFO(ReadFile(dir / "log"));
   REQUIRE(WaitFor([&] {
     auto s = Status(socket);
@@ -304,11 +307,7 @@ TEST_CASE("queue: SIGTERM stops the running item safely, it stays running and th
   CHECK(StoredState(data, run_id) == RunState::kRunning);  // resumable
 
   // Started again (with a queue that is not empty: nothing new is submitted).
-  std::vector<std::string> once = args;
-  once.insert(once.begin() + 1, "--once");
-  const pid_t again = Spawn(once, dir / "log2");
-  INFO(ReadFile(dir / "log2"));
-  REQUIRE(WaitExit(again, 180) == 0);
+  REQUIRE(b.RunOnce(slow) == 0);
   items = Items(data);
   REQUIRE(items.size() == 1);
   CHECK(items[0].state == QueueItemState::kCompleted);
