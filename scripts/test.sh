@@ -3,9 +3,10 @@
 # three stages, each of which must pass:
 #   normal     build (./build) and the whole ctest suite
 #   fuzz       the libFuzzer targets, each for STANDCAL_FUZZ_SECONDS
-#              (default 30) as ctest tests in ./build-fuzz (scripts/fuzz.sh)
-#   sanitized  the suite's short cases again under ASan+UBSan in ./build-asan
-#              (the [long] ones run in the normal stage; scripts/test-sanitized.sh)
+#              (default 30) as ctest tests, in ./build-fuzz (scripts/fuzz.sh)
+#   sanitized  the suite's short cases again under ASan+UBSan, in the same
+#              ./build-fuzz (clang; the [long] ones run in the normal stage;
+#              scripts/test-sanitized.sh)
 # STANDCAL_TEST_STAGES picks stages (default "normal fuzz sanitized"), e.g.
 # STANDCAL_TEST_STAGES=normal for a quick local check. Extra arguments go to
 # ctest in the normal and sanitized stages (e.g. -R run). Each stage's wall
