@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/cli.hpp"
 #include "standcal/daemon/run.hpp"
 #include "standcal/daemon/run_calibration.hpp"
@@ -45,7 +46,12 @@ int CalibrationCommand(const std::vector<std::string>& args) {
     return kExitFailed;
   }
   try {
-    const DaemonConfig config = ParseDaemonConfig(meta->config_text, dir + " (configuration stored with the run)");
+    DaemonConfig config = ParseDaemonConfig(meta->config_text, dir + " (configuration stored with the run)");
+    // An accuracy-driven run's σ and dwell are in its accuracy.yaml.
+    if (Status st = ApplyStoredAccuracyChoice(config, dir); !st.ok()) {
+      std::fprintf(stderr, "standcal calibration: %s\n", st.error().message.c_str());
+      return kExitFailed;
+    }
     const auto plan = estimator::PlanFromYaml(config::Section::LoadFile((fs::path(dir) / "plan.yaml").string()), config.plan);
     // The estimates exactly as `standcal report` computes them (the report is rewritten too).
     auto planned = store->Plan();

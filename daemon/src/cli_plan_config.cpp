@@ -5,7 +5,7 @@ namespace standcal::daemon {
 void RejectUnknownTopLevelKeys(const config::Section& root) {
   root.RejectUnknownKeys({"grid", "mounting", "bounds", "convention", "sigma", "solver", "plan",
                           "coarse", "hardware", "turntable", "block", "checks", "run", "store",
-                          "control", "report", "simulator", "metadata"});
+                          "control", "report", "simulator", "metadata", "accuracy"});
 }
 
 }  // namespace standcal::daemon

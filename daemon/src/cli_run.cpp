@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/cli.hpp"
 #include "standcal/daemon/control_protocol.hpp"
 #include "standcal/daemon/run.hpp"
@@ -224,7 +225,12 @@ int Report(const std::vector<std::string>& args) {
     return kExitFailed;
   }
   try {
-    const DaemonConfig config = ParseDaemonConfig(meta->config_text, dir + " (configuration stored with the run)");
+    DaemonConfig config = ParseDaemonConfig(meta->config_text, dir + " (configuration stored with the run)");
+    // An accuracy-driven run's σ and dwell are in its accuracy.yaml.
+    if (Status st = ApplyStoredAccuracyChoice(config, dir); !st.ok()) {
+      std::fprintf(stderr, "standcal report: %s\n", st.error().message.c_str());
+      return kExitFailed;
+    }
     const auto plan = estimator::PlanFromYaml(config::Section::LoadFile((fs::path(dir) / "plan.yaml").string()), config.plan);
     auto planned = store->Plan();
     auto completed = store->CompletedPositions();

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <map>
 
+#include "report_accuracy.hpp"
 #include "report_bench_time.hpp"
 #include "report_charts.hpp"
 
@@ -218,6 +219,7 @@ std::string ReportYaml(const ReportData& d) {
   }
 
   EmitBenchTimeYaml(e, d);
+  EmitAccuracyReportYaml(e, d);
 
   const CheckCounts c = Count(d);
   e << YAML::Key << "checks" << YAML::Value << YAML::BeginMap;
@@ -374,6 +376,7 @@ std::string ReportHtml(const ReportData& d) {
   h += "</table>\n";
 
   h += BenchTimeHtml(d);
+  h += AccuracyHtml(d);
   h += "<h2>Positions</h2>\n" + charts::PositionsChart(d).svg + "\n";
   h += "<h2>Residuals</h2>\n" + charts::ResidualsChart(d).svg + "\n";
 

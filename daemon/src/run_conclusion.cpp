@@ -1,5 +1,6 @@
 #include "run_conclusion.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 #include "console.hpp"
@@ -71,6 +72,26 @@ void Conclude(RunSession& s) {
       return;
     }
     if (!RemeasureForConsistency(s, c, round)) return;
+  }
+  // An accuracy-driven run delivers what was asked or is not a success: the
+  // guaranteed errors computed from the data (reached angles, remainder) must
+  // meet every requirement, not only the prediction that chose the run.
+  if (s.accuracy) {
+    std::string missed;
+    for (const AccuracyRequirement& r : s.accuracy->requirements)
+      for (const auto& e : estimation.result.parameters)
+        if (e.name == r.name && !(e.guaranteed_error.value_or(INFINITY) <= r.required)) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "%s%s %.3g > required %.3g", missed.empty() ? "" : "; ", r.name.c_str(),
+                        e.guaranteed_error.value_or(INFINITY), r.required);
+          missed += buf;
+        }
+    if (!missed.empty()) {
+      const std::string why = "accuracy: the guaranteed errors computed from the data miss the requirement: " + missed;
+      SafeStop(s, why, StopKind::kFailed);
+      if (auto st = MarkReportFailed(report.report_dir, why); !st.ok()) s.Warn(st.error().message);
+      return;
+    }
   }
   if (auto st = StopAxes(s); !st.ok()) s.Warn("could not command the axes to stop: " + st.error().message);
   if (auto st = s.store->MarkState(RunState::kCompleted); !st.ok()) {

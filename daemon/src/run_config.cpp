@@ -1,6 +1,8 @@
 // Parsing the whole configuration file once, at start-up (exceptions allowed
 // here only; the run loop works with the validated structs).
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -50,6 +52,43 @@ RunOptions RunOptions::FromYaml(const config::Section& s) {
     s.Fail("angle_read_interval_s", "must not exceed run.dwell_s (" + std::to_string(o.dwell_s) + ")");
   return o;
 }
+
+namespace {
+
+// The candidate dwells of `accuracy:` within what every position needs: the
+// checks' min_samples kept after the largest transient cut, min_angle_samples
+// encoder reads; and at most characterisation_s / kCharacterisationPerDwell
+// so that the Allan deviation at the dwell averages several pairs.
+void LimitCandidateDwells(DaemonConfig& c, const config::Section& accuracy) {
+  AccuracyOptions& a = *c.accuracy;
+  if (a.coverage < c.checks.sigma_coverage)
+    accuracy.Fail("coverage", "at least checks.sigma_coverage (" + std::to_string(c.checks.sigma_coverage) +
+                                  "): every position is refused when σ does not cover that many standard errors of its mean");
+  const double rate = c.block.sample_rate_hz;
+  const double kept = 1.0 - c.checks.transient_max_fraction;
+  const double lo = std::max({double(c.checks.min_samples) / (kept * rate),
+                              double(c.checks.min_angle_samples) * c.run.angle_read_interval_s,
+                              c.run.angle_read_interval_s});
+  const double hi = a.characterisation_s / AccuracyOptions::kCharacterisationPerDwell;
+  char range[200];
+  std::snprintf(range, sizeof range,
+                "dwells in [%g, %g] s: at least checks.min_samples / ((1 − checks.transient_max_fraction) × the "
+                "block's rate) and checks.min_angle_samples × run.angle_read_interval_s; at most "
+                "accuracy.characterisation_s / %g",
+                lo, hi, AccuracyOptions::kCharacterisationPerDwell);
+  if (!a.dwell_s.empty()) {
+    for (double d : a.dwell_s)
+      if (d < lo * (1 - 1e-12) || d > hi * (1 + 1e-12)) accuracy.Fail("dwell_s", range);
+    return;
+  }
+  for (double d : AccuracyOptions::kDefaultDwells)
+    if (d >= lo && d <= hi) a.dwell_s.push_back(d);
+  if (a.dwell_s.empty())
+    accuracy.Fail("characterisation_s", std::string("no dwell of the default ladder fits: ") + range +
+                                            "; lengthen characterisation_s or give accuracy.dwell_s");
+}
+
+}  // namespace
 
 DaemonConfig LoadDaemonConfig(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
@@ -110,9 +149,18 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   const config::Section control = root.Child("control");
   c.control = ControlSocketOptions::FromYaml(control);
   c.control_configured = control.Has("socket_path");
-  if (!c.plan.sigma)
+  if (root.Has("accuracy")) {
+    const config::Section accuracy = root.Child("accuracy");
+    c.accuracy = AccuracyOptions::FromYaml(accuracy);
+    if (c.plan.sigma)
+      root.Fail("sigma", "must not be given together with accuracy: (with accuracy: σ is derived from the block's "
+                         "measured noise for the chosen dwell, docs/estimator.md); remove one of them");
+    LimitCandidateDwells(c, accuracy);
+  } else if (!c.plan.sigma) {
     root.Fail("sigma", "required for a run: the bound on the averaged measurement error, fractions of g "
-                       "(e.g. 2.0e-5); every guaranteed error is sigma times the estimator's sum of |weights|");
+                       "(e.g. 2.0e-5); every guaranteed error is sigma times the estimator's sum of |weights| "
+                       "(or give accuracy: to have it derived from the block's noise)");
+  }
 
   // Cross-section consistency.
   const double min_step = std::min(c.plan.grid.alpha.step_deg, c.plan.grid.beta.step_deg);

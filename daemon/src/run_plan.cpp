@@ -1,5 +1,7 @@
 #include "standcal/daemon/run_plan_source.hpp"
 #include "run_plan.hpp"
+#include "run_accuracy.hpp"
+#include "standcal/daemon/accuracy_record.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -56,6 +58,16 @@ bool ResumeRun(RunSession& s, const std::string& dir) {
     s.summary.message = "cannot resume: the run's plan " + plan_file + " is unreadable: " + e.what();
     return false;
   }
+  // An accuracy-driven run continues with the σ and dwell it chose.
+  if (Status st = ApplyStoredAccuracyChoice(s.config, s.store->run_dir()); !st.ok()) {
+    s.summary.message = "cannot resume: " + st.error().message;
+    return false;
+  }
+  if (s.config.accuracy) {
+    auto choice = LoadAccuracyChoice(s.store->run_dir());
+    if (choice.ok()) s.accuracy = std::move(choice).value();
+    s.plan.options.sigma = s.config.plan.sigma;
+  }
   auto meta = s.store->Metadata();
   const std::string why = meta.ok() && !meta->failure_reason.empty() ? " (it had stopped: " + meta->failure_reason + ")" : "";
   s.Log(EventLevel::kInfo, "resuming run " + RunIdOf(*s.store) + " in " + s.store->run_dir() + why);
@@ -65,7 +77,9 @@ bool ResumeRun(RunSession& s, const std::string& dir) {
 
 bool CreateRun(RunSession& s) {
   const DaemonConfig& c = s.config;
-  if (c.plan_from_file) {
+  if (c.accuracy) {
+    if (!ChooseRunForAccuracy(s)) return false;
+  } else if (c.plan_from_file) {
     s.plan = *c.plan_from_file;
   } else {
     s.Print("Computing the optimal plan (%s, grid step %g°/%g°)...\n", estimator::ToString(c.plan.convention),
@@ -118,6 +132,18 @@ bool CreateRun(RunSession& s) {
                                                        " could not be removed: " + ec.message()
                                                  : "; the new run directory was removed");
     return false;
+  }
+  if (s.accuracy) {
+    if (auto st = WriteAccuracyChoice(s.store->run_dir(), *s.accuracy); !st.ok()) {
+      // Without its choice the run could not be resumed or reported with its σ.
+      s.store.reset();
+      std::error_code ec;
+      fs::remove_all(new_dir, ec);
+      s.summary.message = st.error().message + "; the new run directory was removed";
+      return false;
+    }
+    s.Log(EventLevel::kInfo, s.accuracy->BriefReport());
+    for (const std::string& line : s.accuracy->TableLines()) s.Log(EventLevel::kInfo, line);
   }
   s.Log(EventLevel::kInfo, "new run " + RunIdOf(*s.store) + " with " + std::to_string(planned.size()) + " positions");
   return true;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/bench_time.hpp"
 #include "standcal/daemon/report.hpp"
 #include "text_file.hpp"
@@ -41,6 +42,8 @@ ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, con
   data.metadata.accel_unit = drivers::ToString(config.block.unit);
   data.positions = ReportPositionsFromStore(planned.value(), attempts.value());
   data.bench_time = ReportBenchTimeOf(plan, store.run_dir());
+  if (config.accuracy)
+    if (auto choice = LoadAccuracyChoice(store.run_dir()); choice.ok()) data.accuracy = std::move(choice).value();
   if (estimation.ok()) {
     for (auto& row : data.positions) {
       if (!row.measured || !row.passed) continue;

@@ -6,10 +6,12 @@
 // run's clock, the step observer. No step logic here.
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "standcal/daemon/accuracy_choice.hpp"
 #include "standcal/daemon/bench_time.hpp"
 #include "standcal/daemon/progress_line.hpp"
 #include "standcal/daemon/run.hpp"
@@ -20,13 +22,16 @@ class RunSession {
  public:
   RunSession(const DaemonConfig& config, const RunContext& context);
 
-  const DaemonConfig& config;
+  // The run's own copy: an accuracy-driven run sets its σ and dwell here
+  // (run_accuracy.hpp) before anything moves.
+  DaemonConfig config;
   const RunContext& context;
   StatusBoard& board;
   CommandQueue& commands;
   std::unique_ptr<ControlServer> server;
   std::unique_ptr<RunStore> store;
   estimator::Plan plan;
+  std::optional<AccuracyChoice> accuracy;  // an accuracy-driven run's choice (accuracy_choice.hpp)
   std::string plan_provenance;  // where a new run's plan came from (run_plan_source.hpp)
   std::vector<PlannedPosition> planned;
   BenchTimer bench;             // what the attempts took, stand seconds (bench_time.yaml)

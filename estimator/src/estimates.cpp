@@ -12,6 +12,7 @@
 #include "standcal/estimator/aposteriori_bounds.hpp"
 #include "standcal/estimator/consistency_test.hpp"
 #include "standcal/estimator/measurement_model.hpp"
+#include "standcal/estimator/predicted_errors.hpp"
 
 namespace standcal::estimator {
 
@@ -88,24 +89,6 @@ std::string Fmt(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
   return buf;
-}
-
-// The a-priori half-widths |t_k| ≤ prior_k in the model's target order:
-// the admissibility bounds on the stand errors and the mounting angles
-// (u12 bounds |θ3|, u13 |θ2|, u23 |θ1|: U⁰ = −[θ]ₓ), the envelope on the
-// rest; the biases have none (the model is linear in them).
-Vector18 PriorHalfWidths(const PlanOptions& o) {
-  const CanonicalIndex& ix = CanonicalIndices();
-  Vector18 p = Vector18::Constant(std::numeric_limits<double>::infinity());
-  for (int k = 0; k < 3; ++k) {
-    p(ix.v[k]) = o.bounds.v_max(k);
-    p(ix.scale_plus[k]) = p(ix.scale_minus[k]) = o.envelope.scale_max;
-  }
-  p(ix.gamma21) = p(ix.gamma31) = p(ix.gamma32) = o.envelope.misalignment_max;
-  p(ix.theta[0]) = o.bounds.u23;
-  p(ix.theta[1]) = o.bounds.u13;
-  p(ix.theta[2]) = o.bounds.u12;
-  return p;
 }
 
 // Deletion residuals on blocks of rows (one block per position): see

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 
+#include "standcal/daemon/accuracy_options.hpp"
 #include "standcal/daemon/control_socket.hpp"
 #include "standcal/daemon/hardware_options.hpp"
 #include "standcal/daemon/position_checks.hpp"
@@ -68,6 +69,11 @@ struct DaemonConfig {
   // run.plan_file, read by LoadDaemonConfig (a missing or malformed file is
   // a configuration error at start-up, like any other key).
   std::optional<estimator::Plan> plan_from_file;
+  // `accuracy:` (accuracy_options.hpp): σ (plan.sigma) and run.dwell_s are
+  // then chosen by the run from the block's measured noise; plan.sigma is
+  // empty until then. accuracy->dwell_s holds the candidate dwells, already
+  // limited to what the block and the checks allow.
+  std::optional<AccuracyOptions> accuracy;
 };
 // Reads and checks the file, and the plan file it names. Throws
 // config::ConfigError naming file, key and what is allowed.

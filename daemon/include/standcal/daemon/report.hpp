@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "standcal/daemon/accuracy_choice.hpp"
 #include "standcal/daemon/position_checks.hpp"
 #include "standcal/daemon/run_store.hpp"
 #include "standcal/common/result.hpp"
@@ -115,6 +116,7 @@ struct ReportData {
   std::optional<ReportFineStage> fine_stage;
   std::vector<std::string> assumption_violations;  // what the data contradict (empty: nothing)
   std::optional<ReportBenchTime> bench_time;
+  std::optional<AccuracyChoice> accuracy;  // an accuracy-driven run's choice (its accuracy.yaml)
 };
 
 struct ReportFiles {

@@ -1,0 +1,127 @@
+// Accuracy-driven run: see run_accuracy.hpp.
+#include "run_accuracy.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "acquire.hpp"
+#include "standcal/daemon/accuracy_record.hpp"
+#include "standcal/daemon/noise_characterisation.hpp"
+#include "standcal/daemon/run_plan_source.hpp"
+#include "standcal/estimator/predicted_errors.hpp"
+
+namespace standcal::daemon {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The block recorded for accuracy.characterisation_s at the stand's current
+// position, on devices of its own (the run's devices are made later, in the
+// run's directory). No move is commanded.
+Result<NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
+  const DaemonConfig& c = s.config;
+  const AccuracyOptions& a = *c.accuracy;
+  const fs::path dir = fs::path(s.context.data_dir) / ".noise-characterisation";
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir, ec);
+  if (ec) return MakeError(Error::Code::kIo, "cannot create " + dir.string() + ": " + ec.message());
+  auto made = s.context.make_hardware ? s.context.make_hardware(c, dir.string()) : MakeHardware(c, dir.string());
+  if (!made.ok()) return made.error();
+  s.hardware = std::move(made).value();
+  Result<Acquisition> acquired = MakeError(Error::Code::kInternal, "not acquired");
+  if (Status st = ConnectHardware(s.hardware); !st.ok()) acquired = st.error();
+  else {
+    s.Print("Characterising the block's noise: %g s at the stand's current position (no move)...\n",
+            a.characterisation_s);
+    acquired = Acquire(s, StandSeconds(a.characterisation_s), false);
+  }
+  s.hardware = Hardware{};
+  fs::remove_all(dir, ec);
+  if (!acquired.ok()) return acquired.error();
+  std::array<std::vector<double>, 3> samples;
+  for (int p = 0; p < 3; ++p)
+    for (double v : acquired->series.accel[size_t(p)]) samples[size_t(p)].push_back(v / c.run.g_model);
+  // The resolution floor: half a count of the block's output, fractions of ĝ.
+  const double floor = 0.5 * std::abs(c.block.scale) / c.run.g_model;
+  return CharacteriseNoise(samples, c.block.sample_rate_hz, a.dwell_s, floor);
+}
+
+}  // namespace
+
+bool ChooseRunForAccuracy(RunSession& s) {
+  DaemonConfig& c = s.config;
+  const AccuracyOptions& a = *c.accuracy;
+  // 1. A plan per tolerance; a plan file or the per-target union has one.
+  std::vector<double> tolerances = a.tolerances;
+  if (c.plan_from_file || !c.plan.joint.joint) tolerances = {c.plan_from_file ? 0.0 : c.plan.joint.tolerance};
+  std::vector<estimator::Plan> plans;
+  std::vector<std::string> provenance;
+  for (double tol : tolerances) {
+    DaemonConfig ct = c;
+    ct.plan.joint.tolerance = tol;
+    std::string how = "from run.plan_file";
+    estimator::Plan p;
+    if (c.plan_from_file) p = *c.plan_from_file;
+    else {
+      s.Print("Computing the plan for tolerance %g (%s, grid step %g°/%g°)...\n", tol,
+              estimator::ToString(c.plan.convention), c.plan.grid.alpha.step_deg, c.plan.grid.beta.step_deg);
+      p = ComputeRunPlan(ct, s.context.data_dir, how);
+    }
+    if (!p.summary.ok) {
+      s.summary.message = "plan (tolerance " + std::to_string(tol) + "): " + p.summary.message;
+      return false;
+    }
+    OrderForRun(p, ct);
+    plans.push_back(std::move(p));
+    provenance.push_back(how);
+  }
+  // 2. The noise.
+  Result<NoiseCharacterisation> noise = CharacteriseBlock(s);
+  if (!noise.ok()) {
+    s.summary.message = "accuracy: the noise characterisation failed: " + noise.error().message;
+    return false;
+  }
+  s.Print("%s\n", noise->BriefReport().c_str());
+  // 3. The candidates and the choice.
+  std::vector<AccuracyRequirement> requirements;
+  for (const auto& t : plans.front().targets)
+    if (auto r = a.RequiredFor(t.target.name)) requirements.push_back({t.target.name, *r});
+  std::vector<AccuracyCandidate> candidates;
+  std::vector<size_t> plan_of;
+  for (size_t i = 0; i < plans.size(); ++i) {
+    for (size_t j = 0; j < a.dwell_s.size(); ++j) {
+      estimator::MotionOptions motion = c.plan.motion;
+      motion.dwell_s = a.dwell_s[j];
+      const estimator::RunTime rt = estimator::WithPerPositionTimes(*plans[i].run_time, motion);
+      AccuracyCandidate cand;
+      cand.tolerance = tolerances[i];
+      cand.dwell_s = a.dwell_s[j];
+      cand.sigma = GuaranteedSigma(*noise, j, a.coverage, rt.total_s);
+      cand.positions = int(plans[i].positions.size());
+      cand.bench_time_s = rt.total_s;
+      if (std::isfinite(cand.sigma))
+        for (const auto& e : estimator::PredictGuaranteedErrors(plans[i], cand.sigma))
+          cand.targets.push_back({e.name, e.sum_abs_w, e.remainder, e.total});
+      candidates.push_back(std::move(cand));
+      plan_of.push_back(i);
+    }
+  }
+  AccuracyChoice choice = ChooseAccuracyRun(requirements, std::move(candidates), a.coverage, noise->BriefReport());
+  s.Print("%s\n", choice.BriefReport().c_str());
+  for (const std::string& line : choice.TableLines()) s.Print("%s\n", line.c_str());
+  if (!choice.ok) {
+    s.summary.message = choice.message + "; nothing was moved or stored";
+    return false;
+  }
+  const size_t k = plan_of[size_t(choice.chosen)];
+  ApplyAccuracyChoice(c, choice);
+  s.plan = std::move(plans[k]);
+  s.plan.options.sigma = c.plan.sigma;
+  s.plan_provenance = provenance[k];
+  s.accuracy = std::move(choice);
+  return true;
+}
+
+}  // namespace standcal::daemon

@@ -1,0 +1,71 @@
+// Accuracy-driven runs (`accuracy:`, docs/estimator.md §Accuracy-driven runs)
+// on the fake backend: the noise is characterised on the simulated block, the
+// dwell is chosen, and the run's data test the σ it derived.
+#include "runloop_util.hpp"
+
+using namespace runloop;
+
+namespace {
+// The demo's dwell (10 s) and σ (2e-5) on the base grid: "a default run".
+YAML::Node DefaultRun() {
+  YAML::Node c = BaseYaml();
+  c["run"]["dwell_s"] = 10.0;
+  return c;
+}
+}  // namespace
+
+TEST_CASE("accuracy set to a default run's errors: met in less predicted bench time, truth inside every bound",
+          "[runloop][accuracy]") {
+  Harness base;
+  base.yaml = DefaultRun();
+  const RunSummary b = base.Run();
+  INFO(b.BriefReport());
+  REQUIRE(b.completed);
+  const YAML::Node base_report = base.Report();
+  const double base_time = base_report["bench_time"]["predicted"]["total_s"].as<double>();
+
+  Harness h;
+  h.yaml = DefaultRun();
+  h.yaml.remove("sigma");
+  std::map<std::string, double> required;
+  for (const auto& p : base_report["parameters"]) {
+    required[p["name"].as<std::string>()] = p["guaranteed_error"].as<double>();
+    h.yaml["accuracy"][p["name"].as<std::string>()] = p["guaranteed_error"].as<double>();
+  }
+  REQUIRE(required.size() == 18);
+  const RunSummary s = h.Run();
+  INFO(s.BriefReport());
+  REQUIRE(s.completed);
+  const YAML::Node report = h.Report();
+  CHECK(EstimatesInsideBounds(report) == 18);
+  for (const auto& p : report["parameters"]) {
+    INFO(p["name"].as<std::string>());
+    CHECK(p["guaranteed_error"].as<double>() <= required.at(p["name"].as<std::string>()));
+  }
+  CHECK(report["accuracy"]["all_met"].as<bool>());
+  CHECK(report["bench_time"]["predicted"]["total_s"].as<double>() < base_time);
+  // The run used the chosen dwell and σ, and kept the choice.
+  const YAML::Node chosen = report["accuracy"]["run"]["candidates"][report["accuracy"]["run"]["chosen"].as<int>()];
+  CHECK(chosen["dwell_s"].as<double>() < 10.0);
+  CHECK(report["metadata"]["sigma"].as<double>() == Approx(chosen["sigma"].as<double>()).epsilon(1e-12));
+  CHECK(fs::exists(h.RunDir() / "accuracy.yaml"));
+  CHECK(report["accuracy"]["run"]["candidates"].size() == 7);  // the dwells 4 … 30 s of one plan
+}
+
+TEST_CASE("an unreachable accuracy is refused before the first move, naming the parameter and the best value",
+          "[runloop][accuracy]") {
+  Harness h;
+  h.yaml.remove("sigma");
+  h.yaml["accuracy"]["biases"] = 1.0e-8;
+  h.yaml["accuracy"]["scale_factors"] = 1.0;  // met by any run: not named
+  bool moved = false;
+  h.on_step = [&](RunStep step, int) { moved = moved || step == RunStep::kMove; };
+  const RunSummary s = h.Run();
+  INFO(s.message);
+  CHECK_FALSE(s.completed);
+  CHECK_FALSE(moved);
+  CHECK(s.positions_measured_now == 0);
+  CHECK(h.RunDirs() == 0);
+  CHECK_THAT(s.message, Catch::Contains("unreachable") && Catch::Contains("w1 requires 1e-08, the best reachable is") &&
+                            Catch::Contains("w3 requires") && !Catch::Contains("U11_plus"));
+}
