@@ -13,6 +13,12 @@
 // a white-noise mean ∝ dwell^(-1/2) that is a dwell × r² (MODEL.md §5: every
 // bound is σ·Σ|w|). Then the joint plan's computation time, wall and CPU,
 // cold (an empty cache) and from the cache (the proof), in the same run.
+// Last, the accuracy-driven choice (docs/estimator.md §Accuracy-driven runs)
+// for the union's guaranteed errors at the setup's dwell (to 0.1 %): σ(T) = k·s/√(T·rate)
+// for a white-noise block (s = 1e-4 ĝ per sample at 100 Hz, the demo's
+// simulated block; k = 4), over the joint plans at tolerance 0 and 0.05 and
+// the dwells 4 … 30 s — the dwell and tolerance an accuracy run would pick,
+// and its bench time against the union's.
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -27,6 +33,8 @@
 #include <vector>
 
 #include "standcal/config/section.hpp"
+#include "standcal/daemon/accuracy_choice.hpp"
+#include "standcal/estimator/predicted_errors.hpp"
 #include "standcal/estimator/plan.hpp"
 #include "standcal/estimator/plan_cache.hpp"
 
@@ -179,6 +187,7 @@ int main(int argc, char** argv) {
     const fs::path cache_dir = fs::temp_directory_path() / ("standcal-bench-plan-cache-" + std::to_string(getpid()));
     fs::remove_all(cache_dir);
     std::vector<std::string> timings;
+    std::vector<std::pair<double, Plan>> joint_plans;
     for (const double tol : {0.0, 0.05}) {
       Plan cold, warm;
       PlanProvenance cold_how, warm_how;
@@ -212,8 +221,48 @@ int main(int argc, char** argv) {
                     cold.positions.size() == warm.positions.size() ? "the" : "NOT THE",
                     warm_how.from_cache ? "proved" : ("NOT USED: " + warm_how.note).c_str());
       timings.push_back(line);
+      joint_plans.emplace_back(tol, std::move(cold));
     }
     fs::remove_all(cache_dir);
+    {
+      // The accuracy-driven choice for the union's errors at the setup's dwell.
+      const double k = 4, s_white = 1e-4, rate = 100;
+      auto sigma_of = [&](double dwell) { return k * s_white / std::sqrt(dwell * rate); };
+      std::vector<standcal::daemon::AccuracyRequirement> required;
+      // Equal errors to 0.1 %: the union's σ·Σ|w| at the setup's dwell, with
+      // room for the remainder (< 0.1 % of every bound, docs/estimator.md).
+      for (const auto& t : own.targets)
+        required.push_back({t.target.name, t.guaranteed_error * sigma_of(o.motion.dwell_s) * 1.001});
+      std::vector<standcal::daemon::AccuracyCandidate> candidates;
+      for (const auto& [tol, plan] : joint_plans)
+        for (double dwell : {4.0, 6.0, 8.0, 10.0, 15.0, 20.0, 30.0}) {
+          MotionOptions m = o.motion;
+          m.dwell_s = dwell;
+          standcal::daemon::AccuracyCandidate c;
+          c.tolerance = tol;
+          c.dwell_s = dwell;
+          c.sigma = sigma_of(dwell);
+          c.positions = int(plan.positions.size());
+          c.bench_time_s = WithPerPositionTimes(*plan.run_time, m).total_s;
+          for (const auto& e : PredictGuaranteedErrors(plan, c.sigma)) c.targets.push_back({e.name, e.sum_abs_w, e.remainder, e.total});
+          candidates.push_back(std::move(c));
+        }
+      const auto choice = standcal::daemon::ChooseAccuracyRun(required, std::move(candidates), k, "white noise model");
+      Row r;
+      if (const auto* c = choice.Chosen()) {
+        char name[80];
+        std::snprintf(name, sizeof name, "accuracy choice: tol %g, dwell %g s", c->tolerance, c->dwell_s);
+        r.name = name;
+        r.positions = c->positions;
+        r.time.total_s = c->bench_time_s;
+        r.worst_ratio = 0;
+        r.note = "meets the union's errors at the setup's dwell (to 0.1 %, remainder included)";
+      } else {
+        r.name = "accuracy choice: none";
+        r.note = choice.message;
+      }
+      rows.push_back(r);
+    }
     PrintRows(rows, rows[1].time.total_s, rows[0].time.total_s);
     std::printf("  own optima on the full grid (fast solver): %.2f s wall, %.2f s CPU\n", own_time.wall_s, own_time.cpu_s);
     for (const auto& l : timings) std::printf("%s\n", l.c_str());
