@@ -234,6 +234,7 @@ int main(int argc, char** argv) {
       for (const auto& t : own.targets)
         required.push_back({t.target.name, t.guaranteed_error * sigma_of(o.motion.dwell_s) * 1.001});
       std::vector<standcal::daemon::AccuracyCandidate> candidates;
+      std::vector<RunTime> times;
       for (const auto& [tol, plan] : joint_plans)
         for (double dwell : {4.0, 6.0, 8.0, 10.0, 15.0, 20.0, 30.0}) {
           MotionOptions m = o.motion;
@@ -243,7 +244,8 @@ int main(int argc, char** argv) {
           c.dwell_s = dwell;
           c.sigma = sigma_of(dwell);
           c.positions = int(plan.positions.size());
-          c.bench_time_s = WithPerPositionTimes(*plan.run_time, m).total_s;
+          times.push_back(WithPerPositionTimes(*plan.run_time, m));
+          c.bench_time_s = times.back().total_s;
           for (const auto& e : PredictGuaranteedErrors(plan, c.sigma)) c.targets.push_back({e.name, e.sum_abs_w, e.remainder, e.total});
           candidates.push_back(std::move(c));
         }
@@ -254,7 +256,7 @@ int main(int argc, char** argv) {
         std::snprintf(name, sizeof name, "accuracy choice: tol %g, dwell %g s", c->tolerance, c->dwell_s);
         r.name = name;
         r.positions = c->positions;
-        r.time.total_s = c->bench_time_s;
+        r.time = times[size_t(choice.chosen)];
         r.worst_ratio = 0;
         r.note = "meets the union's errors at the setup's dwell (to 0.1 %, remainder included)";
       } else {
