@@ -69,3 +69,26 @@ TEST_CASE("an unreachable accuracy is refused before the first move, naming the 
   CHECK_THAT(s.message, Catch::Contains("unreachable") && Catch::Contains("w1 requires 1e-08, the best reachable is") &&
                             Catch::Contains("w3 requires") && !Catch::Contains("U11_plus"));
 }
+
+TEST_CASE("an accuracy-driven run tries a joint plan per tolerance and runs the one it chose", "[runloop][accuracy]") {
+  Harness h;
+  h.yaml.remove("sigma");
+  h.yaml["plan"]["joint"] = true;
+  h.yaml["plan"]["exchange_time_limit_s"] = 1.0;
+  h.yaml["accuracy"]["stand_angles"] = 1.0e-4;
+  h.yaml["accuracy"]["tolerances"] = std::vector<double>{0.0, 0.1};
+  h.yaml["accuracy"]["dwell_s"] = std::vector<double>{4.0, 10.0};
+  h.edit = [](DaemonConfig& c) { c.plan_from_file.reset(); };  // plan per tolerance, not the base plan file
+  const RunSummary s = h.Run();
+  INFO(s.BriefReport());
+  REQUIRE(s.completed);
+  const YAML::Node a = h.Report()["accuracy"]["run"];
+  REQUIRE(a["candidates"].size() == 4);
+  const YAML::Node chosen = a["candidates"][a["chosen"].as<int>()];
+  // A loose requirement: the shortest run (fewest positions, shortest dwell) wins.
+  CHECK(chosen["dwell_s"].as<double>() == 4.0);
+  CHECK(chosen["tolerance"].as<double>() == 0.1);
+  CHECK(chosen["positions"].as<int>() < a["candidates"][0]["positions"].as<int>());
+  CHECK(s.positions_total == chosen["positions"].as<int>());
+  CHECK(EstimatesInsideBounds(h.Report()) == 18);
+}
