@@ -70,11 +70,15 @@ TEST_CASE("an unreachable accuracy is refused before the first move, naming the 
                             Catch::Contains("w3 requires") && !Catch::Contains("U11_plus"));
 }
 
-TEST_CASE("an accuracy-driven run tries a joint plan per tolerance and runs the one it chose", "[runloop][accuracy]") {
+TEST_CASE("an accuracy-driven run tries a joint plan per tolerance and runs the one it chose", "[runloop][accuracy][long]") {
   Harness h;
   h.yaml.remove("sigma");
   h.yaml["plan"]["joint"] = true;
-  h.yaml["plan"]["exchange_time_limit_s"] = 1.0;
+  // Seconds, not minutes, for the tolerance-0.1 plan on this grid (the
+  // search's stage limits; the plan is re-solved and proved either way).
+  h.yaml["plan"]["exchange_time_limit_s"] = 0.5;
+  h.yaml["plan"]["milp_time_limit_s"] = 0.5;
+  h.yaml["plan"]["restarts"] = 4;
   h.yaml["accuracy"]["stand_angles"] = 1.0e-4;
   h.yaml["accuracy"]["tolerances"] = std::vector<double>{0.0, 0.1};
   h.yaml["accuracy"]["dwell_s"] = std::vector<double>{4.0, 10.0};

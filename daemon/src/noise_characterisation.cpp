@@ -46,7 +46,8 @@ double NoiseCharacterisation::MaxAllan(size_t i) const {
 
 double NoiseCharacterisation::MaxDrift() const {
   double m = 0;
-  for (double d : drift_per_s) m = std::max(m, std::abs(d));
+  for (size_t p = 0; p < 3; ++p)
+    if (std::abs(drift_per_s[p]) > kDriftSignificance * drift_se_per_s[p]) m = std::max(m, std::abs(drift_per_s[p]));
   return m;
 }
 

@@ -1,12 +1,15 @@
 // Accuracy-driven run: see run_accuracy.hpp.
 #include "run_accuracy.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "acquire.hpp"
 #include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/noise_characterisation.hpp"
+#include "standcal/daemon/position_checks.hpp"
 #include "standcal/daemon/run_plan_source.hpp"
 #include "standcal/estimator/predicted_errors.hpp"
 
@@ -40,9 +43,27 @@ Result<NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
   s.hardware = Hardware{};
   fs::remove_all(dir, ec);
   if (!acquired.ok()) return acquired.error();
+  // A warm-up at the start (power-on, the last move) is not the noise of a
+  // settled dwell: the position checks' transient cut (the latest over the
+  // three accelerometers) drops it, as every dwell's is dropped.
+  const PositionSeries& series = acquired->series;
+  // The first quarter is always dropped: a power-on warm-up decaying over
+  // seconds passes the cut's practical limits yet fakes a drift over the whole
+  // recording (seen with the simulated block's warm-up, τ = 2 s).
+  size_t first = size_t(double(series.accel[0].size()) * AccuracyOptions::kCharacterisationSettleFraction);
+  for (size_t p = 0; p < 3; ++p) {
+    auto cut = FindTransientCut(series.accel_t_s, series.accel[p], c.checks);
+    if (cut.ok()) first = std::max(first, cut->first_kept);
+  }
   std::array<std::vector<double>, 3> samples;
-  for (int p = 0; p < 3; ++p)
-    for (double v : acquired->series.accel[size_t(p)]) samples[size_t(p)].push_back(v / c.run.g_model);
+  for (size_t p = 0; p < 3; ++p)
+    for (size_t i = first; i < series.accel[p].size(); ++i) samples[p].push_back(series.accel[p][i] / c.run.g_model);
+  if (first > 0) {
+    char line[160];
+    std::snprintf(line, sizeof line, "noise characterisation: the first %.1f s dropped (settle and transient cut)",
+                  double(first) / c.block.sample_rate_hz);
+    s.Log(EventLevel::kInfo, line);
+  }
   // The resolution floor: half a count of the block's output, fractions of ĝ.
   const double floor = 0.5 * std::abs(c.block.scale) / c.run.g_model;
   return CharacteriseNoise(samples, c.block.sample_rate_hz, a.dwell_s, floor);

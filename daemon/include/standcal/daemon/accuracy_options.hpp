@@ -33,6 +33,9 @@ struct AccuracyOptions {
   // A dwell's Allan deviation needs averages of that length to repeat:
   // candidate dwells are at most characterisation_s / this.
   static constexpr double kCharacterisationPerDwell = 4.0;
+  // The characterisation's first quarter is a settle, dropped before the
+  // Allan deviation and the drift are computed (run_accuracy.cpp).
+  static constexpr double kCharacterisationSettleFraction = 0.25;
 
   // The required guaranteed error of a target, if any.
   std::optional<double> RequiredFor(const std::string& target_name) const;

@@ -7,6 +7,8 @@
 //
 //   σ(T) = k · max_p σ_A,p(T) + max_p |drift_p| · horizon + floor
 //
+// (drift_p counted when significant, see MaxDrift)
+//
 // (horizon: the predicted run duration; floor: half a count of the block's
 // resolution). A coverage-factor bound on the noise, not a worst-case one;
 // the run's consistency test checks it on the run's own data.
@@ -27,6 +29,10 @@ struct NoiseCharacterisation {
   double floor = 0;            // fractions of ĝ: the resolution term of σ
   // The largest σ_A over the accelerometers at taus_s[i] (NaN if any is NaN).
   double MaxAllan(size_t i) const;
+  // The largest |drift| that is significant: beyond kDriftSignificance of its
+  // standard errors (the position checks' trend rule); a slope within them is
+  // the fit's own noise and counts as 0 (docs/estimator.md says what that leaves out).
+  static constexpr double kDriftSignificance = 3.0;
   double MaxDrift() const;
   std::string BriefReport() const;
 };
