@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/cli.hpp"
 #include "standcal/daemon/run.hpp"
 #include "standcal/daemon/run_calibration.hpp"

@@ -5,11 +5,7 @@ namespace standcal::daemon {
 void RejectUnknownTopLevelKeys(const config::Section& root) {
   root.RejectUnknownKeys({"grid", "mounting", "bounds", "convention", "sigma", "solver", "plan",
                           "coarse", "hardware", "turntable", "block", "checks", "run", "store",
-<<<<<<< HEAD
-                          "control", "report", "simulator", "metadata", "verify"});
-=======
-                          "control", "queue", "report", "simulator", "metadata"});
->>>>>>> queue
+                          "control", "queue", "report", "simulator", "metadata", "verify", "accuracy"});
 }
 
 }  // namespace standcal::daemon

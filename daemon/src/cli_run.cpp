@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/cli.hpp"
 #include "standcal/daemon/control_protocol.hpp"
 #include "standcal/daemon/queue_daemon.hpp"

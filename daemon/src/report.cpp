@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <map>
 
+#include "report_accuracy.hpp"
 #include "report_bench_time.hpp"
 #include "report_verification.hpp"
 #include "report_charts.hpp"
@@ -220,6 +221,7 @@ std::string ReportYaml(const ReportData& d) {
 
   EmitBenchTimeYaml(e, d);
   EmitVerificationYaml(e, d);
+  EmitAccuracyReportYaml(e, d);
 
   const CheckCounts c = Count(d);
   e << YAML::Key << "checks" << YAML::Value << YAML::BeginMap;
@@ -380,6 +382,7 @@ std::string ReportHtml(const ReportData& d) {
 
   h += VerificationHtml(d);
   h += BenchTimeHtml(d);
+  h += AccuracyHtml(d);
   h += "<h2>Positions</h2>\n" + charts::PositionsChart(d).svg + "\n";
   h += "<h2>Residuals</h2>\n" + charts::ResidualsChart(d).svg + "\n";
 

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "standcal/config/section.hpp"
+#include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/hardware.hpp"
 
 namespace standcal::daemon {
@@ -11,6 +12,8 @@ Result<StoredRunEstimate> EstimateStoredRun(const RunStore& store, const RunMeta
   StoredRunEstimate out;
   try {
     out.config = ParseDaemonConfig(meta.config_text, run_dir + " (configuration stored with the run)");
+    // An accuracy-driven run's σ and dwell are in its accuracy.yaml.
+    if (Status st = ApplyStoredAccuracyChoice(out.config, run_dir); !st.ok()) return st.error();
     out.plan = estimator::PlanFromYaml(
         config::Section::LoadFile((std::filesystem::path(run_dir) / "plan.yaml").string()), out.config.plan);
   } catch (const config::ConfigError& e) {
