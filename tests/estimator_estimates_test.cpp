@@ -99,7 +99,7 @@ void CheckGuarantee(const Plan& plan, const ref::Block& block, const EstimationR
 
 }  // namespace
 
-TEST_CASE("blocks across the envelope: every estimate and a-posteriori interval holds the truth") {
+TEST_CASE("blocks across the envelope: every estimate and a-posteriori interval holds the truth", "[long]") {
   struct Case {
     const char* name;
     ref::Draw draw;

@@ -77,7 +77,7 @@ const Computed& ComputedOnce() {
 
 }  // namespace
 
-TEST_CASE("a computed joint plan is cached, and a new planner proves and uses it") {
+TEST_CASE("a computed joint plan is cached, and a new planner proves and uses it", "[long]") {
   TempCache cache;
   const PlanOptions o = DemoOptions();
   PlanProvenance first, second;
@@ -229,7 +229,7 @@ TEST_CASE("JointPlanner: one computation per key in a process; other per-positio
   CHECK(u.total_s == Approx(u.moves_s + u.positions * (o.motion.settle_s + 7 + 30)));
 }
 
-TEST_CASE("quick search at tolerance 0: every target at its own optimum on a minimal set, bound over the pool") {
+TEST_CASE("quick search at tolerance 0: every target at its own optimum on a minimal set, bound over the pool", "[long]") {
   const Plan& plan = ComputedOnce().plan;
   REQUIRE(plan.summary.ok);
   REQUIRE(plan.joint.has_value());
@@ -292,7 +292,7 @@ TEST_CASE("plan defaults depend on the command; plan.search and explicit keys ov
   }
 }
 
-TEST_CASE("the predicted run time includes the block settle, and plan.yaml keeps it") {
+TEST_CASE("the predicted run time includes the block settle, and plan.yaml keeps it", "[long]") {
   MotionOptions m;
   m.settle_s = 2;
   m.dwell_s = 10;
