@@ -70,12 +70,18 @@ void LimitCandidateDwells(DaemonConfig& c, const config::Section& accuracy) {
                               double(c.checks.min_angle_samples) * c.run.angle_read_interval_s,
                               c.run.angle_read_interval_s});
   const double hi = a.characterisation_s / AccuracyOptions::kCharacterisationPerDwell;
-  char range[200];
-  std::snprintf(range, sizeof range,
-                "dwells in [%g, %g] s: at least checks.min_samples / ((1 − checks.transient_max_fraction) × the "
-                "block's rate) and checks.min_angle_samples × run.angle_read_interval_s; at most "
-                "accuracy.characterisation_s / %g",
-                lo, hi, AccuracyOptions::kCharacterisationPerDwell);
+  // The message is longer than any fixed buffer worth keeping: format the
+  // numbers alone, then join.
+  auto number = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return std::string(b);
+  };
+  const std::string range =
+      "dwells in [" + number(lo) + ", " + number(hi) +
+      "] s: at least checks.min_samples / ((1 − checks.transient_max_fraction) × the block's rate) and "
+      "checks.min_angle_samples × run.angle_read_interval_s; at most accuracy.characterisation_s / " +
+      number(AccuracyOptions::kCharacterisationPerDwell);
   if (!a.dwell_s.empty()) {
     for (double d : a.dwell_s)
       if (d < lo * (1 - 1e-12) || d > hi * (1 + 1e-12)) accuracy.Fail("dwell_s", range);
