@@ -23,6 +23,11 @@ if [ "$(id -u)" -eq 0 ]; then
   command -v setpriv >/dev/null || { echo "setpriv missing"; exit 77; }
   as_user=(setpriv --reuid=65534 --regid=65534 --clear-groups)
   chmod 755 "$work"
+  # The unprivileged user must reach the binaries: a build tree under a
+  # directory it cannot search (e.g. a 0700 mktemp directory) is a missing
+  # prerequisite, not a failure of the behaviour under test.
+  "${as_user[@]}" test -x "$standcal" -a -x "$(dirname "$standcal")/standsim" ||
+    { echo "SKIP: user nobody cannot reach $(dirname "$standcal") (a parent directory is not searchable)"; exit 77; }
 fi
 fail() { echo "FAIL: $*"; echo "--- log"; cat "$work/log" || true; exit 1; }
 
