@@ -42,9 +42,15 @@ namespace ref = standcal::reference;
 
 namespace {
 
-const char* kTargetNames[18] = {"kappa", "dalpha_minus_alpha_star", "epsilon", "U11_plus", "U11_minus",
-                                "U22_plus", "U22_minus", "U33_plus", "U33_minus", "Gamma21", "Gamma31",
-                                "Gamma32", "theta3", "theta2", "theta1", "w1", "w2", "w3"};
+const char* kTargetNames[18] = {"kappa",     "dalpha_minus_alpha_star",
+                                "epsilon",   "U11_plus",
+                                "U11_minus", "U22_plus",
+                                "U22_minus", "U33_plus",
+                                "U33_minus", "Gamma21",
+                                "Gamma31",   "Gamma32",
+                                "theta3",    "theta2",
+                                "theta1",    "w1",
+                                "w2",        "w3"};
 
 struct Job {
   int index = 0;
@@ -136,17 +142,23 @@ int main(int argc, char** argv) {
   std::string keep;
   double sigma = 0;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--jobs") && i + 1 < argc) jobs = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--keep") && i + 1 < argc) keep = argv[++i];
-    else if (!std::strcmp(argv[i], "--sigma") && i + 1 < argc) sigma = std::atof(argv[++i]);
+    if (!std::strcmp(argv[i], "--runs") && i + 1 < argc)
+      runs = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--jobs") && i + 1 < argc)
+      jobs = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc)
+      seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (!std::strcmp(argv[i], "--keep") && i + 1 < argc)
+      keep = argv[++i];
+    else if (!std::strcmp(argv[i], "--sigma") && i + 1 < argc)
+      sigma = std::atof(argv[++i]);
     else {
       std::fprintf(stderr, "usage: bench_guarantee [--runs N] [--jobs J] [--seed S] [--sigma S] [--keep DIR]\n");
       return 2;
     }
   }
-  const fs::path root = keep.empty() ? fs::temp_directory_path() / ("standcal-mc-" + std::to_string(getpid())) : fs::path(keep);
+  const fs::path root =
+      keep.empty() ? fs::temp_directory_path() / ("standcal-mc-" + std::to_string(getpid())) : fs::path(keep);
   fs::create_directories(root);
   std::mt19937_64 rng(seed);
   std::vector<Job> all(runs);
@@ -203,7 +215,8 @@ int main(int argc, char** argv) {
       std::string reason = LastError(job.dir / "log");
       if (const auto at = reason.find("error: "); at != std::string::npos) reason = reason.substr(at + 7);
       std::string key;
-      for (char ch : reason.substr(0, 90)) key += (std::isdigit(static_cast<unsigned char>(ch)) || ch == '.') ? '#' : ch;
+      for (char ch : reason.substr(0, 90))
+        key += (std::isdigit(static_cast<unsigned char>(ch)) || ch == '.') ? '#' : ch;
       reasons[key]++;
       (job.exit_code == 1 ? refused : other)++;
       continue;

@@ -55,19 +55,23 @@ int main(int argc, char** argv) {
   double milp_seconds = 30;
   double exchange_seconds = -1;  // < 0: the configuration's (default 60 s)
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--tolerance") && i + 1 < argc) tolerances.push_back(std::atof(argv[++i]));
-    else if (!std::strcmp(argv[i], "--milp-seconds") && i + 1 < argc) milp_seconds = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--exchange-seconds") && i + 1 < argc) exchange_seconds = std::atof(argv[++i]);
-    else config = argv[i];
+    if (!std::strcmp(argv[i], "--tolerance") && i + 1 < argc)
+      tolerances.push_back(std::atof(argv[++i]));
+    else if (!std::strcmp(argv[i], "--milp-seconds") && i + 1 < argc)
+      milp_seconds = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--exchange-seconds") && i + 1 < argc)
+      exchange_seconds = std::atof(argv[++i]);
+    else
+      config = argv[i];
   }
   if (tolerances.empty()) tolerances = {0.0, 0.05};
   const PlanOptions base = PlanOptions::FromYaml(standcal::config::Section::LoadFile(config));
-  std::printf("bench_joint: %s, grid step %g/%g deg, motion speed [%g, %g] deg/s, accel [%g, %g] deg/s^2, "
-              "settle %g s, dwell %g s per position, Cbc limit %g s, exchange limit %g s\n",
-              config.c_str(), base.grid.alpha.step_deg, base.grid.beta.step_deg, base.motion.speed_deg_s[0],
-              base.motion.speed_deg_s[1], base.motion.accel_deg_s2[0], base.motion.accel_deg_s2[1],
-              base.motion.settle_s, base.motion.dwell_s, milp_seconds,
-              exchange_seconds >= 0 ? exchange_seconds : base.joint.exchange_time_limit_s);
+  std::printf(
+      "bench_joint: %s, grid step %g/%g deg, motion speed [%g, %g] deg/s, accel [%g, %g] deg/s^2, "
+      "settle %g s, dwell %g s per position, Cbc limit %g s, exchange limit %g s\n",
+      config.c_str(), base.grid.alpha.step_deg, base.grid.beta.step_deg, base.motion.speed_deg_s[0],
+      base.motion.speed_deg_s[1], base.motion.accel_deg_s2[0], base.motion.accel_deg_s2[1], base.motion.settle_s,
+      base.motion.dwell_s, milp_seconds, exchange_seconds >= 0 ? exchange_seconds : base.joint.exchange_time_limit_s);
   PlanOptions own_options = base;
   own_options.joint.joint = false;
   auto t0 = std::chrono::steady_clock::now();
@@ -89,12 +93,12 @@ int main(int argc, char** argv) {
     const JointReport& j = *plan.joint;
     std::string bound_targets;
     for (const auto& t : j.lower_bound_targets) bound_targets += (bound_targets.empty() ? "" : ", ") + t;
-    std::printf("positions %zu (union of per-target plans %d); lower bound %d (%s; MILP over %s: %s); pool %d "
-                "positions, %ld (target, candidate, sign) columns; best of %d greedy restarts %d; %.2f s total "
-                "(joint %.2f s)\n",
-                plan.positions.size(), j.union_positions, j.lower_bound,
-                j.LowerBoundScope().c_str(), bound_targets.c_str(), j.milp_status.c_str(),
-                j.pool_positions, j.pool_columns, j.restarts, j.heuristic_positions, seconds, j.seconds);
+    std::printf(
+        "positions %zu (union of per-target plans %d); lower bound %d (%s; MILP over %s: %s); pool %d "
+        "positions, %ld (target, candidate, sign) columns; best of %d greedy restarts %d; %.2f s total "
+        "(joint %.2f s)\n",
+        plan.positions.size(), j.union_positions, j.lower_bound, j.LowerBoundScope().c_str(), bound_targets.c_str(),
+        j.milp_status.c_str(), j.pool_positions, j.pool_columns, j.restarts, j.heuristic_positions, seconds, j.seconds);
     const std::string exchange =
         j.exchange_status.empty() ? "not run (tolerance 0)"
                                   : (j.exchange_positions ? std::to_string(j.exchange_positions) : "no smaller set") +

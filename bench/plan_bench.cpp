@@ -67,8 +67,8 @@ Result RunInChild(SolverKind kind, double step, Convention convention) {
     Result r;
     GridSolveInfo info;
     const auto t0 = Clock::now();
-    const auto solved = MakeSolver(options)->SolveGrid(grid, Eigen::Matrix3d::Identity(), bounds,
-                                                       Targets(convention), info);
+    const auto solved =
+        MakeSolver(options)->SolveGrid(grid, Eigen::Matrix3d::Identity(), bounds, Targets(convention), info);
     r.total_seconds = Since(t0);
     r.admissible_seconds = info.admissible_seconds;
     r.candidates = info.candidates;
@@ -104,16 +104,21 @@ int main(int argc, char** argv) {
   double clp_max_step = 0.5;
   Convention convention = Convention::kA1;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--no-clp")) clp = false;
-    else if (!std::strcmp(argv[i], "--clp-max-step") && i + 1 < argc) clp_max_step = std::atof(argv[++i]);
+    if (!std::strcmp(argv[i], "--no-clp"))
+      clp = false;
+    else if (!std::strcmp(argv[i], "--clp-max-step") && i + 1 < argc)
+      clp_max_step = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--convention") && i + 1 < argc)
       convention = std::string(argv[++i]) == "A2" ? Convention::kA2 : Convention::kA1;
-    else steps.push_back(std::atof(argv[i]));
+    else
+      steps.push_back(std::atof(argv[i]));
   }
   if (steps.empty()) steps = {1.0, 0.1};
   const auto targets = Targets(convention);
-  std::printf("bench_plan: paper setup (Q = I, %s, paper-2022 bounds), one core per solve, each solve in "
-              "its own process\n", ToString(convention));
+  std::printf(
+      "bench_plan: paper setup (Q = I, %s, paper-2022 bounds), one core per solve, each solve in "
+      "its own process\n",
+      ToString(convention));
   for (double step : steps) {
     const Result fast = RunInChild(SolverKind::kFast, step, convention);
     const bool with_clp = clp && step >= clp_max_step - 1e-12;
@@ -127,8 +132,7 @@ int main(int argc, char** argv) {
     double max_gap = 0, max_rel = 0;
     for (size_t k = 0; k < targets.size(); ++k) {
       max_gap = std::max(max_gap, fast.gap[k]);
-      std::printf("%-24s %14.10f %8d %10.4f", targets[k].name.c_str(), fast.value[k], fast.points[k],
-                  fast.seconds[k]);
+      std::printf("%-24s %14.10f %8d %10.4f", targets[k].name.c_str(), fast.value[k], fast.points[k], fast.seconds[k]);
       if (with_clp) {
         const double rel = std::abs(fast.value[k] - ref.value[k]) / ref.value[k];
         max_rel = std::max(max_rel, rel);
@@ -137,17 +141,18 @@ int main(int argc, char** argv) {
       }
       std::printf("\n");
     }
-    std::printf("fast: %d/18 certified optimal, max certificate gap %.1e; total %.3f s (admissibility %.3f s, "
-                "solve %.3f s, %.4f s/target); peak memory %.1f MiB\n",
-                fast.optimal, max_gap, fast.total_seconds, fast.admissible_seconds,
-                fast.total_seconds - fast.admissible_seconds, fast.total_seconds / 18, fast.peak_kib / 1024.0);
+    std::printf(
+        "fast: %d/18 certified optimal, max certificate gap %.1e; total %.3f s (admissibility %.3f s, "
+        "solve %.3f s, %.4f s/target); peak memory %.1f MiB\n",
+        fast.optimal, max_gap, fast.total_seconds, fast.admissible_seconds,
+        fast.total_seconds - fast.admissible_seconds, fast.total_seconds / 18, fast.peak_kib / 1024.0);
     if (with_clp)
-      std::printf("Clp:  %d/18 certified optimal; total %.3f s (admissible set %.3f s, solve %.3f s, %.4f s/target); "
-                  "peak memory %.1f MiB\nratio Clp/fast total time %.1fx; %d value mismatches (> 1e-9 rel), "
-                  "max rel diff %.1e\n",
-                  ref.optimal, ref.total_seconds, ref.admissible_seconds, ref.total_seconds - ref.admissible_seconds,
-                  ref.total_seconds / 18, ref.peak_kib / 1024.0, ref.total_seconds / fast.total_seconds, mismatches,
-                  max_rel);
+      std::printf(
+          "Clp:  %d/18 certified optimal; total %.3f s (admissible set %.3f s, solve %.3f s, %.4f s/target); "
+          "peak memory %.1f MiB\nratio Clp/fast total time %.1fx; %d value mismatches (> 1e-9 rel), "
+          "max rel diff %.1e\n",
+          ref.optimal, ref.total_seconds, ref.admissible_seconds, ref.total_seconds - ref.admissible_seconds,
+          ref.total_seconds / 18, ref.peak_kib / 1024.0, ref.total_seconds / fast.total_seconds, mismatches, max_rel);
     else
       std::printf("Clp: not run on this grid (finer than --clp-max-step %g deg)\n", clp_max_step);
     std::fflush(stdout);

@@ -34,9 +34,9 @@
 
 #include "standcal/config/section.hpp"
 #include "standcal/daemon/accuracy_choice.hpp"
-#include "standcal/estimator/predicted_errors.hpp"
 #include "standcal/estimator/plan.hpp"
 #include "standcal/estimator/plan_cache.hpp"
+#include "standcal/estimator/predicted_errors.hpp"
 
 using namespace standcal::estimator;
 namespace fs = std::filesystem;
@@ -73,7 +73,8 @@ PaperPlans LoadPaperPlans(const PlanOptions& o) {
     double sum = 0;
     bool bad = false;
     for (const auto& w : row["plan"]) {
-      WeightedPoint wp{w["alpha"].as<double>(), w["beta"].as<double>(), w["group"].as<int>() - 1, w["weight"].as<double>()};
+      WeightedPoint wp{w["alpha"].as<double>(), w["beta"].as<double>(), w["group"].as<int>() - 1,
+                       w["weight"].as<double>()};
       sum += std::abs(wp.weight);
       if (SignMargin(o.Q, o.bounds, wp.alpha_deg * kDegToRad, wp.beta_deg * kDegToRad, wp.group) <= kMinSignMargin) {
         ++p.inadmissible;
@@ -125,30 +126,35 @@ int main(int argc, char** argv) {
   std::vector<std::string> configs;
   std::string search;  // empty: the run's default (quick)
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--search") && i + 1 < argc) search = argv[++i];
-    else configs.push_back(argv[i]);
+    if (!std::strcmp(argv[i], "--search") && i + 1 < argc)
+      search = argv[++i];
+    else
+      configs.push_back(argv[i]);
   }
   if (configs.empty())
     configs = {std::string(STANDCAL_SOURCE_DIR) + "/config/paper-2022.yaml",
                std::string(STANDCAL_SOURCE_DIR) + "/config/demo.yaml"};
-  std::printf("bench_plan_time: bench time at equal guaranteed errors; ratios to the union of the per-target plans "
-              "and to the paper's plans, measured in this run; %ld online CPUs\n",
-              sysconf(_SC_NPROCESSORS_ONLN));
+  std::printf(
+      "bench_plan_time: bench time at equal guaranteed errors; ratios to the union of the per-target plans "
+      "and to the paper's plans, measured in this run; %ld online CPUs\n",
+      sysconf(_SC_NPROCESSORS_ONLN));
   for (const std::string& file : configs) {
     const auto root = standcal::config::Section::LoadFile(file);
     PlanOptions o = PlanOptions::FromYaml(root, PlanOptions::kAdmissibilityScanMaxPoints, PlanDefaults::ForRun());
     if (!search.empty()) {
-      const JointOptions preset = JointOptions::ForSearch(search == "thorough" ? JointSearch::kThorough : JointSearch::kQuick);
+      const JointOptions preset =
+          JointOptions::ForSearch(search == "thorough" ? JointSearch::kThorough : JointSearch::kQuick);
       o.joint.search = preset.search;
       o.joint.restarts = preset.restarts;
       o.joint.local_search_iterations = preset.local_search_iterations;
       o.joint.exchange_time_limit_s = preset.exchange_time_limit_s;
     }
-    std::printf("\n== %s: v_max [%g, %g, %g], u_max {12: %g, 13: %g, 23: %g}; per position settle %g s, block settle "
-                "%g s, dwell %g s; speeds [%g, %g] deg/s, accelerations [%g, %g] deg/s^2; plan.search %s ==\n",
-                file.c_str(), o.bounds.v_max(0), o.bounds.v_max(1), o.bounds.v_max(2), o.bounds.u12, o.bounds.u13,
-                o.bounds.u23, o.motion.settle_s, o.motion.block_settle_s, o.motion.dwell_s, o.motion.speed_deg_s[0],
-                o.motion.speed_deg_s[1], o.motion.accel_deg_s2[0], o.motion.accel_deg_s2[1], ToString(o.joint.search));
+    std::printf(
+        "\n== %s: v_max [%g, %g, %g], u_max {12: %g, 13: %g, 23: %g}; per position settle %g s, block settle "
+        "%g s, dwell %g s; speeds [%g, %g] deg/s, accelerations [%g, %g] deg/s^2; plan.search %s ==\n",
+        file.c_str(), o.bounds.v_max(0), o.bounds.v_max(1), o.bounds.v_max(2), o.bounds.u12, o.bounds.u13, o.bounds.u23,
+        o.motion.settle_s, o.motion.block_settle_s, o.motion.dwell_s, o.motion.speed_deg_s[0], o.motion.speed_deg_s[1],
+        o.motion.accel_deg_s2[0], o.motion.accel_deg_s2[1], ToString(o.joint.search));
 
     Plan own;
     const Timing own_time = Measure([&] { own = ComputeOwnOptima(o); });
@@ -246,7 +252,8 @@ int main(int argc, char** argv) {
           c.positions = int(plan.positions.size());
           times.push_back(WithPerPositionTimes(*plan.run_time, m));
           c.bench_time_s = times.back().total_s;
-          for (const auto& e : PredictGuaranteedErrors(plan, c.sigma)) c.targets.push_back({e.name, e.sum_abs_w, e.remainder, e.total});
+          for (const auto& e : PredictGuaranteedErrors(plan, c.sigma))
+            c.targets.push_back({e.name, e.sum_abs_w, e.remainder, e.total});
           candidates.push_back(std::move(c));
         }
       const auto choice = standcal::daemon::ChooseAccuracyRun(required, std::move(candidates), k, "white noise model");
@@ -266,7 +273,8 @@ int main(int argc, char** argv) {
       rows.push_back(r);
     }
     PrintRows(rows, rows[1].time.total_s, rows[0].time.total_s);
-    std::printf("  own optima on the full grid (fast solver): %.2f s wall, %.2f s CPU\n", own_time.wall_s, own_time.cpu_s);
+    std::printf("  own optima on the full grid (fast solver): %.2f s wall, %.2f s CPU\n", own_time.wall_s,
+                own_time.cpu_s);
     for (const auto& l : timings) std::printf("%s\n", l.c_str());
   }
   return 0;

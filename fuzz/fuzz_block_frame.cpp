@@ -71,8 +71,10 @@ class ReferenceParser {
       f.temperature_centi_c = static_cast<int16_t>(p[18] | (p[19] << 8));
       if (have_last_) {
         const uint32_t gap = f.counter - last_counter_;
-        if (gap >= 1 && gap <= 0x7FFFFFFFu) stats_.samples_missing += gap - 1;
-        else if (gap != 0) ++stats_.counter_resets;
+        if (gap >= 1 && gap <= 0x7FFFFFFFu)
+          stats_.samples_missing += gap - 1;
+        else if (gap != 0)
+          ++stats_.counter_resets;
       }
       have_last_ = true;
       last_counter_ = f.counter;
@@ -91,8 +93,8 @@ class ReferenceParser {
 
  private:
   static uint32_t U32(const uint8_t* p) {
-    return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 |
-           static_cast<uint32_t>(p[2]) << 16 | static_cast<uint32_t>(p[3]) << 24;
+    return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 | static_cast<uint32_t>(p[2]) << 16 |
+           static_cast<uint32_t>(p[3]) << 24;
   }
   std::vector<uint8_t> pending_;
   ParserStats stats_;
@@ -101,9 +103,8 @@ class ReferenceParser {
 };
 
 bool SameStats(const ParserStats& a, const ParserStats& b) {
-  return a.frames_ok == b.frames_ok && a.frames_bad_crc == b.frames_bad_crc &&
-         a.garbage_bytes == b.garbage_bytes && a.samples_missing == b.samples_missing &&
-         a.counter_resets == b.counter_resets;
+  return a.frames_ok == b.frames_ok && a.frames_bad_crc == b.frames_bad_crc && a.garbage_bytes == b.garbage_bytes &&
+         a.samples_missing == b.samples_missing && a.counter_resets == b.counter_resets;
 }
 
 // A frame must survive encode -> parse unchanged, on its own.
@@ -148,12 +149,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           auto bytes = EncodeFrame(f);
           size_t len = kFrameSize;
           switch (in.ConsumeIntegralInRange<int>(0, 3)) {
-            case 0: break;  // intact
-            case 1: bytes[in.ConsumeIntegralInRange<size_t>(0, kFrameSize - 1)] ^=
-                        static_cast<uint8_t>(in.ConsumeIntegralInRange<int>(1, 255));
-                    break;
-            case 2: len = in.ConsumeIntegralInRange<size_t>(0, kFrameSize); break;
-            case 3: CheckRoundTrip(f); break;
+            case 0:
+              break;  // intact
+            case 1:
+              bytes[in.ConsumeIntegralInRange<size_t>(0, kFrameSize - 1)] ^=
+                  static_cast<uint8_t>(in.ConsumeIntegralInRange<int>(1, 255));
+              break;
+            case 2:
+              len = in.ConsumeIntegralInRange<size_t>(0, kFrameSize);
+              break;
+            case 3:
+              CheckRoundTrip(f);
+              break;
           }
           chunk.insert(chunk.end(), bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(len));
         }
@@ -182,9 +189,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const size_t before = out.size();
     size_t off = 0;
     while (off < chunk.size()) {
-      const size_t piece = in.remaining_bytes() > 0
-                               ? in.ConsumeIntegralInRange<size_t>(1, chunk.size() - off)
-                               : chunk.size() - off;
+      const size_t piece =
+          in.remaining_bytes() > 0 ? in.ConsumeIntegralInRange<size_t>(1, chunk.size() - off) : chunk.size() - off;
       // Exactly-sized heap copy so ASan sees any read past the caller's bytes.
       std::vector<uint8_t> heap(chunk.begin() + static_cast<std::ptrdiff_t>(off),
                                 chunk.begin() + static_cast<std::ptrdiff_t>(off + piece));

@@ -131,8 +131,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
       case 1: {
         auto r = tt.ReadAngles();
-        if (r.ok()) CHECK(std::isfinite(r->angles.alpha_deg) && std::isfinite(r->angles.beta_deg));
-        else CheckError(r.error());
+        if (r.ok())
+          CHECK(std::isfinite(r->angles.alpha_deg) && std::isfinite(r->angles.beta_deg));
+        else
+          CheckError(r.error());
         break;
       }
       case 2: {
@@ -146,9 +148,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         break;
       }
       case 4: {
-        auto r = tt.MoveTo({in.ConsumeFloatingPointInRange<double>(0, 360), in.ConsumeFloatingPointInRange<double>(0, 360)});
-        if (r.ok()) CHECK(r->attempts >= 1);
-        else CheckError(r.error());
+        auto r =
+            tt.MoveTo({in.ConsumeFloatingPointInRange<double>(0, 360), in.ConsumeFloatingPointInRange<double>(0, 360)});
+        if (r.ok())
+          CHECK(r->attempts >= 1);
+        else
+          CheckError(r.error());
         break;
       }
       case 5: {

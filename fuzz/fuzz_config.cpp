@@ -10,8 +10,8 @@
 // exception leaking out, std::bad_alloc, std::out_of_range, ... — aborts. A
 // loader that returns must return options whose own Validate() accepts them.
 #include <cstdint>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -35,15 +35,33 @@ using fuzzcheck::Guarded;
 // are the expensive part.
 void Accessor(const Section& s, const std::string& key, size_t which) {
   switch (which % 10) {
-    case 0: Guarded("Number", [&] { s.Number(key, 1.0, -1e9, 1e9); }); break;
-    case 1: Guarded("Integer", [&] { s.Integer(key, 1, -1000000, 1000000); }); break;
-    case 2: Guarded("Integer(no default)", [&] { s.Integer(key); }); break;
-    case 3: Guarded("Boolean", [&] { s.Boolean(key, false); }); break;
-    case 4: Guarded("String", [&] { s.String(key); }); break;
-    case 5: Guarded("Choice", [&] { s.Choice(key, {"a", "b", "tcp"}, std::string("a")); }); break;
-    case 6: Guarded("Numbers", [&] { s.Numbers(key, 0); }); break;
-    case 7: Guarded("Numbers(3)", [&] { s.Numbers(key, 3, std::vector<double>{1, 2, 3}); }); break;
-    case 8: Guarded("NumberRows", [&] { s.NumberRows(key, 2, 2); }); break;
+    case 0:
+      Guarded("Number", [&] { s.Number(key, 1.0, -1e9, 1e9); });
+      break;
+    case 1:
+      Guarded("Integer", [&] { s.Integer(key, 1, -1000000, 1000000); });
+      break;
+    case 2:
+      Guarded("Integer(no default)", [&] { s.Integer(key); });
+      break;
+    case 3:
+      Guarded("Boolean", [&] { s.Boolean(key, false); });
+      break;
+    case 4:
+      Guarded("String", [&] { s.String(key); });
+      break;
+    case 5:
+      Guarded("Choice", [&] { s.Choice(key, {"a", "b", "tcp"}, std::string("a")); });
+      break;
+    case 6:
+      Guarded("Numbers", [&] { s.Numbers(key, 0); });
+      break;
+    case 7:
+      Guarded("Numbers(3)", [&] { s.Numbers(key, 3, std::vector<double>{1, 2, 3}); });
+      break;
+    case 8:
+      Guarded("NumberRows", [&] { s.NumberRows(key, 2, 2); });
+      break;
     case 9:
       Guarded("Child", [&] {
         const Section c = s.Child(key);
@@ -80,8 +98,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // fast enough for the 10-million-execution run.
   const bool map = root.IsDefined() && root.node().IsMap();
   auto has = [&](const char* key) { return map && root.node()[key].IsDefined(); };
-  if (!map || has("grid") || has("mounting") || has("bounds") || has("convention") || has("sigma") ||
-      has("solver"))
+  if (!map || has("grid") || has("mounting") || has("bounds") || has("convention") || has("sigma") || has("solver"))
     Guarded("PlanOptions", [&] {
       const auto o = standcal::estimator::PlanOptions::FromYaml(root, kScanMaxPoints);
       CHECK(o.Validate().empty());

@@ -41,11 +41,14 @@ bool SafeMessage(const std::string& m) {
 bool SameValue(const JsonValue& a, const JsonValue& b) {
   if (a.type != b.type) return false;
   switch (a.type) {
-    case JsonValue::Type::kString: return a.string == b.string;
+    case JsonValue::Type::kString:
+      return a.string == b.string;
     case JsonValue::Type::kNumber:
       return a.number == b.number && std::signbit(a.number) == std::signbit(b.number);
-    case JsonValue::Type::kBool: return a.boolean == b.boolean;
-    case JsonValue::Type::kNull: return true;
+    case JsonValue::Type::kBool:
+      return a.boolean == b.boolean;
+    case JsonValue::Type::kNull:
+      return true;
   }
   return false;
 }
@@ -66,10 +69,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       CHECK(obj->Find(key) == &value);
       CHECK(std::isfinite(value.number));
       switch (value.type) {
-        case JsonValue::Type::kString: w.Add(key, value.string); break;
-        case JsonValue::Type::kNumber: w.Add(key, value.number); break;
-        case JsonValue::Type::kBool: w.Add(key, value.boolean); break;
-        case JsonValue::Type::kNull: w.AddNull(key); break;
+        case JsonValue::Type::kString:
+          w.Add(key, value.string);
+          break;
+        case JsonValue::Type::kNumber:
+          w.Add(key, value.number);
+          break;
+        case JsonValue::Type::kBool:
+          w.Add(key, value.boolean);
+          break;
+        case JsonValue::Type::kNull:
+          w.AddNull(key);
+          break;
       }
     }
     const std::string again = w.str();
@@ -107,8 +118,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       CHECK(req->config_path.empty() && obj->Find("config") == nullptr && obj->Find("repeat") == nullptr);
     }
     // cancel: an item id >= 1; the other commands take none.
-    if (req->kind == ControlCommandKind::kCancel) CHECK(req->item_id >= 1);
-    else CHECK(obj->Find("id") == nullptr);
+    if (req->kind == ControlCommandKind::kCancel)
+      CHECK(req->item_id >= 1);
+    else
+      CHECK(obj->Find("id") == nullptr);
   } else {
     CHECK(SafeMessage(req.error().message));
   }

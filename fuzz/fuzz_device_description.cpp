@@ -100,9 +100,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // The key that says which loader the file is for also picks the loader
   // here (both run when it is absent), as LoadDescriptionFile would.
   const std::string kind = root.Has("kind") && root.node()["kind"].IsScalar() ? root.node()["kind"].Scalar() : "";
-  if (kind != "turntable-command-set")
-    Guarded("BlockFormat", [&] { UseBlockFormat(BlockFormat::FromYaml(root)); });
-  if (kind != "block-stream")
-    Guarded("CommandSet", [&] { UseCommandSet(CommandSet::FromYaml(root)); });
+  if (kind != "turntable-command-set") Guarded("BlockFormat", [&] { UseBlockFormat(BlockFormat::FromYaml(root)); });
+  if (kind != "block-stream") Guarded("CommandSet", [&] { UseCommandSet(CommandSet::FromYaml(root)); });
   return 0;
 }

@@ -38,17 +38,33 @@ namespace {
     if (!(cond)) __builtin_trap(); \
   } while (0)
 
-constexpr RegType kTypes[] = {RegType::kInt16, RegType::kUint16, RegType::kInt32, RegType::kUint32,
-                              RegType::kFloat32};
+constexpr RegType kTypes[] = {RegType::kInt16, RegType::kUint16, RegType::kInt32, RegType::kUint32, RegType::kFloat32};
 
 double PickDouble(FuzzedDataProvider& in) {
   switch (in.ConsumeIntegralInRange<int>(0, 4)) {
-    case 0: return in.ConsumeFloatingPoint<double>();  // anything, incl. huge and tiny
-    case 1: return in.ConsumeFloatingPointInRange<double>(-1e6, 1e6);
-    case 2: return static_cast<double>(in.ConsumeIntegral<int32_t>());
+    case 0:
+      return in.ConsumeFloatingPoint<double>();  // anything, incl. huge and tiny
+    case 1:
+      return in.ConsumeFloatingPointInRange<double>(-1e6, 1e6);
+    case 2:
+      return static_cast<double>(in.ConsumeIntegral<int32_t>());
     case 3: {  // special values, and the scale/offset bounds and their neighbours
-      constexpr double v[] = {0.0, -0.0, 1.0, -1.0, 10000.0, 1e-300, 1e300,
-                              1e-3, -1e-3, 0.99999e-3, 1e9, -1e9, 1.00001e9, 360.0, -360.0, 360.00001,
+      constexpr double v[] = {0.0,
+                              -0.0,
+                              1.0,
+                              -1.0,
+                              10000.0,
+                              1e-300,
+                              1e300,
+                              1e-3,
+                              -1e-3,
+                              0.99999e-3,
+                              1e9,
+                              -1e9,
+                              1.00001e9,
+                              360.0,
+                              -360.0,
+                              360.00001,
                               std::numeric_limits<double>::denorm_min(),
                               std::numeric_limits<double>::max(),
                               std::numeric_limits<double>::infinity(),
@@ -67,21 +83,31 @@ double PickDouble(FuzzedDataProvider& in) {
 
 double RangeMin(RegType t) {
   switch (t) {
-    case RegType::kInt16: return -32768;
-    case RegType::kUint16: return 0;
-    case RegType::kInt32: return -2147483648.0;
-    case RegType::kUint32: return 0;
-    case RegType::kFloat32: return -static_cast<double>(std::numeric_limits<float>::max());
+    case RegType::kInt16:
+      return -32768;
+    case RegType::kUint16:
+      return 0;
+    case RegType::kInt32:
+      return -2147483648.0;
+    case RegType::kUint32:
+      return 0;
+    case RegType::kFloat32:
+      return -static_cast<double>(std::numeric_limits<float>::max());
   }
   return 0;
 }
 double RangeMax(RegType t) {
   switch (t) {
-    case RegType::kInt16: return 32767;
-    case RegType::kUint16: return 65535;
-    case RegType::kInt32: return 2147483647.0;
-    case RegType::kUint32: return 4294967295.0;
-    case RegType::kFloat32: return std::numeric_limits<float>::max();
+    case RegType::kInt16:
+      return 32767;
+    case RegType::kUint16:
+      return 65535;
+    case RegType::kInt32:
+      return 2147483647.0;
+    case RegType::kUint32:
+      return 4294967295.0;
+    case RegType::kFloat32:
+      return std::numeric_limits<float>::max();
   }
   return 0;
 }
@@ -222,8 +248,8 @@ void FuzzMap(FuzzedDataProvider& in) {
   for (uint16_t* c : {&m.commands.enable, &m.commands.disable, &m.commands.move, &m.commands.stop,
                       &m.commands.estop_reset, &m.commands.home, &m.commands.fault_reset})
     *c = in.ConsumeIntegralInRange<uint16_t>(0, 10);
-  for (int* bit : {&m.status_bits.enabled, &m.status_bits.moving, &m.status_bits.in_position,
-                   &m.status_bits.fault, &m.status_bits.estop, &m.status_bits.limit, &m.status_bits.homed})
+  for (int* bit : {&m.status_bits.enabled, &m.status_bits.moving, &m.status_bits.in_position, &m.status_bits.fault,
+                   &m.status_bits.estop, &m.status_bits.limit, &m.status_bits.homed})
     *bit = in.ConsumeIntegralInRange<int>(-3, 18);
   const std::string why = m.Validate();
   bool bounds_ok = true;
@@ -257,10 +283,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     switch (in.ConsumeIntegralInRange<int>(0, 5)) {
       case 0:
       case 1:
-      case 2: FuzzAxis(in); break;
-      case 3: FuzzStatus(in); break;
-      case 4: FuzzMap(in); break;
-      case 5: FuzzAngleError(in); break;
+      case 2:
+        FuzzAxis(in);
+        break;
+      case 3:
+        FuzzStatus(in);
+        break;
+      case 4:
+        FuzzMap(in);
+        break;
+      case 5:
+        FuzzAngleError(in);
+        break;
     }
   }
   return 0;

@@ -119,14 +119,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           enc.Encode(v, chunk);
           const size_t len = chunk.size() - at;
           switch (in.ConsumeIntegralInRange<int>(0, 4)) {
-            case 0: break;
-            case 1: enc.Corrupt(&chunk[at], len); break;
+            case 0:
+              break;
+            case 1:
+              enc.Corrupt(&chunk[at], len);
+              break;
             case 2:
               chunk[at + in.ConsumeIntegralInRange<size_t>(0, len - 1)] ^=
                   static_cast<uint8_t>(in.ConsumeIntegralInRange<int>(1, 255));
               break;
-            case 3: chunk.resize(at + in.ConsumeIntegralInRange<size_t>(0, len)); break;
-            case 4: CheckRoundTrip(f, enc, v); break;
+            case 3:
+              chunk.resize(at + in.ConsumeIntegralInRange<size_t>(0, len));
+              break;
+            case 4:
+              CheckRoundTrip(f, enc, v);
+              break;
           }
         }
         break;
@@ -142,13 +149,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
       case 6: {
         static const uint8_t kInteresting[] = {0xA5, 0x5A, 0xAA, 0x55, '\r', '\n', '$', '*', ','};
-        const uint8_t b = in.ConsumeBool() ? kInteresting[in.ConsumeIntegralInRange<size_t>(0, 8)]
-                                           : in.ConsumeIntegral<uint8_t>();
+        const uint8_t b =
+            in.ConsumeBool() ? kInteresting[in.ConsumeIntegralInRange<size_t>(0, 8)] : in.ConsumeIntegral<uint8_t>();
         chunk.assign(in.ConsumeIntegralInRange<size_t>(0, 1100), b);
         break;
       }
       case 7: {  // the arrival-timing detector on its own: never counts more than could have been sent
-        ArrivalGapDetector d(in.ConsumeFloatingPointInRange<double>(1, 10000), in.ConsumeFloatingPointInRange<double>(0.01, 2));
+        ArrivalGapDetector d(in.ConsumeFloatingPointInRange<double>(1, 10000),
+                             in.ConsumeFloatingPointInRange<double>(0.01, 2));
         double t = 0;
         uint64_t got = 0, missing = 0;
         const int n = in.ConsumeIntegralInRange<int>(0, 200);
@@ -165,8 +173,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const size_t before = out.size();
     size_t off = 0;
     while (off < chunk.size()) {
-      const size_t piece = in.remaining_bytes() > 0 ? in.ConsumeIntegralInRange<size_t>(1, chunk.size() - off)
-                                                    : chunk.size() - off;
+      const size_t piece =
+          in.remaining_bytes() > 0 ? in.ConsumeIntegralInRange<size_t>(1, chunk.size() - off) : chunk.size() - off;
       std::vector<uint8_t> heap(chunk.begin() + static_cast<std::ptrdiff_t>(off),
                                 chunk.begin() + static_cast<std::ptrdiff_t>(off + piece));
       parser.Feed(heap.data(), heap.size(), out);

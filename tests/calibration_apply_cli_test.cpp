@@ -59,14 +59,14 @@ TEST_CASE("standcal apply compensates a CSV of readings into f1..f3 with bounds,
     for (int i = 0; i < 4; ++i)
       in << i * 0.1 << "," << kReadings[i][0] << "," << kReadings[i][1] << "," << kReadings[i][2] << ",\"x, y\"\n";
   }
-  REQUIRE(cli_test::RunStandcal("apply --calibration " + fx.file + " --in " + (fx.dir / "in.csv") + " --out " + (fx.dir / "out.csv") +
-              " 2> " + (fx.dir / "err")) == 0);
+  REQUIRE(cli_test::RunStandcal("apply --calibration " + fx.file + " --in " + (fx.dir / "in.csv") + " --out " +
+                                (fx.dir / "out.csv") + " 2> " + (fx.dir / "err")) == 0);
   CHECK(cli_test::ReadAll(fx.dir / "err").find("4 samples compensated") != std::string::npos);
   CHECK_FALSE(fs::exists(fx.dir / "out.csv.tmp"));
   const auto rows = Rows(cli_test::ReadAll(fx.dir / "out.csv"));
   REQUIRE(rows.size() == 5);
-  CHECK(rows[0] == std::vector<std::string>{"t", "a1", "a2", "a3", "note", "f1", "f2", "f3", "f1_bound", "f2_bound",
-                                            "f3_bound"});
+  CHECK(rows[0] ==
+        std::vector<std::string>{"t", "a1", "a2", "a3", "note", "f1", "f2", "f3", "f1_bound", "f2_bound", "f3_bound"});
   for (int i = 0; i < 4; ++i) {
     const auto& r = rows[i + 1];
     REQUIRE(r.size() == 12);  // the quoted note holds a comma: split in two by this simple reader
@@ -80,29 +80,35 @@ TEST_CASE("standcal apply compensates a CSV of readings into f1..f3 with bounds,
   }
 }
 
-TEST_CASE("standcal apply reads standard input and writes standard output; counts are scaled by the file's counts_scale") {
+TEST_CASE(
+    "standcal apply reads standard input and writes standard output; counts are scaled by the file's counts_scale") {
   Fixture fx;
   {
     std::ofstream in(fx.dir / "in.csv");
     in << "a1_counts,a2_counts,a3_counts\r\n";  // CRLF accepted
     in << "10000,-20000,9810000\r\n";
   }
-  REQUIRE(cli_test::RunStandcal("apply --calibration " + fx.file + " < " + (fx.dir / "in.csv") + " > " + (fx.dir / "out.csv") + " 2>/dev/null") == 0);
+  REQUIRE(cli_test::RunStandcal("apply --calibration " + fx.file + " < " + (fx.dir / "in.csv") + " > " +
+                                (fx.dir / "out.csv") + " 2>/dev/null") == 0);
   const auto rows = Rows(cli_test::ReadAll(fx.dir / "out.csv"));
   REQUIRE(rows.size() == 2);
   const Eigen::Vector3d f = Compensate(fx.cal, Eigen::Vector3d(10000, -20000, 9810000) * 1e-6);
   for (int p = 0; p < 3; ++p) CHECK(std::stod(rows[1][3 + p]) == f(p));
 }
 
-TEST_CASE("standcal apply: a bad row fails with its line and column and leaves no output file; a bad calibration is a usage error") {
+TEST_CASE(
+    "standcal apply: a bad row fails with its line and column and leaves no output file; a bad calibration is a usage "
+    "error") {
   Fixture fx;
   {
     std::ofstream in(fx.dir / "in.csv");
     in << "a1,a2,a3\n0,0,9.81\n0,abc,9.81\n";
   }
   const std::string out = fx.dir / "out.csv";
-  CHECK(cli_test::RunStandcal("apply --calibration " + fx.file + " --in " + (fx.dir / "in.csv") + " --out " + out + " 2> " + (fx.dir / "err")) == 1);
-  CHECK(cli_test::ReadAll(fx.dir / "err").find("in.csv line 3 column 2: 'abc' is not a finite number") != std::string::npos);
+  CHECK(cli_test::RunStandcal("apply --calibration " + fx.file + " --in " + (fx.dir / "in.csv") + " --out " + out +
+                              " 2> " + (fx.dir / "err")) == 1);
+  CHECK(cli_test::ReadAll(fx.dir / "err").find("in.csv line 3 column 2: 'abc' is not a finite number") !=
+        std::string::npos);
   CHECK_FALSE(fs::exists(out));
   CHECK_FALSE(fs::exists(out + ".tmp"));
 
@@ -110,14 +116,17 @@ TEST_CASE("standcal apply: a bad row fails with its line and column and leaves n
     std::ofstream in(fx.dir / "noheader.csv");
     in << "x,y,z\n1,2,3\n";
   }
-  CHECK(cli_test::RunStandcal("apply --calibration " + fx.file + " --in " + (fx.dir / "noheader.csv") + " 2> " + (fx.dir / "err") + " >/dev/null") == 1);
+  CHECK(cli_test::RunStandcal("apply --calibration " + fx.file + " --in " + (fx.dir / "noheader.csv") + " 2> " +
+                              (fx.dir / "err") + " >/dev/null") == 1);
   CHECK(cli_test::ReadAll(fx.dir / "err").find("the header must name the readings") != std::string::npos);
 
   std::string text = cli_test::ReadAll(fx.file);
   text.replace(text.find("standcal-calibration/1"), 22, "standcal-calibration/9");
   std::ofstream(fx.dir / "newer.yaml") << text;
-  CHECK(cli_test::RunStandcal("apply --calibration " + (fx.dir / "newer.yaml") + " --in " + (fx.dir / "in.csv") + " 2> " + (fx.dir / "err") + " >/dev/null") == 2);
-  CHECK(cli_test::ReadAll(fx.dir / "err").find("newer.yaml: key 'schema': 'standcal-calibration/9'") != std::string::npos);
+  CHECK(cli_test::RunStandcal("apply --calibration " + (fx.dir / "newer.yaml") + " --in " + (fx.dir / "in.csv") +
+                              " 2> " + (fx.dir / "err") + " >/dev/null") == 2);
+  CHECK(cli_test::ReadAll(fx.dir / "err").find("newer.yaml: key 'schema': 'standcal-calibration/9'") !=
+        std::string::npos);
   CHECK(cli_test::RunStandcal("apply --in x.csv 2>/dev/null") == 2);
   CHECK(cli_test::RunStandcal("apply --calibration 2>/dev/null") == 2);
 }

@@ -99,7 +99,8 @@ CalibrationInput Estimates(const Truth& t, const std::string& convention, std::m
 
 }  // namespace
 
-TEST_CASE("compensated readings from the exact model at random attitudes are within the predicted bound of the true force") {
+TEST_CASE(
+    "compensated readings from the exact model at random attitudes are within the predicted bound of the true force") {
   std::mt19937 rng(20261216);
   std::uniform_real_distribution<double> angle(0, 2 * M_PI), tiny(-2e-5, 2e-5);
   for (const std::string convention : {"A1", "A2"}) {

@@ -115,7 +115,8 @@ TEST_CASE("metadata strings that look like other YAML survive the round trip") {
 TEST_CASE("the compensation matrices are (I + Γ_s)⁻¹ with Γ lower-triangular (A1) or symmetric (A2)") {
   for (const std::string convention : {"A1", "A2"}) {
     const Calibration c = Built(SampleInput(convention));
-    const double g21 = c.Find("Gamma21")->estimate, g31 = c.Find("Gamma31")->estimate, g32 = c.Find("Gamma32")->estimate;
+    const double g21 = c.Find("Gamma21")->estimate, g31 = c.Find("Gamma31")->estimate,
+                 g32 = c.Find("Gamma32")->estimate;
     for (SignPattern s = 0; s < kSignPatterns; ++s) {
       Eigen::Matrix3d M = Eigen::Matrix3d::Identity();
       const char* axes[3][2] = {{"U11_plus", "U11_minus"}, {"U22_plus", "U22_minus"}, {"U33_plus", "U33_minus"}};
@@ -130,7 +131,8 @@ TEST_CASE("the compensation matrices are (I + Γ_s)⁻¹ with Γ lower-triangula
       }
       CHECK((c.compensation[s] * M - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-15);
     }
-    CHECK(c.bias.isApprox(9.81 * Eigen::Vector3d(c.Find("w1")->estimate, c.Find("w2")->estimate, c.Find("w3")->estimate)));
+    CHECK(c.bias.isApprox(9.81 *
+                          Eigen::Vector3d(c.Find("w1")->estimate, c.Find("w2")->estimate, c.Find("w3")->estimate)));
   }
 }
 
@@ -145,7 +147,8 @@ TEST_CASE("a file of another schema version is refused, naming the file, the key
   CHECK(newer.error.find("does not read") != std::string::npos);
   CHECK(newer.error.find("allowed: standcal-calibration/1") != std::string::npos);
 
-  const CalibrationResult foreign = ParseCalibration(Edited(text, "schema: standcal-calibration/1", "schema: imucal/3"), "x.yaml");
+  const CalibrationResult foreign =
+      ParseCalibration(Edited(text, "schema: standcal-calibration/1", "schema: imucal/3"), "x.yaml");
   REQUIRE_FALSE(foreign.ok());
   CHECK(foreign.error.find("not a standcal calibration schema") != std::string::npos);
 
@@ -156,7 +159,8 @@ TEST_CASE("a file of another schema version is refused, naming the file, the key
 
 TEST_CASE("loader errors name the key path and what is allowed") {
   const std::string text = CalibrationYaml(Built(SampleInput()));
-  const std::string u11 = text.substr(text.find("    U11_plus: {"), text.find('\n', text.find("    U11_plus: {")) - text.find("    U11_plus: {"));
+  const std::string u11 = text.substr(text.find("    U11_plus: {"),
+                                      text.find('\n', text.find("    U11_plus: {")) - text.find("    U11_plus: {"));
   struct Case {
     std::string from, to, key, allowed;
   };
@@ -165,8 +169,8 @@ TEST_CASE("loader errors name the key path and what is allowed") {
        "key 'block.scale_factors.U11_plus.guaranteed_error'", ">= 0"},
       {u11, std::regex_replace(u11, std::regex("estimate: [^,}]+"), "estimate: lots"),
        "key 'block.scale_factors.U11_plus.estimate'", "expected a number"},
-      {u11, std::regex_replace(u11, std::regex("unit: \"1\""), "unit: \"g\""), "key 'block.scale_factors.U11_plus.unit'",
-       "expected one of 1"},
+      {u11, std::regex_replace(u11, std::regex("unit: \"1\""), "unit: \"g\""),
+       "key 'block.scale_factors.U11_plus.unit'", "expected one of 1"},
       {u11, "    U11_plusx: {unit: \"1\", estimate: 0, guaranteed_error: 0}", "key 'block.scale_factors.U11_plusx'",
        "unknown key; allowed here: U11_plus, U11_minus"},
       {"convention: A1", "convention: A3", "key 'convention'", "A1 | A2"},
@@ -203,11 +207,13 @@ TEST_CASE("a hand-edited compensation matrix or bias that no longer matches the 
   CHECK(r.error.find("does not match (I + Γ_s)⁻¹") != std::string::npos);
 
   // A1's Γ has no upper triangle: a number there is refused, naming the key.
-  const CalibrationResult upper = ParseCalibration(
-      Edited(text, "  misalignment_matrix:\n    estimate:\n      - [0, 0, 0]", "  misalignment_matrix:\n    estimate:\n      - [0, 0.001, 0]"),
-      "cal.yaml");
+  const CalibrationResult upper =
+      ParseCalibration(Edited(text, "  misalignment_matrix:\n    estimate:\n      - [0, 0, 0]",
+                              "  misalignment_matrix:\n    estimate:\n      - [0, 0.001, 0]"),
+                       "cal.yaml");
   REQUIRE_FALSE(upper.ok());
-  CHECK(upper.error.find("key 'block.misalignment_matrix.estimate': does not match the lower-triangular Γ") != std::string::npos);
+  CHECK(upper.error.find("key 'block.misalignment_matrix.estimate': does not match the lower-triangular Γ") !=
+        std::string::npos);
 
   const std::size_t b = text.find("  b: [");
   std::string edited_b = text;

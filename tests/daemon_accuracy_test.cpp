@@ -63,7 +63,7 @@ TEST_CASE("the σ a dwell guarantees: k·max σ_A + max drift × horizon + floor
   std::array<std::vector<double>, 3> s;
   for (int i = 0; i < 12000; ++i) {
     s[0].push_back(normal(rng));
-    s[1].push_back(3 * normal(rng));        // the noisiest axis decides
+    s[1].push_back(3 * normal(rng));                // the noisiest axis decides
     s[2].push_back(1e-6 * i / rate + normal(rng));  // drift 1e-6 per s
   }
   const NoiseCharacterisation n = CharacteriseNoise(s, rate, {4, 10}, 5e-8);
@@ -118,7 +118,8 @@ TEST_CASE("the choice: the feasible candidate with the least bench time, the oth
   CHECK(ChooseAccuracyRun({{"w1", 2.5e-5}, {"kappa", 1.5e-5}}, TwoByTwo(), 4.0, "").chosen == 3);
 }
 
-TEST_CASE("the choice: an unreachable requirement names the parameter and the best reachable value", "[daemon][accuracy]") {
+TEST_CASE("the choice: an unreachable requirement names the parameter and the best reachable value",
+          "[daemon][accuracy]") {
   const AccuracyChoice c = ChooseAccuracyRun({{"kappa", 1e-3}, {"w1", 5e-6}}, TwoByTwo(), 4.0, "");
   CHECK_FALSE(c.ok);
   CHECK(c.Chosen() == nullptr);
@@ -158,7 +159,8 @@ std::string ErrorOf(const std::string& extra) {
 }
 }  // namespace
 
-TEST_CASE("accuracy: groups and parameters, σ derived, candidate dwells within the block's limits", "[daemon][accuracy][config]") {
+TEST_CASE("accuracy: groups and parameters, σ derived, candidate dwells within the block's limits",
+          "[daemon][accuracy][config]") {
   const DaemonConfig c = Parse("accuracy: {scale_factors: 2.0e-5, U11_plus: 1.0e-5, biases: 3.0e-5}\n");
   REQUIRE(c.accuracy);
   CHECK_FALSE(c.plan.sigma);
@@ -176,13 +178,15 @@ TEST_CASE("accuracy: groups and parameters, σ derived, candidate dwells within 
 }
 
 TEST_CASE("accuracy: configuration errors name the key and what is allowed", "[daemon][accuracy][config]") {
-  CHECK_THAT(ErrorOf("accuracy: {biases: 1.0e-5, bias: 1}\n"), Contains("accuracy.bias") && Contains("allowed") &&
-                                                                   Contains("scale_factors") && Contains("U11_plus"));
+  CHECK_THAT(ErrorOf("accuracy: {biases: 1.0e-5, bias: 1}\n"),
+             Contains("accuracy.bias") && Contains("allowed") && Contains("scale_factors") && Contains("U11_plus"));
   CHECK_THAT(ErrorOf("sigma: 2.0e-5\naccuracy: {biases: 1.0e-5}\n"), Contains("sigma") && Contains("remove one"));
   CHECK_THAT(ErrorOf("accuracy: {coverage: 4}\n"), Contains("at least one required guaranteed error"));
   CHECK_THAT(ErrorOf("accuracy: {biases: -1}\n"), Contains("accuracy.biases"));
-  CHECK_THAT(ErrorOf("accuracy: {biases: 1.0e-5, coverage: 2}\n"), Contains("accuracy.coverage") && Contains("sigma_coverage"));
-  CHECK_THAT(ErrorOf("accuracy: {biases: 1.0e-5, dwell_s: [2, 10]}\n"), Contains("accuracy.dwell_s") && Contains("[4, 30]"));
+  CHECK_THAT(ErrorOf("accuracy: {biases: 1.0e-5, coverage: 2}\n"),
+             Contains("accuracy.coverage") && Contains("sigma_coverage"));
+  CHECK_THAT(ErrorOf("accuracy: {biases: 1.0e-5, dwell_s: [2, 10]}\n"),
+             Contains("accuracy.dwell_s") && Contains("[4, 30]"));
   CHECK_THAT(ErrorOf("accuracy: {biases: 1.0e-5, tolerances: [0, 2]}\n"), Contains("accuracy.tolerances"));
   CHECK_THAT(ErrorOf("accuracy: {biases: 1.0e-5, characterisation_s: 10}\n"), Contains("accuracy.characterisation_s"));
   CHECK_THAT(ErrorOf(""), Contains("sigma") && Contains("accuracy:"));  // sigma missing: accuracy: is the other way

@@ -65,8 +65,7 @@ TEST_CASE("a run predicts with its own settle, block settle and dwell; the axes'
   const DaemonConfig example = LoadDaemonConfig(std::string(STANDCAL_SHIPPED_CONFIG_DIR) + "/standcal.example.yaml");
   CHECK(example.plan.motion.settle_s == example.run.settle_time_s);
   CHECK(example.plan.motion.dwell_s == example.run.dwell_s);
-  CHECK(example.plan.motion.block_settle_s ==
-        example.run.block_settle_min_s + 2 * example.run.block_settle_window_s);
+  CHECK(example.plan.motion.block_settle_s == example.run.block_settle_min_s + 2 * example.run.block_settle_window_s);
 }
 
 TEST_CASE("a run plans jointly with the quick search by default; plan.joint: false keeps the union") {
@@ -79,7 +78,8 @@ TEST_CASE("a run plans jointly with the quick search by default; plan.joint: fal
   const DaemonConfig thorough = ParseDaemonConfig(ConfigText("plan: {search: thorough}\n"), "demo.yaml");
   CHECK(thorough.plan.joint.search == estimator::JointSearch::kThorough);
   CHECK(PlanCacheDir(demo, "/data") == "/data/plan-cache");
-  const DaemonConfig elsewhere = ParseDaemonConfig(ConfigText("store: {plan_cache_dir: /var/cache/standcal}\n"), "demo.yaml");
+  const DaemonConfig elsewhere =
+      ParseDaemonConfig(ConfigText("store: {plan_cache_dir: /var/cache/standcal}\n"), "demo.yaml");
   CHECK(PlanCacheDir(elsewhere, "/data") == "/var/cache/standcal");
 }
 

@@ -60,7 +60,9 @@ RegisteredRun Run(const std::string& run_id, const std::string& finished, double
 
 }  // namespace
 
-TEST_CASE("block registry: created on first use, a run registered once, again unchanged, replaced when its estimates change") {
+TEST_CASE(
+    "block registry: created on first use, a run registered once, again unchanged, replaced when its estimates "
+    "change") {
   TempDir dir;
   auto reg = BlockRegistry::Open(dir.path(), BlockRegistry::Mode::kReadWrite);
   REQUIRE(reg.ok());
@@ -125,7 +127,9 @@ TEST_CASE("block registry: refuses another SQLite file and a missing registry, n
   sqlite3_close(db);
 }
 
-TEST_CASE("history: three runs of a block and a fourth whose scale factor moved by 10 bounds: four rows, the fourth flagged for it") {
+TEST_CASE(
+    "history: three runs of a block and a fourth whose scale factor moved by 10 bounds: four rows, the fourth flagged "
+    "for it") {
   TempDir dir;
   {
     auto reg = BlockRegistry::Open(dir.path(), BlockRegistry::Mode::kReadWrite);
@@ -154,14 +158,16 @@ TEST_CASE("history: three runs of a block and a fourth whose scale factor moved 
 
   // The same through the binary: table, JSON and the figure.
   const std::string svg = dir / "h.svg";
-  REQUIRE(cli_test::RunStandcal("history --data-dir " + dir.path() + " --block BLK-7 --svg " + svg + " > " + (dir / "out.txt")) == 0);
+  REQUIRE(cli_test::RunStandcal("history --data-dir " + dir.path() + " --block BLK-7 --svg " + svg + " > " +
+                                (dir / "out.txt")) == 0);
   const std::string table = cli_test::ReadAll(dir / "out.txt");
   CHECK(table.find("block BLK-7: 4 registered runs, 1 flagged") != std::string::npos);
   CHECK(table.find("CHANGED vs #1 #2 #3") != std::string::npos);
   CHECK(table.find("U11_plus differs by 0.000") != std::string::npos);
   CHECK(table.find("the block changed, or σ was too small") != std::string::npos);
   int rows = 0;
-  for (const char* id : {"20260101T100000Z-0001", "20260201T100000Z-0002", "20260301T100000Z-0003", "20260401T100000Z-0004"})
+  for (const char* id :
+       {"20260101T100000Z-0001", "20260201T100000Z-0002", "20260301T100000Z-0003", "20260401T100000Z-0004"})
     rows += table.find(std::string(id) + "  2026-") != std::string::npos;
   CHECK(rows == 4);
   CHECK(table.find("20260102T100000Z-0009") == std::string::npos);  // another block
@@ -171,12 +177,15 @@ TEST_CASE("history: three runs of a block and a fourth whose scale factor moved 
   CHECK(figure.find("#d62728") != std::string::npos);  // the flagged run in red
   CHECK(figure.find("theta1 (rad)") != std::string::npos);
 
-  REQUIRE(cli_test::RunStandcal("history --json --data-dir " + dir.path() + " --block BLK-7 --svg " + svg + " > " + (dir / "out.json")) == 0);
+  REQUIRE(cli_test::RunStandcal("history --json --data-dir " + dir.path() + " --block BLK-7 --svg " + svg + " > " +
+                                (dir / "out.json")) == 0);
   const std::string json = cli_test::ReadAll(dir / "out.json");
   CHECK(json.find("\"flagged_runs\":1") != std::string::npos);
-  CHECK(json.find("\"earlier_run_id\":\"20260101T100000Z-0001\",\"parameters\":[{\"name\":\"U11_plus\"") != std::string::npos);
+  CHECK(json.find("\"earlier_run_id\":\"20260101T100000Z-0001\",\"parameters\":[{\"name\":\"U11_plus\"") !=
+        std::string::npos);
   std::size_t flagged_true = 0;
-  for (std::size_t at = json.find("\"flagged\":true"); at != std::string::npos; at = json.find("\"flagged\":true", at + 1))
+  for (std::size_t at = json.find("\"flagged\":true"); at != std::string::npos;
+       at = json.find("\"flagged\":true", at + 1))
     ++flagged_true;
   CHECK(flagged_true == 1);
 
@@ -185,7 +194,9 @@ TEST_CASE("history: three runs of a block and a fourth whose scale factor moved 
   CHECK(cli_test::RunStandcal("history --data-dir " + dir.path() + " 2>/dev/null") == 2);
 }
 
-TEST_CASE("history: runs are compared only where the comparison means something; a-posteriori intervals also prove a change") {
+TEST_CASE(
+    "history: runs are compared only where the comparison means something; a-posteriori intervals also prove a "
+    "change") {
   RegisteredRun a = Run("a0", "2026-01-01T12:00:00.000Z"), b = Run("b0", "2026-02-01T12:00:00.000Z");
   // Mounting angles and stand errors move freely (remounting, another stand): no flag.
   for (auto& p : b.parameters)
@@ -210,7 +221,9 @@ TEST_CASE("history: runs are compared only where the comparison means something;
   CHECK(hd.rows[1].disagreements[0].parameters[0].a_posteriori);
 }
 
-TEST_CASE("a run's calibration from its configuration and estimates: ĝ, unit, counts scale, convention; written and registered") {
+TEST_CASE(
+    "a run's calibration from its configuration and estimates: ĝ, unit, counts scale, convention; written and "
+    "registered") {
   const DaemonConfig config = LoadDaemonConfig(std::string(STANDCAL_SHIPPED_CONFIG_DIR) + "/demo.yaml");
   RunMetadata meta;
   meta.run_id = "20260105T101010Z-abcd";

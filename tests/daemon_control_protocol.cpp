@@ -86,8 +86,7 @@ TEST_CASE("ParseControlRequest: the five commands, strictly") {
   CHECK(message("{\"cmd\":1}").find("must be a string") != std::string::npos);
   CHECK(message("{\"cmd\":\"status\",\"x\":1}").find("unknown key") != std::string::npos);
   CHECK(message("{\"cmd\":\"status\",\"reason\":\"r\"}").find("only accepted") != std::string::npos);
-  const std::string long_reason =
-      "{\"cmd\":\"abort\",\"reason\":\"" + std::string(kMaxReasonBytes + 1, 'r') + "\"}";
+  const std::string long_reason = "{\"cmd\":\"abort\",\"reason\":\"" + std::string(kMaxReasonBytes + 1, 'r') + "\"}";
   CHECK_FALSE(ParseControlRequest(long_reason).ok());
 }
 
@@ -107,15 +106,22 @@ TEST_CASE("ParseControlRequest survives random and mutated input") {
       for (int k = 1 + i % 4; k > 0; --k) {
         const std::size_t at = static_cast<std::size_t>(byte(rng)) % (s.size() + 1);
         switch (byte(rng) % 3) {
-          case 0: s.insert(at, 1, static_cast<char>(byte(rng))); break;
-          case 1: if (at < s.size()) s.erase(at, 1); break;
-          default: if (at < s.size()) s[at] = static_cast<char>(byte(rng));
+          case 0:
+            s.insert(at, 1, static_cast<char>(byte(rng)));
+            break;
+          case 1:
+            if (at < s.size()) s.erase(at, 1);
+            break;
+          default:
+            if (at < s.size()) s[at] = static_cast<char>(byte(rng));
         }
       }
     }
     Result<ControlRequest> r = ParseControlRequest(s);
-    if (r.ok()) ++accepted;
-    else CHECK_FALSE(r.error().message.empty());
+    if (r.ok())
+      ++accepted;
+    else
+      CHECK_FALSE(r.error().message.empty());
   }
   CHECK(accepted < 20000);
 }

@@ -1,19 +1,19 @@
-#include <catch2/catch.hpp>
 #include <grp.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <catch2/catch.hpp>
 
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "daemon_test_util.hpp"
-#include "test_skip.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/daemon/control_socket.hpp"
+#include "test_skip.hpp"
 
 using namespace standcal;
 using namespace standcal::daemon;
@@ -163,7 +163,7 @@ TEST_CASE("ControlServer: status, commands, malformed and oversized requests ove
   REQUIRE(started.ok());
   const std::string path = dir / "control.sock";
 
-  struct stat st{};
+  struct stat st {};
   REQUIRE(lstat(path.c_str(), &st) == 0);
   CHECK(S_ISSOCK(st.st_mode));
   CHECK((st.st_mode & 0777) == 0660);
@@ -303,7 +303,10 @@ TEST_CASE("ControlServer: stale sockets are replaced - other files and live daem
   CHECK(SendControlRequest(o.socket_path, "{\"cmd\":\"status\"}").ok());  // first unaffected
   first.Stop();
 
-  { std::ofstream f(o.socket_path); f << "precious"; }
+  {
+    std::ofstream f(o.socket_path);
+    f << "precious";
+  }
   ControlServer third(o, board, queue);
   Status not_socket = third.Start();
   REQUIRE_FALSE(not_socket.ok());

@@ -52,7 +52,8 @@ TEST_CASE("StreamProblem: a silence longer than 10 sample periods is the block s
   CHECK(StreamProblem(t) == "");
 }
 
-TEST_CASE("StreamProblem: samples arriving 5x faster (or slower) than configured are named with the rate", "[daemon][dwell]") {
+TEST_CASE("StreamProblem: samples arriving 5x faster (or slower) than configured are named with the rate",
+          "[daemon][dwell]") {
   const std::string fast = StreamProblem(Stream(400, 100, 500));
   CHECK_THAT(fast, Contains("about 5") && Contains("Hz, faster than block.sample_rate_hz = 100 Hz"));
   const std::string slow = StreamProblem(Stream(400, 100, 50));
@@ -61,7 +62,8 @@ TEST_CASE("StreamProblem: samples arriving 5x faster (or slower) than configured
   CHECK(StreamProblem(Stream(400, 100, 102)) == "");
 }
 
-TEST_CASE("CheckDwell: encoder readings that do not cover the samples fail the position, naming the cause", "[daemon][dwell]") {
+TEST_CASE("CheckDwell: encoder readings that do not cover the samples fail the position, naming the cause",
+          "[daemon][dwell]") {
   PositionSeries s;
   DwellTiming t = Stream(400);
   for (size_t k = 0; k < 400; ++k) {
@@ -83,7 +85,8 @@ TEST_CASE("CheckDwell: encoder readings that do not cover the samples fail the p
   REQUIRE(!r->failures.empty());
   CHECK_THAT(r->failures.back(), Contains("encoders:") && Contains("were late"));
   t.longest_host_stall_s = 2.0;
-  CHECK_THAT(CheckDwell(s, t, o, 0.2, 4.0)->failures.back(), Contains("the host fell behind the block stream (its reading paused for 2 s)"));
+  CHECK_THAT(CheckDwell(s, t, o, 0.2, 4.0)->failures.back(),
+             Contains("the host fell behind the block stream (its reading paused for 2 s)"));
   t.encoder_error = "exception reply";
   CHECK_THAT(CheckDwell(s, t, o, 0.2, 4.0)->failures.back(), Contains("encoder reads failed (last: exception reply)"));
   // A stream problem comes first and alone: the coverage would only repeat it.

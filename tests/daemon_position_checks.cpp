@@ -266,8 +266,7 @@ TEST_CASE("MakePositionSeries converts driver samples to seconds since the origi
 
 TEST_CASE("CheckOptions: YAML overrides defaults - typos and bad values are rejected") {
   auto root = config::Section::LoadString(
-      "checks:\n  angle_spread_max_deg: 0.002\n  min_samples: 500\n  transient_max_fraction: 0.3\n",
-      "test.yaml");
+      "checks:\n  angle_spread_max_deg: 0.002\n  min_samples: 500\n  transient_max_fraction: 0.3\n", "test.yaml");
   CheckOptions o = CheckOptions::FromYaml(root.Child("checks"));
   CHECK(o.angle_spread_max_deg == 0.002);
   CHECK(o.min_samples == 500);
@@ -342,8 +341,7 @@ TEST_CASE("AngleCoverageProblem: encoder readings must bracket the samples used,
     std::vector<double> gap;
     for (double x : t)
       if (x < 1.9 || x > 2.9) gap.push_back(x);  // 1.8 → 3.0
-    CHECK(AngleCoverageProblem(gap, 1.0, 4.0, 0.8).find("no encoder reading for 1.2 s at 1.8 s") !=
-          std::string::npos);
+    CHECK(AngleCoverageProblem(gap, 1.0, 4.0, 0.8).find("no encoder reading for 1.2 s at 1.8 s") != std::string::npos);
     CHECK(AngleCoverageProblem(gap, 1.0, 4.0, 1.3) == "");
     std::vector<double> before;
     for (double x : t)

@@ -1,8 +1,8 @@
 // The queue requests of the control socket (queue_requests.hpp) over a real
 // Unix socket: a ControlServer with the daemon's handler and a real queue file.
-#include <catch2/catch.hpp>
 #include <grp.h>
 #include <unistd.h>
+#include <catch2/catch.hpp>
 
 #include <fstream>
 
@@ -127,7 +127,7 @@ TEST_CASE("queue requests: a configuration that does not load is refused with th
   INFO(reply);
   CHECK(Contains(reply, "\"ok\":false"));
   CHECK(Contains(reply, "submit refused: configuration error"));
-  CHECK(Contains(reply, bad));                // the file
+  CHECK(Contains(reply, bad));                 // the file
   CHECK(Contains(reply, "stop_on_failures"));  // the key
   CHECK(Contains(reply, "allowed here"));      // what is allowed
   CHECK(Contains(reply, "run_at_start"));
@@ -163,12 +163,14 @@ TEST_CASE("queue requests: what the parser refuses, and a run without a queue sa
 
   // A foreground run's socket (no handler): queue requests are refused with the reason.
   CommandQueue commands;
-  const std::string reply = HandleControlLine("{\"cmd\":\"queue\"}", StatusSnapshot{}, commands, PeerCredentials{}, 4096);
+  const std::string reply =
+      HandleControlLine("{\"cmd\":\"queue\"}", StatusSnapshot{}, commands, PeerCredentials{}, 4096);
   CHECK(Contains(reply, "no run queue here"));
   CHECK(commands.size() == 0);
 }
 
-TEST_CASE("queue reply: a long queue lists the earliest pending and the latest finished, with the counts left out", "[queue]") {
+TEST_CASE("queue reply: a long queue lists the earliest pending and the latest finished, with the counts left out",
+          "[queue]") {
   std::vector<QueueItem> items;
   for (int i = 1; i <= 200; ++i) {
     QueueItem q;

@@ -1,5 +1,5 @@
-#include <catch2/catch.hpp>
 #include <yaml-cpp/yaml.h>
+#include <catch2/catch.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -47,8 +47,7 @@ ReportData Sample() {
     }
     if (i == 2) p.failures = {"accelerometer 2: spread 2e-3 > accel_spread_max 1e-3", "alpha: trend, \"quoted\""};
     for (int k = 0; k < 3; ++k) p.accel[k] = {0.1 * k + i, 1e-5, 1e-8};
-    if (p.measured && p.passed)
-      p.residual = {(i - 2) * 2e-6, (3 - i) * 1.5e-6, (i % 2 ? 1 : -1) * 4e-6};
+    if (p.measured && p.passed) p.residual = {(i - 2) * 2e-6, (3 - i) * 1.5e-6, (i % 2 ? 1 : -1) * 4e-6};
     d.positions.push_back(p);
   }
   ReportParameter kappa{"κ", 1.0 / 3.0 * 1e-4, 5e-6, "rad", 1.0 / 3.0 * 1e-4 + 2e-6, std::nullopt, std::nullopt};
@@ -66,9 +65,13 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   for (std::size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') { cur += '"'; ++i; }
-      else if (c == '"') quoted = false;
-      else cur += c;
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cur += '"';
+        ++i;
+      } else if (c == '"')
+        quoted = false;
+      else
+        cur += c;
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
@@ -137,9 +140,9 @@ TEST_CASE("PositionsCsv: one row per position, every row as wide as the header")
       CHECK(f[3] == "0");  // passed
       CHECK(f.back() == "accelerometer 2: spread 2e-3 > accel_spread_max 1e-3; alpha: trend, \"quoted\"");
     }
-    if (rows == 1) CHECK(f[4] == "1");  // re-measured
+    if (rows == 1) CHECK(f[4] == "1");                // re-measured
     if (rows == 0) CHECK(std::stod(f[7]) == 2.0001);  // reached alpha, full precision
-    if (rows == 5) CHECK(f[2] == "0");  // not measured
+    if (rows == 5) CHECK(f[2] == "0");                // not measured
     ++rows;
   }
   CHECK(rows == 6);
@@ -190,8 +193,7 @@ TEST_CASE("WriteReport writes the four files atomically") {
     INFO(f);
     CHECK(fs::file_size(f) > 100);
   }
-  for (const auto& e : fs::directory_iterator(dir / "report"))
-    CHECK(e.path().extension() != ".tmp");
+  for (const auto& e : fs::directory_iterator(dir / "report")) CHECK(e.path().extension() != ".tmp");
   CHECK(YAML::LoadFile(files->yaml)["parameters"].size() == 4);
   // Rewriting replaces the old report.
   ReportData d = Sample();
@@ -212,9 +214,8 @@ TEST_CASE("ReportPositionsFromStore: latest passing attempt, else latest, else n
     if (!passed) m.failures = {"bad " + std::to_string(n)};
     return m;
   };
-  std::vector<MeasuredPosition> stored = {attempt(0, 1, true, 10), attempt(1, 1, false, 20),
-                                          attempt(1, 2, true, 21),  attempt(2, 1, false, 30),
-                                          attempt(2, 2, false, 31), attempt(1, 3, false, 22)};
+  std::vector<MeasuredPosition> stored = {attempt(0, 1, true, 10),  attempt(1, 1, false, 20), attempt(1, 2, true, 21),
+                                          attempt(2, 1, false, 30), attempt(2, 2, false, 31), attempt(1, 3, false, 22)};
   std::vector<ReportPosition> rows = ReportPositionsFromStore(plan, stored);
   REQUIRE(rows.size() == 4);
   CHECK(rows[0].passed);

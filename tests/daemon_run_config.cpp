@@ -1,6 +1,6 @@
 // The run's configuration: hardware.backend and run.plan_file (daemon_config.hpp).
-#include <catch2/catch.hpp>
 #include <unistd.h>
+#include <catch2/catch.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -21,7 +21,8 @@ const char* kBase =
     "run: {g_model: 9.81}\n";
 }  // namespace
 
-TEST_CASE("hardware.backend: fake is a simulated backend with its own stand name, the devices need no section", "[daemon][config]") {
+TEST_CASE("hardware.backend: fake is a simulated backend with its own stand name, the devices need no section",
+          "[daemon][config]") {
   const DaemonConfig c = ParseDaemonConfig(std::string(kBase) + "hardware: {backend: fake}\n", "t.yaml");
   CHECK(c.hardware.backend == Backend::kFake);
   CHECK(c.hardware.Simulated());
@@ -36,7 +37,8 @@ TEST_CASE("hardware.backend: fake is a simulated backend with its own stand name
   CHECK(ToString(Backend::kSimulated) == std::string("simulated"));
 }
 
-TEST_CASE("run.plan_file: relative to the configuration file, read at load, a missing one is a configuration error", "[daemon][config]") {
+TEST_CASE("run.plan_file: relative to the configuration file, read at load, a missing one is a configuration error",
+          "[daemon][config]") {
   TempDir dir;
   std::filesystem::create_directories(dir / "sub");
   const DaemonConfig base = ParseDaemonConfig(std::string(kBase) + "hardware: {backend: fake}\n", "t.yaml");
@@ -65,7 +67,8 @@ TEST_CASE("run.plan_file: relative to the configuration file, read at load, a mi
     FAIL("a missing plan file was accepted");
   } catch (const config::ConfigError& e) {
     CHECK(e.key() == "run.plan_file");
-    CHECK_THAT(std::string(e.what()), Contains(dir / "sub/nope.yaml") && Contains("relative to the configuration file"));
+    CHECK_THAT(std::string(e.what()),
+               Contains(dir / "sub/nope.yaml") && Contains("relative to the configuration file"));
   }
 }
 
@@ -78,7 +81,8 @@ TEST_CASE("simulated backends serve the configured descriptions; what hardware.s
       "    fields: {a1: 1, a2: 2, a3: 3}\n";
   const DaemonConfig c = ParseDaemonConfig(std::string(kBase) + inline_format +
                                                "turntable:\n  protocol: command\n  deadband_deg: 0.002\n"
-                                               "  command: {description: " + devices +
+                                               "  command: {description: " +
+                                               devices +
                                                "turntable-scpi-decimal.yaml, transport: serial, serial: {device: "
                                                "/dev/ttyS9}}\nhardware: {backend: simulated}\n",
                                            "t.yaml");

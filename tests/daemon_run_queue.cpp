@@ -1,8 +1,8 @@
 // The daemon's run queue (run_queue.hpp): a real SQLite file in a temp dir.
-#include <catch2/catch.hpp>
 #include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <catch2/catch.hpp>
 
 #include <fstream>
 
@@ -80,7 +80,8 @@ TEST_CASE("run queue: submissions are pending in order, repeats numbered, and ru
   CHECK_FALSE(q.Finish(items[2].id, S::kCompleted, "").ok());  // pending, not running
 }
 
-TEST_CASE("run queue: cancel ends a pending item, a running one is left to its run, a finished one is refused", "[queue]") {
+TEST_CASE("run queue: cancel ends a pending item, a running one is left to its run, a finished one is refused",
+          "[queue]") {
   TempDir dir;
   RunQueue q = OpenQueue(dir);
   const auto ids = q.Submit("/c.yaml", 3).value();
@@ -121,7 +122,8 @@ TEST_CASE("run queue: the paused flag and its reason persist", "[queue]") {
   CHECK(q.Flags().value().pause_reason.empty());
 }
 
-TEST_CASE("run queue: a process killed mid-run leaves its item running and the rest pending for the next open", "[queue]") {
+TEST_CASE("run queue: a process killed mid-run leaves its item running and the rest pending for the next open",
+          "[queue]") {
   TempDir dir;
   const pid_t pid = fork();
   if (pid == 0) {
@@ -151,9 +153,7 @@ TEST_CASE("run queue: a process killed mid-run leaves its item running and the r
 
 TEST_CASE("run queue: a file that is not a queue is refused, never replaced", "[queue]") {
   TempDir dir;
-  {
-    std::ofstream(dir / kQueueFileName) << "not a database, but someone's file\n";
-  }
+  { std::ofstream(dir / kQueueFileName) << "not a database, but someone's file\n"; }
   auto q = RunQueue::Open(dir.path());
   REQUIRE_FALSE(q.ok());
   CHECK(q.error().message.find(dir / kQueueFileName) != std::string::npos);

@@ -92,13 +92,12 @@ TEST_CASE("block.format: default, built-in name, file relative to the config, in
   CHECK(o.format.MaxFrameBytes() == 16);
 
   auto block = [](const std::string& fmt) {
-    return BlockOptions::FromYaml(config::Section::LoadString("block:\n  serial: {device: /dev/null}\n" + fmt, "c.yaml")
-                                      .Child("block"));
+    return BlockOptions::FromYaml(
+        config::Section::LoadString("block:\n  serial: {device: /dev/null}\n" + fmt, "c.yaml").Child("block"));
   };
   CHECK(block("").format == BlockFormat::Standard22());
   CHECK(block("  format: standcal-22\n").format == BlockFormat::Standard22());
-  const std::string inline_fmt =
-      "  format: {name: i, encoding: lines, fields: {a1: 1, a2: 2, a3: 3}}\n";
+  const std::string inline_fmt = "  format: {name: i, encoding: lines, fields: {a1: 1, a2: 2, a3: 3}}\n";
   CHECK(block(inline_fmt).format.encoding == BlockFormat::Encoding::kLines);
   // Errors name the config key and carry the description's own file and key.
   try {
@@ -164,8 +163,8 @@ TEST_CASE("bad block descriptions are refused with what is allowed", "[block_for
 }
 
 TEST_CASE("BlockOptions checks max_read_bytes against the longest frame", "[block_format]") {
-  const std::string base = "block:\n  serial: {device: /dev/null}\n  format: " + kDevices +
-                           "/block-binary24-crc16modbus.yaml\n";
+  const std::string base =
+      "block:\n  serial: {device: /dev/null}\n  format: " + kDevices + "/block-binary24-crc16modbus.yaml\n";
   CHECK(BlockOptions::FromYaml(config::Section::LoadString(base, "c.yaml").Child("block")).max_read_bytes == 65536);
   try {
     BlockOptions::FromYaml(config::Section::LoadString(base + "  max_read_bytes: 40\n", "c.yaml").Child("block"));

@@ -186,8 +186,10 @@ TEST_CASE("byte accounting invariant holds for random streams", "[block_frame]")
   uint64_t good = 0;
   for (uint32_t c = 0; c < 300; ++c) {
     auto b = EncodeFrame(MakeFrame(c));
-    if (rng() % 10 == 0) b[2 + rng() % 20] ^= 0x80;  // corrupt
-    else ++good;
+    if (rng() % 10 == 0)
+      b[2 + rng() % 20] ^= 0x80;  // corrupt
+    else
+      ++good;
     s.insert(s.end(), b.begin(), b.end());
     for (unsigned g = rng() % 3; g > 0; --g) s.push_back(static_cast<uint8_t>(rng()));
   }

@@ -39,7 +39,9 @@ std::string LoadError(const std::function<void()>& f) {
   }
   return "";
 }
-CommandSet LoadSet(const std::string& yaml) { return CommandSet::FromYaml(config::Section::LoadString(yaml, "set.yaml")); }
+CommandSet LoadSet(const std::string& yaml) {
+  return CommandSet::FromYaml(config::Section::LoadString(yaml, "set.yaml"));
+}
 
 const char* kMinimal = R"(name: m
 converters:
@@ -66,8 +68,8 @@ TEST_CASE("scaled-binary angles: the manual's example words", "[command_set]") {
   const ValueConverter s = Conv("{type: binary_angle, bits: 16, signed: true}");
   CHECK(ScanValue(s, "FE02") == Approx((65026 - 65536) * 360.0 / 65536));  // -2.8 deg
   CHECK(*u.Format(90) == "4000");
-  CHECK(*u.Format(360) == "0000");   // a full turn is the 0 word
-  CHECK(*u.Format(-90) == "C000");   // modulo 360
+  CHECK(*u.Format(360) == "0000");  // a full turn is the 0 word
+  CHECK(*u.Format(-90) == "C000");  // modulo 360
   CHECK(*Conv("{type: binary_angle, bits: 32}").Format(180) == "80000000");
   CHECK(u.Resolution() == Approx(360.0 / 65536));
   CHECK(u.RangeProblem(0, 360).empty());
@@ -104,8 +106,8 @@ TEST_CASE("decimal, fixed, integer and hex converters: writing, reading, ranges"
 }
 
 TEST_CASE("status tokens: flags by name, ignored and unknown tokens", "[command_set]") {
-  const ValueConverter t = Conv(
-      "{type: tokens, tokens: {enabled: ENA, moving: MOV, in_position: INP, fault: FLT}, ignore: [IDLE]}");
+  const ValueConverter t =
+      Conv("{type: tokens, tokens: {enabled: ENA, moving: MOV, in_position: INP, fault: FLT}, ignore: [IDLE]}");
   CHECK(ScanValue(t, "ENA,MOV;0", ';') == 3);
   CHECK(ScanValue(t, "IDLE", 0) == 0);
   CHECK(ScanValue(t, "", 0) == 0);
@@ -115,7 +117,8 @@ TEST_CASE("status tokens: flags by name, ignored and unknown tokens", "[command_
   CHECK_THAT(why, Catch::Contains("'WARN' is not one of them"));
   CHECK(*t.Format(5) == "ENA,INP");
   CHECK_THAT(LoadError([] { Conv("{type: tokens, tokens: {enabled: ENA}}"); }), Catch::Contains("key 'tokens.moving'"));
-  CHECK_THAT(LoadError([] { Conv("{type: tokens, tokens: {moving: A, fault: A}}"); }), Catch::Contains("also the token"));
+  CHECK_THAT(LoadError([] { Conv("{type: tokens, tokens: {moving: A, fault: A}}"); }),
+             Catch::Contains("also the token"));
 }
 
 TEST_CASE("templates write commands and read replies; the same template both ways", "[command_set]") {
@@ -126,16 +129,28 @@ TEST_CASE("templates write commands and read replies; the same template both way
   std::string err;
   REQUIRE(CommandTemplate::Compile("@{address}\x06{alpha},{beta}", convs, t, &err));
   TemplateValues v;
-  REQUIRE(t.Match("@8\x06" "528F,FE02", v, &err));
+  REQUIRE(
+      t.Match("@8\x06"
+              "528F,FE02",
+              v, &err));
   CHECK(v.Get(TemplateValue::kAddress) == 8);
   CHECK(v.Get(TemplateValue::kAlpha) == Approx(0x528F * 360.0 / 65536));
   CHECK(v.Get(TemplateValue::kBeta) == Approx(357.1985).margin(1e-4));
-  CHECK(*t.Format(v) == "@8\x06" "528F,FE02");
-  CHECK_FALSE(t.Match("@8\x06" "528F;FE02", v, &err));
+  CHECK(*t.Format(v) ==
+        "@8\x06"
+        "528F,FE02");
+  CHECK_FALSE(
+      t.Match("@8\x06"
+              "528F;FE02",
+              v, &err));
   CHECK_THAT(err, Catch::Contains("at byte 8: expected ','"));
-  CHECK_FALSE(t.Match("@8\x06" "528F,FE02X", v, &err));
+  CHECK_FALSE(
+      t.Match("@8\x06"
+              "528F,FE02X",
+              v, &err));
   CHECK_THAT(err, Catch::Contains("unexpected 'X'"));
-  CHECK(ShowBytes("@8\x06" "1\r\n\xff") == "@8<ACK>1<CR><LF><0xFF>");
+  CHECK(ShowBytes("@8\x06"
+                  "1\r\n\xff") == "@8<ACK>1<CR><LF><0xFF>");
   CHECK_FALSE(CommandTemplate::Compile("{alpha}{beta}", convs, t, &err));
   CHECK_THAT(err, Catch::Contains("put a literal between them"));
   CHECK_FALSE(CommandTemplate::Compile("POS {gamma}", convs, t, &err));
@@ -169,12 +184,15 @@ TEST_CASE("the shipped command sets load and describe their stand", "[command_se
 
 TEST_CASE("bad command sets are refused with what is allowed", "[command_set]") {
   CHECK(LoadError([] { LoadSet(kMinimal); }).empty());
-  CHECK_THAT(LoadError([] { LoadSet(Replace(kMinimal, "MOV {alpha} {beta}", "MOV {alpha}")); }),
-             Catch::Contains("set.yaml: key '(top level)'") && Catch::Contains("operations.move.send must contain {beta}"));
+  CHECK_THAT(
+      LoadError([] { LoadSet(Replace(kMinimal, "MOV {alpha} {beta}", "MOV {alpha}")); }),
+      Catch::Contains("set.yaml: key '(top level)'") && Catch::Contains("operations.move.send must contain {beta}"));
   CHECK_THAT(LoadError([] { LoadSet(Replace(kMinimal, "reply: \"{alpha} {beta}\"", "reply: \"{alpha}\"")); }),
              Catch::Contains("operations.read_encoders.reply must contain {beta}"));
-  CHECK_THAT(LoadError([] { LoadSet(Replace(kMinimal, "angle: {type: decimal, decimals: 4}",
-                                        "angle: {type: hex, digits: 4, signed: true, scale: 100}")); }),
+  CHECK_THAT(LoadError([] {
+               LoadSet(Replace(kMinimal, "angle: {type: decimal, decimals: 4}",
+                               "angle: {type: hex, digits: 4, signed: true, scale: 100}"));
+             }),
              Catch::Contains("cannot hold 360") && Catch::Contains("targets are 0..360 degrees"));
   CHECK_THAT(LoadError([] { LoadSet(Replace(kMinimal, "status: {type: hex, digits: 4}", "status: {type: decimal}")); }),
              Catch::Contains("{status} needs an integer or hex converter"));
@@ -219,8 +237,9 @@ TEST_CASE("turntable: protocol command keys; Modbus keys refused; deadband vs co
   CHECK_THAT(LoadError([&] { load(Replace(scpi, "tcp: {host: 10.0.0.5, port: 5025}", "tcp: {host: 10.0.0.5}")); }),
              Catch::Contains("key 'turntable.command.tcp.port': required"));
   // An inline description: a set that sends {address} needs one.
-  const std::string inline_set = std::string("turntable:\n  protocol: command\n  command:\n    tcp: {port: 1}\n"
-                                             "    description:\n") +
+  const std::string inline_set = std::string(
+                                     "turntable:\n  protocol: command\n  command:\n    tcp: {port: 1}\n"
+                                     "    description:\n") +
                                  "      name: i\n      converters: {angle: {type: decimal}, status: {type: hex}}\n"
                                  "      prefix: {send: \"#{address}\"}\n      operations:\n"
                                  "        move: {send: \"M{alpha},{beta}\", reply: K}\n"
@@ -228,5 +247,6 @@ TEST_CASE("turntable: protocol command keys; Modbus keys refused; deadband vs co
                                  "        read_encoders: {send: P, reply: \"{alpha},{beta}\"}\n"
                                  "        read_status: {send: T, reply: \"{status}\"}\n";
   CHECK_THAT(LoadError([&] { load(inline_set); }), Catch::Contains("key 'turntable.command.address': required"));
-  CHECK(load(Replace(inline_set, "    tcp: {port: 1}\n", "    tcp: {port: 1}\n    address: 2\n")).command.Address() == 2);
+  CHECK(load(Replace(inline_set, "    tcp: {port: 1}\n", "    tcp: {port: 1}\n    address: 2\n")).command.Address() ==
+        2);
 }

@@ -207,9 +207,17 @@ TurntableOptions TcpOptions(const std::string& description, int port) {
 
 TEST_CASE("command set over TCP: the manual's reply decodes exactly", "[command][tcp]") {
   auto peer = LinePeer::Tcp("\r\n", [](const std::string& line, int) -> Reply {
-    if (line == "@8POS R2") return {"@8\x06" "528F,FE02\r\n"};
-    if (line == "@8STA") return {"@8\x06" "0005\r\n"};
-    return {"@8\x15" "1\r\n"};
+    if (line == "@8POS R2")
+      return {
+          "@8\x06"
+          "528F,FE02\r\n"};
+    if (line == "@8STA")
+      return {
+          "@8\x06"
+          "0005\r\n"};
+    return {
+        "@8\x15"
+        "1\r\n"};
   });
   auto tt = MakeTurntable(TcpOptions(kAddressed16, peer->port));
   CHECK(tt->Describe() == "command set manual-16 over tcp 127.0.0.1:" + std::to_string(peer->port) + ", address 8");
@@ -231,7 +239,11 @@ TEST_CASE("command set over TCP: the manual's reply decodes exactly", "[command]
 }
 
 TEST_CASE("command set over TCP: a NAK is an error value with its text, not retried", "[command][tcp][faults]") {
-  auto peer = LinePeer::Tcp("\r\n", [](const std::string&, int) -> Reply { return {"@8\x15" "3\r\n"}; });
+  auto peer = LinePeer::Tcp("\r\n", [](const std::string&, int) -> Reply {
+    return {
+        "@8\x15"
+        "3\r\n"};
+  });
   CommandTurntable tt(TcpOptions(kAddressed16, peer->port));
   RequireOk(tt.Connect());
   auto st = tt.ReadStatus();
@@ -247,8 +259,14 @@ TEST_CASE("command set over TCP: a NAK is an error value with its text, not retr
 TEST_CASE("command set over TCP: a lost reply is retried on a new connection; its late copy is never taken",
           "[command][tcp][faults]") {
   auto peer = LinePeer::Tcp("\r\n", [&](const std::string&, int n) -> Reply {
-    if (n == 1) return {"@8\x06" "4000,4000\r\n", 450ms};  // 90, 90: after the 300 ms timeout
-    return {"@8\x06" "8000,0000\r\n"};                      // 180, 0
+    if (n == 1)
+      return {
+          "@8\x06"
+          "4000,4000\r\n",
+          450ms};  // 90, 90: after the 300 ms timeout
+    return {
+        "@8\x06"
+        "8000,0000\r\n"};  // 180, 0
   });
   TurntableOptions o = TcpOptions(kAddressed16, peer->port);
   o.command.set.reply_timeout_ms = 300;
@@ -265,11 +283,21 @@ TEST_CASE("command set over TCP: a lost reply is retried on a new connection; it
   CHECK(peer->connections() == 2);
 }
 
-TEST_CASE("command set over TCP: garbled replies are retried, then reported with their bytes", "[command][tcp][faults]") {
+TEST_CASE("command set over TCP: garbled replies are retried, then reported with their bytes",
+          "[command][tcp][faults]") {
   auto peer = LinePeer::Tcp("\r\n", [](const std::string&, int n) -> Reply {
-    if (n == 1) return {"@8\x06" "52\xff" "F,FE02\r\n"};
-    if (n == 2) return {"@8\x06" "528F,FE02\r\n"};
-    return {"@9\x06" "528F,FE02\r\n"};  // another controller's address
+    if (n == 1)
+      return {
+          "@8\x06"
+          "52\xff"
+          "F,FE02\r\n"};
+    if (n == 2)
+      return {
+          "@8\x06"
+          "528F,FE02\r\n"};
+    return {
+        "@9\x06"
+        "528F,FE02\r\n"};  // another controller's address
   });
   CommandTurntable tt(TcpOptions(kAddressed16, peer->port));
   RequireOk(tt.Connect());
@@ -282,12 +310,20 @@ TEST_CASE("command set over TCP: garbled replies are retried, then reported with
                                     Catch::Contains("(2 attempts)"));
 }
 
-TEST_CASE("command set over TCP: output nobody asked for is discarded, not taken as a reply", "[command][tcp][faults]") {
+TEST_CASE("command set over TCP: output nobody asked for is discarded, not taken as a reply",
+          "[command][tcp][faults]") {
   // The first reply comes with a second line behind it (a status with the
   // fault bit, as a controller that repeats itself would send).
   auto peer = LinePeer::Tcp("\r\n", [](const std::string&, int n) -> Reply {
-    if (n == 1) return {"@8\x06" "0001\r\n" "@8\x06" "0008\r\n"};
-    return {"@8\x06" "0001\r\n"};
+    if (n == 1)
+      return {
+          "@8\x06"
+          "0001\r\n"
+          "@8\x06"
+          "0008\r\n"};
+    return {
+        "@8\x06"
+        "0001\r\n"};
   });
   CommandTurntable tt(TcpOptions(kAddressed16, peer->port));
   RequireOk(tt.Connect());

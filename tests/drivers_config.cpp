@@ -95,8 +95,8 @@ turntable:
 
 TEST_CASE("unknown turntable keys are rejected, naming file, key and allowed keys", "[config]") {
   auto e = TurntableError("turntable:\n  deadband: 0.1\n");
-  CHECK_THAT(e, Catch::Contains("stand.yaml") && Catch::Contains("turntable.deadband") &&
-                    Catch::Contains("deadband_deg"));
+  CHECK_THAT(e,
+             Catch::Contains("stand.yaml") && Catch::Contains("turntable.deadband") && Catch::Contains("deadband_deg"));
   e = TurntableError("turntable:\n  registers:\n    alpha_actual: {adress: 3}\n");
   CHECK_THAT(e, Catch::Contains("turntable.registers.alpha_actual.adress") && Catch::Contains("address"));
   e = TurntableError("turntable:\n  tcp: {hots: x}\n");
@@ -153,7 +153,8 @@ TEST_CASE("block YAML is parsed and checked", "[config]") {
              Catch::Contains("stand.yaml") && Catch::Contains("block.units") && Catch::Contains("unit"));
   CHECK_THAT(BlockError("block:\n  serial: {device: /dev/x}\n  unit: mg\n"),
              Catch::Contains("block.unit") && Catch::Contains("m/s2 | g | counts"));
-  CHECK_THAT(BlockError("block:\n  serial: {}\n"), Catch::Contains("block.serial.device") && Catch::Contains("required"));
+  CHECK_THAT(BlockError("block:\n  serial: {}\n"),
+             Catch::Contains("block.serial.device") && Catch::Contains("required"));
   // Found by fuzz_config: an empty string was accepted, and Validate() refused it later.
   CHECK_THAT(BlockError("block:\n serial: {device: \"\" }\n  "),
              Catch::Contains("block.serial.device") && Catch::Contains("must not be empty"));

@@ -54,8 +54,8 @@ const Stand kStands[] = {{"turntable-addressed-bam32.yaml", "tcp"},
                          {"turntable-scpi-decimal.yaml", "pty"}};
 
 std::string SimConfig(const Stand& s, const std::string& extra = "") {
-  return std::string("time_scale: 20\nseed: 3\nmodbus: {transport: tcp, port: 0}\ncommand: {description: ") +
-         kDevices + "/" + s.file + ", transport: " + s.transport + "}\n" + extra;
+  return std::string("time_scale: 20\nseed: 3\nmodbus: {transport: tcp, port: 0}\ncommand: {description: ") + kDevices +
+         "/" + s.file + ", transport: " + s.transport + "}\n" + extra;
 }
 
 // The control port: Modbus to the simulator's knob registers.
@@ -104,8 +104,8 @@ TEST_CASE("every shipped command set: enable, moves incl. 0/360, encoders and st
     CHECK_FALSE(st->enabled);
     CHECK_FALSE(st->fault);
     RequireOk(tt->Enable());
-    for (AnglePair t : {AnglePair{10, 20}, AnglePair{359.5, 0.25}, AnglePair{360, 360}, AnglePair{0, 0},
-                        AnglePair{45.1234, 270.5}})
+    for (AnglePair t :
+         {AnglePair{10, 20}, AnglePair{359.5, 0.25}, AnglePair{360, 360}, AnglePair{0, 0}, AnglePair{45.1234, 270.5}})
       MoveAndCheck(*tt, t, o);
     const IoStats io = tt->Stats();
     CHECK(io.errors == 0);
@@ -139,7 +139,8 @@ TEST_CASE("command sets: dropped replies, NAKs, garbled replies are survived as 
     RequireOk(control.WriteRegister(kKnobCorrupt, 1));
     RequireOk(tt.ReadAngles());
     CHECK(tt.Stats().errors == 3);
-    CHECK_THAT(tt.Stats().last_error, Catch::Contains("unexpected reply to read_encoders") && Catch::Contains("<0xFF>"));
+    CHECK_THAT(tt.Stats().last_error,
+               Catch::Contains("unexpected reply to read_encoders") && Catch::Contains("<0xFF>"));
     // More lost replies in a row than retries: a timeout, then recovery.
     RequireOk(control.WriteRegister(kKnobDrop, 3));
     auto lost = tt.ReadStatus();
@@ -240,11 +241,13 @@ const Format kFormats[] = {{"block-standcal-22.yaml", 1e-6},
                            {"block-ascii-nmea-mg.yaml", 9.80665e-3}};
 
 BlockOptions BlockFor(const SimProcess& sim, const Format& f, double time_scale) {
-  BlockOptions o = BlockOptions::FromYaml(
-      config::Section::LoadString("block:\n  serial: {device: " + sim.block_device + ", transport: termios}\n"
-                                  "  format: " + kDevices + "/" + f.file + "\n  scale: " + Num(f.scale) + "\n",
-                                  "test.yaml")
-          .Child("block"));
+  BlockOptions o = BlockOptions::FromYaml(config::Section::LoadString("block:\n  serial: {device: " + sim.block_device +
+                                                                          ", transport: termios}\n"
+                                                                          "  format: " +
+                                                                          kDevices + "/" + f.file +
+                                                                          "\n  scale: " + Num(f.scale) + "\n",
+                                                                      "test.yaml")
+                                              .Child("block"));
   o.time_scale = time_scale;
   return o;
 }
@@ -289,11 +292,13 @@ TEST_CASE("every shipped block format: standsim's stream read by SerialBlock ove
     RequireOk(control.WriteRegister(kKnobGarbage, 0));
     // The lost samples count as missing once confirmed (a gap, or for the
     // line format a deficit lasting gap_confirm_s of arrival time).
-    REQUIRE(WaitFor([&] {
-      std::vector<BlockSample> more;
-      (void)block->Poll(more, 20ms);
-      return block->Stats().samples_missing >= 8 && block->Stats().frames_bad_crc >= 3;
-    }, 10s));
+    REQUIRE(WaitFor(
+        [&] {
+          std::vector<BlockSample> more;
+          (void)block->Poll(more, 20ms);
+          return block->Stats().samples_missing >= 8 && block->Stats().frames_bad_crc >= 3;
+        },
+        10s));
     st = block->Stats();
     CHECK(st.garbage_bytes > 0);
     CHECK(st.frames_bad_crc >= 3);

@@ -171,8 +171,16 @@ TEST_CASE("Validate names both overlapping fields", "[register_map]") {
 // accepted; a subnormal scale turned a legal register value into ±inf degrees
 // (and a NaN angle error that passes every deadband comparison).
 TEST_CASE("Validate refuses non-finite, zero, subnormal and absurd scales and offsets", "[register_map]") {
-  const double bad_scales[] = {0.0, -0.0, 1e-310, -1e-310, 1e-4, 1e10, -1e12, std::numeric_limits<double>::infinity(),
-                               std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::denorm_min()};
+  const double bad_scales[] = {0.0,
+                               -0.0,
+                               1e-310,
+                               -1e-310,
+                               1e-4,
+                               1e10,
+                               -1e12,
+                               std::numeric_limits<double>::infinity(),
+                               std::numeric_limits<double>::quiet_NaN(),
+                               std::numeric_limits<double>::denorm_min()};
   for (double s : bad_scales) {
     INFO("scale " << s);
     RegisterMap m;
@@ -186,7 +194,8 @@ TEST_CASE("Validate refuses non-finite, zero, subnormal and absurd scales and of
     m.alpha_target.scale = s;
     CHECK(m.Validate() == "");
   }
-  for (double o : {361.0, -400.0, 1e300, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+  for (double o :
+       {361.0, -400.0, 1e300, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
     INFO("offset " << o);
     RegisterMap m;
     m.alpha_actual.offset = o;
@@ -200,7 +209,8 @@ TEST_CASE("Validate refuses non-finite, zero, subnormal and absurd scales and of
 // Within the allowed range every register value of every type decodes to a
 // finite angle: the property the bounds exist for.
 TEST_CASE("at the scale bounds the extreme register values decode to finite angles", "[register_map]") {
-  const uint16_t extremes[][2] = {{0xFFFF, 0xFFFF}, {0x7FFF, 0xFFFF}, {0x8000, 0x0000}, {0x7F7F, 0xFFFF}, {0xFF7F, 0xFFFF}};
+  const uint16_t extremes[][2] = {
+      {0xFFFF, 0xFFFF}, {0x7FFF, 0xFFFF}, {0x8000, 0x0000}, {0x7F7F, 0xFFFF}, {0xFF7F, 0xFFFF}};
   for (RegType t : {RegType::kInt16, RegType::kUint16, RegType::kInt32, RegType::kUint32, RegType::kFloat32})
     for (double s : {kMinAngleScale, -kMinAngleScale, kMaxAngleScale})
       for (const auto& r : extremes) {
@@ -220,8 +230,8 @@ TEST_CASE("turntable.registers: a bad scale or offset is a config error naming t
     load("registers: {alpha_actual: {scale: 1.0e-310}}");
     FAIL("accepted");
   } catch (const config::ConfigError& e) {
-    CHECK_THAT(std::string(e.what()), Catch::Contains("registers.alpha_actual.scale") &&
-                                          Catch::Contains("1e-3 <= |scale| <= 1e9"));
+    CHECK_THAT(std::string(e.what()),
+               Catch::Contains("registers.alpha_actual.scale") && Catch::Contains("1e-3 <= |scale| <= 1e9"));
   }
   try {
     load("registers: {beta_target: {offset: 3600}}");

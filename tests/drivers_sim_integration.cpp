@@ -141,8 +141,8 @@ TEST_CASE("sim TCP: exception replies come back as values and the driver recover
     auto r = tt.ReadAngles();
     REQUIRE_FALSE(r.ok());
     CHECK(r.error().code == Error::Code::kProtocol);
-    CHECK_THAT(r.error().message, Catch::Contains("exception reply") && Catch::Contains("failure") &&
-                                      Catch::Contains("127.0.0.1"));
+    CHECK_THAT(r.error().message,
+               Catch::Contains("exception reply") && Catch::Contains("failure") && Catch::Contains("127.0.0.1"));
   }
   RequireOk(tt.ReadAngles());
   auto st = tt.Stats();
@@ -197,11 +197,13 @@ TEST_CASE("sim TCP: connection closed by the controller; reconnect with back-off
   RequireOk(tt.Connect());
   RequireOk(tt.WriteRegister(kKnobDisconnectMs, 600));  // closes now, refuses for 600 ms
   std::vector<Error> errors;
-  bool ok = WaitFor([&] {
-    auto r = tt.ReadAngles();
-    if (!r.ok()) errors.push_back(r.error());
-    return r.ok();
-  }, 15s);
+  bool ok = WaitFor(
+      [&] {
+        auto r = tt.ReadAngles();
+        if (!r.ok()) errors.push_back(r.error());
+        return r.ok();
+      },
+      15s);
   REQUIRE(ok);
   REQUIRE_FALSE(errors.empty());  // the first request after the close cannot succeed
   for (const auto& e : errors) {
@@ -319,7 +321,7 @@ TEST_CASE("sim TCP: the abort hook interrupts a long move and stops the axes", "
   auto a = watcher.ReadAngles();
   RequireOk(a);
   CHECK(std::fabs(AngleErrorDeg(a->angles.alpha_deg, 180)) > 1.0);  // stopped well short
-  CHECK(watcher.ReadRegisters(0, 1)->at(0) == 4);  // the last command was stop
+  CHECK(watcher.ReadRegisters(0, 1)->at(0) == 4);                   // the last command was stop
 }
 
 TEST_CASE("sim TCP: Stop() from another thread ends MoveTo with kCancelled", "[sim][tcp]") {
@@ -417,8 +419,7 @@ TEST_CASE("sim block: samples arrive at the configured rate, none lost uncounted
   CHECK(static_cast<double>(out.size() + st.samples_missing) >= span);
   // Physical values: 1e-6 m/s2 per count, gravity is about 9.8 m/s2 in total.
   const auto& s = out.back();
-  const double g = std::sqrt(s.reading[0] * s.reading[0] + s.reading[1] * s.reading[1] +
-                             s.reading[2] * s.reading[2]);
+  const double g = std::sqrt(s.reading[0] * s.reading[0] + s.reading[1] * s.reading[1] + s.reading[2] * s.reading[2]);
   CHECK(g == Approx(9.81).epsilon(0.05));
   CHECK(s.temperature_c > 0);
   CHECK(s.temperature_c < 100);

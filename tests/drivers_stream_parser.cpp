@@ -240,10 +240,10 @@ TEST_CASE("lines: the first line after a reset is skipped, malformed and long li
   feed(p, line + line, out);  // the first may be a tail: skipped
   CHECK(out.size() == 1);
   CHECK(p.stats().garbage_bytes == line.size());
-  feed(p, "$ACC,1,2,3*00\r\n", out);                             // bad checksum
-  feed(p, "$ACC,1,2\r\n", out);                                   // malformed
-  feed(p, "$XYZ" + line.substr(4), out);                          // wrong prefix (and checksum)
-  feed(p, std::string(300, '7') + "\r\n" + line, out);            // longer than max_line, then a good one
+  feed(p, "$ACC,1,2,3*00\r\n", out);                    // bad checksum
+  feed(p, "$ACC,1,2\r\n", out);                         // malformed
+  feed(p, "$XYZ" + line.substr(4), out);                // wrong prefix (and checksum)
+  feed(p, std::string(300, '7') + "\r\n" + line, out);  // longer than max_line, then a good one
   CHECK(out.size() == 2);
   CHECK(p.stats().frames_bad_crc == 2);
   CHECK(p.Buffered() == 0);
@@ -267,7 +267,8 @@ fields:
   a3: 3
   counter: 4
 counter_bits: 8
-)", "rx.yaml"));
+)",
+                                                                          "rx.yaml"));
   StreamParser p(f);
   std::vector<StreamSample> out;
   const std::string s = "\nX=1.5 Y=-2 Z=9.81 N=254\nX=1 Y=1 Z=1 N=255\nX=1 Y=1 Z=1 N=3\nX=1 Y=1 Z=1 N=abc\n";
@@ -327,7 +328,8 @@ TEST_CASE("gaps from arrival timing: lost samples are counted once, a late burst
   }
 }
 
-TEST_CASE("lines without a counter: StreamParser counts missing lines and numbers the samples after them", "[stream][gaps]") {
+TEST_CASE("lines without a counter: StreamParser counts missing lines and numbers the samples after them",
+          "[stream][gaps]") {
   const BlockFormat f = Shipped("block-ascii-nmea-mg.yaml");
   const SampleEncoder e(f);
   StreamParser p(f, 100, 0.5);
@@ -343,7 +345,7 @@ TEST_CASE("lines without a counter: StreamParser counts missing lines and number
   CHECK(p.stats().samples_missing == 12);
   REQUIRE(out.size() == 288);
   CHECK(out.back().counter - out.front().counter == 299);  // later samples numbered past the gap
-  p.Reset(true);  // a deliberate flush forgets the timing
+  p.Reset(true);                                           // a deliberate flush forgets the timing
   std::vector<uint8_t> b;
   e.Encode(Sample(f, 0), b);
   p.Feed(reinterpret_cast<const uint8_t*>(term.data()), term.size(), out, 100);

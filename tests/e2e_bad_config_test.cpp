@@ -67,7 +67,8 @@ TEST_CASE("at least 30 bad configurations, each with its expected message", "[e2
   }
 }
 
-TEST_CASE("standcal run refuses every bad configuration: exit 2, file, key and what is allowed, no run", "[e2e][config]") {
+TEST_CASE("standcal run refuses every bad configuration: exit 2, file, key and what is allowed, no run",
+          "[e2e][config]") {
   const fs::path dir = TempDir("badconfig");
   for (const auto& b : LoadBadConfigs()) {
     const std::string name = b.file.filename().string();

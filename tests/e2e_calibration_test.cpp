@@ -16,7 +16,9 @@
 
 using namespace e2e;
 
-TEST_CASE("standcal calibration on a completed simulated run: calibration.yaml, the block history, and the true force within the bound") {
+TEST_CASE(
+    "standcal calibration on a completed simulated run: calibration.yaml, the block history, and the true force within "
+    "the bound") {
   const fs::path dir = TempDir("calibration");
   // With six verification positions (docs/calibration.md §8): the real
   // binary checks its calibration there and says so.
@@ -41,7 +43,8 @@ TEST_CASE("standcal calibration on a completed simulated run: calibration.yaml, 
   REQUIRE(cli_test::RunStandcal("calibration " + run.string() + " > " + (dir / "cal1.txt").string()) == 0);
   CHECK(ReadFile(dir / "cal1.txt").find("(run unchanged)") != std::string::npos);
   REQUIRE(cli_test::RunStandcal("calibration " + run.string() + "/ > " + (dir / "cal2.txt").string()) == 0);
-  CHECK(ReadFile(dir / "cal2.txt").find((data / "block_history.sqlite").string() + " (run unchanged)") != std::string::npos);
+  CHECK(ReadFile(dir / "cal2.txt").find((data / "block_history.sqlite").string() + " (run unchanged)") !=
+        std::string::npos);
   CHECK(cli_test::RunStandcal("calibration 2>/dev/null") == 2);
   CHECK(cli_test::RunStandcal("calibration " + (dir / "nothing").string() + " 2>/dev/null") == 1);
 
@@ -53,7 +56,8 @@ TEST_CASE("standcal calibration on a completed simulated run: calibration.yaml, 
   CHECK(cal.metadata.g_model == 9.81);
   const double sigma = cal.metadata.sigma.value();
 
-  auto registry = standcal::daemon::BlockRegistry::Open(data.string(), standcal::daemon::BlockRegistry::Mode::kReadOnly);
+  auto registry =
+      standcal::daemon::BlockRegistry::Open(data.string(), standcal::daemon::BlockRegistry::Mode::kReadOnly);
   REQUIRE(registry.ok());
   const auto runs = registry->Runs("SIM-0001");
   REQUIRE(runs.ok());
@@ -99,8 +103,9 @@ TEST_CASE("standcal calibration on a completed simulated run: calibration.yaml, 
   WARN("largest |f - f_true| / (bound + sigma): " << worst);
 
   // standcal apply on the run's positions.csv (means in the block's unit).
-  REQUIRE(cli_test::RunStandcal("apply --calibration " + (run / "calibration.yaml").string() + " --in " + (run / "positions.csv").string() +
-                " --out " + (dir / "compensated.csv").string() + " 2>/dev/null") == 0);
+  REQUIRE(cli_test::RunStandcal("apply --calibration " + (run / "calibration.yaml").string() + " --in " +
+                                (run / "positions.csv").string() + " --out " + (dir / "compensated.csv").string() +
+                                " 2>/dev/null") == 0);
   const std::string csv = ReadFile(dir / "compensated.csv");
   CHECK(csv.find(",f1,f2,f3,f1_bound,f2_bound,f3_bound\n") != std::string::npos);
   fs::remove_all(dir);

@@ -1,7 +1,7 @@
 // The control socket and the systemd notification protocol, end to end.
-#include <catch2/catch.hpp>
 #include <sys/socket.h>
 #include <sys/un.h>
+#include <catch2/catch.hpp>
 
 #include <cstring>
 
@@ -47,10 +47,12 @@ TEST_CASE("status, pause, resume and abort over the control socket", "[e2e]") {
   const std::string out = (dir / "status.txt").string();
   CHECK(std::system((std::string(STANDCAL_BINARY) + " status --data-dir " + data.string() + " > " + out).c_str()) == 0);
   CHECK(ReadFile(out).find("position") != std::string::npos);
-  CHECK(std::system((std::string(STANDCAL_BINARY) + " status --json --data-dir " + data.string() + " > " + out).c_str()) == 0);
+  CHECK(std::system(
+            (std::string(STANDCAL_BINARY) + " status --json --data-dir " + data.string() + " > " + out).c_str()) == 0);
   CHECK(ReadFile(out).find("\"positions_total\"") != std::string::npos);
 
-  CHECK(std::system((std::string(STANDCAL_BINARY) + " pause --data-dir " + data.string() + " > /dev/null").c_str()) == 0);
+  CHECK(std::system((std::string(STANDCAL_BINARY) + " pause --data-dir " + data.string() + " > /dev/null").c_str()) ==
+        0);
   REQUIRE(WaitFor([&] { return Phase(socket) == "paused"; }, 60));
   const double done_at_pause = Status(socket)->Find("positions_done")->number;
   CHECK(Phase(socket) == "paused");
@@ -59,10 +61,13 @@ TEST_CASE("status, pause, resume and abort over the control socket", "[e2e]") {
     auto store = RunStore::Open(RunDir(data).string(), RunStore::Mode::kReadOnly);
     CHECK(store->Metadata()->state == RunState::kPaused);
   }
-  CHECK(std::system((std::string(STANDCAL_BINARY) + " resume --data-dir " + data.string() + " > /dev/null").c_str()) == 0);
-  REQUIRE(WaitFor([&] { return Status(socket) && Status(socket)->Find("positions_done")->number > done_at_pause; }, 60));
+  CHECK(std::system((std::string(STANDCAL_BINARY) + " resume --data-dir " + data.string() + " > /dev/null").c_str()) ==
+        0);
+  REQUIRE(
+      WaitFor([&] { return Status(socket) && Status(socket)->Find("positions_done")->number > done_at_pause; }, 60));
 
-  CHECK(std::system((std::string(STANDCAL_BINARY) + " abort --reason test --data-dir " + data.string() + " > /dev/null").c_str()) == 0);
+  CHECK(std::system((std::string(STANDCAL_BINARY) + " abort --reason test --data-dir " + data.string() + " > /dev/null")
+                        .c_str()) == 0);
   const int code = WaitExit(pid, 60);
   INFO(ReadFile(dir / "log"));
   CHECK(code == 1);
@@ -74,15 +79,17 @@ TEST_CASE("status, pause, resume and abort over the control socket", "[e2e]") {
 }
 
 // standcal@.service gives each bench its own socket with --socket.
-TEST_CASE("a socket given with --socket: the daemon listens where the command line says, and control replies name the run", "[e2e]") {
+TEST_CASE(
+    "a socket given with --socket: the daemon listens where the command line says, and control replies name the run",
+    "[e2e]") {
   const fs::path dir = TempDir("socket");
   const fs::path config = WriteConfig(dir, [](YAML::Node& c) {
     c["hardware"]["simulator"]["time_scale"] = 20;
     c["control"]["group"] = "";  // the unit's group exists on a lab PC, not here
   });
   const fs::path socket = dir / "bench1.sock";
-  const pid_t pid = Spawn({"daemon", "--once", "--config", config.string(), "--data-dir", (dir / "data").string(), "--socket",
-                           socket.string()},
+  const pid_t pid = Spawn({"daemon", "--once", "--config", config.string(), "--data-dir", (dir / "data").string(),
+                           "--socket", socket.string()},
                           dir / "log");
   REQUIRE(WaitFor([&] { return Phase(socket) == "measuring"; }, 120));
   CHECK(!fs::exists(dir / "data" / "control.sock"));
@@ -91,7 +98,8 @@ TEST_CASE("a socket given with --socket: the daemon listens where the command li
   const std::string out = (dir / "pause.txt").string();
   CHECK(std::system((std::string(STANDCAL_BINARY) + " pause --socket " + socket.string() + " > " + out).c_str()) == 0);
   CHECK(ReadFile(out).find("pause: sent (run " + run_id + ",") != std::string::npos);
-  CHECK(std::system((std::string(STANDCAL_BINARY) + " abort --socket " + socket.string() + " > /dev/null").c_str()) == 0);
+  CHECK(std::system((std::string(STANDCAL_BINARY) + " abort --socket " + socket.string() + " > /dev/null").c_str()) ==
+        0);
   INFO(ReadFile(dir / "log"));
   CHECK(WaitExit(pid, 60) == 1);
   // A bad --socket is a usage error naming it, before anything runs.
@@ -114,8 +122,8 @@ TEST_CASE("the daemon speaks sd_notify: READY, STATUS, WATCHDOG, STOPPING", "[e2
   REQUIRE(bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0);
   timeval tv{0, 200000};
   setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  const pid_t pid = Spawn({"daemon", "--once", "--config", config.string(), "--data-dir", (dir / "data").string()}, dir / "log",
-                          {{"NOTIFY_SOCKET", notify_path}, {"WATCHDOG_USEC", "1000000"}}, true);
+  const pid_t pid = Spawn({"daemon", "--once", "--config", config.string(), "--data-dir", (dir / "data").string()},
+                          dir / "log", {{"NOTIFY_SOCKET", notify_path}, {"WATCHDOG_USEC", "1000000"}}, true);
   std::vector<std::string> messages;
   bool exited = false;
   int code = -1;
@@ -135,7 +143,8 @@ TEST_CASE("the daemon speaks sd_notify: READY, STATUS, WATCHDOG, STOPPING", "[e2
   REQUIRE(exited);
   CHECK(code == 0);
   auto count = [&](const std::string& prefix) {
-    return std::count_if(messages.begin(), messages.end(), [&](const std::string& m) { return m.find(prefix) != std::string::npos; });
+    return std::count_if(messages.begin(), messages.end(),
+                         [&](const std::string& m) { return m.find(prefix) != std::string::npos; });
   };
   CHECK(count("READY=1") == 1);
   CHECK(count("STATUS=measuring") >= 1);

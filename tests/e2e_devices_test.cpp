@@ -9,9 +9,9 @@
 #include <catch2/catch.hpp>
 
 #include "e2e_util.hpp"
+#include "standcal/daemon/daemon_config.hpp"
 #include "standcal/daemon/hardware.hpp"
 #include "standcal/daemon/run_store.hpp"
-#include "standcal/daemon/daemon_config.hpp"
 #include "standcal/drivers/register_map.hpp"
 #include "standcal/sim/standsim_process.hpp"
 
@@ -105,7 +105,8 @@ void BlockFormatRun(const std::string& file, const std::string& name, double sca
 
 }  // namespace
 
-TEST_CASE("simulated run, command set addressed-bam32 over TCP: every estimate within its bound", "[e2e][devices][long]") {
+TEST_CASE("simulated run, command set addressed-bam32 over TCP: every estimate within its bound",
+          "[e2e][devices][long]") {
   CommandStandOverTcp("turntable-addressed-bam32.yaml", "addressed-bam32");
 }
 
@@ -144,7 +145,8 @@ TEST_CASE("simulated run, block format ascii-nmea-mg (lines, no counter): every 
   BlockFormatRun("block-ascii-nmea-mg.yaml", "ascii-nmea-mg", 9.80665e-3);
 }
 
-TEST_CASE("the shipped example config/command-stand.yaml runs: every estimate within its bound", "[e2e][devices][long]") {
+TEST_CASE("the shipped example config/command-stand.yaml runs: every estimate within its bound",
+          "[e2e][devices][long]") {
   const fs::path dir = TempDir("command-stand");
   // The example as shipped, on the coarse grid, next to a copy of
   // config/devices/ (its description paths are relative to its folder).
@@ -242,8 +244,9 @@ TEST_CASE("backend real: a full calibration on described devices started apart, 
                                          << "  warmup: {amplitude: [2.0e-3, -1.5e-3, 3.0e-3], tau_s: 2.0}\n";
   }
   sim::StandsimProcess standsim;
-  const Status started = standsim.Start(
-      STANDSIM_BINARY, {"--config", (dir / "standsim.yaml").string(), "--truth-out", (dir / "truth.yaml").string()}, 15);
+  const Status started =
+      standsim.Start(STANDSIM_BINARY,
+                     {"--config", (dir / "standsim.yaml").string(), "--truth-out", (dir / "truth.yaml").string()}, 15);
   INFO((started.ok() ? std::string() : started.error().message));
   REQUIRE(started.ok());
   const sim::Endpoints& e = standsim.endpoints();
@@ -253,7 +256,7 @@ TEST_CASE("backend real: a full calibration on described devices started apart, 
     c["hardware"]["backend"] = "real";
     c["run"]["settle_time_s"] = 0.01;
     c["run"]["settle_timeout_s"] = 2.0;
-    c["run"]["dwell_s"] = 0.06;  // 600 samples
+    c["run"]["dwell_s"] = 0.06;                 // 600 samples
     c["run"]["angle_read_interval_s"] = 0.006;  // 10 reads, 5 needed: margin for a slow host
     c["checks"]["accel_trend_max"] = 2.0e-3;
     c["turntable"] = YAML::Node(YAML::NodeType::Map);

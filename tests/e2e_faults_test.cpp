@@ -48,61 +48,69 @@ void ExpectRecovered(const Case& c, int injections) {
 
 }  // namespace
 
-TEST_CASE("faults: Modbus TCP timeouts, exception replies, disconnects and refused reconnects are survived", "[e2e][faults][long]") {
-  ExpectRecovered(Prepare("modbus", [](YAML::Node& y) {
-                    fi::Schedule(y, {{60, "drop_requests", 2},
-                                     {250, "exception_replies", 3},
-                                     {450, "disconnect_ms", 300},
-                                     {700, "disconnect_ms", 2500},
-                                     {900, "response_delay_ms", 800},
-                                     {905, "response_delay_ms", 0}});
-                  }),
+TEST_CASE("faults: Modbus TCP timeouts, exception replies, disconnects and refused reconnects are survived",
+          "[e2e][faults][long]") {
+  ExpectRecovered(Prepare("modbus",
+                          [](YAML::Node& y) {
+                            fi::Schedule(y, {{60, "drop_requests", 2},
+                                             {250, "exception_replies", 3},
+                                             {450, "disconnect_ms", 300},
+                                             {700, "disconnect_ms", 2500},
+                                             {900, "response_delay_ms", 800},
+                                             {905, "response_delay_ms", 0}});
+                          }),
                   5);
 }
 
 TEST_CASE("faults: Modbus RTU replies with bad CRCs are survived", "[e2e][faults][long]") {
-  ExpectRecovered(Prepare("crc", [](YAML::Node& y) {
-                    y["hardware"]["simulator"]["modbus"]["transport"] = "rtu";
-                    fi::Schedule(y, {{100, "corrupt_crc", 2}, {600, "corrupt_crc", 4}});
-                  }),
+  ExpectRecovered(Prepare("crc",
+                          [](YAML::Node& y) {
+                            y["hardware"]["simulator"]["modbus"]["transport"] = "rtu";
+                            fi::Schedule(y, {{100, "corrupt_crc", 2}, {600, "corrupt_crc", 4}});
+                          }),
                   2);
 }
 
-TEST_CASE("faults: serial garbage, dropped frames, a frozen stream and the port disappearing are survived", "[e2e][faults][long]") {
-  ExpectRecovered(Prepare("serial", [](YAML::Node& y) {
-                    fi::Schedule(y, {{80, "garbage_bytes_s", 3000},
-                                     {120, "garbage_bytes_s", 0},
-                                     {300, "drop_frames", 30},
-                                     {500, "freeze_ms", 40000},
-                                     {750, "block_port_gone_ms", 1500}});
-                  }),
+TEST_CASE("faults: serial garbage, dropped frames, a frozen stream and the port disappearing are survived",
+          "[e2e][faults][long]") {
+  ExpectRecovered(Prepare("serial",
+                          [](YAML::Node& y) {
+                            fi::Schedule(y, {{80, "garbage_bytes_s", 3000},
+                                             {120, "garbage_bytes_s", 0},
+                                             {300, "drop_frames", 30},
+                                             {500, "freeze_ms", 40000},
+                                             {750, "block_port_gone_ms", 1500}});
+                          }),
                   4);
 }
 
-TEST_CASE("faults: a command-set stand's lost, refused and garbled replies and a 24-bit block's bad frames are survived",
-          "[e2e][faults][devices][long]") {
+TEST_CASE(
+    "faults: a command-set stand's lost, refused and garbled replies and a 24-bit block's bad frames are survived",
+    "[e2e][faults][devices][long]") {
   // The same link faults as the Modbus cases, on the command-set server
   // (knobs 100-104 act on it when a command set is served), and corrupted
   // frames and garbage on a length-prefixed CRC-16/MODBUS block stream.
   const std::string devices = std::string(STANDCAL_SOURCE_DIR) + "/config/devices/";
-  ExpectRecovered(Prepare("command", [&](YAML::Node& y) {
-                    y["turntable"]["protocol"] = "command";
-                    y["turntable"].remove("response_timeout_s");
-                    y["turntable"]["command"]["description"] = devices + "turntable-addressed-bam32.yaml";
-                    y["block"]["format"] = devices + "block-binary24-crc16modbus.yaml";
-                    y["hardware"]["simulator"]["block"]["scale"] = 2.0e-6;
-                    fi::Schedule(y, {{60, "drop_requests", 2},
-                                     {250, "exception_replies", 3},
-                                     {350, "corrupt_crc", 2},
-                                     {450, "disconnect_ms", 300},
-                                     {600, "corrupt_frames", 5},
-                                     {650, "garbage_bytes_s", 3000},
-                                     {690, "garbage_bytes_s", 0}});
-                  }),
+  ExpectRecovered(Prepare("command",
+                          [&](YAML::Node& y) {
+                            y["turntable"]["protocol"] = "command";
+                            y["turntable"].remove("response_timeout_s");
+                            y["turntable"]["command"]["description"] = devices + "turntable-addressed-bam32.yaml";
+                            y["block"]["format"] = devices + "block-binary24-crc16modbus.yaml";
+                            y["hardware"]["simulator"]["block"]["scale"] = 2.0e-6;
+                            fi::Schedule(y, {{60, "drop_requests", 2},
+                                             {250, "exception_replies", 3},
+                                             {350, "corrupt_crc", 2},
+                                             {450, "disconnect_ms", 300},
+                                             {600, "corrupt_frames", 5},
+                                             {650, "garbage_bytes_s", 3000},
+                                             {690, "garbage_bytes_s", 0}});
+                          }),
                   6);
 }
 
-TEST_CASE("faults: a read-only data directory at resume, and a full disk mid-run, stop safely and the run then resumes", "[e2e][faults][long]") {
+TEST_CASE("faults: a read-only data directory at resume, and a full disk mid-run, stop safely and the run then resumes",
+          "[e2e][faults][long]") {
   if (geteuid() != 0) standcal::testing::SkipTest("not root: cannot mount a tmpfs");
   Case c = Prepare("readonly", {});
   c.data = c.dir / "mnt";
@@ -161,4 +169,3 @@ TEST_CASE("faults: a read-only data directory at resume, and a full disk mid-run
   INFO(v.Brief() << "\n" << logs.back());
   CHECK(v.recovered());
 }
-

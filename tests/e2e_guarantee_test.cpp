@@ -114,9 +114,8 @@ TEST_CASE("guarantee: a frozen converter during a dwell of a 2 % block never rea
 
 TEST_CASE("guarantee: a frozen converter during a dwell of a small-error block never reaches the estimates",
           "[e2e][guarantee]") {
-  const Outcome o = Run("frozen", [](YAML::Node& c) {
-    c["hardware"]["simulator"]["faults"]["adc_hold_next_position_ms"] = 20000;
-  });
+  const Outcome o =
+      Run("frozen", [](YAML::Node& c) { c["hardware"]["simulator"]["faults"]["adc_hold_next_position_ms"] = 20000; });
   ExpectGuaranteeHeld(o);
   ExpectDwellRejected(o, "frozen converter");
 }

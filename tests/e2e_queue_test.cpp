@@ -3,8 +3,8 @@
 // restart, failure policies. Most runs use the fake backend (a whole run in
 // well under a second); the run killed mid-way uses the simulator, so there is
 // time to kill it.
-#include <catch2/catch.hpp>
 #include <sys/wait.h>
+#include <catch2/catch.hpp>
 
 #include <map>
 #include <set>
@@ -109,14 +109,15 @@ struct Bench {
 
 }  // namespace
 
-TEST_CASE("queue: three runs submitted to an idle daemon complete unattended, standcal queue lists them with run ids", "[e2e][queue]") {
+TEST_CASE("queue: three runs submitted to an idle daemon complete unattended, standcal queue lists them with run ids",
+          "[e2e][queue]") {
   const fs::path dir = TempDir("queue");
   const fs::path data = dir / "data", socket = dir / "control.sock";
   const fs::path daemon_config = Config(dir, "daemon", [](YAML::Node& c) { c["queue"]["run_at_start"] = false; });
   const fs::path run_config = Config(dir, "run");
-  const pid_t pid = Spawn({"daemon", "--config", daemon_config.string(), "--data-dir", data.string(), "--socket",
-                           socket.string()},
-                          dir / "log");
+  const pid_t pid =
+      Spawn({"daemon", "--config", daemon_config.string(), "--data-dir", data.string(), "--socket", socket.string()},
+            dir / "log");
   // queue.run_at_start: false — idle, nothing queued.
   REQUIRE(WaitFor([&] { return Listing(socket).has_value(); }, 60));
   CHECK(Listing(socket)->items.empty());
@@ -130,10 +131,12 @@ TEST_CASE("queue: three runs submitted to an idle daemon complete unattended, st
   REQUIRE(Cli("submit --config " + run_config.string() + " --repeat 3 --socket " + socket.string(), out) == 0);
   CHECK(ReadFile(out).find("items 1 to 3") != std::string::npos);
   INFO(ReadFile(dir / "log"));
-  REQUIRE(WaitFor([&] {
-    auto l = Listing(socket);
-    return l && CountState(*l, QueueItemState::kCompleted) == 3;
-  }, 120));
+  REQUIRE(WaitFor(
+      [&] {
+        auto l = Listing(socket);
+        return l && CountState(*l, QueueItemState::kCompleted) == 3;
+      },
+      120));
   const QueueListing l = *Listing(socket);
   std::set<std::string> run_ids;
   for (const QueueItem& q : l.items) {
@@ -150,7 +153,8 @@ TEST_CASE("queue: three runs submitted to an idle daemon complete unattended, st
   CHECK(listing.find("0 running, 0 pending") != std::string::npos);
   for (const std::string& id : run_ids) CHECK(listing.find(id) != std::string::npos);
   size_t completed = 0;
-  for (size_t at = listing.find("completed"); at != std::string::npos; at = listing.find("completed", at + 1)) ++completed;
+  for (size_t at = listing.find("completed"); at != std::string::npos; at = listing.find("completed", at + 1))
+    ++completed;
   CHECK(completed == 3);
 
   // A configuration that does not load is refused, naming file and key; nothing is queued.
@@ -182,7 +186,9 @@ TEST_CASE("queue: three runs submitted to an idle daemon complete unattended, st
   fs::remove_all(dir);
 }
 
-TEST_CASE("queue: SIGKILL during the second run, after a restart it completes without re-measuring, then the third runs", "[e2e][queue]") {
+TEST_CASE(
+    "queue: SIGKILL during the second run, after a restart it completes without re-measuring, then the third runs",
+    "[e2e][queue]") {
   const Bench b("queue-kill");
   const fs::path &dir = b.dir, &data = b.data, &socket = b.socket, &fast = b.fast, &slow = b.slow;
   const pid_t pid = b.StartIdle();
@@ -193,12 +199,14 @@ TEST_CASE("queue: SIGKILL during the second run, after a restart it completes wi
   }
   INFO(ReadFile(dir / "log"));
   // The second run has stored a few positions.
-  REQUIRE(WaitFor([&] {
-    auto l = Listing(socket);
-    auto s = Status(socket);
-    return l && s && l->items.size() == 3 && l->items[1].state == QueueItemState::kRunning &&
-           !l->items[1].run_id.empty() && s->Find("positions_done")->number >= 3;
-  }, 120));
+  REQUIRE(WaitFor(
+      [&] {
+        auto l = Listing(socket);
+        auto s = Status(socket);
+        return l && s && l->items.size() == 3 && l->items[1].state == QueueItemState::kRunning &&
+               !l->items[1].run_id.empty() && s->Find("positions_done")->number >= 3;
+      },
+      120));
   kill(pid, SIGKILL);
   waitpid(pid, nullptr, 0);
 
@@ -243,7 +251,8 @@ TEST_CASE("queue: SIGKILL during the second run, after a restart it completes wi
   fs::remove_all(dir);
 }
 
-TEST_CASE("queue: a failed run does not block the next, with queue.stop_on_failure the queue pauses with the reason", "[e2e][queue]") {
+TEST_CASE("queue: a failed run does not block the next, with queue.stop_on_failure the queue pauses with the reason",
+          "[e2e][queue]") {
   const fs::path dir = TempDir("queue-fail");
   const fs::path failing = Config(dir, "failing", Failing);
   const fs::path good = Config(dir, "good");
@@ -287,16 +296,19 @@ TEST_CASE("queue: a failed run does not block the next, with queue.stop_on_failu
   fs::remove_all(dir);
 }
 
-TEST_CASE("queue: SIGTERM stops the running item safely, it stays running and the next start finishes it", "[e2e][queue]") {
+TEST_CASE("queue: SIGTERM stops the running item safely, it stays running and the next start finishes it",
+          "[e2e][queue]") {
   const Bench b("queue-term");
   const fs::path &dir = b.dir, &data = b.data, &socket = b.socket, &slow = b.slow;
   // run_at_start: the daemon's own file is the slow run, submitted at start (the old one-run behaviour).
   const pid_t pid = Spawn(b.Args(slow), dir / "log");
   INFO(ReadFile(dir / "log"));
-  REQUIRE(WaitFor([&] {
-    auto s = Status(socket);
-    return s && s->Find("positions_done")->number >= 2;
-  }, 120));
+  REQUIRE(WaitFor(
+      [&] {
+        auto s = Status(socket);
+        return s && s->Find("positions_done")->number >= 2;
+      },
+      120));
   kill(pid, SIGTERM);
   CHECK(WaitExit(pid, 60) == 1);  // it interrupted a run
   std::vector<QueueItem> items = Items(data);
@@ -316,7 +328,8 @@ TEST_CASE("queue: SIGTERM stops the running item safely, it stays running and th
   fs::remove_all(dir);
 }
 
-TEST_CASE("queue: cancel of the running item aborts its run with the reason cancelled, the next item runs", "[e2e][queue]") {
+TEST_CASE("queue: cancel of the running item aborts its run with the reason cancelled, the next item runs",
+          "[e2e][queue]") {
   const Bench b("queue-cancel");
   const fs::path &dir = b.dir, &data = b.data, &socket = b.socket, &fast = b.fast, &slow = b.slow;
   const pid_t pid = b.StartIdle();
@@ -324,16 +337,20 @@ TEST_CASE("queue: cancel of the running item aborts its run with the reason canc
   REQUIRE(Cli("submit --config " + slow.string() + " --socket " + socket.string(), out) == 0);
   REQUIRE(Cli("submit --config " + fast.string() + " --socket " + socket.string(), out) == 0);
   INFO(ReadFile(dir / "log"));
-  REQUIRE(WaitFor([&] {
-    auto s = Status(socket);
-    return s && s->Find("positions_done")->number >= 1;
-  }, 120));
+  REQUIRE(WaitFor(
+      [&] {
+        auto s = Status(socket);
+        return s && s->Find("positions_done")->number >= 1;
+      },
+      120));
   REQUIRE(Cli("cancel 1 --socket " + socket.string(), out) == 0);
   CHECK(ReadFile(out).find("its run is being aborted") != std::string::npos);
-  REQUIRE(WaitFor([&] {
-    auto l = Listing(socket);
-    return l && l->items.size() == 2 && l->items[1].state == QueueItemState::kCompleted;
-  }, 120));
+  REQUIRE(WaitFor(
+      [&] {
+        auto l = Listing(socket);
+        return l && l->items.size() == 2 && l->items[1].state == QueueItemState::kCompleted;
+      },
+      120));
   const QueueListing l = *Listing(socket);
   CHECK(l.items[0].state == QueueItemState::kAborted);
   CHECK(l.items[0].reason.find("cancelled") != std::string::npos);

@@ -51,7 +51,8 @@ TEST_CASE("SIGKILL at several points: the restarted run continues and its report
   const fs::path data = dir / "data";
   std::vector<MeasuredPosition> before_kill;
   for (size_t kill_after : {3u, 9u, 17u}) {  // of the joint plan's 22 positions
-    const pid_t pid = Spawn({"run", "--config", config.string(), "--data-dir", data.string()}, dir / ("log" + std::to_string(kill_after)));
+    const pid_t pid = Spawn({"run", "--config", config.string(), "--data-dir", data.string()},
+                            dir / ("log" + std::to_string(kill_after)));
     if (!WaitFor([&] { return StoredCount(data) >= kill_after; }, 120))
       FAIL("fewer than " << kill_after << " positions stored after 120 s; the run's output:\n"
                          << ReadFile(dir / ("log" + std::to_string(kill_after))));
@@ -63,8 +64,9 @@ TEST_CASE("SIGKILL at several points: the restarted run continues and its report
     // What was stored before an earlier kill is unchanged.
     REQUIRE(stored.size() >= before_kill.size());
     for (const auto& old : before_kill) {
-      auto now = std::find_if(stored.begin(), stored.end(),
-                              [&](const MeasuredPosition& m) { return m.index == old.index && m.attempt == old.attempt; });
+      auto now = std::find_if(stored.begin(), stored.end(), [&](const MeasuredPosition& m) {
+        return m.index == old.index && m.attempt == old.attempt;
+      });
       REQUIRE(now != stored.end());
       for (int k = 0; k < 3; ++k) CHECK(now->accel[k].kept.mean == old.accel[k].kept.mean);
       CHECK(now->finished_utc == old.finished_utc);

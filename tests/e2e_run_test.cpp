@@ -67,7 +67,8 @@ TEST_CASE("simulated run over Modbus TCP: every estimate within its guaranteed b
 
 TEST_CASE("simulated run over Modbus RTU on a pty: every estimate within its bound", "[e2e]") {
   const fs::path dir = TempDir("rtu");
-  const fs::path config = WriteConfig(dir, [](YAML::Node& c) { c["hardware"]["simulator"]["modbus"]["transport"] = "rtu"; });
+  const fs::path config =
+      WriteConfig(dir, [](YAML::Node& c) { c["hardware"]["simulator"]["modbus"]["transport"] = "rtu"; });
   const int code = RunToEnd(config, dir / "data", dir / "log");
   INFO(ReadFile(dir / "log"));
   REQUIRE(code == 0);
@@ -76,4 +77,3 @@ TEST_CASE("simulated run over Modbus RTU on a pty: every estimate within its bou
   CheckEstimatesInsideBounds(LoadReport(run));
   fs::remove_all(dir);
 }
-

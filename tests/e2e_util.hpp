@@ -23,7 +23,8 @@ namespace fs = std::filesystem;
 
 inline fs::path TempDir(const std::string& name) {
   std::random_device rd;
-  const fs::path dir = fs::temp_directory_path() / ("standcal-e2e-" + name + "-" + std::to_string(getpid()) + "-" + std::to_string(rd() % 100000));
+  const fs::path dir = fs::temp_directory_path() /
+                       ("standcal-e2e-" + name + "-" + std::to_string(getpid()) + "-" + std::to_string(rd() % 100000));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -115,7 +116,9 @@ inline fs::path RunDir(const fs::path& data_dir) {
   return {};
 }
 
-inline bool ProcessAlive(pid_t pid) { return pid > 0 && kill(pid, 0) == 0 && fs::exists("/proc/" + std::to_string(pid)) &&
-                                              ReadFile("/proc/" + std::to_string(pid) + "/stat").find(") Z") == std::string::npos; }
+inline bool ProcessAlive(pid_t pid) {
+  return pid > 0 && kill(pid, 0) == 0 && fs::exists("/proc/" + std::to_string(pid)) &&
+         ReadFile("/proc/" + std::to_string(pid) + "/stat").find(") Z") == std::string::npos;
+}
 
 }  // namespace e2e

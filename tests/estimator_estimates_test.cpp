@@ -217,7 +217,8 @@ TEST_CASE("a stand error outside its a-priori bound is refused, not reported") {
   const auto r = EstimateFromMeasurements(plan, m, Options(block, 2e-5));
   CHECK(!r.Trustworthy());
   bool named = false;
-  for (const auto& v : r.violations) named |= v.find("kappa") != std::string::npos || v.find("sign") != std::string::npos;
+  for (const auto& v : r.violations)
+    named |= v.find("kappa") != std::string::npos || v.find("sign") != std::string::npos;
   CHECK(named);
 }
 
@@ -230,7 +231,8 @@ TEST_CASE("a coarse-stage scale error outside the envelope is refused with the r
   const auto r = EstimateFromMeasurements(plan, m, Options(block, 2e-5));
   CHECK(!r.Trustworthy());
   bool named = false;
-  for (const auto& v : r.violations) named |= v.find("scale error") != std::string::npos && v.find("accelerometer 2") != std::string::npos;
+  for (const auto& v : r.violations)
+    named |= v.find("scale error") != std::string::npos && v.find("accelerometer 2") != std::string::npos;
   CHECK(named);
 }
 

@@ -14,8 +14,8 @@ using namespace standcal::estimator;
 TEST_CASE("trapezoidal move time against hand-computed values") {
   // v = 20 °/s, a = 40 °/s²: v²/a = 10°.
   CHECK(TrapezoidMoveTime(0, 20, 40) == 0);
-  CHECK(TrapezoidMoveTime(30, 20, 40) == Approx(30.0 / 20 + 20.0 / 40));  // 2.0 s, cruise phase
-  CHECK(TrapezoidMoveTime(10, 20, 40) == Approx(1.0));                    // the boundary: both formulas
+  CHECK(TrapezoidMoveTime(30, 20, 40) == Approx(30.0 / 20 + 20.0 / 40));   // 2.0 s, cruise phase
+  CHECK(TrapezoidMoveTime(10, 20, 40) == Approx(1.0));                     // the boundary: both formulas
   CHECK(TrapezoidMoveTime(5, 20, 40) == Approx(2 * std::sqrt(5.0 / 40)));  // 0.7071 s, triangular
   CHECK(TrapezoidMoveTime(-30, 20, 40) == Approx(2.0));
   MotionOptions m;  // [20, 30] °/s, [40, 60] °/s²

@@ -100,8 +100,9 @@ void CheckJointPlan(const Plan& plan, double tolerance) {
     CHECK(plan.targets[k].guaranteed_error == Approx(resolved[k].guaranteed_error).epsilon(1e-7));
     CHECK(plan.joint->targets[k].own_optimum == Approx(own.targets[k].guaranteed_error).epsilon(1e-9));
     // Unbiased, every weight at a chosen, admissible position.
-    CHECK(UnbiasednessResidual(plan.options.Q, plan.targets[k].weights, plan.targets[k].target.a).cwiseAbs().maxCoeff() <
-          1e-8);
+    CHECK(
+        UnbiasednessResidual(plan.options.Q, plan.targets[k].weights, plan.targets[k].target.a).cwiseAbs().maxCoeff() <
+        1e-8);
     for (const auto& w : plan.targets[k].weights) {
       const bool chosen = std::any_of(plan.positions.begin(), plan.positions.end(), [&](const PlanPosition& p) {
         return p.alpha_deg == w.alpha_deg && p.beta_deg == w.beta_deg;
@@ -123,7 +124,8 @@ void CheckJointPlan(const Plan& plan, double tolerance) {
   const RunTime r = ExpectedRunTime(plan.positions, plan.options.motion);
   CHECK(plan.run_time->total_s == Approx(r.total_s).epsilon(1e-12));
   CHECK(plan.run_time->positions == int(plan.positions.size()));
-  CHECK(r.total_s == Approx(r.moves_s + plan.positions.size() * (plan.options.motion.settle_s + plan.options.motion.dwell_s)));
+  CHECK(r.total_s ==
+        Approx(r.moves_s + plan.positions.size() * (plan.options.motion.settle_s + plan.options.motion.dwell_s)));
 }
 
 }  // namespace
@@ -271,7 +273,8 @@ TEST_CASE("joint plan: estimates from exact-model measurements lie within their 
 
 TEST_CASE("plan: section is parsed and checked") {
   const auto o = PlanOptions::FromYaml(config::Section::LoadString(
-      "plan: {joint: true, tolerance: 0.05, restarts: 7, local_search_iterations: 123, exchange_time_limit_s: 7.5, speed_deg_s: [10, 15], accel_deg_s2: [20, 25], settle_s: 1, dwell_s: 5}\n",
+      "plan: {joint: true, tolerance: 0.05, restarts: 7, local_search_iterations: 123, exchange_time_limit_s: 7.5, "
+      "speed_deg_s: [10, 15], accel_deg_s2: [20, 25], settle_s: 1, dwell_s: 5}\n",
       "p.yaml"));
   CHECK(o.joint.joint);
   CHECK(o.joint.tolerance == 0.05);
@@ -291,15 +294,17 @@ TEST_CASE("plan: section is parsed and checked") {
   CHECK(!d.joint.joint);
   CHECK(d.motion.speed_deg_s[0] == 20);
   CHECK(d.motion.accel_deg_s2[1] == 60);
-  for (const char* bad : {"plan: {joint: maybe}\n", "plan: {tolerance: -1}\n", "plan: {speed_deg_s: [0, 1]}\n",
-                          "plan: {order: fast}\n", "plan: {restarts: 0}\n", "plan: {restarts: 2.5}\n",
-                          "plan: {exchange_time_limit_s: -1}\n"}) {
+  for (const char* bad :
+       {"plan: {joint: maybe}\n", "plan: {tolerance: -1}\n", "plan: {speed_deg_s: [0, 1]}\n", "plan: {order: fast}\n",
+        "plan: {restarts: 0}\n", "plan: {restarts: 2.5}\n", "plan: {exchange_time_limit_s: -1}\n"}) {
     INFO(bad);
     CHECK_THROWS_AS(PlanOptions::FromYaml(config::Section::LoadString(bad, "p.yaml")), config::ConfigError);
   }
 }
 
-TEST_CASE("joint plan whole-grid exchange at tolerance 0.05 finds fewer positions than the pool stages and a minimal set", "[long]") {
+TEST_CASE(
+    "joint plan whole-grid exchange at tolerance 0.05 finds fewer positions than the pool stages and a minimal set",
+    "[long]") {
   // The pool stages see only positions tight for some target and columns
   // within the pool slack; the exchange searches the whole grid. On the 10°
   // grid it must find a smaller set than the pool stages alone, one that an

@@ -1,6 +1,6 @@
 // The measurement model (MODEL.md §2–3) and the paper's printed plans.
-#include <catch2/catch.hpp>
 #include <yaml-cpp/yaml.h>
+#include <catch2/catch.hpp>
 
 #include <set>
 
@@ -79,8 +79,8 @@ TEST_CASE("the paper's printed weights satisfy our unbiasedness equations to 1e-
     std::vector<WeightedPoint> weights;
     double sum_abs = 0;
     for (const auto& w : row["plan"]) {
-      weights.push_back({w["alpha"].as<double>(), w["beta"].as<double>(), w["group"].as<int>() - 1,
-                         w["weight"].as<double>()});
+      weights.push_back(
+          {w["alpha"].as<double>(), w["beta"].as<double>(), w["group"].as<int>() - 1, w["weight"].as<double>()});
       sum_abs += std::abs(weights.back().weight);
     }
     INFO(name);

@@ -1,8 +1,8 @@
 // The joint-plan cache (plan_cache.hpp): a cached plan is used only when
 // proved to belong to the configuration; the key holds what the plan depends
 // on and nothing else; the quick search; command-dependent defaults.
-#include <catch2/catch.hpp>
 #include <unistd.h>
+#include <catch2/catch.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -23,10 +23,11 @@ namespace {
 // The demo's bounds on a 10° grid with the run's defaults (quick search).
 PlanOptions DemoOptions(double tolerance = 0.0) {
   PlanOptions o = PlanOptions::FromYaml(
-      config::Section::LoadString("grid: {alpha: [0, 360, 10], beta: [0, 360, 10]}\n"
-                                  "bounds: {v_max: [0.005, 0.005, 0.005], u_max: {'12': 0.005, '13': 0.005, '23': 0.005}}\n"
-                                  "sigma: 2.0e-5\n",
-                                  "demo-10.yaml"),
+      config::Section::LoadString(
+          "grid: {alpha: [0, 360, 10], beta: [0, 360, 10]}\n"
+          "bounds: {v_max: [0.005, 0.005, 0.005], u_max: {'12': 0.005, '13': 0.005, '23': 0.005}}\n"
+          "sigma: 2.0e-5\n",
+          "demo-10.yaml"),
       PlanOptions::kAdmissibilityScanMaxPoints, PlanDefaults::ForRun());
   o.joint.tolerance = tolerance;
   return o;
@@ -36,7 +37,8 @@ struct TempCache {
   fs::path dir;
   TempCache() {
     std::random_device rd;
-    dir = fs::temp_directory_path() / ("standcal-plan-cache-test-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
+    dir = fs::temp_directory_path() /
+          ("standcal-plan-cache-test-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
     fs::remove_all(dir);
   }
   ~TempCache() { fs::remove_all(dir); }
@@ -113,7 +115,8 @@ TEST_CASE("a cached plan that does not keep every target within tolerance is ref
   // Drop the first position from the entry: the computed set is minimal, so
   // some target then misses its optimum.
   const std::regex first_position(R"(positions:\n  - \{[^}]*\}\n)");
-  const std::string damaged = std::regex_replace(c.entry, first_position, "positions:\n", std::regex_constants::format_first_only);
+  const std::string damaged =
+      std::regex_replace(c.entry, first_position, "positions:\n", std::regex_constants::format_first_only);
   REQUIRE(damaged != c.entry);
   Write(cache.EntryFor(c.options), damaged);
   PlanProvenance how;
@@ -162,9 +165,9 @@ TEST_CASE("cache entries for another key, unreadable ones and positions off the 
   other_key.replace(other_key.find("restarts 20"), 11, "restarts 21");
   std::string off_grid = std::regex_replace(c.entry, std::regex("alpha_index: [0-9]+"), "alpha_index: 999",
                                             std::regex_constants::format_first_only);
-  for (const Case& k : {Case{"another key", other_key, "made for another configuration"},
-                        Case{"garbage", "not: [a, plan", "unreadable"},
-                        Case{"off the grid", off_grid, "not a grid point"}}) {
+  for (const Case& k :
+       {Case{"another key", other_key, "made for another configuration"},
+        Case{"garbage", "not: [a, plan", "unreadable"}, Case{"off the grid", off_grid, "not a grid point"}}) {
     INFO(k.what);
     TempCache cache;
     fs::create_directories(cache.dir);
@@ -229,7 +232,8 @@ TEST_CASE("JointPlanner: one computation per key in a process; other per-positio
   CHECK(u.total_s == Approx(u.moves_s + u.positions * (o.motion.settle_s + 7 + 30)));
 }
 
-TEST_CASE("quick search at tolerance 0: every target at its own optimum on a minimal set, bound over the pool", "[long]") {
+TEST_CASE("quick search at tolerance 0: every target at its own optimum on a minimal set, bound over the pool",
+          "[long]") {
   const Plan& plan = ComputedOnce().plan;
   REQUIRE(plan.summary.ok);
   REQUIRE(plan.joint.has_value());
@@ -237,7 +241,8 @@ TEST_CASE("quick search at tolerance 0: every target at its own optimum on a min
   CHECK(plan.joint->restarts == 20);
   CHECK(!plan.joint->pool_exact);
   CHECK(plan.joint->milp_status.find("reweighted") != std::string::npos);
-  CHECK(plan.joint->LowerBoundScope() != std::string("whole grid (tolerance 0: the MILP's targets keep their whole tight sets)"));
+  CHECK(plan.joint->LowerBoundScope() !=
+        std::string("whole grid (tolerance 0: the MILP's targets keep their whole tight sets)"));
   for (const auto& t : plan.joint->targets) CHECK(t.ratio <= 1 + 1e-6 + 1e-9);
   CHECK(int(plan.positions.size()) < plan.joint->union_positions);
   // Minimal: without any one position some target misses its optimum.
@@ -252,7 +257,8 @@ TEST_CASE("quick search at tolerance 0: every target at its own optimum on a min
     std::vector<std::pair<int, int>> points;
     for (size_t i = 0; i < plan.positions.size(); ++i)
       if (i != drop)
-        points.push_back({int(std::lround(plan.positions[i].alpha_deg / 10)), int(std::lround(plan.positions[i].beta_deg / 10))});
+        points.push_back(
+            {int(std::lround(plan.positions[i].alpha_deg / 10)), int(std::lround(plan.positions[i].beta_deg / 10))});
     std::vector<TargetSolution> out;
     INFO("without position " << drop);
     CHECK(!ResolveOnPoints(set, own, points, 0.0, plan.options.solver, out).empty());
@@ -261,7 +267,8 @@ TEST_CASE("quick search at tolerance 0: every target at its own optimum on a min
 
 TEST_CASE("plan defaults depend on the command; plan.search and explicit keys override them") {
   auto load = [](const char* text, PlanDefaults d) {
-    return PlanOptions::FromYaml(config::Section::LoadString(text, "p.yaml"), PlanOptions::kAdmissibilityScanMaxPoints, d);
+    return PlanOptions::FromYaml(config::Section::LoadString(text, "p.yaml"), PlanOptions::kAdmissibilityScanMaxPoints,
+                                 d);
   };
   const PlanOptions plan_cmd = load("convention: A1\n", PlanDefaults::ForPlanCommand());
   CHECK(!plan_cmd.joint.joint);

@@ -1,7 +1,7 @@
 // Optimal guaranteed estimators: the paper's setup reproduced; Clp vs Ipopt;
 // plan.yaml contract; configuration errors.
-#include <catch2/catch.hpp>
 #include <yaml-cpp/yaml.h>
+#include <catch2/catch.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -39,8 +39,8 @@ void CheckSolutionContract(const Plan& plan) {
     double sum_abs = 0;
     for (const auto& w : t.weights) {
       sum_abs += std::abs(w.weight);
-      CHECK(SignMargin(plan.options.Q, plan.options.bounds, w.alpha_deg * kDegToRad, w.beta_deg * kDegToRad,
-                       w.group) > 0);
+      CHECK(SignMargin(plan.options.Q, plan.options.bounds, w.alpha_deg * kDegToRad, w.beta_deg * kDegToRad, w.group) >
+            0);
     }
     CHECK(sum_abs == Approx(t.guaranteed_error).epsilon(1e-12));
     CHECK(UnbiasednessResidual(plan.options.Q, t.weights, t.target.a).cwiseAbs().maxCoeff() < 1e-8);
@@ -138,8 +138,7 @@ TEST_CASE("Clp and Ipopt agree to 1e-6 relative (A1, A2, non-identity Q)", "[lon
     for (size_t k = 0; k < clp.targets.size(); ++k) {
       INFO(clp.targets[k].target.name << " clp " << clp.targets[k].lp_objective << " ipopt "
                                       << ipopt.targets[k].lp_objective);
-      CHECK(std::abs(clp.targets[k].lp_objective - ipopt.targets[k].lp_objective) <
-            1e-6 * clp.targets[k].lp_objective);
+      CHECK(std::abs(clp.targets[k].lp_objective - ipopt.targets[k].lp_objective) < 1e-6 * clp.targets[k].lp_objective);
     }
   }
 }
@@ -154,7 +153,8 @@ TEST_CASE("a rotated mounting changes the plan but keeps it optimal and unbiased
   REQUIRE(turned.summary.ok);
   CheckSolutionContract(turned);
   auto err = [](const Plan& p, const char* n) {
-    for (const auto& t : p.targets) if (t.target.name == n) return t.guaranteed_error;
+    for (const auto& t : p.targets)
+      if (t.target.name == n) return t.guaranteed_error;
     return -1.0;
   };
   CHECK(err(turned, "U11_plus") == Approx(err(identity, "U22_plus")).epsilon(1e-6));
@@ -226,8 +226,8 @@ TEST_CASE("standcal plan writes plan.yaml and admissible.svg; bad config exits 2
     std::ofstream cfg(dir / "bad.yaml");
     cfg << "grid: {alpha: [0, 360, 0]}\n";
   }
-  const std::string bad = std::string(STANDCAL_BINARY) + " plan --config " + (dir / "bad.yaml").string() +
-                          " --out " + (dir / "out2").string() + " > " + (dir / "log2").string() + " 2>&1";
+  const std::string bad = std::string(STANDCAL_BINARY) + " plan --config " + (dir / "bad.yaml").string() + " --out " +
+                          (dir / "out2").string() + " > " + (dir / "log2").string() + " 2>&1";
   const int status = std::system(bad.c_str());
   CHECK(WEXITSTATUS(status) == 2);
   std::ifstream log(dir / "log2");

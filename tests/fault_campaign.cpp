@@ -32,8 +32,8 @@ struct Tally {
 
 struct Class {
   std::string group, name, what;
-  int runs;      // at scale 1
-  int per_run;   // injections per run (process classes: see kind)
+  int runs;     // at scale 1
+  int per_run;  // injections per run (process classes: see kind)
   enum Kind { kKnobs, kSigkill, kDiskFull, kDiskFullMidRun, kReadOnly, kCorruptStore, kMissingStore } kind = kKnobs;
   // Edits the config for run `r` with random source `rng`; returns scheduled knobs (may be empty).
   std::function<std::vector<Knob>(YAML::Node&, std::mt19937_64&)> edit;
@@ -55,7 +55,8 @@ std::vector<double> Moments(std::mt19937_64& rng, int n) {
 }
 
 // A knob switched on at a random moment of each slice and off after `dur` sim s.
-std::vector<Knob> Windows(std::mt19937_64& rng, int n, const std::string& knob, int lo, int hi, double dmin, double dmax) {
+std::vector<Knob> Windows(std::mt19937_64& rng, int n, const std::string& knob, int lo, int hi, double dmin,
+                          double dmax) {
   std::vector<Knob> k;
   for (double t : Moments(rng, n)) {
     k.push_back({t, knob, Int(rng, lo, hi)});
@@ -133,15 +134,14 @@ std::vector<Class> Classes() {
         if (g_block_settle) fi::BlockSettleForWarmup(y);
         return std::vector<Knob>{};
       });
-  add("block", "slow-warm-up", "the same with τ 8–20 s", 20, 1, K::kKnobs,
-      [](YAML::Node& y, std::mt19937_64& r) {
-        auto w = y["hardware"]["simulator"]["block"]["warmup"];
-        w["amplitude"] = Uniform(r, 5e-3, 5e-2) * (Int(r, 0, 1) ? 1 : -1);
-        w["after_move"] = Uniform(r, 5e-3, 5e-2) * (Int(r, 0, 1) ? 1 : -1);
-        w["tau_s"] = Uniform(r, 8, 20);
-        if (g_block_settle) fi::BlockSettleForWarmup(y);
-        return std::vector<Knob>{};
-      });
+  add("block", "slow-warm-up", "the same with τ 8–20 s", 20, 1, K::kKnobs, [](YAML::Node& y, std::mt19937_64& r) {
+    auto w = y["hardware"]["simulator"]["block"]["warmup"];
+    w["amplitude"] = Uniform(r, 5e-3, 5e-2) * (Int(r, 0, 1) ? 1 : -1);
+    w["after_move"] = Uniform(r, 5e-3, 5e-2) * (Int(r, 0, 1) ? 1 : -1);
+    w["tau_s"] = Uniform(r, 8, 20);
+    if (g_block_settle) fi::BlockSettleForWarmup(y);
+    return std::vector<Knob>{};
+  });
   // ---- process ----
   add("process", "sigkill", "SIGKILL at a random moment (0.2–2.5 s wall after each start), restart: resume", 12, 3,
       K::kSigkill, {});
@@ -269,8 +269,10 @@ void RunOne(const Class& cls, int run, uint64_t seed, const fs::path& work, Tall
         logs.push_back(e2e::ReadFile(log_of(1)));
         const fi::Verdict after = fi::JudgeRun(fi::NewRunDir(data, before), again, {logs.back()});
         const fi::Verdict first = fi::JudgeRun(v.run_dir, 1, std::vector<std::string>(logs.begin(), logs.end() - 1));
-        if (after.recovered() && !first.data_lost()) forced_safe = true;
-        else note += " after the fault was removed: " + after.Brief() + " / first run: " + first.Brief();
+        if (after.recovered() && !first.data_lost())
+          forced_safe = true;
+        else
+          note += " after the fault was removed: " + after.Brief() + " / first run: " + first.Brief();
       }
       fi::Unmount(data);
       break;
@@ -279,10 +281,12 @@ void RunOne(const Class& cls, int run, uint64_t seed, const fs::path& work, Tall
     case Class::kMissingStore: {
       // An unfinished run first (killed after a few positions), then damage.
       const pid_t pid = e2e::Spawn({"run", "--config", config.string(), "--data-dir", data.string()}, log_of(0));
-      e2e::WaitFor([&] {
-        const fs::path found = e2e::RunDir(data);
-        return !found.empty() && fi::ReportedStored(e2e::ReadFile(log_of(0))).size() >= 3;
-      }, 60);
+      e2e::WaitFor(
+          [&] {
+            const fs::path found = e2e::RunDir(data);
+            return !found.empty() && fi::ReportedStored(e2e::ReadFile(log_of(0))).size() >= 3;
+          },
+          60);
       kill(pid, SIGKILL);
       waitpid(pid, nullptr, 0);
       const fs::path run_dir = e2e::RunDir(data);
@@ -313,7 +317,9 @@ void RunOne(const Class& cls, int run, uint64_t seed, const fs::path& work, Tall
         fs::resize_file(db, uintmax_t(Uniform(rng, 0, double(size) * 0.9)));
       } else {
         std::fstream f(db, std::ios::in | std::ios::out | std::ios::binary);
-        const long at = how == 1 ? Int(rng, 0, 99) : how == 2 ? Int(rng, 100, int(size) - 64) : Int(rng, 0, int(size) - 64);
+        const long at = how == 1   ? Int(rng, 0, 99)
+                        : how == 2 ? Int(rng, 100, int(size) - 64)
+                                   : Int(rng, 0, int(size) - 64);
         const int n = how == 3 ? Int(rng, 1, 4096) : Int(rng, 1, 64);
         f.seekp(at);
         for (int i = 0; i < n && at + i < long(size); ++i) f.put(char(Int(rng, 0, 255)));
@@ -344,14 +350,19 @@ void RunOne(const Class& cls, int run, uint64_t seed, const fs::path& work, Tall
   ++t.runs;
   t.injections += injections;
   const bool rec = v.recovered(), safe = !rec && (forced_safe || v.stopped_safely());
-  if (rec) t.recovered += injections;
-  else if (safe) t.stopped += injections;
-  else t.other += injections;
+  if (rec)
+    t.recovered += injections;
+  else if (safe)
+    t.stopped += injections;
+  else
+    t.other += injections;
   const bool lost = forced_lost || (v.data_lost() && cls.kind != Class::kCorruptStore && !forced_safe);
   if (lost) t.lost += std::max(injections, 1);
-  if ((!rec && !safe) || !note.empty() || lost)
-    t.notes.push_back(dir.filename().string() + ": " + v.Brief() + note);
-  Say(cls.name + " #" + std::to_string(run) + ": " + (rec ? "recovered" : safe ? "stopped safely" : "NEITHER") +
+  if ((!rec && !safe) || !note.empty() || lost) t.notes.push_back(dir.filename().string() + ": " + v.Brief() + note);
+  Say(cls.name + " #" + std::to_string(run) + ": " +
+      (rec    ? "recovered"
+       : safe ? "stopped safely"
+              : "NEITHER") +
       " (" + std::to_string(injections) + " injections) — " + v.Brief() + note);
 }
 
@@ -365,16 +376,24 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
-    if (a == "--seed") seed = std::stoull(next());
-    else if (a == "--jobs") jobs = std::max(1, std::stoi(next()));
-    else if (a == "--only") only = "," + next() + ",";
-    else if (a == "--scale") scale = std::stod(next());
-    else if (a == "--keep") keep = next();
-    else if (a == "--markdown") markdown = next();
-    else if (a == "--no-block-settle") g_block_settle = false;
+    if (a == "--seed")
+      seed = std::stoull(next());
+    else if (a == "--jobs")
+      jobs = std::max(1, std::stoi(next()));
+    else if (a == "--only")
+      only = "," + next() + ",";
+    else if (a == "--scale")
+      scale = std::stod(next());
+    else if (a == "--keep")
+      keep = next();
+    else if (a == "--markdown")
+      markdown = next();
+    else if (a == "--no-block-settle")
+      g_block_settle = false;
     else {
-      std::fprintf(stderr, "usage: fault_campaign [--seed N] [--jobs J] [--only CLASS,…] [--scale X] [--keep DIR] "
-                           "[--markdown FILE] [--no-block-settle]\n");
+      std::fprintf(stderr,
+                   "usage: fault_campaign [--seed N] [--jobs J] [--only CLASS,…] [--scale X] [--keep DIR] "
+                   "[--markdown FILE] [--no-block-settle]\n");
       return 2;
     }
   }
@@ -403,7 +422,8 @@ int main(int argc, char** argv) {
     workers.emplace_back([&] {
       for (size_t j; (j = next++) < queue.size();) {
         const Class& cls = classes[queue[j].cls];
-        if (!root && (cls.kind == Class::kDiskFull || cls.kind == Class::kDiskFullMidRun || cls.kind == Class::kReadOnly))
+        if (!root &&
+            (cls.kind == Class::kDiskFull || cls.kind == Class::kDiskFullMidRun || cls.kind == Class::kReadOnly))
           continue;
         RunOne(cls, queue[j].run, seed * 1000003 + queue[j].cls * 1000 + uint64_t(queue[j].run), work,
                tallies[queue[j].cls], mu);
@@ -420,12 +440,14 @@ int main(int argc, char** argv) {
     const Tally& t = tallies[c];
     if (t.runs == 0) continue;
     table << "| " << classes[c].group << " | " << classes[c].name << ": " << classes[c].what << " | " << t.runs << " | "
-          << t.injections << " | " << t.recovered << " | " << t.stopped << " | " << t.other << " | " << t.lost << " |\n";
+          << t.injections << " | " << t.recovered << " | " << t.stopped << " | " << t.other << " | " << t.lost
+          << " |\n";
     lost += t.lost;
     neither += t.other;
   }
   char footer[200];
-  std::snprintf(footer, sizeof footer, "\nseed %llu, %d jobs, %.1f min wall\n", (unsigned long long)seed, jobs, minutes);
+  std::snprintf(footer, sizeof footer, "\nseed %llu, %d jobs, %.1f min wall\n", (unsigned long long)seed, jobs,
+                minutes);
   std::cout << table.str() << footer;
   for (size_t c = 0; c < classes.size(); ++c)
     for (const auto& n : tallies[c].notes) std::cout << "  " << n << "\n";

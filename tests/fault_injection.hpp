@@ -4,7 +4,8 @@
 // sim times, signals, a small tmpfs, store files damaged at start) and the
 // judgement of one run: recovered, stopped safely, or neither, and whether any
 // data was lost. Used by tests/fault_campaign.cpp (the campaign behind the
-// table in docs/reliability.md) and tests/e2e_faults_test.cpp (its wire subset; the policies are tested in-process by runloop_*_test.cpp).
+// table in docs/reliability.md) and tests/e2e_faults_test.cpp (its wire subset; the policies are tested in-process by
+// runloop_*_test.cpp).
 #include <sys/mount.h>
 #include <yaml-cpp/yaml.h>
 
@@ -58,10 +59,10 @@ struct Verdict {
   size_t missing = 0;          // of those, not in the store
   std::string state;           // of the store
   std::string reason;
-  bool axes_stopped = false;    // the run logged that it stopped the axes
+  bool axes_stopped = false;  // the run logged that it stopped the axes
   bool completed_in_bounds = false;
   int estimates = 0, inside = 0;
-  int injections_fired = 0;     // "standsim: … injecting" lines
+  int injections_fired = 0;  // "standsim: … injecting" lines
   bool recovered() const { return exit_code == 0 && completed_in_bounds && integrity_ok && missing == 0; }
   bool stopped_safely() const {
     return exit_code > 0 && exit_code < 128 && (state == "failed" || state == "aborted") && !reason.empty() &&
@@ -77,7 +78,6 @@ struct Verdict {
     return s.str();
   }
 };
-
 
 // (index, attempt) of every position a run's output reported stored.
 inline std::set<std::pair<int, int>> ReportedStored(const std::string& log) {
@@ -104,7 +104,8 @@ inline fs::path NewestRunDir(const fs::path& data_dir) {
   std::error_code ec;
   if (!fs::is_directory(data_dir, ec)) return {};
   for (const auto& e : fs::directory_iterator(data_dir))
-    if (e.is_directory() && fs::exists(e.path() / "run.sqlite") && (newest.empty() || e.path().filename() > newest.filename()))
+    if (e.is_directory() && fs::exists(e.path() / "run.sqlite") &&
+        (newest.empty() || e.path().filename() > newest.filename()))
       newest = e.path();
   return newest;
 }
@@ -225,7 +226,8 @@ inline void FillUntilFree(const fs::path& dir, uintmax_t leave) {
   if (ec || space.available <= leave) return;
   std::ofstream out(dir / "filler", std::ios::binary);
   std::vector<char> block(4096, 'x');
-  for (uintmax_t n = space.available - leave; n >= block.size(); n -= block.size()) out.write(block.data(), long(block.size()));
+  for (uintmax_t n = space.available - leave; n >= block.size(); n -= block.size())
+    out.write(block.data(), long(block.size()));
 }
 
 inline std::string Sha(const fs::path& p) {

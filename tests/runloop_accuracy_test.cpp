@@ -70,7 +70,8 @@ TEST_CASE("an unreachable accuracy is refused before the first move, naming the 
                             Catch::Contains("w3 requires") && !Catch::Contains("U11_plus"));
 }
 
-TEST_CASE("an accuracy-driven run tries a joint plan per tolerance and runs the one it chose", "[runloop][accuracy][long]") {
+TEST_CASE("an accuracy-driven run tries a joint plan per tolerance and runs the one it chose",
+          "[runloop][accuracy][long]") {
   Harness h;
   h.yaml.remove("sigma");
   h.yaml["plan"]["joint"] = true;

@@ -48,7 +48,8 @@ TEST_CASE("a position that stays unstable is reported failed, never silently use
   CHECK(report["checks"]["positions_failed"].as<int>() == s.failed_positions);
 }
 
-TEST_CASE("remeasure_failed_at_end: positions that failed max_attempts times get a second round", "[runloop][attempts]") {
+TEST_CASE("remeasure_failed_at_end: positions that failed max_attempts times get a second round",
+          "[runloop][attempts]") {
   Harness h;
   h.yaml["run"]["max_attempts"] = 2;
   h.yaml["run"]["remeasure_failed_at_end"] = true;
@@ -81,16 +82,20 @@ TEST_CASE("run.max_consecutive_failed positions failing in a row stop the run sa
 TEST_CASE("creep after settling and extra drift fail their attempts, which are measured again", "[runloop][attempts]") {
   Harness h;
   h.yaml["run"]["remeasure_failed_at_end"] = true;  // the drift outlasts three attempts
-  Schedule(h.yaml, {{100, "creep_mdeg_s", 1}, {130, "creep_mdeg_s", 0}, {250, "extra_drift_ug_s", 100}, {270, "extra_drift_ug_s", 0}});
+  Schedule(h.yaml, {{100, "creep_mdeg_s", 1},
+                    {130, "creep_mdeg_s", 0},
+                    {250, "extra_drift_ug_s", 100},
+                    {270, "extra_drift_ug_s", 0}});
   const RunSummary s = h.Run();
   INFO(s.BriefReport());
   REQUIRE(s.completed);
-  CHECK(!h.FailuresWith("alpha").empty());                // the creep: the angle checks
-  CHECK(!h.FailuresWith("accelerometer").empty());        // the drift: a trend
+  CHECK(!h.FailuresWith("alpha").empty());          // the creep: the angle checks
+  CHECK(!h.FailuresWith("accelerometer").empty());  // the drift: a trend
   CHECK(EstimatesInsideBounds(h.Report()) == 18);
 }
 
-TEST_CASE("an axis stalling short of its targets fails the attempts (missed target) and stops the run safely", "[runloop][attempts]") {
+TEST_CASE("an axis stalling short of its targets fails the attempts (missed target) and stops the run safely",
+          "[runloop][attempts]") {
   Harness h;
   Schedule(h.yaml, {{0, "stall_axis", 1}, {100, "stall_mdeg", 100}});
   const RunSummary s = h.Run();

@@ -32,8 +32,10 @@ TEST_CASE("a counter gap in the dwell fails the attempt as frames lost, not as a
     CHECK_FALSE(m.passed);
     // A short gap shows as missing samples; 300 (3 s of the stream) already
     // as the stream stopping. Either way the block's, not the host's.
-    if (dropped < 100) CHECK(Contains(Failures(m), "block stream: 55 samples missing in the dwell"));
-    else CHECK(Contains(Failures(m), "block stream: no sample for"));
+    if (dropped < 100)
+      CHECK(Contains(Failures(m), "block stream: 55 samples missing in the dwell"));
+    else
+      CHECK(Contains(Failures(m), "block stream: no sample for"));
     CHECK_FALSE(Contains(Failures(m), "host fell behind"));
     CHECK(EstimatesInsideBounds(h.Report()) == 18);
   }
@@ -128,7 +130,8 @@ TEST_CASE("a warm-up re-triggered by every move is waited out by the block settl
   CHECK(EstimatesInsideBounds(h.Report()) == 18);
 }
 
-TEST_CASE("without the block settle the same warm-up leaves estimates outside their bounds or fails the run", "[runloop][block]") {
+TEST_CASE("without the block settle the same warm-up leaves estimates outside their bounds or fails the run",
+          "[runloop][block]") {
   Harness h;
   WarmupAfterEveryMove(h.yaml, 6.0);
   h.yaml["run"]["block_settle_min_s"] = 0.0;

@@ -6,7 +6,8 @@ using namespace runloop;
 // 500 µg (25 σ) on the block for exactly one position (knob 116: from the end
 // of one move to the end of the next): constant over the dwell, so every
 // per-position check passes; only the consistency check can see it.
-TEST_CASE("an offset step no position check can see is found by the consistency check and re-measured", "[runloop][consistency]") {
+TEST_CASE("an offset step no position check can see is found by the consistency check and re-measured",
+          "[runloop][consistency]") {
   Harness h;
   Schedule(h.yaml, {{200, "offset_next_position_ug", 500}});
   const RunSummary s = h.Run();
@@ -22,7 +23,8 @@ TEST_CASE("an offset step no position check can see is found by the consistency 
   CHECK(EstimatesInsideBounds(h.Report()) == 18);
 }
 
-TEST_CASE("with consistency_remeasure 0 the same offset step stops the run safely as inconsistent", "[runloop][consistency]") {
+TEST_CASE("with consistency_remeasure 0 the same offset step stops the run safely as inconsistent",
+          "[runloop][consistency]") {
   Harness h;
   h.yaml["run"]["consistency_remeasure"] = 0;
   Schedule(h.yaml, {{200, "offset_next_position_ug", 500}});

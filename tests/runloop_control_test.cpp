@@ -15,7 +15,8 @@ ControlCommand Command(ControlCommandKind kind, std::string reason = "") {
 int Planned(const Harness& h, size_t n) { return h.Store().Plan().value()[n].index; }
 }  // namespace
 
-TEST_CASE("pause stops the axes and marks the run paused between positions, resume continues it", "[runloop][control]") {
+TEST_CASE("pause stops the axes and marks the run paused between positions, resume continues it",
+          "[runloop][control]") {
   Harness h;
   bool paused_seen = false, resumed = false;
   size_t stored_at_pause = 0;
@@ -53,7 +54,8 @@ TEST_CASE("pause stops the axes and marks the run paused between positions, resu
   CHECK(EstimatesInsideBounds(h.Report()) == 18);
 }
 
-TEST_CASE("abort with a reason stops at once, mid-dwell, the attempt in progress is dropped and the reason kept", "[runloop][control]") {
+TEST_CASE("abort with a reason stops at once, mid-dwell, the attempt in progress is dropped and the reason kept",
+          "[runloop][control]") {
   Harness h;
   int aborted_index = -1;
   h.on_hardware = [&](FakeHardware& parts) {
@@ -80,7 +82,8 @@ TEST_CASE("abort with a reason stops at once, mid-dwell, the attempt in progress
   CHECK(fs::exists(h.RunDir() / "report.yaml"));
 }
 
-TEST_CASE("the report command writes the report from the store mid-run and publishes its directory", "[runloop][control]") {
+TEST_CASE("the report command writes the report from the store mid-run and publishes its directory",
+          "[runloop][control]") {
   Harness h;
   bool asked = false, checked = false;
   h.on_step = [&](RunStep step, int) {

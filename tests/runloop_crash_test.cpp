@@ -70,22 +70,36 @@ void CrashAt(double virtual_s) {
 
 }  // namespace
 
-TEST_CASE("crash while planning, then restart: a new run completes", "[runloop][crash]") { CrashAtStep(RunStep::kPlan, 0); }
-TEST_CASE("crash while connecting, then restart: the run continues", "[runloop][crash]") { CrashAtStep(RunStep::kConnect, 0); }
+TEST_CASE("crash while planning, then restart: a new run completes", "[runloop][crash]") {
+  CrashAtStep(RunStep::kPlan, 0);
+}
+TEST_CASE("crash while connecting, then restart: the run continues", "[runloop][crash]") {
+  CrashAtStep(RunStep::kConnect, 0);
+}
 TEST_CASE("crash at a move (first and 21st position), then restart: the run continues", "[runloop][crash]") {
   CrashAtStep(RunStep::kMove, 0);
   CrashAtStep(RunStep::kMove, 20);
 }
-TEST_CASE("crash at a settle, then restart: the run continues", "[runloop][crash]") { CrashAtStep(RunStep::kSettle, 20); }
-TEST_CASE("crash at a block settle, then restart: the run continues", "[runloop][crash]") { CrashAtStep(RunStep::kBlockSettle, 20); }
-TEST_CASE("crash at an acquisition, then restart: the run continues", "[runloop][crash]") { CrashAtStep(RunStep::kAcquire, 20); }
+TEST_CASE("crash at a settle, then restart: the run continues", "[runloop][crash]") {
+  CrashAtStep(RunStep::kSettle, 20);
+}
+TEST_CASE("crash at a block settle, then restart: the run continues", "[runloop][crash]") {
+  CrashAtStep(RunStep::kBlockSettle, 20);
+}
+TEST_CASE("crash at an acquisition, then restart: the run continues", "[runloop][crash]") {
+  CrashAtStep(RunStep::kAcquire, 20);
+}
 TEST_CASE("crash at a check, then restart: the run continues", "[runloop][crash]") { CrashAtStep(RunStep::kCheck, 20); }
 TEST_CASE("crash just before an attempt is stored, then restart: the run continues", "[runloop][crash]") {
   CrashAtStep(RunStep::kStore, 0);
   CrashAtStep(RunStep::kStore, 51);  // the last position
 }
-TEST_CASE("crash while estimating, then restart: the run concludes", "[runloop][crash]") { CrashAtStep(RunStep::kEstimate, 0); }
-TEST_CASE("crash while writing the report, then restart: the run concludes", "[runloop][crash]") { CrashAtStep(RunStep::kReport, 0); }
+TEST_CASE("crash while estimating, then restart: the run concludes", "[runloop][crash]") {
+  CrashAtStep(RunStep::kEstimate, 0);
+}
+TEST_CASE("crash while writing the report, then restart: the run concludes", "[runloop][crash]") {
+  CrashAtStep(RunStep::kReport, 0);
+}
 TEST_CASE("crash at moments inside moves, settles and dwells, then restart: the run continues", "[runloop][crash]") {
   for (double t : {1.0, 3.0, 5.3, 150.2, 300.7}) {
     INFO("crash at " << t << " s of virtual time");
@@ -93,7 +107,8 @@ TEST_CASE("crash at moments inside moves, settles and dwells, then restart: the 
   }
 }
 
-TEST_CASE("a corrupt store at start is refused, naming the file, untouched, a missing one is skipped", "[runloop][crash]") {
+TEST_CASE("a corrupt store at start is refused, naming the file, untouched, a missing one is skipped",
+          "[runloop][crash]") {
   Harness h;
   int stored = 0;
   h.on_step = [&](RunStep s, int) {

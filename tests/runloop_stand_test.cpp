@@ -40,7 +40,8 @@ TEST_CASE("after a controller restart the axes are enabled again, no fault is re
   CHECK(EstimatesInsideBounds(h.Report()) == 18);
 }
 
-TEST_CASE("Modbus timeouts, exception replies, slow replies and refused connections are retried and survived", "[runloop][stand]") {
+TEST_CASE("Modbus timeouts, exception replies, slow replies and refused connections are retried and survived",
+          "[runloop][stand]") {
   Harness h;
   Schedule(h.yaml, {{60, "drop_requests", 2},
                     {150, "exception_replies", 3},
@@ -55,7 +56,9 @@ TEST_CASE("Modbus timeouts, exception replies, slow replies and refused connecti
   CHECK(EstimatesInsideBounds(h.Report()) == 18);
 }
 
-TEST_CASE("encoder reads that fail during a dwell are retried with back-off, six exception replies do not fail the attempt", "[runloop][stand]") {
+TEST_CASE(
+    "encoder reads that fail during a dwell are retried with back-off, six exception replies do not fail the attempt",
+    "[runloop][stand]") {
   Harness h;
   Schedule(h.yaml, {{4.0, "exception_replies", 6}});  // in the first dwell (3.3 s – 7.3 s of virtual time)
   const RunSummary s = h.Run();
@@ -69,7 +72,9 @@ TEST_CASE("encoder reads that fail during a dwell are retried with back-off, six
   CHECK(h.FailuresWith("encoders").empty());
 }
 
-TEST_CASE("a link lost longer than run.io_recovery_s stops the run to be continued, the next start reuses the positions", "[runloop][stand]") {
+TEST_CASE(
+    "a link lost longer than run.io_recovery_s stops the run to be continued, the next start reuses the positions",
+    "[runloop][stand]") {
   Harness h;
   h.yaml["run"]["io_recovery_s"] = 5;
   Schedule(h.yaml, {{100, "disconnect_ms", 20000}});
@@ -105,7 +110,8 @@ TEST_CASE("a link lost longer than run.io_recovery_s stops the run to be continu
   CHECK(EstimatesInsideBounds(h.Report()) == 18);
 }
 
-TEST_CASE("status during a link outage: updated, the errors counted, last_error says it is retrying", "[runloop][stand]") {
+TEST_CASE("status during a link outage: updated, the errors counted, last_error says it is retrying",
+          "[runloop][stand]") {
   Harness h;
   Schedule(h.yaml, {{100, "disconnect_ms", 7000}});
   bool marked = false, checked = false;

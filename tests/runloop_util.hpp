@@ -6,10 +6,10 @@
 // scripted with the simulator's faults.schedule (sim seconds = virtual
 // seconds here) or by a hook on the virtual clock; operator commands and
 // crashes by the step observer.
-#include <catch2/catch.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
+#include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <filesystem>
@@ -173,7 +173,8 @@ inline int EstimatesInsideBounds(const YAML::Node& report) {
   for (const auto& p : report["parameters"]) {
     INFO(p["name"].as<std::string>());
     REQUIRE(p["truth"]);
-    const bool ok = std::abs(p["estimate"].as<double>() - p["truth"].as<double>()) <= p["guaranteed_error"].as<double>();
+    const bool ok =
+        std::abs(p["estimate"].as<double>() - p["truth"].as<double>()) <= p["guaranteed_error"].as<double>();
     CHECK(ok);
     inside += ok;
   }

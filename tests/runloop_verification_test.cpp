@@ -33,8 +33,8 @@ void OffsetOnVerificationPositions(Harness& h) {
 }
 
 std::string ConfigErrorOf(const std::string& verify_yaml) {
-  const std::string text = "grid: {alpha: [0, 360, 20], beta: [0, 360, 20]}\nsigma: 2.0e-5\nrun: {g_model: 9.81}\n" +
-                           verify_yaml;
+  const std::string text =
+      "grid: {alpha: [0, 360, 20], beta: [0, 360, 20]}\nsigma: 2.0e-5\nrun: {g_model: 9.81}\n" + verify_yaml;
   try {
     (void)ParseDaemonConfig(text, "bench.yaml");
   } catch (const config::ConfigError& e) {
@@ -45,7 +45,8 @@ std::string ConfigErrorOf(const std::string& verify_yaml) {
 
 }  // namespace
 
-TEST_CASE("verify.positions 6: six residuals inside their bounds, the run completes, estimates as without them", "[runloop][verification]") {
+TEST_CASE("verify.positions 6: six residuals inside their bounds, the run completes, estimates as without them",
+          "[runloop][verification]") {
   Harness plain;
   const RunSummary s0 = plain.Run();
   REQUIRE(s0.completed);
@@ -117,7 +118,8 @@ TEST_CASE("verify.positions 6: six residuals inside their bounds, the run comple
   CHECK(!plain.Report()["verification"]);
 }
 
-TEST_CASE("a block offset only on the verification positions fails the verification and the run, naming the positions", "[runloop][verification]") {
+TEST_CASE("a block offset only on the verification positions fails the verification and the run, naming the positions",
+          "[runloop][verification]") {
   Harness h;
   h.yaml["verify"]["positions"] = kVerify;
   OffsetOnVerificationPositions(h);
@@ -163,7 +165,8 @@ TEST_CASE("a run killed at a verification position resumes and finishes them", "
   CHECK(v["points"].size() == size_t(kVerify));
 }
 
-TEST_CASE("verify: configuration errors name the file, the key and what is allowed", "[runloop][verification][config]") {
+TEST_CASE("verify: configuration errors name the file, the key and what is allowed",
+          "[runloop][verification][config]") {
   CHECK(ConfigErrorOf("").empty());
   CHECK(ConfigErrorOf("verify: {positions: 0}\n").empty());
   CHECK(ConfigErrorOf("verify: {positions: 64}\n").empty());
@@ -191,7 +194,8 @@ TEST_CASE("verify: configuration errors name the file, the key and what is allow
             .verify.positions == 6);
 }
 
-TEST_CASE("verification positions: deterministic, spread, refused when they cannot keep their distance", "[runloop][verification]") {
+TEST_CASE("verification positions: deterministic, spread, refused when they cannot keep their distance",
+          "[runloop][verification]") {
   estimator::Grid grid;
   grid.alpha = {0, 360, 20};
   grid.beta = {0, 360, 20};

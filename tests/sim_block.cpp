@@ -100,8 +100,8 @@ TEST_CASE("block stream: frames, counter, drop and freeze, garbage", "[sim][bloc
   bytes.clear();
   s.Advance(2.0, 0, 0, bytes);
   frames = Parse(bytes, p);
-  CHECK(frames.size() == 31);                // 50 instants, 19 inside [1.5 s, 1.7 s)
-  CHECK(p.stats().samples_missing == 3);     // a freeze is silence, not a gap
+  CHECK(frames.size() == 31);             // 50 instants, 19 inside [1.5 s, 1.7 s)
+  CHECK(p.stats().samples_missing == 3);  // a freeze is silence, not a gap
   CHECK(frames.front().counter == 150);
 
   s.SetGarbageRate(1000);
@@ -154,16 +154,31 @@ TEST_CASE("block stream over the pty: parses, no gaps, rate in sim time, reading
   auto c = simtest::ModbusClient::Tcp(ep.tcp_port);
   REQUIRE(c.Connect());
   auto& frames = reader.frames();
-  REQUIRE(simtest::WaitUntil([&] { reader.Pump(); return frames.size() >= 2; }, 5s));
+  REQUIRE(simtest::WaitUntil(
+      [&] {
+        reader.Pump();
+        return frames.size() >= 2;
+      },
+      5s));
   const auto base = reader.stats();
   const size_t n0 = frames.size();
   const uint32_t counter0 = frames.back().counter;
   const uint32_t sim0 = c.SimTimeMs();
   const auto wall0 = simtest::Clock::now();
-  REQUIRE(simtest::WaitUntil([&] { reader.Pump(); return c.SimTimeMs() - sim0 >= 4000; }, 10s));
+  REQUIRE(simtest::WaitUntil(
+      [&] {
+        reader.Pump();
+        return c.SimTimeMs() - sim0 >= 4000;
+      },
+      10s));
   reader.Pump();
   const uint32_t sim1 = c.SimTimeMs();
-  REQUIRE(simtest::WaitUntil([&] { reader.Pump(); return frames.back().counter * 10.0 >= sim1 - 20; }, 2s));
+  REQUIRE(simtest::WaitUntil(
+      [&] {
+        reader.Pump();
+        return frames.back().counter * 10.0 >= sim1 - 20;
+      },
+      2s));
   const double wall = std::chrono::duration<double>(simtest::Clock::now() - wall0).count();
   const auto& st = reader.stats();
   INFO("bytes lost by the sim: " << r.sim.Snapshot().server.block_bytes_lost);
@@ -194,11 +209,21 @@ TEST_CASE("block stream over the pty: injected faults show up in the parser", "[
   auto c = simtest::ModbusClient::Tcp(ep.tcp_port);
   REQUIRE(c.Connect());
   auto& frames = reader.frames();
-  REQUIRE(simtest::WaitUntil([&] { reader.Pump(); return frames.size() >= 2; }, 5s));
+  REQUIRE(simtest::WaitUntil(
+      [&] {
+        reader.Pump();
+        return frames.size() >= 2;
+      },
+      5s));
   const auto base = reader.stats();
   auto pump_for_sim_ms = [&](uint32_t ms) {
     const uint32_t t0 = c.SimTimeMs();
-    return simtest::WaitUntil([&] { reader.Pump(); return c.SimTimeMs() - t0 >= ms; }, 10s);
+    return simtest::WaitUntil(
+        [&] {
+          reader.Pump();
+          return c.SimTimeMs() - t0 >= ms;
+        },
+        10s);
   };
 
   SECTION("112 drops N frames: the counter shows the gap") {
@@ -224,11 +249,21 @@ TEST_CASE("block stream over the pty: injected faults show up in the parser", "[
   SECTION("113 freezes the stream: silence without a counter gap") {
     REQUIRE(c.Write1(sim::reg::kFreezeMs, 1000));
     CHECK(c.Read1(sim::reg::kFreezeMs) > 0);
-    REQUIRE(simtest::WaitUntil([&] { reader.Pump(); return c.Read1(sim::reg::kFreezeMs) == 0; }, 10s));
+    REQUIRE(simtest::WaitUntil(
+        [&] {
+          reader.Pump();
+          return c.Read1(sim::reg::kFreezeMs) == 0;
+        },
+        10s));
     REQUIRE(pump_for_sim_ms(300));
     reader.Pump();
     const uint32_t now = c.SimTimeMs();
-    REQUIRE(simtest::WaitUntil([&] { reader.Pump(); return frames.back().counter * 10.0 >= now - 1000 - 30; }, 2s));
+    REQUIRE(simtest::WaitUntil(
+        [&] {
+          reader.Pump();
+          return frames.back().counter * 10.0 >= now - 1000 - 30;
+        },
+        2s));
     CHECK(reader.stats().samples_missing == base.samples_missing);
     // The counter is ~100 samples (1 s) behind the sim clock.
     const double deficit = now / 10.0 - (frames.back().counter + 1);

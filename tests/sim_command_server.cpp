@@ -68,18 +68,30 @@ TEST_CASE("command server: the addressed set read the other way round", "[sim][c
   CHECK(port.moves[0].first == 90.0);
   CHECK(port.moves[0].second == 180.0);
   // An encoder just below 0 is the angle word just under a full turn: 2^32 (1 - 0.0002 / 360).
-  CHECK(Reply(server, "@8POS R2") == "@8\x06" "40000000,FFFFF6AE\r\n");
-  CHECK(Reply(server, "@8STA") == "@8\x06" "0005,02\r\n");
-  CHECK(Reply(server, "@9STA") == "<none>");          // another station's request
-  CHECK(Reply(server, "@8FLY") == "@8\x15" "1\r\n");  // unknown command
+  CHECK(Reply(server, "@8POS R2") ==
+        "@8\x06"
+        "40000000,FFFFF6AE\r\n");
+  CHECK(Reply(server, "@8STA") ==
+        "@8\x06"
+        "0005,02\r\n");
+  CHECK(Reply(server, "@9STA") == "<none>");  // another station's request
+  CHECK(Reply(server, "@8FLY") ==
+        "@8\x15"
+        "1\r\n");  // unknown command
   port.reject = "drive not enabled";
-  CHECK(Reply(server, "@8POS A0,B0") == "@8\x15" "1\r\n");  // not a move: the words have 8 digits
-  CHECK(Reply(server, "@8POS A00000000,B00000000") == "@8\x15" "3\r\n");
+  CHECK(Reply(server, "@8POS A0,B0") ==
+        "@8\x15"
+        "1\r\n");  // not a move: the words have 8 digits
+  CHECK(Reply(server, "@8POS A00000000,B00000000") ==
+        "@8\x15"
+        "3\r\n");
   port.reject.clear();
   port.next.drop = true;
   CHECK(Reply(server, "@8STA") == "<none>");
   port.next.refuse = true;
-  CHECK(Reply(server, "@8STA") == "@8\x15" "2\r\n");
+  CHECK(Reply(server, "@8STA") ==
+        "@8\x15"
+        "2\r\n");
   port.next.garble = true;
   const std::string g = Reply(server, "@8STA");
   CHECK(g.find('\xff') != std::string::npos);
@@ -108,7 +120,9 @@ TEST_CASE("command server: SCPI tokens, decimal degrees and error texts", "[sim]
 }
 
 TEST_CASE("simulator options: command:, block.format and what standsim cannot serve", "[sim][command]") {
-  auto load = [](const std::string& yaml) { return sim::LoadSimOptions(config::Section::LoadString(yaml, "sim.yaml")); };
+  auto load = [](const std::string& yaml) {
+    return sim::LoadSimOptions(config::Section::LoadString(yaml, "sim.yaml"));
+  };
   const auto o = load("command: {description: " + kDevices + "/turntable-addressed-bam32.yaml, transport: pty}\n" +
                       "block: {format: " + kDevices + "/block-binary24-crc16modbus.yaml, scale: 2.0e-6}\n");
   CHECK(o.command.enabled);
@@ -122,11 +136,12 @@ TEST_CASE("simulator options: command:, block.format and what standsim cannot se
     }
     return std::string();
   };
-  CHECK_THAT(error("block: {format: " + kDevices + "/block-binary24-crc16modbus.yaml}\n"),
-             Catch::Contains("block.scale 1e-06 too small for block.format binary24-crc16modbus") &&
-                 Catch::Contains("int24"));
-  CHECK_THAT(error("block: {format: {name: r, encoding: lines, regex: '(.*),(.*),(.*)', fields: {a1: 1, a2: 2, a3: 3}}}\n"),
-             Catch::Contains("cannot be written"));
+  CHECK_THAT(
+      error("block: {format: " + kDevices + "/block-binary24-crc16modbus.yaml}\n"),
+      Catch::Contains("block.scale 1e-06 too small for block.format binary24-crc16modbus") && Catch::Contains("int24"));
+  CHECK_THAT(
+      error("block: {format: {name: r, encoding: lines, regex: '(.*),(.*),(.*)', fields: {a1: 1, a2: 2, a3: 3}}}\n"),
+      Catch::Contains("cannot be written"));
   CHECK_THAT(error("command: {description: " + kDevices + "/turntable-scpi-decimal.yaml, transport: pty, port: 5}\n"),
              Catch::Contains("key 'command.port': only for transport tcp"));
 }

@@ -15,7 +15,8 @@ using Catch::Contains;
 
 namespace {
 struct Fake {
-  explicit Fake(SimOptions o = {}) : clock(std::make_shared<VirtualWallClock>()), rig(std::make_shared<InProcessRig>(o, clock)) {
+  explicit Fake(SimOptions o = {})
+      : clock(std::make_shared<VirtualWallClock>()), rig(std::make_shared<InProcessRig>(o, clock)) {
     drivers::TurntableOptions t;
     t.deadband_deg = 0.002;
     t.response_timeout_s = 0.5;
@@ -33,7 +34,8 @@ struct Fake {
 };
 }  // namespace
 
-TEST_CASE("in-process turntable: moves end inside the deadband, in the stand's time, without real sleeping", "[sim][inprocess]") {
+TEST_CASE("in-process turntable: moves end inside the deadband, in the stand's time, without real sleeping",
+          "[sim][inprocess]") {
   Fake f;
   REQUIRE(f.turntable->Connect().ok());
   REQUIRE(f.turntable->Enable().ok());
@@ -50,7 +52,9 @@ TEST_CASE("in-process turntable: moves end inside the deadband, in the stand's t
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() < 2.0);
 }
 
-TEST_CASE("in-process turntable: a stall is a missed target with the numbers, an e-stop a device fault, a drive fault resets", "[sim][inprocess]") {
+TEST_CASE(
+    "in-process turntable: a stall is a missed target with the numbers, an e-stop a device fault, a drive fault resets",
+    "[sim][inprocess]") {
   Fake f;
   REQUIRE(f.turntable->Connect().ok());
   REQUIRE(f.turntable->Enable().ok());
@@ -76,7 +80,8 @@ TEST_CASE("in-process turntable: a stall is a missed target with the numbers, an
   CHECK(f.turntable->MoveTo({60, 40}).error().code == Error::Code::kDeviceFault);
 }
 
-TEST_CASE("in-process link: dropped, exception and refused requests are the errors a Modbus driver reports", "[sim][inprocess]") {
+TEST_CASE("in-process link: dropped, exception and refused requests are the errors a Modbus driver reports",
+          "[sim][inprocess]") {
   Fake f;
   REQUIRE(f.turntable->Connect().ok());
   f.rig->rig().ApplyKnob(reg::kDropRequests, 1);
@@ -93,7 +98,8 @@ TEST_CASE("in-process link: dropped, exception and refused requests are the erro
   CHECK(f.turntable->Stats().errors == 3);
 }
 
-TEST_CASE("in-process block: consecutive frames at the sample rate through the real parser, faults as on a pty", "[sim][inprocess]") {
+TEST_CASE("in-process block: consecutive frames at the sample rate through the real parser, faults as on a pty",
+          "[sim][inprocess]") {
   Fake f;
   REQUIRE(f.block->Open().ok());
   std::vector<drivers::BlockSample> samples;
@@ -110,7 +116,8 @@ TEST_CASE("in-process block: consecutive frames at the sample rate through the r
   CHECK(f.block->Stats().garbage_bytes > 1000);
 }
 
-TEST_CASE("in-process block: a port that goes away hangs up and cannot be opened until it is back", "[sim][inprocess]") {
+TEST_CASE("in-process block: a port that goes away hangs up and cannot be opened until it is back",
+          "[sim][inprocess]") {
   SimOptions o;
   o.faults.schedule.push_back({1.0, "block_port_gone_ms", 1500});
   Fake f(o);

@@ -12,8 +12,8 @@ using namespace std::chrono_literals;
 namespace {
 // Runs mbpoll once against 127.0.0.1:port; returns {reference: value} of what it printed.
 std::map<int, long> Mbpoll(int port, const std::string& args, int* status = nullptr) {
-  const std::string cmd = std::string(MBPOLL_PATH) + " -m tcp -p " + std::to_string(port) +
-                          " -a 1 -0 -1 -o 2 " + args + " 2>&1";
+  const std::string cmd =
+      std::string(MBPOLL_PATH) + " -m tcp -p " + std::to_string(port) + " -a 1 -0 -1 -o 2 " + args + " 2>&1";
   const std::string out = simtest::Run(cmd, status);
   std::map<int, long> values;
   static const std::regex line(R"(\[(\d+)\]:\s+(-?\d+))");
@@ -75,4 +75,3 @@ TEST_CASE("mbpoll reads what mbpoll wrote, and moves the axes alone", "[sim][mbp
   CHECK(p.Terminate() == 0);  // clean exit on SIGTERM
   std::remove(cfg.c_str());
 }
-

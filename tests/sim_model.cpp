@@ -189,8 +189,7 @@ TEST_CASE("truth: A2 targets are the exact parameters for a symmetric Gamma", "[
   CHECK(std::abs(t.Target(estimator::Convention::kA1, "Gamma21") - e.gamma_offdiag(1, 0)) > 1e-6);
 }
 
-TEST_CASE("truth: the exact targets reproduce the simulator's readings through the estimator's model",
-          "[sim][truth]") {
+TEST_CASE("truth: the exact targets reproduce the simulator's readings through the estimator's model", "[sim][truth]") {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> ang(0, 2 * M_PI);
   for (auto structure : {sim::GammaStructure::kLower, sim::GammaStructure::kSymmetric}) {
@@ -228,9 +227,7 @@ TEST_CASE("truth YAML round-trips through yaml-cpp", "[sim][truth]") {
 TEST_CASE("config: keys, defaults and errors", "[sim][config]") {
   using config::ConfigError;
   using config::Section;
-  const auto load = [](const std::string& text) {
-    return sim::LoadSimOptions(Section::LoadString(text, "test.yaml"));
-  };
+  const auto load = [](const std::string& text) { return sim::LoadSimOptions(Section::LoadString(text, "test.yaml")); };
   SECTION("defaults are valid") {
     CHECK(sim::SimOptions().Validate().empty());
     const auto o = load("");
@@ -260,7 +257,7 @@ faults: {garbage_bytes_s: 10, estop: true}
     CHECK(o.modbus.unit_id == 3);
     CHECK(o.stand.speed_deg_s[1] == 15);
     CHECK(o.stand.accel_deg_s2[0] == 30);
-    CHECK(o.block.Q(0, 1) == Approx(1.0));  // Rz(90°) frame rotation
+    CHECK(o.block.Q(0, 1) == Approx(1.0));        // Rz(90°) frame rotation
     CHECK(o.block.gamma_offdiag(0, 1) == 0.001);  // mirrored
     CHECK(o.block.gamma_offdiag(1, 2) == -0.0005);
     CHECK(o.block.noise(1) == 0.002);

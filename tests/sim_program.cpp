@@ -55,8 +55,10 @@ TEST_CASE("standsim --die-with-parent ends with its parent, SIGINT exits cleanly
     if (poll(&p, 1, 100) <= 0) continue;
     char buf[256];
     const ssize_t n = read(out[0], buf, sizeof buf);
-    if (n <= 0) eof = true;
-    else text.append(buf, static_cast<size_t>(n));
+    if (n <= 0)
+      eof = true;
+    else
+      text.append(buf, static_cast<size_t>(n));
   }
   close(out[0]);
   waitpid(sh, nullptr, 0);

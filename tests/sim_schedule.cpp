@@ -16,7 +16,9 @@
 using namespace standcal;
 
 namespace {
-sim::SimOptions Load(const std::string& text) { return sim::LoadSimOptions(config::Section::LoadString(text, "s.yaml")); }
+sim::SimOptions Load(const std::string& text) {
+  return sim::LoadSimOptions(config::Section::LoadString(text, "s.yaml"));
+}
 
 // Polls until `done` or the deadline (seconds).
 bool WaitFor(const std::function<bool()>& done, double seconds) {
@@ -30,7 +32,9 @@ bool WaitFor(const std::function<bool()>& done, double seconds) {
 }  // namespace
 
 TEST_CASE("faults.schedule: parsed, validated, errors name the entry", "[sim][config]") {
-  const auto o = Load("faults:\n  schedule:\n    - {at_s: 1, knob: estop, value: 1}\n    - {at_s: 2.5, knob: block_port_gone_ms, value: 300}\n");
+  const auto o = Load(
+      "faults:\n  schedule:\n    - {at_s: 1, knob: estop, value: 1}\n    - {at_s: 2.5, knob: block_port_gone_ms, "
+      "value: 300}\n");
   REQUIRE(o.faults.schedule.size() == 2);
   CHECK(o.faults.schedule[1].knob == "block_port_gone_ms");
   CHECK(o.faults.schedule[1].value == 300);
@@ -46,11 +50,13 @@ TEST_CASE("faults.schedule: parsed, validated, errors name the entry", "[sim][co
     }
     return std::string();
   };
-  CHECK(message("faults: {schedule: [{at_s: 1, knob: quake, value: 1}]}").find("faults.schedule[0].knob") != std::string::npos);
+  CHECK(message("faults: {schedule: [{at_s: 1, knob: quake, value: 1}]}").find("faults.schedule[0].knob") !=
+        std::string::npos);
   CHECK(message("faults: {schedule: [{at_s: 5, knob: estop, value: 1}, {at_s: 1, knob: estop, value: 1}]}")
             .find("sorted by at_s") != std::string::npos);
   CHECK(message("faults: {schedule: [{at_s: 1, knob: estop, value: 70000}]}").find("65535") != std::string::npos);
-  CHECK(message("faults: {schedule: [{at_s: 1, knob: estop, value: 1, when: 2}]}").find("unknown key") != std::string::npos);
+  CHECK(message("faults: {schedule: [{at_s: 1, knob: estop, value: 1, when: 2}]}").find("unknown key") !=
+        std::string::npos);
   CHECK(message("faults: {schedule: 3}").find("must be a list") != std::string::npos);
 }
 

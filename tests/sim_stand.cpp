@@ -43,8 +43,8 @@ TEST_CASE("axis motion: trapezoidal profile, speed limit, overshoot and settling
   CHECK((s.StatusWord() & bits::kInPosition) == 0);
 
   const double dt = 1e-3;
-  double t = 0, max_vel_a = 0, max_vel_b = 0, max_ref_a = 0, max_ref_b = 0, peak_a = 0,
-         beta_profile_end = -1, vel_mid = 0;
+  double t = 0, max_vel_a = 0, max_vel_b = 0, max_ref_a = 0, max_ref_b = 0, peak_a = 0, beta_profile_end = -1,
+         vel_mid = 0;
   bool passed_then_back = false;
   while (s.Moving() && t < 30) {
     s.Step(dt);
@@ -61,9 +61,9 @@ TEST_CASE("axis motion: trapezoidal profile, speed limit, overshoot and settling
   // Trapezoid: t = d / v + v / a. α: 90/20 + 20/40 = 5.0 s; β: 45/30 + 30/60 = 2.0 s.
   CHECK(beta_profile_end == Approx(2.0).margin(0.01));
   CHECK(s.axis(0).profiling() == false);
-  CHECK(t > 5.0);         // cannot be faster than the speed limit allows
-  CHECK(t < 5.0 + 1.2);   // profile + settling + in-position time
-  CHECK(vel_mid == Approx(20).epsilon(0.01));   // cruising at the speed limit
+  CHECK(t > 5.0);                              // cannot be faster than the speed limit allows
+  CHECK(t < 5.0 + 1.2);                        // profile + settling + in-position time
+  CHECK(vel_mid == Approx(20).epsilon(0.01));  // cruising at the speed limit
   // The profile never exceeds the speed limit; the servoed axis only by its
   // velocity overshoot when the acceleration phase ends (≈ a / ω_n).
   CHECK(max_ref_a <= 20 + 1e-9);
@@ -309,7 +309,12 @@ TEST_CASE("modbus tcp: fault knobs over the wire", "[sim][modbus][faults]") {
     REQUIRE(c.Write1(sim::reg::kDisconnectMs, 3000));
     const auto t0 = simtest::Clock::now();
     // The old connection is closed by the server.
-    CHECK(simtest::WaitUntil([&] { std::vector<uint16_t> v; return !c.Read(sim::reg::kStatus, 1, v); }, 2s));
+    CHECK(simtest::WaitUntil(
+        [&] {
+          std::vector<uint16_t> v;
+          return !c.Read(sim::reg::kStatus, 1, v);
+        },
+        2s));
     c.Close();
     CHECK_FALSE(c.Connect());  // refused inside the window
     CHECK(errno == ECONNREFUSED);
@@ -338,7 +343,10 @@ TEST_CASE("modbus tcp: fault knobs over the wire", "[sim][modbus][faults]") {
     REQUIRE(c.WriteTargets(Counts(10), 0));
     REQUIRE(c.Write1(sim::reg::kCommand, cmd::kMove));
     REQUIRE(simtest::WaitUntil(
-        [&] { const auto st = c.Read1(sim::reg::kStatus); return (st & bits::kInPosition) && !(st & bits::kMoving); },
+        [&] {
+          const auto st = c.Read1(sim::reg::kStatus);
+          return (st & bits::kInPosition) && !(st & bits::kMoving);
+        },
         20s));
     CHECK(c.ReadInt32(sim::reg::kAlphaActual) == Approx(Counts(9.75)).margin(12));
   }

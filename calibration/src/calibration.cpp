@@ -15,8 +15,7 @@ std::string Num(double v) {
 
 std::string CheckParameter(const ParameterValue& p, const ParameterSpec& spec) {
   const std::string where = "parameter " + p.name + ": ";
-  if (p.unit != spec.unit)
-    return where + "unit '" + p.unit + "', expected '" + spec.unit + "'";
+  if (p.unit != spec.unit) return where + "unit '" + p.unit + "', expected '" + spec.unit + "'";
   if (!std::isfinite(p.estimate)) return where + "estimate " + Num(p.estimate) + " is not a finite number";
   if (!std::isfinite(p.guaranteed_error) || p.guaranteed_error < 0)
     return where + "guaranteed_error " + Num(p.guaranteed_error) +
@@ -25,8 +24,7 @@ std::string CheckParameter(const ParameterValue& p, const ParameterSpec& spec) {
     if (!std::isfinite(p.a_posteriori->estimate))
       return where + "a_posteriori.estimate " + Num(p.a_posteriori->estimate) + " is not a finite number";
     if (!std::isfinite(p.a_posteriori->half_width) || p.a_posteriori->half_width < 0)
-      return where + "a_posteriori.half_width " + Num(p.a_posteriori->half_width) +
-             " is not a finite number >= 0";
+      return where + "a_posteriori.half_width " + Num(p.a_posteriori->half_width) + " is not a finite number >= 0";
   }
   return "";
 }
@@ -51,8 +49,10 @@ std::optional<SignPattern> SignPatternFromKey(const std::string& key) {
   if (key.size() != 3) return std::nullopt;
   SignPattern s = 0;
   for (int p = 0; p < 3; ++p) {
-    if (key[p] == '-') s |= 1 << p;
-    else if (key[p] != '+') return std::nullopt;
+    if (key[p] == '-')
+      s |= 1 << p;
+    else if (key[p] != '+')
+      return std::nullopt;
   }
   return s;
 }
@@ -90,7 +90,8 @@ std::vector<std::string> Calibration::NotDetermined() const {
       "unknown local g, so the compensated specific force reads ĝ (g_model) for gravity, "
       "whatever g is; use a known g to rescale",
       "the block frame's orientation relative to anything outside the block: the frame is "
-      "defined by the block's own axes (" + FrameDescription() + ")",
+      "defined by the block's own axes (" +
+          FrameDescription() + ")",
       "the split between the stand's inner-angle error Δβ and the mounting angles: only "
       "θ = ϑ − Δβ·Q e₃ is determined, so theta1..3 describe the mounting up to Δβ",
       "the split of the outer-angle error Δα and the inner-axis tilt α*: only Δα − α*",
@@ -164,9 +165,8 @@ CalibrationResult BuildCalibration(const CalibrationInput& input) {
   for (SignPattern s = 0; s < kSignPatterns; ++s) {
     const Eigen::PartialPivLU<Eigen::Matrix3d> lu(b.Matrix(s));
     if (!(lu.rcond() > 1e-9))
-      return {std::nullopt, "I + Γ for input signs " + SignPatternKey(s) +
-                                " is singular (reciprocal condition " + Num(lu.rcond()) +
-                                "): the scale factors and misalignments are not a block's"};
+      return {std::nullopt, "I + Γ for input signs " + SignPatternKey(s) + " is singular (reciprocal condition " +
+                                Num(lu.rcond()) + "): the scale factors and misalignments are not a block's"};
     c.compensation[s] = lu.inverse();
   }
   out.calibration = std::move(c);

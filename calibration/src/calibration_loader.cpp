@@ -46,8 +46,7 @@ ParameterValue ReadParameter(const Section& group, const ParameterSpec& spec) {
 }
 
 // Reads the parameters of the given roles from `group`, refusing other keys.
-void ReadGroup(const Section& group, std::initializer_list<ParameterRole> roles,
-               std::vector<ParameterValue>& into) {
+void ReadGroup(const Section& group, std::initializer_list<ParameterRole> roles, std::vector<ParameterValue>& into) {
   if (!group.IsDefined()) group.Fail("", "required: a mapping of parameters");
   std::vector<std::string> names;
   for (const ParameterSpec& spec : ParameterSpecs())
@@ -91,8 +90,8 @@ Calibration Parse(const Section& root) {
   // The schema first: a file of another version is refused before anything
   // else is read, since its keys may mean other things.
   if (!root.Has("schema"))
-    root.Fail("schema", std::string("required: this is not a standcal calibration file (expected schema: ") +
-                            kSchema + ")");
+    root.Fail("schema",
+              std::string("required: this is not a standcal calibration file (expected schema: ") + kSchema + ")");
   const std::string schema = root.String("schema");
   if (schema != kSchema) {
     const bool ours = schema.rfind("standcal-calibration/", 0) == 0;
@@ -101,10 +100,9 @@ Calibration Parse(const Section& root) {
                                   : "not a standcal calibration schema") +
                             "; allowed: " + kSchema);
   }
-  root.RejectUnknownKeys({"schema", "block_serial", "stand", "run_id", "run_started_utc",
-                          "run_finished_utc", "written_utc", "software_version", "config_hash",
-                          "convention", "frame", "sigma", "g_model", "readings", "block",
-                          "stand_and_mounting", "compensation", "not_determined"});
+  root.RejectUnknownKeys({"schema", "block_serial", "stand", "run_id", "run_started_utc", "run_finished_utc",
+                          "written_utc", "software_version", "config_hash", "convention", "frame", "sigma", "g_model",
+                          "readings", "block", "stand_and_mounting", "compensation", "not_determined"});
   CalibrationInput in;
   CalibrationMetadata& m = in.metadata;
   m.block_serial = root.String("block_serial");
@@ -143,8 +141,7 @@ Calibration Parse(const Section& root) {
   ReadGroup(block.Child("scale_factors"), {ParameterRole::kScaleFactor}, in.parameters);
   ReadGroup(block.Child("misalignment"), {ParameterRole::kMisalignment}, in.parameters);
   ReadGroup(block.Child("bias"), {ParameterRole::kBias}, in.parameters);
-  ReadGroup(root.Child("stand_and_mounting"), {ParameterRole::kStand, ParameterRole::kMounting},
-            in.parameters);
+  ReadGroup(root.Child("stand_and_mounting"), {ParameterRole::kStand, ParameterRole::kMounting}, in.parameters);
 
   const YAML::Node nd = root.node()["not_determined"];
   if (!nd.IsDefined() || !nd.IsSequence() || nd.size() == 0)
@@ -158,7 +155,8 @@ Calibration Parse(const Section& root) {
   Calibration c = std::move(*built.calibration);
 
   const Section mm = block.Child("misalignment_matrix");
-  if (!mm.IsDefined()) block.Fail("misalignment_matrix", "required: {estimate, guaranteed_error} (3 rows of 3 numbers each)");
+  if (!mm.IsDefined())
+    block.Fail("misalignment_matrix", "required: {estimate, guaranteed_error} (3 rows of 3 numbers each)");
   mm.RejectUnknownKeys({"estimate", "guaranteed_error"});
   const std::string layout = c.metadata.convention == "A2" ? "symmetric" : "lower-triangular";
   CheckAgrees(mm, "estimate", (ReadMatrix(mm, "estimate") - c.block.misalignment).cwiseAbs().maxCoeff(),
@@ -170,8 +168,7 @@ Calibration Parse(const Section& root) {
   const Section comp = root.Child("compensation");
   if (!comp.IsDefined()) root.Fail("compensation", "required: {b, b_guaranteed_error, C}");
   comp.RejectUnknownKeys({"b", "b_guaranteed_error", "C"});
-  CheckAgrees(comp, "b", (ReadVector(comp, "b") - c.bias).cwiseAbs().maxCoeff(),
-              "g_model.value × block.bias (w1..w3)");
+  CheckAgrees(comp, "b", (ReadVector(comp, "b") - c.bias).cwiseAbs().maxCoeff(), "g_model.value × block.bias (w1..w3)");
   CheckAgrees(comp, "b_guaranteed_error", (ReadVector(comp, "b_guaranteed_error") - c.bias_error).cwiseAbs().maxCoeff(),
               "g_model.value × the biases' guaranteed errors");
   const Section matrices = comp.Child("C");

@@ -4,8 +4,8 @@
 #include <chrono>
 #include <ctime>
 
-#include "standcal/config/atomic_file.hpp"
 #include "standcal/calibration/calibration_file.hpp"
+#include "standcal/config/atomic_file.hpp"
 
 namespace standcal::calibration {
 
@@ -75,8 +75,7 @@ void EmitParameter(YAML::Emitter& e, const ParameterValue& p) {
   e << YAML::EndMap;
 }
 
-void EmitGroup(YAML::Emitter& e, const Calibration& c, const char* key,
-               std::initializer_list<ParameterRole> roles) {
+void EmitGroup(YAML::Emitter& e, const Calibration& c, const char* key, std::initializer_list<ParameterRole> roles) {
   e << YAML::Key << key << YAML::Value << YAML::BeginMap;
   for (const ParameterValue& p : c.parameters) {
     const ParameterRole role = FindParameterSpec(p.name)->role;

@@ -4,11 +4,16 @@ namespace standcal::calibration {
 
 const char* ToString(ParameterRole role) {
   switch (role) {
-    case ParameterRole::kScaleFactor: return "scale factor";
-    case ParameterRole::kMisalignment: return "misalignment";
-    case ParameterRole::kBias: return "bias";
-    case ParameterRole::kMounting: return "mounting angle";
-    case ParameterRole::kStand: return "stand error";
+    case ParameterRole::kScaleFactor:
+      return "scale factor";
+    case ParameterRole::kMisalignment:
+      return "misalignment";
+    case ParameterRole::kBias:
+      return "bias";
+    case ParameterRole::kMounting:
+      return "mounting angle";
+    case ParameterRole::kStand:
+      return "stand error";
   }
   return "?";
 }

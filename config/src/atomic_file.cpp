@@ -16,13 +16,14 @@ std::string WriteFileAtomically(const std::string& path, const std::string& cont
   for (std::size_t done = 0; done < content.size() && error.empty();) {
     const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) error = tmp + ": write: " + std::strerror(errno);
-    else done += static_cast<std::size_t>(n);
+    if (n <= 0)
+      error = tmp + ": write: " + std::strerror(errno);
+    else
+      done += static_cast<std::size_t>(n);
   }
   if (error.empty() && ::fsync(fd) != 0) error = tmp + ": fsync: " + std::strerror(errno);
   if (::close(fd) != 0 && error.empty()) error = tmp + ": close: " + std::strerror(errno);
-  if (error.empty() && ::rename(tmp.c_str(), path.c_str()) != 0)
-    error = path + ": rename: " + std::strerror(errno);
+  if (error.empty() && ::rename(tmp.c_str(), path.c_str()) != 0) error = path + ": rename: " + std::strerror(errno);
   if (!error.empty()) ::unlink(tmp.c_str());
   return error;
 }

@@ -48,8 +48,7 @@ Section Section::LoadString(const std::string& text, const std::string& file) {
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(file, "(syntax)",
-                      "not valid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw ConfigError(file, "(syntax)", "not valid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (root.IsDefined() && !root.IsNull() && !root.IsMap())
     throw ConfigError(file, "(top level)", "expected a mapping of keys, got " + Describe(root));
@@ -101,8 +100,8 @@ void Section::RejectUnknownKeys(std::initializer_list<const char*> allowed) cons
   }
 }
 
-double Section::Number(const std::string& key, std::optional<double> default_value,
-                       std::optional<double> min, std::optional<double> max) const {
+double Section::Number(const std::string& key, std::optional<double> default_value, std::optional<double> min,
+                       std::optional<double> max) const {
   YAML::Node n = Get(key);
   double v;
   if (!n.IsDefined() || n.IsNull()) {
@@ -122,11 +121,11 @@ double Section::Number(const std::string& key, std::optional<double> default_val
   return v;
 }
 
-long Section::Integer(const std::string& key, std::optional<long> default_value,
-                      std::optional<long> min, std::optional<long> max) const {
+long Section::Integer(const std::string& key, std::optional<long> default_value, std::optional<long> min,
+                      std::optional<long> max) const {
   YAML::Node n = Get(key);
-  auto range = Range(min ? std::optional<double>(*min) : std::nullopt,
-                     max ? std::optional<double>(*max) : std::nullopt);
+  auto range =
+      Range(min ? std::optional<double>(*min) : std::nullopt, max ? std::optional<double>(*max) : std::nullopt);
   long v;
   if (!n.IsDefined() || n.IsNull()) {
     if (!default_value) Fail(key, "required: an integer" + range);
@@ -139,8 +138,7 @@ long Section::Integer(const std::string& key, std::optional<long> default_value,
       Fail(key, "expected an integer" + range + ", got " + Describe(n));
     }
   }
-  if ((min && v < *min) || (max && v > *max))
-    Fail(key, "expected an integer" + range + ", got " + std::to_string(v));
+  if ((min && v < *min) || (max && v > *max)) Fail(key, "expected an integer" + range + ", got " + std::to_string(v));
   return v;
 }
 
@@ -157,8 +155,7 @@ bool Section::Boolean(const std::string& key, std::optional<bool> default_value)
   Fail(key, "expected true or false, got " + Describe(n));
 }
 
-std::string Section::String(const std::string& key,
-                            std::optional<std::string> default_value) const {
+std::string Section::String(const std::string& key, std::optional<std::string> default_value) const {
   YAML::Node n = Get(key);
   if (!n.IsDefined() || n.IsNull()) {
     if (!default_value) Fail(key, "required: a string");
@@ -186,8 +183,7 @@ std::string Section::Choice(const std::string& key, const std::vector<std::strin
 std::vector<double> Section::Numbers(const std::string& key, std::size_t size,
                                      std::optional<std::vector<double>> default_value) const {
   YAML::Node n = Get(key);
-  const std::string want =
-      size ? "a list of " + std::to_string(size) + " numbers" : "a list of numbers";
+  const std::string want = size ? "a list of " + std::to_string(size) + " numbers" : "a list of numbers";
   if (!n.IsDefined() || n.IsNull()) {
     if (!default_value) Fail(key, "required: " + want);
     return *default_value;
@@ -206,12 +202,10 @@ std::vector<double> Section::Numbers(const std::string& key, std::size_t size,
   return out;
 }
 
-std::vector<std::vector<double>> Section::NumberRows(const std::string& key, std::size_t rows,
-                                                    std::size_t cols) const {
+std::vector<std::vector<double>> Section::NumberRows(const std::string& key, std::size_t rows, std::size_t cols) const {
   YAML::Node n = Get(key);
   const std::string want = std::to_string(rows) + " rows of " + std::to_string(cols) + " numbers";
-  if (!n.IsSequence() || n.size() != rows)
-    Fail(key, "expected " + want + ", got " + Describe(n));
+  if (!n.IsSequence() || n.size() != rows) Fail(key, "expected " + want + ", got " + Describe(n));
   std::vector<std::vector<double>> out;
   for (std::size_t r = 0; r < rows; ++r) {
     YAML::Node holder;

@@ -75,10 +75,11 @@ AccuracyChoice ChooseAccuracyRun(const std::vector<AccuracyRequirement>& require
     out.ok = true;
     const AccuracyCandidate& best = candidates[size_t(out.chosen)];
     for (size_t i = 0; i < candidates.size(); ++i) {
-      if (int(i) == out.chosen) candidates[i].verdict = "chosen";
+      if (int(i) == out.chosen)
+        candidates[i].verdict = "chosen";
       else if (candidates[i].feasible)
-        candidates[i].verdict = "meets every requirement; " + Fmt("%.0f", candidates[i].bench_time_s - best.bench_time_s) +
-                                " s longer";
+        candidates[i].verdict =
+            "meets every requirement; " + Fmt("%.0f", candidates[i].bench_time_s - best.bench_time_s) + " s longer";
     }
   } else {
     // Refused: name every requirement that no candidate meets, with the best
@@ -94,7 +95,8 @@ AccuracyChoice ChooseAccuracyRun(const std::vector<AccuracyRequirement>& require
       missed += std::string(missed.empty() ? "" : "; ") + r.name + " requires " + Fmt("%.3g", r.required) +
                 ", the best reachable is " + Fmt("%.3g", p) + " (" + Where(candidates[size_t(best)]) + ")";
     }
-    if (candidates.empty()) out.message = "accuracy: no candidate run (no dwell and tolerance to try)";
+    if (candidates.empty())
+      out.message = "accuracy: no candidate run (no dwell and tolerance to try)";
     else if (!missed.empty())
       out.message = "accuracy: unreachable on this stand with this block: " + missed;
     else {
@@ -174,7 +176,8 @@ AccuracyChoice AccuracyChoiceFromYaml(const YAML::Node& n) {
   a.coverage = n["coverage"].as<double>();
   a.noise = n["noise"].as<std::string>();
   a.chosen = n["chosen"].as<int>();
-  for (const auto& r : n["requirements"]) a.requirements.push_back({r["parameter"].as<std::string>(), r["required"].as<double>()});
+  for (const auto& r : n["requirements"])
+    a.requirements.push_back({r["parameter"].as<std::string>(), r["required"].as<double>()});
   for (const auto& y : n["candidates"]) {
     AccuracyCandidate c;
     c.tolerance = y["tolerance"].as<double>();

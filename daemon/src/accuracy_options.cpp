@@ -51,8 +51,9 @@ AccuracyOptions AccuracyOptions::FromYaml(const config::Section& s) {
   AccuracyOptions o;
   std::vector<std::string> names;
   for (const auto& t : estimator::Targets(estimator::Convention::kA1)) names.push_back(t.name);
-  std::string allowed = "coverage, dwell_s, tolerances, characterisation_s, a group (stand_angles, scale_factors, "
-                        "misalignments, biases) or a parameter (";
+  std::string allowed =
+      "coverage, dwell_s, tolerances, characterisation_s, a group (stand_angles, scale_factors, "
+      "misalignments, biases) or a parameter (";
   for (size_t i = 0; i < names.size(); ++i) allowed += (i ? ", " : "") + names[i];
   allowed += ")";
   if (!s.node().IsMap()) s.Fail("", "a mapping of " + allowed);
@@ -62,13 +63,20 @@ AccuracyOptions AccuracyOptions::FromYaml(const config::Section& s) {
     const bool group = std::find(groups.begin(), groups.end(), key) != groups.end();
     bool parameter = false;
     for (const auto& n : names) parameter = parameter || n == key;
-    if (group) o.groups[key] = s.Number(key, std::nullopt, 1e-15, 1.0);
-    else if (parameter) o.parameters[key] = s.Number(key, std::nullopt, 1e-15, 1.0);
-    else if (key == "coverage") o.coverage = s.Number(key, o.coverage, 1.0, 10.0);
-    else if (key == "dwell_s") o.dwell_s = s.Numbers(key, 0);
-    else if (key == "tolerances") o.tolerances = s.Numbers(key, 0);
-    else if (key == "characterisation_s") o.characterisation_s = s.Number(key, o.characterisation_s, 1.0, 86400.0);
-    else s.Fail(key, "unknown key; allowed: " + allowed);
+    if (group)
+      o.groups[key] = s.Number(key, std::nullopt, 1e-15, 1.0);
+    else if (parameter)
+      o.parameters[key] = s.Number(key, std::nullopt, 1e-15, 1.0);
+    else if (key == "coverage")
+      o.coverage = s.Number(key, o.coverage, 1.0, 10.0);
+    else if (key == "dwell_s")
+      o.dwell_s = s.Numbers(key, 0);
+    else if (key == "tolerances")
+      o.tolerances = s.Numbers(key, 0);
+    else if (key == "characterisation_s")
+      o.characterisation_s = s.Number(key, o.characterisation_s, 1.0, 86400.0);
+    else
+      s.Fail(key, "unknown key; allowed: " + allowed);
   }
   for (double d : o.dwell_s)
     if (!(d >= 0.01 && d <= 36000)) s.Fail("dwell_s", "dwells in stand seconds, each in [0.01, 36000]");

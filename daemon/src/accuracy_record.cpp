@@ -41,7 +41,8 @@ void ApplyAccuracyChoice(DaemonConfig& config, const AccuracyChoice& choice) {
 Status ApplyStoredAccuracyChoice(DaemonConfig& config, const std::string& run_dir) {
   if (!config.accuracy) return OkStatus();
   Result<AccuracyChoice> choice = LoadAccuracyChoice(run_dir);
-  if (!choice.ok()) return MakeError(Error::Code::kIo, "the run's configuration has accuracy: but " + choice.error().message);
+  if (!choice.ok())
+    return MakeError(Error::Code::kIo, "the run's configuration has accuracy: but " + choice.error().message);
   if (!choice->Chosen())
     return MakeError(Error::Code::kInvalidArgument, "the run's " + std::string(kAccuracyFileName) + " holds no choice");
   ApplyAccuracyChoice(config, *choice);

@@ -78,7 +78,8 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
   // Encoder reads that fail are retried from 20 ms, doubling up to one read
   // interval: a short glitch costs a few readings, not the coverage.
   const WallSeconds angle_delay_min(0.02);
-  const WallSeconds angle_delay_max = Min(WallSeconds(1.0), Max(angle_delay_min, time.ToWall(StandSeconds(r.angle_read_interval_s))));
+  const WallSeconds angle_delay_max =
+      Min(WallSeconds(1.0), Max(angle_delay_min, time.ToWall(StandSeconds(r.angle_read_interval_s))));
   WallSeconds angle_delay = angle_delay_min;
   std::optional<WallTime> encoders_lost_since;
   std::string encoder_error;
@@ -117,7 +118,8 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
       last_sample = now;
       arrival_wall.resize(samples.size(), Between(t0, now).count());
     }
-    if (samples.size() < need && Between(last_sample, now) > Max(WallSeconds(2.0), time.ToWall(StandSeconds(50.0 / rate))))
+    if (samples.size() < need &&
+        Between(last_sample, now) > Max(WallSeconds(2.0), time.ToWall(StandSeconds(50.0 / rate))))
       return MakeError(Error::Code::kTimeout, "block stream: no sample for " +
                                                   std::to_string(time.ToStand(Between(last_sample, now)).count()) +
                                                   " s: the block stopped sending (or its line is broken)");

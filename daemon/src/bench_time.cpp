@@ -17,9 +17,12 @@ constexpr const char* kFileName = "bench_time.yaml";
 
 std::string FormatSeconds(double s) {
   char buf[48];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%.0f s (%.1f h)", s, s / 3600);
-  else if (s >= 120) std::snprintf(buf, sizeof buf, "%.0f s (%.1f min)", s, s / 60);
-  else std::snprintf(buf, sizeof buf, "%.1f s", s);
+  if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%.0f s (%.1f h)", s, s / 3600);
+  else if (s >= 120)
+    std::snprintf(buf, sizeof buf, "%.0f s (%.1f min)", s, s / 60);
+  else
+    std::snprintf(buf, sizeof buf, "%.1f s", s);
   return buf;
 }
 }  // namespace
@@ -43,10 +46,18 @@ void BenchTimer::Add(BenchPhase phase, StandSeconds spent) {
   const double s = spent.count();
   phases_in_attempt_s_ += s;
   switch (phase) {
-    case BenchPhase::kMove: record_.moves_s += s; break;
-    case BenchPhase::kSettle: record_.settle_s += s; break;
-    case BenchPhase::kBlockSettle: record_.block_settle_s += s; break;
-    case BenchPhase::kDwell: record_.dwell_s += s; break;
+    case BenchPhase::kMove:
+      record_.moves_s += s;
+      break;
+    case BenchPhase::kSettle:
+      record_.settle_s += s;
+      break;
+    case BenchPhase::kBlockSettle:
+      record_.block_settle_s += s;
+      break;
+    case BenchPhase::kDwell:
+      record_.dwell_s += s;
+      break;
   }
 }
 
@@ -96,7 +107,8 @@ std::string PlanKind(const estimator::Plan& plan) {
   char buf[200];
   if (plan.joint) {
     if (plan.joint->tolerance > 0)
-      std::snprintf(buf, sizeof buf, "joint plan (plan.search %s), %zu positions, every target within %g %% of its own optimum",
+      std::snprintf(buf, sizeof buf,
+                    "joint plan (plan.search %s), %zu positions, every target within %g %% of its own optimum",
                     estimator::ToString(plan.options.joint.search), plan.positions.size(), 100 * plan.joint->tolerance);
     else
       std::snprintf(buf, sizeof buf, "joint plan (plan.search %s), %zu positions, every target at its own optimum",
@@ -143,13 +155,16 @@ std::vector<std::string> PlanAndBenchTimeLines(const estimator::Plan& plan, cons
   lines.push_back("Plan: " + PlanKind(plan) + (provenance.empty() ? std::string() : "; " + provenance));
   if (!plan.run_time) return lines;
   const estimator::RunTime& r = *plan.run_time;
-  lines.push_back("Predicted bench time: " + FormatSeconds(r.total_s) + " = moves " + FormatSeconds(r.moves_s) + " + settle " +
-                  FormatSeconds(r.settle_s) + " + block settle " + FormatSeconds(r.block_settle_s) + " + dwell " +
-                  FormatSeconds(r.dwell_s) + " (stand time, " + std::to_string(r.positions) + " positions)");
+  lines.push_back("Predicted bench time: " + FormatSeconds(r.total_s) + " = moves " + FormatSeconds(r.moves_s) +
+                  " + settle " + FormatSeconds(r.settle_s) + " + block settle " + FormatSeconds(r.block_settle_s) +
+                  " + dwell " + FormatSeconds(r.dwell_s) + " (stand time, " + std::to_string(r.positions) +
+                  " positions)");
   if (plan.joint && plan.joint->union_positions > 0 && plan.joint->union_run_time.total_s > 0) {
     const estimator::RunTime& u = plan.joint->union_run_time;
-    std::snprintf(buf, sizeof buf, "  the union of the per-target plans (every target at its optimum): %d positions, %s; joint/union %.2f",
-                  u.positions, FormatSeconds(u.total_s).c_str(), r.total_s / u.total_s);
+    std::snprintf(
+        buf, sizeof buf,
+        "  the union of the per-target plans (every target at its optimum): %d positions, %s; joint/union %.2f",
+        u.positions, FormatSeconds(u.total_s).c_str(), r.total_s / u.total_s);
     lines.push_back(buf);
   }
   return lines;

@@ -215,8 +215,8 @@ std::string HistoryTable(const BlockHistory& h) {
                " " + h.rows[d.earlier].run.run_id + ":";
         for (std::size_t k = 0; k < d.parameters.size(); ++k) {
           const ParameterDisagreement& p = d.parameters[k];
-          out += std::string(k ? "," : "") + " " + p.name + " differs by " + Fixed(p.difference, "%.3g") +
-                 " > " + Fixed(p.allowed, "%.3g") + (p.a_posteriori ? " (a-posteriori intervals)" : "");
+          out += std::string(k ? "," : "") + " " + p.name + " differs by " + Fixed(p.difference, "%.3g") + " > " +
+                 Fixed(p.allowed, "%.3g") + (p.a_posteriori ? " (a-posteriori intervals)" : "");
         }
         out += "\n";
       }

@@ -66,17 +66,15 @@ bool SameOptional(const std::optional<double>& a, const std::optional<double>& b
 bool SameContent(const RegisteredRun& a, const RegisteredRun& b) {
   if (a.run_id != b.run_id || a.block_serial != b.block_serial || a.stand != b.stand ||
       a.run_started_utc != b.run_started_utc || a.run_finished_utc != b.run_finished_utc ||
-      a.software_version != b.software_version || a.config_hash != b.config_hash ||
-      a.convention != b.convention || !SameOptional(a.sigma, b.sigma) ||
-      !SameDouble(a.g_model, b.g_model) || a.reading_unit != b.reading_unit ||
+      a.software_version != b.software_version || a.config_hash != b.config_hash || a.convention != b.convention ||
+      !SameOptional(a.sigma, b.sigma) || !SameDouble(a.g_model, b.g_model) || a.reading_unit != b.reading_unit ||
       a.parameters.size() != b.parameters.size())
     return false;
   for (std::size_t i = 0; i < a.parameters.size(); ++i) {
     const auto& p = a.parameters[i];
     const auto& q = b.parameters[i];
     if (p.name != q.name || p.unit != q.unit || !SameDouble(p.estimate, q.estimate) ||
-        !SameDouble(p.guaranteed_error, q.guaranteed_error) ||
-        p.a_posteriori.has_value() != q.a_posteriori.has_value())
+        !SameDouble(p.guaranteed_error, q.guaranteed_error) || p.a_posteriori.has_value() != q.a_posteriori.has_value())
       return false;
     if (p.a_posteriori && (!SameDouble(p.a_posteriori->estimate, q.a_posteriori->estimate) ||
                            !SameDouble(p.a_posteriori->half_width, q.a_posteriori->half_width)))
@@ -87,17 +85,18 @@ bool SameContent(const RegisteredRun& a, const RegisteredRun& b) {
 
 const sql::StoreKind kRegistryKind{kApplicationId, kSchemaVersion, "standcal block history", "registry"};
 
-std::optional<double> OptionalDouble(double v) {
-  return std::isnan(v) ? std::nullopt : std::optional<double>(v);
-}
+std::optional<double> OptionalDouble(double v) { return std::isnan(v) ? std::nullopt : std::optional<double>(v); }
 
 }  // namespace
 
 const char* ToString(RegisterOutcome outcome) {
   switch (outcome) {
-    case RegisterOutcome::kAdded: return "added";
-    case RegisterOutcome::kUnchanged: return "unchanged";
-    case RegisterOutcome::kUpdated: return "updated";
+    case RegisterOutcome::kAdded:
+      return "added";
+    case RegisterOutcome::kUnchanged:
+      return "unchanged";
+    case RegisterOutcome::kUpdated:
+      return "updated";
   }
   return "?";
 }
@@ -123,9 +122,7 @@ RegisteredRun RegisteredRunFromCalibration(const calibration::Calibration& c, st
 
 BlockRegistry::BlockRegistry(sqlite3* db, std::string file) : db_(db), file_(std::move(file)) {}
 
-BlockRegistry::BlockRegistry(BlockRegistry&& o) noexcept : db_(o.db_), file_(std::move(o.file_)) {
-  o.db_ = nullptr;
-}
+BlockRegistry::BlockRegistry(BlockRegistry&& o) noexcept : db_(o.db_), file_(std::move(o.file_)) { o.db_ = nullptr; }
 
 BlockRegistry& BlockRegistry::operator=(BlockRegistry&& o) noexcept {
   if (this != &o) {
@@ -146,8 +143,9 @@ Result<BlockRegistry> BlockRegistry::Open(const std::string& data_dir, Mode mode
   const fs::path file = fs::path(data_dir) / kBlockRegistryFileName;
   const bool existed = fs::exists(file, ec);
   if (mode == Mode::kReadOnly && !existed)
-    return MakeError(Error::Code::kIo, file.string() + ": no block history here (no completed run has been registered in " +
-                                           data_dir + ")");
+    return MakeError(
+        Error::Code::kIo,
+        file.string() + ": no block history here (no completed run has been registered in " + data_dir + ")");
   if (mode == Mode::kReadWrite) {
     fs::create_directories(data_dir, ec);
     if (ec) return MakeError(Error::Code::kIo, data_dir + ": cannot create: " + ec.message());
@@ -217,15 +215,16 @@ Result<std::optional<RegisteredRun>> BlockRegistry::Find(const std::string& run_
 Result<RegisterOutcome> BlockRegistry::Register(const RegisteredRun& run) {
   if (run.run_id.empty()) return MakeError(Error::Code::kInvalidArgument, file_ + ": register: the run id is empty");
   if (run.block_serial.empty())
-    return MakeError(Error::Code::kInvalidArgument, file_ + ": register run " + run.run_id + ": the block serial is empty");
-  if (run.convention != "A1" && run.convention != "A2")
     return MakeError(Error::Code::kInvalidArgument,
-                     file_ + ": register run " + run.run_id + ": convention '" + run.convention + "', expected A1 or A2");
+                     file_ + ": register run " + run.run_id + ": the block serial is empty");
+  if (run.convention != "A1" && run.convention != "A2")
+    return MakeError(Error::Code::kInvalidArgument, file_ + ": register run " + run.run_id + ": convention '" +
+                                                        run.convention + "', expected A1 or A2");
   for (std::size_t i = 0; i < run.parameters.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (run.parameters[i].name == run.parameters[j].name)
-        return MakeError(Error::Code::kInvalidArgument,
-                         file_ + ": register run " + run.run_id + ": parameter " + run.parameters[i].name + " appears twice");
+        return MakeError(Error::Code::kInvalidArgument, file_ + ": register run " + run.run_id + ": parameter " +
+                                                            run.parameters[i].name + " appears twice");
   const std::string where = file_ + ": register run " + run.run_id;
   Transaction tx(db_);
   if (Status s = tx.Begin(); !s) return MakeError(Error::Code::kIo, where + ": " + s.error().message);

@@ -113,7 +113,8 @@ int ApplyCommand(const std::vector<std::string>& args) {
                                                    : nullptr;
     if (!into || i + 1 >= args.size()) {
       std::fprintf(stderr, "standcal apply: %s\n%s",
-                   into ? (args[i] + " needs a value").c_str() : ("unknown argument '" + args[i] + "'").c_str(), kUsage);
+                   into ? (args[i] + " needs a value").c_str() : ("unknown argument '" + args[i] + "'").c_str(),
+                   kUsage);
       return kExitUsage;
     }
     *into = args[++i];
@@ -162,7 +163,8 @@ int ApplyCommand(const std::vector<std::string>& args) {
     const std::optional<CsvLine> fields = SplitCsv(line, error);
     if (!fields) return abandon(in_name + " line " + std::to_string(line_no) + ": " + error);
     if (line_no == 1) {
-      const char* sets[3][3] = {{"a1", "a2", "a3"}, {"a1_counts", "a2_counts", "a3_counts"}, {"a1_mean", "a2_mean", "a3_mean"}};
+      const char* sets[3][3] = {
+          {"a1", "a2", "a3"}, {"a1_counts", "a2_counts", "a3_counts"}, {"a1_mean", "a2_mean", "a3_mean"}};
       int found_set = -1;
       for (int s = 0; s < 3; ++s) {
         int found[3] = {-1, -1, -1};
@@ -178,7 +180,8 @@ int ApplyCommand(const std::vector<std::string>& args) {
       }
       if (found_set < 0)
         return abandon(in_name + " line 1: the header must name the readings: a1,a2,a3 (" + cal.metadata.reading_unit +
-                       ") or a1_counts,a2_counts,a3_counts (raw counts) or a1_mean,a2_mean,a3_mean; got '" + line + "'");
+                       ") or a1_counts,a2_counts,a3_counts (raw counts) or a1_mean,a2_mean,a3_mean; got '" + line +
+                       "'");
       counts = found_set == 1;
       columns = fields->text.size();
       std::fprintf(out, "%s,f1,f2,f3,f1_bound,f2_bound,f3_bound\n", line.c_str());
@@ -234,7 +237,8 @@ int ApplyCommand(const std::vector<std::string>& args) {
     }
   }
   std::fprintf(stderr, "standcal apply: %ld sample%s compensated with %s (block %s, run %s)\n", samples,
-               samples == 1 ? "" : "s", cal_file.c_str(), cal.metadata.block_serial.c_str(), cal.metadata.run_id.c_str());
+               samples == 1 ? "" : "s", cal_file.c_str(), cal.metadata.block_serial.c_str(),
+               cal.metadata.run_id.c_str());
   return kExitOk;
 }
 

@@ -19,9 +19,10 @@ namespace fs = std::filesystem;
 int CalibrationCommand(const std::vector<std::string>& args) {
   constexpr const char* kUsage = "usage: standcal calibration RUN-DIR\n";
   if (args.size() != 1 || args[0].empty() || args[0][0] == '-') {
-    std::fprintf(stderr, "standcal calibration: %s\n%s",
-                 args.empty() ? "give the run directory" : ("unexpected arguments starting at '" + args[0] + "'").c_str(),
-                 kUsage);
+    std::fprintf(
+        stderr, "standcal calibration: %s\n%s",
+        args.empty() ? "give the run directory" : ("unexpected arguments starting at '" + args[0] + "'").c_str(),
+        kUsage);
     return kExitUsage;
   }
   // Without a trailing separator, so that the parent is the data directory.

@@ -14,8 +14,7 @@ namespace {
 // A file name from a serial: letters, digits, '.', '-', '_' kept, others '_'.
 std::string SafeName(const std::string& s) {
   std::string out;
-  for (char c : s)
-    out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_') ? c : '_';
+  for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_') ? c : '_';
   return out.empty() || out[0] == '.' ? "_" + out : out;
 }
 
@@ -32,10 +31,14 @@ int HistoryCommand(const std::vector<std::string>& args) {
       json = true;
       continue;
     }
-    std::string* into = args[i] == "--data-dir" ? &data_dir : args[i] == "--block" ? &block : args[i] == "--svg" ? &svg_file : nullptr;
+    std::string* into = args[i] == "--data-dir" ? &data_dir
+                        : args[i] == "--block"  ? &block
+                        : args[i] == "--svg"    ? &svg_file
+                                                : nullptr;
     if (!into || i + 1 >= args.size()) {
       std::fprintf(stderr, "standcal history: %s\n%s",
-                   into ? (args[i] + " needs a value").c_str() : ("unknown argument '" + args[i] + "'").c_str(), kUsage);
+                   into ? (args[i] + " needs a value").c_str() : ("unknown argument '" + args[i] + "'").c_str(),
+                   kUsage);
       return kExitUsage;
     }
     *into = args[++i];
@@ -65,8 +68,11 @@ int HistoryCommand(const std::vector<std::string>& args) {
   const BlockHistory history = AnalyseBlockHistory(block, std::move(runs).value());
   if (svg_file.empty()) svg_file = "history-" + SafeName(block) + ".svg";
   const std::string svg_error = config::WriteFileAtomically(svg_file, HistorySvg(history));
-  if (json) std::fputs(HistoryJson(history).c_str(), stdout);
-  else std::printf("%s\nfigure: %s\n", HistoryTable(history).c_str(), svg_error.empty() ? svg_file.c_str() : "not written");
+  if (json)
+    std::fputs(HistoryJson(history).c_str(), stdout);
+  else
+    std::printf("%s\nfigure: %s\n", HistoryTable(history).c_str(),
+                svg_error.empty() ? svg_file.c_str() : "not written");
   if (!svg_error.empty()) {
     std::fprintf(stderr, "standcal history: %s\n", svg_error.c_str());
     return kExitFailed;

@@ -20,14 +20,23 @@ bool WriteFileAtomically(const std::filesystem::path& path, const std::string& t
   const auto tmp = path.string() + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) { error = "cannot write " + tmp; return false; }
+    if (!out) {
+      error = "cannot write " + tmp;
+      return false;
+    }
     out << text;
     out.flush();
-    if (!out) { error = "write failed for " + tmp + " (disk full?)"; return false; }
+    if (!out) {
+      error = "write failed for " + tmp + " (disk full?)";
+      return false;
+    }
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) { error = "cannot rename " + tmp + " to " + path.string() + ": " + ec.message(); return false; }
+  if (ec) {
+    error = "cannot rename " + tmp + " to " + path.string() + ": " + ec.message();
+    return false;
+  }
   return true;
 }
 
@@ -39,9 +48,12 @@ void PrintPlanTable(const estimator::Plan& plan) {
     std::string groups;
     for (int g = 0; g < 3; ++g)
       for (const auto& w : t.weights)
-        if (w.group == g) { groups += (groups.empty() ? "" : ",") + std::to_string(g + 1); break; }
-    std::printf("%-24s %8s  %-14.6f %6zu  %s", t.target.name.c_str(), t.target.unit.c_str(),
-                t.guaranteed_error, t.weights.size(), groups.c_str());
+        if (w.group == g) {
+          groups += (groups.empty() ? "" : ",") + std::to_string(g + 1);
+          break;
+        }
+    std::printf("%-24s %8s  %-14.6f %6zu  %s", t.target.name.c_str(), t.target.unit.c_str(), t.guaranteed_error,
+                t.weights.size(), groups.c_str());
     if (has_sigma) std::printf("   = %.3g %s", t.guaranteed_error * *plan.options.sigma, t.target.unit.c_str());
     if (t.status != estimator::SolveStatus::kOptimal) std::printf("   %s", t.message.c_str());
     std::printf("\n");
@@ -67,11 +79,12 @@ void PrintPlanTable(const estimator::Plan& plan) {
               j.union_run_time.dwell_s);
   std::string bound_targets;
   for (const auto& t : j.lower_bound_targets) bound_targets += (bound_targets.empty() ? "" : ", ") + t;
-  std::printf("lower bound on the number of positions: %d%s (%s; MILP over %s: %s); candidate pool %d positions; "
-              "best of %d greedy restarts %d%s\n",
-              j.lower_bound, j.proven_optimal ? ", so the plan is optimal" : "", j.LowerBoundScope().c_str(),
-              bound_targets.c_str(), j.milp_status.c_str(), j.pool_positions, j.restarts, j.heuristic_positions,
-              j.milp_positions ? (", exact stage " + std::to_string(j.milp_positions)).c_str() : "");
+  std::printf(
+      "lower bound on the number of positions: %d%s (%s; MILP over %s: %s); candidate pool %d positions; "
+      "best of %d greedy restarts %d%s\n",
+      j.lower_bound, j.proven_optimal ? ", so the plan is optimal" : "", j.LowerBoundScope().c_str(),
+      bound_targets.c_str(), j.milp_status.c_str(), j.pool_positions, j.restarts, j.heuristic_positions,
+      j.milp_positions ? (", exact stage " + std::to_string(j.milp_positions)).c_str() : "");
   if (!j.exchange_status.empty())
     std::printf("whole-grid exchange: %s%s\n", j.exchange_status.c_str(),
                 j.exchange_positions ? (", found " + std::to_string(j.exchange_positions) + " positions").c_str() : "");
@@ -83,14 +96,23 @@ int PlanCommand(const std::vector<std::string>& args) {
   std::string config_path, out_dir, solver;
   for (size_t i = 0; i < args.size(); ++i) {
     auto value = [&](const char* flag) -> std::string {
-      if (i + 1 >= args.size()) { std::fprintf(stderr, "standcal plan: %s needs a value\n", flag); return ""; }
+      if (i + 1 >= args.size()) {
+        std::fprintf(stderr, "standcal plan: %s needs a value\n", flag);
+        return "";
+      }
       return args[++i];
     };
-    if (args[i] == "--config") config_path = value("--config");
-    else if (args[i] == "--out") out_dir = value("--out");
-    else if (args[i] == "--solver") solver = value("--solver");
+    if (args[i] == "--config")
+      config_path = value("--config");
+    else if (args[i] == "--out")
+      out_dir = value("--out");
+    else if (args[i] == "--solver")
+      solver = value("--solver");
     else {
-      std::fprintf(stderr, "standcal plan: unknown argument '%s'\nusage: standcal plan --config FILE --out DIR [--solver fast|clp|ipopt]\n", args[i].c_str());
+      std::fprintf(stderr,
+                   "standcal plan: unknown argument '%s'\nusage: standcal plan --config FILE --out DIR [--solver "
+                   "fast|clp|ipopt]\n",
+                   args[i].c_str());
       return kExitUsage;
     }
   }
@@ -119,14 +141,16 @@ int PlanCommand(const std::vector<std::string>& args) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) {
-    std::fprintf(stderr, "standcal plan: cannot create output directory %s: %s\n", out_dir.c_str(), ec.message().c_str());
+    std::fprintf(stderr, "standcal plan: cannot create output directory %s: %s\n", out_dir.c_str(),
+                 ec.message().c_str());
     return kExitFailed;
   }
 
-  std::printf("Computing the optimal plan: convention %s, grid alpha [%g, %g] step %g, beta [%g, %g] step %g, solver %s\n",
-              estimator::ToString(options.convention), options.grid.alpha.start_deg, options.grid.alpha.stop_deg,
-              options.grid.alpha.step_deg, options.grid.beta.start_deg, options.grid.beta.stop_deg,
-              options.grid.beta.step_deg, estimator::ToString(options.solver.kind));
+  std::printf(
+      "Computing the optimal plan: convention %s, grid alpha [%g, %g] step %g, beta [%g, %g] step %g, solver %s\n",
+      estimator::ToString(options.convention), options.grid.alpha.start_deg, options.grid.alpha.stop_deg,
+      options.grid.alpha.step_deg, options.grid.beta.start_deg, options.grid.beta.stop_deg, options.grid.beta.step_deg,
+      estimator::ToString(options.solver.kind));
   std::fflush(stdout);
   const estimator::Plan plan = estimator::ComputePlan(options);
   PrintPlanTable(plan);

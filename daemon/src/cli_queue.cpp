@@ -28,24 +28,34 @@ QueueArgs Parse(const std::vector<std::string>& args) {
   QueueArgs a;
   for (size_t i = 0; i < args.size() && a.error.empty(); ++i) {
     auto value = [&](std::string& into) {
-      if (i + 1 >= args.size()) a.error = args[i] + " needs a value";
-      else into = args[++i];
+      if (i + 1 >= args.size())
+        a.error = args[i] + " needs a value";
+      else
+        into = args[++i];
     };
     std::string repeat;
-    if (args[i] == "--socket") value(a.socket);
-    else if (args[i] == "--data-dir") value(a.data_dir);
-    else if (args[i] == "--config") value(a.config);
-    else if (args[i] == "--reason") value(a.reason);
-    else if (args[i] == "--json") a.json = true;
+    if (args[i] == "--socket")
+      value(a.socket);
+    else if (args[i] == "--data-dir")
+      value(a.data_dir);
+    else if (args[i] == "--config")
+      value(a.config);
+    else if (args[i] == "--reason")
+      value(a.reason);
+    else if (args[i] == "--json")
+      a.json = true;
     else if (args[i] == "--repeat") {
       value(repeat);
       char* end = nullptr;
       const long n = repeat.empty() ? 0 : std::strtol(repeat.c_str(), &end, 10);
       if (a.error.empty() && (end == nullptr || *end != '\0' || n < 1 || n > kMaxSubmitRepeat))
-        a.error = "--repeat must be an integer from 1 to " + std::to_string(kMaxSubmitRepeat) + ", not '" + repeat + "'";
+        a.error =
+            "--repeat must be an integer from 1 to " + std::to_string(kMaxSubmitRepeat) + ", not '" + repeat + "'";
       a.repeat = static_cast<int>(n);
-    } else if (!args[i].empty() && args[i][0] != '-') a.positional.push_back(args[i]);
-    else a.error = "unknown argument '" + args[i] + "'";
+    } else if (!args[i].empty() && args[i][0] != '-')
+      a.positional.push_back(args[i]);
+    else
+      a.error = "unknown argument '" + args[i] + "'";
   }
   return a;
 }
@@ -107,16 +117,17 @@ int Submit(const std::vector<std::string>& args) {
   // The daemon reads the file when the item's turn comes, from its own
   // working directory: the path it gets is absolute.
   const std::string config = fs::absolute(a.config, ec).lexically_normal().string();
-  if (ec || !fs::is_regular_file(config, ec))
-    return Usage("submit", "--config " + a.config + ": no such file", usage);
+  if (ec || !fs::is_regular_file(config, ec)) return Usage("submit", "--config " + a.config + ": no such file", usage);
   int code = kExitOk;
-  auto reply = Ask("submit", a,
-                   FlatJsonWriter().Add("cmd", "submit").Add("config", config).Add("repeat", a.repeat).str(), code);
+  auto reply =
+      Ask("submit", a, FlatJsonWriter().Add("cmd", "submit").Add("config", config).Add("repeat", a.repeat).str(), code);
   if (!reply) return code;
   const int first = static_cast<int>(NumberIn(*reply, "first_id"));
   const int last = static_cast<int>(NumberIn(*reply, "last_id"));
-  if (first == last) std::printf("submitted: item %d (%s)\n", first, config.c_str());
-  else std::printf("submitted: items %d to %d (%s, %d runs)\n", first, last, config.c_str(), a.repeat);
+  if (first == last)
+    std::printf("submitted: item %d (%s)\n", first, config.c_str());
+  else
+    std::printf("submitted: items %d to %d (%s, %d runs)\n", first, last, config.c_str(), a.repeat);
   return kExitOk;
 }
 
@@ -131,15 +142,16 @@ void PrintListing(const QueueListing& l) {
   for (const QueueItem& q : l.items) {
     const std::string repeat = std::to_string(q.repeat_index) + "/" + std::to_string(q.repeat_total);
     std::printf("%5lld  %-9s  %-7s  %-22s  %-24s  %s\n", static_cast<long long>(q.id), ToString(q.state),
-                repeat.c_str(), q.run_id.empty() ? "-" : q.run_id.c_str(), q.ended_utc.empty() ? "-" : q.ended_utc.c_str(),
-                q.config_path.c_str());
+                repeat.c_str(), q.run_id.empty() ? "-" : q.run_id.c_str(),
+                q.ended_utc.empty() ? "-" : q.ended_utc.c_str(), q.config_path.c_str());
     if (!q.reason.empty()) std::printf("%5s  reason: %s\n", "", q.reason.c_str());
   }
   if (l.pending_omitted > 0) std::printf("(%d more pending items not shown)\n", l.pending_omitted);
 }
 
 int Queue(const std::vector<std::string>& args) {
-  const std::string usage = "queue [--json] | queue pause [--reason TEXT] | queue resume   " + std::string(kSocketUsage);
+  const std::string usage =
+      "queue [--json] | queue pause [--reason TEXT] | queue resume   " + std::string(kSocketUsage);
   QueueArgs a = Parse(args);
   if (a.error.empty() && !a.config.empty()) a.error = "--config is an option of submit";
   if (a.error.empty() && a.positional.size() > 1) a.error = "unexpected argument '" + a.positional[1] + "'";

@@ -36,17 +36,27 @@ Args ParseArgs(const std::vector<std::string>& args, bool allow_positional) {
   Args a;
   for (size_t i = 0; i < args.size(); ++i) {
     auto value = [&](std::string& into) {
-      if (i + 1 >= args.size()) a.error = args[i] + " needs a value";
-      else into = args[++i];
+      if (i + 1 >= args.size())
+        a.error = args[i] + " needs a value";
+      else
+        into = args[++i];
     };
-    if (args[i] == "--config") value(a.config);
-    else if (args[i] == "--data-dir") value(a.data_dir);
-    else if (args[i] == "--socket") value(a.socket);
-    else if (args[i] == "--reason") value(a.reason);
-    else if (args[i] == "--json") a.json = true;
-    else if (args[i] == "--once") a.once = true;
-    else if (allow_positional && a.run.empty() && args[i][0] != '-') a.run = args[i];
-    else a.error = "unknown argument '" + args[i] + "'";
+    if (args[i] == "--config")
+      value(a.config);
+    else if (args[i] == "--data-dir")
+      value(a.data_dir);
+    else if (args[i] == "--socket")
+      value(a.socket);
+    else if (args[i] == "--reason")
+      value(a.reason);
+    else if (args[i] == "--json")
+      a.json = true;
+    else if (args[i] == "--once")
+      a.once = true;
+    else if (allow_positional && a.run.empty() && args[i][0] != '-')
+      a.run = args[i];
+    else
+      a.error = "unknown argument '" + args[i] + "'";
   }
   return a;
 }
@@ -94,7 +104,8 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
   std::error_code ec;
   fs::create_directories(ctx.data_dir, ec);
   if (ec) {
-    std::fprintf(stderr, "standcal %s: cannot create the data directory %s: %s\n", name, ctx.data_dir.c_str(), ec.message().c_str());
+    std::fprintf(stderr, "standcal %s: cannot create the data directory %s: %s\n", name, ctx.data_dir.c_str(),
+                 ec.message().c_str());
     return kExitFailed;
   }
   if (daemon_mode) {
@@ -194,7 +205,8 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
               Number(o, "planned_alpha_deg", "%.3f").c_str(), Number(o, "planned_beta_deg", "%.3f").c_str());
   if (isatty(STDOUT_FILENO) && t > 0) {
     const int width = 40, filled = int(width * d / t);
-    std::printf("[%s%s] %.0f/%.0f\n", std::string(size_t(filled), '#').c_str(), std::string(size_t(width - filled), '.').c_str(), d, t);
+    std::printf("[%s%s] %.0f/%.0f\n", std::string(size_t(filled), '#').c_str(),
+                std::string(size_t(width - filled), '.').c_str(), d, t);
   } else {
     std::printf("done %.0f of %.0f\n", d, t);
   }
@@ -211,7 +223,8 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
 int Report(const std::vector<std::string>& args) {
   Args a = ParseArgs(args, true);
   if (!a.error.empty()) {
-    std::fprintf(stderr, "standcal report: %s\nusage: standcal report [RUN-DIR | RUN-ID --data-dir DIR]\n", a.error.c_str());
+    std::fprintf(stderr, "standcal report: %s\nusage: standcal report [RUN-DIR | RUN-ID --data-dir DIR]\n",
+                 a.error.c_str());
     return kExitUsage;
   }
   std::string dir = a.run;
@@ -248,7 +261,8 @@ int Report(const std::vector<std::string>& args) {
     return kExitFailed;
   }
   const ReportOutcome& r = stored->report;
-  std::printf("%s\nreport: %s/report.yaml, report.html, report.svg, positions.csv\n", r.message.c_str(), r.report_dir.c_str());
+  std::printf("%s\nreport: %s/report.yaml, report.html, report.svg, positions.csv\n", r.message.c_str(),
+              r.report_dir.c_str());
   return r.ok ? kExitOk : kExitFailed;
 }
 

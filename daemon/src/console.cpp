@@ -6,8 +6,8 @@ namespace standcal::daemon {
 
 void PrintStoredAttempt(RunSession& s, const PlannedPosition& p, int attempt, bool passed,
                         const std::string& first_failure) {
-  s.Print("[%3d/%zu] alpha %8.3f beta %8.3f  attempt %d  %s\n", p.index + 1, s.planned.size(), p.alpha_deg,
-          p.beta_deg, attempt, passed ? "ok" : ("re-measure: " + first_failure).c_str());
+  s.Print("[%3d/%zu] alpha %8.3f beta %8.3f  attempt %d  %s\n", p.index + 1, s.planned.size(), p.alpha_deg, p.beta_deg,
+          attempt, passed ? "ok" : ("re-measure: " + first_failure).c_str());
 }
 
 void PrintEstimates(RunSession& s, const estimator::EstimationResult& r,
@@ -34,15 +34,18 @@ void PrintEstimates(RunSession& s, const estimator::EstimationResult& r,
       s.Print("%-24s %5s %14.6e %10.3e %22s\n", e.name.c_str(), e.unit.c_str(), e.estimate, bound, post);
   }
   if (truth)
-    s.Print("\n%d of %zu estimates lie within their guaranteed bounds (and a-posteriori intervals) of the "
-            "simulator's truth.\n", inside, r.parameters.size());
+    s.Print(
+        "\n%d of %zu estimates lie within their guaranteed bounds (and a-posteriori intervals) of the "
+        "simulator's truth.\n",
+        inside, r.parameters.size());
   const auto& c = r.consistency;
   if (c.checked)
-    s.Print("Consistency: sigma_min / sigma = %.3f (%d measurements; <= 1: every measurement fits the model within "
-            "sigma). Fine stage: %d iteration(s), linearisation remainder <= %.2g sigma.\n",
-            c.ratio, c.measurements, r.fine.iterations, r.fine.remainder_max_sigma);
-  s.Print("Coarse calibration %s. Report: %s/report.html\n", r.summary.coarse_applied ? "was applied" : "was not needed",
-          report_dir.c_str());
+    s.Print(
+        "Consistency: sigma_min / sigma = %.3f (%d measurements; <= 1: every measurement fits the model within "
+        "sigma). Fine stage: %d iteration(s), linearisation remainder <= %.2g sigma.\n",
+        c.ratio, c.measurements, r.fine.iterations, r.fine.remainder_max_sigma);
+  s.Print("Coarse calibration %s. Report: %s/report.html\n",
+          r.summary.coarse_applied ? "was applied" : "was not needed", report_dir.c_str());
 }
 
 void PrintVerification(RunSession& s, const VerificationResult& v) {

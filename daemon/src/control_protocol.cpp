@@ -11,8 +11,7 @@ namespace standcal::daemon {
 namespace {
 
 Error ParseError(std::size_t pos, const std::string& what) {
-  return MakeError(Error::Code::kProtocol,
-                   "malformed request at byte " + std::to_string(pos) + ": " + what);
+  return MakeError(Error::Code::kProtocol, "malformed request at byte " + std::to_string(pos) + ": " + what);
 }
 
 // A strict recursive-descent reader for one flat object. Each method returns
@@ -62,8 +61,7 @@ class Reader {
     return false;
   }
   void SkipWs() {
-    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\t' || s_[i_] == '\r' || s_[i_] == '\n'))
-      ++i_;
+    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\t' || s_[i_] == '\r' || s_[i_] == '\n')) ++i_;
   }
   bool Fail(std::size_t pos, const std::string& what) {
     err_ = ParseError(pos, what);
@@ -140,10 +138,14 @@ class Reader {
     for (int k = 0; k < 4; ++k) {
       const char h = s_[i_++];
       cp <<= 4;
-      if (h >= '0' && h <= '9') cp |= static_cast<uint32_t>(h - '0');
-      else if (h >= 'a' && h <= 'f') cp |= static_cast<uint32_t>(h - 'a' + 10);
-      else if (h >= 'A' && h <= 'F') cp |= static_cast<uint32_t>(h - 'A' + 10);
-      else return Fail(i_ - 1, "invalid hex digit in \\u escape");
+      if (h >= '0' && h <= '9')
+        cp |= static_cast<uint32_t>(h - '0');
+      else if (h >= 'a' && h <= 'f')
+        cp |= static_cast<uint32_t>(h - 'a' + 10);
+      else if (h >= 'A' && h <= 'F')
+        cp |= static_cast<uint32_t>(h - 'A' + 10);
+      else
+        return Fail(i_ - 1, "invalid hex digit in \\u escape");
     }
     return true;
   }
@@ -173,18 +175,27 @@ class Reader {
     const auto b0 = static_cast<unsigned char>(s_[i_]);
     int len;
     uint32_t cp, min;
-    if (b0 >= 0xC2 && b0 <= 0xDF) { len = 2; cp = b0 & 0x1F; min = 0x80; }
-    else if (b0 >= 0xE0 && b0 <= 0xEF) { len = 3; cp = b0 & 0x0F; min = 0x800; }
-    else if (b0 >= 0xF0 && b0 <= 0xF4) { len = 4; cp = b0 & 0x07; min = 0x10000; }
-    else return Fail(start, "invalid UTF-8");
+    if (b0 >= 0xC2 && b0 <= 0xDF) {
+      len = 2;
+      cp = b0 & 0x1F;
+      min = 0x80;
+    } else if (b0 >= 0xE0 && b0 <= 0xEF) {
+      len = 3;
+      cp = b0 & 0x0F;
+      min = 0x800;
+    } else if (b0 >= 0xF0 && b0 <= 0xF4) {
+      len = 4;
+      cp = b0 & 0x07;
+      min = 0x10000;
+    } else
+      return Fail(start, "invalid UTF-8");
     if (i_ + len > s_.size()) return Fail(start, "truncated UTF-8 sequence");
     for (int k = 1; k < len; ++k) {
       const auto b = static_cast<unsigned char>(s_[i_ + k]);
       if ((b & 0xC0) != 0x80) return Fail(start, "invalid UTF-8");
       cp = (cp << 6) | (b & 0x3F);
     }
-    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
-      return Fail(start, "invalid UTF-8");
+    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return Fail(start, "invalid UTF-8");
     out.append(s_.substr(i_, len));
     i_ += len;
     return true;
@@ -214,14 +225,30 @@ class Reader {
       if (i_ >= s_.size()) return Fail(i_, "unterminated escape");
       const char e = s_[i_++];
       switch (e) {
-        case '"': out += '"'; break;
-        case '\\': out += '\\'; break;
-        case '/': out += '/'; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
-        case 'n': out += '\n'; break;
-        case 'r': out += '\r'; break;
-        case 't': out += '\t'; break;
+        case '"':
+          out += '"';
+          break;
+        case '\\':
+          out += '\\';
+          break;
+        case '/':
+          out += '/';
+          break;
+        case 'b':
+          out += '\b';
+          break;
+        case 'f':
+          out += '\f';
+          break;
+        case 'n':
+          out += '\n';
+          break;
+        case 'r':
+          out += '\r';
+          break;
+        case 't':
+          out += '\t';
+          break;
         case 'u': {
           uint32_t cp;
           if (!Hex4(cp)) return false;
@@ -237,7 +264,8 @@ class Reader {
           AppendUtf8(out, cp);
           break;
         }
-        default: return Fail(i_ - 1, "invalid escape");
+        default:
+          return Fail(i_ - 1, "invalid escape");
       }
     }
   }
@@ -270,8 +298,7 @@ const JsonValue* FlatJsonObject::Find(std::string_view key) const {
 
 Result<FlatJsonObject> ParseFlatJsonObject(std::string_view text, std::size_t max_bytes) {
   if (text.size() > max_bytes)
-    return MakeError(Error::Code::kProtocol, "request longer than " + std::to_string(max_bytes) +
-                                                 " bytes");
+    return MakeError(Error::Code::kProtocol, "request longer than " + std::to_string(max_bytes) + " bytes");
   return Reader(text).Object();
 }
 
@@ -280,11 +307,21 @@ void AppendJsonString(std::string& out, std::string_view s) {
   for (char ch : s) {
     const auto c = static_cast<unsigned char>(ch);
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (c < 0x20 || c == 0x7F) {
           char buf[8];
@@ -337,27 +374,37 @@ FlatJsonWriter& FlatJsonWriter::AddNull(std::string_view key) {
 
 const char* ToString(ControlCommandKind kind) {
   switch (kind) {
-    case ControlCommandKind::kStatus: return "status";
-    case ControlCommandKind::kPause: return "pause";
-    case ControlCommandKind::kResume: return "resume";
-    case ControlCommandKind::kAbort: return "abort";
-    case ControlCommandKind::kReport: return "report";
-    case ControlCommandKind::kSubmit: return "submit";
-    case ControlCommandKind::kQueue: return "queue";
-    case ControlCommandKind::kCancel: return "cancel";
-    case ControlCommandKind::kQueuePause: return "queue_pause";
-    case ControlCommandKind::kQueueResume: return "queue_resume";
+    case ControlCommandKind::kStatus:
+      return "status";
+    case ControlCommandKind::kPause:
+      return "pause";
+    case ControlCommandKind::kResume:
+      return "resume";
+    case ControlCommandKind::kAbort:
+      return "abort";
+    case ControlCommandKind::kReport:
+      return "report";
+    case ControlCommandKind::kSubmit:
+      return "submit";
+    case ControlCommandKind::kQueue:
+      return "queue";
+    case ControlCommandKind::kCancel:
+      return "cancel";
+    case ControlCommandKind::kQueuePause:
+      return "queue_pause";
+    case ControlCommandKind::kQueueResume:
+      return "queue_resume";
   }
   return "?";
 }
 
 namespace {
 
-constexpr ControlCommandKind kAllCommands[] = {
-    ControlCommandKind::kStatus, ControlCommandKind::kPause,      ControlCommandKind::kResume,
-    ControlCommandKind::kAbort,  ControlCommandKind::kReport,     ControlCommandKind::kSubmit,
-    ControlCommandKind::kQueue,  ControlCommandKind::kCancel,     ControlCommandKind::kQueuePause,
-    ControlCommandKind::kQueueResume};
+constexpr ControlCommandKind kAllCommands[] = {ControlCommandKind::kStatus,     ControlCommandKind::kPause,
+                                               ControlCommandKind::kResume,     ControlCommandKind::kAbort,
+                                               ControlCommandKind::kReport,     ControlCommandKind::kSubmit,
+                                               ControlCommandKind::kQueue,      ControlCommandKind::kCancel,
+                                               ControlCommandKind::kQueuePause, ControlCommandKind::kQueueResume};
 constexpr const char* kCommandList = "status|pause|resume|abort|report|submit|queue|cancel|queue_pause|queue_resume";
 
 Error RequestError(const std::string& what) { return MakeError(Error::Code::kProtocol, what); }
@@ -430,18 +477,30 @@ Result<ControlRequest> ParseControlRequest(std::string_view line, std::size_t ma
 
 const char* ToString(RunPhase phase) {
   switch (phase) {
-    case RunPhase::kStarting: return "starting";
-    case RunPhase::kIdle: return "idle";
-    case RunPhase::kConnecting: return "connecting";
-    case RunPhase::kMoving: return "moving";
-    case RunPhase::kSettling: return "settling";
-    case RunPhase::kMeasuring: return "measuring";
-    case RunPhase::kPaused: return "paused";
-    case RunPhase::kComputing: return "computing";
-    case RunPhase::kCompleted: return "completed";
-    case RunPhase::kFailed: return "failed";
-    case RunPhase::kAborted: return "aborted";
-    case RunPhase::kStopping: return "stopping";
+    case RunPhase::kStarting:
+      return "starting";
+    case RunPhase::kIdle:
+      return "idle";
+    case RunPhase::kConnecting:
+      return "connecting";
+    case RunPhase::kMoving:
+      return "moving";
+    case RunPhase::kSettling:
+      return "settling";
+    case RunPhase::kMeasuring:
+      return "measuring";
+    case RunPhase::kPaused:
+      return "paused";
+    case RunPhase::kComputing:
+      return "computing";
+    case RunPhase::kCompleted:
+      return "completed";
+    case RunPhase::kFailed:
+      return "failed";
+    case RunPhase::kAborted:
+      return "aborted";
+    case RunPhase::kStopping:
+      return "stopping";
   }
   return "?";
 }
@@ -481,7 +540,11 @@ std::string FormatStatusReply(const StatusSnapshot& s) {
 
 std::string FormatQueuedReply(ControlCommandKind kind, const StatusSnapshot& s) {
   FlatJsonWriter w;
-  w.Add("ok", true).Add("cmd", ToString(kind)).Add("queued", true).Add("run_id", s.run_id).Add("phase", ToString(s.phase));
+  w.Add("ok", true)
+      .Add("cmd", ToString(kind))
+      .Add("queued", true)
+      .Add("run_id", s.run_id)
+      .Add("phase", ToString(s.phase));
   if (kind == ControlCommandKind::kReport) w.Add("last_report_dir", s.last_report_dir);
   return w.str();
 }

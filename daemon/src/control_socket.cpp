@@ -28,9 +28,8 @@ Result<sockaddr_un> MakeAddress(const std::string& path) {
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   if (path.empty() || path.size() >= sizeof(addr.sun_path))
-    return MakeError(Error::Code::kInvalidArgument,
-                     "control socket path '" + path + "' is empty or longer than " +
-                         std::to_string(sizeof(addr.sun_path) - 1) + " bytes");
+    return MakeError(Error::Code::kInvalidArgument, "control socket path '" + path + "' is empty or longer than " +
+                                                        std::to_string(sizeof(addr.sun_path) - 1) + " bytes");
   std::memcpy(addr.sun_path, path.data(), path.size());
   return addr;
 }
@@ -41,8 +40,7 @@ Result<gid_t> LookupGroup(const std::string& name) {
   group grp{};
   group* found = nullptr;
   int rc;
-  while ((rc = getgrnam_r(name.c_str(), &grp, buf.data(), buf.size(), &found)) == ERANGE)
-    buf.resize(buf.size() * 2);
+  while ((rc = getgrnam_r(name.c_str(), &grp, buf.data(), buf.size(), &found)) == ERANGE) buf.resize(buf.size() * 2);
   if (rc != 0) return MakeError(Error::Code::kIo, "getgrnam(" + name + "): " + std::strerror(rc));
   if (!found)
     return MakeError(Error::Code::kInvalidArgument,
@@ -80,21 +78,17 @@ Result<PeerCredentials> ReadPeerCredentials(int fd) {
 }  // namespace
 
 std::string ControlSocketOptions::Validate() const {
-  if (socket_path.empty() || socket_path[0] != '/')
-    return "control.socket_path must be an absolute path";
+  if (socket_path.empty() || socket_path[0] != '/') return "control.socket_path must be an absolute path";
   if (socket_path.size() >= sizeof(sockaddr_un{}.sun_path))
-    return "control.socket_path is longer than " + std::to_string(sizeof(sockaddr_un{}.sun_path) - 1) +
-           " bytes";
-  if (max_request_bytes < 64 || max_request_bytes > 65536)
-    return "control.max_request_bytes must be in [64, 65536]";
+    return "control.socket_path is longer than " + std::to_string(sizeof(sockaddr_un{}.sun_path) - 1) + " bytes";
+  if (max_request_bytes < 64 || max_request_bytes > 65536) return "control.max_request_bytes must be in [64, 65536]";
   if (max_clients < 1) return "control.max_clients must be >= 1";
   if (client_idle_timeout_ms < 100) return "control.client_idle_timeout_ms must be >= 100";
   return "";
 }
 
 ControlSocketOptions ControlSocketOptions::FromYaml(const config::Section& s) {
-  s.RejectUnknownKeys({"socket_path", "group", "max_request_bytes", "max_clients",
-                       "client_idle_timeout_ms"});
+  s.RejectUnknownKeys({"socket_path", "group", "max_request_bytes", "max_clients", "client_idle_timeout_ms"});
   ControlSocketOptions o;
   o.socket_path = s.String("socket_path", o.socket_path);
   o.group = s.String("group", o.group);
@@ -162,9 +156,9 @@ bool IsPeerAuthorised(const PeerCredentials& peer, uid_t daemon_uid, std::option
   return std::find(peer.groups.begin(), peer.groups.end(), *group) != peer.groups.end();
 }
 
-std::string HandleControlLine(std::string_view line, const StatusSnapshot& status,
-                              CommandQueue& commands, const PeerCredentials& peer,
-                              std::size_t max_request_bytes, ControlRequestHandler* handler) {
+std::string HandleControlLine(std::string_view line, const StatusSnapshot& status, CommandQueue& commands,
+                              const PeerCredentials& peer, std::size_t max_request_bytes,
+                              ControlRequestHandler* handler) {
   Result<ControlRequest> req = ParseControlRequest(line, max_request_bytes);
   if (!req) return FormatErrorReply(req.error().message);
   if (handler)
@@ -179,13 +173,12 @@ std::string HandleControlLine(std::string_view line, const StatusSnapshot& statu
   cmd.peer_uid = peer.uid;
   cmd.peer_pid = peer.pid;
   cmd.received = Clock::now();
-  if (!commands.Push(std::move(cmd)))
-    return FormatErrorReply("busy: too many commands waiting for the run loop");
+  if (!commands.Push(std::move(cmd))) return FormatErrorReply("busy: too many commands waiting for the run loop");
   return FormatQueuedReply(req->kind, status);
 }
 
-ControlServer::ControlServer(ControlSocketOptions options, StatusBoard& status,
-                             CommandQueue& commands, ControlRequestHandler* handler)
+ControlServer::ControlServer(ControlSocketOptions options, StatusBoard& status, CommandQueue& commands,
+                             ControlRequestHandler* handler)
     : options_(std::move(options)), status_(status), commands_(commands), handler_(handler) {}
 
 ControlServer::~ControlServer() { Stop(); }
@@ -197,8 +190,7 @@ ControlServer::Stats ControlServer::stats() const {
 
 Status ControlServer::Start() {
   if (running()) return MakeError(Error::Code::kInvalidArgument, "control server already running");
-  if (std::string why = options_.Validate(); !why.empty())
-    return MakeError(Error::Code::kInvalidArgument, why);
+  if (std::string why = options_.Validate(); !why.empty()) return MakeError(Error::Code::kInvalidArgument, why);
   group_gid_.reset();
   if (!options_.group.empty()) {
     Result<gid_t> gid = LookupGroup(options_.group);
@@ -212,15 +204,13 @@ Status ControlServer::Start() {
   // A socket file left by a crashed daemon is removed, but only if it is a
   // socket and nobody answers on it: never delete another file or steal the
   // socket of a daemon that is still running.
-  struct stat st{};
+  struct stat st {};
   if (lstat(path.c_str(), &st) == 0) {
     if (!S_ISSOCK(st.st_mode))
-      return MakeError(Error::Code::kInvalidArgument,
-                       path + " exists and is not a socket; not removing it");
+      return MakeError(Error::Code::kInvalidArgument, path + " exists and is not a socket; not removing it");
     int probe = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
     if (probe < 0) return MakeError(Error::Code::kIo, Errno("socket"));
-    const bool answered =
-        connect(probe, reinterpret_cast<const sockaddr*>(&*addr), sizeof(sockaddr_un)) == 0;
+    const bool answered = connect(probe, reinterpret_cast<const sockaddr*>(&*addr), sizeof(sockaddr_un)) == 0;
     close(probe);
     if (answered)
       return MakeError(Error::Code::kInvalidArgument,
@@ -238,8 +228,7 @@ Status ControlServer::Start() {
     close(fd);
     return e;
   }
-  if (chmod(path.c_str(), 0660) != 0 ||
-      (group_gid_ && chown(path.c_str(), static_cast<uid_t>(-1), *group_gid_) != 0)) {
+  if (chmod(path.c_str(), 0660) != 0 || (group_gid_ && chown(path.c_str(), static_cast<uid_t>(-1), *group_gid_) != 0)) {
     Error e = MakeError(Error::Code::kIo, Errno("set mode 0660 / group " + options_.group + " on " + path));
     close(fd);
     unlink(path.c_str());
@@ -410,8 +399,7 @@ void ControlServer::Loop() {
   for (Client& c : clients) close(c.fd);
 }
 
-Result<std::string> SendControlRequest(const std::string& socket_path,
-                                       const std::string& request_line,
+Result<std::string> SendControlRequest(const std::string& socket_path, const std::string& request_line,
                                        std::chrono::milliseconds timeout) {
   Result<sockaddr_un> addr = MakeAddress(socket_path);
   if (!addr) return addr.error();
@@ -440,16 +428,14 @@ Result<std::string> SendControlRequest(const std::string& socket_path,
     // at once and closing; the send then fails but the reply is already in
     // our receive queue, so read it rather than report a bare EPIPE.
     if (n < 0 && (errno == EPIPE || errno == ECONNRESET)) break;
-    if (n < 0 && errno != EINTR && errno != EAGAIN)
-      return MakeError(Error::Code::kIo, Errno("send to " + socket_path));
+    if (n < 0 && errno != EINTR && errno != EAGAIN) return MakeError(Error::Code::kIo, Errno("send to " + socket_path));
     if (n > 0) sent += static_cast<std::size_t>(n);
   }
   std::string reply;
   constexpr std::size_t kMaxReply = 1 << 16;
   for (;;) {
     if (std::size_t nl = reply.find('\n'); nl != std::string::npos) return reply.substr(0, nl);
-    if (reply.size() > kMaxReply)
-      return MakeError(Error::Code::kProtocol, "control socket: reply longer than 64 KiB");
+    if (reply.size() > kMaxReply) return MakeError(Error::Code::kProtocol, "control socket: reply longer than 64 KiB");
     pollfd p{fd, POLLIN, 0};
     const int rc = poll(&p, 1, remaining_ms());
     if (rc == 0) return MakeError(Error::Code::kTimeout, "control socket: no reply in time");

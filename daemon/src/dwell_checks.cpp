@@ -58,10 +58,12 @@ std::string StreamProblem(const DwellTiming& t) {
     if (span > 0 && std::abs(drift) > tolerance) {
       const double actual = t.sample_rate_hz / std::max(1e-9, 1 + drift / (span * 2.0 / 3.0));
       if (drift < 0)
-        return "block stream: the samples arrived at about " + Num(actual) + " Hz, faster than block.sample_rate_hz = " +
-               Num(t.sample_rate_hz) + " Hz: the block is configured for another rate (the counter times would be wrong)";
-      return "block stream: the samples arrived at about " + Num(actual) + " Hz, slower than block.sample_rate_hz = " +
-             Num(t.sample_rate_hz) + " Hz (a slower block, or a host that cannot keep up with the stream)";
+        return "block stream: the samples arrived at about " + Num(actual) +
+               " Hz, faster than block.sample_rate_hz = " + Num(t.sample_rate_hz) +
+               " Hz: the block is configured for another rate (the counter times would be wrong)";
+      return "block stream: the samples arrived at about " + Num(actual) +
+             " Hz, slower than block.sample_rate_hz = " + Num(t.sample_rate_hz) +
+             " Hz (a slower block, or a host that cannot keep up with the stream)";
     }
   }
   return "";
@@ -95,8 +97,9 @@ Result<PositionCheckResult> CheckDwell(const PositionSeries& series, const Dwell
     why = " — the host fell behind the block stream (its reading paused for " + Num(timing.longest_host_stall_s) +
           " s), so the angle checks cannot vouch for the stand while the samples were taken";
   else
-    why = " — the encoder readings were late for the samples (the host fell behind the block stream), so the "
-          "angle checks cannot vouch for the stand while the samples were taken";
+    why =
+        " — the encoder readings were late for the samples (the host fell behind the block stream), so the "
+        "angle checks cannot vouch for the stand while the samples were taken";
   check.failures.push_back("encoders: " + gap + why);
   return checked;
 }

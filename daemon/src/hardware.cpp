@@ -25,9 +25,12 @@ Result<Hardware> MakeRealHardware(const DaemonConfig& config) {
 
 Result<Hardware> MakeHardware(const DaemonConfig& config, const std::string& run_dir) {
   switch (config.hardware.backend) {
-    case Backend::kReal: return MakeRealHardware(config);
-    case Backend::kSimulated: return MakeSimulatedHardware(config, run_dir);
-    case Backend::kFake: return MakeFakeHardware(config, run_dir);
+    case Backend::kReal:
+      return MakeRealHardware(config);
+    case Backend::kSimulated:
+      return MakeSimulatedHardware(config, run_dir);
+    case Backend::kFake:
+      return MakeFakeHardware(config, run_dir);
   }
   return MakeError(Error::Code::kInternal, "unknown hardware backend");
 }

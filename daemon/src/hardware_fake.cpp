@@ -20,8 +20,8 @@ Result<Hardware> MakeFakeHardware(const DaemonConfig& config, const std::string&
   h.time = TimeBase(1.0);
   h.turntable = std::make_unique<sim::InProcessTurntable>(rig, config.turntable);
   h.block = drivers::MakeBlock(config.block, std::make_unique<sim::InProcessSerialLine>(rig));
-  h.description = "in-process fake stand and block (virtual clock, seed " +
-                  std::to_string(config.hardware.simulator.seed) + ")";
+  h.description =
+      "in-process fake stand and block (virtual clock, seed " + std::to_string(config.hardware.simulator.seed) + ")";
   if (parts) *parts = {clock, rig};
   return h;
 }

@@ -8,9 +8,12 @@ namespace standcal::daemon {
 
 const char* ToString(Backend backend) {
   switch (backend) {
-    case Backend::kReal: return "real";
-    case Backend::kSimulated: return "simulated";
-    case Backend::kFake: return "fake";
+    case Backend::kReal:
+      return "real";
+    case Backend::kSimulated:
+      return "simulated";
+    case Backend::kFake:
+      return "fake";
   }
   return "?";
 }
@@ -89,7 +92,8 @@ YAML::Node PortableDescription(const config::Section& parent, const std::string&
 
 void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& turntable, const config::Section& block) {
   if (!hardware.Simulated()) return;
-  YAML::Node sim = hardware.simulator_yaml.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::Load(hardware.simulator_yaml);
+  YAML::Node sim =
+      hardware.simulator_yaml.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::Load(hardware.simulator_yaml);
   if (!sim.IsMap()) sim = YAML::Node(YAML::NodeType::Map);
   bool changed = false;
   if (drivers::TurntableOptions::ProtocolFromYaml(turntable) == drivers::TurntableProtocol::kCommand) {
@@ -121,9 +125,12 @@ void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& tu
 
 std::string StandName(const HardwareOptions& hardware, const std::string& configured_stand) {
   switch (hardware.backend) {
-    case Backend::kSimulated: return "standsim (simulated)";
-    case Backend::kFake: return "in-process fake stand (simulated)";
-    case Backend::kReal: break;
+    case Backend::kSimulated:
+      return "standsim (simulated)";
+    case Backend::kFake:
+      return "in-process fake stand (simulated)";
+    case Backend::kReal:
+      break;
   }
   return configured_stand;
 }

@@ -19,9 +19,9 @@ Status WriteSimulatorFiles(const DaemonConfig& config, const std::string& run_di
     return s;
   if (!with_truth) return OkStatus();
   const sim::SimOptions& o = config.hardware.simulator;
-  const std::string truth = sim::TruthToYaml(sim::ComputeTruth(sim::ErrorsFromOptions(o)),
-                                             {{"seed", std::to_string(o.seed)},
-                                              {"gamma_structure", sim::ToString(o.block.gamma_structure)}});
+  const std::string truth =
+      sim::TruthToYaml(sim::ComputeTruth(sim::ErrorsFromOptions(o)),
+                       {{"seed", std::to_string(o.seed)}, {"gamma_structure", sim::ToString(o.block.gamma_structure)}});
   return WriteTextFile((fs::path(run_dir) / "truth.yaml").string(), truth);
 }
 
@@ -53,8 +53,9 @@ Result<Hardware> MakeSimulatedHardware(const DaemonConfig& config, const std::st
     case drivers::TurntableProtocol::kCommand:
       // ServeConfiguredDevices gave the simulator the same command set.
       if (!e.HasCommand())
-        return MakeError(Error::Code::kInternal, program + " printed no command-set endpoint (command-tcp or "
-                                                           "command-serial) although the turntable speaks a command set");
+        return MakeError(Error::Code::kInternal, program +
+                                                     " printed no command-set endpoint (command-tcp or "
+                                                     "command-serial) although the turntable speaks a command set");
       if (e.command_tcp_port > 0) {
         tt.command.transport = drivers::CommandOptions::Transport::kTcp;
         tt.command.host = e.command_host;
@@ -79,8 +80,8 @@ Result<Hardware> MakeSimulatedHardware(const DaemonConfig& config, const std::st
   h.time = TimeBase(config.hardware.simulator.time_scale);
   h.turntable = drivers::MakeTurntable(tt);
   h.block = drivers::MakeBlock(bl);
-  h.description = "simulator pid " + std::to_string(process->pid()) + ": " + turntable_at + ", block " +
-                  e.block_path + ", time scale " + std::to_string(h.time.stand_per_wall());
+  h.description = "simulator pid " + std::to_string(process->pid()) + ": " + turntable_at + ", block " + e.block_path +
+                  ", time scale " + std::to_string(h.time.stand_per_wall());
   return h;
 }
 

@@ -29,8 +29,8 @@ constexpr const char* kFlag = "#d62728";
 double EpochSeconds(const std::string& iso) {
   std::tm tm{};
   int fraction_ms = 0;
-  if (std::sscanf(iso.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
-                  &tm.tm_min, &tm.tm_sec) != 6)
+  if (std::sscanf(iso.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour, &tm.tm_min,
+                  &tm.tm_sec) != 6)
     return NAN;
   if (iso.size() > 20 && iso[19] == '.') std::sscanf(iso.c_str() + 20, "%3d", &fraction_ms);
   tm.tm_year -= 1900;
@@ -92,8 +92,9 @@ std::string HistorySvg(const BlockHistory& h) {
   Svg svg(columns * panel_w + 20, top + rows * panel_h + 40);
   svg.Text(20, 28, "Block " + h.block_serial + ": calibrations over time", 16, "start", "#222", "bold");
   svg.Text(20, 46,
-           std::to_string(h.rows.size()) + " registered runs; points: estimates, whiskers: guaranteed error, "
-           "bars: a-posteriori interval",
+           std::to_string(h.rows.size()) +
+               " registered runs; points: estimates, whiskers: guaranteed error, "
+               "bars: a-posteriori interval",
            11, "start", "#555");
   svg.Text(20, 60,
            "red: differs from another run by more than the sum of both bounds (" + std::string(kDisagreementMeaning) +
@@ -165,12 +166,14 @@ std::string HistorySvg(const BlockHistory& h) {
         svg.Line(x - 4, y2, x + 4, y2, colour, 1.4);
       }
       svg.Circle(x, Y(p->estimate), 3.2, colour);
-      if (i % label_every == 0 || red) svg.Text(x, bottom + 14, std::to_string(i + 1), 9, "middle", red ? kFlag : "#444");
+      if (i % label_every == 0 || red)
+        svg.Text(x, bottom + 14, std::to_string(i + 1), 9, "middle", red ? kFlag : "#444");
     }
     const auto* last = Find(h.rows.back().run, name);
     if (last)
-      svg.Text(right, bottom + 28, "last: " + FormatNumber(last->estimate, 4) + " ± " + FormatNumber(last->guaranteed_error, 2),
-               10, "end", "#444");
+      svg.Text(right, bottom + 28,
+               "last: " + FormatNumber(last->estimate, 4) + " ± " + FormatNumber(last->guaranteed_error, 2), 10, "end",
+               "#444");
   }
   return svg.Done().svg;
 }

@@ -62,14 +62,16 @@ Result<drivers::MoveReport> MoveWithRecovery(RunSession& s, drivers::AnglePair t
     }
     Status recovered = OkStatus();
     if (st->fault || st->limit) {
-      if (++fault_resets > 2) return Fatal(MakeError(code, move.error().message + " (the fault came back after 2 resets)"));
+      if (++fault_resets > 2)
+        return Fatal(MakeError(code, move.error().message + " (the fault came back after 2 resets)"));
       s.Warn("move failed (" + move.error().message + "); resetting the fault");
       recovered = tt.ResetFault();
       if (recovered.ok()) recovered = tt.Enable();
     } else if (!st->enabled) {
       // No fault, just not enabled: the controller restarted (power, watchdog).
       if (++enables > 2) return Fatal(move.error());
-      s.Warn("move failed (" + move.error().message + "): the axes are not enabled (the controller restarted?); enabling them");
+      s.Warn("move failed (" + move.error().message +
+             "): the axes are not enabled (the controller restarted?); enabling them");
       recovered = tt.Enable();
     } else if (++fault_resets > 2) {
       return Fatal(move.error());  // refused for a reason the status does not show

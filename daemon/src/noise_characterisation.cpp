@@ -53,7 +53,8 @@ double NoiseCharacterisation::MaxDrift() const {
 
 std::string NoiseCharacterisation::BriefReport() const {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "noise characterised over %.0f s (%ld samples per accelerometer at %g Hz): drift ≤ %.3g ĝ/s",
+  std::snprintf(buf, sizeof buf,
+                "noise characterised over %.0f s (%ld samples per accelerometer at %g Hz): drift ≤ %.3g ĝ/s",
                 duration_s, samples, rate_hz, MaxDrift());
   std::string s = buf;
   for (size_t i = 0; i < taus_s.size(); ++i) {

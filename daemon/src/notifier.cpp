@@ -36,8 +36,8 @@ Status Notifier::Send(const std::string& message) {
   if (!enabled_) return OkStatus();
   const int rc = sd_notify(0, message.c_str());
   if (rc < 0)
-    return MakeError(Error::Code::kIo, "sd_notify(" + message.substr(0, message.find('\n')) +
-                                           "): " + std::strerror(-rc));
+    return MakeError(Error::Code::kIo,
+                     "sd_notify(" + message.substr(0, message.find('\n')) + "): " + std::strerror(-rc));
   if (rc > 0) ++messages_sent_;
   return OkStatus();
 }
@@ -45,7 +45,8 @@ Status Notifier::Send(const std::string& message) {
 Status Notifier::NotifyReady(const std::string& status_line) {
   if (ready_sent_) return status_line.empty() ? OkStatus() : SetStatus(status_line);
   std::string m = "READY=1";
-  if (!status_line.empty()) m += "\nSTATUS=" + OneLine(status_line + (status_context_.empty() ? "" : " " + status_context_));
+  if (!status_line.empty())
+    m += "\nSTATUS=" + OneLine(status_line + (status_context_.empty() ? "" : " " + status_context_));
   Status s = Send(m);
   if (s) ready_sent_ = true;
   return s;

@@ -47,8 +47,8 @@ std::vector<std::string> CheckPlausibility(const PositionSeries& series, const P
     }
     if (v.size() > 1 && double(longest) > l.constant_max_fraction * double(v.size()))
       failures.push_back(who + "the same value for " + std::to_string(longest) + " of " + std::to_string(v.size()) +
-                         " samples in a row (more than accel_constant_max_fraction " +
-                         Fmt(l.constant_max_fraction) + "): a frozen converter");
+                         " samples in a row (more than accel_constant_max_fraction " + Fmt(l.constant_max_fraction) +
+                         "): a frozen converter");
     const auto& kept = check.accel[k].cut.kept;
     if (std::isfinite(l.sigma) && l.sigma_coverage > 0 && kept.count > 1 && std::isfinite(kept.spread)) {
       const double standard_error = kept.spread / std::sqrt(double(kept.count)) / l.g_model;
@@ -92,7 +92,8 @@ std::vector<std::string> CheckPlausibility(const PositionSeries& series, const P
   }
   // |f̄|/ĝ = |(I + Γ′)u + w|: each row of Γ′ has the scale error and at most two misalignments.
   const double spread_norm = env.scale_max + 2 * env.misalignment_max;
-  const double lo = 1 - spread_norm - std::sqrt(3.0) * env.bias_max, hi = 1 + spread_norm + std::sqrt(3.0) * env.bias_max;
+  const double lo = 1 - spread_norm - std::sqrt(3.0) * env.bias_max,
+               hi = 1 + spread_norm + std::sqrt(3.0) * env.bias_max;
   const double norm = mean.norm();
   if (norm < lo || norm > hi)
     failures.push_back("|specific force| " + Fmt(norm) + " g_model, outside [" + Fmt(lo) + ", " + Fmt(hi) +

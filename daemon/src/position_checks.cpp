@@ -51,9 +51,8 @@ SeriesStats StatsOf(const double* t, const double* v, std::size_t n) {
 
 Status CheckSeriesShape(std::span<const double> t, std::span<const double> v, const char* what) {
   if (t.size() != v.size())
-    return MakeError(Error::Code::kInvalidArgument,
-                     std::string(what) + ": " + std::to_string(t.size()) + " times but " +
-                         std::to_string(v.size()) + " values");
+    return MakeError(Error::Code::kInvalidArgument, std::string(what) + ": " + std::to_string(t.size()) +
+                                                        " times but " + std::to_string(v.size()) + " values");
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (!std::isfinite(t[i]) || !std::isfinite(v[i]))
       return MakeError(Error::Code::kInvalidArgument,
@@ -77,8 +76,7 @@ std::vector<double> Unwrap(const std::vector<double>& deg) {
   return out;
 }
 
-void CheckAngle(const char* name, const SeriesStats& s, const CheckOptions& o,
-                std::vector<std::string>& failures) {
+void CheckAngle(const char* name, const SeriesStats& s, const CheckOptions& o, std::vector<std::string>& failures) {
   const std::string n = name;
   if (static_cast<long>(s.count) < o.min_angle_samples) {
     failures.push_back(n + ": " + std::to_string(s.count) + " encoder readings < min_angle_samples " +
@@ -86,8 +84,7 @@ void CheckAngle(const char* name, const SeriesStats& s, const CheckOptions& o,
     return;
   }
   if (s.spread > o.angle_spread_max_deg)
-    failures.push_back(n + ": spread " + Fmt(s.spread) + " deg > angle_spread_max_deg " +
-                       Fmt(o.angle_spread_max_deg));
+    failures.push_back(n + ": spread " + Fmt(s.spread) + " deg > angle_spread_max_deg " + Fmt(o.angle_spread_max_deg));
   if (HasSignificantTrend(s, o.angle_trend_max_deg_s, o.trend_significance_sigma))
     failures.push_back(n + ": trend " + Fmt(s.slope) + " ± " + Fmt(s.slope_stderr) +
                        " deg/s exceeds angle_trend_max_deg_s " + Fmt(o.angle_trend_max_deg_s));
@@ -119,25 +116,21 @@ std::string CheckOptions::Validate() const {
 }
 
 CheckOptions CheckOptions::FromYaml(const config::Section& s) {
-  s.RejectUnknownKeys({"angle_spread_max_deg", "angle_trend_max_deg_s", "min_angle_samples",
-                       "accel_spread_max", "accel_trend_max", "accel_mean_stability_max",
-                       "min_samples", "transient_max_fraction", "transient_step_fraction",
-                       "trend_significance_sigma", "accel_spread_min", "accel_constant_max_fraction",
-                       "accel_abs_max", "sigma_coverage"});
+  s.RejectUnknownKeys({"angle_spread_max_deg", "angle_trend_max_deg_s", "min_angle_samples", "accel_spread_max",
+                       "accel_trend_max", "accel_mean_stability_max", "min_samples", "transient_max_fraction",
+                       "transient_step_fraction", "trend_significance_sigma", "accel_spread_min",
+                       "accel_constant_max_fraction", "accel_abs_max", "sigma_coverage"});
   CheckOptions o;
   o.angle_spread_max_deg = s.Number("angle_spread_max_deg", o.angle_spread_max_deg, 0.0);
   o.angle_trend_max_deg_s = s.Number("angle_trend_max_deg_s", o.angle_trend_max_deg_s, 0.0);
   o.min_angle_samples = s.Integer("min_angle_samples", o.min_angle_samples, 1);
   o.accel_spread_max = s.Number("accel_spread_max", o.accel_spread_max, 0.0);
   o.accel_trend_max = s.Number("accel_trend_max", o.accel_trend_max, 0.0);
-  o.accel_mean_stability_max =
-      s.Number("accel_mean_stability_max", o.accel_mean_stability_max, 0.0);
+  o.accel_mean_stability_max = s.Number("accel_mean_stability_max", o.accel_mean_stability_max, 0.0);
   o.min_samples = s.Integer("min_samples", o.min_samples, 3);
   o.transient_max_fraction = s.Number("transient_max_fraction", o.transient_max_fraction, 0.0, 0.99);
-  o.transient_step_fraction =
-      s.Number("transient_step_fraction", o.transient_step_fraction, 0.001, 1.0);
-  o.trend_significance_sigma =
-      s.Number("trend_significance_sigma", o.trend_significance_sigma, 0.0, 100.0);
+  o.transient_step_fraction = s.Number("transient_step_fraction", o.transient_step_fraction, 0.001, 1.0);
+  o.trend_significance_sigma = s.Number("trend_significance_sigma", o.trend_significance_sigma, 0.0, 100.0);
   o.accel_spread_min = s.Number("accel_spread_min", o.accel_spread_min, 0.0);
   o.accel_constant_max_fraction = s.Number("accel_constant_max_fraction", o.accel_constant_max_fraction, 0.001, 1.0);
   if (s.Has("accel_abs_max")) o.accel_abs_max = s.Number("accel_abs_max", std::nullopt, 0.0);
@@ -161,8 +154,7 @@ bool HasSignificantTrend(const SeriesStats& s, double limit, double sigma) {
   return magnitude > sigma * s.slope_stderr;
 }
 
-Result<TransientCut> FindTransientCut(std::span<const double> t, std::span<const double> v,
-                                      const CheckOptions& o) {
+Result<TransientCut> FindTransientCut(std::span<const double> t, std::span<const double> v, const CheckOptions& o) {
   if (Status st = CheckSeriesShape(t, v, "accelerometer series"); !st) return st.error();
   TransientCut cut;
   const std::size_t n = t.size();
@@ -171,9 +163,8 @@ Result<TransientCut> FindTransientCut(std::span<const double> t, std::span<const
   const double step = o.transient_step_fraction * duration;
   // Candidate k drops the samples before t0 + k·step; k stops when the cut would
   // drop more than transient_max_fraction of the dwell.
-  const int max_k = (step > 0) ? static_cast<int>(std::floor(o.transient_max_fraction /
-                                                              o.transient_step_fraction + 1e-9))
-                               : 0;
+  const int max_k =
+      (step > 0) ? static_cast<int>(std::floor(o.transient_max_fraction / o.transient_step_fraction + 1e-9)) : 0;
   std::size_t first = 0;
   for (int k = 0; k <= max_k; ++k) {
     const double cut_time = t0 + k * step;
@@ -229,14 +220,12 @@ PositionSeries MakePositionSeries(const std::vector<drivers::EncoderReading>& an
 }
 
 Result<PositionCheckResult> CheckPosition(const PositionSeries& series, const CheckOptions& o) {
-  if (Status st = CheckSeriesShape(series.angle_t_s, series.alpha_deg, "alpha"); !st)
-    return st.error();
-  if (Status st = CheckSeriesShape(series.angle_t_s, series.beta_deg, "beta"); !st)
-    return st.error();
+  if (Status st = CheckSeriesShape(series.angle_t_s, series.alpha_deg, "alpha"); !st) return st.error();
+  if (Status st = CheckSeriesShape(series.angle_t_s, series.beta_deg, "beta"); !st) return st.error();
   if (!series.temperature_c.empty() && series.temperature_c.size() != series.accel_t_s.size())
-    return MakeError(Error::Code::kInvalidArgument,
-                     "temperature: " + std::to_string(series.temperature_c.size()) +
-                         " values for " + std::to_string(series.accel_t_s.size()) + " samples");
+    return MakeError(Error::Code::kInvalidArgument, "temperature: " + std::to_string(series.temperature_c.size()) +
+                                                        " values for " + std::to_string(series.accel_t_s.size()) +
+                                                        " samples");
 
   PositionCheckResult r;
   const std::vector<double> alpha = Unwrap(series.alpha_deg), beta = Unwrap(series.beta_deg);
@@ -260,14 +249,12 @@ Result<PositionCheckResult> CheckPosition(const PositionSeries& series, const Ch
       continue;
     }
     if (!a.cut.found)
-      r.failures.push_back(
-          name + ": no reliable interval within transient_max_fraction " +
-          Fmt(o.transient_max_fraction) + " (at the latest cut " + Fmt(a.cut.cut_s) +
-          " s: trend " + Fmt(k.slope) + " ± " + Fmt(k.slope_stderr) +
-          "/s, half-mean difference " + Fmt(a.cut.half_mean_difference) + ")");
+      r.failures.push_back(name + ": no reliable interval within transient_max_fraction " +
+                           Fmt(o.transient_max_fraction) + " (at the latest cut " + Fmt(a.cut.cut_s) + " s: trend " +
+                           Fmt(k.slope) + " ± " + Fmt(k.slope_stderr) + "/s, half-mean difference " +
+                           Fmt(a.cut.half_mean_difference) + ")");
     if (k.spread > o.accel_spread_max)
-      r.failures.push_back(name + ": spread " + Fmt(k.spread) + " > accel_spread_max " +
-                           Fmt(o.accel_spread_max));
+      r.failures.push_back(name + ": spread " + Fmt(k.spread) + " > accel_spread_max " + Fmt(o.accel_spread_max));
     if (a.cut.found) continue;  // trend and stability hold by construction
     if (HasSignificantTrend(k, o.accel_trend_max, o.trend_significance_sigma))
       r.failures.push_back(name + ": trend " + Fmt(k.slope) + " ± " + Fmt(k.slope_stderr) +
@@ -298,8 +285,8 @@ std::string AngleCoverageProblem(std::span<const double> t, double window_start_
   for (std::size_t i = 1; i < t.size(); ++i) {
     if (t[i] < window_start_s || t[i - 1] > window_end_s) continue;  // the gap lies outside the window
     if (t[i] - t[i - 1] > max_gap_s)
-      return "no encoder reading for " + Fmt(t[i] - t[i - 1]) + " s at " + Fmt(t[i - 1]) +
-             " s of the dwell (at most " + Fmt(max_gap_s) + " s)";
+      return "no encoder reading for " + Fmt(t[i] - t[i - 1]) + " s at " + Fmt(t[i - 1]) + " s of the dwell (at most " +
+             Fmt(max_gap_s) + " s)";
   }
   return "";
 }

@@ -8,8 +8,8 @@
 #include "move.hpp"
 #include "run_stop.hpp"
 #include "settle.hpp"
-#include "store_attempt.hpp"
 #include "standcal/daemon/dwell_checks.hpp"
+#include "store_attempt.hpp"
 
 namespace standcal::daemon {
 
@@ -39,7 +39,8 @@ AttemptOutcome MeasureAttempt(RunSession& s, const PlannedPosition& p, int attem
       case Error::Code::kDeviceFault:
         SafeStop(s, where + ": " + e.message, StopKind::kFailed);
         return AttemptOutcome::kStop;
-      default: break;
+      default:
+        break;
     }
     s.Warn(where + ": " + e.message);
     if (auto st = StoreFailedAttempt(s, p, attempt, started, e.message); !st.ok()) {
@@ -86,8 +87,8 @@ AttemptOutcome MeasureAttempt(RunSession& s, const PlannedPosition& p, int attem
   PositionCheckResult& check = checked.value();
   // Plausibility before anything is used (frozen, saturated, σ below the
   // dwell's noise, impossible values: plausibility_check.hpp).
-  for (std::string& f : CheckPlausibility(acquired->series, check,
-                                          MakePlausibilityLimits(s.config.plan, s.config.run.g_model, s.config.checks))) {
+  for (std::string& f : CheckPlausibility(
+           acquired->series, check, MakePlausibilityLimits(s.config.plan, s.config.run.g_model, s.config.checks))) {
     check.passed = false;
     check.failures.push_back(std::move(f));
   }
@@ -104,8 +105,9 @@ AttemptOutcome MeasureAttempt(RunSession& s, const PlannedPosition& p, int attem
   });
   s.Step(RunStep::kStore, p.index);
   if (auto st = StoreAttempt(s, p, attempt, started, check, acquired->series); !st.ok()) {
-    SafeStop(s, "cannot store " + where + ": " + st.error().message +
-                    " — the positions stored before are intact; free space or fix permissions and restart to resume",
+    SafeStop(s,
+             "cannot store " + where + ": " + st.error().message +
+                 " — the positions stored before are intact; free space or fix permissions and restart to resume",
              StopKind::kFailed);
     return AttemptOutcome::kStop;
   }

@@ -62,7 +62,8 @@ void MeasureAllPositions(RunSession& s) {
                  StopKind::kFailed);
         return;
       }
-      if (std::any_of(completed->begin(), completed->end(), [&](const MeasuredPosition& m) { return m.index == p.index; }))
+      if (std::any_of(completed->begin(), completed->end(),
+                      [&](const MeasuredPosition& m) { return m.index == p.index; }))
         continue;
       int attempt = attempts.value();
       if (round > 0 && attempt < attempt_limit)
@@ -88,10 +89,11 @@ void MeasureAllPositions(RunSession& s) {
                  " times; it is measured again at the end");
         }
         if (r.max_consecutive_failed > 0 && consecutive_failed >= r.max_consecutive_failed) {
-          SafeStop(s, std::to_string(consecutive_failed) + " positions in a row failed their checks " +
-                          std::to_string(r.max_attempts) + " times each (last: " + LastFailureOf(s, p.index) +
-                          "); the stand or block is not fit to measure, so the run stops instead of using bench "
-                          "time (run.max_consecutive_failed)",
+          SafeStop(s,
+                   std::to_string(consecutive_failed) + " positions in a row failed their checks " +
+                       std::to_string(r.max_attempts) + " times each (last: " + LastFailureOf(s, p.index) +
+                       "); the stand or block is not fit to measure, so the run stops instead of using bench "
+                       "time (run.max_consecutive_failed)",
                    StopKind::kFailed);
           return;
         }
@@ -134,8 +136,9 @@ bool RemeasureForConsistency(RunSession& s, const ConsistencyResult& c, int roun
     ++s.summary.remeasured;
     return true;
   }
-  SafeStop(s, c.problem + "; position " + std::to_string(it->index + 1) + ", measured again for that, failed its checks " +
-                  std::to_string(s.config.run.max_attempts) + " times (last: " + LastFailureOf(s, it->index) + ")",
+  SafeStop(s,
+           c.problem + "; position " + std::to_string(it->index + 1) + ", measured again for that, failed its checks " +
+               std::to_string(s.config.run.max_attempts) + " times (last: " + LastFailureOf(s, it->index) + ")",
            StopKind::kFailed);
   return false;
 }

@@ -4,8 +4,8 @@
 // run.remeasure_failed_at_end a second round for the positions that failed;
 // run.max_consecutive_failed failed positions in a row stop the run; and the
 // consistency re-measure of one suspect position after estimation.
-#include "standcal/daemon/run_estimation.hpp"
 #include "run_session.hpp"
+#include "standcal/daemon/run_estimation.hpp"
 
 namespace standcal::daemon {
 

@@ -43,7 +43,8 @@ class QueueLoop {
     }
     Idle(true);
     if (ctx_.notifier)
-      if (auto st = ctx_.notifier->NotifyReady(idle_text_); !st.ok()) spdlog::warn("systemd notify: {}", st.error().message);
+      if (auto st = ctx_.notifier->NotifyReady(idle_text_); !st.ok())
+        spdlog::warn("systemd notify: {}", st.error().message);
     bool startup = true;
     while (!StopRequested()) {
       auto next = TakeNext(startup);
@@ -88,8 +89,10 @@ class QueueLoop {
       if (!ids) return ids.error();
       return true;
     });
-    if (!submitted.ok()) spdlog::error("queue: cannot submit {}: {}", file, submitted.error().message);
-    else if (submitted.value()) spdlog::info("queue: empty at start; submitted {} (queue.run_at_start)", file);
+    if (!submitted.ok())
+      spdlog::error("queue: cannot submit {}: {}", file, submitted.error().message);
+    else if (submitted.value())
+      spdlog::info("queue: empty at start; submitted {} (queue.run_at_start)", file);
   }
 
   // The item to run now, marked running; nullopt when there is none (or the
@@ -141,7 +144,7 @@ class QueueLoop {
     if (!meta.ok() || IsUnfinished(meta->state)) return false;
     const QueueItemState end = meta->state == RunState::kCompleted ? QueueItemState::kCompleted
                                : meta->state == RunState::kAborted ? QueueItemState::kAborted
-                                                                    : QueueItemState::kFailed;
+                                                                   : QueueItemState::kFailed;
     Finish(item, end, meta->failure_reason);
     return true;
   }
@@ -202,8 +205,8 @@ class QueueLoop {
     const RunSummary summary = ExecuteRun(config, rc);
     record(summary.run_id);
     if (!item.run_id.empty() && !summary.run_id.empty() && summary.run_id != item.run_id)
-      spdlog::warn("queue: item {} was run {} but continued run {} (the data directory's newest unfinished run)", item.id,
-                   item.run_id, summary.run_id);
+      spdlog::warn("queue: item {} was run {} but continued run {} (the data directory's newest unfinished run)",
+                   item.id, item.run_id, summary.run_id);
     if (ctx_.notifier) ctx_.notifier->SetStatusContext("");
     spdlog::info("{}", summary.BriefReport());
     exit_code_ = summary.completed ? kExitOk : kExitFailed;
@@ -248,7 +251,8 @@ class QueueLoop {
     if (ctx_.notifier) {
       if (force || text != idle_text_)
         if (auto st = ctx_.notifier->SetStatus(text); !st.ok()) spdlog::warn("systemd status: {}", st.error().message);
-      if (auto st = ctx_.notifier->KickWatchdogIfDue(); !st.ok()) spdlog::warn("systemd watchdog: {}", st.error().message);
+      if (auto st = ctx_.notifier->KickWatchdogIfDue(); !st.ok())
+        spdlog::warn("systemd watchdog: {}", st.error().message);
     }
     idle_text_ = text;
   }

@@ -36,22 +36,28 @@ std::string ValidateByLoading(const std::string& path) {
   }
 }
 
-QueueRequestHandler::QueueRequestHandler(LockedRunQueue& queue, CommandQueue& run_commands,
-                                         ConfigValidator validate)
+QueueRequestHandler::QueueRequestHandler(LockedRunQueue& queue, CommandQueue& run_commands, ConfigValidator validate)
     : queue_(queue), run_commands_(run_commands), validate_(std::move(validate)) {}
 
 std::optional<std::string> QueueRequestHandler::Handle(const ControlRequest& r, const PeerCredentials& peer) {
   switch (r.kind) {
-    case ControlCommandKind::kSubmit: return Submit(r);
-    case ControlCommandKind::kQueue: return List();
-    case ControlCommandKind::kCancel: return Cancel(r, peer);
-    case ControlCommandKind::kQueuePause: return SetPaused(true, r.reason);
-    case ControlCommandKind::kQueueResume: return SetPaused(false, "");
-    case ControlCommandKind::kStatus: return std::nullopt;
+    case ControlCommandKind::kSubmit:
+      return Submit(r);
+    case ControlCommandKind::kQueue:
+      return List();
+    case ControlCommandKind::kCancel:
+      return Cancel(r, peer);
+    case ControlCommandKind::kQueuePause:
+      return SetPaused(true, r.reason);
+    case ControlCommandKind::kQueueResume:
+      return SetPaused(false, "");
+    case ControlCommandKind::kStatus:
+      return std::nullopt;
     case ControlCommandKind::kPause:
     case ControlCommandKind::kResume:
     case ControlCommandKind::kAbort:
-    case ControlCommandKind::kReport: break;
+    case ControlCommandKind::kReport:
+      break;
   }
   // A run command: only while an item runs (then the run handles it).
   auto running = queue_.With([](RunQueue& q) { return q.Running(); });
@@ -114,10 +120,15 @@ std::string QueueRequestHandler::Cancel(const ControlRequest& r, const PeerCrede
 }
 
 std::string QueueRequestHandler::SetPaused(bool paused, const std::string& reason) {
-  auto st = queue_.With([&](RunQueue& q) { return q.SetPaused(paused, reason.empty() && paused ? "by the operator" : reason); });
+  auto st = queue_.With(
+      [&](RunQueue& q) { return q.SetPaused(paused, reason.empty() && paused ? "by the operator" : reason); });
   if (!st) return FormatErrorReply(st.error().message);
   queue_.Changed();
-  return FlatJsonWriter().Add("ok", true).Add("cmd", paused ? "queue_pause" : "queue_resume").Add("paused", paused).str();
+  return FlatJsonWriter()
+      .Add("ok", true)
+      .Add("cmd", paused ? "queue_pause" : "queue_resume")
+      .Add("paused", paused)
+      .str();
 }
 
 std::string FormatQueueReply(const std::vector<QueueItem>& items, const QueueFlags& flags) {

@@ -13,8 +13,8 @@
 
 #include "report_accuracy.hpp"
 #include "report_bench_time.hpp"
-#include "report_verification.hpp"
 #include "report_charts.hpp"
+#include "report_verification.hpp"
 
 namespace standcal::daemon {
 
@@ -64,8 +64,10 @@ CheckCounts Count(const ReportData& d) {
       continue;
     }
     ++c.measured;
-    if (p.passed) ++c.passed;
-    else ++c.failed;
+    if (p.passed)
+      ++c.passed;
+    else
+      ++c.failed;
     if (p.remeasured()) ++c.remeasured;
   }
   return c;
@@ -74,8 +76,7 @@ CheckCounts Count(const ReportData& d) {
 Status WriteFileAtomically(const fs::path& path, const std::string& content) {
   const fs::path tmp = path.string() + ".tmp";
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0)
-    return MakeError(Error::Code::kIo, tmp.string() + ": cannot create: " + std::strerror(errno));
+  if (fd < 0) return MakeError(Error::Code::kIo, tmp.string() + ": cannot create: " + std::strerror(errno));
   std::size_t done = 0;
   while (done < content.size()) {
     ssize_t n = ::write(fd, content.data() + done, content.size() - done);
@@ -135,8 +136,7 @@ std::vector<ReportPosition> ReportPositionsFromStore(const std::vector<PlannedPo
     r.reached_alpha_deg = chosen->reached_alpha_deg;
     r.reached_beta_deg = chosen->reached_beta_deg;
     for (int k = 0; k < kNumAccelerometers; ++k)
-      r.accel[k] = {chosen->accel[k].kept.mean, chosen->accel[k].kept.spread,
-                    chosen->accel[k].kept.trend_per_s};
+      r.accel[k] = {chosen->accel[k].kept.mean, chosen->accel[k].kept.spread, chosen->accel[k].kept.trend_per_s};
     r.passed = chosen->passed;
     r.failures = chosen->failures;
     out.push_back(std::move(r));
@@ -182,8 +182,7 @@ std::string ReportYaml(const ReportData& d) {
     if (p.least_squares_estimate)
       e << YAML::Key << "least_squares_estimate" << YAML::Value << *p.least_squares_estimate;
     if (p.least_squares_worst_case_error)
-      e << YAML::Key << "least_squares_worst_case_error" << YAML::Value
-        << *p.least_squares_worst_case_error;
+      e << YAML::Key << "least_squares_worst_case_error" << YAML::Value << *p.least_squares_worst_case_error;
     e << YAML::EndMap;
   }
   e << YAML::EndSeq;
@@ -259,13 +258,10 @@ std::string PositionsCsv(const ReportData& d) {
   }
   out += ",residual1,residual2,residual3,failures\n";
   for (const ReportPosition& p : d.positions) {
-    out += std::to_string(p.index) + "," + std::to_string(p.attempts) + "," +
-           (p.measured ? "1" : "0") + "," + (p.passed ? "1" : "0") + "," +
-           (p.remeasured() ? "1" : "0") + "," + Full(p.planned_alpha_deg) + "," +
-           Full(p.planned_beta_deg) + "," + Full(p.reached_alpha_deg) + "," +
-           Full(p.reached_beta_deg);
-    for (const ReportAccel& a : p.accel)
-      out += "," + Full(a.mean) + "," + Full(a.spread) + "," + Full(a.trend_per_s);
+    out += std::to_string(p.index) + "," + std::to_string(p.attempts) + "," + (p.measured ? "1" : "0") + "," +
+           (p.passed ? "1" : "0") + "," + (p.remeasured() ? "1" : "0") + "," + Full(p.planned_alpha_deg) + "," +
+           Full(p.planned_beta_deg) + "," + Full(p.reached_alpha_deg) + "," + Full(p.reached_beta_deg);
+    for (const ReportAccel& a : p.accel) out += "," + Full(a.mean) + "," + Full(a.spread) + "," + Full(a.trend_per_s);
     for (double r : p.residual) out += "," + Full(r);
     out += "," + CsvField(Join(p.failures, "; ")) + "\n";
   }
@@ -283,18 +279,18 @@ std::string ReportSvg(const ReportData& d) {
   }
   const ReportMetadata& m = d.metadata;
   std::string s;
-  s += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(width) +
-       "\" height=\"" + std::to_string(height) + "\" viewBox=\"0 0 " + std::to_string(width) +
-       " " + std::to_string(height) + "\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n";
+  s += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(width) + "\" height=\"" +
+       std::to_string(height) + "\" viewBox=\"0 0 " + std::to_string(width) + " " + std::to_string(height) +
+       "\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n";
   s += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  s += "<text x=\"20\" y=\"30\" font-size=\"20\" font-weight=\"bold\">Calibration report — run " +
-       XmlEscape(m.run_id) + "</text>\n";
-  s += "<text x=\"20\" y=\"50\" font-size=\"12\" fill=\"#444\">block " + XmlEscape(m.block_serial) +
-       " · stand " + XmlEscape(m.stand) + " · run " + XmlEscape(m.state) + " · " +
-       XmlEscape(m.started_utc) + " → " + XmlEscape(m.finished_utc) + "</text>\n";
-  s += "<text x=\"20\" y=\"66\" font-size=\"12\" fill=\"#444\">software " +
-       XmlEscape(m.software_version) + " · config sha256 " + XmlEscape(m.config_hash.substr(0, 16)) +
-       " · coarse calibration " + (m.coarse_calibration_used ? "used" : "not used") +
+  s += "<text x=\"20\" y=\"30\" font-size=\"20\" font-weight=\"bold\">Calibration report — run " + XmlEscape(m.run_id) +
+       "</text>\n";
+  s += "<text x=\"20\" y=\"50\" font-size=\"12\" fill=\"#444\">block " + XmlEscape(m.block_serial) + " · stand " +
+       XmlEscape(m.stand) + " · run " + XmlEscape(m.state) + " · " + XmlEscape(m.started_utc) + " → " +
+       XmlEscape(m.finished_utc) + "</text>\n";
+  s += "<text x=\"20\" y=\"66\" font-size=\"12\" fill=\"#444\">software " + XmlEscape(m.software_version) +
+       " · config sha256 " + XmlEscape(m.config_hash.substr(0, 16)) + " · coarse calibration " +
+       (m.coarse_calibration_used ? "used" : "not used") +
        (m.convention.empty() ? "" : " · convention " + XmlEscape(m.convention)) + "</text>\n";
   int y = title_height;
   for (const auto& c : charts_in_order) {
@@ -352,9 +348,8 @@ std::string ReportHtml(const ReportData& d) {
   if (d.verification)
     row("Verification (positions no estimate used)",
         std::to_string(d.verification->positions) + " positions: " + (d.verification->pass ? "PASS" : "FAIL"));
-  row("Positions", std::to_string(c.planned) + " planned, " + std::to_string(c.passed) +
-                       " passed, " + std::to_string(c.failed) + " failed, " +
-                       std::to_string(c.remeasured) + " re-measured, " +
+  row("Positions", std::to_string(c.planned) + " planned, " + std::to_string(c.passed) + " passed, " +
+                       std::to_string(c.failed) + " failed, " + std::to_string(c.remeasured) + " re-measured, " +
                        std::to_string(c.not_measured) + " not measured");
   h += "</table>\n";
 
@@ -366,17 +361,14 @@ std::string ReportHtml(const ReportData& d) {
     std::string cls;
     if (p.truth && std::abs(p.estimate - *p.truth) > p.guaranteed_error) cls = " class=\"fail\"";
     h += "<tr><td>" + XmlEscape(p.name) + "</td><td class=\"num\">" + FormatNumber(p.estimate, 6) +
-         "</td><td class=\"num\">" + FormatNumber(p.guaranteed_error, 3) + "</td><td>" +
-         XmlEscape(p.unit) + "</td><td class=\"num\">" +
+         "</td><td class=\"num\">" + FormatNumber(p.guaranteed_error, 3) + "</td><td>" + XmlEscape(p.unit) +
+         "</td><td class=\"num\">" +
          (p.aposteriori_estimate ? FormatNumber(*p.aposteriori_estimate, 6) + " ± " +
                                        FormatNumber(p.aposteriori_half_width.value_or(kNaN), 3)
                                  : "") +
-         "</td><td class=\"num\"" + cls + ">" + truth_cell +
-         "</td><td class=\"num\">" +
-         (p.least_squares_estimate ? FormatNumber(*p.least_squares_estimate, 6) : "") +
-         "</td><td class=\"num\">" +
-         (p.least_squares_worst_case_error ? FormatNumber(*p.least_squares_worst_case_error, 3) : "") +
-         "</td></tr>\n";
+         "</td><td class=\"num\"" + cls + ">" + truth_cell + "</td><td class=\"num\">" +
+         (p.least_squares_estimate ? FormatNumber(*p.least_squares_estimate, 6) : "") + "</td><td class=\"num\">" +
+         (p.least_squares_worst_case_error ? FormatNumber(*p.least_squares_worst_case_error, 3) : "") + "</td></tr>\n";
   }
   h += "</table>\n";
 
@@ -392,10 +384,9 @@ std::string ReportHtml(const ReportData& d) {
     if (p.failures.empty()) continue;
     if (!any) h += "<ul>\n";
     any = true;
-    h += std::string("<li><span class=\"") + (p.passed ? "warn" : "fail") + "\">position " +
-         std::to_string(p.index) + "</span> (α " + FormatNumber(p.planned_alpha_deg) + "°, β " +
-         FormatNumber(p.planned_beta_deg) + "°, " + std::to_string(p.attempts) +
-         " attempt(s)):<ul>";
+    h += std::string("<li><span class=\"") + (p.passed ? "warn" : "fail") + "\">position " + std::to_string(p.index) +
+         "</span> (α " + FormatNumber(p.planned_alpha_deg) + "°, β " + FormatNumber(p.planned_beta_deg) + "°, " +
+         std::to_string(p.attempts) + " attempt(s)):<ul>";
     for (const std::string& r : p.failures) h += "<li>" + XmlEscape(r) + "</li>";
     h += "</ul></li>\n";
   }
@@ -405,16 +396,17 @@ std::string ReportHtml(const ReportData& d) {
        " positions</summary>\n<table>\n<tr><th>#</th><th>planned α, β (°)</th>"
        "<th>reached α, β (°)</th><th>attempts</th><th>checks</th>";
   for (int k = 1; k <= kNumAccelerometers; ++k)
-    h += "<th>a" + std::to_string(k) + " mean" +
-         (m.accel_unit.empty() ? "" : " (" + XmlEscape(m.accel_unit) + ")") + "</th>";
+    h += "<th>a" + std::to_string(k) + " mean" + (m.accel_unit.empty() ? "" : " (" + XmlEscape(m.accel_unit) + ")") +
+         "</th>";
   h += "</tr>\n";
   for (const ReportPosition& p : d.positions) {
     const char* cls = !p.measured ? "" : p.passed ? (p.remeasured() ? "warn" : "pass") : "fail";
-    const char* word = !p.measured ? "not measured" : p.passed ? (p.remeasured() ? "pass (re-measured)" : "pass") : "fail";
+    const char* word = !p.measured ? "not measured"
+                       : p.passed  ? (p.remeasured() ? "pass (re-measured)" : "pass")
+                                   : "fail";
     h += "<tr><td class=\"num\">" + std::to_string(p.index) + "</td><td class=\"num\">" +
-         FormatNumber(p.planned_alpha_deg, 6) + ", " + FormatNumber(p.planned_beta_deg, 6) +
-         "</td><td class=\"num\">" + FormatNumber(p.reached_alpha_deg, 7) + ", " +
-         FormatNumber(p.reached_beta_deg, 7) + "</td><td class=\"num\">" +
+         FormatNumber(p.planned_alpha_deg, 6) + ", " + FormatNumber(p.planned_beta_deg, 6) + "</td><td class=\"num\">" +
+         FormatNumber(p.reached_alpha_deg, 7) + ", " + FormatNumber(p.reached_beta_deg, 7) + "</td><td class=\"num\">" +
          std::to_string(p.attempts) + "</td><td class=\"" + cls + "\">" + word + "</td>";
     for (const ReportAccel& a : p.accel) h += "<td class=\"num\">" + FormatNumber(a.mean, 9) + "</td>";
     h += "</tr>\n";
@@ -431,8 +423,8 @@ Result<ReportFiles> WriteReport(const ReportData& data, const std::string& out_d
   // One timestamp for all four files.
   if (d.metadata.generated_utc.empty()) d.metadata.generated_utc = UtcNowIso8601();
   const fs::path dir(out_dir);
-  ReportFiles files{(dir / "report.yaml").string(), (dir / "positions.csv").string(),
-                    (dir / "report.svg").string(), (dir / "report.html").string()};
+  ReportFiles files{(dir / "report.yaml").string(), (dir / "positions.csv").string(), (dir / "report.svg").string(),
+                    (dir / "report.html").string()};
   if (Status s = WriteFileAtomically(files.yaml, ReportYaml(d)); !s) return s.error();
   if (Status s = WriteFileAtomically(files.csv, PositionsCsv(d)); !s) return s.error();
   if (Status s = WriteFileAtomically(files.svg, ReportSvg(d)); !s) return s.error();

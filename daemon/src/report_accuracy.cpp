@@ -42,8 +42,8 @@ void EmitAccuracyReportYaml(YAML::Emitter& e, const ReportData& d) {
   for (const RequirementRow& r : Rows(d)) {
     all = all && r.met();
     e << YAML::Flow << YAML::BeginMap << YAML::Key << "parameter" << YAML::Value << r.name << YAML::Key << "required"
-      << YAML::Value << r.required << YAML::Key << "predicted" << YAML::Value << r.predicted << YAML::Key
-      << "achieved" << YAML::Value << r.achieved << YAML::Key << "met" << YAML::Value << r.met() << YAML::EndMap;
+      << YAML::Value << r.required << YAML::Key << "predicted" << YAML::Value << r.predicted << YAML::Key << "achieved"
+      << YAML::Value << r.achieved << YAML::Key << "met" << YAML::Value << r.met() << YAML::EndMap;
   }
   e << YAML::EndSeq;
   e << YAML::Key << "all_met" << YAML::Value << all;
@@ -56,8 +56,11 @@ std::string AccuracyHtml(const ReportData& d) {
   if (!d.accuracy) return "";
   using charts::FormatNumber;
   using charts::XmlEscape;
-  auto cell = [](double v) { return "<td class=\"num\">" + (std::isfinite(v) ? FormatNumber(v, 4) : std::string()) + "</td>"; };
-  std::string h = "<h2>Accuracy</h2>\n<p>" + XmlEscape(d.accuracy->BriefReport()) + ". " + XmlEscape(d.accuracy->noise) +
+  auto cell = [](double v) {
+    return "<td class=\"num\">" + (std::isfinite(v) ? FormatNumber(v, 4) : std::string()) + "</td>";
+  };
+  std::string h = "<h2>Accuracy</h2>\n<p>" + XmlEscape(d.accuracy->BriefReport()) + ". " +
+                  XmlEscape(d.accuracy->noise) +
                   ". σ(T) = k·max σ_A(T) + drift × predicted duration + resolution floor (docs/estimator.md).</p>\n";
   h += "<table>\n<tr><th>parameter</th><th>required</th><th>predicted</th><th>achieved</th><th>met</th></tr>\n";
   for (const RequirementRow& r : Rows(d))

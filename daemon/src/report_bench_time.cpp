@@ -47,7 +47,9 @@ std::string BenchTimeHtml(const ReportData& d) {
   using charts::FormatNumber;
   using charts::XmlEscape;
   const ReportBenchTime& b = *d.bench_time;
-  auto cell = [](double v) { return "<td class=\"num\">" + (std::isfinite(v) ? FormatNumber(v, 4) : std::string()) + "</td>"; };
+  auto cell = [](double v) {
+    return "<td class=\"num\">" + (std::isfinite(v) ? FormatNumber(v, 4) : std::string()) + "</td>";
+  };
   auto row = [&](const std::string& name, const ReportBenchTimes& t, const std::string& count) {
     return "<tr><th>" + name + "</th>" + cell(t.moves_s) + cell(t.settle_s) + cell(t.block_settle_s) + cell(t.dwell_s) +
            cell(t.other_s) + cell(t.total_s) + "<td class=\"num\">" + count + "</td></tr>\n";

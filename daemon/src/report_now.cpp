@@ -11,7 +11,8 @@ std::string WriteReportNow(RunSession& s) {
   s.Step(RunStep::kReport, -1);
   const RunEstimation estimation =
       EstimateRun(s.config, s.plan, completed.value(), s.planned.size(), s.remeasured_for_consistency);
-  const ReportOutcome r = BuildReport(s.config, *s.store, s.plan, estimation, SimulatedTruth(s.config, s.store->run_dir()));
+  const ReportOutcome r =
+      BuildReport(s.config, *s.store, s.plan, estimation, SimulatedTruth(s.config, s.store->run_dir()));
   if (!r.written) {
     s.Warn("report: " + r.message);
     return "";

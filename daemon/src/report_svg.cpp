@@ -25,15 +25,27 @@ std::string XmlEscape(std::string_view s) {
   out.reserve(s.size());
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
       default:
         // Control characters are not allowed in XML 1.0 at all.
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n') out += ' ';
-        else out += c;
+        if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n')
+          out += ' ';
+        else
+          out += c;
     }
   }
   return out;
@@ -80,8 +92,14 @@ Chart PositionsChart(const ReportData& d) {
       const double b = have_reached ? p.reached_beta_deg : p.planned_beta_deg;
       if (!std::isfinite(a) || !std::isfinite(b)) continue;
       switch (kind) {
-        case 0: svg.Circle(X(a), Y(b), 4.5, "none", "#999", 1.3); ++n_none; break;
-        case 1: svg.Circle(X(a), Y(b), 4.5, kPass, "white", 0.8); ++n_pass; break;
+        case 0:
+          svg.Circle(X(a), Y(b), 4.5, "none", "#999", 1.3);
+          ++n_none;
+          break;
+        case 1:
+          svg.Circle(X(a), Y(b), 4.5, kPass, "white", 0.8);
+          ++n_pass;
+          break;
         case 2:
           svg.Circle(X(a), Y(b), 5, kRemeasured, "#222", 1);
           svg.Text(X(a) + 7, Y(b) - 5, std::to_string(p.index), 9, "start", "#7a4b00");
@@ -127,8 +145,10 @@ Chart PositionsChart(const ReportData& d) {
     }
     std::string reason = p.failures.front();
     if (reason.size() > 58) reason = reason.substr(0, 55) + "…";
-    svg.Text(lx, ly, "#" + std::to_string(p.index) + " (" + FormatNumber(p.planned_alpha_deg) + "°, " +
-                         FormatNumber(p.planned_beta_deg) + "°)", 11, "start", kFail);
+    svg.Text(lx, ly,
+             "#" + std::to_string(p.index) + " (" + FormatNumber(p.planned_alpha_deg) + "°, " +
+                 FormatNumber(p.planned_beta_deg) + "°)",
+             11, "start", kFail);
     svg.Text(lx + 12, ly + 14, reason, 10, "start", "#444");
     ly += 32;
     ++listed;
@@ -172,8 +192,8 @@ Chart ResidualsChart(const ReportData& d) {
     svg.Text(right - 4, Y(1) - 5, "+σ", 11, "end", "#555");
     svg.Text(right - 4, Y(-1) + 14, "−σ", 11, "end", "#555");
   }
-  svg.Text(24, (top + bottom) / 2, in_sigma ? "residual / σ" : "residual (µg = 10⁻⁶ ĝ)", 13,
-           "middle", "#222", "normal", -90);
+  svg.Text(24, (top + bottom) / 2, in_sigma ? "residual / σ" : "residual (µg = 10⁻⁶ ĝ)", 13, "middle", "#222", "normal",
+           -90);
   const double group_w = (right - left) / static_cast<double>(rows.size());
   const double bar_w = std::max(0.8, group_w * 0.8 / 3);
   const std::size_t label_every = std::max<std::size_t>(1, (rows.size() + 29) / 30);
@@ -200,8 +220,7 @@ Chart ResidualsChart(const ReportData& d) {
     svg.Rect(lx + g * 110, 40, 12, 12, kGroupColour[g]);
     svg.Text(lx + g * 110 + 17, 50, "accelerometer " + std::to_string(g + 1), 11);
   }
-  if (in_sigma)
-    svg.Text(left, 50, "dashed: ±σ, the bound on |ρ| the guarantees assume", 11, "start", "#555");
+  if (in_sigma) svg.Text(left, 50, "dashed: ±σ, the bound on |ρ| the guarantees assume", 11, "start", "#555");
   return svg.Done();
 }
 
@@ -210,11 +229,10 @@ Chart EstimatesChart(const ReportData& d) {
   const bool any_reference = std::any_of(params.begin(), params.end(), [](const ReportParameter& p) {
     return p.truth.has_value() || p.least_squares_estimate.has_value() || p.aposteriori_estimate.has_value();
   });
-  const bool any_truth = std::any_of(params.begin(), params.end(),
-                                     [](const ReportParameter& p) { return p.truth.has_value(); });
-  const bool any_ls = std::any_of(params.begin(), params.end(), [](const ReportParameter& p) {
-    return p.least_squares_estimate.has_value();
-  });
+  const bool any_truth =
+      std::any_of(params.begin(), params.end(), [](const ReportParameter& p) { return p.truth.has_value(); });
+  const bool any_ls = std::any_of(params.begin(), params.end(),
+                                  [](const ReportParameter& p) { return p.least_squares_estimate.has_value(); });
   const bool any_post = std::any_of(params.begin(), params.end(), [](const ReportParameter& p) {
     return p.aposteriori_estimate.has_value() && p.aposteriori_half_width.has_value();
   });
@@ -260,8 +278,10 @@ Chart EstimatesChart(const ReportData& d) {
     if (!(p.guaranteed_error > 0)) continue;
     if (p.truth) R = std::max(R, std::abs(*p.truth - p.estimate) / p.guaranteed_error + 0.6);
     if (p.least_squares_estimate)
-      R = std::max(R, (std::abs(*p.least_squares_estimate - p.estimate) +
-                       p.least_squares_worst_case_error.value_or(0)) / p.guaranteed_error + 0.3);
+      R = std::max(R,
+                   (std::abs(*p.least_squares_estimate - p.estimate) + p.least_squares_worst_case_error.value_or(0)) /
+                           p.guaranteed_error +
+                       0.3);
   }
   R = std::min(std::ceil(R), 6.0);
   auto BX = [&](double u) { return b_left + (std::clamp(u, -R, R) + R) / (2 * R) * (b_right - b_left); };
@@ -271,8 +291,8 @@ Chart EstimatesChart(const ReportData& d) {
   if (any_reference) {
     svg.Text((b_left + b_right) / 2, top - 34, "(value − estimate) / guaranteed error", 12, "middle", "#222", "bold");
     svg.Text((b_left + b_right) / 2, top - 19,
-             any_truth ? "green band: the bound; truth must lie in it" : "green band: the guaranteed bound",
-             11, "middle", "#555");
+             any_truth ? "green band: the bound; truth must lie in it" : "green band: the guaranteed bound", 11,
+             "middle", "#555");
   }
   svg.Text(text_left, top - 19, "estimate ± guaranteed error", 11, "start", "#555", "bold");
   if (any_reference) svg.Rect(BX(-1), top, BX(1) - BX(-1), bottom - top, "#2e9d4f", "none", 0.2);
@@ -349,9 +369,9 @@ Chart EstimatesChart(const ReportData& d) {
   // Full scale per unit, then the legend.
   std::string scales = "full scale:";
   for (std::size_t k = 0; k < unit_scale.size(); ++k)
-    scales += (k ? ", " : " ") + FormatNumber(unit_scale[k].second, 3) +
-              (unit_scale[k].first.empty() || unit_scale[k].first == "1" ? " (dimensionless)"
-                                                                        : " " + unit_scale[k].first);
+    scales +=
+        (k ? ", " : " ") + FormatNumber(unit_scale[k].second, 3) +
+        (unit_scale[k].first.empty() || unit_scale[k].first == "1" ? " (dimensionless)" : " " + unit_scale[k].first);
   svg.Text(a_left, bottom + 36, scales, 11, "start", "#444");
   const double ly = bottom + 62;
   svg.Rect(20, ly - 10, 22, 10, "#9cc3e6", "#1f4e9c");

@@ -44,11 +44,11 @@ void EmitVerificationYaml(YAML::Emitter& e, const ReportData& d) {
 std::string VerificationHtml(const ReportData& d) {
   if (!d.verification) return "";
   const ReportVerification& v = *d.verification;
-  std::string h = "<h2>Verification</h2>\n<p>The calibration applied to the averaged readings at " +
-                  std::to_string(v.positions) +
-                  " positions no estimate uses, against the specific force the stand gives there "
-                  "(docs/calibration.md §8); unit " + XmlEscape(v.unit) + ". Overall: <span class=\"" +
-                  (v.pass ? "pass\">PASS" : "fail\">FAIL") + "</span></p>\n";
+  std::string h =
+      "<h2>Verification</h2>\n<p>The calibration applied to the averaged readings at " + std::to_string(v.positions) +
+      " positions no estimate uses, against the specific force the stand gives there "
+      "(docs/calibration.md §8); unit " +
+      XmlEscape(v.unit) + ". Overall: <span class=\"" + (v.pass ? "pass\">PASS" : "fail\">FAIL") + "</span></p>\n";
   if (!v.error.empty()) h += "<p class=\"fail\">" + XmlEscape(v.error) + "</p>\n";
   h += "<table>\n<tr><th>#</th><th>reached α, β (°)</th><th>residual per axis</th><th>bound per axis</th>"
        "<th>|residual|</th><th>bound</th><th>result</th></tr>\n";
@@ -56,11 +56,11 @@ std::string VerificationHtml(const ReportData& d) {
     return FormatNumber(a[0], 3) + ", " + FormatNumber(a[1], 3) + ", " + FormatNumber(a[2], 3);
   };
   for (const ReportVerificationPoint& p : v.points) {
-    h += "<tr><td class=\"num\">" + std::to_string(p.index) + "</td><td class=\"num\">" +
-         FormatNumber(p.alpha_deg, 7) + ", " + FormatNumber(p.beta_deg, 7) + "</td><td class=\"num\">" +
-         triple(p.residual) + "</td><td class=\"num\">" + triple(p.bound) + "</td><td class=\"num\">" +
-         FormatNumber(p.residual_norm, 3) + "</td><td class=\"num\">" + FormatNumber(p.bound_norm, 3) +
-         "</td><td class=\"" + (p.pass ? "pass\">pass" : "fail\">FAIL") + "</td></tr>\n";
+    h += "<tr><td class=\"num\">" + std::to_string(p.index) + "</td><td class=\"num\">" + FormatNumber(p.alpha_deg, 7) +
+         ", " + FormatNumber(p.beta_deg, 7) + "</td><td class=\"num\">" + triple(p.residual) +
+         "</td><td class=\"num\">" + triple(p.bound) + "</td><td class=\"num\">" + FormatNumber(p.residual_norm, 3) +
+         "</td><td class=\"num\">" + FormatNumber(p.bound_norm, 3) + "</td><td class=\"" +
+         (p.pass ? "pass\">pass" : "fail\">FAIL") + "</td></tr>\n";
   }
   h += "</table>\n";
   return h;

@@ -34,7 +34,8 @@ Result<NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
   if (!made.ok()) return made.error();
   s.hardware = std::move(made).value();
   Result<Acquisition> acquired = MakeError(Error::Code::kInternal, "not acquired");
-  if (Status st = ConnectHardware(s.hardware); !st.ok()) acquired = st.error();
+  if (Status st = ConnectHardware(s.hardware); !st.ok())
+    acquired = st.error();
   else {
     s.Print("Characterising the block's noise: %g s at the stand's current position (no move)...\n",
             a.characterisation_s);
@@ -84,7 +85,8 @@ bool ChooseRunForAccuracy(RunSession& s) {
     ct.plan.joint.tolerance = tol;
     std::string how = "from run.plan_file";
     estimator::Plan p;
-    if (c.plan_from_file) p = *c.plan_from_file;
+    if (c.plan_from_file)
+      p = *c.plan_from_file;
     else {
       s.Print("Computing the plan for tolerance %g (%s, grid step %g°/%g°)...\n", tol,
               estimator::ToString(c.plan.convention), c.plan.grid.alpha.step_deg, c.plan.grid.beta.step_deg);

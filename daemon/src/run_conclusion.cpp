@@ -52,9 +52,10 @@ void Conclude(RunSession& s) {
   ReportOutcome report;
   if (s.summary.failed_positions > 0) {
     if (!estimate_and_report(estimation, report)) return;
-    SafeStop(s, std::to_string(s.summary.failed_positions) + " position(s) failed their checks after " +
-                    std::to_string(s.config.run.max_attempts) +
-                    " attempts; no estimate uses them, so the calibration is incomplete (see report)",
+    SafeStop(s,
+             std::to_string(s.summary.failed_positions) + " position(s) failed their checks after " +
+                 std::to_string(s.config.run.max_attempts) +
+                 " attempts; no estimate uses them, so the calibration is incomplete (see report)",
              StopKind::kFailed);
     return;
   }
@@ -128,8 +129,9 @@ void Conclude(RunSession& s) {
   if (auto st = s.store->MarkState(RunState::kCompleted); !st.ok()) {
     // Completed in this process but not on record: a restart would measure
     // nothing new and conclude again, so the run is not reported as done.
-    SafeStop(s, "cannot mark the run completed in the store (" + st.error().message +
-                    "); the report is in " + report.report_dir + " — start again to conclude it",
+    SafeStop(s,
+             "cannot mark the run completed in the store (" + st.error().message + "); the report is in " +
+                 report.report_dir + " — start again to conclude it",
              StopKind::kResumable);
     return;
   }
@@ -146,8 +148,8 @@ void Conclude(RunSession& s) {
                          ToString(written->registered) + ")";
       s.Log(EventLevel::kInfo, calibration_line);
     } else
-      s.Warn("the calibration file was not written (" + written.error().message +
-             "); `standcal calibration " + s.store->run_dir() + "` writes it from the store");
+      s.Warn("the calibration file was not written (" + written.error().message + "); `standcal calibration " +
+             s.store->run_dir() + "` writes it from the store");
   } else {
     s.Warn("the calibration file was not written (" + meta.error().message + ")");
   }

@@ -17,10 +17,10 @@
 namespace standcal::daemon {
 
 RunOptions RunOptions::FromYaml(const config::Section& s) {
-  s.RejectUnknownKeys({"settle_time_s", "settle_timeout_s", "dwell_s", "angle_read_interval_s",
-                       "max_attempts", "max_consecutive_failed", "io_recovery_s", "remeasure_failed_at_end", "consistency_remeasure", "g_model", "order", "plan_file", "block_serial", "stand",
-                       "block_settle_min_s", "block_settle_window_s", "block_settle_max_change_sigma",
-                       "block_settle_timeout_s"});
+  s.RejectUnknownKeys({"settle_time_s", "settle_timeout_s", "dwell_s", "angle_read_interval_s", "max_attempts",
+                       "max_consecutive_failed", "io_recovery_s", "remeasure_failed_at_end", "consistency_remeasure",
+                       "g_model", "order", "plan_file", "block_serial", "stand", "block_settle_min_s",
+                       "block_settle_window_s", "block_settle_max_change_sigma", "block_settle_timeout_s"});
   RunOptions o;
   o.settle_time_s = s.Number("settle_time_s", o.settle_time_s, 0.0, 3600.0);
   o.settle_timeout_s = s.Number("settle_timeout_s", o.settle_timeout_s, 0.001, 36000.0);
@@ -62,13 +62,14 @@ namespace {
 void LimitCandidateDwells(DaemonConfig& c, const config::Section& accuracy) {
   AccuracyOptions& a = *c.accuracy;
   if (a.coverage < c.checks.sigma_coverage)
-    accuracy.Fail("coverage", "at least checks.sigma_coverage (" + std::to_string(c.checks.sigma_coverage) +
-                                  "): every position is refused when σ does not cover that many standard errors of its mean");
+    accuracy.Fail("coverage",
+                  "at least checks.sigma_coverage (" + std::to_string(c.checks.sigma_coverage) +
+                      "): every position is refused when σ does not cover that many standard errors of its mean");
   const double rate = c.block.sample_rate_hz;
   const double kept = 1.0 - c.checks.transient_max_fraction;
-  const double lo = std::max({double(c.checks.min_samples) / (kept * rate),
-                              double(c.checks.min_angle_samples) * c.run.angle_read_interval_s,
-                              c.run.angle_read_interval_s});
+  const double lo =
+      std::max({double(c.checks.min_samples) / (kept * rate),
+                double(c.checks.min_angle_samples) * c.run.angle_read_interval_s, c.run.angle_read_interval_s});
   const double hi = a.characterisation_s / AccuracyOptions::kCharacterisationPerDwell;
   // The message is longer than any fixed buffer worth keeping: format the
   // numbers alone, then join.
@@ -112,7 +113,8 @@ DaemonConfig LoadDaemonConfig(const std::string& file) {
     if (!probe)
       throw config::ConfigError(file, "run.plan_file",
                                 "a readable plan.yaml (from `standcal plan`); cannot open " + plan.string() + ": " +
-                                    std::strerror(errno) + " (a relative path is relative to the configuration file's directory)");
+                                    std::strerror(errno) +
+                                    " (a relative path is relative to the configuration file's directory)");
     c.run.plan_file = plan.string();
     c.plan_from_file = estimator::PlanFromYaml(config::Section::LoadFile(plan.string()), c.plan);
   }
@@ -153,7 +155,8 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   FillSimulatedDeviceSections(c.hardware, file, turntable, block);
   c.turntable = drivers::TurntableOptions::FromYaml(config::Section(file, "turntable", turntable));
   c.block = drivers::BlockOptions::FromYaml(config::Section(file, "block", block));
-  ServeConfiguredDevices(c.hardware, config::Section(file, "turntable", turntable), config::Section(file, "block", block));
+  ServeConfiguredDevices(c.hardware, config::Section(file, "turntable", turntable),
+                         config::Section(file, "block", block));
   c.checks = CheckOptions::FromYaml(root.Child("checks"));
   // The converter's limit in the block's format (docs/protocols.md §2: int32
   // counts for the default frame; a 24-bit format's channel range; none for
@@ -169,32 +172,37 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
     const config::Section accuracy = root.Child("accuracy");
     c.accuracy = AccuracyOptions::FromYaml(accuracy);
     if (c.plan.sigma)
-      root.Fail("sigma", "must not be given together with accuracy: (with accuracy: σ is derived from the block's "
-                         "measured noise for the chosen dwell, docs/estimator.md); remove one of them");
+      root.Fail("sigma",
+                "must not be given together with accuracy: (with accuracy: σ is derived from the block's "
+                "measured noise for the chosen dwell, docs/estimator.md); remove one of them");
     LimitCandidateDwells(c, accuracy);
   } else if (!c.plan.sigma) {
-    root.Fail("sigma", "required for a run: the bound on the averaged measurement error, fractions of g "
-                       "(e.g. 2.0e-5); every guaranteed error is sigma times the estimator's sum of |weights| "
-                       "(or give accuracy: to have it derived from the block's noise)");
+    root.Fail("sigma",
+              "required for a run: the bound on the averaged measurement error, fractions of g "
+              "(e.g. 2.0e-5); every guaranteed error is sigma times the estimator's sum of |weights| "
+              "(or give accuracy: to have it derived from the block's noise)");
   }
 
   // Cross-section consistency.
   const double min_step = std::min(c.plan.grid.alpha.step_deg, c.plan.grid.beta.step_deg);
   if (c.turntable.deadband_deg >= min_step / 2)
-    root.Child("turntable").Fail("deadband_deg", "must be smaller than half the grid step (" +
-                                                     std::to_string(min_step / 2) + "°) so neighbouring positions stay distinct");
+    root.Child("turntable")
+        .Fail("deadband_deg", "must be smaller than half the grid step (" + std::to_string(min_step / 2) +
+                                  "°) so neighbouring positions stay distinct");
   const double dwell_samples = std::floor(c.run.dwell_s * c.block.sample_rate_hz + 1e-9);
   if (double(c.checks.min_samples) > dwell_samples)
-    root.Child("checks").Fail("min_samples", "must not exceed the samples per dwell (run.dwell_s × the block's sample rate = " +
-                                                 std::to_string(long(dwell_samples)) + "): no position could ever pass");
+    root.Child("checks").Fail("min_samples",
+                              "must not exceed the samples per dwell (run.dwell_s × the block's sample rate = " +
+                                  std::to_string(long(dwell_samples)) + "): no position could ever pass");
   if (c.run.block_settle_window_s > 0 && c.run.block_settle_window_s * c.block.sample_rate_hz < 10)
     root.Child("run").Fail("block_settle_window_s", "must hold at least 10 samples (× the block's sample rate " +
                                                         std::to_string(c.block.sample_rate_hz) + " Hz), or be 0 (off)");
   const double angle_reads = std::floor(c.run.dwell_s / c.run.angle_read_interval_s + 1e-9);
   if (double(c.checks.min_angle_samples) > angle_reads)
-    root.Child("checks").Fail("min_angle_samples", "must not exceed the encoder reads per dwell (run.dwell_s / "
-                                                   "run.angle_read_interval_s = " + std::to_string(long(angle_reads)) +
-                                                   "): no position could ever pass");
+    root.Child("checks").Fail("min_angle_samples",
+                              "must not exceed the encoder reads per dwell (run.dwell_s / "
+                              "run.angle_read_interval_s = " +
+                                  std::to_string(long(angle_reads)) + "): no position could ever pass");
   if (c.hardware.Simulated() && c.hardware.simulator.gravity.g_model != c.run.g_model)
     root.Child("run").Fail("g_model", "must equal hardware.simulator.gravity.g_model (" +
                                           std::to_string(c.hardware.simulator.gravity.g_model) +

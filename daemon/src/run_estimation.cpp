@@ -56,8 +56,7 @@ RunEstimation EstimateRun(const DaemonConfig& config, const estimator::Plan& pla
     e.message = e.result.summary.message;
     return e;
   }
-  e.verification =
-      VerifyCalibration(config, e.result, verification, int(planned_count) - int(plan.positions.size()));
+  e.verification = VerifyCalibration(config, e.result, verification, int(planned_count) - int(plan.positions.size()));
   for (const auto& r : e.result.residuals)
     e.residuals.push_back({r.plan_index, {r.residual(0), r.residual(1), r.residual(2)}});
   // The verdict, and what to measure again.

@@ -55,7 +55,8 @@ bool StartHardware(RunSession& s) {
     return s.StopWanted();
   });
   if (auto st = ConnectHardware(s.hardware); !st.ok()) {
-    const bool refused = st.error().code == Error::Code::kDeviceFault || st.error().code == Error::Code::kInvalidArgument;
+    const bool refused =
+        st.error().code == Error::Code::kDeviceFault || st.error().code == Error::Code::kInvalidArgument;
     SafeStop(s, "hardware: " + st.error().message, refused ? StopKind::kFailed : StopKind::kResumable);
     return false;
   }
@@ -101,16 +102,26 @@ void Finish(RunSession& s, WallTime t0, const SteadyWallClock& host) {
 
 const char* ToString(RunStep step) {
   switch (step) {
-    case RunStep::kPlan: return "plan";
-    case RunStep::kConnect: return "connect";
-    case RunStep::kMove: return "move";
-    case RunStep::kSettle: return "settle";
-    case RunStep::kBlockSettle: return "block settle";
-    case RunStep::kAcquire: return "acquire";
-    case RunStep::kCheck: return "check";
-    case RunStep::kStore: return "store";
-    case RunStep::kEstimate: return "estimate";
-    case RunStep::kReport: return "report";
+    case RunStep::kPlan:
+      return "plan";
+    case RunStep::kConnect:
+      return "connect";
+    case RunStep::kMove:
+      return "move";
+    case RunStep::kSettle:
+      return "settle";
+    case RunStep::kBlockSettle:
+      return "block settle";
+    case RunStep::kAcquire:
+      return "acquire";
+    case RunStep::kCheck:
+      return "check";
+    case RunStep::kStore:
+      return "store";
+    case RunStep::kEstimate:
+      return "estimate";
+    case RunStep::kReport:
+      return "report";
   }
   return "?";
 }
@@ -119,8 +130,9 @@ std::string RunSummary::BriefReport() const {
   char head[256];
   std::snprintf(head, sizeof head, "%s: run ", ToString(state));
   char counts[256];
-  std::snprintf(counts, sizeof counts, ", %d positions (%d measured now, %d resumed, %d re-measured, %d failed), %.1f s",
-                positions_total, positions_measured_now, positions_resumed, remeasured, failed_positions, wall_seconds);
+  std::snprintf(counts, sizeof counts,
+                ", %d positions (%d measured now, %d resumed, %d re-measured, %d failed), %.1f s", positions_total,
+                positions_measured_now, positions_resumed, remeasured, failed_positions, wall_seconds);
   return head + run_id + counts + (message.empty() ? "" : "; " + message);
 }
 
@@ -135,7 +147,8 @@ RunSummary ExecuteRun(const DaemonConfig& config, const RunContext& context) {
     if (!s.stopped)
       SafeStop(s, std::string("internal error: ") + e.what() + "; everything stored so far is kept", StopKind::kFailed);
   } catch (...) {
-    if (!s.stopped) SafeStop(s, "internal error (unknown exception); everything stored so far is kept", StopKind::kFailed);
+    if (!s.stopped)
+      SafeStop(s, "internal error (unknown exception); everything stored so far is kept", StopKind::kFailed);
   }
   try {
     Finish(s, t0, host);

@@ -1,7 +1,7 @@
-#include "standcal/daemon/run_plan_source.hpp"
 #include "run_plan.hpp"
 #include "run_accuracy.hpp"
 #include "standcal/daemon/accuracy_record.hpp"
+#include "standcal/daemon/run_plan_source.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -28,7 +28,9 @@ bool DataDirWritable(RunSession& s) {
   if (fd < 0) {
     const int err = errno;
     s.summary.message = "the data directory " + s.context.data_dir + " is not writable (" + std::strerror(err) +
-                        (err == EROFS ? ": a read-only file system" : err == ENOSPC ? ": the disk is full" : "") +
+                        (err == EROFS    ? ": a read-only file system"
+                         : err == ENOSPC ? ": the disk is full"
+                                         : "") +
                         "); nothing was changed — make it writable and start again to continue";
     return false;
   }
@@ -70,9 +72,11 @@ bool ResumeRun(RunSession& s, const std::string& dir) {
     s.plan.options.sigma = s.config.plan.sigma;
   }
   auto meta = s.store->Metadata();
-  const std::string why = meta.ok() && !meta->failure_reason.empty() ? " (it had stopped: " + meta->failure_reason + ")" : "";
+  const std::string why =
+      meta.ok() && !meta->failure_reason.empty() ? " (it had stopped: " + meta->failure_reason + ")" : "";
   s.Log(EventLevel::kInfo, "resuming run " + RunIdOf(*s.store) + " in " + s.store->run_dir() + why);
-  if (auto st = s.store->MarkState(RunState::kRunning); !st.ok()) s.Warn("cannot mark the run running: " + st.error().message);
+  if (auto st = s.store->MarkState(RunState::kRunning); !st.ok())
+    s.Warn("cannot mark the run running: " + st.error().message);
   return true;
 }
 
@@ -109,7 +113,8 @@ bool CreateRun(RunSession& s) {
     }
     for (const auto& [alpha, beta] : v.positions) planned.push_back({int(planned.size()), alpha, beta});
     char line[200];
-    std::snprintf(line, sizeof line, "%zu verification positions after the plan's, at least %.1f° from every plan position and each other",
+    std::snprintf(line, sizeof line,
+                  "%zu verification positions after the plan's, at least %.1f° from every plan position and each other",
                   v.positions.size(), v.min_separation_deg);
     verify_line = line;
   }
@@ -132,8 +137,9 @@ bool CreateRun(RunSession& s) {
     std::error_code ec;
     if (!existed && fs::exists(new_dir, ec)) {
       fs::remove_all(new_dir, ec);
-      s.summary.message += ec ? "; the partial run directory " + new_dir.string() + " could not be removed: " + ec.message()
-                              : "; the partial run directory was removed";
+      s.summary.message +=
+          ec ? "; the partial run directory " + new_dir.string() + " could not be removed: " + ec.message()
+             : "; the partial run directory was removed";
     }
     return false;
   }
@@ -146,9 +152,9 @@ bool CreateRun(RunSession& s) {
     s.store.reset();
     std::error_code ec;
     fs::remove_all(new_dir, ec);
-    s.summary.message = st.error().message + (ec ? "; the new run directory " + new_dir.string() +
-                                                       " could not be removed: " + ec.message()
-                                                 : "; the new run directory was removed");
+    s.summary.message = st.error().message +
+                        (ec ? "; the new run directory " + new_dir.string() + " could not be removed: " + ec.message()
+                            : "; the new run directory was removed");
     return false;
   }
   if (s.accuracy) {

@@ -19,7 +19,8 @@ estimator::Plan ComputeRunPlan(const DaemonConfig& config, const std::string& da
   estimator::Plan plan = planner.Obtain(config.plan, &how);
   char seconds[64];
   std::snprintf(seconds, sizeof seconds, "%.1f s", how.wall_seconds);
-  if (!plan.joint) provenance = std::string("computed in ") + seconds;
+  if (!plan.joint)
+    provenance = std::string("computed in ") + seconds;
   else if (how.from_cache)
     provenance = "from the plan cache " + how.file + ", proved in " + seconds +
                  " (own optima computed again, every target re-solved on its positions)";
@@ -37,7 +38,8 @@ void OrderForRun(estimator::Plan& plan, const DaemonConfig& config) {
   plan.run_time = estimator::ExpectedRunTime(plan.positions, config.plan.motion);
   // A cached joint plan's union was timed with the per-position times of the
   // run that computed it (they are not part of the cache key).
-  if (plan.joint) plan.joint->union_run_time = estimator::WithPerPositionTimes(plan.joint->union_run_time, config.plan.motion);
+  if (plan.joint)
+    plan.joint->union_run_time = estimator::WithPerPositionTimes(plan.joint->union_run_time, config.plan.motion);
 }
 
 }  // namespace standcal::daemon

@@ -63,12 +63,18 @@ QueueItem ReadItem(const sql::Stmt& s) {
 
 const char* ToString(QueueItemState state) {
   switch (state) {
-    case QueueItemState::kPending: return "pending";
-    case QueueItemState::kRunning: return "running";
-    case QueueItemState::kCompleted: return "completed";
-    case QueueItemState::kFailed: return "failed";
-    case QueueItemState::kAborted: return "aborted";
-    case QueueItemState::kCancelled: return "cancelled";
+    case QueueItemState::kPending:
+      return "pending";
+    case QueueItemState::kRunning:
+      return "running";
+    case QueueItemState::kCompleted:
+      return "completed";
+    case QueueItemState::kFailed:
+      return "failed";
+    case QueueItemState::kAborted:
+      return "aborted";
+    case QueueItemState::kCancelled:
+      return "cancelled";
   }
   return "?";
 }
@@ -159,7 +165,8 @@ Result<std::optional<QueueItem>> RunQueue::NextPending() const {
   return QueryOne("WHERE state = 'pending' ORDER BY id LIMIT 1", 0, "find the next pending item");
 }
 Result<int> RunQueue::PendingCount() const {
-  Result<int64_t> n = sql::QueryInt(db(), "SELECT COUNT(*) FROM item WHERE state = 'pending'", file_ + ": count pending");
+  Result<int64_t> n =
+      sql::QueryInt(db(), "SELECT COUNT(*) FROM item WHERE state = 'pending'", file_ + ": count pending");
   if (!n) return n.error();
   return static_cast<int>(*n);
 }
@@ -190,7 +197,8 @@ Status RunQueue::SetRunId(int64_t id, const std::string& run_id) {
 
 Status RunQueue::Finish(int64_t id, QueueItemState end, const std::string& reason) {
   if (!IsFinished(end) || end == QueueItemState::kCancelled)
-    return MakeError(Error::Code::kInvalidArgument, std::string("a run ends completed, failed or aborted, not ") + ToString(end));
+    return MakeError(Error::Code::kInvalidArgument,
+                     std::string("a run ends completed, failed or aborted, not ") + ToString(end));
   return Transition(id, "running", end, reason, "finish item " + std::to_string(id));
 }
 

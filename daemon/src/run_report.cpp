@@ -32,8 +32,7 @@ ReportVerification ReportVerificationOf(const VerificationResult& v) {
 }  // namespace
 
 ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, const estimator::Plan& plan,
-                          const RunEstimation& estimation,
-                          const std::vector<std::pair<std::string, double>>& truth) {
+                          const RunEstimation& estimation, const std::vector<std::pair<std::string, double>>& truth) {
   ReportOutcome out;
   out.report_dir = store.run_dir();
   auto planned = store.Plan();

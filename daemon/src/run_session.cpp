@@ -16,11 +16,15 @@ RunSession::RunSession(const DaemonConfig& c, const RunContext& ctx)
 
 void RunSession::Log(EventLevel level, const std::string& text) {
   if (store)
-    if (auto s = store->AddEvent(level, text); !s.ok()) spdlog::error("cannot record an event in the store: {}", s.error().message);
+    if (auto s = store->AddEvent(level, text); !s.ok())
+      spdlog::error("cannot record an event in the store: {}", s.error().message);
   if (level != EventLevel::kInfo) progress_.Clear();  // the log line starts on a clean line
-  if (level == EventLevel::kError) spdlog::error("{}", text);
-  else if (level == EventLevel::kWarning) spdlog::warn("{}", text);
-  else spdlog::info("{}", text);
+  if (level == EventLevel::kError)
+    spdlog::error("{}", text);
+  else if (level == EventLevel::kWarning)
+    spdlog::warn("{}", text);
+  else
+    spdlog::info("{}", text);
   if (level == EventLevel::kWarning || level == EventLevel::kError) {
     board.Update([&](StatusSnapshot& s) { s.last_error = text; });
     PublishDevices();
@@ -53,7 +57,8 @@ void RunSession::SetPhase(RunPhase phase, const std::string& text) {
 
 void RunSession::Heartbeat() {
   if (context.notifier)
-    if (auto s = context.notifier->KickWatchdogIfDue(); !s.ok()) spdlog::warn("systemd watchdog: {}", s.error().message);
+    if (auto s = context.notifier->KickWatchdogIfDue(); !s.ok())
+      spdlog::warn("systemd watchdog: {}", s.error().message);
   // updated_utc at most every 0.2 s of wall time: this runs in tight loops.
   const WallTime now = clock().Now();
   if (now < last_heartbeat_ + WallSeconds(0.2)) return;

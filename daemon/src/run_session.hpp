@@ -32,9 +32,9 @@ class RunSession {
   std::unique_ptr<RunStore> store;
   estimator::Plan plan;
   std::optional<AccuracyChoice> accuracy;  // an accuracy-driven run's choice (accuracy_choice.hpp)
-  std::string plan_provenance;  // where a new run's plan came from (run_plan_source.hpp)
+  std::string plan_provenance;             // where a new run's plan came from (run_plan_source.hpp)
   std::vector<PlannedPosition> planned;
-  BenchTimer bench;             // what the attempts took, stand seconds (bench_time.yaml)
+  BenchTimer bench;   // what the attempts took, stand seconds (bench_time.yaml)
   Hardware hardware;  // empty until the devices are made
   RunSummary summary;
   bool stopped = false;         // SafeStop ran: the run ends now

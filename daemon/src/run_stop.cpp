@@ -18,7 +18,7 @@ void SafeStop(RunSession& s, const std::string& reason, StopKind kind) {
       axes_level = EventLevel::kError;
     }
   }
-  const RunState state = kind == StopKind::kAborted ? RunState::kAborted
+  const RunState state = kind == StopKind::kAborted  ? RunState::kAborted
                          : kind == StopKind::kFailed ? RunState::kFailed
                                                      : RunState::kRunning;
   std::string message = reason;
@@ -42,7 +42,7 @@ void SafeStop(RunSession& s, const std::string& reason, StopKind kind) {
     spdlog::error("{}", message);
     if (axes_level == EventLevel::kError) spdlog::error("{}", axes);
   }
-  s.SetPhase(kind == StopKind::kAborted ? RunPhase::kAborted
+  s.SetPhase(kind == StopKind::kAborted  ? RunPhase::kAborted
              : kind == StopKind::kFailed ? RunPhase::kFailed
                                          : RunPhase::kStopping,
              message);

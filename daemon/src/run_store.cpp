@@ -14,9 +14,9 @@
 #include <filesystem>
 #include <random>
 
+#include "sqlite_db.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/daemon/sha256.hpp"
-#include "sqlite_db.hpp"
 
 namespace standcal::daemon {
 
@@ -180,36 +180,44 @@ StoredSeriesStats ToStored(const SeriesStats& s) {
 
 const char* ToString(RunState state) {
   switch (state) {
-    case RunState::kRunning: return "running";
-    case RunState::kPaused: return "paused";
-    case RunState::kCompleted: return "completed";
-    case RunState::kFailed: return "failed";
-    case RunState::kAborted: return "aborted";
+    case RunState::kRunning:
+      return "running";
+    case RunState::kPaused:
+      return "paused";
+    case RunState::kCompleted:
+      return "completed";
+    case RunState::kFailed:
+      return "failed";
+    case RunState::kAborted:
+      return "aborted";
   }
   return "?";
 }
 
 std::optional<RunState> RunStateFromString(const std::string& text) {
-  for (RunState s : {RunState::kRunning, RunState::kPaused, RunState::kCompleted,
-                     RunState::kFailed, RunState::kAborted})
+  for (RunState s :
+       {RunState::kRunning, RunState::kPaused, RunState::kCompleted, RunState::kFailed, RunState::kAborted})
     if (text == ToString(s)) return s;
   return std::nullopt;
 }
 
 const char* ToString(EventLevel level) {
   switch (level) {
-    case EventLevel::kDebug: return "debug";
-    case EventLevel::kInfo: return "info";
-    case EventLevel::kWarning: return "warning";
-    case EventLevel::kError: return "error";
+    case EventLevel::kDebug:
+      return "debug";
+    case EventLevel::kInfo:
+      return "info";
+    case EventLevel::kWarning:
+      return "warning";
+    case EventLevel::kError:
+      return "error";
   }
   return "?";
 }
 
 namespace {
 std::optional<EventLevel> EventLevelFromString(const std::string& text) {
-  for (EventLevel l : {EventLevel::kDebug, EventLevel::kInfo, EventLevel::kWarning,
-                       EventLevel::kError})
+  for (EventLevel l : {EventLevel::kDebug, EventLevel::kInfo, EventLevel::kWarning, EventLevel::kError})
     if (text == ToString(l)) return l;
   return std::nullopt;
 }
@@ -217,8 +225,7 @@ std::optional<EventLevel> EventLevelFromString(const std::string& text) {
 
 std::string UtcNowIso8601() {
   const auto now = std::chrono::system_clock::now();
-  const auto ms =
-      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
   const std::time_t secs = std::chrono::system_clock::to_time_t(now);
   std::tm tm{};
   gmtime_r(&secs, &tm);
@@ -258,8 +265,7 @@ RunStoreOptions RunStoreOptions::FromYaml(const config::Section& s) {
   return o;
 }
 
-MeasuredPosition MakeMeasuredPosition(const PlannedPosition& planned, int attempt,
-                                      const drivers::AnglePair& reached,
+MeasuredPosition MakeMeasuredPosition(const PlannedPosition& planned, int attempt, const drivers::AnglePair& reached,
                                       const PositionCheckResult& checks, std::string started_utc,
                                       std::string finished_utc) {
   MeasuredPosition m;
@@ -289,8 +295,7 @@ MeasuredPosition MakeMeasuredPosition(const PlannedPosition& planned, int attemp
 RunStore::RunStore(sqlite3* db, std::string file, std::string run_dir)
     : db_(db), file_(std::move(file)), run_dir_(std::move(run_dir)) {}
 
-RunStore::RunStore(RunStore&& o) noexcept
-    : db_(o.db_), file_(std::move(o.file_)), run_dir_(std::move(o.run_dir_)) {
+RunStore::RunStore(RunStore&& o) noexcept : db_(o.db_), file_(std::move(o.file_)), run_dir_(std::move(o.run_dir_)) {
   o.db_ = nullptr;
 }
 
@@ -311,8 +316,7 @@ RunStore::~RunStore() {
 
 Result<RunStore> RunStore::Create(const RunStoreOptions& options, const NewRun& run,
                                   const std::vector<PlannedPosition>& plan) {
-  if (std::string why = options.Validate(); !why.empty())
-    return MakeError(Error::Code::kInvalidArgument, why);
+  if (std::string why = options.Validate(); !why.empty()) return MakeError(Error::Code::kInvalidArgument, why);
   const std::string run_id = run.run_id.empty() ? MakeRunId() : run.run_id;
   if (run_id.find('/') != std::string::npos || run_id == "." || run_id == "..")
     return MakeError(Error::Code::kInvalidArgument, "run id '" + run_id + "' is not a file name");
@@ -342,23 +346,20 @@ Result<RunStore> RunStore::Create(const RunStoreOptions& options, const NewRun& 
   SyncDirectory(data_dir);
 
   sqlite3* db = nullptr;
-  if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, nullptr) !=
-      SQLITE_OK) {
+  if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, nullptr) != SQLITE_OK) {
     Error e = SqlError(db, file.string() + ": open");
     sqlite3_close(db);
     return e;
   }
   RunStore store(db, file.string(), run_dir.string());
-  if (Status s = ApplyConnectionPragmas(db, store.file_, options.busy_timeout_ms, true); !s)
-    return s.error();
+  if (Status s = ApplyConnectionPragmas(db, store.file_, options.busy_timeout_ms, true); !s) return s.error();
 
   Transaction tx(db);
   if (Status s = tx.Begin(); !s) return s.error();
   if (Status s = Exec(db, kSchema, store.file_ + ": create schema"); !s) return s.error();
   const std::string pragmas = "PRAGMA application_id=" + std::to_string(kApplicationId) +
                               "; PRAGMA user_version=" + std::to_string(kSchemaVersion);
-  if (Status s = Exec(db, pragmas.c_str(), store.file_ + ": set schema version"); !s)
-    return s.error();
+  if (Status s = Exec(db, pragmas.c_str(), store.file_ + ": set schema version"); !s) return s.error();
   const std::string now = UtcNowIso8601();
   Stmt ins(db,
            "INSERT INTO run (id, run_id, created_utc, updated_utc, config_text, config_hash,"
@@ -381,8 +382,7 @@ Result<RunStore> RunStore::Open(const std::string& path, Mode mode, int busy_tim
   std::error_code ec;
   fs::path file(path);
   if (fs::is_directory(file, ec)) file /= kStoreFileName;
-  if (!fs::exists(file, ec))
-    return MakeError(Error::Code::kIo, file.string() + ": no run store here");
+  if (!fs::exists(file, ec)) return MakeError(Error::Code::kIo, file.string() + ": no run store here");
   const int flags = (mode == Mode::kReadOnly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE) |
                     SQLITE_OPEN_NOMUTEX;  // never SQLITE_OPEN_CREATE
   sqlite3* db = nullptr;
@@ -398,10 +398,10 @@ Result<RunStore> RunStore::Open(const std::string& path, Mode mode, int busy_tim
   // second one (a resuming daemon and a report, say) opening at that moment
   // must wait for it, not fail (seen: "database is locked" at resume).
   sqlite3_busy_timeout(db, busy_timeout_ms);
-  if (Status s = CheckHeader(db, f, {kApplicationId, kSchemaVersion, "standcal run store", "store"}, busy_timeout_ms); !s)
+  if (Status s = CheckHeader(db, f, {kApplicationId, kSchemaVersion, "standcal run store", "store"}, busy_timeout_ms);
+      !s)
     return s.error();
-  if (Status s = ApplyConnectionPragmas(db, f, busy_timeout_ms, mode == Mode::kReadWrite); !s)
-    return s.error();
+  if (Status s = ApplyConnectionPragmas(db, f, busy_timeout_ms, mode == Mode::kReadWrite); !s) return s.error();
   return store;
 }
 
@@ -434,8 +434,7 @@ Result<std::vector<PlannedPosition>> RunStore::Plan() const {
   if (!s.ok()) return SqlError(db_, file_ + ": read plan");
   std::vector<PlannedPosition> plan;
   int rc;
-  while ((rc = s.Step()) == SQLITE_ROW)
-    plan.push_back({static_cast<int>(s.Int(0)), s.Double(1), s.Double(2)});
+  while ((rc = s.Step()) == SQLITE_ROW) plan.push_back({static_cast<int>(s.Int(0)), s.Double(1), s.Double(2)});
   if (rc != SQLITE_DONE) return SqlError(db_, file_ + ": read plan");
   return plan;
 }
@@ -486,8 +485,7 @@ Status RunStore::StorePosition(const MeasuredPosition& m, const PositionSeries* 
     Stmt r(db_,
            "INSERT INTO raw_sample (idx, attempt, source, t_s, v1, v2, v3, temperature_c)"
            " VALUES (?1,?2,?3,?4,?5,?6,?7,?8)");
-    const std::size_t na = std::min({raw->angle_t_s.size(), raw->alpha_deg.size(),
-                                     raw->beta_deg.size()});
+    const std::size_t na = std::min({raw->angle_t_s.size(), raw->alpha_deg.size(), raw->beta_deg.size()});
     for (std::size_t i = 0; i < na; ++i) {
       r.Reset();
       r.Bind(1, m.index).Bind(2, m.attempt).Bind(3, "angle").Bind(4, raw->angle_t_s[i]);
@@ -544,8 +542,7 @@ Result<std::vector<PlannedPosition>> RunStore::PendingPositions() const {
   if (!s.ok()) return SqlError(db_, file_ + ": read pending positions");
   std::vector<PlannedPosition> out;
   int rc;
-  while ((rc = s.Step()) == SQLITE_ROW)
-    out.push_back({static_cast<int>(s.Int(0)), s.Double(1), s.Double(2)});
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back({static_cast<int>(s.Int(0)), s.Double(1), s.Double(2)});
   if (rc != SQLITE_DONE) return SqlError(db_, file_ + ": read pending positions");
   return out;
 }
@@ -641,8 +638,7 @@ Result<std::optional<std::string>> FindUnfinishedRun(const std::string& data_dir
     if (!fs::exists(file, ec)) continue;  // not a run directory
     Result<RunStore> store = RunStore::Open(entry.path().string(), RunStore::Mode::kReadOnly);
     if (!store)
-      return MakeError(Error::Code::kIo, "cannot inspect run " + entry.path().string() + ": " +
-                                             store.error().message);
+      return MakeError(Error::Code::kIo, "cannot inspect run " + entry.path().string() + ": " + store.error().message);
     Result<RunMetadata> meta = store->Metadata();
     if (!meta) return meta.error();
     if (!IsUnfinished(meta->state)) continue;

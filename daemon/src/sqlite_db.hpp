@@ -19,17 +19,14 @@
 namespace standcal::daemon::sql {
 
 inline Error SqlError(sqlite3* db, const std::string& what) {
-  return MakeError(Error::Code::kIo,
-                   what + ": " + (db ? sqlite3_errmsg(db) : "cannot allocate SQLite handle"));
+  return MakeError(Error::Code::kIo, what + ": " + (db ? sqlite3_errmsg(db) : "cannot allocate SQLite handle"));
 }
 
 // A prepared statement that finalises itself. Binding NaN stores NULL (SQLite
 // has no NaN), and reading NULL as a double gives NaN back.
 class Stmt {
  public:
-  Stmt(sqlite3* db, const char* sql) : db_(db) {
-    rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
-  }
+  Stmt(sqlite3* db, const char* sql) : db_(db) { rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr); }
   ~Stmt() { sqlite3_finalize(stmt_); }
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
@@ -45,8 +42,7 @@ class Stmt {
   }
   Stmt& Bind(int i, int v) { return Bind(i, static_cast<int64_t>(v)); }
   Stmt& Bind(int i, const std::string& v) {
-    if (rc_ == SQLITE_OK)
-      rc_ = sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    if (rc_ == SQLITE_OK) rc_ = sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
     return *this;
   }
   Stmt& Bind(int i, const char* v) { return Bind(i, std::string(v)); }
@@ -151,16 +147,14 @@ inline void SyncDirectory(const std::filesystem::path& dir) {
   }
 }
 
-inline Status ApplyConnectionPragmas(sqlite3* db, const std::string& file, int busy_timeout_ms,
-                              bool writable) {
+inline Status ApplyConnectionPragmas(sqlite3* db, const std::string& file, int busy_timeout_ms, bool writable) {
   sqlite3_busy_timeout(db, busy_timeout_ms);
   if (Status s = Exec(db, "PRAGMA foreign_keys=ON", file + ": enable foreign keys"); !s) return s;
   if (!writable) return OkStatus();
   Result<std::string> mode = QueryText(db, "PRAGMA journal_mode=WAL", file + ": set WAL mode");
   if (!mode) return mode.error();
   if (*mode != "wal")
-    return MakeError(Error::Code::kIo,
-                     file + ": journal_mode is '" + *mode + "', WAL could not be enabled");
+    return MakeError(Error::Code::kIo, file + ": journal_mode is '" + *mode + "', WAL could not be enabled");
   return Exec(db, "PRAGMA synchronous=FULL", file + ": set synchronous=FULL");
 }
 
@@ -168,7 +162,7 @@ inline Status ApplyConnectionPragmas(sqlite3* db, const std::string& file, int b
 struct StoreKind {
   int application_id;
   int schema_version;
-  const char* name;   // "standcal run store"
+  const char* name;        // "standcal run store"
   const char* short_name;  // "store"
 };
 

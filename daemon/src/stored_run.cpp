@@ -8,7 +8,8 @@
 
 namespace standcal::daemon {
 
-Result<StoredRunEstimate> EstimateStoredRun(const RunStore& store, const RunMetadata& meta, const std::string& run_dir) {
+Result<StoredRunEstimate> EstimateStoredRun(const RunStore& store, const RunMetadata& meta,
+                                            const std::string& run_dir) {
   StoredRunEstimate out;
   try {
     out.config = ParseDaemonConfig(meta.config_text, run_dir + " (configuration stored with the run)");

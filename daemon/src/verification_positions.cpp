@@ -57,9 +57,10 @@ VerificationPositions ChooseVerificationPositions(const estimator::Grid& grid,
   std::vector<std::pair<double, double>> chosen;
   out.min_separation_deg = std::numeric_limits<double>::infinity();
   for (int k = 0; k < count; ++k) {
-    const auto best = std::max_element(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
-      return x.nearest_deg < y.nearest_deg;  // the first of equal maxima wins
-    });
+    const auto best =
+        std::max_element(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
+          return x.nearest_deg < y.nearest_deg;  // the first of equal maxima wins
+        });
     if (best == candidates.end() || best->nearest_deg < kVerificationMinSeparationDeg) {
       char buf[300];
       std::snprintf(buf, sizeof buf,

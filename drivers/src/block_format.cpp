@@ -21,9 +21,9 @@ struct TypeName {
   size_t bytes;
 };
 constexpr TypeName kTypes[] = {
-    {FieldType::kInt8, "int8", 1},       {FieldType::kUint8, "uint8", 1},     {FieldType::kInt16, "int16", 2},
-    {FieldType::kUint16, "uint16", 2},   {FieldType::kInt24, "int24", 3},     {FieldType::kUint24, "uint24", 3},
-    {FieldType::kInt32, "int32", 4},     {FieldType::kUint32, "uint32", 4},   {FieldType::kFloat32, "float32", 4},
+    {FieldType::kInt8, "int8", 1},       {FieldType::kUint8, "uint8", 1},   {FieldType::kInt16, "int16", 2},
+    {FieldType::kUint16, "uint16", 2},   {FieldType::kInt24, "int24", 3},   {FieldType::kUint24, "uint24", 3},
+    {FieldType::kInt32, "int32", 4},     {FieldType::kUint32, "uint32", 4}, {FieldType::kFloat32, "float32", 4},
     {FieldType::kFloat64, "float64", 8},
 };
 constexpr const char* kFieldNames[kSampleFields] = {"a1", "a2", "a3", "temperature", "counter", "status"};
@@ -57,7 +57,7 @@ int FieldBits(FieldType t) { return static_cast<int>(FieldBytes(t) * 8); }
 
 ByteOrder ReadOrder(const config::Section& s, const std::string& key, ByteOrder def) {
   return s.Choice(key, {"little", "big"}, def == ByteOrder::kBig ? "big" : "little") == "big" ? ByteOrder::kBig
-                                                                                             : ByteOrder::kLittle;
+                                                                                              : ByteOrder::kLittle;
 }
 
 ChecksumSpec ReadChecksumKind(const config::Section& c, bool lines) {
@@ -75,7 +75,8 @@ ChecksumSpec ReadChecksumKind(const config::Section& c, bool lines) {
     if (!CrcPreset(name, spec)) {
       std::string list;
       for (const auto& n : CrcPresetNames()) list += (list.empty() ? "" : " | ") + n;
-      c.Fail("preset", "unknown CRC; known: " + list + " (or give width, poly, init, reflect_in, reflect_out, xor_out)");
+      c.Fail("preset",
+             "unknown CRC; known: " + list + " (or give width, poly, init, reflect_in, reflect_out, xor_out)");
     }
     for (const char* k : {"width", "poly", "init", "reflect_in", "reflect_out", "xor_out"})
       if (c.Has(k)) c.Fail(k, "give either a preset or the CRC's parameters, not both");
@@ -239,7 +240,8 @@ std::string BlockFormat::Validate() const {
     for (size_t i = 0; i < kSampleFields; ++i) {
       const FieldSpec& f = fields[i];
       if (!f.present) continue;
-      if (f.column < 1 || f.column > kMaxColumns) return std::string("fields.") + kFieldNames[i] + ".column must be 1..64";
+      if (f.column < 1 || f.column > kMaxColumns)
+        return std::string("fields.") + kFieldNames[i] + ".column must be 1..64";
       if (columns > 0 && f.column > columns)
         return std::string("fields.") + kFieldNames[i] + " is column " + std::to_string(f.column) +
                " but a line has only " + std::to_string(columns) + " columns";
@@ -326,11 +328,9 @@ std::string BlockFormat::Validate() const {
     for (size_t j = 0; j < i; ++j) {
       const Span &a = spans[j], &b = spans[i];
       if (a.from < b.from + b.bytes && b.from < a.from + a.bytes)
-        return a.what + " (" + Range(a.from, a.bytes) + ") and " + b.what + " (" + Range(b.from, b.bytes) +
-               ") overlap";
+        return a.what + " (" + Range(a.from, a.bytes) + ") and " + b.what + " (" + Range(b.from, b.bytes) + ") overlap";
     }
-  if (length.present && length.offset + FieldBytes(length.type) > min_size)
-    return "length field ends past length.min";
+  if (length.present && length.offset + FieldBytes(length.type) > min_size) return "length field ends past length.min";
   return "";
 }
 
@@ -340,11 +340,13 @@ std::string BlockFormat::Describe() const {
     s += "ASCII lines, " + (regex.empty() ? "delimiter '" + delimiter + "'" : "regex") +
          (line_checksum.spec.kind != ChecksumSpec::Kind::kNone ? ", " + line_checksum.spec.Describe() : "");
   } else {
-    s += "binary, " + (length.present ? "length-prefixed " + std::to_string(min_size) + ".." + std::to_string(max_size)
-                                      : std::to_string(size)) +
+    s += "binary, " +
+         (length.present ? "length-prefixed " + std::to_string(min_size) + ".." + std::to_string(max_size)
+                         : std::to_string(size)) +
          "-byte frames, sync " + HexBytes(sync) + ", " + checksum.spec.Describe();
   }
-  s += counter_bits > 0 ? ", " + std::to_string(counter_bits) + "-bit counter" : ", no counter (gaps from arrival timing)";
+  s += counter_bits > 0 ? ", " + std::to_string(counter_bits) + "-bit counter"
+                        : ", no counter (gaps from arrival timing)";
   return s;
 }
 
@@ -379,8 +381,9 @@ BlockFormat BlockFormat::FromYaml(const config::Section& s) {
         if (e.IsScalar()) b = e.as<long>();
       } catch (const YAML::Exception&) {
       }
-      if (b < 0 || b > 255) s.Fail("sync", "every sync byte must be an integer 0..255 (decimal or 0x..), got " +
-                                               (e.IsScalar() ? "'" + e.Scalar() + "'" : std::string("a list or mapping")));
+      if (b < 0 || b > 255)
+        s.Fail("sync", "every sync byte must be an integer 0..255 (decimal or 0x..), got " +
+                           (e.IsScalar() ? "'" + e.Scalar() + "'" : std::string("a list or mapping")));
       f.sync.push_back(static_cast<uint8_t>(b));
     }
     const ByteOrder order = ReadOrder(s, "byte_order", ByteOrder::kLittle);
@@ -435,8 +438,8 @@ BlockFormat BlockFormat::FromYaml(const config::Section& s) {
       if (fs.Has(kFieldNames[i])) f.fields[i] = ReadColumn(fs, kFieldNames[i], static_cast<SampleField>(i));
     const config::Section c = s.Child("checksum");
     if (c.IsDefined()) {
-      c.RejectUnknownKeys({"type", "preset", "width", "poly", "init", "reflect_in", "reflect_out", "xor_out",
-                           "separator", "from"});
+      c.RejectUnknownKeys(
+          {"type", "preset", "width", "poly", "init", "reflect_in", "reflect_out", "xor_out", "separator", "from"});
       f.line_checksum.spec = ReadChecksumKind(c, true);
       f.line_checksum.separator = c.String("separator", "*");
       if (f.line_checksum.separator.empty()) c.Fail("separator", "must not be empty");

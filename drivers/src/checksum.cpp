@@ -24,34 +24,43 @@ struct Preset {
 // Parameters and check values ("123456789") from the CRC catalogue; the
 // check values are asserted in tests/drivers_checksum.cpp.
 const Preset kPresets[] = {
-    {"CRC-16/CCITT-FALSE", {ChecksumSpec::Kind::kCrc, 16, 0x1021, 0xFFFF, false, false, 0}},  // 0x29B1
-    {"CRC-16/MODBUS", {ChecksumSpec::Kind::kCrc, 16, 0x8005, 0xFFFF, true, true, 0}},         // 0x4B37
-    {"CRC-16/XMODEM", {ChecksumSpec::Kind::kCrc, 16, 0x1021, 0x0000, false, false, 0}},       // 0x31C3
-    {"CRC-16/KERMIT", {ChecksumSpec::Kind::kCrc, 16, 0x1021, 0x0000, true, true, 0}},         // 0x2189
-    {"CRC-8/SMBUS", {ChecksumSpec::Kind::kCrc, 8, 0x07, 0x00, false, false, 0}},              // 0xF4
-    {"CRC-32", {ChecksumSpec::Kind::kCrc, 32, 0x04C11DB7, 0xFFFFFFFF, true, true, 0xFFFFFFFF}},  // 0xCBF43926
+    {"CRC-16/CCITT-FALSE", {ChecksumSpec::Kind::kCrc, 16, 0x1021, 0xFFFF, false, false, 0}},      // 0x29B1
+    {"CRC-16/MODBUS", {ChecksumSpec::Kind::kCrc, 16, 0x8005, 0xFFFF, true, true, 0}},             // 0x4B37
+    {"CRC-16/XMODEM", {ChecksumSpec::Kind::kCrc, 16, 0x1021, 0x0000, false, false, 0}},           // 0x31C3
+    {"CRC-16/KERMIT", {ChecksumSpec::Kind::kCrc, 16, 0x1021, 0x0000, true, true, 0}},             // 0x2189
+    {"CRC-8/SMBUS", {ChecksumSpec::Kind::kCrc, 8, 0x07, 0x00, false, false, 0}},                  // 0xF4
+    {"CRC-32", {ChecksumSpec::Kind::kCrc, 32, 0x04C11DB7, 0xFFFFFFFF, true, true, 0xFFFFFFFF}},   // 0xCBF43926
     {"CRC-32C", {ChecksumSpec::Kind::kCrc, 32, 0x1EDC6F41, 0xFFFFFFFF, true, true, 0xFFFFFFFF}},  // 0xE3069283
 };
 }  // namespace
 
 const char* ToString(ChecksumSpec::Kind kind) {
   switch (kind) {
-    case ChecksumSpec::Kind::kNone: return "none";
-    case ChecksumSpec::Kind::kCrc: return "crc";
-    case ChecksumSpec::Kind::kSum8: return "sum8";
-    case ChecksumSpec::Kind::kSum16: return "sum16";
-    case ChecksumSpec::Kind::kXor8: return "xor8";
+    case ChecksumSpec::Kind::kNone:
+      return "none";
+    case ChecksumSpec::Kind::kCrc:
+      return "crc";
+    case ChecksumSpec::Kind::kSum8:
+      return "sum8";
+    case ChecksumSpec::Kind::kSum16:
+      return "sum16";
+    case ChecksumSpec::Kind::kXor8:
+      return "xor8";
   }
   return "?";
 }
 
 size_t ChecksumSpec::Bytes() const {
   switch (kind) {
-    case Kind::kNone: return 0;
-    case Kind::kCrc: return static_cast<size_t>((width + 7) / 8);
+    case Kind::kNone:
+      return 0;
+    case Kind::kCrc:
+      return static_cast<size_t>((width + 7) / 8);
     case Kind::kSum8:
-    case Kind::kXor8: return 1;
-    case Kind::kSum16: return 2;
+    case Kind::kXor8:
+      return 1;
+    case Kind::kSum16:
+      return 2;
   }
   return 0;
 }
@@ -112,7 +121,8 @@ Checksum::Checksum(const ChecksumSpec& spec) : spec_(spec), mask_(Mask(spec.widt
 
 uint32_t Checksum::Compute(const uint8_t* data, size_t size) const {
   switch (spec_.kind) {
-    case ChecksumSpec::Kind::kNone: return 0;
+    case ChecksumSpec::Kind::kNone:
+      return 0;
     case ChecksumSpec::Kind::kSum8:
     case ChecksumSpec::Kind::kSum16: {
       uint32_t s = 0;
@@ -124,7 +134,8 @@ uint32_t Checksum::Compute(const uint8_t* data, size_t size) const {
       for (size_t i = 0; i < size; ++i) x ^= data[i];
       return x;
     }
-    case ChecksumSpec::Kind::kCrc: break;
+    case ChecksumSpec::Kind::kCrc:
+      break;
   }
   if (table_.empty()) return 0;  // invalid parameters: Validate() reports them at load
   const int w = spec_.width;

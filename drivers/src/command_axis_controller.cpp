@@ -20,12 +20,18 @@ std::unique_ptr<ByteTransport> LinkTransport(const TurntableOptions& o) {
 }
 CommandOp OpOf(MotionCommand c) {
   switch (c) {
-    case MotionCommand::kEnable: return CommandOp::kEnable;
-    case MotionCommand::kDisable: return CommandOp::kDisable;
-    case MotionCommand::kStop: return CommandOp::kStop;
-    case MotionCommand::kEstopReset: return CommandOp::kEstopReset;
-    case MotionCommand::kFaultReset: return CommandOp::kFaultReset;
-    case MotionCommand::kHome: return CommandOp::kHome;
+    case MotionCommand::kEnable:
+      return CommandOp::kEnable;
+    case MotionCommand::kDisable:
+      return CommandOp::kDisable;
+    case MotionCommand::kStop:
+      return CommandOp::kStop;
+    case MotionCommand::kEstopReset:
+      return CommandOp::kEstopReset;
+    case MotionCommand::kFaultReset:
+      return CommandOp::kFaultReset;
+    case MotionCommand::kHome:
+      return CommandOp::kHome;
   }
   return CommandOp::kStop;
 }
@@ -71,7 +77,8 @@ std::string CommandAxisController::FaultCodeText(uint16_t code) const {
 Status CommandAxisController::EnsureConnected() {
   if (link_.IsOpen()) return OkStatus();
   if (auto v = o_.command.Validate(); !v.empty()) return MakeError(Error::Code::kInvalidArgument, v);
-  Status s = ConnectWithBackoff(o_.reconnect, [this] { return link_.Open(); }, should_abort_, describe_);
+  Status s = ConnectWithBackoff(
+      o_.reconnect, [this] { return link_.Open(); }, should_abort_, describe_);
   if (!s.ok()) {
     Error e = s.error();
     if (e.code != Error::Code::kCancelled) {
@@ -102,16 +109,17 @@ Result<TemplateValues> CommandAxisController::Request(CommandOp op, TemplateValu
   const CommandOperation& o = set_.op(op);
   const std::string name = ToString(op);
   if (!o.present)
-    return MakeError(Error::Code::kInvalidArgument, describe_ + ": the command set " + set_.name + " has no " + name +
-                                                        " operation");
+    return MakeError(Error::Code::kInvalidArgument,
+                     describe_ + ": the command set " + set_.name + " has no " + name + " operation");
   if (address_ >= 0) values.Set(TemplateValue::kAddress, static_cast<double>(address_));
   auto request = o.send.Format(values);
-  if (!request.ok()) return MakeError(Error::Code::kInvalidArgument, describe_ + ": " + name + ": " + request.error().message);
+  if (!request.ok())
+    return MakeError(Error::Code::kInvalidArgument, describe_ + ": " + name + ": " + request.error().message);
   auto address_ok = [&](const TemplateValues& v, std::string* why) {
     if (!v.Has(TemplateValue::kAddress) || v.Get(TemplateValue::kAddress) == static_cast<double>(address_)) return true;
     if (why)
-      *why = "reply from address " + std::to_string(static_cast<long>(v.Get(TemplateValue::kAddress))) +
-             ", expected " + std::to_string(address_);
+      *why = "reply from address " + std::to_string(static_cast<long>(v.Get(TemplateValue::kAddress))) + ", expected " +
+             std::to_string(address_);
     return false;
   };
   std::lock_guard lock(io_mutex_);
@@ -144,9 +152,9 @@ Result<TemplateValues> CommandAxisController::Request(CommandOp op, TemplateValu
         if (const auto it = e.codes.find(code); it != e.codes.end()) text += " (" + it->second + ")";
       }
       if (!ev.text.empty()) text += ": " + ev.text;
-      Error refused = MakeError(Error::Code::kProtocol, describe_ + ": controller refused " + name + " ('" +
-                                                            ShowBytes(*request) + "'): " + text + "; reply '" +
-                                                            ShowBytes(*reply) + "'");
+      Error refused =
+          MakeError(Error::Code::kProtocol, describe_ + ": controller refused " + name + " ('" + ShowBytes(*request) +
+                                                "'): " + text + "; reply '" + ShowBytes(*reply) + "'");
       stats_.Failed(refused);
       return refused;
     }

@@ -6,8 +6,9 @@
 namespace standcal::drivers {
 
 namespace {
-constexpr const char* kOpNames[kCommandOps] = {"enable",     "disable",     "move",        "stop", "read_encoders",
-                                               "read_status", "read_state", "fault_reset", "estop_reset", "home"};
+constexpr const char* kOpNames[kCommandOps] = {"enable",        "disable",     "move",       "stop",
+                                               "read_encoders", "read_status", "read_state", "fault_reset",
+                                               "estop_reset",   "home"};
 
 // A `{number: text}` mapping (fault codes, error codes).
 std::map<long, std::string> CodeTexts(const config::Section& parent, const std::string& key) {
@@ -96,7 +97,8 @@ std::string CommandSet::Validate() const {
     for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta}) {
       if (reads_angles && !o.reply.Uses(v))
         return where + ".reply must contain {" + std::string(ToString(v)) + "}: both encoders in one reply";
-      if (!reads_angles && o.reply.Uses(v)) return where + ".reply: {" + std::string(ToString(v)) + "} is not read here";
+      if (!reads_angles && o.reply.Uses(v))
+        return where + ".reply: {" + std::string(ToString(v)) + "} is not read here";
     }
     if (reads_status && !o.reply.Uses(TemplateValue::kStatus)) return where + ".reply must contain {status}";
     if (!reads_status && (o.reply.Uses(TemplateValue::kStatus) || o.reply.Uses(TemplateValue::kFaultCode)))
@@ -126,8 +128,10 @@ std::string CommandSet::Validate() const {
   }
   for (size_t i = 0; i < errors.size(); ++i) {
     const std::string where = "errors[" + std::to_string(i + 1) + "]";
-    for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta, TemplateValue::kStatus, TemplateValue::kFaultCode})
-      if (errors[i].reply.Uses(v)) return where + ".reply: {" + std::string(ToString(v)) + "} is not read from an error";
+    for (TemplateValue v :
+         {TemplateValue::kAlpha, TemplateValue::kBeta, TemplateValue::kStatus, TemplateValue::kFaultCode})
+      if (errors[i].reply.Uses(v))
+        return where + ".reply: {" + std::string(ToString(v)) + "} is not read from an error";
   }
   return "";
 }
@@ -153,7 +157,8 @@ CommandSet CommandSet::FromYaml(const config::Section& s) {
   term.RejectUnknownKeys({"send", "reply"});
   c.send_terminator = term.String("send", c.send_terminator);
   c.reply_terminator = term.String("reply", c.reply_terminator);
-  if (c.send_terminator.empty() || c.send_terminator.size() > 4) term.Fail("send", "must be 1..4 bytes, e.g. \"\\r\\n\"");
+  if (c.send_terminator.empty() || c.send_terminator.size() > 4)
+    term.Fail("send", "must be 1..4 bytes, e.g. \"\\r\\n\"");
   if (c.reply_terminator.empty() || c.reply_terminator.size() > 4)
     term.Fail("reply", "must be 1..4 bytes, e.g. \"\\r\\n\"");
   c.reply_timeout_ms = static_cast<int>(s.Integer("reply_timeout_ms", c.reply_timeout_ms, 1, 60000));
@@ -167,12 +172,12 @@ CommandSet CommandSet::FromYaml(const config::Section& s) {
 
   const config::Section conv = s.Child("converters");
   if (conv.IsDefined())
-  for (const auto& kv : conv.node()) {
-    if (!kv.first.IsScalar()) conv.Fail("", "converter names must be plain names");
-    const std::string name = kv.first.Scalar();
-    if (name.empty() || name.find_first_of("{}:") != std::string::npos) conv.Fail(name, "a name without { } :");
-    c.converters[name] = ValueConverter::FromYaml(conv.Child(name), name);
-  }
+    for (const auto& kv : conv.node()) {
+      if (!kv.first.IsScalar()) conv.Fail("", "converter names must be plain names");
+      const std::string name = kv.first.Scalar();
+      if (name.empty() || name.find_first_of("{}:") != std::string::npos) conv.Fail(name, "a name without { } :");
+      c.converters[name] = ValueConverter::FromYaml(conv.Child(name), name);
+    }
   if (s.Has("status_bits")) c.status_bits = StatusBits::FromYaml(s.Child("status_bits"), c.status_bits);
   c.fault_codes = CodeTexts(s, "fault_codes");
 
@@ -185,8 +190,9 @@ CommandSet CommandSet::FromYaml(const config::Section& s) {
       bool known = false;
       for (const char* n : names) known = known || kv.first.Scalar() == n;
       if (!known)
-        ops.Fail(kv.first.Scalar(), "unknown operation; allowed: enable, disable, move, stop, read_encoders, "
-                                    "read_status, read_state, fault_reset, estop_reset, home");
+        ops.Fail(kv.first.Scalar(),
+                 "unknown operation; allowed: enable, disable, move, stop, read_encoders, "
+                 "read_status, read_state, fault_reset, estop_reset, home");
     }
   }
   for (size_t i = 0; i < kCommandOps; ++i) {
@@ -194,8 +200,9 @@ CommandSet CommandSet::FromYaml(const config::Section& s) {
     const config::Section o = ops.Child(kOpNames[i]);
     o.RejectUnknownKeys({"send", "reply"});
     if (!o.Has("reply"))
-      o.Fail("reply", "required: what the controller answers (an acknowledgement at least: a command without one "
-                      "cannot be told from a lost one)");
+      o.Fail("reply",
+             "required: what the controller answers (an acknowledgement at least: a command without one "
+             "cannot be told from a lost one)");
     CommandOperation& op = c.ops[i];
     op.present = true;
     op.send = Compile(o, "send", send_prefix, c.converters);

@@ -6,8 +6,8 @@
 namespace standcal::drivers {
 
 namespace {
-constexpr const char* kNames[kTemplateValues] = {"address", "alpha", "beta", "status", "fault_code", "code", "text",
-                                                 "ignore"};
+constexpr const char* kNames[kTemplateValues] = {"address",    "alpha", "beta", "status",
+                                                 "fault_code", "code",  "text", "ignore"};
 ValueConverter BuiltIn(const std::string& name) {
   ValueConverter c;
   c.name = name;
@@ -68,7 +68,8 @@ bool CommandTemplate::Compile(const std::string& text, const std::map<std::strin
     size_t v = 0;
     while (v < kTemplateValues && name != kNames[v]) ++v;
     if (v == kTemplateValues)
-      return fail("unknown value {" + name + "}; allowed: address, alpha, beta, status, fault_code, code, text, ignore");
+      return fail("unknown value {" + name +
+                  "}; allowed: address, alpha, beta, status, fault_code, code, text, ignore");
     const auto which = static_cast<TemplateValue>(v);
     if (conv.empty()) {
       if (which == TemplateValue::kIgnore) return fail("{ignore} needs a converter: {ignore:NAME}");
@@ -88,9 +89,9 @@ bool CommandTemplate::Compile(const std::string& text, const std::map<std::strin
     }
     const bool text_value = which == TemplateValue::kText;
     if (text_value != (p.converter.kind == ValueConverter::Kind::kText))
-      return fail("{" + inside + "}: " + (text_value ? "text needs a text converter" : "converter " + conv +
-                                                                                           " is text; " + name +
-                                                                                           " needs a number"));
+      return fail(
+          "{" + inside + "}: " +
+          (text_value ? "text needs a text converter" : "converter " + conv + " is text; " + name + " needs a number"));
     if (p.converter.kind == ValueConverter::Kind::kTokens && which != TemplateValue::kStatus &&
         which != TemplateValue::kIgnore)
       return fail("{" + inside + "}: a tokens converter can only read the status");
@@ -154,7 +155,8 @@ bool CommandTemplate::Match(std::string_view line, TemplateValues& out, std::str
     at += static_cast<size_t>(n);
   }
   if (at != line.size()) {
-    if (why) *why = "at byte " + std::to_string(at + 1) + ": unexpected '" + ShowBytes(line.substr(at)) + "' after the reply";
+    if (why)
+      *why = "at byte " + std::to_string(at + 1) + ": unexpected '" + ShowBytes(line.substr(at)) + "' after the reply";
     return false;
   }
   return true;

@@ -7,8 +7,10 @@ namespace standcal::drivers {
 
 std::unique_ptr<Turntable> MakeTurntable(const TurntableOptions& options) {
   switch (options.protocol) {
-    case TurntableProtocol::kCommand: return std::make_unique<CommandTurntable>(options);
-    case TurntableProtocol::kModbus: break;
+    case TurntableProtocol::kCommand:
+      return std::make_unique<CommandTurntable>(options);
+    case TurntableProtocol::kModbus:
+      break;
   }
   return std::make_unique<ModbusTurntable>(options);
 }

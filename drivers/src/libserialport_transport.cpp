@@ -52,8 +52,9 @@ bool IsUsbSpec(const std::string& device) { return device.rfind("usb:", 0) == 0;
 Result<UsbMatch> ParseUsbMatch(const std::string& spec) {
   auto bad = [&] {
     return MakeError(Error::Code::kInvalidArgument,
-                     "'" + spec + "' is not a USB match; expected usb:VID:PID or usb:VID:PID:SERIAL "
-                     "with VID/PID as 4 hex digits, e.g. usb:0403:6001:A50285BI");
+                     "'" + spec +
+                         "' is not a USB match; expected usb:VID:PID or usb:VID:PID:SERIAL "
+                         "with VID/PID as 4 hex digits, e.g. usb:0403:6001:A50285BI");
   };
   if (!IsUsbSpec(spec)) return bad();
   std::string rest = spec.substr(4);
@@ -62,8 +63,7 @@ Result<UsbMatch> ParseUsbMatch(const std::string& spec) {
   auto c2 = rest.find(':', c1 + 1);
   UsbMatch m;
   if (!ParseHex16(rest.substr(0, c1), m.vid)) return bad();
-  if (!ParseHex16(rest.substr(c1 + 1, c2 == std::string::npos ? std::string::npos : c2 - c1 - 1), m.pid))
-    return bad();
+  if (!ParseHex16(rest.substr(c1 + 1, c2 == std::string::npos ? std::string::npos : c2 - c1 - 1), m.pid)) return bad();
   if (c2 != std::string::npos) {
     m.serial = rest.substr(c2 + 1);
     if (m.serial.empty()) return bad();
@@ -111,15 +111,13 @@ Result<std::string> FindUsbPort(const UsbMatch& match) {
       hits.push_back(&p);
   }
   if (hits.empty())
-    return MakeError(Error::Code::kNotConnected,
-                     "no serial port matches " + match.ToString() +
-                         "; USB serial ports present: " + (seen.empty() ? "none" : seen));
+    return MakeError(Error::Code::kNotConnected, "no serial port matches " + match.ToString() +
+                                                     "; USB serial ports present: " + (seen.empty() ? "none" : seen));
   if (hits.size() > 1) {
     std::string list;
     for (auto* h : hits) list += (list.empty() ? "" : ", ") + h->path + " serial '" + h->serial + "'";
-    return MakeError(Error::Code::kInvalidArgument,
-                     "several ports match " + match.ToString() + " (" + list +
-                         "); add the serial number: usb:VID:PID:SERIAL");
+    return MakeError(Error::Code::kInvalidArgument, "several ports match " + match.ToString() + " (" + list +
+                                                        "); add the serial number: usb:VID:PID:SERIAL");
   }
   return hits.front()->path;
 }
@@ -153,22 +151,18 @@ Status LibSerialPortTransport::Open() {
   rc = sp_open(port, SP_MODE_READ_WRITE);
   if (rc != SP_OK) {
     sp_free_port(port);
-    return MakeError(Error::Code::kNotConnected,
-                     SpError("libserialport: cannot open " + path +
-                                 " (note: libserialport cannot open pseudo-terminals; use "
-                                 "transport: termios for those)",
-                             rc));
+    return MakeError(Error::Code::kNotConnected, SpError("libserialport: cannot open " + path +
+                                                             " (note: libserialport cannot open pseudo-terminals; use "
+                                                             "transport: termios for those)",
+                                                         rc));
   }
   const sp_parity parity = settings_.parity == 'E'   ? SP_PARITY_EVEN
                            : settings_.parity == 'O' ? SP_PARITY_ODD
                                                      : SP_PARITY_NONE;
-  if ((rc = sp_set_baudrate(port, settings_.baud)) != SP_OK ||
-      (rc = sp_set_bits(port, settings_.data_bits)) != SP_OK ||
-      (rc = sp_set_parity(port, parity)) != SP_OK ||
-      (rc = sp_set_stopbits(port, settings_.stop_bits)) != SP_OK ||
+  if ((rc = sp_set_baudrate(port, settings_.baud)) != SP_OK || (rc = sp_set_bits(port, settings_.data_bits)) != SP_OK ||
+      (rc = sp_set_parity(port, parity)) != SP_OK || (rc = sp_set_stopbits(port, settings_.stop_bits)) != SP_OK ||
       (rc = sp_set_flowcontrol(port, SP_FLOWCONTROL_NONE)) != SP_OK) {
-    auto e = MakeError(Error::Code::kIo, SpError("libserialport: configuring " + path + " " +
-                                                     settings_.Framing(), rc));
+    auto e = MakeError(Error::Code::kIo, SpError("libserialport: configuring " + path + " " + settings_.Framing(), rc));
     sp_close(port);
     sp_free_port(port);
     return e;

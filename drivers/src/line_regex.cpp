@@ -33,9 +33,9 @@ bool LineRegex::Match(std::string_view text, std::vector<std::string_view>& grou
   std::match_results<std::string_view::const_iterator> m;
   if (!std::regex_match(text.begin(), text.end(), m, impl_->re)) return false;
   for (size_t c = 1; c < m.size(); ++c)
-    groups.push_back(m[c].matched ? text.substr(static_cast<size_t>(m[c].first - text.begin()),
-                                                static_cast<size_t>(m[c].length()))
-                                  : std::string_view());
+    groups.push_back(
+        m[c].matched ? text.substr(static_cast<size_t>(m[c].first - text.begin()), static_cast<size_t>(m[c].length()))
+                     : std::string_view());
   return true;
 }
 

@@ -30,8 +30,8 @@ std::vector<Span> Group(std::vector<std::pair<uint16_t, int>> fields) {
   for (auto [addr, words] : fields) {
     const uint32_t end = addr + words;  // exclusive
     if (!out.empty() && end - out.back().first <= MODBUS_MAX_READ_REGISTERS) {
-      out.back().count = static_cast<uint16_t>(std::max<uint32_t>(out.back().first + out.back().count, end) -
-                                               out.back().first);
+      out.back().count =
+          static_cast<uint16_t>(std::max<uint32_t>(out.back().first + out.back().count, end) - out.back().first);
     } else {
       out.push_back({addr, static_cast<uint16_t>(words)});
     }
@@ -43,8 +43,8 @@ std::vector<Span> Group(std::vector<std::pair<uint16_t, int>> fields) {
 // comparisons (NaN compares false), so it is a protocol error like a bad CRC.
 Status NonFiniteAngles(const AnglePair& a) {
   if (std::isfinite(a.alpha_deg) && std::isfinite(a.beta_deg)) return OkStatus();
-  return MakeError(Error::Code::kProtocol, "encoder registers decode to a non-finite angle (alpha " +
-                                               Num(a.alpha_deg) + ", beta " + Num(a.beta_deg) +
+  return MakeError(Error::Code::kProtocol, "encoder registers decode to a non-finite angle (alpha " + Num(a.alpha_deg) +
+                                               ", beta " + Num(a.beta_deg) +
                                                "): check turntable.registers type and word_order");
 }
 }  // namespace
@@ -98,8 +98,8 @@ Status ModbusAxisController::ConnectOnce() {
     ctx = modbus_new_rtu(r.device.c_str(), r.baud, r.parity, r.data_bits, r.stop_bits);
   }
   if (!ctx)
-    return MakeError(Error::Code::kInvalidArgument, Where() + ": cannot create the Modbus context: " +
-                                                        modbus_strerror(errno));
+    return MakeError(Error::Code::kInvalidArgument,
+                     Where() + ": cannot create the Modbus context: " + modbus_strerror(errno));
   const int id = o_.transport == ModbusTransport::kTcp ? o_.tcp.unit_id : o_.rtu.slave_id;
   auto seconds = [](double s, uint32_t& sec, uint32_t& usec) {
     sec = static_cast<uint32_t>(s);
@@ -125,8 +125,8 @@ Status ModbusAxisController::ConnectOnce() {
   }
   if (o_.transport == ModbusTransport::kRtu && o_.rtu.rs485 &&
       modbus_rtu_set_serial_mode(ctx, MODBUS_RTU_RS485) == -1) {
-    Error e = MakeError(Error::Code::kIo, Where() + ": cannot set RS-485 mode (rtu.rs485: true): " +
-                                              modbus_strerror(errno));
+    Error e =
+        MakeError(Error::Code::kIo, Where() + ": cannot set RS-485 mode (rtu.rs485: true): " + modbus_strerror(errno));
     modbus_close(ctx);
     modbus_free(ctx);
     return e;
@@ -137,7 +137,8 @@ Status ModbusAxisController::ConnectOnce() {
 
 Status ModbusAxisController::EnsureConnected() {
   if (ctx_) return OkStatus();
-  Status s = ConnectWithBackoff(o_.reconnect, [this] { return ConnectOnce(); }, should_abort_, Where());
+  Status s = ConnectWithBackoff(
+      o_.reconnect, [this] { return ConnectOnce(); }, should_abort_, Where());
   if (!s.ok()) {
     if (s.error().code != Error::Code::kCancelled) RecordError(s.error());
     return s;
@@ -192,12 +193,11 @@ Status ModbusAxisController::Read(uint16_t address, uint16_t count, uint16_t* ou
   DrainIfDirty();
   const auto start = Clock::now();
   const int rc = modbus_read_registers(ctx_, address, count, out);
-  if (rc == -1)
-    return Fail("read " + std::to_string(count) + " registers at " + std::to_string(address), errno);
+  if (rc == -1) return Fail("read " + std::to_string(count) + " registers at " + std::to_string(address), errno);
   if (rc != count) {
-    Error e = MakeError(Error::Code::kProtocol, Where() + ": read at " + std::to_string(address) + ": got " +
-                                                    std::to_string(rc) + " registers, asked for " +
-                                                    std::to_string(count));
+    Error e =
+        MakeError(Error::Code::kProtocol, Where() + ": read at " + std::to_string(address) + ": got " +
+                                              std::to_string(rc) + " registers, asked for " + std::to_string(count));
     RecordError(e);
     return e;
   }
@@ -224,12 +224,12 @@ Status ModbusAxisController::Write(uint16_t address, const uint16_t* values, uin
   DrainIfDirty();
   const auto start = Clock::now();
   const bool single = count == 1 && !multiple;
-  const int rc = single ? modbus_write_register(ctx_, address, values[0])  // 0x06
+  const int rc = single ? modbus_write_register(ctx_, address, values[0])        // 0x06
                         : modbus_write_registers(ctx_, address, count, values);  // 0x10
   if (rc == -1) {
-    return Fail((single ? "write register " : "write " + std::to_string(count) + " registers at ") +
-                    std::to_string(address),
-                errno);
+    return Fail(
+        (single ? "write register " : "write " + std::to_string(count) + " registers at ") + std::to_string(address),
+        errno);
   }
   stats_.Ok(true, start);
   return OkStatus();
@@ -260,12 +260,24 @@ Status ModbusAxisController::Command(MotionCommand command) {
   const CommandCodes& c = o_.registers.commands;
   uint16_t code = 0;
   switch (command) {
-    case MotionCommand::kEnable: code = c.enable; break;
-    case MotionCommand::kDisable: code = c.disable; break;
-    case MotionCommand::kStop: code = c.stop; break;
-    case MotionCommand::kEstopReset: code = c.estop_reset; break;
-    case MotionCommand::kFaultReset: code = c.fault_reset; break;
-    case MotionCommand::kHome: code = c.home; break;
+    case MotionCommand::kEnable:
+      code = c.enable;
+      break;
+    case MotionCommand::kDisable:
+      code = c.disable;
+      break;
+    case MotionCommand::kStop:
+      code = c.stop;
+      break;
+    case MotionCommand::kEstopReset:
+      code = c.estop_reset;
+      break;
+    case MotionCommand::kFaultReset:
+      code = c.fault_reset;
+      break;
+    case MotionCommand::kHome:
+      code = c.home;
+      break;
   }
   std::lock_guard lock(io_mutex_);
   Status s = Write(o_.registers.command, &code, 1);
@@ -296,14 +308,16 @@ Status ModbusAxisController::StartMove(AnglePair target) {
       uint16_t buf[4];
       const bool alpha_first = m.alpha_target.address < m.beta_target.address;
       std::copy(alpha_first ? wa : wb, (alpha_first ? wa : wb) + (alpha_first ? na : nb), buf);
-      std::copy(alpha_first ? wb : wa, (alpha_first ? wb : wa) + (alpha_first ? nb : na), buf + (alpha_first ? na : nb));
+      std::copy(alpha_first ? wb : wa, (alpha_first ? wb : wa) + (alpha_first ? nb : na),
+                buf + (alpha_first ? na : nb));
       return Write(std::min(m.alpha_target.address, m.beta_target.address), buf, static_cast<uint16_t>(na + nb));
     }
     if (auto s = Write(m.alpha_target.address, wa, static_cast<uint16_t>(na)); !s.ok()) return s;
     return Write(m.beta_target.address, wb, static_cast<uint16_t>(nb));
   }();
   if (!written.ok())
-    return MakeError(written.error().code, "move to " + Angles(target) + ": writing targets: " + written.error().message);
+    return MakeError(written.error().code,
+                     "move to " + Angles(target) + ": writing targets: " + written.error().message);
   std::lock_guard lock(io_mutex_);
   const uint16_t code = m.commands.move;
   Status s = Write(m.command, &code, 1);
@@ -354,9 +368,9 @@ Result<EncoderReading> ModbusAxisController::ReadAngles() {
   EncoderReading r;
   {
     std::lock_guard lock(io_mutex_);
-    if (auto s = ReadFields({{m.alpha_actual.address, m.alpha_actual.Words()},
-                             {m.beta_actual.address, m.beta_actual.Words()}},
-                            regs, &r.time);
+    if (auto s = ReadFields(
+            {{m.alpha_actual.address, m.alpha_actual.Words()}, {m.beta_actual.address, m.beta_actual.Words()}}, regs,
+            &r.time);
         !s.ok())
       return s.error();
   }

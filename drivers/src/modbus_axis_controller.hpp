@@ -62,7 +62,7 @@ class ModbusAxisController final : public AxisController {
   const TurntableOptions o_;
   mutable std::mutex io_mutex_;  // the libmodbus context: one request at a time
   modbus_t* ctx_ = nullptr;
-  bool dirty_ = false;           // an RTU request failed: drain stale bytes before the next
+  bool dirty_ = false;  // an RTU request failed: drain stale bytes before the next
   bool ever_connected_ = false;
   std::function<bool()> should_abort_;
   IoStatsRecorder stats_;

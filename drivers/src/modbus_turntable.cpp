@@ -25,6 +25,8 @@ Result<std::vector<uint16_t>> ModbusTurntable::ReadRegisters(uint16_t address, u
 Status ModbusTurntable::WriteRegisters(uint16_t address, const std::vector<uint16_t>& values) {
   return modbus_->WriteRegisters(address, values);
 }
-Status ModbusTurntable::WriteRegister(uint16_t address, uint16_t value) { return modbus_->WriteRegister(address, value); }
+Status ModbusTurntable::WriteRegister(uint16_t address, uint16_t value) {
+  return modbus_->WriteRegister(address, value);
+}
 
 }  // namespace standcal::drivers

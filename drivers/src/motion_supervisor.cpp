@@ -19,18 +19,23 @@ std::string Angles(const AnglePair& a) { return detail::AnglesText(a); }
 
 const char* ToString(MotionCommand c) {
   switch (c) {
-    case MotionCommand::kEnable: return "enable";
-    case MotionCommand::kDisable: return "disable";
-    case MotionCommand::kStop: return "stop";
-    case MotionCommand::kEstopReset: return "estop_reset";
-    case MotionCommand::kFaultReset: return "fault_reset";
-    case MotionCommand::kHome: return "home";
+    case MotionCommand::kEnable:
+      return "enable";
+    case MotionCommand::kDisable:
+      return "disable";
+    case MotionCommand::kStop:
+      return "stop";
+    case MotionCommand::kEstopReset:
+      return "estop_reset";
+    case MotionCommand::kFaultReset:
+      return "fault_reset";
+    case MotionCommand::kHome:
+      return "home";
   }
   return "?";
 }
 
-MotionSupervisor::MotionSupervisor(AxisController& controller, MotionOptions options)
-    : c_(controller), o_(options) {}
+MotionSupervisor::MotionSupervisor(AxisController& controller, MotionOptions options) : c_(controller), o_(options) {}
 
 void MotionSupervisor::SetAbortCheck(std::function<bool()> should_abort) {
   {
@@ -91,11 +96,12 @@ Status MotionSupervisor::Enable() {
   auto st = c_.ReadStatus();
   if (!st.ok()) return st.error();
   if (st->fault || st->estop)
-    return MakeError(Error::Code::kDeviceFault, Where() + ": cannot enable: " + FaultText(*st) + "; reset the fault first");
+    return MakeError(Error::Code::kDeviceFault,
+                     Where() + ": cannot enable: " + FaultText(*st) + "; reset the fault first");
   if (auto s = c_.Command(MotionCommand::kEnable); !s.ok()) return s;
   if (!c_.ReportsEnabled()) return OkStatus();
-  auto r = WaitStatus("enabled bit", [](const TurntableStatus& s) { return s.enabled || s.fault || s.estop; },
-                      o_.command_timeout_s);
+  auto r = WaitStatus(
+      "enabled bit", [](const TurntableStatus& s) { return s.enabled || s.fault || s.estop; }, o_.command_timeout_s);
   if (!r.ok()) return r.error();
   if (r->fault || r->estop) return MakeError(Error::Code::kDeviceFault, Where() + ": enable failed: " + FaultText(*r));
   return OkStatus();
@@ -114,8 +120,8 @@ Status MotionSupervisor::ResetFault() {
   if (st->estop)
     if (auto s = c_.Command(MotionCommand::kEstopReset); !s.ok()) return s;
   if (auto s = c_.Command(MotionCommand::kFaultReset); !s.ok()) return s;
-  auto r = WaitStatus("fault reset", [](const TurntableStatus& s) { return !s.fault && !s.estop; },
-                      o_.command_timeout_s);
+  auto r = WaitStatus(
+      "fault reset", [](const TurntableStatus& s) { return !s.fault && !s.estop; }, o_.command_timeout_s);
   if (!r.ok()) {
     if (r.error().code == Error::Code::kTimeout) {
       auto now = c_.ReadStatus();
@@ -130,8 +136,9 @@ Status MotionSupervisor::ResetFault() {
 Status MotionSupervisor::Home() {
   if (auto s = c_.Command(MotionCommand::kHome); !s.ok()) return s;
   if (!c_.ReportsHomed()) return OkStatus();
-  auto r = WaitStatus("homed", [](const TurntableStatus& s) { return (s.homed && !s.moving) || s.fault || s.estop; },
-                      o_.move_timeout_s);
+  auto r = WaitStatus(
+      "homed", [](const TurntableStatus& s) { return (s.homed && !s.moving) || s.fault || s.estop; },
+      o_.move_timeout_s);
   if (!r.ok()) {
     if (r.error().code == Error::Code::kCancelled || r.error().code == Error::Code::kTimeout)
       (void)c_.Command(MotionCommand::kStop);
@@ -174,8 +181,8 @@ Result<MoveReport> MotionSupervisor::MoveTo(AnglePair target) {
       std::this_thread::sleep_for(std::chrono::milliseconds(o_.poll_interval_ms));
       if (Aborted(epoch)) {
         stop_quietly();
-        return MakeError(Error::Code::kCancelled, Where() + ": move to " + Angles(target) + " cancelled at " +
-                                                      Angles(last.angles));
+        return MakeError(Error::Code::kCancelled,
+                         Where() + ": move to " + Angles(target) + " cancelled at " + Angles(last.angles));
       }
       const auto elapsed = Clock::now() - t0;
       auto p = c_.ReadState();
@@ -188,8 +195,8 @@ Result<MoveReport> MotionSupervisor::MoveTo(AnglePair target) {
         if (elapsed > timeout) {
           stop_quietly();
           return MakeError(Error::Code::kTimeout, "move to " + Angles(target) + " not finished after " +
-                                                      Num(o_.move_timeout_s, 1) + " s; last poll: " +
-                                                      p.error().message);
+                                                      Num(o_.move_timeout_s, 1) +
+                                                      " s; last poll: " + p.error().message);
         }
         continue;
       }

@@ -12,11 +12,16 @@ namespace standcal::drivers {
 
 const char* ToString(RegType t) {
   switch (t) {
-    case RegType::kInt16: return "int16";
-    case RegType::kUint16: return "uint16";
-    case RegType::kInt32: return "int32";
-    case RegType::kUint32: return "uint32";
-    case RegType::kFloat32: return "float32";
+    case RegType::kInt16:
+      return "int16";
+    case RegType::kUint16:
+      return "uint16";
+    case RegType::kInt32:
+      return "int32";
+    case RegType::kUint32:
+      return "uint32";
+    case RegType::kFloat32:
+      return "float32";
   }
   return "?";
 }
@@ -24,8 +29,7 @@ const char* ToString(WordOrder w) { return w == WordOrder::kBig ? "big" : "littl
 
 namespace {
 uint32_t Join(const uint16_t* r, WordOrder w) {
-  return w == WordOrder::kBig ? (static_cast<uint32_t>(r[0]) << 16 | r[1])
-                              : (static_cast<uint32_t>(r[1]) << 16 | r[0]);
+  return w == WordOrder::kBig ? (static_cast<uint32_t>(r[0]) << 16 | r[1]) : (static_cast<uint32_t>(r[1]) << 16 | r[0]);
 }
 void Split(uint32_t v, WordOrder w, uint16_t* out) {
   const auto hi = static_cast<uint16_t>(v >> 16), lo = static_cast<uint16_t>(v & 0xFFFF);
@@ -73,10 +77,18 @@ std::string OffsetProblem(double offset) {
 double DecodeAngle(const uint16_t* regs, const AxisRegister& reg) {
   double raw = 0;
   switch (reg.type) {
-    case RegType::kInt16: raw = static_cast<int16_t>(regs[0]); break;
-    case RegType::kUint16: raw = regs[0]; break;
-    case RegType::kInt32: raw = static_cast<int32_t>(Join(regs, reg.word_order)); break;
-    case RegType::kUint32: raw = Join(regs, reg.word_order); break;
+    case RegType::kInt16:
+      raw = static_cast<int16_t>(regs[0]);
+      break;
+    case RegType::kUint16:
+      raw = regs[0];
+      break;
+    case RegType::kInt32:
+      raw = static_cast<int32_t>(Join(regs, reg.word_order));
+      break;
+    case RegType::kUint32:
+      raw = Join(regs, reg.word_order);
+      break;
     case RegType::kFloat32: {
       const uint32_t bits = Join(regs, reg.word_order);
       float f;
@@ -95,10 +107,10 @@ Status EncodeAngle(double degrees, const AxisRegister& reg, uint16_t* out) {
   auto fits = [&](double lo, double hi) -> Status {
     const double v = reg.type == RegType::kFloat32 ? value : std::round(value);
     if (v < lo || v > hi)
-      return MakeError(Error::Code::kInvalidArgument,
-                       "angle " + Num(degrees) + " deg is " + Num(value) + " counts at scale " +
-                           Num(reg.scale) + " offset " + Num(reg.offset) + "; does not fit " +
-                           ToString(reg.type) + " [" + Num(lo) + ", " + Num(hi) + "]");
+      return MakeError(Error::Code::kInvalidArgument, "angle " + Num(degrees) + " deg is " + Num(value) +
+                                                          " counts at scale " + Num(reg.scale) + " offset " +
+                                                          Num(reg.offset) + "; does not fit " + ToString(reg.type) +
+                                                          " [" + Num(lo) + ", " + Num(hi) + "]");
     return OkStatus();
   };
   switch (reg.type) {
@@ -164,8 +176,8 @@ std::string RegisterMap::Validate() const {
     for (size_t j = i + 1; j < f.size(); ++j) {
       const bool overlap = f[i].address < f[j].address + f[j].words && f[j].address < f[i].address + f[i].words;
       if (overlap)
-        return std::string("registers overlap: ") + f[i].name + " (" + range(f[i]) + ") and " + f[j].name +
-               " (" + range(f[j]) + ")";
+        return std::string("registers overlap: ") + f[i].name + " (" + range(f[i]) + ") and " + f[j].name + " (" +
+               range(f[j]) + ")";
     }
   }
   for (auto [name, r] : {std::pair{"alpha_target", &alpha_target}, std::pair{"beta_target", &beta_target},
@@ -174,10 +186,13 @@ std::string RegisterMap::Validate() const {
     if (auto e = OffsetProblem(r->offset); !e.empty()) return std::string(name) + ".offset " + e;
   }
   if (auto e = status_bits.Validate(); !e.empty()) return e;
-  const std::vector<std::pair<const char*, uint16_t>> codes = {
-      {"enable", commands.enable}, {"disable", commands.disable}, {"move", commands.move},
-      {"stop", commands.stop}, {"estop_reset", commands.estop_reset}, {"home", commands.home},
-      {"fault_reset", commands.fault_reset}};
+  const std::vector<std::pair<const char*, uint16_t>> codes = {{"enable", commands.enable},
+                                                               {"disable", commands.disable},
+                                                               {"move", commands.move},
+                                                               {"stop", commands.stop},
+                                                               {"estop_reset", commands.estop_reset},
+                                                               {"home", commands.home},
+                                                               {"fault_reset", commands.fault_reset}};
   for (size_t i = 0; i < codes.size(); ++i)
     for (size_t j = i + 1; j < codes.size(); ++j)
       if (codes[i].second == codes[j].second)
@@ -192,14 +207,13 @@ AxisRegister AxisFromYaml(const config::Section& parent, const std::string& key,
   s.RejectUnknownKeys({"address", "type", "word_order", "scale", "offset"});
   d.address = static_cast<uint16_t>(s.Integer("address", d.address, 0, 65535));
   const std::string t = s.Choice("type", {"int16", "uint16", "int32", "uint32", "float32"}, ToString(d.type));
-  d.type = t == "int16"    ? RegType::kInt16
-           : t == "uint16" ? RegType::kUint16
-           : t == "uint32" ? RegType::kUint32
+  d.type = t == "int16"     ? RegType::kInt16
+           : t == "uint16"  ? RegType::kUint16
+           : t == "uint32"  ? RegType::kUint32
            : t == "float32" ? RegType::kFloat32
                             : RegType::kInt32;
-  d.word_order = s.Choice("word_order", {"big", "little"}, ToString(d.word_order)) == "little"
-                     ? WordOrder::kLittle
-                     : WordOrder::kBig;
+  d.word_order = s.Choice("word_order", {"big", "little"}, ToString(d.word_order)) == "little" ? WordOrder::kLittle
+                                                                                               : WordOrder::kBig;
   d.scale = s.Number("scale", d.scale);
   // Checked here as well as in Validate() so the message names the key.
   if (auto e = ScaleProblem(d.scale); !e.empty()) s.Fail("scale", "expected counts per degree: " + e);
@@ -213,8 +227,8 @@ uint16_t U16(const config::Section& s, const char* key, uint16_t d) {
 }  // namespace
 
 RegisterMap RegisterMap::FromYaml(const config::Section& s) {
-  s.RejectUnknownKeys({"alpha_target", "beta_target", "alpha_actual", "beta_actual", "command", "status",
-                       "fault_code"});
+  s.RejectUnknownKeys(
+      {"alpha_target", "beta_target", "alpha_actual", "beta_actual", "command", "status", "fault_code"});
   RegisterMap m;
   m.alpha_target = AxisFromYaml(s, "alpha_target", m.alpha_target);
   m.beta_target = AxisFromYaml(s, "beta_target", m.beta_target);

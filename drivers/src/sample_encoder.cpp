@@ -67,10 +67,14 @@ void SampleEncoder::Encode(const SampleValues& v, std::vector<uint8_t>& out) con
   auto value = [&](size_t i) -> double {
     const FieldSpec& fs = f_.fields[i];
     switch (static_cast<SampleField>(i)) {
-      case SampleField::kCounter: return static_cast<double>(v.counter & mask);
-      case SampleField::kStatus: return static_cast<double>(v.status);
-      case SampleField::kTemperature: return (v.temperature_c - fs.offset_value) / fs.scale;
-      default: return (v.counts[i] - fs.offset_value) / fs.scale;
+      case SampleField::kCounter:
+        return static_cast<double>(v.counter & mask);
+      case SampleField::kStatus:
+        return static_cast<double>(v.status);
+      case SampleField::kTemperature:
+        return (v.temperature_c - fs.offset_value) / fs.scale;
+      default:
+        return (v.counts[i] - fs.offset_value) / fs.scale;
     }
   };
   if (f_.encoding == BlockFormat::Encoding::kBinary) {

@@ -9,9 +9,12 @@ namespace standcal::drivers {
 
 const char* ToString(BlockUnit unit) {
   switch (unit) {
-    case BlockUnit::kMetresPerSecond2: return "m/s2";
-    case BlockUnit::kG: return "g";
-    case BlockUnit::kCounts: return "counts";
+    case BlockUnit::kMetresPerSecond2:
+      return "m/s2";
+    case BlockUnit::kG:
+      return "g";
+    case BlockUnit::kCounts:
+      return "counts";
   }
   return "?";
 }
@@ -43,8 +46,7 @@ BlockOptions BlockOptions::FromYaml(const config::Section& s) {
   o.unit = unit == "g" ? BlockUnit::kG : unit == "counts" ? BlockUnit::kCounts : BlockUnit::kMetresPerSecond2;
   o.scale = s.Number("scale", o.unit == BlockUnit::kCounts ? 1.0 : 1e-6);
   if (o.scale == 0) s.Fail("scale", "expected a non-zero number (unit per count)");
-  if (o.unit == BlockUnit::kCounts && o.scale != 1)
-    s.Fail("scale", "must be 1 (or omitted) when unit is counts");
+  if (o.unit == BlockUnit::kCounts && o.scale != 1) s.Fail("scale", "must be 1 (or omitted) when unit is counts");
   o.sample_rate_hz = s.Number("sample_rate_hz", 100, 0.001, 1e6);
   o.format = BlockFormat::FromConfig(s, "format");
   const long longest = static_cast<long>(o.format.MaxFrameBytes());
@@ -96,8 +98,7 @@ void SerialBlock::Close() {
 }
 
 Status SerialBlock::Poll(std::vector<BlockSample>& out, std::chrono::milliseconds timeout) {
-  if (!IsOpen())
-    return MakeError(Error::Code::kNotConnected, "block " + Describe() + " is not open");
+  if (!IsOpen()) return MakeError(Error::Code::kNotConnected, "block " + Describe() + " is not open");
   buf_.resize(std::min<size_t>(4096, options_.max_read_bytes));
   size_t total = 0;
   std::chrono::milliseconds wait = timeout;

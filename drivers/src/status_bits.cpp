@@ -8,9 +8,9 @@
 namespace standcal::drivers {
 
 std::string StatusBits::Validate() const {
-  const std::vector<std::pair<const char*, int>> bits = {{"enabled", enabled}, {"moving", moving},
-                                                         {"in_position", in_position}, {"fault", fault},
-                                                         {"estop", estop}, {"limit", limit}, {"homed", homed}};
+  const std::vector<std::pair<const char*, int>> bits = {
+      {"enabled", enabled}, {"moving", moving}, {"in_position", in_position}, {"fault", fault}, {"estop", estop},
+      {"limit", limit},     {"homed", homed}};
   for (size_t i = 0; i < bits.size(); ++i) {
     if (bits[i].second < -1 || bits[i].second > 15)
       return std::string("status bit ") + bits[i].first + " must be 0..15 (or -1: not present)";
@@ -54,11 +54,16 @@ TurntableStatus DecodeStatus(uint16_t raw, uint16_t fault_code, const StatusBits
 
 const char* FaultCodeText(uint16_t code) {
   switch (code) {
-    case 0: return "none";
-    case 1: return "following error / stall";
-    case 2: return "e-stop";
-    case 3: return "limit";
-    case 4: return "drive fault";
+    case 0:
+      return "none";
+    case 1:
+      return "following error / stall";
+    case 2:
+      return "e-stop";
+    case 3:
+      return "limit";
+    case 4:
+      return "drive fault";
   }
   return "unknown fault code";
 }

@@ -75,7 +75,8 @@ double DecodeField(const uint8_t* p, FieldType type, ByteOrder order) {
       std::memcpy(&d, &u, sizeof d);
       return d;
     }
-    default: break;
+    default:
+      break;
   }
   if (!IsSigned(type)) return static_cast<double>(u);
   const uint64_t sign = uint64_t{1} << (8 * n - 1);
@@ -83,10 +84,8 @@ double DecodeField(const uint8_t* p, FieldType type, ByteOrder order) {
 }
 
 StreamParser::StreamParser(BlockFormat format, double nominal_rate_hz, double confirm_s)
-    : f_(std::move(format)),
-      gaps_(nominal_rate_hz > 0 ? nominal_rate_hz : 1, confirm_s > 0 ? confirm_s : 0.5) {
-  const ChecksumSpec& spec =
-      f_.encoding == BlockFormat::Encoding::kBinary ? f_.checksum.spec : f_.line_checksum.spec;
+    : f_(std::move(format)), gaps_(nominal_rate_hz > 0 ? nominal_rate_hz : 1, confirm_s > 0 ? confirm_s : 0.5) {
+  const ChecksumSpec& spec = f_.encoding == BlockFormat::Encoding::kBinary ? f_.checksum.spec : f_.line_checksum.spec;
   checksum_ = Checksum(spec);
   max_frame_ = std::max<size_t>(f_.MaxFrameBytes(), 1);
   buf_.resize(max_frame_ + kChunk);
@@ -181,8 +180,8 @@ void StreamParser::ProcessBinary(std::vector<StreamSample>& out) {
     if (f_.length.present) {
       const size_t lend = f_.length.offset + FieldBytes(f_.length.type);
       if (len_ - pos < lend) break;  // the length field has not arrived yet
-      const auto v = static_cast<long long>(DecodeUnsigned(&buf_[pos + f_.length.offset],
-                                                           FieldBytes(f_.length.type), f_.length.order));
+      const auto v = static_cast<long long>(
+          DecodeUnsigned(&buf_[pos + f_.length.offset], FieldBytes(f_.length.type), f_.length.order));
       const long long total = v * f_.length.unit + f_.length.adds;
       if (total < static_cast<long long>(f_.min_size) || total > static_cast<long long>(f_.max_size)) {
         ++stats_.frames_bad_crc;  // an impossible length: a false sync or a corrupted frame
@@ -266,7 +265,8 @@ StreamParser::LineResult StreamParser::ParseLine(const char* line, size_t n, Str
     while (true) {
       if (count == 64) return LineResult::kMalformed;
       const size_t d = text.find(f_.delimiter, at);
-      cols[static_cast<size_t>(++count)] = text.substr(at, d == std::string_view::npos ? std::string_view::npos : d - at);
+      cols[static_cast<size_t>(++count)] =
+          text.substr(at, d == std::string_view::npos ? std::string_view::npos : d - at);
       if (d == std::string_view::npos) break;
       at = d + f_.delimiter.size();
     }

@@ -15,12 +15,15 @@ namespace standcal::drivers {
 namespace {
 bool BaudToSpeed(int baud, speed_t& out) {
   switch (baud) {
-#define B_(n) \
-  case n: out = B##n; return true;
-    B_(1200) B_(2400) B_(4800) B_(9600) B_(19200) B_(38400) B_(57600) B_(115200) B_(230400)
-    B_(460800) B_(500000) B_(576000) B_(921600) B_(1000000) B_(1500000) B_(2000000)
+#define B_(n)   \
+  case n:       \
+    out = B##n; \
+    return true;
+    B_(1200)
+    B_(2400) B_(4800) B_(9600) B_(19200) B_(38400) B_(57600) B_(115200) B_(230400) B_(460800) B_(500000) B_(576000)
+        B_(921600) B_(1000000) B_(1500000) B_(2000000)
 #undef B_
-    default: return false;
+            default : return false;
   }
 }
 std::string Errno(const std::string& what) { return what + ": " + std::strerror(errno); }
@@ -83,10 +86,18 @@ Status TermiosTransport::Open() {
   t.c_cflag &= ~(CSIZE | PARENB | PARODD | CSTOPB | CRTSCTS);
   t.c_cflag |= CLOCAL | CREAD;
   switch (settings_.data_bits) {
-    case 5: t.c_cflag |= CS5; break;
-    case 6: t.c_cflag |= CS6; break;
-    case 7: t.c_cflag |= CS7; break;
-    default: t.c_cflag |= CS8; break;
+    case 5:
+      t.c_cflag |= CS5;
+      break;
+    case 6:
+      t.c_cflag |= CS6;
+      break;
+    case 7:
+      t.c_cflag |= CS7;
+      break;
+    default:
+      t.c_cflag |= CS8;
+      break;
   }
   if (settings_.parity == 'E') t.c_cflag |= PARENB;
   if (settings_.parity == 'O') t.c_cflag |= PARENB | PARODD;
@@ -132,13 +143,12 @@ Status TermiosTransport::Flush() {
 
 namespace detail {
 
-Result<size_t> PollRead(int fd, uint8_t* buf, size_t size, std::chrono::milliseconds timeout,
-                        const std::string& name) {
+Result<size_t> PollRead(int fd, uint8_t* buf, size_t size, std::chrono::milliseconds timeout, const std::string& name) {
   pollfd p{fd, POLLIN, 0};
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (true) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     int rc = ::poll(&p, 1, static_cast<int>(std::max<long>(0, left.count())));
     if (rc < 0) {
       if (errno == EINTR) continue;
@@ -159,8 +169,8 @@ Result<size_t> PollRead(int fd, uint8_t* buf, size_t size, std::chrono::millisec
   }
 }
 
-Status PollWrite(int fd, const uint8_t* buf, size_t size, std::chrono::milliseconds timeout,
-                 const std::string& name, bool socket) {
+Status PollWrite(int fd, const uint8_t* buf, size_t size, std::chrono::milliseconds timeout, const std::string& name,
+                 bool socket) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   size_t done = 0;
   while (done < size) {
@@ -169,13 +179,12 @@ Status PollWrite(int fd, const uint8_t* buf, size_t size, std::chrono::milliseco
       done += static_cast<size_t>(n);
       continue;
     }
-    if (n < 0 && errno != EAGAIN && errno != EINTR)
-      return MakeError(Error::Code::kIo, Errno("write " + name));
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now());
+    if (n < 0 && errno != EAGAIN && errno != EINTR) return MakeError(Error::Code::kIo, Errno("write " + name));
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0)
-      return MakeError(Error::Code::kTimeout, "write " + name + ": line did not accept " +
-                                                  std::to_string(size - done) + " bytes in time");
+      return MakeError(Error::Code::kTimeout,
+                       "write " + name + ": line did not accept " + std::to_string(size - done) + " bytes in time");
     pollfd p{fd, POLLOUT, 0};
     int rc = ::poll(&p, 1, static_cast<int>(left.count()));
     if (rc < 0 && errno != EINTR) return MakeError(Error::Code::kIo, Errno("poll " + name));

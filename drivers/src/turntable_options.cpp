@@ -64,7 +64,8 @@ std::string TurntableOptions::Validate() const {
     if (rtu.stop_bits != 1 && rtu.stop_bits != 2) return "turntable.rtu.stop_bits must be 1 or 2";
     if (rtu.slave_id < 1 || rtu.slave_id > 247) return "turntable.rtu.slave_id must be 1..247";
   }
-  if (!(response_timeout_s > 0) || response_timeout_s > 3600) return "turntable.response_timeout_s must be in (0, 3600]";
+  if (!(response_timeout_s > 0) || response_timeout_s > 3600)
+    return "turntable.response_timeout_s must be in (0, 3600]";
   if (!(byte_timeout_s > 0) || byte_timeout_s > 3600) return "turntable.byte_timeout_s must be in (0, 3600]";
   if (!(deadband_deg > 0) || deadband_deg >= 180) return "turntable.deadband_deg must be in (0, 180)";
   if (retries < 0) return "turntable.retries must be >= 0";
@@ -134,7 +135,7 @@ void ReadCommand(const config::Section& parent, TurntableOptions& o) {
   if (c.set.UsesAddress() && c.Address() < 0)
     s.Fail("address", "required: the command set " + c.set.name + " sends {address} and has no default");
   c.transport = s.Choice("transport", {"tcp", "serial"}, "tcp") == "serial" ? CommandOptions::Transport::kSerial
-                                                                           : CommandOptions::Transport::kTcp;
+                                                                            : CommandOptions::Transport::kTcp;
   const config::Section tcp = s.Child("tcp");
   tcp.RejectUnknownKeys({"host", "port"});
   const config::Section ser = s.Child("serial");
@@ -155,11 +156,11 @@ void ReadCommand(const config::Section& parent, TurntableOptions& o) {
     for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta}) {
       const ValueConverter* conv = t.ConverterOf(v);
       if (conv && conv->Resolution() > o.deadband_deg)
-        parent.Fail("deadband_deg", Num(o.deadband_deg) + " deg is finer than the " + ToString(v) + " resolution " +
-                                        Num(conv->Resolution()) + " deg of converter " + conv->name + " (" +
-                                        conv->Describe() + ") in " + c.set.source + " " + ToString(op) +
-                                        ": a move could never be judged complete; allowed: >= " +
-                                        Num(conv->Resolution()));
+        parent.Fail("deadband_deg",
+                    Num(o.deadband_deg) + " deg is finer than the " + ToString(v) + " resolution " +
+                        Num(conv->Resolution()) + " deg of converter " + conv->name + " (" + conv->Describe() +
+                        ") in " + c.set.source + " " + ToString(op) +
+                        ": a move could never be judged complete; allowed: >= " + Num(conv->Resolution()));
     }
   }
 }
@@ -167,7 +168,7 @@ void ReadCommand(const config::Section& parent, TurntableOptions& o) {
 
 TurntableProtocol TurntableOptions::ProtocolFromYaml(const config::Section& s) {
   return s.Choice("protocol", {"modbus", "command"}, "modbus") == "command" ? TurntableProtocol::kCommand
-                                                                           : TurntableProtocol::kModbus;
+                                                                            : TurntableProtocol::kModbus;
 }
 
 TurntableOptions TurntableOptions::FromYaml(const config::Section& s) {
@@ -184,8 +185,9 @@ TurntableOptions TurntableOptions::FromYaml(const config::Section& s) {
   } else {
     for (const char* k : kModbusOnly)
       if (s.Has(k))
-        s.Fail(k, "only for protocol modbus; a command set's link is turntable.command.transport / tcp / serial "
-                  "and its timeouts are in its description");
+        s.Fail(k,
+               "only for protocol modbus; a command set's link is turntable.command.transport / tcp / serial "
+               "and its timeouts are in its description");
     ReadMotion(s, o);
     ReadCommand(s, o);
   }

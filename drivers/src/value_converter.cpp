@@ -63,7 +63,8 @@ std::string IntText(long long v, int width, bool plus) {
 }  // namespace
 
 const std::vector<std::string>& StatusFlagNames() {
-  static const std::vector<std::string> names = {"enabled", "moving", "in_position", "fault", "estop", "limit", "homed"};
+  static const std::vector<std::string> names = {"enabled", "moving", "in_position", "fault",
+                                                 "estop",   "limit",  "homed"};
   return names;
 }
 
@@ -71,7 +72,8 @@ Result<std::string> ValueConverter::Format(double value) const {
   if (!std::isfinite(value))
     return MakeError(Error::Code::kInvalidArgument, "value " + Num(value) + " is not a finite number");
   switch (kind) {
-    case Kind::kText: return MakeError(Error::Code::kInvalidArgument, "converter " + name + " (text) cannot write a number");
+    case Kind::kText:
+      return MakeError(Error::Code::kInvalidArgument, "converter " + name + " (text) cannot write a number");
     case Kind::kTokens: {
       const auto w = static_cast<uint64_t>(std::max(0.0, value));
       std::string out;
@@ -89,7 +91,8 @@ Result<std::string> ValueConverter::Format(double value) const {
       // not fit and a double has no digits after the point left anyway.
       const double w = value * scale;
       if (!(std::abs(w) < kMaxDecimal))
-        return MakeError(Error::Code::kInvalidArgument, "value " + Num(value) + " is beyond the +-1e15 a decimal holds");
+        return MakeError(Error::Code::kInvalidArgument,
+                         "value " + Num(value) + " is beyond the +-1e15 a decimal holds");
       char b[64];
       std::snprintf(b, sizeof b, plus_sign ? "%+.*f" : "%.*f", decimals, w);
       return std::string(b);
@@ -107,7 +110,8 @@ Result<std::string> ValueConverter::Format(double value) const {
     }
     case Kind::kInteger:
     case Kind::kFixed:
-    case Kind::kHex: break;
+    case Kind::kHex:
+      break;
   }
   const double wire = std::round(value * WireScale(*this));
   double lo, hi;
@@ -235,12 +239,16 @@ long ValueConverter::Scan(std::string_view in, char stop, double* value, std::st
 
 double ValueConverter::Resolution() const {
   switch (kind) {
-    case Kind::kDecimal: return std::pow(10.0, -decimals) / scale;
-    case Kind::kBinaryAngle: return 360.0 / std::ldexp(1.0, bits);
+    case Kind::kDecimal:
+      return std::pow(10.0, -decimals) / scale;
+    case Kind::kBinaryAngle:
+      return 360.0 / std::ldexp(1.0, bits);
     case Kind::kInteger:
     case Kind::kFixed:
-    case Kind::kHex: return 1.0 / WireScale(*this);
-    default: return 0;
+    case Kind::kHex:
+      return 1.0 / WireScale(*this);
+    default:
+      return 0;
   }
 }
 
@@ -256,16 +264,29 @@ std::string ValueConverter::RangeProblem(double lo, double hi) const {
 std::string ValueConverter::Describe() const {
   std::string s;
   switch (kind) {
-    case Kind::kDecimal: s = "decimal, " + std::to_string(decimals) + " decimals"; break;
-    case Kind::kFixed: s = "fixed, " + std::to_string(decimals) + " implied decimals"; break;
-    case Kind::kInteger: s = "integer"; break;
-    case Kind::kHex: s = "hex"; break;
-    case Kind::kBinaryAngle: s = "binary_angle, " + std::to_string(bits) + " bits" + (hex_word ? " (hex)" : ""); break;
-    case Kind::kTokens: return "tokens";
-    case Kind::kText: return "text";
+    case Kind::kDecimal:
+      s = "decimal, " + std::to_string(decimals) + " decimals";
+      break;
+    case Kind::kFixed:
+      s = "fixed, " + std::to_string(decimals) + " implied decimals";
+      break;
+    case Kind::kInteger:
+      s = "integer";
+      break;
+    case Kind::kHex:
+      s = "hex";
+      break;
+    case Kind::kBinaryAngle:
+      s = "binary_angle, " + std::to_string(bits) + " bits" + (hex_word ? " (hex)" : "");
+      break;
+    case Kind::kTokens:
+      return "tokens";
+    case Kind::kText:
+      return "text";
   }
   if (digits > 0) s += ", " + std::to_string(digits) + " digits";
-  if (kind != Kind::kDecimal && digits == 0 && kind != Kind::kBinaryAngle) s += ", " + std::to_string(WireBits(*this)) + " bits";
+  if (kind != Kind::kDecimal && digits == 0 && kind != Kind::kBinaryAngle)
+    s += ", " + std::to_string(WireBits(*this)) + " bits";
   if (is_signed) s += ", signed";
   if (scale != 1) s += ", scale " + Num(scale);
   return s;
@@ -310,7 +331,8 @@ ValueConverter ValueConverter::FromYaml(const config::Section& s, const std::str
   if (c.kind == Kind::kTokens) {
     const config::Section t = s.Child("tokens");
     t.RejectUnknownKeys({"enabled", "moving", "in_position", "fault", "estop", "limit", "homed"});
-    if (!t.IsDefined()) s.Fail("tokens", "required: flag: TOKEN pairs (enabled, moving, in_position, fault, estop, limit, homed)");
+    if (!t.IsDefined())
+      s.Fail("tokens", "required: flag: TOKEN pairs (enabled, moving, in_position, fault, estop, limit, homed)");
     for (const auto& f : StatusFlagNames())
       if (t.Has(f)) {
         const std::string tok = t.String(f);
@@ -338,7 +360,8 @@ ValueConverter ValueConverter::FromYaml(const config::Section& s, const std::str
   c.plus_sign = s.Has("plus_sign") && s.Boolean("plus_sign");
   if (c.kind == Kind::kDecimal) {
     c.scale = s.Number("scale", 1.0);
-    if (!(std::abs(c.scale) >= 1e-9 && std::abs(c.scale) <= 1e9)) s.Fail("scale", "must be 1e-9 <= |scale| <= 1e9 (wire units per value unit)");
+    if (!(std::abs(c.scale) >= 1e-9 && std::abs(c.scale) <= 1e9))
+      s.Fail("scale", "must be 1e-9 <= |scale| <= 1e9 (wire units per value unit)");
     return c;
   }
   c.is_signed = s.Has("signed") && s.Boolean("signed");
@@ -348,7 +371,8 @@ ValueConverter ValueConverter::FromYaml(const config::Section& s, const std::str
     const int def = c.hex_word && c.bits % 4 == 0 ? c.bits / 4 : 0;
     c.digits = static_cast<int>(s.Integer("digits", def, 0, 16));
     if (c.hex_word && c.digits > 0 && 4 * c.digits < c.bits)
-      s.Fail("digits", "too few for a " + std::to_string(c.bits) + "-bit word: need " + std::to_string((c.bits + 3) / 4));
+      s.Fail("digits",
+             "too few for a " + std::to_string(c.bits) + "-bit word: need " + std::to_string((c.bits + 3) / 4));
     c.upper = !s.Has("upper") || s.Boolean("upper");
     return c;
   }

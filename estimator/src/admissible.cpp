@@ -12,10 +12,14 @@ int GridAxis::Count() const {
 
 std::string GridAxis::Validate(const std::string& name) const {
   std::ostringstream s;
-  if (!(step_deg > 0)) s << name << ": step must be > 0 degrees, got " << step_deg;
-  else if (stop_deg < start_deg) s << name << ": stop (" << stop_deg << ") must be >= start (" << start_deg << ")";
-  else if (start_deg < -360 || stop_deg > 720) s << name << ": range must lie within [-360, 720] degrees";
-  else if (Count() > 100000) s << name << ": more than 100000 grid values (step too small for the range)";
+  if (!(step_deg > 0))
+    s << name << ": step must be > 0 degrees, got " << step_deg;
+  else if (stop_deg < start_deg)
+    s << name << ": stop (" << stop_deg << ") must be >= start (" << start_deg << ")";
+  else if (start_deg < -360 || stop_deg > 720)
+    s << name << ": range must lie within [-360, 720] degrees";
+  else if (Count() > 100000)
+    s << name << ": more than 100000 grid values (step too small for the range)";
   return s.str();
 }
 
@@ -35,15 +39,13 @@ double SignBounds::u_max(int p, int j) const {
 
 std::string SignBounds::Validate() const {
   for (int k = 0; k < 3; ++k)
-    if (!(v_max(k) >= 0) || v_max(k) > 0.5)
-      return "bounds.v_max: each entry must be in [0, 0.5] rad";
+    if (!(v_max(k) >= 0) || v_max(k) > 0.5) return "bounds.v_max: each entry must be in [0, 0.5] rad";
   for (double u : {u12, u13, u23})
     if (!(u >= 0) || u > 0.5) return "bounds.u_max: each entry must be in [0, 0.5] rad";
   return "";
 }
 
-double SignMargin(const Eigen::Matrix3d& Q, const SignBounds& bounds, double alpha, double beta,
-                  int p) {
+double SignMargin(const Eigen::Matrix3d& Q, const SignBounds& bounds, double alpha, double beta, int p) {
   const Eigen::Vector3d M = Q * NominalForce(alpha, beta);
   const Eigen::Matrix3d QH = Q * StandErrorMatrix(alpha, beta);
   double s = 0.0;
@@ -57,8 +59,7 @@ Vector18 AdmissibleSet::RegressorOf(const Candidate& c) const {
   return Regressor(Q, AlphaDeg(c) * kDegToRad, BetaDeg(c) * kDegToRad, c.group);
 }
 
-AdmissibleSet BuildAdmissibleSet(const Grid& grid, const Eigen::Matrix3d& Q,
-                                 const SignBounds& bounds) {
+AdmissibleSet BuildAdmissibleSet(const Grid& grid, const Eigen::Matrix3d& Q, const SignBounds& bounds) {
   AdmissibleSet set;
   set.grid = grid;
   set.Q = Q;

@@ -16,8 +16,7 @@ class ClpSolver : public GuaranteedSolver {
  public:
   explicit ClpSolver(SolverOptions options) : options_(std::move(options)) {}
 
-  std::vector<TargetSolution> SolveAll(const AdmissibleSet& set,
-                                       const std::vector<Target>& targets) override {
+  std::vector<TargetSolution> SolveAll(const AdmissibleSet& set, const std::vector<Target>& targets) override {
     std::vector<TargetSolution> out;
     ClpSimplex model;
     LoadFullLp(set, model);
@@ -51,13 +50,12 @@ class ClpSolver : public GuaranteedSolver {
     starts.push_back(CoinBigIndex(rows.size()));
     std::vector<int> lengths(2 * n);
     for (size_t c = 0; c < 2 * n; ++c) lengths[c] = int(starts[c + 1] - starts[c]);
-    CoinPackedMatrix matrix(true, kNumParameters, int(2 * n), CoinBigIndex(values.size()),
-                            values.data(), rows.data(), starts.data(), lengths.data());
+    CoinPackedMatrix matrix(true, kNumParameters, int(2 * n), CoinBigIndex(values.size()), values.data(), rows.data(),
+                            starts.data(), lengths.data());
     std::vector<double> col_lower(2 * n, 0.0), col_upper(2 * n, COIN_DBL_MAX), cost(2 * n, 1.0);
     std::vector<double> row_bound(kNumParameters, 0.0);
     model.setLogLevel(0);
-    model.loadProblem(matrix, col_lower.data(), col_upper.data(), cost.data(), row_bound.data(),
-                      row_bound.data());
+    model.loadProblem(matrix, col_lower.data(), col_upper.data(), cost.data(), row_bound.data(), row_bound.data());
   }
 
   TargetSolution SolveOne(const AdmissibleSet& set, const Target& target, ClpSimplex& model) {
@@ -87,8 +85,8 @@ class ClpSolver : public GuaranteedSolver {
       s.dual = lambda;
       if (internal::CertifyOptimality(set, lambda, options_, s)) {
         s.status = SolveStatus::kOptimal;
-        s.message = "Clp dual simplex: optimal after " + std::to_string(s.iterations) +
-                    " iterations, certified by the dual";
+        s.message =
+            "Clp dual simplex: optimal after " + std::to_string(s.iterations) + " iterations, certified by the dual";
       } else {
         s.status = SolveStatus::kFailed;
         s.message = "Clp reported optimal but the dual certificate leaves a relative gap of " +
@@ -96,8 +94,9 @@ class ClpSolver : public GuaranteedSolver {
       }
     } else if (status == 1) {
       s.status = SolveStatus::kInfeasible;
-      s.message = "no unbiased estimator exists on this admissible set (the target is not "
-                  "identifiable from the admissible positions)";
+      s.message =
+          "no unbiased estimator exists on this admissible set (the target is not "
+          "identifiable from the admissible positions)";
     } else {
       s.status = SolveStatus::kFailed;
       s.message = "Clp stopped with status " + std::to_string(status) + " (secondary " +

@@ -78,8 +78,8 @@ class ModulusFit : public Ipopt::TNLP {
   }
   bool eval_g(Index, const Number*, bool, Index, Number*) override { return true; }
   bool eval_jac_g(Index, const Number*, bool, Index, Index, Index*, Index*, Number*) override { return true; }
-  void finalize_solution(Ipopt::SolverReturn status, Index, const Number* x, const Number*, const Number*,
-                         Index, const Number*, const Number*, Number, const Ipopt::IpoptData*,
+  void finalize_solution(Ipopt::SolverReturn status, Index, const Number* x, const Number*, const Number*, Index,
+                         const Number*, const Number*, Number, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
     status_ = status;
     for (int k = 0; k < 6; ++k) x_[k] = x[k];
@@ -95,8 +95,8 @@ class ModulusFit : public Ipopt::TNLP {
 
 }  // namespace
 
-CoarseCalibration FitCoarseCalibration(const std::vector<PositionMeasurement>& positions,
-                                       double g_model, const CoarseOptions& options) {
+CoarseCalibration FitCoarseCalibration(const std::vector<PositionMeasurement>& positions, double g_model,
+                                       const CoarseOptions& options) {
   CoarseCalibration c;
   if (positions.size() < 6) {
     c.message = "coarse calibration skipped: fewer than 6 positions";

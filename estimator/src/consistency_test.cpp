@@ -86,8 +86,7 @@ ChebyshevFit FitChebyshev(const LinearizedData& data, double scale) {
   // Active rows: those at the maximum (to a relative 1e-6 of it).
   for (int i = 0; i < n; ++i)
     if (residual[i] >= worst * (1 - 1e-6)) fit.active_rows.push_back(i);
-  std::sort(fit.active_rows.begin(), fit.active_rows.end(),
-            [&](int a, int b) { return residual[a] > residual[b]; });
+  std::sort(fit.active_rows.begin(), fit.active_rows.end(), [&](int a, int b) { return residual[a] > residual[b]; });
   fit.solved = true;
   return fit;
 }

@@ -16,8 +16,8 @@
 
 namespace standcal::estimator {
 
-Eigen::Vector3d MeasurementZ(const Eigen::Vector3d& mean_reading, double g_model,
-                             const Eigen::Matrix3d& Q, double alpha_deg, double beta_deg) {
+Eigen::Vector3d MeasurementZ(const Eigen::Vector3d& mean_reading, double g_model, const Eigen::Matrix3d& Q,
+                             double alpha_deg, double beta_deg) {
   const Eigen::Vector3d M = Q * NominalForce(alpha_deg * kDegToRad, beta_deg * kDegToRad);
   return (mean_reading - g_model * M) / g_model;
 }
@@ -53,7 +53,8 @@ Eigen::Vector3d CoarseCalibration::Correct(const Eigen::Vector3d& reading) const
 
 std::string EstimationSummary::BriefReport() const {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%s: %d targets from %d positions; coarse calibration %s; "
+  std::snprintf(buf, sizeof buf,
+                "%s: %d targets from %d positions; coarse calibration %s; "
                 "max change of guaranteed error at reached angles %.3g%%%s%s",
                 ok ? "OK" : "FAILED", targets, positions_used, coarse_applied ? "applied" : "not needed",
                 100 * max_error_change, message.empty() ? "" : "; ", message.c_str());
@@ -112,8 +113,7 @@ std::vector<double> BlockDeletionResiduals(const std::vector<Eigen::MatrixXd>& F
   for (size_t k = 0; k < F.size(); ++k) {
     if (F[k].rows() == 0) continue;
     const Eigen::VectorXd r = z[k] - F[k] * x;
-    const Eigen::MatrixXd I_minus_H =
-        Eigen::MatrixXd::Identity(F[k].rows(), F[k].rows()) - F[k] * M * F[k].transpose();
+    const Eigen::MatrixXd I_minus_H = Eigen::MatrixXd::Identity(F[k].rows(), F[k].rows()) - F[k] * M * F[k].transpose();
     // A leverage of 1 in some direction: the other positions say nothing there.
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(I_minus_H, Eigen::ComputeFullU | Eigen::ComputeFullV);
     if (!(svd.singularValues().minCoeff() > 1e-9)) continue;
@@ -124,8 +124,7 @@ std::vector<double> BlockDeletionResiduals(const std::vector<Eigen::MatrixXd>& F
 
 }  // namespace
 
-EstimationResult EstimateFromMeasurements(const Plan& plan,
-                                          const std::vector<PositionMeasurement>& positions,
+EstimationResult EstimateFromMeasurements(const Plan& plan, const std::vector<PositionMeasurement>& positions,
                                           const EstimationOptions& options) {
   EstimationResult result;
   EstimationSummary& summary = result.summary;
@@ -160,8 +159,8 @@ EstimationResult EstimateFromMeasurements(const Plan& plan,
   std::map<int, const PositionMeasurement*> measured;
   for (const auto& m : positions) {
     if (m.plan_index < 0 || m.plan_index >= int(plan.positions.size())) {
-      summary.message = "measurement for plan position " + std::to_string(m.plan_index) +
-                        " which the plan does not have";
+      summary.message =
+          "measurement for plan position " + std::to_string(m.plan_index) + " which the plan does not have";
       return result;
     }
     if (!m.mean_reading.allFinite() || !std::isfinite(m.alpha_deg) || !std::isfinite(m.beta_deg)) {
@@ -188,8 +187,8 @@ EstimationResult EstimateFromMeasurements(const Plan& plan,
       const int pos = position_of(w.alpha_deg, w.beta_deg);
       if (pos < 0 || !measured.count(pos)) {
         char buf[160];
-        std::snprintf(buf, sizeof buf, "position alpha %.6g°, beta %.6g° (used by %s) was not measured",
-                      w.alpha_deg, w.beta_deg, plan.targets[k].target.name.c_str());
+        std::snprintf(buf, sizeof buf, "position alpha %.6g°, beta %.6g° (used by %s) was not measured", w.alpha_deg,
+                      w.beta_deg, plan.targets[k].target.name.c_str());
         summary.message = buf;
         return result;
       }
@@ -226,8 +225,8 @@ EstimationResult EstimateFromMeasurements(const Plan& plan,
         const double scale_error = result.coarse.scale(p) - 1;
         if (std::abs(scale_error) > plan.options.envelope.scale_max) {
           result.violations.push_back("the coarse stage finds a scale error of " + Fmt(scale_error) +
-                                      " on accelerometer " + std::to_string(p + 1) +
-                                      ", outside bounds.scale_max " + Fmt(plan.options.envelope.scale_max) +
+                                      " on accelerometer " + std::to_string(p + 1) + ", outside bounds.scale_max " +
+                                      Fmt(plan.options.envelope.scale_max) +
                                       " (the envelope the guarantee is established for)");
         }
         start(ix.scale_plus[p]) = start(ix.scale_minus[p]) = scale_error;
@@ -419,8 +418,9 @@ EstimationResult EstimateFromMeasurements(const Plan& plan,
     }
     if (box) e.a_posteriori = AposterioriInterval{box->centre()(c), box->half_width()(c)};
     if (e.planned_guaranteed_error_sigma > 0)
-      summary.max_error_change = std::max(summary.max_error_change,
-          std::abs(e.guaranteed_error_sigma - e.planned_guaranteed_error_sigma) / e.planned_guaranteed_error_sigma);
+      summary.max_error_change =
+          std::max(summary.max_error_change, std::abs(e.guaranteed_error_sigma - e.planned_guaranteed_error_sigma) /
+                                                 e.planned_guaranteed_error_sigma);
     result.parameters.push_back(std::move(e));
   }
   summary.targets = n_targets;

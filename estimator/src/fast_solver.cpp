@@ -51,8 +51,8 @@ double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 using Coef = Eigen::Matrix3d;
 
 struct Factored {
-  std::array<Coef, 3> M;                    // M_j = (Q m)_j
-  std::array<std::array<Coef, 3>, 3> QH;    // (Q H)_pk
+  std::array<Coef, 3> M;                  // M_j = (Q m)_j
+  std::array<std::array<Coef, 3>, 3> QH;  // (Q H)_pk
 };
 
 Factored Factor(const Eigen::Matrix3d& Q) {
@@ -183,7 +183,10 @@ Runs AdmissibleRuns(const Grid& grid, const Eigen::Matrix3d& Q, const SignBounds
         }
       }
       for (int k = 0; k < nb;) {
-        if (state[k] < 0) { ++k; continue; }
+        if (state[k] < 0) {
+          ++k;
+          continue;
+        }
         int e = k + 1;
         while (e < nb && state[e] == state[k]) ++e;
         r.runs.push_back({k, e, int8_t(p), state[k]});
@@ -238,7 +241,7 @@ Runs RunsOfSet(const AdmissibleSet& set, const Factored& f, const Tables& t) {
 // Pricing kernels: max_k |r0 + r1 cb[k] + r2 sb[k]| for up to 4 targets at once.
 template <int NT>
 __attribute__((target("avx2,fma"))) void MaxAbsAvx2(const double* cb, const double* sb, int n, const double* r,
-                                                     double* out) {
+                                                    double* out) {
   const __m256d sign = _mm256_set1_pd(-0.0);
   __m256d r0[NT], r1[NT], r2[NT], mx[NT];
   for (int t = 0; t < NT; ++t) {
@@ -284,17 +287,25 @@ bool HaveAvx2() {
 void MaxAbs(int nt, const double* cb, const double* sb, int n, const double* r, double* out) {
   if (HaveAvx2()) {
     switch (nt) {
-      case 4: return MaxAbsAvx2<4>(cb, sb, n, r, out);
-      case 3: return MaxAbsAvx2<3>(cb, sb, n, r, out);
-      case 2: return MaxAbsAvx2<2>(cb, sb, n, r, out);
-      default: return MaxAbsAvx2<1>(cb, sb, n, r, out);
+      case 4:
+        return MaxAbsAvx2<4>(cb, sb, n, r, out);
+      case 3:
+        return MaxAbsAvx2<3>(cb, sb, n, r, out);
+      case 2:
+        return MaxAbsAvx2<2>(cb, sb, n, r, out);
+      default:
+        return MaxAbsAvx2<1>(cb, sb, n, r, out);
     }
   }
   switch (nt) {
-    case 4: return MaxAbsScalar<4>(cb, sb, n, r, out);
-    case 3: return MaxAbsScalar<3>(cb, sb, n, r, out);
-    case 2: return MaxAbsScalar<2>(cb, sb, n, r, out);
-    default: return MaxAbsScalar<1>(cb, sb, n, r, out);
+    case 4:
+      return MaxAbsScalar<4>(cb, sb, n, r, out);
+    case 3:
+      return MaxAbsScalar<3>(cb, sb, n, r, out);
+    case 2:
+      return MaxAbsScalar<2>(cb, sb, n, r, out);
+    default:
+      return MaxAbsScalar<1>(cb, sb, n, r, out);
   }
 }
 
@@ -308,16 +319,15 @@ struct Violator {
 class DiverseTop {
  public:
   DiverseTop(int capacity, int radius_i, int radius_k) : cap_(capacity), ri_(radius_i), rk_(radius_k) {}
-  double threshold(double floor) const {
-    return int(v_.size()) < cap_ ? floor : std::max(floor, min_value_);
-  }
+  double threshold(double floor) const { return int(v_.size()) < cap_ ? floor : std::max(floor, min_value_); }
   void Insert(const Violator& x) {
     for (auto& e : v_)
       if (e.p == x.p && std::abs(e.i - x.i) <= ri_ && std::abs(e.k - x.k) <= rk_) {
         if (x.value > e.value) e = x, Refresh();
         return;
       }
-    if (int(v_.size()) < cap_) v_.push_back(x);
+    if (int(v_.size()) < cap_)
+      v_.push_back(x);
     else {
       auto it = std::min_element(v_.begin(), v_.end(), [](auto& a, auto& b) { return a.value < b.value; });
       if (x.value <= it->value) return;
@@ -344,7 +354,9 @@ struct Pool {
   std::vector<Candidate> cand;
   std::vector<double> F;  // row-major P×18: F[18 j + i] = f̄_j(i)
   std::unordered_map<uint64_t, int> index;
-  static uint64_t Key(int i, int k, int p) { return (uint64_t(uint32_t(i)) << 34) | (uint64_t(uint32_t(k)) << 2) | uint64_t(p); }
+  static uint64_t Key(int i, int k, int p) {
+    return (uint64_t(uint32_t(i)) << 34) | (uint64_t(uint32_t(k)) << 2) | uint64_t(p);
+  }
   int size() const { return int(cand.size()); }
   Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, kNumParameters, Eigen::RowMajor>> Matrix() const {
     return {F.data(), Eigen::Index(cand.size()), kNumParameters};
@@ -388,7 +400,10 @@ bool SimplexOnPool(const Pool& pool, const Vector18& a, double tol, TargetState&
   std::vector<char> basic(P, 0);
   Eigen::VectorXd v(P);
   Matrix18 B;
-  struct Break { double t, du; int i; };
+  struct Break {
+    double t, du;
+    int i;
+  };
   std::vector<Break> br;
   br.reserve(kNumParameters);
   int degenerate_run = 0;
@@ -422,7 +437,10 @@ bool SimplexOnPool(const Pool& pool, const Vector18& a, double tol, TargetState&
         if (!basic[j] && std::abs(v(j)) > best) best = std::abs(v(j)), enter = j;
     } else {  // Bland-like: the first improving column breaks cycles
       for (int j = 0; j < P; ++j)
-        if (!basic[j] && std::abs(v(j)) > best) { enter = j; break; }
+        if (!basic[j] && std::abs(v(j)) > best) {
+          enter = j;
+          break;
+        }
     }
     for (int i = 0; i < kNumParameters; ++i) basic[st.basis[i]] = 0;
     if (enter < 0) return true;
@@ -433,8 +451,10 @@ bool SimplexOnPool(const Pool& pool, const Vector18& a, double tol, TargetState&
     const double obj = st.w.cwiseAbs().sum();
     const double vmax = std::max(best, v.cwiseAbs().maxCoeff());
     if (obj > 0 && obj - a.dot(st.lambda) / vmax <= kPoolGap * obj) return true;
-    if (obj < best_obj * (1 - 1e-14)) best_obj = obj, stall = 0;
-    else if (++stall > 500) return true;  // the certificate decides
+    if (obj < best_obj * (1 - 1e-14))
+      best_obj = obj, stall = 0;
+    else if (++stall > 500)
+      return true;  // the certificate decides
     ++st.iterations;
     const double d = v(enter) > 0 ? 1.0 : -1.0;
     const Vector18 u = lu.solve(pool.Column(enter).eval());
@@ -450,7 +470,10 @@ bool SimplexOnPool(const Pool& pool, const Vector18& a, double tol, TargetState&
     int m = -1;
     for (int q = 0; q < int(br.size()); ++q) {
       slope += 2 * br[q].du;
-      if (slope >= 0) { m = q; break; }
+      if (slope >= 0) {
+        m = q;
+        break;
+      }
     }
     if (m < 0) {  // cannot happen in exact arithmetic (Σ|w| ≥ 0); numerical trouble
       st.failure = "ratio test found no leaving column";
@@ -557,7 +580,8 @@ class FastSolver : public GuaranteedSolver {
         have_basis = true;
       }
     }
-    if (!have_basis) return Fallback(grid, Q, bounds, targets, given, out, "the candidates do not span all 18 parameters");
+    if (!have_basis)
+      return Fallback(grid, Q, bounds, targets, given, out, "the candidates do not span all 18 parameters");
     first_level = std::min(first_level - 1, levels.size() - 1);
 
     std::vector<Vector18> perturbed(T);
@@ -689,9 +713,10 @@ class FastSolver : public GuaranteedSolver {
             ts.failure = "pricing found violated candidates that are already in the pool";
             if (debug_)
               for (const auto& v : top[q].items()) {
-                const Vector18 fe = Regressor(Q, grid.alpha.Value(v.i) * kDegToRad, grid.beta.Value(v.k) * kDegToRad, v.p);
-                std::fprintf(stderr, "viol %s i %d k %d p %d priced %.6f exact %.6f stride %d\n", targets[active[q]].name.c_str(),
-                             v.i, v.k, v.p, v.value, std::abs(fe.dot(ts.lambda)), s);
+                const Vector18 fe =
+                    Regressor(Q, grid.alpha.Value(v.i) * kDegToRad, grid.beta.Value(v.k) * kDegToRad, v.p);
+                std::fprintf(stderr, "viol %s i %d k %d p %d priced %.6f exact %.6f stride %d\n",
+                             targets[active[q]].name.c_str(), v.i, v.k, v.p, v.value, std::abs(fe.dot(ts.lambda)), s);
               }
             continue;
           }

@@ -101,7 +101,8 @@ FineResult RunFineStage(const FineProblem& problem, const Vector18& start, doubl
     double smallest = 1e-9;
     if (sigma > 0) {
       smallest = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < weights.W.rows(); ++k) smallest = std::min(smallest, sigma * weights.W.row(k).cwiseAbs().sum());
+      for (int k = 0; k < weights.W.rows(); ++k)
+        smallest = std::min(smallest, sigma * weights.W.row(k).cwiseAbs().sum());
     }
     const double ratio = update.cwiseAbs().maxCoeff() / smallest;
     out.report.iterations = it;

@@ -22,7 +22,7 @@ struct FinePoint {
 
 // One measured position in the units the model works in.
 struct FineMeasured {
-  double alpha = 0, beta = 0;  // reached (encoder) angles, radians
+  double alpha = 0, beta = 0;                   // reached (encoder) angles, radians
   Eigen::Vector3d z = Eigen::Vector3d::Zero();  // MeasurementZ
 };
 
@@ -36,9 +36,9 @@ struct FineProblem {
 };
 
 struct FineLinearisation {
-  Vector18 t0 = Vector18::Zero();   // where the model was linearised
-  Eigen::MatrixXd jacobian_x;       // points × 18: ∂z/∂x̄ = ∂z/∂t · A
-  Eigen::VectorXd residual;         // points: z − h(t0)
+  Vector18 t0 = Vector18::Zero();  // where the model was linearised
+  Eigen::MatrixXd jacobian_x;      // points × 18: ∂z/∂x̄ = ∂z/∂t · A
+  Eigen::VectorXd residual;        // points: z − h(t0)
 };
 
 struct FineWeights {
@@ -84,8 +84,8 @@ struct GuaranteedErrors {
   Vector18 noise = Vector18::Zero();      // σΣ|w̃|
   Vector18 remainder = Vector18::Zero();  // Σ|w̃|R̄
   Vector18 total = Vector18::Zero();
-  Vector18 box = Vector18::Zero();        // half-widths around t0 that hold the truth
-  double remainder_max = 0;               // max R̄_i over the estimator's points
+  Vector18 box = Vector18::Zero();  // half-widths around t0 that hold the truth
+  double remainder_max = 0;         // max R̄_i over the estimator's points
   int rounds = 0;
 };
 GuaranteedErrors ComputeGuaranteedErrors(const FineProblem& problem, const FineResult& fine, double sigma,

@@ -10,40 +10,46 @@ namespace standcal::estimator {
 
 const char* ToString(SolverKind k) {
   switch (k) {
-    case SolverKind::kClp: return "clp";
-    case SolverKind::kIpopt: return "ipopt";
-    default: return "fast";
+    case SolverKind::kClp:
+      return "clp";
+    case SolverKind::kIpopt:
+      return "ipopt";
+    default:
+      return "fast";
   }
 }
 
 const char* ToString(SolveStatus s) {
   switch (s) {
-    case SolveStatus::kOptimal: return "optimal";
-    case SolveStatus::kInfeasible: return "infeasible";
-    default: return "failed";
+    case SolveStatus::kOptimal:
+      return "optimal";
+    case SolveStatus::kInfeasible:
+      return "infeasible";
+    default:
+      return "failed";
   }
 }
 
 std::string SolverOptions::Validate() const {
-  if (!(support_threshold > 0) || support_threshold > 1e-3)
-    return "solver.support_threshold must be in (0, 1e-3]";
+  if (!(support_threshold > 0) || support_threshold > 1e-3) return "solver.support_threshold must be in (0, 1e-3]";
   if (!(ipopt_tolerance > 0) || ipopt_tolerance > 1e-4) return "solver.ipopt_tolerance must be in (0, 1e-4]";
   if (ipopt_max_iterations < 1) return "solver.ipopt_max_iterations must be >= 1";
-  if (!(optimality_tolerance > 0) || optimality_tolerance > 1e-3) return "solver.optimality_tolerance must be in (0, 1e-3]";
-  if (!(fast_pricing_tolerance > 0) || fast_pricing_tolerance > 1e-6) return "solver.fast_pricing_tolerance must be in (0, 1e-6]";
+  if (!(optimality_tolerance > 0) || optimality_tolerance > 1e-3)
+    return "solver.optimality_tolerance must be in (0, 1e-3]";
+  if (!(fast_pricing_tolerance > 0) || fast_pricing_tolerance > 1e-6)
+    return "solver.fast_pricing_tolerance must be in (0, 1e-6]";
   return "";
 }
 
 std::string TargetSolution::BriefReport() const {
   char buf[256];
   std::snprintf(buf, sizeof buf, "%s: %s, guaranteed error %.6f sigma, %zu points, residual %.1e, gap %.1e, %.3f s",
-                target.name.c_str(), ToString(status), guaranteed_error, weights.size(),
-                max_residual, optimality_gap, seconds);
+                target.name.c_str(), ToString(status), guaranteed_error, weights.size(), max_residual, optimality_gap,
+                seconds);
   return buf;
 }
 
-Vector18 UnbiasednessResidual(const Eigen::Matrix3d& Q, const std::vector<WeightedPoint>& weights,
-                              const Vector18& a) {
+Vector18 UnbiasednessResidual(const Eigen::Matrix3d& Q, const std::vector<WeightedPoint>& weights, const Vector18& a) {
   Vector18 sum = Vector18::Zero();
   for (const auto& w : weights)
     sum += w.weight * Regressor(Q, w.alpha_deg * kDegToRad, w.beta_deg * kDegToRad, w.group);
@@ -57,8 +63,7 @@ std::unique_ptr<GuaranteedSolver> MakeSolver(const SolverOptions& options) {
 }
 
 std::vector<TargetSolution> GuaranteedSolver::SolveGrid(const Grid& grid, const Eigen::Matrix3d& Q,
-                                                        const SignBounds& bounds,
-                                                        const std::vector<Target>& targets,
+                                                        const SignBounds& bounds, const std::vector<Target>& targets,
                                                         GridSolveInfo& info) {
   const auto t0 = std::chrono::steady_clock::now();
   const AdmissibleSet set = BuildAdmissibleSet(grid, Q, bounds);
@@ -103,8 +108,7 @@ void FinishSolution(const AdmissibleSet& set, const std::vector<double>& candida
     solution.weights.push_back({set.AlphaDeg(c), set.BetaDeg(c), c.group, w[s]});
     solution.guaranteed_error += std::abs(w[s]);
   }
-  solution.max_residual =
-      UnbiasednessResidual(set.Q, solution.weights, solution.target.a).cwiseAbs().maxCoeff();
+  solution.max_residual = UnbiasednessResidual(set.Q, solution.weights, solution.target.a).cwiseAbs().maxCoeff();
 }
 
 bool CertifyOptimality(const AdmissibleSet& set, const Vector18& lambda, const SolverOptions& options,

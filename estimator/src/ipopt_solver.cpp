@@ -27,8 +27,7 @@ class LpAsNlp : public Ipopt::TNLP {
         if (regressors_[j](i) != 0.0) nonzeros_.push_back({int(j), i});
   }
 
-  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
-                    IndexStyleEnum& index_style) override {
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) override {
     n = Index(2 * regressors_.size());
     m = kNumParameters;
     nnz_jac_g = Index(2 * nonzeros_.size());
@@ -36,8 +35,7 @@ class LpAsNlp : public Ipopt::TNLP {
     index_style = C_STYLE;
     return true;
   }
-  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
-                       Number* g_u) override {
+  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) override {
     for (Index k = 0; k < n; ++k) {
       x_l[k] = 0.0;
       x_u[k] = 2e19;  // Ipopt's +infinity
@@ -45,8 +43,7 @@ class LpAsNlp : public Ipopt::TNLP {
     for (Index i = 0; i < m; ++i) g_l[i] = g_u[i] = a_(i);
     return true;
   }
-  bool get_starting_point(Index n, bool, Number* x, bool, Number*, Number*, Index, bool,
-                          Number*) override {
+  bool get_starting_point(Index n, bool, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
     for (Index k = 0; k < n; ++k) x[k] = 1e-3;
     return true;
   }
@@ -64,8 +61,7 @@ class LpAsNlp : public Ipopt::TNLP {
     for (const auto& [j, i] : nonzeros_) g[i] += (x[2 * j] - x[2 * j + 1]) * regressors_[j](i);
     return true;
   }
-  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index* rows, Index* cols,
-                  Number* values) override {
+  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index* rows, Index* cols, Number* values) override {
     size_t k = 0;
     for (const auto& [j, i] : nonzeros_) {
       if (values == nullptr) {
@@ -81,13 +77,12 @@ class LpAsNlp : public Ipopt::TNLP {
     }
     return true;
   }
-  bool eval_h(Index, const Number*, bool, Number, Index, const Number*, bool, Index, Index*,
-              Index*, Number*) override {
+  bool eval_h(Index, const Number*, bool, Number, Index, const Number*, bool, Index, Index*, Index*, Number*) override {
     return true;
   }
-  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*,
-                         const Number*, Index m, const Number*, const Number* multipliers, Number obj_value,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index m,
+                         const Number*, const Number* multipliers, Number obj_value, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
     status_ = status;
     objective_ = obj_value;
     weights_.assign(n / 2, 0.0);
@@ -112,8 +107,7 @@ class IpoptSolver : public GuaranteedSolver {
  public:
   explicit IpoptSolver(SolverOptions options) : options_(std::move(options)) {}
 
-  std::vector<TargetSolution> SolveAll(const AdmissibleSet& set,
-                                       const std::vector<Target>& targets) override {
+  std::vector<TargetSolution> SolveAll(const AdmissibleSet& set, const std::vector<Target>& targets) override {
     std::vector<TargetSolution> out;
     for (const Target& target : targets) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -146,8 +140,9 @@ class IpoptSolver : public GuaranteedSolver {
         SolverOptions certify = options_;
         certify.optimality_tolerance = 1e-6;
         const bool certified = internal::CertifyOptimality(set, nlp->lambda_, certify, s);
-        s.message = std::string("Ipopt interior point: converged") +
-                    (certified ? ", certified by its dual" : ", dual certificate gap " + std::to_string(s.optimality_gap));
+        s.message =
+            std::string("Ipopt interior point: converged") +
+            (certified ? ", certified by its dual" : ", dual certificate gap " + std::to_string(s.optimality_gap));
       } else if (status == Ipopt::Infeasible_Problem_Detected) {
         s.status = SolveStatus::kInfeasible;
         s.message = "Ipopt: infeasible (no unbiased estimator on this admissible set)";

@@ -46,16 +46,19 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-bool Debug() { static const bool d = std::getenv("STANDCAL_JOINT_DEBUG") != nullptr; return d; }
+bool Debug() {
+  static const bool d = std::getenv("STANDCAL_JOINT_DEBUG") != nullptr;
+  return d;
+}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The admissible candidates of the grid grouped by position, with their
 // regressors as floats (pricing only; the subset LPs use doubles).
 struct GridPositions {
-  std::vector<long> key;                 // position → α index · nβ + β index
-  std::vector<std::vector<int>> members;  // position → candidate indices
-  std::unordered_map<long, int> id;       // key → position
+  std::vector<long> key;                                           // position → α index · nβ + β index
+  std::vector<std::vector<int>> members;                           // position → candidate indices
+  std::unordered_map<long, int> id;                                // key → position
   Eigen::Matrix<float, kNumParameters, Eigen::Dynamic> regressor;  // per candidate
 
   explicit GridPositions(const AdmissibleSet& set) {
@@ -282,7 +285,8 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
     cur.erase(cur.begin() + drop);
     double best_phi = drop_penalty;
     int since_best = 0;
-    if (Debug()) std::fprintf(stderr, "joint exchange: %zu positions, after the drop penalty %.4g\n", cur.size(), best_phi);
+    if (Debug())
+      std::fprintf(stderr, "joint exchange: %zu positions, after the drop penalty %.4g\n", cur.size(), best_phi);
     while (best_phi > kWithin && since_best < kStall) {
       if (Since(t0) > seconds) {
         timed_out = true;
@@ -344,7 +348,8 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
     r.positions.clear();
     for (int p : cur) r.positions.push_back(grid.key[size_t(p)]);
     std::sort(r.positions.begin(), r.positions.end());
-    if (Debug()) std::fprintf(stderr, "joint exchange: within budget on %zu positions, %.1f s\n", cur.size(), Since(t0));
+    if (Debug())
+      std::fprintf(stderr, "joint exchange: within budget on %zu positions, %.1f s\n", cur.size(), Since(t0));
   }
   r.iterations = iteration;
   r.lp_solves = lps.solves();

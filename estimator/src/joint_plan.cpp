@@ -29,10 +29,15 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-bool Debug() { static const bool d = std::getenv("STANDCAL_JOINT_DEBUG") != nullptr; return d; }
+bool Debug() {
+  static const bool d = std::getenv("STANDCAL_JOINT_DEBUG") != nullptr;
+  return d;
+}
 // Debug: a stage boundary with the process CPU time and the wall time since t0.
 void Mark(const char* what, Clock::time_point t0) {
-  if (Debug()) std::fprintf(stderr, "joint: [%.2f s cpu, %.2f s wall] %s\n", double(std::clock()) / CLOCKS_PER_SEC, Since(t0), what);
+  if (Debug())
+    std::fprintf(stderr, "joint: [%.2f s cpu, %.2f s wall] %s\n", double(std::clock()) / CLOCKS_PER_SEC, Since(t0),
+                 what);
 }
 
 // Relative slack accepted as "at the optimum" (tolerance 0).
@@ -46,7 +51,7 @@ constexpr double kExactSlack = 1e-6;
 // Removing a position sets its columns' upper bounds to 0, so a re-check is
 // a warm-started dual simplex from the previous basis (bounds changed only).
 struct TargetModel {
-  std::vector<int> position;               // per column: pool position id
+  std::vector<int> position;                 // per column: pool position id
   std::vector<std::vector<int>> columns_at;  // per pool position: its columns
   ClpSimplex lp;
   double budget = 0;
@@ -89,8 +94,9 @@ class JointSolver {
   // tight for the most targets, down to the popularity at which the pool
   // would exceed kMaxPoolPositions.
   void BuildPool(long max_positions) {
-    slack_ = o_.pool_slack >= 0 ? o_.pool_slack
-             : o_.tolerance <= 0 ? kTightSlack : std::max(2 * o_.tolerance, kTightSlack);
+    slack_ = o_.pool_slack >= 0  ? o_.pool_slack
+             : o_.tolerance <= 0 ? kTightSlack
+                                 : std::max(2 * o_.tolerance, kTightSlack);
     const int K = int(own_.size());
     const size_t N = set_.candidates.size();
     const int nb = set_.grid.beta.Count();
@@ -247,7 +253,8 @@ class JointSolver {
     for (int r = 0; r < rounds; ++r) {
       for (int p = 0; p < P; ++p) position_cost[p] = noise(rng) / std::pow(1.0 + popularity_[p], 2.0);
       for (auto& m : models_) {
-        for (size_t c = 0; c < m.position.size(); ++c) m.lp.setObjectiveCoefficient(int(c), position_cost[m.position[c]]);
+        for (size_t c = 0; c < m.position.size(); ++c)
+          m.lp.setObjectiveCoefficient(int(c), position_cost[m.position[c]]);
         m.lp.dual();
         if (!m.Ok()) continue;
         const double* x = m.lp.primalColumnSolution();
@@ -402,7 +409,8 @@ class JointSolver {
       std::vector<double> position_cost(P);
       for (int p = 0; p < P; ++p) position_cost[p] = noise(rng) / (1.0 + popularity_[p]);
       for (auto& m : models_)
-        for (size_t c = 0; c < m.position.size(); ++c) m.lp.setObjectiveCoefficient(int(c), position_cost[m.position[c]]);
+        for (size_t c = 0; c < m.position.size(); ++c)
+          m.lp.setObjectiveCoefficient(int(c), position_cost[m.position[c]]);
       std::vector<int> found = GreedyRemoval(order);
       if (Debug() && r < 4) std::fprintf(stderr, "joint: restart %d: %zu positions\n", r, found.size());
       if (best.empty() || found.size() < best.size()) best = std::move(found);
@@ -459,7 +467,8 @@ class JointSolver {
           m.lp.setObjectiveCoefficient(c, -1.0);
           m.lp.primal();
           // Widened a little so Clp's tolerances never cut off a feasible set.
-          if (m.lp.status() == 0) u[k][c] = std::min(m.budget, m.lp.primalColumnSolution()[c] * (1 + 1e-7) + 1e-12 * m.budget);
+          if (m.lp.status() == 0)
+            u[k][c] = std::min(m.budget, m.lp.primalColumnSolution()[c] * (1 + 1e-7) + 1e-12 * m.budget);
           m.lp.setObjectiveCoefficient(c, 0.0);
         }
       }
@@ -557,7 +566,8 @@ class JointSolver {
       out.emplace_back();
       for (int p = 0; p < P; ++p)
         if (t[p] > 1e-7) out.back().push_back(p);
-      if (Debug()) std::fprintf(stderr, "joint: reweighted LP run %d: %zu positions with t > 0\n", run, out.back().size());
+      if (Debug())
+        std::fprintf(stderr, "joint: reweighted LP run %d: %zu positions with t > 0\n", run, out.back().size());
     }
     return out;
   }
@@ -577,8 +587,8 @@ class JointSolver {
     const std::string cut = std::to_string(cutoff);
     // -increment 1: the objective counts positions, so a new incumbent must
     // be better by a whole position.
-    const char* argv[] = {"standcal", "-log", "0", "-sec", sec.c_str(), "-cutoff", cut.c_str(),
-                          "-increment", "1", "-threads", "0", "-solve", "-quit"};
+    const char* argv[] = {"standcal",   "-log", "0",        "-sec", sec.c_str(), "-cutoff", cut.c_str(),
+                          "-increment", "1",    "-threads", "0",    "-solve",    "-quit"};
     CbcMain1(int(sizeof argv / sizeof *argv), argv, model);
     MilpResult r;
     r.complete = model.isProvenOptimal() || model.isProvenInfeasible() ||
@@ -591,8 +601,10 @@ class JointSolver {
     r.bound = r.complete ? (r.positions.empty() ? cutoff : double(r.positions.size()))
                          : std::max(0.0, model.getBestPossibleObjValue());
     if (Debug())
-      std::fprintf(stderr, "joint: MILP over %d targets, %d positions, %d columns, cutoff %g: %s, bound %g, found %zu\n",
-                   __builtin_popcount(mask), P, mm.matrix.getNumCols() - P, cutoff, r.status.c_str(), r.bound, r.positions.size());
+      std::fprintf(stderr,
+                   "joint: MILP over %d targets, %d positions, %d columns, cutoff %g: %s, bound %g, found %zu\n",
+                   __builtin_popcount(mask), P, mm.matrix.getNumCols() - P, cutoff, r.status.c_str(), r.bound,
+                   r.positions.size());
     return r;
   }
 
@@ -746,7 +758,8 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
   const std::vector<long> greedy_best = js.KeysOf(js.Search(joint.restarts, rng));
   r.report.heuristic_positions = int(greedy_best.size());
   Mark("greedy done", t0);
-  const std::vector<long> searched = js.KeysOf(js.LocalSearch(js.IdsOf(greedy_best), joint.local_search_iterations, rng));
+  const std::vector<long> searched =
+      js.KeysOf(js.LocalSearch(js.IdsOf(greedy_best), joint.local_search_iterations, rng));
   Mark("local search done", t0);
   std::vector<long> best = searched;
   r.report.restarts = std::max(joint.restarts, 1);
@@ -812,8 +825,8 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
       const auto u = js.ColumnBounds(all);
       double relaxation = 0;
       std::vector<std::vector<long>> supports;
-      for (const auto& s : js.ReweightedSupports(all, u, JointSolver::kReweightRuns, JointSolver::kReweightRounds, rng,
-                                                 &relaxation))
+      for (const auto& s :
+           js.ReweightedSupports(all, u, JointSolver::kReweightRuns, JointSolver::kReweightRounds, rng, &relaxation))
         supports.push_back(js.KeysOf(s));
       lower_bound = std::max(lower_bound, int(std::ceil(relaxation - 1e-6)));
       int complete = 0;

@@ -80,10 +80,15 @@ const CanonicalIndex& CanonicalIndices() {
 
 ExactMeasurementModel::ExactMeasurementModel(Convention convention, const Eigen::Matrix3d& Q)
     : convention_(convention), Q_(Q) {
-  static const char* expected[kNumParameters] = {
-      "kappa", "dalpha_minus_alpha_star", "epsilon", "U11_plus", "U11_minus", "U22_plus",
-      "U22_minus", "U33_plus", "U33_minus", "Gamma21", "Gamma31", "Gamma32",
-      "theta3", "theta2", "theta1", "w1", "w2", "w3"};
+  static const char* expected[kNumParameters] = {"kappa",     "dalpha_minus_alpha_star",
+                                                 "epsilon",   "U11_plus",
+                                                 "U11_minus", "U22_plus",
+                                                 "U22_minus", "U33_plus",
+                                                 "U33_minus", "Gamma21",
+                                                 "Gamma31",   "Gamma32",
+                                                 "theta3",    "theta2",
+                                                 "theta1",    "w1",
+                                                 "w2",        "w3"};
   const auto targets = Targets(convention);
   for (int k = 0; k < kNumParameters; ++k)
     if (targets[k].name != expected[k])
@@ -179,7 +184,8 @@ ExactMeasurementModel::Evaluation ExactMeasurementModel::Evaluate(const Vector18
     e.jacobian(q, ix.w[q]) = 1.0;
   }
   // Misalignments: Γ′_21 multiplies u₁ in row 2, etc.; A2 mirrors them.
-  const int gamma_index[3][3] = {{-1, ix.gamma21, ix.gamma31}, {ix.gamma21, -1, ix.gamma32}, {ix.gamma31, ix.gamma32, -1}};
+  const int gamma_index[3][3] = {
+      {-1, ix.gamma21, ix.gamma31}, {ix.gamma21, -1, ix.gamma32}, {ix.gamma31, ix.gamma32, -1}};
   for (int q = 0; q < 3; ++q)
     for (int j = 0; j < 3; ++j) {
       if (q == j) continue;
@@ -203,7 +209,8 @@ double ExactMeasurementModel::RemainderBound(const Vector18& t0, const Vector18&
   Eigen::RowVector3d row = p.misalignment.row(group);
   row(group) = 1 + (positive ? p.scale_plus(group) : p.scale_minus(group));
   double e_gamma2 = std::pow(E(positive ? ix.scale_plus[group] : ix.scale_minus[group]), 2);
-  const int gamma_index[3][3] = {{-1, ix.gamma21, ix.gamma31}, {ix.gamma21, -1, ix.gamma32}, {ix.gamma31, ix.gamma32, -1}};
+  const int gamma_index[3][3] = {
+      {-1, ix.gamma21, ix.gamma31}, {ix.gamma21, -1, ix.gamma32}, {ix.gamma31, ix.gamma32, -1}};
   for (int j = 0; j < 3; ++j) {
     if (j == group) continue;
     if (convention_ == Convention::kA1 && j > group) continue;

@@ -13,10 +13,15 @@ std::optional<Convention> ConventionFromString(const std::string& s) {
 }
 
 const std::array<const char*, kNumParameters>& ParameterNames() {
-  static const std::array<const char*, kNumParameters> names = {
-      "kappa", "dalpha_minus_alpha_star", "epsilon", "U11_plus", "U11_minus", "U21",
-      "U31",   "U12",                     "U22_plus", "U22_minus", "U32",     "U13",
-      "U23",   "U33_plus",                "U33_minus", "w1",       "w2",      "w3"};
+  static const std::array<const char*, kNumParameters> names = {"kappa",     "dalpha_minus_alpha_star",
+                                                                "epsilon",   "U11_plus",
+                                                                "U11_minus", "U21",
+                                                                "U31",       "U12",
+                                                                "U22_plus",  "U22_minus",
+                                                                "U32",       "U13",
+                                                                "U23",       "U33_plus",
+                                                                "U33_minus", "w1",
+                                                                "w2",        "w3"};
   return names;
 }
 
@@ -46,8 +51,7 @@ Eigen::Matrix3d StandErrorMatrix(double alpha, double beta) {
   return H;
 }
 
-Eigen::Matrix<double, 3, kNumParameters> Regressors(const Eigen::Matrix3d& Q, double alpha,
-                                                   double beta) {
+Eigen::Matrix<double, 3, kNumParameters> Regressors(const Eigen::Matrix3d& Q, double alpha, double beta) {
   const Eigen::Vector3d M = Q * NominalForce(alpha, beta);
   const Eigen::Matrix3d QH = Q * StandErrorMatrix(alpha, beta);
   Eigen::Matrix<double, 3, kNumParameters> F = Eigen::Matrix<double, 3, kNumParameters>::Zero();
@@ -92,16 +96,15 @@ Eigen::Matrix3d MountingFromAngles(double a, double b, double c) {
 std::string ValidateRotation(const Eigen::Matrix3d& Q, double tol) {
   const double orth = (Q.transpose() * Q - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (orth > tol)
-    return "not orthonormal: max |QᵀQ − I| = " + std::to_string(orth) + " (allowed " +
-           std::to_string(tol) + ")";
+    return "not orthonormal: max |QᵀQ − I| = " + std::to_string(orth) + " (allowed " + std::to_string(tol) + ")";
   if (Q.determinant() < 0) return "a reflection (det Q = −1); a rotation needs det Q = +1";
   return "";
 }
 
 std::vector<Target> Targets(Convention convention) {
   std::vector<Target> t;
-  auto add = [&](const char* name, std::initializer_list<std::pair<int, double>> coeffs,
-                 const char* unit, const char* description) {
+  auto add = [&](const char* name, std::initializer_list<std::pair<int, double>> coeffs, const char* unit,
+                 const char* description) {
     Target target;
     target.name = name;
     for (const auto& [index1, c] : coeffs) target.a(index1 - 1) = c;
@@ -112,8 +115,7 @@ std::vector<Target> Targets(Convention convention) {
   const bool a1 = convention == Convention::kA1;
   const double h = a1 ? 1.0 : 0.5;
   add("kappa", {{1, 1.0}}, "rad", "tilt of the outer axis from the horizontal");
-  add("dalpha_minus_alpha_star", {{2, 1.0}}, "rad",
-      "outer-angle reading error minus inner-axis tilt (Δα − α*)");
+  add("dalpha_minus_alpha_star", {{2, 1.0}}, "rad", "outer-angle reading error minus inner-axis tilt (Δα − α*)");
   add("epsilon", {{3, 1.0}}, "rad", "non-orthogonality of the inner and outer axes");
   add("U11_plus", {{4, 1.0}}, "1", "scale-factor error of accelerometer 1, positive input");
   add("U11_minus", {{5, 1.0}}, "1", "scale-factor error of accelerometer 1, negative input");

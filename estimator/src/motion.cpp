@@ -216,8 +216,7 @@ std::vector<int> OrderPointsForMoveTime(const std::vector<std::pair<double, doub
   CostMatrix c(n + 1, std::vector<double>(n + 1, 0.0));
   auto at = [&](int i) { return i == 0 ? std::pair<double, double>{0, 0} : points[i - 1]; };
   for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j)
-      c[i][j] = MoveTime(motion, at(i).first, at(i).second, at(j).first, at(j).second);
+    for (int j = 0; j <= n; ++j) c[i][j] = MoveTime(motion, at(i).first, at(i).second, at(j).first, at(j).second);
   std::vector<int> order = BestOrder(c, n > 60 ? 300 : 2000);
   for (int& v : order) --v;
   return order;

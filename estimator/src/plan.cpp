@@ -43,8 +43,10 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
     const auto v = grid.Numbers(axis, 3, std::vector<double>{g.start_deg, g.stop_deg, g.step_deg});
     g = {v[0], v[1], v[2]};
     if (auto e = g.Validate(grid.KeyPath(axis)); !e.empty())
-      grid.Fail(axis, "expected [start, stop, step] in degrees with step > 0, start <= stop, "
-                      "within [-360, 720]: " + e);
+      grid.Fail(axis,
+                "expected [start, stop, step] in degrees with step > 0, start <= stop, "
+                "within [-360, 720]: " +
+                    e);
   }
 
   const config::Section mounting = root.Child("mounting");
@@ -66,8 +68,7 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   bounds.RejectUnknownKeys({"v_max", "u_max", "scale_max", "misalignment_max", "bias_max"});
   const auto v = bounds.Numbers("v_max", 3, std::vector<double>{0, 0, 0});
   for (int k = 0; k < 3; ++k) {
-    if (!(v[k] >= 0 && v[k] <= 0.5))
-      bounds.Fail("v_max", "expected three bounds in radians, each in [0, 0.5]");
+    if (!(v[k] >= 0 && v[k] <= 0.5)) bounds.Fail("v_max", "expected three bounds in radians, each in [0, 0.5]");
     o.bounds.v_max(k) = v[k];
   }
   const config::Section u = bounds.Child("u_max");
@@ -84,8 +85,8 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   if (root.Has("sigma")) o.sigma = root.Number("sigma", std::nullopt, 1e-15, 1.0);
 
   const config::Section solver = root.Child("solver");
-  solver.RejectUnknownKeys({"kind", "support_threshold", "polish", "clp_warm_start",
-                            "ipopt_tolerance", "ipopt_max_iterations", "fast_pricing_tolerance"});
+  solver.RejectUnknownKeys({"kind", "support_threshold", "polish", "clp_warm_start", "ipopt_tolerance",
+                            "ipopt_max_iterations", "fast_pricing_tolerance"});
   const std::string kind = solver.Choice("kind", {"fast", "clp", "ipopt"}, std::string("fast"));
   o.solver.kind = kind == "ipopt" ? SolverKind::kIpopt : kind == "clp" ? SolverKind::kClp : SolverKind::kFast;
   o.solver.fast_pricing_tolerance =
@@ -94,17 +95,17 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   o.solver.polish = solver.Boolean("polish", o.solver.polish);
   o.solver.clp_warm_start = solver.Boolean("clp_warm_start", o.solver.clp_warm_start);
   o.solver.ipopt_tolerance = solver.Number("ipopt_tolerance", o.solver.ipopt_tolerance, 1e-14, 1e-4);
-  o.solver.ipopt_max_iterations = int(solver.Integer("ipopt_max_iterations", o.solver.ipopt_max_iterations, 1, 1000000));
+  o.solver.ipopt_max_iterations =
+      int(solver.Integer("ipopt_max_iterations", o.solver.ipopt_max_iterations, 1, 1000000));
 
   // `plan:` joint plan and motion.
   const config::Section plan = root.Child("plan");
   plan.RejectUnknownKeys({"joint", "search", "tolerance", "milp_time_limit_s", "pool_slack", "restarts",
-                          "local_search_iterations", "exchange_time_limit_s", "speed_deg_s",
-                          "accel_deg_s2", "settle_s", "dwell_s"});
+                          "local_search_iterations", "exchange_time_limit_s", "speed_deg_s", "accel_deg_s2", "settle_s",
+                          "dwell_s"});
   // The search's preset first: restarts, local_search_iterations and
   // exchange_time_limit_s given explicitly override it.
-  const std::string search =
-      plan.Choice("search", {"thorough", "quick"}, std::string(ToString(defaults.search)));
+  const std::string search = plan.Choice("search", {"thorough", "quick"}, std::string(ToString(defaults.search)));
   o.joint = JointOptions::ForSearch(search == "quick" ? JointSearch::kQuick : JointSearch::kThorough);
   o.joint.joint = plan.Boolean("joint", defaults.joint);
   o.joint.tolerance = plan.Number("tolerance", o.joint.tolerance, 0.0, 10.0);
@@ -138,7 +139,8 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
                   kMinSignMargin;
       if (!found)
         grid.Fail("", "no grid point is admissible for group " + std::to_string(p + 1) + " (accelerometer " +
-                          std::to_string(p + 1) + ") with bounds.v_max / bounds.u_max and this mounting: "
+                          std::to_string(p + 1) +
+                          ") with bounds.v_max / bounds.u_max and this mounting: "
                           "widen the grid (grid.alpha, grid.beta) or lower bounds.v_max / bounds.u_max");
     }
   }
@@ -150,9 +152,9 @@ std::string PlanSummary::BriefReport() const {
   std::snprintf(buf, sizeof buf,
                 "%s: %d targets, %d positions; %ld admissible candidates of %ld grid points "
                 "(groups %ld/%ld/%ld); admissible set %.2f s, solve %.2f s%s%s",
-                ok ? "OK" : "FAILED", targets_solved, positions, candidates, grid_points,
-                candidates_per_group[0], candidates_per_group[1], candidates_per_group[2],
-                admissible_seconds, solve_seconds, message.empty() ? "" : "; ", message.c_str());
+                ok ? "OK" : "FAILED", targets_solved, positions, candidates, grid_points, candidates_per_group[0],
+                candidates_per_group[1], candidates_per_group[2], admissible_seconds, solve_seconds,
+                message.empty() ? "" : "; ", message.c_str());
   return buf;
 }
 
@@ -167,8 +169,7 @@ std::vector<PlanPosition> UnionOfPositions(const std::vector<TargetSolution>& ta
       p.beta_deg = w.beta_deg;
       if (std::find(p.targets.begin(), p.targets.end(), t.target.name) == p.targets.end())
         p.targets.push_back(t.target.name);
-      if (std::find(p.groups.begin(), p.groups.end(), w.group) == p.groups.end())
-        p.groups.push_back(w.group);
+      if (std::find(p.groups.begin(), p.groups.end(), w.group) == p.groups.end()) p.groups.push_back(w.group);
     }
   std::vector<PlanPosition> out;
   for (auto& [key, p] : by_angle) {
@@ -184,8 +185,10 @@ void FinishPlan(Plan& plan) {
   PlanSummary& s = plan.summary;
   std::string failed;
   for (const auto& t : plan.targets) {
-    if (t.status == SolveStatus::kOptimal) ++s.targets_solved;
-    else failed += (failed.empty() ? "" : ", ") + t.target.name + " (" + t.message + ")";
+    if (t.status == SolveStatus::kOptimal)
+      ++s.targets_solved;
+    else
+      failed += (failed.empty() ? "" : ", ") + t.target.name + " (" + t.message + ")";
   }
   plan.positions = UnionOfPositions(plan.targets);
   s.positions = int(plan.positions.size());
@@ -194,8 +197,7 @@ void FinishPlan(Plan& plan) {
 }
 }  // namespace
 
-std::vector<PlanPosition> OrderForMoveTime(const std::vector<PlanPosition>& positions,
-                                           const MotionOptions& motion) {
+std::vector<PlanPosition> OrderForMoveTime(const std::vector<PlanPosition>& positions, const MotionOptions& motion) {
   std::vector<std::pair<double, double>> points;
   for (const auto& p : positions) points.push_back({p.alpha_deg, p.beta_deg});
   std::vector<PlanPosition> out;
@@ -284,8 +286,8 @@ Plan ComputeOwnPlan(const PlanOptions& options) {
     // grid; the candidate set is never materialised.
     const auto t0 = std::chrono::steady_clock::now();
     GridSolveInfo info;
-    plan.targets = MakeSolver(options.solver)->SolveGrid(options.grid, options.Q, options.bounds,
-                                                         Targets(options.convention), info);
+    plan.targets = MakeSolver(options.solver)
+                       ->SolveGrid(options.grid, options.Q, options.bounds, Targets(options.convention), info);
     s.admissible_seconds = info.admissible_seconds;
     s.solve_seconds = Seconds(t0) - info.admissible_seconds;
     s.grid_points = options.grid.NumPoints();
@@ -293,9 +295,8 @@ Plan ComputeOwnPlan(const PlanOptions& options) {
     s.candidates_per_group = info.per_group;
     for (int p = 0; p < 3; ++p)
       if (info.per_group[p] == 0) {
-        s.message = "no grid point is admissible for group " + std::to_string(p + 1) +
-                    " (accelerometer " + std::to_string(p + 1) +
-                    "): widen the grid or lower bounds.v_max / bounds.u_max";
+        s.message = "no grid point is admissible for group " + std::to_string(p + 1) + " (accelerometer " +
+                    std::to_string(p + 1) + "): widen the grid or lower bounds.v_max / bounds.u_max";
         plan.targets.clear();
         return plan;
       }
@@ -310,9 +311,8 @@ Plan ComputeOwnPlan(const PlanOptions& options) {
   s.candidates_per_group = set.per_group;
   for (int p = 0; p < 3; ++p)
     if (set.per_group[p] == 0) {
-      s.message = "no grid point is admissible for group " + std::to_string(p + 1) +
-                  " (accelerometer " + std::to_string(p + 1) +
-                  "): widen the grid or lower bounds.v_max / bounds.u_max";
+      s.message = "no grid point is admissible for group " + std::to_string(p + 1) + " (accelerometer " +
+                  std::to_string(p + 1) + "): widen the grid or lower bounds.v_max / bounds.u_max";
       return plan;
     }
   t0 = std::chrono::steady_clock::now();
@@ -337,24 +337,21 @@ std::string PlanToYaml(const Plan& plan) {
     EmitDouble(out, *plan.options.sigma);
   }
   out << YAML::Key << "grid" << YAML::Value << YAML::BeginMap;
-  for (const auto& [name, g] : {std::pair<const char*, GridAxis>{"alpha", plan.options.grid.alpha},
-                                {"beta", plan.options.grid.beta}})
-    out << YAML::Key << name << YAML::Value << YAML::Flow << YAML::BeginSeq << g.start_deg
-        << g.stop_deg << g.step_deg << YAML::EndSeq;
+  for (const auto& [name, g] :
+       {std::pair<const char*, GridAxis>{"alpha", plan.options.grid.alpha}, {"beta", plan.options.grid.beta}})
+    out << YAML::Key << name << YAML::Value << YAML::Flow << YAML::BeginSeq << g.start_deg << g.stop_deg << g.step_deg
+        << YAML::EndSeq;
   out << YAML::EndMap;
-  out << YAML::Key << "mounting" << YAML::Value << YAML::BeginMap << YAML::Key << "Q" << YAML::Value
-      << YAML::BeginSeq;
+  out << YAML::Key << "mounting" << YAML::Value << YAML::BeginMap << YAML::Key << "Q" << YAML::Value << YAML::BeginSeq;
   for (int r = 0; r < 3; ++r)
-    out << YAML::Flow << YAML::BeginSeq << plan.options.Q(r, 0) << plan.options.Q(r, 1)
-        << plan.options.Q(r, 2) << YAML::EndSeq;
+    out << YAML::Flow << YAML::BeginSeq << plan.options.Q(r, 0) << plan.options.Q(r, 1) << plan.options.Q(r, 2)
+        << YAML::EndSeq;
   out << YAML::EndSeq << YAML::EndMap;
-  out << YAML::Key << "bounds" << YAML::Value << YAML::BeginMap << YAML::Key << "v_max"
-      << YAML::Value << YAML::Flow << YAML::BeginSeq << plan.options.bounds.v_max(0)
-      << plan.options.bounds.v_max(1) << plan.options.bounds.v_max(2) << YAML::EndSeq
-      << YAML::Key << "u_max" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "12"
-      << YAML::Value << plan.options.bounds.u12 << YAML::Key << "13" << YAML::Value
-      << plan.options.bounds.u13 << YAML::Key << "23" << YAML::Value << plan.options.bounds.u23
-      << YAML::EndMap << YAML::EndMap;
+  out << YAML::Key << "bounds" << YAML::Value << YAML::BeginMap << YAML::Key << "v_max" << YAML::Value << YAML::Flow
+      << YAML::BeginSeq << plan.options.bounds.v_max(0) << plan.options.bounds.v_max(1) << plan.options.bounds.v_max(2)
+      << YAML::EndSeq << YAML::Key << "u_max" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "12"
+      << YAML::Value << plan.options.bounds.u12 << YAML::Key << "13" << YAML::Value << plan.options.bounds.u13
+      << YAML::Key << "23" << YAML::Value << plan.options.bounds.u23 << YAML::EndMap << YAML::EndMap;
   out << YAML::Key << "summary" << YAML::Value << plan.summary.BriefReport();
   if (plan.joint) {
     const JointReport& j = *plan.joint;
@@ -379,18 +376,18 @@ std::string PlanToYaml(const Plan& plan) {
     out << YAML::Key << "union_run_time_s" << YAML::Value << j.union_run_time.total_s;
     out << YAML::Key << "targets" << YAML::Value << YAML::BeginSeq;
     for (const auto& t : j.targets)
-      out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << t.name << YAML::Key
-          << "own_optimum" << YAML::Value << t.own_optimum << YAML::Key << "joint_error" << YAML::Value
-          << t.joint_error << YAML::Key << "ratio" << YAML::Value << t.ratio << YAML::EndMap;
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << t.name << YAML::Key << "own_optimum"
+          << YAML::Value << t.own_optimum << YAML::Key << "joint_error" << YAML::Value << t.joint_error << YAML::Key
+          << "ratio" << YAML::Value << t.ratio << YAML::EndMap;
     out << YAML::EndSeq << YAML::EndMap;
   }
   if (plan.run_time) {
     const RunTime& r = *plan.run_time;
     out << YAML::Key << "run_time" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "moves_s"
-        << YAML::Value << r.moves_s << YAML::Key << "settle_s" << YAML::Value << r.settle_s << YAML::Key
-        << "dwell_s" << YAML::Value << r.dwell_s << YAML::Key << "total_s" << YAML::Value << r.total_s
-        << YAML::Key << "positions" << YAML::Value << r.positions << YAML::Key << "block_settle_s" << YAML::Value
-        << r.block_settle_s << YAML::EndMap;
+        << YAML::Value << r.moves_s << YAML::Key << "settle_s" << YAML::Value << r.settle_s << YAML::Key << "dwell_s"
+        << YAML::Value << r.dwell_s << YAML::Key << "total_s" << YAML::Value << r.total_s << YAML::Key << "positions"
+        << YAML::Value << r.positions << YAML::Key << "block_settle_s" << YAML::Value << r.block_settle_s
+        << YAML::EndMap;
   }
 
   out << YAML::Key << "targets" << YAML::Value << YAML::BeginSeq;
@@ -405,23 +402,20 @@ std::string PlanToYaml(const Plan& plan) {
     out << YAML::Key << "status" << YAML::Value << ToString(t.status);
     out << YAML::Key << "guaranteed_error" << YAML::Value << t.guaranteed_error;
     if (plan.options.sigma)
-      out << YAML::Key << "guaranteed_error_physical" << YAML::Value
-          << t.guaranteed_error * *plan.options.sigma;
+      out << YAML::Key << "guaranteed_error_physical" << YAML::Value << t.guaranteed_error * *plan.options.sigma;
     out << YAML::Key << "weights" << YAML::Value << YAML::BeginSeq;
     for (const auto& w : t.weights)
-      out << YAML::Flow << YAML::BeginMap << YAML::Key << "alpha" << YAML::Value << w.alpha_deg
-          << YAML::Key << "beta" << YAML::Value << w.beta_deg << YAML::Key << "group"
-          << YAML::Value << (w.group + 1) << YAML::Key << "weight" << YAML::Value << w.weight
-          << YAML::EndMap;
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "alpha" << YAML::Value << w.alpha_deg << YAML::Key << "beta"
+          << YAML::Value << w.beta_deg << YAML::Key << "group" << YAML::Value << (w.group + 1) << YAML::Key << "weight"
+          << YAML::Value << w.weight << YAML::EndMap;
     out << YAML::EndSeq << YAML::EndMap;
   }
   out << YAML::EndSeq;
 
   out << YAML::Key << "positions" << YAML::Value << YAML::BeginSeq;
   for (const auto& p : plan.positions) {
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "alpha" << YAML::Value << p.alpha_deg
-        << YAML::Key << "beta" << YAML::Value << p.beta_deg << YAML::Key << "groups" << YAML::Value
-        << YAML::Flow << YAML::BeginSeq;
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "alpha" << YAML::Value << p.alpha_deg << YAML::Key << "beta"
+        << YAML::Value << p.beta_deg << YAML::Key << "groups" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (int g : p.groups) out << (g + 1);
     out << YAML::EndSeq << YAML::Key << "targets" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (const auto& n : p.targets) out << n;
@@ -458,8 +452,8 @@ Plan PlanFromYaml(const config::Section& file, const PlanOptions& options) {
     s.max_residual = UnbiasednessResidual(options.Q, s.weights, s.target.a).cwiseAbs().maxCoeff();
     if (s.max_residual > 1e-6)
       t.Fail("weights", "these weights are not unbiased for target " + name +
-                            " under the configured mounting (max |Σ w f − a| = " +
-                            std::to_string(s.max_residual) + "); recompute the plan");
+                            " under the configured mounting (max |Σ w f − a| = " + std::to_string(s.max_residual) +
+                            "); recompute the plan");
     plan.targets.push_back(std::move(s));
   }
   plan.positions = UnionOfPositions(plan.targets);
@@ -487,7 +481,8 @@ Plan PlanFromYaml(const config::Section& file, const PlanOptions& options) {
     }
     if (ordered.size() == plan.positions.size()) plan.positions = std::move(ordered);
   }
-  if (const YAML::Node rt = file.node()["run_time"]; rt.IsDefined() && rt.IsMap()) {  // a missing key is an invalid node: IsMap() would throw
+  if (const YAML::Node rt = file.node()["run_time"];
+      rt.IsDefined() && rt.IsMap()) {  // a missing key is an invalid node: IsMap() would throw
     try {
       RunTime r;
       r.moves_s = rt["moves_s"].as<double>();
@@ -495,7 +490,8 @@ Plan PlanFromYaml(const config::Section& file, const PlanOptions& options) {
       r.dwell_s = rt["dwell_s"].as<double>();
       r.total_s = rt["total_s"].as<double>();
       r.positions = rt["positions"].as<int>();
-      if (rt["block_settle_s"]) r.block_settle_s = rt["block_settle_s"].as<double>();  // absent before block settle was predicted
+      if (rt["block_settle_s"])
+        r.block_settle_s = rt["block_settle_s"].as<double>();  // absent before block settle was predicted
       plan.run_time = r;
     } catch (const YAML::Exception&) {
     }

@@ -110,10 +110,9 @@ std::string PlanCacheEntryToYaml(const PlanCacheEntry& e, const Plan& plan) {
   out << YAML::Key << "key" << YAML::Value << YAML::Literal << e.key;
   out << YAML::Key << "positions" << YAML::Value << YAML::BeginSeq;
   for (const auto& [a, b] : e.points)
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "alpha_index" << YAML::Value << a << YAML::Key
-        << "beta_index" << YAML::Value << b << YAML::Key << "alpha" << YAML::Value
-        << plan.options.grid.alpha.Value(a) << YAML::Key << "beta" << YAML::Value << plan.options.grid.beta.Value(b)
-        << YAML::EndMap;
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "alpha_index" << YAML::Value << a << YAML::Key << "beta_index"
+        << YAML::Value << b << YAML::Key << "alpha" << YAML::Value << plan.options.grid.alpha.Value(a) << YAML::Key
+        << "beta" << YAML::Value << plan.options.grid.beta.Value(b) << YAML::EndMap;
   out << YAML::EndSeq;
   const JointReport& j = e.report;
   out << YAML::Key << "search" << YAML::Value << YAML::BeginMap;
@@ -139,7 +138,8 @@ std::string PlanCacheEntryToYaml(const PlanCacheEntry& e, const Plan& plan) {
 PlanCacheEntry PlanCacheEntryFromYaml(const config::Section& file) {
   file.RejectUnknownKeys({"standcal_joint_plan_cache", "computed_utc", "key", "positions", "search"});
   if (file.Integer("standcal_joint_plan_cache", std::nullopt, 0) != kFormat)
-    file.Fail("standcal_joint_plan_cache", "expected format " + std::to_string(kFormat) + " (written by another version)");
+    file.Fail("standcal_joint_plan_cache",
+              "expected format " + std::to_string(kFormat) + " (written by another version)");
   PlanCacheEntry e;
   e.computed_utc = file.String("computed_utc", "");
   e.key = file.String("key");
@@ -188,8 +188,8 @@ std::optional<Plan> ProvePlanFromEntry(const PlanOptions& options, const Plan& o
       return refuse("position (" + std::to_string(a) + ", " + std::to_string(b) + ") is not a grid point");
   const AdmissibleSet set = BuildAdmissibleSet(options.grid, options.Q, options.bounds);
   JointResult jr;
-  const std::string bad = ResolveOnPoints(set, own.targets, entry.points, options.joint.tolerance, options.solver,
-                                          jr.targets);
+  const std::string bad =
+      ResolveOnPoints(set, own.targets, entry.points, options.joint.tolerance, options.solver, jr.targets);
   if (!bad.empty())
     return refuse("re-solved on its positions, not within tolerance " + Num(options.joint.tolerance) + ": " + bad);
   jr.ok = true;

@@ -9,8 +9,7 @@ namespace {
 constexpr double kVibrationHz = 13.7;
 }
 
-BlockModel::BlockModel(const BlockOptions& o, const TrueErrors& e, uint64_t seed)
-    : o_(o), e_(e), rng_(seed) {
+BlockModel::BlockModel(const BlockOptions& o, const TrueErrors& e, uint64_t seed) : o_(o), e_(e), rng_(seed) {
   std::uniform_real_distribution<double> u(0, 2 * M_PI);
   vib_phase_ = Eigen::Vector3d(u(rng_), u(rng_), u(rng_));
 }
@@ -39,8 +38,7 @@ Eigen::Vector3d BlockModel::Offset(double t) const {
   if (extra_drift_ug_s_ != 0) off.array() += extra_drift_ug_s_ * (t - extra_drift_t0_) * ug;
   if (offset_ug_ + position_offset_ug_ != 0) off.array() += (offset_ug_ + position_offset_ug_) * ug;
   if (vibration_ug_ != 0 && (vibration_until_s_ <= 0 || t < vibration_until_s_))
-    for (int p = 0; p < 3; ++p)
-      off(p) += vibration_ug_ * ug * std::sin(2 * M_PI * kVibrationHz * t + vib_phase_(p));
+    for (int p = 0; p < 3; ++p) off(p) += vibration_ug_ * ug * std::sin(2 * M_PI * kVibrationHz * t + vib_phase_(p));
   return off;
 }
 
@@ -64,13 +62,10 @@ std::array<int32_t, 3> BlockModel::ToCounts(const Eigen::Vector3d& f) const {
   return c;
 }
 
-BlockStream::BlockStream(const BlockOptions& o, const TrueErrors& e, uint64_t seed,
-                         uint32_t first_counter)
+BlockStream::BlockStream(const BlockOptions& o, const TrueErrors& e, uint64_t seed, uint32_t first_counter)
     : o_(o), model_(o, e, seed), rng_(seed ^ 0x9e3779b97f4a7c15ULL), counter_(first_counter), encoder_(o.format) {}
 
-double BlockStream::FreezeRemainingMs(double t) const {
-  return freeze_until_ > t ? (freeze_until_ - t) * 1000.0 : 0.0;
-}
+double BlockStream::FreezeRemainingMs(double t) const { return freeze_until_ > t ? (freeze_until_ - t) * 1000.0 : 0.0; }
 
 void BlockStream::Advance(double t, double alpha, double beta, std::vector<uint8_t>& out) {
   if (garbage_rate_ > 0) garbage_budget_ += garbage_rate_ * std::max(0.0, t - last_t_);

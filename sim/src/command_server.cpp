@@ -27,13 +27,20 @@ constexpr size_t kMaxRequest = 4096;
 
 uint16_t CommandOf(CommandOp op) {
   switch (op) {
-    case CommandOp::kEnable: return commands::kEnable;
-    case CommandOp::kDisable: return commands::kDisable;
-    case CommandOp::kStop: return commands::kStop;
-    case CommandOp::kFaultReset: return commands::kFaultReset;
-    case CommandOp::kEstopReset: return commands::kEstopReset;
-    case CommandOp::kHome: return commands::kHome;
-    default: return commands::kNone;
+    case CommandOp::kEnable:
+      return commands::kEnable;
+    case CommandOp::kDisable:
+      return commands::kDisable;
+    case CommandOp::kStop:
+      return commands::kStop;
+    case CommandOp::kFaultReset:
+      return commands::kFaultReset;
+    case CommandOp::kEstopReset:
+      return commands::kEstopReset;
+    case CommandOp::kHome:
+      return commands::kHome;
+    default:
+      return commands::kNone;
   }
 }
 // The simulator's status word has the flags at the default bit numbers;
@@ -139,7 +146,9 @@ CommandServer::Answer CommandServer::Handle(const std::string& line) {
         out.Set(TemplateValue::kFaultCode, fault);
         break;
       }
-      default: rejected = port_.Command(CommandOf(op)); break;
+      default:
+        rejected = port_.Command(CommandOf(op));
+        break;
     }
     if (!rejected.empty()) {
       reply = ErrorReply(3, rejected);

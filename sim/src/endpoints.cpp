@@ -6,7 +6,8 @@
 namespace standcal::sim {
 
 std::string Endpoints::ModbusText() const {
-  return transport == Transport::kTcp ? "modbus-tcp " + host + ":" + std::to_string(tcp_port) : "modbus-rtu " + rtu_path;
+  return transport == Transport::kTcp ? "modbus-tcp " + host + ":" + std::to_string(tcp_port)
+                                      : "modbus-rtu " + rtu_path;
 }
 
 std::string Endpoints::CommandText() const {

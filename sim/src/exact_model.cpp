@@ -67,8 +67,7 @@ Eigen::Vector3d ExactReadingFromForce(const TrueErrors& e, const Eigen::Vector3d
 }
 
 Eigen::Vector3d ExactReading(const TrueErrors& e, double alpha_reading, double beta_reading) {
-  return ExactReadingFromForce(
-      e, TrueSpecificForce(e, TurnedAlpha(e, alpha_reading), TurnedBeta(e, beta_reading)));
+  return ExactReadingFromForce(e, TrueSpecificForce(e, TurnedAlpha(e, alpha_reading), TurnedBeta(e, beta_reading)));
 }
 
 Eigen::Vector3d ExactMeasurement(const TrueErrors& e, double alpha_reading, double beta_reading) {
@@ -168,9 +167,7 @@ std::string Num(double v) {
   s << std::setprecision(17) << v;
   return s.str();
 }
-std::string Vec(const Eigen::Vector3d& v) {
-  return "[" + Num(v(0)) + ", " + Num(v(1)) + ", " + Num(v(2)) + "]";
-}
+std::string Vec(const Eigen::Vector3d& v) { return "[" + Num(v(0)) + ", " + Num(v(1)) + ", " + Num(v(2)) + "]"; }
 std::string Mat(const Eigen::Matrix3d& m, const std::string& indent) {
   std::string s;
   for (int r = 0; r < 3; ++r) s += "\n" + indent + "- " + Vec(m.row(r).transpose());
@@ -178,8 +175,7 @@ std::string Mat(const Eigen::Matrix3d& m, const std::string& indent) {
 }
 }  // namespace
 
-std::string TruthToYaml(const Truth& t,
-                        const std::vector<std::pair<std::string, std::string>>& header) {
+std::string TruthToYaml(const Truth& t, const std::vector<std::pair<std::string, std::string>>& header) {
   const TrueErrors& e = t.errors;
   std::ostringstream y;
   y << "# standsim truth: physical errors (angles rad, accelerations m/s^2) and the\n"

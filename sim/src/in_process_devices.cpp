@@ -45,7 +45,8 @@ Status InProcessTurntable::Command(uint16_t code, const char* name) {
   if (auto s = Exchange(name); !s.ok()) return s;
   const std::string why = rig_->rig().stand().Command(code);
   if (!why.empty())
-    return MakeError(Error::Code::kProtocol, std::string("in-process stand: command ") + name + ": exception reply (" + why + ")");
+    return MakeError(Error::Code::kProtocol,
+                     std::string("in-process stand: command ") + name + ": exception reply (" + why + ")");
   return OkStatus();
 }
 
@@ -93,11 +94,13 @@ Status InProcessTurntable::Enable() {
   auto st = ReadStatus();
   if (!st.ok()) return st.error();
   if (st->fault || st->estop)
-    return MakeError(Error::Code::kDeviceFault, "in-process stand: cannot enable: " + FaultText(*st) + "; reset the fault first");
+    return MakeError(Error::Code::kDeviceFault,
+                     "in-process stand: cannot enable: " + FaultText(*st) + "; reset the fault first");
   if (auto s = Command(commands::kEnable, "enable"); !s.ok()) return s;
   auto r = WaitStatus("enabled bit", [](const drivers::TurntableStatus& s) { return s.enabled || s.fault || s.estop; });
   if (!r.ok()) return r.error();
-  if (r->fault || r->estop) return MakeError(Error::Code::kDeviceFault, "in-process stand: enable failed: " + FaultText(*r));
+  if (r->fault || r->estop)
+    return MakeError(Error::Code::kDeviceFault, "in-process stand: enable failed: " + FaultText(*r));
   return OkStatus();
 }
 
@@ -127,7 +130,8 @@ Result<drivers::MoveReport> InProcessTurntable::MoveTo(drivers::AnglePair target
   auto first = ReadStatus();
   if (!first.ok()) return first.error();
   if (first->fault || first->estop)
-    return MakeError(Error::Code::kDeviceFault, "in-process stand: cannot move: " + FaultText(*first) + "; ResetFault() first");
+    return MakeError(Error::Code::kDeviceFault,
+                     "in-process stand: cannot move: " + FaultText(*first) + "; ResetFault() first");
   if (!first->enabled)
     return MakeError(Error::Code::kDeviceFault, "in-process stand: cannot move: axes are not enabled (Enable() first)");
   const auto stop_quietly = [&] { (void)Command(commands::kStop, "stop"); };
@@ -151,7 +155,8 @@ Result<drivers::MoveReport> InProcessTurntable::MoveTo(drivers::AnglePair target
       clock.SleepFor(WallSeconds(o_.poll_interval_ms / 1000.0));
       if (Aborted()) {
         stop_quietly();
-        return MakeError(Error::Code::kCancelled, "in-process stand: move to " + Angles(target) + " cancelled at " + Angles(last));
+        return MakeError(Error::Code::kCancelled,
+                         "in-process stand: move to " + Angles(target) + " cancelled at " + Angles(last));
       }
       const WallSeconds elapsed = clock.Since(t0);
       auto st = ReadStatus();
@@ -189,10 +194,10 @@ Result<drivers::MoveReport> InProcessTurntable::MoveTo(drivers::AnglePair target
   }
   const double ea = drivers::AngleErrorDeg(last.alpha_deg, target.alpha_deg);
   const double eb = drivers::AngleErrorDeg(last.beta_deg, target.beta_deg);
-  return MakeError(Error::Code::kMissedTarget,
-                   "in-process stand: missed target after " + std::to_string(attempts) + " attempt" + (attempts == 1 ? "" : "s") +
-                       ": target " + Angles(target) + ", actual " + Angles(last) + ", error (" + Deg(ea) + ", " + Deg(eb) +
-                       ") deg, deadband " + Deg(db) + " deg");
+  return MakeError(Error::Code::kMissedTarget, "in-process stand: missed target after " + std::to_string(attempts) +
+                                                   " attempt" + (attempts == 1 ? "" : "s") + ": target " +
+                                                   Angles(target) + ", actual " + Angles(last) + ", error (" + Deg(ea) +
+                                                   ", " + Deg(eb) + ") deg, deadband " + Deg(db) + " deg");
 }
 
 Result<size_t> InProcessSerialLine::Read(uint8_t* buf, size_t size, std::chrono::milliseconds timeout) {

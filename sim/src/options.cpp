@@ -13,9 +13,12 @@ using config::Section;
 const char* ToString(Transport t) { return t == Transport::kTcp ? "tcp" : "rtu"; }
 const char* ToString(GammaStructure s) {
   switch (s) {
-    case GammaStructure::kLower: return "lower";
-    case GammaStructure::kSymmetric: return "symmetric";
-    case GammaStructure::kGeneral: return "general";
+    case GammaStructure::kLower:
+      return "lower";
+    case GammaStructure::kSymmetric:
+      return "symmetric";
+    case GammaStructure::kGeneral:
+      return "general";
   }
   return "?";
 }
@@ -72,13 +75,13 @@ std::string StandOptions::Validate() const {
   for (double v : {kappa, alpha_star, epsilon, dalpha, dbeta})
     if (!std::isfinite(v) || std::abs(v) > 0.1)
       return "stand error angles (kappa, alpha_star, epsilon, dalpha, dbeta) are radians and must be "
-             "small (|x| <= 0.1), got " + Num(v);
+             "small (|x| <= 0.1), got " +
+             Num(v);
   for (int i = 0; i < 2; ++i) {
     if (!(speed_deg_s[i] > 0 && speed_deg_s[i] <= 655.35))
       return "stand.speed_deg_s must be in (0, 655.35] (register unit 0.01 deg/s), got " + Num(speed_deg_s[i]);
     if (!(accel_deg_s2[i] > 0 && accel_deg_s2[i] <= 655.35))
-      return "stand.accel_deg_s2 must be in (0, 655.35] (register unit 0.01 deg/s^2), got " +
-             Num(accel_deg_s2[i]);
+      return "stand.accel_deg_s2 must be in (0, 655.35] (register unit 0.01 deg/s^2), got " + Num(accel_deg_s2[i]);
     if (!(initial_deg[i] >= 0 && initial_deg[i] <= 360))
       return "stand.initial_deg must be in [0, 360], got " + Num(initial_deg[i]);
   }
@@ -121,8 +124,7 @@ std::string BlockOptions::Validate() const {
   if (gamma_structure == GammaStructure::kLower && (G(0, 1) != 0 || G(0, 2) != 0 || G(1, 2) != 0))
     return "block.gamma_offdiag: gamma_structure lower allows only \"21\", \"31\", \"32\" "
            "(got a non-zero upper entry)";
-  if (gamma_structure == GammaStructure::kSymmetric &&
-      (G(0, 1) != G(1, 0) || G(0, 2) != G(2, 0) || G(1, 2) != G(2, 1)))
+  if (gamma_structure == GammaStructure::kSymmetric && (G(0, 1) != G(1, 0) || G(0, 2) != G(2, 0) || G(1, 2) != G(2, 1)))
     return "block.gamma_offdiag: gamma_structure symmetric needs Gamma_pj == Gamma_jp";
   if (vartheta.norm() > 0.1) return "block.vartheta is radians and must be small (|x| <= 0.1)";
   if (!Finite3(bias) || bias.norm() > 10) return "block.bias (m/s^2) must be finite and |bias| <= 10";
@@ -139,7 +141,8 @@ std::string BlockOptions::Validate() const {
     const drivers::FieldSpec& f = format.fields[static_cast<size_t>(p)];
     if (format.encoding != drivers::BlockFormat::Encoding::kBinary || drivers::IsFloat(f.type)) continue;
     const double raw = 15.0 / scale / std::abs(f.scale);
-    const double max = std::ldexp(1.0, static_cast<int>(drivers::FieldBytes(f.type) * 8) - (drivers::IsSigned(f.type) ? 1 : 0));
+    const double max =
+        std::ldexp(1.0, static_cast<int>(drivers::FieldBytes(f.type) * 8) - (drivers::IsSigned(f.type) ? 1 : 0));
     if (raw >= max)
       return "block.scale " + Num(scale) + " too small for block.format " + format.name + ": 1.5 g is " + Num(raw) +
              " on a " + drivers::ToString(f.type) + " channel (at most " + Num(max - 1) + ")";
@@ -157,13 +160,28 @@ std::string GravityOptions::Validate() const {
 }
 
 namespace {
-const std::pair<const char*, int> kKnobRegisters[] = {
-    {"response_delay_ms", 100}, {"drop_requests", 101}, {"exception_replies", 102}, {"corrupt_crc", 103},
-    {"disconnect_ms", 104},     {"stall_mdeg", 105},    {"stall_axis", 106},        {"estop", 107},
-    {"drive_fault", 108},       {"vibration_ug", 109},  {"extra_drift_ug_s", 110},  {"garbage_bytes_s", 111},
-    {"drop_frames", 112},       {"freeze_ms", 113},     {"creep_mdeg_s", 114},      {"offset_ug", 115},
-    {"offset_next_position_ug", 116}, {"corrupt_frames", 117}, {"adc_hold_next_position_ms", 118},
-    {"adc_saturate_next_position_ms", 119}, {"block_port_gone_ms", -1}, {"controller_restart_ms", -3}};
+const std::pair<const char*, int> kKnobRegisters[] = {{"response_delay_ms", 100},
+                                                      {"drop_requests", 101},
+                                                      {"exception_replies", 102},
+                                                      {"corrupt_crc", 103},
+                                                      {"disconnect_ms", 104},
+                                                      {"stall_mdeg", 105},
+                                                      {"stall_axis", 106},
+                                                      {"estop", 107},
+                                                      {"drive_fault", 108},
+                                                      {"vibration_ug", 109},
+                                                      {"extra_drift_ug_s", 110},
+                                                      {"garbage_bytes_s", 111},
+                                                      {"drop_frames", 112},
+                                                      {"freeze_ms", 113},
+                                                      {"creep_mdeg_s", 114},
+                                                      {"offset_ug", 115},
+                                                      {"offset_next_position_ug", 116},
+                                                      {"corrupt_frames", 117},
+                                                      {"adc_hold_next_position_ms", 118},
+                                                      {"adc_saturate_next_position_ms", 119},
+                                                      {"block_port_gone_ms", -1},
+                                                      {"controller_restart_ms", -3}};
 std::string KnobNames() {
   std::string all;
   for (const auto& [name, r] : kKnobRegisters) all += (all.empty() ? "" : ", ") + std::string(name);
@@ -200,8 +218,8 @@ std::string SimOptions::Validate() const {
     return "time_scale must be in [0.01, 10000], got " + Num(time_scale);
   if (!(physics_step_s >= 1e-5 && physics_step_s <= 0.01))
     return "physics_step_s must be in [1e-5, 0.01], got " + Num(physics_step_s);
-  for (auto e : {modbus.Validate(), stand.Validate(), block.Validate(), gravity.Validate(),
-                 faults.Validate(), command.Validate()})
+  for (auto e : {modbus.Validate(), stand.Validate(), block.Validate(), gravity.Validate(), faults.Validate(),
+                 command.Validate()})
     if (!e.empty()) return e;
   return "";
 }
@@ -216,8 +234,8 @@ std::string CommandServerOptions::Validate() const {
 
 SimOptions LoadSimOptions(const Section& root) {
   SimOptions o;
-  root.RejectUnknownKeys({"seed", "time_scale", "physics_step_s", "modbus", "stand", "block",
-                          "gravity", "faults", "command"});
+  root.RejectUnknownKeys(
+      {"seed", "time_scale", "physics_step_s", "modbus", "stand", "block", "gravity", "faults", "command"});
   o.seed = static_cast<uint64_t>(root.Integer("seed", 1, 0));
   o.time_scale = root.Number("time_scale", o.time_scale, 0.01, 10000);
   o.physics_step_s = root.Number("physics_step_s", o.physics_step_s, 1e-5, 0.01);
@@ -230,10 +248,9 @@ SimOptions LoadSimOptions(const Section& root) {
   o.modbus.baud = static_cast<int>(m.Integer("baud", o.modbus.baud, 1200, 4000000));
 
   const Section s = root.Child("stand");
-  s.RejectUnknownKeys({"kappa", "alpha_star", "epsilon", "dalpha", "dbeta", "speed_deg_s",
-                       "accel_deg_s2", "overshoot", "settle_time_s", "encoder_noise_deg",
-                       "encoder_resolution_deg", "controller_window_deg", "in_position_time_s",
-                       "initial_deg"});
+  s.RejectUnknownKeys({"kappa", "alpha_star", "epsilon", "dalpha", "dbeta", "speed_deg_s", "accel_deg_s2", "overshoot",
+                       "settle_time_s", "encoder_noise_deg", "encoder_resolution_deg", "controller_window_deg",
+                       "in_position_time_s", "initial_deg"});
   StandOptions& st = o.stand;
   st.kappa = s.Number("kappa", st.kappa, -0.1, 0.1);
   st.alpha_star = s.Number("alpha_star", st.alpha_star, -0.1, 0.1);
@@ -252,9 +269,8 @@ SimOptions LoadSimOptions(const Section& root) {
   if (auto e = st.Validate(); !e.empty()) s.Fail("", e);
 
   const Section b = root.Child("block");
-  b.RejectUnknownKeys({"Q", "mounting", "gamma_plus", "gamma_minus", "gamma_offdiag",
-                       "gamma_structure", "vartheta", "bias", "noise", "sample_rate_hz", "scale",
-                       "warmup", "drift", "temperature", "format"});
+  b.RejectUnknownKeys({"Q", "mounting", "gamma_plus", "gamma_minus", "gamma_offdiag", "gamma_structure", "vartheta",
+                       "bias", "noise", "sample_rate_hz", "scale", "warmup", "drift", "temperature", "format"});
   BlockOptions& bl = o.block;
   bl.format = drivers::BlockFormat::FromConfig(b, "format");
   if (b.Has("Q") && b.Has("mounting")) b.Fail("Q", "give either Q or mounting, not both");
@@ -346,17 +362,35 @@ SimOptions LoadSimOptions(const Section& root) {
   if (auto e = o.gravity.Validate(); !e.empty()) g.Fail("", e);
 
   const Section f = root.Child("faults");
-  f.RejectUnknownKeys({"response_delay_ms", "drop_requests", "exception_replies", "corrupt_crc",
-                       "disconnect_ms", "stall_mdeg", "stall_axis", "estop", "drive_fault",
-                       "vibration_ug", "vibration_until_s", "extra_drift_ug_s", "garbage_bytes_s", "drop_frames",
-                       "freeze_ms", "creep_mdeg_s", "offset_ug", "offset_next_position_ug", "corrupt_frames",
-                       "adc_hold_next_position_ms", "adc_saturate_next_position_ms", "schedule"});
+  f.RejectUnknownKeys({"response_delay_ms",
+                       "drop_requests",
+                       "exception_replies",
+                       "corrupt_crc",
+                       "disconnect_ms",
+                       "stall_mdeg",
+                       "stall_axis",
+                       "estop",
+                       "drive_fault",
+                       "vibration_ug",
+                       "vibration_until_s",
+                       "extra_drift_ug_s",
+                       "garbage_bytes_s",
+                       "drop_frames",
+                       "freeze_ms",
+                       "creep_mdeg_s",
+                       "offset_ug",
+                       "offset_next_position_ug",
+                       "corrupt_frames",
+                       "adc_hold_next_position_ms",
+                       "adc_saturate_next_position_ms",
+                       "schedule"});
   FaultOptions& fo = o.faults;
   if (f.Has("schedule")) {
     const YAML::Node list = f.node()["schedule"];
     if (!list.IsSequence())
-      f.Fail("schedule", "must be a list of {at_s: sim seconds, knob: NAME, value: 0..65535}, e.g. "
-                         "[{at_s: 30, knob: freeze_ms, value: 2000}]");
+      f.Fail("schedule",
+             "must be a list of {at_s: sim seconds, knob: NAME, value: 0..65535}, e.g. "
+             "[{at_s: 30, knob: freeze_ms, value: 2000}]");
     for (size_t i = 0; i < list.size(); ++i) {
       const Section e(f.file(), f.KeyPath("schedule") + "[" + std::to_string(i) + "]", list[i]);
       if (!list[i].IsMap()) f.Fail("schedule", "entry " + std::to_string(i) + " must be a mapping {at_s, knob, value}");
@@ -368,7 +402,8 @@ SimOptions LoadSimOptions(const Section& root) {
         e.Fail("knob", "must be one of " + KnobNames() + ", got '" + s.knob + "'");
       s.value = Knob(e, "value", 0);
       if (!fo.schedule.empty() && s.at_s < fo.schedule.back().at_s)
-        e.Fail("at_s", "entries must be sorted by at_s (the previous one is at " + Num(fo.schedule.back().at_s) + " s)");
+        e.Fail("at_s",
+               "entries must be sorted by at_s (the previous one is at " + Num(fo.schedule.back().at_s) + " s)");
       fo.schedule.push_back(s);
     }
   }
@@ -401,9 +436,10 @@ SimOptions LoadSimOptions(const Section& root) {
     co.enabled = true;
     co.set = drivers::CommandSet::FromConfig(c, "description");
     co.transport = c.Choice("transport", {"tcp", "pty"}, "tcp") == "pty" ? CommandServerOptions::Transport::kPty
-                                                                        : CommandServerOptions::Transport::kTcp;
+                                                                         : CommandServerOptions::Transport::kTcp;
     co.port = static_cast<int>(c.Integer("port", 0, 0, 65535));
-    if (co.transport == CommandServerOptions::Transport::kPty && c.Has("port")) c.Fail("port", "only for transport tcp");
+    if (co.transport == CommandServerOptions::Transport::kPty && c.Has("port"))
+      c.Fail("port", "only for transport tcp");
     co.address = c.Integer("address", -1, -1, 99999999);
     if (auto e = co.Validate(); !e.empty()) c.Fail("", e);
   }
@@ -412,8 +448,6 @@ SimOptions LoadSimOptions(const Section& root) {
   return o;
 }
 
-SimOptions LoadSimOptionsFile(const std::string& file) {
-  return LoadSimOptions(Section::LoadFile(file));
-}
+SimOptions LoadSimOptionsFile(const std::string& file) { return LoadSimOptions(Section::LoadFile(file)); }
 
 }  // namespace standcal::sim

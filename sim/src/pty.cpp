@@ -16,15 +16,24 @@ namespace standcal::sim {
 namespace {
 speed_t BaudConstant(int baud) {
   switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 921600: return B921600;
-    default: return B115200;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    case 460800:
+      return B460800;
+    case 921600:
+      return B921600;
+    default:
+      return B115200;
   }
 }
 }  // namespace
@@ -43,8 +52,7 @@ std::string Pty::Open(int baud) {
   cfsetispeed(&t, BaudConstant(baud));
   cfsetospeed(&t, BaudConstant(baud));
   t.c_cflag |= CLOCAL | CREAD;
-  if (tcsetattr(slave_, TCSANOW, &t) != 0)
-    return std::string("tcsetattr on pty failed: ") + std::strerror(errno);
+  if (tcsetattr(slave_, TCSANOW, &t) != 0) return std::string("tcsetattr on pty failed: ") + std::strerror(errno);
   const int fl = fcntl(master_, F_GETFL);
   fcntl(master_, F_SETFL, fl | O_NONBLOCK);
   fcntl(master_, F_SETFD, FD_CLOEXEC);

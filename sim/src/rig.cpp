@@ -1,7 +1,7 @@
 #include "standcal/sim/rig.hpp"
 
-#include <cmath>
 #include <spdlog/spdlog.h>
+#include <cmath>
 
 namespace standcal::sim {
 
@@ -18,20 +18,26 @@ Rig::Rig(const SimOptions& o)
 
 void Rig::ApplyStartFaults() {
   const FaultOptions& f = o_.faults;
-  const std::pair<int, uint16_t> init[] = {
-      {reg::kResponseDelayMs, f.response_delay_ms}, {reg::kDropRequests, f.drop_requests},
-      {reg::kExceptionReplies, f.exception_replies}, {reg::kCorruptCrc, f.corrupt_crc},
-      {reg::kStallAxis, f.stall_axis},              {reg::kStallMdeg, f.stall_mdeg},
-      {reg::kEstop, f.estop ? uint16_t{1} : uint16_t{0}},
-      {reg::kDriveFault, f.drive_fault ? uint16_t{1} : uint16_t{0}},
-      {reg::kVibrationUg, f.vibration_ug},          {reg::kExtraDriftUgS, f.extra_drift_ug_s},
-      {reg::kGarbageBytesS, f.garbage_bytes_s},     {reg::kDropFrames, f.drop_frames},
-      {reg::kFreezeMs, f.freeze_ms},                {reg::kCreepMdegS, f.creep_mdeg_s},
-      {reg::kOffsetUg, f.offset_ug},                {reg::kOffsetNextPositionUg, f.offset_next_position_ug},
-      {reg::kCorruptFrames, f.corrupt_frames},
-      {reg::kAdcHoldNextPositionMs, f.adc_hold_next_position_ms},
-      {reg::kAdcSaturateNextPositionMs, f.adc_saturate_next_position_ms},
-      {reg::kDisconnectMs, f.disconnect_ms}};
+  const std::pair<int, uint16_t> init[] = {{reg::kResponseDelayMs, f.response_delay_ms},
+                                           {reg::kDropRequests, f.drop_requests},
+                                           {reg::kExceptionReplies, f.exception_replies},
+                                           {reg::kCorruptCrc, f.corrupt_crc},
+                                           {reg::kStallAxis, f.stall_axis},
+                                           {reg::kStallMdeg, f.stall_mdeg},
+                                           {reg::kEstop, f.estop ? uint16_t{1} : uint16_t{0}},
+                                           {reg::kDriveFault, f.drive_fault ? uint16_t{1} : uint16_t{0}},
+                                           {reg::kVibrationUg, f.vibration_ug},
+                                           {reg::kExtraDriftUgS, f.extra_drift_ug_s},
+                                           {reg::kGarbageBytesS, f.garbage_bytes_s},
+                                           {reg::kDropFrames, f.drop_frames},
+                                           {reg::kFreezeMs, f.freeze_ms},
+                                           {reg::kCreepMdegS, f.creep_mdeg_s},
+                                           {reg::kOffsetUg, f.offset_ug},
+                                           {reg::kOffsetNextPositionUg, f.offset_next_position_ug},
+                                           {reg::kCorruptFrames, f.corrupt_frames},
+                                           {reg::kAdcHoldNextPositionMs, f.adc_hold_next_position_ms},
+                                           {reg::kAdcSaturateNextPositionMs, f.adc_saturate_next_position_ms},
+                                           {reg::kDisconnectMs, f.disconnect_ms}};
   for (const auto& [a, v] : init)
     if (v) ApplyKnob(a, v);
   stream_.model().SetVibrationUntil(f.vibration_until_s);
@@ -91,17 +97,39 @@ void Rig::ApplyKnob(int addr, uint16_t v) {
     case reg::kDriveFault:
       if (v) stand_.TripDriveFault();
       break;
-    case reg::kVibrationUg: stream_.model().SetVibration(v); break;
-    case reg::kExtraDriftUgS: stream_.model().SetExtraDrift(v, t_); break;
-    case reg::kGarbageBytesS: stream_.SetGarbageRate(v); break;
-    case reg::kDropFrames: stream_.DropFrames(v); break;
-    case reg::kFreezeMs: stream_.Freeze(v, t_); break;
-    case reg::kCreepMdegS: stand_.SetCreep(v); break;
-    case reg::kOffsetUg: stream_.model().SetOffset(v); break;
-    case reg::kOffsetNextPositionUg: stream_.model().SetOffsetNextPosition(v); break;
-    case reg::kCorruptFrames: stream_.CorruptFrames(v); break;
-    case reg::kAdcHoldNextPositionMs: stream_.HoldNextPosition(v); break;
-    case reg::kAdcSaturateNextPositionMs: stream_.SaturateNextPosition(v); break;
+    case reg::kVibrationUg:
+      stream_.model().SetVibration(v);
+      break;
+    case reg::kExtraDriftUgS:
+      stream_.model().SetExtraDrift(v, t_);
+      break;
+    case reg::kGarbageBytesS:
+      stream_.SetGarbageRate(v);
+      break;
+    case reg::kDropFrames:
+      stream_.DropFrames(v);
+      break;
+    case reg::kFreezeMs:
+      stream_.Freeze(v, t_);
+      break;
+    case reg::kCreepMdegS:
+      stand_.SetCreep(v);
+      break;
+    case reg::kOffsetUg:
+      stream_.model().SetOffset(v);
+      break;
+    case reg::kOffsetNextPositionUg:
+      stream_.model().SetOffsetNextPosition(v);
+      break;
+    case reg::kCorruptFrames:
+      stream_.CorruptFrames(v);
+      break;
+    case reg::kAdcHoldNextPositionMs:
+      stream_.HoldNextPosition(v);
+      break;
+    case reg::kAdcSaturateNextPositionMs:
+      stream_.SaturateNextPosition(v);
+      break;
     case reg::kResponseDelayMs:
     case reg::kDropRequests:
     case reg::kExceptionReplies:
@@ -109,7 +137,8 @@ void Rig::ApplyKnob(int addr, uint16_t v) {
     case reg::kDisconnectMs:
       if (owner_) owner_({addr, v});
       break;
-    default: break;
+    default:
+      break;
   }
 }
 

@@ -35,9 +35,7 @@ using Clock = std::chrono::steady_clock;
 namespace {
 uint16_t Hi(int32_t v) { return static_cast<uint16_t>(static_cast<uint32_t>(v) >> 16); }
 uint16_t Lo(int32_t v) { return static_cast<uint16_t>(static_cast<uint32_t>(v) & 0xFFFF); }
-int32_t Join(uint16_t hi, uint16_t lo) {
-  return static_cast<int32_t>((static_cast<uint32_t>(hi) << 16) | lo);
-}
+int32_t Join(uint16_t hi, uint16_t lo) { return static_cast<int32_t>((static_cast<uint32_t>(hi) << 16) | lo); }
 uint16_t Get16(const uint8_t* p) { return static_cast<uint16_t>(p[0] << 8 | p[1]); }
 }  // namespace
 
@@ -50,7 +48,7 @@ struct Simulator::Impl final : CommandPort {
   SimOptions o;
   Endpoints ep;
   mutable std::mutex mu;
-  Rig rig;  // the stand and the block, the physics knobs, faults.schedule
+  Rig rig;                       // the stand and the block, the physics knobs, faults.schedule
   uint16_t pending_gone_ms = 0;  // a scheduled block_port_gone_ms, for the physics thread
   uint16_t last_command = 0;
   Clock::time_point refuse_until{};
@@ -84,8 +82,8 @@ struct Simulator::Impl final : CommandPort {
   // Link knobs and pseudo-knobs the rig passes on (knob 104, port gone, controller restart).
   void OwnerFaultLocked(const OwnerFault& f);
   void RefuseConnectionsLocked(uint16_t ms);
-  void BlockPortGone(uint16_t ms);   // physics thread
-  void BlockPortBackIfDue();         // physics thread
+  void BlockPortGone(uint16_t ms);  // physics thread
+  void BlockPortBackIfDue();        // physics thread
   std::string LinkBlockPath();
 
   // modbus
@@ -187,9 +185,12 @@ void Simulator::Impl::RefuseConnectionsLocked(uint16_t ms) {
 }
 
 void Simulator::Impl::OwnerFaultLocked(const OwnerFault& f) {
-  if (f.reg == reg::kDisconnectMs) RefuseConnectionsLocked(f.value);
-  else if (f.reg == -3) RefuseConnectionsLocked(f.value);  // a restarting controller (the rig restarted the stand)
-  else if (f.reg == -1) pending_gone_ms = std::max(pending_gone_ms, f.value);
+  if (f.reg == reg::kDisconnectMs)
+    RefuseConnectionsLocked(f.value);
+  else if (f.reg == -3)
+    RefuseConnectionsLocked(f.value);  // a restarting controller (the rig restarted the stand)
+  else if (f.reg == -1)
+    pending_gone_ms = std::max(pending_gone_ms, f.value);
   // 100–103 are read where used (Serve).
 }
 
@@ -369,8 +370,7 @@ void Simulator::Impl::Serve(modbus_t* c, const uint8_t* q, int len, bool tcp) {
   };
   if (tcp) {
     const int unit = q[6];
-    if (unit != o.modbus.unit_id && unit != 0xFF && unit != 0)
-      return exception(MODBUS_EXCEPTION_GATEWAY_TARGET);
+    if (unit != o.modbus.unit_id && unit != 0xFF && unit != 0) return exception(MODBUS_EXCEPTION_GATEWAY_TARGET);
   }
   if (inject_exception) return exception(MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE);
   if (len < hl + 5) return exception(MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE);
@@ -542,7 +542,8 @@ std::string Simulator::Impl::Start() {
   }
   if (o.modbus.transport == Transport::kTcp) {
     if (auto e = OpenTcp(o.modbus.port, &ep.tcp_port); !e.empty()) return e;
-    if (o.faults.disconnect_ms && !CommandServed()) CloseTcp();  // refuse from the start (the port stays reserved in ep)
+    if (o.faults.disconnect_ms && !CommandServed())
+      CloseTcp();  // refuse from the start (the port stays reserved in ep)
   } else {
     if (auto e = rtu_server_pty.Open(o.modbus.baud); !e.empty()) return "rtu pty: " + e;
     if (auto e = rtu_client_pty.Open(o.modbus.baud); !e.empty()) return "rtu pty: " + e;
@@ -550,8 +551,7 @@ std::string Simulator::Impl::Start() {
     ctx = modbus_new_rtu(rtu_server_pty.slave_path().c_str(), o.modbus.baud, 'N', 8, 1);
     if (!ctx) return std::string("modbus_new_rtu failed: ") + modbus_strerror(errno);
     modbus_set_slave(ctx, o.modbus.unit_id);
-    if (modbus_connect(ctx) != 0)
-      return "cannot open " + rtu_server_pty.slave_path() + ": " + modbus_strerror(errno);
+    if (modbus_connect(ctx) != 0) return "cannot open " + rtu_server_pty.slave_path() + ": " + modbus_strerror(errno);
     modbus_set_indication_timeout(ctx, 0, 100000);
     // 3.5 characters of 11 bits, at least 1 ms (a pty has no real timing).
     const double gap = std::max(0.001, 3.5 * 11.0 / o.modbus.baud);

@@ -113,10 +113,8 @@ void Axis::Step(double dt) {
 
 Stand::Stand(const StandOptions& o, uint64_t seed)
     : o_(o),
-      axes_{Axis(MakeAxisParams(o.speed_deg_s[0], o.accel_deg_s2[0], o.overshoot, o.settle_time_s),
-                 o.initial_deg[0]),
-            Axis(MakeAxisParams(o.speed_deg_s[1], o.accel_deg_s2[1], o.overshoot, o.settle_time_s),
-                 o.initial_deg[1])},
+      axes_{Axis(MakeAxisParams(o.speed_deg_s[0], o.accel_deg_s2[0], o.overshoot, o.settle_time_s), o.initial_deg[0]),
+            Axis(MakeAxisParams(o.speed_deg_s[1], o.accel_deg_s2[1], o.overshoot, o.settle_time_s), o.initial_deg[1])},
       rng_(seed) {
   for (int i = 0; i < 2; ++i) {
     target_counts_[i] = static_cast<int32_t>(std::llround(o.initial_deg[i] * kCountsPerDegree));
@@ -172,13 +170,15 @@ void Stand::Restart() {
   StopAll(true);
   enabled_ = false;
   in_position_ = false;
-  for (int i = 0; i < 2; ++i) target_counts_[i] = static_cast<int32_t>(std::llround(axes_[i].position() * kCountsPerDegree));
+  for (int i = 0; i < 2; ++i)
+    target_counts_[i] = static_cast<int32_t>(std::llround(axes_[i].position() * kCountsPerDegree));
 }
 
 std::string Stand::Command(uint16_t c) {
   using namespace commands;
   switch (c) {
-    case kNone: return "";
+    case kNone:
+      return "";
     case kEnable:
       if (estop_) return "enable rejected: e-stop active (command 5 resets it)";
       if (fault_) return "enable rejected: fault active (command 7 resets it)";
@@ -205,8 +205,8 @@ std::string Stand::Command(uint16_t c) {
             fault_code_ = fault_codes::kLimit;
             enabled_ = false;
             StopAll(true);
-            return std::string("move rejected: ") + (i == 0 ? "alpha" : "beta") +
-                   " target " + std::to_string(target_counts_[i]) + " counts outside [0, 3600000]";
+            return std::string("move rejected: ") + (i == 0 ? "alpha" : "beta") + " target " +
+                   std::to_string(target_counts_[i]) + " counts outside [0, 3600000]";
           }
       }
       StartMove(target_counts_[0] / kCountsPerDegree, target_counts_[1] / kCountsPerDegree);
@@ -261,8 +261,7 @@ void Stand::Step(double dt) {
 int32_t Stand::ReadEncoderCounts(int axis) {
   double deg = axes_[axis].position();
   if (o_.encoder_noise_deg > 0) deg += o_.encoder_noise_deg * normal_(rng_);
-  if (o_.encoder_resolution_deg > 0)
-    deg = std::round(deg / o_.encoder_resolution_deg) * o_.encoder_resolution_deg;
+  if (o_.encoder_resolution_deg > 0) deg = std::round(deg / o_.encoder_resolution_deg) * o_.encoder_resolution_deg;
   return static_cast<int32_t>(std::llround(deg * kCountsPerDegree));
 }
 

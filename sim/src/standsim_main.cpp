@@ -48,13 +48,20 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     try {
-      if (a == "--config") config_file = value("--config");
-      else if (a == "--truth-out") truth_out = value("--truth-out");
-      else if (a == "--seed") seed = std::stoull(value("--seed"));
-      else if (a == "--time-scale") time_scale = std::stod(value("--time-scale"));
-      else if (a == "--port") port = std::stoi(value("--port"));
-      else if (a == "--die-with-parent") die_with_parent = true;
-      else if (a == "--verbose" || a == "-v") verbose = true;
+      if (a == "--config")
+        config_file = value("--config");
+      else if (a == "--truth-out")
+        truth_out = value("--truth-out");
+      else if (a == "--seed")
+        seed = std::stoull(value("--seed"));
+      else if (a == "--time-scale")
+        time_scale = std::stod(value("--time-scale"));
+      else if (a == "--port")
+        port = std::stoi(value("--port"));
+      else if (a == "--die-with-parent")
+        die_with_parent = true;
+      else if (a == "--verbose" || a == "-v")
+        verbose = true;
       else if (a == "--help" || a == "-h") {
         Usage(stdout);
         return 0;
@@ -103,9 +110,8 @@ int main(int argc, char** argv) {
   sim::Simulator simulator(options);
   if (!truth_out.empty()) {
     std::ofstream out(truth_out);
-    out << sim::TruthToYaml(simulator.truth(),
-                            {{"seed", std::to_string(options.seed)},
-                             {"gamma_structure", sim::ToString(options.block.gamma_structure)}});
+    out << sim::TruthToYaml(simulator.truth(), {{"seed", std::to_string(options.seed)},
+                                                {"gamma_structure", sim::ToString(options.block.gamma_structure)}});
     if (!out) {
       std::fprintf(stderr, "standsim: cannot write %s\n", truth_out.c_str());
       return 1;
@@ -122,7 +128,7 @@ int main(int argc, char** argv) {
   sigwait(&set, &sig);
   simulator.Stop();
   const auto s = simulator.Snapshot();
-  spdlog::info("standsim: stopped on signal {} after {:.3f} s sim time, {} requests, {} frames", sig,
-               s.sim_time_s, s.server.requests, s.block.frames_sent);
+  spdlog::info("standsim: stopped on signal {} after {:.3f} s sim time, {} requests, {} frames", sig, s.sim_time_s,
+               s.server.requests, s.block.frames_sent);
   return 0;
 }

@@ -102,8 +102,10 @@ int StandsimProcess::Stop(int signal) {
     int status = 0;
     bool reaped = false;
     for (int i = 0; i < 150 && !reaped; ++i) {
-      if (waitpid(pid_, &status, WNOHANG) == pid_) reaped = true;
-      else usleep(20000);  // reaping a child: there is no descriptor to wait on
+      if (waitpid(pid_, &status, WNOHANG) == pid_)
+        reaped = true;
+      else
+        usleep(20000);  // reaping a child: there is no descriptor to wait on
     }
     if (!reaped) {
       kill(pid_, SIGKILL);

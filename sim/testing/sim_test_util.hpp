@@ -66,7 +66,8 @@ class ModbusClient {
     connected_ = false;
   }
   void SetTimeout(double s) {
-    modbus_set_response_timeout(ctx_, static_cast<uint32_t>(s), static_cast<uint32_t>((s - static_cast<uint32_t>(s)) * 1e6));
+    modbus_set_response_timeout(ctx_, static_cast<uint32_t>(s),
+                                static_cast<uint32_t>((s - static_cast<uint32_t>(s)) * 1e6));
   }
   // Returns false on error (errno set by libmodbus).
   bool Read(int addr, int count, std::vector<uint16_t>& out) {
@@ -174,7 +175,10 @@ class StandsimProcess {
     return exit_status_;
   }
   const std::vector<std::string>& lines() const { return process_.lines(); }
-  int TcpPort() const { return started_ && process_.endpoints().transport == standcal::sim::Transport::kTcp ? process_.endpoints().tcp_port : -1; }
+  int TcpPort() const {
+    return started_ && process_.endpoints().transport == standcal::sim::Transport::kTcp ? process_.endpoints().tcp_port
+                                                                                        : -1;
+  }
   std::string BlockPath() const { return process_.endpoints().block_path; }
 
  private:

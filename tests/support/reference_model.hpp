@@ -79,12 +79,12 @@ inline Eigen::Matrix<double, 18, 1> Targets(const Block& b) {
   // exp(−[ϑ]ₓ) = active by −ϑ; exp(Δβ[Qe₃]ₓ) = active by +Δβ·Qe₃.
   const Eigen::Quaterniond composite = Active(-b.vartheta) * Active(b.dbeta * b.Q.col(2));
   const Eigen::Vector3d theta = -Log(composite);
-  t << b.kappa, b.dalpha - b.alpha_star, b.epsilon,                           //
-      k * (1 + b.gamma_plus(0)) - 1, k * (1 + b.gamma_minus(0)) - 1,         //
-      k * (1 + b.gamma_plus(1)) - 1, k * (1 + b.gamma_minus(1)) - 1,         //
-      k * (1 + b.gamma_plus(2)) - 1, k * (1 + b.gamma_minus(2)) - 1,         //
-      k * b.gamma_off(1, 0), k * b.gamma_off(2, 0), k * b.gamma_off(2, 1),   //
-      theta(2), theta(1), theta(0),                                          //
+  t << b.kappa, b.dalpha - b.alpha_star, b.epsilon,                         //
+      k * (1 + b.gamma_plus(0)) - 1, k * (1 + b.gamma_minus(0)) - 1,        //
+      k * (1 + b.gamma_plus(1)) - 1, k * (1 + b.gamma_minus(1)) - 1,        //
+      k * (1 + b.gamma_plus(2)) - 1, k * (1 + b.gamma_minus(2)) - 1,        //
+      k * b.gamma_off(1, 0), k * b.gamma_off(2, 0), k * b.gamma_off(2, 1),  //
+      theta(2), theta(1), theta(0),                                         //
       b.bias(0) / b.g_model, b.bias(1) / b.g_model, b.bias(2) / b.g_model;
   return t;
 }
@@ -97,7 +97,7 @@ struct Draw {
   double angle = 4e-3, scale = 4e-3, asymmetry = 1e-3, misalignment = 4e-3, bias = 0.01;
   bool symmetric = false;  // A2's structure; else lower-triangular (A1)
   bool random_q = false;
-  double g_error = 6e-4;   // |ĝ/g − 1| up to this
+  double g_error = 6e-4;  // |ĝ/g − 1| up to this
 };
 inline Block RandomBlock(std::mt19937_64& rng, const Draw& d) {
   std::uniform_real_distribution<double> u(-1, 1);

@@ -40,8 +40,8 @@ struct CalibrationMetadata {
   std::string run_finished_utc;
   std::string written_utc;  // empty: the time of writing
   std::string software_version;
-  std::string config_hash;  // SHA-256 of the run's configuration text
-  std::string convention;   // "A1" (Γ lower-triangular) or "A2" (Γ symmetric)
+  std::string config_hash;      // SHA-256 of the run's configuration text
+  std::string convention;       // "A1" (Γ lower-triangular) or "A2" (Γ symmetric)
   std::optional<double> sigma;  // the run's bound on |ρ|, fractions of ĝ
   double g_model = kNaN;        // ĝ, in reading_unit
   std::string g_model_source;   // e.g. "run.g_model of the run's configuration"
@@ -85,8 +85,8 @@ struct Calibration {
   CalibrationMetadata metadata;
   std::vector<ParameterValue> parameters;  // the 18, in ParameterSpecs order
   BlockModel block;
-  Eigen::Vector3d bias = Eigen::Vector3d::Zero();        // b = ĝ·w, reading_unit
-  Eigen::Vector3d bias_error = Eigen::Vector3d::Zero();  // ĝ·(guaranteed error of w)
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();             // b = ĝ·w, reading_unit
+  Eigen::Vector3d bias_error = Eigen::Vector3d::Zero();       // ĝ·(guaranteed error of w)
   std::array<Eigen::Matrix3d, kSignPatterns> compensation{};  // C_s = (I + Γ_s)⁻¹
 
   const ParameterValue* Find(const std::string& name) const;  // nullptr if absent

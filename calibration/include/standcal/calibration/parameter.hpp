@@ -36,8 +36,7 @@ struct ParameterValue {
 enum class ParameterRole { kScaleFactor, kMisalignment, kBias, kMounting, kStand };
 const char* ToString(ParameterRole role);  // "scale factor", …
 inline bool IsBlockParameter(ParameterRole r) {
-  return r == ParameterRole::kScaleFactor || r == ParameterRole::kMisalignment ||
-         r == ParameterRole::kBias;
+  return r == ParameterRole::kScaleFactor || r == ParameterRole::kMisalignment || r == ParameterRole::kBias;
 }
 
 struct ParameterSpec {

@@ -44,9 +44,13 @@ using WallSeconds = Seconds<WallTag>;
 using StandSeconds = Seconds<StandTag>;
 
 template <typename Tag>
-constexpr Seconds<Tag> Max(Seconds<Tag> a, Seconds<Tag> b) { return a < b ? b : a; }
+constexpr Seconds<Tag> Max(Seconds<Tag> a, Seconds<Tag> b) {
+  return a < b ? b : a;
+}
 template <typename Tag>
-constexpr Seconds<Tag> Min(Seconds<Tag> a, Seconds<Tag> b) { return a < b ? a : b; }
+constexpr Seconds<Tag> Min(Seconds<Tag> a, Seconds<Tag> b) {
+  return a < b ? a : b;
+}
 
 // A moment of a WallClock (steady_clock's time point; a virtual clock starts at its epoch).
 using WallTime = std::chrono::steady_clock::time_point;

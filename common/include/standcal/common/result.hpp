@@ -43,15 +43,24 @@ struct Error {
 
 inline const char* ToString(Error::Code code) {
   switch (code) {
-    case Error::Code::kTimeout: return "timeout";
-    case Error::Code::kIo: return "i/o error";
-    case Error::Code::kProtocol: return "protocol error";
-    case Error::Code::kDeviceFault: return "device fault";
-    case Error::Code::kMissedTarget: return "missed target";
-    case Error::Code::kInvalidArgument: return "invalid argument";
-    case Error::Code::kNotConnected: return "not connected";
-    case Error::Code::kCancelled: return "cancelled";
-    case Error::Code::kInternal: return "internal error";
+    case Error::Code::kTimeout:
+      return "timeout";
+    case Error::Code::kIo:
+      return "i/o error";
+    case Error::Code::kProtocol:
+      return "protocol error";
+    case Error::Code::kDeviceFault:
+      return "device fault";
+    case Error::Code::kMissedTarget:
+      return "missed target";
+    case Error::Code::kInvalidArgument:
+      return "invalid argument";
+    case Error::Code::kNotConnected:
+      return "not connected";
+    case Error::Code::kCancelled:
+      return "cancelled";
+    case Error::Code::kInternal:
+      return "internal error";
   }
   return "unknown error";
 }
@@ -62,8 +71,8 @@ inline const char* ToString(Error::Code code) {
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}            // NOLINT(implicit)
-  Result(Error error) : v_(std::move(error)) {}        // NOLINT(implicit)
+  Result(T value) : v_(std::move(value)) {}      // NOLINT(implicit)
+  Result(Error error) : v_(std::move(error)) {}  // NOLINT(implicit)
   bool ok() const { return v_.index() == 0; }
   explicit operator bool() const { return ok(); }
   const T& value() const& { return std::get<0>(v_); }

@@ -42,13 +42,11 @@ class Section {
   void RejectUnknownKeys(std::initializer_list<const char*> allowed) const;
 
   double Number(const std::string& key, std::optional<double> default_value = std::nullopt,
-                std::optional<double> min = std::nullopt,
-                std::optional<double> max = std::nullopt) const;
+                std::optional<double> min = std::nullopt, std::optional<double> max = std::nullopt) const;
   long Integer(const std::string& key, std::optional<long> default_value = std::nullopt,
                std::optional<long> min = std::nullopt, std::optional<long> max = std::nullopt) const;
   bool Boolean(const std::string& key, std::optional<bool> default_value = std::nullopt) const;
-  std::string String(const std::string& key,
-                     std::optional<std::string> default_value = std::nullopt) const;
+  std::string String(const std::string& key, std::optional<std::string> default_value = std::nullopt) const;
   std::string Choice(const std::string& key, const std::vector<std::string>& allowed,
                      std::optional<std::string> default_value = std::nullopt) const;
   // A list of exactly `size` numbers (size 0 = any length).
@@ -56,8 +54,7 @@ class Section {
                               std::optional<std::vector<double>> default_value = std::nullopt) const;
 
   // A matrix given as `rows` lists of `cols` numbers each.
-  std::vector<std::vector<double>> NumberRows(const std::string& key, std::size_t rows,
-                                              std::size_t cols) const;
+  std::vector<std::vector<double>> NumberRows(const std::string& key, std::size_t rows, std::size_t cols) const;
 
   // Errors at this section's key or one of its children.
   [[noreturn]] void Fail(const std::string& key, const std::string& what_is_allowed) const;

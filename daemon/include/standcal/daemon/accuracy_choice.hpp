@@ -13,39 +13,39 @@
 namespace standcal::daemon {
 
 struct AccuracyRequirement {
-  std::string name;       // a target's name (estimator::Targets)
-  double required = 0;    // the guaranteed error asked for, in the target's unit
+  std::string name;     // a target's name (estimator::Targets)
+  double required = 0;  // the guaranteed error asked for, in the target's unit
 };
 
 struct AccuracyTargetPrediction {
   std::string name;
-  double sum_abs_w = 0;   // c_k = Σ|w| of the plan's estimator (units of σ)
-  double remainder = 0;   // the linearisation remainder's part, predicted
-  double total = 0;       // σ·c_k + remainder
+  double sum_abs_w = 0;  // c_k = Σ|w| of the plan's estimator (units of σ)
+  double remainder = 0;  // the linearisation remainder's part, predicted
+  double total = 0;      // σ·c_k + remainder
 };
 
 struct AccuracyCandidate {
-  double tolerance = 0;   // the joint plan's tolerance (0 for the union or a plan file)
-  double dwell_s = 0;     // stand seconds
-  double sigma = 0;       // σ(T), fractions of ĝ
+  double tolerance = 0;  // the joint plan's tolerance (0 for the union or a plan file)
+  double dwell_s = 0;    // stand seconds
+  double sigma = 0;      // σ(T), fractions of ĝ
   int positions = 0;
   double bench_time_s = 0;  // predicted (moves + settle + block settle + dwell), stand seconds
   std::vector<AccuracyTargetPrediction> targets;
   // Filled by ChooseAccuracyRun:
   bool feasible = false;
-  std::string verdict;    // "chosen", why rejected
+  std::string verdict;  // "chosen", why rejected
 };
 
 struct AccuracyChoice {
   bool ok = false;
-  std::string message;    // unreachable: which parameter, the best reachable value
-  int chosen = -1;        // index into candidates
-  double coverage = 0;    // the coverage factor k used for σ(T)
-  std::string noise;      // the characterisation's BriefReport
+  std::string message;  // unreachable: which parameter, the best reachable value
+  int chosen = -1;      // index into candidates
+  double coverage = 0;  // the coverage factor k used for σ(T)
+  std::string noise;    // the characterisation's BriefReport
   std::vector<AccuracyRequirement> requirements;
   std::vector<AccuracyCandidate> candidates;
   const AccuracyCandidate* Chosen() const { return ok && chosen >= 0 ? &candidates[size_t(chosen)] : nullptr; }
-  std::string BriefReport() const;          // one line: the choice, or why none
+  std::string BriefReport() const;              // one line: the choice, or why none
   std::vector<std::string> TableLines() const;  // header + a line per candidate
 };
 

@@ -28,7 +28,7 @@ struct AccuracyOptions {
   // limited to what the block and the checks allow (ParseDaemonConfig).
   std::vector<double> dwell_s;
   std::vector<double> tolerances{0.0, 0.05, 0.1};  // joint-plan tolerances tried
-  double characterisation_s = 120.0;         // stand seconds recorded for the noise
+  double characterisation_s = 120.0;               // stand seconds recorded for the noise
   static constexpr double kDefaultDwells[] = {1, 2, 3, 4, 6, 8, 10, 15, 20, 30, 45, 60};
   // A dwell's Allan deviation needs averages of that length to repeat:
   // candidate dwells are at most characterisation_s / this.

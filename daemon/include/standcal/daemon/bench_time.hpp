@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "standcal/daemon/report.hpp"
 #include "standcal/common/clock.hpp"
 #include "standcal/common/result.hpp"
+#include "standcal/daemon/report.hpp"
 #include "standcal/estimator/motion.hpp"
 #include "standcal/estimator/plan.hpp"
 

@@ -23,8 +23,8 @@ namespace standcal::daemon {
 
 struct ParameterDisagreement {
   std::string name;
-  double difference = 0;  // later − earlier estimate (or a-posteriori centre)
-  double allowed = 0;     // the sum of the two bounds it exceeds
+  double difference = 0;      // later − earlier estimate (or a-posteriori centre)
+  double allowed = 0;         // the sum of the two bounds it exceeds
   bool a_posteriori = false;  // found with the a-posteriori intervals
 };
 

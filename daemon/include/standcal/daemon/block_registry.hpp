@@ -57,8 +57,7 @@ struct RegisteredRun {
 };
 
 // The registry entry of a calibration (its metadata and all 18 parameters).
-RegisteredRun RegisteredRunFromCalibration(const calibration::Calibration& c,
-                                           std::string calibration_yaml);
+RegisteredRun RegisteredRunFromCalibration(const calibration::Calibration& c, std::string calibration_yaml);
 
 enum class RegisterOutcome { kAdded, kUnchanged, kUpdated };
 const char* ToString(RegisterOutcome outcome);  // "added", "unchanged", "updated"
@@ -68,8 +67,7 @@ class BlockRegistry {
   enum class Mode { kReadWrite, kReadOnly };
 
   // `data_dir` is DIR; the registry is DIR/block_history.sqlite.
-  static Result<BlockRegistry> Open(const std::string& data_dir, Mode mode,
-                                    int busy_timeout_ms = 5000);
+  static Result<BlockRegistry> Open(const std::string& data_dir, Mode mode, int busy_timeout_ms = 5000);
 
   BlockRegistry(BlockRegistry&& other) noexcept;
   BlockRegistry& operator=(BlockRegistry&& other) noexcept;

@@ -19,8 +19,8 @@
 #include <utility>
 #include <vector>
 
-#include "standcal/drivers/accelerometer_block.hpp"
 #include "standcal/common/result.hpp"
+#include "standcal/drivers/accelerometer_block.hpp"
 #include "standcal/drivers/turntable.hpp"
 
 namespace standcal::daemon {
@@ -28,8 +28,8 @@ namespace standcal::daemon {
 struct JsonValue {
   enum class Type { kString, kNumber, kBool, kNull };
   Type type = Type::kNull;
-  std::string string;  // kString: the decoded text (UTF-8)
-  double number = 0;   // kNumber
+  std::string string;    // kString: the decoded text (UTF-8)
+  double number = 0;     // kNumber
   bool boolean = false;  // kBool
 };
 
@@ -51,12 +51,8 @@ Result<FlatJsonObject> ParseFlatJsonObject(std::string_view text, std::size_t ma
 class FlatJsonWriter {
  public:
   FlatJsonWriter& Add(std::string_view key, std::string_view value);
-  FlatJsonWriter& Add(std::string_view key, const char* value) {
-    return Add(key, std::string_view(value));
-  }
-  FlatJsonWriter& Add(std::string_view key, const std::string& value) {
-    return Add(key, std::string_view(value));
-  }
+  FlatJsonWriter& Add(std::string_view key, const char* value) { return Add(key, std::string_view(value)); }
+  FlatJsonWriter& Add(std::string_view key, const std::string& value) { return Add(key, std::string_view(value)); }
   FlatJsonWriter& Add(std::string_view key, double value);
   FlatJsonWriter& Add(std::string_view key, int64_t value);
   FlatJsonWriter& Add(std::string_view key, uint64_t value);
@@ -77,14 +73,23 @@ void AppendJsonString(std::string& out, std::string_view s);
 // The first five act on the run in progress; the others on the daemon's
 // run queue (IsQueueCommand).
 enum class ControlCommandKind {
-  kStatus, kPause, kResume, kAbort, kReport, kSubmit, kQueue, kCancel, kQueuePause, kQueueResume
+  kStatus,
+  kPause,
+  kResume,
+  kAbort,
+  kReport,
+  kSubmit,
+  kQueue,
+  kCancel,
+  kQueuePause,
+  kQueueResume
 };
 const char* ToString(ControlCommandKind kind);  // "status", …, "queue_pause"
 inline bool IsQueueCommand(ControlCommandKind k) { return k >= ControlCommandKind::kSubmit; }
 
 struct ControlRequest {
   ControlCommandKind kind = ControlCommandKind::kStatus;
-  std::string reason;  // optional, for pause/abort/queue_pause; at most kMaxReasonBytes
+  std::string reason;       // optional, for pause/abort/queue_pause; at most kMaxReasonBytes
   std::string config_path;  // submit: absolute, at most kMaxConfigPathBytes
   int repeat = 1;           // submit: 1 ≤ repeat ≤ kMaxSubmitRepeat
   int64_t item_id = 0;      // cancel: ≥ 1
@@ -102,8 +107,18 @@ Result<ControlRequest> ParseControlRequest(std::string_view line, std::size_t ma
 
 // What the daemon is doing, as the control socket and STATUS= report it.
 enum class RunPhase {
-  kStarting, kIdle, kConnecting, kMoving, kSettling, kMeasuring, kPaused, kComputing,
-  kCompleted, kFailed, kAborted, kStopping
+  kStarting,
+  kIdle,
+  kConnecting,
+  kMoving,
+  kSettling,
+  kMeasuring,
+  kPaused,
+  kComputing,
+  kCompleted,
+  kFailed,
+  kAborted,
+  kStopping
 };
 const char* ToString(RunPhase phase);  // "starting", "idle", …
 
@@ -112,10 +127,10 @@ const char* ToString(RunPhase phase);  // "starting", "idle", …
 struct StatusSnapshot {
   std::string run_id;
   RunPhase phase = RunPhase::kStarting;
-  int position = 0;            // 1-based number of the position being worked on (0: none)
+  int position = 0;  // 1-based number of the position being worked on (0: none)
   int positions_total = 0;
-  int positions_done = 0;      // with a passing measurement
-  int attempt = 0;             // of the current position
+  int positions_done = 0;  // with a passing measurement
+  int attempt = 0;         // of the current position
   double planned_alpha_deg = std::numeric_limits<double>::quiet_NaN();
   double planned_beta_deg = std::numeric_limits<double>::quiet_NaN();
   double eta_s = std::numeric_limits<double>::quiet_NaN();  // to the end of the run
@@ -126,11 +141,9 @@ struct StatusSnapshot {
   double beta_spread_deg = std::numeric_limits<double>::quiet_NaN();
   double alpha_trend_deg_s = std::numeric_limits<double>::quiet_NaN();
   double beta_trend_deg_s = std::numeric_limits<double>::quiet_NaN();
-  double accel_spread[3] = {std::numeric_limits<double>::quiet_NaN(),
-                            std::numeric_limits<double>::quiet_NaN(),
+  double accel_spread[3] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
                             std::numeric_limits<double>::quiet_NaN()};
-  double accel_trend_per_s[3] = {std::numeric_limits<double>::quiet_NaN(),
-                                 std::numeric_limits<double>::quiet_NaN(),
+  double accel_trend_per_s[3] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
                                  std::numeric_limits<double>::quiet_NaN()};
   int64_t dwell_samples = 0;
   // σ_min / σ of the last estimation (docs/estimator.md §Consistency; NaN before).

@@ -29,8 +29,8 @@
 #include <thread>
 #include <vector>
 
-#include "standcal/daemon/control_protocol.hpp"
 #include "standcal/common/result.hpp"
+#include "standcal/daemon/control_protocol.hpp"
 
 namespace standcal::config {
 class Section;
@@ -44,8 +44,8 @@ struct ControlSocketOptions {
   // Group whose members may use the socket (chown of the socket file and the
   // peer check). Empty: only root and the daemon's own user.
   std::string group = "standcal";
-  int max_request_bytes = 4096;    // a longer line gets an error reply and is closed
-  int max_clients = 16;            // more concurrent connections are refused
+  int max_request_bytes = 4096;        // a longer line gets an error reply and is closed
+  int max_clients = 16;                // more concurrent connections are refused
   int client_idle_timeout_ms = 10000;  // connections idle this long are closed
   std::string Validate() const;
   static ControlSocketOptions FromYaml(const config::Section& control);  // throws ConfigError
@@ -109,8 +109,7 @@ struct PeerCredentials {
 
 // Who may use the socket: root, the daemon's user, or a member of `group`
 // (primary or supplementary). Pure, for tests.
-bool IsPeerAuthorised(const PeerCredentials& peer, uid_t daemon_uid,
-                      std::optional<gid_t> group);
+bool IsPeerAuthorised(const PeerCredentials& peer, uid_t daemon_uid, std::optional<gid_t> group);
 
 // What the daemon adds to the run's own commands: its run queue
 // (queue_requests.hpp). The server thread calls it with every parsed request
@@ -128,9 +127,9 @@ class ControlRequestHandler {
 // reply line (without newline). Queue commands without a handler (a
 // foreground `standcal run`) get an error reply. This is what the server
 // calls per line; separate so it is testable without sockets.
-std::string HandleControlLine(std::string_view line, const StatusSnapshot& status,
-                              CommandQueue& commands, const PeerCredentials& peer,
-                              std::size_t max_request_bytes, ControlRequestHandler* handler = nullptr);
+std::string HandleControlLine(std::string_view line, const StatusSnapshot& status, CommandQueue& commands,
+                              const PeerCredentials& peer, std::size_t max_request_bytes,
+                              ControlRequestHandler* handler = nullptr);
 
 class ControlServer {
  public:
@@ -138,9 +137,9 @@ class ControlServer {
     uint64_t connections = 0;
     uint64_t requests = 0;
     uint64_t rejected_peers = 0;
-    uint64_t malformed = 0;      // error replies to unparsable requests
-    uint64_t oversized = 0;      // lines over max_request_bytes
-    uint64_t refused_busy = 0;   // over max_clients
+    uint64_t malformed = 0;     // error replies to unparsable requests
+    uint64_t oversized = 0;     // lines over max_request_bytes
+    uint64_t refused_busy = 0;  // over max_clients
   };
 
   // `handler` (optional, outlives the server): the daemon's queue requests.
@@ -177,8 +176,7 @@ class ControlServer {
 // Client side (the CLI): connects, sends `request_line` plus a newline, returns
 // the reply line without its newline. kNotConnected when nothing listens,
 // kTimeout when no full reply arrives within `timeout`.
-Result<std::string> SendControlRequest(const std::string& socket_path,
-                                       const std::string& request_line,
+Result<std::string> SendControlRequest(const std::string& socket_path, const std::string& request_line,
                                        std::chrono::milliseconds timeout = std::chrono::seconds(5));
 
 }  // namespace standcal::daemon

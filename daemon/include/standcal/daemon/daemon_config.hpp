@@ -22,18 +22,18 @@ namespace standcal::daemon {
 // simulated stand, the simulator's time: wall time × time_scale), except
 // io_recovery_s, which is wall seconds.
 struct RunOptions {
-  double settle_time_s = 2.0;        // encoders inside the deadband this long before acquiring
-  double settle_timeout_s = 60.0;    // give up settling after this
-  double dwell_s = 10.0;             // acquisition per position (samples = dwell × sample rate)
-  double angle_read_interval_s = 0.2;  // encoder reads during the dwell
-  int max_attempts = 3;              // measurements of one position before it is reported failed
-  int max_consecutive_failed = 5;    // this many failed positions in a row stop the run (0 = never)
+  double settle_time_s = 2.0;            // encoders inside the deadband this long before acquiring
+  double settle_timeout_s = 60.0;        // give up settling after this
+  double dwell_s = 10.0;                 // acquisition per position (samples = dwell × sample rate)
+  double angle_read_interval_s = 0.2;    // encoder reads during the dwell
+  int max_attempts = 3;                  // measurements of one position before it is reported failed
+  int max_consecutive_failed = 5;        // this many failed positions in a row stop the run (0 = never)
   bool remeasure_failed_at_end = false;  // positions failing max_attempts get max_attempts more at the end
   // After estimation, a residual larger than sigma allows (the consistency
   // check) has its position measured again and the estimates recomputed, up
   // to this many times; then the run fails as inconsistent. 0 = fail at once.
   int consistency_remeasure = 5;
-  double io_recovery_s = 30;         // wall s: keep retrying a lost Modbus link / block port this long
+  double io_recovery_s = 30;  // wall s: keep retrying a lost Modbus link / block port this long
   // Block settle (after the encoders settled, before the dwell; stand seconds,
   // timed by the block's sample counter). A block whose warm-up transient is
   // re-triggered by every move needs it: what is left of the transient when
@@ -44,8 +44,8 @@ struct RunOptions {
   // ... to within this many sigma·g_model, for every accelerometer.
   double block_settle_max_change_sigma = 0.25;
   double block_settle_timeout_s = 300;  // not settled after this long: the attempt fails
-  double g_model = 9.80665;          // ĝ in the block's unit (1 for g, counts per g for counts)
-  std::string order = "nearest";     // nearest (short stand travel) | plan
+  double g_model = 9.80665;             // ĝ in the block's unit (1 for g, counts per g for counts)
+  std::string order = "nearest";        // nearest (short stand travel) | plan
   // A precomputed plan.yaml; empty: compute. LoadDaemonConfig resolves a
   // relative path against the configuration file's directory.
   std::string plan_file;

@@ -15,9 +15,9 @@ namespace standcal::daemon {
 // How the dwell's samples arrived. Times are stand seconds from the dwell's
 // start (host wall time × the time scale).
 struct DwellTiming {
-  std::vector<uint32_t> counters;   // the block's frame counters, in arrival order
-  std::vector<double> arrival_s;    // when the host received each sample
-  double sample_rate_hz = 0;        // block.sample_rate_hz
+  std::vector<uint32_t> counters;  // the block's frame counters, in arrival order
+  std::vector<double> arrival_s;   // when the host received each sample
+  double sample_rate_hz = 0;       // block.sample_rate_hz
   // Longest time without a sample while the host kept reading (its loop never
   // paused longer than host_allowance_s): the block was silent.
   double longest_silence_s = 0;

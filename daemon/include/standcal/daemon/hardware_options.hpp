@@ -48,8 +48,7 @@ void FillSimulatedDeviceSections(const HardwareOptions& hardware, const std::str
 // relative description path is made absolute (from the configuration file's
 // folder): the simulator reads its copy of the options from the run
 // directory. `hardware.simulator` is parsed again with them.
-void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& turntable,
-                            const config::Section& block);
+void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& turntable, const config::Section& block);
 
 // What the run store records as the stand (run.stand for real hardware).
 std::string StandName(const HardwareOptions& hardware, const std::string& configured_stand);

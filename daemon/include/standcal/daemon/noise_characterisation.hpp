@@ -19,14 +19,14 @@
 namespace standcal::daemon {
 
 struct NoiseCharacterisation {
-  double duration_s = 0;       // stand seconds recorded
-  double rate_hz = 0;          // the samples' rate
-  long samples = 0;            // per accelerometer
-  std::vector<double> taus_s;  // the averaging times (the candidate dwells)
-  std::array<std::vector<double>, 3> allan;  // per accelerometer, per τ, fractions of ĝ
-  std::array<double, 3> drift_per_s{0, 0, 0};      // fitted slope, fractions of ĝ per stand second
-  std::array<double, 3> drift_se_per_s{0, 0, 0};   // its standard error (white-noise residuals)
-  double floor = 0;            // fractions of ĝ: the resolution term of σ
+  double duration_s = 0;                          // stand seconds recorded
+  double rate_hz = 0;                             // the samples' rate
+  long samples = 0;                               // per accelerometer
+  std::vector<double> taus_s;                     // the averaging times (the candidate dwells)
+  std::array<std::vector<double>, 3> allan;       // per accelerometer, per τ, fractions of ĝ
+  std::array<double, 3> drift_per_s{0, 0, 0};     // fitted slope, fractions of ĝ per stand second
+  std::array<double, 3> drift_se_per_s{0, 0, 0};  // its standard error (white-noise residuals)
+  double floor = 0;                               // fractions of ĝ: the resolution term of σ
   // The largest σ_A over the accelerometers at taus_s[i] (NaN if any is NaN).
   double MaxAllan(size_t i) const;
   // The largest |drift| that is significant: beyond kDriftSignificance of its

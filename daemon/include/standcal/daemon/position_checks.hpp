@@ -32,17 +32,17 @@ inline constexpr int kNumAccelerometers = 3;
 // a navigation-grade block; set them for the block at hand.
 struct CheckOptions {
   // Angles (degrees, from the turntable encoders).
-  double angle_spread_max_deg = 1e-3;    // std dev of α and of β readings
-  double angle_trend_max_deg_s = 1e-5;   // |slope| of α(t), β(t)
-  long min_angle_samples = 5;            // encoder reads per dwell
+  double angle_spread_max_deg = 1e-3;   // std dev of α and of β readings
+  double angle_trend_max_deg_s = 1e-5;  // |slope| of α(t), β(t)
+  long min_angle_samples = 5;           // encoder reads per dwell
   // Accelerometers (block unit).
-  double accel_spread_max = 1e-3;            // std dev after the transient cut
-  double accel_trend_max = 1e-5;             // |slope| per second after the cut
-  double accel_mean_stability_max = 2e-5;    // |mean(1st half) − mean(2nd half)| after the cut
-  long min_samples = 200;                    // accelerometer samples kept after the cut
+  double accel_spread_max = 1e-3;          // std dev after the transient cut
+  double accel_trend_max = 1e-5;           // |slope| per second after the cut
+  double accel_mean_stability_max = 2e-5;  // |mean(1st half) − mean(2nd half)| after the cut
+  long min_samples = 200;                  // accelerometer samples kept after the cut
   // Transient cut search (see FindTransientCut).
-  double transient_max_fraction = 0.5;   // the cut may drop at most this fraction of the dwell
-  double transient_step_fraction = 0.02; // candidate cuts every this fraction of the dwell
+  double transient_max_fraction = 0.5;    // the cut may drop at most this fraction of the dwell
+  double transient_step_fraction = 0.02;  // candidate cuts every this fraction of the dwell
   // A slope counts as a trend only if it is both larger than this many of its
   // standard errors (statistically significant) and larger than the limit
   // (practically significant). See docs/daemon.md.
@@ -91,11 +91,11 @@ bool HasSignificantTrend(const SeriesStats& stats, double limit, double sigma);
 
 // The thermal-transient cut of one accelerometer series.
 struct TransientCut {
-  bool found = false;          // a reliable interval was found within transient_max_fraction
-  std::size_t first_kept = 0;  // index of the first sample kept
-  double cut_s = 0;            // seconds from the first sample to the cut
-  SeriesStats kept;            // statistics of the kept samples (of the latest
-                               // candidate tried when !found)
+  bool found = false;                  // a reliable interval was found within transient_max_fraction
+  std::size_t first_kept = 0;          // index of the first sample kept
+  double cut_s = 0;                    // seconds from the first sample to the cut
+  SeriesStats kept;                    // statistics of the kept samples (of the latest
+                                       // candidate tried when !found)
   double half_mean_difference = kNaN;  // mean(2nd half) − mean(1st half) of the kept samples
   int candidates_tried = 0;
 };
@@ -127,8 +127,8 @@ PositionSeries MakePositionSeries(const std::vector<drivers::EncoderReading>& an
                                   std::chrono::steady_clock::time_point origin);
 
 struct AccelCheck {
-  SeriesStats full;    // the whole dwell, for the record
-  TransientCut cut;    // cut.kept is what the calibration uses
+  SeriesStats full;  // the whole dwell, for the record
+  TransientCut cut;  // cut.kept is what the calibration uses
   double mean() const { return cut.kept.mean; }
 };
 

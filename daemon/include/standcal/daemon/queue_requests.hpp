@@ -23,8 +23,7 @@ class QueueRequestHandler : public ControlRequestHandler {
  public:
   // `run_commands`: the queue the running item's run drains (cancel of the
   // running item pushes an abort there).
-  QueueRequestHandler(LockedRunQueue& queue, CommandQueue& run_commands,
-                      ConfigValidator validate = ValidateByLoading);
+  QueueRequestHandler(LockedRunQueue& queue, CommandQueue& run_commands, ConfigValidator validate = ValidateByLoading);
   std::optional<std::string> Handle(const ControlRequest& request, const PeerCredentials& peer) override;
 
  private:

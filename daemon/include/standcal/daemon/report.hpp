@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/daemon/accuracy_choice.hpp"
 #include "standcal/daemon/position_checks.hpp"
 #include "standcal/daemon/run_store.hpp"
-#include "standcal/common/result.hpp"
 
 namespace standcal::daemon {
 
@@ -32,11 +32,11 @@ struct ReportMetadata {
   std::string generated_utc;  // empty: filled with the time of writing
   std::string state;          // run state, e.g. "completed"
   bool coarse_calibration_used = false;
-  std::string convention;     // e.g. "A1" (may be empty)
+  std::string convention;  // e.g. "A1" (may be empty)
   // σ, the bound on the averaged measurement error (fractions of ĝ); when set,
   // the residual chart is drawn in units of σ with the ±σ band.
   std::optional<double> sigma;
-  std::string accel_unit;     // unit of the accelerometer means (block.unit)
+  std::string accel_unit;  // unit of the accelerometer means (block.unit)
 };
 
 struct ReportAccel {
@@ -67,7 +67,7 @@ struct ReportParameter {
   std::optional<double> truth;  // known true value (simulation)
   std::optional<double> least_squares_estimate;
   std::optional<double> least_squares_worst_case_error;
-  double remainder_error = kNaN;   // the linearisation remainder's part of guaranteed_error
+  double remainder_error = kNaN;  // the linearisation remainder's part of guaranteed_error
   // The a-posteriori guaranteed interval (docs/estimator.md): centre ± half width.
   std::optional<double> aposteriori_estimate;
   std::optional<double> aposteriori_half_width;
@@ -98,21 +98,21 @@ struct ReportBenchTimes {
   double moves_s = kNaN, settle_s = kNaN, block_settle_s = kNaN, dwell_s = kNaN;
   double other_s = kNaN;  // taken only: checks, storing, host time between the phases
   double total_s = kNaN;
-  int count = 0;          // predicted: positions; taken: attempts
+  int count = 0;  // predicted: positions; taken: attempts
 };
 struct ReportBenchTime {
-  std::string plan;                         // what was planned, e.g. "joint plan, tolerance 0, 27 positions"
+  std::string plan;  // what was planned, e.g. "joint plan, tolerance 0, 27 positions"
   ReportBenchTimes predicted;
-  std::optional<ReportBenchTimes> actual;   // absent: the run kept no record (older runs)
+  std::optional<ReportBenchTimes> actual;  // absent: the run kept no record (older runs)
   int union_positions = 0;
-  std::optional<double> union_total_s;      // a joint plan: the per-target union's prediction
+  std::optional<double> union_total_s;  // a joint plan: the per-target union's prediction
 };
 
 // The calibration checked on the verification positions (docs/calibration.md
 // §8): per position the compensated reading against the stand's specific
 // force, in the readings' unit.
 struct ReportVerificationPoint {
-  int index = 0;  // 0-based stored position
+  int index = 0;                             // 0-based stored position
   double alpha_deg = kNaN, beta_deg = kNaN;  // reached
   std::array<double, kNumAccelerometers> compensated{kNaN, kNaN, kNaN};
   std::array<double, kNumAccelerometers> expected{kNaN, kNaN, kNaN};
@@ -138,7 +138,7 @@ struct ReportData {
   std::vector<std::string> assumption_violations;  // what the data contradict (empty: nothing)
   std::optional<ReportBenchTime> bench_time;
   std::optional<ReportVerification> verification;  // only for a run with verification positions
-  std::optional<AccuracyChoice> accuracy;  // an accuracy-driven run's choice (its accuracy.yaml)
+  std::optional<AccuracyChoice> accuracy;          // an accuracy-driven run's choice (its accuracy.yaml)
 };
 
 struct ReportFiles {

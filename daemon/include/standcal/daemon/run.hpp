@@ -47,8 +47,8 @@ const char* ToString(RunStep step);
 using HardwareMaker = std::function<Result<Hardware>(const DaemonConfig& config, const std::string& run_dir)>;
 
 struct RunContext {
-  std::string data_dir;                    // runs live in data_dir/<run-id>/
-  bool foreground = true;                  // print progress on stdout
+  std::string data_dir;                         // runs live in data_dir/<run-id>/
+  bool foreground = true;                       // print progress on stdout
   std::atomic<bool>* stop_requested = nullptr;  // SIGTERM/SIGINT: stop safely, keep the run resumable
   Notifier* notifier = nullptr;
   // For tests and embedding (all optional):
@@ -60,7 +60,7 @@ struct RunContext {
   // control socket. The socket (when started) feeds this one too.
   CommandQueue* commands = nullptr;
   StatusBoard* status = nullptr;  // the published status; default: the run's own
-  bool control_socket = true;  // serve the control socket
+  bool control_socket = true;     // serve the control socket
 };
 
 // Never throws: every failure is in the summary, the axes are stopped first.

@@ -32,9 +32,9 @@ calibration::CalibrationInput CalibrationInputForRun(const DaemonConfig& config,
                                                      const std::vector<estimator::ParameterEstimate>& estimates);
 
 struct RunCalibrationOutcome {
-  std::string file;                 // …/<run-id>/calibration.yaml
+  std::string file;  // …/<run-id>/calibration.yaml
   RegisterOutcome registered = RegisterOutcome::kAdded;
-  std::string registry_file;        // DIR/block_history.sqlite
+  std::string registry_file;  // DIR/block_history.sqlite
 };
 
 // Builds the calibration, writes `run_dir`/calibration.yaml and registers the

@@ -36,11 +36,11 @@ struct PositionResidual {
 // signs). When not, and a measurement error could explain it (inconsistent
 // data, a gross outlier of the coarse fit), which position to measure again.
 struct ConsistencyResult {
-  bool checked = false;      // the consistency test ran (sigma given, estimates computed)
-  double ratio = kNaN;       // sigma_min / sigma
-  int measurements = 0;      // measurements tested
-  std::string problem;       // "" when the estimates can be trusted
-  bool remeasurable = false; // measuring a position again may cure the problem
+  bool checked = false;       // the consistency test ran (sigma given, estimates computed)
+  double ratio = kNaN;        // sigma_min / sigma
+  int measurements = 0;       // measurements tested
+  std::string problem;        // "" when the estimates can be trusted
+  bool remeasurable = false;  // measuring a position again may cure the problem
   // The position to measure again: among the positions at the Chebyshev
   // maximum (and the coarse fit's outlier), the one the others predict worst
   // (largest deletion residual) not yet measured again.
@@ -54,7 +54,7 @@ struct RunEstimation {
   // Why there are no estimates (""): a position not in the plan, not every
   // position measured, or the estimator's own message.
   std::string message;
-  estimator::EstimationResult result;  // result.summary.ok when estimated
+  estimator::EstimationResult result;       // result.summary.ok when estimated
   std::vector<PositionResidual> residuals;  // of the completed positions
   ConsistencyResult consistency;
   // The calibration checked on the verification positions (planned positions
@@ -64,8 +64,8 @@ struct RunEstimation {
 };
 
 // `completed`: RunStore::CompletedPositions(); `planned_count`: the run's
-// planned positions (the plan's and the verification positions after them); `not_suspects`: positions already measured again for
-// consistency (they are not chosen again).
+// planned positions (the plan's and the verification positions after them); `not_suspects`: positions already measured
+// again for consistency (they are not chosen again).
 RunEstimation EstimateRun(const DaemonConfig& config, const estimator::Plan& plan,
                           const std::vector<MeasuredPosition>& completed, size_t planned_count,
                           const std::set<int>& not_suspects = {});

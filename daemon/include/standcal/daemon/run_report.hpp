@@ -14,17 +14,16 @@
 namespace standcal::daemon {
 
 struct ReportOutcome {
-  bool ok = false;          // the files were written and hold a complete calibration
-  std::string message;      // why not, or the estimation's brief report
+  bool ok = false;      // the files were written and hold a complete calibration
+  std::string message;  // why not, or the estimation's brief report
   std::string report_dir;
-  bool written = false;     // the files were written (also for an incomplete run)
+  bool written = false;  // the files were written (also for an incomplete run)
 };
 
 // Writes the report files into the run directory. `truth`: the simulated
 // stand's true values by target name (SimulatedTruth), empty for hardware.
 ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, const estimator::Plan& plan,
-                          const RunEstimation& estimation,
-                          const std::vector<std::pair<std::string, double>>& truth);
+                          const RunEstimation& estimation, const std::vector<std::pair<std::string, double>>& truth);
 
 // Marks an already written report.yaml as failed with the reason (a run
 // whose estimates the consistency check rejected).

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "standcal/daemon/position_checks.hpp"
 #include "standcal/common/result.hpp"
+#include "standcal/daemon/position_checks.hpp"
 
 struct sqlite3;
 
@@ -86,8 +86,8 @@ struct StoredSeriesStats {
 };
 
 struct StoredAccel {
-  StoredSeriesStats kept;       // after the transient cut: what the calibration uses
-  int64_t samples_total = 0;    // in the whole dwell
+  StoredSeriesStats kept;     // after the transient cut: what the calibration uses
+  int64_t samples_total = 0;  // in the whole dwell
   double transient_cut_s = kNaN;
   bool reliable_interval_found = false;
 };
@@ -97,7 +97,7 @@ struct MeasuredPosition {
   int attempt = 1;  // 1 = first measurement of this index
   double planned_alpha_deg = 0, planned_beta_deg = 0;
   double reached_alpha_deg = kNaN, reached_beta_deg = kNaN;  // the encoder after the move
-  StoredSeriesStats alpha, beta;                              // dwell angle statistics (deg, deg/s)
+  StoredSeriesStats alpha, beta;                             // dwell angle statistics (deg, deg/s)
   std::array<StoredAccel, kNumAccelerometers> accel;
   double temperature_mean_c = kNaN;
   bool passed = false;
@@ -106,8 +106,7 @@ struct MeasuredPosition {
 };
 
 // Fills a record from a check result (the usual way to make one).
-MeasuredPosition MakeMeasuredPosition(const PlannedPosition& planned, int attempt,
-                                      const drivers::AnglePair& reached,
+MeasuredPosition MakeMeasuredPosition(const PlannedPosition& planned, int attempt, const drivers::AnglePair& reached,
                                       const PositionCheckResult& checks, std::string started_utc,
                                       std::string finished_utc);
 
@@ -129,8 +128,7 @@ class RunStore {
   // Opens an existing store: `path` is the run directory or the run.sqlite file.
   // Checks it is a standcal store of a known schema version and passes
   // PRAGMA quick_check; anything else is an error naming the file.
-  static Result<RunStore> Open(const std::string& path, Mode mode = Mode::kReadWrite,
-                               int busy_timeout_ms = 5000);
+  static Result<RunStore> Open(const std::string& path, Mode mode = Mode::kReadWrite, int busy_timeout_ms = 5000);
 
   RunStore(RunStore&& other) noexcept;
   RunStore& operator=(RunStore&& other) noexcept;

@@ -36,8 +36,8 @@ inline constexpr double kVerificationMinSeparationDeg = 5.0;
 
 struct VerificationPositions {
   std::vector<std::pair<double, double>> positions;  // (α, β) in degrees, in visiting order
-  double min_separation_deg = 0;  // the smallest angle to a plan or other verification direction
-  std::string error;              // "" when chosen
+  double min_separation_deg = 0;                     // the smallest angle to a plan or other verification direction
+  std::string error;                                 // "" when chosen
 };
 
 // The rule (deterministic): candidates are the points of the plan's grid (the
@@ -56,8 +56,8 @@ VerificationPositions ChooseVerificationPositions(const estimator::Grid& grid,
 
 // One verification position's comparison, in the block's reading unit.
 struct VerificationPoint {
-  int index = 0;  // the stored position (0-based; ≥ the plan's positions)
-  double alpha_deg = 0, beta_deg = 0;  // reached (encoder means)
+  int index = 0;                                          // the stored position (0-based; ≥ the plan's positions)
+  double alpha_deg = 0, beta_deg = 0;                     // reached (encoder means)
   Eigen::Vector3d compensated = Eigen::Vector3d::Zero();  // C_s(r − b)
   Eigen::Vector3d expected = Eigen::Vector3d::Zero();     // ĝ·u(x̂; α̃, β̃)
   Eigen::Vector3d residual = Eigen::Vector3d::Zero();     // compensated − expected

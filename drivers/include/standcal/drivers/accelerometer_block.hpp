@@ -12,14 +12,14 @@ namespace standcal::drivers {
 
 struct BlockSample {
   uint32_t counter = 0;
-  std::array<double, 3> reading{};  // in the configured unit (block.unit), scaled
-  double temperature_c = 0;  // NaN when the block's format has no temperature field
+  std::array<double, 3> reading{};             // in the configured unit (block.unit), scaled
+  double temperature_c = 0;                    // NaN when the block's format has no temperature field
   std::chrono::steady_clock::time_point time;  // when the frame was parsed
 };
 
 struct StreamStats {
   uint64_t frames_ok = 0;
-  uint64_t frames_bad_crc = 0;   // failed the integrity check (checksum, impossible length)
+  uint64_t frames_bad_crc = 0;  // failed the integrity check (checksum, impossible length)
   uint64_t garbage_bytes = 0;
   uint64_t samples_missing = 0;  // gaps in the counter (or, without one, from arrival timing)
   uint64_t samples_invalid = 0;  // intact frames flagged invalid by their status bits: dropped

@@ -64,8 +64,8 @@ struct LengthSpec {
 // description serves every length of a length-prefixed frame.
 struct FrameChecksum {
   ChecksumSpec spec;
-  long at = 0;        // first byte of the stored checksum
-  long from = 0;      // covered bytes [from, to)
+  long at = 0;    // first byte of the stored checksum
+  long from = 0;  // covered bytes [from, to)
   long to = 0;
   ByteOrder order = ByteOrder::kLittle;
   bool operator==(const FrameChecksum&) const = default;
@@ -108,13 +108,13 @@ struct BlockFormat {
   // lines
   std::string terminator = "\n";  // a trailing "\r" is stripped as well when this is "\n"
   std::string delimiter = ",";
-  std::string regex;    // instead of the delimiter: capture group n is column n
-  std::string prefix;   // every line starts with it (not part of column 1)
-  int columns = 0;      // exact number of columns, 0: at least the highest used
+  std::string regex;   // instead of the delimiter: capture group n is column n
+  std::string prefix;  // every line starts with it (not part of column 1)
+  int columns = 0;     // exact number of columns, 0: at least the highest used
   size_t max_line = 256;
   LineChecksum line_checksum;
-  int decimals = 6;       // writing (simulator): digits after the point
-  bool plus_sign = false; // writing: "+1.5" rather than "1.5"
+  int decimals = 6;        // writing (simulator): digits after the point
+  bool plus_sign = false;  // writing: "+1.5" rather than "1.5"
 
   bool operator==(const BlockFormat&) const = default;
   const FieldSpec& field(SampleField f) const { return fields[static_cast<size_t>(f)]; }

@@ -55,13 +55,13 @@ struct CommandSet {
   std::string source = "inline";  // the file it came from
   std::string send_terminator = "\r\n";
   std::string reply_terminator = "\r\n";
-  int reply_timeout_ms = 500;     // per request
-  int retries = 1;                // re-sends of a request that got no reply or a garbled one
-  size_t max_reply_bytes = 256;   // a longer reply is a protocol error
-  int drain_ms = 20;              // after a lost or garbled reply (serial): discard input until quiet this long
-  std::optional<long> address;    // the description's default value of {address}
+  int reply_timeout_ms = 500;    // per request
+  int retries = 1;               // re-sends of a request that got no reply or a garbled one
+  size_t max_reply_bytes = 256;  // a longer reply is a protocol error
+  int drain_ms = 20;             // after a lost or garbled reply (serial): discard input until quiet this long
+  std::optional<long> address;   // the description's default value of {address}
   std::map<std::string, ValueConverter> converters;
-  StatusBits status_bits;         // a status word's bits (a tokens status maps flags by name)
+  StatusBits status_bits;                   // a status word's bits (a tokens status maps flags by name)
   std::map<long, std::string> fault_codes;  // texts of {fault_code}
   std::array<CommandOperation, kCommandOps> ops{};
   std::vector<ErrorReply> errors;

@@ -13,8 +13,8 @@ namespace standcal::drivers {
 // regular file of at most 1 MiB, loads it and checks its `kind:` equals
 // `kind`. Any failure, including a syntax error inside the file, is a
 // ConfigError at (parent, key) whose text carries the file's own message.
-config::Section LoadDescriptionFile(const config::Section& parent, const std::string& key,
-                                    const std::string& path, const std::string& kind);
+config::Section LoadDescriptionFile(const config::Section& parent, const std::string& key, const std::string& path,
+                                    const std::string& kind);
 
 // Runs `load` on a description and reports any ConfigError it throws at
 // (parent, key), with the description's own file, key and message inside, so

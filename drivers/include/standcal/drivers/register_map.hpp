@@ -16,8 +16,8 @@ namespace standcal::drivers {
 
 enum class RegType { kInt16, kUint16, kInt32, kUint32, kFloat32 };
 enum class WordOrder { kBig, kLittle };  // big: high word at the lower address
-const char* ToString(RegType t);        // "int16", ...
-const char* ToString(WordOrder w);      // "big", "little"
+const char* ToString(RegType t);         // "int16", ...
+const char* ToString(WordOrder w);       // "big", "little"
 
 // One angle held in 1 or 2 holding registers: degrees = value / scale + offset.
 struct AxisRegister {

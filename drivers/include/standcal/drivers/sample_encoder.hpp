@@ -15,7 +15,7 @@ struct SampleValues {
   uint64_t counter = 0;            // taken modulo 2^counter_bits
   std::array<double, 3> counts{};  // the parser's counts: raw = (counts - offset) / scale, rounded for integers
   double temperature_c = 0;
-  uint64_t status = 0;             // raw status field (set the validity bits for a valid sample)
+  uint64_t status = 0;  // raw status field (set the validity bits for a valid sample)
 };
 
 // "" if EncodeSample can write the description, else why not (a line format

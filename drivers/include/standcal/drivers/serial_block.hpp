@@ -25,12 +25,12 @@ const char* ToString(BlockUnit unit);  // "m/s2", "g", "counts"
 //   scale (unit per count), unit: m/s2|g|counts, sample_rate_hz, max_read_bytes,
 //   format (a block stream description, docs/protocols.md §4), gap_confirm_s
 struct BlockOptions {
-  SerialSettings serial;                     // serial.device has no default
+  SerialSettings serial;  // serial.device has no default
   TransportKind transport = TransportKind::kAuto;
-  double scale = 1e-6;                       // physical = counts * scale (1 for unit counts)
+  double scale = 1e-6;  // physical = counts * scale (1 for unit counts)
   BlockUnit unit = BlockUnit::kMetresPerSecond2;
-  double sample_rate_hz = 100;               // nominal rate, for checks and Describe()
-  size_t max_read_bytes = 65536;             // most bytes one Poll() consumes (bounds its time)
+  double sample_rate_hz = 100;                     // nominal rate, for checks and Describe()
+  size_t max_read_bytes = 65536;                   // most bytes one Poll() consumes (bounds its time)
   BlockFormat format = BlockFormat::Standard22();  // how samples are framed on the wire
   // Formats without a counter: a deficit of samples against the nominal rate
   // counts as missing once it has lasted this long (ArrivalGapDetector).

@@ -43,10 +43,10 @@ struct ParserStats {
   // lines, the partial line before the first terminator after a reset.
   // Invariant: bytes fed = bytes_framed + garbage_bytes + Buffered().
   uint64_t garbage_bytes = 0;
-  uint64_t samples_missing = 0;   // gaps in the counter (wrap-aware), or from arrival timing
-  uint64_t counter_resets = 0;    // counter jumped backwards (device restart): gap not counted
-  uint64_t samples_invalid = 0;   // intact frames whose status said invalid: dropped
-  uint64_t bytes_framed = 0;      // bytes of intact frames (valid or flagged invalid)
+  uint64_t samples_missing = 0;  // gaps in the counter (wrap-aware), or from arrival timing
+  uint64_t counter_resets = 0;   // counter jumped backwards (device restart): gap not counted
+  uint64_t samples_invalid = 0;  // intact frames whose status said invalid: dropped
+  uint64_t bytes_framed = 0;     // bytes of intact frames (valid or flagged invalid)
 };
 
 class StreamParser {

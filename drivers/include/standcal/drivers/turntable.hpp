@@ -24,8 +24,7 @@ struct EncoderReading {
 };
 
 struct TurntableStatus {
-  bool enabled = false, moving = false, in_position = false, fault = false, estop = false,
-       limit = false, homed = false;
+  bool enabled = false, moving = false, in_position = false, fault = false, estop = false, limit = false, homed = false;
   uint16_t fault_code = 0;
   uint16_t raw = 0;
 };

@@ -42,12 +42,12 @@ struct ModbusRtuOptions {
 // `turntable.command` (protocol command): the description and the link.
 struct CommandOptions {
   enum class Transport { kTcp, kSerial };
-  CommandSet set;                     // `description:` (file or inline)
-  std::optional<long> address;        // the value of {address}; default: the description's
+  CommandSet set;               // `description:` (file or inline)
+  std::optional<long> address;  // the value of {address}; default: the description's
   Transport transport = Transport::kTcp;
-  std::string host = "127.0.0.1";     // tcp
-  int port = 0;                       // tcp, required
-  SerialSettings serial;              // serial (device required)
+  std::string host = "127.0.0.1";  // tcp
+  int port = 0;                    // tcp, required
+  SerialSettings serial;           // serial (device required)
   TransportKind serial_transport = TransportKind::kAuto;
 
   // The address in effect (-1: none).
@@ -71,8 +71,8 @@ struct TurntableOptions {
   int move_start_grace_ms = 250;    // a move not seen moving within this is judged on the encoders
   int max_poll_errors = 3;          // consecutive failed polls during a move before it fails
   ReconnectOptions reconnect;
-  RegisterMap registers;            // protocol modbus
-  CommandOptions command;           // protocol command
+  RegisterMap registers;   // protocol modbus
+  CommandOptions command;  // protocol command
 
   MotionOptions Motion() const;
   std::string Validate() const;

@@ -28,14 +28,14 @@ namespace standcal::drivers {
 struct ValueConverter {
   enum class Kind { kDecimal, kFixed, kInteger, kHex, kBinaryAngle, kTokens, kText };
   Kind kind = Kind::kInteger;
-  std::string name;      // its key under `converters:` (or a built-in name)
-  int decimals = 4;      // decimal: written digits after the point; fixed: implied decimals
-  int digits = 0;        // integer / fixed / hex / binary_angle: written width (zero-padded); hex: read exactly
+  std::string name;  // its key under `converters:` (or a built-in name)
+  int decimals = 4;  // decimal: written digits after the point; fixed: implied decimals
+  int digits = 0;    // integer / fixed / hex / binary_angle: written width (zero-padded); hex: read exactly
   bool is_signed = false;
-  double scale = 1;      // wire units per value unit (counts per degree)
-  int bits = 32;         // binary_angle: word width; hex / integer without digits: range
-  bool hex_word = true;  // binary_angle: the word in hex (else decimal)
-  bool upper = true;     // hex letters when writing
+  double scale = 1;        // wire units per value unit (counts per degree)
+  int bits = 32;           // binary_angle: word width; hex / integer without digits: range
+  bool hex_word = true;    // binary_angle: the word in hex (else decimal)
+  bool upper = true;       // hex letters when writing
   bool plus_sign = false;  // decimal / integer: "+1.5" when writing
   // tokens: flag name (enabled, moving, in_position, fault, estop, limit, homed) -> token
   std::map<std::string, std::string> tokens;

@@ -43,8 +43,7 @@ struct SignBounds {
 // kMinSignMargin (not merely 0: cos 90° is 6e-17 in floating point, and an
 // input that is zero up to rounding has no known sign).
 inline constexpr double kMinSignMargin = 1e-12;
-double SignMargin(const Eigen::Matrix3d& Q, const SignBounds& bounds, double alpha, double beta,
-                  int group);
+double SignMargin(const Eigen::Matrix3d& Q, const SignBounds& bounds, double alpha, double beta, int group);
 
 // A (grid point, group) pair. Grid indices, not angles, so angles are always
 // recomputed exactly as start + i·step in double precision.
@@ -66,8 +65,7 @@ struct AdmissibleSet {
 };
 
 // All admissible (point, group) pairs of the grid.
-AdmissibleSet BuildAdmissibleSet(const Grid& grid, const Eigen::Matrix3d& Q,
-                                 const SignBounds& bounds);
+AdmissibleSet BuildAdmissibleSet(const Grid& grid, const Eigen::Matrix3d& Q, const SignBounds& bounds);
 
 inline constexpr double kDegToRad = 0.017453292519943295;
 

@@ -21,8 +21,8 @@ namespace standcal::estimator {
 struct ChebyshevFit {
   bool solved = false;
   std::string message;
-  double sigma_min = 0;        // from the witness (an upper bound on the true minimum)
-  double sigma_min_lower = 0;  // from the dual (a lower bound)
+  double sigma_min = 0;                 // from the witness (an upper bound on the true minimum)
+  double sigma_min_lower = 0;           // from the dual (a lower bound)
   Vector18 witness = Vector18::Zero();  // t0 + d at the optimum
   std::vector<int> active_rows;         // indices into LinearizedData::rows, largest residual first
 };

@@ -26,8 +26,8 @@
 namespace standcal::estimator {
 
 // z = (f̄ − ĝ Q m(α̃, β̃)) / ĝ for averaged readings f̄ in the units of ĝ.
-Eigen::Vector3d MeasurementZ(const Eigen::Vector3d& mean_reading, double g_model,
-                             const Eigen::Matrix3d& Q, double alpha_deg, double beta_deg);
+Eigen::Vector3d MeasurementZ(const Eigen::Vector3d& mean_reading, double g_model, const Eigen::Matrix3d& Q,
+                             double alpha_deg, double beta_deg);
 
 // One plan position as measured: the angles the encoders read (averaged) and
 // the averaged readings of the three accelerometers, in the units of ĝ.
@@ -69,8 +69,8 @@ struct CoarseCalibration {
 // Fits s, b minimising Σ_i (|S⁻¹(f̄_i − b)|² − ĝ²)² with Ipopt. The modulus of
 // the specific force does not depend on the stand's angle errors or on small
 // rotations, so the fit is robust exactly when the linear model is not.
-CoarseCalibration FitCoarseCalibration(const std::vector<PositionMeasurement>& positions,
-                                       double g_model, const CoarseOptions& options);
+CoarseCalibration FitCoarseCalibration(const std::vector<PositionMeasurement>& positions, double g_model,
+                                       const CoarseOptions& options);
 
 struct FineStageOptions {
   int max_iterations = 30;
@@ -81,8 +81,8 @@ struct FineStageOptions {
 };
 
 struct EstimationOptions {
-  double g_model = 1.0;            // ĝ in the readings' units (1 when readings are in g)
-  std::optional<double> sigma;     // |ρ| bound, fractions of ĝ
+  double g_model = 1.0;         // ĝ in the readings' units (1 when readings are in g)
+  std::optional<double> sigma;  // |ρ| bound, fractions of ĝ
   CoarseOptions coarse;
   FineStageOptions fine;
   // The a-priori bounds are the plan's (plan.options.bounds, .envelope).
@@ -109,8 +109,8 @@ struct ParameterEstimate {
   double planned_guaranteed_error_sigma = 0;  // Σ|w| of the plan (planned angles)
   std::string recompute_method;               // "exact-support" | "compensated" | "as-planned"
   double least_squares_estimate = 0;
-  double least_squares_error_sigma = 0;       // Σ|c| of the LS estimator's weights
-  int points = 0;                             // non-zero weights of the final estimator
+  double least_squares_error_sigma = 0;  // Σ|c| of the LS estimator's weights
+  int points = 0;                        // non-zero weights of the final estimator
   std::optional<AposterioriInterval> a_posteriori;
 };
 
@@ -131,9 +131,9 @@ struct ConsistencyTest {
 struct FineStageReport {
   int iterations = 0;
   bool converged = false;
-  double last_update_ratio = 0;   // max |update| / smallest guaranteed error at the last iteration
-  double remainder_max = 0;       // largest remainder bound of an estimator measurement (units of z)
-  double remainder_max_sigma = 0; // the same / σ
+  double last_update_ratio = 0;    // max |update| / smallest guaranteed error at the last iteration
+  double remainder_max = 0;        // largest remainder bound of an estimator measurement (units of z)
+  double remainder_max_sigma = 0;  // the same / σ
 };
 
 // One measured position's residuals z − h(t̂) and how far the others predict it.
@@ -179,8 +179,7 @@ struct EstimationResult {
 // remainder bound, the input signs verified, the consistency LP, the
 // a-posteriori LPs, least squares for comparison. Errors (missing position,
 // singular systems) are reported in the summary, not thrown.
-EstimationResult EstimateFromMeasurements(const Plan& plan,
-                                          const std::vector<PositionMeasurement>& positions,
+EstimationResult EstimateFromMeasurements(const Plan& plan, const std::vector<PositionMeasurement>& positions,
                                           const EstimationOptions& options);
 
 // Which measured position is most likely wrong? For each position k (its

@@ -90,24 +90,20 @@ class GuaranteedSolver {
   virtual ~GuaranteedSolver() = default;
   // Solves every target over one candidate set (a solver may reuse work
   // between targets, e.g. a warm-started basis).
-  virtual std::vector<TargetSolution> SolveAll(const AdmissibleSet& set,
-                                               const std::vector<Target>& targets) = 0;
+  virtual std::vector<TargetSolution> SolveAll(const AdmissibleSet& set, const std::vector<Target>& targets) = 0;
   // Solves every target over the admissible candidates of a grid, i.e. over
   // BuildAdmissibleSet(grid, Q, bounds). The default builds that set and calls
   // SolveAll; the fast solver never materialises it (memory independent of the
   // grid). When some group has no admissible candidate nothing is solved: the
   // result is empty and `info` tells which group.
-  virtual std::vector<TargetSolution> SolveGrid(const Grid& grid, const Eigen::Matrix3d& Q,
-                                                const SignBounds& bounds,
-                                                const std::vector<Target>& targets,
-                                                GridSolveInfo& info);
+  virtual std::vector<TargetSolution> SolveGrid(const Grid& grid, const Eigen::Matrix3d& Q, const SignBounds& bounds,
+                                                const std::vector<Target>& targets, GridSolveInfo& info);
 };
 
 std::unique_ptr<GuaranteedSolver> MakeSolver(const SolverOptions& options);
 
 // Σ w f̄ − a for a support given by angles and groups (for checks and tests).
-Vector18 UnbiasednessResidual(const Eigen::Matrix3d& Q, const std::vector<WeightedPoint>& weights,
-                              const Vector18& a);
+Vector18 UnbiasednessResidual(const Eigen::Matrix3d& Q, const std::vector<WeightedPoint>& weights, const Vector18& a);
 
 namespace internal {
 // Shared by the solvers: turn dense per-candidate weights into a polished support.

@@ -15,9 +15,9 @@
 namespace standcal::estimator {
 
 struct LinearizedRow {
-  int position = -1;   // plan position index
-  int group = 0;       // 0-based accelerometer
-  double residual = 0; // z_i − h_i(t0)
+  int position = -1;                     // plan position index
+  int group = 0;                         // 0-based accelerometer
+  double residual = 0;                   // z_i − h_i(t0)
   Vector18 jacobian = Vector18::Zero();  // ∂h_i/∂t at t0
   double remainder = 0;                  // bound on |R_i| over the box
 };

@@ -42,12 +42,12 @@ namespace standcal::estimator {
 
 // The physical reading of the canonical parameters.
 struct ExactParameters {
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();            // κ, Δα − α*, ε
-  Eigen::Vector3d scale_plus = Eigen::Vector3d::Zero();   // U_pp⁺
-  Eigen::Vector3d scale_minus = Eigen::Vector3d::Zero();  // U_pp⁻
-  Eigen::Matrix3d misalignment = Eigen::Matrix3d::Zero(); // Γ′ off the diagonal (zero diagonal)
-  Eigen::Vector3d theta = Eigen::Vector3d::Zero();        // θ1, θ2, θ3
-  Eigen::Vector3d w = Eigen::Vector3d::Zero();            // biases / ĝ
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();             // κ, Δα − α*, ε
+  Eigen::Vector3d scale_plus = Eigen::Vector3d::Zero();    // U_pp⁺
+  Eigen::Vector3d scale_minus = Eigen::Vector3d::Zero();   // U_pp⁻
+  Eigen::Matrix3d misalignment = Eigen::Matrix3d::Zero();  // Γ′ off the diagonal (zero diagonal)
+  Eigen::Vector3d theta = Eigen::Vector3d::Zero();         // θ1, θ2, θ3
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();             // biases / ĝ
 };
 
 // exp([φ]ₓ) by Rodrigues' formula (exact for any |φ|).

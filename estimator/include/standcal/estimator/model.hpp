@@ -43,8 +43,7 @@ Eigen::Matrix3d StandErrorMatrix(double alpha, double beta);
 // M_p == 0 (never the case at an admissible point) the ⁺ place is used.
 Vector18 Regressor(const Eigen::Matrix3d& Q, double alpha, double beta, int group);
 // All three regressors as rows (3×18).
-Eigen::Matrix<double, 3, kNumParameters> Regressors(const Eigen::Matrix3d& Q, double alpha,
-                                                   double beta);
+Eigen::Matrix<double, 3, kNumParameters> Regressors(const Eigen::Matrix3d& Q, double alpha, double beta);
 
 // Rotation matrix from three angles (radians), Q = Rz(c)·Ry(b)·Rx(a) with the
 // frame-rotation convention of MODEL.md §8 (coordinates in the rotated frame).

@@ -21,8 +21,8 @@ namespace standcal::estimator {
 struct MotionOptions {
   std::array<double, 2> speed_deg_s{20.0, 30.0};
   std::array<double, 2> accel_deg_s2{40.0, 60.0};
-  double settle_s = 2.0;   // per position, after the move
-  double dwell_s = 10.0;   // acquisition per position
+  double settle_s = 2.0;  // per position, after the move
+  double dwell_s = 10.0;  // acquisition per position
   // Per position after the encoders settled, before the dwell: the block's
   // settle (run.block_settle_min_s + 2 × run.block_settle_window_s, the least
   // the settle test can take); no `plan:` key, 0 for `standcal plan`.
@@ -34,8 +34,7 @@ struct MotionOptions {
 // with speed limit v and acceleration limit a: d/v + v/a when d ≥ v²/a, else 2√(d/a).
 double TrapezoidMoveTime(double distance_deg, double speed_deg_s, double accel_deg_s2);
 // Both axes together: the slower axis decides.
-double MoveTime(const MotionOptions& motion, double alpha0_deg, double beta0_deg, double alpha1_deg,
-                double beta1_deg);
+double MoveTime(const MotionOptions& motion, double alpha0_deg, double beta0_deg, double alpha1_deg, double beta1_deg);
 
 // Predicted bench time of an ordered plan, stand seconds: the moves from
 // (0°, 0°) through every position, and per position the settle, block settle

@@ -33,9 +33,9 @@ const char* ToString(JointSearch s);
 // position, such that each target's guaranteed error stays within
 // (1 + tolerance)× its own optimum on the full grid (joint_plan.hpp).
 struct JointOptions {
-  bool joint = false;           // false: the per-target plans' union (the paper's plan)
+  bool joint = false;  // false: the per-target plans' union (the paper's plan)
   JointSearch search = JointSearch::kThorough;
-  double tolerance = 0.0;       // relative; 0 = every target at its optimum (to 1e-6)
+  double tolerance = 0.0;           // relative; 0 = every target at its optimum (to 1e-6)
   double milp_time_limit_s = 30.0;  // each Cbc run of the exact stage; 0 = no exact stage
   // Candidate pool: (target, candidate) pairs whose dual slack 1 − |f̄ᵀλ| is at
   // most this; < 0 = automatic (1e-6 at tolerance 0, else 2·tolerance).
@@ -66,15 +66,15 @@ struct PlanDefaults {
 
 // Everything a plan depends on, filled from YAML once at start-up.
 struct PlanOptions {
-  Grid grid;                                          // default: the paper's 1° grid
-  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();    // mounting: x_z = Q x_f
+  Grid grid;                                        // default: the paper's 1° grid
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();  // mounting: x_z = Q x_f
   SignBounds bounds;
-  EnvelopeBounds envelope;                            // bounds.scale_max, .misalignment_max, .bias_max
+  EnvelopeBounds envelope;  // bounds.scale_max, .misalignment_max, .bias_max
   Convention convention = Convention::kA1;
-  std::optional<double> sigma;                        // |ρ| bound, units of z (fractions of ĝ)
+  std::optional<double> sigma;  // |ρ| bound, units of z (fractions of ĝ)
   SolverOptions solver;
-  JointOptions joint;                                 // `plan:` section
-  MotionOptions motion;                               // `plan:` section (ordering, run time)
+  JointOptions joint;    // `plan:` section
+  MotionOptions motion;  // `plan:` section (ordering, run time)
   std::string Validate() const;
   // Reads `grid`, `mounting`, `bounds`, `convention`, `sigma`, `solver`, `plan` from the
   // top level of `root` (other top-level keys are left to their owners).
@@ -113,22 +113,22 @@ struct PlanSummary {
 // What the joint plan found (only when options.joint.joint).
 struct JointTargetReport {
   std::string name;
-  double own_optimum = 0;   // Σ|w| of the target's own plan on the full grid
-  double joint_error = 0;   // Σ|w| re-solved on the chosen positions only
-  double ratio = 0;         // joint_error / own_optimum
+  double own_optimum = 0;  // Σ|w| of the target's own plan on the full grid
+  double joint_error = 0;  // Σ|w| re-solved on the chosen positions only
+  double ratio = 0;        // joint_error / own_optimum
 };
 struct JointReport {
   double tolerance = 0;
-  int pool_positions = 0;          // positions of the candidate pool
-  long pool_columns = 0;           // (target, candidate) pairs in the pool
-  int heuristic_positions = 0;     // best of the randomised greedy removals (before the local search)
-  int restarts = 0;                // greedy restarts run
-  int milp_positions = 0;          // set found by the exact stage when smaller than the search's (0: none)
-  int exchange_positions = 0;      // set found by the whole-grid exchange when smaller (0: none)
-  std::string exchange_status;     // what the exchange did ("" when it did not run)
-  int lower_bound = 0;             // positions any plan needs (MILP over lower_bound_targets)
+  int pool_positions = 0;       // positions of the candidate pool
+  long pool_columns = 0;        // (target, candidate) pairs in the pool
+  int heuristic_positions = 0;  // best of the randomised greedy removals (before the local search)
+  int restarts = 0;             // greedy restarts run
+  int milp_positions = 0;       // set found by the exact stage when smaller than the search's (0: none)
+  int exchange_positions = 0;   // set found by the whole-grid exchange when smaller (0: none)
+  std::string exchange_status;  // what the exchange did ("" when it did not run)
+  int lower_bound = 0;          // positions any plan needs (MILP over lower_bound_targets)
   std::vector<std::string> lower_bound_targets;  // targets the lower-bound MILP used
-  int rank_bound = 0;              // ⌈rank of the targets' a / 3⌉: a bound at any tolerance
+  int rank_bound = 0;                            // ⌈rank of the targets' a / 3⌉: a bound at any tolerance
   // Where lower_bound holds: the whole grid (the MILP at tolerance 0, or the
   // rank bound) or only the candidate pool.
   std::string LowerBoundScope() const {
@@ -136,17 +136,17 @@ struct JointReport {
     if (lower_bound <= rank_bound) return "whole grid (rank bound)";
     return "the candidate pool";
   }
-  bool proven_optimal = false;     // lower_bound == positions
-  bool pool_exact = false;         // pool provably contains every usable candidate (tolerance 0)
-  double seconds = 0;              // wall seconds of the search (of the original search for a cached plan)
+  bool proven_optimal = false;  // lower_bound == positions
+  bool pool_exact = false;      // pool provably contains every usable candidate (tolerance 0)
+  double seconds = 0;           // wall seconds of the search (of the original search for a cached plan)
   // Where the positions come from: "computed", or "cache <file>" for a
   // cached plan proved on loading (plan_cache.hpp). The search's record
   // above (lower bound, stages) is then the entry's, made for the same key.
   std::string source = "computed";
   std::string milp_status;
   std::vector<JointTargetReport> targets;
-  int union_positions = 0;         // the per-target plans' union
-  RunTime union_run_time;          // that union, ordered by the same method
+  int union_positions = 0;  // the per-target plans' union
+  RunTime union_run_time;   // that union, ordered by the same method
 };
 
 struct Plan {
@@ -172,16 +172,15 @@ std::vector<PlanPosition> UnionOfPositions(const std::vector<TargetSolution>& ta
 
 // `positions` reordered to minimise the total move time from (0°, 0°)
 // (OrderPointsForMoveTime), and the expected run time of an order.
-std::vector<PlanPosition> OrderForMoveTime(const std::vector<PlanPosition>& positions,
-                                           const MotionOptions& motion);
+std::vector<PlanPosition> OrderForMoveTime(const std::vector<PlanPosition>& positions, const MotionOptions& motion);
 RunTime ExpectedRunTime(const std::vector<PlanPosition>& positions, const MotionOptions& motion);
 
 // plan.yaml (a contract); a joint plan adds `joint:` (per-target
 // errors next to their own optima) and `run_time: {moves_s, settle_s, dwell_s,
-// total_s, positions, block_settle_s}`, its `positions:` being in visiting order.: `targets:` list of {name, a: {index: coeff},
-// guaranteed_error, weights: [{alpha, beta, group, weight}]}, 1-based indices
-// and groups; `positions:` list of {alpha, beta, targets: [names]}. Doubles at
-// full precision (17 significant digits) so Σ w f̄ = a holds to 1e-8 on reading.
+// total_s, positions, block_settle_s}`, its `positions:` being in visiting order.: `targets:` list of {name, a: {index:
+// coeff}, guaranteed_error, weights: [{alpha, beta, group, weight}]}, 1-based indices and groups; `positions:` list of
+// {alpha, beta, targets: [names]}. Doubles at full precision (17 significant digits) so Σ w f̄ = a holds to 1e-8 on
+// reading.
 std::string PlanToYaml(const Plan& plan);
 // Reads a plan.yaml back (for `standcal run` with a precomputed plan). The
 // positions are the union of the weights' points, in the order of the file's

@@ -71,18 +71,17 @@ class BlockModel {
 };
 
 struct BlockStreamStats {
-  uint64_t samples = 0;         // samples taken (= counter increments)
-  uint64_t frames_sent = 0;     // frames put into the byte stream
-  uint64_t frames_dropped = 0;  // samples taken but not sent (knob 112)
-  uint64_t garbage_bytes = 0;   // injected garbage bytes (knob 111)
-  uint64_t frozen_samples = 0;  // sample instants skipped while frozen (knob 113)
+  uint64_t samples = 0;           // samples taken (= counter increments)
+  uint64_t frames_sent = 0;       // frames put into the byte stream
+  uint64_t frames_dropped = 0;    // samples taken but not sent (knob 112)
+  uint64_t garbage_bytes = 0;     // injected garbage bytes (knob 111)
+  uint64_t frozen_samples = 0;    // sample instants skipped while frozen (knob 113)
   uint64_t frames_corrupted = 0;  // frames sent with a failing integrity check (knob 117)
 };
 
 class BlockStream {
  public:
-  BlockStream(const BlockOptions& options, const TrueErrors& errors, uint64_t seed,
-              uint32_t first_counter = 0);
+  BlockStream(const BlockOptions& options, const TrueErrors& errors, uint64_t seed, uint32_t first_counter = 0);
 
   // Emits every sample instant k / sample_rate in (last time, t] with the
   // given physical angles (rad); appends the bytes to `out`.

@@ -48,7 +48,7 @@ struct CommandServerStats {
   uint64_t connections = 0;
   uint64_t requests = 0;
   uint64_t replies = 0;
-  uint64_t error_replies = 0;     // refused commands and injected refusals
+  uint64_t error_replies = 0;  // refused commands and injected refusals
   uint64_t dropped = 0;
   uint64_t garbled = 0;
   uint64_t unknown_requests = 0;  // lines that match no operation

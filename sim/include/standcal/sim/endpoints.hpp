@@ -11,9 +11,9 @@ namespace standcal::sim {
 struct Endpoints {
   Transport transport = Transport::kTcp;
   std::string host = "127.0.0.1";
-  int tcp_port = 0;           // TCP: the bound port
-  std::string rtu_path;       // RTU: the pty slave the client opens
-  std::string block_path;     // the block stream's pty slave
+  int tcp_port = 0;        // TCP: the bound port
+  std::string rtu_path;    // RTU: the pty slave the client opens
+  std::string block_path;  // the block stream's pty slave
   // With `command:` (a command-set stand, docs/simulator.md): where the
   // command set is served, TCP (command_tcp_port > 0 on command_host) or a
   // pty slave (command_path).

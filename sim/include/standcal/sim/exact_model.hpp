@@ -79,7 +79,7 @@ estimator::Vector18 ExactTargets(const TrueErrors& e, estimator::Convention c);
 struct Truth {
   TrueErrors errors;
   estimator::Vector18 x = estimator::Vector18::Zero();  // MODEL.md §8's x̄ (first order)
-  std::vector<NamedValue> parameters;  // x̄ by estimator::ParameterNames()
+  std::vector<NamedValue> parameters;                   // x̄ by estimator::ParameterNames()
   // ExactTargets(kA1 / kA2): what estimates are compared with.
   std::vector<NamedValue> targets_a1;
   std::vector<NamedValue> targets_a2;
@@ -94,7 +94,6 @@ Truth ComputeTruth(const TrueErrors& e);
 
 // YAML text: physical: {...}, x: {name: value}, targets: {A1: {...}, A2: {...}}.
 // `header` lines (e.g. seed, structure) are written first as key: value.
-std::string TruthToYaml(const Truth& truth,
-                        const std::vector<std::pair<std::string, std::string>>& header = {});
+std::string TruthToYaml(const Truth& truth, const std::vector<std::pair<std::string, std::string>>& header = {});
 
 }  // namespace standcal::sim

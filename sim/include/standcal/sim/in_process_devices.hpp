@@ -37,9 +37,10 @@ class InProcessTurntable final : public drivers::Turntable {
   void SetAbortCheck(std::function<bool()> should_abort) override { should_abort_ = std::move(should_abort); }
 
  private:
-  Status Exchange(const char* what);                        // one request, counted in the stats
+  Status Exchange(const char* what);  // one request, counted in the stats
   Status Command(uint16_t code, const char* name);
-  Result<drivers::TurntableStatus> WaitStatus(const char* what, const std::function<bool(const drivers::TurntableStatus&)>& done);
+  Result<drivers::TurntableStatus> WaitStatus(const char* what,
+                                              const std::function<bool(const drivers::TurntableStatus&)>& done);
   bool Aborted() const { return should_abort_ && should_abort_(); }
   drivers::AnglePair Encoders();
 

@@ -41,12 +41,12 @@ struct StandOptions {
   // Motion: [outer α, inner β].
   std::array<double, 2> speed_deg_s{20.0, 30.0};
   std::array<double, 2> accel_deg_s2{40.0, 60.0};
-  double overshoot = 0.1;       // fractional overshoot of the position loop's step response
-  double settle_time_s = 0.5;   // 2 % settling time of that step response
-  double encoder_noise_deg = 2e-5;       // white noise on each encoder read (1 σ)
-  double encoder_resolution_deg = 1e-4;  // quantisation of the encoder reading
-  double controller_window_deg = 1e-3;   // the controller's own in-position window
-  double in_position_time_s = 0.05;      // time inside the window before "in position"
+  double overshoot = 0.1;                       // fractional overshoot of the position loop's step response
+  double settle_time_s = 0.5;                   // 2 % settling time of that step response
+  double encoder_noise_deg = 2e-5;              // white noise on each encoder read (1 σ)
+  double encoder_resolution_deg = 1e-4;         // quantisation of the encoder reading
+  double controller_window_deg = 1e-3;          // the controller's own in-position window
+  double in_position_time_s = 0.05;             // time inside the window before "in position"
   std::array<double, 2> initial_deg{0.0, 0.0};  // encoder angles at start
   std::string Validate() const;
 };
@@ -72,9 +72,9 @@ struct TemperatureOptions {
 };
 
 struct BlockOptions {
-  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();  // nominal mounting, x_z = Q x_f
-  Eigen::Vector3d gamma_plus{1.2e-3, -0.8e-3, 0.6e-3};   // Γ_pp⁺
-  Eigen::Vector3d gamma_minus{1.1e-3, -0.7e-3, 0.75e-3}; // Γ_pp⁻
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();        // nominal mounting, x_z = Q x_f
+  Eigen::Vector3d gamma_plus{1.2e-3, -0.8e-3, 0.6e-3};    // Γ_pp⁺
+  Eigen::Vector3d gamma_minus{1.1e-3, -0.7e-3, 0.75e-3};  // Γ_pp⁻
   // Off-diagonal Γ_pj (diagonal ignored); must match gamma_structure.
   Eigen::Matrix3d gamma_offdiag = (Eigen::Matrix3d() << 0, 0, 0,  //
                                    0.9e-3, 0, 0,                  //
@@ -82,8 +82,8 @@ struct BlockOptions {
                                       .finished();
   GammaStructure gamma_structure = GammaStructure::kLower;
   Eigen::Vector3d vartheta{0.8e-3, -1.2e-3, 1.0e-3};  // mounting rotation, rad
-  Eigen::Vector3d bias{0.012, -0.008, 0.015};          // Δf⁰, m/s²
-  Eigen::Vector3d noise{1e-3, 1e-3, 1e-3};             // white noise per sample, m/s² (1 σ)
+  Eigen::Vector3d bias{0.012, -0.008, 0.015};         // Δf⁰, m/s²
+  Eigen::Vector3d noise{1e-3, 1e-3, 1e-3};            // white noise per sample, m/s² (1 σ)
   double sample_rate_hz = 100.0;
   double scale = 1e-6;  // m/s² per count
   // How samples go on the wire (docs/protocols.md §4): today's 22-byte frame
@@ -96,33 +96,33 @@ struct BlockOptions {
 };
 
 struct GravityOptions {
-  double g = 9.81562;    // true local gravity, m/s²
-  double g_model = 9.81; // ĝ, the value the estimator uses
+  double g = 9.81562;     // true local gravity, m/s²
+  double g_model = 9.81;  // ĝ, the value the estimator uses
   std::string Validate() const;
 };
 
 // Fault knobs (docs/simulator.md, registers 100–119); values are the register
 // values written at start. 0 = off.
 struct FaultOptions {
-  uint16_t response_delay_ms = 0;   // 100
-  uint16_t drop_requests = 0;       // 101
-  uint16_t exception_replies = 0;   // 102
-  uint16_t corrupt_crc = 0;         // 103 (RTU)
-  uint16_t disconnect_ms = 0;       // 104 (TCP): refuse connections for N ms from start
-  uint16_t stall_mdeg = 0;          // 105
-  uint16_t stall_axis = 0;          // 106: 0 alpha, 1 beta
-  bool estop = false;               // 107
-  bool drive_fault = false;         // 108
-  uint16_t vibration_ug = 0;        // 109
-  double vibration_until_s = 0;     // config only: vibration ends at this sim time (0 = never)
-  uint16_t extra_drift_ug_s = 0;    // 110
-  uint16_t garbage_bytes_s = 0;     // 111
-  uint16_t drop_frames = 0;         // 112
-  uint16_t freeze_ms = 0;           // 113
-  uint16_t creep_mdeg_s = 0;        // 114
-  uint16_t offset_ug = 0;           // 115
-  uint16_t offset_next_position_ug = 0;  // 116
-  uint16_t corrupt_frames = 0;      // 117: the next N block frames fail their integrity check
+  uint16_t response_delay_ms = 0;              // 100
+  uint16_t drop_requests = 0;                  // 101
+  uint16_t exception_replies = 0;              // 102
+  uint16_t corrupt_crc = 0;                    // 103 (RTU)
+  uint16_t disconnect_ms = 0;                  // 104 (TCP): refuse connections for N ms from start
+  uint16_t stall_mdeg = 0;                     // 105
+  uint16_t stall_axis = 0;                     // 106: 0 alpha, 1 beta
+  bool estop = false;                          // 107
+  bool drive_fault = false;                    // 108
+  uint16_t vibration_ug = 0;                   // 109
+  double vibration_until_s = 0;                // config only: vibration ends at this sim time (0 = never)
+  uint16_t extra_drift_ug_s = 0;               // 110
+  uint16_t garbage_bytes_s = 0;                // 111
+  uint16_t drop_frames = 0;                    // 112
+  uint16_t freeze_ms = 0;                      // 113
+  uint16_t creep_mdeg_s = 0;                   // 114
+  uint16_t offset_ug = 0;                      // 115
+  uint16_t offset_next_position_ug = 0;        // 116
+  uint16_t corrupt_frames = 0;                 // 117: the next N block frames fail their integrity check
   uint16_t adc_hold_next_position_ms = 0;      // 118
   uint16_t adc_saturate_next_position_ms = 0;  // 119
   // Config only: knob writes at given sim times (faults.schedule), for
@@ -134,11 +134,11 @@ struct FaultOptions {
   // connections drop and are refused for `value` wall-clock ms, and it comes
   // back with the axes stopped and not enabled (no fault).
   struct Scheduled {
-    double at_s = 0;     // sim time
+    double at_s = 0;  // sim time
     std::string knob;
     uint16_t value = 0;
   };
-  std::vector<Scheduled> schedule;  // sorted by at_s
+  std::vector<Scheduled> schedule;    // sorted by at_s
   bool NeedsStableBlockPath() const;  // a scheduled block_port_gone_ms
   std::string Validate() const;
 };

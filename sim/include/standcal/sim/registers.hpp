@@ -46,8 +46,7 @@ inline constexpr int kMapSize = 140;
 
 inline bool Readable(int a) { return (a >= 0 && a <= kLastStandard) || (a >= kFirstSim && a <= kLastSim); }
 inline bool Writable(int a) {
-  return a == kCommand || (a >= kAlphaTarget && a <= kBetaTarget + 1) ||
-         (a >= kFirstSim && a <= kLastKnob);
+  return a == kCommand || (a >= kAlphaTarget && a <= kBetaTarget + 1) || (a >= kFirstSim && a <= kLastKnob);
 }
 
 }  // namespace standcal::sim::reg

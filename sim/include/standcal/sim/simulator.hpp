@@ -19,12 +19,12 @@
 namespace standcal::sim {
 
 struct ServerStats {
-  uint64_t connections = 0;       // TCP connections accepted
-  uint64_t requests = 0;          // requests received (any unit id)
-  uint64_t replies = 0;           // normal replies sent
-  uint64_t exceptions = 0;        // exception replies (injected or real)
-  uint64_t dropped = 0;           // requests left unanswered (knob 101)
-  uint64_t crc_corrupted = 0;     // RTU replies with a corrupted CRC (knob 103)
+  uint64_t connections = 0;    // TCP connections accepted
+  uint64_t requests = 0;       // requests received (any unit id)
+  uint64_t replies = 0;        // normal replies sent
+  uint64_t exceptions = 0;     // exception replies (injected or real)
+  uint64_t dropped = 0;        // requests left unanswered (knob 101)
+  uint64_t crc_corrupted = 0;  // RTU replies with a corrupted CRC (knob 103)
   uint64_t forced_disconnects = 0;
   uint64_t block_bytes_lost = 0;  // block bytes the pty could not take (nobody reading)
   std::string last_rejection;     // why the last command was rejected

@@ -42,12 +42,12 @@ class Axis {
   void Creep(double delta_deg);
   void Step(double dt);
 
-  double position() const { return pos_; }      // true encoder-frame angle, deg
-  double velocity() const { return vel_; }      // deg/s
+  double position() const { return pos_; }  // true encoder-frame angle, deg
+  double velocity() const { return vel_; }  // deg/s
   double reference() const { return ref_; }
   double reference_velocity() const { return ref_vel_; }
-  bool profiling() const { return profiling_; } // the reference is still moving
-  double goal() const { return goal_; }         // where the reference is going / went
+  bool profiling() const { return profiling_; }  // the reference is still moving
+  double goal() const { return goal_; }          // where the reference is going / went
   const AxisParams& params() const { return p_; }
 
  private:
@@ -59,26 +59,26 @@ class Axis {
   void Plan(double p, double v, double goal);
 
   AxisParams p_;
-  double pos_, vel_ = 0;          // actual
-  double ref_, ref_vel_ = 0;      // trapezoidal reference
+  double pos_, vel_ = 0;      // actual
+  double ref_, ref_vel_ = 0;  // trapezoidal reference
   double goal_;
   bool profiling_ = false;
-  std::vector<Phase> phases_;     // constant-acceleration phases still to run
+  std::vector<Phase> phases_;  // constant-acceleration phases still to run
   size_t phase_ = 0;
   double phase_t_ = 0;
 };
 
 // Status register bits (docs/protocols.md).
 namespace status_bits {
-inline constexpr uint16_t kEnabled = 1 << 0, kMoving = 1 << 1, kInPosition = 1 << 2,
-                          kFault = 1 << 3, kEstop = 1 << 4, kLimit = 1 << 5, kHomed = 1 << 6;
+inline constexpr uint16_t kEnabled = 1 << 0, kMoving = 1 << 1, kInPosition = 1 << 2, kFault = 1 << 3, kEstop = 1 << 4,
+                          kLimit = 1 << 5, kHomed = 1 << 6;
 }
 namespace fault_codes {
 inline constexpr uint16_t kNone = 0, kFollowing = 1, kEstop = 2, kLimit = 3, kDrive = 4;
 }
 namespace commands {
-inline constexpr uint16_t kNone = 0, kEnable = 1, kDisable = 2, kMove = 3, kStop = 4,
-                          kEstopReset = 5, kHome = 6, kFaultReset = 7;
+inline constexpr uint16_t kNone = 0, kEnable = 1, kDisable = 2, kMove = 3, kStop = 4, kEstopReset = 5, kHome = 6,
+                          kFaultReset = 7;
 }
 
 inline constexpr double kCountsPerDegree = 10000.0;
@@ -107,7 +107,10 @@ class Stand {
   uint64_t MovesCompleted() const { return moves_completed_; }
 
   // Fault knobs.
-  void SetStall(int axis, double mdeg) { stall_axis_ = axis; stall_mdeg_ = mdeg; }
+  void SetStall(int axis, double mdeg) {
+    stall_axis_ = axis;
+    stall_mdeg_ = mdeg;
+  }
   void SetCreep(double mdeg_per_s) { creep_mdeg_s_ = mdeg_per_s; }
   void TripEstop();
   void TripDriveFault();
