@@ -36,6 +36,17 @@ struct Error {
     kNotConnected,
     kCancelled,
     kInternal,
+    // The device answered the request with an error of its own (a NAK, an
+    // `ER nn TEXT`, a SCPI error-queue entry, a Modbus exception such as
+    // "illegal data value"): it was not carried out. The message holds the
+    // device's text. Retrying the same request cannot help.
+    kRefused,
+    // The device said "not now" (busy, try again) and still did after the
+    // driver's bounded back-off: a passing refusal.
+    kBusy,
+    // The device reported an error after which nothing more may be done
+    // (a description's `fatal` class): the run stops.
+    kFatal,
   };
   Code code = Code::kInternal;
   std::string message;  // for people: what, where, the numbers
@@ -61,8 +72,26 @@ inline const char* ToString(Error::Code code) {
       return "cancelled";
     case Error::Code::kInternal:
       return "internal error";
+    case Error::Code::kRefused:
+      return "refused";
+    case Error::Code::kBusy:
+      return "busy";
+    case Error::Code::kFatal:
+      return "fatal device error";
   }
   return "unknown error";
+}
+
+// The classes of device faults (docs/protocols.md §5, "Faults told apart"):
+// what a failed request means for the one who made it.
+//  - link: the connection failed (no reply in time, a disconnect, a bad
+//    CRC): re-made with back-off; only this leaves a run to be continued.
+//  - transient (kBusy): the device asked to be asked again later.
+//  - protocol (kProtocol): a reply the protocol or the description does not
+//    allow; asking again (or reconnecting) cannot make it match.
+//  - refusal (kRefused) and fatal (kFatal): the device's own error text.
+inline bool IsLinkError(Error::Code code) {
+  return code == Error::Code::kTimeout || code == Error::Code::kIo || code == Error::Code::kNotConnected;
 }
 
 // Minimal expected<T, Error> (C++23's std::expected is not in GCC 12's C++20
