@@ -23,7 +23,9 @@ add_library(standcal_drivers
   src/supervised_turntable.cpp
   src/value_converter.cpp
   src/command_template.cpp
+  src/status_expression.cpp
   src/command_set.cpp
+  src/command_set_loader.cpp
   src/turntable_options.cpp
   src/modbus_axis_controller.cpp
   src/modbus_turntable.cpp

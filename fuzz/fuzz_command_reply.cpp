@@ -112,7 +112,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // Templates on one line of the input.
   const std::string line = in.ConsumeRandomLengthString(200);
   for (const CommandOperation& op : o.command.set.ops)
-    if (op.present) FixedPoint(op.reply, line);
+    for (const CommandExchange& e : op.exchanges)
+      for (const CommandTemplate& r : e.reply) FixedPoint(r, line);
   for (const ErrorReply& e : o.command.set.errors) FixedPoint(e.reply, line);
 
   auto transport = std::make_unique<ScriptedTransport>(in);

@@ -76,14 +76,18 @@ void UseCommandSet(const CommandSet& c) {
   v.text = "text";
   for (const CommandOperation& op : c.ops) {
     if (!op.present) continue;
-    for (const CommandTemplate* t : {&op.send, &op.reply}) {
-      auto text = t->Format(v);
-      if (!text.ok()) continue;
-      TemplateValues back;
-      std::string why;
-      (void)t->Match(*text, back, &why);
-      for (size_t i = 0; i < kTemplateValues; ++i)
-        if (back.has[i]) CHECK(std::isfinite(back.number[i]));
+    for (const CommandExchange& e : op.exchanges) {
+      std::vector<const CommandTemplate*> templates{&e.send};
+      for (const CommandTemplate& r : e.reply) templates.push_back(&r);
+      for (const CommandTemplate* t : templates) {
+        auto text = t->Format(v);
+        if (!text.ok()) continue;
+        TemplateValues back;
+        std::string why;
+        (void)t->Match(*text, back, &why);
+        for (size_t i = 0; i < kTemplateValues; ++i)
+          if (back.has[i]) CHECK(std::isfinite(back.number[i]));
+      }
     }
   }
 }

@@ -2,6 +2,7 @@
 # and the program standsim serving them over the real wire protocols.
 add_library(standcal_sim
   src/block.cpp
+  src/command_replies.cpp
   src/command_server.cpp
   src/endpoints.cpp
   src/exact_model.cpp

@@ -116,7 +116,11 @@ TEST_CASE("status tokens: flags by name, ignored and unknown tokens", "[command_
   CHECK(t.Scan("ENA,WARN", 0, nullptr, nullptr, &why) == -1);
   CHECK_THAT(why, Catch::Contains("'WARN' is not one of them"));
   CHECK(*t.Format(5) == "ENA,INP");
-  CHECK_THAT(LoadError([] { Conv("{type: tokens, tokens: {enabled: ENA}}"); }), Catch::Contains("key 'tokens.moving'"));
+  CHECK_THAT(
+      LoadError([] {
+        LoadSet(Replace(kMinimal, "status: {type: hex, digits: 4}", "status: {type: tokens, tokens: {enabled: ENA}}"));
+      }),
+      Catch::Contains("key 'converters.status.tokens.moving'"));
   CHECK_THAT(LoadError([] { Conv("{type: tokens, tokens: {moving: A, fault: A}}"); }),
              Catch::Contains("also the token"));
 }
@@ -184,26 +188,26 @@ TEST_CASE("the shipped command sets load and describe their stand", "[command_se
 
 TEST_CASE("bad command sets are refused with what is allowed", "[command_set]") {
   CHECK(LoadError([] { LoadSet(kMinimal); }).empty());
-  CHECK_THAT(
-      LoadError([] { LoadSet(Replace(kMinimal, "MOV {alpha} {beta}", "MOV {alpha}")); }),
-      Catch::Contains("set.yaml: key '(top level)'") && Catch::Contains("operations.move.send must contain {beta}"));
+  CHECK_THAT(LoadError([] { LoadSet(Replace(kMinimal, "MOV {alpha} {beta}", "MOV {alpha}")); }),
+             Catch::Contains("set.yaml: key 'operations.move'") && Catch::Contains("must send {beta}"));
   CHECK_THAT(LoadError([] { LoadSet(Replace(kMinimal, "reply: \"{alpha} {beta}\"", "reply: \"{alpha}\"")); }),
-             Catch::Contains("operations.read_encoders.reply must contain {beta}"));
+             Catch::Contains("key 'operations.read_encoders'") && Catch::Contains("must read {beta}"));
   CHECK_THAT(LoadError([] {
                LoadSet(Replace(kMinimal, "angle: {type: decimal, decimals: 4}",
                                "angle: {type: hex, digits: 4, signed: true, scale: 100}"));
              }),
              Catch::Contains("cannot hold 360") && Catch::Contains("targets are 0..360 degrees"));
   CHECK_THAT(LoadError([] { LoadSet(Replace(kMinimal, "status: {type: hex, digits: 4}", "status: {type: decimal}")); }),
-             Catch::Contains("{status} needs an integer or hex converter"));
+             Catch::Contains("key 'operations.read_status.reply'") &&
+                 Catch::Contains("{status} needs an integer, hex or tokens converter"));
   CHECK_THAT(LoadError([] { LoadSet(Replace(kMinimal, "  stop: {send: \"STP\", reply: \"OK\"}\n", "")); }),
-             Catch::Contains("operations.stop is required"));
+             Catch::Contains("key 'operations'") && Catch::Contains("stop is required"));
   CHECK_THAT(LoadError([] { LoadSet(Replace(kMinimal, ", reply: \"OK\"}\n  stop", "}\n  stop")); }),
              Catch::Contains("key 'operations.move.reply'") && Catch::Contains("acknowledgement"));
   CHECK_THAT(LoadError([] { LoadSet(std::string(kMinimal) + "  jump: {send: J, reply: OK}\n"); }),
              Catch::Contains("key 'operations.jump': unknown operation"));
   CHECK_THAT(LoadError([] { LoadSet(std::string(kMinimal) + "errors: [{reply: \"E{alpha}\"}]\n"); }),
-             Catch::Contains("errors[1].reply: {alpha} is not read from an error"));
+             Catch::Contains("key 'errors[1].reply': {alpha} is not read from an error"));
   CHECK_THAT(LoadError([] { LoadSet(std::string(kMinimal) + "status_bits: {moving: 3, fault: 3}\n"); }),
              Catch::Contains("status bits moving and fault are both bit 3"));
   CHECK_THAT(LoadError([] { LoadSet(Replace(kMinimal, "STP", "STP {status}")); }),

@@ -128,19 +128,29 @@ TEST_CASE("command sets: dropped replies, NAKs, garbled replies are survived as 
     RequireOk(tt.ReadStatus());
     CHECK(tt.Stats().errors == 1);
     CHECK_THAT(tt.Stats().last_error, Catch::Contains("no reply to"));
-    // A refusal (NAK / SCPI error) is an error value with the controller's text; the next request works.
+    // "Busy" (knob 102): where the description classes it transient
+    // (addressed-bam32's NAK 2) it is asked again after a back-off and
+    // answered; where it has no transient code (scpi-decimal) it is a
+    // refusal with the controller's text. The next request works.
     RequireOk(control.WriteRegister(kKnobException, 1));
     auto r = tt.ReadAngles();
-    REQUIRE_FALSE(r.ok());
-    CHECK(r.error().code == Error::Code::kProtocol);
-    CHECK_THAT(r.error().message, Catch::Contains("controller refused read_encoders"));
+    uint64_t errors = 1;
+    if (std::string(s.file) == "turntable-addressed-bam32.yaml") {
+      RequireOk(r);
+    } else {
+      REQUIRE_FALSE(r.ok());
+      CHECK(r.error().code == Error::Code::kRefused);
+      CHECK_THAT(r.error().message, Catch::Contains("controller refused read_encoders"));
+      ++errors;
+    }
     RequireOk(tt.ReadAngles());
     // A garbled reply is retried.
     RequireOk(control.WriteRegister(kKnobCorrupt, 1));
     RequireOk(tt.ReadAngles());
-    CHECK(tt.Stats().errors == 3);
-    CHECK_THAT(tt.Stats().last_error,
-               Catch::Contains("unexpected reply to read_encoders") && Catch::Contains("<0xFF>"));
+    CHECK(tt.Stats().errors == ++errors);
+    CHECK_THAT(tt.Stats().last_error, Catch::Contains("the reply to read_encoders") &&
+                                          Catch::Contains("does not match the description") &&
+                                          Catch::Contains(s.file) && Catch::Contains("<0xFF>"));
     // More lost replies in a row than retries: a timeout, then recovery.
     RequireOk(control.WriteRegister(kKnobDrop, 3));
     auto lost = tt.ReadStatus();
@@ -154,10 +164,10 @@ TEST_CASE("command sets: dropped replies, NAKs, garbled replies are survived as 
       auto st = control.ReadStatus();
       return st.ok() && st->moving;
     }));
-    RequireOk(control.WriteRegister(kKnobException, 2));
+    RequireOk(control.WriteRegister(kKnobDrop, 2));
     auto m = move.get();
     RequireOk(m);
-    CHECK(tt.Stats().errors >= 5);
+    CHECK(tt.Stats().errors >= errors + 5);
   }
 }
 

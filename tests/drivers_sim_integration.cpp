@@ -140,7 +140,7 @@ TEST_CASE("sim TCP: exception replies come back as values and the driver recover
   for (int i = 0; i < 2; ++i) {
     auto r = tt.ReadAngles();
     REQUIRE_FALSE(r.ok());
-    CHECK(r.error().code == Error::Code::kProtocol);
+    CHECK(r.error().code == Error::Code::kBusy);  // 0x04 server device failure: asked again later
     CHECK_THAT(r.error().message,
                Catch::Contains("exception reply") && Catch::Contains("failure") && Catch::Contains("127.0.0.1"));
   }
@@ -375,7 +375,7 @@ TEST_CASE("sim RTU: corrupted CRC and exception replies are values; the driver r
   RequireOk(tt.WriteRegister(kKnobException, 1));
   auto e = tt.ReadStatus();
   REQUIRE_FALSE(e.ok());
-  CHECK(e.error().code == Error::Code::kProtocol);
+  CHECK(e.error().code == Error::Code::kBusy);  // 0x04: the device asks to be asked again
   CHECK_THAT(e.error().message, Catch::Contains("exception reply"));
   RequireOk(tt.ReadStatus());
   RequireOk(tt.WriteRegister(kKnobDrop, 1));

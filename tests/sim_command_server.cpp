@@ -25,11 +25,15 @@ struct RecordingPort final : sim::CommandPort {
   std::vector<std::pair<double, double>> moves;
   std::string reject;
   uint16_t status = sim::status_bits::kEnabled | sim::status_bits::kInPosition;
+  std::array<AxisState, 2> axes{AxisState{false, true}, AxisState{false, true}};
+  int refuse_moves = 0;
   Faults NextRequest() override {
     Faults f = next;
     next = {};
     return f;
   }
+  std::array<AxisState, 2> Axes() override { return axes; }
+  bool RefuseMove() override { return refuse_moves > 0 && refuse_moves-- > 0; }
   std::string Command(uint16_t c) override {
     commands.push_back(c);
     return reject;
@@ -52,6 +56,41 @@ sim::CommandServerOptions Options(const std::string& file) {
   o.set = drivers::CommandSet::FromYaml(config::Section::LoadFile(kDevices + "/" + file));
   return o;
 }
+sim::CommandServerOptions InlineOptions(const std::string& yaml) {
+  sim::CommandServerOptions o;
+  o.enabled = true;
+  o.set = drivers::CommandSet::FromYaml(config::Section::LoadString(yaml, "inline.yaml"));
+  return o;
+}
+// The issue's controller: per-axis commands, a status word with per-axis
+// bits (0/1 an axis moving, 2/3 in position), errors "ER nn TEXT". The bits
+// name their axis, so the simulator can write them per axis.
+const char* kPerAxis = R"(name: per-axis
+terminators: {send: "\r", reply: "\r\n"}
+axes: {alpha: 1, beta: 2}
+converters:
+  angle: {type: decimal, decimals: 5, plus_sign: true}
+  status: {type: hex, digits: 4}
+  code: {type: integer, digits: 2}
+bits:
+  a_moving: {bit: 0, axis: alpha}
+  b_moving: {bit: 1, axis: beta}
+  a_in_position: {bit: 2, axis: alpha}
+  b_in_position: {bit: 3, axis: beta}
+status_flags:
+  enabled: 4
+  moving: any(a_moving, b_moving)
+  in_position: all(a_in_position, b_in_position)
+operations:
+  enable: {send: "EN", reply: "OK"}
+  move: {each_axis: true, send: "MA {axis} {angle}", reply: "OK"}
+  stop: {send: "ST", reply: "OK"}
+  read_encoders: {each_axis: true, send: "PA {axis}", reply: "PA{axis}={angle}"}
+  read_status: {send: "SW", reply: "SW={status}"}
+errors:
+  - reply: "ER {code} {text}"
+    codes: {5: {text: busy, class: transient}, 9: {text: out of range, class: refused}, 99: {text: drive, class: fatal}}
+)";
 std::string Reply(sim::CommandServer& s, const std::string& line) {
   const auto a = s.Handle(line);
   return a.reply ? a.bytes : "<none>";
@@ -172,4 +211,106 @@ TEST_CASE("block stream: every shipped format is written as the parser reads it;
     CHECK(std::abs(s.counts[2] * b.scale) == Approx(9.81).margin(0.2));
     CHECK(s.temperature_c == Approx(24).margin(0.1));
   }
+}
+
+TEST_CASE("command server: per-axis moves and replies, status bits per axis, errors by class", "[sim][command]") {
+  RecordingPort port;
+  sim::CommandServer server(InlineOptions(kPerAxis), port);
+  CHECK(Reply(server, "PA 1") == "PA1=+90.00000\r\n");
+  CHECK(Reply(server, "PA 2") == "PA2=-0.00020\r\n");
+  // Each axis's command starts that axis (the other keeps its target).
+  CHECK(Reply(server, "MA 1 +12.50000") == "OK\r\n");
+  REQUIRE(port.moves.size() == 1);
+  CHECK(port.moves[0] == std::pair<double, double>(12.5, -0.0002));
+  CHECK(Reply(server, "MA 2 +30.00000") == "OK\r\n");
+  REQUIRE(port.moves.size() == 2);
+  CHECK(port.moves[1] == std::pair<double, double>(12.5, 30.0));
+  // Alpha arrived, beta still turning: moving (bit 1) and alpha in position (bit 2).
+  port.status = sim::status_bits::kEnabled | sim::status_bits::kMoving;
+  port.axes = {sim::CommandPort::AxisState{false, true}, sim::CommandPort::AxisState{true, false}};
+  CHECK(Reply(server, "SW") == "SW=0016\r\n");
+  port.status = sim::status_bits::kEnabled | sim::status_bits::kInPosition;
+  port.axes = {sim::CommandPort::AxisState{false, true}, sim::CommandPort::AxisState{false, true}};
+  CHECK(Reply(server, "SW") == "SW=001C\r\n");
+  // Errors by class: the code of that class in the description.
+  port.refuse_moves = 1;
+  CHECK(Reply(server, "MA 1 +1.00000") == "ER 09 move refused (simulator knob refuse_moves)\r\n");
+  CHECK(port.moves.size() == 2);  // refused: the stand did not move
+  port.next.refuse = true;
+  CHECK(Reply(server, "PA 1") == "ER 05 busy (simulator knob exception_replies)\r\n");
+  port.next.fatal = true;
+  CHECK(Reply(server, "ST") == "ER 99 fatal (simulator knob fatal_replies)\r\n");
+  CHECK(port.commands.empty());  // not carried out
+}
+
+TEST_CASE("command server: SCPI silence, the error queue, *OPC? held until the axes stopped, NR3", "[sim][command]") {
+  RecordingPort port;
+  sim::CommandServer server(Options("turntable-scpi-nr3.yaml"), port);
+  CHECK(Reply(server, "SYST:ERR?") == "0,\"No error\"\n");
+  CHECK(Reply(server, ":POS1:ANGL +1.25000000E+01") == "<none>");  // a set command: silence
+  CHECK(Reply(server, ":POS2:ANGL +2.70250000E+02") == "<none>");
+  CHECK(port.moves.empty());  // targets only
+  CHECK(Reply(server, ":POS:MOVE") == "<none>");
+  REQUIRE(port.moves.size() == 1);
+  CHECK(port.moves[0] == std::pair<double, double>(12.5, 270.25));
+  port.status = sim::status_bits::kEnabled | sim::status_bits::kMoving;
+  const auto opc = server.Handle("*OPC?");
+  CHECK(opc.reply);
+  CHECK(opc.after_motion);  // held by the wire loop until the axes are at rest
+  CHECK(opc.bytes == "1\n");
+  CHECK_FALSE(server.AtRest());
+  port.status = sim::status_bits::kEnabled | sim::status_bits::kInPosition;
+  CHECK(server.AtRest());
+  CHECK(Reply(server, ":POS1:ANGL?") == "+9.00000000E+01\n");
+  // A refused move waits in the error queue, with the class's code.
+  port.refuse_moves = 1;
+  CHECK(Reply(server, ":POS:MOVE") == "<none>");
+  CHECK(port.moves.size() == 1);
+  CHECK(Reply(server, "SYST:ERR?") == "-222,\"move refused (simulator knob refuse_moves)\"\n");
+  CHECK(Reply(server, "SYST:ERR?") == "0,\"No error\"\n");
+  port.next.refuse = true;  // busy: the transient code
+  CHECK(Reply(server, ":POS:MOVE") == "<none>");
+  CHECK(Reply(server, "SYST:ERR?") == "100,\"busy (simulator knob exception_replies)\"\n");
+  CHECK(Reply(server, ":NONSENSE") == "<none>");
+  CHECK(Reply(server, "SYST:ERR?") == "-222,\"unknown command\"\n");
+  // The status words: bits 8-11 per axis, the output state.
+  port.status = sim::status_bits::kEnabled | sim::status_bits::kMoving;
+  port.axes = {sim::CommandPort::AxisState{true, false}, sim::CommandPort::AxisState{false, true}};
+  CHECK(Reply(server, ":STAT:OPER:COND?") == std::to_string(256 + 2048) + "\n");
+  CHECK(Reply(server, ":OUTP?") == "1\n");
+  CHECK(server.Stats().queued_errors == 3);
+}
+
+TEST_CASE("command server: PI GCS multi-line replies and the unterminated #5", "[sim][command]") {
+  RecordingPort port;
+  sim::CommandServer server(Options("turntable-pi-gcs.yaml"), port);
+  CHECK(Reply(server, "POS? 1 2") == "1=90.000000 \n2=-0.000200\n");
+  port.status = sim::status_bits::kEnabled | sim::status_bits::kMoving;
+  port.axes = {sim::CommandPort::AxisState{false, true}, sim::CommandPort::AxisState{true, false}};
+  CHECK(Reply(server, "\x05") == "2\n");  // the second axis in motion
+  CHECK(Reply(server, "ONT? 1 2") == "1=1 \n2=0\n");
+  CHECK(Reply(server, "SVO? 1 2") == "1=1 \n2=1\n");
+  CHECK(Reply(server, "MOV 1 10.000000") == "<none>");
+  CHECK(Reply(server, "MOV 2 20.000000") == "<none>");
+  REQUIRE(port.moves.size() == 2);
+  CHECK(port.moves[1] == std::pair<double, double>(10, 20));
+  CHECK(Reply(server, "ERR?") == "0\n");
+}
+
+TEST_CASE("command server: Zaber ASCII per-axis status in every reply, rejections inline", "[sim][command]") {
+  RecordingPort port;
+  sim::CommandServer server(Options("turntable-zaber-ascii.yaml"), port);
+  port.status = sim::status_bits::kEnabled | sim::status_bits::kMoving;
+  port.axes = {sim::CommandPort::AxisState{true, false}, sim::CommandPort::AxisState{false, true}};
+  CHECK(Reply(server, "/1 1 get pos") == "@01 1 OK BUSY -- 900000\r\n");
+  CHECK(Reply(server, "/1 2 get pos") == "@01 2 OK IDLE -- -2\r\n");
+  CHECK(Reply(server, "/2 1 get pos") == "<none>");  // another device on the daisy chain
+  port.next.refuse = true;
+  CHECK(Reply(server, "/1 1 move abs 100000") == "@01 0 RJ IDLE -- AGAIN\r\n");
+  CHECK(port.moves.empty());
+  CHECK(Reply(server, "/1 1 move abs 100000") == "@01 1 OK IDLE -- 0\r\n");
+  REQUIRE(port.moves.size() == 1);
+  CHECK(port.moves[0].first == 10.0);
+  port.reject = "drive not enabled";
+  CHECK(Reply(server, "/1 2 move abs 100000") == "@01 0 RJ IDLE -- drive not enabled\r\n");
 }

@@ -90,7 +90,7 @@ TEST_CASE("in-process link: dropped, exception and refused requests are the erro
   CHECK(r.error().code == Error::Code::kTimeout);
   CHECK(f.clock->Elapsed().count() - t0 == Approx(0.5));  // the response timeout, on the virtual clock
   f.rig->rig().ApplyKnob(reg::kExceptionReplies, 1);
-  CHECK(f.turntable->ReadAngles().error().code == Error::Code::kProtocol);
+  CHECK(f.turntable->ReadAngles().error().code == Error::Code::kBusy);  // Modbus 0x04 server device failure
   f.rig->rig().ApplyKnob(reg::kDisconnectMs, 1000);
   CHECK(f.turntable->ReadAngles().error().code == Error::Code::kNotConnected);
   f.clock->Advance(WallSeconds(1.0));

@@ -36,4 +36,8 @@ operations:
 errors:
   - reply: "\x15{code}"
     text: NAK
-    codes: {1: unknown command, 2: busy, 3: "refused (not enabled, fault or e-stop active, target out of range)"}
+    class: refused      # every code but busy: the request was refused
+    codes:
+      1: unknown command
+      2: {text: busy, class: transient}   # asked again after a back-off (transient_retry)
+      3: "refused (not enabled, fault or e-stop active, target out of range)"

@@ -1,5 +1,7 @@
 #include "standcal/drivers/command_link.hpp"
 
+#include <algorithm>
+
 #include "standcal/drivers/command_template.hpp"
 
 namespace standcal::drivers {
@@ -31,8 +33,7 @@ void CommandLink::Drain(std::chrono::milliseconds quiet, std::chrono::millisecon
   }
 }
 
-Result<std::string> CommandLink::Transact(const std::string& request, std::chrono::milliseconds timeout) {
-  if (!transport_->IsOpen()) return MakeError(Error::Code::kNotConnected, Describe() + " is not open");
+Status CommandLink::DiscardUnasked() {
   // Anything already here was not asked for by this request.
   uint8_t buf[512];
   stale_bytes_ += pending_.size();
@@ -40,15 +41,29 @@ Result<std::string> CommandLink::Transact(const std::string& request, std::chron
   while (true) {
     auto r = transport_->Read(buf, sizeof buf, std::chrono::milliseconds(0));
     if (!r.ok()) return r.error();
-    if (*r == 0) break;
+    if (*r == 0) return OkStatus();
     stale_bytes_ += *r;
   }
-  const std::string out = request + send_term_;
-  if (auto s = transport_->Write(reinterpret_cast<const uint8_t*>(out.data()), out.size(), timeout); !s.ok())
-    return s.error();
-  const auto deadline = Clock::now() + timeout;
-  std::string line;
+}
+
+Status CommandLink::Send(const std::string& request, bool terminate, std::chrono::milliseconds timeout) {
+  if (!transport_->IsOpen()) return MakeError(Error::Code::kNotConnected, Describe() + " is not open");
+  if (auto s = DiscardUnasked(); !s.ok()) return s;
+  const std::string out = terminate ? request + send_term_ : request;
+  return transport_->Write(reinterpret_cast<const uint8_t*>(out.data()), out.size(), timeout);
+}
+
+Result<std::string> CommandLink::Transact(const std::string& request, std::chrono::milliseconds timeout) {
+  if (auto s = Send(request, true, timeout); !s.ok()) return s.error();
+  return ReadLine(request, Clock::now() + timeout, timeout, {});
+}
+
+Result<std::string> CommandLink::ReadLine(const std::string& request, Clock::time_point deadline,
+                                          std::chrono::milliseconds timeout, const std::function<bool()>& interrupted) {
+  std::string line = std::move(pending_);
+  pending_.clear();
   size_t scanned = 0;
+  uint8_t buf[512];
   while (true) {
     const size_t at = line.find(reply_term_, scanned > reply_term_.size() ? scanned - reply_term_.size() : 0);
     if (at != std::string::npos) {
@@ -67,7 +82,11 @@ Result<std::string> CommandLink::Transact(const std::string& request, std::chron
                        Describe() + ": no reply to '" + ShowBytes(request) + "' within " +
                            std::to_string(timeout.count()) + " ms" +
                            (line.empty() ? "" : " (got '" + ShowBytes(line) + "' without the terminator)"));
-    auto r = transport_->Read(buf, sizeof buf, left);
+    if (interrupted && interrupted())
+      return MakeError(Error::Code::kCancelled,
+                       Describe() + ": waiting for the reply to '" + ShowBytes(request) + "' was interrupted");
+    const auto slice = interrupted ? std::min(left, std::chrono::milliseconds(50)) : left;
+    auto r = transport_->Read(buf, sizeof buf, slice);
     if (!r.ok()) return r.error();
     line.append(reinterpret_cast<const char*>(buf), *r);
   }

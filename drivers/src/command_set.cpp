@@ -1,7 +1,11 @@
+// The command-set description's model and its checks (docs/protocols.md §5):
+// what every operation must send and read, and what can never work. The
+// YAML loader is command_set_loader.cpp.
 #include "standcal/drivers/command_set.hpp"
 
-#include "standcal/config/section.hpp"
-#include "standcal/drivers/description_file.hpp"
+#include <set>
+
+#include "command_set_check.hpp"
 
 namespace standcal::drivers {
 
@@ -10,227 +14,267 @@ constexpr const char* kOpNames[kCommandOps] = {"enable",        "disable",     "
                                                "read_encoders", "read_status", "read_state", "fault_reset",
                                                "estop_reset",   "home"};
 
-// A `{number: text}` mapping (fault codes, error codes).
-std::map<long, std::string> CodeTexts(const config::Section& parent, const std::string& key) {
-  std::map<long, std::string> out;
-  if (!parent.Has(key)) return out;
-  const config::Section s = parent.Child(key);
-  for (const auto& kv : s.node()) {
-    long code = 0;
-    try {
-      if (!kv.first.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
-      code = kv.first.as<long>();
-    } catch (const YAML::Exception&) {
-      s.Fail("", "keys must be integer codes, e.g. {1: following error}");
-    }
-    if (!kv.second.IsScalar()) s.Fail(kv.first.Scalar(), "expected the code's text");
-    out[code] = kv.second.Scalar();
-  }
-  return out;
-}
+std::string V(TemplateValue v) { return std::string("{") + ToString(v) + "}"; }
 
-CommandTemplate Compile(const config::Section& s, const std::string& key, const std::string& prefix,
-                        const std::map<std::string, ValueConverter>& converters) {
-  const std::string text = s.String(key);
-  CommandTemplate t;
-  std::string error;
-  if (!CommandTemplate::Compile(prefix + text, converters, t, &error))
-    s.Fail(key, error + (prefix.empty() ? "" : " (with the prefix '" + prefix + "')"));
-  if (t.empty()) s.Fail(key, "must not be empty (a reply with no bytes cannot be told from silence)");
-  return t;
-}
+bool IsStatusOp(CommandOp op) { return op == CommandOp::kReadStatus || op == CommandOp::kReadState; }
+bool IsAngleReadOp(CommandOp op) { return op == CommandOp::kReadEncoders || op == CommandOp::kReadState; }
+
 }  // namespace
 
 const char* ToString(CommandOp op) { return kOpNames[static_cast<size_t>(op)]; }
 
+const char* ToString(ErrorClass c) {
+  switch (c) {
+    case ErrorClass::kTransient:
+      return "transient";
+    case ErrorClass::kRefused:
+      return "refused";
+    case ErrorClass::kFatal:
+      return "fatal";
+    case ErrorClass::kIgnore:
+      return "ignore";
+  }
+  return "?";
+}
+
+std::string CommandExchange::Where() const { return axis < 0 ? key : key + (axis == 0 ? " (alpha)" : " (beta)"); }
+
+bool CommandExchange::Reads(TemplateValue v) const { return ReadConverterOf(v) != nullptr; }
+
+const ValueConverter* CommandExchange::ReadConverterOf(TemplateValue v) const {
+  for (const CommandTemplate& t : reply)
+    if (const ValueConverter* c = t.ConverterOf(v)) return c;
+  return nullptr;
+}
+
+bool CommandOperation::Sends(TemplateValue v) const { return SendConverterOf(v) != nullptr; }
+bool CommandOperation::Reads(TemplateValue v) const { return ReadConverterOf(v) != nullptr; }
+
+const ValueConverter* CommandOperation::SendConverterOf(TemplateValue v) const {
+  for (const CommandExchange& e : exchanges)
+    if (const ValueConverter* c = e.send.ConverterOf(v)) return c;
+  return nullptr;
+}
+
+const ValueConverter* CommandOperation::ReadConverterOf(TemplateValue v) const {
+  for (const CommandExchange& e : exchanges)
+    if (const ValueConverter* c = e.ReadConverterOf(v)) return c;
+  return nullptr;
+}
+
+std::map<std::string, const ValueConverter*> CommandOperation::WordsRead() const {
+  std::map<std::string, const ValueConverter*> out;
+  for (const CommandExchange& e : exchanges)
+    for (const CommandTemplate& t : e.reply)
+      for (const auto& [w, c] : t.Words()) out.emplace(w, c);
+  return out;
+}
+
+bool CommandOperation::AwaitsMotion() const {
+  for (const CommandExchange& e : exchanges)
+    if (e.await_motion) return true;
+  return false;
+}
+
+ErrorClass ErrorReply::ClassOf(std::optional<long> code) const {
+  if (code)
+    if (const auto it = codes.find(*code); it != codes.end() && it->second.error_class) return *it->second.error_class;
+  return error_class;
+}
+
+std::string ErrorReply::TextOf(std::optional<long> code) const {
+  std::string t = text;
+  if (code) {
+    t += " code " + std::to_string(*code);
+    if (const auto it = codes.find(*code); it != codes.end() && !it->second.text.empty())
+      t += " (" + it->second.text + ")";
+  }
+  return t;
+}
+
+ErrorClass ErrorQueue::ClassOf(long code) const {
+  if (const auto it = codes.find(code); it != codes.end() && it->second.error_class) return *it->second.error_class;
+  return error_class;
+}
+
+std::string ErrorQueue::TextOf(long code) const {
+  std::string t = text + " code " + std::to_string(code);
+  if (const auto it = codes.find(code); it != codes.end() && !it->second.text.empty())
+    t += " (" + it->second.text + ")";
+  return t;
+}
+
 bool CommandSet::UsesAddress() const {
-  for (const auto& o : ops)
-    if (o.present && (o.send.Uses(TemplateValue::kAddress) || o.reply.Uses(TemplateValue::kAddress))) return true;
+  auto uses = [](const CommandTemplate& t) { return t.Uses(TemplateValue::kAddress); };
+  for (const auto& o : ops) {
+    if (!o.present) continue;
+    for (const auto& e : o.exchanges) {
+      if (uses(e.send)) return true;
+      for (const auto& r : e.reply)
+        if (uses(r)) return true;
+    }
+  }
   for (const auto& e : errors)
-    if (e.reply.Uses(TemplateValue::kAddress)) return true;
+    if (uses(e.reply)) return true;
+  return error_queue.present && (uses(error_queue.send) || uses(error_queue.reply));
+}
+
+bool CommandSet::HasStatusFlags() const {
+  for (const auto& f : status_flags)
+    if (f) return true;
   return false;
 }
 
 const ValueConverter* CommandSet::TargetConverter() const {
-  return op(CommandOp::kMove).send.ConverterOf(TemplateValue::kAlpha);
+  return op(CommandOp::kMove).SendConverterOf(TemplateValue::kAlpha);
 }
 
 bool CommandSet::StatusHasFlag(const std::string& flag) const {
-  const CommandOperation& rs = op(CommandOp::kReadStatus);
-  const ValueConverter* c = rs.reply.ConverterOf(TemplateValue::kStatus);
+  const auto& names = StatusFlagNames();
+  size_t index = 0;
+  while (index < names.size() && names[index] != flag) ++index;
+  if (index == names.size()) return false;
+  if (HasStatusFlags()) return status_flags[index].has_value();
+  const ValueConverter* c = op(CommandOp::kReadStatus).ReadConverterOf(TemplateValue::kStatus);
   if (c && c->kind == ValueConverter::Kind::kTokens) return c->tokens.count(flag) > 0;
   const StatusBits& b = status_bits;
-  const int bit = flag == "enabled"       ? b.enabled
-                  : flag == "moving"      ? b.moving
-                  : flag == "in_position" ? b.in_position
-                  : flag == "fault"       ? b.fault
-                  : flag == "estop"       ? b.estop
-                  : flag == "limit"       ? b.limit
-                                          : b.homed;
-  return bit >= 0;
+  const int bits[] = {b.enabled, b.moving, b.in_position, b.fault, b.estop, b.limit, b.homed};
+  return bits[index] >= 0;
 }
 
 std::string CommandSet::Validate() const {
+  const CommandSetProblem p = CheckCommandSet(*this);
+  if (p.what.empty()) return "";
+  return p.key.empty() ? p.what : p.key + ": " + p.what;
+}
+
+CommandSetProblem CheckCommandSet(const CommandSet& c) {
+  auto problem = [](std::string key, std::string what) { return CommandSetProblem{std::move(key), std::move(what)}; };
   for (CommandOp o : {CommandOp::kMove, CommandOp::kStop, CommandOp::kReadStatus})
-    if (!Has(o)) return std::string("operations.") + ToString(o) + " is required";
-  if (!Has(CommandOp::kReadEncoders) && !Has(CommandOp::kReadState))
-    return "operations.read_encoders (or read_state) is required";
-  if (send_terminator.empty() || reply_terminator.empty()) return "terminators must not be empty";
-  if (reply_timeout_ms < 1) return "reply_timeout_ms must be >= 1";
+    if (!c.Has(o))
+      return problem("operations",
+                     std::string(ToString(o)) + " is required (the run moves, stops and reads the status)");
+  if (!c.Has(CommandOp::kReadEncoders) && !c.Has(CommandOp::kReadState))
+    return problem("operations", "read_encoders (or read_state) is required: the run reads both encoders");
+  if (c.send_terminator.empty() || c.reply_terminator.empty()) return problem("terminators", "must not be empty");
+  if (c.reply_timeout_ms < 1) return problem("reply_timeout_ms", "must be >= 1");
   for (size_t i = 0; i < kCommandOps; ++i) {
-    const CommandOperation& o = ops[i];
+    const CommandOperation& o = c.ops[i];
     if (!o.present) continue;
     const std::string where = std::string("operations.") + kOpNames[i];
     const auto op = static_cast<CommandOp>(i);
-    for (TemplateValue v : {TemplateValue::kStatus, TemplateValue::kFaultCode, TemplateValue::kCode,
-                            TemplateValue::kText, TemplateValue::kIgnore})
-      if (o.send.Uses(v)) return where + ".send: {" + ToString(v) + "} is read from replies, not sent";
+    if (o.exchanges.empty()) return problem(where, "has no exchange");
     const bool move = op == CommandOp::kMove;
-    for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta}) {
-      if (move && !o.send.Uses(v)) return where + ".send must contain {" + std::string(ToString(v)) + "}: the target";
-      if (!move && o.send.Uses(v)) return where + ".send: {" + std::string(ToString(v)) + "} belongs to move only";
+    for (const CommandExchange& e : o.exchanges) {
+      for (TemplateValue v : {TemplateValue::kStatus, TemplateValue::kFaultCode, TemplateValue::kCode,
+                              TemplateValue::kText, TemplateValue::kIgnore})
+        if (e.Sends(v)) return problem(e.key + ".send", V(v) + " is read from replies, not sent");
+      for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta})
+        if (!move && e.Sends(v)) return problem(e.key + ".send", V(v) + " (a target) belongs to move only");
+      for (TemplateValue v : {TemplateValue::kCode, TemplateValue::kText})
+        if (e.Reads(v)) return problem(e.key + ".reply", V(v) + " belongs to errors: replies");
+      for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta})
+        if (!IsAngleReadOp(op) && e.Reads(v))
+          return problem(e.key + ".reply", V(v) + " is not read here (only read_encoders and read_state read angles)");
+      if (!IsStatusOp(op) && (e.Reads(TemplateValue::kStatus) || e.Reads(TemplateValue::kFaultCode)))
+        return problem(e.key + ".reply", "the status is read by read_status / read_state only");
+      if (e.await_motion && op != CommandOp::kMove && op != CommandOp::kHome)
+        return problem(e.key + ".await_motion", "only a move or home waits for the motion to end");
+      if (e.check_errors && !c.error_queue.present)
+        return problem(e.key + ".check_errors", "needs error_queue: {send, reply} (the query that reads an error)");
+      // Converters: integers for words and codes, numbers for angles.
+      for (TemplateValue v : {TemplateValue::kFaultCode, TemplateValue::kAddress}) {
+        const ValueConverter* conv = e.ReadConverterOf(v);
+        if (!conv) conv = e.send.ConverterOf(v);
+        if (conv && !conv->IntegerValued())
+          return problem(e.key, V(v) + " needs an integer or hex converter, not " + conv->Describe());
+      }
+      for (const CommandTemplate& t : e.reply)
+        for (const auto& [w, conv] : t.Words())
+          if (!(conv->IntegerValued() || conv->kind == ValueConverter::Kind::kTokens))
+            return problem(e.key + ".reply", "{status" + (w == "status" ? "" : "." + w) +
+                                                 "} needs an integer, hex or tokens converter, not " +
+                                                 conv->Describe());
+      for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta}) {
+        const ValueConverter* conv = e.ReadConverterOf(v);
+        if (!conv) conv = e.send.ConverterOf(v);
+        if (conv && !conv->Numeric())
+          return problem(e.key, V(v) + " needs a numeric converter, not " + conv->Describe());
+        // Targets are given in [0, 360] degrees (docs/protocols.md §1).
+        if (const ValueConverter* t = e.send.ConverterOf(v))
+          if (auto p = t->RangeProblem(0, 360); !p.empty())
+            return problem(e.key + ".send", V(v) + ": " + p + " (targets are 0..360 degrees)");
+      }
     }
-    for (TemplateValue v : {TemplateValue::kCode, TemplateValue::kText})
-      if (o.reply.Uses(v)) return where + ".reply: {" + std::string(ToString(v)) + "} belongs to errors: replies";
-    const bool reads_angles = op == CommandOp::kReadEncoders || op == CommandOp::kReadState;
-    const bool reads_status = op == CommandOp::kReadStatus || op == CommandOp::kReadState;
-    for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta}) {
-      if (reads_angles && !o.reply.Uses(v))
-        return where + ".reply must contain {" + std::string(ToString(v)) + "}: both encoders in one reply";
-      if (!reads_angles && o.reply.Uses(v))
-        return where + ".reply: {" + std::string(ToString(v)) + "} is not read here";
-    }
-    if (reads_status && !o.reply.Uses(TemplateValue::kStatus)) return where + ".reply must contain {status}";
-    if (!reads_status && (o.reply.Uses(TemplateValue::kStatus) || o.reply.Uses(TemplateValue::kFaultCode)))
-      return where + ".reply: the status is read by read_status / read_state only";
-    for (TemplateValue v : {TemplateValue::kStatus, TemplateValue::kFaultCode, TemplateValue::kAddress}) {
-      const ValueConverter* c = o.reply.ConverterOf(v);
-      if (!c) c = o.send.ConverterOf(v);
-      if (c && !(c->IntegerValued() || (v == TemplateValue::kStatus && c->kind == ValueConverter::Kind::kTokens)))
-        return where + ": {" + ToString(v) + "} needs an integer or hex converter" +
-               (v == TemplateValue::kStatus ? " (or tokens)" : "") + ", not " + c->Describe();
-    }
-    for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta}) {
-      const ValueConverter* c = o.reply.ConverterOf(v);
-      if (!c) c = o.send.ConverterOf(v);
-      if (c && (!c->Numeric() || c->kind == ValueConverter::Kind::kTokens))
-        return where + ": {" + std::string(ToString(v)) + "} needs a numeric converter, not " + c->Describe();
+    if (move)
+      for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta})
+        if (!o.Sends(v)) return problem(where, "must send " + V(v) + ": the target (in one exchange or each_axis)");
+    if (IsAngleReadOp(op))
+      for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta})
+        if (!o.Reads(v))
+          return problem(where, "must read " + V(v) + ": both encoders (one reply, several lines or each_axis)");
+    if (IsStatusOp(op)) {
+      const auto words = o.WordsRead();
+      if (c.HasStatusFlags()) {
+        // Every word a flag looks at must be read by this operation's replies.
+        for (size_t f = 0; f < kStatusFlags; ++f) {
+          if (!c.status_flags[f]) continue;
+          std::set<std::string> need;
+          c.status_flags[f]->Words(need);
+          for (const std::string& w : need) {
+            const auto it = words.find(w);
+            if (it == words.end())
+              return problem("status_flags." + StatusFlagNames()[f],
+                             "uses the word '" + w + "', which no reply of " + where + " reads (" +
+                                 (w == "status" ? "{status}" : "{status." + w + "}") + ")");
+          }
+        }
+      } else {
+        const ValueConverter* conv = o.ReadConverterOf(TemplateValue::kStatus);
+        if (!conv || !words.count("status"))
+          return problem(where, "must read {status} (or the words of status_flags:)");
+        if (conv->kind != ValueConverter::Kind::kTokens) {
+          if (auto e = c.status_bits.Validate(); !e.empty()) return problem("status_bits", e);
+        } else if (!conv->tokens.count("moving")) {
+          return problem("converters." + conv->name + ".tokens.moving",
+                         "required: the token the controller shows while an axis moves");
+        }
+      }
     }
   }
-  // Targets are given in [0, 360] degrees (docs/protocols.md §1).
-  for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta})
-    if (auto p = op(CommandOp::kMove).send.ConverterOf(v)->RangeProblem(0, 360); !p.empty())
-      return "operations.move.send {" + std::string(ToString(v)) + "}: " + p + " (targets are 0..360 degrees)";
-  for (CommandOp o : {CommandOp::kReadStatus, CommandOp::kReadState}) {
-    const ValueConverter* c = op(o).reply.ConverterOf(TemplateValue::kStatus);
-    if (c && c->kind != ValueConverter::Kind::kTokens)
-      if (auto e = status_bits.Validate(); !e.empty()) return "status_bits: " + e;
+  if (c.HasStatusFlags()) {
+    if (!c.status_flags[1]) return problem("status_flags.moving", "is required: the flag an axis shows while it moves");
+    if (c.status_flags[0] && !c.Has(CommandOp::kEnable))
+      return problem("status_flags.enabled",
+                     "is read but there is no operations.enable: the run could never enable the axes "
+                     "(drop the flag for a controller that is always enabled)");
   }
-  for (size_t i = 0; i < errors.size(); ++i) {
-    const std::string where = "errors[" + std::to_string(i + 1) + "]";
+  for (size_t i = 0; i < c.errors.size(); ++i) {
+    const ErrorReply& e = c.errors[i];
     for (TemplateValue v :
          {TemplateValue::kAlpha, TemplateValue::kBeta, TemplateValue::kStatus, TemplateValue::kFaultCode})
-      if (errors[i].reply.Uses(v))
-        return where + ".reply: {" + std::string(ToString(v)) + "} is not read from an error";
+      if (e.reply.Uses(v)) return problem(e.key + ".reply", V(v) + " is not read from an error");
   }
-  return "";
+  if (c.error_queue.present) {
+    if (!c.error_queue.reply.Uses(TemplateValue::kCode))
+      return problem("error_queue.reply", "must contain {code}: how the query's answer says which error (or none)");
+    for (TemplateValue v :
+         {TemplateValue::kAlpha, TemplateValue::kBeta, TemplateValue::kStatus, TemplateValue::kFaultCode})
+      if (c.error_queue.reply.Uses(v)) return problem("error_queue.reply", V(v) + " is not read from an error");
+  }
+  return {};
 }
 
 std::string CommandSet::Describe() const {
-  int n = 0;
-  for (const auto& o : ops) n += o.present ? 1 : 0;
-  return name + " (" + source + "): " + std::to_string(n) + " operations, " + std::to_string(errors.size()) +
-         " error replies, reply timeout " + std::to_string(reply_timeout_ms) + " ms, " + std::to_string(retries) +
-         " retries";
-}
-
-CommandSet CommandSet::FromYaml(const config::Section& s) {
-  s.RejectUnknownKeys({"kind", "name", "description", "terminators", "reply_timeout_ms", "retries", "max_reply_bytes",
-                       "drain_ms", "address", "prefix", "converters", "status_bits", "fault_codes", "operations",
-                       "errors"});
-  CommandSet c;
-  c.source = s.file();
-  c.name = s.String("name");
-  if (c.name.empty()) s.Fail("name", "must not be empty");
-  (void)s.String("description", "");
-  const config::Section term = s.Child("terminators");
-  term.RejectUnknownKeys({"send", "reply"});
-  c.send_terminator = term.String("send", c.send_terminator);
-  c.reply_terminator = term.String("reply", c.reply_terminator);
-  if (c.send_terminator.empty() || c.send_terminator.size() > 4)
-    term.Fail("send", "must be 1..4 bytes, e.g. \"\\r\\n\"");
-  if (c.reply_terminator.empty() || c.reply_terminator.size() > 4)
-    term.Fail("reply", "must be 1..4 bytes, e.g. \"\\r\\n\"");
-  c.reply_timeout_ms = static_cast<int>(s.Integer("reply_timeout_ms", c.reply_timeout_ms, 1, 60000));
-  c.retries = static_cast<int>(s.Integer("retries", c.retries, 0, 10));
-  c.max_reply_bytes = static_cast<size_t>(s.Integer("max_reply_bytes", 256, 8, 4096));
-  c.drain_ms = static_cast<int>(s.Integer("drain_ms", c.drain_ms, 1, 10000));
-  if (s.Has("address")) c.address = s.Integer("address", std::nullopt, 0, 99999999);
-  const config::Section prefix = s.Child("prefix");
-  prefix.RejectUnknownKeys({"send", "reply"});
-  const std::string send_prefix = prefix.String("send", ""), reply_prefix = prefix.String("reply", "");
-
-  const config::Section conv = s.Child("converters");
-  if (conv.IsDefined())
-    for (const auto& kv : conv.node()) {
-      if (!kv.first.IsScalar()) conv.Fail("", "converter names must be plain names");
-      const std::string name = kv.first.Scalar();
-      if (name.empty() || name.find_first_of("{}:") != std::string::npos) conv.Fail(name, "a name without { } :");
-      c.converters[name] = ValueConverter::FromYaml(conv.Child(name), name);
-    }
-  if (s.Has("status_bits")) c.status_bits = StatusBits::FromYaml(s.Child("status_bits"), c.status_bits);
-  c.fault_codes = CodeTexts(s, "fault_codes");
-
-  const config::Section ops = s.Child("operations");
-  if (!ops.IsDefined()) s.Fail("operations", "required: the controller's commands (move, stop, read_status, ...)");
-  {
-    std::vector<const char*> names(std::begin(kOpNames), std::end(kOpNames));
-    for (const auto& kv : ops.node()) {
-      if (!kv.first.IsScalar()) ops.Fail("", "operation names must be plain names");
-      bool known = false;
-      for (const char* n : names) known = known || kv.first.Scalar() == n;
-      if (!known)
-        ops.Fail(kv.first.Scalar(),
-                 "unknown operation; allowed: enable, disable, move, stop, read_encoders, "
-                 "read_status, read_state, fault_reset, estop_reset, home");
-    }
+  int n = 0, exchanges = 0;
+  for (const auto& o : ops) {
+    n += o.present ? 1 : 0;
+    exchanges += static_cast<int>(o.exchanges.size());
   }
-  for (size_t i = 0; i < kCommandOps; ++i) {
-    if (!ops.Has(kOpNames[i])) continue;
-    const config::Section o = ops.Child(kOpNames[i]);
-    o.RejectUnknownKeys({"send", "reply"});
-    if (!o.Has("reply"))
-      o.Fail("reply",
-             "required: what the controller answers (an acknowledgement at least: a command without one "
-             "cannot be told from a lost one)");
-    CommandOperation& op = c.ops[i];
-    op.present = true;
-    op.send = Compile(o, "send", send_prefix, c.converters);
-    op.reply = Compile(o, "reply", reply_prefix, c.converters);
-  }
-  if (s.Has("errors")) {
-    const YAML::Node list = s.node()["errors"];
-    if (!list.IsSequence()) s.Fail("errors", "expected a list of {reply, text, codes}");
-    for (size_t i = 0; i < list.size(); ++i) {
-      const config::Section e(s.file(), s.KeyPath("errors[" + std::to_string(i + 1) + "]"), list[i]);
-      if (!list[i].IsMap()) e.Fail("", "expected a mapping {reply, text, codes}");
-      e.RejectUnknownKeys({"reply", "text", "codes"});
-      ErrorReply er;
-      er.reply = Compile(e, "reply", reply_prefix, c.converters);
-      er.text = e.String("text", er.text);
-      er.codes = CodeTexts(e, "codes");
-      c.errors.push_back(std::move(er));
-    }
-  }
-  if (auto v = c.Validate(); !v.empty()) s.Fail("", v);
-  return c;
-}
-
-CommandSet CommandSet::FromConfig(const config::Section& parent, const std::string& key) {
-  if (!parent.Has(key)) parent.Fail(key, "required: the command set, a description file path or an inline mapping");
-  if (parent.node()[key].IsMap()) return AtDescriptionKey(parent, key, [&] { return FromYaml(parent.Child(key)); });
-  const config::Section file = LoadDescriptionFile(parent, key, parent.String(key), "turntable-command-set");
-  return AtDescriptionKey(parent, key, [&] { return FromYaml(file); });
+  return name + " (" + source + "): " + std::to_string(n) + " operations (" + std::to_string(exchanges) +
+         " exchanges), " + std::to_string(errors.size()) + " error replies" +
+         (error_queue.present ? ", an error queue" : "") + ", reply timeout " + std::to_string(reply_timeout_ms) +
+         " ms, " + std::to_string(retries) + " retries";
 }
 
 }  // namespace standcal::drivers

@@ -63,14 +63,29 @@ bool CommandTemplate::Compile(const std::string& text, const std::map<std::strin
     if (close == std::string::npos) return fail("'{' at character " + std::to_string(i + 1) + " is not closed");
     const std::string inside = text.substr(i + 1, close - i - 1);
     const size_t colon = inside.find(':');
-    const std::string name = inside.substr(0, colon);
+    std::string name = inside.substr(0, colon);
     std::string conv = colon == std::string::npos ? "" : inside.substr(colon + 1);
+    // {status.NAME}: a status word of its own name (several words, per-axis words).
+    std::string word;
+    if (name.rfind("status.", 0) == 0) {
+      word = name.substr(7);
+      name = "status";
+      const bool ok = !word.empty() && word.front() != '.' && word.back() != '.' &&
+                      word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.") ==
+                          std::string::npos;
+      if (!ok) return fail("{status." + word + "}: a word's name is letters, digits, _ and . (e.g. {status.drive})");
+    }
     size_t v = 0;
     while (v < kTemplateValues && name != kNames[v]) ++v;
-    if (v == kTemplateValues)
+    if (v == kTemplateValues) {
+      if (name == "axis" || name == "angle")
+        return fail("{" + name + "} belongs to an exchange with each_axis: true (it is the axis's name / angle)");
       return fail("unknown value {" + name +
-                  "}; allowed: address, alpha, beta, status, fault_code, code, text, ignore");
+                  "}; allowed: address, alpha, beta, status, status.NAME, fault_code, code, text, ignore (and in an "
+                  "each_axis exchange axis, angle)");
+    }
     const auto which = static_cast<TemplateValue>(v);
+    if (which == TemplateValue::kStatus && word.empty()) word = "status";
     if (conv.empty()) {
       if (which == TemplateValue::kIgnore) return fail("{ignore} needs a converter: {ignore:NAME}");
       conv = (which == TemplateValue::kAlpha || which == TemplateValue::kBeta) ? "angle" : name;
@@ -78,6 +93,7 @@ bool CommandTemplate::Compile(const std::string& text, const std::map<std::strin
     Part p;
     p.is_value = true;
     p.value = which;
+    p.word = word;
     const auto it = converters.find(conv);
     if (it != converters.end()) {
       p.converter = it->second;
@@ -88,7 +104,8 @@ bool CommandTemplate::Compile(const std::string& text, const std::map<std::strin
                   " or name one with {" + name + ":NAME}");
     }
     const bool text_value = which == TemplateValue::kText;
-    if (text_value != (p.converter.kind == ValueConverter::Kind::kText))
+    // {ignore:NAME} reads anything its converter reads (a word of text too).
+    if (which != TemplateValue::kIgnore && text_value != (p.converter.kind == ValueConverter::Kind::kText))
       return fail(
           "{" + inside + "}: " +
           (text_value ? "text needs a text converter" : "converter " + conv + " is text; " + name + " needs a number"));
@@ -117,9 +134,22 @@ Result<std::string> CommandTemplate::Format(const TemplateValues& values) const 
       out += values.text;
       continue;
     }
-    if (!values.Has(p.value))
-      return MakeError(Error::Code::kInvalidArgument, std::string("no value for {") + ToString(p.value) + "}");
-    auto r = p.converter.Format(values.Get(p.value));
+    double x = 0;
+    if (p.value == TemplateValue::kStatus && p.word != "status") {
+      const auto it = values.words.find(p.word);
+      if (it == values.words.end())
+        return MakeError(Error::Code::kInvalidArgument, "no value for {status." + p.word + "}");
+      x = it->second;
+    } else if (p.value == TemplateValue::kIgnore && !values.Has(p.value)) {
+      // A value the reader drops: the simulator writes a neutral one.
+      if (p.converter.kind == ValueConverter::Kind::kText) continue;
+      x = 0;
+    } else {
+      if (!values.Has(p.value))
+        return MakeError(Error::Code::kInvalidArgument, std::string("no value for {") + ToString(p.value) + "}");
+      x = values.Get(p.value);
+    }
+    auto r = p.converter.Format(x);
     if (!r.ok())
       return MakeError(Error::Code::kInvalidArgument, std::string(ToString(p.value)) + ": " + r.error().message);
     out += *r;
@@ -150,7 +180,10 @@ bool CommandTemplate::Match(std::string_view line, TemplateValues& out, std::str
     }
     if (p.value == TemplateValue::kText)
       out.text = text;
-    else if (p.value != TemplateValue::kIgnore)
+    else if (p.value == TemplateValue::kStatus) {
+      out.words[p.word] = v;
+      if (p.word == "status") out.Set(p.value, v);
+    } else if (p.value != TemplateValue::kIgnore)
       out.Set(p.value, v);
     at += static_cast<size_t>(n);
   }
@@ -163,6 +196,13 @@ bool CommandTemplate::Match(std::string_view line, TemplateValues& out, std::str
 }
 
 bool CommandTemplate::Uses(TemplateValue v) const { return ConverterOf(v) != nullptr; }
+
+std::vector<std::pair<std::string, const ValueConverter*>> CommandTemplate::Words() const {
+  std::vector<std::pair<std::string, const ValueConverter*>> out;
+  for (const Part& p : parts_)
+    if (p.is_value && p.value == TemplateValue::kStatus) out.emplace_back(p.word, &p.converter);
+  return out;
+}
 
 const ValueConverter* CommandTemplate::ConverterOf(TemplateValue v) const {
   for (const Part& p : parts_)

@@ -19,6 +19,14 @@ namespace {
 std::string Num(double v, int decimals = 6) { return detail::FixedText(v, decimals); }
 std::string Angles(const AnglePair& a) { return detail::AnglesText(a); }
 bool IsException(int err) { return err >= EMBXILFUN && err <= EMBXGTAR; }
+// Modbus Application Protocol V1.1b3 §7: 04 server device failure, 05
+// acknowledge (long operation under way), 06 server device busy, 0A/0B
+// gateway path / target failed — ask again later; 01 illegal function, 02
+// illegal data address, 03 illegal data value, 08 memory parity error —
+// the request itself is refused (a register map that does not fit).
+bool IsTransientException(int err) {
+  return err == EMBXSFAIL || err == EMBXACK || err == EMBXSBUSY || err == EMBXGPATH || err == EMBXGTAR;
+}
 // Sorted ranges [address, address+words) merged into requests of <= 125 registers.
 struct Span {
   uint16_t first;
@@ -162,7 +170,7 @@ Error ModbusAxisController::Fail(const std::string& what, int err) {
     e.code = Error::Code::kTimeout;
     msg += "no reply within " + Num(o_.response_timeout_s, 3) + " s (" + modbus_strerror(err) + ")";
   } else if (IsException(err)) {
-    e.code = Error::Code::kProtocol;
+    e.code = IsTransientException(err) ? Error::Code::kBusy : Error::Code::kRefused;
     msg += std::string("exception reply: ") + modbus_strerror(err);
   } else if (err == EMBBADCRC) {
     e.code = Error::Code::kIo;

@@ -14,6 +14,8 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 std::string Num(double v, int decimals) { return detail::FixedText(v, decimals); }
+// A failed poll that may pass by polling again: the link, a busy controller.
+bool Passing(Error::Code c) { return IsLinkError(c) || c == Error::Code::kBusy; }
 std::string Angles(const AnglePair& a) { return detail::AnglesText(a); }
 }  // namespace
 
@@ -74,8 +76,8 @@ Result<TurntableStatus> MotionSupervisor::WaitStatus(const char* what,
     if (st.ok()) {
       errors = 0;
       if (done(*st)) return st;
-    } else if (++errors > o_.max_poll_errors) {
-      return st.error();
+    } else if (!Passing(st.error().code) || ++errors > o_.max_poll_errors) {
+      return st.error();  // a protocol error or a refusal does not pass by polling again
     }
     if (Clock::now() >= deadline) {
       std::string msg = Where() + ": " + what + " not reached within " + Num(timeout_s, 1) + " s";
@@ -111,6 +113,7 @@ Status MotionSupervisor::Disable() { return c_.Command(MotionCommand::kDisable);
 
 Status MotionSupervisor::Stop() {
   ++stop_epoch_;
+  c_.Interrupt();  // a move waiting for its operation-complete reply lets the stop through
   return c_.Command(MotionCommand::kStop);
 }
 
@@ -175,7 +178,9 @@ Result<MoveReport> MotionSupervisor::MoveTo(AnglePair target) {
     const auto t0 = Clock::now();
     const auto grace = std::chrono::milliseconds(o_.move_start_grace_ms);
     const auto timeout = std::chrono::duration<double>(o_.move_timeout_s);
-    bool seen_moving = false;
+    // A controller that answered the move only when the axes stopped has
+    // been seen through the whole motion: judge it on the first poll.
+    bool seen_moving = c_.StartMoveWaitsForMotion();
     int errors = 0;
     while (true) {
       std::this_thread::sleep_for(std::chrono::milliseconds(o_.poll_interval_ms));
@@ -187,6 +192,10 @@ Result<MoveReport> MotionSupervisor::MoveTo(AnglePair target) {
       const auto elapsed = Clock::now() - t0;
       auto p = c_.ReadState();
       if (!p.ok()) {
+        if (!Passing(p.error().code)) {
+          stop_quietly();
+          return MakeError(p.error().code, "move to " + Angles(target) + ": " + p.error().message);
+        }
         if (++errors > o_.max_poll_errors) {
           stop_quietly();
           return MakeError(p.error().code, "move to " + Angles(target) + ": " + std::to_string(errors) +

@@ -152,16 +152,16 @@ void ReadCommand(const config::Section& parent, TurntableOptions& o) {
   // deadband, or a move could never be judged complete.
   for (CommandOp op : {CommandOp::kMove, CommandOp::kReadEncoders, CommandOp::kReadState}) {
     if (!c.set.Has(op)) continue;
-    const CommandTemplate& t = op == CommandOp::kMove ? c.set.op(op).send : c.set.op(op).reply;
-    for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta}) {
-      const ValueConverter* conv = t.ConverterOf(v);
-      if (conv && conv->Resolution() > o.deadband_deg)
-        parent.Fail("deadband_deg",
-                    Num(o.deadband_deg) + " deg is finer than the " + ToString(v) + " resolution " +
-                        Num(conv->Resolution()) + " deg of converter " + conv->name + " (" + conv->Describe() +
-                        ") in " + c.set.source + " " + ToString(op) +
-                        ": a move could never be judged complete; allowed: >= " + Num(conv->Resolution()));
-    }
+    for (const CommandExchange& x : c.set.op(op).exchanges)
+      for (TemplateValue v : {TemplateValue::kAlpha, TemplateValue::kBeta}) {
+        const ValueConverter* conv = op == CommandOp::kMove ? x.send.ConverterOf(v) : x.ReadConverterOf(v);
+        if (conv && conv->Resolution() > o.deadband_deg)
+          parent.Fail("deadband_deg",
+                      Num(o.deadband_deg) + " deg is finer than the " + ToString(v) + " resolution " +
+                          Num(conv->Resolution()) + " deg of converter " + conv->name + " (" + conv->Describe() +
+                          ") in " + c.set.source + " " + x.Where() +
+                          ": a move could never be judged complete; allowed: >= " + Num(conv->Resolution()));
+      }
   }
 }
 }  // namespace

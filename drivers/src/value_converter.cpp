@@ -84,7 +84,16 @@ Result<std::string> ValueConverter::Format(double value) const {
         if (it == tokens.end()) continue;
         out += (out.empty() ? "" : separator) + it->second;
       }
-      return out;
+      return out.empty() ? none : out;
+    }
+    case Kind::kNr3: {
+      // "%+.*E" is exactly NR3's shape: sign, one digit, point, digits, E, signed exponent.
+      const double w = value * scale;
+      if (!(std::abs(w) < kMaxDecimal))
+        return MakeError(Error::Code::kInvalidArgument, "value " + Num(value) + " is beyond the +-1e15 an nr3 holds");
+      char b[64];
+      std::snprintf(b, sizeof b, "%+.*E", decimals, w);
+      return std::string(b);
     }
     case Kind::kDecimal: {
       // Written in full (no exponent), so bounded: beyond 1e15 the text would
@@ -150,8 +159,13 @@ long ValueConverter::Scan(std::string_view in, char stop, double* value, std::st
         while (!tok.empty() && tok.front() == ' ') tok.remove_prefix(1);
         while (!tok.empty() && tok.back() == ' ') tok.remove_suffix(1);
         if (!tok.empty()) {
-          bool known = std::find(ignore.begin(), ignore.end(), tok) != ignore.end();
+          bool known = std::find(ignore.begin(), ignore.end(), tok) != ignore.end() || (!none.empty() && tok == none);
           const auto& flags = StatusFlagNames();
+          if (const auto more = more_tokens.find(std::string(tok)); !known && more != more_tokens.end()) {
+            const auto f = std::find(flags.begin(), flags.end(), more->second);
+            if (f != flags.end()) w |= uint64_t{1} << (f - flags.begin());
+            known = true;
+          }
           for (size_t b = 0; b < flags.size() && !known; ++b) {
             const auto it = tokens.find(flags[b]);
             if (it != tokens.end() && it->second == tok) {
@@ -167,6 +181,7 @@ long ValueConverter::Scan(std::string_view in, char stop, double* value, std::st
       if (value) *value = static_cast<double>(w);
       return static_cast<long>(i);
     }
+    case Kind::kNr3:
     case Kind::kDecimal: {
       while (i < in.size() && in[i] == ' ') ++i;
       const size_t start = i;
@@ -189,6 +204,9 @@ long ValueConverter::Scan(std::string_view in, char stop, double* value, std::st
       if (num.front() == '+') num.remove_prefix(1);
       double v = 0;
       const auto r = std::from_chars(num.data(), num.data() + num.size(), v);
+      // SCPI answers 9.91E37 for "not a number" (SCPI-99 Vol. 1, numeric values):
+      // a reading the controller could not make, not an angle.
+      if (r.ec == std::errc() && std::abs(v - 9.91e37) < 1e33) return fail("a number, not SCPI's NaN 9.91E+37");
       if (r.ec != std::errc() || !(std::abs(v) < kMaxDecimal)) return fail("a decimal number within +-1e15");
       if (value) *value = v / scale;
       return static_cast<long>(i);
@@ -241,6 +259,9 @@ double ValueConverter::Resolution() const {
   switch (kind) {
     case Kind::kDecimal:
       return std::pow(10.0, -decimals) / scale;
+    case Kind::kNr3:
+      // Relative: the step of a number just under 1000 wire units (angles up to 360 deg).
+      return std::pow(10.0, 2 - decimals) / std::abs(scale);
     case Kind::kBinaryAngle:
       return 360.0 / std::ldexp(1.0, bits);
     case Kind::kInteger:
@@ -267,6 +288,9 @@ std::string ValueConverter::Describe() const {
     case Kind::kDecimal:
       s = "decimal, " + std::to_string(decimals) + " decimals";
       break;
+    case Kind::kNr3:
+      s = "nr3, " + std::to_string(decimals) + " mantissa decimals";
+      break;
     case Kind::kFixed:
       s = "fixed, " + std::to_string(decimals) + " implied decimals";
       break;
@@ -285,7 +309,7 @@ std::string ValueConverter::Describe() const {
       return "text";
   }
   if (digits > 0) s += ", " + std::to_string(digits) + " digits";
-  if (kind != Kind::kDecimal && digits == 0 && kind != Kind::kBinaryAngle)
+  if (kind != Kind::kDecimal && kind != Kind::kNr3 && digits == 0 && kind != Kind::kBinaryAngle)
     s += ", " + std::to_string(WireBits(*this)) + " bits";
   if (is_signed) s += ", signed";
   if (scale != 1) s += ", scale " + Num(scale);
@@ -295,8 +319,10 @@ std::string ValueConverter::Describe() const {
 ValueConverter ValueConverter::FromYaml(const config::Section& s, const std::string& name) {
   ValueConverter c;
   c.name = name;
-  const std::string type = s.Choice("type", {"decimal", "fixed", "integer", "hex", "binary_angle", "tokens", "text"});
+  const std::string type =
+      s.Choice("type", {"decimal", "fixed", "integer", "hex", "binary_angle", "tokens", "text", "nr3"});
   c.kind = type == "decimal"        ? Kind::kDecimal
+           : type == "nr3"          ? Kind::kNr3
            : type == "fixed"        ? Kind::kFixed
            : type == "integer"      ? Kind::kInteger
            : type == "hex"          ? Kind::kHex
@@ -307,6 +333,10 @@ ValueConverter ValueConverter::FromYaml(const config::Section& s, const std::str
     case Kind::kDecimal:
       s.RejectUnknownKeys({"type", "decimals", "scale", "plus_sign"});
       c.decimals = static_cast<int>(s.Integer("decimals", 4, 0, 12));
+      break;
+    case Kind::kNr3:
+      s.RejectUnknownKeys({"type", "decimals", "scale"});
+      c.decimals = static_cast<int>(s.Integer("decimals", 8, 1, 15));
       break;
     case Kind::kFixed:
       s.RejectUnknownKeys({"type", "decimals", "digits", "signed", "plus_sign"});
@@ -322,7 +352,7 @@ ValueConverter ValueConverter::FromYaml(const config::Section& s, const std::str
       s.RejectUnknownKeys({"type", "bits", "signed", "word", "digits", "upper", "plus_sign"});
       break;
     case Kind::kTokens:
-      s.RejectUnknownKeys({"type", "tokens", "separator", "ignore", "unknown"});
+      s.RejectUnknownKeys({"type", "tokens", "separator", "ignore", "none", "unknown"});
       break;
     case Kind::kText:
       s.RejectUnknownKeys({"type"});
@@ -333,15 +363,37 @@ ValueConverter ValueConverter::FromYaml(const config::Section& s, const std::str
     t.RejectUnknownKeys({"enabled", "moving", "in_position", "fault", "estop", "limit", "homed"});
     if (!t.IsDefined())
       s.Fail("tokens", "required: flag: TOKEN pairs (enabled, moving, in_position, fault, estop, limit, homed)");
+    // A flag's token, or a list of them (a controller showing several codes
+    // for one condition, e.g. the warning flags that all mean "fault").
+    auto taken = [&](const std::string& tok) -> std::string {
+      for (const auto& [other, v] : c.tokens)
+        if (v == tok) return other;
+      const auto it = c.more_tokens.find(tok);
+      return it == c.more_tokens.end() ? "" : it->second;
+    };
     for (const auto& f : StatusFlagNames())
       if (t.Has(f)) {
-        const std::string tok = t.String(f);
-        if (tok.empty()) t.Fail(f, "must not be empty");
-        for (const auto& [other, v] : c.tokens)
-          if (v == tok) t.Fail(f, "token '" + tok + "' is also the token of " + other);
-        c.tokens[f] = tok;
+        std::vector<std::string> list;
+        const YAML::Node n = t.node()[f];
+        if (n.IsSequence()) {
+          for (const auto& e : n) {
+            if (!e.IsScalar()) t.Fail(f, "expected a token or a list of tokens");
+            list.push_back(e.Scalar());
+          }
+          if (list.empty()) t.Fail(f, "must not be an empty list");
+        } else {
+          list.push_back(t.String(f));
+        }
+        for (const std::string& tok : list) {
+          if (tok.empty()) t.Fail(f, "must not be empty");
+          if (auto other = taken(tok); !other.empty()) t.Fail(f, "token '" + tok + "' is also the token of " + other);
+          if (!c.tokens.count(f))
+            c.tokens[f] = tok;  // the first is the one written
+          else
+            c.more_tokens[tok] = f;
+        }
       }
-    if (!c.tokens.count("moving")) t.Fail("moving", "required: the token the controller shows while an axis moves");
+    if (c.tokens.empty()) s.Fail("tokens", "expected at least one flag: TOKEN pair");
     c.separator = s.String("separator", ",");
     if (s.Has("ignore")) {
       const YAML::Node n = s.node()["ignore"];
@@ -351,14 +403,20 @@ ValueConverter ValueConverter::FromYaml(const config::Section& s, const std::str
         c.ignore.push_back(e.Scalar());
       }
     }
+    c.none = s.String("none", "");
+    if (!c.none.empty() && !taken(c.none).empty())
+      s.Fail("none", "'" + c.none + "' is also the token of " + taken(c.none));
     c.unknown_tokens_ok = s.Choice("unknown", {"error", "ignore"}, "error") == "ignore";
     for (const auto& [f, tok] : c.tokens)
+      if (!c.separator.empty() && tok.find(c.separator) != std::string::npos)
+        s.Fail("separator", "appears inside the token '" + tok + "' of " + f);
+    for (const auto& [tok, f] : c.more_tokens)
       if (!c.separator.empty() && tok.find(c.separator) != std::string::npos)
         s.Fail("separator", "appears inside the token '" + tok + "' of " + f);
     return c;
   }
   c.plus_sign = s.Has("plus_sign") && s.Boolean("plus_sign");
-  if (c.kind == Kind::kDecimal) {
+  if (c.kind == Kind::kDecimal || c.kind == Kind::kNr3) {
     c.scale = s.Number("scale", 1.0);
     if (!(std::abs(c.scale) >= 1e-9 && std::abs(c.scale) <= 1e9))
       s.Fail("scale", "must be 1e-9 <= |scale| <= 1e9 (wire units per value unit)");

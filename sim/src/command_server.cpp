@@ -18,48 +18,9 @@
 
 namespace standcal::sim {
 
-using drivers::CommandOp;
-using drivers::TemplateValue;
-using drivers::TemplateValues;
-
 namespace {
 constexpr size_t kMaxRequest = 4096;
-
-uint16_t CommandOf(CommandOp op) {
-  switch (op) {
-    case CommandOp::kEnable:
-      return commands::kEnable;
-    case CommandOp::kDisable:
-      return commands::kDisable;
-    case CommandOp::kStop:
-      return commands::kStop;
-    case CommandOp::kFaultReset:
-      return commands::kFaultReset;
-    case CommandOp::kEstopReset:
-      return commands::kEstopReset;
-    case CommandOp::kHome:
-      return commands::kHome;
-    default:
-      return commands::kNone;
-  }
-}
-// The simulator's status word has the flags at the default bit numbers;
-// a description may put them elsewhere.
-uint16_t Remap(uint16_t word, const drivers::StatusBits& to) {
-  const int bits[] = {to.enabled, to.moving, to.in_position, to.fault, to.estop, to.limit, to.homed};
-  uint16_t out = 0;
-  for (int k = 0; k < 7; ++k)
-    if (((word >> k) & 1) && bits[k] >= 0) out = static_cast<uint16_t>(out | (1u << bits[k]));
-  return out;
-}
-double Wrap360(double deg) {
-  double d = std::fmod(deg, 360.0);
-  return d < 0 ? d + 360.0 : d;
-}
 }  // namespace
-
-CommandServer::CommandServer(const CommandServerOptions& options, CommandPort& port)
-    : o_(options), port_(port), address_(options.Address()) {}
 
 CommandServer::~CommandServer() { Stop(); }
 
@@ -71,115 +32,6 @@ std::string CommandServer::EndpointLine() const {
 CommandServerStats CommandServer::Stats() const {
   std::lock_guard lock(stats_mutex_);
   return stats_;
-}
-
-std::string CommandServer::ErrorReply(long code, const std::string& text) const {
-  if (o_.set.errors.empty()) return "";
-  TemplateValues v;
-  if (address_ >= 0) v.Set(TemplateValue::kAddress, static_cast<double>(address_));
-  v.Set(TemplateValue::kCode, static_cast<double>(code));
-  v.text = text;
-  auto r = o_.set.errors.front().reply.Format(v);
-  return r.ok() ? *r : "";
-}
-
-CommandServer::Answer CommandServer::Handle(const std::string& line) {
-  Answer a;
-  const drivers::CommandSet& set = o_.set;
-  std::lock_guard lock(stats_mutex_);
-  ++stats_.requests;
-  int found = -1;
-  TemplateValues in;
-  for (size_t i = 0; i < drivers::kCommandOps && found < 0; ++i) {
-    if (!set.ops[i].present) continue;
-    TemplateValues v;
-    if (set.ops[i].send.Match(line, v, nullptr)) {
-      found = static_cast<int>(i);
-      in = v;
-    }
-  }
-  // A request for another station on a multi-drop line is not ours to answer.
-  if (found >= 0 && in.Has(TemplateValue::kAddress) && in.Get(TemplateValue::kAddress) != static_cast<double>(address_))
-    return a;
-  const CommandPort::Faults f = port_.NextRequest();
-  if (f.drop) {
-    ++stats_.dropped;
-    return a;
-  }
-  std::string reply;
-  if (found < 0) {
-    ++stats_.unknown_requests;
-    reply = ErrorReply(1, "unknown command");
-    if (reply.empty()) return a;
-    ++stats_.error_replies;
-  } else if (f.refuse) {
-    reply = ErrorReply(2, "refused (simulator knob exception_replies)");
-    if (reply.empty()) return a;
-    ++stats_.error_replies;
-  } else {
-    const auto op = static_cast<CommandOp>(found);
-    std::string rejected;
-    TemplateValues out;
-    if (address_ >= 0) out.Set(TemplateValue::kAddress, static_cast<double>(address_));
-    switch (op) {
-      case CommandOp::kMove: {
-        double al = in.Get(TemplateValue::kAlpha), be = in.Get(TemplateValue::kBeta);
-        const drivers::ValueConverter* c = set.op(op).send.ConverterOf(TemplateValue::kAlpha);
-        // A scaled-binary angle is modulo 360: the stand is given [0, 360).
-        if (c && c->Wraps()) {
-          al = Wrap360(al);
-          be = Wrap360(be);
-        }
-        rejected = port_.Move(al, be);
-        break;
-      }
-      case CommandOp::kReadEncoders:
-      case CommandOp::kReadStatus:
-      case CommandOp::kReadState: {
-        const auto [al, be] = port_.Encoders();
-        const auto [word, fault] = port_.Status();
-        const drivers::ValueConverter* sc = set.op(op).reply.ConverterOf(TemplateValue::kStatus);
-        const bool tokens = sc && sc->kind == drivers::ValueConverter::Kind::kTokens;
-        out.Set(TemplateValue::kAlpha, al);
-        out.Set(TemplateValue::kBeta, be);
-        out.Set(TemplateValue::kStatus, tokens ? word : Remap(word, set.status_bits));
-        out.Set(TemplateValue::kFaultCode, fault);
-        break;
-      }
-      default:
-        rejected = port_.Command(CommandOf(op));
-        break;
-    }
-    if (!rejected.empty()) {
-      reply = ErrorReply(3, rejected);
-      if (reply.empty()) return a;
-      ++stats_.error_replies;
-    } else {
-      auto r = set.op(op).reply.Format(out);
-      if (!r.ok() && out.Has(TemplateValue::kAlpha)) {
-        // An encoder a little below 0 (an overshoot) on an unsigned converter
-        // reads as the same attitude just under 360.
-        out.Set(TemplateValue::kAlpha, Wrap360(out.Get(TemplateValue::kAlpha)));
-        out.Set(TemplateValue::kBeta, Wrap360(out.Get(TemplateValue::kBeta)));
-        r = set.op(op).reply.Format(out);
-      }
-      if (!r.ok()) {
-        spdlog::warn("standsim: command set {}: cannot format the {} reply: {}", set.name, drivers::ToString(op),
-                     r.error().message);
-        return a;
-      }
-      reply = *r;
-      ++stats_.replies;
-    }
-  }
-  if (f.garble && !reply.empty()) {
-    reply[reply.size() / 2] = static_cast<char>(0xFF);
-    ++stats_.garbled;
-  }
-  a.reply = true;
-  a.bytes = reply + set.reply_terminator;
-  a.delay_ms = f.delay_ms;
-  return a;
 }
 
 bool CommandServer::OpenListener() {
@@ -206,7 +58,7 @@ std::string CommandServer::Start() {
   if (auto e = o_.Validate(); !e.empty()) return e;
   if (o_.transport == CommandServerOptions::Transport::kPty) {
     if (auto e = pty_.Open(115200); !e.empty()) return "command pty: " + e;
-    clients_.push_back({pty_.master(), ""});
+    clients_.push_back({pty_.master(), "", std::nullopt});
   } else if (!OpenListener()) {
     return "cannot listen on 127.0.0.1:" + std::to_string(o_.port) + " for the command set: " + std::strerror(errno);
   }
@@ -226,20 +78,44 @@ void CommandServer::Stop() {
   pty_.Close();
 }
 
+void CommandServer::Send(Client& c, const Answer& a) {
+  if (a.delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(a.delay_ms));
+  const auto* p = reinterpret_cast<const uint8_t*>(a.bytes.data());
+  if (o_.transport == CommandServerOptions::Transport::kPty)
+    (void)pty_.WriteSome(p, a.bytes.size());
+  else
+    (void)::send(c.fd, p, a.bytes.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+}
+
 void CommandServer::ServeBytes(Client& c) {
   const std::string& term = o_.set.send_terminator;
-  size_t at;
-  while ((at = c.in.find(term)) != std::string::npos) {
-    const std::string line = c.in.substr(0, at);
-    c.in.erase(0, at + term.size());
+  // A controller works through its input in order: nothing after an
+  // operation-complete query is read before its reply went out.
+  while (!c.held) {
+    std::string line;
+    bool raw = false;
+    for (const std::string& r : raw_commands_)
+      if (c.in.compare(0, r.size(), r) == 0) {
+        line = r;
+        c.in.erase(0, r.size());
+        raw = true;
+        break;
+      }
+    if (!raw) {
+      const size_t at = c.in.find(term);
+      if (at == std::string::npos) break;
+      line = c.in.substr(0, at);
+      c.in.erase(0, at + term.size());
+    }
     const Answer a = Handle(line);
     if (!a.reply) continue;
-    if (a.delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(a.delay_ms));
-    const auto* p = reinterpret_cast<const uint8_t*>(a.bytes.data());
-    if (o_.transport == CommandServerOptions::Transport::kPty)
-      (void)pty_.WriteSome(p, a.bytes.size());
-    else
-      (void)::send(c.fd, p, a.bytes.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (a.after_motion && !AtRest()) {
+      c.held = a;
+      std::lock_guard lock(stats_mutex_);
+      ++stats_.held_replies;
+      break;
+    }
+    Send(c, a);
   }
   if (c.in.size() > kMaxRequest) c.in.clear();  // no terminator in sight: noise
 }
@@ -262,6 +138,14 @@ void CommandServer::Run() {
         continue;
       }
     }
+    // Operation-complete replies go out once the axes stopped.
+    for (Client& c : clients_)
+      if (c.held && AtRest()) {
+        const Answer a = *c.held;
+        c.held.reset();
+        Send(c, a);
+        ServeBytes(c);
+      }
     std::vector<pollfd> fds;
     if (tcp) fds.push_back({listen_fd_, POLLIN, 0});
     for (const Client& c : clients_) fds.push_back({c.fd, POLLIN, 0});
@@ -272,7 +156,7 @@ void CommandServer::Run() {
       if (fds[0].revents & POLLIN) {
         const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
         if (fd >= 0) {
-          clients_.push_back({fd, ""});
+          clients_.push_back({fd, "", std::nullopt});
           std::lock_guard lock(stats_mutex_);
           ++stats_.connections;
         }

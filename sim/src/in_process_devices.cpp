@@ -45,8 +45,8 @@ Status InProcessTurntable::Command(uint16_t code, const char* name) {
   if (auto s = Exchange(name); !s.ok()) return s;
   const std::string why = rig_->rig().stand().Command(code);
   if (!why.empty())
-    return MakeError(Error::Code::kProtocol,
-                     std::string("in-process stand: command ") + name + ": exception reply (" + why + ")");
+    return MakeError(Error::Code::kRefused,
+                     std::string("in-process stand: command ") + name + ": refused (" + why + ")");
   return OkStatus();
 }
 

@@ -62,7 +62,7 @@ Status InProcessRig::Exchange(WallSeconds response_timeout, const char* what) {
   CatchUp();
   if (knobs[reg::kExceptionReplies] > 0) {
     --knobs[reg::kExceptionReplies];
-    return fail(Error::Code::kProtocol, "exception reply: Slave device or server failure");
+    return fail(Error::Code::kBusy, "exception reply: Slave device or server failure");  // Modbus 0x04: ask again
   }
   if (knobs[reg::kCorruptCrc] > 0) {
     --knobs[reg::kCorruptCrc];

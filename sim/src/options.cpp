@@ -180,6 +180,8 @@ const std::pair<const char*, int> kKnobRegisters[] = {{"response_delay_ms", 100}
                                                       {"corrupt_frames", 117},
                                                       {"adc_hold_next_position_ms", 118},
                                                       {"adc_saturate_next_position_ms", 119},
+                                                      {"refuse_moves", 122},
+                                                      {"fatal_replies", 123},
                                                       {"block_port_gone_ms", -1},
                                                       {"controller_restart_ms", -3}};
 std::string KnobNames() {
@@ -383,6 +385,8 @@ SimOptions LoadSimOptions(const Section& root) {
                        "corrupt_frames",
                        "adc_hold_next_position_ms",
                        "adc_saturate_next_position_ms",
+                       "refuse_moves",
+                       "fatal_replies",
                        "schedule"});
   FaultOptions& fo = o.faults;
   if (f.Has("schedule")) {
@@ -428,6 +432,8 @@ SimOptions LoadSimOptions(const Section& root) {
   fo.corrupt_frames = Knob(f, "corrupt_frames", fo.corrupt_frames);
   fo.adc_hold_next_position_ms = Knob(f, "adc_hold_next_position_ms", fo.adc_hold_next_position_ms);
   fo.adc_saturate_next_position_ms = Knob(f, "adc_saturate_next_position_ms", fo.adc_saturate_next_position_ms);
+  fo.refuse_moves = Knob(f, "refuse_moves", fo.refuse_moves);
+  fo.fatal_replies = Knob(f, "fatal_replies", fo.fatal_replies);
 
   const Section c = root.Child("command");
   if (c.IsDefined()) {

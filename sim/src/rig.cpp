@@ -37,7 +37,9 @@ void Rig::ApplyStartFaults() {
                                            {reg::kCorruptFrames, f.corrupt_frames},
                                            {reg::kAdcHoldNextPositionMs, f.adc_hold_next_position_ms},
                                            {reg::kAdcSaturateNextPositionMs, f.adc_saturate_next_position_ms},
-                                           {reg::kDisconnectMs, f.disconnect_ms}};
+                                           {reg::kDisconnectMs, f.disconnect_ms},
+                                           {reg::kRefuseMoves, f.refuse_moves},
+                                           {reg::kFatalReplies, f.fatal_replies}};
   for (const auto& [a, v] : init)
     if (v) ApplyKnob(a, v);
   stream_.model().SetVibrationUntil(f.vibration_until_s);

@@ -108,6 +108,8 @@ struct Simulator::Impl final : CommandPort {
   std::string Move(double alpha_deg, double beta_deg) override;
   std::pair<double, double> Encoders() override;
   std::pair<uint16_t, uint16_t> Status() override;
+  std::array<AxisState, 2> Axes() override;
+  bool RefuseMove() override;
   bool RefuseConnections(bool* pending) override;
 };
 
@@ -129,6 +131,10 @@ CommandPort::Faults Simulator::Impl::NextRequest() {
   if (knobs[reg::kCorruptCrc] > 0) {
     --knobs[reg::kCorruptCrc];
     f.garble = true;
+  }
+  if (knobs[reg::kFatalReplies] > 0) {
+    --knobs[reg::kFatalReplies];
+    f.fatal = true;
   }
   f.delay_ms = knobs[reg::kResponseDelayMs];
   return f;
@@ -158,6 +164,21 @@ std::pair<double, double> Simulator::Impl::Encoders() {
 std::pair<uint16_t, uint16_t> Simulator::Impl::Status() {
   std::lock_guard<std::mutex> l(mu);
   return {rig.stand().StatusWord(), rig.stand().FaultCode()};
+}
+
+std::array<CommandPort::AxisState, 2> Simulator::Impl::Axes() {
+  std::lock_guard<std::mutex> l(mu);
+  std::array<AxisState, 2> a;
+  for (int i = 0; i < 2; ++i) a[static_cast<size_t>(i)] = {rig.stand().AxisMoving(i), rig.stand().AxisInPosition(i)};
+  return a;
+}
+
+bool Simulator::Impl::RefuseMove() {
+  std::lock_guard<std::mutex> l(mu);
+  auto& knobs = rig.knobs();
+  if (knobs[reg::kRefuseMoves] == 0) return false;
+  --knobs[reg::kRefuseMoves];
+  return true;
 }
 
 bool Simulator::Impl::RefuseConnections(bool* pending) {

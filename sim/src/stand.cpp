@@ -265,6 +265,19 @@ int32_t Stand::ReadEncoderCounts(int axis) {
   return static_cast<int32_t>(std::llround(deg * kCountsPerDegree));
 }
 
+bool Stand::AxisMoving(int i) const {
+  const Axis& a = axes_[static_cast<size_t>(i)];
+  return a.profiling() || (move_active_ && std::abs(a.position() - effective_target_[static_cast<size_t>(i)]) >
+                                               o_.controller_window_deg);
+}
+
+bool Stand::AxisInPosition(int i) const {
+  const Axis& a = axes_[static_cast<size_t>(i)];
+  return !AxisMoving(i) &&
+         std::abs(a.position() - effective_target_[static_cast<size_t>(i)]) <= o_.controller_window_deg && !stopped_ &&
+         !estop_ && !fault_;
+}
+
 uint16_t Stand::StatusWord() const {
   using namespace status_bits;
   uint16_t s = 0;

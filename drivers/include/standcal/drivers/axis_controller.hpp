@@ -35,6 +35,9 @@ class AxisController {
   virtual Status CheckTarget(AnglePair target) const = 0;
   // Sends both targets and starts the move.
   virtual Status StartMove(AnglePair target) = 0;
+  // True when StartMove returns only once the axes stopped (a SCPI *OPC?
+  // after the move): the move is then judged at once, without a start grace.
+  virtual bool StartMoveWaitsForMotion() const { return false; }
   virtual Result<ControllerState> ReadState() = 0;
   virtual Result<EncoderReading> ReadAngles() = 0;
   virtual Result<TurntableStatus> ReadStatus() = 0;
@@ -44,6 +47,9 @@ class AxisController {
   virtual std::string FaultCodeText(uint16_t code) const = 0;
   // Polled by waits inside the controller (reconnect back-off).
   virtual void SetAbortCheck(std::function<bool()> should_abort) = 0;
+  // From another thread (Stop()): ends a long wait inside the controller
+  // (an operation-complete reply) with kCancelled, so the stop gets through.
+  virtual void Interrupt() {}
   virtual IoStats Stats() const = 0;
   virtual std::string Describe() const = 0;
 };

@@ -1,11 +1,13 @@
 #pragma once
-// One request, one reply line, over any ByteTransport (TCP, a serial line):
-// the transport layer of command-set controllers (docs/protocols.md §5).
-// Not thread-safe: the caller serialises requests.
+// One request and its reply lines (or none), over any ByteTransport (TCP, a
+// serial line): the transport layer of command-set controllers
+// (docs/protocols.md §5). Not thread-safe: the caller serialises requests.
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "standcal/drivers/serial_transport.hpp"
 
@@ -27,6 +29,15 @@ class CommandLink {
   // bytes), kProtocol when the line exceeds max_reply_bytes, kIo when the
   // link fails.
   Result<std::string> Transact(const std::string& request, std::chrono::milliseconds timeout);
+  // The two halves of an exchange: a command (without `terminate` it goes
+  // out without the send terminator: a single-character command), after
+  // discarding what arrived unasked; then each reply line, read by
+  // `deadline`. `interrupted` (may be empty) is polled at least every 50 ms
+  // while waiting: true ends the wait with kCancelled. `request` is only
+  // for messages.
+  Status Send(const std::string& request, bool terminate, std::chrono::milliseconds timeout);
+  Result<std::string> ReadLine(const std::string& request, std::chrono::steady_clock::time_point deadline,
+                               std::chrono::milliseconds timeout, const std::function<bool()>& interrupted);
   // Reads and discards until the line has been quiet for `quiet`, at most `limit`.
   void Drain(std::chrono::milliseconds quiet, std::chrono::milliseconds limit);
 
@@ -34,6 +45,7 @@ class CommandLink {
   std::string Describe() const { return transport_->Describe(); }
 
  private:
+  Status DiscardUnasked();
   std::unique_ptr<ByteTransport> transport_;
   std::string send_term_, reply_term_;
   size_t max_reply_;

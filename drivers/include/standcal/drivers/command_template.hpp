@@ -4,11 +4,12 @@
 // e.g. "@{address}POS A{alpha},B{beta}" or "{alpha:deg},{beta:deg}". A
 // template writes a command (Format) and reads a reply (Match); the
 // simulator uses the same template the other way round. "{{" and "}}" are
-// literal braces. Pure.
+// literal braces. {status.NAME} names one of several status words. Pure.
 #include <array>
 #include <map>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "standcal/drivers/result.hpp"
@@ -25,6 +26,9 @@ struct TemplateValues {
   std::array<double, kTemplateValues> number{};
   std::array<bool, kTemplateValues> has{};
   std::string text;
+  // Status words by name: {status} is "status", {status.NAME} is NAME (a
+  // per-axis exchange's words are alpha.NAME and beta.NAME).
+  std::map<std::string, double> words;
   void Set(TemplateValue v, double x) {
     number[static_cast<size_t>(v)] = x;
     has[static_cast<size_t>(v)] = true;
@@ -48,6 +52,8 @@ class CommandTemplate {
   // mismatch *why says where and what was expected.
   bool Match(std::string_view line, TemplateValues& out, std::string* why) const;
   bool Uses(TemplateValue v) const;
+  // The status words read (or written) here, with their converters.
+  std::vector<std::pair<std::string, const ValueConverter*>> Words() const;
   // The converter of the first use of `v` (nullptr if unused).
   const ValueConverter* ConverterOf(TemplateValue v) const;
   const std::string& text() const { return text_; }
@@ -58,6 +64,7 @@ class CommandTemplate {
     bool is_value = false;
     std::string literal;
     TemplateValue value = TemplateValue::kIgnore;
+    std::string word;  // kStatus: the word's name
     ValueConverter converter;
   };
   std::string text_;

@@ -8,7 +8,10 @@
 //  - fault / e-stop / limit during a move end it (kDeviceFault with the code);
 //  - a move attempt is bounded by move_timeout_s (then the axes are stopped);
 //  - enable / fault reset must show in the status within command_timeout_s;
-//  - an abort hook and Stop() from another thread end any wait (kCancelled).
+//  - an abort hook and Stop() from another thread end any wait (kCancelled);
+//  - a failed poll is polled again (max_poll_errors) only when it may pass
+//    (the link, a busy controller); a protocol error, a refusal or a fatal
+//    error ends the wait at once (docs/protocols.md §5, "Faults told apart").
 #include <atomic>
 #include <functional>
 #include <mutex>

@@ -4,6 +4,7 @@
 // read out of a reply, in the spirit of StreamDevice's %f / %d / %x. Pure.
 //
 //   decimal       "12.5000"     value * scale, `decimals` after the point
+//   nr3           "+1.23456789E+02"  SCPI / IEEE 488.2 NR3: a mantissa with `decimals` digits, an exponent
 //   fixed         "125000"      value * 10^decimals as an integer
 //   integer       "-120"        round(value * scale), decimal digits
 //   hex           "528F"        round(value * scale) as hex, two's complement when signed
@@ -26,10 +27,10 @@ class Section;
 namespace standcal::drivers {
 
 struct ValueConverter {
-  enum class Kind { kDecimal, kFixed, kInteger, kHex, kBinaryAngle, kTokens, kText };
+  enum class Kind { kDecimal, kFixed, kInteger, kHex, kBinaryAngle, kTokens, kText, kNr3 };
   Kind kind = Kind::kInteger;
   std::string name;  // its key under `converters:` (or a built-in name)
-  int decimals = 4;  // decimal: written digits after the point; fixed: implied decimals
+  int decimals = 4;  // decimal: written digits after the point; fixed: implied decimals; nr3: mantissa digits
   int digits = 0;    // integer / fixed / hex / binary_angle: written width (zero-padded); hex: read exactly
   bool is_signed = false;
   double scale = 1;        // wire units per value unit (counts per degree)
@@ -39,8 +40,10 @@ struct ValueConverter {
   bool plus_sign = false;  // decimal / integer: "+1.5" when writing
   // tokens: flag name (enabled, moving, in_position, fault, estop, limit, homed) -> token
   std::map<std::string, std::string> tokens;
+  std::map<std::string, std::string> more_tokens;  // further token -> flag (a flag with a list of tokens)
   std::string separator = ",";
   std::vector<std::string> ignore;  // tokens that carry no flag
+  std::string none;                 // written when no flag is set (e.g. IDLE); read as no flag
   bool unknown_tokens_ok = false;
 
   // The value as the device writes it; kInvalidArgument if it does not fit.

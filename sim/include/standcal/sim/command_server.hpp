@@ -2,13 +2,18 @@
 // The simulated stand's controller speaking a command set described in YAML
 // (docs/protocols.md §5, docs/simulator.md "Command-set stands"): the same
 // description the driver uses, read the other way round — each request line
-// is matched against the operations' `send` templates and answered with
-// their `reply` templates (or the first error reply). Served on 127.0.0.1 TCP
-// or on a pseudo-terminal, in its own thread.
+// is matched against the exchanges' `send` templates and answered with their
+// `reply` lines (none for a silent command), status words written from the
+// status_flags expressions per axis, errors inline or in an error queue by
+// class, operation-complete replies held until the axes stopped. Served on
+// 127.0.0.1 TCP or on a pseudo-terminal, in its own thread.
+#include <array>
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -27,14 +32,24 @@ class CommandPort {
   // What to do to the next request (knobs 100–103), consumed per request.
   struct Faults {
     bool drop = false;    // no reply (101)
-    bool refuse = false;  // the first error reply instead of the real one (102)
+    bool refuse = false;  // a transient ("busy") error instead of the real reply; not carried out (102)
     bool garble = false;  // one byte of the reply replaced by 0xFF (103)
+    bool fatal = false;   // a fatal-class error instead of the real reply (123)
     int delay_ms = 0;     // reply delayed, wall ms (100)
   };
   virtual Faults NextRequest() = 0;
+  // Knob 122: whether the move about to start is refused (a refused-class
+  // error; the stand does not move). Consumed per move.
+  virtual bool RefuseMove() { return false; }
   // A stand command (sim::commands values); "" or why it was rejected.
   virtual std::string Command(uint16_t command) = 0;
   virtual std::string Move(double alpha_deg, double beta_deg) = 0;
+  // Per axis: moving (its reference or the axis still going), in position.
+  struct AxisState {
+    bool moving = false;
+    bool in_position = false;
+  };
+  virtual std::array<AxisState, 2> Axes() { return {}; }
   // Encoder readings (noise, quantisation), degrees.
   virtual std::pair<double, double> Encoders() = 0;
   // Status word (sim::status_bits) and fault code.
@@ -52,6 +67,8 @@ struct CommandServerStats {
   uint64_t dropped = 0;
   uint64_t garbled = 0;
   uint64_t unknown_requests = 0;  // lines that match no operation
+  uint64_t queued_errors = 0;     // errors put in the error queue (silent commands, SCPI style)
+  uint64_t held_replies = 0;      // operation-complete replies held until the axes stopped
 };
 
 class CommandServer {
@@ -75,22 +92,48 @@ class CommandServer {
     bool reply = false;
     std::string bytes;
     int delay_ms = 0;
+    bool after_motion = false;  // sent only once the axes stopped (an operation-complete reply)
   };
   Answer Handle(const std::string& line);
+  // Whether the axes are at rest (for an Answer with after_motion).
+  bool AtRest();
 
  private:
   struct Client {
     int fd;
     std::string in;
+    std::optional<Answer> held;  // an operation-complete reply waiting for the axes
   };
+  // Where a request line matched: an exchange of an operation.
+  struct Match {
+    drivers::CommandOp op;
+    size_t exchange;
+    drivers::TemplateValues values;
+  };
+  std::optional<Match> Find(const std::string& line) const;
+  // An error of `cls` (inline reply, or into the error queue for a silent
+  // command / a description without inline errors); "" if no reply.
+  std::string Error(drivers::ErrorClass cls, long fallback_code, const std::string& text, bool silent, bool* replied);
+  std::string FormatReply(const drivers::CommandExchange& e, const drivers::TemplateValues& v);
+  drivers::TemplateValues ReadValues(drivers::CommandOp op);
   void Run();
   void ServeBytes(Client& c);
-  std::string ErrorReply(long code, const std::string& text) const;
+  void Send(Client& c, const Answer& a);
   bool OpenListener();
 
   CommandServerOptions o_;
   CommandPort& port_;
   long address_;
+  std::vector<std::string> raw_commands_;  // unterminated single-character commands
+  // Per move exchange: carries a target, starts the motion.
+  std::vector<bool> move_targets_, move_starts_;
+  std::array<double, 2> targets_{0, 0};
+  bool targets_known_ = false;
+  struct QueuedError {
+    long code;
+    std::string text;
+  };
+  std::deque<QueuedError> error_queue_;
   Pty pty_;
   int listen_fd_ = -1;
   int bound_port_ = 0;

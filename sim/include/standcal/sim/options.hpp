@@ -125,6 +125,8 @@ struct FaultOptions {
   uint16_t corrupt_frames = 0;                 // 117: the next N block frames fail their integrity check
   uint16_t adc_hold_next_position_ms = 0;      // 118
   uint16_t adc_saturate_next_position_ms = 0;  // 119
+  uint16_t refuse_moves = 0;                   // 122 (command sets): the next N moves refused
+  uint16_t fatal_replies = 0;                  // 123 (command sets): the next N requests answered "fatal"
   // Config only: knob writes at given sim times (faults.schedule), for
   // injecting a fault at a chosen moment of a run. `knob` is one of the keys
   // above (not vibration_until_s) or `block_port_gone_ms`: the block's serial

@@ -40,13 +40,18 @@ inline constexpr int kAdcHoldNextPositionMs = 118;
 inline constexpr int kAdcSaturateNextPositionMs = 119;
 inline constexpr int kLastKnob = 119;
 inline constexpr int kSimTimeMs = 120;  // uint32, high word first (120–121)
+// Knobs of command-set stands (docs/simulator.md), after the sim time.
+inline constexpr int kRefuseMoves = 122;   // the next N moves refused (a refused-class error)
+inline constexpr int kFatalReplies = 123;  // the next N requests answered with a fatal-class error
+inline constexpr int kLastCommandKnob = 123;
 inline constexpr int kFirstSim = 100;
 inline constexpr int kLastSim = 139;
 inline constexpr int kMapSize = 140;
 
 inline bool Readable(int a) { return (a >= 0 && a <= kLastStandard) || (a >= kFirstSim && a <= kLastSim); }
 inline bool Writable(int a) {
-  return a == kCommand || (a >= kAlphaTarget && a <= kBetaTarget + 1) || (a >= kFirstSim && a <= kLastKnob);
+  return a == kCommand || (a >= kAlphaTarget && a <= kBetaTarget + 1) || (a >= kFirstSim && a <= kLastKnob) ||
+         (a >= kRefuseMoves && a <= kLastCommandKnob);
 }
 
 }  // namespace standcal::sim::reg

@@ -101,6 +101,10 @@ class Stand {
   uint16_t StatusWord() const;
   uint16_t FaultCode() const { return fault_code_; }
   bool Moving() const { return move_active_; }
+  // One axis: still going (its reference, or a move whose window it has not
+  // reached), and resting inside the controller window of its target.
+  bool AxisMoving(int axis) const;
+  bool AxisInPosition(int axis) const;
   const Axis& axis(int i) const { return axes_[i]; }
   const StandOptions& options() const { return o_; }
   // Counts how many moves have ended (moving cleared) since start.
