@@ -22,10 +22,8 @@ namespace {
 
 constexpr WallSeconds kHostJitter(0.05);  // host scheduling the checks tolerate (× the time scale)
 
-bool LinkError(Error::Code c) {
-  return c == Error::Code::kTimeout || c == Error::Code::kIo || c == Error::Code::kProtocol ||
-         c == Error::Code::kNotConnected;
-}
+// Worth retrying: the link, a busy controller (a protocol error or a refusal is not).
+bool LinkError(Error::Code c) { return IsLinkError(c) || c == Error::Code::kBusy; }
 
 // The block's port failed (unplugged, hung up): reopen it with back-off for
 // up to run.io_recovery_s.
@@ -131,8 +129,12 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
       const WallTime asked = clock.Now();
       auto reading = s.turntable().ReadAngles();
       if (!reading.ok()) {
-        if (!LinkError(reading.error().code))
-          return MakeError(Error::Code::kIo, "encoders unreadable: " + reading.error().message);
+        if (!LinkError(reading.error().code)) {
+          // A reply the description does not allow, or a fatal error, ends the run (position_measurer.hpp).
+          const Error::Code code = reading.error().code;
+          const bool ends = code == Error::Code::kProtocol || code == Error::Code::kFatal;
+          return MakeError(ends ? code : Error::Code::kIo, "encoders unreadable: " + reading.error().message);
+        }
         encoder_error = reading.error().message;
         if (!encoders_lost_since) {
           encoders_lost_since = asked;

@@ -6,10 +6,8 @@ namespace standcal::daemon {
 
 namespace {
 
-bool LinkError(Error::Code c) {
-  return c == Error::Code::kTimeout || c == Error::Code::kIo || c == Error::Code::kProtocol ||
-         c == Error::Code::kNotConnected;
-}
+// A link problem or a busy controller: passing; the move is tried again.
+bool LinkError(Error::Code c) { return IsLinkError(c) || c == Error::Code::kBusy; }
 
 Error Fatal(const Error& e) { return MakeError(Error::Code::kDeviceFault, e.message); }
 
@@ -23,10 +21,16 @@ Result<drivers::MoveReport> MoveWithRecovery(RunSession& s, drivers::AnglePair t
   int fault_resets = 0, enables = 0;
   WallSeconds delay(0.2);
   // A link problem: back off and try again, for up to run.io_recovery_s.
+  // Only a lost link leaves the run to be continued; a controller that
+  // stayed busy that long fails this attempt with its own text.
   auto retry_link = [&](const Error& e) -> std::optional<Error> {
-    if (clock.Since(t0) + delay > recovery)
+    if (clock.Since(t0) + delay > recovery) {
+      if (e.code == Error::Code::kBusy)
+        return MakeError(Error::Code::kBusy, "the turntable controller stayed busy for more than run.io_recovery_s (" +
+                                                 std::to_string(int(recovery.count())) + " s): " + e.message);
       return MakeError(Error::Code::kNotConnected, "the turntable link was lost for more than run.io_recovery_s (" +
                                                        std::to_string(int(recovery.count())) + " s): " + e.message);
+    }
     s.Warn("move failed (" + e.message + "); retrying in " + std::to_string(int(delay.count() * 1000)) + " ms (" +
            std::to_string(int(clock.Since(t0).count())) + " of run.io_recovery_s " +
            std::to_string(int(recovery.count())) + " s)");
@@ -41,6 +45,9 @@ Result<drivers::MoveReport> MoveWithRecovery(RunSession& s, drivers::AnglePair t
       return MakeError(Error::Code::kCancelled, move.error().message);
     const Error::Code code = move.error().code;
     if (code == Error::Code::kMissedTarget) return move;  // the driver re-commanded already: a real miss
+    // The controller's own refusal fails this attempt with its text; a
+    // reply the description does not allow, or a fatal error, ends the run.
+    if (code == Error::Code::kRefused || code == Error::Code::kProtocol || code == Error::Code::kFatal) return move;
     if (LinkError(code)) {
       if (auto e = retry_link(move.error())) return *e;
       continue;  // the driver reconnects on the next request

@@ -37,6 +37,8 @@ AttemptOutcome MeasureAttempt(RunSession& s, const PlannedPosition& p, int attem
         SafeStop(s, where + ": " + e.message, StopKind::kResumable);
         return AttemptOutcome::kStop;
       case Error::Code::kDeviceFault:
+      case Error::Code::kProtocol:  // a reply the description does not allow: no attempt can pass
+      case Error::Code::kFatal:     // the controller's error of class fatal
         SafeStop(s, where + ": " + e.message, StopKind::kFailed);
         return AttemptOutcome::kStop;
       default:

@@ -6,7 +6,10 @@
 //   kCancelled     an abort or a signal: the attempt is dropped, the run ends as asked;
 //   kNotConnected  a link or port lost longer than run.io_recovery_s: the run stops, to be continued;
 //   kDeviceFault   the stand cannot go on (e-stop, a fault that stays): the run stops, failed;
-//   anything else  this attempt failed: it is stored with the reason and measured again.
+//   kProtocol      a controller reply the description does not allow: the run stops, failed;
+//   kFatal         a controller error of class fatal: the run stops, failed;
+//   anything else  this attempt failed (a refused move, a miss, ...): it is stored with the
+//                  reason and measured again.
 #include "run_session.hpp"
 
 namespace standcal::daemon {

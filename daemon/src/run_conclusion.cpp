@@ -28,6 +28,22 @@ void LogVerification(RunSession& s, const VerificationResult& v) {
   s.Log(v.pass() ? EventLevel::kInfo : EventLevel::kError, line);
 }
 
+// The newest failure reason of a position that never passed (a refused
+// move carries the controller's own text), for the run's end message.
+std::string LastFailedPositionReason(RunSession& s) {
+  auto measured = s.store->MeasuredPositions();
+  if (!measured.ok()) return "";
+  auto completed = s.store->CompletedPositions();
+  for (auto it = measured->rbegin(); it != measured->rend(); ++it) {
+    if (it->passed || it->failures.empty()) continue;
+    const bool later_passed =
+        completed.ok() && std::any_of(completed->begin(), completed->end(),
+                                      [&](const MeasuredPosition& m) { return m.index == it->index; });
+    if (!later_passed) return "position " + std::to_string(it->index + 1) + ": " + it->failures.front();
+  }
+  return "";
+}
+
 }  // namespace
 
 void Conclude(RunSession& s) {
@@ -52,10 +68,12 @@ void Conclude(RunSession& s) {
   ReportOutcome report;
   if (s.summary.failed_positions > 0) {
     if (!estimate_and_report(estimation, report)) return;
+    const std::string last = LastFailedPositionReason(s);
     SafeStop(s,
              std::to_string(s.summary.failed_positions) + " position(s) failed their checks after " +
                  std::to_string(s.config.run.max_attempts) +
-                 " attempts; no estimate uses them, so the calibration is incomplete (see report)",
+                 " attempts; no estimate uses them, so the calibration is incomplete (see report)" +
+                 (last.empty() ? "" : "; last: " + last),
              StopKind::kFailed);
     return;
   }

@@ -55,9 +55,11 @@ bool StartHardware(RunSession& s) {
     return s.StopWanted();
   });
   if (auto st = ConnectHardware(s.hardware); !st.ok()) {
-    const bool refused =
-        st.error().code == Error::Code::kDeviceFault || st.error().code == Error::Code::kInvalidArgument;
-    SafeStop(s, "hardware: " + st.error().message, refused ? StopKind::kFailed : StopKind::kResumable);
+    // Only a link that cannot be made (or a signal) leaves the run to be
+    // continued; a refusal, a protocol error, a fault is for a person.
+    const Error::Code code = st.error().code;
+    const bool passing = IsLinkError(code) || code == Error::Code::kCancelled;
+    SafeStop(s, "hardware: " + st.error().message, passing ? StopKind::kResumable : StopKind::kFailed);
     return false;
   }
   s.Log(EventLevel::kInfo, "connected: " + s.turntable().Describe() + "; " + s.block().Describe());
