@@ -114,6 +114,33 @@ TEST_CASE("simulated run, command set scpi-decimal over TCP: every estimate with
   CommandStandOverTcp("turntable-scpi-decimal.yaml", "scpi-decimal");
 }
 
+TEST_CASE("simulated run, command set zaber-ascii over TCP: every estimate within its bound", "[e2e][devices][long]") {
+  CommandStandOverTcp("turntable-zaber-ascii.yaml", "zaber-ascii");
+}
+
+TEST_CASE("simulated run, command set pi-gcs over TCP: every estimate within its bound", "[e2e][devices][long]") {
+  CommandStandOverTcp("turntable-pi-gcs.yaml", "pi-gcs");
+}
+
+TEST_CASE("simulated run, command set scpi-nr3 over TCP: every estimate within its bound", "[e2e][devices][long]") {
+  CommandStandOverTcp("turntable-scpi-nr3.yaml", "scpi-nr3");
+}
+
+TEST_CASE("simulated run, command set pi-gcs on a pty: every estimate within its bound", "[e2e][devices][long]") {
+  const fs::path dir = TempDir("command-gcs-pty");
+  const std::string file = kDevices + "turntable-pi-gcs.yaml";
+  const fs::path config = WriteConfig(dir, [&](YAML::Node& c) {
+    Short(c);
+    UseCommandStand(c, "turntable-pi-gcs.yaml");
+    c["hardware"]["simulator"]["command"]["description"] = file;
+    c["hardware"]["simulator"]["command"]["transport"] = "pty";
+  });
+  const fs::path run = RunOk(dir, config);
+  CHECK(EventsWith(run, "connected: command set pi-gcs over serial /dev/pts/") == 1);
+  CHECK(CheckEstimatesInsideBounds(run) == 18);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("simulated run, a command-set stand on a serial line (pty): every estimate within its bound",
           "[e2e][devices]") {
   const fs::path dir = TempDir("command-pty");

@@ -45,6 +45,14 @@ inline void BlockSettleForWarmup(YAML::Node& c) {
   c["run"]["block_settle_timeout_s"] = 150.0;
 }
 
+// The stand driven through the command set config/devices/`file` (served by
+// standsim from the same description) instead of the Modbus register map.
+inline void UseCommandSet(YAML::Node& c, const std::string& file) {
+  c["turntable"]["protocol"] = "command";
+  c["turntable"].remove("response_timeout_s");  // a Modbus key: a command set has its own timeouts
+  c["turntable"]["command"]["description"] = std::string(STANDCAL_SOURCE_DIR) + "/config/devices/" + file;
+}
+
 inline void Schedule(YAML::Node& c, std::vector<Knob> knobs) {
   std::sort(knobs.begin(), knobs.end(), [](const Knob& a, const Knob& b) { return a.at_s < b.at_s; });
   YAML::Node list(YAML::NodeType::Sequence);
