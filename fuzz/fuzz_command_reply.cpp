@@ -66,11 +66,15 @@ class ScriptedTransport final : public ByteTransport {
 
 std::vector<TurntableOptions> LoadSets() {
   std::vector<TurntableOptions> sets;
-  for (const char* f : {"turntable-addressed-bam32.yaml", "turntable-scpi-decimal.yaml"}) {
+  for (const char* f : {"turntable-addressed-bam32.yaml", "turntable-scpi-decimal.yaml", "turntable-zaber-ascii.yaml",
+                        "turntable-pi-gcs.yaml", "turntable-scpi-nr3.yaml"}) {
     TurntableOptions o;
     o.protocol = TurntableProtocol::kCommand;
     o.command.set = CommandSet::FromYaml(config::Section::LoadFile(std::string(STANDCAL_DEVICES_DIR) + "/" + f));
     o.command.set.reply_timeout_ms = 1;  // an incomplete line must not cost the fuzzer time
+    for (auto& op : o.command.set.ops)
+      for (auto& e : op.exchanges) e.timeout_ms = e.timeout_ms > 0 ? 1 : 0;  // *OPC? waits too
+    o.command.set.transient = {2, 0, 0};  // a busy reply is asked again once, at once
     o.command.set.drain_ms = 1;
     o.command.port = 1;
     o.reconnect = {0, 0, 1};

@@ -33,6 +33,7 @@ struct RecordingPort final : sim::CommandPort {
     return f;
   }
   std::array<AxisState, 2> Axes() override { return axes; }
+  std::pair<double, double> Targets() override { return moves.empty() ? Encoders() : moves.back(); }
   bool RefuseMove() override { return refuse_moves > 0 && refuse_moves-- > 0; }
   std::string Command(uint16_t c) override {
     commands.push_back(c);

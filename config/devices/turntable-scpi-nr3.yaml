@@ -28,7 +28,7 @@ kind: turntable-command-set
 name: scpi-nr3
 terminators: {send: "\n", reply: "\n"}
 reply_timeout_ms: 1000
-retries: 1
+retries: 2
 axes: {alpha: "1", beta: "2"}
 converters:
   angle: {type: nr3, decimals: 8}     # "+1.23456789E+02": resolution 1e-6 deg at 360

@@ -311,8 +311,9 @@ Result<TemplateValues> CommandAxisController::Request(CommandOp op, TemplateValu
         break;
       }
       const ControllerError& c = *r.refused;
-      const std::string what = describe_ + ": controller refused " + Naming(set_, op, e, *request) + ": " + c.text +
-                               "; reply '" + c.reply + "'";
+      const std::string what =
+          describe_ + (c.error_class == ErrorClass::kFatal ? ": fatal controller error in " : ": controller refused ") +
+          Naming(set_, op, e, *request) + ": " + c.text + "; reply '" + c.reply + "'";
       if (c.error_class == ErrorClass::kIgnore) break;
       if (c.error_class == ErrorClass::kTransient && attempt < set_.transient.attempts) {
         std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));

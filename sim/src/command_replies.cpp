@@ -288,26 +288,26 @@ CommandServer::Answer CommandServer::Handle(const std::string& line) {
     if (address_ >= 0) out.Set(TemplateValue::kAddress, static_cast<double>(address_));
     switch (m->op) {
       case CommandOp::kMove: {
-        if (!targets_known_) {
-          const auto [al, be] = port_.Encoders();
-          targets_ = {al, be};
-          targets_known_ = true;
-        }
         for (auto [v, i] : {std::pair{TemplateValue::kAlpha, 0}, std::pair{TemplateValue::kBeta, 1}}) {
           if (!m->values.Has(v)) continue;
           double deg = m->values.Get(v);
           const drivers::ValueConverter* c = e->send.ConverterOf(v);
           // A scaled-binary angle is modulo 360: the stand is given [0, 360).
           if (c && c->Wraps()) deg = Wrap360(deg);
-          targets_[static_cast<size_t>(i)] = deg;
+          pending_[static_cast<size_t>(i)] = deg;
         }
         if (move_starts_[m->exchange]) {
           // A controller without an enable command is always enabled.
           if (!set.Has(CommandOp::kEnable)) (void)port_.Command(commands::kEnable);
+          // An axis no command of this move named keeps the target the stand
+          // holds (not an encoder reading with its noise).
+          const auto [al, be] = port_.Targets();
+          const double a = pending_[0].value_or(al), b = pending_[1].value_or(be);
+          pending_ = {};
           if (port_.RefuseMove())
             rejected = "move refused (simulator knob refuse_moves)";
           else
-            rejected = port_.Move(targets_[0], targets_[1]);
+            rejected = port_.Move(a, b);
         }
         break;
       }

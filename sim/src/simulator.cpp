@@ -109,6 +109,7 @@ struct Simulator::Impl final : CommandPort {
   std::pair<double, double> Encoders() override;
   std::pair<uint16_t, uint16_t> Status() override;
   std::array<AxisState, 2> Axes() override;
+  std::pair<double, double> Targets() override;
   bool RefuseMove() override;
   bool RefuseConnections(bool* pending) override;
 };
@@ -171,6 +172,11 @@ std::array<CommandPort::AxisState, 2> Simulator::Impl::Axes() {
   std::array<AxisState, 2> a;
   for (int i = 0; i < 2; ++i) a[static_cast<size_t>(i)] = {rig.stand().AxisMoving(i), rig.stand().AxisInPosition(i)};
   return a;
+}
+
+std::pair<double, double> Simulator::Impl::Targets() {
+  std::lock_guard<std::mutex> l(mu);
+  return {rig.stand().TargetCounts(0) / kCountsPerDegree, rig.stand().TargetCounts(1) / kCountsPerDegree};
 }
 
 bool Simulator::Impl::RefuseMove() {

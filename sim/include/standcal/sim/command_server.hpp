@@ -50,6 +50,8 @@ class CommandPort {
     bool in_position = false;
   };
   virtual std::array<AxisState, 2> Axes() { return {}; }
+  // The targets the stand holds now, degrees (a move of one axis keeps the other's).
+  virtual std::pair<double, double> Targets() { return Encoders(); }
   // Encoder readings (noise, quantisation), degrees.
   virtual std::pair<double, double> Encoders() = 0;
   // Status word (sim::status_bits) and fault code.
@@ -127,8 +129,7 @@ class CommandServer {
   std::vector<std::string> raw_commands_;  // unterminated single-character commands
   // Per move exchange: carries a target, starts the motion.
   std::vector<bool> move_targets_, move_starts_;
-  std::array<double, 2> targets_{0, 0};
-  bool targets_known_ = false;
+  std::array<std::optional<double>, 2> pending_;  // targets named since the last move started
   struct QueuedError {
     long code;
     std::string text;
