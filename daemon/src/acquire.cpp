@@ -140,9 +140,13 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
           encoders_lost_since = asked;
           s.Warn("encoder read failed during the dwell (" + encoder_error + "); retrying with back-off");
         } else if (clock.Since(*encoders_lost_since) > recovery) {
-          return MakeError(Error::Code::kNotConnected, "the turntable link was lost for more than run.io_recovery_s (" +
-                                                           std::to_string(int(recovery.count())) +
-                                                           " s) during the dwell: " + encoder_error);
+          // Only a lost link leaves the run to be continued; a controller
+          // that stayed busy fails this attempt.
+          const bool busy = reading.error().code == Error::Code::kBusy;
+          return MakeError(busy ? Error::Code::kBusy : Error::Code::kNotConnected,
+                           std::string(busy ? "the turntable controller stayed busy" : "the turntable link was lost") +
+                               " for more than run.io_recovery_s (" + std::to_string(int(recovery.count())) +
+                               " s) during the dwell: " + encoder_error);
         }
         next_angle_try = clock.Now() + angle_delay;
         angle_delay = Min(angle_delay * 2, angle_delay_max);
