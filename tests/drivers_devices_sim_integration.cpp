@@ -16,7 +16,11 @@ TEST_CASE("standsim device tests are built (a standsim target exists)", "[device
 
 #else
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <future>
 #include <sstream>
 #include <string>
@@ -42,7 +46,7 @@ namespace {
 const std::string kDevices = STANDCAL_DEVICES_DIR;
 constexpr uint16_t kKnobDelayMs = 100, kKnobDrop = 101, kKnobException = 102, kKnobCorrupt = 103,
                    kKnobDisconnectMs = 104, kKnobStallMdeg = 105, kKnobEstop = 107, kKnobGarbage = 111,
-                   kKnobDropFrames = 112, kKnobCorruptFrames = 117;
+                   kKnobDropFrames = 112, kKnobCorruptFrames = 117, kKnobRefuseMoves = 122, kKnobFatal = 123;
 
 struct Stand {
   const char* file;
@@ -112,6 +116,148 @@ TEST_CASE("every shipped command set: enable, moves incl. 0/360, encoders and st
     CHECK(io.reads_ok > 10);
     CHECK(io.writes_ok >= 6);  // enable + five moves
   }
+}
+
+// The styles from public manuals (config/devices/): a command per axis
+// with the state in every reply (Zaber ASCII), silent commands with ERR?
+// and replies of several lines and the unterminated #5 (PI GCS), the SCPI
+// error queue with *OPC? and NR3 (scpi-nr3).
+const Stand kManualStands[] = {{"turntable-zaber-ascii.yaml", "tcp"}, {"turntable-zaber-ascii.yaml", "pty"},
+                               {"turntable-pi-gcs.yaml", "tcp"},      {"turntable-pi-gcs.yaml", "pty"},
+                               {"turntable-scpi-nr3.yaml", "tcp"},    {"turntable-scpi-nr3.yaml", "pty"}};
+
+TEST_CASE("the controller styles from public manuals: enable, moves incl. 0/360, encoders, status, over TCP and a pty",
+          "[devices][command]") {
+  for (const Stand& s : kManualStands) {
+    INFO(s.file << " over " << s.transport);
+    SimProcess sim(SimConfig(s));
+    const TurntableOptions o = CommandOptionsFor(sim, s);
+    auto tt = MakeTurntable(o);
+    RequireOk(tt->Connect());
+    auto st = tt->ReadStatus();
+    RequireOk(st);
+    CHECK_FALSE(st->fault);
+    CHECK_FALSE(st->moving);
+    RequireOk(tt->Enable());
+    const bool enabled_flag = o.command.set.StatusHasFlag("enabled");
+    for (AnglePair t :
+         {AnglePair{10, 20}, AnglePair{359.5, 0.25}, AnglePair{360, 360}, AnglePair{0, 0}, AnglePair{45.1234, 270.5}})
+      MoveAndCheck(*tt, t, o, enabled_flag);
+    const IoStats io = tt->Stats();
+    CHECK(io.errors == 0);
+    CHECK(io.reads_ok > 10);
+  }
+}
+
+TEST_CASE("the controller styles from public manuals: busy is asked again, refusals and garbled replies told apart",
+          "[devices][command][faults]") {
+  for (const Stand& s : {kManualStands[0], kManualStands[4]}) {
+    INFO(s.file << " over " << s.transport);
+    SimProcess sim(SimConfig(s));
+    ModbusTurntable control = Control(sim);
+    RequireOk(control.Connect());
+    CommandTurntable tt(CommandOptionsFor(sim, s));
+    RequireOk(tt.Connect());
+    RequireOk(tt.Enable());
+    const bool enabled_flag = tt.options().command.set.StatusHasFlag("enabled");
+    // Busy (knob 102): Zaber's "RJ ... AGAIN", SCPI's queued code 100: transient, the move goes through.
+    RequireOk(control.WriteRegister(kKnobException, 2));
+    MoveAndCheck(tt, {30, 40}, tt.options(), enabled_flag);
+    // A refused move (knob 122): kRefused with the controller's words, the axes did not move.
+    RequireOk(control.WriteRegister(kKnobRefuseMoves, 1));
+    auto r = tt.MoveTo({50, 60});
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error().code == Error::Code::kRefused);
+    CHECK_THAT(r.error().message, Catch::Contains("move refused (simulator knob refuse_moves)"));
+    auto at = tt.ReadAngles();
+    RequireOk(at);
+    CHECK(std::abs(AngleErrorDeg(at->angles.alpha_deg, 30)) < 0.01);
+    MoveAndCheck(tt, {50, 60}, tt.options(), enabled_flag);
+    // One garbled reply is asked again; replies that stay garbled are a protocol error naming
+    // the description and the bytes, after the description's retries only (no reconnect storm).
+    RequireOk(control.WriteRegister(kKnobCorrupt, 1));
+    RequireOk(tt.ReadAngles());
+    const uint64_t reconnects = tt.Stats().reconnects;
+    RequireOk(control.WriteRegister(kKnobCorrupt, 1000));
+    auto g = tt.ReadAngles();
+    REQUIRE_FALSE(g.ok());
+    CHECK(g.error().code == Error::Code::kProtocol);
+    CHECK_THAT(g.error().message, Catch::Contains("does not match the description") && Catch::Contains(s.file) &&
+                                      Catch::Contains("<0xFF>") && Catch::Contains("(3 attempts)"));
+    CHECK(tt.Stats().reconnects - reconnects <= 3);
+    RequireOk(control.WriteRegister(kKnobCorrupt, 0));
+    // A fatal error (knob 123): kFatal with its text where the description has the class
+    // (scpi-nr3's -300), a refusal where it has none (zaber-ascii).
+    RequireOk(control.WriteRegister(kKnobFatal, 1));
+    auto f = tt.MoveTo({70, 80});
+    REQUIRE_FALSE(f.ok());
+    CHECK(f.error().code ==
+          (std::string(s.file) == "turntable-scpi-nr3.yaml" ? Error::Code::kFatal : Error::Code::kRefused));
+  }
+}
+
+TEST_CASE("per-axis status bits: 'moving' on one axis's bit ends a move early; any() of both waits for both",
+          "[devices][command]") {
+  // The datasheet's controller: bit 0 / 1 an axis moving, 2 / 3 an axis in position.
+  const std::string base = R"(kind: turntable-command-set
+name: datasheet-per-axis
+terminators: {send: "\r", reply: "\r\n"}
+reply_timeout_ms: 300
+axes: {alpha: 1, beta: 2}
+converters:
+  angle: {type: decimal, decimals: 5, plus_sign: true}
+  status: {type: hex, digits: 4}
+  code: {type: integer, digits: 2}
+bits:
+  a_moving: {bit: 0, axis: alpha}
+  b_moving: {bit: 1, axis: beta}
+  a_in_position: {bit: 2, axis: alpha}
+  b_in_position: {bit: 3, axis: beta}
+status_flags:
+  enabled: 4
+  moving: MOVING
+  in_position: all(a_in_position, b_in_position)
+operations:
+  enable: {send: "EN", reply: "OK"}
+  move: {each_axis: true, send: "MA {axis} {angle}", reply: "OK"}
+  stop: {send: "ST", reply: "OK"}
+  read_encoders: {each_axis: true, send: "PA {axis}", reply: "PA{axis}={angle}"}
+  read_status: {send: "SW", reply: "SW={status}"}
+errors:
+  - {reply: "ER {code} {text}", codes: {5: {text: busy, class: transient}}}
+)";
+  auto run = [&](const std::string& moving) {
+    const std::string file = "/tmp/standcal-per-axis-" + std::to_string(::getpid()) + ".yaml";
+    {
+      std::string d = base;
+      d.replace(d.find("MOVING"), 6, moving);
+      std::ofstream(file) << d;
+    }
+    SimProcess sim("time_scale: 5\nseed: 3\nmodbus: {transport: tcp, port: 0}\ncommand: {description: " + file +
+                   ", transport: tcp}\n");
+    TurntableOptions o = TurntableOptions::FromYaml(
+        config::Section::LoadString("turntable:\n  protocol: command\n  deadband_deg: 0.002\n  command:\n"
+                                    "    description: " +
+                                        file + "\n    tcp: {port: 1}\n",
+                                    "test.yaml")
+            .Child("turntable"));
+    o.command.host = sim.command_host;
+    o.command.port = sim.command_port;
+    o.poll_interval_ms = 10;
+    CommandTurntable tt(o);
+    RequireOk(tt.Connect());
+    RequireOk(tt.Enable());
+    auto m = tt.MoveTo({1, 200});  // alpha arrives long before beta
+    std::remove(file.c_str());
+    return m;
+  };
+  auto right = run("any(a_moving, b_moving)");
+  RequireOk(right);
+  CHECK(right->attempts == 1);
+  auto wrong = run("a_moving");  // the outer axis's bit alone
+  const bool judged_early = !wrong.ok() || wrong->attempts > 1;
+  CHECK(judged_early);
+  if (!wrong.ok()) CHECK(wrong.error().code == Error::Code::kMissedTarget);
 }
 
 TEST_CASE("command sets: dropped replies, NAKs, garbled replies are survived as the Modbus path survives them",

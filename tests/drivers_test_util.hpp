@@ -102,8 +102,10 @@ inline bool WaitFor(const std::function<bool()>& cond, std::chrono::milliseconds
 
 // A move that must succeed: reached within the deadband in at most
 // retries + 1 attempts, the encoders read there afterwards, enabled, still.
+// `reports_enabled`: the controller's status has an enabled flag (a command
+// set without one is always enabled).
 inline void MoveAndCheck(standcal::drivers::Turntable& tt, standcal::drivers::AnglePair target,
-                         const standcal::drivers::TurntableOptions& o) {
+                         const standcal::drivers::TurntableOptions& o, bool reports_enabled = true) {
   using standcal::drivers::AngleErrorDeg;
   auto r = tt.MoveTo(target);
   INFO("move to " << target.alpha_deg << ", " << target.beta_deg);
@@ -120,7 +122,7 @@ inline void MoveAndCheck(standcal::drivers::Turntable& tt, standcal::drivers::An
   auto st = tt.ReadStatus();
   RequireOk(st);
   CHECK_FALSE(st->moving);
-  CHECK(st->enabled);
+  if (reports_enabled) CHECK(st->enabled);
   CHECK_FALSE(st->fault);
 }
 

@@ -135,8 +135,14 @@ std::string CommandServer::Error(ErrorClass cls, long fallback_code, const std::
   if (address_ >= 0) v.Set(TemplateValue::kAddress, static_cast<double>(address_));
   v.text = text;
   if (!silent && !set.errors.empty()) {
-    // The first error reply that can say an error of this class, else the first one.
+    // The first error reply that can say an error of this class, else the
+    // first that is not transient (an error must not pass by asking again).
     const drivers::ErrorReply* use = &set.errors.front();
+    for (const auto& e : set.errors)
+      if (e.error_class != ErrorClass::kTransient) {
+        use = &e;
+        break;
+      }
     long code = fallback_code;
     for (const auto& e : set.errors) {
       if (!e.reply.Uses(TemplateValue::kCode)) {

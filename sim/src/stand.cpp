@@ -237,8 +237,11 @@ void Stand::Step(double dt) {
   for (auto& a : axes_) a.Step(dt);
   const double win = o_.controller_window_deg;
   bool in_window = true;
-  for (int i = 0; i < 2; ++i)
-    if (axes_[i].profiling() || std::abs(axes_[i].position() - effective_target_[i]) > win) in_window = false;
+  for (int i = 0; i < 2; ++i) {
+    const bool axis_in = !axes_[i].profiling() && std::abs(axes_[i].position() - effective_target_[i]) <= win;
+    axis_in_window_time_[i] = axis_in ? axis_in_window_time_[i] + dt : 0;
+    if (!axis_in) in_window = false;
+  }
   if (in_window)
     in_window_time_ += dt;
   else
@@ -265,17 +268,18 @@ int32_t Stand::ReadEncoderCounts(int axis) {
   return static_cast<int32_t>(std::llround(deg * kCountsPerDegree));
 }
 
+// Per axis as the whole stand: an axis's move has ended once it has stayed
+// inside the controller window for in_position_time_s (it may still
+// overshoot out of the window before that).
 bool Stand::AxisMoving(int i) const {
-  const Axis& a = axes_[static_cast<size_t>(i)];
-  return a.profiling() || (move_active_ && std::abs(a.position() - effective_target_[static_cast<size_t>(i)]) >
-                                               o_.controller_window_deg);
+  const auto k = static_cast<size_t>(i);
+  return axes_[k].profiling() || (move_active_ && axis_in_window_time_[k] < o_.in_position_time_s - 1e-12);
 }
 
 bool Stand::AxisInPosition(int i) const {
-  const Axis& a = axes_[static_cast<size_t>(i)];
-  return !AxisMoving(i) &&
-         std::abs(a.position() - effective_target_[static_cast<size_t>(i)]) <= o_.controller_window_deg && !stopped_ &&
-         !estop_ && !fault_;
+  const auto k = static_cast<size_t>(i);
+  return !AxisMoving(i) && std::abs(axes_[k].position() - effective_target_[k]) <= o_.controller_window_deg &&
+         !stopped_ && !estop_ && !fault_;
 }
 
 uint16_t Stand::StatusWord() const {

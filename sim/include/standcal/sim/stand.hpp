@@ -134,6 +134,7 @@ class Stand {
   bool in_position_ = false, stopped_ = false, estop_ = false, fault_ = false, limit_ = false;
   uint16_t fault_code_ = fault_codes::kNone;
   double in_window_time_ = 0;
+  std::array<double, 2> axis_in_window_time_{0, 0};  // per axis, for AxisMoving / AxisInPosition
   int stall_axis_ = 0;
   double stall_mdeg_ = 0;
   double creep_mdeg_s_ = 0;
