@@ -37,6 +37,11 @@ struct Class {
   enum Kind { kKnobs, kSigkill, kDiskFull, kDiskFullMidRun, kReadOnly, kCorruptStore, kMissingStore } kind = kKnobs;
   // Edits the config for run `r` with random source `rng`; returns scheduled knobs (may be empty).
   std::function<std::vector<Knob>(YAML::Node&, std::mt19937_64&)> edit;
+  // A class that must stop the run: the store's reason must contain this,
+  // and the state must be failed (a run left "to be continued" is neither).
+  std::string expect_reason;
+  // Text the run's output must not contain (e.g. the daemon's link retries).
+  std::string forbid_in_log;
 };
 
 // --no-block-settle: the warm-up rows without run.block_settle_* (the
@@ -75,9 +80,13 @@ std::vector<Class> Classes() {
   using K = Class::Kind;
   std::vector<Class> c;
   auto add = [&](std::string g, std::string n, std::string w, int runs, int per_run, K kind,
-                 std::function<std::vector<Knob>(YAML::Node&, std::mt19937_64&)> e) {
-    c.push_back({std::move(g), std::move(n), std::move(w), runs, per_run, kind, std::move(e)});
+                 std::function<std::vector<Knob>(YAML::Node&, std::mt19937_64&)> e, std::string expect = "",
+                 std::string forbid = "") {
+    c.push_back({std::move(g), std::move(n), std::move(w), runs, per_run, kind, std::move(e), std::move(expect),
+                 std::move(forbid)});
   };
+  auto zaber = [](YAML::Node& y) { fi::UseCommandSet(y, "turntable-zaber-ascii.yaml"); };
+  auto scpi = [](YAML::Node& y) { fi::UseCommandSet(y, "turntable-scpi-nr3.yaml"); };
   // ---- Modbus ----
   add("Modbus", "response-timeout", "1–3 requests unanswered (knob 101): response timeouts", 5, 5, K::kKnobs,
       [](YAML::Node&, std::mt19937_64& r) { return Shots(r, 5, "drop_requests", 1, 3); });
@@ -94,6 +103,56 @@ std::vector<Class> Classes() {
       [](YAML::Node&, std::mt19937_64& r) { return Shots(r, 5, "disconnect_ms", 50, 800); });
   add("Modbus", "tcp-refused-long", "TCP: reconnects refused 1.5–8 s (knob 104; back-off 0.2→5 s, 5 tries)", 5, 5,
       K::kKnobs, [](YAML::Node&, std::mt19937_64& r) { return Shots(r, 5, "disconnect_ms", 1500, 8000); });
+  // ---- command sets: a command per axis with rejections inline (zaber-ascii), the SCPI error queue (scpi-nr3) ----
+  add("command", "cmd-busy", "zaber-ascii: 1–4 'RJ … AGAIN' replies in a row (knob 102): transient, asked again", 5, 5,
+      K::kKnobs, [zaber](YAML::Node& y, std::mt19937_64& r) {
+        zaber(y);
+        return Shots(r, 5, "exception_replies", 1, 4);
+      });
+  add("command", "cmd-busy-queue",
+      "scpi-nr3: 1–4 'axis busy' errors (code 100, transient) in the error queue (knob 102)", 5, 5, K::kKnobs,
+      [scpi](YAML::Node& y, std::mt19937_64& r) {
+        scpi(y);
+        return Shots(r, 5, "exception_replies", 1, 4);
+      });
+  add("command", "cmd-refused-move", "zaber-ascii: 1–2 moves refused (knob 122): the attempt fails with the text", 5, 5,
+      K::kKnobs, [zaber](YAML::Node& y, std::mt19937_64& r) {
+        zaber(y);
+        return Shots(r, 5, "refuse_moves", 1, 2);
+      });
+  add("command", "cmd-garbled",
+      "scpi-nr3: 1–2 replies in a row with a byte garbled (knob 103; retries: 2): asked again", 5, 5, K::kKnobs,
+      [scpi](YAML::Node& y, std::mt19937_64& r) {
+        scpi(y);
+        return Shots(r, 5, "corrupt_crc", 1, 2);
+      });
+  add(
+      "command", "cmd-refuse-all",
+      "zaber-ascii: every move refused from a random moment (knob 122): failed with the controller's text", 20, 1,
+      K::kKnobs,
+      [zaber](YAML::Node& y, std::mt19937_64& r) {
+        zaber(y);
+        return Shots(r, 1, "refuse_moves", 65535, 65535);
+      },
+      "move refused (simulator knob refuse_moves)", "link was lost");
+  add(
+      "command", "cmd-mismatch",
+      "scpi-nr3: every reply garbled from a random moment (knob 103): failed at once naming the description, "
+      "no link retries",
+      20, 1, K::kKnobs,
+      [scpi](YAML::Node& y, std::mt19937_64& r) {
+        scpi(y);
+        return Shots(r, 1, "corrupt_crc", 65535, 65535);
+      },
+      "does not match the description", "retrying in");
+  add(
+      "command", "cmd-fatal", "scpi-nr3: a fatal controller error (knob 123) at a random moment: failed with its text",
+      20, 1, K::kKnobs,
+      [scpi](YAML::Node& y, std::mt19937_64& r) {
+        scpi(y);
+        return Shots(r, 1, "fatal_replies", 1, 1);
+      },
+      "class fatal");
   // ---- serial ----
   add("serial", "garbage", "100–5000 random bytes/s between frames for 5–60 sim s (knob 111)", 5, 5, K::kKnobs,
       [](YAML::Node&, std::mt19937_64& r) { return Windows(r, 5, "garbage_bytes_s", 100, 5000, 5, 60); });
@@ -183,6 +242,7 @@ void RunOne(const Class& cls, int run, uint64_t seed, const fs::path& work, Tall
   fi::Verdict v;
   bool forced_safe = false;
   bool forced_lost = false;
+  bool forced_neither = false;
   auto log_of = [&](int i) { return dir / ("log" + std::to_string(i)); };
 
   switch (cls.kind) {
@@ -191,6 +251,18 @@ void RunOne(const Class& cls, int run, uint64_t seed, const fs::path& work, Tall
       logs.push_back(e2e::ReadFile(log_of(0)));
       v = fi::Judge(data, code, logs);
       injections = std::max(v.injections_fired, cls.name.find("warm-up") != std::string::npos ? 1 : 0);
+      // Faults told apart: a class that must fail the run must say why in
+      // the controller's words, end failed (not "to be continued"), and not
+      // have been taken for a lost link.
+      if (!cls.expect_reason.empty() && !v.recovered() &&
+          (v.reason.find(cls.expect_reason) == std::string::npos || v.state != "failed")) {
+        forced_neither = true;
+        note += " reason lacks '" + cls.expect_reason + "' or state is not failed";
+      }
+      if (!cls.forbid_in_log.empty() && logs.back().find(cls.forbid_in_log) != std::string::npos) {
+        forced_neither = true;
+        note += " the output says '" + cls.forbid_in_log + "'";
+      }
       break;
     }
     case Class::kSigkill: {
@@ -349,7 +421,8 @@ void RunOne(const Class& cls, int run, uint64_t seed, const fs::path& work, Tall
   std::lock_guard l(mu);
   ++t.runs;
   t.injections += injections;
-  const bool rec = v.recovered(), safe = !rec && (forced_safe || v.stopped_safely());
+  const bool rec = !forced_neither && v.recovered(),
+             safe = !forced_neither && !rec && (forced_safe || v.stopped_safely());
   if (rec)
     t.recovered += injections;
   else if (safe)
