@@ -207,12 +207,11 @@ CommandAxisController::Outcome CommandAxisController::ReadErrorQueue(const std::
 }
 
 CommandAxisController::Outcome CommandAxisController::Exchange(CommandOp op, const CommandExchange& e,
-                                                               const std::string& request) {
+                                                               const std::string& request, uint64_t epoch) {
   Outcome out;
   const std::string where = Naming(set_, op, e, request);
   const int attempts = e.silent ? 1 : set_.retries + 1;  // a command without a reply is never re-sent blindly
   const auto timeout = std::chrono::milliseconds(e.timeout_ms > 0 ? e.timeout_ms : set_.reply_timeout_ms);
-  const uint64_t epoch = interrupts_.load();
   // Only an operation-complete wait (seconds, a whole move) may be cut short.
   std::function<bool()> interrupted;
   if (e.await_motion)
@@ -293,6 +292,9 @@ Result<TemplateValues> CommandAxisController::Request(CommandOp op, TemplateValu
     return MakeError(Error::Code::kInvalidArgument,
                      describe_ + ": the command set " + set_.name + " has no " + name + " operation");
   if (address_ >= 0) values.Set(TemplateValue::kAddress, static_cast<double>(address_));
+  // A Stop() from another thread after this operation began cuts its
+  // operation-complete wait short.
+  const uint64_t epoch = interrupts_.load();
   std::lock_guard lock(io_mutex_);
   TemplateValues all;
   for (const CommandExchange& e : o.exchanges) {
@@ -304,7 +306,7 @@ Result<TemplateValues> CommandAxisController::Request(CommandOp op, TemplateValu
     int delay_ms = set_.transient.initial_ms;
     const auto t0 = Clock::now();
     for (int attempt = 1;; ++attempt) {
-      Outcome r = Exchange(op, e, *request);
+      Outcome r = Exchange(op, e, *request, epoch);
       if (r.error) return *r.error;
       if (!r.refused) {
         Merge(all, r.values);

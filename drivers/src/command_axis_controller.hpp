@@ -67,7 +67,7 @@ class CommandAxisController final : public AxisController {
     std::optional<ControllerError> refused;
     TemplateValues values;
   };
-  Outcome Exchange(CommandOp op, const CommandExchange& e, const std::string& request);
+  Outcome Exchange(CommandOp op, const CommandExchange& e, const std::string& request, uint64_t interrupt_epoch);
   // Reads the error queue until it says "no error"; the first error read.
   Outcome ReadErrorQueue(const std::string& context);
   Status EnsureConnected();
