@@ -101,6 +101,10 @@ class Stand {
   uint16_t StatusWord() const;
   uint16_t FaultCode() const { return fault_code_; }
   bool Moving() const { return move_active_; }
+  // One axis: still going (its reference, or a move whose window it has not
+  // reached), and resting inside the controller window of its target.
+  bool AxisMoving(int axis) const;
+  bool AxisInPosition(int axis) const;
   const Axis& axis(int i) const { return axes_[i]; }
   const StandOptions& options() const { return o_; }
   // Counts how many moves have ended (moving cleared) since start.
@@ -130,6 +134,7 @@ class Stand {
   bool in_position_ = false, stopped_ = false, estop_ = false, fault_ = false, limit_ = false;
   uint16_t fault_code_ = fault_codes::kNone;
   double in_window_time_ = 0;
+  std::array<double, 2> axis_in_window_time_{0, 0};  // per axis, for AxisMoving / AxisInPosition
   int stall_axis_ = 0;
   double stall_mdeg_ = 0;
   double creep_mdeg_s_ = 0;
