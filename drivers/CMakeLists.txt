@@ -13,6 +13,9 @@ add_library(standcal_drivers
   src/termios_transport.cpp
   src/libserialport_transport.cpp
   src/serial_block.cpp
+  src/sample_buffer.cpp
+  src/block_reader.cpp
+  src/port_lock.cpp
   src/serial_options.cpp
   src/tcp_transport.cpp
   src/status_bits.cpp

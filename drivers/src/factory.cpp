@@ -1,5 +1,6 @@
 #include "standcal/drivers/factory.hpp"
 
+#include "standcal/drivers/block_reader.hpp"
 #include "standcal/drivers/command_turntable.hpp"
 #include "standcal/drivers/modbus_turntable.hpp"
 
@@ -16,7 +17,7 @@ std::unique_ptr<Turntable> MakeTurntable(const TurntableOptions& options) {
 }
 
 std::unique_ptr<AccelerometerBlock> MakeBlock(const BlockOptions& options) {
-  return std::make_unique<SerialBlock>(options);
+  return std::make_unique<BlockReader>(std::make_unique<SerialBlock>(options), options.BufferSamples());
 }
 
 std::unique_ptr<AccelerometerBlock> MakeBlock(const BlockOptions& options, std::unique_ptr<ByteTransport> transport) {

@@ -3,8 +3,10 @@
 #include <termios.h>
 
 #include <cctype>
+#include <cerrno>
 #include <charconv>
 
+#include "port_lock.hpp"
 #include "serial_common.hpp"
 #include "standcal/drivers/serial_transport.hpp"
 
@@ -150,7 +152,9 @@ Status LibSerialPortTransport::Open() {
                          " (libserialport 0.1.1 cannot use pseudo-terminals; use transport: termios for those)");
   rc = sp_open(port, SP_MODE_READ_WRITE);
   if (rc != SP_OK) {
+    const int open_errno = errno;
     sp_free_port(port);
+    if (open_errno == EBUSY) return detail::PortBusyError(path);
     return MakeError(Error::Code::kNotConnected, SpError("libserialport: cannot open " + path +
                                                              " (note: libserialport cannot open pseudo-terminals; use "
                                                              "transport: termios for those)",
@@ -173,6 +177,12 @@ Status LibSerialPortTransport::Open() {
     sp_free_port(port);
     return MakeError(Error::Code::kIo, SpError("libserialport: no handle for " + path, rc));
   }
+  if (Status locked = detail::LockPort(fd, path); !locked.ok()) {
+    sp_close(port);
+    sp_free_port(port);
+    return locked;
+  }
+  ::fcntl(fd, F_SETFD, FD_CLOEXEC);  // a child (standsim) must not inherit the port and its lock
   // Our reads/writes poll(); make sure the descriptor never blocks.
   ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
   sp_flush(port, SP_BUF_INPUT);
@@ -184,6 +194,7 @@ Status LibSerialPortTransport::Open() {
 
 void LibSerialPortTransport::Close() {
   if (port_) {
+    detail::UnlockPort(fd_);
     sp_close(port_);
     sp_free_port(port_);
   }

@@ -1,5 +1,6 @@
 #include "standcal/drivers/serial_block.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -34,12 +35,14 @@ std::string BlockOptions::Validate() const {
     return "block.max_read_bytes must be >= " + std::to_string(format.MaxFrameBytes()) +
            " (the longest frame of block.format " + format.name + ")";
   if (!(gap_confirm_s > 0)) return "block.gap_confirm_s must be > 0";
+  if (!(buffer_s > 0)) return "block.buffer_s must be > 0";
   if (!(time_scale > 0)) return "block time_scale must be > 0";
   return "";
 }
 
 BlockOptions BlockOptions::FromYaml(const config::Section& s) {
-  s.RejectUnknownKeys({"serial", "scale", "unit", "sample_rate_hz", "max_read_bytes", "format", "gap_confirm_s"});
+  s.RejectUnknownKeys(
+      {"serial", "scale", "unit", "sample_rate_hz", "max_read_bytes", "format", "gap_confirm_s", "buffer_s"});
   BlockOptions o;
   SerialFromYaml(s.Child("serial"), o.serial, o.transport);
   const std::string unit = s.Choice("unit", {"m/s2", "g", "counts"}, "m/s2");
@@ -52,7 +55,13 @@ BlockOptions BlockOptions::FromYaml(const config::Section& s) {
   const long longest = static_cast<long>(o.format.MaxFrameBytes());
   o.max_read_bytes = static_cast<size_t>(s.Integer("max_read_bytes", std::max(65536L, longest), longest, 1 << 24));
   o.gap_confirm_s = s.Number("gap_confirm_s", o.gap_confirm_s, 0.01, 60);
+  o.buffer_s = s.Number("buffer_s", o.buffer_s, 0.1, 600);
   return o;
+}
+
+size_t BlockOptions::BufferSamples() const {
+  const double n = std::ceil(buffer_s * sample_rate_hz * time_scale);
+  return static_cast<size_t>(std::clamp(n, 1024.0, 1e8));
 }
 
 SerialBlock::SerialBlock(BlockOptions options)
@@ -123,6 +132,7 @@ Status SerialBlock::Poll(std::vector<BlockSample>& out, std::chrono::millisecond
       for (int i = 0; i < 3; ++i) s.reading[i] = f.counts[i] * k;
       s.temperature_c = f.has_temperature ? f.temperature_c : std::numeric_limits<double>::quiet_NaN();
       s.time = now;
+      s.losses = f.losses;
       out.push_back(s);
     }
   }
@@ -133,6 +143,7 @@ Status SerialBlock::Poll(std::vector<BlockSample>& out, std::chrono::millisecond
     stats_.frames_bad_crc = p.frames_bad_crc;
     stats_.garbage_bytes = p.garbage_bytes;
     stats_.samples_missing = p.samples_missing;
+    stats_.counter_gaps = p.counter_gaps;
     stats_.samples_invalid = p.samples_invalid;
     parser_snapshot_ = p;
   }

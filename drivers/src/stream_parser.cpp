@@ -102,6 +102,7 @@ void StreamParser::Reset(bool forget_counter) {
   if (forget_counter) {
     have_last_ = false;
     gaps_.Reset();
+    at_last_sample_ = stats_;  // a new sequence: nothing before it is a loss of its
   }
 }
 
@@ -121,6 +122,7 @@ void StreamParser::Feed(const uint8_t* data, size_t size, std::vector<StreamSamp
   if (detect_gaps_ && arrived_ > 0) {
     const uint64_t missing = gaps_.Arrived(arrival_s, arrived_);
     stats_.samples_missing += missing;
+    stats_.counter_gaps += missing > 0;
     next_index_ += static_cast<uint32_t>(missing);
   }
 }
@@ -137,6 +139,7 @@ void StreamParser::Accept(StreamSample s, bool has_counter_value, uint64_t raw, 
       const uint64_t half = uint64_t{1} << (bits - 1);
       if (diff >= 1 && diff < half) {
         stats_.samples_missing += diff - 1;
+        stats_.counter_gaps += diff > 1;
         extended_ += static_cast<uint32_t>(diff);
       } else if (diff != 0) {
         ++stats_.counter_resets;
@@ -156,6 +159,13 @@ void StreamParser::Accept(StreamSample s, bool has_counter_value, uint64_t raw, 
     return;
   }
   ++stats_.frames_ok;
+  auto delta = [](uint64_t now, uint64_t then) {
+    return static_cast<uint32_t>(std::min<uint64_t>(now - then, UINT32_MAX));
+  };
+  s.losses.bad_frames = delta(stats_.frames_bad_crc, at_last_sample_.frames_bad_crc);
+  s.losses.invalid = delta(stats_.samples_invalid, at_last_sample_.samples_invalid);
+  s.losses.garbage_bytes = delta(stats_.garbage_bytes, at_last_sample_.garbage_bytes);
+  at_last_sample_ = stats_;
   out.push_back(s);
 }
 

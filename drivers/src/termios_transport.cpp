@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "port_lock.hpp"
 #include "serial_common.hpp"
 #include "standcal/drivers/serial_transport.hpp"
 
@@ -20,8 +21,9 @@ bool BaudToSpeed(int baud, speed_t& out) {
     out = B##n; \
     return true;
     B_(1200)
-    B_(2400) B_(4800) B_(9600) B_(19200) B_(38400) B_(57600) B_(115200) B_(230400) B_(460800) B_(500000) B_(576000)
-        B_(921600) B_(1000000) B_(1500000) B_(2000000)
+    B_(2400)
+    B_(4800) B_(9600) B_(19200) B_(38400) B_(57600) B_(115200) B_(230400) B_(460800) B_(500000) B_(576000) B_(921600)
+        B_(1000000) B_(1500000) B_(2000000)
 #undef B_
             default : return false;
   }
@@ -67,14 +69,22 @@ Status TermiosTransport::Open() {
     dev = *found;
   }
   int fd = ::open(dev.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return MakeError(Error::Code::kNotConnected, Errno("cannot open " + dev));
+  if (fd < 0) {
+    if (errno == EBUSY) return detail::PortBusyError(dev);
+    return MakeError(Error::Code::kNotConnected, Errno("cannot open " + dev));
+  }
   if (!::isatty(fd)) {
     ::close(fd);
     return MakeError(Error::Code::kInvalidArgument, dev + " is not a terminal device");
   }
+  if (Status locked = detail::LockPort(fd, dev); !locked.ok()) {
+    ::close(fd);
+    return locked;
+  }
   termios t{};
   if (::tcgetattr(fd, &t) != 0) {
     auto e = MakeError(Error::Code::kIo, Errno("tcgetattr " + dev));
+    detail::UnlockPort(fd);
     ::close(fd);
     return e;
   }
@@ -107,6 +117,7 @@ Status TermiosTransport::Open() {
   t.c_cc[VTIME] = 0;
   if (::tcsetattr(fd, TCSANOW, &t) != 0) {
     auto e = MakeError(Error::Code::kIo, Errno("tcsetattr " + dev + " " + settings_.Framing()));
+    detail::UnlockPort(fd);
     ::close(fd);
     return e;
   }
@@ -117,7 +128,10 @@ Status TermiosTransport::Open() {
 }
 
 void TermiosTransport::Close() {
-  if (fd_ >= 0) ::close(fd_);
+  if (fd_ >= 0) {
+    detail::UnlockPort(fd_);
+    ::close(fd_);
+  }
   fd_ = -1;
 }
 

@@ -18,10 +18,13 @@ namespace standcal::drivers {
 // protocol command (a command set described in YAML, over TCP or serial).
 std::unique_ptr<Turntable> MakeTurntable(const TurntableOptions& options);
 // The block the `block:` section describes, on the port it names, reading
-// options.format (today's 22-byte frame by default).
+// options.format (today's 22-byte frame by default), drained by a reader
+// thread of its own into a buffer of block.buffer_s (BlockReader).
 std::unique_ptr<AccelerometerBlock> MakeBlock(const BlockOptions& options);
 // The same block protocol over a given byte transport (an in-process line,
-// a test's transport); options.serial is then only descriptive.
+// a test's transport), read synchronously in Poll() (no thread: the
+// in-process fake stand advances its virtual clock as it is read);
+// options.serial is then only descriptive.
 std::unique_ptr<AccelerometerBlock> MakeBlock(const BlockOptions& options, std::unique_ptr<ByteTransport> transport);
 
 }  // namespace standcal::drivers

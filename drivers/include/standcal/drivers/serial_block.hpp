@@ -23,7 +23,8 @@ const char* ToString(BlockUnit unit);  // "m/s2", "g", "counts"
 //   serial: {device, transport: auto|termios|libserialport, baud, parity: N|E|O,
 //            data_bits, stop_bits}
 //   scale (unit per count), unit: m/s2|g|counts, sample_rate_hz, max_read_bytes,
-//   format (a block stream description, docs/protocols.md §4), gap_confirm_s
+//   format (a block stream description, docs/protocols.md §4), gap_confirm_s,
+//   buffer_s
 struct BlockOptions {
   SerialSettings serial;  // serial.device has no default
   TransportKind transport = TransportKind::kAuto;
@@ -35,12 +36,18 @@ struct BlockOptions {
   // Formats without a counter: a deficit of samples against the nominal rate
   // counts as missing once it has lasted this long (ArrivalGapDetector).
   double gap_confirm_s = 0.5;
+  // The host's buffer behind the block's reader thread (BlockReader), in
+  // seconds of the stream: how long its consumer may fall behind before the
+  // oldest samples are dropped (and counted).
+  double buffer_s = 10;
   // Not a config key: sim seconds per wall second of a simulated block (its
   // samples arrive sample_rate_hz * time_scale per wall second). Set by the
   // simulated backend; 1 for hardware.
   double time_scale = 1.0;
 
   std::string Validate() const;  // "" or what is wrong
+  // buffer_s in samples at the wall rate (sample_rate_hz × time_scale), at least 1024.
+  size_t BufferSamples() const;
   // `section` is the `block:` mapping (e.g. root.Child("block")). Throws
   // config::ConfigError (file, key, allowed values) at start-up only.
   static BlockOptions FromYaml(const config::Section& section);

@@ -13,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+#include "standcal/drivers/accelerometer_block.hpp"
 #include "standcal/drivers/arrival_gap_detector.hpp"
 #include "standcal/drivers/block_format.hpp"
 #include "standcal/drivers/checksum.hpp"
@@ -31,6 +32,9 @@ struct StreamSample {
   std::array<double, 3> counts{};  // raw * scale + offset per channel
   double temperature_c = 0;
   bool has_temperature = false;
+  // What the parser dropped since the previous sample it returned (bad
+  // frames, invalid ones, garbage bytes): why the counter has a gap here.
+  LossesBefore losses;
 };
 
 struct ParserStats {
@@ -44,6 +48,7 @@ struct ParserStats {
   // Invariant: bytes fed = bytes_framed + garbage_bytes + Buffered().
   uint64_t garbage_bytes = 0;
   uint64_t samples_missing = 0;  // gaps in the counter (wrap-aware), or from arrival timing
+  uint64_t counter_gaps = 0;     // how many gaps (each one or more samples)
   uint64_t counter_resets = 0;   // counter jumped backwards (device restart): gap not counted
   uint64_t samples_invalid = 0;  // intact frames whose status said invalid: dropped
   uint64_t bytes_framed = 0;     // bytes of intact frames (valid or flagged invalid)
@@ -90,6 +95,7 @@ class StreamParser {
   bool detect_gaps_ = false;
   ArrivalGapDetector gaps_;
   ParserStats stats_;
+  ParserStats at_last_sample_;  // the counters when the previous sample was returned (its LossesBefore)
 };
 
 // Decodes one binary field (FieldBytes(type) bytes at p) to its raw value.
