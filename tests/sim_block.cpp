@@ -114,6 +114,49 @@ TEST_CASE("block stream: frames, counter, drop and freeze, garbage", "[sim][bloc
   CHECK(p.stats().samples_missing == 3);
 }
 
+TEST_CASE("block stream: 4 kHz blocks, and a bit error rate on the line (knob 122)", "[sim][block]") {
+  sim::TrueErrors e;
+  e.g = 9.81;
+  sim::BlockOptions b = QuietBlock();
+  b.sample_rate_hz = 4000;  // a MEMS block's rate
+  REQUIRE(b.Validate() == "");
+  sim::BlockStream s(b, e, 3);
+  drivers::FrameParser p;
+  std::vector<uint8_t> bytes;
+  s.Advance(1.0, 0.0, 0.0, bytes);
+  auto frames = Parse(bytes, p);
+  REQUIRE(frames.size() == 4000);
+  CHECK(frames.back().counter == 3999);
+  sim::BlockOptions too_fast = b;
+  too_fast.sample_rate_hz = 4001;
+  CHECK_THAT(too_fast.Validate(), Catch::Contains("[1, 4000]"));
+
+  // 1e-4 per bit, 176 bits a frame: about 1.7 % of frames hit, independently.
+  s.SetBitErrorRate(1e-4);
+  bytes.clear();
+  s.Advance(26.0, 0, 0, bytes);  // 100,000 frames, 17.6 Mbit
+  const uint64_t bits = 8 * bytes.size();
+  const double expected = 1e-4 * double(bits);
+  CHECK(std::abs(double(s.stats().bits_flipped) - expected) < 5 * std::sqrt(expected));
+  frames = Parse(bytes, p);
+  const uint64_t lost = 100000 - frames.size();
+  // A frame with a flipped bit fails its CRC (or loses its sync): each error
+  // costs its frame, rarely two errors share one.
+  CHECK(double(lost) > 0.95 * double(s.stats().bits_flipped));
+  CHECK(lost <= s.stats().bits_flipped);
+  CHECK(p.stats().samples_missing == lost);
+  s.SetBitErrorRate(0);
+  bytes.clear();
+  const uint64_t flipped = s.stats().bits_flipped;
+  s.Advance(27.0, 0, 0, bytes);
+  CHECK(s.stats().bits_flipped == flipped);
+  CHECK(Parse(bytes, p).size() == 4000);
+  // Knob 122 takes parts per 10^9 (1000 = 1e-6), over Modbus and in faults:.
+  CHECK(sim::reg::Writable(sim::reg::kBitErrorPpb));
+  CHECK_FALSE(sim::reg::Writable(sim::reg::kSimTimeMs));
+  CHECK(sim::FaultKnobRegister("bit_error_ppb") == sim::reg::kBitErrorPpb);
+}
+
 // ---------------------------------------------------------------- over the pty
 
 namespace {

@@ -67,7 +67,14 @@ BlockStream::BlockStream(const BlockOptions& o, const TrueErrors& e, uint64_t se
 
 double BlockStream::FreezeRemainingMs(double t) const { return freeze_until_ > t ? (freeze_until_ - t) * 1000.0 : 0.0; }
 
+void BlockStream::SetBitErrorRate(double per_bit) {
+  bit_error_rate_ = std::clamp(per_bit, 0.0, 0.5);
+  bits_to_next_error_ = 0;
+  if (bit_error_rate_ > 0) bits_to_next_error_ = std::geometric_distribution<uint64_t>(bit_error_rate_)(rng_);
+}
+
 void BlockStream::Advance(double t, double alpha, double beta, std::vector<uint8_t>& out) {
+  const size_t first_new = out.size();
   if (garbage_rate_ > 0) garbage_budget_ += garbage_rate_ * std::max(0.0, t - last_t_);
   last_t_ = t;
   std::uniform_int_distribution<int> byte(0, 255);
@@ -123,6 +130,20 @@ void BlockStream::Advance(double t, double alpha, double beta, std::vector<uint8
     ++stats_.frames_sent;
   }
   if (garbage_rate_ == 0) garbage_budget_ = 0;
+  if (bit_error_rate_ > 0) {
+    // The bits of this call's bytes, in order; the gap to the next error is
+    // geometric, so errors are independent whatever the batch size.
+    uint64_t bits = 8 * (out.size() - first_new);
+    uint64_t at = 0;  // bit index from first_new
+    while (bits_to_next_error_ < bits - at) {
+      at += bits_to_next_error_;
+      out[first_new + at / 8] ^= static_cast<uint8_t>(1u << (at % 8));
+      ++stats_.bits_flipped;
+      ++at;
+      bits_to_next_error_ = std::geometric_distribution<uint64_t>(bit_error_rate_)(rng_);
+    }
+    bits_to_next_error_ -= bits - at;
+  }
 }
 
 }  // namespace standcal::sim

@@ -129,8 +129,8 @@ std::string BlockOptions::Validate() const {
   if (vartheta.norm() > 0.1) return "block.vartheta is radians and must be small (|x| <= 0.1)";
   if (!Finite3(bias) || bias.norm() > 10) return "block.bias (m/s^2) must be finite and |bias| <= 10";
   if ((noise.array() < 0).any()) return "block.noise must be >= 0";
-  if (!(sample_rate_hz >= 1 && sample_rate_hz <= 1000))
-    return "block.sample_rate_hz must be in [1, 1000], got " + Num(sample_rate_hz);
+  if (!(sample_rate_hz >= 1 && sample_rate_hz <= 4000))
+    return "block.sample_rate_hz must be in [1, 4000], got " + Num(sample_rate_hz);
   if (!(scale > 0)) return "block.scale must be > 0 (m/s^2 per count), got " + Num(scale);
   if (30.0 / scale > 2.1e9) return "block.scale too small: 3 g would overflow int32 counts";
   if (auto e = format.Validate(); !e.empty()) return "block.format (" + format.source + "): " + e;
@@ -180,6 +180,7 @@ const std::pair<const char*, int> kKnobRegisters[] = {{"response_delay_ms", 100}
                                                       {"corrupt_frames", 117},
                                                       {"adc_hold_next_position_ms", 118},
                                                       {"adc_saturate_next_position_ms", 119},
+                                                      {"bit_error_ppb", 122},
                                                       {"block_port_gone_ms", -1},
                                                       {"controller_restart_ms", -3}};
 std::string KnobNames() {
@@ -340,7 +341,7 @@ SimOptions LoadSimOptions(const Section& root) {
   bl.vartheta = Vector3(b, "vartheta", bl.vartheta);
   bl.bias = Vector3(b, "bias", bl.bias);
   bl.noise = Vector3OrScalar(b, "noise", bl.noise, 0.0);
-  bl.sample_rate_hz = b.Number("sample_rate_hz", bl.sample_rate_hz, 1, 1000);
+  bl.sample_rate_hz = b.Number("sample_rate_hz", bl.sample_rate_hz, 1, 4000);
   bl.scale = b.Number("scale", bl.scale);
   bl.drift = Vector3OrScalar(b, "drift", bl.drift);
   const Section w = b.Child("warmup");
@@ -383,6 +384,7 @@ SimOptions LoadSimOptions(const Section& root) {
                        "corrupt_frames",
                        "adc_hold_next_position_ms",
                        "adc_saturate_next_position_ms",
+                       "bit_error_ppb",
                        "schedule"});
   FaultOptions& fo = o.faults;
   if (f.Has("schedule")) {
@@ -428,6 +430,7 @@ SimOptions LoadSimOptions(const Section& root) {
   fo.corrupt_frames = Knob(f, "corrupt_frames", fo.corrupt_frames);
   fo.adc_hold_next_position_ms = Knob(f, "adc_hold_next_position_ms", fo.adc_hold_next_position_ms);
   fo.adc_saturate_next_position_ms = Knob(f, "adc_saturate_next_position_ms", fo.adc_saturate_next_position_ms);
+  fo.bit_error_ppb = Knob(f, "bit_error_ppb", fo.bit_error_ppb);
 
   const Section c = root.Child("command");
   if (c.IsDefined()) {

@@ -37,6 +37,7 @@ void Rig::ApplyStartFaults() {
                                            {reg::kCorruptFrames, f.corrupt_frames},
                                            {reg::kAdcHoldNextPositionMs, f.adc_hold_next_position_ms},
                                            {reg::kAdcSaturateNextPositionMs, f.adc_saturate_next_position_ms},
+                                           {reg::kBitErrorPpb, f.bit_error_ppb},
                                            {reg::kDisconnectMs, f.disconnect_ms}};
   for (const auto& [a, v] : init)
     if (v) ApplyKnob(a, v);
@@ -129,6 +130,9 @@ void Rig::ApplyKnob(int addr, uint16_t v) {
       break;
     case reg::kAdcSaturateNextPositionMs:
       stream_.SaturateNextPosition(v);
+      break;
+    case reg::kBitErrorPpb:
+      stream_.SetBitErrorRate(v * 1e-9);
       break;
     case reg::kResponseDelayMs:
     case reg::kDropRequests:

@@ -77,6 +77,7 @@ struct BlockStreamStats {
   uint64_t garbage_bytes = 0;     // injected garbage bytes (knob 111)
   uint64_t frozen_samples = 0;    // sample instants skipped while frozen (knob 113)
   uint64_t frames_corrupted = 0;  // frames sent with a failing integrity check (knob 117)
+  uint64_t bits_flipped = 0;      // bit errors put on the line (knob 122)
 };
 
 class BlockStream {
@@ -92,6 +93,9 @@ class BlockStream {
   void DropFrames(uint32_t n) { drop_remaining_ = n; }
   void Freeze(double ms, double now) { freeze_until_ = ms > 0 ? now + ms / 1000.0 : 0; }
   void CorruptFrames(uint32_t n) { corrupt_remaining_ = n; }
+  // Knob 122: every bit put on the line (frames and garbage, 8 per byte) is
+  // inverted with this probability, independently (a line's bit error rate).
+  void SetBitErrorRate(double per_bit);
   uint32_t DropRemaining() const { return drop_remaining_; }
   uint32_t CorruptRemaining() const { return corrupt_remaining_; }
   // Knobs 118–119: from the end of the next move, for `ms` sim ms, the ADC
@@ -124,6 +128,8 @@ class BlockStream {
   uint32_t corrupt_remaining_ = 0;
   double freeze_until_ = 0;
   drivers::SampleEncoder encoder_;
+  double bit_error_rate_ = 0;
+  uint64_t bits_to_next_error_ = 0;  // bits still correct before the next error (geometric)
   double pending_hold_ms_ = 0, pending_saturate_ms_ = 0;
   double hold_until_ = 0, saturate_until_ = 0;
   drivers::RawFrame last_frame_;

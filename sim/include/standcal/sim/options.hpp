@@ -125,6 +125,7 @@ struct FaultOptions {
   uint16_t corrupt_frames = 0;                 // 117: the next N block frames fail their integrity check
   uint16_t adc_hold_next_position_ms = 0;      // 118
   uint16_t adc_saturate_next_position_ms = 0;  // 119
+  uint16_t bit_error_ppb = 0;                  // 122: bit errors per 10^9 bits on the block's line
   // Config only: knob writes at given sim times (faults.schedule), for
   // injecting a fault at a chosen moment of a run. `knob` is one of the keys
   // above (not vibration_until_s) or `block_port_gone_ms`: the block's serial

@@ -39,14 +39,16 @@ inline constexpr int kCorruptFrames = 117;
 inline constexpr int kAdcHoldNextPositionMs = 118;
 inline constexpr int kAdcSaturateNextPositionMs = 119;
 inline constexpr int kLastKnob = 119;
-inline constexpr int kSimTimeMs = 120;  // uint32, high word first (120–121)
+inline constexpr int kSimTimeMs = 120;  // uint32, high word first (120–121), read-only
+inline constexpr int kBitErrorPpb = 122;
 inline constexpr int kFirstSim = 100;
 inline constexpr int kLastSim = 139;
 inline constexpr int kMapSize = 140;
 
 inline bool Readable(int a) { return (a >= 0 && a <= kLastStandard) || (a >= kFirstSim && a <= kLastSim); }
 inline bool Writable(int a) {
-  return a == kCommand || (a >= kAlphaTarget && a <= kBetaTarget + 1) || (a >= kFirstSim && a <= kLastKnob);
+  return a == kCommand || (a >= kAlphaTarget && a <= kBetaTarget + 1) || (a >= kFirstSim && a <= kLastKnob) ||
+         a == kBitErrorPpb;
 }
 
 }  // namespace standcal::sim::reg
