@@ -3,10 +3,12 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <vector>
 
 #include "standcal/daemon/dwell_checks.hpp"
 
 using namespace standcal::daemon;
+namespace drivers = standcal::drivers;
 using Catch::Contains;
 
 namespace {
@@ -33,23 +35,122 @@ TEST_CASE("StreamProblem: consecutive samples at the configured rate pass", "[da
   CHECK(StreamProblem(t) == "");
 }
 
-TEST_CASE("StreamProblem: a counter gap is frames lost, with the count", "[daemon][dwell]") {
+namespace {
+// Removes the samples at `ks` (sorted) from t, as lost: the sample after each
+// gap carries `why`.
+void Lose(DwellTiming& t, std::vector<size_t> ks, drivers::LossesBefore why) {
+  if (t.losses.size() != t.counters.size()) t.losses.assign(t.counters.size(), {});
+  for (size_t i = ks.size(); i-- > 0;) {
+    const size_t k = ks[i];
+    t.losses[k + 1].Add(t.losses[k]);
+    t.losses[k + 1].Add(why);
+    t.counters.erase(t.counters.begin() + long(k));
+    t.arrival_s.erase(t.arrival_s.begin() + long(k));
+    t.losses.erase(t.losses.begin() + long(k));
+  }
+}
+drivers::LossesBefore BadFrame() {
+  drivers::LossesBefore l;
+  l.bad_frames = 1;
+  return l;
+}
+}  // namespace
+
+TEST_CASE("StreamProblem: a counter gap longer than checks.max_gap_samples fails, with the count and cause",
+          "[daemon][dwell]") {
   DwellTiming t = Stream(400);
-  for (size_t k = 200; k < t.counters.size(); ++k) t.counters[k] += 55;
+  for (size_t k = 200; k < t.counters.size(); ++k) {
+    t.counters[k] += 55;
+    t.arrival_s[k] += 0.55;  // the time the lost samples took
+  }
   const std::string p = StreamProblem(t);
-  CHECK_THAT(p, Contains("55 samples missing in the dwell (1 gap, the first after counter 1199)"));
-  CHECK_THAT(p, Contains("must be consecutive"));
+  CHECK_THAT(p, Contains("block stream: 55 of 455 samples missing in the dwell (12.1 %, more than "
+                         "checks.max_missing_fraction 1 %) in 1 gap, the longest 55 after counter 1199"));
+  CHECK_THAT(p, Contains("55 not received at all (counter gap: the block did not send them"));
+  CheckOptions lax;
+  lax.max_missing_fraction = 0.5;
+  CHECK_THAT(StreamProblem(t, lax), Contains("a gap of 55 samples after counter 1199 (more than "
+                                             "checks.max_gap_samples 10): 55 not received at all (counter gap"));
+  lax.max_gap_samples = 55;
+  CHECK(StreamProblem(t, lax) == "");
   t.counters[300] = 5;  // a counter that went back
   CHECK_THAT(StreamProblem(t), Contains("went back"));
 }
 
-TEST_CASE("StreamProblem: a silence longer than 10 sample periods is the block stopping", "[daemon][dwell]") {
-  DwellTiming t = Stream(400);
-  t.longest_silence_s = 1.0;
-  CHECK_THAT(StreamProblem(t), Contains("no sample for 1 s while the host was reading (allowed 0.1 s)"));
-  // At a high time scale the host's allowance is larger: 1 s is within it.
-  t.host_allowance_s = 10;
+TEST_CASE("StreamProblem: sporadic bad frames within the limits pass; too many fail, named bad checksums",
+          "[daemon][dwell]") {
+  // 1 kHz, 10 s: at a bit error rate of 1e-6 a 40-byte frame fails every 2-3 s.
+  DwellTiming t = Stream(10000, 1000, 1000);
+  Lose(t, {2100, 4700, 7300, 9900}, BadFrame());
+  CHECK(t.counters.size() == 9996);
   CHECK(StreamProblem(t) == "");
+  // Over the fraction: 1.2 % of the dwell, each gap one frame.
+  DwellTiming many = Stream(10000, 1000, 1000);
+  std::vector<size_t> ks;
+  for (size_t k = 50; k < 9950; k += 83) ks.push_back(k);
+  Lose(many, ks, BadFrame());
+  const std::string p = StreamProblem(many);
+  CHECK_THAT(p, Contains("block stream: 120 of 10000 samples missing in the dwell (1.2 %, more than "
+                         "checks.max_missing_fraction 1 %) in 120 gaps, the longest 1 after counter"));
+  CHECK_THAT(p, Contains(": 120 in frames with a bad checksum (errors on the line)"));
+  CheckOptions lax;
+  lax.max_missing_fraction = 0.02;
+  CHECK(StreamProblem(many, lax) == "");
+}
+
+TEST_CASE("StreamProblem: each cause named — host buffer overflow, invalid samples, frames hit in their sync",
+          "[daemon][dwell]") {
+  drivers::LossesBefore overflow;
+  overflow.overflowed = 1;
+  DwellTiming t = Stream(4000, 1000, 1000);
+  std::vector<size_t> burst;
+  for (size_t k = 1000; k < 1030; ++k) burst.push_back(k);
+  Lose(t, burst, overflow);
+  CHECK_THAT(StreamProblem(t), Contains("a gap of 30 samples after counter 1999 (more than checks.max_gap_samples "
+                                        "10): 30 dropped by the host's buffer (host buffer overflow"));
+  // Invalid samples are never tolerated: their loss depends on the signal.
+  drivers::LossesBefore invalid;
+  invalid.invalid = 1;
+  DwellTiming flagged = Stream(4000, 1000, 1000);
+  Lose(flagged, {500}, invalid);
+  CHECK_THAT(StreamProblem(flagged), Contains("1 sample of the dwell flagged invalid by the block's status bits"));
+  // A frame whose sync word was hit is not even found: a counter gap with garbage.
+  drivers::LossesBefore garbage;
+  garbage.garbage_bytes = 40;
+  DwellTiming sync = Stream(4000, 1000, 1000);
+  std::vector<size_t> frames;
+  for (size_t k = 100; k < 3900; k += 70) frames.push_back(k);
+  Lose(sync, frames, garbage);
+  CHECK_THAT(StreamProblem(sync), Contains("55 lost on the line (counter gap, with 2200 bytes of garbage in their "
+                                           "place: frames whose sync was hit)"));
+  // Slots lost at the dwell's end count too.
+  DwellTiming tail = Stream(4000, 1000, 1000);
+  tail.slots = 4050;
+  tail.trailing_losses.overflowed = 50;
+  CHECK_THAT(StreamProblem(tail), Contains("the longest 50 after counter 4999: 50 dropped by the host's buffer"));
+}
+
+TEST_CASE("StreamProblem: with a counter gaps are counted, not timed — a host pause passes, a block pause fails",
+          "[daemon][dwell]") {
+  // A loaded host: its reader paused 54 ms, then caught up (the samples of
+  // the pause arrived together). The counter has no gap: nothing is wrong.
+  DwellTiming t = Stream(4000, 1000, 1000);
+  for (size_t k = 2000; k < 2054; ++k) t.arrival_s[k] = t.arrival_s[2054];
+  t.longest_silence_s = 0.054;
+  CHECK(StreamProblem(t) == "");
+  // The same timing without a counter (the host's count): a silence.
+  t.has_counter = false;
+  t.longest_silence_s = 0.2;
+  CHECK_THAT(StreamProblem(t), Contains("no sample for 0.2 s while the host was reading (allowed 0.05 s)"));
+  // The block itself stood still for 1 s (its counter with it): every sample
+  // after arrives 1 s later than its counter time says.
+  DwellTiming paused = Stream(4000, 1000, 1000);
+  for (size_t k = 2500; k < 4000; ++k) paused.arrival_s[k] += 1.0;
+  CHECK_THAT(StreamProblem(paused), Contains("the block stopped sending for about 1 s after counter 3499 (its "
+                                             "counter stood still: no sample is missing"));
+  // At a high time scale the host's allowance is larger: 1 s is within it.
+  paused.host_allowance_s = 10;
+  CHECK(StreamProblem(paused) == "");
 }
 
 TEST_CASE("StreamProblem: samples arriving 5x faster (or slower) than configured are named with the rate",
@@ -90,9 +191,11 @@ TEST_CASE("CheckDwell: encoder readings that do not cover the samples fail the p
   t.encoder_error = "exception reply";
   CHECK_THAT(CheckDwell(s, t, o, 0.2, 4.0)->failures.back(), Contains("encoder reads failed (last: exception reply)"));
   // A stream problem comes first and alone: the coverage would only repeat it.
-  t.counters[100] += 3;
-  for (size_t k = 101; k < t.counters.size(); ++k) t.counters[k] += 3;
+  for (size_t k = 100; k < t.counters.size(); ++k) {
+    t.counters[k] += 30;
+    t.arrival_s[k] += 0.3;
+  }
   const auto with_gap = CheckDwell(s, t, o, 0.2, 4.0);
-  CHECK_THAT(with_gap->failures.front(), Contains("3 samples missing"));
+  CHECK_THAT(with_gap->failures.front(), Contains("30 of 430 samples missing"));
   for (const auto& f : with_gap->failures) CHECK_THAT(f, !Contains("encoders:"));
 }

@@ -279,6 +279,23 @@ TEST_CASE("CheckOptions: YAML overrides defaults - typos and bad values are reje
   auto bad = config::Section::LoadString("checks:\n  transient_max_fraction: 1.5\n", "test.yaml");
   CHECK_THROWS_AS(CheckOptions::FromYaml(bad.Child("checks")), config::ConfigError);
 
+  // The losses a dwell tolerates (docs/daemon.md §1, "Lost samples").
+  CHECK(o.max_missing_fraction == 0.01);
+  CHECK(o.max_gap_samples == 10);
+  auto losses = config::Section::LoadString("checks: {max_missing_fraction: 0, max_gap_samples: 0}\n", "test.yaml");
+  const CheckOptions strict = CheckOptions::FromYaml(losses.Child("checks"));
+  CHECK(strict.max_missing_fraction == 0);
+  CHECK(strict.max_gap_samples == 0);
+  for (const char* yaml : {"checks: {max_missing_fraction: 0.6}\n", "checks: {max_gap_samples: -1}\n"}) {
+    INFO(yaml);
+    try {
+      (void)CheckOptions::FromYaml(config::Section::LoadString(yaml, "test.yaml").Child("checks"));
+      FAIL("accepted");
+    } catch (const config::ConfigError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("test.yaml") && Catch::Contains("checks.max_"));
+    }
+  }
+
   CheckOptions manual;
   manual.min_samples = 2;
   CHECK_FALSE(manual.Validate().empty());

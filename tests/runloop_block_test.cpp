@@ -30,12 +30,15 @@ TEST_CASE("a counter gap in the dwell fails the attempt as frames lost, not as a
     const MeasuredPosition m = FirstAttempt(h);
     INFO(Failures(m));
     CHECK_FALSE(m.passed);
-    // A short gap shows as missing samples; 300 (3 s of the stream) already
-    // as the stream stopping. Either way the block's, not the host's.
-    if (dropped < 100)
-      CHECK(Contains(Failures(m), "block stream: 55 samples missing in the dwell"));
-    else
+    // A gap beyond checks.max_gap_samples shows as missing samples, counted
+    // by the counter; 300 (3 s of the stream) already as the stream stopping
+    // (no sample for 2 s). Either way the block's, not the host's.
+    if (dropped < 100) {
+      CHECK(Contains(Failures(m), "block stream: 55 of 400 samples missing in the dwell"));
+      CHECK(Contains(Failures(m), "55 not received at all (counter gap"));
+    } else {
       CHECK(Contains(Failures(m), "block stream: no sample for"));
+    }
     CHECK_FALSE(Contains(Failures(m), "host fell behind"));
     CHECK(EstimatesInsideBounds(h.Report()) == 18);
   }
@@ -50,9 +53,74 @@ TEST_CASE("a block silent for 1 s fails the attempt as the block's, not as a hos
   const MeasuredPosition m = FirstAttempt(h);
   INFO(Failures(m));
   CHECK_FALSE(m.passed);
-  CHECK(Contains(Failures(m), "block stream: no sample for 1"));
-  CHECK(Contains(Failures(m), "the block stopped sending"));
+  // Its counter stood still: not a gap, a lasting lag behind the counter's time.
+  CHECK(Contains(Failures(m), "block stream: the block stopped sending for about"));
+  CHECK(Contains(Failures(m), "its counter stood still: no sample is missing"));
   CHECK_FALSE(Contains(Failures(m), "host fell behind"));
+}
+
+TEST_CASE("sporadic bad frames (a bit error rate on the line) fail no dwell; a burst of them fails one, named",
+          "[runloop][block]") {
+  {
+    // 5e-6 per bit, 176 bits a frame: a frame in about 1,100 is hit, i.e. a
+    // dwell of 400 samples loses one every third dwell or so.
+    Harness h;
+    h.yaml["hardware"]["simulator"]["faults"]["bit_error_ppb"] = 5000;
+    const RunSummary s = h.Run();
+    INFO(s.BriefReport());
+    REQUIRE(s.completed);
+    CHECK(s.remeasured == 0);
+    CHECK(h.FailuresWith("block stream").empty());
+    CHECK(h.status.Get().block.frames_bad_crc >= 5);  // about 18 expected in the 52 dwells read
+    CHECK(EstimatesInsideBounds(h.Report()) == 18);
+  }
+  {
+    Harness h;
+    Schedule(h.yaml, {{4.0, "corrupt_frames", 12}});  // 12 in a row in the first dwell: 3 % of it
+    const RunSummary s = h.Run();
+    INFO(s.BriefReport());
+    REQUIRE(s.completed);
+    const MeasuredPosition m = FirstAttempt(h);
+    INFO(Failures(m));
+    CHECK_FALSE(m.passed);
+    CHECK(Contains(Failures(m),
+                   "block stream: 12 of 400 samples missing in the dwell (3 %, more than "
+                   "checks.max_missing_fraction 1 %)"));
+    CHECK(Contains(Failures(m), "12 in frames with a bad checksum (errors on the line)"));
+  }
+}
+
+TEST_CASE("a short counter gap passes the dwell (the mean of the rest is used); a frozen converter still fails",
+          "[runloop][block]") {
+  {
+    Harness h;
+    Schedule(h.yaml, {{4.0, "drop_frames", 3}});
+    const RunSummary s = h.Run();
+    INFO(s.BriefReport());
+    REQUIRE(s.completed);
+    const MeasuredPosition m = FirstAttempt(h);
+    INFO(Failures(m));
+    CHECK(m.passed);
+    CHECK(h.status.Get().block.samples_missing == 3);
+    CHECK(h.status.Get().block.counter_gaps == 1);
+    CHECK(EstimatesInsideBounds(h.Report()) == 18);
+  }
+  {
+    // The converter holds its counts through the first position (frames and
+    // counter go on), and 3 frames are lost there too: still a frozen
+    // converter, not a stream fault that the tolerance would let through.
+    Harness h;
+    h.yaml["hardware"]["simulator"]["faults"]["adc_hold_next_position_ms"] = 6000;
+    Schedule(h.yaml, {{4.0, "drop_frames", 3}});
+    const RunSummary s = h.Run();
+    INFO(s.BriefReport());
+    REQUIRE(s.completed);
+    const MeasuredPosition m = FirstAttempt(h);
+    INFO(Failures(m));
+    CHECK_FALSE(m.passed);
+    CHECK(Contains(Failures(m), "a frozen converter"));
+    CHECK_FALSE(Contains(Failures(m), "block stream"));
+  }
 }
 
 TEST_CASE("a block streaming 5 times faster than block.sample_rate_hz is named for its rate", "[runloop][block]") {

@@ -59,6 +59,9 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
   const TimeBase time = s.time();
   WallClock& clock = s.clock();
   drivers::AccelerometerBlock& block = s.block();
+  // The dwell is `need` sample slots by the block's counter: samples lost in
+  // it (docs/daemon.md §1, "Lost samples") shorten it by their number, not
+  // lengthen it in time.
   const size_t need = size_t(std::ceil(duration.count() * rate));
   const size_t angle_every = std::max<size_t>(1, size_t(std::llround(r.angle_read_interval_s * rate)));
   const WallSeconds wall = time.ToWall(duration);
@@ -66,12 +69,14 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
   // Without encoder reads the angle condition below is met from the start.
   auto angles_done = [&](size_t n) { return !with_angles || n * angle_every >= need; };
 
-  std::vector<drivers::BlockSample> samples;
+  std::vector<drivers::BlockSample> samples, batch;
   std::vector<double> arrival_wall;                           // per sample, wall s since t0
   std::vector<std::pair<double, drivers::AnglePair>> angles;  // (wall s since t0, angles)
+  std::vector<std::pair<double, double>> host_pauses;         // the loop's own pauses, wall s since t0
   WallTime t0{}, last_sample{}, last_iteration{};
-  WallSeconds silence(0), host_stall(0);
-  bool host_paused_while_waiting = false;
+  WallSeconds host_stall(0);
+  size_t covered = 0;  // slots from the first sample to the last kept (counter difference + 1)
+  drivers::LossesBefore trailing;
   size_t next_angle_at = 0;
   int reopen_attempts = 0;
   WallTime next_angle_try{};
@@ -88,45 +93,70 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
     samples.clear();
     arrival_wall.clear();
     angles.clear();
+    host_pauses.clear();
+    covered = 0;
+    trailing = {};
     next_angle_at = 0;
     t0 = last_sample = last_iteration = next_angle_try = clock.Now();
-    silence = host_stall = WallSeconds(0);
-    host_paused_while_waiting = false;
+    host_stall = WallSeconds(0);
+  };
+  // Keeps a sample of the dwell: its arrival is its own stamp (the reader
+  // thread's, BlockSample::time) on the run's clock — `now` less how long it
+  // waited in the host's buffer since.
+  auto keep = [&](drivers::BlockSample& x, WallTime now, std::chrono::steady_clock::time_point host_now) {
+    if (covered >= need) return;
+    if (samples.empty()) {
+      covered = 1;
+    } else {
+      const uint32_t step = x.counter - samples.back().counter;
+      if (step == 0 || step > 0x80000000u) {
+        covered = need;  // the counter went back: kept for the check to name, and the dwell ends
+      } else if (covered + step > need) {
+        trailing = x.losses;  // past the dwell: what it says was lost is the dwell's tail
+        covered = need;
+        return;
+      } else {
+        covered += step;
+      }
+    }
+    const double waited = std::chrono::duration<double>(host_now - x.time).count();
+    arrival_wall.push_back(Between(t0, now).count() - std::max(0.0, waited));
+    samples.push_back(std::move(x));
   };
   start();
-  while (samples.size() < need || !angles_done(angles.size())) {
+  while (covered < need || !angles_done(angles.size())) {
     if (s.StopWanted()) return MakeError(Error::Code::kCancelled, "stopped while measuring");
     const WallTime iteration = clock.Now();
     const WallSeconds paused = Between(last_iteration, iteration);
     host_stall = Max(host_stall, paused);
-    if (paused > kHostJitter) host_paused_while_waiting = true;
+    if (paused > kHostJitter)
+      host_pauses.push_back({Between(t0, last_iteration).count(), Between(t0, iteration).count()});
     last_iteration = iteration;
-    const size_t before = samples.size();
-    if (samples.size() < need) {
-      if (auto polled = block.Poll(samples, std::chrono::milliseconds(5)); !polled.ok()) {
+    if (covered < need) {
+      batch.clear();
+      if (auto polled = block.Poll(batch, std::chrono::milliseconds(5)); !polled.ok()) {
         if (auto reopened = ReopenBlock(s, polled.error()); !reopened.ok()) return reopened.error();
         if (++reopen_attempts > 10)
           return MakeError(Error::Code::kIo, "block stream keeps failing after reopening: " + polled.error().message);
         start();  // a gap in the dwell: start it again
         continue;
       }
+      if (!batch.empty()) {
+        const WallTime now = clock.Now();
+        const auto host_now = std::chrono::steady_clock::now();
+        for (auto& x : batch) keep(x, now, host_now);
+        last_sample = now;
+      }
     }
     const WallTime now = clock.Now();
-    if (samples.size() > before) {
-      if (!host_paused_while_waiting) silence = Max(silence, Between(last_sample, now));
-      host_paused_while_waiting = false;
-      last_sample = now;
-      arrival_wall.resize(samples.size(), Between(t0, now).count());
-    }
-    if (samples.size() < need &&
-        Between(last_sample, now) > Max(WallSeconds(2.0), time.ToWall(StandSeconds(50.0 / rate))))
+    if (covered < need && Between(last_sample, now) > Max(WallSeconds(2.0), time.ToWall(StandSeconds(50.0 / rate))))
       return MakeError(Error::Code::kTimeout, "block stream: no sample for " +
                                                   std::to_string(time.ToStand(Between(last_sample, now)).count()) +
                                                   " s: the block stopped sending (or its line is broken)");
-    // One encoder read per `angle_every` samples received, stamped with the
+    // One encoder read per `angle_every` sample slots, stamped with the
     // host time of the read (converted to stand time after the dwell). A
     // failing read is retried with back-off while the samples keep coming.
-    while (!samples.empty() && next_angle_at < samples.size() && !angles_done(angles.size()) &&
+    while (!samples.empty() && next_angle_at < covered && !angles_done(angles.size()) &&
            clock.Now() >= next_angle_try) {
       const WallTime asked = clock.Now();
       auto reading = s.turntable().ReadAngles();
@@ -156,12 +186,10 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
       return MakeError(Error::Code::kTimeout, std::string(with_angles ? "acquisition" : "block settling") +
                                                   " took more than 3× its stand time in wall time");
     // All samples in, an encoder read waiting for its back-off: wait for it.
-    if (samples.size() >= need && clock.Now() < next_angle_try)
+    if (covered >= need && clock.Now() < next_angle_try)
       clock.SleepFor(Min(Between(clock.Now(), next_angle_try), WallSeconds(0.02)));
     s.Heartbeat();
   }
-  samples.resize(need);
-  arrival_wall.resize(need);
   Acquisition a;
   const uint32_t c0 = samples.front().counter;
   double min_latency = std::numeric_limits<double>::infinity();  // (arrival − counter time), stand s
@@ -174,6 +202,7 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
     a.series.temperature_c.push_back(x.temperature_c);
     a.timing.counters.push_back(x.counter);
     a.timing.arrival_s.push_back(arrival);
+    a.timing.losses.push_back(x.losses);
     min_latency = std::min(min_latency, arrival - counter_time);
   }
   if (!std::isfinite(min_latency)) min_latency = 0;
@@ -182,8 +211,22 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
     a.series.alpha_deg.push_back(angle.alpha_deg);
     a.series.beta_deg.push_back(angle.beta_deg);
   }
+  // The longest time between two samples that the loop's own pauses do not
+  // explain (a synchronous block is read only when the loop runs); judged
+  // only for a format without a counter.
+  double silence = 0;
+  for (size_t k = 1; k < arrival_wall.size(); ++k) {
+    const double from = arrival_wall[k - 1], to = arrival_wall[k];
+    if (to - from <= silence) continue;
+    bool paused = false;
+    for (const auto& [p0, p1] : host_pauses) paused = paused || (p0 < to && p1 > from);
+    if (!paused) silence = to - from;
+  }
+  a.timing.has_counter = s.config.block.format.HasCounter();
+  a.timing.slots = need;
+  a.timing.trailing_losses = trailing;
   a.timing.sample_rate_hz = rate;
-  a.timing.longest_silence_s = time.ToStand(silence).count();
+  a.timing.longest_silence_s = time.ToStand(WallSeconds(silence)).count();
   a.timing.longest_host_stall_s = time.ToStand(host_stall).count();
   a.timing.host_allowance_s = time.ToStand(kHostJitter).count();
   a.timing.encoder_error = encoder_error;

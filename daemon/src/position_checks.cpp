@@ -112,6 +112,9 @@ std::string CheckOptions::Validate() const {
   if (!(accel_constant_max_fraction > 0 && accel_constant_max_fraction <= 1))
     return "checks.accel_constant_max_fraction must be in (0, 1]";
   if (!std::isnan(accel_abs_max) && !(accel_abs_max > 0)) return "checks.accel_abs_max must be > 0";
+  if (!(max_missing_fraction >= 0 && max_missing_fraction <= 0.5))
+    return "checks.max_missing_fraction must be in [0, 0.5]";
+  if (max_gap_samples < 0) return "checks.max_gap_samples must be >= 0";
   return "";
 }
 
@@ -119,7 +122,8 @@ CheckOptions CheckOptions::FromYaml(const config::Section& s) {
   s.RejectUnknownKeys({"angle_spread_max_deg", "angle_trend_max_deg_s", "min_angle_samples", "accel_spread_max",
                        "accel_trend_max", "accel_mean_stability_max", "min_samples", "transient_max_fraction",
                        "transient_step_fraction", "trend_significance_sigma", "accel_spread_min",
-                       "accel_constant_max_fraction", "accel_abs_max", "sigma_coverage"});
+                       "accel_constant_max_fraction", "accel_abs_max", "sigma_coverage", "max_missing_fraction",
+                       "max_gap_samples"});
   CheckOptions o;
   o.angle_spread_max_deg = s.Number("angle_spread_max_deg", o.angle_spread_max_deg, 0.0);
   o.angle_trend_max_deg_s = s.Number("angle_trend_max_deg_s", o.angle_trend_max_deg_s, 0.0);
@@ -135,6 +139,8 @@ CheckOptions CheckOptions::FromYaml(const config::Section& s) {
   o.accel_constant_max_fraction = s.Number("accel_constant_max_fraction", o.accel_constant_max_fraction, 0.001, 1.0);
   if (s.Has("accel_abs_max")) o.accel_abs_max = s.Number("accel_abs_max", std::nullopt, 0.0);
   o.sigma_coverage = s.Number("sigma_coverage", o.sigma_coverage, 0.0, 100.0);
+  o.max_missing_fraction = s.Number("max_missing_fraction", o.max_missing_fraction, 0.0, 0.5);
+  o.max_gap_samples = s.Integer("max_gap_samples", o.max_gap_samples, 0);
   if (std::string why = o.Validate(); !why.empty()) s.Fail("", why);
   return o;
 }

@@ -60,6 +60,14 @@ struct CheckOptions {
   // mean (spread / √samples kept): the white noise of one dwell is a floor
   // under what σ has to bound (plausibility_check.hpp).
   double sigma_coverage = 3.0;
+  // Losses the estimate tolerates (docs/daemon.md §1, "Lost samples"):
+  // samples missing from a dwell by the block's counter — bad checksums,
+  // counter gaps, host buffer overflow — at most this fraction of the
+  // dwell's samples, in gaps of at most max_gap_samples each; the mean of
+  // the samples kept is used. Samples the block flagged invalid are never
+  // tolerated (that loss depends on the signal).
+  double max_missing_fraction = 0.01;
+  long max_gap_samples = 10;
 
   // "" when consistent, else what is wrong (for people).
   std::string Validate() const;
