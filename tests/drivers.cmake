@@ -6,6 +6,7 @@ target_link_libraries(test_drivers PRIVATE standcal_catch_main standcal::drivers
   PkgConfig::MODBUS Threads::Threads util)
 # The shipped device descriptions (config/devices/), read by the tests.
 target_compile_definitions(test_drivers PRIVATE STANDCAL_DEVICES_DIR="${CMAKE_SOURCE_DIR}/config/devices"
+  STANDCAL_DOCS_DIR="${CMAKE_SOURCE_DIR}/docs"
   STANDSIM_PATH="$<TARGET_FILE:standsim>")
 add_dependencies(test_drivers standsim)
 standcal_discover_tests(test_drivers TEST_PREFIX "drivers: " PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -5,15 +5,19 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
+#include <vector>
 
 #include "standcal/config/section.hpp"
 #include "standcal/drivers/block_format.hpp"
 #include "standcal/drivers/sample_encoder.hpp"
 #include "standcal/drivers/serial_block.hpp"
+#include "standcal/drivers/stream_parser.hpp"
 
 using namespace standcal;
 using namespace standcal::drivers;
@@ -133,7 +137,13 @@ TEST_CASE("bad block descriptions are refused with what is allowed", "[block_for
   CHECK_THAT(LoadError(Replace(kBinary, "a2: {at: 7", "a2: {at: 6")),
              Catch::Contains("fields.a1 (bytes 4-6) and fields.a2 (bytes 6-8) overlap"));
   CHECK_THAT(LoadError(Replace(kBinary, "size: 16", "size: 14")),
-             Catch::Contains("checksum.at puts the checksum outside a 14-byte frame"));
+             Catch::Contains("checksum.at 13 puts the 2-byte checksum outside a 14-byte frame (size: the total frame "
+                             "size, sync and checksum included)"));
+  // A length-prefixed frame: the message names the length key that sized it.
+  const std::string prefixed = Replace(Replace(kBinary, "size: 16", "length: {at: 16, type: uint8, min: 19, max: 64}"),
+                                       "at: 13, from: 2, to: 13", "at: 19, from: 2, to: 13");
+  CHECK_THAT(LoadError(prefixed), Catch::Contains("checksum.at 19 puts the 2-byte checksum outside a 19-byte frame "
+                                                  "(length.min: the total frame size"));
   CHECK_THAT(LoadError(Replace(kBinary, "size: 16", "size: 10")), Catch::Contains("ends past the 10-byte frame"));
   CHECK_THAT(LoadError(Replace(kBinary, "at: 13, from: 2, to: 13", "at: 12, from: 2, to: 14")),
              Catch::Contains("covers its own bytes"));
@@ -173,4 +183,103 @@ TEST_CASE("BlockOptions checks max_read_bytes against the longest frame", "[bloc
     CHECK(e.key() == "block.max_read_bytes");
     CHECK_THAT(e.what(), Catch::Contains("[64,"));
   }
+}
+
+namespace {
+// The fenced ```yaml block of docs/protocols.md that holds `marker`, as written.
+std::string DocYaml(const std::string& marker) {
+  std::ifstream in(std::string(STANDCAL_DOCS_DIR) + "/protocols.md");
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = doc.find(marker);
+  REQUIRE(at != std::string::npos);
+  const size_t open = doc.rfind("```yaml\n", at), close = doc.find("```", at);
+  REQUIRE(open != std::string::npos);
+  REQUIRE(close != std::string::npos);
+  return doc.substr(open + 8, close - open - 8);
+}
+
+// CRC-32 (ISO-HDLC: zlib, Ethernet) bit by bit, written from its definition
+// here rather than taken from the drivers: reflected polynomial 0xEDB88320,
+// init and final XOR 0xFFFFFFFF.
+uint32_t Crc32(const std::vector<uint8_t>& bytes, size_t from, size_t to) {
+  uint32_t crc = 0xFFFFFFFFu;
+  for (size_t i = from; i < to; ++i) {
+    crc ^= bytes[i];
+    for (int b = 0; b < 8; ++b) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return crc ^ 0xFFFFFFFFu;
+}
+
+// The datasheet's frame, byte by byte: 55 AA 3C, the counter little-endian,
+// the channels big-endian two's complement, the CRC-32 of bytes 3..18
+// little-endian.
+std::vector<uint8_t> VendorFrame(uint32_t counter, int32_t x, int32_t y, int32_t z) {
+  std::vector<uint8_t> f = {0x55, 0xAA, 0x3C};
+  for (int i = 0; i < 4; ++i) f.push_back(uint8_t(counter >> (8 * i)));
+  for (int32_t v : {x, y, z}) {
+    const auto u = static_cast<uint32_t>(v);
+    for (int i = 3; i >= 0; --i) f.push_back(uint8_t(u >> (8 * i)));
+  }
+  const uint32_t crc = Crc32(f, 3, 19);
+  for (int i = 0; i < 4; ++i) f.push_back(uint8_t(crc >> (8 * i)));
+  REQUIRE(f.size() == 23);
+  return f;
+}
+}  // namespace
+
+TEST_CASE("the worked example of docs/protocols.md §4 (a 23-byte frame) parses frames built from its datasheet",
+          "[block_format]") {
+  REQUIRE(Crc32({'1', '2', '3', '4', '5', '6', '7', '8', '9'}, 0, 9) == 0xCBF43926u);  // the catalogue's check value
+  const std::string yaml = DocYaml("name: vendor-23");
+  const BlockFormat f = Load(yaml);
+  CHECK(f.size == 23);
+  CHECK(f.field(SampleField::kCounter).order == ByteOrder::kLittle);
+  CHECK(f.field(SampleField::kA1).order == ByteOrder::kBig);
+  std::vector<uint8_t> stream = {0x3C, 0x00, 0x12};  // the tail of a frame before the first one
+  const int32_t values[][3] = {{1000000, -2000000, 981000}, {-1, 0, 2147483647}, {-2147483647 - 1, 65536, -256}};
+  for (uint32_t k = 0; k < 3; ++k) {
+    const auto frame = VendorFrame(0x01020304u + k, values[k][0], values[k][1], values[k][2]);
+    stream.insert(stream.end(), frame.begin(), frame.end());
+  }
+  auto bad = VendorFrame(0x01020307u, 5, 5, 5);
+  bad[10] ^= 0x04;  // a bit error in a2
+  stream.insert(stream.end(), bad.begin(), bad.end());
+  const auto last = VendorFrame(0x01020308u, 7, 8, 9);
+  stream.insert(stream.end(), last.begin(), last.end());
+  StreamParser parser(f);
+  std::vector<StreamSample> out;
+  parser.Feed(stream.data(), stream.size(), out);
+  REQUIRE(out.size() == 4);
+  for (uint32_t k = 0; k < 3; ++k) {
+    CHECK(out[k].counter == 0x01020304u + k);
+    for (int c = 0; c < 3; ++c) CHECK(out[k].counts[size_t(c)] == double(values[k][c]));
+    CHECK_FALSE(out[k].has_temperature);
+  }
+  CHECK(out[3].counter == 0x01020308u);
+  CHECK(out[3].counts == std::array<double, 3>{7, 8, 9});
+  CHECK(parser.stats().frames_bad_crc == 1);
+  CHECK(parser.stats().samples_missing == 1);
+  CHECK(out[3].losses.bad_frames == 1);
+  // byte_order is per field: without the counter's own, the default (big)
+  // reads it backwards.
+  const BlockFormat wrong = Load(Replace(yaml, ", byte_order: little}   #", "}   #"));
+  CHECK(wrong.field(SampleField::kCounter).order == ByteOrder::kBig);
+  StreamParser misread(wrong);
+  out.clear();
+  misread.Feed(stream.data(), stream.size(), out);
+  REQUIRE_FALSE(out.empty());
+  CHECK(out[0].counter == 0x04030201u);
+  // The example's block: section, with the description in devices/ beside it.
+  char tmpl[] = "/tmp/standcal-vendor23-XXXXXX";
+  const std::string dir = ::mkdtemp(tmpl);
+  std::system(("mkdir -p " + dir + "/devices").c_str());
+  std::ofstream(dir + "/devices/vendor-23.yaml") << yaml;
+  std::ofstream(dir + "/c.yaml") << DocYaml("format: devices/vendor-23.yaml");
+  const BlockOptions o = BlockOptions::FromYaml(config::Section::LoadFile(dir + "/c.yaml").Child("block"));
+  CHECK(o.format.name == "vendor-23");
+  CHECK(o.format.fields == f.fields);
+  CHECK(o.unit == BlockUnit::kG);
+  CHECK(o.scale == 1.0e-6);
+  CHECK(o.sample_rate_hz == 1000);
+  std::system(("rm -rf " + dir).c_str());
 }

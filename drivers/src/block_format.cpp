@@ -315,10 +315,17 @@ std::string BlockFormat::Validate() const {
     for (size_t s : {smallest, length.present ? max_size : smallest}) {
       const long at = At(checksum.at, s), from = At(checksum.from, s), to = At(checksum.to, s);
       const long n = static_cast<long>(checksum.spec.Bytes());
+      // Which key made the frame this long: sizes are whole frames, sync to checksum.
+      const std::string frame = "a " + std::to_string(s) + "-byte frame (" +
+                                (!length.present ? "size"
+                                 : s == min_size ? "length.min"
+                                                 : "length.max") +
+                                ": the total frame size, sync and checksum included)";
       if (at < 0 || at + n > static_cast<long>(s))
-        return "checksum.at puts the checksum outside a " + std::to_string(s) + "-byte frame";
+        return "checksum.at " + std::to_string(checksum.at) + " puts the " + std::to_string(n) +
+               "-byte checksum outside " + frame;
       if (from < 0 || to > static_cast<long>(s) || from >= to)
-        return "checksum.from/to must give a non-empty byte range inside a " + std::to_string(s) + "-byte frame";
+        return "checksum.from/to must give a non-empty byte range inside " + frame;
       if (at < to && from < at + n) return "checksum covers its own bytes (from/to overlaps at)";
     }
     // Where the checksum sits in the shortest frame, for the overlap test.
