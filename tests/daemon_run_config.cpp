@@ -119,3 +119,30 @@ TEST_CASE("simulated backends serve the configured descriptions; what hardware.s
   CHECK(real.turntable.command.host == "10.0.0.7");
   CHECK(real.turntable.command.port == 4001);
 }
+
+TEST_CASE("run.g_model is ĝ in block.unit: required for g and counts, refused when it cannot be gravity there",
+          "[daemon][config]") {
+  const std::string real =
+      "grid: {alpha: [0, 360, 20], beta: [0, 360, 20]}\nsigma: 2.0e-5\nhardware: {backend: real}\n"
+      "turntable: {tcp: {host: 10.0.0.2}}\n";
+  auto error = [&](const std::string& yaml) {
+    try {
+      (void)ParseDaemonConfig(real + yaml, "t.yaml");
+    } catch (const config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string g = "block: {serial: {device: /dev/ttyUSB0}, unit: g, scale: 1.0e-6}\n";
+  CHECK_THAT(error(g),
+             Contains("run.g_model") && Contains("required when block.unit is g") && Contains("g_local / 9.80665"));
+  CHECK_THAT(error(g + "run: {g_model: 9.81}\n"),
+             Contains("run.g_model") && Contains("must be the local gravity in block.unit g (0.98"));
+  CHECK(ParseDaemonConfig(real + g + "run: {g_model: 1.000915}\n", "t.yaml").run.g_model == 1.000915);
+  const std::string counts = "block: {serial: {device: /dev/ttyUSB0}, unit: counts}\n";
+  CHECK_THAT(error(counts), Contains("required when block.unit is counts"));
+  CHECK(ParseDaemonConfig(real + counts + "run: {g_model: 1000915}\n", "t.yaml").run.g_model == 1000915);
+  const std::string ms2 = "block: {serial: {device: /dev/ttyUSB0}}\n";
+  CHECK(ParseDaemonConfig(real + ms2, "t.yaml").run.g_model == 9.80665);  // the default, standard gravity
+  CHECK_THAT(error(ms2 + "run: {g_model: 1.0}\n"), Contains("must be the local gravity in block.unit m/s2 (9.7"));
+}

@@ -203,6 +203,24 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
                               "must not exceed the encoder reads per dwell (run.dwell_s / "
                               "run.angle_read_interval_s = " +
                                   std::to_string(long(angle_reads)) + "): no position could ever pass");
+  // ĝ is in the readings' unit (docs/protocols.md §3, "block.unit and
+  // run.g_model"): an error in it goes into every scale factor, so it is not
+  // guessed for g or counts, and a value that cannot be gravity in the unit
+  // is refused (it would fail every position's plausibility check).
+  const config::Section run_section = root.Child("run");
+  const std::string unit = drivers::ToString(c.block.unit);
+  if (c.block.unit != drivers::BlockUnit::kMetresPerSecond2 && !run_section.Has("g_model"))
+    run_section.Fail("g_model", "required when block.unit is " + unit + ": the local gravity in the block's unit (" +
+                                    (c.block.unit == drivers::BlockUnit::kG
+                                         ? "g_local / 9.80665 when the block's g is standard gravity, e.g. 1.000915"
+                                         : "g_local / the block's LSB in m/s2 per count") +
+                                    "; docs/protocols.md §3)");
+  const double g_lo = c.block.unit == drivers::BlockUnit::kG ? 0.98 : 9.7;
+  const double g_hi = c.block.unit == drivers::BlockUnit::kG ? 1.02 : 9.9;
+  if (c.block.unit != drivers::BlockUnit::kCounts && !(c.run.g_model >= g_lo && c.run.g_model <= g_hi))
+    run_section.Fail("g_model", "must be the local gravity in block.unit " + unit + " (" + std::to_string(g_lo) + ".." +
+                                    std::to_string(g_hi) + "; docs/protocols.md §3), got " +
+                                    std::to_string(c.run.g_model));
   if (c.hardware.Simulated() && c.hardware.simulator.gravity.g_model != c.run.g_model)
     root.Child("run").Fail("g_model", "must equal hardware.simulator.gravity.g_model (" +
                                           std::to_string(c.hardware.simulator.gravity.g_model) +
