@@ -40,8 +40,12 @@ void BlockReader::Run() {
   pthread_setname_np(pthread_self(), "block-reader");
   std::vector<BlockSample> batch;
   while (!stop_) {
+    const auto started = std::chrono::steady_clock::now();
     Status polled = source_->Poll(batch, kReadWait);
-    if (!batch.empty()) buffer_.Push(batch);
+    if (!batch.empty()) {
+      buffer_.Push(batch);
+      std::this_thread::sleep_until(started + kReadInterval);
+    }
     if (!polled.ok()) {
       std::lock_guard lock(mutex_);
       error_ = polled.error();

@@ -53,6 +53,12 @@ class BlockReader final : public AccelerometerBlock {
   // How long the thread waits in one read of the source: the longest delay
   // between Close() and the thread ending.
   static constexpr std::chrono::milliseconds kReadWait{20};
+  // Reads at most this often: bytes arriving meanwhile wait in the kernel's
+  // buffer (4 KiB: 25 ms of the fastest stream, 4 kHz × 40 bytes), so a
+  // stream written a frame at a time costs a few hundred wake-ups a second,
+  // not one per frame. The samples' arrival stamps are that much coarser,
+  // well inside the host allowance the checks use (50 ms).
+  static constexpr std::chrono::milliseconds kReadInterval{4};
 
  private:
   void Run();
