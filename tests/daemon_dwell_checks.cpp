@@ -188,6 +188,9 @@ TEST_CASE("CheckDwell: encoder readings that do not cover the samples fail the p
   t.longest_host_stall_s = 2.0;
   CHECK_THAT(CheckDwell(s, t, o, 0.2, 4.0)->failures.back(),
              Contains("the host fell behind the block stream (its reading paused for 2 s)"));
+  t.longest_encoder_read_s = 1.0;
+  CHECK_THAT(CheckDwell(s, t, o, 0.2, 4.0)->failures.back(),
+             Contains("the turntable answered slowly (an encoder read took 1 s)"));
   t.encoder_error = "exception reply";
   CHECK_THAT(CheckDwell(s, t, o, 0.2, 4.0)->failures.back(), Contains("encoder reads failed (last: exception reply)"));
   // A stream problem comes first and alone: the coverage would only repeat it.

@@ -56,6 +56,26 @@ TEST_CASE("Modbus timeouts, exception replies, slow replies and refused connecti
   CHECK(EstimatesInsideBounds(h.Report()) == 18);
 }
 
+TEST_CASE("every turntable reply 1 s late: the dwells take their stand time and none fails (8 s dwells)",
+          "[runloop][stand]") {
+  Harness h;
+  h.yaml["run"]["dwell_s"] = 8.0;  // readings 1 s apart cover it (at most dwell / 4 between two)
+  h.yaml["turntable"]["response_timeout_s"] = 2.0;
+  h.yaml["hardware"]["simulator"]["faults"]["response_delay_ms"] = 1000;
+  const RunSummary s = h.Run();
+  INFO(s.BriefReport());
+  REQUIRE(s.completed);
+  CHECK(s.remeasured == 0);
+  CHECK(h.FailuresWith("encoders").empty());
+  // A late read is not made up for: about one read per reply time, not one
+  // per run.angle_read_interval_s (0.2 s: 40 of them, 40 s a dwell).
+  const auto attempts = h.Attempts();
+  REQUIRE_FALSE(attempts.empty());
+  CHECK(attempts.front().alpha.samples >= 5);
+  CHECK(attempts.front().alpha.samples <= 12);
+  CHECK(EstimatesInsideBounds(h.Report()) == 18);
+}
+
 TEST_CASE(
     "encoder reads that fail during a dwell are retried with back-off, six exception replies do not fail the attempt",
     "[runloop][stand]") {

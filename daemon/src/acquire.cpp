@@ -66,15 +66,20 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
   const size_t angle_every = std::max<size_t>(1, size_t(std::llround(r.angle_read_interval_s * rate)));
   const WallSeconds wall = time.ToWall(duration);
   const WallSeconds recovery(r.io_recovery_s);
-  // Without encoder reads the angle condition below is met from the start.
-  auto angles_done = [&](size_t n) { return !with_angles || n * angle_every >= need; };
+  // Encoder reads: one each time the samples reach another read interval
+  // (`angle_every` slots), and one more asked after the last slot arrived, so
+  // that readings bracket the samples. Reads a slow turntable made late are
+  // not made up for afterwards (the coverage check judges the gaps they
+  // left): a dwell takes its stand time, not one reply time per interval.
+  bool read_after_end = false;
+  auto angles_done = [&] { return !with_angles || read_after_end; };
 
   std::vector<drivers::BlockSample> samples, batch;
   std::vector<double> arrival_wall;                           // per sample, wall s since t0
   std::vector<std::pair<double, drivers::AnglePair>> angles;  // (wall s since t0, angles)
   std::vector<std::pair<double, double>> host_pauses;         // the loop's own pauses, wall s since t0
   WallTime t0{}, last_sample{}, last_iteration{};
-  WallSeconds host_stall(0);
+  WallSeconds host_stall(0), slowest_read(0);
   size_t covered = 0;  // slots from the first sample to the last kept (counter difference + 1)
   drivers::LossesBefore trailing;
   size_t next_angle_at = 0;
@@ -93,12 +98,13 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
     samples.clear();
     arrival_wall.clear();
     angles.clear();
+    read_after_end = false;
     host_pauses.clear();
     covered = 0;
     trailing = {};
     next_angle_at = 0;
     t0 = last_sample = last_iteration = next_angle_try = clock.Now();
-    host_stall = WallSeconds(0);
+    host_stall = slowest_read = WallSeconds(0);
   };
   // Keeps a sample of the dwell: its arrival is its own stamp (the reader
   // thread's, BlockSample::time) on the run's clock — `now` less how long it
@@ -124,7 +130,7 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
     samples.push_back(std::move(x));
   };
   start();
-  while (covered < need || !angles_done(angles.size())) {
+  while (covered < need || !angles_done()) {
     if (s.StopWanted()) return MakeError(Error::Code::kCancelled, "stopped while measuring");
     const WallTime iteration = clock.Now();
     const WallSeconds paused = Between(last_iteration, iteration);
@@ -153,13 +159,16 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
       return MakeError(Error::Code::kTimeout, "block stream: no sample for " +
                                                   std::to_string(time.ToStand(Between(last_sample, now)).count()) +
                                                   " s: the block stopped sending (or its line is broken)");
-    // One encoder read per `angle_every` sample slots, stamped with the
-    // host time of the read (converted to stand time after the dwell). A
-    // failing read is retried with back-off while the samples keep coming.
-    while (!samples.empty() && next_angle_at < covered && !angles_done(angles.size()) &&
-           clock.Now() >= next_angle_try) {
+    // An encoder read when one is due, stamped with the host time of the
+    // read (converted to stand time after the dwell); at most one between two
+    // polls of the block. A failing read is retried with back-off while the
+    // samples keep coming.
+    if (!samples.empty() && (next_angle_at < covered || covered >= need) && !angles_done() &&
+        clock.Now() >= next_angle_try) {
+      const bool at_end = covered >= need;
       const WallTime asked = clock.Now();
       auto reading = s.turntable().ReadAngles();
+      slowest_read = Max(slowest_read, clock.Since(asked));
       if (!reading.ok()) {
         if (!LinkError(reading.error().code))
           return MakeError(Error::Code::kIo, "encoders unreadable: " + reading.error().message);
@@ -174,13 +183,14 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
         }
         next_angle_try = clock.Now() + angle_delay;
         angle_delay = Min(angle_delay * 2, angle_delay_max);
-        break;
+      } else {
+        if (encoders_lost_since) s.Log(EventLevel::kInfo, "encoders readable again");
+        encoders_lost_since.reset();
+        angle_delay = angle_delay_min;
+        angles.push_back({(Between(t0, asked) + clock.Since(asked) / 2).count(), reading->angles});
+        next_angle_at = (covered / angle_every + 1) * angle_every;  // the next interval the samples reach
+        read_after_end = at_end;
       }
-      if (encoders_lost_since) s.Log(EventLevel::kInfo, "encoders readable again");
-      encoders_lost_since.reset();
-      angle_delay = angle_delay_min;
-      angles.push_back({(Between(t0, asked) + clock.Since(asked) / 2).count(), reading->angles});
-      next_angle_at += angle_every;
     }
     if (clock.Since(t0) > wall * 3 + WallSeconds(10))
       return MakeError(Error::Code::kTimeout, std::string(with_angles ? "acquisition" : "block settling") +
@@ -230,6 +240,7 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
   a.timing.longest_host_stall_s = time.ToStand(host_stall).count();
   a.timing.host_allowance_s = time.ToStand(kHostJitter).count();
   a.timing.encoder_error = encoder_error;
+  a.timing.longest_encoder_read_s = time.ToStand(slowest_read).count();
   return a;
 }
 

@@ -212,6 +212,9 @@ Result<PositionCheckResult> CheckDwell(const PositionSeries& series, const Dwell
   if (!timing.encoder_error.empty())
     why = " — encoder reads failed (last: " + timing.encoder_error +
           "), so the angle checks cannot vouch for the stand while the samples were taken";
+  else if (timing.longest_encoder_read_s > timing.host_allowance_s)
+    why = " — the turntable answered slowly (an encoder read took " + Num(timing.longest_encoder_read_s) +
+          " s), so the angle checks cannot vouch for the stand while the samples were taken";
   else if (timing.longest_host_stall_s > timing.host_allowance_s)
     why = " — the host fell behind the block stream (its reading paused for " + Num(timing.longest_host_stall_s) +
           " s), so the angle checks cannot vouch for the stand while the samples were taken";

@@ -38,7 +38,8 @@ struct DwellTiming {
   // Host timing the checks must allow: 50 ms of wall time × the time scale
   // (scheduling jitter; with the simulator at 200× that is 10 stand seconds).
   double host_allowance_s = 0;
-  std::string encoder_error;  // the last failed encoder read, if any
+  std::string encoder_error;          // the last failed encoder read, if any
+  double longest_encoder_read_s = 0;  // the slowest encoder read (a turntable slow to answer)
 };
 
 // The block's part: "" when the samples missing by the counter are within
