@@ -1,6 +1,9 @@
 #include "standcal/drivers/block_reader.hpp"
 
 #include <pthread.h>
+#include <sched.h>
+
+#include <algorithm>
 
 namespace standcal::drivers {
 
@@ -27,6 +30,14 @@ Status BlockReader::Open() {
   buffer_.Open();
   stopped_ = false;
   thread_ = std::thread([this] { Run(); });
+  // A reader the host's other work keeps off the CPU for longer than the
+  // port's buffer lasts loses bytes (a pty holds 18 KiB: 115 ms of 4 kHz ×
+  // 40 bytes). Where permitted (root, or RLIMIT_RTPRIO: LimitRTPRIO= in a
+  // systemd unit) it runs at real-time priority; it sleeps between reads, so
+  // it never holds a core.
+  sched_param p{};
+  p.sched_priority = std::clamp(kRealtimePriority, sched_get_priority_min(SCHED_FIFO), sched_get_priority_max(SCHED_FIFO));
+  realtime_ = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &p) == 0;
   return OkStatus();
 }
 
@@ -42,15 +53,14 @@ void BlockReader::Run() {
   while (!stop_) {
     const auto started = std::chrono::steady_clock::now();
     Status polled = source_->Poll(batch, kReadWait);
-    if (!batch.empty()) {
-      buffer_.Push(batch);
-      std::this_thread::sleep_until(started + kReadInterval);
-    }
+    if (!batch.empty()) buffer_.Push(batch);
     if (!polled.ok()) {
       std::lock_guard lock(mutex_);
       error_ = polled.error();
       break;
     }
+    // Also when nothing came: a port that returns at once must not spin.
+    std::this_thread::sleep_until(started + kReadInterval);
   }
   stopped_ = true;
   buffer_.Close();  // a waiting Poll returns at once
@@ -70,7 +80,9 @@ void BlockReader::Flush() { buffer_.Discard(); }
 
 std::string BlockReader::Describe() const {
   std::lock_guard lock(mutex_);
-  return description_;
+  if (!thread_.joinable()) return description_;
+  return description_ + (realtime_ ? ", read by its own thread (real-time priority)"
+                                   : ", read by its own thread (normal priority: real-time not permitted)");
 }
 
 StreamStats BlockReader::Stats() const {

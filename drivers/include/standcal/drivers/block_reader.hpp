@@ -49,6 +49,10 @@ class BlockReader final : public AccelerometerBlock {
   size_t capacity() const { return buffer_.capacity(); }
   size_t high_water() const { return buffer_.high_water(); }
   bool running() const { return thread_.joinable() && !stopped_.load(); }
+  // The thread runs at real-time priority (SCHED_FIFO kRealtimePriority):
+  // permitted for root or with RLIMIT_RTPRIO, else at normal priority.
+  bool realtime() const { return realtime_; }
+  static constexpr int kRealtimePriority = 10;
 
   // How long the thread waits in one read of the source: the longest delay
   // between Close() and the thread ending.
@@ -69,6 +73,7 @@ class BlockReader final : public AccelerometerBlock {
   std::thread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> stopped_{true};  // the thread has ended (or never started)
+  bool realtime_ = false;
   mutable std::mutex mutex_;
   std::optional<Error> error_;  // why the thread ended
   std::string description_;
