@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numeric>
+#include <thread>
 
 #include "sim_test_util.hpp"
 #include "standcal/drivers/block_frame.hpp"
@@ -243,6 +244,44 @@ TEST_CASE("block stream over the pty: parses, no gaps, rate in sim time, reading
   CHECK(Sd(frames, n0, frames.size(), 0) == Approx(1e-3 / 1e-6).epsilon(0.2));
   CHECK(frames.back().temperature_centi_c >= 2399);
   CHECK(frames.back().temperature_centi_c <= 2402);
+}
+
+TEST_CASE(
+    "block stream over the pty: a reader that stops reading loses bytes, as on a real port; one that reads "
+    "does not",
+    "[sim][block][pty]") {
+  Running r(StreamSim());  // 1000 frames of 22 bytes per wall second: a pty's 18 KiB last under a second
+  simtest::BlockReader reader(r.sim.endpoints().block_path);
+  REQUIRE(simtest::WaitUntil(
+      [&] {
+        reader.Pump();
+        return reader.frames().size() >= 200;
+      },
+      5s));
+  CHECK(r.sim.Snapshot().server.block_bytes_lost == 0);
+  // Not read for 2 s: the line discipline stays full, the simulator drops
+  // what the pty cannot take (a stalled kernel worker alone would not).
+  std::this_thread::sleep_for(2s);
+  REQUIRE(simtest::WaitUntil(
+      [&] {
+        reader.Pump();
+        return r.sim.Snapshot().server.block_bytes_lost > 10000;
+      },
+      5s));
+  // The gap shows in the counter once the reader is past what the pty held.
+  REQUIRE(simtest::WaitUntil(
+      [&] {
+        reader.Pump();
+        return reader.stats().samples_missing > 500;
+      },
+      5s));
+  const auto missing = reader.stats().samples_missing;
+  // Reading again: no more is lost.
+  const uint64_t lost = r.sim.Snapshot().server.block_bytes_lost;
+  const auto until = simtest::Clock::now() + 1s;
+  while (simtest::Clock::now() < until) reader.Pump();
+  CHECK(r.sim.Snapshot().server.block_bytes_lost == lost);
+  CHECK(reader.stats().samples_missing <= missing + 1);  // the gap, once; nothing new
 }
 
 TEST_CASE("block stream over the pty: injected faults show up in the parser", "[sim][block][pty][faults]") {

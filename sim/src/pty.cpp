@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <pty.h>
+#include <sys/ioctl.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -78,6 +79,12 @@ size_t Pty::WriteSome(const uint8_t* data, size_t size) {
     break;  // EAGAIN (buffer full) or error: the rest is lost
   }
   return done;
+}
+
+size_t Pty::SlaveQueued() const {
+  int n = 0;
+  if (slave_ < 0 || ioctl(slave_, TIOCINQ, &n) != 0 || n < 0) return 0;
+  return static_cast<size_t>(n);
 }
 
 PtyRelay::PtyRelay(Pty& server, Pty& client, double gap_s, std::function<bool()> corrupt_next)

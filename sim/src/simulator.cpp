@@ -7,6 +7,8 @@
 #include <modbus/modbus.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -20,6 +22,7 @@
 #include <cstring>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -71,6 +74,7 @@ struct Simulator::Impl final : CommandPort {
   std::mutex stop_mu;
   std::condition_variable stop_cv;
   std::thread physics_thread, server_thread;
+  std::atomic<bool> physics_realtime{false};
   bool started = false;
 
   std::string Start();
@@ -227,27 +231,69 @@ void Simulator::Impl::BlockPortBackIfDue() {
 void Simulator::Impl::PhysicsLoop() {
   const double dt = o.physics_step_s;
   const auto start = Clock::now();
-  std::vector<uint8_t> out;
+  std::vector<uint8_t> out, line_backlog;
+  Clock::time_point next_loss_warning{};
+  // The line discipline counts as full within a frame or two of its 4 KiB.
+  constexpr size_t kFrameSlack = 512;
+  constexpr size_t kRealPortFlipBytes = 640 * 1024;
+  constexpr auto kReaderStopped = std::chrono::milliseconds(20);
+  std::optional<Clock::time_point> ldisc_full_since;
   while (!stop) {
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     const auto target_steps = static_cast<uint64_t>(wall * o.time_scale / dt);
     out.clear();
     uint16_t gone_ms = 0;
+    uint64_t steps = 0;
     {
       std::lock_guard<std::mutex> l(mu);
       // Bounded batch so the server thread is never locked out for long.
-      rig.AdvanceTo(rig.StepTime(target_steps), out, 5000);
+      steps = rig.AdvanceTo(rig.StepTime(target_steps), out, 5000);
       gone_ms = pending_gone_ms;
       pending_gone_ms = 0;
     }
     if (gone_ms) BlockPortGone(gone_ms);
     BlockPortBackIfDue();
-    if (block_gone) out.clear();  // nobody can receive them
-    if (!out.empty()) {
-      const size_t n = block_pty.WriteSome(out.data(), out.size());
-      if (n < out.size()) {
-        std::lock_guard<std::mutex> l(mu);
-        stats.block_bytes_lost += out.size() - n;
+    if (block_gone) {
+      out.clear();  // nobody can receive them
+      line_backlog.clear();
+    }
+    line_backlog.insert(line_backlog.end(), out.begin(), out.end());
+    if (!line_backlog.empty()) {
+      const size_t n = block_pty.WriteSome(line_backlog.data(), line_backlog.size());
+      line_backlog.erase(line_backlog.begin(), line_backlog.begin() + long(n));
+      // A pty refuses bytes when its 8 KiB flip buffer is full: because its
+      // reader stopped (the line discipline's 4 KiB are full: a real port
+      // overflows too, and the bytes are lost), or because the kernel's
+      // worker that moves them on has not run yet on a loaded host (a real
+      // port's flip buffer holds 640 KiB: nothing is lost there). In the
+      // second case the bytes wait here, up to a real port's flip buffer.
+      // The line discipline full for longer than a reading reader takes to
+      // empty it is a stopped reader (just after the worker ran it is full
+      // for a moment).
+      const bool ldisc_full = block_pty.SlaveQueued() + kFrameSlack >= Pty::kLineDisciplineBytes;
+      const auto now = Clock::now();
+      if (!ldisc_full || line_backlog.empty())
+        ldisc_full_since.reset();
+      else if (!ldisc_full_since)
+        ldisc_full_since = now;
+      const bool reader_stopped = ldisc_full_since && now - *ldisc_full_since > kReaderStopped;
+      if (!line_backlog.empty() && (reader_stopped || line_backlog.size() > kRealPortFlipBytes)) {
+        uint64_t total = 0;
+        {
+          std::lock_guard<std::mutex> l(mu);
+          total = stats.block_bytes_lost += line_backlog.size();
+        }
+        // Which side fell behind: a batch of many steps is the simulator's
+        // own lag; a batch of one or two, a reader that stopped reading.
+        if (Clock::now() >= next_loss_warning) {
+          spdlog::warn(
+              "standsim: the block's line is full (its reader stopped): {} bytes ({} physics steps) lost, {} "
+              "so far",
+              line_backlog.size(), steps, total);
+          next_loss_warning = Clock::now() + std::chrono::seconds(5);
+        }
+        line_backlog.clear();
+        ldisc_full_since.reset();
       }
     }
     bool behind;
@@ -255,7 +301,10 @@ void Simulator::Impl::PhysicsLoop() {
       std::lock_guard<std::mutex> l(mu);
       behind = rig.steps() < target_steps;
     }
-    if (!behind) SleepFor(std::chrono::milliseconds(1));
+    if (!behind)
+      SleepFor(std::chrono::milliseconds(1));
+    else if (physics_realtime)
+      std::this_thread::sleep_for(std::chrono::microseconds(200));  // catching up, but never holding a core
   }
 }
 
@@ -566,6 +615,15 @@ std::string Simulator::Impl::Start() {
   stop = false;
   started = true;
   physics_thread = std::thread([this] { PhysicsLoop(); });
+  // In real time a block never pauses: where permitted (root, RLIMIT_RTPRIO)
+  // the physics thread runs at real-time priority so a loaded host does not
+  // make the simulated block stop and then burst more than a pty holds. Not
+  // when faster than real time, where one step's work may not fit its period.
+  if (o.time_scale <= 2) {
+    sched_param p{};
+    p.sched_priority = sched_get_priority_min(SCHED_FIFO) + 5;
+    physics_realtime = pthread_setschedparam(physics_thread.native_handle(), SCHED_FIFO, &p) == 0;
+  }
   server_thread = std::thread([this] { o.modbus.transport == Transport::kTcp ? TcpLoop() : RtuLoop(); });
   return "";
 }

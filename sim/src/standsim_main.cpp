@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
   sigwait(&set, &sig);
   simulator.Stop();
   const auto s = simulator.Snapshot();
-  spdlog::info("standsim: stopped on signal {} after {:.3f} s sim time, {} requests, {} frames", sig, s.sim_time_s,
-               s.server.requests, s.block.frames_sent);
+  spdlog::info("standsim: stopped on signal {} after {:.3f} s sim time, {} requests, {} frames, {} block bytes lost",
+               sig, s.sim_time_s, s.server.requests, s.block.frames_sent, s.server.block_bytes_lost);
   return 0;
 }

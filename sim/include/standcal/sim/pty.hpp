@@ -29,6 +29,10 @@ class Pty {
   // Writes to the master without blocking; returns bytes written (a full
   // buffer drops the rest, as an unread serial line would).
   size_t WriteSome(const uint8_t* data, size_t size);
+  // Bytes waiting in the slave's line discipline for its reader (TIOCINQ):
+  // near kLineDisciplineBytes, the reader has stopped reading.
+  size_t SlaveQueued() const;
+  static constexpr size_t kLineDisciplineBytes = 4096;  // N_TTY_BUF_SIZE
 
  private:
   int master_ = -1;
