@@ -36,9 +36,16 @@ Result<Hardware> MakeHardware(const DaemonConfig& config, const std::string& run
 }
 
 Status ConnectHardware(Hardware& h) {
+  // The block first: its port is taken exclusively (docs/protocols.md §3,
+  // "One process per port"), so a second process on the same stand is
+  // refused before it has said a word to the turntable — and, released, not
+  // even a stop command reaches a stand another process drives.
+  if (auto s = h.block->Open(); !s.ok()) {
+    h.turntable.reset();
+    return s;
+  }
   if (auto s = h.turntable->Connect(); !s.ok()) return s;
-  if (auto s = h.turntable->Enable(); !s.ok()) return s;
-  return h.block->Open();
+  return h.turntable->Enable();
 }
 
 std::vector<std::pair<std::string, double>> SimulatedTruth(const DaemonConfig& config, const std::string& run_dir) {

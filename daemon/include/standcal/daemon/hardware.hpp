@@ -57,7 +57,9 @@ struct FakeHardware {
 Result<Hardware> MakeFakeHardware(const DaemonConfig& config, const std::string& run_dir,
                                   std::shared_ptr<VirtualWallClock> clock = nullptr, FakeHardware* parts = nullptr);
 
-// Connects the turntable, enables the axes, opens the block.
+// Opens the block (its port exclusively), then connects the turntable and
+// enables the axes. When the block cannot be opened the turntable is not
+// spoken to and is released (hardware.turntable is null then).
 Status ConnectHardware(Hardware& hardware);
 
 // The simulated stand's true target values (MODEL.md §8) for the report,
