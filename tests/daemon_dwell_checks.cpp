@@ -122,7 +122,7 @@ TEST_CASE("StreamProblem: each cause named — host buffer overflow, invalid sam
   for (size_t k = 100; k < 3900; k += 70) frames.push_back(k);
   Lose(sync, frames, garbage);
   CHECK_THAT(StreamProblem(sync), Contains("55 lost on the line (counter gap, with 2200 bytes of garbage in their "
-                                           "place: frames whose sync was hit)"));
+                                           "place: frames damaged or cut short"));
   // Slots lost at the dwell's end count too.
   DwellTiming tail = Stream(4000, 1000, 1000);
   tail.slots = 4050;

@@ -71,10 +71,13 @@ std::string Describe(const Causes& c, bool has_counter) {
                       "block.sample_rate_hz says)");
     else if (c.garbage_bytes > 0)
       parts.push_back(std::to_string(c.lost) + " lost on the line (counter gap, with " +
-                      std::to_string(c.garbage_bytes) + " bytes of garbage in their place: frames whose sync was hit)");
+                      std::to_string(c.garbage_bytes) +
+                      " bytes of garbage in their place: frames damaged or cut short — a line error, or the port's "
+                      "buffer overflowing)");
     else
       parts.push_back(std::to_string(c.lost) +
-                      " not received at all (counter gap: the block did not send them, or the line lost whole frames)");
+                      " not received at all (counter gap: the block did not send them, or whole frames were lost on "
+                      "the line or in the port's buffer)");
   }
   std::string s;
   for (size_t i = 0; i < parts.size(); ++i) s += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];

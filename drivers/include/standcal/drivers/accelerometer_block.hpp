@@ -13,7 +13,8 @@ namespace standcal::drivers {
 // What the stream lost between the previous sample delivered and this one:
 // the reasons behind a gap in the counter before it (docs/protocols.md §3,
 // "Losses"). A gap with none of these is a counter gap proper: the block did
-// not send those samples, or the line lost whole frames without a trace.
+// not send those samples, or whole frames were lost on the line or in the
+// port's buffer without a trace.
 struct LossesBefore {
   uint32_t bad_frames = 0;     // frames that failed the integrity check (checksum, impossible length)
   uint32_t invalid = 0;        // intact frames the block's status flagged invalid (dropped)
