@@ -17,3 +17,10 @@ add_dependencies(bench_guarantee standcal standsim)
 add_executable(bench_plan_time plan_time_bench.cpp)
 target_link_libraries(bench_plan_time PRIVATE standcal::daemon standcal::estimator standcal::config yaml-cpp)
 target_compile_definitions(bench_plan_time PRIVATE STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# A reader per device against a slow turntable: blocks at 1-4 kHz over a pty
+# (standsim in real time), the daemon's own acquisition and dwell checks.
+add_executable(bench_block_stream block_stream_bench.cpp)
+target_include_directories(bench_block_stream PRIVATE ${CMAKE_SOURCE_DIR}/daemon/src)
+target_link_libraries(bench_block_stream PRIVATE standcal::daemon spdlog::spdlog)
+target_compile_definitions(bench_block_stream PRIVATE STANDSIM_BINARY="$<TARGET_FILE:standsim>")
+add_dependencies(bench_block_stream standsim)
