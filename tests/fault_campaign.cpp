@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <iostream>
 #include <mutex>
+#include <regex>
 #include <thread>
 
 #include "fault_injection.hpp"
@@ -34,7 +35,16 @@ struct Class {
   std::string group, name, what;
   int runs;     // at scale 1
   int per_run;  // injections per run (process classes: see kind)
-  enum Kind { kKnobs, kSigkill, kDiskFull, kDiskFullMidRun, kReadOnly, kCorruptStore, kMissingStore } kind = kKnobs;
+  enum Kind {
+    kKnobs,
+    kSigkill,
+    kDiskFull,
+    kDiskFullMidRun,
+    kReadOnly,
+    kCorruptStore,
+    kMissingStore,
+    kPortBusy
+  } kind = kKnobs;
   // Edits the config for run `r` with random source `rng`; returns scheduled knobs (may be empty).
   std::function<std::vector<Knob>(YAML::Node&, std::mt19937_64&)> edit;
 };
@@ -101,6 +111,11 @@ std::vector<Class> Classes() {
       [](YAML::Node&, std::mt19937_64& r) { return Shots(r, 5, "drop_frames", 1, 50); });
   add("serial", "frozen-stream", "no samples for 0.5–65 sim s (knob 113)", 5, 5, K::kKnobs,
       [](YAML::Node&, std::mt19937_64& r) { return Shots(r, 5, "freeze_ms", 500, 65000); });
+  add("serial", "bit-errors",
+      "bit errors on the block's line, 2e-6–2e-5 per bit for 20–200 sim s (knob 122): sporadic bad frames, "
+      "tolerated up to checks.max_missing_fraction",
+      5, 5, K::kKnobs,
+      [](YAML::Node&, std::mt19937_64& r) { return Windows(r, 5, "bit_error_ppb", 2000, 20000, 20, 200); });
   add("serial", "port-gone", "the block's port disappears for 0.1–4 s wall, then comes back (block_port_gone_ms)", 5, 5,
       K::kKnobs, [](YAML::Node&, std::mt19937_64& r) { return Shots(r, 5, "block_port_gone_ms", 100, 4000); });
   // ---- stand ----
@@ -145,6 +160,10 @@ std::vector<Class> Classes() {
   // ---- process ----
   add("process", "sigkill", "SIGKILL at a random moment (0.2–2.5 s wall after each start), restart: resume", 12, 3,
       K::kSigkill, {});
+  add("process", "port-busy",
+      "a second standcal run on the same stand and block port while the first runs: refused at once naming the "
+      "first's PID; the first goes on",
+      20, 1, K::kPortBusy, {});
   add("process", "disk-full-at-start", "data directory on a small tmpfs with 0–400 kB free at start", 10, 1,
       K::kDiskFull, {});
   add("process", "disk-full-mid-run", "the data directory's tmpfs filled up at a random moment (0.3–6 s)", 10, 1,
@@ -183,6 +202,7 @@ void RunOne(const Class& cls, int run, uint64_t seed, const fs::path& work, Tall
   fi::Verdict v;
   bool forced_safe = false;
   bool forced_lost = false;
+  bool forced_neither = false;  // the injection's own expectation failed, whatever the run did
   auto log_of = [&](int i) { return dir / ("log" + std::to_string(i)); };
 
   switch (cls.kind) {
@@ -217,6 +237,58 @@ void RunOne(const Class& cls, int run, uint64_t seed, const fs::path& work, Tall
         code = fi::RunStandcal(config, data, log_of(cls.per_run));
         logs.push_back(e2e::ReadFile(log_of(cls.per_run)));
       }
+      v = fi::Judge(data, code, logs);
+      break;
+    }
+    case Class::kPortBusy: {
+      // The first run, then, once it is connected, a second one (backend
+      // real) on the first's simulator: its turntable and its block's pty.
+      const pid_t first = e2e::Spawn({"run", "--config", config.string(), "--data-dir", data.string()}, log_of(0));
+      // Its simulator's endpoints and "connected:" are events in its store.
+      static const std::regex endpoints(R"(modbus-tcp ([0-9.]+):([0-9]+), block (/dev/pts/[0-9]+))");
+      std::smatch m;
+      std::string events;
+      const bool connected = e2e::WaitFor(
+          [&] {
+            const fs::path run_dir = e2e::RunDir(data);
+            if (run_dir.empty()) return false;
+            auto store = fi::RunStore::Open(run_dir.string(), fi::RunStore::Mode::kReadOnly);
+            if (!store.ok()) return false;
+            auto list = store->Events();
+            if (!list.ok()) return false;
+            events.clear();
+            for (const auto& e : *list) events += e.text + "\n";
+            return std::regex_search(events, m, endpoints) && events.find("connected:") != std::string::npos;
+          },
+          60);
+      e2e::WaitFor([&] { return !e2e::ProcessAlive(first); }, Uniform(rng, 0.0, 2.0));  // some moment of the run
+      if (!connected || !e2e::ProcessAlive(first)) {
+        note = " the first run never connected (or ended first)";
+      } else {
+        injections = 1;
+        YAML::Node second = YAML::Clone(y);
+        second["hardware"] = YAML::Node(YAML::NodeType::Map);
+        second["hardware"]["backend"] = "real";
+        second["turntable"]["tcp"]["host"] = m[1].str();
+        second["turntable"]["tcp"]["port"] = std::stoi(m[2].str());
+        second["block"]["serial"]["device"] = m[3].str();
+        second["block"]["serial"]["transport"] = "termios";
+        const fs::path config2 = fi::Write(second, dir / "second.yaml");
+        const auto t0 = std::chrono::steady_clock::now();
+        const int code2 = fi::RunStandcal(config2, dir / "data2", log_of(1), 60);
+        const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const std::string log2 = e2e::ReadFile(log_of(1));
+        const std::string named = "is in use by process " + std::to_string(first);
+        if (code2 <= 0 || log2.find(named) == std::string::npos) {
+          forced_neither = true;
+          note += " the second run was not refused naming PID " + std::to_string(first) + " (exit " +
+                  std::to_string(code2) + "): " + log2.substr(log2.size() > 600 ? log2.size() - 600 : 0);
+        } else {
+          Say(cls.name + " #" + std::to_string(run) + ": second run refused in " + std::to_string(took) + " s");
+        }
+      }
+      const int code = e2e::WaitExit(first, 240);
+      logs.push_back(e2e::ReadFile(log_of(0)));
       v = fi::Judge(data, code, logs);
       break;
     }
@@ -349,7 +421,8 @@ void RunOne(const Class& cls, int run, uint64_t seed, const fs::path& work, Tall
   std::lock_guard l(mu);
   ++t.runs;
   t.injections += injections;
-  const bool rec = v.recovered(), safe = !rec && (forced_safe || v.stopped_safely());
+  const bool rec = !forced_neither && v.recovered(),
+             safe = !forced_neither && !rec && (forced_safe || v.stopped_safely());
   if (rec)
     t.recovered += injections;
   else if (safe)
