@@ -39,7 +39,8 @@ void Rig::ApplyStartFaults() {
                                            {reg::kAdcSaturateNextPositionMs, f.adc_saturate_next_position_ms},
                                            {reg::kDisconnectMs, f.disconnect_ms},
                                            {reg::kRefuseMoves, f.refuse_moves},
-                                           {reg::kFatalReplies, f.fatal_replies}};
+                                           {reg::kFatalReplies, f.fatal_replies},
+                                           {reg::kBitErrorPpb, f.bit_error_ppb}};
   for (const auto& [a, v] : init)
     if (v) ApplyKnob(a, v);
   stream_.model().SetVibrationUntil(f.vibration_until_s);
@@ -131,6 +132,9 @@ void Rig::ApplyKnob(int addr, uint16_t v) {
       break;
     case reg::kAdcSaturateNextPositionMs:
       stream_.SaturateNextPosition(v);
+      break;
+    case reg::kBitErrorPpb:
+      stream_.SetBitErrorRate(v * 1e-9);
       break;
     case reg::kResponseDelayMs:
     case reg::kDropRequests:

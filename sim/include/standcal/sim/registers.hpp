@@ -44,6 +44,7 @@ inline constexpr int kSimTimeMs = 120;  // uint32, high word first (120–121)
 inline constexpr int kRefuseMoves = 122;   // the next N moves refused (a refused-class error)
 inline constexpr int kFatalReplies = 123;  // the next N requests answered with a fatal-class error
 inline constexpr int kLastCommandKnob = 123;
+inline constexpr int kBitErrorPpb = 124;  // bit errors per 10^9 bits on the block's line
 inline constexpr int kFirstSim = 100;
 inline constexpr int kLastSim = 139;
 inline constexpr int kMapSize = 140;
@@ -51,7 +52,7 @@ inline constexpr int kMapSize = 140;
 inline bool Readable(int a) { return (a >= 0 && a <= kLastStandard) || (a >= kFirstSim && a <= kLastSim); }
 inline bool Writable(int a) {
   return a == kCommand || (a >= kAlphaTarget && a <= kBetaTarget + 1) || (a >= kFirstSim && a <= kLastKnob) ||
-         (a >= kRefuseMoves && a <= kLastCommandKnob);
+         (a >= kRefuseMoves && a <= kLastCommandKnob) || a == kBitErrorPpb;
 }
 
 }  // namespace standcal::sim::reg
