@@ -37,205 +37,22 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "separable_regressor.hpp"
 #include "solvers.hpp"
 
 namespace standcal::estimator {
 namespace {
 
+using internal::Coef;
+using internal::DotCoef;
+using internal::Factored;
+using internal::RowOf;
+using internal::Run;
+using internal::Runs;
+using internal::Tables;
+
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-// ---------------------------------------------------------------------------
-// The separable form of the regressors.
-// Coefficient matrix E(a, b): value = Σ E(a,b) A_a(α) B_b(β), A = (1, cα, sα), B = (1, cβ, sβ).
-using Coef = Eigen::Matrix3d;
-
-struct Factored {
-  std::array<Coef, 3> M;                  // M_j = (Q m)_j
-  std::array<std::array<Coef, 3>, 3> QH;  // (Q H)_pk
-};
-
-Factored Factor(const Eigen::Matrix3d& Q) {
-  auto E = [](int a, int b, double v) {
-    Coef c = Coef::Zero();
-    c(a, b) = v;
-    return c;
-  };
-  // m = (sα sβ, sα cβ, cα)
-  const std::array<Coef, 3> m = {E(2, 2, 1), E(2, 1, 1), E(1, 0, 1)};
-  // H columns: h_κ = (−cβ, sβ, 0), h_2 = (−cα sβ, −cα cβ, sα), h_ε = (−cα cβ, cα sβ, 0)
-  std::array<std::array<Coef, 3>, 3> H;  // H[m][k]
-  H[0] = {E(0, 1, -1), E(1, 2, -1), E(1, 1, -1)};
-  H[1] = {E(0, 2, 1), E(1, 1, -1), E(1, 2, 1)};
-  H[2] = {Coef::Zero(), E(2, 0, 1), Coef::Zero()};
-  Factored f;
-  for (int j = 0; j < 3; ++j) {
-    f.M[j] = Coef::Zero();
-    for (int mm = 0; mm < 3; ++mm) f.M[j] += Q(j, mm) * m[mm];
-  }
-  for (int p = 0; p < 3; ++p)
-    for (int k = 0; k < 3; ++k) {
-      f.QH[p][k] = Coef::Zero();
-      for (int mm = 0; mm < 3; ++mm) f.QH[p][k] += Q(p, mm) * H[mm][k];
-    }
-  return f;
-}
-
-// C such that f̄_p(α,β)ᵀλ = A(α)ᵀ C B(β) where M_p has sign `minus` (0: ≥ 0, 1: < 0).
-Coef DotCoef(const Factored& f, const Vector18& lambda, int p, int minus) {
-  Coef c = Coef::Zero();
-  for (int k = 0; k < 3; ++k) c += lambda(k) * f.QH[p][k];
-  for (int j = 0; j < 3; ++j) {
-    const int idx = j == p ? ScaleIndex(p, minus == 0) : OffDiagonalIndex(p, j);
-    c += lambda(idx) * f.M[j];
-  }
-  c(0, 0) += lambda(BiasIndex(p));
-  return c;
-}
-
-// ---------------------------------------------------------------------------
-// Admissible runs: contiguous β indices of one α row and group, one sign of M_p.
-struct Run {
-  int32_t k0, k1;  // [k0, k1)
-  int8_t group;
-  int8_t minus;
-};
-
-struct Runs {
-  int na = 0, nb = 0;
-  std::vector<Run> runs;
-  std::vector<int64_t> row_start;  // runs of row i: [row_start[i], row_start[i+1])
-  std::array<long, 3> per_group{0, 0, 0};
-  long total() const { return per_group[0] + per_group[1] + per_group[2]; }
-};
-
-struct Tables {
-  std::vector<double> ca, sa, cb, sb;  // cos/sin of grid values (radians as BuildAdmissibleSet computes them)
-};
-
-Tables MakeTables(const Grid& grid) {
-  Tables t;
-  const int na = grid.alpha.Count(), nb = grid.beta.Count();
-  t.ca.resize(na), t.sa.resize(na), t.cb.resize(nb), t.sb.resize(nb);
-  for (int i = 0; i < na; ++i) {
-    const double a = grid.alpha.Value(i) * kDegToRad;
-    t.ca[i] = std::cos(a), t.sa[i] = std::sin(a);
-  }
-  for (int k = 0; k < nb; ++k) {
-    const double b = grid.beta.Value(k) * kDegToRad;
-    t.cb[k] = std::cos(b), t.sb[k] = std::sin(b);
-  }
-  return t;
-}
-
-inline Eigen::RowVector3d RowOf(const Coef& c, double ca, double sa) {
-  return c.row(0) + ca * c.row(1) + sa * c.row(2);
-}
-
-// The exact sign choice of Regressors(): the ⁺ place when M_p >= 0.
-bool ExactPlus(const Eigen::Matrix3d& Q, const Grid& grid, int i, int k, int p) {
-  const Eigen::Vector3d M = Q * NominalForce(grid.alpha.Value(i) * kDegToRad, grid.beta.Value(k) * kDegToRad);
-  return M(p) >= 0;
-}
-
-// Admissibility of the whole grid, streamed row by row.
-Runs AdmissibleRuns(const Grid& grid, const Eigen::Matrix3d& Q, const SignBounds& bounds, const Factored& f,
-                    const Tables& t) {
-  Runs r;
-  r.na = grid.alpha.Count(), r.nb = grid.beta.Count();
-  r.row_start.assign(size_t(r.na) + 1, 0);
-  const int nb = r.nb;
-  std::vector<double> M[3], QH[3][3];
-  for (auto& v : M) v.resize(nb);
-  bool need_qh[3];
-  for (int k = 0; k < 3; ++k) need_qh[k] = bounds.v_max(k) != 0.0;
-  for (auto& row : QH)
-    for (auto& v : row) v.resize(nb);
-  std::vector<int8_t> state(nb);  // -1 not admissible, 0 admissible with M_p ≥ 0, 1 with M_p < 0
-  for (int i = 0; i < r.na; ++i) {
-    const double ca = t.ca[i], sa = t.sa[i];
-    for (int j = 0; j < 3; ++j) {
-      const Eigen::RowVector3d c = RowOf(f.M[j], ca, sa);
-      for (int k = 0; k < nb; ++k) M[j][k] = c(0) + c(1) * t.cb[k] + c(2) * t.sb[k];
-    }
-    for (int p = 0; p < 3; ++p)
-      for (int kk = 0; kk < 3; ++kk)
-        if (need_qh[kk]) {
-          const Eigen::RowVector3d c = RowOf(f.QH[p][kk], ca, sa);
-          for (int k = 0; k < nb; ++k) QH[p][kk][k] = c(0) + c(1) * t.cb[k] + c(2) * t.sb[k];
-        }
-    for (int p = 0; p < 3; ++p) {
-      for (int k = 0; k < nb; ++k) {
-        double s = 0;
-        for (int kk = 0; kk < 3; ++kk)
-          if (need_qh[kk]) s += std::abs(QH[p][kk][k]) * bounds.v_max(kk);
-        for (int j = 0; j < 3; ++j)
-          if (j != p) s += std::abs(M[j][k]) * bounds.u_max(p, j);
-        double margin = std::abs(M[p][k]) - s;
-        if (std::abs(margin - kMinSignMargin) < 1e-10)  // too close to call: the exact test decides
-          margin = SignMargin(Q, bounds, grid.alpha.Value(i) * kDegToRad, grid.beta.Value(k) * kDegToRad, p);
-        if (!(margin > kMinSignMargin)) {
-          state[k] = -1;
-        } else {
-          bool plus = M[p][k] >= 0;
-          if (std::abs(M[p][k]) < 1e-10) plus = ExactPlus(Q, grid, i, k, p);
-          state[k] = plus ? 0 : 1;
-        }
-      }
-      for (int k = 0; k < nb;) {
-        if (state[k] < 0) {
-          ++k;
-          continue;
-        }
-        int e = k + 1;
-        while (e < nb && state[e] == state[k]) ++e;
-        r.runs.push_back({k, e, int8_t(p), state[k]});
-        r.per_group[p] += e - k;
-        k = e;
-      }
-    }
-    r.row_start[i + 1] = int64_t(r.runs.size());
-  }
-  return r;
-}
-
-// Runs of an explicit candidate list (SolveAll on a given set).
-Runs RunsOfSet(const AdmissibleSet& set, const Factored& f, const Tables& t) {
-  Runs r;
-  r.na = set.grid.alpha.Count(), r.nb = set.grid.beta.Count();
-  r.row_start.assign(size_t(r.na) + 1, 0);
-  std::vector<Candidate> c = set.candidates;
-  std::sort(c.begin(), c.end(), [](const Candidate& x, const Candidate& y) {
-    return std::tie(x.alpha_index, x.group, x.beta_index) < std::tie(y.alpha_index, y.group, y.beta_index);
-  });
-  c.erase(std::unique(c.begin(), c.end(),
-                      [](const Candidate& x, const Candidate& y) {
-                        return x.alpha_index == y.alpha_index && x.group == y.group && x.beta_index == y.beta_index;
-                      }),
-          c.end());
-  auto minus_of = [&](const Candidate& x) -> int8_t {
-    const Eigen::RowVector3d row = RowOf(f.M[x.group], t.ca[x.alpha_index], t.sa[x.alpha_index]);
-    const double m = row(0) + row(1) * t.cb[x.beta_index] + row(2) * t.sb[x.beta_index];
-    if (std::abs(m) < 1e-10) return ExactPlus(set.Q, set.grid, x.alpha_index, x.beta_index, x.group) ? 0 : 1;
-    return m >= 0 ? 0 : 1;
-  };
-  size_t n = 0;
-  for (int i = 0; i < r.na; ++i) {
-    while (n < c.size() && c[n].alpha_index == i) {
-      Run run{c[n].beta_index, c[n].beta_index + 1, int8_t(c[n].group), minus_of(c[n])};
-      ++n;
-      while (n < c.size() && c[n].alpha_index == i && c[n].group == run.group && c[n].beta_index == run.k1 &&
-             minus_of(c[n]) == run.minus) {
-        ++run.k1;
-        ++n;
-      }
-      r.per_group[run.group] += run.k1 - run.k0;
-      r.runs.push_back(run);
-    }
-    r.row_start[i + 1] = int64_t(r.runs.size());
-  }
-  return r;
-}
 
 // ---------------------------------------------------------------------------
 // Pricing kernels: max_k |r0 + r1 cb[k] + r2 sb[k]| for up to 4 targets at once.
@@ -276,16 +93,8 @@ void MaxAbsScalar(const double* cb, const double* sb, int n, const double* r, do
   }
 }
 
-bool HaveAvx2() {
-  static const bool have = [] {
-    __builtin_cpu_init();  // may run before libgcc's own initialisation
-    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  }();
-  return have;
-}
-
 void MaxAbs(int nt, const double* cb, const double* sb, int n, const double* r, double* out) {
-  if (HaveAvx2()) {
+  if (internal::HaveAvx2()) {
     switch (nt) {
       case 4:
         return MaxAbsAvx2<4>(cb, sb, n, r, out);
@@ -502,18 +311,18 @@ class FastSolver : public GuaranteedSolver {
   explicit FastSolver(SolverOptions options) : options_(std::move(options)) {}
 
   std::vector<TargetSolution> SolveAll(const AdmissibleSet& set, const std::vector<Target>& targets) override {
-    const Factored f = Factor(set.Q);
-    const Tables t = MakeTables(set.grid);
-    const Runs runs = RunsOfSet(set, f, t);
+    const Factored f = internal::Factor(set.Q);
+    const Tables t = internal::MakeTables(set.grid);
+    const Runs runs = internal::RunsOfSet(set, f, t);
     return Solve(set.grid, set.Q, set.bounds, f, t, runs, targets, &set);
   }
 
   std::vector<TargetSolution> SolveGrid(const Grid& grid, const Eigen::Matrix3d& Q, const SignBounds& bounds,
                                         const std::vector<Target>& targets, GridSolveInfo& info) override {
     const auto t0 = Clock::now();
-    const Factored f = Factor(Q);
-    const Tables t = MakeTables(grid);
-    const Runs runs = AdmissibleRuns(grid, Q, bounds, f, t);
+    const Factored f = internal::Factor(Q);
+    const Tables t = internal::MakeTables(grid);
+    const Runs runs = internal::AdmissibleRuns(grid, Q, bounds, f, t);
     info.admissible_seconds = Since(t0);
     info.candidates = runs.total();
     info.per_group = runs.per_group;
