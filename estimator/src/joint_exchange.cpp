@@ -9,36 +9,43 @@
 //
 //  * v_k(S) = min Σ|w| over unbiased estimators of target k that use the
 //    admissible candidates at the positions S only (the LP of MODEL.md §5
-//    restricted to S), solved by Clp per target with warm starts. S is
-//    within budget when v_k(S) ≤ B_k = (1 + tol)·opt_k for every k.
+//    restricted to S), by the dense warm-started simplex of subset_simplex.hpp
+//    (elastic columns at cost 10³·B_k keep it solvable when S does not span
+//    a_k). S is within budget when v_k(S) ≤ B_k = (1 + tol)·opt_k for every k.
 //  * The penalty Φ(S) = Σ_k max(0, v_k(S)/B_k − 1) is 0 exactly on
 //    within-budget sets.
 //  * Pricing: for a violated target, the dual y_k of its subset LP says how
 //    fast a candidate j would lower v_k per unit weight, |f̄_jᵀy_k| − 1 when
 //    positive (the reduced cost of the column ±f̄_j). Positions of the whole
-//    grid are scored by that over the violated targets (one pass, regressors
-//    held as floats); the best-scored are then tried exactly.
+//    grid are scored by that over the violated targets, in one pass over the
+//    admissible runs in the separable form (separable_regressor.hpp: two
+//    multiply-adds per candidate); the best-scored are then tried exactly.
 //  * A move swaps one position of S for one probe (the best swap found,
 //    tabu on the reverse move for a few iterations, so the search walks
 //    across plateaus instead of cycling).
 // Starting from a within-budget set of s positions, the position whose loss
 // hurts least is dropped, and moves are made until Φ = 0 (then again from
 // s − 1) or until too many moves pass without a new lowest Φ.
+//
+// Two facts keep the number of LPs down without changing any value:
+//  * removing a position that target k's optimal solution on S does not use
+//    leaves v_k unchanged (the solution stays feasible and optimal), so only
+//    the targets using it are re-solved;
+//  * adding a position only lowers v_k, so a probe is tried only on the
+//    targets that are over budget without it, and its trial stops as soon as
+//    its partial penalty reaches the best move's (every term is ≥ 0).
 #include "joint_exchange.hpp"
 
-#include <ClpSimplex.hpp>
-#include <CoinPackedMatrix.hpp>
-
-#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <functional>
 #include <limits>
 #include <numeric>
-#include <unordered_map>
+
+#include "separable_regressor.hpp"
+#include "subset_simplex.hpp"
 
 namespace standcal::estimator {
 
@@ -53,236 +60,299 @@ bool Debug() {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// The admissible candidates of the grid grouped by position, with their
-// regressors as floats (pricing only; the subset LPs use doubles).
-struct GridPositions {
-  std::vector<long> key;                                           // position → α index · nβ + β index
-  std::vector<std::vector<int>> members;                           // position → candidate indices
-  std::unordered_map<long, int> id;                                // key → position
-  Eigen::Matrix<float, kNumParameters, Eigen::Dynamic> regressor;  // per candidate
-
-  explicit GridPositions(const AdmissibleSet& set) {
-    const int nb = set.grid.beta.Count();
-    const long n = long(set.candidates.size());
-    regressor.resize(kNumParameters, n);
-    for (long j = 0; j < n; ++j) {
-      const Candidate& c = set.candidates[size_t(j)];
-      const long k = long(c.alpha_index) * nb + c.beta_index;
-      auto [it, fresh] = id.emplace(k, int(key.size()));
-      if (fresh) {
-        key.push_back(k);
-        members.emplace_back();
-      }
-      members[size_t(it->second)].push_back(int(j));
-      regressor.col(j) = set.RegressorOf(c).cast<float>();
-    }
-  }
-  int size() const { return int(key.size()); }
+// The columns of a set of positions, packed for SolveSubsetLp.
+struct Columns {
+  std::vector<double> g;  // 18 per column
+  std::vector<int> ids;   // candidate indices
+  int n() const { return int(ids.size()); }
+  void Clear() { g.clear(), ids.clear(); }
 };
 
-// Every target's subset LP over a universe of positions U (the current set
-// plus the probes), one Clp model per target: columns ±f̄_j for the
-// candidates at U, cost 1, and elastic columns ±e_i at a high cost so a set
-// that does not span a_k still has a solution (and a bounded dual) instead
-// of being infeasible. A position is switched on or off by the upper bounds
-// of its columns; re-solves are warm-started dual simplex (only bounds move).
-class SubsetLps {
+// One target's optimum on a set of positions.
+struct Solved {
+  internal::SubsetBasis basis;
+  double value = kInf;
+  Vector18 lambda = Vector18::Zero();
+  std::vector<int> used;  // positions (grid points) carrying weight
+  bool Uses(int g) const { return std::find(used.begin(), used.end(), g) != used.end(); }
+};
+
+class Exchange {
  public:
-  SubsetLps(const AdmissibleSet& set, const GridPositions& grid, const std::vector<Vector18>& targets,
-            const std::vector<double>& budget)
-      : set_(set), grid_(grid), targets_(targets), budget_(budget) {}
+  Exchange(const AdmissibleSet& set, const std::vector<Vector18>& targets, const std::vector<double>& budget)
+      : set_(set),
+        targets_(targets),
+        budget_(budget),
+        na_(set.grid.alpha.Count()),
+        nb_(set.grid.beta.Count()),
+        factored_(internal::Factor(set.Q)),
+        tables_(internal::MakeTables(set.grid)),
+        runs_(internal::RunsOfSet(set, factored_, tables_)) {
+    const size_t points = size_t(na_) * size_t(nb_);
+    start_.assign(points + 1, 0);
+    for (const auto& c : set.candidates) ++start_[size_t(PointOf(c)) + 1];
+    std::partial_sum(start_.begin(), start_.end(), start_.begin());
+    members_.resize(set.candidates.size());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (size_t j = 0; j < set.candidates.size(); ++j)
+      members_[size_t(fill[size_t(PointOf(set.candidates[j]))]++)] = int(j);
+    slot_.assign(set.candidates.size(), -1);
+    score_.assign(points, 0.0);
+  }
 
-  void Build(const std::vector<int>& universe) {
-    columns_of_.assign(universe.size(), {});
-    std::vector<int> rows, cols;
-    std::vector<double> vals;
-    int c = 0;
-    for (size_t u = 0; u < universe.size(); ++u)
-      for (int j : grid_.members[size_t(universe[u])]) {
-        const Vector18 f = set_.RegressorOf(set_.candidates[size_t(j)]);
-        for (const double sign : {1.0, -1.0}) {
-          for (int i = 0; i < kNumParameters; ++i)
-            if (f(i) != 0.0) {
-              rows.push_back(i);
-              cols.push_back(c);
-              vals.push_back(sign * f(i));
-            }
-          columns_of_[u].push_back(c++);
-        }
-      }
-    const int real = c;
-    for (int i = 0; i < kNumParameters; ++i)
-      for (const double sign : {1.0, -1.0}) {
-        rows.push_back(i);
-        cols.push_back(c++);
-        vals.push_back(sign);
-      }
-    CoinPackedMatrix matrix(true, rows.data(), cols.data(), vals.data(), CoinBigIndex(vals.size()));
-    matrix.setDimensions(kNumParameters, c);
-    models_.assign(targets_.size(), ClpSimplex());
-    std::vector<double> lo(size_t(c), 0.0), up(size_t(c), 0.0), cost(size_t(c), 1.0);
-    for (int e = real; e < c; ++e) up[size_t(e)] = COIN_DBL_MAX;
-    for (size_t k = 0; k < targets_.size(); ++k) {
-      // Elastic cost: far above any within-budget Σ|w|, so it is used only
-      // when the set cannot represent a_k at all.
-      for (int e = real; e < c; ++e) cost[size_t(e)] = 1e3 * budget_[k];
-      std::vector<double> rhs(targets_[k].data(), targets_[k].data() + kNumParameters);
-      ClpSimplex& m = models_[k];
-      m.setLogLevel(0);
-      m.loadProblem(matrix, lo.data(), up.data(), cost.data(), rhs.data(), rhs.data());
-      m.scaling(0);
+  int points() const { return na_ * nb_; }
+  bool HasCandidates(long g) const { return g >= 0 && g < points() && start_[size_t(g) + 1] > start_[size_t(g)]; }
+  int K() const { return int(targets_.size()); }
+  long solves() const { return solves_; }
+  long failures() const { return failures_; }
+  double Excess(int k, double value) const { return std::max(0.0, value / budget_[size_t(k)] - 1.0); }
+
+  void AddColumns(int g, Columns& c) {
+    for (int e = start_[size_t(g)]; e < start_[size_t(g) + 1]; ++e) {
+      const int j = members_[size_t(e)];
+      const Vector18& f = RegressorOf(j);
+      c.g.insert(c.g.end(), f.data(), f.data() + kNumParameters);
+      c.ids.push_back(j);
     }
-    value_.assign(targets_.size(), kInf);
+  }
+  void ColumnsOf(const std::vector<int>& positions, Columns& c) {
+    c.Clear();
+    for (int g : positions) AddColumns(g, c);
   }
 
-  void Set(int u, bool on) {
-    for (auto& m : models_)
-      for (int c : columns_of_[size_t(u)]) m.setColumnUpper(c, on ? COIN_DBL_MAX : 0.0);
-  }
-  void SetForTarget(int k, int u, bool on) {
-    for (int c : columns_of_[size_t(u)]) models_[size_t(k)].setColumnUpper(c, on ? COIN_DBL_MAX : 0.0);
-  }
-  double Solve(int k) {
-    ClpSimplex& m = models_[size_t(k)];
-    m.dual();
+  Solved Solve(int k, const Columns& c, const internal::SubsetBasis& warm) {
+    Solved s;
+    s.basis = warm;
     ++solves_;
-    value_[size_t(k)] = m.status() == 0 ? m.objectiveValue() : kInf;
-    return value_[size_t(k)];
-  }
-  void SolveAll() {
-    for (int k = 0; k < int(models_.size()); ++k) Solve(k);
-  }
-  double Excess(int k) const { return std::max(0.0, value_[size_t(k)] / budget_[size_t(k)] - 1.0); }
-  double Penalty() const {
-    double s = 0;
-    for (int k = 0; k < int(models_.size()); ++k) s += Excess(k);
+    const auto r = internal::SolveSubsetLp(c.g.data(), c.ids.data(), c.n(), targets_[size_t(k)],
+                                           1e3 * budget_[size_t(k)], s.basis);
+    if (!r.ok) {
+      ++failures_;
+      return s;  // value +∞: the set counts as over budget for this target
+    }
+    s.value = r.value;
+    s.lambda = r.lambda;
+    const double scale = std::max(1e-300, r.weight.cwiseAbs().maxCoeff());
+    for (int q = 0; q < kNumParameters; ++q) {
+      const int id = s.basis.id[size_t(q)];
+      if (id < 0 || std::abs(r.weight(q)) <= 1e-12 * scale) continue;
+      const int g = PointOf(set_.candidates[size_t(id)]);
+      if (!s.Uses(g)) s.used.push_back(g);
+    }
     return s;
   }
-  bool Uses(int k, int u) const {
-    const double* x = models_[size_t(k)].primalColumnSolution();
-    for (int c : columns_of_[size_t(u)])
-      if (x[c] > 1e-12) return true;
-    return false;
+
+  // The grid points outside the set and not just removed (`excluded`) that
+  // the violated targets' duals price best: Σ over the violated k and the
+  // point's candidates of (|f̄ᵀy_k| − 1)/B_k when positive, the rate at
+  // which weight there would lower the penalty. At most `count`, best first
+  // (ties: lower index first).
+  template <typename Excluded>
+  std::vector<int> Price(const std::vector<int>& violated, const std::vector<Solved>& st, int count,
+                         Excluded excluded) {
+    std::fill(score_.begin(), score_.end(), 0.0);
+    const int V = int(violated.size());
+    // Per violated target, group and sign of M_p: C with f̄ᵀy/B_k = A(α)ᵀ C B(β).
+    coef_.resize(size_t(V) * 6);
+    thr_.resize(size_t(V));
+    for (int v = 0; v < V; ++v) {
+      const int k = violated[size_t(v)];
+      const double inv = 1.0 / budget_[size_t(k)];
+      thr_[size_t(v)] = inv;
+      const Vector18 y = st[size_t(k)].lambda * inv;
+      for (int p = 0; p < 3; ++p)
+        for (int m = 0; m < 2; ++m)
+          coef_[size_t(v) * 6 + size_t(p) * 2 + size_t(m)] = internal::DotCoef(factored_, y, p, m);
+    }
+    rows_.resize(size_t(V) * 18);
+    double r[12];
+    for (int i = 0; i < na_; ++i) {
+      const double ca = tables_.ca[size_t(i)], sa = tables_.sa[size_t(i)];
+      for (size_t c = 0; c < coef_.size(); ++c) {
+        const Eigen::RowVector3d rr = internal::RowOf(coef_[c], ca, sa);
+        rows_[3 * c] = rr(0), rows_[3 * c + 1] = rr(1), rows_[3 * c + 2] = rr(2);
+      }
+      double* row = score_.data() + size_t(i) * size_t(nb_);
+      for (int64_t q = runs_.row_start[size_t(i)]; q < runs_.row_start[size_t(i) + 1]; ++q) {
+        const internal::Run& run = runs_.runs[size_t(q)];
+        const size_t cls = size_t(run.group) * 2 + size_t(run.minus);
+        for (int v0 = 0; v0 < V; v0 += 4) {
+          const int nt = std::min(4, V - v0);
+          for (int t = 0; t < nt; ++t)
+            for (int e = 0; e < 3; ++e) r[3 * t + e] = rows_[3 * (size_t(v0 + t) * 6 + cls) + size_t(e)];
+          internal::AccumulateExcess(nt, tables_.cb.data() + run.k0, tables_.sb.data() + run.k0, run.k1 - run.k0, r,
+                                     thr_.data() + v0, row + run.k0);
+        }
+      }
+    }
+    scored_.clear();
+    for (int g = 0; g < points(); ++g)
+      if (score_[size_t(g)] > 0 && !excluded(g)) scored_.push_back({score_[size_t(g)], g});
+    auto better = [](const std::pair<double, int>& x, const std::pair<double, int>& y) {
+      return x.first > y.first || (x.first == y.first && x.second < y.second);
+    };
+    const size_t top = std::min(scored_.size(), size_t(count));
+    std::partial_sort(scored_.begin(), scored_.begin() + long(top), scored_.end(), better);
+    std::vector<int> out;
+    for (size_t i = 0; i < top; ++i) out.push_back(scored_[i].second);
+    return out;
   }
-  Vector18 Dual(int k) const {
-    Vector18 y;
-    const double* d = models_[size_t(k)].dualRowSolution();
-    for (int i = 0; i < kNumParameters; ++i) y(i) = d[i];
-    return y;
-  }
-  double value(int k) const { return value_[size_t(k)]; }
-  long solves() const { return solves_; }
+
+  int PointOf(const Candidate& c) const { return c.alpha_index * nb_ + c.beta_index; }
 
  private:
+  const Vector18& RegressorOf(int j) {
+    if (slot_[size_t(j)] < 0) {
+      slot_[size_t(j)] = int(regressors_.size());
+      regressors_.push_back(set_.RegressorOf(set_.candidates[size_t(j)]));
+    }
+    return regressors_[size_t(slot_[size_t(j)])];
+  }
+
   const AdmissibleSet& set_;
-  const GridPositions& grid_;
   const std::vector<Vector18>& targets_;
   const std::vector<double>& budget_;
-  std::vector<std::vector<int>> columns_of_;
-  std::vector<ClpSimplex> models_;
-  std::vector<double> value_;
+  const int na_, nb_;
+  const internal::Factored factored_;
+  const internal::Tables tables_;
+  const internal::Runs runs_;
+  std::vector<int> start_;    // grid point → its candidates members_[start_[g], start_[g + 1])
+  std::vector<int> members_;  // candidate indices, grouped by grid point
+  std::vector<int> slot_;     // candidate → regressors_ index (computed on first use)
+  std::vector<Vector18, Eigen::aligned_allocator<Vector18>> regressors_;
+  std::vector<double> score_;  // per grid point
+  std::vector<std::pair<double, int>> scored_;
+  std::vector<internal::Coef, Eigen::aligned_allocator<internal::Coef>> coef_;  // pricing scratch
+  std::vector<double> thr_, rows_;
   long solves_ = 0;
+  long failures_ = 0;
 };
 
 }  // namespace
 
 ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vector18>& targets,
-                                 const std::vector<double>& budget, const std::vector<long>& start, double seconds) {
+                                 const std::vector<double>& budget, const std::vector<std::vector<long>>& starts,
+                                 double seconds, int max_moves) {
   const auto t0 = Clock::now();
   ExchangeResult r;
-  r.positions = start;
+  if (!starts.empty()) r.positions = starts.front();
   if (long(set.candidates.size()) > kExchangeMaxCandidates) {
     r.status = "skipped";
     return r;
   }
-  if (start.empty() || seconds <= 0) {
+  if (starts.empty() || seconds <= 0) {
     r.status = "nothing to do";
     return r;
   }
-  const GridPositions grid(set);
-  const int K = int(targets.size());
-  const int G = grid.size();
-  SubsetLps lps(set, grid, targets, budget);
+  Exchange x(set, targets, budget);
+  const int K = x.K();
+  const int G = x.points();
 
   constexpr int kProbes = 32;       // whole-grid positions tried exactly per move
   constexpr int kTabu = 6;          // moves during which a swapped pair may not swap back
   constexpr int kStall = 40;        // moves without a new lowest penalty before giving up
   constexpr int kDropAttempts = 3;  // walks from one within-budget set, each from another drop
-  constexpr double kWithin = 1e-9;  // penalty counted as 0 (Clp's own tolerances are 1e-7)
+  constexpr double kWithin = 1e-9;  // penalty counted as 0 (Clp, which certifies the result, works to 1e-7)
 
   std::vector<int> cur;
-  for (long k : start)
-    if (auto it = grid.id.find(k); it != grid.id.end()) cur.push_back(it->second);
   std::vector<int> added_at(size_t(G), -1000), removed_at(size_t(G), -1000);
-  std::vector<char> in(size_t(G), 0);  // cur's members (set at each walk's start)
+  std::vector<char> in(size_t(G), 0);  // cur's members (the set before the move under evaluation)
 
-  // The subset LPs over `members` ∪ `probes`, solved with the members on
-  // (universe index u < members.size()) and the probes off.
-  auto solve_on = [&](const std::vector<int>& members, const std::vector<int>& probes = {}) {
-    std::vector<int> universe = members;
-    universe.insert(universe.end(), probes.begin(), probes.end());
-    lps.Build(universe);
-    for (int u = 0; u < int(members.size()); ++u) lps.Set(u, true);
-    lps.SolveAll();
+  Columns cols, rest_cols, probe_cols;
+  std::vector<Solved> st(static_cast<size_t>(K)), st_rest(static_cast<size_t>(K));
+  // Every target on `cur`, warm-started from its last basis.
+  auto solve_all = [&]() {
+    x.ColumnsOf(cur, cols);
+    for (int k = 0; k < K; ++k) st[size_t(k)] = x.Solve(k, cols, st[size_t(k)].basis);
   };
-
-  // The positions of the whole grid, outside the current set and not just
-  // removed, that the violated targets' duals on `members` price best: Σ
-  // over the violated k and the position's candidates of (|f̄ᵀy_k| − 1)/B_k
-  // when positive, the rate at which weight there would lower the penalty.
-  int iteration = 0;
-  auto Price = [&](const std::vector<int>& members) {
-    solve_on(members);
-    std::vector<int> violated;
+  auto penalty = [&](const std::vector<Solved>& s) {
+    double phi = 0;
+    for (int k = 0; k < K; ++k) phi += x.Excess(k, s[size_t(k)].value);
+    return phi;
+  };
+  // The targets on cur without its member `out` (only those using it re-solved).
+  auto solve_rest = [&](int out) {
+    std::vector<int> rest = cur;
+    rest.erase(rest.begin() + out);
+    x.ColumnsOf(rest, rest_cols);
     for (int k = 0; k < K; ++k)
-      if (lps.Excess(k) > 0) violated.push_back(k);
-    std::vector<int> out;
-    if (violated.empty()) return out;
-    Eigen::Matrix<float, kNumParameters, Eigen::Dynamic> Y(kNumParameters, int(violated.size()));
-    Eigen::VectorXf threshold(int(violated.size()));
-    for (size_t v = 0; v < violated.size(); ++v) {
-      Y.col(int(v)) = (lps.Dual(violated[v]) / budget[size_t(violated[v])]).cast<float>();
-      threshold(int(v)) = float(1.0 / budget[size_t(violated[v])]);
-    }
-    const Eigen::MatrixXf dots = grid.regressor.transpose() * Y;  // candidates × violated
-    std::vector<std::pair<float, int>> scored;
-    for (int p = 0; p < G; ++p) {
-      if (in[size_t(p)] || iteration - removed_at[size_t(p)] < kTabu) continue;  // `in`: the set before the move
-      float s = 0;
-      for (int j : grid.members[size_t(p)])
-        for (int v = 0; v < int(violated.size()); ++v) s += std::max(0.0f, std::abs(dots(j, v)) - threshold(v));
-      if (s > 0) scored.push_back({s, p});
-    }
-    const size_t top = std::min(scored.size(), size_t(kProbes));
-    std::partial_sort(scored.begin(), scored.begin() + long(top), scored.end(), std::greater<>());
-    for (size_t i = 0; i < top; ++i) out.push_back(scored[i].second);
-    return out;
+      st_rest[size_t(k)] =
+          st[size_t(k)].Uses(cur[size_t(out)]) ? x.Solve(k, rest_cols, st[size_t(k)].basis) : st[size_t(k)];
   };
-  bool timed_out = false;
-  // The last within-budget set; a failed search from it is retried with the
+  // The members of cur (solved in st) ranked by what their loss costs: Φ
+  // first, then the total load Σ_k v_k/B_k, so that among the drops that keep
+  // every target within budget the one that leaves the most room goes (with
+  // Φ alone most drops tie at 0 and the order of the set decides).
+  struct Drop {
+    double phi, load;
+    int u;
+  };
+  auto rank_drops = [&]() {
+    std::vector<Drop> drops;
+    for (int u = 0; u < int(cur.size()); ++u) {
+      solve_rest(u);
+      double load = 0;
+      for (int k = 0; k < K; ++k) load += st_rest[size_t(k)].value / budget[size_t(k)];
+      drops.push_back({penalty(st_rest), load, u});
+    }
+    std::stable_sort(drops.begin(), drops.end(),
+                     [](const Drop& a, const Drop& b) { return a.phi < b.phi || (a.phi == b.phi && a.load < b.load); });
+    return drops;
+  };
+
+  // Descent from each start: drop the best-ranked member while that keeps Φ
+  // at 0. The smallest result (the first among equals) is where the walks start.
+  std::vector<int> feasible;
+  for (const auto& start : starts) {
+    cur.clear();
+    for (long g : start)
+      if (x.HasCandidates(g)) cur.push_back(int(g));
+    std::sort(cur.begin(), cur.end());
+    cur.erase(std::unique(cur.begin(), cur.end()), cur.end());
+    if (cur.empty()) continue;
+    solve_all();
+    if (!(penalty(st) <= kWithin)) {
+      if (Debug()) std::fprintf(stderr, "joint exchange: a start of %zu positions is not within budget\n", cur.size());
+      continue;
+    }
+    const size_t from = cur.size();
+    while (cur.size() > 1) {
+      const std::vector<Drop> drops = rank_drops();
+      if (!(drops.front().phi <= kWithin)) break;
+      cur.erase(cur.begin() + drops.front().u);
+      solve_all();
+    }
+    ++r.starts;
+    if (Debug())
+      std::fprintf(stderr, "joint exchange: descent from %zu positions to %zu, %.2f s\n", from, cur.size(), Since(t0));
+    if (feasible.empty() || cur.size() < feasible.size()) feasible = cur;
+  }
+  if (feasible.empty()) {
+    r.status = "no start within budget";
+    r.seconds = Since(t0);
+    return r;
+  }
+  r.positions.assign(feasible.begin(), feasible.end());
+
+  int iteration = 0;
+  bool timed_out = false, out_of_moves = false;
+  // Walks from the last within-budget set; a failed walk is retried with the
   // next-best drop (a different start of the walk), up to kDropAttempts.
-  std::vector<int> feasible = cur;
   int attempt = 0;
-  while (!timed_out && feasible.size() > 1 && attempt < std::min(kDropAttempts, int(feasible.size()))) {
+  while (!timed_out && !out_of_moves && feasible.size() > 1 &&
+         attempt < std::min(kDropAttempts, int(feasible.size()))) {
     cur = feasible;
     std::fill(in.begin(), in.end(), 0);
-    for (int p : cur) in[size_t(p)] = 1;
-    // Rank the members by how much their loss raises Φ.
-    solve_on(cur);
-    std::vector<std::pair<double, int>> drops;
-    for (int u = 0; u < int(cur.size()); ++u) {
-      lps.Set(u, false);
-      lps.SolveAll();
-      drops.push_back({lps.Penalty(), u});
-      lps.Set(u, true);
-    }
-    std::stable_sort(drops.begin(), drops.end());
-    const double drop_penalty = drops[size_t(attempt)].first;
-    const int drop = drops[size_t(attempt)].second;
+    for (int g : cur) in[size_t(g)] = 1;
+    solve_all();
+    const std::vector<Drop> drops = rank_drops();
+    const double drop_penalty = drops[size_t(attempt)].phi;
+    const int drop = drops[size_t(attempt)].u;
     if (!(drop_penalty < kInf)) break;  // the subset LPs failed (numerical trouble): keep the last set
     in[size_t(cur[size_t(drop)])] = 0;
     removed_at[size_t(cur[size_t(drop)])] = iteration;
     cur.erase(cur.begin() + drop);
+    solve_all();
     double best_phi = drop_penalty;
     int since_best = 0;
     if (Debug())
@@ -290,6 +360,10 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
     while (best_phi > kWithin && since_best < kStall) {
       if (Since(t0) > seconds) {
         timed_out = true;
+        break;
+      }
+      if (max_moves > 0 && iteration >= max_moves) {
+        out_of_moves = true;
         break;
       }
       // For each member that may leave: without it, price the whole grid
@@ -300,26 +374,29 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
       int p_in = -1, move_out = -1;
       for (int out = 0; out < n; ++out) {
         if (iteration - added_at[size_t(cur[size_t(out)])] < kTabu) continue;
-        std::vector<int> rest = cur;
-        rest.erase(rest.begin() + out);
-        const std::vector<int> probes = Price(rest);
-        if (probes.empty()) continue;
-        solve_on(rest, probes);
+        solve_rest(out);
         std::vector<int> violated;
         for (int k = 0; k < K; ++k)
-          if (lps.Excess(k) > 0) violated.push_back(k);
-        for (int e = 0; e < int(probes.size()); ++e) {
-          const int u = n - 1 + e;
-          lps.Set(u, true);
-          for (int k : violated) lps.Solve(k);  // adding only lowers v_k: the others stay within
-          if (const double phi = lps.Penalty(); phi < move_phi - 1e-12) {
+          if (x.Excess(k, st_rest[size_t(k)].value) > 0) violated.push_back(k);
+        if (violated.empty()) continue;  // cannot happen: cur itself is over budget
+        const std::vector<int> probes = x.Price(violated, st_rest, kProbes, [&](int g) {
+          return in[size_t(g)] || iteration - removed_at[size_t(g)] < kTabu;
+        });
+        // Adding a probe only lowers v_k: the targets within budget stay within.
+        for (int q : probes) {
+          probe_cols = rest_cols;
+          x.AddColumns(q, probe_cols);
+          double phi = 0;
+          for (int k : violated) {
+            phi += x.Excess(k, x.Solve(k, probe_cols, st_rest[size_t(k)].basis).value);
+            if (phi >= move_phi - 1e-12) break;  // cannot beat the best move
+          }
+          if (phi < move_phi - 1e-12) {
             move_phi = phi;
-            p_in = probes[size_t(e)];
+            p_in = q;
             move_out = out;
           }
-          lps.Set(u, false);
         }
-        for (int k : violated) lps.Solve(k);
       }
       if (p_in < 0) break;
       const int p_out = cur[size_t(move_out)];
@@ -327,6 +404,7 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
       in[size_t(p_in)] = 1;
       removed_at[size_t(p_out)] = added_at[size_t(p_in)] = iteration;
       cur[size_t(move_out)] = p_in;
+      solve_all();
       ++iteration;
       if (move_phi < best_phi - 1e-12) {
         best_phi = move_phi;
@@ -335,7 +413,7 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
         ++since_best;
       }
       if (Debug() && iteration % 10 == 0)
-        std::fprintf(stderr, "joint exchange: move %d, %zu positions, penalty %.4g (lowest %.4g), %.1f s\n", iteration,
+        std::fprintf(stderr, "joint exchange: move %d, %zu positions, penalty %.4g (lowest %.4g), %.2f s\n", iteration,
                      cur.size(), move_phi, best_phi, Since(t0));
     }
     if (best_phi > kWithin) {
@@ -345,16 +423,16 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
     // Φ = 0 was reached by the last move (or the drop): cur is within budget.
     feasible = cur;
     attempt = 0;
-    r.positions.clear();
-    for (int p : cur) r.positions.push_back(grid.key[size_t(p)]);
-    std::sort(r.positions.begin(), r.positions.end());
+    r.positions.assign(cur.begin(), cur.end());
     if (Debug())
-      std::fprintf(stderr, "joint exchange: within budget on %zu positions, %.1f s\n", cur.size(), Since(t0));
+      std::fprintf(stderr, "joint exchange: within budget on %zu positions, %.2f s\n", cur.size(), Since(t0));
   }
+  std::sort(r.positions.begin(), r.positions.end());
   r.iterations = iteration;
-  r.lp_solves = lps.solves();
+  r.lp_solves = x.solves();
+  r.lp_failures = x.failures();
   r.seconds = Since(t0);
-  r.status = timed_out ? "time limit" : "stalled";
+  r.status = timed_out ? "time limit" : out_of_moves ? "move limit" : "stalled";
   return r;
 }
 

@@ -11,22 +11,29 @@ namespace standcal::estimator {
 
 struct ExchangeResult {
   std::vector<long> positions;  // smallest within-budget set found (keys α index · nβ + β index)
+  int starts = 0;               // starting sets that were within budget
   int iterations = 0;           // exchange moves made
   long lp_solves = 0;           // warm-started subset LPs
+  long lp_failures = 0;         // subset LPs given up for numerical trouble (counted as over budget)
   double seconds = 0;
   std::string status;
 };
 
-// Largest grid (admissible candidates) the exchange stores regressors for:
-// 18 floats each, 144 MB at the cap. Finer grids skip the stage.
+// Largest grid (admissible candidates) the exchange runs on: every move prices
+// the whole grid once per member of the set. Finer grids skip the stage.
 inline constexpr long kExchangeMaxCandidates = 2'000'000;
 
-// From `start`, a set of positions on which every target k has an unbiased
-// estimator with Σ|w| ≤ budget[k], look for smaller such sets: drop the
-// position whose loss hurts least, then exchange one position of the set for
-// one of the whole grid (candidates priced by the violated targets' duals)
-// until every target is back within budget; repeat while time is left.
+// From `starts`, sets of positions on which every target k has an unbiased
+// estimator with Σ|w| ≤ budget[k], look for smaller such sets. Descent from
+// each start: drop the position whose loss hurts least while every target
+// stays within budget. Then walks from the smallest: drop one more, and
+// exchange one position of the set for one of the whole grid (candidates
+// priced by the violated targets' duals) until every target is back within
+// budget; repeat while time is left and, when max_moves > 0, for at most
+// max_moves exchange moves (a limit in work, so that the result does not
+// depend on the machine's load). Starts not within budget are skipped.
 ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vector18>& targets,
-                                 const std::vector<double>& budget, const std::vector<long>& start, double seconds);
+                                 const std::vector<double>& budget, const std::vector<std::vector<long>>& starts,
+                                 double seconds, int max_moves = 0);
 
 }  // namespace standcal::estimator

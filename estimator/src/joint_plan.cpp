@@ -78,6 +78,11 @@ class JointSolver {
   // Reweighted LP relaxations at tolerance > 0 (runs, rounds per run).
   static constexpr int kReweightRuns = 8;
   static constexpr int kReweightRounds = 10;
+  // The quick search's relaxation at tolerance > 0 (runs, rounds per run):
+  // its supports only start the whole-grid exchange, whose descent does the
+  // rest (docs/estimator.md §Quick search).
+  static constexpr int kQuickReweightRuns = 2;
+  static constexpr int kQuickReweightRounds = 5;
   // Core targets of the exact stage at tolerance 0: at most this many tight
   // candidates (paper grid: 13 targets with 54–3727; the other 5 have 63,000).
   static constexpr long kCoreTightSet = 10000;
@@ -394,6 +399,7 @@ class JointSolver {
 
   // Randomised greedy removal, restarted: even restarts try the least popular
   // positions first (random among equals), odd ones a uniformly random order.
+  // Every set found joins found() (keys).
   std::vector<int> Search(int restarts, std::mt19937& rng) {
     const int P = int(keys_.size());
     std::vector<int> best;
@@ -412,6 +418,7 @@ class JointSolver {
         for (size_t c = 0; c < m.position.size(); ++c)
           m.lp.setObjectiveCoefficient(int(c), position_cost[m.position[c]]);
       std::vector<int> found = GreedyRemoval(order);
+      for (int p : found) found_.insert(keys_[p]);
       if (Debug() && r < 4) std::fprintf(stderr, "joint: restart %d: %zu positions\n", r, found.size());
       if (best.empty() || found.size() < best.size()) best = std::move(found);
     }
@@ -642,6 +649,8 @@ class JointSolver {
     return out;
   }
   const std::vector<long>& keys() const { return keys_; }
+  // The positions of every set the greedy restarts found (keys, sorted).
+  const std::set<long>& found() const { return found_; }
 
   std::vector<std::pair<int, int>> PointsOfKeys(const std::vector<long>& keys) const {
     const int nb = set_.grid.beta.Count();
@@ -668,6 +677,7 @@ class JointSolver {
   std::vector<long> keys_;       // pool position → α index · nβ + β index
   std::vector<int> popularity_;  // pool position → targets tight there
   std::vector<TargetModel> models_;
+  std::set<long> found_;  // positions of the greedy restarts' sets
   long columns_ = 0;
   long checks_ = 0;
   // Tight: relative dual slack below which a candidate counts as at the optimum.
@@ -699,12 +709,49 @@ std::string ResolveOnPoints(const AdmissibleSet& set, const std::vector<TargetSo
   clp.kind = SolverKind::kClp;
   std::vector<Target> targets;
   for (const auto& s : own) targets.push_back(s.target);
-  out = MakeSolver(clp)->SolveAll(RestrictToPoints(set, points), targets);
+  const AdmissibleSet sub = RestrictToPoints(set, points);
+  out = MakeSolver(clp)->SolveAll(sub, targets);
+  // Clp works to its own tolerances (1e-7): on a few small sets its dual
+  // leaves a certificate gap between 1e-9 and 1e-6 although its optimum is
+  // right; and where the polishing of its weights on their support fails
+  // (an ill-conditioned basis) they keep its feasibility error, up to 1e-7,
+  // while plan.yaml promises estimators unbiased to 1e-8. Such a target is
+  // solved again by the fast solver on the same candidates (its simplex
+  // works to 1e-13) and must pass the same test: status optimal only with a
+  // dual certificate within 1e-9 (and, there, a residual below 1e-8).
+  constexpr double kResidual = 1e-8;
+  std::vector<size_t> again;
+  for (size_t k = 0; k < out.size(); ++k)
+    if (out[k].status == SolveStatus::kFailed ||
+        (out[k].status == SolveStatus::kOptimal && !(out[k].max_residual < kResidual)))
+      again.push_back(k);
+  if (!again.empty()) {
+    SolverOptions fast = solver;
+    fast.kind = SolverKind::kFast;
+    std::vector<Target> retry;
+    for (size_t k : again) retry.push_back(targets[k]);
+    const std::vector<TargetSolution> second = MakeSolver(fast)->SolveAll(sub, retry);
+    for (size_t q = 0; q < again.size() && q < second.size(); ++q)
+      if (second[q].status == SolveStatus::kOptimal && second[q].max_residual < kResidual) {
+        char residual[80];
+        std::snprintf(residual, sizeof residual, "weights unbiased to %.1e only; ", out[again[q]].max_residual);
+        const std::string why =
+            (out[again[q]].status == SolveStatus::kOptimal ? std::string(residual) : std::string()) +
+            out[again[q]].message;
+        out[again[q]] = second[q];
+        out[again[q]].message = "Clp: " + why + "; re-solved: " + second[q].message;
+      }
+  }
   std::string bad;
   for (size_t k = 0; k < own.size(); ++k)
     if (k >= out.size() || out[k].status != SolveStatus::kOptimal ||
-        out[k].guaranteed_error / own[k].guaranteed_error > (1 + std::max(tolerance, 0.0)) * (1 + kExactSlack) + 1e-9)
+        out[k].guaranteed_error / own[k].guaranteed_error > (1 + std::max(tolerance, 0.0)) * (1 + kExactSlack) + 1e-9) {
       bad += (bad.empty() ? "" : ", ") + own[k].target.name;
+      if (Debug() && k < out.size())
+        std::fprintf(stderr, "joint: re-solve of %s on %zu positions: %s, ratio %.9f, %s\n", own[k].target.name.c_str(),
+                     points.size(), ToString(out[k].status), out[k].guaranteed_error / own[k].guaranteed_error,
+                     out[k].message.c_str());
+    }
   return bad;
 }
 
@@ -768,6 +815,13 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
   // reweighted-pool path of tolerance > 0 at every tolerance.
   r.report.pool_exact = joint.tolerance <= 0 && joint.pool_slack < 0 && joint.search == JointSearch::kThorough;
 
+  // Quick search at tolerance > 0, when the whole-grid exchange runs: the
+  // exchange starts from the reweighted relaxation's supports instead of a
+  // MILP's set (below).
+  const bool quick_tolerant = joint.search == JointSearch::kQuick && joint.tolerance > 0 &&
+                              joint.exchange_time_limit_s > 0 && long(set.candidates.size()) <= kExchangeMaxCandidates;
+  std::vector<std::vector<long>> exchange_starts;
+
   // Exact stage (Cbc, tight big-M: JointSolver::ColumnBounds).
   int lower_bound = r.report.rank_bound;
   const uint32_t all = joint.joint && own.size() < 32 ? (1u << own.size()) - 1 : 0;
@@ -814,6 +868,44 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
         if (core >> k & 1u) r.report.lower_bound_targets.push_back(own[k].target.name);
       lower_bound = std::max(lower_bound, every.complete && core_bound >= s - 1 ? s : core_bound);
       r.report.milp_status = "every target on the core pool: " + every.status + "; core targets: " + lb.status;
+    } else if (quick_tolerant) {
+      // Quick search, tolerance > 0 (docs/estimator.md §Quick search): the
+      // reweighted relaxation over a small pool — the positions of the greedy
+      // restarts' sets and of the own optimal supports, about 300 on the 1°
+      // grid against 900–1000 in the sampled pool — gives the whole-grid
+      // exchange its starts, each run's support. No MILP: on the supports it
+      // took seconds each and mostly hit its time limit, while the exchange's
+      // descent from a support (with every column of its positions, not only
+      // the pool's) reaches the same sizes in a fraction of a second.
+      std::vector<long> keys(js.found().begin(), js.found().end());
+      keys.insert(keys.end(), best.begin(), best.end());
+      for (const auto& s : own)
+        for (const auto& w : s.weights)
+          keys.push_back(std::llround((w.alpha_deg - set.grid.alpha.start_deg) / set.grid.alpha.step_deg) *
+                             set.grid.beta.Count() +
+                         std::llround((w.beta_deg - set.grid.beta.start_deg) / set.grid.beta.step_deg));
+      std::sort(keys.begin(), keys.end());
+      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+      js.BuildModels(keys);
+      Mark("relaxation pool built", t0);
+      double relaxation = 0;
+      if (js.PoolFeasible()) {
+        const auto u = js.ColumnBounds(all);
+        Mark("column bounds on the relaxation pool done", t0);
+        for (const auto& s : js.ReweightedSupports(all, u, JointSolver::kQuickReweightRuns,
+                                                   JointSolver::kQuickReweightRounds, rng, &relaxation))
+          exchange_starts.push_back(js.KeysOf(s));
+      }
+      Mark("reweighted relaxations done", t0);
+      // The relaxation bounds sets inside this small pool only, with the
+      // pool's columns: no bound on the plan, so the lower bound stays the
+      // rank bound; its value is reported.
+      char status[240];
+      std::snprintf(status, sizeof status,
+                    "LP relaxation %.2f over the greedy sets' pool (%zu positions), not a bound on the grid; its %zu "
+                    "reweighted supports start the whole-grid exchange (quick search: no MILP)",
+                    relaxation, keys.size(), exchange_starts.size());
+      r.report.milp_status = status;
     } else {
       // Tolerance > 0: far more columns can carry weight and Cbc on the
       // whole sampled pool stalls (LP bound 8.2 against 15 after 60 s on
@@ -823,12 +915,14 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
       // support, 20–30 positions, plus the best set) on which the MILP is
       // exact within seconds.
       const auto u = js.ColumnBounds(all);
+      Mark("column bounds on the sampled pool done", t0);
       double relaxation = 0;
       std::vector<std::vector<long>> supports;
       for (const auto& s :
            js.ReweightedSupports(all, u, JointSolver::kReweightRuns, JointSolver::kReweightRounds, rng, &relaxation))
         supports.push_back(js.KeysOf(s));
       lower_bound = std::max(lower_bound, int(std::ceil(relaxation - 1e-6)));
+      Mark("reweighted relaxations done", t0);
       int complete = 0;
       for (const auto& support : supports) {
         std::vector<long> keys = support;
@@ -838,6 +932,7 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
         js.BuildModels(keys);
         const auto m = js.Milp(all, js.ColumnBounds(all), double(best.size()) - 0.5,
                                joint.milp_time_limit_s / double(supports.size()));
+        Mark("a reweighted pool's MILP done", t0);
         complete += m.complete;
         adopt(m);
       }
@@ -849,6 +944,7 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
 
   // Whole-grid exchange (tolerance > 0): the pool stages only see positions
   // tight for some target; a smaller plan may need others.
+  Mark("exact stage done", t0);
   const std::vector<long> before_exchange = best;
   if (joint.tolerance > 0 && joint.exchange_time_limit_s > 0) {
     std::vector<Vector18> a;
@@ -857,13 +953,15 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
       a.push_back(s.target.a);
       budget.push_back(s.guaranteed_error * (1 + joint.tolerance));  // no kExactSlack: margin for the re-solve
     }
-    const ExchangeResult x = WholeGridExchange(set, a, budget, best, joint.exchange_time_limit_s);
+    exchange_starts.push_back(best);
+    const ExchangeResult x =
+        WholeGridExchange(set, a, budget, exchange_starts, joint.exchange_time_limit_s, joint.exchange_max_moves);
     if (Debug())
-      std::fprintf(stderr, "joint: exchange %s: %zu positions, %d moves, %ld LPs, %.1f s\n", x.status.c_str(),
-                   x.positions.size(), x.iterations, x.lp_solves, x.seconds);
-    char status[160];
-    std::snprintf(status, sizeof status, "%s after %d moves, %ld subset LPs, %.1f s", x.status.c_str(), x.iterations,
-                  x.lp_solves, x.seconds);
+      std::fprintf(stderr, "joint: exchange %s: %zu positions, %d moves, %ld LPs (%ld failed), %.1f s\n",
+                   x.status.c_str(), x.positions.size(), x.iterations, x.lp_solves, x.lp_failures, x.seconds);
+    char status[200];
+    std::snprintf(status, sizeof status, "%s after %d moves, %ld subset LPs, %.1f s; %d of %zu starts within budget",
+                  x.status.c_str(), x.iterations, x.lp_solves, x.seconds, x.starts, exchange_starts.size());
     r.report.exchange_status = x.status == "skipped" ? "skipped: more than " + std::to_string(kExchangeMaxCandidates) +
                                                            " admissible candidates"
                                                      : std::string(status);
@@ -924,10 +1022,14 @@ JointOptions JointOptions::ForSearch(JointSearch search) {
   if (search == JointSearch::kQuick) {
     // Measured on the 1° grid (docs/estimator.md §Quick search): at tolerance
     // 0 the reweighted pools' MILPs reach 27 on the paper's and the demo's
-    // bounds from any greedy start, so few restarts and no local search.
+    // bounds from any greedy start, so few restarts and no local search. At
+    // tolerance > 0 the whole-grid exchange is the search (no MILP): 100
+    // moves, about 5 s on the demo's grid, with the time limit as a backstop;
+    // a limit in moves keeps the plan independent of the machine's load.
     o.restarts = 20;
     o.local_search_iterations = 0;
-    o.exchange_time_limit_s = 10.0;
+    o.exchange_time_limit_s = 60.0;
+    o.exchange_max_moves = 100;
   }
   return o;
 }
@@ -936,6 +1038,8 @@ std::string JointOptions::Validate() const {
   if (!(tolerance >= 0 && tolerance <= 10)) return "plan.tolerance must be in [0, 10]";
   if (!(milp_time_limit_s >= 0)) return "plan.milp_time_limit_s must be >= 0";
   if (!(exchange_time_limit_s >= 0)) return "plan.exchange_time_limit_s must be >= 0";
+  if (!(exchange_max_moves >= 0 && exchange_max_moves <= 10000000))
+    return "plan.exchange_max_moves must be in [0, 10000000]";
   if (!(pool_slack < 0 || pool_slack <= 1)) return "plan.pool_slack must be <= 1";
   if (!(restarts >= 1 && restarts <= 100000)) return "plan.restarts must be in [1, 100000]";
   if (!(local_search_iterations >= 0 && local_search_iterations <= 10000000))

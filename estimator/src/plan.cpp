@@ -101,10 +101,10 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   // `plan:` joint plan and motion.
   const config::Section plan = root.Child("plan");
   plan.RejectUnknownKeys({"joint", "search", "tolerance", "milp_time_limit_s", "pool_slack", "restarts",
-                          "local_search_iterations", "exchange_time_limit_s", "speed_deg_s", "accel_deg_s2", "settle_s",
-                          "dwell_s"});
-  // The search's preset first: restarts, local_search_iterations and
-  // exchange_time_limit_s given explicitly override it.
+                          "local_search_iterations", "exchange_time_limit_s", "exchange_max_moves", "speed_deg_s",
+                          "accel_deg_s2", "settle_s", "dwell_s"});
+  // The search's preset first: restarts, local_search_iterations,
+  // exchange_time_limit_s and exchange_max_moves given explicitly override it.
   const std::string search = plan.Choice("search", {"thorough", "quick"}, std::string(ToString(defaults.search)));
   o.joint = JointOptions::ForSearch(search == "quick" ? JointSearch::kQuick : JointSearch::kThorough);
   o.joint.joint = plan.Boolean("joint", defaults.joint);
@@ -115,6 +115,7 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   o.joint.local_search_iterations =
       int(plan.Integer("local_search_iterations", o.joint.local_search_iterations, 0, 10000000));
   o.joint.exchange_time_limit_s = plan.Number("exchange_time_limit_s", o.joint.exchange_time_limit_s, 0.0, 86400.0);
+  o.joint.exchange_max_moves = int(plan.Integer("exchange_max_moves", o.joint.exchange_max_moves, 0, 10000000));
   for (const char* key : {"speed_deg_s", "accel_deg_s2"}) {
     auto& dst = std::string(key) == "speed_deg_s" ? o.motion.speed_deg_s : o.motion.accel_deg_s2;
     const auto v = plan.Numbers(key, 2, std::vector<double>{dst[0], dst[1]});

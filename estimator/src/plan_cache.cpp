@@ -24,7 +24,7 @@ using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Bumped whenever the search or the entry format changes meaning.
-constexpr int kFormat = 1;
+constexpr int kFormat = 2;  // 2: the quick search's tolerance > 0 path and plan.exchange_max_moves
 
 std::string Num(double v) {
   char buf[40];
@@ -73,7 +73,7 @@ std::string PlanCacheKey(const PlanOptions& o) {
   k << "plan: joint " << j.joint << " search " << ToString(j.search) << " tolerance " << Num(j.tolerance)
     << " milp_time_limit_s " << Num(j.milp_time_limit_s) << " pool_slack " << Num(j.pool_slack) << " restarts "
     << j.restarts << " local_search_iterations " << j.local_search_iterations << " exchange_time_limit_s "
-    << Num(j.exchange_time_limit_s) << "\n";
+    << Num(j.exchange_time_limit_s) << " exchange_max_moves " << j.exchange_max_moves << "\n";
   k << "plan.speed_deg_s: " << Num(o.motion.speed_deg_s[0]) << " " << Num(o.motion.speed_deg_s[1]) << "\n";
   k << "plan.accel_deg_s2: " << Num(o.motion.accel_deg_s2[0]) << " " << Num(o.motion.accel_deg_s2[1]) << "\n";
   return k.str();

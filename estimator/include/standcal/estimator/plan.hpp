@@ -47,8 +47,11 @@ struct JointOptions {
   // Tolerance > 0: seconds of the whole-grid exchange search after the exact
   // stage (joint_exchange.cpp); 0 = no exchange stage.
   double exchange_time_limit_s = 60.0;
+  // Exchange moves of that stage at most; 0 = only the time limit. A limit in
+  // work makes the plan independent of the machine's load.
+  int exchange_max_moves = 0;
   // The defaults of `search` (restarts, local_search_iterations,
-  // exchange_time_limit_s); the other keys override them.
+  // exchange_time_limit_s, exchange_max_moves); the other keys override them.
   static JointOptions ForSearch(JointSearch search);
   std::string Validate() const;
 };
