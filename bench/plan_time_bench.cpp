@@ -11,8 +11,12 @@
 // run.settle_time_s and run.dwell_s). Equal guaranteed errors: a plan whose
 // worst target has r = error / own optimum > 1 needs σ smaller by r; with σ of
 // a white-noise mean ∝ dwell^(-1/2) that is a dwell × r² (MODEL.md §5: every
-// bound is σ·Σ|w|). Then the joint plan's computation time, wall and CPU,
-// cold (an empty cache) and from the cache (the proof), in the same run.
+// bound is σ·Σ|w|). Then the computation times, wall and CPU, cold (no plan
+// cache) against a baseline measured in the same run — COIN-OR Clp's
+// per-target union (what `standcal plan --solver clp` computes): the
+// per-target union with the fast solver, the joint plans at tolerance 0, 0.05
+// and 0.1 (the accuracy mode's default tolerances), and each joint plan from
+// the cache (the proof).
 // Last, the accuracy-driven choice (docs/estimator.md §Accuracy-driven runs)
 // for the union's guaranteed errors at the setup's dwell (to 0.1 %): σ(T) = k·s/√(T·rate)
 // for a white-noise block (s = 1e-4 ĝ per sample at 100 Hz, the demo's
@@ -148,6 +152,7 @@ int main(int argc, char** argv) {
       o.joint.restarts = preset.restarts;
       o.joint.local_search_iterations = preset.local_search_iterations;
       o.joint.exchange_time_limit_s = preset.exchange_time_limit_s;
+      o.joint.exchange_max_moves = preset.exchange_max_moves;
     }
     std::printf(
         "\n== %s: v_max [%g, %g, %g], u_max {12: %g, 13: %g, 23: %g}; per position settle %g s, block settle "
@@ -156,6 +161,16 @@ int main(int argc, char** argv) {
         o.motion.settle_s, o.motion.block_settle_s, o.motion.dwell_s, o.motion.speed_deg_s[0], o.motion.speed_deg_s[1],
         o.motion.accel_deg_s2[0], o.motion.accel_deg_s2[1], ToString(o.joint.search));
 
+    // The baseline of the computation times: Clp's per-target union.
+    PlanOptions clp_options = o;
+    clp_options.joint.joint = false;
+    clp_options.solver.kind = SolverKind::kClp;
+    Plan clp_union;
+    const Timing clp_time = Measure([&] { clp_union = ComputePlan(clp_options); });
+    if (!clp_union.summary.ok) {
+      std::printf("  Clp per-target union failed: %s\n", clp_union.summary.message.c_str());
+      return 1;
+    }
     Plan own;
     const Timing own_time = Measure([&] { own = ComputeOwnOptima(o); });
     if (!own.summary.ok) {
@@ -193,8 +208,15 @@ int main(int argc, char** argv) {
     const fs::path cache_dir = fs::temp_directory_path() / ("standcal-bench-plan-cache-" + std::to_string(getpid()));
     fs::remove_all(cache_dir);
     std::vector<std::string> timings;
+    struct Computed {
+      std::string what;
+      int positions = 0;
+      double worst_ratio = 1;
+      Timing cold, warm;
+    };
+    std::vector<Computed> computed;
     std::vector<std::pair<double, Plan>> joint_plans;
-    for (const double tol : {0.0, 0.05}) {
+    for (const double tol : {0.0, 0.05, 0.1}) {
       Plan cold, warm;
       PlanProvenance cold_how, warm_how;
       // A fresh planner each time: nothing kept in memory, only the directory.
@@ -205,6 +227,14 @@ int main(int argc, char** argv) {
                     warm.summary.message.c_str());
         return 1;
       }
+      {
+        char what[80];
+        std::snprintf(what, sizeof what, "joint plan, tolerance %g", tol);
+        computed.push_back({what, int(cold.positions.size()), WorstRatio(cold), tc, tw});
+      }
+      // Tolerance 0.1: its computation time only (the rows above and the
+      // accuracy choice below use tolerances 0 and 0.05).
+      if (tol > 0.09) continue;
       Row r;
       char name[80];
       std::snprintf(name, sizeof name, "joint plan, tolerance %g", tol);
@@ -276,6 +306,18 @@ int main(int argc, char** argv) {
     std::printf("  own optima on the full grid (fast solver): %.2f s wall, %.2f s CPU\n", own_time.wall_s,
                 own_time.cpu_s);
     for (const auto& l : timings) std::printf("%s\n", l.c_str());
+    // Computation times, cold, as ratios to Clp's per-target union in this run.
+    std::printf("  %-52s %9s %11s %9s %9s %11s %11s\n", "computed cold (no plan cache)", "positions", "worst e/opt",
+                "wall s", "CPU s", "vs Clp wall", "vs Clp CPU");
+    auto line = [&](const std::string& what, int positions, double worst, const Timing& t) {
+      std::printf("  %-52s %9d %11.7f %9.2f %9.2f %10.3fx %10.3fx\n", what.c_str(), positions, worst, t.wall_s, t.cpu_s,
+                  t.wall_s / clp_time.wall_s, t.cpu_s / clp_time.cpu_s);
+    };
+    line("per-target union, --solver clp (the baseline)", int(clp_union.positions.size()), 1.0, clp_time);
+    line("per-target union, fast solver", int(own.positions.size()), 1.0, own_time);
+    const std::string search_name = std::string(", ") + ToString(o.joint.search) + " search";
+    for (const auto& c : computed) line(c.what + search_name, c.positions, c.worst_ratio, c.cold);
+    for (const auto& c : computed) line(c.what + ", from the cache (proof)", c.positions, c.worst_ratio, c.warm);
   }
   return 0;
 }
