@@ -15,7 +15,7 @@ function(standcal_discover_tests target)
   catch_discover_tests(${target} TEST_SPEC "[long]" TEST_PREFIX "${D_TEST_PREFIX}"
                        PROPERTIES ${D_PROPERTIES} LABELS long)
 endfunction()
-foreach(part calibration estimator drivers sim daemon runloop e2e package)
+foreach(part common calibration estimator drivers sim daemon runloop e2e package)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
   endif()

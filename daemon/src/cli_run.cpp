@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "standcal/common/file_lock.hpp"
 #include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/cli.hpp"
 #include "standcal/daemon/control_protocol.hpp"
+#include "standcal/daemon/hardware.hpp"
 #include "standcal/daemon/queue_daemon.hpp"
 #include "standcal/daemon/run.hpp"
 #include "standcal/daemon/stored_run.hpp"
@@ -106,6 +108,15 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
   if (ec) {
     std::fprintf(stderr, "standcal %s: cannot create the data directory %s: %s\n", name, ctx.data_dir.c_str(),
                  ec.message().c_str());
+    return kExitFailed;
+  }
+  // One process per data directory and stand (docs/daemon.md §9), for the
+  // process's life: a second run or daemon here is refused before it reads
+  // or writes anything, naming the holder.
+  auto lock = FileLock::Take((fs::path(ctx.data_dir) / "standcal.lock").string(), "data directory " + ctx.data_dir,
+                             DescribeStand(config));
+  if (!lock.ok()) {
+    std::fprintf(stderr, "standcal %s: %s\n", name, lock.error().message.c_str());
     return kExitFailed;
   }
   if (daemon_mode) {

@@ -77,6 +77,8 @@ Result<PeerCredentials> ReadPeerCredentials(int fd) {
 
 }  // namespace
 
+bool GroupExists(const std::string& name) { return LookupGroup(name).ok(); }
+
 std::string ControlSocketOptions::Validate() const {
   if (socket_path.empty() || socket_path[0] != '/') return "control.socket_path must be an absolute path";
   if (socket_path.size() >= sizeof(sockaddr_un{}.sun_path))

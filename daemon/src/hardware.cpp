@@ -23,6 +23,26 @@ Result<Hardware> MakeRealHardware(const DaemonConfig& config) {
 }
 }  // namespace
 
+std::string DescribeStand(const DaemonConfig& config) {
+  switch (config.hardware.backend) {
+    case Backend::kSimulated:
+      return "stand: simulated (standsim, started by this process)";
+    case Backend::kFake:
+      return "stand: the in-process fake";
+    case Backend::kReal:
+      break;
+  }
+  const drivers::TurntableOptions& t = config.turntable;
+  std::string stand;
+  if (t.protocol == drivers::TurntableProtocol::kCommand)
+    stand = t.command.Describe();
+  else if (t.transport == drivers::ModbusTransport::kTcp)
+    stand = "modbus-tcp " + t.tcp.host + ":" + std::to_string(t.tcp.port);
+  else
+    stand = "modbus-rtu " + t.rtu.device;
+  return "stand: " + stand + ", block " + config.block.serial.device;
+}
+
 Result<Hardware> MakeHardware(const DaemonConfig& config, const std::string& run_dir) {
   switch (config.hardware.backend) {
     case Backend::kReal:

@@ -3,9 +3,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "standcal/daemon/cli.hpp"
+#include "standcal/daemon/control_socket.hpp"
 #include "standcal/daemon/queue_requests.hpp"
 
 namespace standcal::daemon {
@@ -36,7 +39,18 @@ class QueueLoop {
   int Run() {
     SubmitOwnRunIfEmpty();
     handler_ = std::make_unique<QueueRequestHandler>(queue_, commands_);
-    server_ = std::make_unique<ControlServer>(daemon_config_.control, board_, commands_, handler_.get());
+    // Started by hand on a machine without the service's group: the socket
+    // is for the invoking user, as a foreground run's (docs/daemon.md §3),
+    // rather than no socket at all — `standcal submit` must reach the queue.
+    ControlSocketOptions control = daemon_config_.control;
+    if (!control.group.empty() && !GroupExists(control.group)) {
+      spdlog::warn(
+          "control.group '{}' does not exist (systemd/standcal.sysusers makes it): the control socket {} "
+          "is open to this user (uid {}) and root only",
+          control.group, control.socket_path, ::getuid());
+      control.group.clear();
+    }
+    server_ = std::make_unique<ControlServer>(control, board_, commands_, handler_.get());
     if (auto st = server_->Start(); !st.ok()) {
       spdlog::warn("control socket unavailable ({}); the queue runs without it", st.error().message);
       server_.reset();

@@ -160,6 +160,7 @@ std::string ReportYaml(const ReportData& d) {
   e << YAML::Key << "finished_utc" << YAML::Value << m.finished_utc;
   e << YAML::Key << "generated_utc" << YAML::Value << GeneratedTime(m);
   e << YAML::Key << "state" << YAML::Value << m.state;
+  if (!m.failure_reason.empty()) e << YAML::Key << "failure_reason" << YAML::Value << m.failure_reason;
   e << YAML::Key << "coarse_calibration_used" << YAML::Value << m.coarse_calibration_used;
   if (!m.convention.empty()) e << YAML::Key << "convention" << YAML::Value << m.convention;
   if (m.sigma) e << YAML::Key << "sigma" << YAML::Value << *m.sigma;
@@ -326,6 +327,7 @@ std::string ReportHtml(const ReportData& d) {
   row("Block serial", m.block_serial);
   row("Stand", m.stand);
   row("State", m.state);
+  if (!m.failure_reason.empty()) row("Reason", m.failure_reason);
   row("Started (UTC)", m.started_utc);
   row("Finished (UTC)", m.finished_utc);
   row("Report generated (UTC)", GeneratedTime(m));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "console.hpp"
 #include "move.hpp"
@@ -49,8 +50,8 @@ std::string LastFailedPositionReason(RunSession& s) {
 void Conclude(RunSession& s) {
   s.SetPhase(RunPhase::kComputing, "computing estimates");
   const auto truth = SimulatedTruth(s.config, s.store->run_dir());
-  // Estimates and report from what the store holds now.
-  auto estimate_and_report = [&](RunEstimation& estimation, ReportOutcome& report) -> bool {
+  // Estimates from what the store holds now.
+  auto estimate = [&](RunEstimation& estimation) -> bool {
     auto completed = s.store->CompletedPositions();
     if (!completed.ok()) {
       SafeStop(s, "estimation: " + completed.error().message, StopKind::kFailed);
@@ -58,23 +59,35 @@ void Conclude(RunSession& s) {
     }
     s.Step(RunStep::kEstimate, -1);
     estimation = EstimateRun(s.config, s.plan, completed.value(), s.planned.size(), s.remeasured_for_consistency);
-    s.Step(RunStep::kReport, -1);
-    report = BuildReport(s.config, *s.store, s.plan, estimation, truth);
-    s.report_current = report.written;
-    if (report.written) s.board.Update([&](StatusSnapshot& b) { b.last_report_dir = report.report_dir; });
     return true;
   };
+  // The report, written once the end state is committed (docs/daemon.md §5):
+  // report.yaml then says what the store says. `ending`: a completed run's
+  // report, written just before its state is committed.
+  auto write_report = [&](const RunEstimation& estimation, std::optional<RunState> ending) {
+    s.Step(RunStep::kReport, -1);
+    ReportOutcome report = BuildReport(s.config, *s.store, s.plan, estimation, truth, ending);
+    s.report_current = report.written;
+    if (report.written)
+      s.board.Update([&](StatusSnapshot& b) { b.last_report_dir = report.report_dir; });
+    else if (!ending)
+      s.Warn("report: " + report.message);
+    return report;
+  };
+  // Ends the run failed with `reason`, then writes its report.
+  auto fail = [&](const std::string& reason, const RunEstimation& estimation) {
+    SafeStop(s, reason, StopKind::kFailed);
+    (void)write_report(estimation, std::nullopt);
+  };
   RunEstimation estimation;
-  ReportOutcome report;
   if (s.summary.failed_positions > 0) {
-    if (!estimate_and_report(estimation, report)) return;
+    if (!estimate(estimation)) return;
     const std::string last = LastFailedPositionReason(s);
-    SafeStop(s,
-             std::to_string(s.summary.failed_positions) + " position(s) failed their checks after " +
-                 std::to_string(s.config.run.max_attempts) +
-                 " attempts; no estimate uses them, so the calibration is incomplete (see report)" +
-                 (last.empty() ? "" : "; last: " + last),
-             StopKind::kFailed);
+    fail(std::to_string(s.summary.failed_positions) + " position(s) failed their checks after " +
+             std::to_string(s.config.run.max_attempts) +
+             " attempts; no estimate uses them, so the calibration is incomplete (see report)" +
+             (last.empty() ? "" : "; last: " + last),
+         estimation);
     return;
   }
   // A measurement the position checks passed can still be wrong (a step of
@@ -85,9 +98,9 @@ void Conclude(RunSession& s) {
   // before the run fails as inconsistent. A contradicted assumption that no
   // measurement explains (the envelope, the a-priori bounds) fails at once.
   for (int round = 0;; ++round) {
-    if (!estimate_and_report(estimation, report)) return;
-    if (!report.ok) {
-      SafeStop(s, "estimation: " + report.message, StopKind::kFailed);
+    if (!estimate(estimation)) return;
+    if (!estimation.ok()) {
+      fail("estimation: " + estimation.message, estimation);
       return;
     }
     const ConsistencyResult& c = estimation.consistency;
@@ -104,9 +117,8 @@ void Conclude(RunSession& s) {
     const std::string& problem = c.problem;
     if (problem.empty()) break;
     if (!c.remeasurable || round >= s.config.run.consistency_remeasure) {
-      SafeStop(s, round > 0 ? problem + " (after measuring " + std::to_string(round) + " position(s) again)" : problem,
-               StopKind::kFailed);
-      if (auto st = MarkReportFailed(report.report_dir, problem); !st.ok()) s.Warn(st.error().message);
+      fail(round > 0 ? problem + " (after measuring " + std::to_string(round) + " position(s) again)" : problem,
+           estimation);
       return;
     }
     if (!RemeasureForConsistency(s, c, round)) return;
@@ -117,8 +129,7 @@ void Conclude(RunSession& s) {
     LogVerification(s, v);
     if (!v.pass()) {
       const std::string reason = v.FailureReason();
-      SafeStop(s, reason, StopKind::kFailed);
-      if (auto st = MarkReportFailed(report.report_dir, reason); !st.ok()) s.Warn(st.error().message);
+      fail(reason, estimation);
       PrintVerification(s, v);
       return;
     }
@@ -138,19 +149,25 @@ void Conclude(RunSession& s) {
         }
     if (!missed.empty()) {
       const std::string why = "accuracy: the guaranteed errors computed from the data miss the requirement: " + missed;
-      SafeStop(s, why, StopKind::kFailed);
-      if (auto st = MarkReportFailed(report.report_dir, why); !st.ok()) s.Warn(st.error().message);
+      fail(why, estimation);
       return;
     }
   }
   if (auto st = StopAxes(s); !st.ok()) s.Warn("could not command the axes to stop: " + st.error().message);
+  // A completed run's report comes first, saying "completed": a run is not
+  // committed as completed without it (its files are the deliverable).
+  const ReportOutcome report = write_report(estimation, RunState::kCompleted);
+  if (!report.written) {
+    fail(report.message, estimation);
+    return;
+  }
   if (auto st = s.store->MarkState(RunState::kCompleted); !st.ok()) {
     // Completed in this process but not on record: a restart would measure
-    // nothing new and conclude again, so the run is not reported as done.
-    SafeStop(s,
-             "cannot mark the run completed in the store (" + st.error().message + "); the report is in " +
-                 report.report_dir + " — start again to conclude it",
+    // nothing new and conclude again, so the run is not reported as done —
+    // and its report is written again with the store's state.
+    SafeStop(s, "cannot mark the run completed in the store (" + st.error().message + ") — start again to conclude it",
              StopKind::kResumable);
+    (void)write_report(estimation, std::nullopt);
     return;
   }
   s.Log(EventLevel::kInfo, "completed; report in " + report.report_dir);

@@ -2,15 +2,11 @@
 // estimated here (run_estimation.cpp does that, once).
 #include "standcal/daemon/run_report.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
-#include <filesystem>
 
 #include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/bench_time.hpp"
 #include "standcal/daemon/report.hpp"
-#include "text_file.hpp"
 
 namespace standcal::daemon {
 
@@ -32,7 +28,8 @@ ReportVerification ReportVerificationOf(const VerificationResult& v) {
 }  // namespace
 
 ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, const estimator::Plan& plan,
-                          const RunEstimation& estimation, const std::vector<std::pair<std::string, double>>& truth) {
+                          const RunEstimation& estimation, const std::vector<std::pair<std::string, double>>& truth,
+                          std::optional<RunState> ending) {
   ReportOutcome out;
   out.report_dir = store.run_dir();
   auto planned = store.Plan();
@@ -51,7 +48,9 @@ ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, con
   data.metadata.software_version = meta->software_version;
   data.metadata.started_utc = meta->created_utc;
   data.metadata.finished_utc = UtcNowIso8601();
-  data.metadata.state = estimation.ok() ? "completed" : ToString(meta->state);
+  const RunState state = ending.value_or(meta->state);
+  data.metadata.state = ToString(state);
+  if (!ending && state != RunState::kCompleted) data.metadata.failure_reason = meta->failure_reason;
   data.metadata.coarse_calibration_used = result.summary.coarse_applied;
   data.metadata.convention = estimator::ToString(config.plan.convention);
   data.metadata.sigma = config.plan.sigma;
@@ -97,13 +96,7 @@ ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, con
     data.fine_stage = ReportFineStage{result.fine.iterations, result.fine.converged, result.fine.remainder_max,
                                       result.fine.remainder_max_sigma};
     data.assumption_violations = result.violations;
-    // Estimated but not trustworthy: the report shows the run's own state
-    // (and the conclusion marks it failed with the reason).
-    if (!estimation.consistency.consistent()) data.metadata.state = ToString(meta->state);
-    if (estimation.verification.active()) {
-      data.verification = ReportVerificationOf(estimation.verification);
-      if (!data.verification->pass) data.metadata.state = ToString(meta->state);
-    }
+    if (estimation.verification.active()) data.verification = ReportVerificationOf(estimation.verification);
   }
   auto written = WriteReport(data, store.run_dir());
   if (!written.ok()) {
@@ -118,20 +111,6 @@ ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, con
   out.ok = true;
   out.message = result.summary.BriefReport();
   return out;
-}
-
-Status MarkReportFailed(const std::string& report_dir, const std::string& reason) {
-  const std::string file = (std::filesystem::path(report_dir) / "report.yaml").string();
-  try {
-    YAML::Node report = YAML::LoadFile(file);
-    report["metadata"]["state"] = "failed";
-    report["metadata"]["failure_reason"] = reason;
-    YAML::Emitter out;
-    out << report;
-    return WriteTextFile(file, std::string(out.c_str()) + "\n");
-  } catch (const std::exception& e) {
-    return MakeError(Error::Code::kIo, "cannot mark " + file + " failed: " + e.what());
-  }
 }
 
 }  // namespace standcal::daemon

@@ -107,6 +107,10 @@ struct PeerCredentials {
   std::vector<gid_t> groups;  // supplementary groups, when the kernel reports them
 };
 
+// Whether the system knows group `name` (the service's group is made by
+// systemd/standcal.sysusers; a machine without the package has none).
+bool GroupExists(const std::string& name);
+
 // Who may use the socket: root, the daemon's user, or a member of `group`
 // (primary or supplementary). Pure, for tests.
 bool IsPeerAuthorised(const PeerCredentials& peer, uid_t daemon_uid, std::optional<gid_t> group);

@@ -42,6 +42,12 @@ struct Hardware {
   std::string description;  // one line for the run's events: what the devices are
 };
 
+// What the configured backend drives, in one line for the data directory's
+// lock (docs/daemon.md §9, "One process per stand"): "stand: modbus-tcp
+// 10.0.0.7:502, block /dev/ttyUSB0", "stand: simulated (standsim)". A TCP
+// stand cannot be locked itself; a process refused by the lock reads it here.
+std::string DescribeStand(const DaemonConfig& config);
+
 // Builds the configured backend's devices (not yet connected). `run_dir`
 // holds what a simulated backend writes (simulator.yaml, truth.yaml).
 Result<Hardware> MakeHardware(const DaemonConfig& config, const std::string& run_dir);

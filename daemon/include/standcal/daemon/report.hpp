@@ -30,7 +30,8 @@ struct ReportMetadata {
   std::string started_utc;
   std::string finished_utc;
   std::string generated_utc;  // empty: filled with the time of writing
-  std::string state;          // run state, e.g. "completed"
+  std::string state;          // run state, e.g. "completed": the store's, committed before the report is written
+  std::string failure_reason;  // why the run ended failed or aborted, or stopped to be continued ("" otherwise)
   bool coarse_calibration_used = false;
   std::string convention;  // e.g. "A1" (may be empty)
   // σ, the bound on the averaged measurement error (fractions of ĝ); when set,

@@ -3,6 +3,7 @@
 // report.html, docs/daemon.md §5) written from its store and its
 // estimation (run_estimation.hpp). Used at the end of a run, when a run
 // stops, on the control socket's `report` command and by `standcal report`.
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -22,11 +23,13 @@ struct ReportOutcome {
 
 // Writes the report files into the run directory. `truth`: the simulated
 // stand's true values by target name (SimulatedTruth), empty for hardware.
+// The report's state and failure reason are the store's (docs/daemon.md §5:
+// the end state is committed first, so report.yaml, the store, the CLI's last
+// line and `standcal status` agree); `ending` overrides them only for the one
+// report written just before its state is committed — a completed run's,
+// which must not be committed without its report.
 ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, const estimator::Plan& plan,
-                          const RunEstimation& estimation, const std::vector<std::pair<std::string, double>>& truth);
-
-// Marks an already written report.yaml as failed with the reason (a run
-// whose estimates the consistency check rejected).
-Status MarkReportFailed(const std::string& report_dir, const std::string& reason);
+                          const RunEstimation& estimation, const std::vector<std::pair<std::string, double>>& truth,
+                          std::optional<RunState> ending = std::nullopt);
 
 }  // namespace standcal::daemon
