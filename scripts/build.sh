@@ -1,7 +1,15 @@
 #!/usr/bin/env bash
-# Configures and builds standcal in ./build (Release with debug info).
+# Configures and builds standcal in ./build (optimised, -O2, with line
+# tables: -g1 gives a crash's backtrace with file and line at about two
+# thirds of the compile time full debug info costs). Arguments: targets
+# (none: everything, the tests included).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build -j"$(nproc)"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" >/dev/null
+if [ $# -gt 0 ]; then
+  cmake --build build -j"$(nproc)" --target "$@"
+else
+  cmake --build build -j"$(nproc)"
+fi

@@ -18,7 +18,7 @@ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
-  -DSTANDCAL_FUZZ=ON "${extra[@]}" >/dev/null
+  -DSTANDCAL_FUZZ=ON -DSTANDCAL_BENCH=OFF "${extra[@]}" >/dev/null
 if [ $# -gt 0 ]; then
   cmake --build build-fuzz -j"$(nproc)" --target "$@"
 else

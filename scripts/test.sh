@@ -4,9 +4,12 @@
 #   normal     build (./build) and the whole ctest suite
 #   fuzz       the libFuzzer targets, each for STANDCAL_FUZZ_SECONDS
 #              (default 30) as ctest tests, in ./build-fuzz (scripts/fuzz.sh)
-#   sanitized  the suite's short cases again under ASan+UBSan, in the same
-#              ./build-fuzz (clang; the [long] ones run in the normal stage;
-#              scripts/test-sanitized.sh)
+#   sanitized  the suite's short cases under ASan+UBSan, in the same
+#              ./build-fuzz (clang; scripts/test-sanitized.sh)
+# Every case runs once: with the sanitized stage selected, the normal stage
+# runs the cases not labelled "short" (the [long] ones, and any test outside
+# the two labels), the sanitized stage the short ones; without it, the
+# normal stage runs them all.
 # STANDCAL_TEST_STAGES picks stages (default "normal fuzz sanitized"), e.g.
 # STANDCAL_TEST_STAGES=normal for a quick local check. Extra arguments go to
 # ctest in the normal and sanitized stages (e.g. -R run). Each stage's wall
@@ -26,7 +29,9 @@ run_stage() {
   summary+=("$name: $((SECONDS - t0)) s")
   echo "=== test.sh: stage $name passed in $((SECONDS - t0)) s ==="
 }
-normal() { bash scripts/build.sh && (cd build && ctest --output-on-failure -j"$(nproc)" "$@"); }
+normal_labels=()
+[[ " $stages " == *" sanitized "* ]] && normal_labels=(-LE '^short$')
+normal() { bash scripts/build.sh && (cd build && ctest --output-on-failure -j"$(nproc)" "${normal_labels[@]}" "$@"); }
 for s in $stages; do
   case "$s" in
     normal) run_stage normal normal "$@" ;;
