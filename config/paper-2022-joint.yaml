@@ -15,6 +15,7 @@ convention: A1
 sigma: 1.0e-6
 plan:
   joint: true
+  search: thorough       # proves 27 the fewest on the whole grid (~30 s); a run's default is quick
   tolerance: 0.0          # 0.05: every target within 5 % of its optimum, fewer positions
   restarts: 100
   speed_deg_s: [20, 30]

@@ -12,3 +12,4 @@ bounds:
   u_max: {"12": 0.00408, "13": 0.01764, "23": 0.01764}   # off-diagonal |U⁰| bounds, rad
 convention: A1
 sigma: 1.0e-6                   # |ρ| after averaging, fractions of g (1 µg)
+plan: {joint: false}            # the paper's plans: every target on its own optimal positions

@@ -11,6 +11,7 @@
 #include "standcal/daemon/config_file.hpp"
 #include "standcal/daemon/plan_figure.hpp"
 #include "standcal/estimator/plan.hpp"
+#include "standcal/estimator/plan_cache.hpp"
 
 namespace standcal::daemon {
 
@@ -93,7 +94,10 @@ void PrintPlanTable(const estimator::Plan& plan) {
 }  // namespace
 
 int PlanCommand(const std::vector<std::string>& args) {
-  std::string config_path, out_dir, solver;
+  std::string config_path, out_dir, solver, data_dir;
+  bool union_plan = false;
+  const char* usage =
+      "usage: standcal plan --config FILE --out DIR [--solver fast|clp|ipopt] [--union] [--data-dir DIR]\n";
   for (size_t i = 0; i < args.size(); ++i) {
     auto value = [&](const char* flag) -> std::string {
       if (i + 1 >= args.size()) {
@@ -108,16 +112,26 @@ int PlanCommand(const std::vector<std::string>& args) {
       out_dir = value("--out");
     else if (args[i] == "--solver")
       solver = value("--solver");
-    else {
-      std::fprintf(stderr,
-                   "standcal plan: unknown argument '%s'\nusage: standcal plan --config FILE --out DIR [--solver "
-                   "fast|clp|ipopt]\n",
-                   args[i].c_str());
+    else if (args[i] == "--data-dir")
+      data_dir = value("--data-dir");
+    else if (args[i] == "--union")
+      union_plan = true;
+    else if (args[i] == "--help" || args[i] == "-h") {
+      std::printf(
+          "%sComputes the plan `standcal run --config FILE` measures (the run's defaults: a joint plan, quick "
+          "search, unless `plan:` says otherwise; the run's plan cache: store.plan_cache_dir, or DIR/plan-cache of "
+          "--data-dir or store.data_dir) and writes DIR/plan.yaml and DIR/admissible.svg.\n"
+          "  --union     the per-target plans' union (every target on its own optimal plan; the paper's plan)\n"
+          "  --solver    the LP solver of the per-target plans (default: the file's solver.kind, fast)\n",
+          usage);
+      return kExitOk;
+    } else {
+      std::fprintf(stderr, "standcal plan: unknown argument '%s'\n%s", args[i].c_str(), usage);
       return kExitUsage;
     }
   }
   if (config_path.empty() || out_dir.empty()) {
-    std::fprintf(stderr, "usage: standcal plan --config FILE --out DIR [--solver fast|clp|ipopt]\n");
+    std::fprintf(stderr, "%s", usage);
     return kExitUsage;
   }
   if (!solver.empty() && solver != "fast" && solver != "clp" && solver != "ipopt") {
@@ -125,11 +139,24 @@ int PlanCommand(const std::vector<std::string>& args) {
     return kExitUsage;
   }
 
+  // The run's defaults (docs/daemon.md §6, Plan), so that the preview is the
+  // plan the run of the same file measures.
   estimator::PlanOptions options;
+  std::string cache_dir;
+  bool accuracy_driven = false;
   try {
     const auto root = config::Section::LoadFile(config_path);
     RejectUnknownTopLevelKeys(root);
-    options = estimator::PlanOptions::FromYaml(root);
+    options = estimator::PlanOptions::FromYaml(root, estimator::PlanOptions::kAdmissibilityScanMaxPoints,
+                                               estimator::PlanDefaults::ForRun());
+    const config::Section store = root.Child("store");
+    if (store.IsDefined() && store.Has("plan_cache_dir"))
+      cache_dir = store.String("plan_cache_dir");
+    else if (!data_dir.empty())
+      cache_dir = (std::filesystem::path(data_dir) / "plan-cache").string();
+    else if (store.IsDefined() && store.Has("data_dir"))
+      cache_dir = (std::filesystem::path(store.String("data_dir")) / "plan-cache").string();
+    accuracy_driven = root.Child("accuracy").IsDefined();
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "standcal plan: configuration error: %s\n", e.what());
     return kExitUsage;
@@ -152,7 +179,44 @@ int PlanCommand(const std::vector<std::string>& args) {
       options.grid.alpha.step_deg, options.grid.beta.start_deg, options.grid.beta.stop_deg, options.grid.beta.step_deg,
       estimator::ToString(options.solver.kind));
   std::fflush(stdout);
-  const estimator::Plan plan = estimator::ComputePlan(options);
+  if (union_plan) options.joint.joint = false;
+  if (options.joint.joint)
+    std::printf(
+        "The plan `standcal run --config %s` measures: a joint plan (plan.search %s, tolerance %g); "
+        "--union gives the per-target union\n",
+        config_path.c_str(), estimator::ToString(options.joint.search), options.joint.tolerance);
+  else
+    std::printf("The per-target plans' union%s\n",
+                union_plan
+                    ? " (--union; `standcal run` of this file measures the joint plan unless plan.joint is false)"
+                    : " (plan.joint: false): the plan `standcal run` of this file measures");
+  if (accuracy_driven)
+    std::printf(
+        "Note: this file's run chooses its plan and dwell by `accuracy:` (docs/daemon.md §6); this is the "
+        "plan of its `plan:` section alone\n");
+  std::fflush(stdout);
+  estimator::PlanCacheOptions cache;
+  if (!cache_dir.empty()) cache.dirs.push_back(cache_dir);
+  estimator::JointPlanner planner(cache);
+  estimator::PlanProvenance how;
+  const estimator::Plan plan = planner.Obtain(options, &how);
+  if (options.joint.joint) {
+    std::string where;
+    if (how.from_cache)
+      where = "from the plan cache " + how.file + ", proved in ";
+    else
+      where = "computed in ";
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%.1f s", how.wall_seconds);
+    where += seconds;
+    if (!how.from_cache)
+      where += how.file.empty() ? (cache_dir.empty() ? " (no plan cache: store.plan_cache_dir, --data-dir or "
+                                                       "store.data_dir names the run's)"
+                                                     : "")
+                                : ", cached in " + how.file + " for the run";
+    if (!how.note.empty()) where += "; " + how.note;
+    std::printf("Joint plan %s\n", where.c_str());
+  }
   PrintPlanTable(plan);
   std::printf("%s\n", plan.summary.BriefReport().c_str());
 
