@@ -14,8 +14,8 @@
 #include <string>
 #include <thread>
 
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/register_map.hpp"
-#include "standcal/drivers/result.hpp"
 #include "standcal/drivers/turntable.hpp"
 #include "standcal/drivers/turntable_options.hpp"
 #include "standcal/sim/standsim_process.hpp"

@@ -13,8 +13,8 @@
 #include <filesystem>
 #include <string>
 
+#include "standcal/common/result.hpp"
 #include "standcal/daemon/position_checks.hpp"
-#include "standcal/drivers/result.hpp"
 
 namespace standcal::daemon::sql {
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 
 namespace standcal::drivers::detail {
 Result<size_t> PollRead(int fd, uint8_t* buf, size_t size, std::chrono::milliseconds timeout, const std::string& name);

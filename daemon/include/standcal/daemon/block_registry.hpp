@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "standcal/calibration/calibration.hpp"
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 
 struct sqlite3;
 

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/accelerometer_block.hpp"
-#include "standcal/drivers/result.hpp"
 #include "standcal/drivers/turntable.hpp"
 
 namespace standcal::config {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 
 namespace standcal::drivers {
 

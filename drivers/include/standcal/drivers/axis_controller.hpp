@@ -10,7 +10,7 @@
 #include <functional>
 #include <string>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/turntable.hpp"
 
 namespace standcal::drivers {

@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/value_converter.hpp"
 
 namespace standcal::drivers {

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <mutex>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/turntable.hpp"
 
 namespace standcal::drivers {

@@ -4,7 +4,7 @@
 #include <functional>
 #include <string>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 
 namespace standcal::drivers {
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/status_bits.hpp"
 #include "standcal/drivers/turntable.hpp"
 

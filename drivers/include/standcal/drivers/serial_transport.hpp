@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 
 namespace standcal::config {
 class Section;

@@ -17,7 +17,7 @@
 #include <string_view>
 #include <vector>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 
 namespace standcal::config {
 class Section;
