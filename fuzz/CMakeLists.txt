@@ -7,8 +7,7 @@
 # tests/daemon.cmake does) so the targets build while other daemon sources
 # (run loop, CLI) are being written.
 add_library(standcal_fuzz_daemon_parts STATIC
-  ${CMAKE_SOURCE_DIR}/daemon/src/control_protocol.cpp
-  ${CMAKE_SOURCE_DIR}/daemon/src/position_checks.cpp)
+  ${CMAKE_SOURCE_DIR}/daemon/src/control_protocol.cpp)
 target_include_directories(standcal_fuzz_daemon_parts PUBLIC
   ${CMAKE_SOURCE_DIR}/daemon/include ${CMAKE_SOURCE_DIR}/drivers/include)
 target_link_libraries(standcal_fuzz_daemon_parts PUBLIC standcal::common standcal::config yaml-cpp)
@@ -25,7 +24,7 @@ endfunction()
 
 standcal_fuzz_target(fuzz_block_frame standcal::drivers)
 standcal_fuzz_target(fuzz_register_decode standcal::drivers)
-standcal_fuzz_target(fuzz_config standcal::drivers standcal::estimator standcal_fuzz_daemon_parts)
+standcal_fuzz_target(fuzz_config standcal::drivers standcal::estimator standcal::checks)
 standcal_fuzz_target(fuzz_control_request standcal_fuzz_daemon_parts)
 standcal_fuzz_target(fuzz_calibration standcal::calibration)
 standcal_fuzz_target(fuzz_device_description standcal::drivers)

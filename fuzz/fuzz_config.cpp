@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "fuzz_check.hpp"
+#include "standcal/checks/position_checks.hpp"
 #include "standcal/config/section.hpp"
-#include "standcal/daemon/position_checks.hpp"
 #include "standcal/drivers/modbus_turntable.hpp"
 #include "standcal/drivers/register_map.hpp"
 #include "standcal/drivers/serial_block.hpp"
@@ -121,7 +121,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     });
   if (has("checks"))
     Guarded("CheckOptions", [&] {
-      const auto o = standcal::daemon::CheckOptions::FromYaml(root.Child("checks"));
+      const auto o = standcal::settings::CheckOptions::FromYaml(root.Child("checks"));
       CHECK(o.Validate().empty());
     });
 

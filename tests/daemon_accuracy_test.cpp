@@ -6,13 +6,15 @@
 #include <cmath>
 #include <random>
 
+#include "standcal/checks/allan_deviation.hpp"
+#include "standcal/checks/noise_characterisation.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/daemon/accuracy_choice.hpp"
-#include "standcal/daemon/allan_deviation.hpp"
-#include "standcal/daemon/daemon_config.hpp"
-#include "standcal/daemon/noise_characterisation.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
 using namespace standcal;
+using namespace standcal::settings;
+using namespace standcal::checks;
 using namespace standcal::daemon;
 using Catch::Contains;
 

@@ -15,6 +15,7 @@
 #include "standcal/daemon/run_plan_source.hpp"
 
 using namespace standcal;
+using namespace standcal::settings;
 using namespace standcal::daemon;
 using std::chrono::milliseconds;
 

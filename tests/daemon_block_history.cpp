@@ -19,6 +19,7 @@
 #include "standcal/daemon/run_calibration.hpp"
 
 using namespace standcal;
+using namespace standcal::settings;
 using namespace standcal::daemon;
 using standcal::daemon::testing::TempDir;
 namespace fs = std::filesystem;

@@ -16,6 +16,7 @@
 #include "test_skip.hpp"
 
 using namespace standcal;
+using namespace standcal::settings;
 using namespace standcal::daemon;
 using standcal::daemon::testing::TempDir;
 using standcal::daemon::testing::WaitFor;

@@ -4,9 +4,10 @@
 
 #include <cmath>
 
-#include "standcal/daemon/dwell_checks.hpp"
+#include "standcal/checks/dwell_checks.hpp"
 
-using namespace standcal::daemon;
+using namespace standcal::settings;
+using namespace standcal::checks;
 using Catch::Contains;
 
 namespace {

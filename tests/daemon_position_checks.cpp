@@ -4,11 +4,12 @@
 #include <cmath>
 #include <random>
 
+#include "standcal/checks/position_checks.hpp"
 #include "standcal/config/section.hpp"
-#include "standcal/daemon/position_checks.hpp"
 
 using namespace standcal;
-using namespace standcal::daemon;
+using namespace standcal::settings;
+using namespace standcal::checks;
 
 namespace {
 

@@ -11,6 +11,7 @@
 #include "standcal/daemon/queue_requests.hpp"
 
 using namespace standcal;
+using namespace standcal::settings;
 using namespace standcal::daemon;
 using standcal::daemon::testing::TempDir;
 

@@ -7,10 +7,10 @@
 #include <fstream>
 
 #include "daemon_test_util.hpp"
-#include "standcal/daemon/daemon_config.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
 using namespace standcal;
-using namespace standcal::daemon;
+using namespace standcal::settings;
 using Catch::Contains;
 using standcal::daemon::testing::TempDir;
 

@@ -11,6 +11,8 @@
 #include "standcal/daemon/sha256.hpp"
 
 using namespace standcal;
+using namespace standcal::settings;
+using namespace standcal::checks;
 using namespace standcal::daemon;
 using standcal::daemon::testing::TempDir;
 namespace fs = std::filesystem;

@@ -10,19 +10,19 @@ using namespace standcal;
 
 TEST_CASE("shipped configs: the example and demo configurations load and validate") {
   const std::string dir = STANDCAL_SHIPPED_CONFIG_DIR;
-  const daemon::DaemonConfig example = daemon::LoadDaemonConfig(dir + "/standcal.example.yaml");
-  CHECK(example.hardware.backend == daemon::Backend::kReal);
+  const settings::DaemonConfig example = settings::LoadDaemonConfig(dir + "/standcal.example.yaml");
+  CHECK(example.hardware.backend == settings::Backend::kReal);
   // A real block needs the settle phase after each move (reliability finding 11).
   CHECK(example.run.block_settle_min_s > 0);
   CHECK(example.run.block_settle_window_s > 0);
-  const daemon::DaemonConfig demo = daemon::LoadDaemonConfig(dir + "/demo.yaml");
-  CHECK(demo.hardware.backend == daemon::Backend::kSimulated);
+  const settings::DaemonConfig demo = settings::LoadDaemonConfig(dir + "/demo.yaml");
+  CHECK(demo.hardware.backend == settings::Backend::kSimulated);
 }
 
 TEST_CASE("shipped configs: the command-set example serves its own descriptions to the simulator") {
   const std::string dir = STANDCAL_SHIPPED_CONFIG_DIR;
-  const daemon::DaemonConfig c = daemon::LoadDaemonConfig(dir + "/command-stand.yaml");
-  CHECK(c.hardware.backend == daemon::Backend::kSimulated);
+  const settings::DaemonConfig c = settings::LoadDaemonConfig(dir + "/command-stand.yaml");
+  CHECK(c.hardware.backend == settings::Backend::kSimulated);
   CHECK(c.turntable.protocol == drivers::TurntableProtocol::kCommand);
   CHECK(c.turntable.command.set.name == "addressed-bam32");
   CHECK(c.block.format.name == "binary24-crc16modbus");

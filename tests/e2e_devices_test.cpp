@@ -9,10 +9,10 @@
 #include <catch2/catch.hpp>
 
 #include "e2e_util.hpp"
-#include "standcal/daemon/daemon_config.hpp"
 #include "standcal/daemon/hardware.hpp"
 #include "standcal/daemon/run_store.hpp"
 #include "standcal/drivers/register_map.hpp"
+#include "standcal/settings/daemon_config.hpp"
 #include "standcal/sim/standsim_process.hpp"
 
 using namespace e2e;
@@ -200,7 +200,7 @@ TEST_CASE("backend real: the hardware factory builds the described drivers for e
     c["block"]["scale"] = 2.0e-6;
     c["block"]["sample_rate_hz"] = 100;
   });
-  const daemon::DaemonConfig cfg = daemon::LoadDaemonConfig(config.string());
+  const settings::DaemonConfig cfg = settings::LoadDaemonConfig(config.string());
   auto hw = daemon::MakeHardware(cfg, dir.string());
   REQUIRE(hw.ok());
   CHECK_THAT(hw->turntable->Describe(), Catch::Contains("command set addressed-bam32"));

@@ -30,15 +30,15 @@ Result<AccuracyChoice> LoadAccuracyChoice(const std::string& run_dir) {
   }
 }
 
-void ApplyAccuracyChoice(DaemonConfig& config, const AccuracyChoice& choice) {
+void ApplyAccuracyChoice(settings::DaemonConfig& config, const AccuracyChoice& choice) {
   const AccuracyCandidate* c = choice.Chosen();
   if (!c) return;
   config.run.dwell_s = c->dwell_s;
   config.plan.sigma = c->sigma;
-  config.plan.motion = RunMotion(config.plan.motion, config.run);
+  config.plan.motion = settings::RunMotion(config.plan.motion, config.run);
 }
 
-Status ApplyStoredAccuracyChoice(DaemonConfig& config, const std::string& run_dir) {
+Status ApplyStoredAccuracyChoice(settings::DaemonConfig& config, const std::string& run_dir) {
   if (!config.accuracy) return OkStatus();
   Result<AccuracyChoice> choice = LoadAccuracyChoice(run_dir);
   if (!choice.ok())

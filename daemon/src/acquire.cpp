@@ -54,7 +54,7 @@ Status ReopenBlock(RunSession& s, const Error& lost) {
 }  // namespace
 
 Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angles) {
-  const RunOptions& r = s.config.run;
+  const settings::RunOptions& r = s.config.run;
   const double rate = s.config.block.sample_rate_hz;
   const TimeBase time = s.time();
   WallClock& clock = s.clock();

@@ -2,13 +2,13 @@
 // Acquire: block samples (and, for a dwell, encoder readings) for a stretch
 // of stand time (docs/daemon.md §6.3).
 #include "run_session.hpp"
-#include "standcal/daemon/dwell_checks.hpp"
+#include "standcal/checks/dwell_checks.hpp"
 
 namespace standcal::daemon {
 
 struct Acquisition {
-  PositionSeries series;  // samples timed by their counter; encoder readings in the same stand seconds
-  DwellTiming timing;     // how the samples arrived, for the stream checks
+  checks::PositionSeries series;  // samples timed by their counter; encoder readings in the same stand seconds
+  checks::DwellTiming timing;     // how the samples arrived, for the stream checks
 };
 
 // `duration × block.sample_rate_hz` samples by the block's counter; with

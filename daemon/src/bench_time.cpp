@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "standcal/config/atomic_file.hpp"
-#include "standcal/daemon/daemon_config.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
 namespace standcal::daemon {
 
@@ -26,14 +26,6 @@ std::string FormatSeconds(double s) {
   return buf;
 }
 }  // namespace
-
-estimator::MotionOptions RunMotion(const estimator::MotionOptions& plan_motion, const RunOptions& run) {
-  estimator::MotionOptions m = plan_motion;
-  m.settle_s = run.settle_time_s;
-  m.dwell_s = run.dwell_s;
-  m.block_settle_s = run.block_settle_min_s + (run.block_settle_window_s > 0 ? 2 * run.block_settle_window_s : 0.0);
-  return m;
-}
 
 BenchTimer BenchTimer::Resume(const std::string& run_dir) {
   BenchTimer t;
@@ -127,7 +119,7 @@ std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, co
   const estimator::RunTime& r = *plan.run_time;
   ReportBenchTime b;
   b.plan = PlanKind(plan);
-  b.predicted = {r.moves_s, r.settle_s, r.block_settle_s, r.dwell_s, kNaN, r.total_s, r.positions};
+  b.predicted = {r.moves_s, r.settle_s, r.block_settle_s, r.dwell_s, checks::kNaN, r.total_s, r.positions};
   if (auto rec = LoadBenchTime(run_dir); rec.ok()) {
     const BenchTimeRecord& a = rec.value();
     b.actual = ReportBenchTimes{a.moves_s, a.settle_s, a.block_settle_s, a.dwell_s, a.other_s, a.total_s(), a.attempts};

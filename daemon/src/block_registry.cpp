@@ -243,7 +243,7 @@ Result<RegisterOutcome> BlockRegistry::Register(const RegisteredRun& run) {
            " calibration_yaml) VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13)");
   ins.Bind(1, run.run_id).Bind(2, run.block_serial).Bind(3, run.stand).Bind(4, run.run_started_utc);
   ins.Bind(5, run.run_finished_utc).Bind(6, UtcNowIso8601()).Bind(7, run.software_version);
-  ins.Bind(8, run.config_hash).Bind(9, run.convention).Bind(10, run.sigma.value_or(kNaN));
+  ins.Bind(8, run.config_hash).Bind(9, run.convention).Bind(10, run.sigma.value_or(checks::kNaN));
   ins.Bind(11, run.g_model).Bind(12, run.reading_unit).Bind(13, run.calibration_yaml);
   if (Status s = ins.Run(where); !s) return s.error();
   Stmt par(db_,
@@ -254,8 +254,8 @@ Result<RegisterOutcome> BlockRegistry::Register(const RegisteredRun& run) {
     par.Reset();
     par.Bind(1, run.run_id).Bind(2, static_cast<int64_t>(i)).Bind(3, p.name).Bind(4, p.unit);
     par.Bind(5, p.estimate).Bind(6, p.guaranteed_error);
-    par.Bind(7, p.a_posteriori ? p.a_posteriori->estimate : kNaN);
-    par.Bind(8, p.a_posteriori ? p.a_posteriori->half_width : kNaN);
+    par.Bind(7, p.a_posteriori ? p.a_posteriori->estimate : checks::kNaN);
+    par.Bind(8, p.a_posteriori ? p.a_posteriori->half_width : checks::kNaN);
     if (Status s = par.Run(where + ": parameter " + p.name); !s) return s.error();
   }
   if (Status s = tx.Commit(); !s) return MakeError(Error::Code::kIo, where + ": " + s.error().message);

@@ -8,9 +8,9 @@
 #include <iostream>
 
 #include "standcal/daemon/cli.hpp"
-#include "standcal/daemon/config_file.hpp"
 #include "standcal/daemon/plan_figure.hpp"
 #include "standcal/estimator/plan.hpp"
+#include "standcal/settings/config_file.hpp"
 
 namespace standcal::daemon {
 
@@ -128,7 +128,7 @@ int PlanCommand(const std::vector<std::string>& args) {
   estimator::PlanOptions options;
   try {
     const auto root = config::Section::LoadFile(config_path);
-    RejectUnknownTopLevelKeys(root);
+    settings::RejectUnknownTopLevelKeys(root);
     options = estimator::PlanOptions::FromYaml(root);
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "standcal plan: configuration error: %s\n", e.what());

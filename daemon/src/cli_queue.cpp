@@ -64,7 +64,7 @@ QueueArgs Parse(const std::vector<std::string>& args) {
 std::string SocketOf(const QueueArgs& a) {
   if (!a.socket.empty()) return a.socket;
   if (!a.data_dir.empty()) return (fs::path(a.data_dir) / "control.sock").string();
-  return ControlSocketOptions{}.socket_path;
+  return settings::ControlSocketOptions{}.socket_path;
 }
 
 int Usage(const std::string& cmd, const std::string& why, const std::string& usage) {

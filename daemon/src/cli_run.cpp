@@ -71,9 +71,9 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
                  daemon_mode ? "[--data-dir DIR] [--once]" : "--data-dir DIR");
     return kExitUsage;
   }
-  DaemonConfig config;
+  settings::DaemonConfig config;
   try {
-    config = LoadDaemonConfig(a.config);
+    config = settings::LoadDaemonConfig(a.config);
     // --socket: the control socket of this instance (standcal@.service gives
     // each bench its own), over control.socket_path.
     if (!a.socket.empty()) {
@@ -131,7 +131,7 @@ std::string SocketPath(const Args& a) {
     try {
       // A foreground run of a config without control.socket_path listens
       // beside its data (run_loop.cpp); the service on control.socket_path.
-      const DaemonConfig config = LoadDaemonConfig(a.config);
+      const settings::DaemonConfig config = settings::LoadDaemonConfig(a.config);
       const std::string beside_data = (fs::path(config.store.data_dir) / "control.sock").string();
       std::error_code ec;
       if (!config.control_configured && fs::exists(beside_data, ec)) return beside_data;
@@ -139,7 +139,7 @@ std::string SocketPath(const Args& a) {
     } catch (const config::ConfigError&) {
     }
   }
-  return ControlSocketOptions{}.socket_path;
+  return settings::ControlSocketOptions{}.socket_path;
 }
 
 std::string Number(const FlatJsonObject& o, const char* key, const char* format) {

@@ -13,7 +13,7 @@
 namespace standcal::daemon {
 
 namespace {
-Result<Hardware> MakeRealHardware(const DaemonConfig& config) {
+Result<Hardware> MakeRealHardware(const settings::DaemonConfig& config) {
   Hardware h;
   h.clock = std::make_shared<SteadyWallClock>();
   h.turntable = drivers::MakeTurntable(config.turntable);
@@ -23,13 +23,13 @@ Result<Hardware> MakeRealHardware(const DaemonConfig& config) {
 }
 }  // namespace
 
-Result<Hardware> MakeHardware(const DaemonConfig& config, const std::string& run_dir) {
+Result<Hardware> MakeHardware(const settings::DaemonConfig& config, const std::string& run_dir) {
   switch (config.hardware.backend) {
-    case Backend::kReal:
+    case settings::Backend::kReal:
       return MakeRealHardware(config);
-    case Backend::kSimulated:
+    case settings::Backend::kSimulated:
       return MakeSimulatedHardware(config, run_dir);
-    case Backend::kFake:
+    case settings::Backend::kFake:
       return MakeFakeHardware(config, run_dir);
   }
   return MakeError(Error::Code::kInternal, "unknown hardware backend");
@@ -41,7 +41,8 @@ Status ConnectHardware(Hardware& h) {
   return h.block->Open();
 }
 
-std::vector<std::pair<std::string, double>> SimulatedTruth(const DaemonConfig& config, const std::string& run_dir) {
+std::vector<std::pair<std::string, double>> SimulatedTruth(const settings::DaemonConfig& config,
+                                                           const std::string& run_dir) {
   std::vector<std::pair<std::string, double>> truth;
   if (!config.hardware.Simulated()) return truth;
   try {

@@ -10,7 +10,7 @@
 
 namespace standcal::daemon {
 
-Result<Hardware> MakeFakeHardware(const DaemonConfig& config, const std::string& run_dir,
+Result<Hardware> MakeFakeHardware(const settings::DaemonConfig& config, const std::string& run_dir,
                                   std::shared_ptr<VirtualWallClock> clock, FakeHardware* parts) {
   if (auto s = WriteSimulatorFiles(config, run_dir, true); !s.ok()) return s.error();
   if (!clock) clock = std::make_shared<VirtualWallClock>();

@@ -14,7 +14,7 @@ namespace standcal::daemon {
 
 namespace fs = std::filesystem;
 
-Status WriteSimulatorFiles(const DaemonConfig& config, const std::string& run_dir, bool with_truth) {
+Status WriteSimulatorFiles(const settings::DaemonConfig& config, const std::string& run_dir, bool with_truth) {
   if (auto s = WriteTextFile((fs::path(run_dir) / "simulator.yaml").string(), config.hardware.simulator_yaml); !s.ok())
     return s;
   if (!with_truth) return OkStatus();
@@ -25,7 +25,7 @@ Status WriteSimulatorFiles(const DaemonConfig& config, const std::string& run_di
   return WriteTextFile((fs::path(run_dir) / "truth.yaml").string(), truth);
 }
 
-Result<Hardware> MakeSimulatedHardware(const DaemonConfig& config, const std::string& run_dir) {
+Result<Hardware> MakeSimulatedHardware(const settings::DaemonConfig& config, const std::string& run_dir) {
   if (auto s = WriteSimulatorFiles(config, run_dir, false); !s.ok()) return s.error();
   const std::string program =
       config.hardware.standsim_path.empty() ? sim::DefaultStandsimPath() : config.hardware.standsim_path;

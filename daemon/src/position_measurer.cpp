@@ -1,5 +1,5 @@
 #include "position_measurer.hpp"
-#include "standcal/daemon/plausibility_check.hpp"
+#include "standcal/checks/plausibility_check.hpp"
 
 #include <cstdio>
 
@@ -8,7 +8,7 @@
 #include "move.hpp"
 #include "run_stop.hpp"
 #include "settle.hpp"
-#include "standcal/daemon/dwell_checks.hpp"
+#include "standcal/checks/dwell_checks.hpp"
 #include "store_attempt.hpp"
 
 namespace standcal::daemon {
@@ -81,14 +81,15 @@ AttemptOutcome MeasureAttempt(RunSession& s, const PlannedPosition& p, int attem
   phase_done(BenchPhase::kDwell);
   if (!acquired.ok()) return failed(acquired.error());
   s.Step(RunStep::kCheck, p.index);
-  auto checked = CheckDwell(acquired->series, acquired->timing, s.config.checks, s.config.run.angle_read_interval_s,
-                            s.config.run.dwell_s);
+  auto checked = checks::CheckDwell(acquired->series, acquired->timing, s.config.checks,
+                                    s.config.run.angle_read_interval_s, s.config.run.dwell_s);
   if (!checked.ok()) return failed(MakeError(Error::Code::kInvalidArgument, checked.error().message));
-  PositionCheckResult& check = checked.value();
+  checks::PositionCheckResult& check = checked.value();
   // Plausibility before anything is used (frozen, saturated, σ below the
   // dwell's noise, impossible values: plausibility_check.hpp).
-  for (std::string& f : CheckPlausibility(
-           acquired->series, check, MakePlausibilityLimits(s.config.plan, s.config.run.g_model, s.config.checks))) {
+  for (std::string& f : checks::CheckPlausibility(
+           acquired->series, check,
+           checks::MakePlausibilityLimits(s.config.plan, s.config.run.g_model, s.config.checks))) {
     check.passed = false;
     check.failures.push_back(std::move(f));
   }

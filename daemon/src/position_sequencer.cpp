@@ -45,7 +45,7 @@ Attempts AttemptUntilPassed(RunSession& s, const PlannedPosition& p, int shown, 
 void MeasureAllPositions(RunSession& s) {
   WallClock& clock = s.clock();
   const WallTime loop_start = clock.Now();
-  const RunOptions& r = s.config.run;
+  const settings::RunOptions& r = s.config.run;
   int measured_here = 0;
   const int rounds = r.remeasure_failed_at_end ? 2 : 1;
   for (int round = 0; round < rounds; ++round) {

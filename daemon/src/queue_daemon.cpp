@@ -30,7 +30,7 @@ std::string RepeatText(const QueueItem& item) {
 
 class QueueLoop {
  public:
-  QueueLoop(const DaemonConfig& daemon_config, const QueueDaemonContext& ctx, RunQueue queue)
+  QueueLoop(const settings::DaemonConfig& daemon_config, const QueueDaemonContext& ctx, RunQueue queue)
       : daemon_config_(daemon_config), ctx_(ctx), queue_(std::move(queue)) {}
 
   int Run() {
@@ -150,9 +150,9 @@ class QueueLoop {
   }
 
   void RunItem(const QueueItem& item) {
-    DaemonConfig config;
+    settings::DaemonConfig config;
     try {
-      config = LoadDaemonConfig(item.config_path);
+      config = settings::LoadDaemonConfig(item.config_path);
     } catch (const config::ConfigError& e) {
       // Changed or removed since it was submitted.
       const std::string why = std::string("configuration error: ") + e.what();
@@ -257,7 +257,7 @@ class QueueLoop {
     idle_text_ = text;
   }
 
-  const DaemonConfig& daemon_config_;
+  const settings::DaemonConfig& daemon_config_;
   const QueueDaemonContext& ctx_;
   LockedRunQueue queue_;
   StatusBoard board_;
@@ -272,7 +272,7 @@ class QueueLoop {
 
 }  // namespace
 
-int RunQueueDaemon(const DaemonConfig& daemon_config, const QueueDaemonContext& context) {
+int RunQueueDaemon(const settings::DaemonConfig& daemon_config, const QueueDaemonContext& context) {
   try {
     auto queue = RunQueue::Open(context.data_dir);
     if (!queue.ok()) {

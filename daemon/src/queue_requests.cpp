@@ -2,7 +2,7 @@
 
 #include <exception>
 
-#include "standcal/daemon/daemon_config.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
 namespace standcal::daemon {
 
@@ -27,7 +27,7 @@ int64_t NumberOf(const FlatJsonObject& o, const std::string& key) {
 
 std::string ValidateByLoading(const std::string& path) {
   try {
-    (void)LoadDaemonConfig(path);
+    (void)settings::LoadDaemonConfig(path);
     return "";
   } catch (const config::ConfigError& e) {
     return e.what();

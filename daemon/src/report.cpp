@@ -135,7 +135,7 @@ std::vector<ReportPosition> ReportPositionsFromStore(const std::vector<PlannedPo
     r.attempts = max_attempt;
     r.reached_alpha_deg = chosen->reached_alpha_deg;
     r.reached_beta_deg = chosen->reached_beta_deg;
-    for (int k = 0; k < kNumAccelerometers; ++k)
+    for (int k = 0; k < checks::kNumAccelerometers; ++k)
       r.accel[k] = {chosen->accel[k].kept.mean, chosen->accel[k].kept.spread, chosen->accel[k].kept.trend_per_s};
     r.passed = chosen->passed;
     r.failures = chosen->failures;
@@ -252,7 +252,7 @@ std::string PositionsCsv(const ReportData& d) {
   std::string out =
       "index,attempts,measured,passed,remeasured,planned_alpha_deg,planned_beta_deg,"
       "reached_alpha_deg,reached_beta_deg";
-  for (int k = 1; k <= kNumAccelerometers; ++k) {
+  for (int k = 1; k <= checks::kNumAccelerometers; ++k) {
     const std::string a = "a" + std::to_string(k);
     out += "," + a + "_mean," + a + "_spread," + a + "_trend_per_s";
   }
@@ -364,7 +364,7 @@ std::string ReportHtml(const ReportData& d) {
          "</td><td class=\"num\">" + FormatNumber(p.guaranteed_error, 3) + "</td><td>" + XmlEscape(p.unit) +
          "</td><td class=\"num\">" +
          (p.aposteriori_estimate ? FormatNumber(*p.aposteriori_estimate, 6) + " ± " +
-                                       FormatNumber(p.aposteriori_half_width.value_or(kNaN), 3)
+                                       FormatNumber(p.aposteriori_half_width.value_or(checks::kNaN), 3)
                                  : "") +
          "</td><td class=\"num\"" + cls + ">" + truth_cell + "</td><td class=\"num\">" +
          (p.least_squares_estimate ? FormatNumber(*p.least_squares_estimate, 6) : "") + "</td><td class=\"num\">" +
@@ -395,7 +395,7 @@ std::string ReportHtml(const ReportData& d) {
   h += "<h2>Positions table</h2>\n<details><summary>" + std::to_string(d.positions.size()) +
        " positions</summary>\n<table>\n<tr><th>#</th><th>planned α, β (°)</th>"
        "<th>reached α, β (°)</th><th>attempts</th><th>checks</th>";
-  for (int k = 1; k <= kNumAccelerometers; ++k)
+  for (int k = 1; k <= checks::kNumAccelerometers; ++k)
     h += "<th>a" + std::to_string(k) + " mean" + (m.accel_unit.empty() ? "" : " (" + XmlEscape(m.accel_unit) + ")") +
          "</th>";
   h += "</tr>\n";

@@ -9,7 +9,7 @@ using charts::FormatNumber;
 using charts::XmlEscape;
 
 namespace {
-void EmitTriple(YAML::Emitter& e, const char* key, const std::array<double, kNumAccelerometers>& v) {
+void EmitTriple(YAML::Emitter& e, const char* key, const std::array<double, checks::kNumAccelerometers>& v) {
   e << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << v[0] << v[1] << v[2] << YAML::EndSeq;
 }
 }  // namespace
@@ -52,7 +52,7 @@ std::string VerificationHtml(const ReportData& d) {
   if (!v.error.empty()) h += "<p class=\"fail\">" + XmlEscape(v.error) + "</p>\n";
   h += "<table>\n<tr><th>#</th><th>reached α, β (°)</th><th>residual per axis</th><th>bound per axis</th>"
        "<th>|residual|</th><th>bound</th><th>result</th></tr>\n";
-  auto triple = [](const std::array<double, kNumAccelerometers>& a) {
+  auto triple = [](const std::array<double, checks::kNumAccelerometers>& a) {
     return FormatNumber(a[0], 3) + ", " + FormatNumber(a[1], 3) + ", " + FormatNumber(a[2], 3);
   };
   for (const ReportVerificationPoint& p : v.points) {

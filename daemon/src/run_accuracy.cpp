@@ -7,9 +7,9 @@
 #include <filesystem>
 
 #include "acquire.hpp"
+#include "standcal/checks/noise_characterisation.hpp"
+#include "standcal/checks/position_checks.hpp"
 #include "standcal/daemon/accuracy_record.hpp"
-#include "standcal/daemon/noise_characterisation.hpp"
-#include "standcal/daemon/position_checks.hpp"
 #include "standcal/daemon/run_plan_source.hpp"
 #include "standcal/estimator/predicted_errors.hpp"
 
@@ -22,9 +22,9 @@ namespace fs = std::filesystem;
 // The block recorded for accuracy.characterisation_s at the stand's current
 // position, on devices of its own (the run's devices are made later, in the
 // run's directory). No move is commanded.
-Result<NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
-  const DaemonConfig& c = s.config;
-  const AccuracyOptions& a = *c.accuracy;
+Result<checks::NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
+  const settings::DaemonConfig& c = s.config;
+  const settings::AccuracyOptions& a = *c.accuracy;
   const fs::path dir = fs::path(s.context.data_dir) / ".noise-characterisation";
   std::error_code ec;
   fs::remove_all(dir, ec);
@@ -47,13 +47,13 @@ Result<NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
   // A warm-up at the start (power-on, the last move) is not the noise of a
   // settled dwell: the position checks' transient cut (the latest over the
   // three accelerometers) drops it, as every dwell's is dropped.
-  const PositionSeries& series = acquired->series;
+  const checks::PositionSeries& series = acquired->series;
   // The first quarter is always dropped: a power-on warm-up decaying over
   // seconds passes the cut's practical limits yet fakes a drift over the whole
   // recording (seen with the simulated block's warm-up, τ = 2 s).
-  size_t first = size_t(double(series.accel[0].size()) * AccuracyOptions::kCharacterisationSettleFraction);
+  size_t first = size_t(double(series.accel[0].size()) * settings::AccuracyOptions::kCharacterisationSettleFraction);
   for (size_t p = 0; p < 3; ++p) {
-    auto cut = FindTransientCut(series.accel_t_s, series.accel[p], c.checks);
+    auto cut = checks::FindTransientCut(series.accel_t_s, series.accel[p], c.checks);
     if (cut.ok()) first = std::max(first, cut->first_kept);
   }
   std::array<std::vector<double>, 3> samples;
@@ -67,21 +67,21 @@ Result<NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
   }
   // The resolution floor: half a count of the block's output, fractions of ĝ.
   const double floor = 0.5 * std::abs(c.block.scale) / c.run.g_model;
-  return CharacteriseNoise(samples, c.block.sample_rate_hz, a.dwell_s, floor);
+  return checks::CharacteriseNoise(samples, c.block.sample_rate_hz, a.dwell_s, floor);
 }
 
 }  // namespace
 
 bool ChooseRunForAccuracy(RunSession& s) {
-  DaemonConfig& c = s.config;
-  const AccuracyOptions& a = *c.accuracy;
+  settings::DaemonConfig& c = s.config;
+  const settings::AccuracyOptions& a = *c.accuracy;
   // 1. A plan per tolerance; a plan file or the per-target union has one.
   std::vector<double> tolerances = a.tolerances;
   if (c.plan_from_file || !c.plan.joint.joint) tolerances = {c.plan_from_file ? 0.0 : c.plan.joint.tolerance};
   std::vector<estimator::Plan> plans;
   std::vector<std::string> provenance;
   for (double tol : tolerances) {
-    DaemonConfig ct = c;
+    settings::DaemonConfig ct = c;
     ct.plan.joint.tolerance = tol;
     std::string how = "from run.plan_file";
     estimator::Plan p;
@@ -101,7 +101,7 @@ bool ChooseRunForAccuracy(RunSession& s) {
     provenance.push_back(how);
   }
   // 2. The noise.
-  Result<NoiseCharacterisation> noise = CharacteriseBlock(s);
+  Result<checks::NoiseCharacterisation> noise = CharacteriseBlock(s);
   if (!noise.ok()) {
     s.summary.message = "accuracy: the noise characterisation failed: " + noise.error().message;
     return false;
@@ -121,7 +121,7 @@ bool ChooseRunForAccuracy(RunSession& s) {
       AccuracyCandidate cand;
       cand.tolerance = tolerances[i];
       cand.dwell_s = a.dwell_s[j];
-      cand.sigma = GuaranteedSigma(*noise, j, a.coverage, rt.total_s);
+      cand.sigma = checks::GuaranteedSigma(*noise, j, a.coverage, rt.total_s);
       cand.positions = int(plans[i].positions.size());
       cand.bench_time_s = rt.total_s;
       if (std::isfinite(cand.sigma))

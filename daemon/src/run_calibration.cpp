@@ -10,7 +10,7 @@ namespace standcal::daemon {
 
 namespace fs = std::filesystem;
 
-calibration::CalibrationInput CalibrationInputForRun(const DaemonConfig& config, const RunMetadata& meta,
+calibration::CalibrationInput CalibrationInputForRun(const settings::DaemonConfig& config, const RunMetadata& meta,
                                                      const std::vector<estimator::ParameterEstimate>& estimates) {
   calibration::CalibrationInput in;
   calibration::CalibrationMetadata& m = in.metadata;
@@ -41,7 +41,7 @@ calibration::CalibrationInput CalibrationInputForRun(const DaemonConfig& config,
   return in;
 }
 
-Result<RunCalibrationOutcome> WriteRunCalibration(const DaemonConfig& config, const RunMetadata& meta,
+Result<RunCalibrationOutcome> WriteRunCalibration(const settings::DaemonConfig& config, const RunMetadata& meta,
                                                   const std::vector<estimator::ParameterEstimate>& estimates,
                                                   const std::string& run_dir, const std::string& data_dir) {
   const calibration::CalibrationResult built =

@@ -17,7 +17,7 @@ int PlanIndexOf(const estimator::Plan& plan, double alpha, double beta) {
 
 }  // namespace
 
-RunEstimation EstimateRun(const DaemonConfig& config, const estimator::Plan& plan,
+RunEstimation EstimateRun(const settings::DaemonConfig& config, const estimator::Plan& plan,
                           const std::vector<MeasuredPosition>& completed, size_t planned_count,
                           const std::set<int>& not_suspects) {
   RunEstimation e;

@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 
 void StartControl(RunSession& s) {
   if (!s.context.control_socket) return;
-  ControlSocketOptions options = s.config.control;
+  settings::ControlSocketOptions options = s.config.control;
   if (!s.config.control_configured && s.context.foreground) {
     // A foreground run talks to its own user: socket beside the data, no group.
     std::error_code ec;
@@ -136,7 +136,7 @@ std::string RunSummary::BriefReport() const {
   return head + run_id + counts + (message.empty() ? "" : "; " + message);
 }
 
-RunSummary ExecuteRun(const DaemonConfig& config, const RunContext& context) {
+RunSummary ExecuteRun(const settings::DaemonConfig& config, const RunContext& context) {
   const SteadyWallClock host;  // the run's own duration, in real seconds
   const WallTime t0 = host.Now();
   RunSession s(config, context);

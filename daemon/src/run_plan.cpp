@@ -81,7 +81,7 @@ bool ResumeRun(RunSession& s, const std::string& dir) {
 }
 
 bool CreateRun(RunSession& s) {
-  const DaemonConfig& c = s.config;
+  const settings::DaemonConfig& c = s.config;
   if (c.accuracy) {
     if (!ChooseRunForAccuracy(s)) return false;
   } else if (c.plan_from_file) {
@@ -118,13 +118,13 @@ bool CreateRun(RunSession& s) {
                   v.positions.size(), v.min_separation_deg);
     verify_line = line;
   }
-  RunStoreOptions store_options = c.store;
+  settings::RunStoreOptions store_options = c.store;
   store_options.data_dir = s.context.data_dir;
   NewRun run;
   run.config_text = c.text;
   run.software_version = kVersion;
   run.block_serial = c.run.block_serial;
-  run.stand = StandName(c.hardware, c.run.stand);
+  run.stand = settings::StandName(c.hardware, c.run.stand);
   run.run_id = MakeRunId();
   const fs::path new_dir = fs::path(s.context.data_dir) / run.run_id;
   const bool existed = fs::exists(new_dir);

@@ -8,12 +8,13 @@
 
 namespace standcal::daemon {
 
-std::string PlanCacheDir(const DaemonConfig& config, const std::string& data_dir) {
+std::string PlanCacheDir(const settings::DaemonConfig& config, const std::string& data_dir) {
   return config.store.plan_cache_dir.empty() ? (std::filesystem::path(data_dir) / "plan-cache").string()
                                              : config.store.plan_cache_dir;
 }
 
-estimator::Plan ComputeRunPlan(const DaemonConfig& config, const std::string& data_dir, std::string& provenance) {
+estimator::Plan ComputeRunPlan(const settings::DaemonConfig& config, const std::string& data_dir,
+                               std::string& provenance) {
   estimator::JointPlanner planner(estimator::PlanCacheOptions{{PlanCacheDir(config, data_dir)}});
   estimator::PlanProvenance how;
   estimator::Plan plan = planner.Obtain(config.plan, &how);
@@ -30,7 +31,7 @@ estimator::Plan ComputeRunPlan(const DaemonConfig& config, const std::string& da
   return plan;
 }
 
-void OrderForRun(estimator::Plan& plan, const DaemonConfig& config) {
+void OrderForRun(estimator::Plan& plan, const settings::DaemonConfig& config) {
   // Shortest expected move time from the axes' speed/acceleration limits
   // (plan.speed_deg_s, plan.accel_deg_s2); a joint plan comes ordered.
   if (config.run.order == "nearest" && !plan.run_time)

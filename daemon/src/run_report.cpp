@@ -22,7 +22,9 @@ ReportVerification ReportVerificationOf(const VerificationResult& v) {
   rv.unit = v.unit;
   rv.error = v.error;
   rv.pass = v.pass();
-  auto array = [](const Eigen::Vector3d& x) { return std::array<double, kNumAccelerometers>{x(0), x(1), x(2)}; };
+  auto array = [](const Eigen::Vector3d& x) {
+    return std::array<double, checks::kNumAccelerometers>{x(0), x(1), x(2)};
+  };
   for (const VerificationPoint& p : v.points)
     rv.points.push_back({p.index, p.alpha_deg, p.beta_deg, array(p.compensated), array(p.expected), array(p.residual),
                          array(p.bound), p.residual_norm, p.bound_norm, p.pass});
@@ -31,7 +33,7 @@ ReportVerification ReportVerificationOf(const VerificationResult& v) {
 
 }  // namespace
 
-ReportOutcome BuildReport(const DaemonConfig& config, const RunStore& store, const estimator::Plan& plan,
+ReportOutcome BuildReport(const settings::DaemonConfig& config, const RunStore& store, const estimator::Plan& plan,
                           const RunEstimation& estimation, const std::vector<std::pair<std::string, double>>& truth) {
   ReportOutcome out;
   out.report_dir = store.run_dir();

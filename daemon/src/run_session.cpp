@@ -4,7 +4,7 @@
 
 namespace standcal::daemon {
 
-RunSession::RunSession(const DaemonConfig& c, const RunContext& ctx)
+RunSession::RunSession(const settings::DaemonConfig& c, const RunContext& ctx)
     : config(c),
       context(ctx),
       board(ctx.status ? *ctx.status : own_board_),

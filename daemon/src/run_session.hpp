@@ -20,11 +20,11 @@ namespace standcal::daemon {
 
 class RunSession {
  public:
-  RunSession(const DaemonConfig& config, const RunContext& context);
+  RunSession(const settings::DaemonConfig& config, const RunContext& context);
 
   // The run's own copy: an accuracy-driven run sets its σ and dwell here
   // (run_accuracy.hpp) before anything moves.
-  DaemonConfig config;
+  settings::DaemonConfig config;
   const RunContext& context;
   StatusBoard& board;
   CommandQueue& commands;

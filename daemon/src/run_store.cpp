@@ -156,7 +156,7 @@ Status FillDetails(sqlite3* db, std::vector<MeasuredPosition>& records) {
     int rc;
     while ((rc = acc.Step()) == SQLITE_ROW) {
       const int p = static_cast<int>(acc.Int(0)) - 1;
-      if (p < 0 || p >= kNumAccelerometers) continue;
+      if (p < 0 || p >= checks::kNumAccelerometers) continue;
       StoredAccel& a = m.accel[p];
       a.kept = {acc.Double(1), acc.Double(2), acc.Double(3), acc.Double(4), acc.Int(5)};
       a.samples_total = acc.Int(6);
@@ -172,7 +172,7 @@ Status FillDetails(sqlite3* db, std::vector<MeasuredPosition>& records) {
   return OkStatus();
 }
 
-StoredSeriesStats ToStored(const SeriesStats& s) {
+StoredSeriesStats ToStored(const checks::SeriesStats& s) {
   return {s.mean, s.spread, s.slope, s.slope_stderr, static_cast<int64_t>(s.count)};
 }
 
@@ -248,25 +248,8 @@ std::string MakeRunId() {
   return out;
 }
 
-std::string RunStoreOptions::Validate() const {
-  if (data_dir.empty()) return "store.data_dir must not be empty";
-  if (busy_timeout_ms < 0) return "store.busy_timeout_ms must be >= 0";
-  return "";
-}
-
-RunStoreOptions RunStoreOptions::FromYaml(const config::Section& s) {
-  s.RejectUnknownKeys({"data_dir", "store_raw_samples", "busy_timeout_ms", "plan_cache_dir"});
-  RunStoreOptions o;
-  o.data_dir = s.String("data_dir", o.data_dir);
-  o.store_raw_samples = s.Boolean("store_raw_samples", o.store_raw_samples);
-  o.busy_timeout_ms = static_cast<int>(s.Integer("busy_timeout_ms", o.busy_timeout_ms, 0, 600000));
-  o.plan_cache_dir = s.String("plan_cache_dir", o.plan_cache_dir);
-  if (std::string why = o.Validate(); !why.empty()) s.Fail("", why);
-  return o;
-}
-
 MeasuredPosition MakeMeasuredPosition(const PlannedPosition& planned, int attempt, const drivers::AnglePair& reached,
-                                      const PositionCheckResult& checks, std::string started_utc,
+                                      const checks::PositionCheckResult& checked, std::string started_utc,
                                       std::string finished_utc) {
   MeasuredPosition m;
   m.index = planned.index;
@@ -275,18 +258,18 @@ MeasuredPosition MakeMeasuredPosition(const PlannedPosition& planned, int attemp
   m.planned_beta_deg = planned.beta_deg;
   m.reached_alpha_deg = reached.alpha_deg;
   m.reached_beta_deg = reached.beta_deg;
-  m.alpha = ToStored(checks.alpha);
-  m.beta = ToStored(checks.beta);
-  for (int p = 0; p < kNumAccelerometers; ++p) {
-    const AccelCheck& a = checks.accel[p];
+  m.alpha = ToStored(checked.alpha);
+  m.beta = ToStored(checked.beta);
+  for (int p = 0; p < checks::kNumAccelerometers; ++p) {
+    const checks::AccelCheck& a = checked.accel[p];
     m.accel[p].kept = ToStored(a.cut.kept);
     m.accel[p].samples_total = static_cast<int64_t>(a.full.count);
     m.accel[p].transient_cut_s = a.cut.cut_s;
     m.accel[p].reliable_interval_found = a.cut.found;
   }
-  m.temperature_mean_c = checks.temperature_mean_c;
-  m.passed = checks.passed;
-  m.failures = checks.failures;
+  m.temperature_mean_c = checked.temperature_mean_c;
+  m.passed = checked.passed;
+  m.failures = checked.failures;
   m.started_utc = std::move(started_utc);
   m.finished_utc = std::move(finished_utc);
   return m;
@@ -314,7 +297,7 @@ RunStore::~RunStore() {
   if (db_) sqlite3_close(db_);
 }
 
-Result<RunStore> RunStore::Create(const RunStoreOptions& options, const NewRun& run,
+Result<RunStore> RunStore::Create(const settings::RunStoreOptions& options, const NewRun& run,
                                   const std::vector<PlannedPosition>& plan) {
   if (std::string why = options.Validate(); !why.empty()) return MakeError(Error::Code::kInvalidArgument, why);
   const std::string run_id = run.run_id.empty() ? MakeRunId() : run.run_id;
@@ -439,7 +422,7 @@ Result<std::vector<PlannedPosition>> RunStore::Plan() const {
   return plan;
 }
 
-Status RunStore::StorePosition(const MeasuredPosition& m, const PositionSeries* raw) {
+Status RunStore::StorePosition(const MeasuredPosition& m, const checks::PositionSeries* raw) {
   Transaction tx(db_);
   if (Status s = tx.Begin(); !s) return s;
   Stmt pos(db_,
@@ -465,7 +448,7 @@ Status RunStore::StorePosition(const MeasuredPosition& m, const PositionSeries* 
            "INSERT INTO measured_accel (idx, attempt, accel, mean, spread, trend_per_s,"
            " trend_stderr, samples_kept, samples_total, transient_cut_s, reliable_interval_found)"
            " VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11)");
-  for (int p = 0; p < kNumAccelerometers; ++p) {
+  for (int p = 0; p < checks::kNumAccelerometers; ++p) {
     const StoredAccel& a = m.accel[p];
     acc.Reset();
     acc.Bind(1, m.index).Bind(2, m.attempt).Bind(3, p + 1).Bind(4, a.kept.mean);
@@ -498,7 +481,7 @@ Status RunStore::StorePosition(const MeasuredPosition& m, const PositionSeries* 
       r.Reset();
       r.Bind(1, m.index).Bind(2, m.attempt).Bind(3, "accel").Bind(4, raw->accel_t_s[i]);
       r.Bind(5, raw->accel[0][i]).Bind(6, raw->accel[1][i]).Bind(7, raw->accel[2][i]);
-      r.Bind(8, i < raw->temperature_c.size() ? raw->temperature_c[i] : kNaN);
+      r.Bind(8, i < raw->temperature_c.size() ? raw->temperature_c[i] : checks::kNaN);
       if (Status s = r.Run(where + " raw samples"); !s) return s;
     }
   }
@@ -554,12 +537,12 @@ Result<int> RunStore::AttemptCount(int index) const {
   return static_cast<int>(s.Int(0));
 }
 
-Result<PositionSeries> RunStore::RawSamples(int index, int attempt) const {
+Result<checks::PositionSeries> RunStore::RawSamples(int index, int attempt) const {
   Stmt s(db_,
          "SELECT source, t_s, v1, v2, v3, temperature_c FROM raw_sample"
          " WHERE idx = ?1 AND attempt = ?2 ORDER BY rowid");
   s.Bind(1, index).Bind(2, attempt);
-  PositionSeries out;
+  checks::PositionSeries out;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
     if (s.Text(0) == "angle") {
@@ -568,7 +551,7 @@ Result<PositionSeries> RunStore::RawSamples(int index, int attempt) const {
       out.beta_deg.push_back(s.Double(3));
     } else {
       out.accel_t_s.push_back(s.Double(1));
-      for (int p = 0; p < kNumAccelerometers; ++p) out.accel[p].push_back(s.Double(2 + p));
+      for (int p = 0; p < checks::kNumAccelerometers; ++p) out.accel[p].push_back(s.Double(2 + p));
       out.temperature_c.push_back(s.Double(5));
     }
   }

@@ -7,7 +7,7 @@
 namespace standcal::daemon {
 
 Status Settle(RunSession& s, drivers::AnglePair target) {
-  const RunOptions& r = s.config.run;
+  const settings::RunOptions& r = s.config.run;
   WallClock& clock = s.clock();
   const TimeBase time = s.time();
   const StandSeconds settle(r.settle_time_s);

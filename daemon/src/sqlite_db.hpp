@@ -13,8 +13,8 @@
 #include <filesystem>
 #include <string>
 
+#include "standcal/checks/position_checks.hpp"
 #include "standcal/common/result.hpp"
-#include "standcal/daemon/position_checks.hpp"
 
 namespace standcal::daemon::sql {
 
@@ -63,7 +63,7 @@ class Stmt {
     rc_ = SQLITE_OK;
   }
   double Double(int c) const {
-    return sqlite3_column_type(stmt_, c) == SQLITE_NULL ? kNaN : sqlite3_column_double(stmt_, c);
+    return sqlite3_column_type(stmt_, c) == SQLITE_NULL ? checks::kNaN : sqlite3_column_double(stmt_, c);
   }
   int64_t Int(int c) const { return sqlite3_column_int64(stmt_, c); }
   std::string Text(int c) const {

@@ -7,7 +7,7 @@
 namespace standcal::daemon {
 
 Status StoreAttempt(RunSession& s, const PlannedPosition& p, int attempt, const std::string& started_utc,
-                    const PositionCheckResult& check, const PositionSeries& raw) {
+                    const checks::PositionCheckResult& check, const checks::PositionSeries& raw) {
   const drivers::AnglePair reached{check.alpha.mean, check.beta.mean};
   const MeasuredPosition record = MakeMeasuredPosition(p, attempt, reached, check, started_utc, UtcNowIso8601());
   if (auto st = s.store->StorePosition(record, s.config.store.store_raw_samples ? &raw : nullptr); !st.ok()) return st;
@@ -18,7 +18,7 @@ Status StoreAttempt(RunSession& s, const PlannedPosition& p, int attempt, const 
 
 Status StoreFailedAttempt(RunSession& s, const PlannedPosition& p, int attempt, const std::string& started_utc,
                           const std::string& why) {
-  PositionCheckResult none;
+  checks::PositionCheckResult none;
   none.passed = false;
   none.failures = {why};
   const MeasuredPosition record =

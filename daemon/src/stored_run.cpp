@@ -12,7 +12,7 @@ Result<StoredRunEstimate> EstimateStoredRun(const RunStore& store, const RunMeta
                                             const std::string& run_dir) {
   StoredRunEstimate out;
   try {
-    out.config = ParseDaemonConfig(meta.config_text, run_dir + " (configuration stored with the run)");
+    out.config = settings::ParseDaemonConfig(meta.config_text, run_dir + " (configuration stored with the run)");
     // An accuracy-driven run's σ and dwell are in its accuracy.yaml.
     if (Status st = ApplyStoredAccuracyChoice(out.config, run_dir); !st.ok()) return st.error();
     out.plan = estimator::PlanFromYaml(

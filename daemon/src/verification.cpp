@@ -7,9 +7,9 @@
 #include <cstdio>
 
 #include "standcal/calibration/compensation.hpp"
-#include "standcal/daemon/daemon_config.hpp"
 #include "standcal/daemon/run_calibration.hpp"
 #include "standcal/estimator/measurement_model.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
 namespace standcal::daemon {
 
@@ -19,8 +19,8 @@ constexpr double kDegToRad = M_PI / 180.0;
 
 // The estimates and their guaranteed errors as target vectors (the order of
 // estimator::Targets); false when one is missing or has no bound.
-bool TargetVectors(const DaemonConfig& config, const estimator::EstimationResult& result, estimator::Vector18& t,
-                   estimator::Vector18& error, std::string& why) {
+bool TargetVectors(const settings::DaemonConfig& config, const estimator::EstimationResult& result,
+                   estimator::Vector18& t, estimator::Vector18& error, std::string& why) {
   const auto targets = estimator::Targets(config.plan.convention);
   for (size_t i = 0; i < targets.size(); ++i) {
     const estimator::ParameterEstimate* found = nullptr;
@@ -67,7 +67,7 @@ std::string VerificationResult::FailureReason() const {
          "cannot be trusted";
 }
 
-VerificationResult VerifyCalibration(const DaemonConfig& config, const estimator::EstimationResult& result,
+VerificationResult VerifyCalibration(const settings::DaemonConfig& config, const estimator::EstimationResult& result,
                                      const std::vector<MeasuredPosition>& verification, int expected_positions) {
   VerificationResult out;
   out.expected_positions = expected_positions;

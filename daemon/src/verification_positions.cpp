@@ -25,13 +25,6 @@ double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 }  // namespace
 
-VerifyOptions VerifyOptions::FromYaml(const config::Section& verify) {
-  verify.RejectUnknownKeys({"positions"});
-  VerifyOptions o;
-  o.positions = int(verify.Integer("positions", o.positions, 0, kMaxPositions));
-  return o;
-}
-
 VerificationPositions ChooseVerificationPositions(const estimator::Grid& grid,
                                                   const std::vector<estimator::PlanPosition>& plan, int count,
                                                   const estimator::MotionOptions& motion) {

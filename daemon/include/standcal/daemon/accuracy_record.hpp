@@ -7,7 +7,7 @@
 
 #include "standcal/common/result.hpp"
 #include "standcal/daemon/accuracy_choice.hpp"
-#include "standcal/daemon/daemon_config.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
 namespace standcal::daemon {
 
@@ -18,11 +18,11 @@ inline constexpr const char* kAccuracyFileName = "accuracy.yaml";
 Result<AccuracyChoice> LoadAccuracyChoice(const std::string& run_dir);
 // σ (plan.sigma), run.dwell_s and the predicted bench time's per-position
 // times of the chosen candidate (choice.ok must be true).
-void ApplyAccuracyChoice(DaemonConfig& config, const AccuracyChoice& choice);
+void ApplyAccuracyChoice(settings::DaemonConfig& config, const AccuracyChoice& choice);
 // For a configuration with `accuracy:` read back from a run's store: applies
 // the run directory's choice. An error (with the reason) when the
 // configuration has `accuracy:` and the run has no readable choice; nothing
 // to do without `accuracy:`.
-[[nodiscard]] Status ApplyStoredAccuracyChoice(DaemonConfig& config, const std::string& run_dir);
+[[nodiscard]] Status ApplyStoredAccuracyChoice(settings::DaemonConfig& config, const std::string& run_dir);
 
 }  // namespace standcal::daemon

@@ -18,15 +18,6 @@
 
 namespace standcal::daemon {
 
-struct RunOptions;
-
-// The per-position times of a run's prediction from its `run:` keys: settle
-// run.settle_time_s, dwell run.dwell_s, block settle run.block_settle_min_s
-// + 2 × run.block_settle_window_s (the least the settle test can take: it
-// compares two consecutive windows) or run.block_settle_min_s without windows.
-// The axes' speeds and accelerations stay plan.speed_deg_s / plan.accel_deg_s2.
-estimator::MotionOptions RunMotion(const estimator::MotionOptions& plan_motion, const RunOptions& run);
-
 // What the run's attempts took, stand seconds. `other_s`: the rest of each
 // attempt (checks, storing, host time between the phases).
 struct BenchTimeRecord {

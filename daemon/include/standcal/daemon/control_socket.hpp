@@ -31,25 +31,13 @@
 
 #include "standcal/common/result.hpp"
 #include "standcal/daemon/control_protocol.hpp"
+#include "standcal/settings/control_options.hpp"
 
 namespace standcal::config {
 class Section;
 }
 
 namespace standcal::daemon {
-
-// `control:` configuration.
-struct ControlSocketOptions {
-  std::string socket_path = "/run/standcal/control.sock";
-  // Group whose members may use the socket (chown of the socket file and the
-  // peer check). Empty: only root and the daemon's own user.
-  std::string group = "standcal";
-  int max_request_bytes = 4096;        // a longer line gets an error reply and is closed
-  int max_clients = 16;                // more concurrent connections are refused
-  int client_idle_timeout_ms = 10000;  // connections idle this long are closed
-  std::string Validate() const;
-  static ControlSocketOptions FromYaml(const config::Section& control);  // throws ConfigError
-};
 
 // The run loop's published status. Thread-safe; copies in and out.
 class StatusBoard {
@@ -143,7 +131,7 @@ class ControlServer {
   };
 
   // `handler` (optional, outlives the server): the daemon's queue requests.
-  ControlServer(ControlSocketOptions options, StatusBoard& status, CommandQueue& commands,
+  ControlServer(settings::ControlSocketOptions options, StatusBoard& status, CommandQueue& commands,
                 ControlRequestHandler* handler = nullptr);
   ~ControlServer();  // Stop()
   ControlServer(const ControlServer&) = delete;
@@ -157,11 +145,11 @@ class ControlServer {
   void Stop();
   bool running() const { return thread_.joinable(); }
   Stats stats() const;
-  const ControlSocketOptions& options() const { return options_; }
+  const settings::ControlSocketOptions& options() const { return options_; }
 
  private:
   void Loop();
-  ControlSocketOptions options_;
+  settings::ControlSocketOptions options_;
   StatusBoard& status_;
   CommandQueue& commands_;
   ControlRequestHandler* handler_;

@@ -21,9 +21,9 @@
 #include "standcal/common/clock.hpp"
 #include "standcal/common/result.hpp"
 #include "standcal/common/virtual_clock.hpp"
-#include "standcal/daemon/daemon_config.hpp"
 #include "standcal/drivers/accelerometer_block.hpp"
 #include "standcal/drivers/turntable.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
 namespace standcal::sim {
 class InProcessRig;
@@ -44,7 +44,7 @@ struct Hardware {
 
 // Builds the configured backend's devices (not yet connected). `run_dir`
 // holds what a simulated backend writes (simulator.yaml, truth.yaml).
-Result<Hardware> MakeHardware(const DaemonConfig& config, const std::string& run_dir);
+Result<Hardware> MakeHardware(const settings::DaemonConfig& config, const std::string& run_dir);
 
 // The fake backend's parts, for tests that script faults or operator
 // commands on its clock, or reach into the simulated stand.
@@ -54,7 +54,7 @@ struct FakeHardware {
 };
 // The fake backend on `clock` (a fresh one when null); `parts`, when given,
 // receives the clock and the rig.
-Result<Hardware> MakeFakeHardware(const DaemonConfig& config, const std::string& run_dir,
+Result<Hardware> MakeFakeHardware(const settings::DaemonConfig& config, const std::string& run_dir,
                                   std::shared_ptr<VirtualWallClock> clock = nullptr, FakeHardware* parts = nullptr);
 
 // Connects the turntable, enables the axes, opens the block.
@@ -63,6 +63,7 @@ Status ConnectHardware(Hardware& hardware);
 // The simulated stand's true target values (MODEL.md §8) for the report,
 // from the run directory's truth.yaml; empty for real hardware (or when the
 // simulator never started).
-std::vector<std::pair<std::string, double>> SimulatedTruth(const DaemonConfig& config, const std::string& run_dir);
+std::vector<std::pair<std::string, double>> SimulatedTruth(const settings::DaemonConfig& config,
+                                                           const std::string& run_dir);
 
 }  // namespace standcal::daemon

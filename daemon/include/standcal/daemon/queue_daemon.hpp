@@ -36,6 +36,6 @@ struct QueueDaemonContext {
 // section is the socket; its queue section the queue's policy; with an empty
 // queue and queue.run_at_start, its own run is submitted). Never throws.
 // Returns the process exit code (kExitOk, kExitFailed).
-int RunQueueDaemon(const DaemonConfig& daemon_config, const QueueDaemonContext& context);
+int RunQueueDaemon(const settings::DaemonConfig& daemon_config, const QueueDaemonContext& context);
 
 }  // namespace standcal::daemon

@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "standcal/checks/position_checks.hpp"
 #include "standcal/common/result.hpp"
 #include "standcal/daemon/accuracy_choice.hpp"
-#include "standcal/daemon/position_checks.hpp"
 #include "standcal/daemon/run_store.hpp"
 
 namespace standcal::daemon {
@@ -40,34 +40,34 @@ struct ReportMetadata {
 };
 
 struct ReportAccel {
-  double mean = kNaN;
-  double spread = kNaN;
-  double trend_per_s = kNaN;
+  double mean = checks::kNaN;
+  double spread = checks::kNaN;
+  double trend_per_s = checks::kNaN;
 };
 
 struct ReportPosition {
   int index = 0;  // 0-based plan index, as in the store (files show it as is)
   int attempts = 1;
-  double planned_alpha_deg = kNaN, planned_beta_deg = kNaN;
-  double reached_alpha_deg = kNaN, reached_beta_deg = kNaN;
-  std::array<ReportAccel, kNumAccelerometers> accel;
+  double planned_alpha_deg = checks::kNaN, planned_beta_deg = checks::kNaN;
+  double reached_alpha_deg = checks::kNaN, reached_beta_deg = checks::kNaN;
+  std::array<ReportAccel, checks::kNumAccelerometers> accel;
   bool measured = true;  // false: planned but never measured (aborted run)
   bool passed = false;
   bool remeasured() const { return attempts > 1; }
   std::vector<std::string> failures;  // of the attempt reported
   // z_p − f̄_pᵀx̂ per accelerometer group, fractions of ĝ; NaN if not computed.
-  std::array<double, kNumAccelerometers> residual{kNaN, kNaN, kNaN};
+  std::array<double, checks::kNumAccelerometers> residual{checks::kNaN, checks::kNaN, checks::kNaN};
 };
 
 struct ReportParameter {
   std::string name;
-  double estimate = kNaN;
-  double guaranteed_error = kNaN;  // worst-case |estimate − true| (σ Σ|w| + remainder_error)
+  double estimate = checks::kNaN;
+  double guaranteed_error = checks::kNaN;  // worst-case |estimate − true| (σ Σ|w| + remainder_error)
   std::string unit;
   std::optional<double> truth;  // known true value (simulation)
   std::optional<double> least_squares_estimate;
   std::optional<double> least_squares_worst_case_error;
-  double remainder_error = kNaN;  // the linearisation remainder's part of guaranteed_error
+  double remainder_error = checks::kNaN;  // the linearisation remainder's part of guaranteed_error
   // The a-posteriori guaranteed interval (docs/estimator.md): centre ± half width.
   std::optional<double> aposteriori_estimate;
   std::optional<double> aposteriori_half_width;
@@ -76,9 +76,9 @@ struct ReportParameter {
 // The exact consistency test (docs/estimator.md §Consistency).
 struct ReportConsistency {
   bool checked = false;
-  double sigma_min = kNaN;        // smallest σ some parameter vector fits, fractions of ĝ
-  double sigma_min_lower = kNaN;  // its certified lower bound
-  double ratio = kNaN;            // sigma_min / σ; > 1: the data contradict σ
+  double sigma_min = checks::kNaN;        // smallest σ some parameter vector fits, fractions of ĝ
+  double sigma_min_lower = checks::kNaN;  // its certified lower bound
+  double ratio = checks::kNaN;            // sigma_min / σ; > 1: the data contradict σ
   int measurements = 0;
   bool consistent = false;
   std::vector<int> active_positions;  // 0-based plan indices at the Chebyshev maximum
@@ -88,16 +88,16 @@ struct ReportConsistency {
 struct ReportFineStage {
   int iterations = 0;
   bool converged = false;
-  double remainder_bound_max = kNaN;        // largest remainder bound of a used measurement, fractions of ĝ
-  double remainder_bound_max_sigma = kNaN;  // the same in units of σ
+  double remainder_bound_max = checks::kNaN;        // largest remainder bound of a used measurement, fractions of ĝ
+  double remainder_bound_max_sigma = checks::kNaN;  // the same in units of σ
 };
 
 // Bench time, stand seconds (docs/daemon.md §Bench time): what the plan
 // predicted before the first move against what the run's attempts took.
 struct ReportBenchTimes {
-  double moves_s = kNaN, settle_s = kNaN, block_settle_s = kNaN, dwell_s = kNaN;
-  double other_s = kNaN;  // taken only: checks, storing, host time between the phases
-  double total_s = kNaN;
+  double moves_s = checks::kNaN, settle_s = checks::kNaN, block_settle_s = checks::kNaN, dwell_s = checks::kNaN;
+  double other_s = checks::kNaN;  // taken only: checks, storing, host time between the phases
+  double total_s = checks::kNaN;
   int count = 0;  // predicted: positions; taken: attempts
 };
 struct ReportBenchTime {
@@ -112,13 +112,13 @@ struct ReportBenchTime {
 // §8): per position the compensated reading against the stand's specific
 // force, in the readings' unit.
 struct ReportVerificationPoint {
-  int index = 0;                             // 0-based stored position
-  double alpha_deg = kNaN, beta_deg = kNaN;  // reached
-  std::array<double, kNumAccelerometers> compensated{kNaN, kNaN, kNaN};
-  std::array<double, kNumAccelerometers> expected{kNaN, kNaN, kNaN};
-  std::array<double, kNumAccelerometers> residual{kNaN, kNaN, kNaN};
-  std::array<double, kNumAccelerometers> bound{kNaN, kNaN, kNaN};
-  double residual_norm = kNaN, bound_norm = kNaN;
+  int index = 0;                                             // 0-based stored position
+  double alpha_deg = checks::kNaN, beta_deg = checks::kNaN;  // reached
+  std::array<double, checks::kNumAccelerometers> compensated{checks::kNaN, checks::kNaN, checks::kNaN};
+  std::array<double, checks::kNumAccelerometers> expected{checks::kNaN, checks::kNaN, checks::kNaN};
+  std::array<double, checks::kNumAccelerometers> residual{checks::kNaN, checks::kNaN, checks::kNaN};
+  std::array<double, checks::kNumAccelerometers> bound{checks::kNaN, checks::kNaN, checks::kNaN};
+  double residual_norm = checks::kNaN, bound_norm = checks::kNaN;
   bool pass = false;
 };
 struct ReportVerification {

@@ -13,11 +13,11 @@
 #include <string>
 
 #include "standcal/daemon/control_socket.hpp"
-#include "standcal/daemon/daemon_config.hpp"
 #include "standcal/daemon/hardware.hpp"
 #include "standcal/daemon/notifier.hpp"
 #include "standcal/daemon/run_report.hpp"
 #include "standcal/daemon/run_store.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
 namespace standcal::daemon {
 
@@ -44,7 +44,7 @@ struct RunSummary {
 enum class RunStep { kPlan, kConnect, kMove, kSettle, kBlockSettle, kAcquire, kCheck, kStore, kEstimate, kReport };
 const char* ToString(RunStep step);
 
-using HardwareMaker = std::function<Result<Hardware>(const DaemonConfig& config, const std::string& run_dir)>;
+using HardwareMaker = std::function<Result<Hardware>(const settings::DaemonConfig& config, const std::string& run_dir)>;
 
 struct RunContext {
   std::string data_dir;                         // runs live in data_dir/<run-id>/
@@ -64,6 +64,6 @@ struct RunContext {
 };
 
 // Never throws: every failure is in the summary, the axes are stopped first.
-RunSummary ExecuteRun(const DaemonConfig& config, const RunContext& context);
+RunSummary ExecuteRun(const settings::DaemonConfig& config, const RunContext& context);
 
 }  // namespace standcal::daemon

@@ -28,7 +28,7 @@ inline constexpr const char* kCalibrationFileName = "calibration.yaml";
 // block's unit and counts scale, convention, σ), the store's metadata (the
 // run's date = its last update, i.e. when it was marked completed) and the
 // estimator's results (names, units, estimates, guaranteed errors).
-calibration::CalibrationInput CalibrationInputForRun(const DaemonConfig& config, const RunMetadata& meta,
+calibration::CalibrationInput CalibrationInputForRun(const settings::DaemonConfig& config, const RunMetadata& meta,
                                                      const std::vector<estimator::ParameterEstimate>& estimates);
 
 struct RunCalibrationOutcome {
@@ -40,7 +40,7 @@ struct RunCalibrationOutcome {
 // Builds the calibration, writes `run_dir`/calibration.yaml and registers the
 // run in `data_dir`'s block history. Nothing is written when the estimates do
 // not make a calibration (a missing parameter or bound: the message says which).
-Result<RunCalibrationOutcome> WriteRunCalibration(const DaemonConfig& config, const RunMetadata& meta,
+Result<RunCalibrationOutcome> WriteRunCalibration(const settings::DaemonConfig& config, const RunMetadata& meta,
                                                   const std::vector<estimator::ParameterEstimate>& estimates,
                                                   const std::string& run_dir, const std::string& data_dir);
 

@@ -15,11 +15,11 @@
 #include <string>
 #include <vector>
 
-#include "standcal/daemon/daemon_config.hpp"
 #include "standcal/daemon/run_store.hpp"
 #include "standcal/daemon/verification.hpp"
 #include "standcal/estimator/estimates.hpp"
 #include "standcal/estimator/plan.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
 namespace standcal::daemon {
 
@@ -27,7 +27,7 @@ namespace standcal::daemon {
 // per accelerometer group; NaN where the sign of that input is not certain).
 struct PositionResidual {
   int index = 0;  // planned position (0-based)
-  std::array<double, kNumAccelerometers> residual{kNaN, kNaN, kNaN};
+  std::array<double, checks::kNumAccelerometers> residual{checks::kNaN, checks::kNaN, checks::kNaN};
 };
 
 // The estimator's verdict on the run's data (docs/estimator.md §Estimates
@@ -36,11 +36,11 @@ struct PositionResidual {
 // signs). When not, and a measurement error could explain it (inconsistent
 // data, a gross outlier of the coarse fit), which position to measure again.
 struct ConsistencyResult {
-  bool checked = false;       // the consistency test ran (sigma given, estimates computed)
-  double ratio = kNaN;        // sigma_min / sigma
-  int measurements = 0;       // measurements tested
-  std::string problem;        // "" when the estimates can be trusted
-  bool remeasurable = false;  // measuring a position again may cure the problem
+  bool checked = false;         // the consistency test ran (sigma given, estimates computed)
+  double ratio = checks::kNaN;  // sigma_min / sigma
+  int measurements = 0;         // measurements tested
+  std::string problem;          // "" when the estimates can be trusted
+  bool remeasurable = false;    // measuring a position again may cure the problem
   // The position to measure again: among the positions at the Chebyshev
   // maximum (and the coarse fit's outlier), the one the others predict worst
   // (largest deletion residual) not yet measured again.
@@ -66,7 +66,7 @@ struct RunEstimation {
 // `completed`: RunStore::CompletedPositions(); `planned_count`: the run's
 // planned positions (the plan's and the verification positions after them); `not_suspects`: positions already measured
 // again for consistency (they are not chosen again).
-RunEstimation EstimateRun(const DaemonConfig& config, const estimator::Plan& plan,
+RunEstimation EstimateRun(const settings::DaemonConfig& config, const estimator::Plan& plan,
                           const std::vector<MeasuredPosition>& completed, size_t planned_count,
                           const std::set<int>& not_suspects = {});
 

@@ -6,21 +6,22 @@
 // DIR/plan-cache beside the runs; a computed joint plan is cached there.
 #include <string>
 
-#include "standcal/daemon/daemon_config.hpp"
 #include "standcal/estimator/plan.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
 namespace standcal::daemon {
 
 // The run's plan (summary.ok false with the reason when there is none);
 // `provenance` says where it came from and how long that took (wall time).
-estimator::Plan ComputeRunPlan(const DaemonConfig& config, const std::string& data_dir, std::string& provenance);
+estimator::Plan ComputeRunPlan(const settings::DaemonConfig& config, const std::string& data_dir,
+                               std::string& provenance);
 
 // The cache directory of runs in `data_dir` (store.plan_cache_dir if set).
-std::string PlanCacheDir(const DaemonConfig& config, const std::string& data_dir);
+std::string PlanCacheDir(const settings::DaemonConfig& config, const std::string& data_dir);
 
 // The visiting order (run.order nearest: ordered for move time unless the
 // plan comes ordered, as a joint plan does) and the predicted bench time of
 // that order with the run's per-position times (config.plan.motion, see RunMotion).
-void OrderForRun(estimator::Plan& plan, const DaemonConfig& config);
+void OrderForRun(estimator::Plan& plan, const settings::DaemonConfig& config);
 
 }  // namespace standcal::daemon

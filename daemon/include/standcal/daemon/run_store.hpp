@@ -16,8 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "standcal/checks/position_checks.hpp"
 #include "standcal/common/result.hpp"
-#include "standcal/daemon/position_checks.hpp"
+#include "standcal/settings/store_options.hpp"
 
 struct sqlite3;
 
@@ -41,17 +42,6 @@ std::string UtcNowIso8601();
 // A new run id: UTC time plus random suffix, e.g. 20240501T101530Z-3fa2. Safe
 // as a directory name.
 std::string MakeRunId();
-
-// `store:` configuration.
-struct RunStoreOptions {
-  std::string data_dir = "/var/lib/standcal/runs";  // DIR; runs live in DIR/<run-id>/
-  bool store_raw_samples = false;                   // keep every sample (≈ 30 B per sample)
-  int busy_timeout_ms = 5000;                       // a reader (CLI report) may hold a lock briefly
-  // Joint plans kept between runs (estimator/plan_cache.hpp); empty: DIR/plan-cache.
-  std::string plan_cache_dir;
-  std::string Validate() const;
-  static RunStoreOptions FromYaml(const config::Section& store);  // throws ConfigError
-};
 
 struct NewRun {
   std::string run_id;  // empty: MakeRunId()
@@ -81,14 +71,14 @@ struct PlannedPosition {
 };
 
 struct StoredSeriesStats {
-  double mean = kNaN, spread = kNaN, trend_per_s = kNaN, trend_stderr = kNaN;
+  double mean = checks::kNaN, spread = checks::kNaN, trend_per_s = checks::kNaN, trend_stderr = checks::kNaN;
   int64_t samples = 0;
 };
 
 struct StoredAccel {
   StoredSeriesStats kept;     // after the transient cut: what the calibration uses
   int64_t samples_total = 0;  // in the whole dwell
-  double transient_cut_s = kNaN;
+  double transient_cut_s = checks::kNaN;
   bool reliable_interval_found = false;
 };
 
@@ -96,10 +86,10 @@ struct MeasuredPosition {
   int index = 0;
   int attempt = 1;  // 1 = first measurement of this index
   double planned_alpha_deg = 0, planned_beta_deg = 0;
-  double reached_alpha_deg = kNaN, reached_beta_deg = kNaN;  // the encoder after the move
-  StoredSeriesStats alpha, beta;                             // dwell angle statistics (deg, deg/s)
-  std::array<StoredAccel, kNumAccelerometers> accel;
-  double temperature_mean_c = kNaN;
+  double reached_alpha_deg = checks::kNaN, reached_beta_deg = checks::kNaN;  // the encoder after the move
+  StoredSeriesStats alpha, beta;                                             // dwell angle statistics (deg, deg/s)
+  std::array<StoredAccel, checks::kNumAccelerometers> accel;
+  double temperature_mean_c = checks::kNaN;
   bool passed = false;
   std::vector<std::string> failures;  // check failure reasons, one line each
   std::string started_utc, finished_utc;
@@ -107,7 +97,7 @@ struct MeasuredPosition {
 
 // Fills a record from a check result (the usual way to make one).
 MeasuredPosition MakeMeasuredPosition(const PlannedPosition& planned, int attempt, const drivers::AnglePair& reached,
-                                      const PositionCheckResult& checks, std::string started_utc,
+                                      const checks::PositionCheckResult& checked, std::string started_utc,
                                       std::string finished_utc);
 
 struct StoredEvent {
@@ -123,7 +113,7 @@ class RunStore {
 
   // Creates DIR/<run-id>/run.sqlite with the run row (state running) and the
   // plan. Fails if the directory already holds a store (never overwrites).
-  static Result<RunStore> Create(const RunStoreOptions& options, const NewRun& run,
+  static Result<RunStore> Create(const settings::RunStoreOptions& options, const NewRun& run,
                                  const std::vector<PlannedPosition>& plan);
   // Opens an existing store: `path` is the run directory or the run.sqlite file.
   // Checks it is a standcal store of a known schema version and passes
@@ -146,7 +136,7 @@ class RunStore {
   // samples (the run loop passes them when store.store_raw_samples is set).
   // (index, attempt) must be new and index must be in the plan; on any error
   // nothing of this position is stored.
-  Status StorePosition(const MeasuredPosition& position, const PositionSeries* raw = nullptr);
+  Status StorePosition(const MeasuredPosition& position, const checks::PositionSeries* raw = nullptr);
   // Every stored attempt, ordered by index then attempt.
   Result<std::vector<MeasuredPosition>> MeasuredPositions() const;
   // Per planned index, the latest attempt that passed its checks; index order.
@@ -157,7 +147,7 @@ class RunStore {
   // Attempts stored so far for `index` (0 if none); the next attempt is this + 1.
   Result<int> AttemptCount(int index) const;
   // Raw samples of one attempt (empty series if none were stored).
-  Result<PositionSeries> RawSamples(int index, int attempt) const;
+  Result<checks::PositionSeries> RawSamples(int index, int attempt) const;
 
   Status MarkState(RunState state, const std::string& reason = "");
   Status AddEvent(EventLevel level, const std::string& text);

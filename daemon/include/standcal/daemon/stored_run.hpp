@@ -7,17 +7,17 @@
 #include <string>
 
 #include "standcal/common/result.hpp"
-#include "standcal/daemon/daemon_config.hpp"
 #include "standcal/daemon/run_estimation.hpp"
 #include "standcal/daemon/run_report.hpp"
 #include "standcal/daemon/run_store.hpp"
 #include "standcal/estimator/plan.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
 namespace standcal::daemon {
 
 struct StoredRunEstimate {
-  DaemonConfig config;   // as stored with the run
-  estimator::Plan plan;  // the run's plan.yaml
+  settings::DaemonConfig config;  // as stored with the run
+  estimator::Plan plan;           // the run's plan.yaml
   RunEstimation estimation;
   ReportOutcome report;  // the rewritten report files
 };

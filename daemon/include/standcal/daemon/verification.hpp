@@ -18,17 +18,13 @@
 #include "standcal/estimator/estimates.hpp"
 #include "standcal/estimator/motion.hpp"
 #include "standcal/estimator/plan.hpp"
+#include "standcal/settings/verify_options.hpp"
+
+namespace standcal::settings {
+struct DaemonConfig;
+}
 
 namespace standcal::daemon {
-
-struct DaemonConfig;
-
-// `verify:` of the run configuration.
-struct VerifyOptions {
-  int positions = 0;  // 0: no verification
-  static constexpr int kMaxPositions = 64;
-  static VerifyOptions FromYaml(const config::Section& verify);
-};
 
 // Every verification direction is at least this far from every plan
 // position's and every other verification position's nominal direction.
@@ -84,7 +80,7 @@ struct VerificationResult {
 // built from `result.parameters` with calibration::BuildCalibration and
 // applied with calibration::CompensateWithBound; the bound is derived in
 // docs/calibration.md §8.
-VerificationResult VerifyCalibration(const DaemonConfig& config, const estimator::EstimationResult& result,
+VerificationResult VerifyCalibration(const settings::DaemonConfig& config, const estimator::EstimationResult& result,
                                      const std::vector<MeasuredPosition>& verification, int expected_positions);
 
 }  // namespace standcal::daemon

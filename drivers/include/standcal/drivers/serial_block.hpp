@@ -7,44 +7,11 @@
 
 #include "standcal/drivers/accelerometer_block.hpp"
 #include "standcal/drivers/block_format.hpp"
+#include "standcal/drivers/block_options.hpp"
 #include "standcal/drivers/serial_transport.hpp"
 #include "standcal/drivers/stream_parser.hpp"
 
-namespace standcal::config {
-class Section;
-}
-
 namespace standcal::drivers {
-
-enum class BlockUnit { kMetresPerSecond2, kG, kCounts };
-const char* ToString(BlockUnit unit);  // "m/s2", "g", "counts"
-
-// The `block:` section of the config. Keys (all optional except serial.device):
-//   serial: {device, transport: auto|termios|libserialport, baud, parity: N|E|O,
-//            data_bits, stop_bits}
-//   scale (unit per count), unit: m/s2|g|counts, sample_rate_hz, max_read_bytes,
-//   format (a block stream description, docs/protocols.md §4), gap_confirm_s
-struct BlockOptions {
-  SerialSettings serial;  // serial.device has no default
-  TransportKind transport = TransportKind::kAuto;
-  double scale = 1e-6;  // physical = counts * scale (1 for unit counts)
-  BlockUnit unit = BlockUnit::kMetresPerSecond2;
-  double sample_rate_hz = 100;                     // nominal rate, for checks and Describe()
-  size_t max_read_bytes = 65536;                   // most bytes one Poll() consumes (bounds its time)
-  BlockFormat format = BlockFormat::Standard22();  // how samples are framed on the wire
-  // Formats without a counter: a deficit of samples against the nominal rate
-  // counts as missing once it has lasted this long (ArrivalGapDetector).
-  double gap_confirm_s = 0.5;
-  // Not a config key: sim seconds per wall second of a simulated block (its
-  // samples arrive sample_rate_hz * time_scale per wall second). Set by the
-  // simulated backend; 1 for hardware.
-  double time_scale = 1.0;
-
-  std::string Validate() const;  // "" or what is wrong
-  // `section` is the `block:` mapping (e.g. root.Child("block")). Throws
-  // config::ConfigError (file, key, allowed values) at start-up only.
-  static BlockOptions FromYaml(const config::Section& section);
-};
 
 class SerialBlock final : public AccelerometerBlock {
  public:

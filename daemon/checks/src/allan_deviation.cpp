@@ -1,10 +1,10 @@
 // The overlapping Allan deviation: see allan_deviation.hpp.
-#include "standcal/daemon/allan_deviation.hpp"
+#include "standcal/checks/allan_deviation.hpp"
 
 #include <cmath>
 #include <limits>
 
-namespace standcal::daemon {
+namespace standcal::checks {
 
 std::vector<double> AllanDeviation(const std::vector<double>& samples, double rate_hz,
                                    const std::vector<double>& taus_s) {
@@ -33,4 +33,4 @@ std::vector<double> AllanDeviation(const std::vector<double>& samples, double ra
   return out;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::checks

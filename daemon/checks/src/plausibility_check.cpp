@@ -1,10 +1,10 @@
 // Plausibility of one dwell (plausibility_check.hpp).
-#include "standcal/daemon/plausibility_check.hpp"
+#include "standcal/checks/plausibility_check.hpp"
 
 #include <cmath>
 #include <cstdio>
 
-namespace standcal::daemon {
+namespace standcal::checks {
 
 namespace {
 std::string Fmt(double v) {
@@ -15,7 +15,7 @@ std::string Fmt(double v) {
 }  // namespace
 
 PlausibilityLimits MakePlausibilityLimits(const estimator::PlanOptions& plan, double g_model,
-                                          const CheckOptions& checks) {
+                                          const settings::CheckOptions& checks) {
   PlausibilityLimits l;
   l.g_model = g_model;
   l.Q = plan.Q;
@@ -101,4 +101,4 @@ std::vector<std::string> CheckPlausibility(const PositionSeries& series, const P
   return failures;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::checks

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "standcal/daemon/position_checks.hpp"
+#include "standcal/checks/position_checks.hpp"
 
-namespace standcal::daemon {
+namespace standcal::checks {
 
 // How the dwell's samples arrived. Times are stand seconds from the dwell's
 // start (host wall time × the time scale).
@@ -42,6 +42,7 @@ std::string StreamProblem(const DwellTiming& timing);
 // host when its reading loop stalled. A failed check is a value (passed =
 // false, failures); only malformed input is an error.
 Result<PositionCheckResult> CheckDwell(const PositionSeries& series, const DwellTiming& timing,
-                                       const CheckOptions& checks, double angle_read_interval_s, double dwell_s);
+                                       const settings::CheckOptions& checks, double angle_read_interval_s,
+                                       double dwell_s);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::checks

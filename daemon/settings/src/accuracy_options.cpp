@@ -1,12 +1,12 @@
 // `accuracy:`: see accuracy_options.hpp.
-#include "standcal/daemon/accuracy_options.hpp"
+#include "standcal/settings/accuracy_options.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "standcal/estimator/model.hpp"
 
-namespace standcal::daemon {
+namespace standcal::settings {
 
 const std::vector<std::string>& AccuracyGroups() {
   static const std::vector<std::string> g = {"stand_angles", "scale_factors", "misalignments", "biases"};
@@ -86,4 +86,4 @@ AccuracyOptions AccuracyOptions::FromYaml(const config::Section& s) {
   return o;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::settings

@@ -1,6 +1,6 @@
-#include "standcal/daemon/config_file.hpp"
+#include "standcal/settings/config_file.hpp"
 
-namespace standcal::daemon {
+namespace standcal::settings {
 
 void RejectUnknownTopLevelKeys(const config::Section& root) {
   root.RejectUnknownKeys({"grid",    "mounting", "bounds",    "convention", "sigma",    "solver", "plan",
@@ -8,4 +8,4 @@ void RejectUnknownTopLevelKeys(const config::Section& root) {
                           "control", "queue",    "report",    "simulator",  "metadata", "verify", "accuracy"});
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::settings

@@ -4,8 +4,8 @@
 // only makes sure that a misspelt section name is an error, not ignored.
 #include "standcal/config/section.hpp"
 
-namespace standcal::daemon {
+namespace standcal::settings {
 
 void RejectUnknownTopLevelKeys(const config::Section& root);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::settings

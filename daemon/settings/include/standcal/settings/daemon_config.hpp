@@ -5,18 +5,19 @@
 #include <optional>
 #include <string>
 
-#include "standcal/daemon/accuracy_options.hpp"
-#include "standcal/daemon/control_socket.hpp"
-#include "standcal/daemon/hardware_options.hpp"
-#include "standcal/daemon/position_checks.hpp"
-#include "standcal/daemon/run_store.hpp"
-#include "standcal/daemon/verification.hpp"
-#include "standcal/drivers/modbus_turntable.hpp"
-#include "standcal/drivers/serial_block.hpp"
+#include "standcal/drivers/block_options.hpp"
+#include "standcal/drivers/turntable_options.hpp"
 #include "standcal/estimator/estimates.hpp"
+#include "standcal/estimator/motion.hpp"
 #include "standcal/estimator/plan.hpp"
+#include "standcal/settings/accuracy_options.hpp"
+#include "standcal/settings/check_options.hpp"
+#include "standcal/settings/control_options.hpp"
+#include "standcal/settings/hardware_options.hpp"
+#include "standcal/settings/store_options.hpp"
+#include "standcal/settings/verify_options.hpp"
 
-namespace standcal::daemon {
+namespace standcal::settings {
 
 // `run:` — how each position is measured. Times are stand seconds (with a
 // simulated stand, the simulator's time: wall time × time_scale), except
@@ -66,6 +67,13 @@ struct QueueOptions {
   static QueueOptions FromYaml(const config::Section& queue);
 };
 
+// The per-position times of a run's prediction from its `run:` keys: settle
+// run.settle_time_s, dwell run.dwell_s, block settle run.block_settle_min_s
+// + 2 × run.block_settle_window_s (the least the settle test can take: it
+// compares two consecutive windows) or run.block_settle_min_s without windows.
+// The axes' speeds and accelerations stay plan.speed_deg_s / plan.accel_deg_s2.
+estimator::MotionOptions RunMotion(const estimator::MotionOptions& plan_motion, const RunOptions& run);
+
 struct DaemonConfig {
   std::string file;
   std::string text;  // the file's bytes (stored with the run, hashed)
@@ -97,4 +105,4 @@ DaemonConfig LoadDaemonConfig(const std::string& file);
 // it in messages. run.plan_file is neither resolved nor read.
 DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::settings

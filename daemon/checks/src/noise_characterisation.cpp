@@ -1,13 +1,13 @@
 // The block's noise and the σ a dwell guarantees: see noise_characterisation.hpp.
-#include "standcal/daemon/noise_characterisation.hpp"
+#include "standcal/checks/noise_characterisation.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
-#include "standcal/daemon/allan_deviation.hpp"
+#include "standcal/checks/allan_deviation.hpp"
 
-namespace standcal::daemon {
+namespace standcal::checks {
 
 namespace {
 // Least-squares slope of v against sample index / rate, and its standard error.
@@ -85,4 +85,4 @@ double GuaranteedSigma(const NoiseCharacterisation& noise, size_t tau_index, dou
   return coverage * noise.MaxAllan(tau_index) + noise.MaxDrift() * horizon_s + noise.floor;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::checks

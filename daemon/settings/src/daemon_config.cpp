@@ -10,11 +10,10 @@
 #include <cstring>
 #include <filesystem>
 
-#include "standcal/daemon/bench_time.hpp"
-#include "standcal/daemon/config_file.hpp"
-#include "standcal/daemon/daemon_config.hpp"
+#include "standcal/settings/config_file.hpp"
+#include "standcal/settings/daemon_config.hpp"
 
-namespace standcal::daemon {
+namespace standcal::settings {
 
 RunOptions RunOptions::FromYaml(const config::Section& s) {
   s.RejectUnknownKeys({"settle_time_s", "settle_timeout_s", "dwell_s", "angle_read_interval_s", "max_attempts",
@@ -51,6 +50,14 @@ RunOptions RunOptions::FromYaml(const config::Section& s) {
   if (o.angle_read_interval_s > o.dwell_s)
     s.Fail("angle_read_interval_s", "must not exceed run.dwell_s (" + std::to_string(o.dwell_s) + ")");
   return o;
+}
+
+estimator::MotionOptions RunMotion(const estimator::MotionOptions& plan_motion, const RunOptions& run) {
+  estimator::MotionOptions m = plan_motion;
+  m.settle_s = run.settle_time_s;
+  m.dwell_s = run.dwell_s;
+  m.block_settle_s = run.block_settle_min_s + (run.block_settle_window_s > 0 ? 2 * run.block_settle_window_s : 0.0);
+  return m;
 }
 
 namespace {
@@ -210,4 +217,4 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   return c;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::settings

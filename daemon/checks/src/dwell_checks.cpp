@@ -1,10 +1,10 @@
-#include "standcal/daemon/dwell_checks.hpp"
+#include "standcal/checks/dwell_checks.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-namespace standcal::daemon {
+namespace standcal::checks {
 
 namespace {
 std::string Num(double v, const char* format = "%.3g") {
@@ -70,7 +70,8 @@ std::string StreamProblem(const DwellTiming& t) {
 }
 
 Result<PositionCheckResult> CheckDwell(const PositionSeries& series, const DwellTiming& timing,
-                                       const CheckOptions& checks, double angle_read_interval_s, double dwell_s) {
+                                       const settings::CheckOptions& checks, double angle_read_interval_s,
+                                       double dwell_s) {
   auto checked = CheckPosition(series, checks);
   if (!checked.ok()) return checked;
   PositionCheckResult& check = checked.value();
@@ -104,4 +105,4 @@ Result<PositionCheckResult> CheckDwell(const PositionSeries& series, const Dwell
   return checked;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::checks

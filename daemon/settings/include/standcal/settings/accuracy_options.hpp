@@ -11,7 +11,7 @@
 
 #include "standcal/config/section.hpp"
 
-namespace standcal::daemon {
+namespace standcal::settings {
 
 // The groups of the 18 targets (estimator::Targets, MODEL.md §3): stand_angles
 // = κ, Δα − α*, ε and the mounting angles θ1–θ3 (rad); scale_factors = U_pp±;
@@ -44,4 +44,4 @@ struct AccuracyOptions {
   static AccuracyOptions FromYaml(const config::Section& accuracy);
 };
 
-}  // namespace standcal::daemon
+}  // namespace standcal::settings

@@ -14,7 +14,7 @@
 #include "standcal/config/section.hpp"
 #include "standcal/sim/options.hpp"
 
-namespace standcal::daemon {
+namespace standcal::settings {
 
 enum class Backend { kReal, kSimulated, kFake };
 const char* ToString(Backend backend);  // "real", "simulated", "fake"
@@ -53,4 +53,4 @@ void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& tu
 // What the run store records as the stand (run.stand for real hardware).
 std::string StandName(const HardwareOptions& hardware, const std::string& configured_stand);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::settings

@@ -18,10 +18,10 @@
 #include <string>
 #include <vector>
 
-#include "standcal/daemon/position_checks.hpp"
+#include "standcal/checks/position_checks.hpp"
 #include "standcal/estimator/plan.hpp"
 
-namespace standcal::daemon {
+namespace standcal::checks {
 
 struct PlausibilityLimits {
   double g_model = 9.80665;  // ĝ in the block's unit
@@ -37,10 +37,10 @@ struct PlausibilityLimits {
 
 // The limits of a configuration (plan bounds, run.g_model, checks.*).
 PlausibilityLimits MakePlausibilityLimits(const estimator::PlanOptions& plan, double g_model,
-                                          const CheckOptions& checks);
+                                          const settings::CheckOptions& checks);
 
 // "" lines: none failed. `check` must be CheckPosition's result for `series`.
 std::vector<std::string> CheckPlausibility(const PositionSeries& series, const PositionCheckResult& check,
                                            const PlausibilityLimits& limits);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::checks

@@ -11,7 +11,7 @@
 // (per second), σ_A(τ) = d·τ/√2. docs/estimator.md §Accuracy-driven runs.
 #include <vector>
 
-namespace standcal::daemon {
+namespace standcal::checks {
 
 // σ_A at each τ of `taus_s` (seconds) for `samples` taken at `rate_hz`;
 // m = round(τ·rate) samples per average. NaN for a τ with m < 1 or N < 2m
@@ -19,4 +19,4 @@ namespace standcal::daemon {
 std::vector<double> AllanDeviation(const std::vector<double>& samples, double rate_hz,
                                    const std::vector<double>& taus_s);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::checks

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-namespace standcal::daemon {
+namespace standcal::checks {
 
 struct NoiseCharacterisation {
   double duration_s = 0;                          // stand seconds recorded
@@ -44,4 +44,4 @@ NoiseCharacterisation CharacteriseNoise(const std::array<std::vector<double>, 3>
 // σ(T) for taus_s[i] = T with coverage factor k over a run of `horizon_s` stand seconds.
 double GuaranteedSigma(const NoiseCharacterisation& noise, size_t tau_index, double coverage, double horizon_s);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::checks

@@ -1,10 +1,10 @@
-#include "standcal/daemon/hardware_options.hpp"
+#include "standcal/settings/hardware_options.hpp"
 
 #include <filesystem>
 
 #include "standcal/drivers/turntable_options.hpp"
 
-namespace standcal::daemon {
+namespace standcal::settings {
 
 const char* ToString(Backend backend) {
   switch (backend) {
@@ -135,4 +135,4 @@ std::string StandName(const HardwareOptions& hardware, const std::string& config
   return configured_stand;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::settings
