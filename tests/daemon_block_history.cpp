@@ -15,11 +15,12 @@
 #include "daemon_test_util.hpp"
 #include "standcal/calibration/calibration_file.hpp"
 #include "standcal/daemon/block_history.hpp"
-#include "standcal/daemon/block_registry.hpp"
 #include "standcal/daemon/run_calibration.hpp"
+#include "standcal/store/block_registry.hpp"
 
 using namespace standcal;
 using namespace standcal::settings;
+using namespace standcal::store;
 using namespace standcal::daemon;
 using standcal::daemon::testing::TempDir;
 namespace fs = std::filesystem;

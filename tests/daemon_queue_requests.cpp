@@ -12,6 +12,7 @@
 
 using namespace standcal;
 using namespace standcal::settings;
+using namespace standcal::store;
 using namespace standcal::daemon;
 using standcal::daemon::testing::TempDir;
 

@@ -9,6 +9,7 @@
 #include "standcal/daemon/report.hpp"
 
 using namespace standcal;
+using namespace standcal::store;
 using namespace standcal::daemon;
 using standcal::daemon::testing::TempDir;
 namespace fs = std::filesystem;

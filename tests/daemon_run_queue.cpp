@@ -7,10 +7,10 @@
 #include <fstream>
 
 #include "daemon_test_util.hpp"
-#include "standcal/daemon/run_queue.hpp"
+#include "standcal/store/run_queue.hpp"
 
 using namespace standcal;
-using namespace standcal::daemon;
+using namespace standcal::store;
 using standcal::daemon::testing::TempDir;
 
 namespace {

@@ -7,13 +7,13 @@
 
 #include "daemon_test_util.hpp"
 #include "standcal/config/section.hpp"
-#include "standcal/daemon/run_store.hpp"
-#include "standcal/daemon/sha256.hpp"
+#include "standcal/store/run_store.hpp"
+#include "standcal/store/sha256.hpp"
 
 using namespace standcal;
 using namespace standcal::settings;
 using namespace standcal::checks;
-using namespace standcal::daemon;
+using namespace standcal::store;
 using standcal::daemon::testing::TempDir;
 namespace fs = std::filesystem;
 

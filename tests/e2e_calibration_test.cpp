@@ -11,8 +11,8 @@
 #include "independent_exact_model.hpp"
 #include "standcal/calibration/calibration_file.hpp"
 #include "standcal/calibration/compensation.hpp"
-#include "standcal/daemon/block_registry.hpp"
-#include "standcal/daemon/run_store.hpp"
+#include "standcal/store/block_registry.hpp"
+#include "standcal/store/run_store.hpp"
 
 using namespace e2e;
 
@@ -56,8 +56,7 @@ TEST_CASE(
   CHECK(cal.metadata.g_model == 9.81);
   const double sigma = cal.metadata.sigma.value();
 
-  auto registry =
-      standcal::daemon::BlockRegistry::Open(data.string(), standcal::daemon::BlockRegistry::Mode::kReadOnly);
+  auto registry = standcal::store::BlockRegistry::Open(data.string(), standcal::store::BlockRegistry::Mode::kReadOnly);
   REQUIRE(registry.ok());
   const auto runs = registry->Runs("SIM-0001");
   REQUIRE(runs.ok());
@@ -79,7 +78,7 @@ TEST_CASE(
   CHECK(truth["g_model"].as<double>() == cal.metadata.g_model);
   REQUIRE(YAML::LoadFile((run / "truth.yaml").string())["gamma_structure"].as<std::string>() == "lower");  // A1's frame
 
-  auto store = standcal::daemon::RunStore::Open(run.string(), standcal::daemon::RunStore::Mode::kReadOnly);
+  auto store = standcal::store::RunStore::Open(run.string(), standcal::store::RunStore::Mode::kReadOnly);
   REQUIRE(store.ok());
   const auto positions = store->CompletedPositions();
   REQUIRE(positions.ok());

@@ -8,9 +8,10 @@
 #include "e2e_util.hpp"
 #include "standcal/daemon/control_protocol.hpp"
 #include "standcal/daemon/control_socket.hpp"
-#include "standcal/daemon/run_store.hpp"
+#include "standcal/store/run_store.hpp"
 
 using namespace e2e;
+using namespace standcal::store;
 using namespace standcal::daemon;
 
 namespace {

@@ -10,10 +10,10 @@
 
 #include "e2e_util.hpp"
 #include "standcal/daemon/hardware.hpp"
-#include "standcal/daemon/run_store.hpp"
 #include "standcal/drivers/register_map.hpp"
 #include "standcal/settings/daemon_config.hpp"
 #include "standcal/sim/standsim_process.hpp"
+#include "standcal/store/run_store.hpp"
 
 using namespace e2e;
 using namespace standcal;
@@ -51,7 +51,7 @@ fs::path RunOk(const fs::path& dir, const fs::path& config) {
 
 // The run's events (run.sqlite) that contain `text`.
 int EventsWith(const fs::path& run, const std::string& text) {
-  auto store = daemon::RunStore::Open(run.string(), daemon::RunStore::Mode::kReadOnly);
+  auto store = store::RunStore::Open(run.string(), store::RunStore::Mode::kReadOnly);
   REQUIRE(store.ok());
   int n = 0;
   for (const auto& e : store->Events().value()) n += e.text.find(text) != std::string::npos;

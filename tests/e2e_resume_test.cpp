@@ -6,11 +6,11 @@
 #include <regex>
 
 #include "e2e_util.hpp"
-#include "standcal/daemon/run_store.hpp"
+#include "standcal/store/run_store.hpp"
 
 using namespace e2e;
-using standcal::daemon::MeasuredPosition;
-using standcal::daemon::RunStore;
+using standcal::store::MeasuredPosition;
+using standcal::store::RunStore;
 
 namespace {
 

@@ -6,10 +6,10 @@
 #include <set>
 
 #include "e2e_util.hpp"
-#include "standcal/daemon/run_store.hpp"
+#include "standcal/store/run_store.hpp"
 
 using namespace e2e;
-using standcal::daemon::RunStore;
+using standcal::store::RunStore;
 
 namespace {
 

@@ -20,13 +20,13 @@
 
 #include "e2e_util.hpp"
 #include "fault_config.hpp"
-#include "standcal/daemon/run_store.hpp"
+#include "standcal/store/run_store.hpp"
 
 namespace fi {
 
 namespace fs = std::filesystem;
-using standcal::daemon::RunState;
-using standcal::daemon::RunStore;
+using standcal::store::RunState;
+using standcal::store::RunStore;
 
 // config/demo.yaml made short (ShortRunConfig) at time scale 200 — about 6 s
 // of wall time and ~1200 s of sim time per run.
@@ -166,7 +166,7 @@ inline Verdict JudgeRun(const fs::path& run_dir, int exit_code, const std::vecto
     for (const auto& m : measured.value()) have.insert({m.index, m.attempt});
   for (const auto& r : reported) v.missing += have.count(r) ? 0 : 1;
   if (auto m = store->Metadata(); m.ok()) {
-    v.state = standcal::daemon::ToString(m->state);
+    v.state = standcal::store::ToString(m->state);
     v.reason = m->failure_reason;
   }
   if (auto ev = store->Events(); ev.ok())

@@ -4,7 +4,7 @@
 #include <filesystem>
 
 #include "standcal/daemon/bench_time.hpp"
-#include "text_file.hpp"
+#include "standcal/store/atomic_text_file.hpp"
 
 namespace standcal::daemon {
 
@@ -14,9 +14,9 @@ Status WriteAccuracyChoice(const std::string& run_dir, const AccuracyChoice& cho
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   EmitAccuracyYaml(e, choice);
-  return WriteTextFile((fs::path(run_dir) / kAccuracyFileName).string(),
-                       "# The choice of this accuracy-driven run (docs/estimator.md §Accuracy-driven runs)\n" +
-                           std::string(e.c_str()) + "\n");
+  return store::WriteTextFile((fs::path(run_dir) / kAccuracyFileName).string(),
+                              "# The choice of this accuracy-driven run (docs/estimator.md §Accuracy-driven runs)\n" +
+                                  std::string(e.c_str()) + "\n");
 }
 
 Result<AccuracyChoice> LoadAccuracyChoice(const std::string& run_dir) {

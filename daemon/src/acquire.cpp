@@ -47,7 +47,7 @@ Status ReopenBlock(RunSession& s, const Error& lost) {
     if (!s.Backoff(delay)) return MakeError(Error::Code::kCancelled, "stopped while the block was disconnected");
     delay = Min(delay * 2, WallSeconds(2.0));
   }
-  s.Log(EventLevel::kInfo, "block reopened after " + std::to_string(clock.Since(lost_at).count()) + " s");
+  s.Log(store::EventLevel::kInfo, "block reopened after " + std::to_string(clock.Since(lost_at).count()) + " s");
   return OkStatus();
 }
 
@@ -146,7 +146,7 @@ Result<Acquisition> Acquire(RunSession& s, StandSeconds duration, bool with_angl
         angle_delay = Min(angle_delay * 2, angle_delay_max);
         break;
       }
-      if (encoders_lost_since) s.Log(EventLevel::kInfo, "encoders readable again");
+      if (encoders_lost_since) s.Log(store::EventLevel::kInfo, "encoders readable again");
       encoders_lost_since.reset();
       angle_delay = angle_delay_min;
       angles.push_back({(Between(t0, asked) + clock.Since(asked) / 2).count(), reading->angles});

@@ -131,12 +131,13 @@ std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, co
   return b;
 }
 
-estimator::Plan PlanTimedWithVerification(const estimator::Plan& plan, const std::vector<PlannedPosition>& planned,
+estimator::Plan PlanTimedWithVerification(const estimator::Plan& plan,
+                                          const std::vector<store::PlannedPosition>& planned,
                                           const estimator::MotionOptions& motion) {
   if (!plan.run_time || planned.size() <= plan.positions.size()) return plan;
   estimator::Plan timed = plan;
   std::vector<std::pair<double, double>> points;
-  for (const PlannedPosition& p : planned) points.emplace_back(p.alpha_deg, p.beta_deg);
+  for (const store::PlannedPosition& p : planned) points.emplace_back(p.alpha_deg, p.beta_deg);
   timed.run_time = estimator::ExpectedRunTime(points, motion);
   return timed;
 }

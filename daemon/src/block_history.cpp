@@ -15,13 +15,13 @@ using calibration::FindParameterSpec;
 using calibration::ParameterRole;
 using calibration::ParameterValue;
 
-const ParameterValue* FindParameter(const RegisteredRun& r, const std::string& name) {
+const ParameterValue* FindParameter(const store::RegisteredRun& r, const std::string& name) {
   for (const ParameterValue& p : r.parameters)
     if (p.name == name) return &p;
   return nullptr;
 }
 
-bool SameScale(const RegisteredRun& a, const RegisteredRun& b) {
+bool SameScale(const store::RegisteredRun& a, const store::RegisteredRun& b) {
   return a.reading_unit == b.reading_unit && a.g_model == b.g_model;
 }
 
@@ -121,14 +121,14 @@ int BlockHistory::FlaggedRuns() const {
   return n;
 }
 
-BlockHistory AnalyseBlockHistory(const std::string& block_serial, std::vector<RegisteredRun> runs) {
+BlockHistory AnalyseBlockHistory(const std::string& block_serial, std::vector<store::RegisteredRun> runs) {
   BlockHistory h;
   h.block_serial = block_serial;
-  for (RegisteredRun& r : runs) h.rows.push_back(HistoryRow{std::move(r), {}, {}});
+  for (store::RegisteredRun& r : runs) h.rows.push_back(HistoryRow{std::move(r), {}, {}});
   for (std::size_t i = 0; i < h.rows.size(); ++i) {
     HistoryRow& later = h.rows[i];
     for (std::size_t j = 0; j < i; ++j) {
-      const RegisteredRun& earlier = h.rows[j].run;
+      const store::RegisteredRun& earlier = h.rows[j].run;
       const bool same_convention = earlier.convention == later.run.convention;
       const bool same_scale = SameScale(earlier, later.run);
       if (!same_convention)
@@ -234,7 +234,7 @@ std::string HistoryJson(const BlockHistory& h) {
   j.Key("meaning_of_a_flag").String(kDisagreementMeaning);
   j.Key("runs").Begin('[');
   for (const HistoryRow& row : h.rows) {
-    const RegisteredRun& r = row.run;
+    const store::RegisteredRun& r = row.run;
     j.Begin('{');
     j.Key("run_id").String(r.run_id);
     j.Key("block_serial").String(r.block_serial);

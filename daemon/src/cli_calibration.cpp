@@ -29,7 +29,7 @@ int CalibrationCommand(const std::vector<std::string>& args) {
   fs::path run_path = fs::path(args[0]).lexically_normal();
   if (!run_path.has_filename()) run_path = run_path.parent_path();
   const std::string dir = run_path.string();
-  auto store = RunStore::Open(dir, RunStore::Mode::kReadOnly);
+  auto store = store::RunStore::Open(dir, store::RunStore::Mode::kReadOnly);
   if (!store.ok()) {
     std::fprintf(stderr, "standcal calibration: %s\n", store.error().message.c_str());
     return kExitFailed;
@@ -39,7 +39,7 @@ int CalibrationCommand(const std::vector<std::string>& args) {
     std::fprintf(stderr, "standcal calibration: %s\n", meta.error().message.c_str());
     return kExitFailed;
   }
-  if (meta->state != RunState::kCompleted) {
+  if (meta->state != store::RunState::kCompleted) {
     // Only a completed run passed every check, including the consistency of
     // its residuals with σ: anything else is no calibration to deliver.
     std::fprintf(stderr, "standcal calibration: run %s is %s%s; a calibration is written only for a completed run\n",

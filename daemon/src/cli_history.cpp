@@ -47,7 +47,7 @@ int HistoryCommand(const std::vector<std::string>& args) {
     std::fprintf(stderr, "standcal history: --data-dir and --block are required\n%s", kUsage);
     return kExitUsage;
   }
-  auto registry = BlockRegistry::Open(data_dir, BlockRegistry::Mode::kReadOnly);
+  auto registry = store::BlockRegistry::Open(data_dir, store::BlockRegistry::Mode::kReadOnly);
   if (!registry.ok()) {
     std::fprintf(stderr, "standcal history: %s\n", registry.error().message.c_str());
     return kExitFailed;

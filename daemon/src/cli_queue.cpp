@@ -133,13 +133,13 @@ int Submit(const std::vector<std::string>& args) {
 
 void PrintListing(const QueueListing& l) {
   int running = 0;
-  for (const QueueItem& q : l.items) running += q.state == QueueItemState::kRunning;
+  for (const store::QueueItem& q : l.items) running += q.state == store::QueueItemState::kRunning;
   std::printf("queue: %d running, %d pending%s%s\n", running, l.pending, l.flags.paused ? "; paused: " : "",
               l.flags.paused ? l.flags.pause_reason.c_str() : "");
   if (l.finished_omitted > 0) std::printf("(%d older finished items not shown)\n", l.finished_omitted);
   if (l.items.empty()) return;
   std::printf("%5s  %-9s  %-7s  %-22s  %-24s  %s\n", "ID", "STATE", "REPEAT", "RUN", "ENDED", "CONFIG");
-  for (const QueueItem& q : l.items) {
+  for (const store::QueueItem& q : l.items) {
     const std::string repeat = std::to_string(q.repeat_index) + "/" + std::to_string(q.repeat_total);
     std::printf("%5lld  %-9s  %-7s  %-22s  %-24s  %s\n", static_cast<long long>(q.id), ToString(q.state),
                 repeat.c_str(), q.run_id.empty() ? "-" : q.run_id.c_str(),

@@ -245,7 +245,7 @@ int Report(const std::vector<std::string>& args) {
       dir = (fs::path(a.data_dir) / dir).string();
     }
   }
-  auto store = RunStore::Open(dir, RunStore::Mode::kReadOnly);
+  auto store = store::RunStore::Open(dir, store::RunStore::Mode::kReadOnly);
   if (!store.ok()) {
     std::fprintf(stderr, "standcal report: %s\n", store.error().message.c_str());
     return kExitFailed;

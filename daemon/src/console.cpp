@@ -4,7 +4,7 @@
 
 namespace standcal::daemon {
 
-void PrintStoredAttempt(RunSession& s, const PlannedPosition& p, int attempt, bool passed,
+void PrintStoredAttempt(RunSession& s, const store::PlannedPosition& p, int attempt, bool passed,
                         const std::string& first_failure) {
   s.Print("[%3d/%zu] alpha %8.3f beta %8.3f  attempt %d  %s\n", p.index + 1, s.planned.size(), p.alpha_deg, p.beta_deg,
           attempt, passed ? "ok" : ("re-measure: " + first_failure).c_str());

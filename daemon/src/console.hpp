@@ -10,7 +10,7 @@
 
 namespace standcal::daemon {
 
-void PrintStoredAttempt(RunSession& session, const PlannedPosition& p, int attempt, bool passed,
+void PrintStoredAttempt(RunSession& session, const store::PlannedPosition& p, int attempt, bool passed,
                         const std::string& first_failure);
 // The estimates with their bounds and a-posteriori intervals (and the
 // simulator's truth when there is one), then σ_min/σ and the fine stage.

@@ -38,7 +38,7 @@ double EpochSeconds(const std::string& iso) {
   return static_cast<double>(timegm(&tm)) + fraction_ms / 1000.0;
 }
 
-const calibration::ParameterValue* Find(const RegisteredRun& r, const std::string& name) {
+const calibration::ParameterValue* Find(const store::RegisteredRun& r, const std::string& name) {
   for (const auto& p : r.parameters)
     if (p.name == name) return &p;
   return nullptr;

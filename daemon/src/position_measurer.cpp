@@ -15,7 +15,7 @@ namespace standcal::daemon {
 
 namespace {
 
-std::string Where(const RunSession& s, const PlannedPosition& p, int attempt) {
+std::string Where(const RunSession& s, const store::PlannedPosition& p, int attempt) {
   char where[128];
   std::snprintf(where, sizeof where, "position %d/%zu (alpha %.4f°, beta %.4f°) attempt %d", p.index + 1,
                 s.planned.size(), p.alpha_deg, p.beta_deg, attempt);
@@ -23,8 +23,8 @@ std::string Where(const RunSession& s, const PlannedPosition& p, int attempt) {
 }
 
 // One attempt; MeasureOnce times it.
-AttemptOutcome MeasureAttempt(RunSession& s, const PlannedPosition& p, int attempt) {
-  const std::string started = UtcNowIso8601();
+AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, int attempt) {
+  const std::string started = store::UtcNowIso8601();
   const std::string where = Where(s, p, attempt);
   // A step failed: stop the run, or store the failed attempt to measure it again.
   auto failed = [&](const Error& e) {
@@ -114,13 +114,13 @@ AttemptOutcome MeasureAttempt(RunSession& s, const PlannedPosition& p, int attem
   }
   std::string line = where + (check.passed ? ": passed" : ": FAILED");
   for (const auto& f : check.failures) line += "; " + f;
-  s.Log(check.passed ? EventLevel::kInfo : EventLevel::kWarning, line);
+  s.Log(check.passed ? store::EventLevel::kInfo : store::EventLevel::kWarning, line);
   return check.passed ? AttemptOutcome::kPassed : AttemptOutcome::kFailed;
 }
 
 }  // namespace
 
-AttemptOutcome MeasureOnce(RunSession& s, const PlannedPosition& p, int attempt) {
+AttemptOutcome MeasureOnce(RunSession& s, const store::PlannedPosition& p, int attempt) {
   const WallTime start = s.clock().Now();
   const AttemptOutcome outcome = MeasureAttempt(s, p, attempt);
   if (auto st = s.bench.EndAttempt(s.time().ToStand(s.clock().Since(start))); !st.ok()) s.Warn(st.error().message);

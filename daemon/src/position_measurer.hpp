@@ -13,6 +13,6 @@ namespace standcal::daemon {
 
 enum class AttemptOutcome { kPassed, kFailed, kStop };
 
-AttemptOutcome MeasureOnce(RunSession& session, const PlannedPosition& p, int attempt);
+AttemptOutcome MeasureOnce(RunSession& session, const store::PlannedPosition& p, int attempt);
 
 }  // namespace standcal::daemon

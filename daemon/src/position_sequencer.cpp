@@ -23,7 +23,7 @@ std::string LastFailureOf(RunSession& s, int index) {
 
 // Measures `p` (shown as position `shown` of the plan) until an attempt
 // passes or `attempt` reaches `limit`; `attempt` is the number of the last one.
-Attempts AttemptUntilPassed(RunSession& s, const PlannedPosition& p, int shown, int& attempt, int limit) {
+Attempts AttemptUntilPassed(RunSession& s, const store::PlannedPosition& p, int shown, int& attempt, int limit) {
   while (attempt < limit) {
     if (!HandleCommands(s)) return Attempts::kStop;
     ++attempt;
@@ -54,7 +54,7 @@ void MeasureAllPositions(RunSession& s) {
     bool any_left = false;
     int consecutive_failed = 0;
     for (size_t i = 0; i < s.planned.size(); ++i) {
-      const PlannedPosition& p = s.planned[i];
+      const store::PlannedPosition& p = s.planned[i];
       auto attempts = s.store->AttemptCount(p.index);
       auto completed = s.store->CompletedPositions();
       if (!attempts.ok() || !completed.ok()) {
@@ -63,11 +63,12 @@ void MeasureAllPositions(RunSession& s) {
         return;
       }
       if (std::any_of(completed->begin(), completed->end(),
-                      [&](const MeasuredPosition& m) { return m.index == p.index; }))
+                      [&](const store::MeasuredPosition& m) { return m.index == p.index; }))
         continue;
       int attempt = attempts.value();
       if (round > 0 && attempt < attempt_limit)
-        s.Log(EventLevel::kInfo, "position " + std::to_string(p.index + 1) + ": measured again at the end of the run");
+        s.Log(store::EventLevel::kInfo,
+              "position " + std::to_string(p.index + 1) + ": measured again at the end of the run");
       const Attempts result = AttemptUntilPassed(s, p, int(i) + 1, attempt, attempt_limit);
       if (result == Attempts::kStop) return;
       const bool passed = result == Attempts::kPassed;
@@ -81,8 +82,8 @@ void MeasureAllPositions(RunSession& s) {
         if (last_round) {
           if (attempt > 1) ++s.summary.remeasured;
           ++s.summary.failed_positions;
-          s.Log(EventLevel::kError, "position " + std::to_string(p.index + 1) + " failed its checks " +
-                                        std::to_string(attempt) + " times; it is reported, not used");
+          s.Log(store::EventLevel::kError, "position " + std::to_string(p.index + 1) + " failed its checks " +
+                                               std::to_string(attempt) + " times; it is reported, not used");
         } else {
           any_left = true;
           s.Warn("position " + std::to_string(p.index + 1) + " failed its checks " + std::to_string(attempt) +
@@ -110,7 +111,7 @@ void MeasureAllPositions(RunSession& s) {
 
 bool RemeasureForConsistency(RunSession& s, const ConsistencyResult& c, int round) {
   const auto it = std::find_if(s.planned.begin(), s.planned.end(),
-                               [&](const PlannedPosition& p) { return p.index == c.suspect_index; });
+                               [&](const store::PlannedPosition& p) { return p.index == c.suspect_index; });
   if (it == s.planned.end()) {
     SafeStop(s, c.problem + "; every position that could explain it was measured again already", StopKind::kFailed);
     return false;

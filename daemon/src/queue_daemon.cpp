@@ -18,19 +18,19 @@ namespace fs = std::filesystem;
 // condition variable); a signal is seen within this.
 constexpr std::chrono::milliseconds kIdleWake{200};
 
-QueueItemState EndStateOf(const RunSummary& s) {
-  if (s.completed || s.state == RunState::kCompleted) return QueueItemState::kCompleted;
-  if (s.state == RunState::kAborted) return QueueItemState::kAborted;
-  return QueueItemState::kFailed;
+store::QueueItemState EndStateOf(const RunSummary& s) {
+  if (s.completed || s.state == store::RunState::kCompleted) return store::QueueItemState::kCompleted;
+  if (s.state == store::RunState::kAborted) return store::QueueItemState::kAborted;
+  return store::QueueItemState::kFailed;
 }
 
-std::string RepeatText(const QueueItem& item) {
+std::string RepeatText(const store::QueueItem& item) {
   return "run " + std::to_string(item.repeat_index) + " of " + std::to_string(item.repeat_total);
 }
 
 class QueueLoop {
  public:
-  QueueLoop(const settings::DaemonConfig& daemon_config, const QueueDaemonContext& ctx, RunQueue queue)
+  QueueLoop(const settings::DaemonConfig& daemon_config, const QueueDaemonContext& ctx, store::RunQueue queue)
       : daemon_config_(daemon_config), ctx_(ctx), queue_(std::move(queue)) {}
 
   int Run() {
@@ -79,7 +79,7 @@ class QueueLoop {
     if (!daemon_config_.queue.run_at_start) return;
     std::error_code ec;
     const std::string file = fs::absolute(daemon_config_.file, ec).lexically_normal().string();
-    auto submitted = queue_.With([&](RunQueue& q) -> Result<bool> {
+    auto submitted = queue_.With([&](store::RunQueue& q) -> Result<bool> {
       auto running = q.Running();
       if (!running) return running.error();
       auto pending = q.PendingCount();
@@ -100,8 +100,8 @@ class QueueLoop {
   // continued at start-up, and later only while the queue is not paused.
   // Under the queue's lock, with the run's command queue emptied: a command
   // or abort meant for the previous run must not reach this one.
-  Result<std::optional<QueueItem>> TakeNext(bool startup) {
-    return queue_.With([&](RunQueue& q) -> Result<std::optional<QueueItem>> {
+  Result<std::optional<store::QueueItem>> TakeNext(bool startup) {
+    return queue_.With([&](store::RunQueue& q) -> Result<std::optional<store::QueueItem>> {
       while (commands_.TryPop()) {
       }
       commands_.ClearAbort();
@@ -111,9 +111,9 @@ class QueueLoop {
       if (!running) return running.error();
       if (*running) {
         if (startup || !flags->paused) return running;
-        return std::optional<QueueItem>();
+        return std::optional<store::QueueItem>();
       }
-      if (flags->paused) return std::optional<QueueItem>();
+      if (flags->paused) return std::optional<store::QueueItem>();
       auto next = q.NextPending();
       if (!next || !*next) return next;
       if (Status s = q.Start((*next)->id); !s) return s.error();
@@ -121,14 +121,14 @@ class QueueLoop {
     });
   }
 
-  void Finish(const QueueItem& item, QueueItemState end, const std::string& reason) {
-    if (auto st = queue_.With([&](RunQueue& q) { return q.Finish(item.id, end, reason); }); !st.ok())
+  void Finish(const store::QueueItem& item, store::QueueItemState end, const std::string& reason) {
+    if (auto st = queue_.With([&](store::RunQueue& q) { return q.Finish(item.id, end, reason); }); !st.ok())
       spdlog::error("queue: cannot record the end of item {}: {}", item.id, st.error().message);
     spdlog::info("queue: item {} {}{}", item.id, ToString(end), reason.empty() ? "" : ": " + reason);
   }
 
   void PauseQueue(const std::string& reason) {
-    if (auto st = queue_.With([&](RunQueue& q) { return q.SetPaused(true, reason); }); !st.ok())
+    if (auto st = queue_.With([&](store::RunQueue& q) { return q.SetPaused(true, reason); }); !st.ok())
       spdlog::error("queue: cannot pause: {}", st.error().message);
     spdlog::warn("queue paused: {}", reason);
   }
@@ -136,20 +136,21 @@ class QueueLoop {
   // A running item whose run had already ended before the daemon stopped
   // (killed between the run's end and the queue's record of it) is recorded
   // as it ended, not run again. True when that was the case.
-  bool RecordEndedRun(const QueueItem& item) {
+  bool RecordEndedRun(const store::QueueItem& item) {
     if (item.run_id.empty()) return false;
-    auto store = RunStore::Open((fs::path(ctx_.data_dir) / item.run_id).string(), RunStore::Mode::kReadOnly);
+    auto store =
+        store::RunStore::Open((fs::path(ctx_.data_dir) / item.run_id).string(), store::RunStore::Mode::kReadOnly);
     if (!store.ok()) return false;  // the run will say what is wrong with it
     auto meta = store->Metadata();
-    if (!meta.ok() || IsUnfinished(meta->state)) return false;
-    const QueueItemState end = meta->state == RunState::kCompleted ? QueueItemState::kCompleted
-                               : meta->state == RunState::kAborted ? QueueItemState::kAborted
-                                                                   : QueueItemState::kFailed;
+    if (!meta.ok() || store::IsUnfinished(meta->state)) return false;
+    const store::QueueItemState end = meta->state == store::RunState::kCompleted ? store::QueueItemState::kCompleted
+                                      : meta->state == store::RunState::kAborted ? store::QueueItemState::kAborted
+                                                                                 : store::QueueItemState::kFailed;
     Finish(item, end, meta->failure_reason);
     return true;
   }
 
-  void RunItem(const QueueItem& item) {
+  void RunItem(const store::QueueItem& item) {
     settings::DaemonConfig config;
     try {
       config = settings::LoadDaemonConfig(item.config_path);
@@ -165,13 +166,13 @@ class QueueLoop {
                    " stays unfinished: fix the file, then `standcal queue resume` continues it");
         return;
       }
-      Finish(item, QueueItemState::kFailed, why);
+      Finish(item, store::QueueItemState::kFailed, why);
       exit_code_ = kExitFailed;
       if (daemon_config_.queue.stop_on_failure) PauseQueue("item " + std::to_string(item.id) + " failed: " + why);
       return;
     }
     if (RecordEndedRun(item)) return;
-    auto pending = queue_.With([](RunQueue& q) { return q.PendingCount(); });
+    auto pending = queue_.With([](store::RunQueue& q) { return q.PendingCount(); });
     const std::string context = "(queue: item " + std::to_string(item.id) + ", " + RepeatText(item) + ", " +
                                 std::to_string(pending.ok() ? pending.value() : 0) + " pending)";
     spdlog::info("queue: item {} started: {} {}", item.id, item.config_path, context);
@@ -193,7 +194,7 @@ class QueueLoop {
     auto record = [&](const std::string& run_id) {
       if (!recorded.empty() || run_id.empty()) return;
       recorded = run_id;
-      if (auto st = queue_.With([&](RunQueue& q) { return q.SetRunId(item.id, run_id); }); !st.ok())
+      if (auto st = queue_.With([&](store::RunQueue& q) { return q.SetRunId(item.id, run_id); }); !st.ok())
         spdlog::error("queue: cannot record the run id of item {}: {}", item.id, st.error().message);
     };
     // The run's id is on the board once its store is open, before the first
@@ -219,15 +220,15 @@ class QueueLoop {
                  " (the item stays running: `standcal queue resume` continues it)");
       return;
     }
-    const QueueItemState end = EndStateOf(summary);
-    Finish(item, end, end == QueueItemState::kCompleted ? "" : summary.message);
-    if (end == QueueItemState::kFailed && (daemon_config_.queue.stop_on_failure || config.queue.stop_on_failure))
+    const store::QueueItemState end = EndStateOf(summary);
+    Finish(item, end, end == store::QueueItemState::kCompleted ? "" : summary.message);
+    if (end == store::QueueItemState::kFailed && (daemon_config_.queue.stop_on_failure || config.queue.stop_on_failure))
       PauseQueue("item " + std::to_string(item.id) + " failed (queue.stop_on_failure): " + summary.message);
   }
 
   // The board and STATUS= while nothing runs: "idle, 2 pending".
   void Idle(bool force) {
-    auto state = queue_.With([](RunQueue& q) -> Result<std::pair<int, QueueFlags>> {
+    auto state = queue_.With([](store::RunQueue& q) -> Result<std::pair<int, store::QueueFlags>> {
       auto pending = q.PendingCount();
       if (!pending) return pending.error();
       auto flags = q.Flags();
@@ -245,7 +246,7 @@ class QueueLoop {
       idle.phase = RunPhase::kIdle;
       idle.last_report_dir = s.last_report_dir;
       idle.last_error = state.ok() ? "" : state.error().message;
-      idle.updated_utc = UtcNowIso8601();
+      idle.updated_utc = store::UtcNowIso8601();
       s = idle;
     });
     if (ctx_.notifier) {
@@ -274,7 +275,7 @@ class QueueLoop {
 
 int RunQueueDaemon(const settings::DaemonConfig& daemon_config, const QueueDaemonContext& context) {
   try {
-    auto queue = RunQueue::Open(context.data_dir);
+    auto queue = store::RunQueue::Open(context.data_dir);
     if (!queue.ok()) {
       spdlog::error("queue: {}", queue.error().message);
       return kExitFailed;

@@ -60,7 +60,7 @@ std::optional<std::string> QueueRequestHandler::Handle(const ControlRequest& r, 
       break;
   }
   // A run command: only while an item runs (then the run handles it).
-  auto running = queue_.With([](RunQueue& q) { return q.Running(); });
+  auto running = queue_.With([](store::RunQueue& q) { return q.Running(); });
   if (!running) return FormatErrorReply(running.error().message);
   if (*running) return std::nullopt;
   return FormatErrorReply(std::string(ToString(r.kind)) +
@@ -72,7 +72,7 @@ std::string QueueRequestHandler::Submit(const ControlRequest& r) {
   // the loader's message; it is loaded again when its turn comes.
   if (std::string why = validate_(r.config_path); !why.empty())
     return FormatErrorReply("submit refused: configuration error: " + why);
-  auto ids = queue_.With([&](RunQueue& q) { return q.Submit(r.config_path, r.repeat); });
+  auto ids = queue_.With([&](store::RunQueue& q) { return q.Submit(r.config_path, r.repeat); });
   if (!ids) return FormatErrorReply("submit: " + ids.error().message);
   queue_.Changed();
   FlatJsonWriter w;
@@ -82,13 +82,14 @@ std::string QueueRequestHandler::Submit(const ControlRequest& r) {
 }
 
 std::string QueueRequestHandler::List() {
-  auto listed = queue_.With([](RunQueue& q) -> Result<std::pair<std::vector<QueueItem>, QueueFlags>> {
-    auto items = q.List();
-    if (!items) return items.error();
-    auto flags = q.Flags();
-    if (!flags) return flags.error();
-    return std::make_pair(std::move(items).value(), flags.value());
-  });
+  auto listed =
+      queue_.With([](store::RunQueue& q) -> Result<std::pair<std::vector<store::QueueItem>, store::QueueFlags>> {
+        auto items = q.List();
+        if (!items) return items.error();
+        auto flags = q.Flags();
+        if (!flags) return flags.error();
+        return std::make_pair(std::move(items).value(), flags.value());
+      });
   if (!listed) return FormatErrorReply("queue: " + listed.error().message);
   return FormatQueueReply(listed->first, listed->second);
 }
@@ -97,9 +98,9 @@ std::string QueueRequestHandler::Cancel(const ControlRequest& r, const PeerCrede
   // Under the queue's lock: the loop starts the next item (and clears a
   // stale abort) under the same lock, so this abort reaches the item found
   // running here.
-  auto state = queue_.With([&](RunQueue& q) -> Result<QueueItemState> {
+  auto state = queue_.With([&](store::RunQueue& q) -> Result<store::QueueItemState> {
     auto s = q.Cancel(r.item_id, "cancelled before it started");
-    if (s && *s == QueueItemState::kRunning) {
+    if (s && *s == store::QueueItemState::kRunning) {
       ControlCommand abort;
       abort.kind = ControlCommandKind::kAbort;
       abort.reason = "cancelled";
@@ -115,13 +116,13 @@ std::string QueueRequestHandler::Cancel(const ControlRequest& r, const PeerCrede
   queue_.Changed();
   FlatJsonWriter w;
   w.Add("ok", true).Add("cmd", "cancel").Add("id", r.item_id);
-  w.Add("was", ToString(*state)).Add("now", *state == QueueItemState::kRunning ? "aborting" : "cancelled");
+  w.Add("was", ToString(*state)).Add("now", *state == store::QueueItemState::kRunning ? "aborting" : "cancelled");
   return w.str();
 }
 
 std::string QueueRequestHandler::SetPaused(bool paused, const std::string& reason) {
   auto st = queue_.With(
-      [&](RunQueue& q) { return q.SetPaused(paused, reason.empty() && paused ? "by the operator" : reason); });
+      [&](store::RunQueue& q) { return q.SetPaused(paused, reason.empty() && paused ? "by the operator" : reason); });
   if (!st) return FormatErrorReply(st.error().message);
   queue_.Changed();
   return FlatJsonWriter()
@@ -131,26 +132,26 @@ std::string QueueRequestHandler::SetPaused(bool paused, const std::string& reaso
       .str();
 }
 
-std::string FormatQueueReply(const std::vector<QueueItem>& items, const QueueFlags& flags) {
+std::string FormatQueueReply(const std::vector<store::QueueItem>& items, const store::QueueFlags& flags) {
   int pending = 0, finished = 0;
-  for (const QueueItem& q : items) {
-    pending += q.state == QueueItemState::kPending;
-    finished += IsFinished(q.state);
+  for (const store::QueueItem& q : items) {
+    pending += q.state == store::QueueItemState::kPending;
+    finished += store::IsFinished(q.state);
   }
   FlatJsonWriter w;
   w.Add("ok", true).Add("cmd", "queue").Add("paused", flags.paused).Add("pause_reason", flags.pause_reason);
   w.Add("pending", pending);
   // The latest finished, everything running, the earliest pending; id order.
-  std::vector<const QueueItem*> shown;
+  std::vector<const store::QueueItem*> shown;
   int finished_seen = 0, pending_seen = 0;
-  for (const QueueItem& q : items) {
-    if (IsFinished(q.state) && ++finished_seen <= finished - kQueueListMaxFinished) continue;
-    if (q.state == QueueItemState::kPending && ++pending_seen > kQueueListMaxPending) continue;
+  for (const store::QueueItem& q : items) {
+    if (store::IsFinished(q.state) && ++finished_seen <= finished - kQueueListMaxFinished) continue;
+    if (q.state == store::QueueItemState::kPending && ++pending_seen > kQueueListMaxPending) continue;
     shown.push_back(&q);
   }
   w.Add("items", static_cast<int>(shown.size()));
   for (std::size_t i = 0; i < shown.size(); ++i) {
-    const QueueItem& q = *shown[i];
+    const store::QueueItem& q = *shown[i];
     const int k = static_cast<int>(i) + 1;
     w.Add(Key(k, "id"), q.id).Add(Key(k, "state"), ToString(q.state)).Add(Key(k, "config"), q.config_path);
     w.Add(Key(k, "repeat_index"), q.repeat_index).Add(Key(k, "repeat_total"), q.repeat_total);
@@ -173,9 +174,9 @@ Result<QueueListing> ParseQueueReply(const FlatJsonObject& o) {
   l.pending_omitted = static_cast<int>(NumberOf(o, "pending_omitted"));
   l.finished_omitted = static_cast<int>(NumberOf(o, "finished_omitted"));
   for (int k = 1; k <= static_cast<int>(n->number); ++k) {
-    QueueItem q;
+    store::QueueItem q;
     q.id = NumberOf(o, Key(k, "id"));
-    auto state = QueueItemStateFromString(TextOf(o, Key(k, "state")));
+    auto state = store::QueueItemStateFromString(TextOf(o, Key(k, "state")));
     if (q.id == 0 || !state)
       return MakeError(Error::Code::kProtocol, "queue reply: item " + std::to_string(k) + " lacks an id or a state");
     q.state = *state;

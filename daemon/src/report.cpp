@@ -48,7 +48,7 @@ std::string Join(const std::vector<std::string>& parts, const std::string& sep) 
 }
 
 std::string GeneratedTime(const ReportMetadata& m) {
-  return m.generated_utc.empty() ? UtcNowIso8601() : m.generated_utc;
+  return m.generated_utc.empty() ? store::UtcNowIso8601() : m.generated_utc;
 }
 
 struct CheckCounts {
@@ -104,13 +104,13 @@ Status WriteFileAtomically(const fs::path& path, const std::string& content) {
 
 }  // namespace
 
-std::vector<ReportPosition> ReportPositionsFromStore(const std::vector<PlannedPosition>& plan,
-                                                     const std::vector<MeasuredPosition>& attempts) {
-  std::map<int, std::vector<const MeasuredPosition*>> by_index;
-  for (const MeasuredPosition& m : attempts) by_index[m.index].push_back(&m);
+std::vector<ReportPosition> ReportPositionsFromStore(const std::vector<store::PlannedPosition>& plan,
+                                                     const std::vector<store::MeasuredPosition>& attempts) {
+  std::map<int, std::vector<const store::MeasuredPosition*>> by_index;
+  for (const store::MeasuredPosition& m : attempts) by_index[m.index].push_back(&m);
   std::vector<ReportPosition> out;
   out.reserve(plan.size());
-  for (const PlannedPosition& p : plan) {
+  for (const store::PlannedPosition& p : plan) {
     ReportPosition r;
     r.index = p.index;
     r.planned_alpha_deg = p.alpha_deg;
@@ -123,14 +123,14 @@ std::vector<ReportPosition> ReportPositionsFromStore(const std::vector<PlannedPo
       continue;
     }
     const auto& list = it->second;
-    const MeasuredPosition* chosen = nullptr;
+    const store::MeasuredPosition* chosen = nullptr;
     int max_attempt = 0;
-    for (const MeasuredPosition* m : list) {
+    for (const store::MeasuredPosition* m : list) {
       max_attempt = std::max(max_attempt, m->attempt);
       if (m->passed && (!chosen || !chosen->passed || m->attempt > chosen->attempt)) chosen = m;
     }
     if (!chosen)  // none passed: report the latest attempt
-      for (const MeasuredPosition* m : list)
+      for (const store::MeasuredPosition* m : list)
         if (!chosen || m->attempt > chosen->attempt) chosen = m;
     r.attempts = max_attempt;
     r.reached_alpha_deg = chosen->reached_alpha_deg;
@@ -421,7 +421,7 @@ Result<ReportFiles> WriteReport(const ReportData& data, const std::string& out_d
   if (ec) return MakeError(Error::Code::kIo, out_dir + ": cannot create: " + ec.message());
   ReportData d = data;
   // One timestamp for all four files.
-  if (d.metadata.generated_utc.empty()) d.metadata.generated_utc = UtcNowIso8601();
+  if (d.metadata.generated_utc.empty()) d.metadata.generated_utc = store::UtcNowIso8601();
   const fs::path dir(out_dir);
   ReportFiles files{(dir / "report.yaml").string(), (dir / "positions.csv").string(), (dir / "report.svg").string(),
                     (dir / "report.html").string()};

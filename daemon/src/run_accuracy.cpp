@@ -63,7 +63,7 @@ Result<checks::NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
     char line[160];
     std::snprintf(line, sizeof line, "noise characterisation: the first %.1f s dropped (settle and transient cut)",
                   double(first) / c.block.sample_rate_hz);
-    s.Log(EventLevel::kInfo, line);
+    s.Log(store::EventLevel::kInfo, line);
   }
   // The resolution floor: half a count of the block's output, fractions of ĝ.
   const double floor = 0.5 * std::abs(c.block.scale) / c.run.g_model;

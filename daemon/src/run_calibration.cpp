@@ -10,7 +10,8 @@ namespace standcal::daemon {
 
 namespace fs = std::filesystem;
 
-calibration::CalibrationInput CalibrationInputForRun(const settings::DaemonConfig& config, const RunMetadata& meta,
+calibration::CalibrationInput CalibrationInputForRun(const settings::DaemonConfig& config,
+                                                     const store::RunMetadata& meta,
                                                      const std::vector<estimator::ParameterEstimate>& estimates) {
   calibration::CalibrationInput in;
   calibration::CalibrationMetadata& m = in.metadata;
@@ -41,7 +42,7 @@ calibration::CalibrationInput CalibrationInputForRun(const settings::DaemonConfi
   return in;
 }
 
-Result<RunCalibrationOutcome> WriteRunCalibration(const settings::DaemonConfig& config, const RunMetadata& meta,
+Result<RunCalibrationOutcome> WriteRunCalibration(const settings::DaemonConfig& config, const store::RunMetadata& meta,
                                                   const std::vector<estimator::ParameterEstimate>& estimates,
                                                   const std::string& run_dir, const std::string& data_dir) {
   const calibration::CalibrationResult built =
@@ -49,15 +50,16 @@ Result<RunCalibrationOutcome> WriteRunCalibration(const settings::DaemonConfig& 
   if (!built.ok())
     return MakeError(Error::Code::kInvalidArgument, "run " + meta.run_id + ": no calibration: " + built.error);
   calibration::Calibration c = *built.calibration;
-  c.metadata.written_utc = UtcNowIso8601();
+  c.metadata.written_utc = store::UtcNowIso8601();
   RunCalibrationOutcome out;
   out.file = (fs::path(run_dir) / kCalibrationFileName).string();
   if (std::string why = calibration::WriteCalibrationFile(c, out.file); !why.empty())
     return MakeError(Error::Code::kIo, why);
-  Result<BlockRegistry> registry = BlockRegistry::Open(data_dir, BlockRegistry::Mode::kReadWrite);
+  Result<store::BlockRegistry> registry = store::BlockRegistry::Open(data_dir, store::BlockRegistry::Mode::kReadWrite);
   if (!registry) return registry.error();
   out.registry_file = registry->file();
-  Result<RegisterOutcome> r = registry->Register(RegisteredRunFromCalibration(c, calibration::CalibrationYaml(c)));
+  Result<store::RegisterOutcome> r =
+      registry->Register(store::RegisteredRunFromCalibration(c, calibration::CalibrationYaml(c)));
   if (!r) return r.error();
   out.registered = *r;
   return out;

@@ -25,7 +25,7 @@ void LogVerification(RunSession& s, const VerificationResult& v) {
   std::snprintf(line, sizeof line,
                 "verification: %d of %d verification positions inside their bounds (largest |residual| / bound %.2f)",
                 passed, v.expected_positions, worst);
-  s.Log(v.pass() ? EventLevel::kInfo : EventLevel::kError, line);
+  s.Log(v.pass() ? store::EventLevel::kInfo : store::EventLevel::kError, line);
 }
 
 }  // namespace
@@ -80,7 +80,7 @@ void Conclude(RunSession& s) {
                     "consistency with sigma: sigma_min / sigma = %.3f over %d measurements (fine stage: %d "
                     "iterations, linearisation remainder <= %.2g sigma)",
                     c.ratio, c.measurements, fine.iterations, fine.remainder_max_sigma);
-      s.Log(EventLevel::kInfo, line);
+      s.Log(store::EventLevel::kInfo, line);
       s.board.Update([&](StatusSnapshot& b) { b.consistency_ratio = c.ratio; });
     }
     const std::string& problem = c.problem;
@@ -126,7 +126,7 @@ void Conclude(RunSession& s) {
     }
   }
   if (auto st = StopAxes(s); !st.ok()) s.Warn("could not command the axes to stop: " + st.error().message);
-  if (auto st = s.store->MarkState(RunState::kCompleted); !st.ok()) {
+  if (auto st = s.store->MarkState(store::RunState::kCompleted); !st.ok()) {
     // Completed in this process but not on record: a restart would measure
     // nothing new and conclude again, so the run is not reported as done.
     SafeStop(s,
@@ -135,7 +135,7 @@ void Conclude(RunSession& s) {
              StopKind::kResumable);
     return;
   }
-  s.Log(EventLevel::kInfo, "completed; report in " + report.report_dir);
+  s.Log(store::EventLevel::kInfo, "completed; report in " + report.report_dir);
   // The deliverable: calibration.yaml and the block's history entry. A
   // failure here loses nothing (`standcal calibration RUN_DIR` writes it
   // again from the store) and does not undo the completed calibration.
@@ -146,7 +146,7 @@ void Conclude(RunSession& s) {
     if (written.ok()) {
       calibration_line = "Calibration: " + written->file + "; block history: " + written->registry_file + " (" +
                          ToString(written->registered) + ")";
-      s.Log(EventLevel::kInfo, calibration_line);
+      s.Log(store::EventLevel::kInfo, calibration_line);
     } else
       s.Warn("the calibration file was not written (" + written.error().message + "); `standcal calibration " +
              s.store->run_dir() + "` writes it from the store");
@@ -154,7 +154,7 @@ void Conclude(RunSession& s) {
     s.Warn("the calibration file was not written (" + meta.error().message + ")");
   }
   s.summary.completed = true;
-  s.summary.state = RunState::kCompleted;
+  s.summary.state = store::RunState::kCompleted;
   s.summary.message = "report in " + report.report_dir;
   s.SetPhase(RunPhase::kCompleted, "completed");
   PrintEstimates(s, estimation.result, truth, report.report_dir);

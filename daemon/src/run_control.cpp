@@ -10,16 +10,16 @@ namespace {
 
 void Pause(RunSession& s, const ControlCommand& cmd) {
   if (auto st = StopAxes(s); !st.ok()) s.Warn("pause: could not command the axes to stop: " + st.error().message);
-  if (auto st = s.store->MarkState(RunState::kPaused); !st.ok())
+  if (auto st = s.store->MarkState(store::RunState::kPaused); !st.ok())
     s.Warn("pause: cannot mark the run paused in the store: " + st.error().message);
-  s.Log(EventLevel::kInfo, "paused by the operator" + (cmd.reason.empty() ? "" : ": " + cmd.reason));
+  s.Log(store::EventLevel::kInfo, "paused by the operator" + (cmd.reason.empty() ? "" : ": " + cmd.reason));
   s.SetPhase(RunPhase::kPaused, "paused");
 }
 
 void Resume(RunSession& s) {
-  if (auto st = s.store->MarkState(RunState::kRunning); !st.ok())
+  if (auto st = s.store->MarkState(store::RunState::kRunning); !st.ok())
     s.Warn("resume: cannot mark the run running in the store: " + st.error().message);
-  s.Log(EventLevel::kInfo, "resumed by the operator");
+  s.Log(store::EventLevel::kInfo, "resumed by the operator");
   // A failure here is not final: the next move enables the axes again or
   // reports why it cannot (move.cpp).
   if (auto st = s.turntable().Enable(); !st.ok()) s.Warn("enable after resume: " + st.error().message);
@@ -52,7 +52,7 @@ bool HandleCommands(RunSession& s) {
         Resume(s);
       } else if (cmd->kind == ControlCommandKind::kReport) {
         const std::string dir = WriteReportNow(s);
-        if (!dir.empty()) s.Log(EventLevel::kInfo, "report written on request: " + dir);
+        if (!dir.empty()) s.Log(store::EventLevel::kInfo, "report written on request: " + dir);
       }
       continue;  // drain what is queued before measuring
     }

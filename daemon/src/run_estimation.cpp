@@ -18,14 +18,14 @@ int PlanIndexOf(const estimator::Plan& plan, double alpha, double beta) {
 }  // namespace
 
 RunEstimation EstimateRun(const settings::DaemonConfig& config, const estimator::Plan& plan,
-                          const std::vector<MeasuredPosition>& completed, size_t planned_count,
+                          const std::vector<store::MeasuredPosition>& completed, size_t planned_count,
                           const std::set<int>& not_suspects) {
   RunEstimation e;
   // Averaged readings and reached angles of every passing position.
   // Positions from the plan's size on are verification positions: measured
   // like the others, never estimated from (verification.hpp).
   std::vector<estimator::PositionMeasurement> measurements;
-  std::vector<MeasuredPosition> verification;
+  std::vector<store::MeasuredPosition> verification;
   for (const auto& m : completed) {
     if (m.index >= int(plan.positions.size())) {
       verification.push_back(m);

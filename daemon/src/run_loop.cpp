@@ -49,7 +49,7 @@ bool StartHardware(RunSession& s) {
     return false;
   }
   s.hardware = std::move(made).value();
-  s.Log(EventLevel::kInfo, s.hardware.description);
+  s.Log(store::EventLevel::kInfo, s.hardware.description);
   s.turntable().SetAbortCheck([&s] {
     s.Heartbeat();
     return s.StopWanted();
@@ -60,7 +60,7 @@ bool StartHardware(RunSession& s) {
     SafeStop(s, "hardware: " + st.error().message, refused ? StopKind::kFailed : StopKind::kResumable);
     return false;
   }
-  s.Log(EventLevel::kInfo, "connected: " + s.turntable().Describe() + "; " + s.block().Describe());
+  s.Log(store::EventLevel::kInfo, "connected: " + s.turntable().Describe() + "; " + s.block().Describe());
   if (s.context.notifier)
     if (auto st = s.context.notifier->NotifyReady("run " + s.summary.run_id + ": connected"); !st.ok())
       spdlog::warn("systemd notify: {}", st.error().message);
@@ -79,7 +79,7 @@ void RunSteps(RunSession& s) {
                     " verification positions after the plan's (no estimate uses them; verify.positions)");
   for (const std::string& line : lines) {
     s.Print("%s\n", line.c_str());
-    s.Log(EventLevel::kInfo, line);
+    s.Log(store::EventLevel::kInfo, line);
   }
   s.bench = BenchTimer::Resume(s.store->run_dir());
   StartControl(s);

@@ -11,8 +11,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include "standcal/store/atomic_text_file.hpp"
 #include "standcal/version.hpp"
-#include "text_file.hpp"
 
 namespace standcal::daemon {
 
@@ -39,18 +39,18 @@ bool DataDirWritable(RunSession& s) {
   return true;
 }
 
-std::string RunIdOf(const RunStore& store) {
+std::string RunIdOf(const store::RunStore& store) {
   auto m = store.Metadata();
   return m.ok() ? m.value().run_id : fs::path(store.run_dir()).filename().string();
 }
 
 bool ResumeRun(RunSession& s, const std::string& dir) {
-  auto opened = RunStore::Open(dir);
+  auto opened = store::RunStore::Open(dir);
   if (!opened.ok()) {
     s.summary.message = opened.error().message;
     return false;
   }
-  s.store = std::make_unique<RunStore>(std::move(opened).value());
+  s.store = std::make_unique<store::RunStore>(std::move(opened).value());
   const std::string plan_file = (fs::path(s.store->run_dir()) / "plan.yaml").string();
   try {
     s.plan = estimator::PlanFromYaml(config::Section::LoadFile(plan_file), s.config.plan);
@@ -74,8 +74,8 @@ bool ResumeRun(RunSession& s, const std::string& dir) {
   auto meta = s.store->Metadata();
   const std::string why =
       meta.ok() && !meta->failure_reason.empty() ? " (it had stopped: " + meta->failure_reason + ")" : "";
-  s.Log(EventLevel::kInfo, "resuming run " + RunIdOf(*s.store) + " in " + s.store->run_dir() + why);
-  if (auto st = s.store->MarkState(RunState::kRunning); !st.ok())
+  s.Log(store::EventLevel::kInfo, "resuming run " + RunIdOf(*s.store) + " in " + s.store->run_dir() + why);
+  if (auto st = s.store->MarkState(store::RunState::kRunning); !st.ok())
     s.Warn("cannot mark the run running: " + st.error().message);
   return true;
 }
@@ -97,7 +97,7 @@ bool CreateRun(RunSession& s) {
     s.Print("%s\n", s.plan.summary.BriefReport().c_str());
   }
   OrderForRun(s.plan, c);
-  std::vector<PlannedPosition> planned;
+  std::vector<store::PlannedPosition> planned;
   for (size_t i = 0; i < s.plan.positions.size(); ++i)
     planned.push_back({int(i), s.plan.positions[i].alpha_deg, s.plan.positions[i].beta_deg});
   // The verification positions go into the store after the plan's (indices
@@ -120,15 +120,15 @@ bool CreateRun(RunSession& s) {
   }
   settings::RunStoreOptions store_options = c.store;
   store_options.data_dir = s.context.data_dir;
-  NewRun run;
+  store::NewRun run;
   run.config_text = c.text;
   run.software_version = kVersion;
   run.block_serial = c.run.block_serial;
   run.stand = settings::StandName(c.hardware, c.run.stand);
-  run.run_id = MakeRunId();
+  run.run_id = store::MakeRunId();
   const fs::path new_dir = fs::path(s.context.data_dir) / run.run_id;
   const bool existed = fs::exists(new_dir);
-  auto created = RunStore::Create(store_options, run, planned);
+  auto created = store::RunStore::Create(store_options, run, planned);
   if (!created.ok()) {
     s.summary.message = created.error().message;
     // A store half-written on a full disk would block every later start
@@ -143,8 +143,9 @@ bool CreateRun(RunSession& s) {
     }
     return false;
   }
-  s.store = std::make_unique<RunStore>(std::move(created).value());
-  if (auto st = WriteTextFile((fs::path(s.store->run_dir()) / "plan.yaml").string(), estimator::PlanToYaml(s.plan));
+  s.store = std::make_unique<store::RunStore>(std::move(created).value());
+  if (auto st =
+          store::WriteTextFile((fs::path(s.store->run_dir()) / "plan.yaml").string(), estimator::PlanToYaml(s.plan));
       !st.ok()) {
     // Without its plan the run can never be resumed, and it holds no
     // measurement yet: remove it rather than leave a run that blocks every
@@ -166,11 +167,12 @@ bool CreateRun(RunSession& s) {
       s.summary.message = st.error().message + "; the new run directory was removed";
       return false;
     }
-    s.Log(EventLevel::kInfo, s.accuracy->BriefReport());
-    for (const std::string& line : s.accuracy->TableLines()) s.Log(EventLevel::kInfo, line);
+    s.Log(store::EventLevel::kInfo, s.accuracy->BriefReport());
+    for (const std::string& line : s.accuracy->TableLines()) s.Log(store::EventLevel::kInfo, line);
   }
-  s.Log(EventLevel::kInfo, "new run " + RunIdOf(*s.store) + " with " + std::to_string(planned.size()) + " positions");
-  if (!verify_line.empty()) s.Log(EventLevel::kInfo, verify_line);
+  s.Log(store::EventLevel::kInfo,
+        "new run " + RunIdOf(*s.store) + " with " + std::to_string(planned.size()) + " positions");
+  if (!verify_line.empty()) s.Log(store::EventLevel::kInfo, verify_line);
   return true;
 }
 
@@ -179,7 +181,7 @@ bool CreateRun(RunSession& s) {
 bool OpenOrCreateRun(RunSession& s) {
   s.Step(RunStep::kPlan, -1);
   if (!DataDirWritable(s)) return false;
-  auto unfinished = FindUnfinishedRun(s.context.data_dir);
+  auto unfinished = store::FindUnfinishedRun(s.context.data_dir);
   if (!unfinished.ok()) {
     s.summary.message = unfinished.error().message;
     return false;

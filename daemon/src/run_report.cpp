@@ -10,7 +10,7 @@
 #include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/bench_time.hpp"
 #include "standcal/daemon/report.hpp"
-#include "text_file.hpp"
+#include "standcal/store/atomic_text_file.hpp"
 
 namespace standcal::daemon {
 
@@ -33,8 +33,9 @@ ReportVerification ReportVerificationOf(const VerificationResult& v) {
 
 }  // namespace
 
-ReportOutcome BuildReport(const settings::DaemonConfig& config, const RunStore& store, const estimator::Plan& plan,
-                          const RunEstimation& estimation, const std::vector<std::pair<std::string, double>>& truth) {
+ReportOutcome BuildReport(const settings::DaemonConfig& config, const store::RunStore& store,
+                          const estimator::Plan& plan, const RunEstimation& estimation,
+                          const std::vector<std::pair<std::string, double>>& truth) {
   ReportOutcome out;
   out.report_dir = store.run_dir();
   auto planned = store.Plan();
@@ -52,7 +53,7 @@ ReportOutcome BuildReport(const settings::DaemonConfig& config, const RunStore& 
   data.metadata.config_hash = meta->config_hash;
   data.metadata.software_version = meta->software_version;
   data.metadata.started_utc = meta->created_utc;
-  data.metadata.finished_utc = UtcNowIso8601();
+  data.metadata.finished_utc = store::UtcNowIso8601();
   data.metadata.state = estimation.ok() ? "completed" : ToString(meta->state);
   data.metadata.coarse_calibration_used = result.summary.coarse_applied;
   data.metadata.convention = estimator::ToString(config.plan.convention);
@@ -130,7 +131,7 @@ Status MarkReportFailed(const std::string& report_dir, const std::string& reason
     report["metadata"]["failure_reason"] = reason;
     YAML::Emitter out;
     out << report;
-    return WriteTextFile(file, std::string(out.c_str()) + "\n");
+    return store::WriteTextFile(file, std::string(out.c_str()) + "\n");
   } catch (const std::exception& e) {
     return MakeError(Error::Code::kIo, "cannot mark " + file + " failed: " + e.what());
   }

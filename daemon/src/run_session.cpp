@@ -11,21 +11,21 @@ RunSession::RunSession(const settings::DaemonConfig& c, const RunContext& ctx)
       commands(ctx.commands ? *ctx.commands : own_commands_),
       progress_(ctx.foreground && ProgressLine::StdoutIsTerminal()),
       started_(steady_.Now()) {
-  summary.state = RunState::kFailed;
+  summary.state = store::RunState::kFailed;
 }
 
-void RunSession::Log(EventLevel level, const std::string& text) {
+void RunSession::Log(store::EventLevel level, const std::string& text) {
   if (store)
     if (auto s = store->AddEvent(level, text); !s.ok())
       spdlog::error("cannot record an event in the store: {}", s.error().message);
-  if (level != EventLevel::kInfo) progress_.Clear();  // the log line starts on a clean line
-  if (level == EventLevel::kError)
+  if (level != store::EventLevel::kInfo) progress_.Clear();  // the log line starts on a clean line
+  if (level == store::EventLevel::kError)
     spdlog::error("{}", text);
-  else if (level == EventLevel::kWarning)
+  else if (level == store::EventLevel::kWarning)
     spdlog::warn("{}", text);
   else
     spdlog::info("{}", text);
-  if (level == EventLevel::kWarning || level == EventLevel::kError) {
+  if (level == store::EventLevel::kWarning || level == store::EventLevel::kError) {
     board.Update([&](StatusSnapshot& s) { s.last_error = text; });
     PublishDevices();
   }
@@ -34,7 +34,7 @@ void RunSession::Log(EventLevel level, const std::string& text) {
 void RunSession::PublishDevices() {
   const bool devices = HasDevices();
   board.Update([&](StatusSnapshot& s) {
-    s.updated_utc = UtcNowIso8601();
+    s.updated_utc = store::UtcNowIso8601();
     if (devices) {
       s.turntable = hardware.turntable->Stats();
       s.block = hardware.block->Stats();
@@ -63,7 +63,7 @@ void RunSession::Heartbeat() {
   const WallTime now = clock().Now();
   if (now < last_heartbeat_ + WallSeconds(0.2)) return;
   last_heartbeat_ = now;
-  board.Update([&](StatusSnapshot& s) { s.updated_utc = UtcNowIso8601(); });
+  board.Update([&](StatusSnapshot& s) { s.updated_utc = store::UtcNowIso8601(); });
 }
 
 bool RunSession::StopWanted() const {

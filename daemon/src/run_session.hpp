@@ -29,11 +29,11 @@ class RunSession {
   StatusBoard& board;
   CommandQueue& commands;
   std::unique_ptr<ControlServer> server;
-  std::unique_ptr<RunStore> store;
+  std::unique_ptr<store::RunStore> store;
   estimator::Plan plan;
   std::optional<AccuracyChoice> accuracy;  // an accuracy-driven run's choice (accuracy_choice.hpp)
   std::string plan_provenance;             // where a new run's plan came from (run_plan_source.hpp)
-  std::vector<PlannedPosition> planned;
+  std::vector<store::PlannedPosition> planned;
   BenchTimer bench;   // what the attempts took, stand seconds (bench_time.yaml)
   Hardware hardware;  // empty until the devices are made
   RunSummary summary;
@@ -49,8 +49,8 @@ class RunSession {
 
   // An event in the store (if open) and the log; a warning also becomes the
   // status' last_error, so `standcal status` shows what the log says.
-  void Log(EventLevel level, const std::string& text);
-  void Warn(const std::string& text) { Log(EventLevel::kWarning, text); }
+  void Log(store::EventLevel level, const std::string& text);
+  void Warn(const std::string& text) { Log(store::EventLevel::kWarning, text); }
   void SetPhase(RunPhase phase, const std::string& text);
   // The status board's device statistics and updated_utc, now (also while a
   // step is recovering, so status never freezes).

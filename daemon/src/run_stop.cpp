@@ -9,18 +9,18 @@ namespace standcal::daemon {
 void SafeStop(RunSession& s, const std::string& reason, StopKind kind) {
   s.stopped = true;
   std::string axes = "axes stopped (never connected)";
-  EventLevel axes_level = EventLevel::kInfo;
+  store::EventLevel axes_level = store::EventLevel::kInfo;
   if (s.HasDevices()) {  // axes first
     if (auto st = StopAxes(s); st.ok()) {
       axes = "axes stopped";
     } else {
       axes = "could not command the axes to stop: " + st.error().message;
-      axes_level = EventLevel::kError;
+      axes_level = store::EventLevel::kError;
     }
   }
-  const RunState state = kind == StopKind::kAborted  ? RunState::kAborted
-                         : kind == StopKind::kFailed ? RunState::kFailed
-                                                     : RunState::kRunning;
+  const store::RunState state = kind == StopKind::kAborted  ? store::RunState::kAborted
+                                : kind == StopKind::kFailed ? store::RunState::kFailed
+                                                            : store::RunState::kRunning;
   std::string message = reason;
   if (kind == StopKind::kResumable && s.store) {
     auto done = s.store->CompletedPositions();
@@ -36,11 +36,11 @@ void SafeStop(RunSession& s, const std::string& reason, StopKind kind) {
     // A resumable run keeps state running; its failure_reason says why it stopped.
     if (auto st = s.store->MarkState(state, message); !st.ok())
       spdlog::error("cannot record the run's state in the store: {}", st.error().message);
-    s.Log(kind == StopKind::kResumable ? EventLevel::kWarning : EventLevel::kError, message);
+    s.Log(kind == StopKind::kResumable ? store::EventLevel::kWarning : store::EventLevel::kError, message);
     s.Log(axes_level, axes);
   } else {
     spdlog::error("{}", message);
-    if (axes_level == EventLevel::kError) spdlog::error("{}", axes);
+    if (axes_level == store::EventLevel::kError) spdlog::error("{}", axes);
   }
   s.SetPhase(kind == StopKind::kAborted  ? RunPhase::kAborted
              : kind == StopKind::kFailed ? RunPhase::kFailed

@@ -6,23 +6,24 @@
 
 namespace standcal::daemon {
 
-Status StoreAttempt(RunSession& s, const PlannedPosition& p, int attempt, const std::string& started_utc,
+Status StoreAttempt(RunSession& s, const store::PlannedPosition& p, int attempt, const std::string& started_utc,
                     const checks::PositionCheckResult& check, const checks::PositionSeries& raw) {
   const drivers::AnglePair reached{check.alpha.mean, check.beta.mean};
-  const MeasuredPosition record = MakeMeasuredPosition(p, attempt, reached, check, started_utc, UtcNowIso8601());
+  const store::MeasuredPosition record =
+      store::MakeMeasuredPosition(p, attempt, reached, check, started_utc, store::UtcNowIso8601());
   if (auto st = s.store->StorePosition(record, s.config.store.store_raw_samples ? &raw : nullptr); !st.ok()) return st;
   s.report_current = false;
   PrintStoredAttempt(s, p, attempt, check.passed, check.failures.empty() ? "" : check.failures[0]);
   return OkStatus();
 }
 
-Status StoreFailedAttempt(RunSession& s, const PlannedPosition& p, int attempt, const std::string& started_utc,
+Status StoreFailedAttempt(RunSession& s, const store::PlannedPosition& p, int attempt, const std::string& started_utc,
                           const std::string& why) {
   checks::PositionCheckResult none;
   none.passed = false;
   none.failures = {why};
-  const MeasuredPosition record =
-      MakeMeasuredPosition(p, attempt, {std::nan(""), std::nan("")}, none, started_utc, UtcNowIso8601());
+  const store::MeasuredPosition record =
+      store::MakeMeasuredPosition(p, attempt, {std::nan(""), std::nan("")}, none, started_utc, store::UtcNowIso8601());
   if (auto st = s.store->StorePosition(record); !st.ok()) return st;
   s.report_current = false;
   PrintStoredAttempt(s, p, attempt, false, why);

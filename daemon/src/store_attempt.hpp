@@ -8,11 +8,11 @@
 namespace standcal::daemon {
 
 // A measured attempt; `raw` is kept when store.store_raw_samples is set.
-Status StoreAttempt(RunSession& session, const PlannedPosition& p, int attempt, const std::string& started_utc,
+Status StoreAttempt(RunSession& session, const store::PlannedPosition& p, int attempt, const std::string& started_utc,
                     const checks::PositionCheckResult& check, const checks::PositionSeries& raw);
 // An attempt that failed before its data could be checked (a miss, no
 // settle, a stream that failed): stored with the reason.
-Status StoreFailedAttempt(RunSession& session, const PlannedPosition& p, int attempt, const std::string& started_utc,
-                          const std::string& why);
+Status StoreFailedAttempt(RunSession& session, const store::PlannedPosition& p, int attempt,
+                          const std::string& started_utc, const std::string& why);
 
 }  // namespace standcal::daemon

@@ -8,7 +8,7 @@
 
 namespace standcal::daemon {
 
-Result<StoredRunEstimate> EstimateStoredRun(const RunStore& store, const RunMetadata& meta,
+Result<StoredRunEstimate> EstimateStoredRun(const store::RunStore& store, const store::RunMetadata& meta,
                                             const std::string& run_dir) {
   StoredRunEstimate out;
   try {

@@ -68,7 +68,7 @@ std::string VerificationResult::FailureReason() const {
 }
 
 VerificationResult VerifyCalibration(const settings::DaemonConfig& config, const estimator::EstimationResult& result,
-                                     const std::vector<MeasuredPosition>& verification, int expected_positions) {
+                                     const std::vector<store::MeasuredPosition>& verification, int expected_positions) {
   VerificationResult out;
   out.expected_positions = expected_positions;
   out.unit = drivers::ToString(config.block.unit);
@@ -77,7 +77,7 @@ VerificationResult VerifyCalibration(const settings::DaemonConfig& config, const
   if (!TargetVectors(config, result, t, error, out.error)) return out;
   // The run's own calibration, exactly as calibration.yaml will hold it.
   const calibration::CalibrationResult built =
-      calibration::BuildCalibration(CalibrationInputForRun(config, RunMetadata{}, result.parameters));
+      calibration::BuildCalibration(CalibrationInputForRun(config, store::RunMetadata{}, result.parameters));
   if (!built.ok()) {
     out.error = "no calibration: " + built.error;
     return out;
@@ -88,7 +88,7 @@ VerificationResult VerifyCalibration(const settings::DaemonConfig& config, const
   const estimator::ExactMeasurementModel model(config.plan.convention, config.plan.Q);
   // |u(x̂) − u(x)| for every x within the guaranteed errors of x̂ (a unit vector's deviation).
   const double direction_bound = g * estimator::ExactMeasurementModel::InputDeviationBound(error);
-  for (const MeasuredPosition& m : verification) {
+  for (const store::MeasuredPosition& m : verification) {
     VerificationPoint p;
     p.index = m.index;
     p.alpha_deg = m.alpha.mean;

@@ -57,7 +57,8 @@ std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, co
 // sequence: the verification positions after the plan's (planned[i] for i ≥
 // the plan's positions) are moved to, settled, and dwelt at like the others.
 // The plan itself when there are none or it has no prediction.
-estimator::Plan PlanTimedWithVerification(const estimator::Plan& plan, const std::vector<PlannedPosition>& planned,
+estimator::Plan PlanTimedWithVerification(const estimator::Plan& plan,
+                                          const std::vector<store::PlannedPosition>& planned,
                                           const estimator::MotionOptions& motion);
 
 // Lines printed before the first move: the plan (kind, positions, where it

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "standcal/daemon/block_registry.hpp"
+#include "standcal/store/block_registry.hpp"
 
 namespace standcal::daemon {
 
@@ -34,7 +34,7 @@ struct RunDisagreement {
 };
 
 struct HistoryRow {
-  RegisteredRun run;
+  store::RegisteredRun run;
   std::vector<RunDisagreement> disagreements;  // with earlier runs
   std::vector<std::string> notes;              // parameters not compared, and why
   bool flagged() const { return !disagreements.empty(); }
@@ -49,7 +49,7 @@ struct BlockHistory {
 inline constexpr const char* kDisagreementMeaning = "the block changed, or σ was too small";
 
 // `runs` oldest first (BlockRegistry::Runs).
-BlockHistory AnalyseBlockHistory(const std::string& block_serial, std::vector<RegisteredRun> runs);
+BlockHistory AnalyseBlockHistory(const std::string& block_serial, std::vector<store::RegisteredRun> runs);
 
 // One row per run (estimates ± guaranteed errors of the block's parameters),
 // then the flagged pairs with their parameters.

@@ -9,13 +9,13 @@
 #include <mutex>
 #include <utility>
 
-#include "standcal/daemon/run_queue.hpp"
+#include "standcal/store/run_queue.hpp"
 
 namespace standcal::daemon {
 
 class LockedRunQueue {
  public:
-  explicit LockedRunQueue(RunQueue queue) : queue_(std::move(queue)) {}
+  explicit LockedRunQueue(store::RunQueue queue) : queue_(std::move(queue)) {}
 
   // Calls `use(RunQueue&)` under the lock and returns what it returns.
   template <typename F>
@@ -42,7 +42,7 @@ class LockedRunQueue {
   std::mutex mutex_;
   std::condition_variable changed_;
   uint64_t generation_ = 0;
-  RunQueue queue_;
+  store::RunQueue queue_;
 };
 
 }  // namespace standcal::daemon

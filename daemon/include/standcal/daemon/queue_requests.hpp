@@ -46,12 +46,12 @@ inline constexpr int kQueueListMaxFinished = 40;
 // "_config", "_repeat_index", "_repeat_total", "_run_id", "_submitted_utc",
 // "_started_utc", "_ended_utc", "_reason"; "pending_omitted",
 // "finished_omitted". ParseQueueReply reads it back (the CLI).
-std::string FormatQueueReply(const std::vector<QueueItem>& items, const QueueFlags& flags);
+std::string FormatQueueReply(const std::vector<store::QueueItem>& items, const store::QueueFlags& flags);
 struct QueueListing {
-  QueueFlags flags;
+  store::QueueFlags flags;
   int pending = 0;
   int pending_omitted = 0, finished_omitted = 0;
-  std::vector<QueueItem> items;
+  std::vector<store::QueueItem> items;
 };
 Result<QueueListing> ParseQueueReply(const FlatJsonObject& reply);
 

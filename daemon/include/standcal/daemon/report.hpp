@@ -17,7 +17,7 @@
 #include "standcal/checks/position_checks.hpp"
 #include "standcal/common/result.hpp"
 #include "standcal/daemon/accuracy_choice.hpp"
-#include "standcal/daemon/run_store.hpp"
+#include "standcal/store/run_store.hpp"
 
 namespace standcal::daemon {
 
@@ -148,8 +148,8 @@ struct ReportFiles {
 // Report rows from a store: per planned position, the latest passing attempt if
 // any (else the latest attempt, else a not-measured row), attempts = how many
 // were stored. Residuals are left NaN.
-std::vector<ReportPosition> ReportPositionsFromStore(const std::vector<PlannedPosition>& plan,
-                                                     const std::vector<MeasuredPosition>& attempts);
+std::vector<ReportPosition> ReportPositionsFromStore(const std::vector<store::PlannedPosition>& plan,
+                                                     const std::vector<store::MeasuredPosition>& attempts);
 
 // Text of each file (pure; for tests and for the CLI to print).
 std::string ReportYaml(const ReportData& data);

@@ -16,14 +16,14 @@
 #include "standcal/daemon/hardware.hpp"
 #include "standcal/daemon/notifier.hpp"
 #include "standcal/daemon/run_report.hpp"
-#include "standcal/daemon/run_store.hpp"
 #include "standcal/settings/daemon_config.hpp"
+#include "standcal/store/run_store.hpp"
 
 namespace standcal::daemon {
 
 struct RunSummary {
   bool completed = false;  // every position measured and estimates computed
-  RunState state = RunState::kFailed;
+  store::RunState state = store::RunState::kFailed;
   // The run stopped for a passing cause (a link or port lost longer than
   // run.io_recovery_s, a signal): it stays unfinished in the store and the
   // next start with the same data directory continues it.

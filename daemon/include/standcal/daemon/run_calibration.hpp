@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "standcal/calibration/calibration.hpp"
-#include "standcal/daemon/block_registry.hpp"
 #include "standcal/daemon/run.hpp"
-#include "standcal/daemon/run_store.hpp"
 #include "standcal/estimator/estimates.hpp"
+#include "standcal/store/block_registry.hpp"
+#include "standcal/store/run_store.hpp"
 
 namespace standcal::daemon {
 
@@ -28,19 +28,20 @@ inline constexpr const char* kCalibrationFileName = "calibration.yaml";
 // block's unit and counts scale, convention, σ), the store's metadata (the
 // run's date = its last update, i.e. when it was marked completed) and the
 // estimator's results (names, units, estimates, guaranteed errors).
-calibration::CalibrationInput CalibrationInputForRun(const settings::DaemonConfig& config, const RunMetadata& meta,
+calibration::CalibrationInput CalibrationInputForRun(const settings::DaemonConfig& config,
+                                                     const store::RunMetadata& meta,
                                                      const std::vector<estimator::ParameterEstimate>& estimates);
 
 struct RunCalibrationOutcome {
   std::string file;  // …/<run-id>/calibration.yaml
-  RegisterOutcome registered = RegisterOutcome::kAdded;
+  store::RegisterOutcome registered = store::RegisterOutcome::kAdded;
   std::string registry_file;  // DIR/block_history.sqlite
 };
 
 // Builds the calibration, writes `run_dir`/calibration.yaml and registers the
 // run in `data_dir`'s block history. Nothing is written when the estimates do
 // not make a calibration (a missing parameter or bound: the message says which).
-Result<RunCalibrationOutcome> WriteRunCalibration(const settings::DaemonConfig& config, const RunMetadata& meta,
+Result<RunCalibrationOutcome> WriteRunCalibration(const settings::DaemonConfig& config, const store::RunMetadata& meta,
                                                   const std::vector<estimator::ParameterEstimate>& estimates,
                                                   const std::string& run_dir, const std::string& data_dir);
 

@@ -15,11 +15,11 @@
 #include <string>
 #include <vector>
 
-#include "standcal/daemon/run_store.hpp"
 #include "standcal/daemon/verification.hpp"
 #include "standcal/estimator/estimates.hpp"
 #include "standcal/estimator/plan.hpp"
 #include "standcal/settings/daemon_config.hpp"
+#include "standcal/store/run_store.hpp"
 
 namespace standcal::daemon {
 
@@ -67,7 +67,7 @@ struct RunEstimation {
 // planned positions (the plan's and the verification positions after them); `not_suspects`: positions already measured
 // again for consistency (they are not chosen again).
 RunEstimation EstimateRun(const settings::DaemonConfig& config, const estimator::Plan& plan,
-                          const std::vector<MeasuredPosition>& completed, size_t planned_count,
+                          const std::vector<store::MeasuredPosition>& completed, size_t planned_count,
                           const std::set<int>& not_suspects = {});
 
 }  // namespace standcal::daemon

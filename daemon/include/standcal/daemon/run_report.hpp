@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "standcal/daemon/run_estimation.hpp"
-#include "standcal/daemon/run_store.hpp"
 #include "standcal/settings/daemon_config.hpp"
+#include "standcal/store/run_store.hpp"
 
 namespace standcal::daemon {
 
@@ -22,8 +22,9 @@ struct ReportOutcome {
 
 // Writes the report files into the run directory. `truth`: the simulated
 // stand's true values by target name (SimulatedTruth), empty for hardware.
-ReportOutcome BuildReport(const settings::DaemonConfig& config, const RunStore& store, const estimator::Plan& plan,
-                          const RunEstimation& estimation, const std::vector<std::pair<std::string, double>>& truth);
+ReportOutcome BuildReport(const settings::DaemonConfig& config, const store::RunStore& store,
+                          const estimator::Plan& plan, const RunEstimation& estimation,
+                          const std::vector<std::pair<std::string, double>>& truth);
 
 // Marks an already written report.yaml as failed with the reason (a run
 // whose estimates the consistency check rejected).

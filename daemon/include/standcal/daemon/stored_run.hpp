@@ -9,9 +9,9 @@
 #include "standcal/common/result.hpp"
 #include "standcal/daemon/run_estimation.hpp"
 #include "standcal/daemon/run_report.hpp"
-#include "standcal/daemon/run_store.hpp"
 #include "standcal/estimator/plan.hpp"
 #include "standcal/settings/daemon_config.hpp"
+#include "standcal/store/run_store.hpp"
 
 namespace standcal::daemon {
 
@@ -24,7 +24,7 @@ struct StoredRunEstimate {
 
 // Never throws: a stored configuration or plan file that no longer loads is
 // an error naming the file and key.
-[[nodiscard]] Result<StoredRunEstimate> EstimateStoredRun(const RunStore& store, const RunMetadata& meta,
+[[nodiscard]] Result<StoredRunEstimate> EstimateStoredRun(const store::RunStore& store, const store::RunMetadata& meta,
                                                           const std::string& run_dir);
 
 }  // namespace standcal::daemon

@@ -14,11 +14,11 @@
 #include <vector>
 
 #include "standcal/config/section.hpp"
-#include "standcal/daemon/run_store.hpp"
 #include "standcal/estimator/estimates.hpp"
 #include "standcal/estimator/motion.hpp"
 #include "standcal/estimator/plan.hpp"
 #include "standcal/settings/verify_options.hpp"
+#include "standcal/store/run_store.hpp"
 
 namespace standcal::settings {
 struct DaemonConfig;
@@ -81,6 +81,6 @@ struct VerificationResult {
 // applied with calibration::CompensateWithBound; the bound is derived in
 // docs/calibration.md §8.
 VerificationResult VerifyCalibration(const settings::DaemonConfig& config, const estimator::EstimationResult& result,
-                                     const std::vector<MeasuredPosition>& verification, int expected_positions);
+                                     const std::vector<store::MeasuredPosition>& verification, int expected_positions);
 
 }  // namespace standcal::daemon

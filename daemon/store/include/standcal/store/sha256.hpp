@@ -5,9 +5,9 @@
 #include <string>
 #include <string_view>
 
-namespace standcal::daemon {
+namespace standcal::store {
 
 // Lower-case hex digest of `data` (64 characters).
 std::string Sha256Hex(std::string_view data);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::store

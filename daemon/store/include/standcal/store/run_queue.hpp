@@ -28,7 +28,7 @@
 
 struct sqlite3;
 
-namespace standcal::daemon {
+namespace standcal::store {
 
 enum class QueueItemState { kPending, kRunning, kCompleted, kFailed, kAborted, kCancelled };
 const char* ToString(QueueItemState state);  // "pending", "running", …
@@ -99,4 +99,4 @@ class RunQueue {
   std::string file_;
 };
 
-}  // namespace standcal::daemon
+}  // namespace standcal::store

@@ -1,13 +1,13 @@
-#include "standcal/daemon/run_queue.hpp"
+#include "standcal/store/run_queue.hpp"
 
 #include <sqlite3.h>
 
 #include <filesystem>
 
 #include "sqlite_db.hpp"
-#include "standcal/daemon/run_store.hpp"
+#include "standcal/store/run_store.hpp"
 
-namespace standcal::daemon {
+namespace standcal::store {
 
 namespace fs = std::filesystem;
 
@@ -228,4 +228,4 @@ Status RunQueue::SetPaused(bool paused, const std::string& reason) {
   return s.Run(file_ + ": set paused");
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::store

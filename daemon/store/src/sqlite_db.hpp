@@ -16,7 +16,7 @@
 #include "standcal/checks/position_checks.hpp"
 #include "standcal/common/result.hpp"
 
-namespace standcal::daemon::sql {
+namespace standcal::store::sql {
 
 inline Error SqlError(sqlite3* db, const std::string& what) {
   return MakeError(Error::Code::kIo, what + ": " + (db ? sqlite3_errmsg(db) : "cannot allocate SQLite handle"));
@@ -212,4 +212,4 @@ inline Status InitialiseIfNew(sqlite3* db, const std::string& f, const StoreKind
   return tx.Commit();
 }
 
-}  // namespace standcal::daemon::sql
+}  // namespace standcal::store::sql

@@ -1,13 +1,13 @@
-#include "standcal/daemon/block_registry.hpp"
+#include "standcal/store/block_registry.hpp"
 
 #include <sqlite3.h>
 
 #include <filesystem>
 
 #include "sqlite_db.hpp"
-#include "standcal/daemon/run_store.hpp"
+#include "standcal/store/run_store.hpp"
 
-namespace standcal::daemon {
+namespace standcal::store {
 
 namespace fs = std::filesystem;
 using sql::ApplyConnectionPragmas;
@@ -289,4 +289,4 @@ Result<std::vector<std::string>> BlockRegistry::Blocks() const {
   return out;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::store

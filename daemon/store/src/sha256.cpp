@@ -1,10 +1,10 @@
-#include "standcal/daemon/sha256.hpp"
+#include "standcal/store/sha256.hpp"
 
 #include <array>
 #include <cstdint>
 #include <cstdio>
 
-namespace standcal::daemon {
+namespace standcal::store {
 
 namespace {
 constexpr std::array<uint32_t, 64> kRoundConstants = {
@@ -82,4 +82,4 @@ std::string Sha256Hex(std::string_view data) {
   return out;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::store

@@ -34,7 +34,7 @@
 
 struct sqlite3;
 
-namespace standcal::daemon {
+namespace standcal::store {
 
 inline constexpr const char* kBlockRegistryFileName = "block_history.sqlite";
 
@@ -91,4 +91,4 @@ class BlockRegistry {
   std::string file_;
 };
 
-}  // namespace standcal::daemon
+}  // namespace standcal::store

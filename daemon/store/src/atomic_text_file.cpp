@@ -1,9 +1,9 @@
-#include "text_file.hpp"
+#include "standcal/store/atomic_text_file.hpp"
 
 #include <filesystem>
 #include <fstream>
 
-namespace standcal::daemon {
+namespace standcal::store {
 
 Status WriteTextFile(const std::string& path, const std::string& text) {
   namespace fs = std::filesystem;
@@ -20,4 +20,4 @@ Status WriteTextFile(const std::string& path, const std::string& text) {
   return OkStatus();
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::store

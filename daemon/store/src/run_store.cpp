@@ -1,4 +1,4 @@
-#include "standcal/daemon/run_store.hpp"
+#include "standcal/store/run_store.hpp"
 
 #include <fcntl.h>
 #include <sqlite3.h>
@@ -16,9 +16,9 @@
 
 #include "sqlite_db.hpp"
 #include "standcal/config/section.hpp"
-#include "standcal/daemon/sha256.hpp"
+#include "standcal/store/sha256.hpp"
 
-namespace standcal::daemon {
+namespace standcal::store {
 
 namespace fs = std::filesystem;
 
@@ -635,4 +635,4 @@ Result<std::optional<std::string>> FindUnfinishedRun(const std::string& data_dir
   return best;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::store

@@ -26,7 +26,7 @@ namespace standcal::config {
 class Section;
 }
 
-namespace standcal::daemon {
+namespace standcal::store {
 
 enum class RunState { kRunning, kPaused, kCompleted, kFailed, kAborted };
 const char* ToString(RunState state);  // "running", "paused", …
@@ -170,4 +170,4 @@ class RunStore {
 // data. A missing data_dir means no runs (nullopt).
 Result<std::optional<std::string>> FindUnfinishedRun(const std::string& data_dir);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::store

@@ -4,8 +4,8 @@
 
 #include "standcal/common/result.hpp"
 
-namespace standcal::daemon {
+namespace standcal::store {
 
 Status WriteTextFile(const std::string& path, const std::string& text);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::store
