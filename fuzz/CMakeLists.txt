@@ -3,14 +3,7 @@
 # every library so the parsers' coverage guides the fuzzer. See docs/reliability.md
 # and scripts/fuzz.sh.
 #
-# The daemon parts fuzzed here are compiled into their own small library (as
-# tests/daemon.cmake does) so the targets build while other daemon sources
-# (run loop, CLI) are being written.
-add_library(standcal_fuzz_daemon_parts STATIC
-  ${CMAKE_SOURCE_DIR}/daemon/src/control_protocol.cpp)
-target_include_directories(standcal_fuzz_daemon_parts PUBLIC
-  ${CMAKE_SOURCE_DIR}/daemon/include ${CMAKE_SOURCE_DIR}/drivers/include)
-target_link_libraries(standcal_fuzz_daemon_parts PUBLIC standcal::common standcal::config yaml-cpp)
+# The targets link the libraries they fuzz (standcal::checks, standcal::control, …).
 
 set(STANDCAL_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer
     -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage-ignorelist.txt
@@ -25,7 +18,7 @@ endfunction()
 standcal_fuzz_target(fuzz_block_frame standcal::drivers)
 standcal_fuzz_target(fuzz_register_decode standcal::drivers)
 standcal_fuzz_target(fuzz_config standcal::drivers standcal::estimator standcal::checks)
-standcal_fuzz_target(fuzz_control_request standcal_fuzz_daemon_parts)
+standcal_fuzz_target(fuzz_control_request standcal::control)
 standcal_fuzz_target(fuzz_calibration standcal::calibration)
 standcal_fuzz_target(fuzz_device_description standcal::drivers)
 standcal_fuzz_target(fuzz_command_reply standcal::drivers)

@@ -18,9 +18,9 @@
 #include <string>
 #include <string_view>
 
-#include "standcal/daemon/control_protocol.hpp"
+#include "standcal/control/control_protocol.hpp"
 
-using namespace standcal::daemon;
+using namespace standcal::control;
 
 namespace {
 

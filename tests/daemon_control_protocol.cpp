@@ -3,10 +3,10 @@
 #include <cmath>
 #include <random>
 
-#include "standcal/daemon/control_protocol.hpp"
+#include "standcal/control/control_protocol.hpp"
 
 using namespace standcal;
-using namespace standcal::daemon;
+using namespace standcal::control;
 
 TEST_CASE("ParseFlatJsonObject accepts flat JSON objects") {
   Result<FlatJsonObject> o = ParseFlatJsonObject(

@@ -12,12 +12,12 @@
 
 #include "daemon_test_util.hpp"
 #include "standcal/config/section.hpp"
-#include "standcal/daemon/control_socket.hpp"
+#include "standcal/control/control_socket.hpp"
 #include "test_skip.hpp"
 
 using namespace standcal;
 using namespace standcal::settings;
-using namespace standcal::daemon;
+using namespace standcal::control;
 using standcal::daemon::testing::TempDir;
 using standcal::daemon::testing::WaitFor;
 

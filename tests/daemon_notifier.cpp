@@ -9,10 +9,10 @@
 #include <string>
 
 #include "daemon_test_util.hpp"
-#include "standcal/daemon/notifier.hpp"
+#include "standcal/control/notifier.hpp"
 
 using namespace standcal;
-using namespace standcal::daemon;
+using namespace standcal::control;
 using standcal::daemon::testing::TempDir;
 
 namespace {

@@ -15,6 +15,7 @@
 #include "standcal/daemon/progress_line.hpp"
 
 using namespace standcal;
+using namespace standcal::control;
 using namespace standcal::daemon;
 namespace fs = std::filesystem;
 

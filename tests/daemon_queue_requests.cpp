@@ -7,12 +7,13 @@
 #include <fstream>
 
 #include "daemon_test_util.hpp"
-#include "standcal/daemon/control_socket.hpp"
+#include "standcal/control/control_socket.hpp"
 #include "standcal/daemon/queue_requests.hpp"
 
 using namespace standcal;
 using namespace standcal::settings;
 using namespace standcal::store;
+using namespace standcal::control;
 using namespace standcal::daemon;
 using standcal::daemon::testing::TempDir;
 

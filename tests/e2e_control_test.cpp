@@ -6,13 +6,13 @@
 #include <cstring>
 
 #include "e2e_util.hpp"
-#include "standcal/daemon/control_protocol.hpp"
-#include "standcal/daemon/control_socket.hpp"
+#include "standcal/control/control_protocol.hpp"
+#include "standcal/control/control_socket.hpp"
 #include "standcal/store/run_store.hpp"
 
 using namespace e2e;
 using namespace standcal::store;
-using namespace standcal::daemon;
+using namespace standcal::control;
 
 namespace {
 

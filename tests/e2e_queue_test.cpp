@@ -10,13 +10,14 @@
 #include <set>
 
 #include "e2e_util.hpp"
-#include "standcal/daemon/control_socket.hpp"
+#include "standcal/control/control_socket.hpp"
 #include "standcal/daemon/queue_requests.hpp"
 #include "standcal/store/run_queue.hpp"
 #include "standcal/store/run_store.hpp"
 
 using namespace e2e;
 using namespace standcal::store;
+using namespace standcal::control;
 using namespace standcal::daemon;
 
 namespace {

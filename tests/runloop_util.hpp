@@ -29,6 +29,7 @@ namespace fs = std::filesystem;
 using namespace standcal;
 using namespace standcal::settings;
 using namespace standcal::store;
+using namespace standcal::control;
 using namespace standcal::daemon;
 
 // A directory on a tmpfs when there is one: the store fsyncs every position.

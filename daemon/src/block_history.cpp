@@ -5,7 +5,7 @@
 #include <string_view>
 #include <vector>
 
-#include "standcal/daemon/control_protocol.hpp"
+#include "standcal/control/control_protocol.hpp"
 
 namespace standcal::daemon {
 
@@ -68,14 +68,14 @@ class JsonOut {
   }
   JsonOut& Key(std::string_view key) {
     Separate();
-    AppendJsonString(out_, key);
+    control::AppendJsonString(out_, key);
     out_ += ':';
     after_key_ = true;
     return *this;
   }
   JsonOut& String(std::string_view v) {
     Separate();
-    AppendJsonString(out_, v);
+    control::AppendJsonString(out_, v);
     return *this;
   }
   JsonOut& Number(double v) {

@@ -4,8 +4,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "standcal/control/control_socket.hpp"
 #include "standcal/daemon/cli.hpp"
-#include "standcal/daemon/control_socket.hpp"
 #include "standcal/daemon/queue_requests.hpp"
 
 namespace standcal::daemon {
@@ -48,9 +48,9 @@ QueueArgs Parse(const std::vector<std::string>& args) {
       value(repeat);
       char* end = nullptr;
       const long n = repeat.empty() ? 0 : std::strtol(repeat.c_str(), &end, 10);
-      if (a.error.empty() && (end == nullptr || *end != '\0' || n < 1 || n > kMaxSubmitRepeat))
-        a.error =
-            "--repeat must be an integer from 1 to " + std::to_string(kMaxSubmitRepeat) + ", not '" + repeat + "'";
+      if (a.error.empty() && (end == nullptr || *end != '\0' || n < 1 || n > control::kMaxSubmitRepeat))
+        a.error = "--repeat must be an integer from 1 to " + std::to_string(control::kMaxSubmitRepeat) + ", not '" +
+                  repeat + "'";
       a.repeat = static_cast<int>(n);
     } else if (!args[i].empty() && args[i][0] != '-')
       a.positional.push_back(args[i]);
@@ -73,10 +73,10 @@ int Usage(const std::string& cmd, const std::string& why, const std::string& usa
 }
 
 // Sends one request; the parsed reply, or an exit code after printing why.
-std::optional<FlatJsonObject> Ask(const std::string& cmd, const QueueArgs& a, const std::string& request, int& code,
-                                  std::string* raw = nullptr) {
+std::optional<control::FlatJsonObject> Ask(const std::string& cmd, const QueueArgs& a, const std::string& request,
+                                           int& code, std::string* raw = nullptr) {
   const std::string path = SocketOf(a);
-  auto reply = SendControlRequest(path, request);
+  auto reply = control::SendControlRequest(path, request);
   if (!reply.ok()) {
     std::fprintf(stderr, "standcal %s: no daemon answers on %s: %s\n", cmd.c_str(), path.c_str(),
                  reply.error().message.c_str());
@@ -84,17 +84,17 @@ std::optional<FlatJsonObject> Ask(const std::string& cmd, const QueueArgs& a, co
     return std::nullopt;
   }
   if (raw) *raw = reply.value();
-  auto parsed = ParseFlatJsonObject(reply.value(), 1 << 20);
+  auto parsed = control::ParseFlatJsonObject(reply.value(), 1 << 20);
   if (!parsed.ok()) {
     std::fprintf(stderr, "standcal %s: unreadable reply: %s\n", cmd.c_str(), parsed.error().message.c_str());
     code = kExitFailed;
     return std::nullopt;
   }
-  const JsonValue* ok = parsed->Find("ok");
-  if (!ok || ok->type != JsonValue::Type::kBool || !ok->boolean) {
-    const JsonValue* error = parsed->Find("error");
+  const control::JsonValue* ok = parsed->Find("ok");
+  if (!ok || ok->type != control::JsonValue::Type::kBool || !ok->boolean) {
+    const control::JsonValue* error = parsed->Find("error");
     std::fprintf(stderr, "standcal %s: %s\n", cmd.c_str(),
-                 error && error->type == JsonValue::Type::kString ? error->string.c_str() : "refused");
+                 error && error->type == control::JsonValue::Type::kString ? error->string.c_str() : "refused");
     code = kExitFailed;
     return std::nullopt;
   }
@@ -102,9 +102,9 @@ std::optional<FlatJsonObject> Ask(const std::string& cmd, const QueueArgs& a, co
   return std::move(parsed).value();
 }
 
-double NumberIn(const FlatJsonObject& o, const char* key) {
-  const JsonValue* v = o.Find(key);
-  return v && v->type == JsonValue::Type::kNumber ? v->number : 0;
+double NumberIn(const control::FlatJsonObject& o, const char* key) {
+  const control::JsonValue* v = o.Find(key);
+  return v && v->type == control::JsonValue::Type::kNumber ? v->number : 0;
 }
 
 int Submit(const std::vector<std::string>& args) {
@@ -120,7 +120,8 @@ int Submit(const std::vector<std::string>& args) {
   if (ec || !fs::is_regular_file(config, ec)) return Usage("submit", "--config " + a.config + ": no such file", usage);
   int code = kExitOk;
   auto reply =
-      Ask("submit", a, FlatJsonWriter().Add("cmd", "submit").Add("config", config).Add("repeat", a.repeat).str(), code);
+      Ask("submit", a,
+          control::FlatJsonWriter().Add("cmd", "submit").Add("config", config).Add("repeat", a.repeat).str(), code);
   if (!reply) return code;
   const int first = static_cast<int>(NumberIn(*reply, "first_id"));
   const int last = static_cast<int>(NumberIn(*reply, "last_id"));
@@ -162,7 +163,7 @@ int Queue(const std::vector<std::string>& args) {
   if (!a.error.empty()) return Usage("queue", a.error, usage);
   int code = kExitOk;
   if (!verb.empty()) {
-    FlatJsonWriter w;
+    control::FlatJsonWriter w;
     w.Add("cmd", verb == "pause" ? "queue_pause" : "queue_resume");
     if (!a.reason.empty()) w.Add("reason", a.reason);
     auto reply = Ask("queue " + verb, a, w.str(), code);
@@ -172,7 +173,7 @@ int Queue(const std::vector<std::string>& args) {
     return kExitOk;
   }
   std::string raw;
-  auto reply = Ask("queue", a, FlatJsonWriter().Add("cmd", "queue").str(), code, &raw);
+  auto reply = Ask("queue", a, control::FlatJsonWriter().Add("cmd", "queue").str(), code, &raw);
   if (!reply) return code;
   if (a.json) {
     std::printf("%s\n", raw.c_str());
@@ -197,10 +198,11 @@ int Cancel(const std::vector<std::string>& args) {
                                    : "ID must be one integer >= 1 (`standcal queue` lists them)";
   if (!a.error.empty()) return Usage("cancel", a.error, usage);
   int code = kExitOk;
-  auto reply = Ask("cancel", a, FlatJsonWriter().Add("cmd", "cancel").Add("id", static_cast<int64_t>(id)).str(), code);
+  auto reply =
+      Ask("cancel", a, control::FlatJsonWriter().Add("cmd", "cancel").Add("id", static_cast<int64_t>(id)).str(), code);
   if (!reply) return code;
-  const JsonValue* now = reply->Find("now");
-  const bool aborting = now && now->type == JsonValue::Type::kString && now->string == "aborting";
+  const control::JsonValue* now = reply->Find("now");
+  const bool aborting = now && now->type == control::JsonValue::Type::kString && now->string == "aborting";
   std::printf("cancel: item %lld %s\n", id, aborting ? "is running: its run is being aborted" : "cancelled");
   return kExitOk;
 }

@@ -9,9 +9,9 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "standcal/control/control_protocol.hpp"
 #include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/cli.hpp"
-#include "standcal/daemon/control_protocol.hpp"
 #include "standcal/daemon/queue_daemon.hpp"
 #include "standcal/daemon/run.hpp"
 #include "standcal/daemon/stored_run.hpp"
@@ -99,7 +99,7 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
   ctx.data_dir = a.data_dir.empty() ? config.store.data_dir : a.data_dir;
   ctx.foreground = !daemon_mode;
   ctx.stop_requested = &g_stop_requested;
-  Notifier notifier = Notifier::FromEnvironment();
+  control::Notifier notifier = control::Notifier::FromEnvironment();
   ctx.notifier = &notifier;
   std::error_code ec;
   fs::create_directories(ctx.data_dir, ec);
@@ -142,16 +142,16 @@ std::string SocketPath(const Args& a) {
   return settings::ControlSocketOptions{}.socket_path;
 }
 
-std::string Number(const FlatJsonObject& o, const char* key, const char* format) {
-  const JsonValue* v = o.Find(key);
-  if (!v || v->type != JsonValue::Type::kNumber) return "-";
+std::string Number(const control::FlatJsonObject& o, const char* key, const char* format) {
+  const control::JsonValue* v = o.Find(key);
+  if (!v || v->type != control::JsonValue::Type::kNumber) return "-";
   char buf[64];
   std::snprintf(buf, sizeof buf, format, v->number);
   return buf;
 }
-std::string Text(const FlatJsonObject& o, const char* key) {
-  const JsonValue* v = o.Find(key);
-  return v && v->type == JsonValue::Type::kString ? v->string : "";
+std::string Text(const control::FlatJsonObject& o, const char* key) {
+  const control::JsonValue* v = o.Find(key);
+  return v && v->type == control::JsonValue::Type::kString ? v->string : "";
 }
 
 int Control(const std::string& cmd, const std::vector<std::string>& args) {
@@ -161,11 +161,11 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
                  cmd.c_str(), a.error.c_str(), cmd.c_str(), cmd == "status" ? " [--json]" : " [--reason TEXT]");
     return kExitUsage;
   }
-  FlatJsonWriter request;
+  control::FlatJsonWriter request;
   request.Add("cmd", cmd);
   if (!a.reason.empty()) request.Add("reason", a.reason);
   const std::string path = SocketPath(a);
-  auto reply = SendControlRequest(path, request.str());
+  auto reply = control::SendControlRequest(path, request.str());
   if (!reply.ok()) {
     // Without --data-dir the operator may have meant a foreground run, which
     // listens in its own data directory.
@@ -176,14 +176,14 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
                  reply.error().message.c_str(), hint);
     return kExitFailed;
   }
-  auto parsed = ParseFlatJsonObject(reply.value(), 1 << 20);
+  auto parsed = control::ParseFlatJsonObject(reply.value(), 1 << 20);
   if (a.json || !parsed.ok()) {
     std::printf("%s\n", reply.value().c_str());
     return parsed.ok() ? kExitOk : kExitFailed;
   }
-  const FlatJsonObject& o = parsed.value();
-  const JsonValue* ok = o.Find("ok");
-  if (ok && ok->type == JsonValue::Type::kBool && !ok->boolean) {
+  const control::FlatJsonObject& o = parsed.value();
+  const control::JsonValue* ok = o.Find("ok");
+  if (ok && ok->type == control::JsonValue::Type::kBool && !ok->boolean) {
     std::fprintf(stderr, "standcal %s: %s\n", cmd.c_str(), Text(o, "error").c_str());
     return kExitFailed;
   }
@@ -195,10 +195,10 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
     std::printf("idle: no run in progress (`standcal queue` lists the daemon's queue)\n");
     return kExitOk;
   }
-  const JsonValue* done = o.Find("positions_done");
-  const JsonValue* total = o.Find("positions_total");
-  const double d = done && done->type == JsonValue::Type::kNumber ? done->number : 0;
-  const double t = total && total->type == JsonValue::Type::kNumber ? total->number : 0;
+  const control::JsonValue* done = o.Find("positions_done");
+  const control::JsonValue* total = o.Find("positions_total");
+  const double d = done && done->type == control::JsonValue::Type::kNumber ? done->number : 0;
+  const double t = total && total->type == control::JsonValue::Type::kNumber ? total->number : 0;
   std::printf("run %s: %s\n", Text(o, "run_id").c_str(), Text(o, "phase").c_str());
   std::printf("position %s of %s (attempt %s), alpha %s°, beta %s°\n", Number(o, "position", "%.0f").c_str(),
               Number(o, "positions_total", "%.0f").c_str(), Number(o, "attempt", "%.0f").c_str(),

@@ -51,7 +51,7 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, in
   };
 
   s.Step(RunStep::kMove, p.index);
-  s.SetPhase(RunPhase::kMoving, where);
+  s.SetPhase(control::RunPhase::kMoving, where);
   // Each phase's stand time goes to the bench-time record (bench_time.hpp).
   WallTime phase_start = s.clock().Now();
   auto phase_done = [&](BenchPhase phase) {
@@ -67,7 +67,7 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, in
     return failed(moved.error());
   }
   s.Step(RunStep::kSettle, p.index);
-  s.SetPhase(RunPhase::kSettling, where);
+  s.SetPhase(control::RunPhase::kSettling, where);
   auto settled = Settle(s, {p.alpha_deg, p.beta_deg});
   phase_done(BenchPhase::kSettle);
   if (!settled.ok()) return failed(settled.error());
@@ -76,7 +76,7 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, in
   phase_done(BenchPhase::kBlockSettle);
   if (!block_settled.ok()) return failed(block_settled.error());
   s.Step(RunStep::kAcquire, p.index);
-  s.SetPhase(RunPhase::kMeasuring, where);
+  s.SetPhase(control::RunPhase::kMeasuring, where);
   auto acquired = Acquire(s, StandSeconds(s.config.run.dwell_s), true);
   phase_done(BenchPhase::kDwell);
   if (!acquired.ok()) return failed(acquired.error());
@@ -93,7 +93,7 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, in
     check.passed = false;
     check.failures.push_back(std::move(f));
   }
-  s.board.Update([&](StatusSnapshot& b) {
+  s.board.Update([&](control::StatusSnapshot& b) {
     b.alpha_spread_deg = check.alpha.spread;
     b.beta_spread_deg = check.beta.spread;
     b.alpha_trend_deg_s = check.alpha.slope;

@@ -27,7 +27,7 @@ Attempts AttemptUntilPassed(RunSession& s, const store::PlannedPosition& p, int 
   while (attempt < limit) {
     if (!HandleCommands(s)) return Attempts::kStop;
     ++attempt;
-    s.board.Update([&](StatusSnapshot& b) {
+    s.board.Update([&](control::StatusSnapshot& b) {
       b.position = shown;
       b.attempt = attempt;
       b.planned_alpha_deg = p.alpha_deg;
@@ -100,7 +100,7 @@ void MeasureAllPositions(RunSession& s) {
         }
       }
       const double per_position = clock.Since(loop_start).count() / std::max(measured_here, 1);
-      s.board.Update([&](StatusSnapshot& b) {
+      s.board.Update([&](control::StatusSnapshot& b) {
         b.positions_done += passed ? 1 : 0;
         b.eta_s = per_position * double(s.planned.size() - i - 1);
       });

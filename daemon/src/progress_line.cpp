@@ -20,7 +20,7 @@ std::string Clock(double s) {
 }
 }  // namespace
 
-std::string FormatProgressLine(const StatusSnapshot& s, WallSeconds elapsed) {
+std::string FormatProgressLine(const control::StatusSnapshot& s, WallSeconds elapsed) {
   char buf[160];
   std::snprintf(buf, sizeof buf, "[%d/%d] %-10s elapsed %s  ETA %s", s.position, s.positions_total, ToString(s.phase),
                 Clock(elapsed.count()).c_str(), Clock(s.eta_s).c_str());
@@ -29,7 +29,7 @@ std::string FormatProgressLine(const StatusSnapshot& s, WallSeconds elapsed) {
 
 bool ProgressLine::StdoutIsTerminal() { return isatty(STDOUT_FILENO) == 1; }
 
-void ProgressLine::Show(const StatusSnapshot& s, WallSeconds elapsed) {
+void ProgressLine::Show(const control::StatusSnapshot& s, WallSeconds elapsed) {
   if (!enabled_) return;
   std::printf("\r\033[K%s", FormatProgressLine(s, elapsed).c_str());
   std::fflush(stdout);

@@ -36,7 +36,7 @@ class QueueLoop {
   int Run() {
     SubmitOwnRunIfEmpty();
     handler_ = std::make_unique<QueueRequestHandler>(queue_, commands_);
-    server_ = std::make_unique<ControlServer>(daemon_config_.control, board_, commands_, handler_.get());
+    server_ = std::make_unique<control::ControlServer>(daemon_config_.control, board_, commands_, handler_.get());
     if (auto st = server_->Start(); !st.ok()) {
       spdlog::warn("control socket unavailable ({}); the queue runs without it", st.error().message);
       server_.reset();
@@ -177,8 +177,8 @@ class QueueLoop {
                                 std::to_string(pending.ok() ? pending.value() : 0) + " pending)";
     spdlog::info("queue: item {} started: {} {}", item.id, item.config_path, context);
     if (ctx_.notifier) ctx_.notifier->SetStatusContext(context);
-    StatusSnapshot fresh;
-    fresh.phase = RunPhase::kStarting;
+    control::StatusSnapshot fresh;
+    fresh.phase = control::RunPhase::kStarting;
     board_.Set(fresh);
 
     RunContext rc;
@@ -240,10 +240,10 @@ class QueueLoop {
       text += ", " + std::to_string(state->first) + " pending";
       if (state->second.paused) text += "; queue paused: " + state->second.pause_reason;
     }
-    board_.Update([&](StatusSnapshot& s) {
-      if (s.phase == RunPhase::kIdle && text == idle_text_) return;
-      StatusSnapshot idle;
-      idle.phase = RunPhase::kIdle;
+    board_.Update([&](control::StatusSnapshot& s) {
+      if (s.phase == control::RunPhase::kIdle && text == idle_text_) return;
+      control::StatusSnapshot idle;
+      idle.phase = control::RunPhase::kIdle;
       idle.last_report_dir = s.last_report_dir;
       idle.last_error = state.ok() ? "" : state.error().message;
       idle.updated_utc = store::UtcNowIso8601();
@@ -261,10 +261,10 @@ class QueueLoop {
   const settings::DaemonConfig& daemon_config_;
   const QueueDaemonContext& ctx_;
   LockedRunQueue queue_;
-  StatusBoard board_;
-  CommandQueue commands_;
+  control::StatusBoard board_;
+  control::CommandQueue commands_;
   std::unique_ptr<QueueRequestHandler> handler_;
-  std::unique_ptr<ControlServer> server_;
+  std::unique_ptr<control::ControlServer> server_;
   std::string idle_text_;
   int exit_code_ = kExitOk;
   bool fatal_ = false;  // the queue file failed

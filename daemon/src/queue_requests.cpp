@@ -10,16 +10,17 @@ namespace {
 
 std::string Key(int k, const char* field) { return "item" + std::to_string(k) + "_" + field; }
 
-const JsonValue* Field(const FlatJsonObject& o, const std::string& key, JsonValue::Type type) {
-  const JsonValue* v = o.Find(key);
+const control::JsonValue* Field(const control::FlatJsonObject& o, const std::string& key,
+                                control::JsonValue::Type type) {
+  const control::JsonValue* v = o.Find(key);
   return v && v->type == type ? v : nullptr;
 }
-std::string TextOf(const FlatJsonObject& o, const std::string& key) {
-  const JsonValue* v = Field(o, key, JsonValue::Type::kString);
+std::string TextOf(const control::FlatJsonObject& o, const std::string& key) {
+  const control::JsonValue* v = Field(o, key, control::JsonValue::Type::kString);
   return v ? v->string : "";
 }
-int64_t NumberOf(const FlatJsonObject& o, const std::string& key) {
-  const JsonValue* v = Field(o, key, JsonValue::Type::kNumber);
+int64_t NumberOf(const control::FlatJsonObject& o, const std::string& key) {
+  const control::JsonValue* v = Field(o, key, control::JsonValue::Type::kNumber);
   return v ? static_cast<int64_t>(v->number) : 0;
 }
 
@@ -36,46 +37,48 @@ std::string ValidateByLoading(const std::string& path) {
   }
 }
 
-QueueRequestHandler::QueueRequestHandler(LockedRunQueue& queue, CommandQueue& run_commands, ConfigValidator validate)
+QueueRequestHandler::QueueRequestHandler(LockedRunQueue& queue, control::CommandQueue& run_commands,
+                                         ConfigValidator validate)
     : queue_(queue), run_commands_(run_commands), validate_(std::move(validate)) {}
 
-std::optional<std::string> QueueRequestHandler::Handle(const ControlRequest& r, const PeerCredentials& peer) {
+std::optional<std::string> QueueRequestHandler::Handle(const control::ControlRequest& r,
+                                                       const control::PeerCredentials& peer) {
   switch (r.kind) {
-    case ControlCommandKind::kSubmit:
+    case control::ControlCommandKind::kSubmit:
       return Submit(r);
-    case ControlCommandKind::kQueue:
+    case control::ControlCommandKind::kQueue:
       return List();
-    case ControlCommandKind::kCancel:
+    case control::ControlCommandKind::kCancel:
       return Cancel(r, peer);
-    case ControlCommandKind::kQueuePause:
+    case control::ControlCommandKind::kQueuePause:
       return SetPaused(true, r.reason);
-    case ControlCommandKind::kQueueResume:
+    case control::ControlCommandKind::kQueueResume:
       return SetPaused(false, "");
-    case ControlCommandKind::kStatus:
+    case control::ControlCommandKind::kStatus:
       return std::nullopt;
-    case ControlCommandKind::kPause:
-    case ControlCommandKind::kResume:
-    case ControlCommandKind::kAbort:
-    case ControlCommandKind::kReport:
+    case control::ControlCommandKind::kPause:
+    case control::ControlCommandKind::kResume:
+    case control::ControlCommandKind::kAbort:
+    case control::ControlCommandKind::kReport:
       break;
   }
   // A run command: only while an item runs (then the run handles it).
   auto running = queue_.With([](store::RunQueue& q) { return q.Running(); });
-  if (!running) return FormatErrorReply(running.error().message);
+  if (!running) return control::FormatErrorReply(running.error().message);
   if (*running) return std::nullopt;
-  return FormatErrorReply(std::string(ToString(r.kind)) +
-                          ": no run in progress (the queue is idle; `standcal queue` lists it)");
+  return control::FormatErrorReply(std::string(ToString(r.kind)) +
+                                   ": no run in progress (the queue is idle; `standcal queue` lists it)");
 }
 
-std::string QueueRequestHandler::Submit(const ControlRequest& r) {
+std::string QueueRequestHandler::Submit(const control::ControlRequest& r) {
   // Loaded now, so a bad file is refused while the operator is there, with
   // the loader's message; it is loaded again when its turn comes.
   if (std::string why = validate_(r.config_path); !why.empty())
-    return FormatErrorReply("submit refused: configuration error: " + why);
+    return control::FormatErrorReply("submit refused: configuration error: " + why);
   auto ids = queue_.With([&](store::RunQueue& q) { return q.Submit(r.config_path, r.repeat); });
-  if (!ids) return FormatErrorReply("submit: " + ids.error().message);
+  if (!ids) return control::FormatErrorReply("submit: " + ids.error().message);
   queue_.Changed();
-  FlatJsonWriter w;
+  control::FlatJsonWriter w;
   w.Add("ok", true).Add("cmd", "submit").Add("config", r.config_path).Add("repeat", r.repeat);
   w.Add("first_id", ids->front()).Add("last_id", ids->back());
   return w.str();
@@ -90,19 +93,19 @@ std::string QueueRequestHandler::List() {
         if (!flags) return flags.error();
         return std::make_pair(std::move(items).value(), flags.value());
       });
-  if (!listed) return FormatErrorReply("queue: " + listed.error().message);
+  if (!listed) return control::FormatErrorReply("queue: " + listed.error().message);
   return FormatQueueReply(listed->first, listed->second);
 }
 
-std::string QueueRequestHandler::Cancel(const ControlRequest& r, const PeerCredentials& peer) {
+std::string QueueRequestHandler::Cancel(const control::ControlRequest& r, const control::PeerCredentials& peer) {
   // Under the queue's lock: the loop starts the next item (and clears a
   // stale abort) under the same lock, so this abort reaches the item found
   // running here.
   auto state = queue_.With([&](store::RunQueue& q) -> Result<store::QueueItemState> {
     auto s = q.Cancel(r.item_id, "cancelled before it started");
     if (s && *s == store::QueueItemState::kRunning) {
-      ControlCommand abort;
-      abort.kind = ControlCommandKind::kAbort;
+      control::ControlCommand abort;
+      abort.kind = control::ControlCommandKind::kAbort;
       abort.reason = "cancelled";
       abort.peer_uid = peer.uid;
       abort.peer_pid = peer.pid;
@@ -112,9 +115,9 @@ std::string QueueRequestHandler::Cancel(const ControlRequest& r, const PeerCrede
     }
     return s;
   });
-  if (!state) return FormatErrorReply("cancel: " + state.error().message);
+  if (!state) return control::FormatErrorReply("cancel: " + state.error().message);
   queue_.Changed();
-  FlatJsonWriter w;
+  control::FlatJsonWriter w;
   w.Add("ok", true).Add("cmd", "cancel").Add("id", r.item_id);
   w.Add("was", ToString(*state)).Add("now", *state == store::QueueItemState::kRunning ? "aborting" : "cancelled");
   return w.str();
@@ -123,9 +126,9 @@ std::string QueueRequestHandler::Cancel(const ControlRequest& r, const PeerCrede
 std::string QueueRequestHandler::SetPaused(bool paused, const std::string& reason) {
   auto st = queue_.With(
       [&](store::RunQueue& q) { return q.SetPaused(paused, reason.empty() && paused ? "by the operator" : reason); });
-  if (!st) return FormatErrorReply(st.error().message);
+  if (!st) return control::FormatErrorReply(st.error().message);
   queue_.Changed();
-  return FlatJsonWriter()
+  return control::FlatJsonWriter()
       .Add("ok", true)
       .Add("cmd", paused ? "queue_pause" : "queue_resume")
       .Add("paused", paused)
@@ -138,7 +141,7 @@ std::string FormatQueueReply(const std::vector<store::QueueItem>& items, const s
     pending += q.state == store::QueueItemState::kPending;
     finished += store::IsFinished(q.state);
   }
-  FlatJsonWriter w;
+  control::FlatJsonWriter w;
   w.Add("ok", true).Add("cmd", "queue").Add("paused", flags.paused).Add("pause_reason", flags.pause_reason);
   w.Add("pending", pending);
   // The latest finished, everything running, the earliest pending; id order.
@@ -163,10 +166,10 @@ std::string FormatQueueReply(const std::vector<store::QueueItem>& items, const s
   return w.str();
 }
 
-Result<QueueListing> ParseQueueReply(const FlatJsonObject& o) {
+Result<QueueListing> ParseQueueReply(const control::FlatJsonObject& o) {
   QueueListing l;
-  const JsonValue* n = Field(o, "items", JsonValue::Type::kNumber);
-  const JsonValue* paused = Field(o, "paused", JsonValue::Type::kBool);
+  const control::JsonValue* n = Field(o, "items", control::JsonValue::Type::kNumber);
+  const control::JsonValue* paused = Field(o, "paused", control::JsonValue::Type::kBool);
   if (!n || !paused) return MakeError(Error::Code::kProtocol, "not a queue reply (no \"items\" / \"paused\")");
   l.flags.paused = paused->boolean;
   l.flags.pause_reason = TextOf(o, "pause_reason");

@@ -18,7 +18,7 @@ std::string WriteReportNow(RunSession& s) {
     return "";
   }
   s.report_current = true;
-  s.board.Update([&](StatusSnapshot& b) { b.last_report_dir = r.report_dir; });
+  s.board.Update([&](control::StatusSnapshot& b) { b.last_report_dir = r.report_dir; });
   return r.report_dir;
 }
 

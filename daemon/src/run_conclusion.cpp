@@ -31,7 +31,7 @@ void LogVerification(RunSession& s, const VerificationResult& v) {
 }  // namespace
 
 void Conclude(RunSession& s) {
-  s.SetPhase(RunPhase::kComputing, "computing estimates");
+  s.SetPhase(control::RunPhase::kComputing, "computing estimates");
   const auto truth = SimulatedTruth(s.config, s.store->run_dir());
   // Estimates and report from what the store holds now.
   auto estimate_and_report = [&](RunEstimation& estimation, ReportOutcome& report) -> bool {
@@ -45,7 +45,7 @@ void Conclude(RunSession& s) {
     s.Step(RunStep::kReport, -1);
     report = BuildReport(s.config, *s.store, s.plan, estimation, truth);
     s.report_current = report.written;
-    if (report.written) s.board.Update([&](StatusSnapshot& b) { b.last_report_dir = report.report_dir; });
+    if (report.written) s.board.Update([&](control::StatusSnapshot& b) { b.last_report_dir = report.report_dir; });
     return true;
   };
   RunEstimation estimation;
@@ -81,7 +81,7 @@ void Conclude(RunSession& s) {
                     "iterations, linearisation remainder <= %.2g sigma)",
                     c.ratio, c.measurements, fine.iterations, fine.remainder_max_sigma);
       s.Log(store::EventLevel::kInfo, line);
-      s.board.Update([&](StatusSnapshot& b) { b.consistency_ratio = c.ratio; });
+      s.board.Update([&](control::StatusSnapshot& b) { b.consistency_ratio = c.ratio; });
     }
     const std::string& problem = c.problem;
     if (problem.empty()) break;
@@ -156,7 +156,7 @@ void Conclude(RunSession& s) {
   s.summary.completed = true;
   s.summary.state = store::RunState::kCompleted;
   s.summary.message = "report in " + report.report_dir;
-  s.SetPhase(RunPhase::kCompleted, "completed");
+  s.SetPhase(control::RunPhase::kCompleted, "completed");
   PrintEstimates(s, estimation.result, truth, report.report_dir);
   if (estimation.verification.active()) PrintVerification(s, estimation.verification);
   if (!calibration_line.empty()) s.Print("%s\n", calibration_line.c_str());

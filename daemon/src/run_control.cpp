@@ -8,12 +8,12 @@ namespace standcal::daemon {
 
 namespace {
 
-void Pause(RunSession& s, const ControlCommand& cmd) {
+void Pause(RunSession& s, const control::ControlCommand& cmd) {
   if (auto st = StopAxes(s); !st.ok()) s.Warn("pause: could not command the axes to stop: " + st.error().message);
   if (auto st = s.store->MarkState(store::RunState::kPaused); !st.ok())
     s.Warn("pause: cannot mark the run paused in the store: " + st.error().message);
   s.Log(store::EventLevel::kInfo, "paused by the operator" + (cmd.reason.empty() ? "" : ": " + cmd.reason));
-  s.SetPhase(RunPhase::kPaused, "paused");
+  s.SetPhase(control::RunPhase::kPaused, "paused");
 }
 
 void Resume(RunSession& s) {
@@ -34,7 +34,7 @@ bool HandleCommands(RunSession& s) {
       StopForRequest(s);
       return false;
     }
-    std::optional<ControlCommand> cmd = s.commands.TryPop();
+    std::optional<control::ControlCommand> cmd = s.commands.TryPop();
     if (!cmd && paused) {
       // Interruptible wait: a command, an abort or a signal ends it at once.
       (void)SleepUnless(s.clock(), WallSeconds(0.2), [&] {
@@ -44,13 +44,13 @@ bool HandleCommands(RunSession& s) {
       continue;
     }
     if (cmd) {
-      if (cmd->kind == ControlCommandKind::kPause && !paused) {
+      if (cmd->kind == control::ControlCommandKind::kPause && !paused) {
         paused = true;
         Pause(s, *cmd);
-      } else if (cmd->kind == ControlCommandKind::kResume && paused) {
+      } else if (cmd->kind == control::ControlCommandKind::kResume && paused) {
         paused = false;
         Resume(s);
-      } else if (cmd->kind == ControlCommandKind::kReport) {
+      } else if (cmd->kind == control::ControlCommandKind::kReport) {
         const std::string dir = WriteReportNow(s);
         if (!dir.empty()) s.Log(store::EventLevel::kInfo, "report written on request: " + dir);
       }

@@ -31,7 +31,7 @@ void StartControl(RunSession& s) {
     options.socket_path = (fs::absolute(s.context.data_dir, ec) / "control.sock").string();
     options.group.clear();
   }
-  s.server = std::make_unique<ControlServer>(options, s.board, s.commands);
+  s.server = std::make_unique<control::ControlServer>(options, s.board, s.commands);
   if (auto st = s.server->Start(); !st.ok()) {
     s.Warn("control socket unavailable (" + st.error().message + "); the run continues without it");
     s.server.reset();

@@ -198,11 +198,11 @@ bool OpenOrCreateRun(RunSession& s) {
   s.summary.positions_total = int(s.planned.size());
   auto done = s.store->CompletedPositions();
   s.summary.positions_resumed = done.ok() ? int(done.value().size()) : 0;
-  s.board.Update([&](StatusSnapshot& b) {
+  s.board.Update([&](control::StatusSnapshot& b) {
     b.run_id = s.summary.run_id;
     b.positions_total = s.summary.positions_total;
     b.positions_done = s.summary.positions_resumed;
-    b.phase = RunPhase::kConnecting;
+    b.phase = control::RunPhase::kConnecting;
   });
   return true;
 }

@@ -26,14 +26,14 @@ void RunSession::Log(store::EventLevel level, const std::string& text) {
   else
     spdlog::info("{}", text);
   if (level == store::EventLevel::kWarning || level == store::EventLevel::kError) {
-    board.Update([&](StatusSnapshot& s) { s.last_error = text; });
+    board.Update([&](control::StatusSnapshot& s) { s.last_error = text; });
     PublishDevices();
   }
 }
 
 void RunSession::PublishDevices() {
   const bool devices = HasDevices();
-  board.Update([&](StatusSnapshot& s) {
+  board.Update([&](control::StatusSnapshot& s) {
     s.updated_utc = store::UtcNowIso8601();
     if (devices) {
       s.turntable = hardware.turntable->Stats();
@@ -42,10 +42,10 @@ void RunSession::PublishDevices() {
   });
 }
 
-void RunSession::SetPhase(RunPhase phase, const std::string& text) {
-  board.Update([&](StatusSnapshot& s) {
+void RunSession::SetPhase(control::RunPhase phase, const std::string& text) {
+  board.Update([&](control::StatusSnapshot& s) {
     s.phase = phase;
-    if (phase == RunPhase::kFailed || phase == RunPhase::kAborted) s.last_error = text;
+    if (phase == control::RunPhase::kFailed || phase == control::RunPhase::kAborted) s.last_error = text;
   });
   PublishDevices();
   progress_.Show(board.Get(), steady_.Since(started_));
@@ -63,7 +63,7 @@ void RunSession::Heartbeat() {
   const WallTime now = clock().Now();
   if (now < last_heartbeat_ + WallSeconds(0.2)) return;
   last_heartbeat_ = now;
-  board.Update([&](StatusSnapshot& s) { s.updated_utc = store::UtcNowIso8601(); });
+  board.Update([&](control::StatusSnapshot& s) { s.updated_utc = store::UtcNowIso8601(); });
 }
 
 bool RunSession::StopWanted() const {

@@ -26,9 +26,9 @@ class RunSession {
   // (run_accuracy.hpp) before anything moves.
   settings::DaemonConfig config;
   const RunContext& context;
-  StatusBoard& board;
-  CommandQueue& commands;
-  std::unique_ptr<ControlServer> server;
+  control::StatusBoard& board;
+  control::CommandQueue& commands;
+  std::unique_ptr<control::ControlServer> server;
   std::unique_ptr<store::RunStore> store;
   estimator::Plan plan;
   std::optional<AccuracyChoice> accuracy;  // an accuracy-driven run's choice (accuracy_choice.hpp)
@@ -51,7 +51,7 @@ class RunSession {
   // status' last_error, so `standcal status` shows what the log says.
   void Log(store::EventLevel level, const std::string& text);
   void Warn(const std::string& text) { Log(store::EventLevel::kWarning, text); }
-  void SetPhase(RunPhase phase, const std::string& text);
+  void SetPhase(control::RunPhase phase, const std::string& text);
   // The status board's device statistics and updated_utc, now (also while a
   // step is recovering, so status never freezes).
   void PublishDevices();
@@ -75,8 +75,8 @@ class RunSession {
   }
 
  private:
-  StatusBoard own_board_;
-  CommandQueue own_commands_;
+  control::StatusBoard own_board_;
+  control::CommandQueue own_commands_;
   SteadyWallClock steady_;
   WallTime last_heartbeat_{};
   ProgressLine progress_;

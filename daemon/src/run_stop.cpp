@@ -42,9 +42,9 @@ void SafeStop(RunSession& s, const std::string& reason, StopKind kind) {
     spdlog::error("{}", message);
     if (axes_level == store::EventLevel::kError) spdlog::error("{}", axes);
   }
-  s.SetPhase(kind == StopKind::kAborted  ? RunPhase::kAborted
-             : kind == StopKind::kFailed ? RunPhase::kFailed
-                                         : RunPhase::kStopping,
+  s.SetPhase(kind == StopKind::kAborted  ? control::RunPhase::kAborted
+             : kind == StopKind::kFailed ? control::RunPhase::kFailed
+                                         : control::RunPhase::kStopping,
              message);
 }
 

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include "standcal/config/section.hpp"
-
 namespace standcal::checks {
 
 namespace {

@@ -15,7 +15,6 @@
 #include <random>
 
 #include "sqlite_db.hpp"
-#include "standcal/config/section.hpp"
 #include "standcal/store/sha256.hpp"
 
 namespace standcal::store {

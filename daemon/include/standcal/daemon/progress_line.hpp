@@ -7,19 +7,19 @@
 #include <string>
 
 #include "standcal/common/clock.hpp"
-#include "standcal/daemon/control_protocol.hpp"
+#include "standcal/control/control_protocol.hpp"
 
 namespace standcal::daemon {
 
 // The text of the line (pure, tested): "[12/27] measuring  elapsed 3:05  ETA 4:10".
-std::string FormatProgressLine(const StatusSnapshot& s, WallSeconds elapsed);
+std::string FormatProgressLine(const control::StatusSnapshot& s, WallSeconds elapsed);
 
 class ProgressLine {
  public:
   // Shown only when `enabled` (a foreground run whose standard output is a terminal).
   explicit ProgressLine(bool enabled) : enabled_(enabled) {}
   static bool StdoutIsTerminal();
-  void Show(const StatusSnapshot& s, WallSeconds elapsed);
+  void Show(const control::StatusSnapshot& s, WallSeconds elapsed);
   // Erases a shown line, so that ordinary output starts on a clean line.
   void Clear();
 

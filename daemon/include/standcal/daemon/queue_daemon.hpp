@@ -26,7 +26,7 @@ struct QueueDaemonContext {
   // exit code (`--once`: the daemon's behaviour before the queue).
   bool once = false;
   std::atomic<bool>* stop_requested = nullptr;  // SIGTERM/SIGINT
-  Notifier* notifier = nullptr;
+  control::Notifier* notifier = nullptr;
   HardwareMaker make_hardware;  // tests: the devices of every run; default MakeHardware
   // Tests: called as each run's step starts.
   std::function<void(RunStep step, int position)> on_step;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "standcal/daemon/control_socket.hpp"
+#include "standcal/control/control_socket.hpp"
 #include "standcal/daemon/locked_run_queue.hpp"
 
 namespace standcal::daemon {
@@ -19,20 +19,22 @@ namespace standcal::daemon {
 using ConfigValidator = std::function<std::string(const std::string& path)>;
 std::string ValidateByLoading(const std::string& path);
 
-class QueueRequestHandler : public ControlRequestHandler {
+class QueueRequestHandler : public control::ControlRequestHandler {
  public:
   // `run_commands`: the queue the running item's run drains (cancel of the
   // running item pushes an abort there).
-  QueueRequestHandler(LockedRunQueue& queue, CommandQueue& run_commands, ConfigValidator validate = ValidateByLoading);
-  std::optional<std::string> Handle(const ControlRequest& request, const PeerCredentials& peer) override;
+  QueueRequestHandler(LockedRunQueue& queue, control::CommandQueue& run_commands,
+                      ConfigValidator validate = ValidateByLoading);
+  std::optional<std::string> Handle(const control::ControlRequest& request,
+                                    const control::PeerCredentials& peer) override;
 
  private:
-  std::string Submit(const ControlRequest& request);
+  std::string Submit(const control::ControlRequest& request);
   std::string List();
-  std::string Cancel(const ControlRequest& request, const PeerCredentials& peer);
+  std::string Cancel(const control::ControlRequest& request, const control::PeerCredentials& peer);
   std::string SetPaused(bool paused, const std::string& reason);
   LockedRunQueue& queue_;
-  CommandQueue& run_commands_;
+  control::CommandQueue& run_commands_;
   ConfigValidator validate_;
 };
 
@@ -53,6 +55,6 @@ struct QueueListing {
   int pending_omitted = 0, finished_omitted = 0;
   std::vector<store::QueueItem> items;
 };
-Result<QueueListing> ParseQueueReply(const FlatJsonObject& reply);
+Result<QueueListing> ParseQueueReply(const control::FlatJsonObject& reply);
 
 }  // namespace standcal::daemon

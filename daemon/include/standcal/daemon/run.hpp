@@ -12,9 +12,9 @@
 #include <memory>
 #include <string>
 
-#include "standcal/daemon/control_socket.hpp"
+#include "standcal/control/control_socket.hpp"
+#include "standcal/control/notifier.hpp"
 #include "standcal/daemon/hardware.hpp"
-#include "standcal/daemon/notifier.hpp"
 #include "standcal/daemon/run_report.hpp"
 #include "standcal/settings/daemon_config.hpp"
 #include "standcal/store/run_store.hpp"
@@ -50,7 +50,7 @@ struct RunContext {
   std::string data_dir;                         // runs live in data_dir/<run-id>/
   bool foreground = true;                       // print progress on stdout
   std::atomic<bool>* stop_requested = nullptr;  // SIGTERM/SIGINT: stop safely, keep the run resumable
-  Notifier* notifier = nullptr;
+  control::Notifier* notifier = nullptr;
   // For tests and embedding (all optional):
   HardwareMaker make_hardware;  // builds the devices; default MakeHardware
   // Called as each step starts, with the planned position's index (-1 for
@@ -58,9 +58,9 @@ struct RunContext {
   std::function<void(RunStep step, int position)> on_step;
   // Operator commands in-process; default: the run's own queue, fed by the
   // control socket. The socket (when started) feeds this one too.
-  CommandQueue* commands = nullptr;
-  StatusBoard* status = nullptr;  // the published status; default: the run's own
-  bool control_socket = true;     // serve the control socket
+  control::CommandQueue* commands = nullptr;
+  control::StatusBoard* status = nullptr;  // the published status; default: the run's own
+  bool control_socket = true;              // serve the control socket
 };
 
 // Never throws: every failure is in the summary, the axes are stopped first.

@@ -22,10 +22,6 @@
 
 struct sqlite3;
 
-namespace standcal::config {
-class Section;
-}
-
 namespace standcal::store {
 
 enum class RunState { kRunning, kPaused, kCompleted, kFailed, kAborted };

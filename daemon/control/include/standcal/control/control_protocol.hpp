@@ -23,7 +23,7 @@
 #include "standcal/drivers/accelerometer_block.hpp"
 #include "standcal/drivers/turntable.hpp"
 
-namespace standcal::daemon {
+namespace standcal::control {
 
 struct JsonValue {
   enum class Type { kString, kNumber, kBool, kNull };
@@ -160,4 +160,4 @@ std::string FormatStatusReply(const StatusSnapshot& status);
 // which acts on it at its next check (state changes show in status).
 std::string FormatQueuedReply(ControlCommandKind kind, const StatusSnapshot& status);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::control

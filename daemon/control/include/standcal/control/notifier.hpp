@@ -15,7 +15,7 @@
 
 #include "standcal/common/result.hpp"
 
-namespace standcal::daemon {
+namespace standcal::control {
 
 class Notifier {
  public:
@@ -58,4 +58,4 @@ class Notifier {
   std::string status_context_;
 };
 
-}  // namespace standcal::daemon
+}  // namespace standcal::control

@@ -1,4 +1,4 @@
-#include "standcal/daemon/control_protocol.hpp"
+#include "standcal/control/control_protocol.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 
-namespace standcal::daemon {
+namespace standcal::control {
 
 namespace {
 
@@ -549,4 +549,4 @@ std::string FormatQueuedReply(ControlCommandKind kind, const StatusSnapshot& s) 
   return w.str();
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::control

@@ -1,4 +1,4 @@
-#include "standcal/daemon/notifier.hpp"
+#include "standcal/control/notifier.hpp"
 
 #include <systemd/sd-daemon.h>
 
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 
-namespace standcal::daemon {
+namespace standcal::control {
 
 namespace {
 std::string OneLine(std::string s) {
@@ -77,4 +77,4 @@ Status Notifier::NotifyStopping(const std::string& status_line) {
   return Send(m);
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::control

@@ -30,14 +30,10 @@
 #include <vector>
 
 #include "standcal/common/result.hpp"
-#include "standcal/daemon/control_protocol.hpp"
+#include "standcal/control/control_protocol.hpp"
 #include "standcal/settings/control_options.hpp"
 
-namespace standcal::config {
-class Section;
-}
-
-namespace standcal::daemon {
+namespace standcal::control {
 
 // The run loop's published status. Thread-safe; copies in and out.
 class StatusBoard {
@@ -167,4 +163,4 @@ class ControlServer {
 Result<std::string> SendControlRequest(const std::string& socket_path, const std::string& request_line,
                                        std::chrono::milliseconds timeout = std::chrono::seconds(5));
 
-}  // namespace standcal::daemon
+}  // namespace standcal::control

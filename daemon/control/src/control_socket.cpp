@@ -1,4 +1,4 @@
-#include "standcal/daemon/control_socket.hpp"
+#include "standcal/control/control_socket.hpp"
 
 #include <fcntl.h>
 #include <grp.h>
@@ -14,9 +14,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "standcal/config/section.hpp"
-
-namespace standcal::daemon {
+namespace standcal::control {
 
 namespace {
 
@@ -430,4 +428,4 @@ Result<std::string> SendControlRequest(const std::string& socket_path, const std
   }
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::control
