@@ -33,10 +33,10 @@
 #include <vector>
 
 #include "standcal/config/section.hpp"
-#include "standcal/daemon/accuracy_choice.hpp"
 #include "standcal/estimator/plan.hpp"
 #include "standcal/estimator/plan_cache.hpp"
 #include "standcal/estimator/predicted_errors.hpp"
+#include "standcal/planning/accuracy_choice.hpp"
 
 using namespace standcal::estimator;
 namespace fs = std::filesystem;
@@ -234,18 +234,18 @@ int main(int argc, char** argv) {
       // The accuracy-driven choice for the union's errors at the setup's dwell.
       const double k = 4, s_white = 1e-4, rate = 100;
       auto sigma_of = [&](double dwell) { return k * s_white / std::sqrt(dwell * rate); };
-      std::vector<standcal::daemon::AccuracyRequirement> required;
+      std::vector<standcal::planning::AccuracyRequirement> required;
       // Equal errors to 0.1 %: the union's σ·Σ|w| at the setup's dwell, with
       // room for the remainder (< 0.1 % of every bound, docs/estimator.md).
       for (const auto& t : own.targets)
         required.push_back({t.target.name, t.guaranteed_error * sigma_of(o.motion.dwell_s) * 1.001});
-      std::vector<standcal::daemon::AccuracyCandidate> candidates;
+      std::vector<standcal::planning::AccuracyCandidate> candidates;
       std::vector<RunTime> times;
       for (const auto& [tol, plan] : joint_plans)
         for (double dwell : {4.0, 6.0, 8.0, 10.0, 15.0, 20.0, 30.0}) {
           MotionOptions m = o.motion;
           m.dwell_s = dwell;
-          standcal::daemon::AccuracyCandidate c;
+          standcal::planning::AccuracyCandidate c;
           c.tolerance = tol;
           c.dwell_s = dwell;
           c.sigma = sigma_of(dwell);
@@ -256,7 +256,8 @@ int main(int argc, char** argv) {
             c.targets.push_back({e.name, e.sum_abs_w, e.remainder, e.total});
           candidates.push_back(std::move(c));
         }
-      const auto choice = standcal::daemon::ChooseAccuracyRun(required, std::move(candidates), k, "white noise model");
+      const auto choice =
+          standcal::planning::ChooseAccuracyRun(required, std::move(candidates), k, "white noise model");
       Row r;
       if (const auto* c = choice.Chosen()) {
         char name[80];

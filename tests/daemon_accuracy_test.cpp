@@ -9,13 +9,13 @@
 #include "standcal/checks/allan_deviation.hpp"
 #include "standcal/checks/noise_characterisation.hpp"
 #include "standcal/config/section.hpp"
-#include "standcal/daemon/accuracy_choice.hpp"
+#include "standcal/planning/accuracy_choice.hpp"
 #include "standcal/settings/daemon_config.hpp"
 
 using namespace standcal;
 using namespace standcal::settings;
 using namespace standcal::checks;
-using namespace standcal::daemon;
+using namespace standcal::planning;
 using Catch::Contains;
 
 TEST_CASE("Allan deviation of a hand-computed series", "[daemon][accuracy]") {

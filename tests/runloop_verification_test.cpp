@@ -5,8 +5,13 @@
 
 #include "runloop_util.hpp"
 #include "standcal/estimator/model.hpp"
+#include "standcal/planning/verification_positions.hpp"
 
 using namespace runloop;
+using namespace standcal::settings;
+using namespace standcal::store;
+using namespace standcal::planning;
+using namespace standcal::daemon;
 
 namespace {
 

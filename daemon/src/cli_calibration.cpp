@@ -4,13 +4,13 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/cli.hpp"
 #include "standcal/daemon/run.hpp"
 #include "standcal/daemon/run_calibration.hpp"
 #include "standcal/daemon/run_estimation.hpp"
 #include "standcal/daemon/run_report.hpp"
 #include "standcal/daemon/stored_run.hpp"
+#include "standcal/planning/accuracy_record.hpp"
 
 namespace standcal::daemon {
 

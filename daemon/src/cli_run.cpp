@@ -10,11 +10,11 @@
 #include <filesystem>
 
 #include "standcal/control/control_protocol.hpp"
-#include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/cli.hpp"
 #include "standcal/daemon/queue_daemon.hpp"
 #include "standcal/daemon/run.hpp"
 #include "standcal/daemon/stored_run.hpp"
+#include "standcal/planning/accuracy_record.hpp"
 
 namespace standcal::daemon {
 

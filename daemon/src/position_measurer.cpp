@@ -54,12 +54,12 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, in
   s.SetPhase(control::RunPhase::kMoving, where);
   // Each phase's stand time goes to the bench-time record (bench_time.hpp).
   WallTime phase_start = s.clock().Now();
-  auto phase_done = [&](BenchPhase phase) {
+  auto phase_done = [&](planning::BenchPhase phase) {
     s.bench.Add(phase, s.time().ToStand(s.clock().Since(phase_start)));
     phase_start = s.clock().Now();
   };
   auto moved = MoveWithRecovery(s, {p.alpha_deg, p.beta_deg});
-  phase_done(BenchPhase::kMove);
+  phase_done(planning::BenchPhase::kMove);
   if (!moved.ok()) {
     // A stand that did not hold the target (stall, creep) is stopped before the attempt is stored.
     if (moved.error().code == Error::Code::kMissedTarget)
@@ -69,16 +69,16 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, in
   s.Step(RunStep::kSettle, p.index);
   s.SetPhase(control::RunPhase::kSettling, where);
   auto settled = Settle(s, {p.alpha_deg, p.beta_deg});
-  phase_done(BenchPhase::kSettle);
+  phase_done(planning::BenchPhase::kSettle);
   if (!settled.ok()) return failed(settled.error());
   s.Step(RunStep::kBlockSettle, p.index);
   auto block_settled = SettleBlock(s);
-  phase_done(BenchPhase::kBlockSettle);
+  phase_done(planning::BenchPhase::kBlockSettle);
   if (!block_settled.ok()) return failed(block_settled.error());
   s.Step(RunStep::kAcquire, p.index);
   s.SetPhase(control::RunPhase::kMeasuring, where);
   auto acquired = Acquire(s, StandSeconds(s.config.run.dwell_s), true);
-  phase_done(BenchPhase::kDwell);
+  phase_done(planning::BenchPhase::kDwell);
   if (!acquired.ok()) return failed(acquired.error());
   s.Step(RunStep::kCheck, p.index);
   auto checked = checks::CheckDwell(acquired->series, acquired->timing, s.config.checks,

@@ -17,8 +17,8 @@ struct RequirementRow {
 
 std::vector<RequirementRow> Rows(const ReportData& d) {
   std::vector<RequirementRow> rows;
-  const AccuracyCandidate* c = d.accuracy->Chosen();
-  for (const AccuracyRequirement& r : d.accuracy->requirements) {
+  const planning::AccuracyCandidate* c = d.accuracy->Chosen();
+  for (const planning::AccuracyRequirement& r : d.accuracy->requirements) {
     RequirementRow row{r.name, r.required};
     if (c)
       for (const auto& t : c->targets)
@@ -48,7 +48,7 @@ void EmitAccuracyReportYaml(YAML::Emitter& e, const ReportData& d) {
   e << YAML::EndSeq;
   e << YAML::Key << "all_met" << YAML::Value << all;
   e << YAML::Key << "run" << YAML::Value;
-  EmitAccuracyYaml(e, *d.accuracy);
+  planning::EmitAccuracyYaml(e, *d.accuracy);
   e << YAML::EndMap;
 }
 
@@ -68,7 +68,7 @@ std::string AccuracyHtml(const ReportData& d) {
          (r.met() ? "yes" : "no") + "</td></tr>\n";
   h += "</table>\n<table>\n<tr><th>tolerance</th><th>dwell (s)</th><th>σ</th><th>positions</th><th>bench time (s)</th>"
        "<th>verdict</th></tr>\n";
-  for (const AccuracyCandidate& c : d.accuracy->candidates)
+  for (const planning::AccuracyCandidate& c : d.accuracy->candidates)
     h += "<tr>" + cell(c.tolerance) + cell(c.dwell_s) + cell(c.sigma) + "<td class=\"num\">" +
          std::to_string(c.positions) + "</td>" + cell(c.bench_time_s) + "<td>" + XmlEscape(c.verdict) + "</td></tr>\n";
   h += "</table>\n";

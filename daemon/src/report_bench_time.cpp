@@ -1,6 +1,9 @@
 // The report's bench-time section: see report_bench_time.hpp.
 #include "report_bench_time.hpp"
 
+#include "standcal/daemon/bench_time_section.hpp"
+#include "standcal/planning/bench_time.hpp"
+
 #include <cmath>
 
 #include "report_charts.hpp"
@@ -68,6 +71,23 @@ std::string BenchTimeHtml(const ReportData& d) {
     h += "<p>The union of the per-target plans would take " + std::to_string(b.union_positions) + " positions, " +
          FormatNumber(*b.union_total_s, 4) + " s predicted.</p>\n";
   return h;
+}
+
+std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, const std::string& run_dir) {
+  if (!plan.run_time) return std::nullopt;
+  const estimator::RunTime& r = *plan.run_time;
+  ReportBenchTime b;
+  b.plan = planning::PlanKind(plan);
+  b.predicted = {r.moves_s, r.settle_s, r.block_settle_s, r.dwell_s, checks::kNaN, r.total_s, r.positions};
+  if (auto rec = planning::LoadBenchTime(run_dir); rec.ok()) {
+    const planning::BenchTimeRecord& a = rec.value();
+    b.actual = ReportBenchTimes{a.moves_s, a.settle_s, a.block_settle_s, a.dwell_s, a.other_s, a.total_s(), a.attempts};
+  }
+  if (plan.joint && plan.joint->union_positions > 0) {
+    b.union_positions = plan.joint->union_positions;
+    b.union_total_s = plan.joint->union_run_time.total_s;
+  }
+  return b;
 }
 
 }  // namespace standcal::daemon

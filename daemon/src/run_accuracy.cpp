@@ -9,9 +9,9 @@
 #include "acquire.hpp"
 #include "standcal/checks/noise_characterisation.hpp"
 #include "standcal/checks/position_checks.hpp"
-#include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/run_plan_source.hpp"
 #include "standcal/estimator/predicted_errors.hpp"
+#include "standcal/planning/accuracy_record.hpp"
 
 namespace standcal::daemon {
 
@@ -108,17 +108,17 @@ bool ChooseRunForAccuracy(RunSession& s) {
   }
   s.Print("%s\n", noise->BriefReport().c_str());
   // 3. The candidates and the choice.
-  std::vector<AccuracyRequirement> requirements;
+  std::vector<planning::AccuracyRequirement> requirements;
   for (const auto& t : plans.front().targets)
     if (auto r = a.RequiredFor(t.target.name)) requirements.push_back({t.target.name, *r});
-  std::vector<AccuracyCandidate> candidates;
+  std::vector<planning::AccuracyCandidate> candidates;
   std::vector<size_t> plan_of;
   for (size_t i = 0; i < plans.size(); ++i) {
     for (size_t j = 0; j < a.dwell_s.size(); ++j) {
       estimator::MotionOptions motion = c.plan.motion;
       motion.dwell_s = a.dwell_s[j];
       const estimator::RunTime rt = estimator::WithPerPositionTimes(*plans[i].run_time, motion);
-      AccuracyCandidate cand;
+      planning::AccuracyCandidate cand;
       cand.tolerance = tolerances[i];
       cand.dwell_s = a.dwell_s[j];
       cand.sigma = checks::GuaranteedSigma(*noise, j, a.coverage, rt.total_s);
@@ -131,7 +131,8 @@ bool ChooseRunForAccuracy(RunSession& s) {
       plan_of.push_back(i);
     }
   }
-  AccuracyChoice choice = ChooseAccuracyRun(requirements, std::move(candidates), a.coverage, noise->BriefReport());
+  planning::AccuracyChoice choice =
+      planning::ChooseAccuracyRun(requirements, std::move(candidates), a.coverage, noise->BriefReport());
   s.Print("%s\n", choice.BriefReport().c_str());
   for (const std::string& line : choice.TableLines()) s.Print("%s\n", line.c_str());
   if (!choice.ok) {
@@ -139,7 +140,7 @@ bool ChooseRunForAccuracy(RunSession& s) {
     return false;
   }
   const size_t k = plan_of[size_t(choice.chosen)];
-  ApplyAccuracyChoice(c, choice);
+  planning::ApplyAccuracyChoice(c, choice);
   s.plan = std::move(plans[k]);
   s.plan.options.sigma = c.plan.sigma;
   s.plan_provenance = provenance[k];

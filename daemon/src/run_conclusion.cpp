@@ -110,7 +110,7 @@ void Conclude(RunSession& s) {
   // meet every requirement, not only the prediction that chose the run.
   if (s.accuracy) {
     std::string missed;
-    for (const AccuracyRequirement& r : s.accuracy->requirements)
+    for (const planning::AccuracyRequirement& r : s.accuracy->requirements)
       for (const auto& e : estimation.result.parameters)
         if (e.name == r.name && !(e.guaranteed_error.value_or(INFINITY) <= r.required)) {
           char buf[200];

@@ -71,8 +71,8 @@ void RunSteps(RunSession& s) {
   if (!OpenOrCreateRun(s)) return;
   // The plan and its predicted bench time, before the first move (bench_time.hpp).
   // With verification positions the prediction covers them too.
-  const estimator::Plan timed = PlanTimedWithVerification(s.plan, s.planned, s.config.plan.motion);
-  std::vector<std::string> lines = PlanAndBenchTimeLines(timed, s.plan_provenance);
+  const estimator::Plan timed = planning::PlanTimedWithVerification(s.plan, s.planned, s.config.plan.motion);
+  std::vector<std::string> lines = planning::PlanAndBenchTimeLines(timed, s.plan_provenance);
   if (s.planned.size() > s.plan.positions.size())
     lines.push_back("  of the " + std::to_string(s.planned.size()) + " positions, " +
                     std::to_string(s.planned.size() - s.plan.positions.size()) +
@@ -81,7 +81,7 @@ void RunSteps(RunSession& s) {
     s.Print("%s\n", line.c_str());
     s.Log(store::EventLevel::kInfo, line);
   }
-  s.bench = BenchTimer::Resume(s.store->run_dir());
+  s.bench = planning::BenchTimer::Resume(s.store->run_dir());
   StartControl(s);
   if (!StartHardware(s)) return;
   MeasureAllPositions(s);

@@ -1,7 +1,9 @@
 #include "run_plan.hpp"
+
 #include "run_accuracy.hpp"
-#include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/run_plan_source.hpp"
+#include "standcal/planning/accuracy_record.hpp"
+#include "standcal/planning/verification_positions.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -62,12 +64,12 @@ bool ResumeRun(RunSession& s, const std::string& dir) {
     return false;
   }
   // An accuracy-driven run continues with the σ and dwell it chose.
-  if (Status st = ApplyStoredAccuracyChoice(s.config, s.store->run_dir()); !st.ok()) {
+  if (Status st = planning::ApplyStoredAccuracyChoice(s.config, s.store->run_dir()); !st.ok()) {
     s.summary.message = "cannot resume: " + st.error().message;
     return false;
   }
   if (s.config.accuracy) {
-    auto choice = LoadAccuracyChoice(s.store->run_dir());
+    auto choice = planning::LoadAccuracyChoice(s.store->run_dir());
     if (choice.ok()) s.accuracy = std::move(choice).value();
     s.plan.options.sigma = s.config.plan.sigma;
   }
@@ -105,8 +107,8 @@ bool CreateRun(RunSession& s) {
   // estimated from (verification.hpp).
   std::string verify_line;
   if (c.verify.positions > 0) {
-    const VerificationPositions v =
-        ChooseVerificationPositions(c.plan.grid, s.plan.positions, c.verify.positions, c.plan.motion);
+    const planning::VerificationPositions v =
+        planning::ChooseVerificationPositions(c.plan.grid, s.plan.positions, c.verify.positions, c.plan.motion);
     if (!v.error.empty()) {
       s.summary.message = v.error;
       return false;
@@ -159,7 +161,7 @@ bool CreateRun(RunSession& s) {
     return false;
   }
   if (s.accuracy) {
-    if (auto st = WriteAccuracyChoice(s.store->run_dir(), *s.accuracy); !st.ok()) {
+    if (auto st = planning::WriteAccuracyChoice(s.store->run_dir(), *s.accuracy); !st.ok()) {
       // Without its choice the run could not be resumed or reported with its σ.
       s.store.reset();
       std::error_code ec;

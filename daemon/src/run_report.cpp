@@ -7,9 +7,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include "standcal/daemon/accuracy_record.hpp"
-#include "standcal/daemon/bench_time.hpp"
+#include "standcal/daemon/bench_time_section.hpp"
 #include "standcal/daemon/report.hpp"
+#include "standcal/planning/accuracy_record.hpp"
+#include "standcal/planning/bench_time.hpp"
 #include "standcal/store/atomic_text_file.hpp"
 
 namespace standcal::daemon {
@@ -60,10 +61,11 @@ ReportOutcome BuildReport(const settings::DaemonConfig& config, const store::Run
   data.metadata.sigma = config.plan.sigma;
   data.metadata.accel_unit = drivers::ToString(config.block.unit);
   data.positions = ReportPositionsFromStore(planned.value(), attempts.value());
-  data.bench_time =
-      ReportBenchTimeOf(PlanTimedWithVerification(plan, planned.value(), config.plan.motion), store.run_dir());
+  data.bench_time = ReportBenchTimeOf(planning::PlanTimedWithVerification(plan, planned.value(), config.plan.motion),
+                                      store.run_dir());
   if (config.accuracy)
-    if (auto choice = LoadAccuracyChoice(store.run_dir()); choice.ok()) data.accuracy = std::move(choice).value();
+    if (auto choice = planning::LoadAccuracyChoice(store.run_dir()); choice.ok())
+      data.accuracy = std::move(choice).value();
   if (estimation.ok()) {
     for (auto& row : data.positions) {
       if (!row.measured || !row.passed) continue;

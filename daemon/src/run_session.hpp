@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "standcal/daemon/accuracy_choice.hpp"
-#include "standcal/daemon/bench_time.hpp"
 #include "standcal/daemon/progress_line.hpp"
 #include "standcal/daemon/run.hpp"
+#include "standcal/planning/accuracy_choice.hpp"
+#include "standcal/planning/bench_time.hpp"
 
 namespace standcal::daemon {
 
@@ -31,11 +31,11 @@ class RunSession {
   std::unique_ptr<control::ControlServer> server;
   std::unique_ptr<store::RunStore> store;
   estimator::Plan plan;
-  std::optional<AccuracyChoice> accuracy;  // an accuracy-driven run's choice (accuracy_choice.hpp)
-  std::string plan_provenance;             // where a new run's plan came from (run_plan_source.hpp)
+  std::optional<planning::AccuracyChoice> accuracy;  // an accuracy-driven run's choice (accuracy_choice.hpp)
+  std::string plan_provenance;                       // where a new run's plan came from (run_plan_source.hpp)
   std::vector<store::PlannedPosition> planned;
-  BenchTimer bench;   // what the attempts took, stand seconds (bench_time.yaml)
-  Hardware hardware;  // empty until the devices are made
+  planning::BenchTimer bench;  // what the attempts took, stand seconds (bench_time.yaml)
+  Hardware hardware;           // empty until the devices are made
   RunSummary summary;
   bool stopped = false;         // SafeStop ran: the run ends now
   bool report_current = false;  // the report files reflect the store as it is

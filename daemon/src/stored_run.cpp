@@ -3,8 +3,8 @@
 #include <filesystem>
 
 #include "standcal/config/section.hpp"
-#include "standcal/daemon/accuracy_record.hpp"
 #include "standcal/daemon/hardware.hpp"
+#include "standcal/planning/accuracy_record.hpp"
 
 namespace standcal::daemon {
 
@@ -14,7 +14,7 @@ Result<StoredRunEstimate> EstimateStoredRun(const store::RunStore& store, const 
   try {
     out.config = settings::ParseDaemonConfig(meta.config_text, run_dir + " (configuration stored with the run)");
     // An accuracy-driven run's σ and dwell are in its accuracy.yaml.
-    if (Status st = ApplyStoredAccuracyChoice(out.config, run_dir); !st.ok()) return st.error();
+    if (Status st = planning::ApplyStoredAccuracyChoice(out.config, run_dir); !st.ok()) return st.error();
     out.plan = estimator::PlanFromYaml(
         config::Section::LoadFile((std::filesystem::path(run_dir) / "plan.yaml").string()), out.config.plan);
   } catch (const config::ConfigError& e) {

@@ -16,7 +16,7 @@
 
 #include "standcal/checks/position_checks.hpp"
 #include "standcal/common/result.hpp"
-#include "standcal/daemon/accuracy_choice.hpp"
+#include "standcal/planning/accuracy_choice.hpp"
 #include "standcal/store/run_store.hpp"
 
 namespace standcal::daemon {
@@ -137,8 +137,8 @@ struct ReportData {
   std::optional<ReportFineStage> fine_stage;
   std::vector<std::string> assumption_violations;  // what the data contradict (empty: nothing)
   std::optional<ReportBenchTime> bench_time;
-  std::optional<ReportVerification> verification;  // only for a run with verification positions
-  std::optional<AccuracyChoice> accuracy;          // an accuracy-driven run's choice (its accuracy.yaml)
+  std::optional<ReportVerification> verification;    // only for a run with verification positions
+  std::optional<planning::AccuracyChoice> accuracy;  // an accuracy-driven run's choice (its accuracy.yaml)
 };
 
 struct ReportFiles {

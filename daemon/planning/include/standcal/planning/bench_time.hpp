@@ -12,11 +12,11 @@
 
 #include "standcal/common/clock.hpp"
 #include "standcal/common/result.hpp"
-#include "standcal/daemon/report.hpp"
 #include "standcal/estimator/motion.hpp"
 #include "standcal/estimator/plan.hpp"
+#include "standcal/store/run_store.hpp"
 
-namespace standcal::daemon {
+namespace standcal::planning {
 
 // What the run's attempts took, stand seconds. `other_s`: the rest of each
 // attempt (checks, storing, host time between the phases).
@@ -49,10 +49,6 @@ class BenchTimer {
 // the record was kept) or it is unreadable.
 Result<BenchTimeRecord> LoadBenchTime(const std::string& run_dir);
 
-// The report's bench-time section: the plan's prediction (plan.run_time) and
-// the run directory's record. Nothing when the plan has no prediction.
-std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, const std::string& run_dir);
-
 // The plan with its prediction (run_time) extended to the run's whole stored
 // sequence: the verification positions after the plan's (planned[i] for i ≥
 // the plan's positions) are moved to, settled, and dwelt at like the others.
@@ -61,9 +57,14 @@ estimator::Plan PlanTimedWithVerification(const estimator::Plan& plan,
                                           const std::vector<store::PlannedPosition>& planned,
                                           const estimator::MotionOptions& motion);
 
+// What was planned, in a few words: "joint plan (plan.search quick), 27
+// positions, every target at its own optimum", "the union of the per-target
+// plans", or where a loaded plan came from.
+std::string PlanKind(const estimator::Plan& plan);
+
 // Lines printed before the first move: the plan (kind, positions, where it
 // came from) and its predicted bench time with the breakdown; for a joint
 // plan also the per-target union's prediction at the same errors.
 std::vector<std::string> PlanAndBenchTimeLines(const estimator::Plan& plan, const std::string& provenance);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::planning

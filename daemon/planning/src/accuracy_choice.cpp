@@ -1,11 +1,11 @@
 // The choice of an accuracy-driven run: see accuracy_choice.hpp.
-#include "standcal/daemon/accuracy_choice.hpp"
+#include "standcal/planning/accuracy_choice.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-namespace standcal::daemon {
+namespace standcal::planning {
 
 namespace {
 
@@ -197,4 +197,4 @@ AccuracyChoice AccuracyChoiceFromYaml(const YAML::Node& n) {
   return a;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::planning

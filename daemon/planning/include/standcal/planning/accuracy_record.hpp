@@ -6,10 +6,10 @@
 #include <string>
 
 #include "standcal/common/result.hpp"
-#include "standcal/daemon/accuracy_choice.hpp"
+#include "standcal/planning/accuracy_choice.hpp"
 #include "standcal/settings/daemon_config.hpp"
 
-namespace standcal::daemon {
+namespace standcal::planning {
 
 inline constexpr const char* kAccuracyFileName = "accuracy.yaml";
 
@@ -25,4 +25,4 @@ void ApplyAccuracyChoice(settings::DaemonConfig& config, const AccuracyChoice& c
 // to do without `accuracy:`.
 [[nodiscard]] Status ApplyStoredAccuracyChoice(settings::DaemonConfig& config, const std::string& run_dir);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::planning

@@ -1,14 +1,15 @@
-// Choosing the verification positions: see verification.hpp (the rule) and
+// Choosing the verification positions: see verification_positions.hpp (the rule) and
 // docs/calibration.md §8.
+#include "standcal/planning/verification_positions.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
-#include "standcal/daemon/verification.hpp"
 #include "standcal/estimator/model.hpp"
 
-namespace standcal::daemon {
+namespace standcal::planning {
 
 namespace {
 
@@ -81,4 +82,4 @@ VerificationPositions ChooseVerificationPositions(const estimator::Grid& grid,
   return out;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::planning

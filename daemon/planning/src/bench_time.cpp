@@ -1,5 +1,5 @@
 // A run's predicted and actual bench time: see bench_time.hpp.
-#include "standcal/daemon/bench_time.hpp"
+#include "standcal/planning/bench_time.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -7,9 +7,8 @@
 #include <filesystem>
 
 #include "standcal/config/atomic_file.hpp"
-#include "standcal/settings/daemon_config.hpp"
 
-namespace standcal::daemon {
+namespace standcal::planning {
 
 namespace {
 namespace fs = std::filesystem;
@@ -94,7 +93,6 @@ Result<BenchTimeRecord> LoadBenchTime(const std::string& run_dir) {
   }
 }
 
-namespace {
 std::string PlanKind(const estimator::Plan& plan) {
   char buf[200];
   if (plan.joint) {
@@ -111,24 +109,6 @@ std::string PlanKind(const estimator::Plan& plan) {
     std::snprintf(buf, sizeof buf, "%zu positions, the union of the per-target plans", plan.positions.size());
   }
   return buf;
-}
-}  // namespace
-
-std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, const std::string& run_dir) {
-  if (!plan.run_time) return std::nullopt;
-  const estimator::RunTime& r = *plan.run_time;
-  ReportBenchTime b;
-  b.plan = PlanKind(plan);
-  b.predicted = {r.moves_s, r.settle_s, r.block_settle_s, r.dwell_s, checks::kNaN, r.total_s, r.positions};
-  if (auto rec = LoadBenchTime(run_dir); rec.ok()) {
-    const BenchTimeRecord& a = rec.value();
-    b.actual = ReportBenchTimes{a.moves_s, a.settle_s, a.block_settle_s, a.dwell_s, a.other_s, a.total_s(), a.attempts};
-  }
-  if (plan.joint && plan.joint->union_positions > 0) {
-    b.union_positions = plan.joint->union_positions;
-    b.union_total_s = plan.joint->union_run_time.total_s;
-  }
-  return b;
 }
 
 estimator::Plan PlanTimedWithVerification(const estimator::Plan& plan,
@@ -163,4 +143,4 @@ std::vector<std::string> PlanAndBenchTimeLines(const estimator::Plan& plan, cons
   return lines;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::planning

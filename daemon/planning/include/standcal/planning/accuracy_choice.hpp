@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace standcal::daemon {
+namespace standcal::planning {
 
 struct AccuracyRequirement {
   std::string name;     // a target's name (estimator::Targets)
@@ -63,4 +63,4 @@ void EmitAccuracyYaml(YAML::Emitter& e, const AccuracyChoice& choice);
 // Reads it back; throws YAML::Exception on a malformed document.
 AccuracyChoice AccuracyChoiceFromYaml(const YAML::Node& node);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::planning

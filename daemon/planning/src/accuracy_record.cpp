@@ -1,12 +1,12 @@
 // The run directory's accuracy.yaml: see accuracy_record.hpp.
-#include "standcal/daemon/accuracy_record.hpp"
+#include "standcal/planning/accuracy_record.hpp"
 
 #include <filesystem>
 
-#include "standcal/daemon/bench_time.hpp"
+#include "standcal/planning/bench_time.hpp"
 #include "standcal/store/atomic_text_file.hpp"
 
-namespace standcal::daemon {
+namespace standcal::planning {
 
 namespace fs = std::filesystem;
 
@@ -49,4 +49,4 @@ Status ApplyStoredAccuracyChoice(settings::DaemonConfig& config, const std::stri
   return OkStatus();
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::planning
