@@ -9,15 +9,16 @@
 #include <fstream>
 
 #include "daemon_test_util.hpp"
-#include "standcal/daemon/bench_time_section.hpp"
-#include "standcal/daemon/report.hpp"
 #include "standcal/daemon/run.hpp"
 #include "standcal/daemon/run_plan_source.hpp"
 #include "standcal/planning/bench_time.hpp"
+#include "standcal/report/bench_time_section.hpp"
+#include "standcal/report/report.hpp"
 
 using namespace standcal;
 using namespace standcal::settings;
 using namespace standcal::planning;
+using namespace standcal::report;
 using namespace standcal::daemon;
 using std::chrono::milliseconds;
 

@@ -6,11 +6,11 @@
 #include <sstream>
 
 #include "daemon_test_util.hpp"
-#include "standcal/daemon/report.hpp"
+#include "standcal/report/report.hpp"
 
 using namespace standcal;
 using namespace standcal::store;
-using namespace standcal::daemon;
+using namespace standcal::report;
 using standcal::daemon::testing::TempDir;
 namespace fs = std::filesystem;
 

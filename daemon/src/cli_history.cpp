@@ -4,8 +4,8 @@
 #include <cstdio>
 
 #include "standcal/config/atomic_file.hpp"
-#include "standcal/daemon/block_history.hpp"
 #include "standcal/daemon/cli.hpp"
+#include "standcal/report/block_history.hpp"
 
 namespace standcal::daemon {
 
@@ -65,13 +65,13 @@ int HistoryCommand(const std::vector<std::string>& args) {
                  block.c_str(), registry->file().c_str(), known.empty() ? "none" : known.c_str());
     return kExitFailed;
   }
-  const BlockHistory history = AnalyseBlockHistory(block, std::move(runs).value());
+  const report::BlockHistory history = report::AnalyseBlockHistory(block, std::move(runs).value());
   if (svg_file.empty()) svg_file = "history-" + SafeName(block) + ".svg";
-  const std::string svg_error = config::WriteFileAtomically(svg_file, HistorySvg(history));
+  const std::string svg_error = config::WriteFileAtomically(svg_file, report::HistorySvg(history));
   if (json)
-    std::fputs(HistoryJson(history).c_str(), stdout);
+    std::fputs(report::HistoryJson(history).c_str(), stdout);
   else
-    std::printf("%s\nfigure: %s\n", HistoryTable(history).c_str(),
+    std::printf("%s\nfigure: %s\n", report::HistoryTable(history).c_str(),
                 svg_error.empty() ? svg_file.c_str() : "not written");
   if (!svg_error.empty()) {
     std::fprintf(stderr, "standcal history: %s\n", svg_error.c_str());

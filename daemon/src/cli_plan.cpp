@@ -8,8 +8,8 @@
 #include <iostream>
 
 #include "standcal/daemon/cli.hpp"
-#include "standcal/daemon/plan_figure.hpp"
 #include "standcal/estimator/plan.hpp"
+#include "standcal/report/plan_figure.hpp"
 #include "standcal/settings/config_file.hpp"
 
 namespace standcal::daemon {
@@ -176,7 +176,7 @@ int PlanCommand(const std::vector<std::string>& args) {
   }
   const auto set = estimator::BuildAdmissibleSet(figure_grid, options.Q, options.bounds);
   const auto svg_path = std::filesystem::path(out_dir) / "admissible.svg";
-  if (!WriteFileAtomically(svg_path, AdmissibleFigureSvg(set, plan), error)) {
+  if (!WriteFileAtomically(svg_path, report::AdmissibleFigureSvg(set, plan), error)) {
     std::fprintf(stderr, "standcal plan: %s\n", error.c_str());
     return kExitFailed;
   }

@@ -1,5 +1,7 @@
 #include "report_now.hpp"
 
+#include "standcal/report/simulated_truth.hpp"
+
 namespace standcal::daemon {
 
 std::string WriteReportNow(RunSession& s) {
@@ -12,7 +14,7 @@ std::string WriteReportNow(RunSession& s) {
   const RunEstimation estimation =
       EstimateRun(s.config, s.plan, completed.value(), s.planned.size(), s.remeasured_for_consistency);
   const ReportOutcome r =
-      BuildReport(s.config, *s.store, s.plan, estimation, SimulatedTruth(s.config, s.store->run_dir()));
+      BuildReport(s.config, *s.store, s.plan, estimation, report::SimulatedTruth(s.config, s.store->run_dir()));
   if (!r.written) {
     s.Warn("report: " + r.message);
     return "";

@@ -1,5 +1,7 @@
 #include "run_conclusion.hpp"
 
+#include "standcal/report/simulated_truth.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -32,7 +34,7 @@ void LogVerification(RunSession& s, const VerificationResult& v) {
 
 void Conclude(RunSession& s) {
   s.SetPhase(control::RunPhase::kComputing, "computing estimates");
-  const auto truth = SimulatedTruth(s.config, s.store->run_dir());
+  const auto truth = report::SimulatedTruth(s.config, s.store->run_dir());
   // Estimates and report from what the store holds now.
   auto estimate_and_report = [&](RunEstimation& estimation, ReportOutcome& report) -> bool {
     auto completed = s.store->CompletedPositions();

@@ -7,18 +7,18 @@
 #include <cmath>
 #include <filesystem>
 
-#include "standcal/daemon/bench_time_section.hpp"
-#include "standcal/daemon/report.hpp"
 #include "standcal/planning/accuracy_record.hpp"
 #include "standcal/planning/bench_time.hpp"
+#include "standcal/report/bench_time_section.hpp"
+#include "standcal/report/report.hpp"
 #include "standcal/store/atomic_text_file.hpp"
 
 namespace standcal::daemon {
 
 namespace {
 
-ReportVerification ReportVerificationOf(const VerificationResult& v) {
-  ReportVerification rv;
+report::ReportVerification ReportVerificationOf(const VerificationResult& v) {
+  report::ReportVerification rv;
   rv.positions = v.expected_positions;
   rv.unit = v.unit;
   rv.error = v.error;
@@ -47,7 +47,7 @@ ReportOutcome BuildReport(const settings::DaemonConfig& config, const store::Run
     return out;
   }
   const estimator::EstimationResult& result = estimation.result;
-  ReportData data;
+  report::ReportData data;
   data.metadata.run_id = meta->run_id;
   data.metadata.block_serial = meta->block_serial;
   data.metadata.stand = meta->stand;
@@ -60,9 +60,9 @@ ReportOutcome BuildReport(const settings::DaemonConfig& config, const store::Run
   data.metadata.convention = estimator::ToString(config.plan.convention);
   data.metadata.sigma = config.plan.sigma;
   data.metadata.accel_unit = drivers::ToString(config.block.unit);
-  data.positions = ReportPositionsFromStore(planned.value(), attempts.value());
-  data.bench_time = ReportBenchTimeOf(planning::PlanTimedWithVerification(plan, planned.value(), config.plan.motion),
-                                      store.run_dir());
+  data.positions = report::ReportPositionsFromStore(planned.value(), attempts.value());
+  data.bench_time = report::ReportBenchTimeOf(
+      planning::PlanTimedWithVerification(plan, planned.value(), config.plan.motion), store.run_dir());
   if (config.accuracy)
     if (auto choice = planning::LoadAccuracyChoice(store.run_dir()); choice.ok())
       data.accuracy = std::move(choice).value();
@@ -73,7 +73,7 @@ ReportOutcome BuildReport(const settings::DaemonConfig& config, const store::Run
         if (r.index == row.index) row.residual = r.residual;
     }
     for (const auto& e : result.parameters) {
-      ReportParameter p;
+      report::ReportParameter p;
       p.name = e.name;
       p.estimate = e.estimate;
       p.guaranteed_error = e.guaranteed_error.value_or(std::nan(""));
@@ -90,7 +90,7 @@ ReportOutcome BuildReport(const settings::DaemonConfig& config, const store::Run
       data.parameters.push_back(p);
     }
     const auto& c = result.consistency;
-    ReportConsistency rc;
+    report::ReportConsistency rc;
     rc.checked = c.checked;
     rc.sigma_min = c.sigma_min;
     rc.sigma_min_lower = c.sigma_min_lower;
@@ -99,8 +99,8 @@ ReportOutcome BuildReport(const settings::DaemonConfig& config, const store::Run
     rc.consistent = c.consistent;
     rc.active_positions = c.active_positions;
     data.consistency = rc;
-    data.fine_stage = ReportFineStage{result.fine.iterations, result.fine.converged, result.fine.remainder_max,
-                                      result.fine.remainder_max_sigma};
+    data.fine_stage = report::ReportFineStage{result.fine.iterations, result.fine.converged, result.fine.remainder_max,
+                                              result.fine.remainder_max_sigma};
     data.assumption_violations = result.violations;
     // Estimated but not trustworthy: the report shows the run's own state
     // (and the conclusion marks it failed with the reason).
@@ -110,7 +110,7 @@ ReportOutcome BuildReport(const settings::DaemonConfig& config, const store::Run
       if (!data.verification->pass) data.metadata.state = ToString(meta->state);
     }
   }
-  auto written = WriteReport(data, store.run_dir());
+  auto written = report::WriteReport(data, store.run_dir());
   if (!written.ok()) {
     out.message = "cannot write the report: " + written.error().message;
     return out;

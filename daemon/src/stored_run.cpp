@@ -1,5 +1,7 @@
 #include "standcal/daemon/stored_run.hpp"
 
+#include "standcal/report/simulated_truth.hpp"
+
 #include <filesystem>
 
 #include "standcal/config/section.hpp"
@@ -25,7 +27,7 @@ Result<StoredRunEstimate> EstimateStoredRun(const store::RunStore& store, const 
   auto completed = store.CompletedPositions();
   if (!completed.ok()) return completed.error();
   out.estimation = EstimateRun(out.config, out.plan, completed.value(), planned->size());
-  out.report = BuildReport(out.config, store, out.plan, out.estimation, SimulatedTruth(out.config, run_dir));
+  out.report = BuildReport(out.config, store, out.plan, out.estimation, report::SimulatedTruth(out.config, run_dir));
   return out;
 }
 

@@ -60,10 +60,4 @@ Result<Hardware> MakeFakeHardware(const settings::DaemonConfig& config, const st
 // Connects the turntable, enables the axes, opens the block.
 Status ConnectHardware(Hardware& hardware);
 
-// The simulated stand's true target values (MODEL.md §8) for the report,
-// from the run directory's truth.yaml; empty for real hardware (or when the
-// simulator never started).
-std::vector<std::pair<std::string, double>> SimulatedTruth(const settings::DaemonConfig& config,
-                                                           const std::string& run_dir);
-
 }  // namespace standcal::daemon

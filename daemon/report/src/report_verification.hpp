@@ -6,13 +6,13 @@
 
 #include <string>
 
-#include "standcal/daemon/report.hpp"
+#include "standcal/report/report.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 // `verification:` into an open map of report.yaml (nothing without data).
 void EmitVerificationYaml(YAML::Emitter& e, const ReportData& data);
 // The "Verification" section of report.html ("" without data).
 std::string VerificationHtml(const ReportData& data);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

@@ -4,13 +4,13 @@
 #include <optional>
 #include <string>
 
-#include "standcal/daemon/report.hpp"
 #include "standcal/estimator/plan.hpp"
+#include "standcal/report/report.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 // The report's bench-time section: the plan's prediction (plan.run_time) and
 // the run directory's record. Nothing when the plan has no prediction.
 std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, const std::string& run_dir);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

@@ -1,10 +1,11 @@
+// The plan figure (admissible.svg, `standcal plan`): see plan_figure.hpp.
+#include "standcal/report/plan_figure.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <sstream>
 
-#include "standcal/daemon/plan_figure.hpp"
-
-namespace standcal::daemon {
+namespace standcal::report {
 
 namespace {
 const char* kGroupColour[3] = {"#4c78a8", "#59a14f", "#e15759"};
@@ -92,4 +93,4 @@ std::string AdmissibleFigureSvg(const estimator::AdmissibleSet& set, const estim
   return s.str();
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

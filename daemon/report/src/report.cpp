@@ -1,4 +1,4 @@
-#include "standcal/daemon/report.hpp"
+#include "standcal/report/report.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -16,7 +16,7 @@
 #include "report_charts.hpp"
 #include "report_verification.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 namespace fs = std::filesystem;
 using charts::FormatNumber;
@@ -432,4 +432,4 @@ Result<ReportFiles> WriteReport(const ReportData& data, const std::string& out_d
   return files;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

@@ -1,4 +1,4 @@
-#include "standcal/daemon/block_history.hpp"
+#include "standcal/report/block_history.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -7,7 +7,7 @@
 
 #include "standcal/control/control_protocol.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 namespace {
 
@@ -292,4 +292,4 @@ std::string HistoryJson(const BlockHistory& h) {
   return j.str() + "\n";
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

@@ -6,13 +6,13 @@
 
 #include <string>
 
-#include "standcal/daemon/report.hpp"
+#include "standcal/report/report.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 // `accuracy:` into an open map of report.yaml (nothing without data).
 void EmitAccuracyReportYaml(YAML::Emitter& e, const ReportData& data);
 // The "Accuracy" section of report.html ("" without data).
 std::string AccuracyHtml(const ReportData& data);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

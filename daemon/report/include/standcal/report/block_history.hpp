@@ -19,7 +19,7 @@
 
 #include "standcal/store/block_registry.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 struct ParameterDisagreement {
   std::string name;
@@ -60,4 +60,4 @@ std::string HistoryJson(const BlockHistory& history);
 // flagged runs in red.
 std::string HistorySvg(const BlockHistory& history);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

@@ -7,7 +7,7 @@
 #include "report_charts.hpp"
 #include "svg_canvas.hpp"
 
-namespace standcal::daemon::charts {
+namespace standcal::report::charts {
 
 namespace {
 
@@ -399,4 +399,4 @@ Chart EstimatesChart(const ReportData& d) {
   return svg.Done();
 }
 
-}  // namespace standcal::daemon::charts
+}  // namespace standcal::report::charts

@@ -11,7 +11,7 @@
 
 #include "report_charts.hpp"
 
-namespace standcal::daemon::charts {
+namespace standcal::report::charts {
 
 inline constexpr const char* kFont = "DejaVu Sans, Arial, sans-serif";
 inline std::string F(double v) {  // coordinates: 0.1 px is plenty
@@ -93,4 +93,4 @@ inline std::string Tick(double v) {
   return s;
 }
 
-}  // namespace standcal::daemon::charts
+}  // namespace standcal::report::charts

@@ -5,7 +5,7 @@
 
 #include "report_charts.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 namespace {
 
@@ -75,4 +75,4 @@ std::string AccuracyHtml(const ReportData& d) {
   return h;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

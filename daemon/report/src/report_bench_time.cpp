@@ -1,14 +1,14 @@
 // The report's bench-time section: see report_bench_time.hpp.
 #include "report_bench_time.hpp"
 
-#include "standcal/daemon/bench_time_section.hpp"
 #include "standcal/planning/bench_time.hpp"
+#include "standcal/report/bench_time_section.hpp"
 
 #include <cmath>
 
 #include "report_charts.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 namespace {
 void EmitTimes(YAML::Emitter& e, const ReportBenchTimes& t, const char* count_key) {
@@ -90,4 +90,4 @@ std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, co
   return b;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

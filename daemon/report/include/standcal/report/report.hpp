@@ -19,7 +19,7 @@
 #include "standcal/planning/accuracy_choice.hpp"
 #include "standcal/store/run_store.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 struct ReportMetadata {
   std::string run_id;
@@ -162,4 +162,4 @@ std::string ReportHtml(const ReportData& data);
 // half-written report and an earlier report survives a failed write.
 Result<ReportFiles> WriteReport(const ReportData& data, const std::string& out_dir);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

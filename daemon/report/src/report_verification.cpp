@@ -3,7 +3,7 @@
 
 #include "report_charts.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 using charts::FormatNumber;
 using charts::XmlEscape;
@@ -66,4 +66,4 @@ std::string VerificationHtml(const ReportData& d) {
   return h;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

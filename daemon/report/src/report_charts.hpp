@@ -4,9 +4,9 @@
 #include <string>
 #include <string_view>
 
-#include "standcal/daemon/report.hpp"
+#include "standcal/report/report.hpp"
 
-namespace standcal::daemon::charts {
+namespace standcal::report::charts {
 
 struct Chart {
   std::string svg;  // a complete <svg …>…</svg> element with width/height set
@@ -26,4 +26,4 @@ std::string XmlEscape(std::string_view s);
 // %.Ng formatting; NaN as "—".
 std::string FormatNumber(double v, int significant = 4);
 
-}  // namespace standcal::daemon::charts
+}  // namespace standcal::report::charts

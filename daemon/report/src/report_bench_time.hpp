@@ -5,13 +5,13 @@
 
 #include <string>
 
-#include "standcal/daemon/report.hpp"
+#include "standcal/report/report.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 // `bench_time:` into an open map of report.yaml (nothing without data).
 void EmitBenchTimeYaml(YAML::Emitter& e, const ReportData& data);
 // The "Bench time" section of report.html ("" without data).
 std::string BenchTimeHtml(const ReportData& data);
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report

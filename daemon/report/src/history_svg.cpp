@@ -8,10 +8,10 @@
 #include <cmath>
 #include <set>
 
-#include "standcal/daemon/block_history.hpp"
+#include "standcal/report/block_history.hpp"
 #include "svg_canvas.hpp"
 
-namespace standcal::daemon {
+namespace standcal::report {
 
 namespace {
 
@@ -178,4 +178,4 @@ std::string HistorySvg(const BlockHistory& h) {
   return svg.Done().svg;
 }
 
-}  // namespace standcal::daemon
+}  // namespace standcal::report
