@@ -5,6 +5,7 @@ add_subdirectory(store)
 add_subdirectory(control)
 add_subdirectory(planning)
 add_subdirectory(report)
+add_subdirectory(run)
 
 # standcal::daemon — the run logic, store, control socket, reports, CLI commands.
 # Sources are globbed so parts can be added without editing this file.
@@ -14,7 +15,7 @@ add_library(standcal_daemon ${STANDCAL_DAEMON_SOURCES})
 add_library(standcal::daemon ALIAS standcal_daemon)
 target_include_directories(standcal_daemon PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
-target_link_libraries(standcal_daemon PUBLIC standcal::settings standcal::checks standcal::store standcal::control standcal::planning standcal::report standcal::calibration standcal::estimator standcal::drivers standcal::sim standcal::config
+target_link_libraries(standcal_daemon PUBLIC standcal::settings standcal::checks standcal::store standcal::control standcal::planning standcal::report standcal::run standcal::calibration standcal::estimator standcal::drivers standcal::sim standcal::config
   spdlog::spdlog PkgConfig::SQLITE3 PkgConfig::SYSTEMD Threads::Threads)
 
 add_executable(standcal src/main.cpp)

@@ -9,17 +9,17 @@
 #include <fstream>
 
 #include "daemon_test_util.hpp"
-#include "standcal/daemon/run.hpp"
-#include "standcal/daemon/run_plan_source.hpp"
 #include "standcal/planning/bench_time.hpp"
 #include "standcal/report/bench_time_section.hpp"
 #include "standcal/report/report.hpp"
+#include "standcal/run/run.hpp"
+#include "standcal/run/run_plan_source.hpp"
 
 using namespace standcal;
 using namespace standcal::settings;
 using namespace standcal::planning;
 using namespace standcal::report;
-using namespace standcal::daemon;
+using namespace standcal::run;
 using std::chrono::milliseconds;
 
 namespace {
@@ -88,7 +88,7 @@ TEST_CASE("a run plans jointly with the quick search by default; plan.joint: fal
 }
 
 TEST_CASE("BenchTimer: phases in stand seconds, the rest of the attempt, kept in the run directory and resumed") {
-  testing::TempDir dir;
+  daemon::testing::TempDir dir;
   CHECK(!LoadBenchTime(dir.path()).ok());
   const TimeBase sim(100.0);  // a simulator at time scale 100
   BenchTimer t = BenchTimer::Resume(dir.path());
@@ -120,7 +120,7 @@ TEST_CASE("BenchTimer: phases in stand seconds, the rest of the attempt, kept in
 }
 
 TEST_CASE("report: predicted bench time against what the run took, in report.yaml and report.html") {
-  testing::TempDir dir;
+  daemon::testing::TempDir dir;
   const estimator::Plan plan = PlanWithPrediction();
   const TimeBase sim(1.0);
   BenchTimer t = BenchTimer::Resume(dir.path());

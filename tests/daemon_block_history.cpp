@@ -14,15 +14,15 @@
 #include "cli_test_util.hpp"
 #include "daemon_test_util.hpp"
 #include "standcal/calibration/calibration_file.hpp"
-#include "standcal/daemon/run_calibration.hpp"
 #include "standcal/report/block_history.hpp"
+#include "standcal/run/run_calibration.hpp"
 #include "standcal/store/block_registry.hpp"
 
 using namespace standcal;
 using namespace standcal::settings;
 using namespace standcal::store;
 using namespace standcal::report;
-using namespace standcal::daemon;
+using namespace standcal::run;
 using standcal::daemon::testing::TempDir;
 namespace fs = std::filesystem;
 

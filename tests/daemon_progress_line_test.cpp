@@ -12,11 +12,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include "daemon_test_util.hpp"
-#include "standcal/daemon/progress_line.hpp"
+#include "standcal/run/progress_line.hpp"
 
 using namespace standcal;
 using namespace standcal::control;
-using namespace standcal::daemon;
+using namespace standcal::run;
 namespace fs = std::filesystem;
 
 TEST_CASE("progress line: position i of N, the phase, elapsed time and ETA") {
@@ -45,7 +45,7 @@ TEST_CASE("progress line: drawn in place on a terminal, absent when the output i
     WARN("skipped: script(1) (bsdutils) is missing, no pseudo-terminal for the run");
     std::exit(77);
   }
-  testing::TempDir dir;
+  daemon::testing::TempDir dir;
   const fs::path config = dir / "fake.yaml";  // a fake stand: the whole run in-process, in virtual time
   YAML::Node c = YAML::LoadFile(std::string(STANDCAL_SHIPPED_CONFIG_DIR) + "/demo.yaml");
   c["grid"]["alpha"] = std::vector<double>{0, 360, 30};

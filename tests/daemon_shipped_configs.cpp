@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "standcal/daemon/run.hpp"
+#include "standcal/run/run.hpp"
 
 using namespace standcal;
 

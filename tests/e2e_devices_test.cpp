@@ -205,7 +205,7 @@ TEST_CASE("backend real: the hardware factory builds the described drivers for e
   REQUIRE(hw.ok());
   CHECK_THAT(hw->turntable->Describe(), Catch::Contains("command set addressed-bam32"));
   CHECK_THAT(hw->block->Describe(), Catch::Contains("binary24-crc16modbus"));
-  const Status connected = daemon::ConnectHardware(hw.value());
+  const Status connected = run::ConnectHardware(hw.value());
   INFO((connected.ok() ? std::string() : connected.error().message));
   REQUIRE(connected.ok());
   auto moved = hw->turntable->MoveTo({90, 45});

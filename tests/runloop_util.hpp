@@ -20,7 +20,8 @@
 #include <vector>
 
 #include "fault_config.hpp"
-#include "standcal/daemon/run.hpp"
+#include "standcal/daemon/hardware.hpp"
+#include "standcal/run/run.hpp"
 #include "standcal/sim/in_process_rig.hpp"
 
 namespace runloop {
@@ -30,6 +31,7 @@ using namespace standcal;
 using namespace standcal::settings;
 using namespace standcal::store;
 using namespace standcal::control;
+using namespace standcal::run;
 using namespace standcal::daemon;
 
 // A directory on a tmpfs when there is one: the store fsyncs every position.

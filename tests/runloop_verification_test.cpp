@@ -11,7 +11,7 @@ using namespace runloop;
 using namespace standcal::settings;
 using namespace standcal::store;
 using namespace standcal::planning;
-using namespace standcal::daemon;
+using namespace standcal::run;
 
 namespace {
 

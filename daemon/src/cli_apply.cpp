@@ -99,7 +99,7 @@ std::string Short(double v) {
 
 int Fail(const std::string& message) {
   std::fprintf(stderr, "standcal apply: %s\n", message.c_str());
-  return kExitFailed;
+  return run::kExitFailed;
 }
 
 }  // namespace
@@ -115,18 +115,18 @@ int ApplyCommand(const std::vector<std::string>& args) {
       std::fprintf(stderr, "standcal apply: %s\n%s",
                    into ? (args[i] + " needs a value").c_str() : ("unknown argument '" + args[i] + "'").c_str(),
                    kUsage);
-      return kExitUsage;
+      return run::kExitUsage;
     }
     *into = args[++i];
   }
   if (cal_file.empty()) {
     std::fprintf(stderr, "standcal apply: --calibration FILE is required\n%s", kUsage);
-    return kExitUsage;
+    return run::kExitUsage;
   }
   const calibration::CalibrationResult loaded = calibration::LoadCalibrationFile(cal_file);
   if (!loaded.ok()) {
     std::fprintf(stderr, "standcal apply: %s\n", loaded.error.c_str());
-    return kExitUsage;
+    return run::kExitUsage;
   }
   const calibration::Calibration& cal = *loaded.calibration;
 
@@ -239,7 +239,7 @@ int ApplyCommand(const std::vector<std::string>& args) {
   std::fprintf(stderr, "standcal apply: %ld sample%s compensated with %s (block %s, run %s)\n", samples,
                samples == 1 ? "" : "s", cal_file.c_str(), cal.metadata.block_serial.c_str(),
                cal.metadata.run_id.c_str());
-  return kExitOk;
+  return run::kExitOk;
 }
 
 }  // namespace standcal::daemon

@@ -5,12 +5,12 @@
 #include <filesystem>
 
 #include "standcal/daemon/cli.hpp"
-#include "standcal/daemon/run.hpp"
-#include "standcal/daemon/run_calibration.hpp"
-#include "standcal/daemon/run_estimation.hpp"
-#include "standcal/daemon/run_report.hpp"
-#include "standcal/daemon/stored_run.hpp"
 #include "standcal/planning/accuracy_record.hpp"
+#include "standcal/run/run.hpp"
+#include "standcal/run/run_calibration.hpp"
+#include "standcal/run/run_estimation.hpp"
+#include "standcal/run/run_report.hpp"
+#include "standcal/run/stored_run.hpp"
 
 namespace standcal::daemon {
 
@@ -23,7 +23,7 @@ int CalibrationCommand(const std::vector<std::string>& args) {
         stderr, "standcal calibration: %s\n%s",
         args.empty() ? "give the run directory" : ("unexpected arguments starting at '" + args[0] + "'").c_str(),
         kUsage);
-    return kExitUsage;
+    return run::kExitUsage;
   }
   // Without a trailing separator, so that the parent is the data directory.
   fs::path run_path = fs::path(args[0]).lexically_normal();
@@ -32,12 +32,12 @@ int CalibrationCommand(const std::vector<std::string>& args) {
   auto store = store::RunStore::Open(dir, store::RunStore::Mode::kReadOnly);
   if (!store.ok()) {
     std::fprintf(stderr, "standcal calibration: %s\n", store.error().message.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   auto meta = store->Metadata();
   if (!meta.ok()) {
     std::fprintf(stderr, "standcal calibration: %s\n", meta.error().message.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   if (meta->state != store::RunState::kCompleted) {
     // Only a completed run passed every check, including the consistency of
@@ -45,29 +45,29 @@ int CalibrationCommand(const std::vector<std::string>& args) {
     std::fprintf(stderr, "standcal calibration: run %s is %s%s; a calibration is written only for a completed run\n",
                  meta->run_id.c_str(), ToString(meta->state),
                  meta->failure_reason.empty() ? "" : (" (" + meta->failure_reason + ")").c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   // The estimates exactly as `standcal report` computes them (the report is rewritten too).
-  auto stored = EstimateStoredRun(store.value(), meta.value(), dir);
+  auto stored = run::EstimateStoredRun(store.value(), meta.value(), dir);
   if (!stored.ok()) {
     std::fprintf(stderr, "standcal calibration: %s\n", stored.error().message.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
-  const ReportOutcome& r = stored->report;
-  const RunEstimation& estimation = stored->estimation;
+  const run::ReportOutcome& r = stored->report;
+  const run::RunEstimation& estimation = stored->estimation;
   if (!r.ok || !estimation.consistency.consistent()) {
     std::fprintf(stderr, "standcal calibration: %s\n", (r.ok ? estimation.consistency.problem : r.message).c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   const std::string data_dir = fs::absolute(run_path).lexically_normal().parent_path().string();
-  auto written = WriteRunCalibration(stored->config, meta.value(), estimation.result.parameters, dir, data_dir);
+  auto written = run::WriteRunCalibration(stored->config, meta.value(), estimation.result.parameters, dir, data_dir);
   if (!written.ok()) {
     std::fprintf(stderr, "standcal calibration: %s\n", written.error().message.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   std::printf("%s\ncalibration: %s\nblock history: %s (run %s)\n", r.message.c_str(), written->file.c_str(),
               written->registry_file.c_str(), ToString(written->registered));
-  return kExitOk;
+  return run::kExitOk;
 }
 
 }  // namespace standcal::daemon

@@ -39,23 +39,23 @@ int HistoryCommand(const std::vector<std::string>& args) {
       std::fprintf(stderr, "standcal history: %s\n%s",
                    into ? (args[i] + " needs a value").c_str() : ("unknown argument '" + args[i] + "'").c_str(),
                    kUsage);
-      return kExitUsage;
+      return run::kExitUsage;
     }
     *into = args[++i];
   }
   if (data_dir.empty() || block.empty()) {
     std::fprintf(stderr, "standcal history: --data-dir and --block are required\n%s", kUsage);
-    return kExitUsage;
+    return run::kExitUsage;
   }
   auto registry = store::BlockRegistry::Open(data_dir, store::BlockRegistry::Mode::kReadOnly);
   if (!registry.ok()) {
     std::fprintf(stderr, "standcal history: %s\n", registry.error().message.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   auto runs = registry->Runs(block);
   if (!runs.ok()) {
     std::fprintf(stderr, "standcal history: %s\n", runs.error().message.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   if (runs->empty()) {
     std::string known;
@@ -63,7 +63,7 @@ int HistoryCommand(const std::vector<std::string>& args) {
       for (const std::string& b : blocks.value()) known += (known.empty() ? "" : ", ") + b;
     std::fprintf(stderr, "standcal history: no registered run of block '%s' in %s (registered blocks: %s)\n",
                  block.c_str(), registry->file().c_str(), known.empty() ? "none" : known.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   const report::BlockHistory history = report::AnalyseBlockHistory(block, std::move(runs).value());
   if (svg_file.empty()) svg_file = "history-" + SafeName(block) + ".svg";
@@ -75,9 +75,9 @@ int HistoryCommand(const std::vector<std::string>& args) {
                 svg_error.empty() ? svg_file.c_str() : "not written");
   if (!svg_error.empty()) {
     std::fprintf(stderr, "standcal history: %s\n", svg_error.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
-  return kExitOk;
+  return run::kExitOk;
 }
 
 }  // namespace standcal::daemon

@@ -113,16 +113,16 @@ int PlanCommand(const std::vector<std::string>& args) {
                    "standcal plan: unknown argument '%s'\nusage: standcal plan --config FILE --out DIR [--solver "
                    "fast|clp|ipopt]\n",
                    args[i].c_str());
-      return kExitUsage;
+      return run::kExitUsage;
     }
   }
   if (config_path.empty() || out_dir.empty()) {
     std::fprintf(stderr, "usage: standcal plan --config FILE --out DIR [--solver fast|clp|ipopt]\n");
-    return kExitUsage;
+    return run::kExitUsage;
   }
   if (!solver.empty() && solver != "fast" && solver != "clp" && solver != "ipopt") {
     std::fprintf(stderr, "standcal plan: --solver: expected fast, clp or ipopt, got '%s'\n", solver.c_str());
-    return kExitUsage;
+    return run::kExitUsage;
   }
 
   estimator::PlanOptions options;
@@ -132,7 +132,7 @@ int PlanCommand(const std::vector<std::string>& args) {
     options = estimator::PlanOptions::FromYaml(root);
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "standcal plan: configuration error: %s\n", e.what());
-    return kExitUsage;
+    return run::kExitUsage;
   }
   if (solver == "ipopt") options.solver.kind = estimator::SolverKind::kIpopt;
   if (solver == "clp") options.solver.kind = estimator::SolverKind::kClp;
@@ -143,7 +143,7 @@ int PlanCommand(const std::vector<std::string>& args) {
   if (ec) {
     std::fprintf(stderr, "standcal plan: cannot create output directory %s: %s\n", out_dir.c_str(),
                  ec.message().c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
 
   std::printf(
@@ -160,7 +160,7 @@ int PlanCommand(const std::vector<std::string>& args) {
   const auto plan_path = std::filesystem::path(out_dir) / "plan.yaml";
   if (!WriteFileAtomically(plan_path, estimator::PlanToYaml(plan), error)) {
     std::fprintf(stderr, "standcal plan: %s\n", error.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   // The figure shades admissible grid cells; on a fine grid (the fast solver
   // never builds the candidate set) it is drawn on a sub-grid of at most
@@ -178,10 +178,10 @@ int PlanCommand(const std::vector<std::string>& args) {
   const auto svg_path = std::filesystem::path(out_dir) / "admissible.svg";
   if (!WriteFileAtomically(svg_path, report::AdmissibleFigureSvg(set, plan), error)) {
     std::fprintf(stderr, "standcal plan: %s\n", error.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   std::printf("Wrote %s and %s\n", plan_path.c_str(), svg_path.c_str());
-  return plan.summary.ok ? kExitOk : kExitFailed;
+  return plan.summary.ok ? run::kExitOk : run::kExitFailed;
 }
 
 }  // namespace standcal::daemon

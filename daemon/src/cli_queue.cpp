@@ -69,7 +69,7 @@ std::string SocketOf(const QueueArgs& a) {
 
 int Usage(const std::string& cmd, const std::string& why, const std::string& usage) {
   std::fprintf(stderr, "standcal %s: %s\nusage: standcal %s\n", cmd.c_str(), why.c_str(), usage.c_str());
-  return kExitUsage;
+  return run::kExitUsage;
 }
 
 // Sends one request; the parsed reply, or an exit code after printing why.
@@ -80,14 +80,14 @@ std::optional<control::FlatJsonObject> Ask(const std::string& cmd, const QueueAr
   if (!reply.ok()) {
     std::fprintf(stderr, "standcal %s: no daemon answers on %s: %s\n", cmd.c_str(), path.c_str(),
                  reply.error().message.c_str());
-    code = kExitFailed;
+    code = run::kExitFailed;
     return std::nullopt;
   }
   if (raw) *raw = reply.value();
   auto parsed = control::ParseFlatJsonObject(reply.value(), 1 << 20);
   if (!parsed.ok()) {
     std::fprintf(stderr, "standcal %s: unreadable reply: %s\n", cmd.c_str(), parsed.error().message.c_str());
-    code = kExitFailed;
+    code = run::kExitFailed;
     return std::nullopt;
   }
   const control::JsonValue* ok = parsed->Find("ok");
@@ -95,10 +95,10 @@ std::optional<control::FlatJsonObject> Ask(const std::string& cmd, const QueueAr
     const control::JsonValue* error = parsed->Find("error");
     std::fprintf(stderr, "standcal %s: %s\n", cmd.c_str(),
                  error && error->type == control::JsonValue::Type::kString ? error->string.c_str() : "refused");
-    code = kExitFailed;
+    code = run::kExitFailed;
     return std::nullopt;
   }
-  code = kExitOk;
+  code = run::kExitOk;
   return std::move(parsed).value();
 }
 
@@ -118,7 +118,7 @@ int Submit(const std::vector<std::string>& args) {
   // working directory: the path it gets is absolute.
   const std::string config = fs::absolute(a.config, ec).lexically_normal().string();
   if (ec || !fs::is_regular_file(config, ec)) return Usage("submit", "--config " + a.config + ": no such file", usage);
-  int code = kExitOk;
+  int code = run::kExitOk;
   auto reply =
       Ask("submit", a,
           control::FlatJsonWriter().Add("cmd", "submit").Add("config", config).Add("repeat", a.repeat).str(), code);
@@ -129,7 +129,7 @@ int Submit(const std::vector<std::string>& args) {
     std::printf("submitted: item %d (%s)\n", first, config.c_str());
   else
     std::printf("submitted: items %d to %d (%s, %d runs)\n", first, last, config.c_str(), a.repeat);
-  return kExitOk;
+  return run::kExitOk;
 }
 
 void PrintListing(const QueueListing& l) {
@@ -161,7 +161,7 @@ int Queue(const std::vector<std::string>& args) {
     a.error = "unknown queue command '" + verb + "'; expected pause or resume";
   if (a.error.empty() && !a.reason.empty() && verb != "pause") a.error = "--reason goes with `queue pause`";
   if (!a.error.empty()) return Usage("queue", a.error, usage);
-  int code = kExitOk;
+  int code = run::kExitOk;
   if (!verb.empty()) {
     control::FlatJsonWriter w;
     w.Add("cmd", verb == "pause" ? "queue_pause" : "queue_resume");
@@ -170,22 +170,22 @@ int Queue(const std::vector<std::string>& args) {
     if (!reply) return code;
     std::printf("queue %s: %s\n", verb.c_str(),
                 verb == "pause" ? "paused (the running item finishes; no new one starts)" : "resumed");
-    return kExitOk;
+    return run::kExitOk;
   }
   std::string raw;
   auto reply = Ask("queue", a, control::FlatJsonWriter().Add("cmd", "queue").str(), code, &raw);
   if (!reply) return code;
   if (a.json) {
     std::printf("%s\n", raw.c_str());
-    return kExitOk;
+    return run::kExitOk;
   }
   auto listing = ParseQueueReply(*reply);
   if (!listing.ok()) {
     std::fprintf(stderr, "standcal queue: %s\n", listing.error().message.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   PrintListing(listing.value());
-  return kExitOk;
+  return run::kExitOk;
 }
 
 int Cancel(const std::vector<std::string>& args) {
@@ -197,14 +197,14 @@ int Cancel(const std::vector<std::string>& args) {
     a.error = a.positional.empty() ? "the item's ID is required (`standcal queue` lists them)"
                                    : "ID must be one integer >= 1 (`standcal queue` lists them)";
   if (!a.error.empty()) return Usage("cancel", a.error, usage);
-  int code = kExitOk;
+  int code = run::kExitOk;
   auto reply =
       Ask("cancel", a, control::FlatJsonWriter().Add("cmd", "cancel").Add("id", static_cast<int64_t>(id)).str(), code);
   if (!reply) return code;
   const control::JsonValue* now = reply->Find("now");
   const bool aborting = now && now->type == control::JsonValue::Type::kString && now->string == "aborting";
   std::printf("cancel: item %lld %s\n", id, aborting ? "is running: its run is being aborted" : "cancelled");
-  return kExitOk;
+  return run::kExitOk;
 }
 
 }  // namespace

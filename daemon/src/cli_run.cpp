@@ -11,10 +11,11 @@
 
 #include "standcal/control/control_protocol.hpp"
 #include "standcal/daemon/cli.hpp"
+#include "standcal/daemon/hardware.hpp"
 #include "standcal/daemon/queue_daemon.hpp"
-#include "standcal/daemon/run.hpp"
-#include "standcal/daemon/stored_run.hpp"
 #include "standcal/planning/accuracy_record.hpp"
+#include "standcal/run/run.hpp"
+#include "standcal/run/stored_run.hpp"
 
 namespace standcal::daemon {
 
@@ -69,7 +70,7 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
     std::fprintf(stderr, "standcal %s: %s\nusage: standcal %s --config FILE %s [--socket PATH]\n", name,
                  a.error.empty() ? "missing arguments" : a.error.c_str(), name,
                  daemon_mode ? "[--data-dir DIR] [--once]" : "--data-dir DIR");
-    return kExitUsage;
+    return run::kExitUsage;
   }
   settings::DaemonConfig config;
   try {
@@ -84,7 +85,7 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
     }
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "standcal %s: configuration error: %s\n", name, e.what());
-    return kExitUsage;
+    return run::kExitUsage;
   }
   spdlog::set_default_logger(spdlog::stderr_color_mt("standcal"));
   spdlog::set_pattern(daemon_mode ? "%l: %v" : "%H:%M:%S %l: %v");  // the journal adds its own time stamps
@@ -95,10 +96,11 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
   sigaction(SIGINT, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
 
-  RunContext ctx;
+  run::RunContext ctx;
   ctx.data_dir = a.data_dir.empty() ? config.store.data_dir : a.data_dir;
   ctx.foreground = !daemon_mode;
   ctx.stop_requested = &g_stop_requested;
+  ctx.make_hardware = MakeHardware;
   control::Notifier notifier = control::Notifier::FromEnvironment();
   ctx.notifier = &notifier;
   std::error_code ec;
@@ -106,7 +108,7 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
   if (ec) {
     std::fprintf(stderr, "standcal %s: cannot create the data directory %s: %s\n", name, ctx.data_dir.c_str(),
                  ec.message().c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   if (daemon_mode) {
     // The daemon stays up between runs, working through its queue
@@ -118,10 +120,10 @@ int RunOrDaemon(const std::vector<std::string>& args, bool daemon_mode) {
     q.notifier = &notifier;
     return RunQueueDaemon(config, q);
   }
-  const RunSummary summary = ExecuteRun(config, ctx);
+  const run::RunSummary summary = run::ExecuteRun(config, ctx);
   (void)notifier.NotifyStopping(summary.BriefReport());  // no systemd listening is not an error
   std::printf("\n%s\n", summary.BriefReport().c_str());
-  return summary.completed ? kExitOk : kExitFailed;
+  return summary.completed ? run::kExitOk : run::kExitFailed;
 }
 
 std::string SocketPath(const Args& a) {
@@ -159,7 +161,7 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
   if (!a.error.empty()) {
     std::fprintf(stderr, "standcal %s: %s\nusage: standcal %s [--socket PATH | --data-dir DIR | --config FILE]%s\n",
                  cmd.c_str(), a.error.c_str(), cmd.c_str(), cmd == "status" ? " [--json]" : " [--reason TEXT]");
-    return kExitUsage;
+    return run::kExitUsage;
   }
   control::FlatJsonWriter request;
   request.Add("cmd", cmd);
@@ -174,26 +176,26 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
                            : "";
     std::fprintf(stderr, "standcal %s: no daemon answers on %s: %s%s\n", cmd.c_str(), path.c_str(),
                  reply.error().message.c_str(), hint);
-    return kExitFailed;
+    return run::kExitFailed;
   }
   auto parsed = control::ParseFlatJsonObject(reply.value(), 1 << 20);
   if (a.json || !parsed.ok()) {
     std::printf("%s\n", reply.value().c_str());
-    return parsed.ok() ? kExitOk : kExitFailed;
+    return parsed.ok() ? run::kExitOk : run::kExitFailed;
   }
   const control::FlatJsonObject& o = parsed.value();
   const control::JsonValue* ok = o.Find("ok");
   if (ok && ok->type == control::JsonValue::Type::kBool && !ok->boolean) {
     std::fprintf(stderr, "standcal %s: %s\n", cmd.c_str(), Text(o, "error").c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   if (cmd != "status") {
     std::printf("%s: sent (run %s, now %s)\n", cmd.c_str(), Text(o, "run_id").c_str(), Text(o, "phase").c_str());
-    return kExitOk;
+    return run::kExitOk;
   }
   if (Text(o, "phase") == "idle") {
     std::printf("idle: no run in progress (`standcal queue` lists the daemon's queue)\n");
-    return kExitOk;
+    return run::kExitOk;
   }
   const control::JsonValue* done = o.Find("positions_done");
   const control::JsonValue* total = o.Find("positions_total");
@@ -217,7 +219,7 @@ int Control(const std::string& cmd, const std::vector<std::string>& args) {
     std::printf("consistency: sigma_min / sigma = %s (<= 1: the data fit the model within sigma)\n",
                 Number(o, "consistency_ratio", "%.3f").c_str());
   if (!Text(o, "last_error").empty()) std::printf("last error: %s\n", Text(o, "last_error").c_str());
-  return kExitOk;
+  return run::kExitOk;
 }
 
 int Report(const std::vector<std::string>& args) {
@@ -225,13 +227,13 @@ int Report(const std::vector<std::string>& args) {
   if (!a.error.empty()) {
     std::fprintf(stderr, "standcal report: %s\nusage: standcal report [RUN-DIR | RUN-ID --data-dir DIR]\n",
                  a.error.c_str());
-    return kExitUsage;
+    return run::kExitUsage;
   }
   std::string dir = a.run;
   if (dir.empty() || !fs::exists(dir)) {
     if (a.data_dir.empty()) {
       std::fprintf(stderr, "standcal report: give a run directory, or a run id with --data-dir DIR\n");
-      return kExitUsage;
+      return run::kExitUsage;
     }
     if (dir.empty()) {
       // The newest run in the data directory.
@@ -248,22 +250,22 @@ int Report(const std::vector<std::string>& args) {
   auto store = store::RunStore::Open(dir, store::RunStore::Mode::kReadOnly);
   if (!store.ok()) {
     std::fprintf(stderr, "standcal report: %s\n", store.error().message.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
   auto meta = store->Metadata();
   if (!meta.ok()) {
     std::fprintf(stderr, "standcal report: %s\n", meta.error().message.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
-  auto stored = EstimateStoredRun(store.value(), meta.value(), dir);
+  auto stored = run::EstimateStoredRun(store.value(), meta.value(), dir);
   if (!stored.ok()) {
     std::fprintf(stderr, "standcal report: %s\n", stored.error().message.c_str());
-    return kExitFailed;
+    return run::kExitFailed;
   }
-  const ReportOutcome& r = stored->report;
+  const run::ReportOutcome& r = stored->report;
   std::printf("%s\nreport: %s/report.yaml, report.html, report.svg, positions.csv\n", r.message.c_str(),
               r.report_dir.c_str());
-  return r.ok ? kExitOk : kExitFailed;
+  return r.ok ? run::kExitOk : run::kExitFailed;
 }
 
 }  // namespace

@@ -12,8 +12,8 @@
 namespace standcal::daemon {
 
 namespace {
-Result<Hardware> MakeRealHardware(const settings::DaemonConfig& config) {
-  Hardware h;
+Result<run::Hardware> MakeRealHardware(const settings::DaemonConfig& config) {
+  run::Hardware h;
   h.clock = std::make_shared<SteadyWallClock>();
   h.turntable = drivers::MakeTurntable(config.turntable);
   h.block = drivers::MakeBlock(config.block);
@@ -22,7 +22,7 @@ Result<Hardware> MakeRealHardware(const settings::DaemonConfig& config) {
 }
 }  // namespace
 
-Result<Hardware> MakeHardware(const settings::DaemonConfig& config, const std::string& run_dir) {
+Result<run::Hardware> MakeHardware(const settings::DaemonConfig& config, const std::string& run_dir) {
   switch (config.hardware.backend) {
     case settings::Backend::kReal:
       return MakeRealHardware(config);
@@ -32,12 +32,6 @@ Result<Hardware> MakeHardware(const settings::DaemonConfig& config, const std::s
       return MakeFakeHardware(config, run_dir);
   }
   return MakeError(Error::Code::kInternal, "unknown hardware backend");
-}
-
-Status ConnectHardware(Hardware& h) {
-  if (auto s = h.turntable->Connect(); !s.ok()) return s;
-  if (auto s = h.turntable->Enable(); !s.ok()) return s;
-  return h.block->Open();
 }
 
 }  // namespace standcal::daemon

@@ -5,7 +5,7 @@
 namespace standcal::daemon {
 
 // standsim as a child process and the real drivers connected to it.
-Result<Hardware> MakeSimulatedHardware(const settings::DaemonConfig& config, const std::string& run_dir);
+Result<run::Hardware> MakeSimulatedHardware(const settings::DaemonConfig& config, const std::string& run_dir);
 // simulator.yaml and truth.yaml in the run directory, for both simulated backends.
 Status WriteSimulatorFiles(const settings::DaemonConfig& config, const std::string& run_dir, bool with_truth);
 

@@ -10,12 +10,12 @@
 
 namespace standcal::daemon {
 
-Result<Hardware> MakeFakeHardware(const settings::DaemonConfig& config, const std::string& run_dir,
-                                  std::shared_ptr<VirtualWallClock> clock, FakeHardware* parts) {
+Result<run::Hardware> MakeFakeHardware(const settings::DaemonConfig& config, const std::string& run_dir,
+                                       std::shared_ptr<VirtualWallClock> clock, FakeHardware* parts) {
   if (auto s = WriteSimulatorFiles(config, run_dir, true); !s.ok()) return s.error();
   if (!clock) clock = std::make_shared<VirtualWallClock>();
   auto rig = std::make_shared<sim::InProcessRig>(config.hardware.simulator, clock, 1.0);
-  Hardware h;
+  run::Hardware h;
   h.clock = clock;
   h.time = TimeBase(1.0);
   h.turntable = std::make_unique<sim::InProcessTurntable>(rig, config.turntable);

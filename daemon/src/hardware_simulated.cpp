@@ -26,7 +26,7 @@ Status WriteSimulatorFiles(const settings::DaemonConfig& config, const std::stri
   return store::WriteTextFile((fs::path(run_dir) / "truth.yaml").string(), truth);
 }
 
-Result<Hardware> MakeSimulatedHardware(const settings::DaemonConfig& config, const std::string& run_dir) {
+Result<run::Hardware> MakeSimulatedHardware(const settings::DaemonConfig& config, const std::string& run_dir) {
   if (auto s = WriteSimulatorFiles(config, run_dir, false); !s.ok()) return s.error();
   const std::string program =
       config.hardware.standsim_path.empty() ? sim::DefaultStandsimPath() : config.hardware.standsim_path;
@@ -75,7 +75,7 @@ Result<Hardware> MakeSimulatedHardware(const settings::DaemonConfig& config, con
   // Samples arrive time_scale times faster than the nominal rate: what a
   // format without a counter judges gaps against (ArrivalGapDetector).
   bl.time_scale = config.hardware.simulator.time_scale;
-  Hardware h;
+  run::Hardware h;
   h.keep_alive = process;
   h.clock = std::make_shared<SteadyWallClock>();
   h.time = TimeBase(config.hardware.simulator.time_scale);

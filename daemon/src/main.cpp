@@ -44,7 +44,7 @@ void Usage(FILE* to) {
 int main(int argc, char** argv) {
   if (argc < 2) {
     Usage(stderr);
-    return standcal::daemon::kExitUsage;
+    return standcal::run::kExitUsage;
   }
   const std::string command = argv[1];
   const std::vector<std::string> args(argv + 2, argv + argc);
@@ -69,5 +69,5 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "standcal: unknown command '%s'\n\n", command.c_str());
   Usage(stderr);
-  return standcal::daemon::kExitUsage;
+  return standcal::run::kExitUsage;
 }

@@ -5,8 +5,9 @@
 
 #include <filesystem>
 
-#include "standcal/daemon/cli.hpp"
+#include "standcal/daemon/hardware.hpp"
 #include "standcal/daemon/queue_requests.hpp"
+#include "standcal/run/exit_codes.hpp"
 
 namespace standcal::daemon {
 
@@ -18,7 +19,7 @@ namespace fs = std::filesystem;
 // condition variable); a signal is seen within this.
 constexpr std::chrono::milliseconds kIdleWake{200};
 
-store::QueueItemState EndStateOf(const RunSummary& s) {
+store::QueueItemState EndStateOf(const run::RunSummary& s) {
   if (s.completed || s.state == store::RunState::kCompleted) return store::QueueItemState::kCompleted;
   if (s.state == store::RunState::kAborted) return store::QueueItemState::kAborted;
   return store::QueueItemState::kFailed;
@@ -66,8 +67,8 @@ class QueueLoop {
     if (server_) server_->Stop();
     Idle(false);
     if (ctx_.notifier) (void)ctx_.notifier->NotifyStopping("stopping; " + idle_text_);  // no systemd listening is fine
-    if (fatal_ || interrupted_) return kExitFailed;
-    return ctx_.once ? exit_code_ : kExitOk;
+    if (fatal_ || interrupted_) return run::kExitFailed;
+    return ctx_.once ? exit_code_ : run::kExitOk;
   }
 
  private:
@@ -161,13 +162,13 @@ class QueueLoop {
         // Its run holds measurements and stays unfinished: failing the item
         // would hand that run to the next item (a run resumes the data
         // directory's unfinished run). Wait for the operator instead.
-        exit_code_ = kExitFailed;
+        exit_code_ = run::kExitFailed;
         PauseQueue("item " + std::to_string(item.id) + ": " + why + "; its run " + item.run_id +
                    " stays unfinished: fix the file, then `standcal queue resume` continues it");
         return;
       }
       Finish(item, store::QueueItemState::kFailed, why);
-      exit_code_ = kExitFailed;
+      exit_code_ = run::kExitFailed;
       if (daemon_config_.queue.stop_on_failure) PauseQueue("item " + std::to_string(item.id) + " failed: " + why);
       return;
     }
@@ -181,12 +182,12 @@ class QueueLoop {
     fresh.phase = control::RunPhase::kStarting;
     board_.Set(fresh);
 
-    RunContext rc;
+    run::RunContext rc;
     rc.data_dir = ctx_.data_dir;
     rc.foreground = false;
     rc.stop_requested = ctx_.stop_requested;
     rc.notifier = ctx_.notifier;
-    rc.make_hardware = ctx_.make_hardware;
+    rc.make_hardware = ctx_.make_hardware ? ctx_.make_hardware : run::HardwareMaker(MakeHardware);
     rc.commands = &commands_;
     rc.status = &board_;
     rc.control_socket = false;  // the daemon's server serves the whole queue
@@ -199,18 +200,18 @@ class QueueLoop {
     };
     // The run's id is on the board once its store is open, before the first
     // step that touches the devices.
-    rc.on_step = [&](RunStep step, int position) {
+    rc.on_step = [&](run::RunStep step, int position) {
       record(board_.Get().run_id);
       if (ctx_.on_step) ctx_.on_step(step, position);
     };
-    const RunSummary summary = ExecuteRun(config, rc);
+    const run::RunSummary summary = run::ExecuteRun(config, rc);
     record(summary.run_id);
     if (!item.run_id.empty() && !summary.run_id.empty() && summary.run_id != item.run_id)
       spdlog::warn("queue: item {} was run {} but continued run {} (the data directory's newest unfinished run)",
                    item.id, item.run_id, summary.run_id);
     if (ctx_.notifier) ctx_.notifier->SetStatusContext("");
     spdlog::info("{}", summary.BriefReport());
-    exit_code_ = summary.completed ? kExitOk : kExitFailed;
+    exit_code_ = summary.completed ? run::kExitOk : run::kExitFailed;
     if (summary.resumable) {
       if (StopRequested()) {
         interrupted_ = true;  // the item stays running: the next start continues it
@@ -266,7 +267,7 @@ class QueueLoop {
   std::unique_ptr<QueueRequestHandler> handler_;
   std::unique_ptr<control::ControlServer> server_;
   std::string idle_text_;
-  int exit_code_ = kExitOk;
+  int exit_code_ = run::kExitOk;
   bool fatal_ = false;  // the queue file failed
   bool interrupted_ = false;
 };
@@ -278,7 +279,7 @@ int RunQueueDaemon(const settings::DaemonConfig& daemon_config, const QueueDaemo
     auto queue = store::RunQueue::Open(context.data_dir);
     if (!queue.ok()) {
       spdlog::error("queue: {}", queue.error().message);
-      return kExitFailed;
+      return run::kExitFailed;
     }
     QueueLoop loop(daemon_config, context, std::move(queue).value());
     return loop.Run();
@@ -287,7 +288,7 @@ int RunQueueDaemon(const settings::DaemonConfig& daemon_config, const QueueDaemo
   } catch (...) {
     spdlog::error("queue: internal error (unknown exception)");
   }
-  return kExitFailed;
+  return run::kExitFailed;
 }
 
 }  // namespace standcal::daemon

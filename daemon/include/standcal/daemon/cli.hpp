@@ -4,11 +4,9 @@
 #include <string>
 #include <vector>
 
-namespace standcal::daemon {
+#include "standcal/run/exit_codes.hpp"
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailed = 1;
-inline constexpr int kExitUsage = 2;
+namespace standcal::daemon {
 
 int PlanCommand(const std::vector<std::string>& args);
 int RunCommand(const std::vector<std::string>& args);

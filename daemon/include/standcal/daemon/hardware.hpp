@@ -23,6 +23,7 @@
 #include "standcal/common/virtual_clock.hpp"
 #include "standcal/drivers/accelerometer_block.hpp"
 #include "standcal/drivers/turntable.hpp"
+#include "standcal/run/devices.hpp"
 #include "standcal/settings/daemon_config.hpp"
 
 namespace standcal::sim {
@@ -31,20 +32,9 @@ class InProcessRig;
 
 namespace standcal::daemon {
 
-struct Hardware {
-  // Whatever must outlive the devices (the standsim child); declared first,
-  // so it is released last.
-  std::shared_ptr<void> keep_alive;
-  std::shared_ptr<WallClock> clock;
-  TimeBase time;  // stand seconds per wall second
-  std::unique_ptr<drivers::Turntable> turntable;
-  std::unique_ptr<drivers::AccelerometerBlock> block;
-  std::string description;  // one line for the run's events: what the devices are
-};
-
 // Builds the configured backend's devices (not yet connected). `run_dir`
 // holds what a simulated backend writes (simulator.yaml, truth.yaml).
-Result<Hardware> MakeHardware(const settings::DaemonConfig& config, const std::string& run_dir);
+Result<run::Hardware> MakeHardware(const settings::DaemonConfig& config, const std::string& run_dir);
 
 // The fake backend's parts, for tests that script faults or operator
 // commands on its clock, or reach into the simulated stand.
@@ -54,10 +44,8 @@ struct FakeHardware {
 };
 // The fake backend on `clock` (a fresh one when null); `parts`, when given,
 // receives the clock and the rig.
-Result<Hardware> MakeFakeHardware(const settings::DaemonConfig& config, const std::string& run_dir,
-                                  std::shared_ptr<VirtualWallClock> clock = nullptr, FakeHardware* parts = nullptr);
-
-// Connects the turntable, enables the axes, opens the block.
-Status ConnectHardware(Hardware& hardware);
+Result<run::Hardware> MakeFakeHardware(const settings::DaemonConfig& config, const std::string& run_dir,
+                                       std::shared_ptr<VirtualWallClock> clock = nullptr,
+                                       FakeHardware* parts = nullptr);
 
 }  // namespace standcal::daemon

@@ -16,7 +16,7 @@
 #include <atomic>
 #include <string>
 
-#include "standcal/daemon/run.hpp"
+#include "standcal/run/run.hpp"
 
 namespace standcal::daemon {
 
@@ -27,9 +27,9 @@ struct QueueDaemonContext {
   bool once = false;
   std::atomic<bool>* stop_requested = nullptr;  // SIGTERM/SIGINT
   control::Notifier* notifier = nullptr;
-  HardwareMaker make_hardware;  // tests: the devices of every run; default MakeHardware
+  run::HardwareMaker make_hardware;  // tests: the devices of every run; default hardware::MakeHardware
   // Tests: called as each run's step starts.
-  std::function<void(RunStep step, int position)> on_step;
+  std::function<void(run::RunStep step, int position)> on_step;
 };
 
 // `daemon_config`: the configuration given with --config (its control

@@ -1,0 +1,37 @@
+#pragma once
+// The devices a run is given (RunContext::make_hardware): the run sees only
+// the device interfaces, its wall clock and the time base relating stand
+// seconds to wall seconds. Which devices they are (real, standsim, the
+// in-process fake) is decided by the hardware part (standcal/hardware/),
+// which the run does not depend on.
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "standcal/common/clock.hpp"
+#include "standcal/common/result.hpp"
+#include "standcal/drivers/accelerometer_block.hpp"
+#include "standcal/drivers/turntable.hpp"
+#include "standcal/settings/daemon_config.hpp"
+
+namespace standcal::run {
+
+struct Hardware {
+  // Whatever must outlive the devices (the standsim child); declared first,
+  // so it is released last.
+  std::shared_ptr<void> keep_alive;
+  std::shared_ptr<WallClock> clock;
+  TimeBase time;  // stand seconds per wall second
+  std::unique_ptr<drivers::Turntable> turntable;
+  std::unique_ptr<drivers::AccelerometerBlock> block;
+  std::string description;  // one line for the run's events: what the devices are
+};
+
+// Builds the devices of a run (not yet connected) for `config`; `run_dir`
+// holds what a simulated backend writes (simulator.yaml, truth.yaml).
+using HardwareMaker = std::function<Result<Hardware>(const settings::DaemonConfig& config, const std::string& run_dir)>;
+
+// Connects the turntable, enables the axes, opens the block.
+Status ConnectHardware(Hardware& hardware);
+
+}  // namespace standcal::run

@@ -1,0 +1,130 @@
+#include "position_measurer.hpp"
+#include "standcal/checks/plausibility_check.hpp"
+
+#include <cstdio>
+
+#include "acquire.hpp"
+#include "block_settle.hpp"
+#include "move.hpp"
+#include "run_stop.hpp"
+#include "settle.hpp"
+#include "standcal/checks/dwell_checks.hpp"
+#include "store_attempt.hpp"
+
+namespace standcal::run {
+
+namespace {
+
+std::string Where(const RunSession& s, const store::PlannedPosition& p, int attempt) {
+  char where[128];
+  std::snprintf(where, sizeof where, "position %d/%zu (alpha %.4f°, beta %.4f°) attempt %d", p.index + 1,
+                s.planned.size(), p.alpha_deg, p.beta_deg, attempt);
+  return where;
+}
+
+// One attempt; MeasureOnce times it.
+AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, int attempt) {
+  const std::string started = store::UtcNowIso8601();
+  const std::string where = Where(s, p, attempt);
+  // A step failed: stop the run, or store the failed attempt to measure it again.
+  auto failed = [&](const Error& e) {
+    if (s.stopped) return AttemptOutcome::kStop;
+    switch (e.code) {
+      case Error::Code::kCancelled:
+        StopForRequest(s);
+        return AttemptOutcome::kStop;
+      case Error::Code::kNotConnected:
+        SafeStop(s, where + ": " + e.message, StopKind::kResumable);
+        return AttemptOutcome::kStop;
+      case Error::Code::kDeviceFault:
+        SafeStop(s, where + ": " + e.message, StopKind::kFailed);
+        return AttemptOutcome::kStop;
+      default:
+        break;
+    }
+    s.Warn(where + ": " + e.message);
+    if (auto st = StoreFailedAttempt(s, p, attempt, started, e.message); !st.ok()) {
+      SafeStop(s, "cannot store a failed attempt: " + st.error().message, StopKind::kFailed);
+      return AttemptOutcome::kStop;
+    }
+    return AttemptOutcome::kFailed;
+  };
+
+  s.Step(RunStep::kMove, p.index);
+  s.SetPhase(control::RunPhase::kMoving, where);
+  // Each phase's stand time goes to the bench-time record (bench_time.hpp).
+  WallTime phase_start = s.clock().Now();
+  auto phase_done = [&](planning::BenchPhase phase) {
+    s.bench.Add(phase, s.time().ToStand(s.clock().Since(phase_start)));
+    phase_start = s.clock().Now();
+  };
+  auto moved = MoveWithRecovery(s, {p.alpha_deg, p.beta_deg});
+  phase_done(planning::BenchPhase::kMove);
+  if (!moved.ok()) {
+    // A stand that did not hold the target (stall, creep) is stopped before the attempt is stored.
+    if (moved.error().code == Error::Code::kMissedTarget)
+      if (auto st = StopAxes(s); !st.ok()) s.Warn("could not command the axes to stop: " + st.error().message);
+    return failed(moved.error());
+  }
+  s.Step(RunStep::kSettle, p.index);
+  s.SetPhase(control::RunPhase::kSettling, where);
+  auto settled = Settle(s, {p.alpha_deg, p.beta_deg});
+  phase_done(planning::BenchPhase::kSettle);
+  if (!settled.ok()) return failed(settled.error());
+  s.Step(RunStep::kBlockSettle, p.index);
+  auto block_settled = SettleBlock(s);
+  phase_done(planning::BenchPhase::kBlockSettle);
+  if (!block_settled.ok()) return failed(block_settled.error());
+  s.Step(RunStep::kAcquire, p.index);
+  s.SetPhase(control::RunPhase::kMeasuring, where);
+  auto acquired = Acquire(s, StandSeconds(s.config.run.dwell_s), true);
+  phase_done(planning::BenchPhase::kDwell);
+  if (!acquired.ok()) return failed(acquired.error());
+  s.Step(RunStep::kCheck, p.index);
+  auto checked = checks::CheckDwell(acquired->series, acquired->timing, s.config.checks,
+                                    s.config.run.angle_read_interval_s, s.config.run.dwell_s);
+  if (!checked.ok()) return failed(MakeError(Error::Code::kInvalidArgument, checked.error().message));
+  checks::PositionCheckResult& check = checked.value();
+  // Plausibility before anything is used (frozen, saturated, σ below the
+  // dwell's noise, impossible values: plausibility_check.hpp).
+  for (std::string& f : checks::CheckPlausibility(
+           acquired->series, check,
+           checks::MakePlausibilityLimits(s.config.plan, s.config.run.g_model, s.config.checks))) {
+    check.passed = false;
+    check.failures.push_back(std::move(f));
+  }
+  s.board.Update([&](control::StatusSnapshot& b) {
+    b.alpha_spread_deg = check.alpha.spread;
+    b.beta_spread_deg = check.beta.spread;
+    b.alpha_trend_deg_s = check.alpha.slope;
+    b.beta_trend_deg_s = check.beta.slope;
+    for (int k = 0; k < 3; ++k) {
+      b.accel_spread[k] = check.accel[k].cut.kept.spread;
+      b.accel_trend_per_s[k] = check.accel[k].cut.kept.slope;
+    }
+    b.dwell_samples = int64_t(acquired->series.accel_t_s.size());
+  });
+  s.Step(RunStep::kStore, p.index);
+  if (auto st = StoreAttempt(s, p, attempt, started, check, acquired->series); !st.ok()) {
+    SafeStop(s,
+             "cannot store " + where + ": " + st.error().message +
+                 " — the positions stored before are intact; free space or fix permissions and restart to resume",
+             StopKind::kFailed);
+    return AttemptOutcome::kStop;
+  }
+  std::string line = where + (check.passed ? ": passed" : ": FAILED");
+  for (const auto& f : check.failures) line += "; " + f;
+  s.Log(check.passed ? store::EventLevel::kInfo : store::EventLevel::kWarning, line);
+  return check.passed ? AttemptOutcome::kPassed : AttemptOutcome::kFailed;
+}
+
+}  // namespace
+
+AttemptOutcome MeasureOnce(RunSession& s, const store::PlannedPosition& p, int attempt) {
+  const WallTime start = s.clock().Now();
+  const AttemptOutcome outcome = MeasureAttempt(s, p, attempt);
+  if (auto st = s.bench.EndAttempt(s.time().ToStand(s.clock().Since(start))); !st.ok()) s.Warn(st.error().message);
+  return outcome;
+}
+
+}  // namespace standcal::run

@@ -1,0 +1,18 @@
+#pragma once
+// One attempt at one position: move → settle → block settle → acquire →
+// check → store. Each step is its own file (move, settle, block_settle,
+// acquire, dwell_checks, store_attempt); this one only runs them in order
+// and decides, from the error code a step returns, what a failure means:
+//   kCancelled     an abort or a signal: the attempt is dropped, the run ends as asked;
+//   kNotConnected  a link or port lost longer than run.io_recovery_s: the run stops, to be continued;
+//   kDeviceFault   the stand cannot go on (e-stop, a fault that stays): the run stops, failed;
+//   anything else  this attempt failed: it is stored with the reason and measured again.
+#include "run_session.hpp"
+
+namespace standcal::run {
+
+enum class AttemptOutcome { kPassed, kFailed, kStop };
+
+AttemptOutcome MeasureOnce(RunSession& session, const store::PlannedPosition& p, int attempt);
+
+}  // namespace standcal::run

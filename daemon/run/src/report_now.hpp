@@ -1,0 +1,13 @@
+#pragma once
+// Report, mid-run: the files rewritten from the store as it is now (the
+// control socket's `report`, a run that stops before completing).
+#include <string>
+
+#include "run_session.hpp"
+
+namespace standcal::run {
+
+// The report's directory, or "" (a warning says why).
+std::string WriteReportNow(RunSession& session);
+
+}  // namespace standcal::run

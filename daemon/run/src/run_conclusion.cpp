@@ -1,0 +1,167 @@
+#include "run_conclusion.hpp"
+
+#include "standcal/report/simulated_truth.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "console.hpp"
+#include "move.hpp"
+#include "position_sequencer.hpp"
+#include "run_stop.hpp"
+#include "standcal/run/run_calibration.hpp"
+
+namespace standcal::run {
+
+namespace {
+
+void LogVerification(RunSession& s, const VerificationResult& v) {
+  int passed = 0;
+  double worst = 0;
+  for (const VerificationPoint& p : v.points) {
+    passed += p.pass;
+    if (p.bound_norm > 0) worst = std::max(worst, p.residual_norm / p.bound_norm);
+  }
+  char line[240];
+  std::snprintf(line, sizeof line,
+                "verification: %d of %d verification positions inside their bounds (largest |residual| / bound %.2f)",
+                passed, v.expected_positions, worst);
+  s.Log(v.pass() ? store::EventLevel::kInfo : store::EventLevel::kError, line);
+}
+
+}  // namespace
+
+void Conclude(RunSession& s) {
+  s.SetPhase(control::RunPhase::kComputing, "computing estimates");
+  const auto truth = report::SimulatedTruth(s.config, s.store->run_dir());
+  // Estimates and report from what the store holds now.
+  auto estimate_and_report = [&](RunEstimation& estimation, ReportOutcome& report) -> bool {
+    auto completed = s.store->CompletedPositions();
+    if (!completed.ok()) {
+      SafeStop(s, "estimation: " + completed.error().message, StopKind::kFailed);
+      return false;
+    }
+    s.Step(RunStep::kEstimate, -1);
+    estimation = EstimateRun(s.config, s.plan, completed.value(), s.planned.size(), s.remeasured_for_consistency);
+    s.Step(RunStep::kReport, -1);
+    report = BuildReport(s.config, *s.store, s.plan, estimation, truth);
+    s.report_current = report.written;
+    if (report.written) s.board.Update([&](control::StatusSnapshot& b) { b.last_report_dir = report.report_dir; });
+    return true;
+  };
+  RunEstimation estimation;
+  ReportOutcome report;
+  if (s.summary.failed_positions > 0) {
+    if (!estimate_and_report(estimation, report)) return;
+    SafeStop(s,
+             std::to_string(s.summary.failed_positions) + " position(s) failed their checks after " +
+                 std::to_string(s.config.run.max_attempts) +
+                 " attempts; no estimate uses them, so the calibration is incomplete (see report)",
+             StopKind::kFailed);
+    return;
+  }
+  // A measurement the position checks passed can still be wrong (a step of
+  // the block's offset between two dwells, a creep the encoders were read
+  // too late to see). The consistency test finds it after estimation (with
+  // or without the coarse stage); the suspect position is then measured again
+  // and the estimates recomputed, up to run.consistency_remeasure times,
+  // before the run fails as inconsistent. A contradicted assumption that no
+  // measurement explains (the envelope, the a-priori bounds) fails at once.
+  for (int round = 0;; ++round) {
+    if (!estimate_and_report(estimation, report)) return;
+    if (!report.ok) {
+      SafeStop(s, "estimation: " + report.message, StopKind::kFailed);
+      return;
+    }
+    const ConsistencyResult& c = estimation.consistency;
+    const auto& fine = estimation.result.fine;
+    if (c.checked) {
+      char line[300];
+      std::snprintf(line, sizeof line,
+                    "consistency with sigma: sigma_min / sigma = %.3f over %d measurements (fine stage: %d "
+                    "iterations, linearisation remainder <= %.2g sigma)",
+                    c.ratio, c.measurements, fine.iterations, fine.remainder_max_sigma);
+      s.Log(store::EventLevel::kInfo, line);
+      s.board.Update([&](control::StatusSnapshot& b) { b.consistency_ratio = c.ratio; });
+    }
+    const std::string& problem = c.problem;
+    if (problem.empty()) break;
+    if (!c.remeasurable || round >= s.config.run.consistency_remeasure) {
+      SafeStop(s, round > 0 ? problem + " (after measuring " + std::to_string(round) + " position(s) again)" : problem,
+               StopKind::kFailed);
+      if (auto st = MarkReportFailed(report.report_dir, problem); !st.ok()) s.Warn(st.error().message);
+      return;
+    }
+    if (!RemeasureForConsistency(s, c, round)) return;
+  }
+  // The calibration on positions no estimate used (verification.hpp): a
+  // residual outside its bound means it cannot be trusted.
+  if (const VerificationResult& v = estimation.verification; v.active()) {
+    LogVerification(s, v);
+    if (!v.pass()) {
+      const std::string reason = v.FailureReason();
+      SafeStop(s, reason, StopKind::kFailed);
+      if (auto st = MarkReportFailed(report.report_dir, reason); !st.ok()) s.Warn(st.error().message);
+      PrintVerification(s, v);
+      return;
+    }
+  }
+  // An accuracy-driven run delivers what was asked or is not a success: the
+  // guaranteed errors computed from the data (reached angles, remainder) must
+  // meet every requirement, not only the prediction that chose the run.
+  if (s.accuracy) {
+    std::string missed;
+    for (const planning::AccuracyRequirement& r : s.accuracy->requirements)
+      for (const auto& e : estimation.result.parameters)
+        if (e.name == r.name && !(e.guaranteed_error.value_or(INFINITY) <= r.required)) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "%s%s %.3g > required %.3g", missed.empty() ? "" : "; ", r.name.c_str(),
+                        e.guaranteed_error.value_or(INFINITY), r.required);
+          missed += buf;
+        }
+    if (!missed.empty()) {
+      const std::string why = "accuracy: the guaranteed errors computed from the data miss the requirement: " + missed;
+      SafeStop(s, why, StopKind::kFailed);
+      if (auto st = MarkReportFailed(report.report_dir, why); !st.ok()) s.Warn(st.error().message);
+      return;
+    }
+  }
+  if (auto st = StopAxes(s); !st.ok()) s.Warn("could not command the axes to stop: " + st.error().message);
+  if (auto st = s.store->MarkState(store::RunState::kCompleted); !st.ok()) {
+    // Completed in this process but not on record: a restart would measure
+    // nothing new and conclude again, so the run is not reported as done.
+    SafeStop(s,
+             "cannot mark the run completed in the store (" + st.error().message + "); the report is in " +
+                 report.report_dir + " — start again to conclude it",
+             StopKind::kResumable);
+    return;
+  }
+  s.Log(store::EventLevel::kInfo, "completed; report in " + report.report_dir);
+  // The deliverable: calibration.yaml and the block's history entry. A
+  // failure here loses nothing (`standcal calibration RUN_DIR` writes it
+  // again from the store) and does not undo the completed calibration.
+  std::string calibration_line;
+  if (auto meta = s.store->Metadata(); meta.ok()) {
+    auto written = WriteRunCalibration(s.config, meta.value(), estimation.result.parameters, s.store->run_dir(),
+                                       s.context.data_dir);
+    if (written.ok()) {
+      calibration_line = "Calibration: " + written->file + "; block history: " + written->registry_file + " (" +
+                         ToString(written->registered) + ")";
+      s.Log(store::EventLevel::kInfo, calibration_line);
+    } else
+      s.Warn("the calibration file was not written (" + written.error().message + "); `standcal calibration " +
+             s.store->run_dir() + "` writes it from the store");
+  } else {
+    s.Warn("the calibration file was not written (" + meta.error().message + ")");
+  }
+  s.summary.completed = true;
+  s.summary.state = store::RunState::kCompleted;
+  s.summary.message = "report in " + report.report_dir;
+  s.SetPhase(control::RunPhase::kCompleted, "completed");
+  PrintEstimates(s, estimation.result, truth, report.report_dir);
+  if (estimation.verification.active()) PrintVerification(s, estimation.verification);
+  if (!calibration_line.empty()) s.Print("%s\n", calibration_line.c_str());
+}
+
+}  // namespace standcal::run

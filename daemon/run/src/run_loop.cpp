@@ -1,0 +1,164 @@
+// The run: plan → for each position move, settle, acquire, check, store →
+// estimate → report (run.hpp says which file holds which step). This file
+// only puts them in order and ends every run in a safe state: it never
+// throws, and whatever happens the axes are stopped, the run is marked with a
+// reason people understand and everything measured so far stays in the store.
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+#include "move.hpp"
+#include "position_sequencer.hpp"
+#include "report_now.hpp"
+#include "run_conclusion.hpp"
+#include "run_control.hpp"
+#include "run_plan.hpp"
+#include "run_session.hpp"
+#include "run_stop.hpp"
+
+namespace standcal::run {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void StartControl(RunSession& s) {
+  if (!s.context.control_socket) return;
+  settings::ControlSocketOptions options = s.config.control;
+  if (!s.config.control_configured && s.context.foreground) {
+    // A foreground run talks to its own user: socket beside the data, no group.
+    std::error_code ec;
+    options.socket_path = (fs::absolute(s.context.data_dir, ec) / "control.sock").string();
+    options.group.clear();
+  }
+  s.server = std::make_unique<control::ControlServer>(options, s.board, s.commands);
+  if (auto st = s.server->Start(); !st.ok()) {
+    s.Warn("control socket unavailable (" + st.error().message + "); the run continues without it");
+    s.server.reset();
+  }
+}
+
+// The devices, connected. A link that cannot be established is a passing
+// cause (the run stays to be continued); a stand that refuses is not.
+bool StartHardware(RunSession& s) {
+  s.Step(RunStep::kConnect, -1);
+  if (!s.context.make_hardware) {
+    SafeStop(s, "hardware: no device maker (RunContext::make_hardware)", StopKind::kFailed);
+    return false;
+  }
+  auto made = s.context.make_hardware(s.config, s.store->run_dir());
+  if (!made.ok()) {
+    SafeStop(s, "hardware: " + made.error().message, StopKind::kFailed);
+    return false;
+  }
+  s.hardware = std::move(made).value();
+  s.Log(store::EventLevel::kInfo, s.hardware.description);
+  s.turntable().SetAbortCheck([&s] {
+    s.Heartbeat();
+    return s.StopWanted();
+  });
+  if (auto st = ConnectHardware(s.hardware); !st.ok()) {
+    const bool refused =
+        st.error().code == Error::Code::kDeviceFault || st.error().code == Error::Code::kInvalidArgument;
+    SafeStop(s, "hardware: " + st.error().message, refused ? StopKind::kFailed : StopKind::kResumable);
+    return false;
+  }
+  s.Log(store::EventLevel::kInfo, "connected: " + s.turntable().Describe() + "; " + s.block().Describe());
+  if (s.context.notifier)
+    if (auto st = s.context.notifier->NotifyReady("run " + s.summary.run_id + ": connected"); !st.ok())
+      spdlog::warn("systemd notify: {}", st.error().message);
+  return true;
+}
+
+void RunSteps(RunSession& s) {
+  if (!OpenOrCreateRun(s)) return;
+  // The plan and its predicted bench time, before the first move (bench_time.hpp).
+  // With verification positions the prediction covers them too.
+  const estimator::Plan timed = planning::PlanTimedWithVerification(s.plan, s.planned, s.config.plan.motion);
+  std::vector<std::string> lines = planning::PlanAndBenchTimeLines(timed, s.plan_provenance);
+  if (s.planned.size() > s.plan.positions.size())
+    lines.push_back("  of the " + std::to_string(s.planned.size()) + " positions, " +
+                    std::to_string(s.planned.size() - s.plan.positions.size()) +
+                    " verification positions after the plan's (no estimate uses them; verify.positions)");
+  for (const std::string& line : lines) {
+    s.Print("%s\n", line.c_str());
+    s.Log(store::EventLevel::kInfo, line);
+  }
+  s.bench = planning::BenchTimer::Resume(s.store->run_dir());
+  StartControl(s);
+  if (!StartHardware(s)) return;
+  MeasureAllPositions(s);
+  if (!s.stopped) Conclude(s);
+}
+
+void Finish(RunSession& s, WallTime t0, const SteadyWallClock& host) {
+  if (s.HasDevices() && !s.stopped)
+    if (auto st = StopAxes(s); !st.ok()) spdlog::error("could not command the axes to stop: {}", st.error().message);
+  // Whatever stopped the run, the report shows what the store holds.
+  if (s.store && !s.summary.completed && !s.report_current) WriteReportNow(s);
+  if (s.server) s.server->Stop();
+  s.hardware = Hardware{};  // devices first, then what they need (the simulator)
+  s.summary.wall_seconds = host.Since(t0).count();
+}
+
+}  // namespace
+
+const char* ToString(RunStep step) {
+  switch (step) {
+    case RunStep::kPlan:
+      return "plan";
+    case RunStep::kConnect:
+      return "connect";
+    case RunStep::kMove:
+      return "move";
+    case RunStep::kSettle:
+      return "settle";
+    case RunStep::kBlockSettle:
+      return "block settle";
+    case RunStep::kAcquire:
+      return "acquire";
+    case RunStep::kCheck:
+      return "check";
+    case RunStep::kStore:
+      return "store";
+    case RunStep::kEstimate:
+      return "estimate";
+    case RunStep::kReport:
+      return "report";
+  }
+  return "?";
+}
+
+std::string RunSummary::BriefReport() const {
+  char head[256];
+  std::snprintf(head, sizeof head, "%s: run ", ToString(state));
+  char counts[256];
+  std::snprintf(counts, sizeof counts,
+                ", %d positions (%d measured now, %d resumed, %d re-measured, %d failed), %.1f s", positions_total,
+                positions_measured_now, positions_resumed, remeasured, failed_positions, wall_seconds);
+  return head + run_id + counts + (message.empty() ? "" : "; " + message);
+}
+
+RunSummary ExecuteRun(const settings::DaemonConfig& config, const RunContext& context) {
+  const SteadyWallClock host;  // the run's own duration, in real seconds
+  const WallTime t0 = host.Now();
+  RunSession s(config, context);
+  try {
+    RunSteps(s);
+  } catch (const std::exception& e) {
+    // Nothing should throw; if something does (a library), stop safely.
+    if (!s.stopped)
+      SafeStop(s, std::string("internal error: ") + e.what() + "; everything stored so far is kept", StopKind::kFailed);
+  } catch (...) {
+    if (!s.stopped)
+      SafeStop(s, "internal error (unknown exception); everything stored so far is kept", StopKind::kFailed);
+  }
+  try {
+    Finish(s, t0, host);
+  } catch (...) {
+    spdlog::error("internal error while finishing the run");
+  }
+  return s.summary;
+}
+
+}  // namespace standcal::run

@@ -1,0 +1,212 @@
+#include "run_plan.hpp"
+
+#include "run_accuracy.hpp"
+#include "standcal/planning/accuracy_record.hpp"
+#include "standcal/planning/verification_positions.hpp"
+#include "standcal/run/run_plan_source.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "standcal/store/atomic_text_file.hpp"
+#include "standcal/version.hpp"
+
+namespace standcal::run {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The data directory must take new files (a read-only mount would otherwise
+// surface as an obscure SQLite error about the store).
+bool DataDirWritable(RunSession& s) {
+  const fs::path probe = fs::path(s.context.data_dir) / (".standcal-write-test-" + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) {
+    const int err = errno;
+    s.summary.message = "the data directory " + s.context.data_dir + " is not writable (" + std::strerror(err) +
+                        (err == EROFS    ? ": a read-only file system"
+                         : err == ENOSPC ? ": the disk is full"
+                                         : "") +
+                        "); nothing was changed — make it writable and start again to continue";
+    return false;
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return true;
+}
+
+std::string RunIdOf(const store::RunStore& store) {
+  auto m = store.Metadata();
+  return m.ok() ? m.value().run_id : fs::path(store.run_dir()).filename().string();
+}
+
+bool ResumeRun(RunSession& s, const std::string& dir) {
+  auto opened = store::RunStore::Open(dir);
+  if (!opened.ok()) {
+    s.summary.message = opened.error().message;
+    return false;
+  }
+  s.store = std::make_unique<store::RunStore>(std::move(opened).value());
+  const std::string plan_file = (fs::path(s.store->run_dir()) / "plan.yaml").string();
+  try {
+    s.plan = estimator::PlanFromYaml(config::Section::LoadFile(plan_file), s.config.plan);
+  } catch (const config::ConfigError& e) {
+    s.summary.message = std::string("cannot resume: the run's plan is unreadable: ") + e.what();
+    return false;
+  } catch (const std::exception& e) {
+    s.summary.message = "cannot resume: the run's plan " + plan_file + " is unreadable: " + e.what();
+    return false;
+  }
+  // An accuracy-driven run continues with the σ and dwell it chose.
+  if (Status st = planning::ApplyStoredAccuracyChoice(s.config, s.store->run_dir()); !st.ok()) {
+    s.summary.message = "cannot resume: " + st.error().message;
+    return false;
+  }
+  if (s.config.accuracy) {
+    auto choice = planning::LoadAccuracyChoice(s.store->run_dir());
+    if (choice.ok()) s.accuracy = std::move(choice).value();
+    s.plan.options.sigma = s.config.plan.sigma;
+  }
+  auto meta = s.store->Metadata();
+  const std::string why =
+      meta.ok() && !meta->failure_reason.empty() ? " (it had stopped: " + meta->failure_reason + ")" : "";
+  s.Log(store::EventLevel::kInfo, "resuming run " + RunIdOf(*s.store) + " in " + s.store->run_dir() + why);
+  if (auto st = s.store->MarkState(store::RunState::kRunning); !st.ok())
+    s.Warn("cannot mark the run running: " + st.error().message);
+  return true;
+}
+
+bool CreateRun(RunSession& s) {
+  const settings::DaemonConfig& c = s.config;
+  if (c.accuracy) {
+    if (!ChooseRunForAccuracy(s)) return false;
+  } else if (c.plan_from_file) {
+    s.plan = *c.plan_from_file;
+  } else {
+    s.Print("Computing the optimal plan (%s, grid step %g°/%g°)...\n", estimator::ToString(c.plan.convention),
+            c.plan.grid.alpha.step_deg, c.plan.grid.beta.step_deg);
+    s.plan = ComputeRunPlan(c, s.context.data_dir, s.plan_provenance);
+    if (!s.plan.summary.ok) {
+      s.summary.message = "plan: " + s.plan.summary.message;
+      return false;
+    }
+    s.Print("%s\n", s.plan.summary.BriefReport().c_str());
+  }
+  OrderForRun(s.plan, c);
+  std::vector<store::PlannedPosition> planned;
+  for (size_t i = 0; i < s.plan.positions.size(); ++i)
+    planned.push_back({int(i), s.plan.positions[i].alpha_deg, s.plan.positions[i].beta_deg});
+  // The verification positions go into the store after the plan's (indices
+  // from the plan's size on): measured last, resumed like any other, never
+  // estimated from (verification.hpp).
+  std::string verify_line;
+  if (c.verify.positions > 0) {
+    const planning::VerificationPositions v =
+        planning::ChooseVerificationPositions(c.plan.grid, s.plan.positions, c.verify.positions, c.plan.motion);
+    if (!v.error.empty()) {
+      s.summary.message = v.error;
+      return false;
+    }
+    for (const auto& [alpha, beta] : v.positions) planned.push_back({int(planned.size()), alpha, beta});
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "%zu verification positions after the plan's, at least %.1f° from every plan position and each other",
+                  v.positions.size(), v.min_separation_deg);
+    verify_line = line;
+  }
+  settings::RunStoreOptions store_options = c.store;
+  store_options.data_dir = s.context.data_dir;
+  store::NewRun run;
+  run.config_text = c.text;
+  run.software_version = kVersion;
+  run.block_serial = c.run.block_serial;
+  run.stand = settings::StandName(c.hardware, c.run.stand);
+  run.run_id = store::MakeRunId();
+  const fs::path new_dir = fs::path(s.context.data_dir) / run.run_id;
+  const bool existed = fs::exists(new_dir);
+  auto created = store::RunStore::Create(store_options, run, planned);
+  if (!created.ok()) {
+    s.summary.message = created.error().message;
+    // A store half-written on a full disk would block every later start
+    // ("cannot inspect run"): remove what this attempt created (it holds no
+    // measurement).
+    std::error_code ec;
+    if (!existed && fs::exists(new_dir, ec)) {
+      fs::remove_all(new_dir, ec);
+      s.summary.message +=
+          ec ? "; the partial run directory " + new_dir.string() + " could not be removed: " + ec.message()
+             : "; the partial run directory was removed";
+    }
+    return false;
+  }
+  s.store = std::make_unique<store::RunStore>(std::move(created).value());
+  if (auto st =
+          store::WriteTextFile((fs::path(s.store->run_dir()) / "plan.yaml").string(), estimator::PlanToYaml(s.plan));
+      !st.ok()) {
+    // Without its plan the run can never be resumed, and it holds no
+    // measurement yet: remove it rather than leave a run that blocks every
+    // later start (its failure could not be recorded on a full disk either).
+    s.store.reset();
+    std::error_code ec;
+    fs::remove_all(new_dir, ec);
+    s.summary.message = st.error().message +
+                        (ec ? "; the new run directory " + new_dir.string() + " could not be removed: " + ec.message()
+                            : "; the new run directory was removed");
+    return false;
+  }
+  if (s.accuracy) {
+    if (auto st = planning::WriteAccuracyChoice(s.store->run_dir(), *s.accuracy); !st.ok()) {
+      // Without its choice the run could not be resumed or reported with its σ.
+      s.store.reset();
+      std::error_code ec;
+      fs::remove_all(new_dir, ec);
+      s.summary.message = st.error().message + "; the new run directory was removed";
+      return false;
+    }
+    s.Log(store::EventLevel::kInfo, s.accuracy->BriefReport());
+    for (const std::string& line : s.accuracy->TableLines()) s.Log(store::EventLevel::kInfo, line);
+  }
+  s.Log(store::EventLevel::kInfo,
+        "new run " + RunIdOf(*s.store) + " with " + std::to_string(planned.size()) + " positions");
+  if (!verify_line.empty()) s.Log(store::EventLevel::kInfo, verify_line);
+  return true;
+}
+
+}  // namespace
+
+bool OpenOrCreateRun(RunSession& s) {
+  s.Step(RunStep::kPlan, -1);
+  if (!DataDirWritable(s)) return false;
+  auto unfinished = store::FindUnfinishedRun(s.context.data_dir);
+  if (!unfinished.ok()) {
+    s.summary.message = unfinished.error().message;
+    return false;
+  }
+  if (!(unfinished.value() ? ResumeRun(s, *unfinished.value()) : CreateRun(s))) return false;
+  s.summary.run_id = RunIdOf(*s.store);
+  s.summary.run_dir = s.store->run_dir();
+  auto planned = s.store->Plan();
+  if (!planned.ok()) {
+    s.summary.message = planned.error().message;
+    return false;
+  }
+  s.planned = planned.value();
+  s.summary.positions_total = int(s.planned.size());
+  auto done = s.store->CompletedPositions();
+  s.summary.positions_resumed = done.ok() ? int(done.value().size()) : 0;
+  s.board.Update([&](control::StatusSnapshot& b) {
+    b.run_id = s.summary.run_id;
+    b.positions_total = s.summary.positions_total;
+    b.positions_done = s.summary.positions_resumed;
+    b.phase = control::RunPhase::kConnecting;
+  });
+  return true;
+}
+
+}  // namespace standcal::run

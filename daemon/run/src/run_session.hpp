@@ -1,0 +1,86 @@
+#pragma once
+// What every step of a run shares: the configuration, the store, the plan,
+// the devices and their clock, the status board and the operator's
+// commands; and the services the steps use — the event log (store + log),
+// status publishing, the systemd watchdog, stop requests, back-off on the
+// run's clock, the step observer. No step logic here.
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "standcal/planning/accuracy_choice.hpp"
+#include "standcal/planning/bench_time.hpp"
+#include "standcal/run/progress_line.hpp"
+#include "standcal/run/run.hpp"
+
+namespace standcal::run {
+
+class RunSession {
+ public:
+  RunSession(const settings::DaemonConfig& config, const RunContext& context);
+
+  // The run's own copy: an accuracy-driven run sets its σ and dwell here
+  // (run_accuracy.hpp) before anything moves.
+  settings::DaemonConfig config;
+  const RunContext& context;
+  control::StatusBoard& board;
+  control::CommandQueue& commands;
+  std::unique_ptr<control::ControlServer> server;
+  std::unique_ptr<store::RunStore> store;
+  estimator::Plan plan;
+  std::optional<planning::AccuracyChoice> accuracy;  // an accuracy-driven run's choice (accuracy_choice.hpp)
+  std::string plan_provenance;                       // where a new run's plan came from (run_plan_source.hpp)
+  std::vector<store::PlannedPosition> planned;
+  planning::BenchTimer bench;  // what the attempts took, stand seconds (bench_time.yaml)
+  Hardware hardware;           // empty until the devices are made
+  RunSummary summary;
+  bool stopped = false;         // SafeStop ran: the run ends now
+  bool report_current = false;  // the report files reflect the store as it is
+  std::set<int> remeasured_for_consistency;
+
+  bool HasDevices() const { return hardware.turntable && hardware.block; }
+  drivers::Turntable& turntable() { return *hardware.turntable; }
+  drivers::AccelerometerBlock& block() { return *hardware.block; }
+  WallClock& clock() { return hardware.clock ? *hardware.clock : steady_; }
+  TimeBase time() const { return hardware.time; }
+
+  // An event in the store (if open) and the log; a warning also becomes the
+  // status' last_error, so `standcal status` shows what the log says.
+  void Log(store::EventLevel level, const std::string& text);
+  void Warn(const std::string& text) { Log(store::EventLevel::kWarning, text); }
+  void SetPhase(control::RunPhase phase, const std::string& text);
+  // The status board's device statistics and updated_utc, now (also while a
+  // step is recovering, so status never freezes).
+  void PublishDevices();
+  // Feeds the watchdog and refreshes updated_utc; cheap enough to call from
+  // a driver's wait hook.
+  void Heartbeat();
+  // An abort or a signal is pending.
+  bool StopWanted() const;
+  // Waits `d` of wall time on the run's clock unless a stop arrives (false then).
+  bool Backoff(WallSeconds d);
+  // The observer (RunContext::on_step).
+  void Step(RunStep step, int position) {
+    if (context.on_step) context.on_step(step, position);
+  }
+  template <typename... Args>
+  void Print(const char* format, Args... args) {
+    if (!context.foreground) return;
+    progress_.Clear();
+    std::printf(format, args...);
+    std::fflush(stdout);
+  }
+
+ private:
+  control::StatusBoard own_board_;
+  control::CommandQueue own_commands_;
+  SteadyWallClock steady_;
+  WallTime last_heartbeat_{};
+  ProgressLine progress_;
+  WallTime started_;
+};
+
+}  // namespace standcal::run

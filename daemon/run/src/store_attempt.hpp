@@ -1,0 +1,18 @@
+#pragma once
+// Store: one attempt in the run store, in one transaction (docs/daemon.md
+// §2), passing or failing, with its reasons; then its progress line.
+#include <string>
+
+#include "run_session.hpp"
+
+namespace standcal::run {
+
+// A measured attempt; `raw` is kept when store.store_raw_samples is set.
+Status StoreAttempt(RunSession& session, const store::PlannedPosition& p, int attempt, const std::string& started_utc,
+                    const checks::PositionCheckResult& check, const checks::PositionSeries& raw);
+// An attempt that failed before its data could be checked (a miss, no
+// settle, a stream that failed): stored with the reason.
+Status StoreFailedAttempt(RunSession& session, const store::PlannedPosition& p, int attempt,
+                          const std::string& started_utc, const std::string& why);
+
+}  // namespace standcal::run
