@@ -127,6 +127,7 @@ struct FaultOptions {
   uint16_t adc_saturate_next_position_ms = 0;  // 119
   uint16_t refuse_moves = 0;                   // 122 (command sets): the next N moves refused
   uint16_t fatal_replies = 0;                  // 123 (command sets): the next N requests answered "fatal"
+  uint16_t bit_error_ppb = 0;                  // 124: bit errors per 10^9 bits on the block's line
   // Config only: knob writes at given sim times (faults.schedule), for
   // injecting a fault at a chosen moment of a run. `knob` is one of the keys
   // above (not vibration_until_s) or `block_port_gone_ms`: the block's serial

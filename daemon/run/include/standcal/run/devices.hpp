@@ -31,7 +31,9 @@ struct Hardware {
 // holds what a simulated backend writes (simulator.yaml, truth.yaml).
 using HardwareMaker = std::function<Result<Hardware>(const settings::DaemonConfig& config, const std::string& run_dir)>;
 
-// Connects the turntable, enables the axes, opens the block.
+// Opens the block (its port exclusively), then connects the turntable and
+// enables the axes. When the block cannot be opened the turntable is not
+// spoken to and is released (hardware.turntable is null then).
 Status ConnectHardware(Hardware& hardware);
 
 }  // namespace standcal::run
