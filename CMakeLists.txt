@@ -56,6 +56,7 @@ add_subdirectory(estimator)
 add_subdirectory(drivers)
 add_subdirectory(sim)
 add_subdirectory(daemon)
+add_subdirectory(apps)
 add_subdirectory(bench)
 
 include(CTest)

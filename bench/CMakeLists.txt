@@ -15,7 +15,7 @@ add_dependencies(bench_guarantee standcal standsim)
 # Bench time at equal guaranteed errors: the paper's plans, the per-target
 # union, joint plans; the joint plan's computation with and without the cache.
 add_executable(bench_plan_time plan_time_bench.cpp)
-target_link_libraries(bench_plan_time PRIVATE standcal::daemon standcal::estimator standcal::config yaml-cpp)
+target_link_libraries(bench_plan_time PRIVATE standcal::planning standcal::estimator standcal::config yaml-cpp)
 target_compile_definitions(bench_plan_time PRIVATE STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # A reader per device against a slow turntable: blocks at 1-4 kHz over a pty
 # (standsim in real time), the daemon's own acquisition and dwell checks.

@@ -8,13 +8,13 @@
 
 #include "daemon_test_util.hpp"
 #include "standcal/control/control_socket.hpp"
-#include "standcal/daemon/queue_requests.hpp"
+#include "standcal/service/queue_requests.hpp"
 
 using namespace standcal;
 using namespace standcal::settings;
 using namespace standcal::store;
 using namespace standcal::control;
-using namespace standcal::daemon;
+using namespace standcal::service;
 using standcal::daemon::testing::TempDir;
 
 namespace {

@@ -7,7 +7,7 @@
 file(GLOB E2E_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_*.cpp)
 list(FILTER E2E_TEST_SOURCES EXCLUDE REGEX "e2e_bad_config_test\\.cpp$")
 add_executable(test_e2e ${E2E_TEST_SOURCES})
-target_link_libraries(test_e2e PRIVATE standcal_catch_main standcal::daemon yaml-cpp)
+target_link_libraries(test_e2e PRIVATE standcal_catch_main standcal::service standcal::hardware standcal::run yaml-cpp)
 # One joint-plan cache shared by every run of the suite (e2e_util.hpp).
 set(STANDCAL_TEST_PLAN_CACHE ${CMAKE_BINARY_DIR}/test-plan-cache)
 target_compile_definitions(test_e2e PRIVATE
@@ -45,7 +45,7 @@ set_tests_properties("e2e: data directory unwritable mid-run: no data lost, run 
 # The fault-injection campaign (not a test: scripts/fault-campaign.sh runs it,
 # docs/reliability.md holds its table). Its fast subset is e2e_faults_test.cpp.
 add_executable(fault_campaign ${CMAKE_CURRENT_SOURCE_DIR}/fault_campaign.cpp)
-target_link_libraries(fault_campaign PRIVATE standcal::daemon yaml-cpp)
+target_link_libraries(fault_campaign PRIVATE standcal::run yaml-cpp)
 target_compile_definitions(fault_campaign PRIVATE
   STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   STANDCAL_BINARY="$<TARGET_FILE:standcal>"

@@ -9,8 +9,8 @@
 #include <catch2/catch.hpp>
 
 #include "e2e_util.hpp"
-#include "standcal/daemon/hardware.hpp"
 #include "standcal/drivers/register_map.hpp"
+#include "standcal/hardware/hardware.hpp"
 #include "standcal/settings/daemon_config.hpp"
 #include "standcal/sim/standsim_process.hpp"
 #include "standcal/store/run_store.hpp"
@@ -228,7 +228,7 @@ TEST_CASE("backend real: the hardware factory builds the described drivers for e
     c["block"]["sample_rate_hz"] = 100;
   });
   const settings::DaemonConfig cfg = settings::LoadDaemonConfig(config.string());
-  auto hw = daemon::MakeHardware(cfg, dir.string());
+  auto hw = hardware::MakeHardware(cfg, dir.string());
   REQUIRE(hw.ok());
   CHECK_THAT(hw->turntable->Describe(), Catch::Contains("command set addressed-bam32"));
   CHECK_THAT(hw->block->Describe(), Catch::Contains("binary24-crc16modbus"));

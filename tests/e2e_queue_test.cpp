@@ -11,14 +11,14 @@
 
 #include "e2e_util.hpp"
 #include "standcal/control/control_socket.hpp"
-#include "standcal/daemon/queue_requests.hpp"
+#include "standcal/service/queue_requests.hpp"
 #include "standcal/store/run_queue.hpp"
 #include "standcal/store/run_store.hpp"
 
 using namespace e2e;
 using namespace standcal::store;
 using namespace standcal::control;
-using namespace standcal::daemon;
+using namespace standcal::service;
 
 namespace {
 

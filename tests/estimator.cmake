@@ -1,6 +1,6 @@
 file(GLOB ESTIMATOR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/estimator_*.cpp)
 add_executable(test_estimator ${ESTIMATOR_TEST_SOURCES})
-target_link_libraries(test_estimator PRIVATE standcal_catch_main standcal::estimator standcal::daemon)
+target_link_libraries(test_estimator PRIVATE standcal_catch_main standcal::estimator standcal::planning)
 target_compile_definitions(test_estimator PRIVATE
   STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   STANDCAL_BINARY="$<TARGET_FILE:standcal>")

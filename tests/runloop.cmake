@@ -3,6 +3,6 @@
 # case takes well under a second. The wire is tested by test_e2e.
 file(GLOB STANDCAL_RUNLOOP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/runloop_*.cpp)
 add_executable(test_runloop ${STANDCAL_RUNLOOP_TEST_SOURCES})
-target_link_libraries(test_runloop PRIVATE standcal_catch_main standcal::daemon yaml-cpp)
+target_link_libraries(test_runloop PRIVATE standcal_catch_main standcal::hardware standcal::run standcal::sim yaml-cpp)
 target_compile_definitions(test_runloop PRIVATE STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 standcal_discover_tests(test_runloop TEST_PREFIX "runloop: " PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "fault_config.hpp"
-#include "standcal/daemon/hardware.hpp"
+#include "standcal/hardware/hardware.hpp"
 #include "standcal/run/run.hpp"
 #include "standcal/sim/in_process_rig.hpp"
 
@@ -32,7 +32,7 @@ using namespace standcal::settings;
 using namespace standcal::store;
 using namespace standcal::control;
 using namespace standcal::run;
-using namespace standcal::daemon;
+using namespace standcal::hardware;
 
 // A directory on a tmpfs when there is one: the store fsyncs every position.
 class TempDir {

@@ -88,7 +88,7 @@ std::string Percent(double fraction) { return Num(100 * fraction, "%.3g") + " %"
 
 }  // namespace
 
-std::string StreamProblem(const DwellTiming& t, const CheckOptions& checks) {
+std::string StreamProblem(const DwellTiming& t, const settings::CheckOptions& checks) {
   const size_t n = t.counters.size();
   if (n < 2 || !(t.sample_rate_hz > 0) || t.arrival_s.size() != n) return "";
   const bool annotated = t.losses.size() == n;

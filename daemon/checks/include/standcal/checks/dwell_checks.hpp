@@ -51,7 +51,7 @@ struct DwellTiming {
 // measurably faster or slower than sample_rate_hz; else what the block did,
 // with the numbers and the cause of the losses: host buffer overflow, bad
 // checksum, counter gap.
-std::string StreamProblem(const DwellTiming& timing, const CheckOptions& checks = CheckOptions());
+std::string StreamProblem(const DwellTiming& timing, const settings::CheckOptions& checks = settings::CheckOptions());
 
 // Runs every check of one dwell: the statistics (CheckPosition), then the
 // stream (StreamProblem), then — if the stream is fine — whether the encoder

@@ -1,0 +1,2 @@
+# The executables built from the parts (docs/architecture.md).
+add_subdirectory(standcal)

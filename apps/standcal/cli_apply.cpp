@@ -1,0 +1,245 @@
+// `standcal apply --calibration FILE [--in CSV] [--out CSV]`: compensate raw
+// readings with a calibration file (docs/calibration.md §4).
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "standcal/calibration/calibration_file.hpp"
+#include "standcal/calibration/compensation.hpp"
+
+namespace standcal::cli {
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: standcal apply --calibration FILE [--in CSV] [--out CSV]\n"
+    "  CSV with a header; readings in columns a1,a2,a3 (the calibration's unit; a1_mean.. as in\n"
+    "  positions.csv also work) or a1_counts,a2_counts,a3_counts (raw counts); other columns are\n"
+    "  copied. Adds f1,f2,f3 (specific force, gravity reads g_model) and f1_bound..f3_bound.\n"
+    "  Standard input / output by default.\n";
+
+// One CSV line split into fields, each kept as written (quotes included) for
+// copying, and unquoted for reading (RFC 4180; no line breaks inside fields).
+struct CsvLine {
+  std::vector<std::string> raw, text;
+};
+
+std::optional<CsvLine> SplitCsv(const std::string& line, std::string& error) {
+  CsvLine out;
+  std::size_t i = 0;
+  while (true) {
+    const std::size_t start = i;
+    std::string text;
+    if (i < line.size() && line[i] == '"') {
+      ++i;
+      while (true) {
+        if (i >= line.size()) {
+          error = "a quoted field is not closed";
+          return std::nullopt;
+        }
+        if (line[i] == '"') {
+          if (i + 1 < line.size() && line[i + 1] == '"') {
+            text += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        text += line[i++];
+      }
+      if (i < line.size() && line[i] != ',') {
+        error = "text after a closing quote";
+        return std::nullopt;
+      }
+    } else {
+      while (i < line.size() && line[i] != ',') text += line[i++];
+    }
+    out.raw.push_back(line.substr(start, i - start));
+    out.text.push_back(text);
+    if (i >= line.size()) break;
+    ++i;  // the comma
+  }
+  return out;
+}
+
+std::optional<double> ParseNumber(const std::string& s) {
+  const char* b = s.c_str();
+  while (*b == ' ' || *b == '\t') ++b;
+  if (*b == '\0') return std::nullopt;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(b, &end);
+  while (*end == ' ' || *end == '\t') ++end;
+  if (*end != '\0' || errno == ERANGE || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+std::string Full(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string Short(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "standcal apply: %s\n", message.c_str());
+  return run::kExitFailed;
+}
+
+}  // namespace
+
+int ApplyCommand(const std::vector<std::string>& args) {
+  std::string cal_file, in_file, out_file;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string* into = args[i] == "--calibration" ? &cal_file
+                        : args[i] == "--in"        ? &in_file
+                        : args[i] == "--out"       ? &out_file
+                                                   : nullptr;
+    if (!into || i + 1 >= args.size()) {
+      std::fprintf(stderr, "standcal apply: %s\n%s",
+                   into ? (args[i] + " needs a value").c_str() : ("unknown argument '" + args[i] + "'").c_str(),
+                   kUsage);
+      return run::kExitUsage;
+    }
+    *into = args[++i];
+  }
+  if (cal_file.empty()) {
+    std::fprintf(stderr, "standcal apply: --calibration FILE is required\n%s", kUsage);
+    return run::kExitUsage;
+  }
+  const calibration::CalibrationResult loaded = calibration::LoadCalibrationFile(cal_file);
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "standcal apply: %s\n", loaded.error.c_str());
+    return run::kExitUsage;
+  }
+  const calibration::Calibration& cal = *loaded.calibration;
+
+  std::ifstream in_stream;
+  if (!in_file.empty()) {
+    in_stream.open(in_file, std::ios::binary);
+    if (!in_stream) return Fail(in_file + ": cannot open for reading: " + std::strerror(errno));
+  }
+  std::istream& in = in_file.empty() ? std::cin : in_stream;
+  const std::string in_name = in_file.empty() ? "standard input" : in_file;
+  // The output goes to OUT.tmp and is renamed at the end: a failure half-way
+  // leaves no partial file under the name asked for (and an earlier one intact).
+  const std::string tmp = out_file.empty() ? "" : out_file + ".tmp";
+  FILE* out = out_file.empty() ? stdout : std::fopen(tmp.c_str(), "w");
+  if (!out) return Fail(tmp + ": cannot create: " + std::strerror(errno));
+  auto abandon = [&](const std::string& message) {
+    if (!out_file.empty()) {
+      std::fclose(out);
+      std::remove(tmp.c_str());
+    }
+    return Fail(message);
+  };
+
+  std::string line;
+  long line_no = 0;
+  int col[3] = {-1, -1, -1};
+  bool counts = false;
+  std::size_t columns = 0;
+  long samples = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::string error;
+    const std::optional<CsvLine> fields = SplitCsv(line, error);
+    if (!fields) return abandon(in_name + " line " + std::to_string(line_no) + ": " + error);
+    if (line_no == 1) {
+      const char* sets[3][3] = {
+          {"a1", "a2", "a3"}, {"a1_counts", "a2_counts", "a3_counts"}, {"a1_mean", "a2_mean", "a3_mean"}};
+      int found_set = -1;
+      for (int s = 0; s < 3; ++s) {
+        int found[3] = {-1, -1, -1};
+        for (std::size_t c = 0; c < fields->text.size(); ++c)
+          for (int p = 0; p < 3; ++p)
+            if (fields->text[c] == sets[s][p]) found[p] = static_cast<int>(c);
+        if (found[0] < 0 || found[1] < 0 || found[2] < 0) continue;
+        if (found_set >= 0)
+          return abandon(in_name + " line 1: both " + sets[found_set][0] + ".. and " + sets[s][0] +
+                         ".. columns; give one set of readings");
+        found_set = s;
+        std::copy(found, found + 3, col);
+      }
+      if (found_set < 0)
+        return abandon(in_name + " line 1: the header must name the readings: a1,a2,a3 (" + cal.metadata.reading_unit +
+                       ") or a1_counts,a2_counts,a3_counts (raw counts) or a1_mean,a2_mean,a3_mean; got '" + line +
+                       "'");
+      counts = found_set == 1;
+      columns = fields->text.size();
+      std::fprintf(out, "%s,f1,f2,f3,f1_bound,f2_bound,f3_bound\n", line.c_str());
+      continue;
+    }
+    if (line.empty()) continue;
+    if (fields->text.size() != columns)
+      return abandon(in_name + " line " + std::to_string(line_no) + ": " + std::to_string(fields->text.size()) +
+                     " fields, the header has " + std::to_string(columns));
+    Eigen::Vector3d r;
+    int empty = 0;
+    for (int p = 0; p < 3; ++p) {
+      const std::string& field = fields->text[col[p]];
+      if (field.find_first_not_of(" \t") == std::string::npos) {
+        ++empty;
+        continue;
+      }
+      const std::optional<double> v = ParseNumber(field);
+      if (!v)
+        return abandon(in_name + " line " + std::to_string(line_no) + " column " + std::to_string(col[p] + 1) + ": '" +
+                       field + "' is not a finite number");
+      r(p) = *v;
+    }
+    std::string tail;
+    if (empty == 3) {
+      tail = ",,,,,,";  // a row without readings (e.g. a position not measured) stays a row
+    } else if (empty > 0) {
+      return abandon(in_name + " line " + std::to_string(line_no) + ": some readings are empty, others not");
+    } else {
+      if (counts) r = calibration::ReadingFromCounts(cal, r);
+      const calibration::CompensatedSample s = calibration::CompensateWithBound(cal, r);
+      tail = "," + Full(s.force(0)) + "," + Full(s.force(1)) + "," + Full(s.force(2)) + "," + Short(s.bound(0)) + "," +
+             Short(s.bound(1)) + "," + Short(s.bound(2));
+      ++samples;
+    }
+    std::string row;
+    for (std::size_t c = 0; c < fields->raw.size(); ++c) row += (c ? "," : "") + fields->raw[c];
+    std::fprintf(out, "%s%s\n", row.c_str(), tail.c_str());
+  }
+  if (in.bad()) return abandon(in_name + ": read error");
+  if (line_no == 0) return abandon(in_name + ": empty; expected a CSV header line and readings");
+  if (out_file.empty()) {
+    if (std::fflush(out) != 0) return Fail(std::string("standard output: ") + std::strerror(errno));
+  } else {
+    if (std::fflush(out) != 0 || ::fsync(fileno(out)) != 0) return abandon(tmp + ": " + std::strerror(errno));
+    if (std::fclose(out) != 0) {
+      std::remove(tmp.c_str());
+      return Fail(tmp + ": close: " + std::strerror(errno));
+    }
+    if (std::rename(tmp.c_str(), out_file.c_str()) != 0) {
+      std::remove(tmp.c_str());
+      return Fail(out_file + ": rename: " + std::strerror(errno));
+    }
+  }
+  std::fprintf(stderr, "standcal apply: %ld sample%s compensated with %s (block %s, run %s)\n", samples,
+               samples == 1 ? "" : "s", cal_file.c_str(), cal.metadata.block_serial.c_str(),
+               cal.metadata.run_id.c_str());
+  return run::kExitOk;
+}
+
+}  // namespace standcal::cli

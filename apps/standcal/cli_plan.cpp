@@ -1,0 +1,187 @@
+// `standcal plan --config FILE --out DIR [--solver fast|clp|ipopt]`
+// Writes DIR/plan.yaml and DIR/admissible.svg (contracts) and prints
+// the table of targets, guaranteed errors and positions.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "cli.hpp"
+#include "standcal/estimator/plan.hpp"
+#include "standcal/report/plan_figure.hpp"
+#include "standcal/settings/config_file.hpp"
+
+namespace standcal::cli {
+
+namespace {
+
+bool WriteFileAtomically(const std::filesystem::path& path, const std::string& text, std::string& error) {
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) {
+      error = "cannot write " + tmp;
+      return false;
+    }
+    out << text;
+    out.flush();
+    if (!out) {
+      error = "write failed for " + tmp + " (disk full?)";
+      return false;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    error = "cannot rename " + tmp + " to " + path.string() + ": " + ec.message();
+    return false;
+  }
+  return true;
+}
+
+void PrintPlanTable(const estimator::Plan& plan) {
+  const bool has_sigma = plan.options.sigma.has_value();
+  std::printf("\n%-24s %8s  %-14s %6s  %s\n", "target", "unit", "guaranteed", "points", "groups");
+  std::printf("%-24s %8s  %-14s %6s\n", "", "", has_sigma ? "error (sigma)" : "error (sigma)", "");
+  for (const auto& t : plan.targets) {
+    std::string groups;
+    for (int g = 0; g < 3; ++g)
+      for (const auto& w : t.weights)
+        if (w.group == g) {
+          groups += (groups.empty() ? "" : ",") + std::to_string(g + 1);
+          break;
+        }
+    std::printf("%-24s %8s  %-14.6f %6zu  %s", t.target.name.c_str(), t.target.unit.c_str(), t.guaranteed_error,
+                t.weights.size(), groups.c_str());
+    if (has_sigma) std::printf("   = %.3g %s", t.guaranteed_error * *plan.options.sigma, t.target.unit.c_str());
+    if (t.status != estimator::SolveStatus::kOptimal) std::printf("   %s", t.message.c_str());
+    std::printf("\n");
+  }
+  if (!plan.joint) {
+    std::printf("\n%zu distinct stand positions in the union of the targets' plans.\n", plan.positions.size());
+    return;
+  }
+  // Joint plan: every target re-solved on the chosen positions, next to its own optimum.
+  const estimator::JointReport& j = *plan.joint;
+  std::printf("\nJoint plan (tolerance %g): every target uses every admissible group at the chosen positions\n",
+              j.tolerance);
+  std::printf("%-24s %14s %14s %10s\n", "target", "own optimum", "joint", "ratio");
+  for (const auto& t : j.targets)
+    std::printf("%-24s %14.10f %14.10f %10.7f\n", t.name.c_str(), t.own_optimum, t.joint_error, t.ratio);
+  std::printf("\n%-34s %10s %14s\n", "", "positions", "run time (s)");
+  if (plan.run_time)
+    std::printf("%-34s %10zu %14.1f   (moves %.1f + settle %.1f + dwell %.1f)\n", "joint plan, optimised order",
+                plan.positions.size(), plan.run_time->total_s, plan.run_time->moves_s, plan.run_time->settle_s,
+                plan.run_time->dwell_s);
+  std::printf("%-34s %10d %14.1f   (moves %.1f + settle %.1f + dwell %.1f)\n", "union of per-target plans",
+              j.union_positions, j.union_run_time.total_s, j.union_run_time.moves_s, j.union_run_time.settle_s,
+              j.union_run_time.dwell_s);
+  std::string bound_targets;
+  for (const auto& t : j.lower_bound_targets) bound_targets += (bound_targets.empty() ? "" : ", ") + t;
+  std::printf(
+      "lower bound on the number of positions: %d%s (%s; MILP over %s: %s); candidate pool %d positions; "
+      "best of %d greedy restarts %d%s\n",
+      j.lower_bound, j.proven_optimal ? ", so the plan is optimal" : "", j.LowerBoundScope().c_str(),
+      bound_targets.c_str(), j.milp_status.c_str(), j.pool_positions, j.restarts, j.heuristic_positions,
+      j.milp_positions ? (", exact stage " + std::to_string(j.milp_positions)).c_str() : "");
+  if (!j.exchange_status.empty())
+    std::printf("whole-grid exchange: %s%s\n", j.exchange_status.c_str(),
+                j.exchange_positions ? (", found " + std::to_string(j.exchange_positions) + " positions").c_str() : "");
+}
+
+}  // namespace
+
+int PlanCommand(const std::vector<std::string>& args) {
+  std::string config_path, out_dir, solver;
+  for (size_t i = 0; i < args.size(); ++i) {
+    auto value = [&](const char* flag) -> std::string {
+      if (i + 1 >= args.size()) {
+        std::fprintf(stderr, "standcal plan: %s needs a value\n", flag);
+        return "";
+      }
+      return args[++i];
+    };
+    if (args[i] == "--config")
+      config_path = value("--config");
+    else if (args[i] == "--out")
+      out_dir = value("--out");
+    else if (args[i] == "--solver")
+      solver = value("--solver");
+    else {
+      std::fprintf(stderr,
+                   "standcal plan: unknown argument '%s'\nusage: standcal plan --config FILE --out DIR [--solver "
+                   "fast|clp|ipopt]\n",
+                   args[i].c_str());
+      return run::kExitUsage;
+    }
+  }
+  if (config_path.empty() || out_dir.empty()) {
+    std::fprintf(stderr, "usage: standcal plan --config FILE --out DIR [--solver fast|clp|ipopt]\n");
+    return run::kExitUsage;
+  }
+  if (!solver.empty() && solver != "fast" && solver != "clp" && solver != "ipopt") {
+    std::fprintf(stderr, "standcal plan: --solver: expected fast, clp or ipopt, got '%s'\n", solver.c_str());
+    return run::kExitUsage;
+  }
+
+  estimator::PlanOptions options;
+  try {
+    const auto root = config::Section::LoadFile(config_path);
+    settings::RejectUnknownTopLevelKeys(root);
+    options = estimator::PlanOptions::FromYaml(root);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "standcal plan: configuration error: %s\n", e.what());
+    return run::kExitUsage;
+  }
+  if (solver == "ipopt") options.solver.kind = estimator::SolverKind::kIpopt;
+  if (solver == "clp") options.solver.kind = estimator::SolverKind::kClp;
+  if (solver == "fast") options.solver.kind = estimator::SolverKind::kFast;
+
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "standcal plan: cannot create output directory %s: %s\n", out_dir.c_str(),
+                 ec.message().c_str());
+    return run::kExitFailed;
+  }
+
+  std::printf(
+      "Computing the optimal plan: convention %s, grid alpha [%g, %g] step %g, beta [%g, %g] step %g, solver %s\n",
+      estimator::ToString(options.convention), options.grid.alpha.start_deg, options.grid.alpha.stop_deg,
+      options.grid.alpha.step_deg, options.grid.beta.start_deg, options.grid.beta.stop_deg, options.grid.beta.step_deg,
+      estimator::ToString(options.solver.kind));
+  std::fflush(stdout);
+  const estimator::Plan plan = estimator::ComputePlan(options);
+  PrintPlanTable(plan);
+  std::printf("%s\n", plan.summary.BriefReport().c_str());
+
+  std::string error;
+  const auto plan_path = std::filesystem::path(out_dir) / "plan.yaml";
+  if (!WriteFileAtomically(plan_path, estimator::PlanToYaml(plan), error)) {
+    std::fprintf(stderr, "standcal plan: %s\n", error.c_str());
+    return run::kExitFailed;
+  }
+  // The figure shades admissible grid cells; on a fine grid (the fast solver
+  // never builds the candidate set) it is drawn on a sub-grid of at most
+  // ~500,000 points, which a 300-pixel panel cannot tell apart anyway.
+  estimator::Grid figure_grid = options.grid;
+  const long kFigurePoints = 500000;
+  if (figure_grid.NumPoints() > kFigurePoints) {
+    const int factor = int(std::ceil(std::sqrt(double(figure_grid.NumPoints()) / kFigurePoints)));
+    figure_grid.alpha.step_deg *= factor;
+    figure_grid.beta.step_deg *= factor;
+    std::printf("admissible.svg: drawn on a %gx%g degree sub-grid\n", figure_grid.alpha.step_deg,
+                figure_grid.beta.step_deg);
+  }
+  const auto set = estimator::BuildAdmissibleSet(figure_grid, options.Q, options.bounds);
+  const auto svg_path = std::filesystem::path(out_dir) / "admissible.svg";
+  if (!WriteFileAtomically(svg_path, report::AdmissibleFigureSvg(set, plan), error)) {
+    std::fprintf(stderr, "standcal plan: %s\n", error.c_str());
+    return run::kExitFailed;
+  }
+  std::printf("Wrote %s and %s\n", plan_path.c_str(), svg_path.c_str());
+  return plan.summary.ok ? run::kExitOk : run::kExitFailed;
+}
+
+}  // namespace standcal::cli

@@ -1,0 +1,69 @@
+#include "run_setup.hpp"
+
+#include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+#include "command_args.hpp"
+#include "standcal/run/exit_codes.hpp"
+
+namespace standcal::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+std::atomic<bool> g_stop_requested{false};
+
+void OnSignal(int) { g_stop_requested.store(true); }
+
+}  // namespace
+
+std::atomic<bool>& StopRequested() { return g_stop_requested; }
+
+int ExitCodeOf(const Error& error) {
+  return error.code == Error::Code::kInvalidArgument ? run::kExitUsage : run::kExitFailed;
+}
+
+Result<RunSetup> PrepareRun(const std::string& name, const std::vector<std::string>& args, bool daemon_mode) {
+  CommandArgs a = ParseCommandArgs(args, false);
+  if (a.once && !daemon_mode) a.error = "--once is an option of `standcal daemon`";
+  if (!a.error.empty() || a.config.empty() || (!daemon_mode && a.data_dir.empty()))
+    return MakeError(Error::Code::kInvalidArgument, (a.error.empty() ? "missing arguments" : a.error) +
+                                                        "\nusage: standcal " + name + " --config FILE " +
+                                                        (daemon_mode ? "[--data-dir DIR] [--once]" : "--data-dir DIR") +
+                                                        " [--socket PATH]");
+  RunSetup setup;
+  setup.once = a.once;
+  try {
+    setup.config = settings::LoadDaemonConfig(a.config);
+    // --socket: the control socket of this instance (standcal@.service gives
+    // each bench its own), over control.socket_path.
+    if (!a.socket.empty()) {
+      setup.config.control.socket_path = a.socket;
+      setup.config.control_configured = true;
+      if (std::string why = setup.config.control.Validate(); !why.empty())
+        throw config::ConfigError("(command line)", "--socket", why);
+    }
+  } catch (const config::ConfigError& e) {
+    return MakeError(Error::Code::kInvalidArgument, std::string("configuration error: ") + e.what());
+  }
+  spdlog::set_default_logger(spdlog::stderr_color_mt("standcal"));
+  spdlog::set_pattern(daemon_mode ? "%l: %v" : "%H:%M:%S %l: %v");  // the journal adds its own time stamps
+  if (!daemon_mode) spdlog::set_level(spdlog::level::warn);
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  setup.data_dir = a.data_dir.empty() ? setup.config.store.data_dir : a.data_dir;
+  std::error_code ec;
+  fs::create_directories(setup.data_dir, ec);
+  if (ec)
+    return MakeError(Error::Code::kIo, "cannot create the data directory " + setup.data_dir + ": " + ec.message());
+  return setup;
+}
+
+}  // namespace standcal::cli

@@ -1,0 +1,31 @@
+#pragma once
+// What `standcal run` and `standcal daemon` do before either starts: the
+// command line, the configuration (--socket over control.socket_path),
+// logging, the stop signals (SIGTERM, SIGINT) and the data directory.
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "standcal/common/result.hpp"
+#include "standcal/control/notifier.hpp"
+#include "standcal/settings/daemon_config.hpp"
+
+namespace standcal::cli {
+
+struct RunSetup {
+  settings::DaemonConfig config;
+  std::string data_dir;  // --data-dir, else store.data_dir; created
+  bool once = false;     // daemon --once
+};
+
+// `name`: "run" or "daemon". An error's message is what to print after
+// "standcal NAME: "; kInvalidArgument is a bad command line or
+// configuration (exit 2), anything else a failure (exit 1): ExitCodeOf.
+Result<RunSetup> PrepareRun(const std::string& name, const std::vector<std::string>& args, bool daemon_mode);
+int ExitCodeOf(const Error& error);
+
+// Set by SIGTERM and SIGINT once PrepareRun has installed the handlers: stop
+// safely, keep the run resumable.
+std::atomic<bool>& StopRequested();
+
+}  // namespace standcal::cli

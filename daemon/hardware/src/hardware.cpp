@@ -1,0 +1,37 @@
+// The hardware factory's dispatch, the real backend and connecting. The simulated and fake backends are in
+// hardware_simulated.cpp and hardware_fake.cpp.
+#include "standcal/hardware/hardware.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+
+#include "hardware_backends.hpp"
+#include "standcal/drivers/factory.hpp"
+
+namespace standcal::hardware {
+
+namespace {
+Result<run::Hardware> MakeRealHardware(const settings::DaemonConfig& config) {
+  run::Hardware h;
+  h.clock = std::make_shared<SteadyWallClock>();
+  h.turntable = drivers::MakeTurntable(config.turntable);
+  h.block = drivers::MakeBlock(config.block);
+  h.description = "real hardware";
+  return h;
+}
+}  // namespace
+
+Result<run::Hardware> MakeHardware(const settings::DaemonConfig& config, const std::string& run_dir) {
+  switch (config.hardware.backend) {
+    case settings::Backend::kReal:
+      return MakeRealHardware(config);
+    case settings::Backend::kSimulated:
+      return MakeSimulatedHardware(config, run_dir);
+    case settings::Backend::kFake:
+      return MakeFakeHardware(config, run_dir);
+  }
+  return MakeError(Error::Code::kInternal, "unknown hardware backend");
+}
+
+}  // namespace standcal::hardware
