@@ -6,6 +6,7 @@
 # The run's files (report.yaml, report.html, ...) go to out/demo/<run-id>/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh
+# Only the two programs the demo runs: the tests are built by scripts/test.sh.
+bash scripts/build.sh standcal standsim
 rm -rf out/demo
 ./build/bin/standcal run --config config/demo.yaml --data-dir out/demo
