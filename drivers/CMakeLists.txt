@@ -1,6 +1,7 @@
 # standcal::drivers — turntable (Modbus TCP/RTU via libmodbus, or a command set
 # described in YAML over TCP or serial) and accelerometer block (a stream
 # described in YAML, via termios or libserialport). docs/protocols.md.
+# src/command/: the described command sets (docs/protocols.md §5).
 add_library(standcal_drivers
   src/checksum.cpp
   src/description_file.cpp
@@ -25,16 +26,16 @@ add_library(standcal_drivers
   src/motion_supervisor.cpp
   src/supervised_turntable.cpp
   src/value_converter.cpp
-  src/command_template.cpp
-  src/status_expression.cpp
-  src/command_set.cpp
-  src/command_set_loader.cpp
+  src/command/command_template.cpp
+  src/command/status_expression.cpp
+  src/command/command_set.cpp
+  src/command/command_set_loader.cpp
   src/turntable_options.cpp
   src/modbus_axis_controller.cpp
   src/modbus_turntable.cpp
-  src/command_link.cpp
-  src/command_axis_controller.cpp
-  src/command_turntable.cpp
+  src/command/command_link.cpp
+  src/command/command_axis_controller.cpp
+  src/command/command_turntable.cpp
   src/factory.cpp
 )
 add_library(standcal::drivers ALIAS standcal_drivers)

@@ -1,6 +1,10 @@
-# Catch2 v2 tests, one executable per component, registered with ctest.
-add_library(standcal_catch_main STATIC catch_main.cpp)
+# Catch2 v2 tests, one executable per component, registered with ctest. The
+# sources mirror the product: tests/<part>/ holds the tests of <part>
+# (docs/architecture.md); tests/support/ what several share; tests/e2e/ the
+# real binaries against standsim.
+add_library(standcal_catch_main STATIC support/catch_main.cpp)
 target_link_libraries(standcal_catch_main PUBLIC Catch2::Catch2)
+include_directories(${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support)
 include(Catch)
 set(STANDCAL_TEST_DATA_DIR ${CMAKE_SOURCE_DIR})
 # Registers a Catch2 executable's cases with ctest, labelled by length: cases
@@ -15,7 +19,7 @@ function(standcal_discover_tests target)
   catch_discover_tests(${target} TEST_SPEC "[long]" TEST_PREFIX "${D_TEST_PREFIX}"
                        PROPERTIES ${D_PROPERTIES} LABELS long)
 endfunction()
-foreach(part calibration estimator drivers sim daemon runloop e2e package)
+foreach(part calibration estimator drivers sim daemon runloop e2e package architecture)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
   endif()

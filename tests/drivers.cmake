@@ -1,6 +1,6 @@
 # test_drivers: unit tests of the drivers library, and integration tests against
 # the simulator (standsim), started by sim::StandsimProcess.
-file(GLOB STANDCAL_DRIVERS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/drivers_*.cpp)
+file(GLOB STANDCAL_DRIVERS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/drivers/*_test.cpp)
 add_executable(test_drivers ${STANDCAL_DRIVERS_TEST_SOURCES})
 target_link_libraries(test_drivers PRIVATE standcal_catch_main standcal::drivers standcal::sim standcal::config
   PkgConfig::MODBUS Threads::Threads util)

@@ -1,4 +1,4 @@
-file(GLOB ESTIMATOR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/estimator_*.cpp)
+file(GLOB ESTIMATOR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/estimator/*_test.cpp)
 add_executable(test_estimator ${ESTIMATOR_TEST_SOURCES})
 target_link_libraries(test_estimator PRIVATE standcal_catch_main standcal::estimator standcal::planning)
 target_compile_definitions(test_estimator PRIVATE

@@ -1,7 +1,7 @@
 // The fault-injection campaign (docs/reliability.md): every fault class injected
 // at least 20 times across short simulated runs of the real `standcal run`, at
 // random moments (faults.schedule in sim time) with random durations and
-// sizes; each run judged by tests/fault_injection.hpp. Prints the table of
+// sizes; each run judged by tests/e2e/fault_injection.hpp. Prints the table of
 // docs/reliability.md and exits 1 if any data was lost or any run ended
 // neither recovered nor stopped safely.
 //

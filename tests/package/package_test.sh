@@ -65,9 +65,9 @@ cmp -s "$root/etc/standcal/standcal.yaml" "$src/config/standcal.example.yaml" ||
 for unit in standcal.service standcal@.service; do
   grep -q '^ExecStart=/usr/bin/standcal daemon ' "$root/usr/lib/systemd/system/$unit" || fail "$unit ExecStart"
 done
-"$src/tests/verify_unit.sh" "$root/usr/lib/systemd/system/standcal.service" "$root/usr/bin/standcal" ||
+"$src/tests/e2e/verify_unit.sh" "$root/usr/lib/systemd/system/standcal.service" "$root/usr/bin/standcal" ||
   fail "systemd-analyze verify on the installed standcal.service"
-"$src/tests/verify_unit.sh" "$root/usr/lib/systemd/system/standcal@.service" "$root/usr/bin/standcal" bench1 ||
+"$src/tests/e2e/verify_unit.sh" "$root/usr/lib/systemd/system/standcal@.service" "$root/usr/bin/standcal" bench1 ||
   fail "systemd-analyze verify on the installed standcal@bench1.service"
 exposure="$(cd "$work" && systemd-analyze security --offline=yes --root="$root" standcal.service 2>&1 | tail -1)"
 grep -q 'Overall exposure level for standcal.service: [0-9.]* OK' <<<"$exposure" || fail "exposure: $exposure"

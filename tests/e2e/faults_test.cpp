@@ -1,4 +1,4 @@
-// The wire part of the fault-injection campaign (tests/fault_campaign.cpp,
+// The wire part of the fault-injection campaign (tests/e2e/fault_campaign.cpp,
 // docs/reliability.md) against the real binaries: faults of the Modbus link
 // (TCP, RTU on a pty) and of the block's pty, and the data directory's file
 // system, asserting recovery with every estimate inside its bound or a safe

@@ -1,11 +1,15 @@
 // An independent Modbus client, Debian's mbpoll, against a running standsim
-// process on TCP loopback. Compiled only when CMake found mbpoll.
+// process on TCP loopback. Without mbpoll (MBPOLL_PATH empty: CMake did not
+// find it, or it is gone since) the case is a reported skip.
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <fstream>
 #include <map>
 #include <regex>
+#include <string>
 
 #include "sim_test_util.hpp"
+#include "test_skip.hpp"
 
 using namespace std::chrono_literals;
 
@@ -31,6 +35,8 @@ std::string WriteConfig() {
 }  // namespace
 
 TEST_CASE("mbpoll reads what mbpoll wrote, and moves the axes alone", "[sim][mbpoll]") {
+  if (std::string(MBPOLL_PATH).empty() || access(MBPOLL_PATH, X_OK) != 0)
+    standcal::testing::SkipTest("mbpoll not found (apt-get install mbpoll, then configure again)");
   const std::string cfg = WriteConfig();
   simtest::StandsimProcess p({STANDSIM_PATH, "--config", cfg, "--die-with-parent"});
   REQUIRE(p.lines().size() == 2);

@@ -3,8 +3,8 @@
 // configurations, the injections (simulator fault knobs scheduled at chosen
 // sim times, signals, a small tmpfs, store files damaged at start) and the
 // judgement of one run: recovered, stopped safely, or neither, and whether any
-// data was lost. Used by tests/fault_campaign.cpp (the campaign behind the
-// table in docs/reliability.md) and tests/e2e_faults_test.cpp (its wire subset; the policies are tested in-process by
+// data was lost. Used by tests/e2e/fault_campaign.cpp (the campaign behind the
+// table in docs/reliability.md) and tests/e2e/faults_test.cpp (its wire subset; the policies are tested in-process by
 // runloop_*_test.cpp).
 #include <sys/mount.h>
 #include <yaml-cpp/yaml.h>

@@ -2,6 +2,9 @@
 # systemd-analyze verify on the unit, with ExecStart pointing at the built binary.
 #   verify_unit.sh UNIT BINARY [INSTANCE]   (INSTANCE: a template unit, verified as UNIT-NAME@INSTANCE)
 set -euo pipefail
+# Without systemd-analyze (Debian package systemd) the test is a reported
+# skip: exit 77, SKIP_RETURN_CODE of its ctest registration.
+command -v systemd-analyze >/dev/null || { echo "SKIPPED: systemd-analyze not found (apt-get install systemd)" >&2; exit 77; }
 unit_src="$1"; binary="$2"; instance="${3:-}"; work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 name="$(basename "$unit_src")"
