@@ -1,4 +1,4 @@
-# expect: 1000
+# expect: 4000
 # key: hardware.simulator.block.sample_rate_hz
 grid:
   alpha: [0, 360, 20]
