@@ -4,7 +4,7 @@
 // A reader per device (docs/protocols.md §3) against a slow turntable: for
 // each block rate, standsim serves 40-byte frames over a pty at that rate in
 // real time (time_scale 1) and its Modbus turntable on loopback TCP. The
-// daemon's own acquisition (daemon/src/acquire.cpp: samples and encoder
+// daemon's own acquisition (daemon/run/src/acquire.cpp: samples and encoder
 // reads, on the thread that waits for the turntable) and dwell checks
 // (CheckDwell) run dwells of --dwell-s while every turntable reply is delayed
 // by each of --delays-ms in turn (knob 100, response_delay_ms). Reported per
@@ -33,10 +33,10 @@
 
 #include "acquire.hpp"
 #include "run_session.hpp"
-#include "standcal/daemon/daemon_config.hpp"
-#include "standcal/daemon/dwell_checks.hpp"
+#include "standcal/checks/dwell_checks.hpp"
 #include "standcal/drivers/factory.hpp"
 #include "standcal/drivers/modbus_turntable.hpp"
+#include "standcal/settings/daemon_config.hpp"
 #include "standcal/sim/standsim_process.hpp"
 
 using namespace standcal;
@@ -113,14 +113,14 @@ std::string ConfigYaml(const Options& o, double rate, const sim::Endpoints& e, c
 
 // Dwells through the daemon's Acquire and CheckDwell, every turntable reply
 // delayed by each of the delays in turn.
-void Dwells(const Options& o, daemon::RunSession& s, drivers::ModbusTurntable& control, Row& row) {
+void Dwells(const Options& o, run::RunSession& s, drivers::ModbusTurntable& control, Row& row) {
   const drivers::StreamStats before = s.block().Stats();
   for (int r = 0; r < o.repeat; ++r)
     for (double delay : o.delays_ms) {
       if (Status st = control.WriteRegister(100, uint16_t(delay)); !st.ok())
         std::fprintf(stderr, "knob 100: %s\n", st.error().message.c_str());
       const double cpu0 = CpuSeconds();
-      auto acquired = daemon::Acquire(s, StandSeconds(o.dwell_s), true);
+      auto acquired = run::Acquire(s, StandSeconds(o.dwell_s), true);
       row.cpu_s += CpuSeconds() - cpu0;
       ++row.dwells;
       if (!acquired.ok()) {
@@ -128,11 +128,11 @@ void Dwells(const Options& o, daemon::RunSession& s, drivers::ModbusTurntable& c
         row.reasons.push_back("acquisition: " + acquired.error().message);
         continue;
       }
-      const daemon::DwellTiming& t = acquired->timing;
+      const checks::DwellTiming& t = acquired->timing;
       row.samples += t.counters.size();
       row.lost_in_dwells += t.slots - t.counters.size();
       auto checked =
-          daemon::CheckDwell(acquired->series, t, s.config.checks, s.config.run.angle_read_interval_s, o.dwell_s);
+          checks::CheckDwell(acquired->series, t, s.config.checks, s.config.run.angle_read_interval_s, o.dwell_s);
       if (!checked.ok() || !checked->passed) {
         ++row.failed;
         const std::string why = checked.ok() ? checked->failures.front() : checked.error().message;
@@ -188,14 +188,14 @@ std::vector<Row> RunRate(const Options& o, double rate, int ber_ppb, const fs::p
     return rows;
   }
   const sim::Endpoints& e = standsim.endpoints();
-  const daemon::DaemonConfig config =
-      daemon::ParseDaemonConfig(ConfigYaml(o, rate, e, format), (dir / "bench.yaml").string());
+  const settings::DaemonConfig config =
+      settings::ParseDaemonConfig(ConfigYaml(o, rate, e, format), (dir / "bench.yaml").string());
   const std::string line = ber_ppb ? "BER " + std::to_string(ber_ppb) + "e-9" : "clean";
-  daemon::RunContext context;
+  run::RunContext context;
   context.data_dir = dir.string();
   context.foreground = false;
   context.control_socket = false;
-  daemon::RunSession s(config, context);
+  run::RunSession s(config, context);
   s.hardware.clock = std::make_shared<SteadyWallClock>();
   s.hardware.time = TimeBase(1);
   s.hardware.turntable = drivers::MakeTurntable(config.turntable);
@@ -231,7 +231,7 @@ std::vector<Row> RunRate(const Options& o, double rate, int ber_ppb, const fs::p
     }
   }
   s.hardware.block->Close();
-  s.hardware = daemon::Hardware{};
+  s.hardware = run::Hardware{};
   return rows;
 }
 

@@ -16,7 +16,7 @@
 // pty whose other end stays open would keep the flag after we close it.
 #include <string>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 
 namespace standcal::drivers::detail {
 

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "standcal/drivers/result.hpp"
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/value_converter.hpp"
 
 namespace standcal::drivers {
