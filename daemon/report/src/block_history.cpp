@@ -2,10 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
-#include <string_view>
+#include <nlohmann/json.hpp>
 #include <vector>
-
-#include "standcal/control/control_protocol.hpp"
 
 namespace standcal::report {
 
@@ -51,67 +49,18 @@ std::string ShortDate(const std::string& iso) {
   return iso.substr(0, 10) + " " + iso.substr(11, 5);
 }
 
-// A small nested-JSON writer: commas between members and elements are its
-// business. Doubles with 17 significant digits; NaN and infinities as null.
-class JsonOut {
- public:
-  JsonOut& Begin(char bracket) {
-    Separate();
-    out_ += bracket;
-    first_.push_back(true);
-    return *this;
-  }
-  JsonOut& End(char bracket) {
-    out_ += bracket;
-    first_.pop_back();
-    return *this;
-  }
-  JsonOut& Key(std::string_view key) {
-    Separate();
-    control::AppendJsonString(out_, key);
-    out_ += ':';
-    after_key_ = true;
-    return *this;
-  }
-  JsonOut& String(std::string_view v) {
-    Separate();
-    control::AppendJsonString(out_, v);
-    return *this;
-  }
-  JsonOut& Number(double v) {
-    Separate();
-    if (!std::isfinite(v)) {
-      out_ += "null";
-      return *this;
-    }
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    out_ += buf;
-    return *this;
-  }
-  JsonOut& Bool(bool v) {
-    Separate();
-    out_ += v ? "true" : "false";
-    return *this;
-  }
-  const std::string& str() const { return out_; }
+using Json = nlohmann::ordered_json;  // members in the order written below
 
- private:
-  // Before a key or a value: a comma unless first in its container; nothing
-  // between a key and its value.
-  void Separate() {
-    if (after_key_) {
-      after_key_ = false;
-      return;
-    }
-    if (first_.empty()) return;
-    if (!first_.back()) out_ += ',';
-    first_.back() = false;
-  }
-  std::string out_;
-  std::vector<bool> first_;
-  bool after_key_ = false;
-};
+// Whole doubles below 2^53 as integers ("3", not "3.0", so readers that type
+// JSON numbers by their spelling see integers where the value is one), -0
+// kept as a double, NaN and infinities (no JSON for them) as null.
+Json Number(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  constexpr double kExactIntegers = 9007199254740992.0;  // 2^53
+  if (v == std::trunc(v) && std::abs(v) < kExactIntegers && !(v == 0 && std::signbit(v)))
+    return static_cast<int64_t>(v);
+  return v;
+}
 
 }  // namespace
 
@@ -227,69 +176,54 @@ std::string HistoryTable(const BlockHistory& h) {
 }
 
 std::string HistoryJson(const BlockHistory& h) {
-  JsonOut j;
-  j.Begin('{');
-  j.Key("block_serial").String(h.block_serial);
-  j.Key("flagged_runs").Number(h.FlaggedRuns());
-  j.Key("meaning_of_a_flag").String(kDisagreementMeaning);
-  j.Key("runs").Begin('[');
+  Json runs = Json::array();
   for (const HistoryRow& row : h.rows) {
     const store::RegisteredRun& r = row.run;
-    j.Begin('{');
-    j.Key("run_id").String(r.run_id);
-    j.Key("block_serial").String(r.block_serial);
-    j.Key("stand").String(r.stand);
-    j.Key("run_started_utc").String(r.run_started_utc);
-    j.Key("run_finished_utc").String(r.run_finished_utc);
-    j.Key("registered_utc").String(r.registered_utc);
-    j.Key("software_version").String(r.software_version);
-    j.Key("config_hash").String(r.config_hash);
-    j.Key("convention").String(r.convention);
-    j.Key("sigma").Number(r.sigma.value_or(NAN));
-    j.Key("g_model").Number(r.g_model);
-    j.Key("reading_unit").String(r.reading_unit);
-    j.Key("flagged").Bool(row.flagged());
-    j.Key("parameters").Begin('[');
+    Json parameters = Json::array();
     for (const ParameterValue& p : r.parameters) {
-      j.Begin('{');
-      j.Key("name").String(p.name);
-      j.Key("unit").String(p.unit);
-      j.Key("estimate").Number(p.estimate);
-      j.Key("guaranteed_error").Number(p.guaranteed_error);
-      if (p.a_posteriori) {
-        j.Key("a_posteriori").Begin('{');
-        j.Key("estimate").Number(p.a_posteriori->estimate);
-        j.Key("half_width").Number(p.a_posteriori->half_width);
-        j.End('}');
-      }
-      j.End('}');
+      Json j = {{"name", p.name},
+                {"unit", p.unit},
+                {"estimate", Number(p.estimate)},
+                {"guaranteed_error", Number(p.guaranteed_error)}};
+      if (p.a_posteriori)
+        j["a_posteriori"] = {{"estimate", Number(p.a_posteriori->estimate)},
+                             {"half_width", Number(p.a_posteriori->half_width)}};
+      parameters.push_back(std::move(j));
     }
-    j.End(']');
-    j.Key("disagreements").Begin('[');
+    Json disagreements = Json::array();
     for (const RunDisagreement& d : row.disagreements) {
-      j.Begin('{');
-      j.Key("earlier_run_id").String(h.rows[d.earlier].run.run_id);
-      j.Key("parameters").Begin('[');
-      for (const ParameterDisagreement& p : d.parameters) {
-        j.Begin('{');
-        j.Key("name").String(p.name);
-        j.Key("difference").Number(p.difference);
-        j.Key("allowed").Number(p.allowed);
-        j.Key("by").String(p.a_posteriori ? "a_posteriori" : "guaranteed_error");
-        j.End('}');
-      }
-      j.End(']');
-      j.End('}');
+      Json differing = Json::array();
+      for (const ParameterDisagreement& p : d.parameters)
+        differing.push_back({{"name", p.name},
+                             {"difference", Number(p.difference)},
+                             {"allowed", Number(p.allowed)},
+                             {"by", p.a_posteriori ? "a_posteriori" : "guaranteed_error"}});
+      disagreements.push_back({{"earlier_run_id", h.rows[d.earlier].run.run_id}, {"parameters", std::move(differing)}});
     }
-    j.End(']');
-    j.Key("notes").Begin('[');
-    for (const std::string& n : row.notes) j.String(n);
-    j.End(']');
-    j.End('}');
+    runs.push_back({{"run_id", r.run_id},
+                    {"block_serial", r.block_serial},
+                    {"stand", r.stand},
+                    {"run_started_utc", r.run_started_utc},
+                    {"run_finished_utc", r.run_finished_utc},
+                    {"registered_utc", r.registered_utc},
+                    {"software_version", r.software_version},
+                    {"config_hash", r.config_hash},
+                    {"convention", r.convention},
+                    {"sigma", Number(r.sigma.value_or(NAN))},
+                    {"g_model", Number(r.g_model)},
+                    {"reading_unit", r.reading_unit},
+                    {"flagged", row.flagged()},
+                    {"parameters", std::move(parameters)},
+                    {"disagreements", std::move(disagreements)},
+                    {"notes", row.notes}});
   }
-  j.End(']');
-  j.End('}');
-  return j.str() + "\n";
+  const Json doc = {{"block_serial", h.block_serial},
+                    {"flagged_runs", h.FlaggedRuns()},
+                    {"meaning_of_a_flag", kDisagreementMeaning},
+                    {"runs", std::move(runs)}};
+  // Compact, one line; text that is not valid UTF-8 (a serial read off a
+  // device) becomes U+FFFD rather than an exception.
+  return doc.dump(-1, ' ', /*ensure_ascii=*/false, Json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace standcal::report
