@@ -1,4 +1,5 @@
-// libFuzzer target: the control-socket request parser (daemon/control_protocol.hpp).
+// libFuzzer target: the control-socket request parser and reply writer
+// (standcal/control/control_protocol.hpp; nlohmann-json underneath).
 //
 // Random lines through ParseFlatJsonObject and ParseControlRequest. Checked:
 //  - an accepted object has unique keys, and writing it back with
@@ -11,7 +12,10 @@
 //  - every error message is short printable ASCII (it is sent back to the
 //    client and logged: no raw bytes from the request may leak into it);
 //  - the byte limit is enforced;
-//  - FormatErrorReply(any message) is itself a parseable object.
+//  - FormatErrorReply(any message) is one line and a parseable object unless
+//    the message holds a NUL (written as \u0000, which the reader refuses);
+//    it quotes the message exactly unless that is not valid UTF-8 (then the
+//    bad bytes are U+FFFD).
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -84,6 +88,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
     }
     const std::string again = w.str();
+    CHECK(again.find('\n') == std::string::npos);
     const auto reparsed = ParseFlatJsonObject(again, again.size());
     CHECK(reparsed.ok());
     CHECK(reparsed->members.size() == obj->members.size());
@@ -126,21 +131,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     CHECK(SafeMessage(req.error().message));
   }
 
-  // --- replies quoting arbitrary text stay valid JSON (if the text is valid UTF-8
-  // without NUL; the reader refuses NUL and invalid UTF-8 by design).
+  // --- replies quoting arbitrary text stay one line of valid JSON.
   const std::string reply = FormatErrorReply(text);
+  CHECK(reply.find('\n') == std::string::npos);
   const auto parsed_reply = ParseFlatJsonObject(reply, reply.size());
+  bool has_nul = false, has_high = false;
+  for (char c : text) {
+    has_nul = has_nul || c == '\0';
+    has_high = has_high || static_cast<unsigned char>(c) >= 0x80;
+  }
+  CHECK(parsed_reply.ok() == !has_nul);
   if (parsed_reply.ok()) {
     const JsonValue* e = parsed_reply->Find("error");
-    CHECK(e != nullptr && e->type == JsonValue::Type::kString && e->string == text);
+    CHECK(e != nullptr && e->type == JsonValue::Type::kString);
+    CHECK(e->string == text || (has_high && e->string.find("\xEF\xBF\xBD") != std::string::npos));
     const JsonValue* ok = parsed_reply->Find("ok");
     CHECK(ok != nullptr && ok->type == JsonValue::Type::kBool && !ok->boolean);
-  } else {
-    // Only raw bytes the reader refuses by design can make it fail.
-    bool has_nul_or_high = false;
-    for (char c : text)
-      if (c == '\0' || static_cast<unsigned char>(c) >= 0x80) has_nul_or_high = true;
-    CHECK(has_nul_or_high);
   }
   return 0;
 }

@@ -183,3 +183,129 @@ TEST_CASE("Status and queued replies are flat JSON with the documented keys") {
   CHECK_FALSE(e->Find("ok")->boolean);
   CHECK(e->Find("error")->string == "bad \"thing\"");
 }
+
+namespace {
+// The message a refused line gets, or "accepted".
+std::string RefusalOf(const std::string& line, std::size_t max_bytes = 4096) {
+  Result<ControlRequest> r = ParseControlRequest(line, max_bytes);
+  return r.ok() ? std::string("accepted") : r.error().message;
+}
+bool PrintableAscii(const std::string& s) {
+  for (char c : s)
+    if (c < 0x20 || c > 0x7E) return false;
+  return !s.empty();
+}
+bool Has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+}  // namespace
+
+TEST_CASE("ParseControlRequest: a value of the wrong type names the key and what it must be") {
+  CHECK(Has(RefusalOf("{\"cmd\":null}"), "\"cmd\" must be a string"));
+  CHECK(Has(RefusalOf("{\"cmd\":true}"), "\"cmd\" must be a string"));
+  CHECK(Has(RefusalOf("{\"cmd\":7}"), "\"cmd\" must be a string"));
+  CHECK(Has(RefusalOf("{\"cmd\":\"abort\",\"reason\":5}"), "\"reason\" must be a string"));
+  CHECK(Has(RefusalOf("{\"cmd\":\"pause\",\"reason\":null}"), "\"reason\" must be a string"));
+  CHECK(Has(RefusalOf("{\"cmd\":\"submit\",\"config\":true}"), "\"config\" must be an absolute path"));
+  CHECK(Has(RefusalOf("{\"cmd\":\"submit\",\"config\":42}"), "\"config\" must be an absolute path"));
+  CHECK(
+      Has(RefusalOf("{\"cmd\":\"submit\",\"config\":\"/a.yaml\",\"repeat\":\"3\"}"), "\"repeat\" must be an integer"));
+  CHECK(Has(RefusalOf("{\"cmd\":\"submit\",\"config\":\"/a.yaml\",\"repeat\":null}"), "\"repeat\" must be an integer"));
+  CHECK(Has(RefusalOf("{\"cmd\":\"cancel\",\"id\":\"7\"}"), "\"id\" must be an integer >= 1"));
+  CHECK(Has(RefusalOf("{\"cmd\":\"cancel\",\"id\":true}"), "\"id\" must be an integer >= 1"));
+  CHECK(Has(RefusalOf("{\"cmd\":\"cancel\",\"id\":2.5}"), "\"id\" must be an integer >= 1"));
+  CHECK(Has(RefusalOf("{\"cmd\":\"cancel\",\"id\":-3}"), "\"id\" must be an integer >= 1"));
+  // Integers however spelled are numbers: 7, 7.0 and 7e0 are the same id.
+  for (const char* id : {"7", "7.0", "7e0"}) {
+    Result<ControlRequest> r = ParseControlRequest(std::string("{\"cmd\":\"cancel\",\"id\":") + id + "}");
+    REQUIRE(r.ok());
+    CHECK(r->item_id == 7);
+  }
+  // An array or object where a string belongs is nesting, refused as such.
+  CHECK(Has(RefusalOf("{\"cmd\":[\"status\"]}"), "nested objects and arrays are not accepted (at key \"cmd\")"));
+  CHECK(Has(RefusalOf("{\"cmd\":{\"name\":\"status\"}}"), "nested objects and arrays are not accepted"));
+  // Not an object at all.
+  CHECK(Has(RefusalOf("[\"status\"]"), "expected one JSON object"));
+  CHECK(Has(RefusalOf("\"status\""), "expected one JSON object"));
+  CHECK(Has(RefusalOf("42"), "expected one JSON object"));
+  CHECK(Has(RefusalOf("null"), "expected one JSON object"));
+}
+
+TEST_CASE("ParseFlatJsonObject: deep nesting is refused at its first level, without recursion") {
+  // Far past any stack a recursive reader would survive, with a limit that lets it through to the parser.
+  const std::size_t depth = 200000;
+  const std::string deep_array = std::string(depth, '[') + std::string(depth, ']');
+  const std::string deep_value = "{\"cmd\":" + std::string(depth, '[') + std::string(depth, ']') + "}";
+  std::string deep_objects = "{\"cmd\":\"status\",\"a\":";
+  for (std::size_t i = 0; i < depth / 10; ++i) deep_objects += "{\"a\":";
+  const std::size_t no_limit = 1 << 24;
+  CHECK(Has(RefusalOf(deep_array, no_limit), "expected one JSON object {...}, not an array"));
+  CHECK(Has(RefusalOf(deep_value, no_limit), "nested objects and arrays are not accepted (at key \"cmd\")"));
+  CHECK(Has(RefusalOf(deep_objects, no_limit), "nested objects and arrays are not accepted (at key \"a\")"));
+  CHECK(Has(RefusalOf("{\"a\":{\"b\":{\"c\":1}}}"), "nested objects and arrays are not accepted (at key \"a\")"));
+  // With the socket's limit, the size is what is refused, before any parsing.
+  CHECK(Has(RefusalOf(deep_value), "request longer than 4096 bytes"));
+}
+
+TEST_CASE("ParseFlatJsonObject: errors say where and why, in printable ASCII") {
+  struct Case {
+    std::string line, says;
+  };
+  const Case cases[] = {
+      {"", "malformed request at byte 0: "},
+      {"{\"cmd\":\"status\"", "malformed request at byte 15: "},
+      {"{\"cmd\":\"status\"}x", "expected end of input"},
+      {"{\"a\":tru}", "invalid literal"},
+      {"{\"a\":1.}", "expected digit after '.'"},
+      {"{\"a\":1e999}", "number out of range"},
+      {"{\"a\":\"x\ty\"}", "control character U+0009"},
+      {"{\"a\":\"\\ud800\"}", "surrogate"},
+      {"{\"a\":\"\xff\"}", "ill-formed UTF-8"},
+      {"{\"a\":\"\\u0000\"}", "NUL character in string"},
+      {"{\"a\":1,\"a\":2}", "duplicate key \"a\""},
+      {"\xEF\xBB\xBF{\"cmd\":\"status\"}", "byte-order mark"},
+      {"{\"cmd\":\"" + std::string(3000, 'x') + "\xc3\x28\"}", "ill-formed UTF-8"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.line.substr(0, 60));
+    const std::string message = RefusalOf(c.line);
+    CHECK(Has(message, c.says));
+    CHECK(Has(message, "malformed request"));
+    CHECK(PrintableAscii(message));
+    CHECK(message.size() <= 300);  // the bytes read are not echoed back
+  }
+}
+
+TEST_CASE("Replies: the exact bytes a client reads") {
+  // One compact line, "ok" first (the server counts refusals by that prefix), members in the order written.
+  CHECK(FormatErrorReply("bad \"thing\"") == "{\"ok\":false,\"error\":\"bad \\\"thing\\\"\"}");
+  StatusSnapshot s;
+  s.run_id = "r1";
+  s.phase = RunPhase::kPaused;
+  s.last_report_dir = "/var/lib/standcal/runs/r1";
+  CHECK(FormatQueuedReply(ControlCommandKind::kReport, s) ==
+        "{\"ok\":true,\"cmd\":\"report\",\"queued\":true,\"run_id\":\"r1\",\"phase\":\"paused\","
+        "\"last_report_dir\":\"/var/lib/standcal/runs/r1\"}");
+  // Whole doubles without a fraction, others exact and short, unknown as null; integers of any size exact.
+  CHECK(FlatJsonWriter()
+            .Add("whole", 90.0)
+            .Add("half", -0.5)
+            .Add("tiny", 2e-5)
+            .Add("negative_zero", -0.0)
+            .Add("nan", std::nan(""))
+            .Add("big", uint64_t{18446744073709551615ull})
+            .Add("n", -7)
+            .str() ==
+        "{\"whole\":90,\"half\":-0.5,\"tiny\":2e-05,\"negative_zero\":-0.0,\"nan\":null,"
+        "\"big\":18446744073709551615,\"n\":-7}");
+  // Control characters escaped, UTF-8 as is, bytes that are not UTF-8 as U+FFFD: always valid JSON.
+  const std::string text = FlatJsonWriter().Add("s", "a\nb\x01 \xc3\xa9 \xff").str();
+  CHECK(text == "{\"s\":\"a\\nb\\u0001 \xc3\xa9 \xef\xbf\xbd\"}");
+  Result<FlatJsonObject> back = ParseFlatJsonObject(text);
+  REQUIRE(back.ok());
+  CHECK(back->Find("s")->string == "a\nb\x01 \xc3\xa9 \xef\xbf\xbd");
+  // The status reply keeps its documented keys in their documented order (docs/daemon.md §3).
+  const std::string status = FormatStatusReply(s);
+  CHECK(status.rfind("{\"ok\":true,\"cmd\":\"status\",\"run_id\":\"r1\",\"phase\":\"paused\",\"position\":0,", 0) == 0);
+  CHECK(Has(status, "\"eta_s\":null,"));
+  CHECK(status.back() == '}');
+  CHECK(status.find('\n') == std::string::npos);
+}

@@ -9,4 +9,4 @@ add_library(standcal_control
 add_library(standcal::control ALIAS standcal_control)
 target_include_directories(standcal_control PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(standcal_control PUBLIC standcal::settings standcal::drivers standcal::common Threads::Threads
-  PRIVATE PkgConfig::SYSTEMD)
+  PRIVATE PkgConfig::SYSTEMD nlohmann_json::nlohmann_json)

@@ -1,291 +1,126 @@
 #include "standcal/control/control_protocol.hpp"
 
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
+#include <nlohmann/json.hpp>
+#include <unordered_set>
 
 namespace standcal::control {
 
 namespace {
 
-Error ParseError(std::size_t pos, const std::string& what) {
-  return MakeError(Error::Code::kProtocol, "malformed request at byte " + std::to_string(pos) + ": " + what);
+using Json = nlohmann::json;                 // for the SAX reader's value types
+using OrderedJson = nlohmann::ordered_json;  // replies keep the members' order
+
+// For messages that go back to the client and into the log: printable ASCII
+// only (no raw bytes of the request), at most `max` characters.
+std::string Printable(std::string_view s, std::size_t max) {
+  std::string out;
+  for (char c : s.substr(0, max)) out += (c >= 0x20 && c < 0x7F) ? c : '?';
+  return out;
 }
 
-// A strict recursive-descent reader for one flat object. Each method returns
-// false after recording the first error; positions are byte offsets.
-class Reader {
- public:
-  explicit Reader(std::string_view text) : s_(text) {}
+Error Malformed(const std::string& what) { return MakeError(Error::Code::kProtocol, "malformed request: " + what); }
 
-  Result<FlatJsonObject> Object() {
-    FlatJsonObject obj;
-    SkipWs();
-    if (!Eat('{')) return ParseError(i_, "expected '{'");
-    SkipWs();
-    if (Eat('}')) return Finish(std::move(obj));
-    for (;;) {
-      SkipWs();
-      std::string key;
-      if (Peek() != '"') return ParseError(i_, "expected a string key");
-      if (!String(key)) return err_;
-      for (const auto& m : obj.members)
-        if (m.first == key) return ParseError(i_, "duplicate key \"" + Printable(key) + "\"");
-      SkipWs();
-      if (!Eat(':')) return ParseError(i_, "expected ':'");
-      SkipWs();
-      JsonValue v;
-      if (!Value(v)) return err_;
-      obj.members.emplace_back(std::move(key), std::move(v));
-      SkipWs();
-      if (Eat(',')) continue;
-      if (Eat('}')) return Finish(std::move(obj));
-      return ParseError(i_, "expected ',' or '}'");
-    }
+// nlohmann-json's message without its "[json.exception.parse_error.101] parse
+// error at line 1, column 7: " prefix and without the echo of the bytes it
+// last read (they may be anything the client sent, and up to the whole line).
+std::string DescribeParseError(const nlohmann::detail::exception& ex, const std::string& last_token) {
+  if (ex.id == 406) return "number out of range";  // "number overflow parsing '<the digits>'"
+  std::string what = ex.what();
+  if (what.rfind("[json.exception.", 0) == 0)
+    if (const std::size_t at = what.find(": "); at != std::string::npos) what.erase(0, at + 2);
+  const std::string echo = "; last read: '" + last_token + "'";
+  if (const std::size_t at = what.find(echo); at != std::string::npos) what.erase(at, echo.size());
+  return Printable(what, 200);
+}
+
+// SAX events of one flat object into FlatJsonObject. Every callback that
+// returns false stops the parse with `error` set; nlohmann's own syntax
+// errors arrive through parse_error. Depth is 1 inside the object: a second
+// '{' or any '[' is refused at once, so no nesting is ever built up.
+class FlatObjectReader final : public Json::json_sax_t {
+ public:
+  FlatJsonObject object;
+  Error error;
+
+  bool null() override { return Value(JsonValue{}); }
+  bool boolean(bool v) override {
+    JsonValue j;
+    j.type = JsonValue::Type::kBool;
+    j.boolean = v;
+    return Value(std::move(j));
+  }
+  bool number_integer(number_integer_t v) override { return Number(static_cast<double>(v)); }
+  bool number_unsigned(number_unsigned_t v) override { return Number(static_cast<double>(v)); }
+  bool number_float(number_float_t v, const string_t& /*text*/) override { return Number(v); }
+  bool string(string_t& v) override {
+    if (v.find('\0') != std::string::npos) return Fail(Malformed("NUL character in string"));
+    JsonValue j;
+    j.type = JsonValue::Type::kString;
+    j.string = std::move(v);
+    return Value(std::move(j));
+  }
+  bool binary(binary_t& /*v*/) override { return Fail(Malformed("binary value")); }  // not produced by JSON text
+  bool start_object(std::size_t /*elements*/) override {
+    if (depth_ > 0) return Nested();
+    ++depth_;
+    return true;
+  }
+  bool key(string_t& k) override {
+    if (k.find('\0') != std::string::npos) return Fail(Malformed("NUL character in key"));
+    if (!keys_.insert(k).second) return Fail(Malformed("duplicate key \"" + Printable(k, 40) + "\""));
+    key_ = std::move(k);
+    return true;
+  }
+  bool end_object() override {
+    --depth_;
+    return true;
+  }
+  bool start_array(std::size_t /*elements*/) override {
+    return depth_ > 0 ? Nested() : Fail(Malformed("expected one JSON object {...}, not an array"));
+  }
+  bool end_array() override { return true; }  // never reached: every '[' is refused
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::detail::exception& ex) override {
+    // `position` counts the bytes read, the offending one included.
+    const std::size_t at = position > 0 ? position - 1 : 0;
+    return Fail(MakeError(Error::Code::kProtocol, "malformed request at byte " + std::to_string(at) + ": " +
+                                                      DescribeParseError(ex, last_token)));
   }
 
  private:
-  Result<FlatJsonObject> Finish(FlatJsonObject obj) {
-    SkipWs();
-    if (i_ != s_.size()) return ParseError(i_, "unexpected bytes after the object");
-    return obj;
-  }
-  int Peek() const { return i_ < s_.size() ? static_cast<unsigned char>(s_[i_]) : -1; }
-  bool Eat(char c) {
-    if (Peek() == static_cast<unsigned char>(c)) {
-      ++i_;
-      return true;
-    }
+  bool Fail(Error e) {
+    error = std::move(e);
     return false;
   }
-  void SkipWs() {
-    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\t' || s_[i_] == '\r' || s_[i_] == '\n')) ++i_;
+  bool Nested() {
+    return Fail(Malformed("nested objects and arrays are not accepted (at key \"" + Printable(key_, 40) + "\")"));
   }
-  bool Fail(std::size_t pos, const std::string& what) {
-    err_ = ParseError(pos, what);
-    return false;
+  bool Number(double v) {
+    JsonValue j;
+    j.type = JsonValue::Type::kNumber;
+    j.number = v;
+    return Value(std::move(j));
   }
-  bool Literal(std::string_view word) {
-    if (s_.substr(i_, word.size()) != word) return Fail(i_, "invalid value");
-    i_ += word.size();
+  bool Value(JsonValue v) {
+    if (depth_ != 1) return Fail(Malformed("expected one JSON object {...}"));
+    object.members.emplace_back(std::move(key_), std::move(v));
+    key_.clear();
     return true;
   }
-
-  bool Value(JsonValue& v) {
-    const int c = Peek();
-    if (c == '"') {
-      v.type = JsonValue::Type::kString;
-      return String(v.string);
-    }
-    if (c == '{' || c == '[') return Fail(i_, "nested objects and arrays are not accepted");
-    if (c == 't') {
-      v.type = JsonValue::Type::kBool;
-      v.boolean = true;
-      return Literal("true");
-    }
-    if (c == 'f') {
-      v.type = JsonValue::Type::kBool;
-      v.boolean = false;
-      return Literal("false");
-    }
-    if (c == 'n') {
-      v.type = JsonValue::Type::kNull;
-      return Literal("null");
-    }
-    if (c == '-' || (c >= '0' && c <= '9')) {
-      v.type = JsonValue::Type::kNumber;
-      return Number(v.number);
-    }
-    return Fail(i_, c < 0 ? "unexpected end of input" : "invalid value");
-  }
-
-  bool Digits() {
-    const std::size_t start = i_;
-    while (Peek() >= '0' && Peek() <= '9') ++i_;
-    return i_ > start;
-  }
-
-  // JSON number grammar: -?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)?
-  bool Number(double& out) {
-    const std::size_t start = i_;
-    Eat('-');
-    if (Eat('0')) {
-      if (Peek() >= '0' && Peek() <= '9') return Fail(i_, "leading zeros are not allowed");
-    } else if (!Digits()) {
-      return Fail(i_, "expected a digit");
-    }
-    if (Eat('.') && !Digits()) return Fail(i_, "expected a digit after '.'");
-    if (Peek() == 'e' || Peek() == 'E') {
-      ++i_;
-      if (!Eat('+')) Eat('-');
-      if (!Digits()) return Fail(i_, "expected exponent digits");
-    }
-    // strtod needs a terminated copy; the text is short and already validated.
-    const std::string text(s_.substr(start, i_ - start));
-    errno = 0;
-    char* end = nullptr;
-    out = std::strtod(text.c_str(), &end);
-    if (end != text.c_str() + text.size() || (errno == ERANGE && std::isinf(out)))
-      return Fail(start, "number out of range");
-    return true;
-  }
-
-  bool Hex4(uint32_t& cp) {
-    if (i_ + 4 > s_.size()) return Fail(i_, "truncated \\u escape");
-    cp = 0;
-    for (int k = 0; k < 4; ++k) {
-      const char h = s_[i_++];
-      cp <<= 4;
-      if (h >= '0' && h <= '9')
-        cp |= static_cast<uint32_t>(h - '0');
-      else if (h >= 'a' && h <= 'f')
-        cp |= static_cast<uint32_t>(h - 'a' + 10);
-      else if (h >= 'A' && h <= 'F')
-        cp |= static_cast<uint32_t>(h - 'A' + 10);
-      else
-        return Fail(i_ - 1, "invalid hex digit in \\u escape");
-    }
-    return true;
-  }
-
-  static void AppendUtf8(std::string& out, uint32_t cp) {
-    if (cp < 0x80) {
-      out += static_cast<char>(cp);
-    } else if (cp < 0x800) {
-      out += static_cast<char>(0xC0 | (cp >> 6));
-      out += static_cast<char>(0x80 | (cp & 0x3F));
-    } else if (cp < 0x10000) {
-      out += static_cast<char>(0xE0 | (cp >> 12));
-      out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-      out += static_cast<char>(0x80 | (cp & 0x3F));
-    } else {
-      out += static_cast<char>(0xF0 | (cp >> 18));
-      out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
-      out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-      out += static_cast<char>(0x80 | (cp & 0x3F));
-    }
-  }
-
-  // Validates one UTF-8 sequence starting at i_ (RFC 3629: no overlongs, no
-  // surrogates, at most U+10FFFF) and copies it.
-  bool Utf8(std::string& out) {
-    const std::size_t start = i_;
-    const auto b0 = static_cast<unsigned char>(s_[i_]);
-    int len;
-    uint32_t cp, min;
-    if (b0 >= 0xC2 && b0 <= 0xDF) {
-      len = 2;
-      cp = b0 & 0x1F;
-      min = 0x80;
-    } else if (b0 >= 0xE0 && b0 <= 0xEF) {
-      len = 3;
-      cp = b0 & 0x0F;
-      min = 0x800;
-    } else if (b0 >= 0xF0 && b0 <= 0xF4) {
-      len = 4;
-      cp = b0 & 0x07;
-      min = 0x10000;
-    } else
-      return Fail(start, "invalid UTF-8");
-    if (i_ + len > s_.size()) return Fail(start, "truncated UTF-8 sequence");
-    for (int k = 1; k < len; ++k) {
-      const auto b = static_cast<unsigned char>(s_[i_ + k]);
-      if ((b & 0xC0) != 0x80) return Fail(start, "invalid UTF-8");
-      cp = (cp << 6) | (b & 0x3F);
-    }
-    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return Fail(start, "invalid UTF-8");
-    out.append(s_.substr(i_, len));
-    i_ += len;
-    return true;
-  }
-
-  bool String(std::string& out) {
-    const std::size_t start = i_;
-    if (!Eat('"')) return Fail(i_, "expected '\"'");
-    for (;;) {
-      if (i_ >= s_.size()) return Fail(start, "unterminated string");
-      const auto c = static_cast<unsigned char>(s_[i_]);
-      if (c == '"') {
-        ++i_;
-        return true;
-      }
-      if (c < 0x20) return Fail(i_, "control character in string");
-      if (c >= 0x80) {
-        if (!Utf8(out)) return false;
-        continue;
-      }
-      if (c != '\\') {
-        out += static_cast<char>(c);
-        ++i_;
-        continue;
-      }
-      ++i_;
-      if (i_ >= s_.size()) return Fail(i_, "unterminated escape");
-      const char e = s_[i_++];
-      switch (e) {
-        case '"':
-          out += '"';
-          break;
-        case '\\':
-          out += '\\';
-          break;
-        case '/':
-          out += '/';
-          break;
-        case 'b':
-          out += '\b';
-          break;
-        case 'f':
-          out += '\f';
-          break;
-        case 'n':
-          out += '\n';
-          break;
-        case 'r':
-          out += '\r';
-          break;
-        case 't':
-          out += '\t';
-          break;
-        case 'u': {
-          uint32_t cp;
-          if (!Hex4(cp)) return false;
-          if (cp >= 0xDC00 && cp <= 0xDFFF) return Fail(i_ - 6, "unpaired low surrogate");
-          if (cp >= 0xD800 && cp <= 0xDBFF) {
-            uint32_t lo;
-            if (!(Eat('\\') && Eat('u'))) return Fail(i_, "unpaired high surrogate");
-            if (!Hex4(lo)) return false;
-            if (lo < 0xDC00 || lo > 0xDFFF) return Fail(i_ - 6, "unpaired high surrogate");
-            cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
-          }
-          if (cp == 0) return Fail(i_ - 6, "NUL character in string");
-          AppendUtf8(out, cp);
-          break;
-        }
-        default:
-          return Fail(i_ - 1, "invalid escape");
-      }
-    }
-  }
-
-  // For messages: the key with anything odd replaced, at most 40 bytes.
-  static std::string Printable(const std::string& s) {
-    std::string out;
-    for (char c : s.substr(0, 40)) out += (c >= 0x20 && c < 0x7F && c != '"' && c != '\\') ? c : '?';
-    return out;
-  }
-
-  std::string_view s_;
-  std::size_t i_ = 0;
-  Error err_;
+  int depth_ = 0;
+  std::string key_;  // the key whose value comes next
+  std::unordered_set<std::string> keys_;
 };
 
-std::string FormatDouble(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+// See FlatJsonWriter: whole doubles below 2^53 (exact in an int64) as
+// integers, -0 kept as a double so its sign survives, NaN/inf as null.
+OrderedJson JsonNumber(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  constexpr double kExactIntegers = 9007199254740992.0;  // 2^53
+  if (v == std::trunc(v) && std::abs(v) < kExactIntegers && !(v == 0 && std::signbit(v)))
+    return static_cast<int64_t>(v);
+  return v;
 }
 
 }  // namespace
@@ -299,77 +134,55 @@ const JsonValue* FlatJsonObject::Find(std::string_view key) const {
 Result<FlatJsonObject> ParseFlatJsonObject(std::string_view text, std::size_t max_bytes) {
   if (text.size() > max_bytes)
     return MakeError(Error::Code::kProtocol, "request longer than " + std::to_string(max_bytes) + " bytes");
-  return Reader(text).Object();
+  // RFC 8259 §8.1 lets a parser ignore a byte-order mark; nlohmann-json does,
+  // a request must not carry one.
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") return Malformed("byte-order mark before the object");
+  FlatObjectReader reader;
+  if (!Json::sax_parse(text.begin(), text.end(), &reader, Json::input_format_t::json, /*strict=*/true,
+                       /*ignore_comments=*/false))
+    return reader.error;
+  return std::move(reader.object);
 }
 
-void AppendJsonString(std::string& out, std::string_view s) {
-  out += '"';
-  for (char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20 || c == 0x7F) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += ch;  // UTF-8 passes through; our own strings are UTF-8
-        }
-    }
-  }
-  out += '"';
-}
-
-void FlatJsonWriter::Key(std::string_view key) {
-  if (!first_) out_ += ',';
-  first_ = false;
-  AppendJsonString(out_, key);
-  out_ += ':';
-}
 FlatJsonWriter& FlatJsonWriter::Add(std::string_view key, std::string_view value) {
-  Key(key);
-  AppendJsonString(out_, value);
+  members_.emplace_back(key, std::string(value));
   return *this;
 }
 FlatJsonWriter& FlatJsonWriter::Add(std::string_view key, double value) {
-  Key(key);
-  out_ += std::isfinite(value) ? FormatDouble(value) : "null";
+  members_.emplace_back(key, value);
   return *this;
 }
 FlatJsonWriter& FlatJsonWriter::Add(std::string_view key, int64_t value) {
-  Key(key);
-  out_ += std::to_string(value);
+  members_.emplace_back(key, value);
   return *this;
 }
 FlatJsonWriter& FlatJsonWriter::Add(std::string_view key, uint64_t value) {
-  Key(key);
-  out_ += std::to_string(value);
+  members_.emplace_back(key, value);
   return *this;
 }
 FlatJsonWriter& FlatJsonWriter::Add(std::string_view key, bool value) {
-  Key(key);
-  out_ += value ? "true" : "false";
+  members_.emplace_back(key, value);
   return *this;
 }
 FlatJsonWriter& FlatJsonWriter::AddNull(std::string_view key) {
-  Key(key);
-  out_ += "null";
+  members_.emplace_back(key, nullptr);
   return *this;
+}
+
+std::string FlatJsonWriter::str() const {
+  OrderedJson out = OrderedJson::object();
+  for (const auto& [key, value] : members_)
+    std::visit(
+        [&, &key = key](const auto& v) {
+          if constexpr (std::is_same_v<std::decay_t<decltype(v)>, double>)
+            out[key] = JsonNumber(v);
+          else
+            out[key] = v;
+        },
+        value);
+  // Compact (one line, no spaces); invalid UTF-8 becomes U+FFFD instead of
+  // throwing, so every reply can be sent.
+  return out.dump(-1, ' ', /*ensure_ascii=*/false, OrderedJson::error_handler_t::replace);
 }
 
 const char* ToString(ControlCommandKind kind) {

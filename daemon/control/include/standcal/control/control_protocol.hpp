@@ -1,9 +1,12 @@
 #pragma once
 // The control socket's wire format: one line of JSON per request, one per reply.
 // Only flat objects are used — string keys mapping to strings, numbers,
-// booleans or null — so this is a small strict reader/writer for exactly that,
-// not a general JSON library. Everything here is pure (no I/O, no globals) so
-// the request parser can be fuzzed on its own.
+// booleans or null — so the request reader accepts exactly that and nothing
+// else. The JSON itself is read and written by nlohmann-json (its SAX reader,
+// which never throws here, and its serializer); this header keeps the flat
+// view the rest of the service uses, so nlohmann-json stays private to this
+// part. Everything here is pure (no I/O, no globals) so the request parser
+// can be fuzzed on its own (fuzz/fuzz_control_request.cpp).
 //
 //   request:  {"cmd":"status"}            {"cmd":"abort","reason":"operator: block loose"}
 //   reply:    {"ok":true,"cmd":"status","phase":"measuring","position":3,...}
@@ -17,6 +20,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "standcal/common/result.hpp"
@@ -41,13 +45,21 @@ struct FlatJsonObject {
 
 // Parses exactly one flat JSON object (RFC 8259 grammar, surrounding JSON
 // whitespace allowed) from `text`. Rejected, with a message saying where and
-// why: nesting (objects/arrays as values), duplicate keys, trailing bytes,
-// invalid escapes or UTF-8, control characters in strings, numbers that are not
-// JSON numbers or overflow a double, input longer than `max_bytes`.
+// why that is safe to send back (short printable ASCII): input longer than
+// `max_bytes` (checked before any parsing), anything but one object (a
+// leading byte-order mark included), nesting (objects/arrays as values: depth
+// 1 is the most there is), duplicate keys, trailing bytes, invalid escapes or
+// UTF-8, control characters or NUL in strings, numbers that are not JSON
+// numbers or overflow a double. Integers are returned as doubles.
 Result<FlatJsonObject> ParseFlatJsonObject(std::string_view text, std::size_t max_bytes = 4096);
 
-// Builds one flat JSON object. Doubles are written with 17 significant digits
-// (round-trip exact); NaN and infinities, which JSON lacks, become null.
+// Builds one flat JSON object, members in the order added (a repeated key
+// keeps its first place and takes the last value). Doubles that hold an
+// integer below 2^53 are written without a fraction ("3", not "3.0": clients
+// that type JSON numbers by their spelling, like Python's json, keep reading
+// whole values as integers); other doubles in the shortest form that reads back exactly; NaN and
+// infinities, which JSON lacks, become null. Strings are written as UTF-8;
+// bytes that are not valid UTF-8 become U+FFFD, so a reply is always valid JSON.
 class FlatJsonWriter {
  public:
   FlatJsonWriter& Add(std::string_view key, std::string_view value);
@@ -59,16 +71,12 @@ class FlatJsonWriter {
   FlatJsonWriter& Add(std::string_view key, int value) { return Add(key, int64_t{value}); }
   FlatJsonWriter& Add(std::string_view key, bool value);
   FlatJsonWriter& AddNull(std::string_view key);
-  std::string str() const { return out_ + "}"; }  // without a newline
+  std::string str() const;  // without a newline
 
  private:
-  void Key(std::string_view key);
-  std::string out_ = "{";
-  bool first_ = true;
+  using Scalar = std::variant<std::nullptr_t, bool, int64_t, uint64_t, double, std::string>;
+  std::vector<std::pair<std::string, Scalar>> members_;
 };
-
-// Appends `s` as a JSON string literal (with quotes) to `out`.
-void AppendJsonString(std::string& out, std::string_view s);
 
 // The first five act on the run in progress; the others on the daemon's
 // run queue (IsQueueCommand).
