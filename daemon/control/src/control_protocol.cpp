@@ -38,6 +38,7 @@ std::string DescribeParseError(const nlohmann::detail::exception& ex, const std:
 // returns false stops the parse with `error` set; nlohmann's own syntax
 // errors arrive through parse_error. Depth is 1 inside the object: a second
 // '{' or any '[' is refused at once, so no nesting is ever built up.
+// (The SAX interface: https://json.nlohmann.me/features/parsing/sax_interface/)
 class FlatObjectReader final : public Json::json_sax_t {
  public:
   FlatJsonObject object;
@@ -140,7 +141,7 @@ Result<FlatJsonObject> ParseFlatJsonObject(std::string_view text, std::size_t ma
   FlatObjectReader reader;
   if (!Json::sax_parse(text.begin(), text.end(), &reader, Json::input_format_t::json, /*strict=*/true,
                        /*ignore_comments=*/false))
-    return reader.error;
+    return reader.error.message.empty() ? Malformed("refused") : reader.error;
   return std::move(reader.object);
 }
 
