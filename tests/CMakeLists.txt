@@ -11,12 +11,15 @@ set(STANDCAL_TEST_DATA_DIR ${CMAKE_SOURCE_DIR})
 # tagged [long] (whole plan searches, whole fault/guarantee runs; the longest
 # tenth of the suite) get the ctest label "long", all others "short". The
 # sanitized stage runs the short ones (scripts/test-sanitized.sh,
-# docs/reliability.md); the normal stage runs all.
+# docs/reliability.md); the normal stage the rest (scripts/test.sh).
+# `-w NoTests`: a ctest test whose name matches no case fails instead of
+# passing with "No tests ran" (a ';' in a case's name cuts its ctest name,
+# which then matched nothing and passed; no case name has one now).
 function(standcal_discover_tests target)
   cmake_parse_arguments(D "" "TEST_PREFIX" "PROPERTIES" ${ARGN})
-  catch_discover_tests(${target} TEST_SPEC "~[long]" TEST_PREFIX "${D_TEST_PREFIX}"
+  catch_discover_tests(${target} TEST_SPEC "~[long]" TEST_PREFIX "${D_TEST_PREFIX}" EXTRA_ARGS -w NoTests
                        PROPERTIES ${D_PROPERTIES} LABELS short)
-  catch_discover_tests(${target} TEST_SPEC "[long]" TEST_PREFIX "${D_TEST_PREFIX}"
+  catch_discover_tests(${target} TEST_SPEC "[long]" TEST_PREFIX "${D_TEST_PREFIX}" EXTRA_ARGS -w NoTests
                        PROPERTIES ${D_PROPERTIES} LABELS long)
 endfunction()
 foreach(part common calibration estimator drivers sim daemon runloop e2e package architecture)

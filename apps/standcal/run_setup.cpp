@@ -69,8 +69,12 @@ Result<RunSetup> PrepareRun(const std::string& name, const std::vector<std::stri
   // naming the holder.
   auto lock = FileLock::Take((fs::path(setup.data_dir) / "standcal.lock").string(), "data directory " + setup.data_dir,
                              hardware::DescribeStand(setup.config));
-  if (!lock.ok()) return lock.error();
-  setup.lock = std::move(lock).value();
+  if (lock.ok())
+    setup.lock = std::move(lock).value();
+  else if (lock.error().code == Error::Code::kBusy)
+    return lock.error();
+  else  // A directory nothing can be written in: the run's own checks say so, with the run's reason.
+    spdlog::warn("data directory {}: no lock ({}); the run goes on unguarded", setup.data_dir, lock.error().message);
   return setup;
 }
 

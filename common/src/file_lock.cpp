@@ -78,7 +78,11 @@ std::string WrittenHolder(int fd) {
 }  // namespace
 
 Result<FileLock> FileLock::Take(const std::string& path, const std::string& what, const std::string& about) {
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // A lock that exists in a directory this process cannot write (mounted
+  // read-only, another owner): flock(2) works on a file opened for reading
+  // as well; only the holder's words cannot be written then.
+  if (fd < 0 && (errno == EROFS || errno == EACCES)) fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return MakeError(Error::Code::kIo, "cannot open the lock " + path + ": " + std::strerror(errno));
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;

@@ -81,7 +81,7 @@ TEST_CASE("standcal apply compensates a CSV of readings into f1..f3 with bounds,
 }
 
 TEST_CASE(
-    "standcal apply reads standard input and writes standard output; counts are scaled by the file's counts_scale") {
+    "standcal apply reads standard input and writes standard output, counts are scaled by the file's counts_scale") {
   Fixture fx;
   {
     std::ofstream in(fx.dir / "in.csv");
@@ -97,7 +97,7 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "standcal apply: a bad row fails with its line and column and leaves no output file; a bad calibration is a usage "
+    "standcal apply: a bad row fails with its line and column and leaves no output file, a bad calibration is a usage "
     "error") {
   Fixture fx;
   {

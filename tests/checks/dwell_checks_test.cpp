@@ -78,7 +78,7 @@ TEST_CASE("StreamProblem: a counter gap longer than checks.max_gap_samples fails
   CHECK_THAT(StreamProblem(t), Contains("went back"));
 }
 
-TEST_CASE("StreamProblem: sporadic bad frames within the limits pass; too many fail, named bad checksums",
+TEST_CASE("StreamProblem: sporadic bad frames within the limits pass, too many fail, named bad checksums",
           "[daemon][dwell]") {
   // 1 kHz, 10 s: at a bit error rate of 1e-6 a 40-byte frame fails every 2-3 s.
   DwellTiming t = Stream(10000, 1000, 1000);

@@ -33,7 +33,7 @@ TEST_CASE("catalogued CRC check values", "[checksum]") {
   CHECK_FALSE(CrcPreset("CRC-16/NOPE", unknown));
 }
 
-TEST_CASE("a parameterised CRC equals its preset; refin without refout", "[checksum]") {
+TEST_CASE("a parameterised CRC equals its preset, refin without refout", "[checksum]") {
   ChecksumSpec s;
   s.kind = ChecksumSpec::Kind::kCrc;
   s.width = 16;

@@ -199,7 +199,7 @@ TEST_CASE("tokens: several tokens for one flag, a token for no flag at all", "[c
              Catch::Contains("key 'none'") && Catch::Contains("also the token of moving"));
 }
 
-TEST_CASE("every shipped description loads; the new ones describe per-axis, multi-line and SCPI controllers",
+TEST_CASE("every shipped description loads, the new ones describe per-axis, multi-line and SCPI controllers",
           "[command_set]") {
   for (const char* f : {"turntable-addressed-bam32.yaml", "turntable-scpi-decimal.yaml", "turntable-zaber-ascii.yaml",
                         "turntable-pi-gcs.yaml", "turntable-scpi-nr3.yaml"}) {

@@ -125,7 +125,7 @@ TEST_CASE("status tokens: flags by name, ignored and unknown tokens", "[command_
              Catch::Contains("also the token"));
 }
 
-TEST_CASE("templates write commands and read replies; the same template both ways", "[command_set]") {
+TEST_CASE("templates write commands and read replies, the same template both ways", "[command_set]") {
   std::map<std::string, ValueConverter> convs = {{"angle", Conv("{type: binary_angle, bits: 16}")},
                                                  {"status", Conv("{type: hex, digits: 4}")}};
   convs["angle"].name = "angle";
@@ -214,7 +214,7 @@ TEST_CASE("bad command sets are refused with what is allowed", "[command_set]") 
              Catch::Contains("{status} is read from replies, not sent"));
 }
 
-TEST_CASE("turntable: protocol command keys; Modbus keys refused; deadband vs converter resolution", "[command_set]") {
+TEST_CASE("turntable: protocol command keys, Modbus keys refused, deadband vs converter resolution", "[command_set]") {
   auto load = [](const std::string& yaml) {
     return TurntableOptions::FromYaml(config::Section::LoadString(yaml, "cfg.yaml").Child("turntable"));
   };

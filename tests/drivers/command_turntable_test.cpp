@@ -271,7 +271,7 @@ TEST_CASE("command set over TCP: a NAK is a refusal with the controller's text, 
   CHECK(e.error().code == Error::Code::kRefused);
 }
 
-TEST_CASE("command set over TCP: a lost reply is retried on a new connection; its late copy is never taken",
+TEST_CASE("command set over TCP: a lost reply is retried on a new connection, its late copy is never taken",
           "[command][tcp][faults]") {
   auto peer = LinePeer::Tcp("\r\n", [&](const std::string&, int n) -> Reply {
     if (n == 1)
@@ -351,7 +351,7 @@ TEST_CASE("command set over TCP: output nobody asked for is discarded, not taken
   CHECK(tt.StaleBytes() == 9);
 }
 
-TEST_CASE("command set: no controller is kNotConnected after the back-off; the abort hook ends the wait",
+TEST_CASE("command set: no controller is kNotConnected after the back-off, the abort hook ends the wait",
           "[command][tcp][faults]") {
   int port;
   {

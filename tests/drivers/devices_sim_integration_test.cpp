@@ -196,7 +196,7 @@ TEST_CASE("the controller styles from public manuals: busy is asked again, refus
   }
 }
 
-TEST_CASE("per-axis status bits: 'moving' on one axis's bit ends a move early; any() of both waits for both",
+TEST_CASE("per-axis status bits: 'moving' on one axis's bit ends a move early, any() of both waits for both",
           "[devices][command]") {
   // The datasheet's controller: bit 0 / 1 an axis moving, 2 / 3 an axis in position.
   const std::string base = R"(kind: turntable-command-set

@@ -119,7 +119,7 @@ TEST_CASE("a second open of a serial port in this process is refused, naming thi
   CHECK(block.Open().error().message.find("in use") != std::string::npos);
 }
 
-TEST_CASE("another process holding the port: refused at once naming its PID; free again when it is killed",
+TEST_CASE("another process holding the port: refused at once naming its PID, free again when it is killed",
           "[serial][lock]") {
   Pty pty;
   Child holder([&] {

@@ -147,7 +147,7 @@ TEST_CASE("termios transport: errors are values", "[serial]") {
   CHECK_THAT(bad_baud.Open().error().message, Catch::Contains("12345"));
 }
 
-TEST_CASE("libserialport transport refuses a pty with a clear error; USB discovery errors are values", "[serial]") {
+TEST_CASE("libserialport transport refuses a pty with a clear error, USB discovery errors are values", "[serial]") {
   Pty pty;
   LibSerialPortTransport t({pty.slave});
   auto s = t.Open();
@@ -277,7 +277,7 @@ TEST_CASE("SerialBlock: Flush discards pending bytes without counting them missi
   CHECK(block.Stats().frames_bad_crc == 0);
 }
 
-TEST_CASE("SerialBlock: a vanished port is an error value; re-Open works and gaps are counted", "[serial][block]") {
+TEST_CASE("SerialBlock: a vanished port is an error value, re-Open works and gaps are counted", "[serial][block]") {
   Pty pty;
   SerialBlock block(Options(pty.slave));
   std::vector<BlockSample> out;

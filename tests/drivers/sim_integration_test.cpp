@@ -151,7 +151,7 @@ TEST_CASE("sim TCP: exception replies come back as values and the driver recover
   CHECK(st.reconnects == 0);  // an exception reply does not cost the connection
 }
 
-TEST_CASE("sim TCP: dropped replies are timeouts; the next request works", "[sim][tcp][faults]") {
+TEST_CASE("sim TCP: dropped replies are timeouts, the next request works", "[sim][tcp][faults]") {
   SimProcess sim(kTcpSim);
   auto opts = TcpOptions(sim);
   opts.response_timeout_s = 0.3;
@@ -191,7 +191,7 @@ TEST_CASE("sim TCP: slow replies beyond the response timeout, then recovery", "[
   CHECK((*k)[0] == 0);
 }
 
-TEST_CASE("sim TCP: connection closed by the controller; reconnect with back-off", "[sim][tcp][faults]") {
+TEST_CASE("sim TCP: connection closed by the controller, reconnect with back-off", "[sim][tcp][faults]") {
   SimProcess sim(kTcpSim);
   ModbusTurntable tt(TcpOptions(sim));
   RequireOk(tt.Connect());
@@ -214,7 +214,7 @@ TEST_CASE("sim TCP: connection closed by the controller; reconnect with back-off
   RequireOk(tt.ReadStatus());
 }
 
-TEST_CASE("sim TCP: a stall is a missed target with the numbers; clearing it recovers", "[sim][tcp][faults]") {
+TEST_CASE("sim TCP: a stall is a missed target with the numbers, clearing it recovers", "[sim][tcp][faults]") {
   SimProcess sim(kTcpSim);
   auto opts = TcpOptions(sim);
   opts.retries = 2;
@@ -239,7 +239,7 @@ TEST_CASE("sim TCP: a stall is a missed target with the numbers; clearing it rec
   MoveAndCheck(tt, {30, 60}, tt.options());
 }
 
-TEST_CASE("sim TCP: e-stop during a move is a device fault; reset recovers", "[sim][tcp][faults]") {
+TEST_CASE("sim TCP: e-stop during a move is a device fault, reset recovers", "[sim][tcp][faults]") {
   SimProcess sim(kTcpSim);
   ModbusTurntable tt(TcpOptions(sim));
   ModbusTurntable other(TcpOptions(sim));
@@ -352,7 +352,7 @@ TEST_CASE("sim RTU: enable, moves incl. 0/360, angles, status over the pty", "[s
   BasicMoves(tt);
 }
 
-TEST_CASE("sim RTU: corrupted CRC and exception replies are values; the driver recovers", "[sim][rtu][faults]") {
+TEST_CASE("sim RTU: corrupted CRC and exception replies are values, the driver recovers", "[sim][rtu][faults]") {
   SimProcess sim(kRtuSim);
   ModbusTurntable tt(RtuOptions(sim));
   RequireOk(tt.Connect());

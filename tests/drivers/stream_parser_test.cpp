@@ -257,7 +257,7 @@ TEST_CASE("lines: the first line after a reset is skipped, malformed and long li
   CHECK(q.stats().frames_ok == 1);
 }
 
-TEST_CASE("lines given by a regex; columns, scale and offset", "[stream]") {
+TEST_CASE("lines given by a regex, columns, scale and offset", "[stream]") {
   const BlockFormat f = BlockFormat::FromYaml(config::Section::LoadString(R"(name: rx
 encoding: lines
 regex: 'X=([-+0-9.]+) Y=([-+0-9.]+) Z=([-+0-9.]+) N=([0-9]+)'

@@ -33,7 +33,7 @@ Refusal RunToExit(const std::vector<std::string>& args, const fs::path& log) {
 
 }  // namespace
 
-TEST_CASE("one process per data directory: a second run and a daemon are refused naming the first; it completes",
+TEST_CASE("one process per data directory: a second run and a daemon are refused naming the first, it completes",
           "[e2e][lock]") {
   const fs::path dir = TempDir("lock"), data = dir / "data";
   // Slow enough (20× real time) that the first is still measuring while the others are tried.

@@ -24,7 +24,7 @@ int Standcal(const std::vector<std::string>& args, const fs::path& log) { return
 
 }  // namespace
 
-TEST_CASE("standcal plan previews the plan standcal run measures; --union the per-target union", "[e2e][plan]") {
+TEST_CASE("standcal plan previews the plan standcal run measures, --union the per-target union", "[e2e][plan]") {
   const fs::path dir = TempDir("preview");
   // Its own plan cache, so that the first plan is computed and the run's is the cached one.
   const fs::path config = WriteConfig(dir, [&](YAML::Node& c) {

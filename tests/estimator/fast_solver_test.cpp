@@ -90,7 +90,7 @@ TEST_CASE("fast solver is the default and is selected by solver.kind") {
                   config::ConfigError);
 }
 
-TEST_CASE("fast and Clp agree on every target: A1, A2, rotated mounting; 5° and 2° grids") {
+TEST_CASE("fast and Clp agree on every target: A1, A2, rotated mounting, 5° and 2° grids") {
   struct Case {
     const char* name;
     Convention convention;

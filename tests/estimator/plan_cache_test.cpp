@@ -211,7 +211,7 @@ TEST_CASE("the cache key holds what the plan depends on, and not sigma, the enve
   CHECK(PlanCacheKeyHash(key) != PlanCacheKeyHash(PlanCacheKey(DemoOptions(0.05))));
 }
 
-TEST_CASE("JointPlanner: one computation per key in a process; other per-position times only retime the plan") {
+TEST_CASE("JointPlanner: one computation per key in a process, other per-position times only retime the plan") {
   TempCache cache;
   JointPlanner planner(cache.options());
   PlanOptions o = DemoOptions();
@@ -265,7 +265,7 @@ TEST_CASE("quick search at tolerance 0: every target at its own optimum on a min
   }
 }
 
-TEST_CASE("plan defaults depend on the command; plan.search and explicit keys override them") {
+TEST_CASE("plan defaults depend on the command, plan.search and explicit keys override them") {
   auto load = [](const char* text, PlanDefaults d) {
     return PlanOptions::FromYaml(config::Section::LoadString(text, "p.yaml"), PlanOptions::kAdmissibilityScanMaxPoints,
                                  d);
@@ -281,7 +281,8 @@ TEST_CASE("plan defaults depend on the command; plan.search and explicit keys ov
   CHECK(run.joint.search == JointSearch::kQuick);
   CHECK(run.joint.restarts == 20);
   CHECK(run.joint.local_search_iterations == 0);
-  CHECK(run.joint.exchange_time_limit_s == 10);
+  CHECK(run.joint.exchange_max_moves == 100);  // the quick search stops by moves, the time limit is a backstop
+  CHECK(run.joint.exchange_time_limit_s == 60);
   CHECK(!load("plan: {joint: false}\n", PlanDefaults::ForRun()).joint.joint);
   const PlanOptions thorough_run = load("plan: {search: thorough}\n", PlanDefaults::ForRun());
   CHECK(thorough_run.joint.joint);

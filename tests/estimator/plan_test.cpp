@@ -204,7 +204,7 @@ TEST_CASE("a grid without an admissible point for some group is reported, not so
   CHECK(plan.summary.message.find("group 3") != std::string::npos);
 }
 
-TEST_CASE("standcal plan writes plan.yaml and admissible.svg; bad config exits 2") {
+TEST_CASE("standcal plan writes plan.yaml and admissible.svg, bad config exits 2") {
   const auto dir = std::filesystem::temp_directory_path() / ("standcal-plan-test-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   {

@@ -48,7 +48,7 @@ estimator::Plan PlanWithPrediction() {
 
 }  // namespace
 
-TEST_CASE("a run predicts with its own settle, block settle and dwell; the axes' limits stay the plan's") {
+TEST_CASE("a run predicts with its own settle, block settle and dwell, the axes' limits stay the plan's") {
   RunOptions run;
   run.settle_time_s = 5;
   run.dwell_s = 60;
@@ -72,7 +72,7 @@ TEST_CASE("a run predicts with its own settle, block settle and dwell; the axes'
   CHECK(example.plan.motion.block_settle_s == example.run.block_settle_min_s + 2 * example.run.block_settle_window_s);
 }
 
-TEST_CASE("a run plans jointly with the quick search by default; plan.joint: false keeps the union") {
+TEST_CASE("a run plans jointly with the quick search by default, plan.joint: false keeps the union") {
   const DaemonConfig demo = ParseDaemonConfig(ConfigText(""), "demo.yaml");
   CHECK(demo.plan.joint.joint);
   CHECK(demo.plan.joint.search == estimator::JointSearch::kQuick);

@@ -198,7 +198,7 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "history: runs are compared only where the comparison means something; a-posteriori intervals also prove a "
+    "history: runs are compared only where the comparison means something, a-posteriori intervals also prove a "
     "change") {
   RegisteredRun a = Run("a0", "2026-01-01T12:00:00.000Z"), b = Run("b0", "2026-02-01T12:00:00.000Z");
   // Mounting angles and stand errors move freely (remounting, another stand): no flag.
@@ -225,7 +225,7 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "a run's calibration from its configuration and estimates: ĝ, unit, counts scale, convention; written and "
+    "a run's calibration from its configuration and estimates: ĝ, unit, counts scale, convention, written and "
     "registered") {
   const DaemonConfig config = LoadDaemonConfig(std::string(STANDCAL_SHIPPED_CONFIG_DIR) + "/demo.yaml");
   RunMetadata meta;

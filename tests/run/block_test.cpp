@@ -59,7 +59,7 @@ TEST_CASE("a block silent for 1 s fails the attempt as the block's, not as a hos
   CHECK_FALSE(Contains(Failures(m), "host fell behind"));
 }
 
-TEST_CASE("sporadic bad frames (a bit error rate on the line) fail no dwell; a burst of them fails one, named",
+TEST_CASE("sporadic bad frames (a bit error rate on the line) fail no dwell, a burst of them fails one, named",
           "[runloop][block]") {
   {
     // 5e-6 per bit, 176 bits a frame: a frame in about 1,100 is hit, i.e. a
@@ -90,7 +90,7 @@ TEST_CASE("sporadic bad frames (a bit error rate on the line) fail no dwell; a b
   }
 }
 
-TEST_CASE("a short counter gap passes the dwell (the mean of the rest is used); a frozen converter still fails",
+TEST_CASE("a short counter gap passes the dwell (the mean of the rest is used), a frozen converter still fails",
           "[runloop][block]") {
   {
     Harness h;

@@ -72,7 +72,7 @@ TEST_CASE("run.plan_file: relative to the configuration file, read at load, a mi
   }
 }
 
-TEST_CASE("simulated backends serve the configured descriptions; what hardware.simulator sets itself wins",
+TEST_CASE("simulated backends serve the configured descriptions, what hardware.simulator sets itself wins",
           "[daemon][config][devices]") {
   const std::string devices = STANDCAL_SHIPPED_CONFIG_DIR "/devices/";
   // An inline block format is copied as it is; a command set by its file.

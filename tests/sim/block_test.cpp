@@ -247,7 +247,7 @@ TEST_CASE("block stream over the pty: parses, no gaps, rate in sim time, reading
 }
 
 TEST_CASE(
-    "block stream over the pty: a reader that stops reading loses bytes, as on a real port; one that reads "
+    "block stream over the pty: a reader that stops reading loses bytes, as on a real port, one that reads "
     "does not",
     "[sim][block][pty]") {
   Running r(StreamSim());  // 1000 frames of 22 bytes per wall second: a pty's 18 KiB last under a second

@@ -186,7 +186,7 @@ TEST_CASE("simulator options: command:, block.format and what standsim cannot se
              Catch::Contains("key 'command.port': only for transport tcp"));
 }
 
-TEST_CASE("block stream: every shipped format is written as the parser reads it; corrupt_frames", "[sim][block]") {
+TEST_CASE("block stream: every shipped format is written as the parser reads it, corrupt_frames", "[sim][block]") {
   for (const char* f : {"block-standcal-22.yaml", "block-binary24-crc16modbus.yaml", "block-ascii-nmea-mg.yaml"}) {
     INFO(f);
     sim::BlockOptions b;

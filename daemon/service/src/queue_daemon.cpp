@@ -43,7 +43,7 @@ class QueueLoop {
     // Started by hand on a machine without the service's group: the socket
     // is for the invoking user, as a foreground run's (docs/daemon.md §3),
     // rather than no socket at all — `standcal submit` must reach the queue.
-    control::ControlSocketOptions control = daemon_config_.control;
+    settings::ControlSocketOptions control = daemon_config_.control;
     if (!control.group.empty() && !control::GroupExists(control.group)) {
       spdlog::warn(
           "control.group '{}' does not exist (systemd/standcal.sysusers makes it): the control socket {} "

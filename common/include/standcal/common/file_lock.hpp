@@ -22,7 +22,9 @@ class FileLock {
   // command line (e.g. "stand: modbus-tcp 10.0.0.7:502"), for the process a
   // later attempt is refused by. Held elsewhere: kBusy, the message naming
   // `what` and the holder ("process 4242 (standcal run --config x.yaml),
-  // stand: …"). Other failures: kIo with the path and the system's reason.
+  // stand: …"). A lock that exists but cannot be written (a read-only
+  // directory) is taken read-only. Other failures (no lock file, and none can
+  // be made): kIo with the path and the system's reason.
   static Result<FileLock> Take(const std::string& path, const std::string& what, const std::string& about = "");
 
   FileLock(FileLock&& other) noexcept;
