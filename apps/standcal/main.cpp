@@ -12,8 +12,9 @@ void Usage(FILE* to) {
   std::fprintf(to,
                "standcal %s — guaranteed calibration of an accelerometer block on a two-axis stand\n\n"
                "usage: standcal COMMAND [options]\n\n"
-               "  plan --config FILE --out DIR [--solver clp|ipopt]\n"
-               "        compute the optimal calibration plan: DIR/plan.yaml, DIR/admissible.svg\n"
+               "  plan --config FILE --out DIR [--solver fast|clp|ipopt] [--union] [--data-dir DIR]\n"
+               "        the plan `run` of FILE measures (its defaults and plan cache): DIR/plan.yaml,\n"
+               "        DIR/admissible.svg; --union: the per-target plans' union (plan --help)\n"
                "  run --config FILE --data-dir DIR\n"
                "        a calibration run in the foreground (continues an unfinished run in DIR)\n"
                "  daemon --config FILE [--data-dir DIR] [--socket PATH] [--once]\n"
