@@ -40,6 +40,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)  # header-only; the control protocol and history JSON
+find_package(CLI11 2.1 CONFIG REQUIRED)  # header-only; the `standcal` command line
 find_package(Threads REQUIRED)
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)

@@ -1,9 +1,10 @@
 # standcal — the command line: one file per command (cli.hpp lists them),
-# main.cpp dispatches. Everything the commands do is in the parts below
+# command_line.cpp defines every command's options (CLI11), main.cpp
+# dispatches. Everything the commands do is in the parts below
 # (docs/architecture.md).
 add_executable(standcal
   main.cpp
-  command_args.cpp
+  command_line.cpp
   queue_client.cpp
   run_setup.cpp
   cli_apply.cpp
@@ -20,5 +21,5 @@ add_executable(standcal
 )
 target_link_libraries(standcal PRIVATE standcal::service standcal::hardware standcal::run standcal::report
   standcal::planning standcal::control standcal::store standcal::settings standcal::calibration standcal::estimator
-  standcal::config standcal::common spdlog::spdlog)
+  standcal::config standcal::common spdlog::spdlog CLI11::CLI11)
 install(TARGETS standcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

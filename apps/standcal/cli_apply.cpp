@@ -14,19 +14,13 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "command_line.hpp"
 #include "standcal/calibration/calibration_file.hpp"
 #include "standcal/calibration/compensation.hpp"
 
 namespace standcal::cli {
 
 namespace {
-
-constexpr const char* kUsage =
-    "usage: standcal apply --calibration FILE [--in CSV] [--out CSV]\n"
-    "  CSV with a header; readings in columns a1,a2,a3 (the calibration's unit; a1_mean.. as in\n"
-    "  positions.csv also work) or a1_counts,a2_counts,a3_counts (raw counts); other columns are\n"
-    "  copied. Adds f1,f2,f3 (specific force, gravity reads g_model) and f1_bound..f3_bound.\n"
-    "  Standard input / output by default.\n";
 
 // One CSV line split into fields, each kept as written (quotes included) for
 // copying, and unquoted for reading (RFC 4180; no line breaks inside fields).
@@ -104,25 +98,9 @@ int Fail(const std::string& message) {
 
 }  // namespace
 
-int ApplyCommand(const std::vector<std::string>& args) {
-  std::string cal_file, in_file, out_file;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string* into = args[i] == "--calibration" ? &cal_file
-                        : args[i] == "--in"        ? &in_file
-                        : args[i] == "--out"       ? &out_file
-                                                   : nullptr;
-    if (!into || i + 1 >= args.size()) {
-      std::fprintf(stderr, "standcal apply: %s\n%s",
-                   into ? (args[i] + " needs a value").c_str() : ("unknown argument '" + args[i] + "'").c_str(),
-                   kUsage);
-      return run::kExitUsage;
-    }
-    *into = args[++i];
-  }
-  if (cal_file.empty()) {
-    std::fprintf(stderr, "standcal apply: --calibration FILE is required\n%s", kUsage);
-    return run::kExitUsage;
-  }
+int ApplyCommand(const ApplyArgs& args) {
+  const std::string &cal_file = args.calibration, &in_file = args.in, &out_file = args.out;
+  if (cal_file.empty()) return UsageError("apply", "--calibration FILE is required");
   const calibration::CalibrationResult loaded = calibration::LoadCalibrationFile(cal_file);
   if (!loaded.ok()) {
     std::fprintf(stderr, "standcal apply: %s\n", loaded.error.c_str());

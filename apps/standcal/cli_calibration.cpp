@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "cli.hpp"
+#include "command_line.hpp"
 #include "standcal/planning/accuracy_record.hpp"
 #include "standcal/run/run.hpp"
 #include "standcal/run/run_calibration.hpp"
@@ -17,14 +18,9 @@ namespace standcal::cli {
 namespace fs = std::filesystem;
 
 int CalibrationCommand(const std::vector<std::string>& args) {
-  constexpr const char* kUsage = "usage: standcal calibration RUN-DIR\n";
-  if (args.size() != 1 || args[0].empty() || args[0][0] == '-') {
-    std::fprintf(
-        stderr, "standcal calibration: %s\n%s",
-        args.empty() ? "give the run directory" : ("unexpected arguments starting at '" + args[0] + "'").c_str(),
-        kUsage);
-    return run::kExitUsage;
-  }
+  if (args.size() != 1 || args[0].empty())
+    return UsageError("calibration", args.size() < 2 ? "give the run directory"
+                                                     : "unexpected arguments starting at '" + args[1] + "'");
   // Without a trailing separator, so that the parent is the data directory.
   fs::path run_path = fs::path(args[0]).lexically_normal();
   if (!run_path.has_filename()) run_path = run_path.parent_path();

@@ -4,20 +4,18 @@
 #include <cstdlib>
 
 #include "cli.hpp"
+#include "command_line.hpp"
 #include "queue_client.hpp"
 #include "standcal/run/exit_codes.hpp"
 
 namespace standcal::cli {
 
-int CancelCommand(const std::vector<std::string>& args) {
-  const std::string usage = "cancel ID " + std::string(kSocketUsage);
-  QueueArgs a = ParseQueueArgs(args);
+int CancelCommand(const QueueArgs& a) {
   char* end = nullptr;
   const long long id = a.positional.size() == 1 ? std::strtoll(a.positional[0].c_str(), &end, 10) : 0;
-  if (a.error.empty() && (a.positional.size() != 1 || end == nullptr || *end != '\0' || id < 1))
-    a.error = a.positional.empty() ? "the item's ID is required (`standcal queue` lists them)"
-                                   : "ID must be one integer >= 1 (`standcal queue` lists them)";
-  if (!a.error.empty()) return Usage("cancel", a.error, usage);
+  if (a.positional.size() != 1 || end == nullptr || *end != '\0' || id < 1)
+    return UsageError("cancel", a.positional.empty() ? "the item's ID is required (`standcal queue` lists them)"
+                                                     : "ID must be one integer >= 1 (`standcal queue` lists them)");
   int code = run::kExitOk;
   auto reply =
       Ask("cancel", a, control::FlatJsonWriter().Add("cmd", "cancel").Add("id", static_cast<int64_t>(id)).str(), code);

@@ -7,7 +7,6 @@
 #include <filesystem>
 
 #include "cli.hpp"
-#include "command_args.hpp"
 #include "standcal/control/control_protocol.hpp"
 #include "standcal/control/control_socket.hpp"
 #include "standcal/run/exit_codes.hpp"
@@ -51,13 +50,7 @@ std::string Text(const control::FlatJsonObject& o, const char* key) {
 
 }  // namespace
 
-int ControlSocketCommand(const std::string& cmd, const std::vector<std::string>& args) {
-  CommandArgs a = ParseCommandArgs(args, false);
-  if (!a.error.empty()) {
-    std::fprintf(stderr, "standcal %s: %s\nusage: standcal %s [--socket PATH | --data-dir DIR | --config FILE]%s\n",
-                 cmd.c_str(), a.error.c_str(), cmd.c_str(), cmd == "status" ? " [--json]" : " [--reason TEXT]");
-    return run::kExitUsage;
-  }
+int ControlSocketCommand(const std::string& cmd, const CommandArgs& a) {
   control::FlatJsonWriter request;
   request.Add("cmd", cmd);
   if (!a.reason.empty()) request.Add("reason", a.reason);

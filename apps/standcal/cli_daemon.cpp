@@ -9,7 +9,7 @@
 
 namespace standcal::cli {
 
-int DaemonCommand(const std::vector<std::string>& args) {
+int DaemonCommand(const CommandArgs& args) {
   auto setup = PrepareRun("daemon", args, true);
   if (!setup.ok()) {
     std::fprintf(stderr, "standcal daemon: %s\n", setup.error().message.c_str());

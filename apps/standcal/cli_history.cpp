@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "cli.hpp"
+#include "command_line.hpp"
 #include "standcal/config/atomic_file.hpp"
 #include "standcal/report/block_history.hpp"
 
@@ -20,33 +21,11 @@ std::string SafeName(const std::string& s) {
 
 }  // namespace
 
-int HistoryCommand(const std::vector<std::string>& args) {
-  constexpr const char* kUsage =
-      "usage: standcal history --data-dir DIR --block SERIAL [--json] [--svg FILE]\n"
-      "  one row per registered run of the block; writes FILE (default history-SERIAL.svg)\n";
-  std::string data_dir, block, svg_file;
-  bool json = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--json") {
-      json = true;
-      continue;
-    }
-    std::string* into = args[i] == "--data-dir" ? &data_dir
-                        : args[i] == "--block"  ? &block
-                        : args[i] == "--svg"    ? &svg_file
-                                                : nullptr;
-    if (!into || i + 1 >= args.size()) {
-      std::fprintf(stderr, "standcal history: %s\n%s",
-                   into ? (args[i] + " needs a value").c_str() : ("unknown argument '" + args[i] + "'").c_str(),
-                   kUsage);
-      return run::kExitUsage;
-    }
-    *into = args[++i];
-  }
-  if (data_dir.empty() || block.empty()) {
-    std::fprintf(stderr, "standcal history: --data-dir and --block are required\n%s", kUsage);
-    return run::kExitUsage;
-  }
+int HistoryCommand(const HistoryArgs& args) {
+  const std::string &data_dir = args.data_dir, &block = args.block;
+  std::string svg_file = args.svg;
+  const bool json = args.json;
+  if (data_dir.empty() || block.empty()) return UsageError("history", "--data-dir and --block are required");
   auto registry = store::BlockRegistry::Open(data_dir, store::BlockRegistry::Mode::kReadOnly);
   if (!registry.ok()) {
     std::fprintf(stderr, "standcal history: %s\n", registry.error().message.c_str());

@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "command_line.hpp"
 #include "standcal/estimator/plan.hpp"
 #include "standcal/estimator/plan_cache.hpp"
 #include "standcal/report/plan_figure.hpp"
@@ -93,51 +94,12 @@ void PrintPlanTable(const estimator::Plan& plan) {
 
 }  // namespace
 
-int PlanCommand(const std::vector<std::string>& args) {
-  std::string config_path, out_dir, solver, data_dir;
-  bool union_plan = false;
-  const char* usage =
-      "usage: standcal plan --config FILE --out DIR [--solver fast|clp|ipopt] [--union] [--data-dir DIR]\n";
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto value = [&](const char* flag) -> std::string {
-      if (i + 1 >= args.size()) {
-        std::fprintf(stderr, "standcal plan: %s needs a value\n", flag);
-        return "";
-      }
-      return args[++i];
-    };
-    if (args[i] == "--config")
-      config_path = value("--config");
-    else if (args[i] == "--out")
-      out_dir = value("--out");
-    else if (args[i] == "--solver")
-      solver = value("--solver");
-    else if (args[i] == "--data-dir")
-      data_dir = value("--data-dir");
-    else if (args[i] == "--union")
-      union_plan = true;
-    else if (args[i] == "--help" || args[i] == "-h") {
-      std::printf(
-          "%sComputes the plan `standcal run --config FILE` measures (the run's defaults: a joint plan, quick "
-          "search, unless `plan:` says otherwise; the run's plan cache: store.plan_cache_dir, or DIR/plan-cache of "
-          "--data-dir or store.data_dir) and writes DIR/plan.yaml and DIR/admissible.svg.\n"
-          "  --union     the per-target plans' union (every target on its own optimal plan; the paper's plan)\n"
-          "  --solver    the LP solver of the per-target plans (default: the file's solver.kind, fast)\n",
-          usage);
-      return run::kExitOk;
-    } else {
-      std::fprintf(stderr, "standcal plan: unknown argument '%s'\n%s", args[i].c_str(), usage);
-      return run::kExitUsage;
-    }
-  }
-  if (config_path.empty() || out_dir.empty()) {
-    std::fprintf(stderr, "%s", usage);
-    return run::kExitUsage;
-  }
-  if (!solver.empty() && solver != "fast" && solver != "clp" && solver != "ipopt") {
-    std::fprintf(stderr, "standcal plan: --solver: expected fast, clp or ipopt, got '%s'\n", solver.c_str());
-    return run::kExitUsage;
-  }
+int PlanCommand(const PlanArgs& args) {
+  const std::string &config_path = args.config, &out_dir = args.out_dir, &solver = args.solver,
+                    &data_dir = args.data_dir;
+  const bool union_plan = args.union_plan;
+  // --solver is one of fast|clp|ipopt already (command_line.cpp).
+  if (config_path.empty() || out_dir.empty()) return UsageError("plan", "--config FILE and --out DIR are required");
 
   // The run's defaults (docs/daemon.md §6, Plan), so that the preview is the
   // plan the run of the same file measures.

@@ -32,17 +32,7 @@ void PrintListing(const service::QueueListing& l) {
 
 }  // namespace
 
-int QueueCommand(const std::vector<std::string>& args) {
-  const std::string usage =
-      "queue [--json] | queue pause [--reason TEXT] | queue resume   " + std::string(kSocketUsage);
-  QueueArgs a = ParseQueueArgs(args);
-  if (a.error.empty() && !a.config.empty()) a.error = "--config is an option of submit";
-  if (a.error.empty() && a.positional.size() > 1) a.error = "unexpected argument '" + a.positional[1] + "'";
-  const std::string verb = a.positional.empty() ? "" : a.positional[0];
-  if (a.error.empty() && !verb.empty() && verb != "pause" && verb != "resume")
-    a.error = "unknown queue command '" + verb + "'; expected pause or resume";
-  if (a.error.empty() && !a.reason.empty() && verb != "pause") a.error = "--reason goes with `queue pause`";
-  if (!a.error.empty()) return Usage("queue", a.error, usage);
+int QueueCommand(const std::string& verb, const QueueArgs& a) {
   int code = run::kExitOk;
   if (!verb.empty()) {
     control::FlatJsonWriter w;

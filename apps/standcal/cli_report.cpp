@@ -4,7 +4,7 @@
 #include <filesystem>
 
 #include "cli.hpp"
-#include "command_args.hpp"
+#include "command_line.hpp"
 #include "standcal/run/exit_codes.hpp"
 #include "standcal/run/stored_run.hpp"
 #include "standcal/store/run_store.hpp"
@@ -13,19 +13,10 @@ namespace standcal::cli {
 
 namespace fs = std::filesystem;
 
-int ReportCommand(const std::vector<std::string>& args) {
-  CommandArgs a = ParseCommandArgs(args, true);
-  if (!a.error.empty()) {
-    std::fprintf(stderr, "standcal report: %s\nusage: standcal report [RUN-DIR | RUN-ID --data-dir DIR]\n",
-                 a.error.c_str());
-    return run::kExitUsage;
-  }
+int ReportCommand(const CommandArgs& a) {
   std::string dir = a.run;
   if (dir.empty() || !fs::exists(dir)) {
-    if (a.data_dir.empty()) {
-      std::fprintf(stderr, "standcal report: give a run directory, or a run id with --data-dir DIR\n");
-      return run::kExitUsage;
-    }
+    if (a.data_dir.empty()) return UsageError("report", "give a run directory, or a run id with --data-dir DIR");
     if (dir.empty()) {
       // The newest run in the data directory.
       fs::file_time_type newest{};

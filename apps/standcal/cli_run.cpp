@@ -9,7 +9,7 @@
 
 namespace standcal::cli {
 
-int RunCommand(const std::vector<std::string>& args) {
+int RunCommand(const CommandArgs& args) {
   auto setup = PrepareRun("run", args, false);
   if (!setup.ok()) {
     std::fprintf(stderr, "standcal run: %s\n", setup.error().message.c_str());

@@ -1,7 +1,6 @@
 #include "queue_client.hpp"
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 
 #include "standcal/control/control_socket.hpp"
@@ -22,47 +21,6 @@ std::string SocketOf(const QueueArgs& a) {
 }
 
 }  // namespace
-
-QueueArgs ParseQueueArgs(const std::vector<std::string>& args) {
-  QueueArgs a;
-  for (size_t i = 0; i < args.size() && a.error.empty(); ++i) {
-    auto value = [&](std::string& into) {
-      if (i + 1 >= args.size())
-        a.error = args[i] + " needs a value";
-      else
-        into = args[++i];
-    };
-    std::string repeat;
-    if (args[i] == "--socket")
-      value(a.socket);
-    else if (args[i] == "--data-dir")
-      value(a.data_dir);
-    else if (args[i] == "--config")
-      value(a.config);
-    else if (args[i] == "--reason")
-      value(a.reason);
-    else if (args[i] == "--json")
-      a.json = true;
-    else if (args[i] == "--repeat") {
-      value(repeat);
-      char* end = nullptr;
-      const long n = repeat.empty() ? 0 : std::strtol(repeat.c_str(), &end, 10);
-      if (a.error.empty() && (end == nullptr || *end != '\0' || n < 1 || n > control::kMaxSubmitRepeat))
-        a.error = "--repeat must be an integer from 1 to " + std::to_string(control::kMaxSubmitRepeat) + ", not '" +
-                  repeat + "'";
-      a.repeat = static_cast<int>(n);
-    } else if (!args[i].empty() && args[i][0] != '-')
-      a.positional.push_back(args[i]);
-    else
-      a.error = "unknown argument '" + args[i] + "'";
-  }
-  return a;
-}
-
-int Usage(const std::string& cmd, const std::string& why, const std::string& usage) {
-  std::fprintf(stderr, "standcal %s: %s\nusage: standcal %s\n", cmd.c_str(), why.c_str(), usage.c_str());
-  return run::kExitUsage;
-}
 
 std::optional<control::FlatJsonObject> Ask(const std::string& cmd, const QueueArgs& a, const std::string& request,
                                            int& code, std::string* raw) {

@@ -6,7 +6,7 @@
 
 #include <filesystem>
 
-#include "command_args.hpp"
+#include "command_line.hpp"
 #include "standcal/hardware/hardware.hpp"
 #include "standcal/run/exit_codes.hpp"
 
@@ -27,14 +27,12 @@ int ExitCodeOf(const Error& error) {
   return error.code == Error::Code::kInvalidArgument ? run::kExitUsage : run::kExitFailed;
 }
 
-Result<RunSetup> PrepareRun(const std::string& name, const std::vector<std::string>& args, bool daemon_mode) {
-  CommandArgs a = ParseCommandArgs(args, false);
-  if (a.once && !daemon_mode) a.error = "--once is an option of `standcal daemon`";
-  if (!a.error.empty() || a.config.empty() || (!daemon_mode && a.data_dir.empty()))
-    return MakeError(Error::Code::kInvalidArgument, (a.error.empty() ? "missing arguments" : a.error) +
-                                                        "\nusage: standcal " + name + " --config FILE " +
-                                                        (daemon_mode ? "[--data-dir DIR] [--once]" : "--data-dir DIR") +
-                                                        " [--socket PATH]");
+Result<RunSetup> PrepareRun(const std::string& name, const CommandArgs& a, bool daemon_mode) {
+  if (a.config.empty() || (!daemon_mode && a.data_dir.empty()))
+    return MakeError(
+        Error::Code::kInvalidArgument,
+        std::string(daemon_mode ? "--config FILE is required" : "--config FILE and --data-dir DIR are required") +
+            "\nusage: " + SynopsisOf(name));
   RunSetup setup;
   setup.once = a.once;
   try {

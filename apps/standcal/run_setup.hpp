@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "command_args.hpp"
 #include "standcal/common/file_lock.hpp"
 #include "standcal/common/result.hpp"
 #include "standcal/control/notifier.hpp"
@@ -24,11 +25,11 @@ struct RunSetup {
 };
 
 // `name`: "run" or "daemon". An error's message is what to print after
-// "standcal NAME: "; kInvalidArgument is a bad command line or
+// "standcal NAME: " (a bad command line: its usage follows); kInvalidArgument is a bad command line or
 // configuration (exit 2), anything else a failure (exit 1): ExitCodeOf — a
 // data directory another process holds (kBusy) among them, refused before
 // anything in it is read or written.
-Result<RunSetup> PrepareRun(const std::string& name, const std::vector<std::string>& args, bool daemon_mode);
+Result<RunSetup> PrepareRun(const std::string& name, const CommandArgs& args, bool daemon_mode);
 int ExitCodeOf(const Error& error);
 
 // Set by SIGTERM and SIGINT once PrepareRun has installed the handlers: stop
