@@ -22,7 +22,7 @@ function(standcal_discover_tests target)
   catch_discover_tests(${target} TEST_SPEC "[long]" TEST_PREFIX "${D_TEST_PREFIX}" EXTRA_ARGS -w NoTests
                        PROPERTIES ${D_PROPERTIES} LABELS long)
 endfunction()
-foreach(part common calibration estimator drivers sim daemon runloop e2e package architecture)
+foreach(part common calibration estimator drivers sim daemon runloop e2e apps package architecture)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${part}.cmake)
   endif()
