@@ -226,6 +226,7 @@ class Definition {
 
     CLI::App* cancel = Command("cancel");
     cancel->add_option("ID", a.positional, "the item's ID (`standcal queue` lists them)")
+        ->type_name("")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
     Socket(cancel, a);
     Ignore(cancel, "--config", true);
@@ -237,13 +238,14 @@ class Definition {
   void Report() {
     CommandArgs& a = line_.common;
     CLI::App* report = Command("report");
-    report->add_option("RUN", a.run, "the run's directory, or its run id with --data-dir DIR");
+    report->add_option("RUN", a.run, "the run's directory, or its run id with --data-dir DIR")->type_name("");
     Text(report, "--data-dir", a.data_dir, "DIR", "the data directory the run id is in (its newest run by default)");
     for (const char* flag : {"--config", "--socket", "--reason"}) Ignore(report, flag, true);
     for (const char* flag : {"--json", "--once"}) Ignore(report, flag, false);
 
     CLI::App* calibration = Command("calibration");
     calibration->add_option("RUN-DIR", line_.run_dirs, "the completed run's directory")
+        ->type_name("")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   }
 
