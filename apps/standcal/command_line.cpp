@@ -133,7 +133,8 @@ class Definition {
 
  private:
   CLI::App* Command(const char* name, CLI::App* parent = nullptr) {
-    CLI::App* sub = (parent ? parent : &app_)->add_subcommand(name, SpecOf(name).summary);
+    const std::string path = parent ? parent->get_name() + " " + name : std::string(name);
+    CLI::App* sub = (parent ? parent : &app_)->add_subcommand(name, SpecOf(path).summary);
     sub->footer("");
     return sub;
   }
