@@ -4,6 +4,7 @@
 # (docs/architecture.md). The run and the report both use it.
 add_library(standcal_planning
   src/accuracy_choice.cpp
+  src/accuracy_dwell.cpp
   src/accuracy_record.cpp
   src/bench_time.cpp
   src/verification_positions.cpp

@@ -1,6 +1,8 @@
 // Accuracy-driven runs (`accuracy:`, docs/estimator.md §Accuracy-driven runs)
 // on the fake backend: the noise is characterised on the simulated block, the
 // dwell is chosen, and the run's data test the σ it derived.
+#include <cmath>
+
 #include "runloop_util.hpp"
 
 using namespace runloop;
@@ -49,7 +51,20 @@ TEST_CASE("accuracy set to a default run's errors: met in less predicted bench t
   CHECK(chosen["dwell_s"].as<double>() < 10.0);
   CHECK(report["metadata"]["sigma"].as<double>() == Approx(chosen["sigma"].as<double>()).epsilon(1e-12));
   CHECK(fs::exists(h.RunDir() / "accuracy.yaml"));
-  CHECK(report["accuracy"]["run"]["candidates"].size() == 7);  // the dwells 4 … 30 s of one plan
+  // The dwells 4 … 30 s of one plan and its shortest dwell meeting every requirement, chosen.
+  CHECK(report["accuracy"]["run"]["candidates"].size() == 8);
+  CHECK(chosen["dwell_search"].as<std::string>() == "shortest");
+  double ladder_best = INFINITY;
+  for (const auto& c : report["accuracy"]["run"]["candidates"])
+    if (c["feasible"].as<bool>() && c["dwell_search"].as<std::string>() == "ladder")
+      ladder_best = std::min(ladder_best, c["dwell_s"].as<double>());
+  CHECK(chosen["dwell_s"].as<double>() <= ladder_best);
+  // Every candidate's bench time counts the noise characterisation (120 s by default).
+  CHECK(chosen["characterisation_s"].as<double>() == 120);
+  CHECK(chosen["bench_time_s"].as<double>() ==
+        Approx(report["bench_time"]["predicted"]["total_s"].as<double>() + 120).epsilon(1e-9));
+  CHECK(report["bench_time"]["characterisation_s"].as<double>() == 120);
+  CHECK(YAML::LoadFile((h.RunDir() / "bench_time.yaml").string())["characterisation_s"].as<double>() == 120);
 }
 
 TEST_CASE("an unreachable accuracy is refused before the first move, naming the parameter and the best value",

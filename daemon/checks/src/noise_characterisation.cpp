@@ -1,6 +1,7 @@
 // The block's noise and the σ a dwell guarantees: see noise_characterisation.hpp.
 #include "standcal/checks/noise_characterisation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -44,6 +45,16 @@ double NoiseCharacterisation::MaxAllan(size_t i) const {
   return m;
 }
 
+double NoiseCharacterisation::MaxAllanAt(double tau_s) const {
+  double m = 0;
+  for (const auto& v : series) {
+    const double a = AllanDeviation(v, rate_hz, {tau_s})[0];
+    if (!std::isfinite(a)) return std::numeric_limits<double>::quiet_NaN();
+    m = std::max(m, a);
+  }
+  return m;
+}
+
 double NoiseCharacterisation::MaxDrift() const {
   double m = 0;
   for (size_t p = 0; p < 3; ++p)
@@ -77,12 +88,17 @@ NoiseCharacterisation CharacteriseNoise(const std::array<std::vector<double>, 3>
     const std::vector<double> v(samples[p].begin(), samples[p].begin() + n.samples);
     n.allan[p] = AllanDeviation(v, rate_hz, taus_s);
     FitSlope(v, rate_hz, n.drift_per_s[p], n.drift_se_per_s[p]);
+    n.series[size_t(p)] = v;
   }
   return n;
 }
 
 double GuaranteedSigma(const NoiseCharacterisation& noise, size_t tau_index, double coverage, double horizon_s) {
   return coverage * noise.MaxAllan(tau_index) + noise.MaxDrift() * horizon_s + noise.floor;
+}
+
+double GuaranteedSigmaAt(const NoiseCharacterisation& noise, double dwell_s, double coverage, double horizon_s) {
+  return coverage * noise.MaxAllanAt(dwell_s) + noise.MaxDrift() * horizon_s + noise.floor;
 }
 
 }  // namespace standcal::checks

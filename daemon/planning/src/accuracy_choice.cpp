@@ -114,22 +114,25 @@ AccuracyChoice ChooseAccuracyRun(const std::vector<AccuracyRequirement>& require
 std::string AccuracyChoice::BriefReport() const {
   const AccuracyCandidate* c = Chosen();
   if (!c) return message;
-  char buf[400];
+  char buf[520];
   std::snprintf(buf, sizeof buf,
-                "accuracy: chose dwell %g s, joint-plan tolerance %g: σ = %.3g (coverage k = %g), %d positions, "
-                "predicted bench time %.0f s (%zu candidates, %zu requirements met)",
-                c->dwell_s, c->tolerance, c->sigma, coverage, c->positions, c->bench_time_s, candidates.size(),
-                requirements.size());
+                "accuracy: chose dwell %g s%s, joint-plan tolerance %g: σ = %.3g (coverage k = %g), %d positions, "
+                "predicted bench time %.0f s = the noise characterisation %.0f s + the plan %.0f s "
+                "(%zu candidates, %zu requirements met)",
+                c->dwell_s, c->shortest_dwell ? " (the shortest meeting every requirement)" : "", c->tolerance,
+                c->sigma, coverage, c->positions, c->bench_time_s, c->characterisation_s,
+                c->bench_time_s - c->characterisation_s, candidates.size(), requirements.size());
   return buf;
 }
 
 std::vector<std::string> AccuracyChoice::TableLines() const {
   std::vector<std::string> lines;
-  lines.push_back("  tolerance  dwell_s       sigma  positions  bench_s  verdict");
+  // bench_s includes the noise characterisation (characterisation_s).
+  lines.push_back("  tolerance  dwell_s  search        sigma  positions  bench_s  verdict");
   for (const AccuracyCandidate& c : candidates) {
     char buf[200];
-    std::snprintf(buf, sizeof buf, "  %9g  %7g  %10.3g  %9d  %7.0f  ", c.tolerance, c.dwell_s, c.sigma, c.positions,
-                  c.bench_time_s);
+    std::snprintf(buf, sizeof buf, "  %9g  %7.4g  %-8s  %10.3g  %9d  %7.0f  ", c.tolerance, c.dwell_s,
+                  c.shortest_dwell ? "shortest" : "ladder", c.sigma, c.positions, c.bench_time_s);
     lines.push_back(buf + c.verdict);
   }
   return lines;
@@ -155,6 +158,8 @@ void EmitAccuracyYaml(YAML::Emitter& e, const AccuracyChoice& a) {
     e << YAML::Key << "sigma" << YAML::Value << c.sigma;
     e << YAML::Key << "positions" << YAML::Value << c.positions;
     e << YAML::Key << "bench_time_s" << YAML::Value << c.bench_time_s;
+    e << YAML::Key << "characterisation_s" << YAML::Value << c.characterisation_s;
+    e << YAML::Key << "dwell_search" << YAML::Value << (c.shortest_dwell ? "shortest" : "ladder");
     e << YAML::Key << "feasible" << YAML::Value << c.feasible;
     e << YAML::Key << "verdict" << YAML::Value << c.verdict;
     e << YAML::Key << "targets" << YAML::Value << YAML::BeginSeq;
@@ -185,6 +190,9 @@ AccuracyChoice AccuracyChoiceFromYaml(const YAML::Node& n) {
     c.sigma = y["sigma"].as<double>();
     c.positions = y["positions"].as<int>();
     c.bench_time_s = y["bench_time_s"].as<double>();
+    // Records from before the characterisation was counted have neither.
+    if (y["characterisation_s"]) c.characterisation_s = y["characterisation_s"].as<double>();
+    if (y["dwell_search"]) c.shortest_dwell = y["dwell_search"].as<std::string>() == "shortest";
     c.feasible = y["feasible"].as<bool>();
     c.verdict = y["verdict"].as<std::string>();
     for (const auto& t : y["targets"])

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "standcal/config/atomic_file.hpp"
+#include "standcal/planning/accuracy_record.hpp"
 
 namespace standcal::planning {
 
@@ -30,6 +31,8 @@ BenchTimer BenchTimer::Resume(const std::string& run_dir) {
   BenchTimer t;
   t.file_ = (fs::path(run_dir) / kFileName).string();
   if (auto loaded = LoadBenchTime(run_dir); loaded.ok()) t.record_ = loaded.value();
+  if (auto choice = LoadAccuracyChoice(run_dir); choice.ok() && choice->Chosen())
+    t.record_.characterisation_s = choice->Chosen()->characterisation_s;
   return t;
 }
 
@@ -68,6 +71,11 @@ Status BenchTimer::EndAttempt(StandSeconds spent) {
   out << YAML::Key << "dwell_s" << YAML::Value << record_.dwell_s;
   out << YAML::Key << "other_s" << YAML::Value << record_.other_s;
   out << YAML::Key << "total_s" << YAML::Value << record_.total_s();
+  if (record_.characterisation_s > 0) {
+    // An accuracy-driven run's noise characterisation, before its first attempt.
+    out << YAML::Key << "characterisation_s" << YAML::Value << record_.characterisation_s;
+    out << YAML::Key << "total_with_characterisation_s" << YAML::Value << record_.total_with_characterisation_s();
+  }
   out << YAML::EndMap;
   if (std::string e = config::WriteFileAtomically(file_, std::string(out.c_str()) + "\n"); !e.empty())
     return MakeError(Error::Code::kIo, "bench time record: " + e);
@@ -87,6 +95,7 @@ Result<BenchTimeRecord> LoadBenchTime(const std::string& run_dir) {
     r.block_settle_s = n["block_settle_s"].as<double>();
     r.dwell_s = n["dwell_s"].as<double>();
     r.other_s = n["other_s"].as<double>();
+    if (n["characterisation_s"]) r.characterisation_s = n["characterisation_s"].as<double>();
     return r;
   } catch (const YAML::Exception& e) {
     return MakeError(Error::Code::kIo, file + ": unreadable bench time record: " + e.what());

@@ -1,6 +1,7 @@
 // The report's bench-time section: see report_bench_time.hpp.
 #include "report_bench_time.hpp"
 
+#include "standcal/planning/accuracy_record.hpp"
 #include "standcal/planning/bench_time.hpp"
 #include "standcal/report/bench_time_section.hpp"
 
@@ -38,6 +39,12 @@ void EmitBenchTimeYaml(YAML::Emitter& e, const ReportData& d) {
     if (b.predicted.total_s > 0)
       e << YAML::Key << "actual_over_predicted" << YAML::Value << b.actual->total_s / b.predicted.total_s;
   }
+  if (b.characterisation_s) {
+    e << YAML::Key << "characterisation_s" << YAML::Value << *b.characterisation_s;
+    e << YAML::Key << "predicted_with_characterisation_s" << YAML::Value << b.predicted.total_s + *b.characterisation_s;
+    if (b.actual)
+      e << YAML::Key << "actual_with_characterisation_s" << YAML::Value << b.actual->total_s + *b.characterisation_s;
+  }
   if (b.union_total_s) {
     e << YAML::Key << "union_positions" << YAML::Value << b.union_positions;
     e << YAML::Key << "union_predicted_total_s" << YAML::Value << *b.union_total_s;
@@ -67,6 +74,10 @@ std::string BenchTimeHtml(const ReportData& d) {
   h += "</table>\n";
   if (b.actual && b.predicted.total_s > 0)
     h += "<p>actual / predicted: " + FormatNumber(b.actual->total_s / b.predicted.total_s, 3) + "</p>\n";
+  if (b.characterisation_s)
+    h += "<p>Before the plan, the noise characterisation of this accuracy-driven run: " +
+         FormatNumber(*b.characterisation_s, 4) +
+         " s (predicted with it: " + FormatNumber(b.predicted.total_s + *b.characterisation_s, 4) + " s).</p>\n";
   if (b.union_total_s)
     h += "<p>The union of the per-target plans would take " + std::to_string(b.union_positions) + " positions, " +
          FormatNumber(*b.union_total_s, 4) + " s predicted.</p>\n";
@@ -83,6 +94,9 @@ std::optional<ReportBenchTime> ReportBenchTimeOf(const estimator::Plan& plan, co
     const planning::BenchTimeRecord& a = rec.value();
     b.actual = ReportBenchTimes{a.moves_s, a.settle_s, a.block_settle_s, a.dwell_s, a.other_s, a.total_s(), a.attempts};
   }
+  if (auto choice = planning::LoadAccuracyChoice(run_dir);
+      choice.ok() && choice->Chosen() && choice->Chosen()->characterisation_s > 0)
+    b.characterisation_s = choice->Chosen()->characterisation_s;
   if (plan.joint && plan.joint->union_positions > 0) {
     b.union_positions = plan.joint->union_positions;
     b.union_total_s = plan.joint->union_run_time.total_s;

@@ -10,6 +10,7 @@
 #include "standcal/checks/noise_characterisation.hpp"
 #include "standcal/checks/position_checks.hpp"
 #include "standcal/estimator/predicted_errors.hpp"
+#include "standcal/planning/accuracy_dwell.hpp"
 #include "standcal/planning/accuracy_record.hpp"
 #include "standcal/run/run_plan_source.hpp"
 
@@ -114,21 +115,21 @@ bool ChooseRunForAccuracy(RunSession& s) {
     if (auto r = a.RequiredFor(t.target.name)) requirements.push_back({t.target.name, *r});
   std::vector<planning::AccuracyCandidate> candidates;
   std::vector<size_t> plan_of;
+  // Every candidate's bench time counts the characterisation's stand time.
+  const planning::SigmaOfDwell sigma_of = [&](double dwell_s, double horizon_s) {
+    return checks::GuaranteedSigmaAt(*noise, dwell_s, a.coverage, horizon_s);
+  };
+  const planning::DwellRange range{a.min_dwell_s, a.max_dwell_s, c.block.sample_rate_hz, a.dwell_s};
   for (size_t i = 0; i < plans.size(); ++i) {
-    for (size_t j = 0; j < a.dwell_s.size(); ++j) {
-      estimator::MotionOptions motion = c.plan.motion;
-      motion.dwell_s = a.dwell_s[j];
-      const estimator::RunTime rt = estimator::WithPerPositionTimes(*plans[i].run_time, motion);
-      planning::AccuracyCandidate cand;
-      cand.tolerance = tolerances[i];
-      cand.dwell_s = a.dwell_s[j];
-      cand.sigma = checks::GuaranteedSigma(*noise, j, a.coverage, rt.total_s);
-      cand.positions = int(plans[i].positions.size());
-      cand.bench_time_s = rt.total_s;
-      if (std::isfinite(cand.sigma))
-        for (const auto& e : estimator::PredictGuaranteedErrors(plans[i], cand.sigma))
-          cand.targets.push_back({e.name, e.sum_abs_w, e.remainder, e.total});
-      candidates.push_back(std::move(cand));
+    for (double dwell : a.dwell_s) {
+      candidates.push_back(planning::MakeAccuracyCandidate(plans[i], tolerances[i], c.plan.motion, dwell, sigma_of,
+                                                           a.characterisation_s));
+      plan_of.push_back(i);
+    }
+    if (!a.ContinuousDwell()) continue;
+    if (auto best = planning::ShortestDwellCandidate(plans[i], tolerances[i], c.plan.motion, requirements, range,
+                                                     sigma_of, a.characterisation_s)) {
+      candidates.push_back(std::move(*best));
       plan_of.push_back(i);
     }
   }

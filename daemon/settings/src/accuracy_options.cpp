@@ -52,7 +52,7 @@ AccuracyOptions AccuracyOptions::FromYaml(const config::Section& s) {
   std::vector<std::string> names;
   for (const auto& t : estimator::Targets(estimator::Convention::kA1)) names.push_back(t.name);
   std::string allowed =
-      "coverage, dwell_s, tolerances, characterisation_s, a group (stand_angles, scale_factors, "
+      "coverage, dwell_s, continuous_dwell, tolerances, characterisation_s, a group (stand_angles, scale_factors, "
       "misalignments, biases) or a parameter (";
   for (size_t i = 0; i < names.size(); ++i) allowed += (i ? ", " : "") + names[i];
   allowed += ")";
@@ -69,8 +69,11 @@ AccuracyOptions AccuracyOptions::FromYaml(const config::Section& s) {
       o.parameters[key] = s.Number(key, std::nullopt, 1e-15, 1.0);
     else if (key == "coverage")
       o.coverage = s.Number(key, o.coverage, 1.0, 10.0);
-    else if (key == "dwell_s")
+    else if (key == "dwell_s") {
       o.dwell_s = s.Numbers(key, 0);
+      o.dwell_s_given = true;
+    } else if (key == "continuous_dwell")
+      o.continuous_dwell = s.Boolean(key);
     else if (key == "tolerances")
       o.tolerances = s.Numbers(key, 0);
     else if (key == "characterisation_s")

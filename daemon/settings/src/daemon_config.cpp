@@ -90,6 +90,10 @@ void LimitCandidateDwells(DaemonConfig& c, const config::Section& accuracy) {
       "] s: at least checks.min_samples / ((1 − checks.transient_max_fraction) × the block's rate) and "
       "checks.min_angle_samples × run.angle_read_interval_s; at most accuracy.characterisation_s / " +
       number(AccuracyOptions::kCharacterisationPerDwell);
+  a.min_dwell_s = lo;
+  a.max_dwell_s = hi;
+  if (a.ContinuousDwell() && lo > hi * (1 + 1e-12))
+    accuracy.Fail("characterisation_s", "no dwell fits: " + range + "; lengthen characterisation_s");
   if (!a.dwell_s.empty()) {
     for (double d : a.dwell_s)
       if (d < lo * (1 - 1e-12) || d > hi * (1 + 1e-12)) accuracy.Fail("dwell_s", range);
@@ -97,7 +101,7 @@ void LimitCandidateDwells(DaemonConfig& c, const config::Section& accuracy) {
   }
   for (double d : AccuracyOptions::kDefaultDwells)
     if (d >= lo && d <= hi) a.dwell_s.push_back(d);
-  if (a.dwell_s.empty())
+  if (a.dwell_s.empty() && !a.ContinuousDwell())
     accuracy.Fail("characterisation_s", std::string("no dwell of the default ladder fits: ") + range +
                                             "; lengthen characterisation_s or give accuracy.dwell_s");
 }

@@ -27,8 +27,14 @@ struct NoiseCharacterisation {
   std::array<double, 3> drift_per_s{0, 0, 0};     // fitted slope, fractions of ĝ per stand second
   std::array<double, 3> drift_se_per_s{0, 0, 0};  // its standard error (white-noise residuals)
   double floor = 0;                               // fractions of ĝ: the resolution term of σ
+  // The samples the deviations come from (per accelerometer, fractions of ĝ):
+  // σ_A at a dwell off taus_s (the continuous dwell search) is computed from them.
+  std::array<std::vector<double>, 3> series;
   // The largest σ_A over the accelerometers at taus_s[i] (NaN if any is NaN).
   double MaxAllan(size_t i) const;
+  // The largest σ_A over the accelerometers at any τ (the same deviation as
+  // at taus_s; NaN where fewer than two averages of τ fit).
+  double MaxAllanAt(double tau_s) const;
   // The largest |drift| that is significant: beyond kDriftSignificance of its
   // standard errors (the position checks' trend rule); a slope within them is
   // the fit's own noise and counts as 0 (docs/estimator.md says what that leaves out).
@@ -43,5 +49,7 @@ NoiseCharacterisation CharacteriseNoise(const std::array<std::vector<double>, 3>
 
 // σ(T) for taus_s[i] = T with coverage factor k over a run of `horizon_s` stand seconds.
 double GuaranteedSigma(const NoiseCharacterisation& noise, size_t tau_index, double coverage, double horizon_s);
+// The same for a dwell of any length (σ_A from the kept series).
+double GuaranteedSigmaAt(const NoiseCharacterisation& noise, double dwell_s, double coverage, double horizon_s);
 
 }  // namespace standcal::checks

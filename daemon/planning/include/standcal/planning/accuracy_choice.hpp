@@ -29,7 +29,13 @@ struct AccuracyCandidate {
   double dwell_s = 0;    // stand seconds
   double sigma = 0;      // σ(T), fractions of ĝ
   int positions = 0;
-  double bench_time_s = 0;  // predicted (moves + settle + block settle + dwell), stand seconds
+  // Predicted stand seconds: the noise characterisation (before the plan) +
+  // the plan's moves + settle + block settle + dwell.
+  double bench_time_s = 0;
+  double characterisation_s = 0;  // the part of bench_time_s that is the characterisation
+  // The dwell is the plan's shortest meeting every requirement (whole samples,
+  // accuracy_dwell.hpp), not a ladder dwell.
+  bool shortest_dwell = false;
   std::vector<AccuracyTargetPrediction> targets;
   // Filled by ChooseAccuracyRun:
   bool feasible = false;

@@ -24,6 +24,11 @@ struct BenchTimeRecord {
   double moves_s = 0, settle_s = 0, block_settle_s = 0, dwell_s = 0, other_s = 0;
   int attempts = 0;
   double total_s() const { return moves_s + settle_s + block_settle_s + dwell_s + other_s; }
+  // An accuracy-driven run: the stand seconds its noise characterisation
+  // recorded before the run was created (accuracy.characterisation_s, from the
+  // run directory's accuracy.yaml); 0 otherwise. Not in total_s (the attempts').
+  double characterisation_s = 0;
+  double total_with_characterisation_s() const { return total_s() + characterisation_s; }
 };
 
 enum class BenchPhase { kMove, kSettle, kBlockSettle, kDwell };
@@ -31,7 +36,8 @@ enum class BenchPhase { kMove, kSettle, kBlockSettle, kDwell };
 class BenchTimer {
  public:
   BenchTimer() = default;
-  // Continues `run_dir`'s record if there is a readable one.
+  // Continues `run_dir`'s record if there is a readable one; the
+  // characterisation's time from the run directory's accuracy.yaml, if any.
   static BenchTimer Resume(const std::string& run_dir);
   // Stand time spent in a phase of the current attempt.
   void Add(BenchPhase phase, StandSeconds spent);

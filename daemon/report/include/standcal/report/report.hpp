@@ -29,8 +29,8 @@ struct ReportMetadata {
   std::string software_version;
   std::string started_utc;
   std::string finished_utc;
-  std::string generated_utc;  // empty: filled with the time of writing
-  std::string state;          // run state, e.g. "completed": the store's, committed before the report is written
+  std::string generated_utc;   // empty: filled with the time of writing
+  std::string state;           // run state, e.g. "completed": the store's, committed before the report is written
   std::string failure_reason;  // why the run ended failed or aborted, or stopped to be continued ("" otherwise)
   bool coarse_calibration_used = false;
   std::string convention;  // e.g. "A1" (may be empty)
@@ -107,6 +107,9 @@ struct ReportBenchTime {
   std::optional<ReportBenchTimes> actual;  // absent: the run kept no record (older runs)
   int union_positions = 0;
   std::optional<double> union_total_s;  // a joint plan: the per-target union's prediction
+  // An accuracy-driven run: its noise characterisation's stand seconds, before
+  // the plan (in neither predicted nor actual: those are the plan's / the attempts').
+  std::optional<double> characterisation_s;
 };
 
 // The calibration checked on the verification positions (docs/calibration.md

@@ -27,6 +27,15 @@ struct AccuracyOptions {
   // Candidate dwells, stand seconds; empty = the default ladder (kDefaultDwells)
   // limited to what the block and the checks allow (ParseDaemonConfig).
   std::vector<double> dwell_s;
+  // `continuous_dwell`: besides the ladder, each plan's shortest dwell (in whole
+  // samples) within [min_dwell_s, max_dwell_s] meeting every requirement is a
+  // candidate (planning/accuracy_dwell.hpp). Default: on unless dwell_s is given
+  // (a given ladder is what the person wants tried).
+  std::optional<bool> continuous_dwell;
+  bool ContinuousDwell() const { return continuous_dwell.value_or(!dwell_s_given); }
+  bool dwell_s_given = false;  // dwell_s came from the configuration
+  // The dwells every position allows, stand seconds (filled by ParseDaemonConfig).
+  double min_dwell_s = 0, max_dwell_s = 0;
   std::vector<double> tolerances{0.0, 0.05, 0.1};  // joint-plan tolerances tried
   double characterisation_s = 120.0;               // stand seconds recorded for the noise
   static constexpr double kDefaultDwells[] = {1, 2, 3, 4, 6, 8, 10, 15, 20, 30, 45, 60};
