@@ -21,8 +21,12 @@
 // for the union's guaranteed errors at the setup's dwell (to 0.1 %): σ(T) = k·s/√(T·rate)
 // for a white-noise block (s = 1e-4 ĝ per sample at 100 Hz, the demo's
 // simulated block; k = 4), over the joint plans at tolerance 0 and 0.05 and
-// the dwells 4 … 30 s — the dwell and tolerance an accuracy run would pick,
-// and its bench time against the union's.
+// the dwells 4 … 30 s (the ladder and each plan's shortest dwell meeting
+// every requirement) — the dwell and tolerance an accuracy run would pick,
+// and its bench time against the union's; then that bench time, the noise
+// characterisation's stand time included, as a ratio to the continuous
+// optimum found independently (a 1 ms scan of the dwell with the estimator's
+// prediction), and what the ladder alone would pick.
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -41,6 +45,8 @@
 #include "standcal/estimator/plan_cache.hpp"
 #include "standcal/estimator/predicted_errors.hpp"
 #include "standcal/planning/accuracy_choice.hpp"
+#include "standcal/planning/accuracy_dwell.hpp"
+#include "standcal/settings/accuracy_options.hpp"
 
 using namespace standcal::estimator;
 namespace fs = std::filesystem;
@@ -260,43 +266,91 @@ int main(int argc, char** argv) {
       joint_plans.emplace_back(tol, std::move(cold));
     }
     fs::remove_all(cache_dir);
+    std::string accuracy_line;
     {
       // The accuracy-driven choice for the union's errors at the setup's dwell.
-      const double k = 4, s_white = 1e-4, rate = 100;
+      const double k = 4, s_white = 1e-4, rate = 100, dwell_min = 4, dwell_max = 30;
+      const double characterisation_s = standcal::settings::AccuracyOptions{}.characterisation_s;
       auto sigma_of = [&](double dwell) { return k * s_white / std::sqrt(dwell * rate); };
+      const standcal::planning::SigmaOfDwell sigma_of_run = [&](double dwell, double) { return sigma_of(dwell); };
       std::vector<standcal::planning::AccuracyRequirement> required;
       // Equal errors to 0.1 %: the union's σ·Σ|w| at the setup's dwell, with
       // room for the remainder (< 0.1 % of every bound, docs/estimator.md).
       for (const auto& t : own.targets)
         required.push_back({t.target.name, t.guaranteed_error * sigma_of(o.motion.dwell_s) * 1.001});
-      std::vector<standcal::planning::AccuracyCandidate> candidates;
-      std::vector<RunTime> times;
-      for (const auto& [tol, plan] : joint_plans)
-        for (double dwell : {4.0, 6.0, 8.0, 10.0, 15.0, 20.0, 30.0}) {
-          MotionOptions m = o.motion;
-          m.dwell_s = dwell;
-          standcal::planning::AccuracyCandidate c;
-          c.tolerance = tol;
-          c.dwell_s = dwell;
-          c.sigma = sigma_of(dwell);
-          c.positions = int(plan.positions.size());
-          times.push_back(WithPerPositionTimes(*plan.run_time, m));
-          c.bench_time_s = times.back().total_s;
-          for (const auto& e : PredictGuaranteedErrors(plan, c.sigma))
-            c.targets.push_back({e.name, e.sum_abs_w, e.remainder, e.total});
-          candidates.push_back(std::move(c));
-        }
+      const std::vector<double> ladder{4.0, 6.0, 8.0, 10.0, 15.0, 20.0, 30.0};
+      std::vector<standcal::planning::AccuracyCandidate> candidates, ladder_only;
+      for (const auto& [tol, plan] : joint_plans) {
+        for (double dwell : ladder)
+          candidates.push_back(
+              standcal::planning::MakeAccuracyCandidate(plan, tol, o.motion, dwell, sigma_of_run, characterisation_s));
+        ladder_only.insert(ladder_only.end(), candidates.end() - long(ladder.size()), candidates.end());
+        if (auto best = standcal::planning::ShortestDwellCandidate(
+                plan, tol, o.motion, required, {dwell_min, dwell_max, rate, ladder}, sigma_of_run, characterisation_s))
+          candidates.push_back(std::move(*best));
+      }
+      auto run_time_of = [&](const standcal::planning::AccuracyCandidate& c) {
+        for (const auto& [tol, plan] : joint_plans)
+          if (tol == c.tolerance) {
+            MotionOptions m = o.motion;
+            m.dwell_s = c.dwell_s;
+            return WithPerPositionTimes(*plan.run_time, m);
+          }
+        return RunTime{};
+      };
       const auto choice =
           standcal::planning::ChooseAccuracyRun(required, std::move(candidates), k, "white noise model");
+      const auto ladder_choice =
+          standcal::planning::ChooseAccuracyRun(required, std::move(ladder_only), k, "white noise model");
+      // The continuous optimum, independently of the code under test: every
+      // plan scanned over the dwell in steps of 1 ms with the estimator's
+      // prediction at σ(T); the first dwell meeting every requirement is that
+      // plan's least bench time (it grows with the dwell).
+      double optimum_s = INFINITY, optimum_dwell = NAN, optimum_tol = NAN;
+      const Timing scan_time = Measure([&] {
+        for (const auto& [tol, plan] : joint_plans)
+          for (long ms = long(dwell_min * 1000); ms <= long(dwell_max * 1000); ++ms) {
+            const double dwell = double(ms) / 1000;
+            bool met = true;
+            for (const auto& e : PredictGuaranteedErrors(plan, sigma_of(dwell)))
+              for (const auto& r : required)
+                if (r.name == e.name && !(e.total <= r.required)) met = false;
+            if (!met) continue;
+            MotionOptions m = o.motion;
+            m.dwell_s = dwell;
+            const double total = WithPerPositionTimes(*plan.run_time, m).total_s + characterisation_s;
+            if (total < optimum_s) {
+              optimum_s = total;
+              optimum_dwell = dwell;
+              optimum_tol = tol;
+            }
+            break;
+          }
+      });
       Row r;
       if (const auto* c = choice.Chosen()) {
         char name[80];
-        std::snprintf(name, sizeof name, "accuracy choice: tol %g, dwell %g s", c->tolerance, c->dwell_s);
+        std::snprintf(name, sizeof name, "accuracy choice: tol %g, dwell %.4g s", c->tolerance, c->dwell_s);
         r.name = name;
         r.positions = c->positions;
-        r.time = times[size_t(choice.chosen)];
+        r.time = run_time_of(*c);
         r.worst_ratio = 0;
-        r.note = "meets the union's errors at the setup's dwell (to 0.1 %, remainder included)";
+        char note[200];
+        std::snprintf(note, sizeof note,
+                      "meets the union's errors at the setup's dwell (to 0.1 %%, remainder included); "
+                      "+ %.0f s characterisation = %.1f s",
+                      c->characterisation_s, c->bench_time_s);
+        r.note = note;
+        char line[600];
+        const auto* l = ladder_choice.Chosen();
+        std::snprintf(line, sizeof line,
+                      "  accuracy choice / continuous optimum (characterisation %.0f s included): %.1f s / %.1f s = "
+                      "%.4f (target <= 1.05); the optimum: tolerance %g, dwell %.3f s (an independent 1 ms scan, "
+                      "%.1f s CPU); the ladder alone: dwell %g s, %.1f s = %.4f",
+                      characterisation_s, c->bench_time_s, optimum_s, c->bench_time_s / optimum_s, optimum_tol,
+                      optimum_dwell, scan_time.cpu_s, l ? l->dwell_s : NAN, l ? l->bench_time_s : NAN,
+                      l ? l->bench_time_s / optimum_s : NAN);
+        accuracy_line = line;
       } else {
         r.name = "accuracy choice: none";
         r.note = choice.message;
@@ -304,6 +358,7 @@ int main(int argc, char** argv) {
       rows.push_back(r);
     }
     PrintRows(rows, rows[1].time.total_s, rows[0].time.total_s);
+    if (!accuracy_line.empty()) std::printf("%s\n", accuracy_line.c_str());
     std::printf("  own optima on the full grid (fast solver): %.2f s wall, %.2f s CPU\n", own_time.wall_s,
                 own_time.cpu_s);
     for (const auto& l : timings) std::printf("%s\n", l.c_str());
