@@ -33,4 +33,4 @@ add_library(standcal::run ALIAS standcal_run)
 target_include_directories(standcal_run PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
 target_link_libraries(standcal_run PUBLIC standcal::report standcal::planning standcal::control standcal::store
   standcal::checks standcal::settings standcal::calibration standcal::estimator standcal::drivers standcal::common
-  PRIVATE standcal::config spdlog::spdlog yaml-cpp)
+  PRIVATE standcal::config spdlog::spdlog fmt::fmt yaml-cpp)

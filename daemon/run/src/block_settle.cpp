@@ -1,7 +1,8 @@
 #include "block_settle.hpp"
 
+#include <fmt/format.h>
+
 #include <array>
-#include <cstdio>
 #include <optional>
 
 #include "acquire.hpp"
@@ -33,10 +34,8 @@ Status SettleBlock(RunSession& s) {
     if (previous) {
       const checks::BlockSettleStep step = checks::CompareSettleWindows(*previous, means, limit);
       if (step.settled) return OkStatus();
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "accelerometer %d window mean changed by %.3g > %.3g (%.2f sigma·g_model)",
-                    step.worst + 1, step.change, limit, r.block_settle_max_change_sigma);
-      last = buf;
+      last = fmt::format("accelerometer {} window mean changed by {:.3g} > {:.3g} ({:.2f} sigma·g_model)",
+                         step.worst + 1, step.change, limit, r.block_settle_max_change_sigma);
     }
     previous = means;
     if (waited + r.block_settle_window_s > r.block_settle_timeout_s + 1e-9)

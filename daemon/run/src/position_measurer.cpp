@@ -1,7 +1,7 @@
 #include "position_measurer.hpp"
 #include "standcal/checks/plausibility_check.hpp"
 
-#include <cstdio>
+#include <fmt/format.h>
 
 #include "acquire.hpp"
 #include "block_settle.hpp"
@@ -16,10 +16,8 @@ namespace standcal::run {
 namespace {
 
 std::string Where(const RunSession& s, const store::PlannedPosition& p, int attempt) {
-  char where[128];
-  std::snprintf(where, sizeof where, "position %d/%zu (alpha %.4f°, beta %.4f°) attempt %d", p.index + 1,
-                s.planned.size(), p.alpha_deg, p.beta_deg, attempt);
-  return where;
+  return fmt::format("position {}/{} (alpha {:.4f}°, beta {:.4f}°) attempt {}", p.index + 1, s.planned.size(),
+                     p.alpha_deg, p.beta_deg, attempt);
 }
 
 // One attempt; MeasureOnce times it.

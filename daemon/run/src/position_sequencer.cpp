@@ -1,7 +1,8 @@
 #include "position_sequencer.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
-#include <cstdio>
 
 #include "position_measurer.hpp"
 #include "run_control.hpp"
@@ -117,10 +118,10 @@ bool RemeasureForConsistency(RunSession& s, const ConsistencyResult& c, int roun
     return false;
   }
   s.remeasured_for_consistency.insert(it->index);
-  char why[160] = "";
-  if (c.suspect_deletion_residual > 0)
-    std::snprintf(why, sizeof why, "; the other positions predict it worst: deletion residual %.1f sigma",
-                  c.suspect_deletion_residual);
+  const std::string why = c.suspect_deletion_residual > 0
+                              ? fmt::format("; the other positions predict it worst: deletion residual {:.1f} sigma",
+                                            c.suspect_deletion_residual)
+                              : "";
   s.Warn(c.problem + ": measuring position " + std::to_string(it->index + 1) + " again" + why + " (" +
          std::to_string(round + 1) + " of run.consistency_remeasure " +
          std::to_string(s.config.run.consistency_remeasure) + ")");

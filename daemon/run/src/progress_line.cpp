@@ -1,6 +1,7 @@
 // The foreground progress line: see progress_line.hpp.
 #include "standcal/run/progress_line.hpp"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -11,20 +12,14 @@ namespace {
 std::string Clock(double s) {
   if (!std::isfinite(s) || s < 0) return "-";
   const long t = std::lround(s);
-  char buf[32];
-  if (t >= 3600)
-    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
-  return buf;
+  if (t >= 3600) return fmt::format("{}:{:02d}:{:02d}", t / 3600, t / 60 % 60, t % 60);
+  return fmt::format("{}:{:02d}", t / 60, t % 60);
 }
 }  // namespace
 
 std::string FormatProgressLine(const control::StatusSnapshot& s, WallSeconds elapsed) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "[%d/%d] %-10s elapsed %s  ETA %s", s.position, s.positions_total, ToString(s.phase),
-                Clock(elapsed.count()).c_str(), Clock(s.eta_s).c_str());
-  return buf;
+  return fmt::format("[{}/{}] {:<10} elapsed {}  ETA {}", s.position, s.positions_total, ToString(s.phase),
+                     Clock(elapsed.count()), Clock(s.eta_s));
 }
 
 bool ProgressLine::StdoutIsTerminal() { return isatty(STDOUT_FILENO) == 1; }

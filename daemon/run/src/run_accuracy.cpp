@@ -1,9 +1,10 @@
 // Accuracy-driven run: see run_accuracy.hpp.
 #include "run_accuracy.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 
 #include "acquire.hpp"
@@ -38,7 +39,7 @@ Result<checks::NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
   if (Status st = ConnectHardware(s.hardware); !st.ok())
     acquired = st.error();
   else {
-    s.Print("Characterising the block's noise: %g s at the stand's current position (no move)...\n",
+    s.Print("Characterising the block's noise: {:g} s at the stand's current position (no move)...\n",
             a.characterisation_s);
     acquired = Acquire(s, StandSeconds(a.characterisation_s), false);
   }
@@ -61,10 +62,9 @@ Result<checks::NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
   for (size_t p = 0; p < 3; ++p)
     for (size_t i = first; i < series.accel[p].size(); ++i) samples[p].push_back(series.accel[p][i] / c.run.g_model);
   if (first > 0) {
-    char line[160];
-    std::snprintf(line, sizeof line, "noise characterisation: the first %.1f s dropped (settle and transient cut)",
-                  double(first) / c.block.sample_rate_hz);
-    s.Log(store::EventLevel::kInfo, line);
+    s.Log(store::EventLevel::kInfo,
+          fmt::format("noise characterisation: the first {:.1f} s dropped (settle and transient cut)",
+                      double(first) / c.block.sample_rate_hz));
   }
   // The resolution floor: half a count of the block's output, fractions of ĝ.
   const double floor = 0.5 * std::abs(c.block.scale) / c.run.g_model;
@@ -89,7 +89,7 @@ bool ChooseRunForAccuracy(RunSession& s) {
     if (c.plan_from_file)
       p = *c.plan_from_file;
     else {
-      s.Print("Computing the plan for tolerance %g (%s, grid step %g°/%g°)...\n", tol,
+      s.Print("Computing the plan for tolerance {:g} ({}, grid step {:g}°/{:g}°)...\n", tol,
               estimator::ToString(c.plan.convention), c.plan.grid.alpha.step_deg, c.plan.grid.beta.step_deg);
       p = ComputeRunPlan(ct, s.context.data_dir, how);
     }
@@ -107,7 +107,7 @@ bool ChooseRunForAccuracy(RunSession& s) {
     s.summary.message = "accuracy: the noise characterisation failed: " + noise.error().message;
     return false;
   }
-  s.Print("%s\n", noise->BriefReport().c_str());
+  s.Print("{}\n", noise->BriefReport());
   // 3. The candidates and the choice.
   std::vector<planning::AccuracyRequirement> requirements;
   for (const auto& t : plans.front().targets)
@@ -134,8 +134,8 @@ bool ChooseRunForAccuracy(RunSession& s) {
   }
   planning::AccuracyChoice choice =
       planning::ChooseAccuracyRun(requirements, std::move(candidates), a.coverage, noise->BriefReport());
-  s.Print("%s\n", choice.BriefReport().c_str());
-  for (const std::string& line : choice.TableLines()) s.Print("%s\n", line.c_str());
+  s.Print("{}\n", choice.BriefReport());
+  for (const std::string& line : choice.TableLines()) s.Print("{}\n", line);
   if (!choice.ok) {
     s.summary.message = choice.message + "; nothing was moved or stored";
     return false;

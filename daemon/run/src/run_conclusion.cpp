@@ -1,10 +1,11 @@
 #include "run_conclusion.hpp"
 
+#include <fmt/format.h>
+
 #include "standcal/report/simulated_truth.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <optional>
 
 #include "console.hpp"
@@ -24,11 +25,10 @@ void LogVerification(RunSession& s, const VerificationResult& v) {
     passed += p.pass;
     if (p.bound_norm > 0) worst = std::max(worst, p.residual_norm / p.bound_norm);
   }
-  char line[240];
-  std::snprintf(line, sizeof line,
-                "verification: %d of %d verification positions inside their bounds (largest |residual| / bound %.2f)",
-                passed, v.expected_positions, worst);
-  s.Log(v.pass() ? store::EventLevel::kInfo : store::EventLevel::kError, line);
+  s.Log(v.pass() ? store::EventLevel::kInfo : store::EventLevel::kError,
+        fmt::format("verification: {} of {} verification positions inside their bounds (largest |residual| / bound "
+                    "{:.2f})",
+                    passed, v.expected_positions, worst));
 }
 
 // The newest failure reason of a position that never passed (a refused
@@ -108,12 +108,10 @@ void Conclude(RunSession& s) {
     const ConsistencyResult& c = estimation.consistency;
     const auto& fine = estimation.result.fine;
     if (c.checked) {
-      char line[300];
-      std::snprintf(line, sizeof line,
-                    "consistency with sigma: sigma_min / sigma = %.3f over %d measurements (fine stage: %d "
-                    "iterations, linearisation remainder <= %.2g sigma)",
-                    c.ratio, c.measurements, fine.iterations, fine.remainder_max_sigma);
-      s.Log(store::EventLevel::kInfo, line);
+      s.Log(store::EventLevel::kInfo,
+            fmt::format("consistency with sigma: sigma_min / sigma = {:.3f} over {} measurements (fine stage: {} "
+                        "iterations, linearisation remainder <= {:.2g} sigma)",
+                        c.ratio, c.measurements, fine.iterations, fine.remainder_max_sigma));
       s.board.Update([&](control::StatusSnapshot& b) { b.consistency_ratio = c.ratio; });
     }
     const std::string& problem = c.problem;
@@ -144,10 +142,8 @@ void Conclude(RunSession& s) {
     for (const planning::AccuracyRequirement& r : s.accuracy->requirements)
       for (const auto& e : estimation.result.parameters)
         if (e.name == r.name && !(e.guaranteed_error.value_or(INFINITY) <= r.required)) {
-          char buf[200];
-          std::snprintf(buf, sizeof buf, "%s%s %.3g > required %.3g", missed.empty() ? "" : "; ", r.name.c_str(),
-                        e.guaranteed_error.value_or(INFINITY), r.required);
-          missed += buf;
+          missed += fmt::format("{}{} {:.3g} > required {:.3g}", missed.empty() ? "" : "; ", r.name,
+                                e.guaranteed_error.value_or(INFINITY), r.required);
         }
     if (!missed.empty()) {
       const std::string why = "accuracy: the guaranteed errors computed from the data miss the requirement: " + missed;
@@ -196,7 +192,7 @@ void Conclude(RunSession& s) {
   s.SetPhase(control::RunPhase::kCompleted, "completed");
   PrintEstimates(s, estimation.result, truth, report.report_dir);
   if (estimation.verification.active()) PrintVerification(s, estimation.verification);
-  if (!calibration_line.empty()) s.Print("%s\n", calibration_line.c_str());
+  if (!calibration_line.empty()) s.Print("{}\n", calibration_line);
 }
 
 }  // namespace standcal::run

@@ -3,6 +3,7 @@
 // only puts them in order and ends every run in a safe state: it never
 // throws, and whatever happens the axes are stopped, the run is marked with a
 // reason people understand and everything measured so far stays in the store.
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
@@ -83,7 +84,7 @@ void RunSteps(RunSession& s) {
                     std::to_string(s.planned.size() - s.plan.positions.size()) +
                     " verification positions after the plan's (no estimate uses them; verify.positions)");
   for (const std::string& line : lines) {
-    s.Print("%s\n", line.c_str());
+    s.Print("{}\n", line);
     s.Log(store::EventLevel::kInfo, line);
   }
   s.bench = planning::BenchTimer::Resume(s.store->run_dir());
@@ -132,13 +133,11 @@ const char* ToString(RunStep step) {
 }
 
 std::string RunSummary::BriefReport() const {
-  char head[256];
-  std::snprintf(head, sizeof head, "%s: run ", ToString(state));
-  char counts[256];
-  std::snprintf(counts, sizeof counts,
-                ", %d positions (%d measured now, %d resumed, %d re-measured, %d failed), %.1f s", positions_total,
-                positions_measured_now, positions_resumed, remeasured, failed_positions, wall_seconds);
-  return head + run_id + counts + (message.empty() ? "" : "; " + message);
+  return fmt::format("{}: run ", ToString(state)) + run_id +
+         fmt::format(", {} positions ({} measured now, {} resumed, {} re-measured, {} failed), {:.1f} s",
+                     positions_total, positions_measured_now, positions_resumed, remeasured, failed_positions,
+                     wall_seconds) +
+         (message.empty() ? "" : "; " + message);
 }
 
 RunSummary ExecuteRun(const settings::DaemonConfig& config, const RunContext& context) {

@@ -6,10 +6,10 @@
 #include "standcal/run/run_plan_source.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 
@@ -89,14 +89,14 @@ bool CreateRun(RunSession& s) {
   } else if (c.plan_from_file) {
     s.plan = *c.plan_from_file;
   } else {
-    s.Print("Computing the optimal plan (%s, grid step %g°/%g°)...\n", estimator::ToString(c.plan.convention),
+    s.Print("Computing the optimal plan ({}, grid step {:g}°/{:g}°)...\n", estimator::ToString(c.plan.convention),
             c.plan.grid.alpha.step_deg, c.plan.grid.beta.step_deg);
     s.plan = ComputeRunPlan(c, s.context.data_dir, s.plan_provenance);
     if (!s.plan.summary.ok) {
       s.summary.message = "plan: " + s.plan.summary.message;
       return false;
     }
-    s.Print("%s\n", s.plan.summary.BriefReport().c_str());
+    s.Print("{}\n", s.plan.summary.BriefReport());
   }
   OrderForRun(s.plan, c);
   std::vector<store::PlannedPosition> planned;
@@ -114,11 +114,9 @@ bool CreateRun(RunSession& s) {
       return false;
     }
     for (const auto& [alpha, beta] : v.positions) planned.push_back({int(planned.size()), alpha, beta});
-    char line[200];
-    std::snprintf(line, sizeof line,
-                  "%zu verification positions after the plan's, at least %.1f° from every plan position and each other",
-                  v.positions.size(), v.min_separation_deg);
-    verify_line = line;
+    verify_line = fmt::format(
+        "{} verification positions after the plan's, at least {:.1f}° from every plan position and each other",
+        v.positions.size(), v.min_separation_deg);
   }
   settings::RunStoreOptions store_options = c.store;
   store_options.data_dir = s.context.data_dir;

@@ -1,7 +1,7 @@
 // A new run's plan: see run_plan_source.hpp.
 #include "standcal/run/run_plan_source.hpp"
 
-#include <cstdio>
+#include <fmt/format.h>
 #include <filesystem>
 
 #include "standcal/estimator/plan_cache.hpp"
@@ -18,8 +18,7 @@ estimator::Plan ComputeRunPlan(const settings::DaemonConfig& config, const std::
   estimator::JointPlanner planner(estimator::PlanCacheOptions{{PlanCacheDir(config, data_dir)}});
   estimator::PlanProvenance how;
   estimator::Plan plan = planner.Obtain(config.plan, &how);
-  char seconds[64];
-  std::snprintf(seconds, sizeof seconds, "%.1f s", how.wall_seconds);
+  const std::string seconds = fmt::format("{:.1f} s", how.wall_seconds);
   if (!plan.joint)
     provenance = std::string("computed in ") + seconds;
   else if (how.from_cache)

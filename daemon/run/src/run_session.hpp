@@ -4,11 +4,14 @@
 // commands; and the services the steps use — the event log (store + log),
 // status publishing, the systemd watchdog, stop requests, back-off on the
 // run's clock, the step observer. No step logic here.
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <memory>
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "standcal/planning/accuracy_choice.hpp"
@@ -66,11 +69,13 @@ class RunSession {
   void Step(RunStep step, int position) {
     if (context.on_step) context.on_step(step, position);
   }
+  // Foreground output; the format is checked at compile time (fmt).
   template <typename... Args>
-  void Print(const char* format, Args... args) {
+  void Print(fmt::format_string<Args...> format, Args&&... args) {
     if (!context.foreground) return;
     progress_.Clear();
-    std::printf(format, args...);
+    const std::string text = fmt::format(format, std::forward<Args>(args)...);
+    std::fwrite(text.data(), 1, text.size(), stdout);
     std::fflush(stdout);
   }
 

@@ -2,9 +2,9 @@
 // see verification.hpp; the bound is derived in docs/calibration.md §8.
 #include "standcal/run/verification.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "standcal/calibration/compensation.hpp"
 #include "standcal/estimator/measurement_model.hpp"
@@ -54,11 +54,9 @@ std::string VerificationResult::FailureReason() const {
   int n = 0;
   for (const auto& p : points) {
     if (p.pass) continue;
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "%sposition %d: |residual| %.3g %s against its bound %.3g (%.1f×)", n ? "; " : "",
-                  p.index + 1, p.residual_norm, unit.c_str(), p.bound_norm,
-                  p.bound_norm > 0 ? p.residual_norm / p.bound_norm : INFINITY);
-    failed += buf;
+    failed += fmt::format("{}position {}: |residual| {:.3g} {} against its bound {:.3g} ({:.1f}×)", n ? "; " : "",
+                          p.index + 1, p.residual_norm, unit, p.bound_norm,
+                          p.bound_norm > 0 ? p.residual_norm / p.bound_norm : INFINITY);
     ++n;
   }
   return "verification failed at " + std::to_string(n) + " of " + std::to_string(points.size()) +
