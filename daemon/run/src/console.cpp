@@ -20,10 +20,10 @@ std::string LeftInBytes(const std::string& text, size_t width) {
 
 }  // namespace
 
-void PrintStoredAttempt(RunSession& s, const store::PlannedPosition& p, int attempt, bool passed,
+void PrintStoredAttempt(RunSession& s, const store::PlannedPosition& p, size_t positions, int attempt, bool passed,
                         const std::string& first_failure) {
-  s.Print("[{:3d}/{}] alpha {:8.3f} beta {:8.3f}  attempt {}  {}\n", p.index + 1, s.planned.size(), p.alpha_deg,
-          p.beta_deg, attempt, passed ? "ok" : "re-measure: " + first_failure);
+  s.Print("[{:3d}/{}] alpha {:8.3f} beta {:8.3f}  attempt {}  {}\n", p.index + 1, positions, p.alpha_deg, p.beta_deg,
+          attempt, passed ? "ok" : "re-measure: " + first_failure);
 }
 
 void PrintEstimates(RunSession& s, const estimator::EstimationResult& r,

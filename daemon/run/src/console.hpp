@@ -10,8 +10,9 @@
 
 namespace standcal::run {
 
-void PrintStoredAttempt(RunSession& session, const store::PlannedPosition& p, int attempt, bool passed,
-                        const std::string& first_failure);
+// `positions`: how many the run has.
+void PrintStoredAttempt(RunSession& session, const store::PlannedPosition& p, size_t positions, int attempt,
+                        bool passed, const std::string& first_failure);
 // The estimates with their bounds and a-posteriori intervals (and the
 // simulator's truth when there is one), then σ_min/σ and the fine stage.
 void PrintEstimates(RunSession& session, const estimator::EstimationResult& result,

@@ -15,15 +15,15 @@ namespace standcal::run {
 
 namespace {
 
-std::string Where(const RunSession& s, const store::PlannedPosition& p, int attempt) {
-  return fmt::format("position {}/{} (alpha {:.4f}°, beta {:.4f}°) attempt {}", p.index + 1, s.planned.size(),
-                     p.alpha_deg, p.beta_deg, attempt);
+std::string Where(const store::PlannedPosition& p, size_t positions, int attempt) {
+  return fmt::format("position {}/{} (alpha {:.4f}°, beta {:.4f}°) attempt {}", p.index + 1, positions, p.alpha_deg,
+                     p.beta_deg, attempt);
 }
 
 // One attempt; MeasureOnce times it.
-AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, int attempt) {
+AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, size_t positions, int attempt) {
   const std::string started = store::UtcNowIso8601();
-  const std::string where = Where(s, p, attempt);
+  const std::string where = Where(p, positions, attempt);
   // A step failed: stop the run, or store the failed attempt to measure it again.
   auto failed = [&](const Error& e) {
     if (s.stopped) return AttemptOutcome::kStop;
@@ -43,7 +43,7 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, in
         break;
     }
     s.Warn(where + ": " + e.message);
-    if (auto st = StoreFailedAttempt(s, p, attempt, started, e.message); !st.ok()) {
+    if (auto st = StoreFailedAttempt(s, p, positions, attempt, started, e.message); !st.ok()) {
       SafeStop(s, "cannot store a failed attempt: " + st.error().message, StopKind::kFailed);
       return AttemptOutcome::kStop;
     }
@@ -105,7 +105,7 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, in
     b.dwell_samples = int64_t(acquired->series.accel_t_s.size());
   });
   s.Step(RunStep::kStore, p.index);
-  if (auto st = StoreAttempt(s, p, attempt, started, check, acquired->series); !st.ok()) {
+  if (auto st = StoreAttempt(s, p, positions, attempt, started, check, acquired->series); !st.ok()) {
     SafeStop(s,
              "cannot store " + where + ": " + st.error().message +
                  " — the positions stored before are intact; free space or fix permissions and restart to resume",
@@ -120,9 +120,9 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, in
 
 }  // namespace
 
-AttemptOutcome MeasureOnce(RunSession& s, const store::PlannedPosition& p, int attempt) {
+AttemptOutcome MeasureOnce(RunSession& s, const store::PlannedPosition& p, size_t positions, int attempt) {
   const WallTime start = s.clock().Now();
-  const AttemptOutcome outcome = MeasureAttempt(s, p, attempt);
+  const AttemptOutcome outcome = MeasureAttempt(s, p, positions, attempt);
   if (auto st = s.bench.EndAttempt(s.time().ToStand(s.clock().Since(start))); !st.ok()) s.Warn(st.error().message);
   return outcome;
 }

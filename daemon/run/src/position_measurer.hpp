@@ -16,6 +16,7 @@ namespace standcal::run {
 
 enum class AttemptOutcome { kPassed, kFailed, kStop };
 
-AttemptOutcome MeasureOnce(RunSession& session, const store::PlannedPosition& p, int attempt);
+// `positions`: how many the run has (for the messages).
+AttemptOutcome MeasureOnce(RunSession& session, const store::PlannedPosition& p, size_t positions, int attempt);
 
 }  // namespace standcal::run

@@ -24,9 +24,10 @@ std::string LastFailureOf(RunSession& s, int index) {
 
 // Measures `p` (shown as position `shown` of the plan) until an attempt
 // passes or `attempt` reaches `limit`; `attempt` is the number of the last one.
-Attempts AttemptUntilPassed(RunSession& s, const store::PlannedPosition& p, int shown, int& attempt, int limit) {
+Attempts AttemptUntilPassed(RunSession& s, const RunPlan& run, const store::PlannedPosition& p, int shown, int& attempt,
+                            int limit) {
   while (attempt < limit) {
-    if (!HandleCommands(s)) return Attempts::kStop;
+    if (!HandleCommands(s, run)) return Attempts::kStop;
     ++attempt;
     s.board.Update([&](control::StatusSnapshot& b) {
       b.position = shown;
@@ -34,7 +35,7 @@ Attempts AttemptUntilPassed(RunSession& s, const store::PlannedPosition& p, int 
       b.planned_alpha_deg = p.alpha_deg;
       b.planned_beta_deg = p.beta_deg;
     });
-    const AttemptOutcome outcome = MeasureOnce(s, p, attempt);
+    const AttemptOutcome outcome = MeasureOnce(s, p, run.planned.size(), attempt);
     if (s.stopped || outcome == AttemptOutcome::kStop) return Attempts::kStop;
     if (outcome == AttemptOutcome::kPassed) return Attempts::kPassed;
   }
@@ -43,7 +44,7 @@ Attempts AttemptUntilPassed(RunSession& s, const store::PlannedPosition& p, int 
 
 }  // namespace
 
-void MeasureAllPositions(RunSession& s) {
+void MeasureAllPositions(RunSession& s, const RunPlan& run) {
   WallClock& clock = s.clock();
   const WallTime loop_start = clock.Now();
   const settings::RunOptions& r = s.config.run;
@@ -54,8 +55,8 @@ void MeasureAllPositions(RunSession& s) {
     const int attempt_limit = r.max_attempts * (round + 1);
     bool any_left = false;
     int consecutive_failed = 0;
-    for (size_t i = 0; i < s.planned.size(); ++i) {
-      const store::PlannedPosition& p = s.planned[i];
+    for (size_t i = 0; i < run.planned.size(); ++i) {
+      const store::PlannedPosition& p = run.planned[i];
       auto attempts = s.store->AttemptCount(p.index);
       auto completed = s.store->CompletedPositions();
       if (!attempts.ok() || !completed.ok()) {
@@ -70,7 +71,7 @@ void MeasureAllPositions(RunSession& s) {
       if (round > 0 && attempt < attempt_limit)
         s.Log(store::EventLevel::kInfo,
               "position " + std::to_string(p.index + 1) + ": measured again at the end of the run");
-      const Attempts result = AttemptUntilPassed(s, p, int(i) + 1, attempt, attempt_limit);
+      const Attempts result = AttemptUntilPassed(s, run, p, int(i) + 1, attempt, attempt_limit);
       if (result == Attempts::kStop) return;
       const bool passed = result == Attempts::kPassed;
       if (passed) {
@@ -103,17 +104,17 @@ void MeasureAllPositions(RunSession& s) {
       const double per_position = clock.Since(loop_start).count() / std::max(measured_here, 1);
       s.board.Update([&](control::StatusSnapshot& b) {
         b.positions_done += passed ? 1 : 0;
-        b.eta_s = per_position * double(s.planned.size() - i - 1);
+        b.eta_s = per_position * double(run.planned.size() - i - 1);
       });
     }
     if (!any_left) break;
   }
 }
 
-bool RemeasureForConsistency(RunSession& s, const ConsistencyResult& c, int round) {
-  const auto it = std::find_if(s.planned.begin(), s.planned.end(),
+bool RemeasureForConsistency(RunSession& s, const RunPlan& run, const ConsistencyResult& c, int round) {
+  const auto it = std::find_if(run.planned.begin(), run.planned.end(),
                                [&](const store::PlannedPosition& p) { return p.index == c.suspect_index; });
-  if (it == s.planned.end()) {
+  if (it == run.planned.end()) {
     SafeStop(s, c.problem + "; every position that could explain it was measured again already", StopKind::kFailed);
     return false;
   }
@@ -132,7 +133,7 @@ bool RemeasureForConsistency(RunSession& s, const ConsistencyResult& c, int roun
   }
   int attempt = attempts.value();
   const Attempts result =
-      AttemptUntilPassed(s, *it, int(it - s.planned.begin()) + 1, attempt, attempt + s.config.run.max_attempts);
+      AttemptUntilPassed(s, run, *it, int(it - run.planned.begin()) + 1, attempt, attempt + s.config.run.max_attempts);
   if (result == Attempts::kStop) return false;
   if (result == Attempts::kPassed) {
     ++s.summary.remeasured;

@@ -4,7 +4,7 @@
 
 namespace standcal::run {
 
-std::string WriteReportNow(RunSession& s) {
+std::string WriteReportNow(RunSession& s, const RunPlan& run) {
   auto completed = s.store->CompletedPositions();
   if (!completed.ok()) {
     s.Warn("report: " + completed.error().message);
@@ -12,9 +12,9 @@ std::string WriteReportNow(RunSession& s) {
   }
   s.Step(RunStep::kReport, -1);
   const RunEstimation estimation =
-      EstimateRun(s.config, s.plan, completed.value(), s.planned.size(), s.remeasured_for_consistency);
+      EstimateRun(s.config, run.plan, completed.value(), run.planned.size(), s.remeasured_for_consistency);
   const ReportOutcome r =
-      BuildReport(s.config, *s.store, s.plan, estimation, report::SimulatedTruth(s.config, s.store->run_dir()));
+      BuildReport(s.config, *s.store, run.plan, estimation, report::SimulatedTruth(s.config, s.store->run_dir()));
   if (!r.written) {
     s.Warn("report: " + r.message);
     return "";

@@ -4,10 +4,11 @@
 #include <string>
 
 #include "run_session.hpp"
+#include "run_state.hpp"
 
 namespace standcal::run {
 
 // The report's directory, or "" (a warning says why).
-std::string WriteReportNow(RunSession& session);
+std::string WriteReportNow(RunSession& session, const RunPlan& run);
 
 }  // namespace standcal::run

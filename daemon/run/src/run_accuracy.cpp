@@ -73,7 +73,7 @@ Result<checks::NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
 
 }  // namespace
 
-bool ChooseRunForAccuracy(RunSession& s) {
+Status ChooseRunForAccuracy(RunSession& s, RunPlan& run) {
   settings::DaemonConfig& c = s.config;
   const settings::AccuracyOptions& a = *c.accuracy;
   // 1. A plan per tolerance; a plan file or the per-target union has one.
@@ -94,8 +94,8 @@ bool ChooseRunForAccuracy(RunSession& s) {
       p = ComputeRunPlan(ct, s.context.data_dir, how);
     }
     if (!p.summary.ok) {
-      s.summary.message = "plan (tolerance " + std::to_string(tol) + "): " + p.summary.message;
-      return false;
+      return MakeError(Error::Code::kInvalidArgument,
+                       "plan (tolerance " + std::to_string(tol) + "): " + p.summary.message);
     }
     OrderForRun(p, ct);
     plans.push_back(std::move(p));
@@ -104,8 +104,7 @@ bool ChooseRunForAccuracy(RunSession& s) {
   // 2. The noise.
   Result<checks::NoiseCharacterisation> noise = CharacteriseBlock(s);
   if (!noise.ok()) {
-    s.summary.message = "accuracy: the noise characterisation failed: " + noise.error().message;
-    return false;
+    return MakeError(noise.error().code, "accuracy: the noise characterisation failed: " + noise.error().message);
   }
   s.Print("{}\n", noise->BriefReport());
   // 3. The candidates and the choice.
@@ -137,16 +136,15 @@ bool ChooseRunForAccuracy(RunSession& s) {
   s.Print("{}\n", choice.BriefReport());
   for (const std::string& line : choice.TableLines()) s.Print("{}\n", line);
   if (!choice.ok) {
-    s.summary.message = choice.message + "; nothing was moved or stored";
-    return false;
+    return MakeError(Error::Code::kInvalidArgument, choice.message + "; nothing was moved or stored");
   }
   const size_t k = plan_of[size_t(choice.chosen)];
   planning::ApplyAccuracyChoice(c, choice);
-  s.plan = std::move(plans[k]);
-  s.plan.options.sigma = c.plan.sigma;
-  s.plan_provenance = provenance[k];
-  s.accuracy = std::move(choice);
-  return true;
+  run.plan = std::move(plans[k]);
+  run.plan.options.sigma = c.plan.sigma;
+  run.provenance = provenance[k];
+  run.accuracy = std::move(choice);
+  return OkStatus();
 }
 
 }  // namespace standcal::run

@@ -6,13 +6,15 @@
 // the (tolerance, dwell) that meets every requirement in the least predicted
 // bench time. The session then runs with that plan, dwell and σ.
 #include "run_session.hpp"
+#include "run_state.hpp"
 
 namespace standcal::run {
 
-// True with session.plan, session.config (run.dwell_s, plan.sigma, the
-// bench-time per-position times) and session.accuracy set; false with
-// summary.message (an unreachable requirement names the parameter and the
-// best reachable value). Nothing is stored and nothing moves either way.
-bool ChooseRunForAccuracy(RunSession& session);
+// OK with run.plan, run.provenance, run.accuracy and session.config
+// (run.dwell_s, plan.sigma, the bench-time per-position times) set; else the
+// error says why (an unreachable requirement names the parameter and the best
+// reachable value; kInvalidArgument, or the noise characterisation's code).
+// Nothing is stored and nothing moves either way.
+Status ChooseRunForAccuracy(RunSession& session, RunPlan& run);
 
 }  // namespace standcal::run

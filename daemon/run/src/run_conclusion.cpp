@@ -49,7 +49,7 @@ std::string LastFailedPositionReason(RunSession& s) {
 
 }  // namespace
 
-void Conclude(RunSession& s) {
+void Conclude(RunSession& s, const RunPlan& run) {
   s.SetPhase(control::RunPhase::kComputing, "computing estimates");
   const auto truth = report::SimulatedTruth(s.config, s.store->run_dir());
   // Estimates from what the store holds now.
@@ -60,7 +60,7 @@ void Conclude(RunSession& s) {
       return false;
     }
     s.Step(RunStep::kEstimate, -1);
-    estimation = EstimateRun(s.config, s.plan, completed.value(), s.planned.size(), s.remeasured_for_consistency);
+    estimation = EstimateRun(s.config, run.plan, completed.value(), run.planned.size(), s.remeasured_for_consistency);
     return true;
   };
   // The report, written once the end state is committed (docs/daemon.md §5):
@@ -68,7 +68,7 @@ void Conclude(RunSession& s) {
   // report, written just before its state is committed.
   auto write_report = [&](const RunEstimation& estimation, std::optional<store::RunState> ending) {
     s.Step(RunStep::kReport, -1);
-    ReportOutcome report = BuildReport(s.config, *s.store, s.plan, estimation, truth, ending);
+    ReportOutcome report = BuildReport(s.config, *s.store, run.plan, estimation, truth, ending);
     s.report_current = report.written;
     if (report.written)
       s.board.Update([&](control::StatusSnapshot& b) { b.last_report_dir = report.report_dir; });
@@ -121,7 +121,7 @@ void Conclude(RunSession& s) {
            estimation);
       return;
     }
-    if (!RemeasureForConsistency(s, c, round)) return;
+    if (!RemeasureForConsistency(s, run, c, round)) return;
   }
   // The calibration on positions no estimate used (verification.hpp): a
   // residual outside its bound means it cannot be trusted.
@@ -137,9 +137,9 @@ void Conclude(RunSession& s) {
   // An accuracy-driven run delivers what was asked or is not a success: the
   // guaranteed errors computed from the data (reached angles, remainder) must
   // meet every requirement, not only the prediction that chose the run.
-  if (s.accuracy) {
+  if (run.accuracy) {
     std::string missed;
-    for (const planning::AccuracyRequirement& r : s.accuracy->requirements)
+    for (const planning::AccuracyRequirement& r : run.accuracy->requirements)
       for (const auto& e : estimation.result.parameters)
         if (e.name == r.name && !(e.guaranteed_error.value_or(INFINITY) <= r.required)) {
           missed += fmt::format("{}{} {:.3g} > required {:.3g}", missed.empty() ? "" : "; ", r.name,

@@ -4,9 +4,10 @@
 // again and is estimated again, up to run.consistency_remeasure times —
 // then the run is completed, or stopped with the reason.
 #include "run_session.hpp"
+#include "run_state.hpp"
 
 namespace standcal::run {
 
-void Conclude(RunSession& session);
+void Conclude(RunSession& session, const RunPlan& run);
 
 }  // namespace standcal::run

@@ -27,7 +27,7 @@ void Resume(RunSession& s) {
 
 }  // namespace
 
-bool HandleCommands(RunSession& s) {
+bool HandleCommands(RunSession& s, const RunPlan& run) {
   bool paused = false;
   while (true) {
     if (s.StopWanted()) {
@@ -51,7 +51,7 @@ bool HandleCommands(RunSession& s) {
         paused = false;
         Resume(s);
       } else if (cmd->kind == control::ControlCommandKind::kReport) {
-        const std::string dir = WriteReportNow(s);
+        const std::string dir = WriteReportNow(s, run);
         if (!dir.empty()) s.Log(store::EventLevel::kInfo, "report written on request: " + dir);
       }
       continue;  // drain what is queued before measuring

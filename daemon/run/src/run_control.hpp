@@ -7,10 +7,11 @@
 // stored, the axes are stopped and the run is marked aborted (with the
 // operator's reason) or, for a signal, left to be continued.
 #include "run_session.hpp"
+#include "run_state.hpp"
 
 namespace standcal::run {
 
 // False when the run must end now (SafeStop has run).
-bool HandleCommands(RunSession& session);
+bool HandleCommands(RunSession& session, const RunPlan& run);
 
 }  // namespace standcal::run

@@ -73,15 +73,27 @@ bool StartHardware(RunSession& s) {
   return true;
 }
 
-void RunSteps(RunSession& s) {
-  if (!OpenOrCreateRun(s)) return;
+// `run`: the plan step's, filled here (the run's end reports with it).
+void RunSteps(RunSession& s, RunPlan& run) {
+  const Status opened = OpenOrCreateRun(s, run);
+  // The run's id once it was created or opened, also when its stored positions were unreadable.
+  if (!run.run_id.empty()) {
+    s.summary.run_id = run.run_id;
+    s.summary.run_dir = run.run_dir;
+  }
+  if (!opened.ok()) {
+    s.summary.message = opened.error().message;
+    return;
+  }
+  s.summary.positions_total = int(run.planned.size());
+  s.summary.positions_resumed = run.positions_resumed;
   // The plan and its predicted bench time, before the first move (bench_time.hpp).
   // With verification positions the prediction covers them too.
-  const estimator::Plan timed = planning::PlanTimedWithVerification(s.plan, s.planned, s.config.plan.motion);
-  std::vector<std::string> lines = planning::PlanAndBenchTimeLines(timed, s.plan_provenance);
-  if (s.planned.size() > s.plan.positions.size())
-    lines.push_back("  of the " + std::to_string(s.planned.size()) + " positions, " +
-                    std::to_string(s.planned.size() - s.plan.positions.size()) +
+  const estimator::Plan timed = planning::PlanTimedWithVerification(run.plan, run.planned, s.config.plan.motion);
+  std::vector<std::string> lines = planning::PlanAndBenchTimeLines(timed, run.provenance);
+  if (run.planned.size() > run.plan.positions.size())
+    lines.push_back("  of the " + std::to_string(run.planned.size()) + " positions, " +
+                    std::to_string(run.planned.size() - run.plan.positions.size()) +
                     " verification positions after the plan's (no estimate uses them; verify.positions)");
   for (const std::string& line : lines) {
     s.Print("{}\n", line);
@@ -90,15 +102,15 @@ void RunSteps(RunSession& s) {
   s.bench = planning::BenchTimer::Resume(s.store->run_dir());
   StartControl(s);
   if (!StartHardware(s)) return;
-  MeasureAllPositions(s);
-  if (!s.stopped) Conclude(s);
+  MeasureAllPositions(s, run);
+  if (!s.stopped) Conclude(s, run);
 }
 
-void Finish(RunSession& s, WallTime t0, const SteadyWallClock& host) {
+void Finish(RunSession& s, const RunPlan& run, WallTime t0, const SteadyWallClock& host) {
   if (s.HasDevices() && !s.stopped)
     if (auto st = StopAxes(s); !st.ok()) spdlog::error("could not command the axes to stop: {}", st.error().message);
   // Whatever stopped the run, the report shows what the store holds.
-  if (s.store && !s.summary.completed && !s.report_current) WriteReportNow(s);
+  if (s.store && !s.summary.completed && !s.report_current) WriteReportNow(s, run);
   if (s.server) s.server->Stop();
   s.hardware = Hardware{};  // devices first, then what they need (the simulator)
   s.summary.wall_seconds = host.Since(t0).count();
@@ -144,8 +156,9 @@ RunSummary ExecuteRun(const settings::DaemonConfig& config, const RunContext& co
   const SteadyWallClock host;  // the run's own duration, in real seconds
   const WallTime t0 = host.Now();
   RunSession s(config, context);
+  RunPlan run;
   try {
-    RunSteps(s);
+    RunSteps(s, run);
   } catch (const std::exception& e) {
     // Nothing should throw; if something does (a library), stop safely.
     if (!s.stopped)
@@ -155,7 +168,7 @@ RunSummary ExecuteRun(const settings::DaemonConfig& config, const RunContext& co
       SafeStop(s, "internal error (unknown exception); everything stored so far is kept", StopKind::kFailed);
   }
   try {
-    Finish(s, t0, host);
+    Finish(s, run, t0, host);
   } catch (...) {
     spdlog::error("internal error while finishing the run");
   }

@@ -2,6 +2,7 @@
 #include "standcal/run/run_plan_source.hpp"
 
 #include <fmt/format.h>
+
 #include <filesystem>
 
 #include "standcal/estimator/plan_cache.hpp"

@@ -14,7 +14,6 @@
 #include <utility>
 #include <vector>
 
-#include "standcal/planning/accuracy_choice.hpp"
 #include "standcal/planning/bench_time.hpp"
 #include "standcal/run/progress_line.hpp"
 #include "standcal/run/run.hpp"
@@ -33,10 +32,6 @@ class RunSession {
   control::CommandQueue& commands;
   std::unique_ptr<control::ControlServer> server;
   std::unique_ptr<store::RunStore> store;
-  estimator::Plan plan;
-  std::optional<planning::AccuracyChoice> accuracy;  // an accuracy-driven run's choice (accuracy_choice.hpp)
-  std::string plan_provenance;                       // where a new run's plan came from (run_plan_source.hpp)
-  std::vector<store::PlannedPosition> planned;
   planning::BenchTimer bench;  // what the attempts took, stand seconds (bench_time.yaml)
   Hardware hardware;           // empty until the devices are made
   RunSummary summary;

@@ -25,7 +25,7 @@ void SafeStop(RunSession& s, const std::string& reason, StopKind kind) {
   if (kind == StopKind::kResumable && s.store) {
     auto done = s.store->CompletedPositions();
     message += "; the run is kept: start again with the same data directory to continue it" +
-               (done.ok() ? " (" + std::to_string(done->size()) + " of " + std::to_string(s.planned.size()) +
+               (done.ok() ? " (" + std::to_string(done->size()) + " of " + std::to_string(s.summary.positions_total) +
                                 " positions measured are reused)"
                           : std::string());
   }

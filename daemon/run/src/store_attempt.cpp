@@ -6,19 +6,20 @@
 
 namespace standcal::run {
 
-Status StoreAttempt(RunSession& s, const store::PlannedPosition& p, int attempt, const std::string& started_utc,
-                    const checks::PositionCheckResult& check, const checks::PositionSeries& raw) {
+Status StoreAttempt(RunSession& s, const store::PlannedPosition& p, size_t positions, int attempt,
+                    const std::string& started_utc, const checks::PositionCheckResult& check,
+                    const checks::PositionSeries& raw) {
   const drivers::AnglePair reached{check.alpha.mean, check.beta.mean};
   const store::MeasuredPosition record =
       store::MakeMeasuredPosition(p, attempt, reached, check, started_utc, store::UtcNowIso8601());
   if (auto st = s.store->StorePosition(record, s.config.store.store_raw_samples ? &raw : nullptr); !st.ok()) return st;
   s.report_current = false;
-  PrintStoredAttempt(s, p, attempt, check.passed, check.failures.empty() ? "" : check.failures[0]);
+  PrintStoredAttempt(s, p, positions, attempt, check.passed, check.failures.empty() ? "" : check.failures[0]);
   return OkStatus();
 }
 
-Status StoreFailedAttempt(RunSession& s, const store::PlannedPosition& p, int attempt, const std::string& started_utc,
-                          const std::string& why) {
+Status StoreFailedAttempt(RunSession& s, const store::PlannedPosition& p, size_t positions, int attempt,
+                          const std::string& started_utc, const std::string& why) {
   checks::PositionCheckResult none;
   none.passed = false;
   none.failures = {why};
@@ -26,7 +27,7 @@ Status StoreFailedAttempt(RunSession& s, const store::PlannedPosition& p, int at
       store::MakeMeasuredPosition(p, attempt, {std::nan(""), std::nan("")}, none, started_utc, store::UtcNowIso8601());
   if (auto st = s.store->StorePosition(record); !st.ok()) return st;
   s.report_current = false;
-  PrintStoredAttempt(s, p, attempt, false, why);
+  PrintStoredAttempt(s, p, positions, attempt, false, why);
   return OkStatus();
 }
 

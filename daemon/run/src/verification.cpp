@@ -3,6 +3,7 @@
 #include "standcal/run/verification.hpp"
 
 #include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 
