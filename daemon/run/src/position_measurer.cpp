@@ -21,32 +21,34 @@ std::string Where(const store::PlannedPosition& p, size_t positions, int attempt
 }
 
 // One attempt; MeasureOnce times it.
-AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, size_t positions, int attempt) {
+AttemptOutcome MeasureAttempt(RunSession& s, RunProgress& progress, const store::PlannedPosition& p, size_t positions,
+                              int attempt) {
   const std::string started = store::UtcNowIso8601();
   const std::string where = Where(p, positions, attempt);
   // A step failed: stop the run, or store the failed attempt to measure it again.
   auto failed = [&](const Error& e) {
-    if (s.stopped) return AttemptOutcome::kStop;
+    if (progress.stopped) return AttemptOutcome::kStop;
     switch (e.code) {
       case Error::Code::kCancelled:
-        StopForRequest(s);
+        (void)StopForRequest(s, progress);
         return AttemptOutcome::kStop;
       case Error::Code::kNotConnected:
-        SafeStop(s, where + ": " + e.message, StopKind::kResumable);
+        (void)SafeStop(s, progress, where + ": " + e.message, StopKind::kResumable);
         return AttemptOutcome::kStop;
       case Error::Code::kDeviceFault:
       case Error::Code::kProtocol:  // a reply the description does not allow: no attempt can pass
       case Error::Code::kFatal:     // the controller's error of class fatal
-        SafeStop(s, where + ": " + e.message, StopKind::kFailed);
+        (void)SafeStop(s, progress, where + ": " + e.message, StopKind::kFailed);
         return AttemptOutcome::kStop;
       default:
         break;
     }
     s.Warn(where + ": " + e.message);
     if (auto st = StoreFailedAttempt(s, p, positions, attempt, started, e.message); !st.ok()) {
-      SafeStop(s, "cannot store a failed attempt: " + st.error().message, StopKind::kFailed);
+      (void)SafeStop(s, progress, "cannot store a failed attempt: " + st.error().message, StopKind::kFailed);
       return AttemptOutcome::kStop;
     }
+    progress.report_current = false;
     return AttemptOutcome::kFailed;
   };
 
@@ -55,7 +57,7 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, si
   // Each phase's stand time goes to the bench-time record (bench_time.hpp).
   WallTime phase_start = s.clock().Now();
   auto phase_done = [&](planning::BenchPhase phase) {
-    s.bench.Add(phase, s.time().ToStand(s.clock().Since(phase_start)));
+    progress.bench.Add(phase, s.time().ToStand(s.clock().Since(phase_start)));
     phase_start = s.clock().Now();
   };
   auto moved = MoveWithRecovery(s, {p.alpha_deg, p.beta_deg});
@@ -106,12 +108,13 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, si
   });
   s.Step(RunStep::kStore, p.index);
   if (auto st = StoreAttempt(s, p, positions, attempt, started, check, acquired->series); !st.ok()) {
-    SafeStop(s,
-             "cannot store " + where + ": " + st.error().message +
-                 " — the positions stored before are intact; free space or fix permissions and restart to resume",
-             StopKind::kFailed);
+    (void)SafeStop(s, progress,
+                   "cannot store " + where + ": " + st.error().message +
+                       " — the positions stored before are intact; free space or fix permissions and restart to resume",
+                   StopKind::kFailed);
     return AttemptOutcome::kStop;
   }
+  progress.report_current = false;
   std::string line = where + (check.passed ? ": passed" : ": FAILED");
   for (const auto& f : check.failures) line += "; " + f;
   s.Log(check.passed ? store::EventLevel::kInfo : store::EventLevel::kWarning, line);
@@ -120,10 +123,12 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, si
 
 }  // namespace
 
-AttemptOutcome MeasureOnce(RunSession& s, const store::PlannedPosition& p, size_t positions, int attempt) {
+AttemptOutcome MeasureOnce(RunSession& s, RunProgress& progress, const store::PlannedPosition& p, size_t positions,
+                           int attempt) {
   const WallTime start = s.clock().Now();
-  const AttemptOutcome outcome = MeasureAttempt(s, p, positions, attempt);
-  if (auto st = s.bench.EndAttempt(s.time().ToStand(s.clock().Since(start))); !st.ok()) s.Warn(st.error().message);
+  const AttemptOutcome outcome = MeasureAttempt(s, progress, p, positions, attempt);
+  if (auto st = progress.bench.EndAttempt(s.time().ToStand(s.clock().Since(start))); !st.ok())
+    s.Warn(st.error().message);
   return outcome;
 }
 

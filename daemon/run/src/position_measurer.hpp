@@ -11,12 +11,15 @@
 //   anything else  this attempt failed (a refused move, a miss, ...): it is stored with the
 //                  reason and measured again.
 #include "run_session.hpp"
+#include "run_state.hpp"
 
 namespace standcal::run {
 
 enum class AttemptOutcome { kPassed, kFailed, kStop };
 
-// `positions`: how many the run has (for the messages).
-AttemptOutcome MeasureOnce(RunSession& session, const store::PlannedPosition& p, size_t positions, int attempt);
+// `positions`: how many the run has (for the messages). The attempt's phases
+// go to progress.bench; kStop: SafeStop has run (progress.summary says why).
+AttemptOutcome MeasureOnce(RunSession& session, RunProgress& progress, const store::PlannedPosition& p,
+                           size_t positions, int attempt);
 
 }  // namespace standcal::run

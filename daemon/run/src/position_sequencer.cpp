@@ -24,10 +24,10 @@ std::string LastFailureOf(RunSession& s, int index) {
 
 // Measures `p` (shown as position `shown` of the plan) until an attempt
 // passes or `attempt` reaches `limit`; `attempt` is the number of the last one.
-Attempts AttemptUntilPassed(RunSession& s, const RunPlan& run, const store::PlannedPosition& p, int shown, int& attempt,
-                            int limit) {
+Attempts AttemptUntilPassed(RunSession& s, const RunPlan& run, RunProgress& progress, const store::PlannedPosition& p,
+                            int shown, int& attempt, int limit) {
   while (attempt < limit) {
-    if (!HandleCommands(s, run)) return Attempts::kStop;
+    if (!HandleCommands(s, run, progress).ok()) return Attempts::kStop;
     ++attempt;
     s.board.Update([&](control::StatusSnapshot& b) {
       b.position = shown;
@@ -35,8 +35,8 @@ Attempts AttemptUntilPassed(RunSession& s, const RunPlan& run, const store::Plan
       b.planned_alpha_deg = p.alpha_deg;
       b.planned_beta_deg = p.beta_deg;
     });
-    const AttemptOutcome outcome = MeasureOnce(s, p, run.planned.size(), attempt);
-    if (s.stopped || outcome == AttemptOutcome::kStop) return Attempts::kStop;
+    const AttemptOutcome outcome = MeasureOnce(s, progress, p, run.planned.size(), attempt);
+    if (progress.stopped || outcome == AttemptOutcome::kStop) return Attempts::kStop;
     if (outcome == AttemptOutcome::kPassed) return Attempts::kPassed;
   }
   return Attempts::kFailed;
@@ -44,7 +44,7 @@ Attempts AttemptUntilPassed(RunSession& s, const RunPlan& run, const store::Plan
 
 }  // namespace
 
-void MeasureAllPositions(RunSession& s, const RunPlan& run) {
+Status MeasureAllPositions(RunSession& s, const RunPlan& run, RunProgress& progress) {
   WallClock& clock = s.clock();
   const WallTime loop_start = clock.Now();
   const settings::RunOptions& r = s.config.run;
@@ -60,9 +60,9 @@ void MeasureAllPositions(RunSession& s, const RunPlan& run) {
       auto attempts = s.store->AttemptCount(p.index);
       auto completed = s.store->CompletedPositions();
       if (!attempts.ok() || !completed.ok()) {
-        SafeStop(s, "store unreadable: " + (!attempts.ok() ? attempts.error().message : completed.error().message),
-                 StopKind::kFailed);
-        return;
+        return SafeStop(s, progress,
+                        "store unreadable: " + (!attempts.ok() ? attempts.error().message : completed.error().message),
+                        StopKind::kFailed);
       }
       if (std::any_of(completed->begin(), completed->end(),
                       [&](const store::MeasuredPosition& m) { return m.index == p.index; }))
@@ -71,19 +71,19 @@ void MeasureAllPositions(RunSession& s, const RunPlan& run) {
       if (round > 0 && attempt < attempt_limit)
         s.Log(store::EventLevel::kInfo,
               "position " + std::to_string(p.index + 1) + ": measured again at the end of the run");
-      const Attempts result = AttemptUntilPassed(s, run, p, int(i) + 1, attempt, attempt_limit);
-      if (result == Attempts::kStop) return;
+      const Attempts result = AttemptUntilPassed(s, run, progress, p, int(i) + 1, attempt, attempt_limit);
+      if (result == Attempts::kStop) return StoppedError(progress);
       const bool passed = result == Attempts::kPassed;
       if (passed) {
-        if (attempt > 1) ++s.summary.remeasured;
-        ++s.summary.positions_measured_now;
+        if (attempt > 1) ++progress.summary.remeasured;
+        ++progress.summary.positions_measured_now;
         ++measured_here;
         consecutive_failed = 0;
       } else {
         ++consecutive_failed;
         if (last_round) {
-          if (attempt > 1) ++s.summary.remeasured;
-          ++s.summary.failed_positions;
+          if (attempt > 1) ++progress.summary.remeasured;
+          ++progress.summary.failed_positions;
           s.Log(store::EventLevel::kError, "position " + std::to_string(p.index + 1) + " failed its checks " +
                                                std::to_string(attempt) + " times; it is reported, not used");
         } else {
@@ -92,13 +92,12 @@ void MeasureAllPositions(RunSession& s, const RunPlan& run) {
                  " times; it is measured again at the end");
         }
         if (r.max_consecutive_failed > 0 && consecutive_failed >= r.max_consecutive_failed) {
-          SafeStop(s,
-                   std::to_string(consecutive_failed) + " positions in a row failed their checks " +
-                       std::to_string(r.max_attempts) + " times each (last: " + LastFailureOf(s, p.index) +
-                       "); the stand or block is not fit to measure, so the run stops instead of using bench "
-                       "time (run.max_consecutive_failed)",
-                   StopKind::kFailed);
-          return;
+          return SafeStop(s, progress,
+                          std::to_string(consecutive_failed) + " positions in a row failed their checks " +
+                              std::to_string(r.max_attempts) + " times each (last: " + LastFailureOf(s, p.index) +
+                              "); the stand or block is not fit to measure, so the run stops instead of using bench "
+                              "time (run.max_consecutive_failed)",
+                          StopKind::kFailed);
         }
       }
       const double per_position = clock.Since(loop_start).count() / std::max(measured_here, 1);
@@ -109,16 +108,18 @@ void MeasureAllPositions(RunSession& s, const RunPlan& run) {
     }
     if (!any_left) break;
   }
+  return OkStatus();
 }
 
-bool RemeasureForConsistency(RunSession& s, const RunPlan& run, const ConsistencyResult& c, int round) {
+Status RemeasureForConsistency(RunSession& s, const RunPlan& run, RunProgress& progress, const ConsistencyResult& c,
+                               int round) {
   const auto it = std::find_if(run.planned.begin(), run.planned.end(),
                                [&](const store::PlannedPosition& p) { return p.index == c.suspect_index; });
   if (it == run.planned.end()) {
-    SafeStop(s, c.problem + "; every position that could explain it was measured again already", StopKind::kFailed);
-    return false;
+    return SafeStop(s, progress, c.problem + "; every position that could explain it was measured again already",
+                    StopKind::kFailed);
   }
-  s.remeasured_for_consistency.insert(it->index);
+  progress.remeasured_for_consistency.insert(it->index);
   const std::string why = c.suspect_deletion_residual > 0
                               ? fmt::format("; the other positions predict it worst: deletion residual {:.1f} sigma",
                                             c.suspect_deletion_residual)
@@ -128,22 +129,21 @@ bool RemeasureForConsistency(RunSession& s, const RunPlan& run, const Consistenc
          std::to_string(s.config.run.consistency_remeasure) + ")");
   auto attempts = s.store->AttemptCount(it->index);
   if (!attempts.ok()) {
-    SafeStop(s, "store unreadable: " + attempts.error().message, StopKind::kFailed);
-    return false;
+    return SafeStop(s, progress, "store unreadable: " + attempts.error().message, StopKind::kFailed);
   }
   int attempt = attempts.value();
-  const Attempts result =
-      AttemptUntilPassed(s, run, *it, int(it - run.planned.begin()) + 1, attempt, attempt + s.config.run.max_attempts);
-  if (result == Attempts::kStop) return false;
+  const Attempts result = AttemptUntilPassed(s, run, progress, *it, int(it - run.planned.begin()) + 1, attempt,
+                                             attempt + s.config.run.max_attempts);
+  if (result == Attempts::kStop) return StoppedError(progress);
   if (result == Attempts::kPassed) {
-    ++s.summary.remeasured;
-    return true;
+    ++progress.summary.remeasured;
+    return OkStatus();
   }
-  SafeStop(s,
-           c.problem + "; position " + std::to_string(it->index + 1) + ", measured again for that, failed its checks " +
-               std::to_string(s.config.run.max_attempts) + " times (last: " + LastFailureOf(s, it->index) + ")",
-           StopKind::kFailed);
-  return false;
+  return SafeStop(s, progress,
+                  c.problem + "; position " + std::to_string(it->index + 1) +
+                      ", measured again for that, failed its checks " + std::to_string(s.config.run.max_attempts) +
+                      " times (last: " + LastFailureOf(s, it->index) + ")",
+                  StopKind::kFailed);
 }
 
 }  // namespace standcal::run

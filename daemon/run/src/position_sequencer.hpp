@@ -10,13 +10,17 @@
 
 namespace standcal::run {
 
-// Returns when every position is done or the run must stop (session.stopped).
-void MeasureAllPositions(RunSession& session, const RunPlan& run);
+// OK when every position is done (progress.summary counts them); an error
+// when the run must stop: SafeStop has run (its error).
+Status MeasureAllPositions(RunSession& session, const RunPlan& run, RunProgress& progress);
 
 // Measures the suspect position of `c` again (up to run.max_attempts
 // attempts); its newest passing attempt then replaces the suspect one in the
-// estimates — both stay in the store. False when the run must end now
-// (stopped, or the position no longer passes: then stopped as inconsistent).
-bool RemeasureForConsistency(RunSession& session, const RunPlan& run, const ConsistencyResult& c, int round);
+// estimates — both stay in the store (the position joins
+// progress.remeasured_for_consistency). An error when the run must end now:
+// SafeStop has run (stopped, or the position no longer passes: then stopped
+// as inconsistent).
+Status RemeasureForConsistency(RunSession& session, const RunPlan& run, RunProgress& progress,
+                               const ConsistencyResult& c, int round);
 
 }  // namespace standcal::run

@@ -49,19 +49,17 @@ std::string LastFailedPositionReason(RunSession& s) {
 
 }  // namespace
 
-void Conclude(RunSession& s, const RunPlan& run) {
+Status Conclude(RunSession& s, const RunPlan& run, RunProgress& progress) {
   s.SetPhase(control::RunPhase::kComputing, "computing estimates");
   const auto truth = report::SimulatedTruth(s.config, s.store->run_dir());
   // Estimates from what the store holds now.
-  auto estimate = [&](RunEstimation& estimation) -> bool {
+  auto estimate = [&](RunEstimation& estimation) -> Status {
     auto completed = s.store->CompletedPositions();
-    if (!completed.ok()) {
-      SafeStop(s, "estimation: " + completed.error().message, StopKind::kFailed);
-      return false;
-    }
+    if (!completed.ok()) return SafeStop(s, progress, "estimation: " + completed.error().message, StopKind::kFailed);
     s.Step(RunStep::kEstimate, -1);
-    estimation = EstimateRun(s.config, run.plan, completed.value(), run.planned.size(), s.remeasured_for_consistency);
-    return true;
+    estimation =
+        EstimateRun(s.config, run.plan, completed.value(), run.planned.size(), progress.remeasured_for_consistency);
+    return OkStatus();
   };
   // The report, written once the end state is committed (docs/daemon.md §5):
   // report.yaml then says what the store says. `ending`: a completed run's
@@ -69,7 +67,7 @@ void Conclude(RunSession& s, const RunPlan& run) {
   auto write_report = [&](const RunEstimation& estimation, std::optional<store::RunState> ending) {
     s.Step(RunStep::kReport, -1);
     ReportOutcome report = BuildReport(s.config, *s.store, run.plan, estimation, truth, ending);
-    s.report_current = report.written;
+    progress.report_current = report.written;
     if (report.written)
       s.board.Update([&](control::StatusSnapshot& b) { b.last_report_dir = report.report_dir; });
     else if (!ending)
@@ -78,19 +76,19 @@ void Conclude(RunSession& s, const RunPlan& run) {
   };
   // Ends the run failed with `reason`, then writes its report.
   auto fail = [&](const std::string& reason, const RunEstimation& estimation) {
-    SafeStop(s, reason, StopKind::kFailed);
+    Error stopped = SafeStop(s, progress, reason, StopKind::kFailed);
     (void)write_report(estimation, std::nullopt);
+    return stopped;
   };
   RunEstimation estimation;
-  if (s.summary.failed_positions > 0) {
-    if (!estimate(estimation)) return;
+  if (progress.summary.failed_positions > 0) {
+    if (Status st = estimate(estimation); !st.ok()) return st;
     const std::string last = LastFailedPositionReason(s);
-    fail(std::to_string(s.summary.failed_positions) + " position(s) failed their checks after " +
-             std::to_string(s.config.run.max_attempts) +
-             " attempts; no estimate uses them, so the calibration is incomplete (see report)" +
-             (last.empty() ? "" : "; last: " + last),
-         estimation);
-    return;
+    return fail(std::to_string(progress.summary.failed_positions) + " position(s) failed their checks after " +
+                    std::to_string(s.config.run.max_attempts) +
+                    " attempts; no estimate uses them, so the calibration is incomplete (see report)" +
+                    (last.empty() ? "" : "; last: " + last),
+                estimation);
   }
   // A measurement the position checks passed can still be wrong (a step of
   // the block's offset between two dwells, a creep the encoders were read
@@ -100,10 +98,9 @@ void Conclude(RunSession& s, const RunPlan& run) {
   // before the run fails as inconsistent. A contradicted assumption that no
   // measurement explains (the envelope, the a-priori bounds) fails at once.
   for (int round = 0;; ++round) {
-    if (!estimate(estimation)) return;
+    if (Status st = estimate(estimation); !st.ok()) return st;
     if (!estimation.ok()) {
-      fail("estimation: " + estimation.message, estimation);
-      return;
+      return fail("estimation: " + estimation.message, estimation);
     }
     const ConsistencyResult& c = estimation.consistency;
     const auto& fine = estimation.result.fine;
@@ -117,11 +114,10 @@ void Conclude(RunSession& s, const RunPlan& run) {
     const std::string& problem = c.problem;
     if (problem.empty()) break;
     if (!c.remeasurable || round >= s.config.run.consistency_remeasure) {
-      fail(round > 0 ? problem + " (after measuring " + std::to_string(round) + " position(s) again)" : problem,
-           estimation);
-      return;
+      return fail(round > 0 ? problem + " (after measuring " + std::to_string(round) + " position(s) again)" : problem,
+                  estimation);
     }
-    if (!RemeasureForConsistency(s, run, c, round)) return;
+    if (Status st = RemeasureForConsistency(s, run, progress, c, round); !st.ok()) return st;
   }
   // The calibration on positions no estimate used (verification.hpp): a
   // residual outside its bound means it cannot be trusted.
@@ -129,9 +125,9 @@ void Conclude(RunSession& s, const RunPlan& run) {
     LogVerification(s, v);
     if (!v.pass()) {
       const std::string reason = v.FailureReason();
-      fail(reason, estimation);
+      Error stopped = fail(reason, estimation);
       PrintVerification(s, v);
-      return;
+      return stopped;
     }
   }
   // An accuracy-driven run delivers what was asked or is not a success: the
@@ -147,8 +143,7 @@ void Conclude(RunSession& s, const RunPlan& run) {
         }
     if (!missed.empty()) {
       const std::string why = "accuracy: the guaranteed errors computed from the data miss the requirement: " + missed;
-      fail(why, estimation);
-      return;
+      return fail(why, estimation);
     }
   }
   if (auto st = StopAxes(s); !st.ok()) s.Warn("could not command the axes to stop: " + st.error().message);
@@ -156,17 +151,18 @@ void Conclude(RunSession& s, const RunPlan& run) {
   // committed as completed without it (its files are the deliverable).
   const ReportOutcome report = write_report(estimation, store::RunState::kCompleted);
   if (!report.written) {
-    fail(report.message, estimation);
-    return;
+    return fail(report.message, estimation);
   }
   if (auto st = s.store->MarkState(store::RunState::kCompleted); !st.ok()) {
     // Completed in this process but not on record: a restart would measure
     // nothing new and conclude again, so the run is not reported as done —
     // and its report is written again with the store's state.
-    SafeStop(s, "cannot mark the run completed in the store (" + st.error().message + ") — start again to conclude it",
-             StopKind::kResumable);
+    Error stopped =
+        SafeStop(s, progress,
+                 "cannot mark the run completed in the store (" + st.error().message + ") — start again to conclude it",
+                 StopKind::kResumable);
     (void)write_report(estimation, std::nullopt);
-    return;
+    return stopped;
   }
   s.Log(store::EventLevel::kInfo, "completed; report in " + report.report_dir);
   // The deliverable: calibration.yaml and the block's history entry. A
@@ -186,13 +182,14 @@ void Conclude(RunSession& s, const RunPlan& run) {
   } else {
     s.Warn("the calibration file was not written (" + meta.error().message + ")");
   }
-  s.summary.completed = true;
-  s.summary.state = store::RunState::kCompleted;
-  s.summary.message = "report in " + report.report_dir;
+  progress.summary.completed = true;
+  progress.summary.state = store::RunState::kCompleted;
+  progress.summary.message = "report in " + report.report_dir;
   s.SetPhase(control::RunPhase::kCompleted, "completed");
   PrintEstimates(s, estimation.result, truth, report.report_dir);
   if (estimation.verification.active()) PrintVerification(s, estimation.verification);
   if (!calibration_line.empty()) s.Print("{}\n", calibration_line);
+  return OkStatus();
 }
 
 }  // namespace standcal::run

@@ -8,6 +8,10 @@
 
 namespace standcal::run {
 
-void Conclude(RunSession& session, const RunPlan& run);
+// OK: the run completed (progress.summary says so, with the report's
+// directory). An error: the run was stopped (SafeStop has run: its error),
+// its report written with the store's state. Reads and updates
+// progress.remeasured_for_consistency, progress.report_current.
+Status Conclude(RunSession& session, const RunPlan& run, RunProgress& progress);
 
 }  // namespace standcal::run

@@ -27,13 +27,10 @@ void Resume(RunSession& s) {
 
 }  // namespace
 
-bool HandleCommands(RunSession& s, const RunPlan& run) {
+Status HandleCommands(RunSession& s, const RunPlan& run, RunProgress& progress) {
   bool paused = false;
   while (true) {
-    if (s.StopWanted()) {
-      StopForRequest(s);
-      return false;
-    }
+    if (s.StopWanted()) return StopForRequest(s, progress);
     std::optional<control::ControlCommand> cmd = s.commands.TryPop();
     if (!cmd && paused) {
       // Interruptible wait: a command, an abort or a signal ends it at once.
@@ -51,12 +48,17 @@ bool HandleCommands(RunSession& s, const RunPlan& run) {
         paused = false;
         Resume(s);
       } else if (cmd->kind == control::ControlCommandKind::kReport) {
-        const std::string dir = WriteReportNow(s, run);
-        if (!dir.empty()) s.Log(store::EventLevel::kInfo, "report written on request: " + dir);
+        const Result<std::string> dir = WriteReportNow(s, run, progress.remeasured_for_consistency);
+        if (dir.ok()) {
+          progress.report_current = true;
+          s.Log(store::EventLevel::kInfo, "report written on request: " + dir.value());
+        } else {
+          s.Warn(dir.error().message);
+        }
       }
       continue;  // drain what is queued before measuring
     }
-    return true;
+    return OkStatus();
   }
 }
 

@@ -11,7 +11,8 @@
 
 namespace standcal::run {
 
-// False when the run must end now (SafeStop has run).
-bool HandleCommands(RunSession& session, const RunPlan& run);
+// An error when the run must end now: SafeStop has run (its error). A report
+// written on request sets progress.report_current.
+Status HandleCommands(RunSession& session, const RunPlan& run, RunProgress& progress);
 
 }  // namespace standcal::run

@@ -15,6 +15,7 @@
 #include "run_control.hpp"
 #include "run_plan.hpp"
 #include "run_session.hpp"
+#include "run_state.hpp"
 #include "run_stop.hpp"
 
 namespace standcal::run {
@@ -40,17 +41,16 @@ void StartControl(RunSession& s) {
 }
 
 // The devices, connected. A link that cannot be established is a passing
-// cause (the run stays to be continued); a stand that refuses is not.
-bool StartHardware(RunSession& s) {
+// cause (the run stays to be continued); a stand that refuses is not. An
+// error: SafeStop has run (its error).
+Status StartHardware(RunSession& s, RunProgress& progress) {
   s.Step(RunStep::kConnect, -1);
   if (!s.context.make_hardware) {
-    SafeStop(s, "hardware: no device maker (RunContext::make_hardware)", StopKind::kFailed);
-    return false;
+    return SafeStop(s, progress, "hardware: no device maker (RunContext::make_hardware)", StopKind::kFailed);
   }
   auto made = s.context.make_hardware(s.config, s.store->run_dir());
   if (!made.ok()) {
-    SafeStop(s, "hardware: " + made.error().message, StopKind::kFailed);
-    return false;
+    return SafeStop(s, progress, "hardware: " + made.error().message, StopKind::kFailed);
   }
   s.hardware = std::move(made).value();
   s.Log(store::EventLevel::kInfo, s.hardware.description);
@@ -63,30 +63,29 @@ bool StartHardware(RunSession& s) {
     // continued; a refusal, a protocol error, a fault is for a person.
     const Error::Code code = st.error().code;
     const bool passing = IsLinkError(code) || code == Error::Code::kCancelled;
-    SafeStop(s, "hardware: " + st.error().message, passing ? StopKind::kResumable : StopKind::kFailed);
-    return false;
+    return SafeStop(s, progress, "hardware: " + st.error().message, passing ? StopKind::kResumable : StopKind::kFailed);
   }
   s.Log(store::EventLevel::kInfo, "connected: " + s.turntable().Describe() + "; " + s.block().Describe());
   if (s.context.notifier)
-    if (auto st = s.context.notifier->NotifyReady("run " + s.summary.run_id + ": connected"); !st.ok())
+    if (auto st = s.context.notifier->NotifyReady("run " + progress.summary.run_id + ": connected"); !st.ok())
       spdlog::warn("systemd notify: {}", st.error().message);
-  return true;
+  return OkStatus();
 }
 
 // `run`: the plan step's, filled here (the run's end reports with it).
-void RunSteps(RunSession& s, RunPlan& run) {
+void RunSteps(RunSession& s, RunPlan& run, RunProgress& progress) {
   const Status opened = OpenOrCreateRun(s, run);
   // The run's id once it was created or opened, also when its stored positions were unreadable.
   if (!run.run_id.empty()) {
-    s.summary.run_id = run.run_id;
-    s.summary.run_dir = run.run_dir;
+    progress.summary.run_id = run.run_id;
+    progress.summary.run_dir = run.run_dir;
   }
   if (!opened.ok()) {
-    s.summary.message = opened.error().message;
+    progress.summary.message = opened.error().message;
     return;
   }
-  s.summary.positions_total = int(run.planned.size());
-  s.summary.positions_resumed = run.positions_resumed;
+  progress.summary.positions_total = int(run.planned.size());
+  progress.summary.positions_resumed = run.positions_resumed;
   // The plan and its predicted bench time, before the first move (bench_time.hpp).
   // With verification positions the prediction covers them too.
   const estimator::Plan timed = planning::PlanTimedWithVerification(run.plan, run.planned, s.config.plan.motion);
@@ -99,21 +98,23 @@ void RunSteps(RunSession& s, RunPlan& run) {
     s.Print("{}\n", line);
     s.Log(store::EventLevel::kInfo, line);
   }
-  s.bench = planning::BenchTimer::Resume(s.store->run_dir());
+  progress.bench = planning::BenchTimer::Resume(s.store->run_dir());
   StartControl(s);
-  if (!StartHardware(s)) return;
-  MeasureAllPositions(s, run);
-  if (!s.stopped) Conclude(s, run);
+  if (!StartHardware(s, progress).ok()) return;
+  if (!MeasureAllPositions(s, run, progress).ok()) return;
+  (void)Conclude(s, run, progress);  // an error: stopped, the summary says why
 }
 
-void Finish(RunSession& s, const RunPlan& run, WallTime t0, const SteadyWallClock& host) {
-  if (s.HasDevices() && !s.stopped)
+void Finish(RunSession& s, const RunPlan& run, RunProgress& progress, WallTime t0, const SteadyWallClock& host) {
+  if (s.HasDevices() && !progress.stopped)
     if (auto st = StopAxes(s); !st.ok()) spdlog::error("could not command the axes to stop: {}", st.error().message);
   // Whatever stopped the run, the report shows what the store holds.
-  if (s.store && !s.summary.completed && !s.report_current) WriteReportNow(s, run);
+  if (s.store && !progress.summary.completed && !progress.report_current)
+    if (auto written = WriteReportNow(s, run, progress.remeasured_for_consistency); !written.ok())
+      s.Warn(written.error().message);
   if (s.server) s.server->Stop();
   s.hardware = Hardware{};  // devices first, then what they need (the simulator)
-  s.summary.wall_seconds = host.Since(t0).count();
+  progress.summary.wall_seconds = host.Since(t0).count();
 }
 
 }  // namespace
@@ -157,22 +158,25 @@ RunSummary ExecuteRun(const settings::DaemonConfig& config, const RunContext& co
   const WallTime t0 = host.Now();
   RunSession s(config, context);
   RunPlan run;
+  RunProgress progress;
   try {
-    RunSteps(s, run);
+    RunSteps(s, run, progress);
   } catch (const std::exception& e) {
     // Nothing should throw; if something does (a library), stop safely.
-    if (!s.stopped)
-      SafeStop(s, std::string("internal error: ") + e.what() + "; everything stored so far is kept", StopKind::kFailed);
+    if (!progress.stopped)
+      (void)SafeStop(s, progress, std::string("internal error: ") + e.what() + "; everything stored so far is kept",
+                     StopKind::kFailed);
   } catch (...) {
-    if (!s.stopped)
-      SafeStop(s, "internal error (unknown exception); everything stored so far is kept", StopKind::kFailed);
+    if (!progress.stopped)
+      (void)SafeStop(s, progress, "internal error (unknown exception); everything stored so far is kept",
+                     StopKind::kFailed);
   }
   try {
-    Finish(s, run, t0, host);
+    Finish(s, run, progress, t0, host);
   } catch (...) {
     spdlog::error("internal error while finishing the run");
   }
-  return s.summary;
+  return progress.summary;
 }
 
 }  // namespace standcal::run

@@ -10,9 +10,7 @@ RunSession::RunSession(const settings::DaemonConfig& c, const RunContext& ctx)
       board(ctx.status ? *ctx.status : own_board_),
       commands(ctx.commands ? *ctx.commands : own_commands_),
       progress_(ctx.foreground && ProgressLine::StdoutIsTerminal()),
-      started_(steady_.Now()) {
-  summary.state = store::RunState::kFailed;
-}
+      started_(steady_.Now()) {}
 
 void RunSession::Log(store::EventLevel level, const std::string& text) {
   if (store)

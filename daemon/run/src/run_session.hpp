@@ -9,12 +9,10 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "standcal/planning/bench_time.hpp"
 #include "standcal/run/progress_line.hpp"
 #include "standcal/run/run.hpp"
 
@@ -32,12 +30,7 @@ class RunSession {
   control::CommandQueue& commands;
   std::unique_ptr<control::ControlServer> server;
   std::unique_ptr<store::RunStore> store;
-  planning::BenchTimer bench;  // what the attempts took, stand seconds (bench_time.yaml)
-  Hardware hardware;           // empty until the devices are made
-  RunSummary summary;
-  bool stopped = false;         // SafeStop ran: the run ends now
-  bool report_current = false;  // the report files reflect the store as it is
-  std::set<int> remeasured_for_consistency;
+  Hardware hardware;  // empty until the devices are made
 
   bool HasDevices() const { return hardware.turntable && hardware.block; }
   drivers::Turntable& turntable() { return *hardware.turntable; }

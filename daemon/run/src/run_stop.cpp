@@ -6,8 +6,16 @@
 
 namespace standcal::run {
 
-void SafeStop(RunSession& s, const std::string& reason, StopKind kind) {
-  s.stopped = true;
+Error StoppedError(const RunProgress& progress) {
+  const RunSummary& r = progress.summary;
+  return MakeError(r.state == store::RunState::kAborted ? Error::Code::kCancelled
+                   : r.resumable                        ? Error::Code::kNotConnected
+                                                        : Error::Code::kFatal,
+                   r.message);
+}
+
+Error SafeStop(RunSession& s, RunProgress& progress, const std::string& reason, StopKind kind) {
+  progress.stopped = true;
   std::string axes = "axes stopped (never connected)";
   store::EventLevel axes_level = store::EventLevel::kInfo;
   if (s.HasDevices()) {  // axes first
@@ -25,13 +33,13 @@ void SafeStop(RunSession& s, const std::string& reason, StopKind kind) {
   if (kind == StopKind::kResumable && s.store) {
     auto done = s.store->CompletedPositions();
     message += "; the run is kept: start again with the same data directory to continue it" +
-               (done.ok() ? " (" + std::to_string(done->size()) + " of " + std::to_string(s.summary.positions_total) +
-                                " positions measured are reused)"
+               (done.ok() ? " (" + std::to_string(done->size()) + " of " +
+                                std::to_string(progress.summary.positions_total) + " positions measured are reused)"
                           : std::string());
   }
-  s.summary.state = state;
-  s.summary.resumable = kind == StopKind::kResumable;
-  s.summary.message = message;
+  progress.summary.state = state;
+  progress.summary.resumable = kind == StopKind::kResumable;
+  progress.summary.message = message;
   if (s.store) {
     // A resumable run keeps state running; its failure_reason says why it stopped.
     if (auto st = s.store->MarkState(state, message); !st.ok())
@@ -46,16 +54,17 @@ void SafeStop(RunSession& s, const std::string& reason, StopKind kind) {
              : kind == StopKind::kFailed ? control::RunPhase::kFailed
                                          : control::RunPhase::kStopping,
              message);
+  return StoppedError(progress);
 }
 
-void StopForRequest(RunSession& s) {
-  if (s.stopped) return;
+Error StopForRequest(RunSession& s, RunProgress& progress) {
+  if (progress.stopped) return StoppedError(progress);
   if (s.commands.abort_requested()) {
     const std::string why = s.commands.abort_reason();
-    SafeStop(s, "aborted by the operator" + (why.empty() ? std::string() : ": " + why), StopKind::kAborted);
-  } else {
-    SafeStop(s, "stopped by a signal", StopKind::kResumable);
+    return SafeStop(s, progress, "aborted by the operator" + (why.empty() ? std::string() : ": " + why),
+                    StopKind::kAborted);
   }
+  return SafeStop(s, progress, "stopped by a signal", StopKind::kResumable);
 }
 
 }  // namespace standcal::run

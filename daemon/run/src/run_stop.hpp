@@ -5,6 +5,7 @@
 #include <string>
 
 #include "run_session.hpp"
+#include "run_state.hpp"
 
 namespace standcal::run {
 
@@ -15,8 +16,16 @@ enum class StopKind {
   kResumable,  // state stays running: a signal, a link or port lost longer than run.io_recovery_s
 };
 
-void SafeStop(RunSession& session, const std::string& reason, StopKind kind);
-// An abort or a signal arrived: aborted with the operator's reason, or resumable.
-void StopForRequest(RunSession& session);
+// The run's stop as an error, for the step that stopped to return: the
+// summary's message; the code says only how the run ended (kCancelled:
+// aborted, kNotConnected: resumable, kFatal: failed).
+Error StoppedError(const RunProgress& progress);
+
+// Sets progress.stopped and progress.summary (state, resumable, message);
+// returns StoppedError.
+Error SafeStop(RunSession& session, RunProgress& progress, const std::string& reason, StopKind kind);
+// An abort or a signal arrived: aborted with the operator's reason, or
+// resumable. An error as SafeStop's (the summary's, if the run had stopped already).
+Error StopForRequest(RunSession& session, RunProgress& progress);
 
 }  // namespace standcal::run

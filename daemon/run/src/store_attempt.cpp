@@ -13,7 +13,6 @@ Status StoreAttempt(RunSession& s, const store::PlannedPosition& p, size_t posit
   const store::MeasuredPosition record =
       store::MakeMeasuredPosition(p, attempt, reached, check, started_utc, store::UtcNowIso8601());
   if (auto st = s.store->StorePosition(record, s.config.store.store_raw_samples ? &raw : nullptr); !st.ok()) return st;
-  s.report_current = false;
   PrintStoredAttempt(s, p, positions, attempt, check.passed, check.failures.empty() ? "" : check.failures[0]);
   return OkStatus();
 }
@@ -26,7 +25,6 @@ Status StoreFailedAttempt(RunSession& s, const store::PlannedPosition& p, size_t
   const store::MeasuredPosition record =
       store::MakeMeasuredPosition(p, attempt, {std::nan(""), std::nan("")}, none, started_utc, store::UtcNowIso8601());
   if (auto st = s.store->StorePosition(record); !st.ok()) return st;
-  s.report_current = false;
   PrintStoredAttempt(s, p, positions, attempt, false, why);
   return OkStatus();
 }

@@ -1,6 +1,7 @@
 #pragma once
 // Store: one attempt in the run store, in one transaction (docs/daemon.md
-// §2), passing or failing, with its reasons; then its progress line.
+// §2), passing or failing, with its reasons; then its progress line. The
+// report files no longer reflect the store after either (RunProgress).
 #include <string>
 
 #include "run_session.hpp"
