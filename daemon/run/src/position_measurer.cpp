@@ -21,35 +21,31 @@ std::string Where(const store::PlannedPosition& p, size_t positions, int attempt
 }
 
 // One attempt; MeasureOnce times it.
-AttemptOutcome MeasureAttempt(RunSession& s, RunProgress& progress, const store::PlannedPosition& p, size_t positions,
-                              int attempt) {
+Result<bool> MeasureAttempt(RunSession& s, RunProgress& progress, const store::PlannedPosition& p, size_t positions,
+                            int attempt) {
   const std::string started = store::UtcNowIso8601();
   const std::string where = Where(p, positions, attempt);
   // A step failed: stop the run, or store the failed attempt to measure it again.
-  auto failed = [&](const Error& e) {
-    if (progress.stopped) return AttemptOutcome::kStop;
+  auto failed = [&](const Error& e) -> Result<bool> {
+    if (progress.stopped) return StoppedError(progress);
     switch (e.code) {
       case Error::Code::kCancelled:
-        (void)StopForRequest(s, progress);
-        return AttemptOutcome::kStop;
+        return StopForRequest(s, progress);
       case Error::Code::kNotConnected:
-        (void)SafeStop(s, progress, where + ": " + e.message, StopKind::kResumable);
-        return AttemptOutcome::kStop;
+        return SafeStop(s, progress, where + ": " + e.message, StopKind::kResumable);
       case Error::Code::kDeviceFault:
       case Error::Code::kProtocol:  // a reply the description does not allow: no attempt can pass
       case Error::Code::kFatal:     // the controller's error of class fatal
-        (void)SafeStop(s, progress, where + ": " + e.message, StopKind::kFailed);
-        return AttemptOutcome::kStop;
+        return SafeStop(s, progress, where + ": " + e.message, StopKind::kFailed);
       default:
         break;
     }
     s.Warn(where + ": " + e.message);
     if (auto st = StoreFailedAttempt(s, p, positions, attempt, started, e.message); !st.ok()) {
-      (void)SafeStop(s, progress, "cannot store a failed attempt: " + st.error().message, StopKind::kFailed);
-      return AttemptOutcome::kStop;
+      return SafeStop(s, progress, "cannot store a failed attempt: " + st.error().message, StopKind::kFailed);
     }
     progress.report_current = false;
-    return AttemptOutcome::kFailed;
+    return false;
   };
 
   s.Step(RunStep::kMove, p.index);
@@ -108,25 +104,25 @@ AttemptOutcome MeasureAttempt(RunSession& s, RunProgress& progress, const store:
   });
   s.Step(RunStep::kStore, p.index);
   if (auto st = StoreAttempt(s, p, positions, attempt, started, check, acquired->series); !st.ok()) {
-    (void)SafeStop(s, progress,
-                   "cannot store " + where + ": " + st.error().message +
-                       " — the positions stored before are intact; free space or fix permissions and restart to resume",
-                   StopKind::kFailed);
-    return AttemptOutcome::kStop;
+    return SafeStop(
+        s, progress,
+        "cannot store " + where + ": " + st.error().message +
+            " — the positions stored before are intact; free space or fix permissions and restart to resume",
+        StopKind::kFailed);
   }
   progress.report_current = false;
   std::string line = where + (check.passed ? ": passed" : ": FAILED");
   for (const auto& f : check.failures) line += "; " + f;
   s.Log(check.passed ? store::EventLevel::kInfo : store::EventLevel::kWarning, line);
-  return check.passed ? AttemptOutcome::kPassed : AttemptOutcome::kFailed;
+  return check.passed;
 }
 
 }  // namespace
 
-AttemptOutcome MeasureOnce(RunSession& s, RunProgress& progress, const store::PlannedPosition& p, size_t positions,
-                           int attempt) {
+Result<bool> MeasureOnce(RunSession& s, RunProgress& progress, const store::PlannedPosition& p, size_t positions,
+                         int attempt) {
   const WallTime start = s.clock().Now();
-  const AttemptOutcome outcome = MeasureAttempt(s, progress, p, positions, attempt);
+  Result<bool> outcome = MeasureAttempt(s, progress, p, positions, attempt);
   if (auto st = progress.bench.EndAttempt(s.time().ToStand(s.clock().Since(start))); !st.ok())
     s.Warn(st.error().message);
   return outcome;

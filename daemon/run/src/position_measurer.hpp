@@ -15,11 +15,12 @@
 
 namespace standcal::run {
 
-enum class AttemptOutcome { kPassed, kFailed, kStop };
-
+// True: the attempt passed; false: it failed and is stored with its reasons
+// (to be measured again). An error: the run stops — SafeStop has run (its
+// error; progress.summary says why) and the attempt is not stored.
 // `positions`: how many the run has (for the messages). The attempt's phases
-// go to progress.bench; kStop: SafeStop has run (progress.summary says why).
-AttemptOutcome MeasureOnce(RunSession& session, RunProgress& progress, const store::PlannedPosition& p,
-                           size_t positions, int attempt);
+// go to progress.bench.
+Result<bool> MeasureOnce(RunSession& session, RunProgress& progress, const store::PlannedPosition& p, size_t positions,
+                         int attempt);
 
 }  // namespace standcal::run

@@ -35,9 +35,9 @@ Attempts AttemptUntilPassed(RunSession& s, const RunPlan& run, RunProgress& prog
       b.planned_alpha_deg = p.alpha_deg;
       b.planned_beta_deg = p.beta_deg;
     });
-    const AttemptOutcome outcome = MeasureOnce(s, progress, p, run.planned.size(), attempt);
-    if (progress.stopped || outcome == AttemptOutcome::kStop) return Attempts::kStop;
-    if (outcome == AttemptOutcome::kPassed) return Attempts::kPassed;
+    const Result<bool> passed = MeasureOnce(s, progress, p, run.planned.size(), attempt);
+    if (progress.stopped || !passed.ok()) return Attempts::kStop;
+    if (passed.value()) return Attempts::kPassed;
   }
   return Attempts::kFailed;
 }
