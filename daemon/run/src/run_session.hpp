@@ -1,9 +1,11 @@
 #pragma once
-// What every step of a run shares: the configuration, the store, the plan,
-// the devices and their clock, the status board and the operator's
-// commands; and the services the steps use — the event log (store + log),
-// status publishing, the systemd watchdog, stop requests, back-off on the
-// run's clock, the step observer. No step logic here.
+// What every step of a run shares: the configuration, the store, the
+// devices and their clock, the status board and the operator's commands
+// (and the control socket); and the services the steps use — the event log
+// (store + log), status publishing, the systemd watchdog, stop requests,
+// back-off on the run's clock, the step observer, foreground output. No step
+// logic here, and none of the run's data: the plan and the progress are the
+// loop's (run_state.hpp), passed to the steps that need them.
 #include <fmt/format.h>
 
 #include <cstdio>
