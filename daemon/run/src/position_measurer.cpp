@@ -1,7 +1,7 @@
 #include "position_measurer.hpp"
 #include "standcal/checks/plausibility_check.hpp"
 
-#include <cstdio>
+#include <fmt/format.h>
 
 #include "acquire.hpp"
 #include "block_settle.hpp"
@@ -15,41 +15,37 @@ namespace standcal::run {
 
 namespace {
 
-std::string Where(const RunSession& s, const store::PlannedPosition& p, int attempt) {
-  char where[128];
-  std::snprintf(where, sizeof where, "position %d/%zu (alpha %.4f°, beta %.4f°) attempt %d", p.index + 1,
-                s.planned.size(), p.alpha_deg, p.beta_deg, attempt);
-  return where;
+std::string Where(const store::PlannedPosition& p, size_t positions, int attempt) {
+  return fmt::format("position {}/{} (alpha {:.4f}°, beta {:.4f}°) attempt {}", p.index + 1, positions, p.alpha_deg,
+                     p.beta_deg, attempt);
 }
 
 // One attempt; MeasureOnce times it.
-AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, int attempt) {
+Result<bool> MeasureAttempt(RunSession& s, RunProgress& progress, const store::PlannedPosition& p, size_t positions,
+                            int attempt) {
   const std::string started = store::UtcNowIso8601();
-  const std::string where = Where(s, p, attempt);
+  const std::string where = Where(p, positions, attempt);
   // A step failed: stop the run, or store the failed attempt to measure it again.
-  auto failed = [&](const Error& e) {
-    if (s.stopped) return AttemptOutcome::kStop;
+  auto failed = [&](const Error& e) -> Result<bool> {
+    if (progress.stopped) return StoppedError(progress);
     switch (e.code) {
       case Error::Code::kCancelled:
-        StopForRequest(s);
-        return AttemptOutcome::kStop;
+        return StopForRequest(s, progress);
       case Error::Code::kNotConnected:
-        SafeStop(s, where + ": " + e.message, StopKind::kResumable);
-        return AttemptOutcome::kStop;
+        return SafeStop(s, progress, where + ": " + e.message, StopKind::kResumable);
       case Error::Code::kDeviceFault:
       case Error::Code::kProtocol:  // a reply the description does not allow: no attempt can pass
       case Error::Code::kFatal:     // the controller's error of class fatal
-        SafeStop(s, where + ": " + e.message, StopKind::kFailed);
-        return AttemptOutcome::kStop;
+        return SafeStop(s, progress, where + ": " + e.message, StopKind::kFailed);
       default:
         break;
     }
     s.Warn(where + ": " + e.message);
-    if (auto st = StoreFailedAttempt(s, p, attempt, started, e.message); !st.ok()) {
-      SafeStop(s, "cannot store a failed attempt: " + st.error().message, StopKind::kFailed);
-      return AttemptOutcome::kStop;
+    if (auto st = StoreFailedAttempt(s, p, positions, attempt, started, e.message); !st.ok()) {
+      return SafeStop(s, progress, "cannot store a failed attempt: " + st.error().message, StopKind::kFailed);
     }
-    return AttemptOutcome::kFailed;
+    progress.report_current = false;
+    return false;
   };
 
   s.Step(RunStep::kMove, p.index);
@@ -57,7 +53,7 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, in
   // Each phase's stand time goes to the bench-time record (bench_time.hpp).
   WallTime phase_start = s.clock().Now();
   auto phase_done = [&](planning::BenchPhase phase) {
-    s.bench.Add(phase, s.time().ToStand(s.clock().Since(phase_start)));
+    progress.bench.Add(phase, s.time().ToStand(s.clock().Since(phase_start)));
     phase_start = s.clock().Now();
   };
   auto moved = MoveWithRecovery(s, {p.alpha_deg, p.beta_deg});
@@ -107,25 +103,28 @@ AttemptOutcome MeasureAttempt(RunSession& s, const store::PlannedPosition& p, in
     b.dwell_samples = int64_t(acquired->series.accel_t_s.size());
   });
   s.Step(RunStep::kStore, p.index);
-  if (auto st = StoreAttempt(s, p, attempt, started, check, acquired->series); !st.ok()) {
-    SafeStop(s,
-             "cannot store " + where + ": " + st.error().message +
-                 " — the positions stored before are intact; free space or fix permissions and restart to resume",
-             StopKind::kFailed);
-    return AttemptOutcome::kStop;
+  if (auto st = StoreAttempt(s, p, positions, attempt, started, check, acquired->series); !st.ok()) {
+    return SafeStop(
+        s, progress,
+        "cannot store " + where + ": " + st.error().message +
+            " — the positions stored before are intact; free space or fix permissions and restart to resume",
+        StopKind::kFailed);
   }
+  progress.report_current = false;
   std::string line = where + (check.passed ? ": passed" : ": FAILED");
   for (const auto& f : check.failures) line += "; " + f;
   s.Log(check.passed ? store::EventLevel::kInfo : store::EventLevel::kWarning, line);
-  return check.passed ? AttemptOutcome::kPassed : AttemptOutcome::kFailed;
+  return check.passed;
 }
 
 }  // namespace
 
-AttemptOutcome MeasureOnce(RunSession& s, const store::PlannedPosition& p, int attempt) {
+Result<bool> MeasureOnce(RunSession& s, RunProgress& progress, const store::PlannedPosition& p, size_t positions,
+                         int attempt) {
   const WallTime start = s.clock().Now();
-  const AttemptOutcome outcome = MeasureAttempt(s, p, attempt);
-  if (auto st = s.bench.EndAttempt(s.time().ToStand(s.clock().Since(start))); !st.ok()) s.Warn(st.error().message);
+  Result<bool> outcome = MeasureAttempt(s, progress, p, positions, attempt);
+  if (auto st = progress.bench.EndAttempt(s.time().ToStand(s.clock().Since(start))); !st.ok())
+    s.Warn(st.error().message);
   return outcome;
 }
 

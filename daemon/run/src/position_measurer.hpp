@@ -11,11 +11,16 @@
 //   anything else  this attempt failed (a refused move, a miss, ...): it is stored with the
 //                  reason and measured again.
 #include "run_session.hpp"
+#include "run_state.hpp"
 
 namespace standcal::run {
 
-enum class AttemptOutcome { kPassed, kFailed, kStop };
-
-AttemptOutcome MeasureOnce(RunSession& session, const store::PlannedPosition& p, int attempt);
+// True: the attempt passed; false: it failed and is stored with its reasons
+// (to be measured again). An error: the run stops — SafeStop has run (its
+// error; progress.summary says why) and the attempt is not stored.
+// `positions`: how many the run has (for the messages). The attempt's phases
+// go to progress.bench.
+Result<bool> MeasureOnce(RunSession& session, RunProgress& progress, const store::PlannedPosition& p, size_t positions,
+                         int attempt);
 
 }  // namespace standcal::run

@@ -1,9 +1,10 @@
 // Accuracy-driven run: see run_accuracy.hpp.
 #include "run_accuracy.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 
 #include "acquire.hpp"
@@ -39,7 +40,7 @@ Result<checks::NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
   if (Status st = ConnectHardware(s.hardware); !st.ok())
     acquired = st.error();
   else {
-    s.Print("Characterising the block's noise: %g s at the stand's current position (no move)...\n",
+    s.Print("Characterising the block's noise: {:g} s at the stand's current position (no move)...\n",
             a.characterisation_s);
     acquired = Acquire(s, StandSeconds(a.characterisation_s), false);
   }
@@ -62,10 +63,9 @@ Result<checks::NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
   for (size_t p = 0; p < 3; ++p)
     for (size_t i = first; i < series.accel[p].size(); ++i) samples[p].push_back(series.accel[p][i] / c.run.g_model);
   if (first > 0) {
-    char line[160];
-    std::snprintf(line, sizeof line, "noise characterisation: the first %.1f s dropped (settle and transient cut)",
-                  double(first) / c.block.sample_rate_hz);
-    s.Log(store::EventLevel::kInfo, line);
+    s.Log(store::EventLevel::kInfo,
+          fmt::format("noise characterisation: the first {:.1f} s dropped (settle and transient cut)",
+                      double(first) / c.block.sample_rate_hz));
   }
   // The resolution floor: half a count of the block's output, fractions of ĝ.
   const double floor = 0.5 * std::abs(c.block.scale) / c.run.g_model;
@@ -74,7 +74,7 @@ Result<checks::NoiseCharacterisation> CharacteriseBlock(RunSession& s) {
 
 }  // namespace
 
-bool ChooseRunForAccuracy(RunSession& s) {
+Status ChooseRunForAccuracy(RunSession& s, RunPlan& run) {
   settings::DaemonConfig& c = s.config;
   const settings::AccuracyOptions& a = *c.accuracy;
   // 1. A plan per tolerance; a plan file or the per-target union has one.
@@ -90,13 +90,13 @@ bool ChooseRunForAccuracy(RunSession& s) {
     if (c.plan_from_file)
       p = *c.plan_from_file;
     else {
-      s.Print("Computing the plan for tolerance %g (%s, grid step %g°/%g°)...\n", tol,
+      s.Print("Computing the plan for tolerance {:g} ({}, grid step {:g}°/{:g}°)...\n", tol,
               estimator::ToString(c.plan.convention), c.plan.grid.alpha.step_deg, c.plan.grid.beta.step_deg);
       p = ComputeRunPlan(ct, s.context.data_dir, how);
     }
     if (!p.summary.ok) {
-      s.summary.message = "plan (tolerance " + std::to_string(tol) + "): " + p.summary.message;
-      return false;
+      return MakeError(Error::Code::kInvalidArgument,
+                       "plan (tolerance " + std::to_string(tol) + "): " + p.summary.message);
     }
     OrderForRun(p, ct);
     plans.push_back(std::move(p));
@@ -105,10 +105,9 @@ bool ChooseRunForAccuracy(RunSession& s) {
   // 2. The noise.
   Result<checks::NoiseCharacterisation> noise = CharacteriseBlock(s);
   if (!noise.ok()) {
-    s.summary.message = "accuracy: the noise characterisation failed: " + noise.error().message;
-    return false;
+    return MakeError(noise.error().code, "accuracy: the noise characterisation failed: " + noise.error().message);
   }
-  s.Print("%s\n", noise->BriefReport().c_str());
+  s.Print("{}\n", noise->BriefReport());
   // 3. The candidates and the choice.
   std::vector<planning::AccuracyRequirement> requirements;
   for (const auto& t : plans.front().targets)
@@ -135,19 +134,18 @@ bool ChooseRunForAccuracy(RunSession& s) {
   }
   planning::AccuracyChoice choice =
       planning::ChooseAccuracyRun(requirements, std::move(candidates), a.coverage, noise->BriefReport());
-  s.Print("%s\n", choice.BriefReport().c_str());
-  for (const std::string& line : choice.TableLines()) s.Print("%s\n", line.c_str());
+  s.Print("{}\n", choice.BriefReport());
+  for (const std::string& line : choice.TableLines()) s.Print("{}\n", line);
   if (!choice.ok) {
-    s.summary.message = choice.message + "; nothing was moved or stored";
-    return false;
+    return MakeError(Error::Code::kInvalidArgument, choice.message + "; nothing was moved or stored");
   }
   const size_t k = plan_of[size_t(choice.chosen)];
   planning::ApplyAccuracyChoice(c, choice);
-  s.plan = std::move(plans[k]);
-  s.plan.options.sigma = c.plan.sigma;
-  s.plan_provenance = provenance[k];
-  s.accuracy = std::move(choice);
-  return true;
+  run.plan = std::move(plans[k]);
+  run.plan.options.sigma = c.plan.sigma;
+  run.provenance = provenance[k];
+  run.accuracy = std::move(choice);
+  return OkStatus();
 }
 
 }  // namespace standcal::run

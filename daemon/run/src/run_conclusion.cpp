@@ -1,10 +1,11 @@
 #include "run_conclusion.hpp"
 
+#include <fmt/format.h>
+
 #include "standcal/report/simulated_truth.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <optional>
 
 #include "console.hpp"
@@ -24,11 +25,10 @@ void LogVerification(RunSession& s, const VerificationResult& v) {
     passed += p.pass;
     if (p.bound_norm > 0) worst = std::max(worst, p.residual_norm / p.bound_norm);
   }
-  char line[240];
-  std::snprintf(line, sizeof line,
-                "verification: %d of %d verification positions inside their bounds (largest |residual| / bound %.2f)",
-                passed, v.expected_positions, worst);
-  s.Log(v.pass() ? store::EventLevel::kInfo : store::EventLevel::kError, line);
+  s.Log(v.pass() ? store::EventLevel::kInfo : store::EventLevel::kError,
+        fmt::format("verification: {} of {} verification positions inside their bounds (largest |residual| / bound "
+                    "{:.2f})",
+                    passed, v.expected_positions, worst));
 }
 
 // The newest failure reason of a position that never passed (a refused
@@ -49,27 +49,25 @@ std::string LastFailedPositionReason(RunSession& s) {
 
 }  // namespace
 
-void Conclude(RunSession& s) {
+Status Conclude(RunSession& s, const RunPlan& run, RunProgress& progress) {
   s.SetPhase(control::RunPhase::kComputing, "computing estimates");
   const auto truth = report::SimulatedTruth(s.config, s.store->run_dir());
   // Estimates from what the store holds now.
-  auto estimate = [&](RunEstimation& estimation) -> bool {
+  auto estimate = [&](RunEstimation& estimation) -> Status {
     auto completed = s.store->CompletedPositions();
-    if (!completed.ok()) {
-      SafeStop(s, "estimation: " + completed.error().message, StopKind::kFailed);
-      return false;
-    }
+    if (!completed.ok()) return SafeStop(s, progress, "estimation: " + completed.error().message, StopKind::kFailed);
     s.Step(RunStep::kEstimate, -1);
-    estimation = EstimateRun(s.config, s.plan, completed.value(), s.planned.size(), s.remeasured_for_consistency);
-    return true;
+    estimation =
+        EstimateRun(s.config, run.plan, completed.value(), run.planned.size(), progress.remeasured_for_consistency);
+    return OkStatus();
   };
   // The report, written once the end state is committed (docs/daemon.md §5):
   // report.yaml then says what the store says. `ending`: a completed run's
   // report, written just before its state is committed.
   auto write_report = [&](const RunEstimation& estimation, std::optional<store::RunState> ending) {
     s.Step(RunStep::kReport, -1);
-    ReportOutcome report = BuildReport(s.config, *s.store, s.plan, estimation, truth, ending);
-    s.report_current = report.written;
+    ReportOutcome report = BuildReport(s.config, *s.store, run.plan, estimation, truth, ending);
+    progress.report_current = report.written;
     if (report.written)
       s.board.Update([&](control::StatusSnapshot& b) { b.last_report_dir = report.report_dir; });
     else if (!ending)
@@ -78,19 +76,19 @@ void Conclude(RunSession& s) {
   };
   // Ends the run failed with `reason`, then writes its report.
   auto fail = [&](const std::string& reason, const RunEstimation& estimation) {
-    SafeStop(s, reason, StopKind::kFailed);
+    Error stopped = SafeStop(s, progress, reason, StopKind::kFailed);
     (void)write_report(estimation, std::nullopt);
+    return stopped;
   };
   RunEstimation estimation;
-  if (s.summary.failed_positions > 0) {
-    if (!estimate(estimation)) return;
+  if (progress.summary.failed_positions > 0) {
+    if (Status st = estimate(estimation); !st.ok()) return st;
     const std::string last = LastFailedPositionReason(s);
-    fail(std::to_string(s.summary.failed_positions) + " position(s) failed their checks after " +
-             std::to_string(s.config.run.max_attempts) +
-             " attempts; no estimate uses them, so the calibration is incomplete (see report)" +
-             (last.empty() ? "" : "; last: " + last),
-         estimation);
-    return;
+    return fail(std::to_string(progress.summary.failed_positions) + " position(s) failed their checks after " +
+                    std::to_string(s.config.run.max_attempts) +
+                    " attempts; no estimate uses them, so the calibration is incomplete (see report)" +
+                    (last.empty() ? "" : "; last: " + last),
+                estimation);
   }
   // A measurement the position checks passed can still be wrong (a step of
   // the block's offset between two dwells, a creep the encoders were read
@@ -100,30 +98,26 @@ void Conclude(RunSession& s) {
   // before the run fails as inconsistent. A contradicted assumption that no
   // measurement explains (the envelope, the a-priori bounds) fails at once.
   for (int round = 0;; ++round) {
-    if (!estimate(estimation)) return;
+    if (Status st = estimate(estimation); !st.ok()) return st;
     if (!estimation.ok()) {
-      fail("estimation: " + estimation.message, estimation);
-      return;
+      return fail("estimation: " + estimation.message, estimation);
     }
     const ConsistencyResult& c = estimation.consistency;
     const auto& fine = estimation.result.fine;
     if (c.checked) {
-      char line[300];
-      std::snprintf(line, sizeof line,
-                    "consistency with sigma: sigma_min / sigma = %.3f over %d measurements (fine stage: %d "
-                    "iterations, linearisation remainder <= %.2g sigma)",
-                    c.ratio, c.measurements, fine.iterations, fine.remainder_max_sigma);
-      s.Log(store::EventLevel::kInfo, line);
+      s.Log(store::EventLevel::kInfo,
+            fmt::format("consistency with sigma: sigma_min / sigma = {:.3f} over {} measurements (fine stage: {} "
+                        "iterations, linearisation remainder <= {:.2g} sigma)",
+                        c.ratio, c.measurements, fine.iterations, fine.remainder_max_sigma));
       s.board.Update([&](control::StatusSnapshot& b) { b.consistency_ratio = c.ratio; });
     }
     const std::string& problem = c.problem;
     if (problem.empty()) break;
     if (!c.remeasurable || round >= s.config.run.consistency_remeasure) {
-      fail(round > 0 ? problem + " (after measuring " + std::to_string(round) + " position(s) again)" : problem,
-           estimation);
-      return;
+      return fail(round > 0 ? problem + " (after measuring " + std::to_string(round) + " position(s) again)" : problem,
+                  estimation);
     }
-    if (!RemeasureForConsistency(s, c, round)) return;
+    if (Status st = RemeasureForConsistency(s, run, progress, c, round); !st.ok()) return st;
   }
   // The calibration on positions no estimate used (verification.hpp): a
   // residual outside its bound means it cannot be trusted.
@@ -131,28 +125,25 @@ void Conclude(RunSession& s) {
     LogVerification(s, v);
     if (!v.pass()) {
       const std::string reason = v.FailureReason();
-      fail(reason, estimation);
+      Error stopped = fail(reason, estimation);
       PrintVerification(s, v);
-      return;
+      return stopped;
     }
   }
   // An accuracy-driven run delivers what was asked or is not a success: the
   // guaranteed errors computed from the data (reached angles, remainder) must
   // meet every requirement, not only the prediction that chose the run.
-  if (s.accuracy) {
+  if (run.accuracy) {
     std::string missed;
-    for (const planning::AccuracyRequirement& r : s.accuracy->requirements)
+    for (const planning::AccuracyRequirement& r : run.accuracy->requirements)
       for (const auto& e : estimation.result.parameters)
         if (e.name == r.name && !(e.guaranteed_error.value_or(INFINITY) <= r.required)) {
-          char buf[200];
-          std::snprintf(buf, sizeof buf, "%s%s %.3g > required %.3g", missed.empty() ? "" : "; ", r.name.c_str(),
-                        e.guaranteed_error.value_or(INFINITY), r.required);
-          missed += buf;
+          missed += fmt::format("{}{} {:.3g} > required {:.3g}", missed.empty() ? "" : "; ", r.name,
+                                e.guaranteed_error.value_or(INFINITY), r.required);
         }
     if (!missed.empty()) {
       const std::string why = "accuracy: the guaranteed errors computed from the data miss the requirement: " + missed;
-      fail(why, estimation);
-      return;
+      return fail(why, estimation);
     }
   }
   if (auto st = StopAxes(s); !st.ok()) s.Warn("could not command the axes to stop: " + st.error().message);
@@ -160,17 +151,18 @@ void Conclude(RunSession& s) {
   // committed as completed without it (its files are the deliverable).
   const ReportOutcome report = write_report(estimation, store::RunState::kCompleted);
   if (!report.written) {
-    fail(report.message, estimation);
-    return;
+    return fail(report.message, estimation);
   }
   if (auto st = s.store->MarkState(store::RunState::kCompleted); !st.ok()) {
     // Completed in this process but not on record: a restart would measure
     // nothing new and conclude again, so the run is not reported as done —
     // and its report is written again with the store's state.
-    SafeStop(s, "cannot mark the run completed in the store (" + st.error().message + ") — start again to conclude it",
-             StopKind::kResumable);
+    Error stopped =
+        SafeStop(s, progress,
+                 "cannot mark the run completed in the store (" + st.error().message + ") — start again to conclude it",
+                 StopKind::kResumable);
     (void)write_report(estimation, std::nullopt);
-    return;
+    return stopped;
   }
   s.Log(store::EventLevel::kInfo, "completed; report in " + report.report_dir);
   // The deliverable: calibration.yaml and the block's history entry. A
@@ -190,13 +182,14 @@ void Conclude(RunSession& s) {
   } else {
     s.Warn("the calibration file was not written (" + meta.error().message + ")");
   }
-  s.summary.completed = true;
-  s.summary.state = store::RunState::kCompleted;
-  s.summary.message = "report in " + report.report_dir;
+  progress.summary.completed = true;
+  progress.summary.state = store::RunState::kCompleted;
+  progress.summary.message = "report in " + report.report_dir;
   s.SetPhase(control::RunPhase::kCompleted, "completed");
   PrintEstimates(s, estimation.result, truth, report.report_dir);
   if (estimation.verification.active()) PrintVerification(s, estimation.verification);
-  if (!calibration_line.empty()) s.Print("%s\n", calibration_line.c_str());
+  if (!calibration_line.empty()) s.Print("{}\n", calibration_line);
+  return OkStatus();
 }
 
 }  // namespace standcal::run

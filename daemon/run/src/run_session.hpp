@@ -1,18 +1,20 @@
 #pragma once
-// What every step of a run shares: the configuration, the store, the plan,
-// the devices and their clock, the status board and the operator's
-// commands; and the services the steps use — the event log (store + log),
-// status publishing, the systemd watchdog, stop requests, back-off on the
-// run's clock, the step observer. No step logic here.
+// What every step of a run shares: the configuration, the store, the
+// devices and their clock, the status board and the operator's commands
+// (and the control socket); and the services the steps use — the event log
+// (store + log), status publishing, the systemd watchdog, stop requests,
+// back-off on the run's clock, the step observer, foreground output. No step
+// logic here, and none of the run's data: the plan and the progress are the
+// loop's (run_state.hpp), passed to the steps that need them.
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "standcal/planning/accuracy_choice.hpp"
-#include "standcal/planning/bench_time.hpp"
 #include "standcal/run/progress_line.hpp"
 #include "standcal/run/run.hpp"
 
@@ -30,16 +32,7 @@ class RunSession {
   control::CommandQueue& commands;
   std::unique_ptr<control::ControlServer> server;
   std::unique_ptr<store::RunStore> store;
-  estimator::Plan plan;
-  std::optional<planning::AccuracyChoice> accuracy;  // an accuracy-driven run's choice (accuracy_choice.hpp)
-  std::string plan_provenance;                       // where a new run's plan came from (run_plan_source.hpp)
-  std::vector<store::PlannedPosition> planned;
-  planning::BenchTimer bench;  // what the attempts took, stand seconds (bench_time.yaml)
-  Hardware hardware;           // empty until the devices are made
-  RunSummary summary;
-  bool stopped = false;         // SafeStop ran: the run ends now
-  bool report_current = false;  // the report files reflect the store as it is
-  std::set<int> remeasured_for_consistency;
+  Hardware hardware;  // empty until the devices are made
 
   bool HasDevices() const { return hardware.turntable && hardware.block; }
   drivers::Turntable& turntable() { return *hardware.turntable; }
@@ -66,11 +59,13 @@ class RunSession {
   void Step(RunStep step, int position) {
     if (context.on_step) context.on_step(step, position);
   }
+  // Foreground output; the format is checked at compile time (fmt).
   template <typename... Args>
-  void Print(const char* format, Args... args) {
+  void Print(fmt::format_string<Args...> format, Args&&... args) {
     if (!context.foreground) return;
     progress_.Clear();
-    std::printf(format, args...);
+    const std::string text = fmt::format(format, std::forward<Args>(args)...);
+    std::fwrite(text.data(), 1, text.size(), stdout);
     std::fflush(stdout);
   }
 
