@@ -16,6 +16,7 @@
 #include "cli.hpp"
 #include "standcal/calibration/calibration_file.hpp"
 #include "standcal/calibration/compensation.hpp"
+#include "standcal/common/atomic_file.hpp"
 
 namespace standcal::cli {
 
@@ -137,18 +138,22 @@ int ApplyCommand(const std::vector<std::string>& args) {
   }
   std::istream& in = in_file.empty() ? std::cin : in_stream;
   const std::string in_name = in_file.empty() ? "standard input" : in_file;
-  // The output goes to OUT.tmp and is renamed at the end: a failure half-way
-  // leaves no partial file under the name asked for (and an earlier one intact).
-  const std::string tmp = out_file.empty() ? "" : out_file + ".tmp";
-  FILE* out = out_file.empty() ? stdout : std::fopen(tmp.c_str(), "w");
-  if (!out) return Fail(tmp + ": cannot create: " + std::strerror(errno));
-  auto abandon = [&](const std::string& message) {
-    if (!out_file.empty()) {
-      std::fclose(out);
-      std::remove(tmp.c_str());
-    }
-    return Fail(message);
+  // The output goes to a temporary file beside OUT and is renamed over it at
+  // the end (standcal/common/atomic_file.hpp): a failure half-way leaves no
+  // partial file under the name asked for (and an earlier one intact); the
+  // temporary file goes with `out` on every return before the commit.
+  std::optional<AtomicFile> out;
+  if (!out_file.empty()) {
+    Result<AtomicFile> created = AtomicFile::Create(out_file);
+    if (!created) return Fail(created.error().message);
+    out.emplace(std::move(created).value());
+  }
+  auto emit = [&](const std::string& text) -> Status {
+    if (out) return out->Write(text);
+    std::fwrite(text.data(), 1, text.size(), stdout);  // a failure shows at the fflush at the end
+    return OkStatus();
   };
+  auto abandon = [&](const std::string& message) { return Fail(message); };
 
   std::string line;
   long line_no = 0;
@@ -184,7 +189,7 @@ int ApplyCommand(const std::vector<std::string>& args) {
                        "'");
       counts = found_set == 1;
       columns = fields->text.size();
-      std::fprintf(out, "%s,f1,f2,f3,f1_bound,f2_bound,f3_bound\n", line.c_str());
+      if (Status s = emit(line + ",f1,f2,f3,f1_bound,f2_bound,f3_bound\n"); !s) return abandon(s.error().message);
       continue;
     }
     if (line.empty()) continue;
@@ -219,22 +224,14 @@ int ApplyCommand(const std::vector<std::string>& args) {
     }
     std::string row;
     for (std::size_t c = 0; c < fields->raw.size(); ++c) row += (c ? "," : "") + fields->raw[c];
-    std::fprintf(out, "%s%s\n", row.c_str(), tail.c_str());
+    if (Status s = emit(row + tail + "\n"); !s) return abandon(s.error().message);
   }
   if (in.bad()) return abandon(in_name + ": read error");
   if (line_no == 0) return abandon(in_name + ": empty; expected a CSV header line and readings");
-  if (out_file.empty()) {
-    if (std::fflush(out) != 0) return Fail(std::string("standard output: ") + std::strerror(errno));
-  } else {
-    if (std::fflush(out) != 0 || ::fsync(fileno(out)) != 0) return abandon(tmp + ": " + std::strerror(errno));
-    if (std::fclose(out) != 0) {
-      std::remove(tmp.c_str());
-      return Fail(tmp + ": close: " + std::strerror(errno));
-    }
-    if (std::rename(tmp.c_str(), out_file.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      return Fail(out_file + ": rename: " + std::strerror(errno));
-    }
+  if (!out) {
+    if (std::fflush(stdout) != 0) return Fail(std::string("standard output: ") + std::strerror(errno));
+  } else if (Status s = out->Commit(); !s) {
+    return Fail(s.error().message);
   }
   std::fprintf(stderr, "standcal apply: %ld sample%s compensated with %s (block %s, run %s)\n", samples,
                samples == 1 ? "" : "s", cal_file.c_str(), cal.metadata.block_serial.c_str(),

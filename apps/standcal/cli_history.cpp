@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "cli.hpp"
-#include "standcal/config/atomic_file.hpp"
+#include "standcal/common/atomic_file.hpp"
 #include "standcal/report/block_history.hpp"
 
 namespace standcal::cli {
@@ -67,14 +67,14 @@ int HistoryCommand(const std::vector<std::string>& args) {
   }
   const report::BlockHistory history = report::AnalyseBlockHistory(block, std::move(runs).value());
   if (svg_file.empty()) svg_file = "history-" + SafeName(block) + ".svg";
-  const std::string svg_error = config::WriteFileAtomically(svg_file, report::HistorySvg(history));
+  const Status svg_written = WriteFileAtomically(svg_file, report::HistorySvg(history));
   if (json)
     std::fputs(report::HistoryJson(history).c_str(), stdout);
   else
     std::printf("%s\nfigure: %s\n", report::HistoryTable(history).c_str(),
-                svg_error.empty() ? svg_file.c_str() : "not written");
-  if (!svg_error.empty()) {
-    std::fprintf(stderr, "standcal history: %s\n", svg_error.c_str());
+                svg_written.ok() ? svg_file.c_str() : "not written");
+  if (!svg_written.ok()) {
+    std::fprintf(stderr, "standcal history: %s\n", svg_written.error().message.c_str());
     return run::kExitFailed;
   }
   return run::kExitOk;

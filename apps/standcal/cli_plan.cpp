@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "standcal/common/atomic_file.hpp"
 #include "standcal/estimator/plan.hpp"
 #include "standcal/estimator/plan_cache.hpp"
 #include "standcal/report/plan_figure.hpp"
@@ -16,30 +17,6 @@
 namespace standcal::cli {
 
 namespace {
-
-bool WriteFileAtomically(const std::filesystem::path& path, const std::string& text, std::string& error) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      error = "cannot write " + tmp;
-      return false;
-    }
-    out << text;
-    out.flush();
-    if (!out) {
-      error = "write failed for " + tmp + " (disk full?)";
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    error = "cannot rename " + tmp + " to " + path.string() + ": " + ec.message();
-    return false;
-  }
-  return true;
-}
 
 void PrintPlanTable(const estimator::Plan& plan) {
   const bool has_sigma = plan.options.sigma.has_value();
@@ -220,10 +197,9 @@ int PlanCommand(const std::vector<std::string>& args) {
   PrintPlanTable(plan);
   std::printf("%s\n", plan.summary.BriefReport().c_str());
 
-  std::string error;
   const auto plan_path = std::filesystem::path(out_dir) / "plan.yaml";
-  if (!WriteFileAtomically(plan_path, estimator::PlanToYaml(plan), error)) {
-    std::fprintf(stderr, "standcal plan: %s\n", error.c_str());
+  if (Status s = WriteFileAtomically(plan_path, estimator::PlanToYaml(plan)); !s) {
+    std::fprintf(stderr, "standcal plan: %s\n", s.error().message.c_str());
     return run::kExitFailed;
   }
   // The figure shades admissible grid cells; on a fine grid (the fast solver
@@ -240,8 +216,8 @@ int PlanCommand(const std::vector<std::string>& args) {
   }
   const auto set = estimator::BuildAdmissibleSet(figure_grid, options.Q, options.bounds);
   const auto svg_path = std::filesystem::path(out_dir) / "admissible.svg";
-  if (!WriteFileAtomically(svg_path, report::AdmissibleFigureSvg(set, plan), error)) {
-    std::fprintf(stderr, "standcal plan: %s\n", error.c_str());
+  if (Status s = WriteFileAtomically(svg_path, report::AdmissibleFigureSvg(set, plan)); !s) {
+    std::fprintf(stderr, "standcal plan: %s\n", s.error().message.c_str());
     return run::kExitFailed;
   }
   std::printf("Wrote %s and %s\n", plan_path.c_str(), svg_path.c_str());

@@ -5,7 +5,7 @@
 #include <ctime>
 
 #include "standcal/calibration/calibration_file.hpp"
-#include "standcal/config/atomic_file.hpp"
+#include "standcal/common/atomic_file.hpp"
 
 namespace standcal::calibration {
 
@@ -161,7 +161,8 @@ std::string CalibrationYaml(const Calibration& c) {
 }
 
 std::string WriteCalibrationFile(const Calibration& c, const std::string& path) {
-  return config::WriteFileAtomically(path, CalibrationYaml(c));
+  const Status s = WriteFileAtomically(path, CalibrationYaml(c));
+  return s.ok() ? std::string() : s.error().message;
 }
 
 }  // namespace standcal::calibration

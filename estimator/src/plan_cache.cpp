@@ -1,18 +1,16 @@
 // The joint-plan cache and its proof: see plan_cache.hpp.
 #include "standcal/estimator/plan_cache.hpp"
 
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
+#include "standcal/common/atomic_file.hpp"
 #include "standcal/estimator/joint_plan.hpp"
 
 namespace standcal::estimator {
@@ -285,25 +283,15 @@ Plan JointPlanner::FromCacheOrCompute(const PlanOptions& options, const std::str
   }
   Plan plan = ComputeJointFromOwn(options, OwnOptima(options));
   if (!plan.summary.ok || cache_.dirs.empty()) return plan;
-  // Written beside, then renamed: a reader never sees half an entry, and two
-  // processes computing the same plan at once each write a whole one.
-  static std::atomic<int> counter{0};
+  // Written whole or not at all (standcal/common/atomic_file.hpp): a reader
+  // never sees half an entry, and two processes computing the same plan at
+  // once each write a whole one.
   const fs::path dir = cache_.dirs.front();
   const fs::path file = dir / name;
-  const fs::path tmp = dir / (name + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
   std::error_code ec;
   fs::create_directories(dir, ec);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << PlanCacheEntryToYaml(MakePlanCacheEntry(plan), plan);
-    out.flush();
-    if (!out) ec = std::make_error_code(std::errc::io_error);
-  }
-  if (!ec) fs::rename(tmp, file, ec);
-  if (ec) {
-    const std::string error = ec.message();
-    fs::remove(tmp, ec);
-    note("the plan could not be cached in " + dir.string() + " (" + error + ")");
+  if (Status s = WriteFileAtomically(file, PlanCacheEntryToYaml(MakePlanCacheEntry(plan), plan)); !s) {
+    note("the plan could not be cached in " + dir.string() + " (" + s.error().message + ")");
   } else {
     h.file = file.string();
   }

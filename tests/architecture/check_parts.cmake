@@ -17,7 +17,7 @@ endif()
 # simulator: settings checks hardware.simulator with it.
 set(below_common)
 set(below_config common)
-set(below_calibration config)
+set(below_calibration common config)
 set(below_estimator config common)
 set(below_drivers common config)
 set(below_sim common config estimator drivers sim_options)

@@ -34,6 +34,15 @@ std::vector<std::vector<std::string>> Rows(const std::string& text) {
   return rows;
 }
 
+// The names in `dir` that are not the files a test made: a temporary file
+// left behind shows up here.
+std::vector<std::string> Leftovers(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp") != std::string::npos) names.push_back(e.path().string());
+  return names;
+}
+
 struct Fixture {
   TempDir dir;
   Calibration cal;
@@ -62,7 +71,7 @@ TEST_CASE("standcal apply compensates a CSV of readings into f1..f3 with bounds,
   REQUIRE(cli_test::RunStandcal("apply --calibration " + fx.file + " --in " + (fx.dir / "in.csv") + " --out " +
                                 (fx.dir / "out.csv") + " 2> " + (fx.dir / "err")) == 0);
   CHECK(cli_test::ReadAll(fx.dir / "err").find("4 samples compensated") != std::string::npos);
-  CHECK_FALSE(fs::exists(fx.dir / "out.csv.tmp"));
+  CHECK(Leftovers(fx.dir.path()).empty());
   const auto rows = Rows(cli_test::ReadAll(fx.dir / "out.csv"));
   REQUIRE(rows.size() == 5);
   CHECK(rows[0] ==
@@ -110,7 +119,7 @@ TEST_CASE(
   CHECK(cli_test::ReadAll(fx.dir / "err").find("in.csv line 3 column 2: 'abc' is not a finite number") !=
         std::string::npos);
   CHECK_FALSE(fs::exists(out));
-  CHECK_FALSE(fs::exists(out + ".tmp"));
+  CHECK(Leftovers(fx.dir.path()).empty());
 
   {
     std::ofstream in(fx.dir / "noheader.csv");

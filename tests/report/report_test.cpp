@@ -194,7 +194,8 @@ TEST_CASE("WriteReport writes the four files atomically") {
     INFO(f);
     CHECK(fs::file_size(f) > 100);
   }
-  for (const auto& e : fs::directory_iterator(dir / "report")) CHECK(e.path().extension() != ".tmp");
+  for (const auto& e : fs::directory_iterator(dir / "report"))  // no temporary file stays
+    CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
   CHECK(YAML::LoadFile(files->yaml)["parameters"].size() == 4);
   // Rewriting replaces the old report.
   ReportData d = Sample();

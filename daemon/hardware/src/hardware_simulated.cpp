@@ -5,25 +5,24 @@
 #include <filesystem>
 
 #include "hardware_backends.hpp"
+#include "standcal/common/atomic_file.hpp"
 #include "standcal/drivers/factory.hpp"
 #include "standcal/sim/exact_model.hpp"
 #include "standcal/sim/standsim_process.hpp"
-#include "standcal/store/atomic_text_file.hpp"
 
 namespace standcal::hardware {
 
 namespace fs = std::filesystem;
 
 Status WriteSimulatorFiles(const settings::DaemonConfig& config, const std::string& run_dir, bool with_truth) {
-  if (auto s = store::WriteTextFile((fs::path(run_dir) / "simulator.yaml").string(), config.hardware.simulator_yaml);
-      !s.ok())
+  if (auto s = WriteFileAtomically(fs::path(run_dir) / "simulator.yaml", config.hardware.simulator_yaml); !s.ok())
     return s;
   if (!with_truth) return OkStatus();
   const sim::SimOptions& o = config.hardware.simulator;
   const std::string truth =
       sim::TruthToYaml(sim::ComputeTruth(sim::ErrorsFromOptions(o)),
                        {{"seed", std::to_string(o.seed)}, {"gamma_structure", sim::ToString(o.block.gamma_structure)}});
-  return store::WriteTextFile((fs::path(run_dir) / "truth.yaml").string(), truth);
+  return WriteFileAtomically(fs::path(run_dir) / "truth.yaml", truth);
 }
 
 Result<run::Hardware> MakeSimulatedHardware(const settings::DaemonConfig& config, const std::string& run_dir) {

@@ -1,13 +1,9 @@
 #include "standcal/report/report.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <map>
 
@@ -15,6 +11,7 @@
 #include "report_bench_time.hpp"
 #include "report_charts.hpp"
 #include "report_verification.hpp"
+#include "standcal/common/atomic_file.hpp"
 
 namespace standcal::report {
 
@@ -71,35 +68,6 @@ CheckCounts Count(const ReportData& d) {
     if (p.remeasured()) ++c.remeasured;
   }
   return c;
-}
-
-Status WriteFileAtomically(const fs::path& path, const std::string& content) {
-  const fs::path tmp = path.string() + ".tmp";
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return MakeError(Error::Code::kIo, tmp.string() + ": cannot create: " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < content.size()) {
-    ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      Error e = MakeError(Error::Code::kIo, tmp.string() + ": write: " + std::strerror(errno));
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return e;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    Error e = MakeError(Error::Code::kIo, tmp.string() + ": fsync/close: " + std::strerror(errno));
-    ::unlink(tmp.c_str());
-    return e;
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    Error e = MakeError(Error::Code::kIo, path.string() + ": rename: " + std::strerror(errno));
-    ::unlink(tmp.c_str());
-    return e;
-  }
-  return OkStatus();
 }
 
 }  // namespace

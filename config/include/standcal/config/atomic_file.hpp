@@ -1,12 +1,12 @@
 #pragma once
-// Whole-file writes that readers see complete or not at all: the text goes to
-// PATH.tmp, is fsync'ed and renamed over PATH, so a crash or a full disk
-// leaves the earlier file (if any) intact and never half a file.
+// The atomic whole-file write (standcal/common/atomic_file.hpp) for callers
+// that take the error as words: new code calls standcal::WriteFileAtomically,
+// which returns a Status.
 #include <string>
 
 namespace standcal::config {
 
-// Returns "" or the error, naming the file.
-std::string WriteFileAtomically(const std::string& path, const std::string& content);
+// Returns "" or the error, naming the file and the failed step.
+[[nodiscard]] std::string WriteFileAtomically(const std::string& path, const std::string& content);
 
 }  // namespace standcal::config

@@ -1,11 +1,12 @@
 #pragma once
-// A small text file written whole or not at all (temporary file + rename).
+// A small text file written whole or not at all: standcal::WriteFileAtomically
+// (standcal/common/atomic_file.hpp) under the name the run's parts know.
 #include <string>
 
 #include "standcal/common/result.hpp"
 
 namespace standcal::store {
 
-Status WriteTextFile(const std::string& path, const std::string& text);
+[[nodiscard]] Status WriteTextFile(const std::string& path, const std::string& text);
 
 }  // namespace standcal::store
