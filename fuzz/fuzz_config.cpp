@@ -101,7 +101,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!map || has("grid") || has("mounting") || has("bounds") || has("convention") || has("sigma") || has("solver"))
     Guarded("PlanOptions", [&] {
       const auto o = standcal::estimator::PlanOptions::FromYaml(root, kScanMaxPoints);
-      CHECK(o.Validate().empty());
+      CHECK(o.Validate().ok());
     });
   if (has("turntable"))
     Guarded("TurntableOptions", [&] {
@@ -122,7 +122,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (has("checks"))
     Guarded("CheckOptions", [&] {
       const auto o = standcal::settings::CheckOptions::FromYaml(root.Child("checks"));
-      CHECK(o.Validate().empty());
+      CHECK(o.Validate().ok());
     });
 
   // The generic accessors on (at most 4 of) the top-level keys, one each; the

@@ -44,8 +44,8 @@ Result<RunSetup> PrepareRun(const std::string& name, const std::vector<std::stri
     if (!a.socket.empty()) {
       setup.config.control.socket_path = a.socket;
       setup.config.control_configured = true;
-      if (std::string why = setup.config.control.Validate(); !why.empty())
-        throw config::ConfigError("(command line)", "--socket", why);
+      if (Status s = setup.config.control.Validate(); !s)
+        throw config::ConfigError("(command line)", "--socket", s.error().message);
     }
   } catch (const config::ConfigError& e) {
     return MakeError(Error::Code::kInvalidArgument, std::string("configuration error: ") + e.what());

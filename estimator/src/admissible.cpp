@@ -10,7 +10,7 @@ int GridAxis::Count() const {
   return int(std::floor((stop_deg - start_deg) / step_deg + 1e-9)) + 1;
 }
 
-std::string GridAxis::Validate(const std::string& name) const {
+Status GridAxis::Validate(const std::string& name) const {
   std::ostringstream s;
   if (!(step_deg > 0))
     s << name << ": step must be > 0 degrees, got " << step_deg;
@@ -20,13 +20,13 @@ std::string GridAxis::Validate(const std::string& name) const {
     s << name << ": range must lie within [-360, 720] degrees";
   else if (Count() > 100000)
     s << name << ": more than 100000 grid values (step too small for the range)";
-  return s.str();
+  if (s.str().empty()) return OkStatus();
+  return InvalidArgument(s.str());
 }
 
-std::string Grid::Validate() const {
-  std::string e = alpha.Validate("grid.alpha");
-  if (e.empty()) e = beta.Validate("grid.beta");
-  return e;
+Status Grid::Validate() const {
+  if (Status s = alpha.Validate("grid.alpha"); !s) return s;
+  return beta.Validate("grid.beta");
 }
 
 double SignBounds::u_max(int p, int j) const {
@@ -37,12 +37,12 @@ double SignBounds::u_max(int p, int j) const {
   return 0.0;
 }
 
-std::string SignBounds::Validate() const {
+Status SignBounds::Validate() const {
   for (int k = 0; k < 3; ++k)
-    if (!(v_max(k) >= 0) || v_max(k) > 0.5) return "bounds.v_max: each entry must be in [0, 0.5] rad";
+    if (!(v_max(k) >= 0) || v_max(k) > 0.5) return InvalidArgument("bounds.v_max: each entry must be in [0, 0.5] rad");
   for (double u : {u12, u13, u23})
-    if (!(u >= 0) || u > 0.5) return "bounds.u_max: each entry must be in [0, 0.5] rad";
-  return "";
+    if (!(u >= 0) || u > 0.5) return InvalidArgument("bounds.u_max: each entry must be in [0, 0.5] rad");
+  return OkStatus();
 }
 
 double SignMargin(const Eigen::Matrix3d& Q, const SignBounds& bounds, double alpha, double beta, int p) {

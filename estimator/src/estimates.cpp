@@ -22,28 +22,32 @@ Eigen::Vector3d MeasurementZ(const Eigen::Vector3d& mean_reading, double g_model
   return (mean_reading - g_model * M) / g_model;
 }
 
-std::string CoarseOptions::Validate() const {
-  if (!(scale_threshold > 0) || scale_threshold > 0.5) return "coarse.scale_threshold must be in (0, 0.5]";
-  return "";
+Status CoarseOptions::Validate() const {
+  if (!(scale_threshold > 0) || scale_threshold > 0.5)
+    return InvalidArgument("coarse.scale_threshold must be in (0, 0.5]");
+  return OkStatus();
 }
 
-std::string EnvelopeBounds::Validate() const {
-  if (!(scale_max > 0 && scale_max <= 0.2)) return "bounds.scale_max must be in (0, 0.2]";
-  if (!(misalignment_max > 0 && misalignment_max <= 0.2)) return "bounds.misalignment_max must be in (0, 0.2] rad";
-  if (!(bias_max > 0 && bias_max <= 0.5)) return "bounds.bias_max must be in (0, 0.5] (fractions of g)";
-  return "";
+Status EnvelopeBounds::Validate() const {
+  if (!(scale_max > 0 && scale_max <= 0.2)) return InvalidArgument("bounds.scale_max must be in (0, 0.2]");
+  if (!(misalignment_max > 0 && misalignment_max <= 0.2))
+    return InvalidArgument("bounds.misalignment_max must be in (0, 0.2] rad");
+  if (!(bias_max > 0 && bias_max <= 0.5))
+    return InvalidArgument("bounds.bias_max must be in (0, 0.5] (fractions of g)");
+  return OkStatus();
 }
 
-std::string FineStageOptions::Validate() const {
-  if (max_iterations < 1 || max_iterations > 1000) return "fine.max_iterations must be in [1, 1000]";
-  if (!(update_tolerance > 0 && update_tolerance <= 0.5)) return "fine.update_tolerance must be in (0, 0.5]";
-  return "";
+Status FineStageOptions::Validate() const {
+  if (max_iterations < 1 || max_iterations > 1000) return InvalidArgument("fine.max_iterations must be in [1, 1000]");
+  if (!(update_tolerance > 0 && update_tolerance <= 0.5))
+    return InvalidArgument("fine.update_tolerance must be in (0, 0.5]");
+  return OkStatus();
 }
 
-std::string EstimationOptions::Validate() const {
-  if (!(g_model > 0)) return "g_model must be > 0";
-  if (sigma && !(*sigma > 0)) return "sigma must be > 0";
-  if (auto e = fine.Validate(); !e.empty()) return e;
+Status EstimationOptions::Validate() const {
+  if (!(g_model > 0)) return InvalidArgument("g_model must be > 0");
+  if (sigma && !(*sigma > 0)) return InvalidArgument("sigma must be > 0");
+  if (Status s = fine.Validate(); !s) return s;
   return coarse.Validate();
 }
 
@@ -128,8 +132,8 @@ EstimationResult EstimateFromMeasurements(const Plan& plan, const std::vector<Po
                                           const EstimationOptions& options) {
   EstimationResult result;
   EstimationSummary& summary = result.summary;
-  if (auto e = options.Validate(); !e.empty()) {
-    summary.message = e;
+  if (Status s = options.Validate(); !s) {
+    summary.message = s.error().message;
     return result;
   }
   const Eigen::Matrix3d& Q = plan.options.Q;

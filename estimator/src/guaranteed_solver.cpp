@@ -30,15 +30,17 @@ const char* ToString(SolveStatus s) {
   }
 }
 
-std::string SolverOptions::Validate() const {
-  if (!(support_threshold > 0) || support_threshold > 1e-3) return "solver.support_threshold must be in (0, 1e-3]";
-  if (!(ipopt_tolerance > 0) || ipopt_tolerance > 1e-4) return "solver.ipopt_tolerance must be in (0, 1e-4]";
-  if (ipopt_max_iterations < 1) return "solver.ipopt_max_iterations must be >= 1";
+Status SolverOptions::Validate() const {
+  if (!(support_threshold > 0) || support_threshold > 1e-3)
+    return InvalidArgument("solver.support_threshold must be in (0, 1e-3]");
+  if (!(ipopt_tolerance > 0) || ipopt_tolerance > 1e-4)
+    return InvalidArgument("solver.ipopt_tolerance must be in (0, 1e-4]");
+  if (ipopt_max_iterations < 1) return InvalidArgument("solver.ipopt_max_iterations must be >= 1");
   if (!(optimality_tolerance > 0) || optimality_tolerance > 1e-3)
-    return "solver.optimality_tolerance must be in (0, 1e-3]";
+    return InvalidArgument("solver.optimality_tolerance must be in (0, 1e-3]");
   if (!(fast_pricing_tolerance > 0) || fast_pricing_tolerance > 1e-6)
-    return "solver.fast_pricing_tolerance must be in (0, 1e-6]";
-  return "";
+    return InvalidArgument("solver.fast_pricing_tolerance must be in (0, 1e-6]");
+  return OkStatus();
 }
 
 std::string TargetSolution::BriefReport() const {

@@ -1034,17 +1034,17 @@ JointOptions JointOptions::ForSearch(JointSearch search) {
   return o;
 }
 
-std::string JointOptions::Validate() const {
-  if (!(tolerance >= 0 && tolerance <= 10)) return "plan.tolerance must be in [0, 10]";
-  if (!(milp_time_limit_s >= 0)) return "plan.milp_time_limit_s must be >= 0";
-  if (!(exchange_time_limit_s >= 0)) return "plan.exchange_time_limit_s must be >= 0";
+Status JointOptions::Validate() const {
+  if (!(tolerance >= 0 && tolerance <= 10)) return InvalidArgument("plan.tolerance must be in [0, 10]");
+  if (!(milp_time_limit_s >= 0)) return InvalidArgument("plan.milp_time_limit_s must be >= 0");
+  if (!(exchange_time_limit_s >= 0)) return InvalidArgument("plan.exchange_time_limit_s must be >= 0");
   if (!(exchange_max_moves >= 0 && exchange_max_moves <= 10000000))
-    return "plan.exchange_max_moves must be in [0, 10000000]";
-  if (!(pool_slack < 0 || pool_slack <= 1)) return "plan.pool_slack must be <= 1";
-  if (!(restarts >= 1 && restarts <= 100000)) return "plan.restarts must be in [1, 100000]";
+    return InvalidArgument("plan.exchange_max_moves must be in [0, 10000000]");
+  if (!(pool_slack < 0 || pool_slack <= 1)) return InvalidArgument("plan.pool_slack must be <= 1");
+  if (!(restarts >= 1 && restarts <= 100000)) return InvalidArgument("plan.restarts must be in [1, 100000]");
   if (!(local_search_iterations >= 0 && local_search_iterations <= 10000000))
-    return "plan.local_search_iterations must be in [0, 10000000]";
-  return "";
+    return InvalidArgument("plan.local_search_iterations must be in [0, 10000000]");
+  return OkStatus();
 }
 
 }  // namespace standcal::estimator

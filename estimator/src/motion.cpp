@@ -7,15 +7,16 @@
 
 namespace standcal::estimator {
 
-std::string MotionOptions::Validate() const {
+Status MotionOptions::Validate() const {
   for (int i = 0; i < 2; ++i) {
-    if (!(speed_deg_s[i] > 0)) return "plan.speed_deg_s: each axis' speed must be > 0 deg/s";
-    if (!(accel_deg_s2[i] > 0)) return "plan.accel_deg_s2: each axis' acceleration must be > 0 deg/s^2";
+    if (!(speed_deg_s[i] > 0)) return InvalidArgument("plan.speed_deg_s: each axis' speed must be > 0 deg/s");
+    if (!(accel_deg_s2[i] > 0))
+      return InvalidArgument("plan.accel_deg_s2: each axis' acceleration must be > 0 deg/s^2");
   }
-  if (!(settle_s >= 0)) return "plan.settle_s must be >= 0";
-  if (!(dwell_s >= 0)) return "plan.dwell_s must be >= 0";
-  if (!(block_settle_s >= 0)) return "the block settle time must be >= 0";
-  return "";
+  if (!(settle_s >= 0)) return InvalidArgument("plan.settle_s must be >= 0");
+  if (!(dwell_s >= 0)) return InvalidArgument("plan.dwell_s must be >= 0");
+  if (!(block_settle_s >= 0)) return InvalidArgument("the block settle time must be >= 0");
+  return OkStatus();
 }
 
 double TrapezoidMoveTime(double d, double v, double a) {

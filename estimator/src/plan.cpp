@@ -19,16 +19,16 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-std::string PlanOptions::Validate() const {
-  if (auto e = grid.Validate(); !e.empty()) return e;
-  if (auto e = ValidateRotation(Q); !e.empty()) return "mounting.Q: " + e;
-  if (auto e = bounds.Validate(); !e.empty()) return e;
-  if (auto e = envelope.Validate(); !e.empty()) return e;
-  if (sigma && !(*sigma > 0)) return "sigma: must be > 0 (units of z, fractions of g)";
-  if (auto e = solver.Validate(); !e.empty()) return e;
-  if (auto e = joint.Validate(); !e.empty()) return e;
-  if (auto e = motion.Validate(); !e.empty()) return e;
-  return "";
+Status PlanOptions::Validate() const {
+  if (Status s = grid.Validate(); !s) return s;
+  if (auto e = ValidateRotation(Q); !e.empty()) return InvalidArgument("mounting.Q: " + e);
+  if (Status s = bounds.Validate(); !s) return s;
+  if (Status s = envelope.Validate(); !s) return s;
+  if (sigma && !(*sigma > 0)) return InvalidArgument("sigma: must be > 0 (units of z, fractions of g)");
+  if (Status s = solver.Validate(); !s) return s;
+  if (Status s = joint.Validate(); !s) return s;
+  if (Status s = motion.Validate(); !s) return s;
+  return OkStatus();
 }
 
 PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibility_scan_max_points,
@@ -42,11 +42,11 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
       grid.Fail(axis, "expected [start, stop, step] in degrees (e.g. [0, 360, 1]), not a single value");
     const auto v = grid.Numbers(axis, 3, std::vector<double>{g.start_deg, g.stop_deg, g.step_deg});
     g = {v[0], v[1], v[2]};
-    if (auto e = g.Validate(grid.KeyPath(axis)); !e.empty())
+    if (Status s = g.Validate(grid.KeyPath(axis)); !s)
       grid.Fail(axis,
                 "expected [start, stop, step] in degrees with step > 0, start <= stop, "
                 "within [-360, 720]: " +
-                    e);
+                    s.error().message);
   }
 
   const config::Section mounting = root.Child("mounting");
@@ -124,7 +124,7 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   }
   o.motion.settle_s = plan.Number("settle_s", o.motion.settle_s, 0.0, 3600.0);
   o.motion.dwell_s = plan.Number("dwell_s", o.motion.dwell_s, 0.0, 36000.0);
-  if (auto e = o.Validate(); !e.empty()) root.Fail("", e);
+  if (Status s = o.Validate(); !s) root.Fail("", s.error().message);
 
   // A group (accelerometer) without one admissible grid point has no plan:
   // say so here, as a configuration error naming grid and bounds, rather than
@@ -269,7 +269,7 @@ Plan ComputeJointFromOwn(const PlanOptions& options, const Plan& own) {
 }
 
 Plan ComputePlan(const PlanOptions& options) {
-  if (options.joint.joint && options.Validate().empty()) return ComputeJointFromOwn(options, ComputeOwnOptima(options));
+  if (options.joint.joint && options.Validate().ok()) return ComputeJointFromOwn(options, ComputeOwnOptima(options));
   return ComputeOwnPlan(options);
 }
 
@@ -278,8 +278,8 @@ Plan ComputeOwnPlan(const PlanOptions& options) {
   Plan plan;
   plan.options = options;
   PlanSummary& s = plan.summary;
-  if (auto e = options.Validate(); !e.empty()) {
-    s.message = e;
+  if (Status v = options.Validate(); !v) {
+    s.message = v.error().message;
     return plan;
   }
   if (options.solver.kind == SolverKind::kFast) {

@@ -225,7 +225,7 @@ Plan JointPlanner::Obtain(const PlanOptions& options, PlanProvenance* how) {
   PlanProvenance& h = how ? *how : local;
   h = {};
   const auto t0 = Clock::now();
-  if (!options.joint.joint || !options.Validate().empty()) {
+  if (!options.joint.joint || !options.Validate().ok()) {
     Plan plan = ComputePlan(options);
     h.wall_seconds = Since(t0);
     return plan;

@@ -55,7 +55,7 @@ bool CommandServer::OpenListener() {
 }
 
 std::string CommandServer::Start() {
-  if (auto e = o_.Validate(); !e.empty()) return e;
+  if (Status s = o_.Validate(); !s) return s.error().message;
   if (o_.transport == CommandServerOptions::Transport::kPty) {
     if (auto e = pty_.Open(115200); !e.empty()) return "command pty: " + e;
     clients_.push_back({pty_.master(), "", std::nullopt});

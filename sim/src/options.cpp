@@ -64,77 +64,88 @@ uint16_t Knob(const Section& s, const std::string& key, uint16_t def) {
 }
 }  // namespace
 
-std::string ModbusOptions::Validate() const {
-  if (port < 0 || port > 65535) return "modbus.port must be in [0, 65535], got " + std::to_string(port);
-  if (unit_id < 1 || unit_id > 247) return "modbus.unit_id must be in [1, 247], got " + std::to_string(unit_id);
-  if (baud < 1200 || baud > 4000000) return "modbus.baud must be in [1200, 4000000], got " + std::to_string(baud);
-  return "";
+Status ModbusOptions::Validate() const {
+  if (port < 0 || port > 65535)
+    return InvalidArgument("modbus.port must be in [0, 65535], got " + std::to_string(port));
+  if (unit_id < 1 || unit_id > 247)
+    return InvalidArgument("modbus.unit_id must be in [1, 247], got " + std::to_string(unit_id));
+  if (baud < 1200 || baud > 4000000)
+    return InvalidArgument("modbus.baud must be in [1200, 4000000], got " + std::to_string(baud));
+  return OkStatus();
 }
 
-std::string StandOptions::Validate() const {
+Status StandOptions::Validate() const {
   for (double v : {kappa, alpha_star, epsilon, dalpha, dbeta})
     if (!std::isfinite(v) || std::abs(v) > 0.1)
-      return "stand error angles (kappa, alpha_star, epsilon, dalpha, dbeta) are radians and must be "
-             "small (|x| <= 0.1), got " +
-             Num(v);
+      return InvalidArgument(
+          "stand error angles (kappa, alpha_star, epsilon, dalpha, dbeta) are radians and must be "
+          "small (|x| <= 0.1), got " +
+          Num(v));
   for (int i = 0; i < 2; ++i) {
     if (!(speed_deg_s[i] > 0 && speed_deg_s[i] <= 655.35))
-      return "stand.speed_deg_s must be in (0, 655.35] (register unit 0.01 deg/s), got " + Num(speed_deg_s[i]);
+      return InvalidArgument("stand.speed_deg_s must be in (0, 655.35] (register unit 0.01 deg/s), got " +
+                             Num(speed_deg_s[i]));
     if (!(accel_deg_s2[i] > 0 && accel_deg_s2[i] <= 655.35))
-      return "stand.accel_deg_s2 must be in (0, 655.35] (register unit 0.01 deg/s^2), got " + Num(accel_deg_s2[i]);
+      return InvalidArgument("stand.accel_deg_s2 must be in (0, 655.35] (register unit 0.01 deg/s^2), got " +
+                             Num(accel_deg_s2[i]));
     if (!(initial_deg[i] >= 0 && initial_deg[i] <= 360))
-      return "stand.initial_deg must be in [0, 360], got " + Num(initial_deg[i]);
+      return InvalidArgument("stand.initial_deg must be in [0, 360], got " + Num(initial_deg[i]));
   }
-  if (!(overshoot > 0 && overshoot < 0.9)) return "stand.overshoot must be in (0, 0.9), got " + Num(overshoot);
+  if (!(overshoot > 0 && overshoot < 0.9))
+    return InvalidArgument("stand.overshoot must be in (0, 0.9), got " + Num(overshoot));
   if (!(settle_time_s > 0.001 && settle_time_s < 100))
-    return "stand.settle_time_s must be in (0.001, 100), got " + Num(settle_time_s);
+    return InvalidArgument("stand.settle_time_s must be in (0.001, 100), got " + Num(settle_time_s));
   if (!(encoder_noise_deg >= 0 && encoder_noise_deg < 1))
-    return "stand.encoder_noise_deg must be in [0, 1), got " + Num(encoder_noise_deg);
+    return InvalidArgument("stand.encoder_noise_deg must be in [0, 1), got " + Num(encoder_noise_deg));
   if (!(encoder_resolution_deg >= 0 && encoder_resolution_deg < 1))
-    return "stand.encoder_resolution_deg must be in [0, 1), got " + Num(encoder_resolution_deg);
+    return InvalidArgument("stand.encoder_resolution_deg must be in [0, 1), got " + Num(encoder_resolution_deg));
   if (!(controller_window_deg > 0 && controller_window_deg < 10))
-    return "stand.controller_window_deg must be in (0, 10), got " + Num(controller_window_deg);
+    return InvalidArgument("stand.controller_window_deg must be in (0, 10), got " + Num(controller_window_deg));
   if (!(in_position_time_s >= 0 && in_position_time_s < 100))
-    return "stand.in_position_time_s must be in [0, 100), got " + Num(in_position_time_s);
-  return "";
+    return InvalidArgument("stand.in_position_time_s must be in [0, 100), got " + Num(in_position_time_s));
+  return OkStatus();
 }
 
-std::string WarmupOptions::Validate() const {
-  if (!Finite3(amplitude) || !Finite3(after_move)) return "block.warmup amplitudes must be finite";
-  if (!(tau_s > 0)) return "block.warmup.tau_s must be > 0, got " + Num(tau_s);
-  return "";
+Status WarmupOptions::Validate() const {
+  if (!Finite3(amplitude) || !Finite3(after_move)) return InvalidArgument("block.warmup amplitudes must be finite");
+  if (!(tau_s > 0)) return InvalidArgument("block.warmup.tau_s must be > 0, got " + Num(tau_s));
+  return OkStatus();
 }
 
-std::string TemperatureOptions::Validate() const {
-  if (!(initial_c > -100 && initial_c < 200)) return "block.temperature.initial_c must be in (-100, 200)";
-  if (std::abs(initial_c + rise_c) >= 327) return "block.temperature out of the int16 0.01 degC range";
-  if (!(tau_s > 0)) return "block.temperature.tau_s must be > 0, got " + Num(tau_s);
-  return "";
+Status TemperatureOptions::Validate() const {
+  if (!(initial_c > -100 && initial_c < 200))
+    return InvalidArgument("block.temperature.initial_c must be in (-100, 200)");
+  if (std::abs(initial_c + rise_c) >= 327) return InvalidArgument("block.temperature out of the int16 0.01 degC range");
+  if (!(tau_s > 0)) return InvalidArgument("block.temperature.tau_s must be > 0, got " + Num(tau_s));
+  return OkStatus();
 }
 
-std::string BlockOptions::Validate() const {
-  if (auto err = estimator::ValidateRotation(Q); !err.empty()) return "block.Q: " + err;
+Status BlockOptions::Validate() const {
+  if (auto err = estimator::ValidateRotation(Q); !err.empty()) return InvalidArgument("block.Q: " + err);
   for (int p = 0; p < 3; ++p) {
     if (std::abs(gamma_plus(p)) > 0.1 || std::abs(gamma_minus(p)) > 0.1)
-      return "block.gamma_plus / gamma_minus must be small (|x| <= 0.1)";
+      return InvalidArgument("block.gamma_plus / gamma_minus must be small (|x| <= 0.1)");
     for (int j = 0; j < 3; ++j)
-      if (std::abs(gamma_offdiag(p, j)) > 0.1) return "block.gamma_offdiag entries must be small (|x| <= 0.1)";
+      if (std::abs(gamma_offdiag(p, j)) > 0.1)
+        return InvalidArgument("block.gamma_offdiag entries must be small (|x| <= 0.1)");
   }
   const auto& G = gamma_offdiag;
   if (gamma_structure == GammaStructure::kLower && (G(0, 1) != 0 || G(0, 2) != 0 || G(1, 2) != 0))
-    return "block.gamma_offdiag: gamma_structure lower allows only \"21\", \"31\", \"32\" "
-           "(got a non-zero upper entry)";
+    return InvalidArgument(
+        "block.gamma_offdiag: gamma_structure lower allows only \"21\", \"31\", \"32\" "
+        "(got a non-zero upper entry)");
   if (gamma_structure == GammaStructure::kSymmetric && (G(0, 1) != G(1, 0) || G(0, 2) != G(2, 0) || G(1, 2) != G(2, 1)))
-    return "block.gamma_offdiag: gamma_structure symmetric needs Gamma_pj == Gamma_jp";
-  if (vartheta.norm() > 0.1) return "block.vartheta is radians and must be small (|x| <= 0.1)";
-  if (!Finite3(bias) || bias.norm() > 10) return "block.bias (m/s^2) must be finite and |bias| <= 10";
-  if ((noise.array() < 0).any()) return "block.noise must be >= 0";
+    return InvalidArgument("block.gamma_offdiag: gamma_structure symmetric needs Gamma_pj == Gamma_jp");
+  if (vartheta.norm() > 0.1) return InvalidArgument("block.vartheta is radians and must be small (|x| <= 0.1)");
+  if (!Finite3(bias) || bias.norm() > 10) return InvalidArgument("block.bias (m/s^2) must be finite and |bias| <= 10");
+  if ((noise.array() < 0).any()) return InvalidArgument("block.noise must be >= 0");
   if (!(sample_rate_hz >= 1 && sample_rate_hz <= 4000))
-    return "block.sample_rate_hz must be in [1, 4000], got " + Num(sample_rate_hz);
-  if (!(scale > 0)) return "block.scale must be > 0 (m/s^2 per count), got " + Num(scale);
-  if (30.0 / scale > 2.1e9) return "block.scale too small: 3 g would overflow int32 counts";
-  if (auto e = format.Validate(); !e.empty()) return "block.format (" + format.source + "): " + e;
-  if (auto e = drivers::EncodeProblem(format); !e.empty()) return "block.format " + format.name + ": " + e;
+    return InvalidArgument("block.sample_rate_hz must be in [1, 4000], got " + Num(sample_rate_hz));
+  if (!(scale > 0)) return InvalidArgument("block.scale must be > 0 (m/s^2 per count), got " + Num(scale));
+  if (30.0 / scale > 2.1e9) return InvalidArgument("block.scale too small: 3 g would overflow int32 counts");
+  if (auto e = format.Validate(); !e.empty()) return InvalidArgument("block.format (" + format.source + "): " + e);
+  if (auto e = drivers::EncodeProblem(format); !e.empty())
+    return InvalidArgument("block.format " + format.name + ": " + e);
   // Every integer channel must hold 1.5 g (15 m/s^2) at this scale: the
   // readings at rest are 1 g plus the block's errors.
   for (int p = 0; p < 3; ++p) {
@@ -144,19 +155,21 @@ std::string BlockOptions::Validate() const {
     const double max =
         std::ldexp(1.0, static_cast<int>(drivers::FieldBytes(f.type) * 8) - (drivers::IsSigned(f.type) ? 1 : 0));
     if (raw >= max)
-      return "block.scale " + Num(scale) + " too small for block.format " + format.name + ": 1.5 g is " + Num(raw) +
-             " on a " + drivers::ToString(f.type) + " channel (at most " + Num(max - 1) + ")";
+      return InvalidArgument("block.scale " + Num(scale) + " too small for block.format " + format.name +
+                             ": 1.5 g is " + Num(raw) + " on a " + drivers::ToString(f.type) + " channel (at most " +
+                             Num(max - 1) + ")");
   }
-  if (!Finite3(drift)) return "block.drift must be finite";
-  if (auto e = warmup.Validate(); !e.empty()) return e;
-  if (auto e = temperature.Validate(); !e.empty()) return e;
-  return "";
+  if (!Finite3(drift)) return InvalidArgument("block.drift must be finite");
+  if (Status s = warmup.Validate(); !s) return s;
+  if (Status s = temperature.Validate(); !s) return s;
+  return OkStatus();
 }
 
-std::string GravityOptions::Validate() const {
-  if (!(g > 9.7 && g < 9.9)) return "gravity.g must be in (9.7, 9.9) m/s^2, got " + Num(g);
-  if (!(g_model > 9.7 && g_model < 9.9)) return "gravity.g_model must be in (9.7, 9.9) m/s^2, got " + Num(g_model);
-  return "";
+Status GravityOptions::Validate() const {
+  if (!(g > 9.7 && g < 9.9)) return InvalidArgument("gravity.g must be in (9.7, 9.9) m/s^2, got " + Num(g));
+  if (!(g_model > 9.7 && g_model < 9.9))
+    return InvalidArgument("gravity.g_model must be in (9.7, 9.9) m/s^2, got " + Num(g_model));
+  return OkStatus();
 }
 
 namespace {
@@ -204,35 +217,37 @@ bool FaultOptions::NeedsStableBlockPath() const {
   return false;
 }
 
-std::string FaultOptions::Validate() const {
-  if (stall_axis > 1) return "faults.stall_axis must be 0 (alpha) or 1 (beta)";
+Status FaultOptions::Validate() const {
+  if (stall_axis > 1) return InvalidArgument("faults.stall_axis must be 0 (alpha) or 1 (beta)");
   for (size_t i = 0; i < schedule.size(); ++i) {
     const auto& e = schedule[i];
     if (FaultKnobRegister(e.knob) == -2)
-      return "faults.schedule[" + std::to_string(i) + "].knob must be one of " + KnobNames() + ", got '" + e.knob + "'";
-    if (!(e.at_s >= 0)) return "faults.schedule[" + std::to_string(i) + "].at_s must be >= 0";
-    if (i > 0 && e.at_s < schedule[i - 1].at_s) return "faults.schedule must be sorted by at_s";
+      return InvalidArgument("faults.schedule[" + std::to_string(i) + "].knob must be one of " + KnobNames() +
+                             ", got '" + e.knob + "'");
+    if (!(e.at_s >= 0)) return InvalidArgument("faults.schedule[" + std::to_string(i) + "].at_s must be >= 0");
+    if (i > 0 && e.at_s < schedule[i - 1].at_s) return InvalidArgument("faults.schedule must be sorted by at_s");
   }
-  return "";
+  return OkStatus();
 }
 
-std::string SimOptions::Validate() const {
+Status SimOptions::Validate() const {
   if (!(time_scale >= 0.01 && time_scale <= 10000))
-    return "time_scale must be in [0.01, 10000], got " + Num(time_scale);
+    return InvalidArgument("time_scale must be in [0.01, 10000], got " + Num(time_scale));
   if (!(physics_step_s >= 1e-5 && physics_step_s <= 0.01))
-    return "physics_step_s must be in [1e-5, 0.01], got " + Num(physics_step_s);
-  for (auto e : {modbus.Validate(), stand.Validate(), block.Validate(), gravity.Validate(), faults.Validate(),
-                 command.Validate()})
-    if (!e.empty()) return e;
-  return "";
+    return InvalidArgument("physics_step_s must be in [1e-5, 0.01], got " + Num(physics_step_s));
+  for (const Status& s : {modbus.Validate(), stand.Validate(), block.Validate(), gravity.Validate(), faults.Validate(),
+                          command.Validate()})
+    if (!s) return s;
+  return OkStatus();
 }
 
-std::string CommandServerOptions::Validate() const {
-  if (!enabled) return "";
-  if (auto e = set.Validate(); !e.empty()) return "command.description (" + set.source + "): " + e;
-  if (set.UsesAddress() && Address() < 0) return "command.address is required: the command set sends {address}";
-  if (port < 0 || port > 65535) return "command.port must be 0..65535";
-  return "";
+Status CommandServerOptions::Validate() const {
+  if (!enabled) return OkStatus();
+  if (auto e = set.Validate(); !e.empty()) return InvalidArgument("command.description (" + set.source + "): " + e);
+  if (set.UsesAddress() && Address() < 0)
+    return InvalidArgument("command.address is required: the command set sends {address}");
+  if (port < 0 || port > 65535) return InvalidArgument("command.port must be 0..65535");
+  return OkStatus();
 }
 
 SimOptions LoadSimOptions(const Section& root) {
@@ -269,7 +284,7 @@ SimOptions LoadSimOptions(const Section& root) {
   st.controller_window_deg = s.Number("controller_window_deg", st.controller_window_deg);
   st.in_position_time_s = s.Number("in_position_time_s", st.in_position_time_s, 0);
   st.initial_deg = Pair(s, "initial_deg", st.initial_deg);
-  if (auto e = st.Validate(); !e.empty()) s.Fail("", e);
+  if (Status v = st.Validate(); !v) s.Fail("", v.error().message);
 
   const Section b = root.Child("block");
   b.RejectUnknownKeys({"Q", "mounting", "gamma_plus", "gamma_minus", "gamma_offdiag", "gamma_structure", "vartheta",
@@ -356,13 +371,13 @@ SimOptions LoadSimOptions(const Section& root) {
   bl.temperature.initial_c = t.Number("initial_c", bl.temperature.initial_c);
   bl.temperature.rise_c = t.Number("rise_c", bl.temperature.rise_c);
   bl.temperature.tau_s = t.Number("tau_s", bl.temperature.tau_s);
-  if (auto e = bl.Validate(); !e.empty()) b.Fail("", e);
+  if (Status v = bl.Validate(); !v) b.Fail("", v.error().message);
 
   const Section g = root.Child("gravity");
   g.RejectUnknownKeys({"g", "g_model"});
   o.gravity.g = g.Number("g", o.gravity.g);
   o.gravity.g_model = g.Number("g_model", o.gravity.g_model);
-  if (auto e = o.gravity.Validate(); !e.empty()) g.Fail("", e);
+  if (Status v = o.gravity.Validate(); !v) g.Fail("", v.error().message);
 
   const Section f = root.Child("faults");
   f.RejectUnknownKeys({"response_delay_ms",
@@ -450,10 +465,10 @@ SimOptions LoadSimOptions(const Section& root) {
     if (co.transport == CommandServerOptions::Transport::kPty && c.Has("port"))
       c.Fail("port", "only for transport tcp");
     co.address = c.Integer("address", -1, -1, 99999999);
-    if (auto e = co.Validate(); !e.empty()) c.Fail("", e);
+    if (Status v = co.Validate(); !v) c.Fail("", v.error().message);
   }
 
-  if (auto e = o.Validate(); !e.empty()) root.Fail("", e);
+  if (Status v = o.Validate(); !v) root.Fail("", v.error().message);
   return o;
 }
 

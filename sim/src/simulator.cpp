@@ -595,7 +595,7 @@ void Simulator::Impl::RtuLoop() {
 
 std::string Simulator::Impl::Start() {
   if (started) return "already started";
-  if (auto e = o.Validate(); !e.empty()) return e;
+  if (standcal::Status s = o.Validate(); !s) return s.error().message;  // Impl::Status() hides the type
   map = modbus_mapping_new(0, 0, reg::kMapSize, 0);
   if (!map) return "modbus_mapping_new failed";
   {

@@ -93,8 +93,8 @@ int main(int argc, char** argv) {
   if (seed) options.seed = *seed;
   if (time_scale) options.time_scale = *time_scale;
   if (port) options.modbus.port = *port;
-  if (auto err = options.Validate(); !err.empty()) {
-    std::fprintf(stderr, "standsim: invalid options: %s\n", err.c_str());
+  if (Status s = options.Validate(); !s) {
+    std::fprintf(stderr, "standsim: invalid options: %s\n", s.error().message.c_str());
     return 2;
   }
 

@@ -273,7 +273,7 @@ TEST_CASE("CheckOptions: YAML overrides defaults - typos and bad values are reje
   CHECK(o.min_samples == 500);
   CHECK(o.transient_max_fraction == 0.3);
   CHECK(o.accel_trend_max == CheckOptions{}.accel_trend_max);
-  CHECK(o.Validate().empty());
+  CHECK(o.Validate().ok());
 
   auto typo = config::Section::LoadString("checks:\n  angle_sprad_max_deg: 1\n", "test.yaml");
   CHECK_THROWS_AS(CheckOptions::FromYaml(typo.Child("checks")), config::ConfigError);
@@ -299,10 +299,10 @@ TEST_CASE("CheckOptions: YAML overrides defaults - typos and bad values are reje
 
   CheckOptions manual;
   manual.min_samples = 2;
-  CHECK_FALSE(manual.Validate().empty());
+  CHECK_FALSE(manual.Validate().ok());
   manual = CheckOptions{};
   manual.accel_spread_max = -1;
-  CHECK(manual.Validate().find("accel_spread_max") != std::string::npos);
+  CHECK(manual.Validate().error().message.find("accel_spread_max") != std::string::npos);
 }
 
 // The block-settle step compares consecutive window means; a decaying

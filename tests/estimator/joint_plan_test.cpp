@@ -289,7 +289,7 @@ TEST_CASE("plan: section is parsed and checked") {
       config::Section::LoadFile(std::string(STANDCAL_SOURCE_DIR) + "/config/paper-2022-joint.yaml"));
   CHECK(shipped.joint.joint);
   CHECK(shipped.joint.tolerance == 0.0);
-  CHECK(shipped.Validate().empty());
+  CHECK(shipped.Validate().ok());
   const auto d = PlanOptions::FromYaml(config::Section::LoadString("convention: A1\n", "p.yaml"));
   CHECK(!d.joint.joint);
   CHECK(d.motion.speed_deg_s[0] == 20);

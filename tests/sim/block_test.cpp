@@ -120,7 +120,7 @@ TEST_CASE("block stream: 4 kHz blocks, and a bit error rate on the line (knob 12
   e.g = 9.81;
   sim::BlockOptions b = QuietBlock();
   b.sample_rate_hz = 4000;  // a MEMS block's rate
-  REQUIRE(b.Validate() == "");
+  REQUIRE(b.Validate().ok());
   sim::BlockStream s(b, e, 3);
   drivers::FrameParser p;
   std::vector<uint8_t> bytes;
@@ -130,7 +130,7 @@ TEST_CASE("block stream: 4 kHz blocks, and a bit error rate on the line (knob 12
   CHECK(frames.back().counter == 3999);
   sim::BlockOptions too_fast = b;
   too_fast.sample_rate_hz = 4001;
-  CHECK_THAT(too_fast.Validate(), Catch::Contains("[1, 4000]"));
+  CHECK_THAT(too_fast.Validate().error().message, Catch::Contains("[1, 4000]"));
 
   // 1e-4 per bit, 176 bits a frame: about 1.7 % of frames hit, independently.
   s.SetBitErrorRate(1e-4);

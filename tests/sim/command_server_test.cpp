@@ -192,7 +192,7 @@ TEST_CASE("block stream: every shipped format is written as the parser reads it,
     sim::BlockOptions b;
     b.format = drivers::BlockFormat::FromYaml(config::Section::LoadFile(kDevices + "/" + f));
     b.scale = std::string(f).find("ascii") != std::string::npos ? 9.80665e-3 : 2e-6;
-    REQUIRE(b.Validate().empty());
+    REQUIRE(b.Validate().ok());
     sim::TrueErrors e;
     sim::BlockStream stream(b, e, 1, 65530);
     std::vector<uint8_t> bytes(b.format.terminator.begin(), b.format.terminator.end());

@@ -229,7 +229,7 @@ TEST_CASE("config: keys, defaults and errors", "[sim][config]") {
   using config::Section;
   const auto load = [](const std::string& text) { return sim::LoadSimOptions(Section::LoadString(text, "test.yaml")); };
   SECTION("defaults are valid") {
-    CHECK(sim::SimOptions().Validate().empty());
+    CHECK(sim::SimOptions().Validate().ok());
     const auto o = load("");
     CHECK(o.modbus.transport == sim::Transport::kTcp);
     CHECK(o.block.sample_rate_hz == 100);

@@ -167,7 +167,7 @@ ControlServer::Stats ControlServer::stats() const {
 
 Status ControlServer::Start() {
   if (running()) return MakeError(Error::Code::kInvalidArgument, "control server already running");
-  if (std::string why = options_.Validate(); !why.empty()) return MakeError(Error::Code::kInvalidArgument, why);
+  if (Status s = options_.Validate(); !s) return s.error();
   group_gid_.reset();
   if (!options_.group.empty()) {
     Result<gid_t> gid = LookupGroup(options_.group);

@@ -29,22 +29,23 @@ std::optional<double> AccuracyOptions::RequiredFor(const std::string& name) cons
   return std::nullopt;
 }
 
-std::string AccuracyOptions::Validate() const {
+Status AccuracyOptions::Validate() const {
   if (groups.empty() && parameters.empty())
-    return "at least one required guaranteed error: a group (stand_angles, scale_factors, misalignments, biases) "
-           "or a parameter by name (e.g. U11_plus)";
+    return InvalidArgument(
+        "at least one required guaranteed error: a group (stand_angles, scale_factors, misalignments, biases) "
+        "or a parameter by name (e.g. U11_plus)");
   for (const auto& [k, v] : groups)
-    if (!(v > 0) || !std::isfinite(v)) return k + " must be a positive number";
+    if (!(v > 0) || !std::isfinite(v)) return InvalidArgument(k + " must be a positive number");
   for (const auto& [k, v] : parameters)
-    if (!(v > 0) || !std::isfinite(v)) return k + " must be a positive number";
-  if (!(coverage >= 1 && coverage <= 10)) return "coverage must be in [1, 10]";
-  if (tolerances.empty()) return "tolerances must list at least one tolerance";
+    if (!(v > 0) || !std::isfinite(v)) return InvalidArgument(k + " must be a positive number");
+  if (!(coverage >= 1 && coverage <= 10)) return InvalidArgument("coverage must be in [1, 10]");
+  if (tolerances.empty()) return InvalidArgument("tolerances must list at least one tolerance");
   for (double t : tolerances)
-    if (!(t >= 0 && t <= 1)) return "tolerances must be in [0, 1]";
+    if (!(t >= 0 && t <= 1)) return InvalidArgument("tolerances must be in [0, 1]");
   for (double d : dwell_s)
-    if (!(d > 0)) return "dwell_s must be positive";
-  if (!(characterisation_s > 0)) return "characterisation_s must be positive";
-  return "";
+    if (!(d > 0)) return InvalidArgument("dwell_s must be positive");
+  if (!(characterisation_s > 0)) return InvalidArgument("characterisation_s must be positive");
+  return OkStatus();
 }
 
 AccuracyOptions AccuracyOptions::FromYaml(const config::Section& s) {
@@ -82,7 +83,7 @@ AccuracyOptions AccuracyOptions::FromYaml(const config::Section& s) {
     if (!(d >= 0.01 && d <= 36000)) s.Fail("dwell_s", "dwells in stand seconds, each in [0.01, 36000]");
   for (double t : o.tolerances)
     if (!(t >= 0 && t <= 1)) s.Fail("tolerances", "joint-plan tolerances, each in [0, 1] (e.g. [0, 0.05, 0.1])");
-  if (std::string why = o.Validate(); !why.empty()) s.Fail("", why);
+  if (Status v = o.Validate(); !v) s.Fail("", v.error().message);
   return o;
 }
 

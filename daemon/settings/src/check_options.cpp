@@ -6,30 +6,30 @@
 
 namespace standcal::settings {
 
-std::string CheckOptions::Validate() const {
+Status CheckOptions::Validate() const {
   auto positive = [](double v) { return std::isfinite(v) && v > 0; };
-  if (!positive(angle_spread_max_deg)) return "checks.angle_spread_max_deg must be > 0";
-  if (!positive(angle_trend_max_deg_s)) return "checks.angle_trend_max_deg_s must be > 0";
-  if (!positive(accel_spread_max)) return "checks.accel_spread_max must be > 0";
-  if (!positive(accel_trend_max)) return "checks.accel_trend_max must be > 0";
-  if (!positive(accel_mean_stability_max)) return "checks.accel_mean_stability_max must be > 0";
-  if (min_samples < 3) return "checks.min_samples must be >= 3 (a trend needs 3 points)";
-  if (min_angle_samples < 1) return "checks.min_angle_samples must be >= 1";
+  if (!positive(angle_spread_max_deg)) return InvalidArgument("checks.angle_spread_max_deg must be > 0");
+  if (!positive(angle_trend_max_deg_s)) return InvalidArgument("checks.angle_trend_max_deg_s must be > 0");
+  if (!positive(accel_spread_max)) return InvalidArgument("checks.accel_spread_max must be > 0");
+  if (!positive(accel_trend_max)) return InvalidArgument("checks.accel_trend_max must be > 0");
+  if (!positive(accel_mean_stability_max)) return InvalidArgument("checks.accel_mean_stability_max must be > 0");
+  if (min_samples < 3) return InvalidArgument("checks.min_samples must be >= 3 (a trend needs 3 points)");
+  if (min_angle_samples < 1) return InvalidArgument("checks.min_angle_samples must be >= 1");
   if (!(transient_max_fraction >= 0 && transient_max_fraction < 1))
-    return "checks.transient_max_fraction must be in [0, 1)";
+    return InvalidArgument("checks.transient_max_fraction must be in [0, 1)");
   if (!(transient_step_fraction > 0 && transient_step_fraction <= 1))
-    return "checks.transient_step_fraction must be in (0, 1]";
+    return InvalidArgument("checks.transient_step_fraction must be in (0, 1]");
   if (!(trend_significance_sigma >= 0 && std::isfinite(trend_significance_sigma)))
-    return "checks.trend_significance_sigma must be >= 0";
+    return InvalidArgument("checks.trend_significance_sigma must be >= 0");
   if (!(accel_spread_min >= 0 && accel_spread_min < accel_spread_max))
-    return "checks.accel_spread_min must be >= 0 and below checks.accel_spread_max";
+    return InvalidArgument("checks.accel_spread_min must be >= 0 and below checks.accel_spread_max");
   if (!(accel_constant_max_fraction > 0 && accel_constant_max_fraction <= 1))
-    return "checks.accel_constant_max_fraction must be in (0, 1]";
-  if (!std::isnan(accel_abs_max) && !(accel_abs_max > 0)) return "checks.accel_abs_max must be > 0";
+    return InvalidArgument("checks.accel_constant_max_fraction must be in (0, 1]");
+  if (!std::isnan(accel_abs_max) && !(accel_abs_max > 0)) return InvalidArgument("checks.accel_abs_max must be > 0");
   if (!(max_missing_fraction >= 0 && max_missing_fraction <= 0.5))
-    return "checks.max_missing_fraction must be in [0, 0.5]";
-  if (max_gap_samples < 0) return "checks.max_gap_samples must be >= 0";
-  return "";
+    return InvalidArgument("checks.max_missing_fraction must be in [0, 0.5]");
+  if (max_gap_samples < 0) return InvalidArgument("checks.max_gap_samples must be >= 0");
+  return OkStatus();
 }
 
 CheckOptions CheckOptions::FromYaml(const config::Section& s) {
@@ -55,7 +55,7 @@ CheckOptions CheckOptions::FromYaml(const config::Section& s) {
   o.sigma_coverage = s.Number("sigma_coverage", o.sigma_coverage, 0.0, 100.0);
   o.max_missing_fraction = s.Number("max_missing_fraction", o.max_missing_fraction, 0.0, 0.5);
   o.max_gap_samples = s.Integer("max_gap_samples", o.max_gap_samples, 0);
-  if (std::string why = o.Validate(); !why.empty()) s.Fail("", why);
+  if (Status v = o.Validate(); !v) s.Fail("", v.error().message);
   return o;
 }
 

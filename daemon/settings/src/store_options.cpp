@@ -4,10 +4,10 @@
 
 namespace standcal::settings {
 
-std::string RunStoreOptions::Validate() const {
-  if (data_dir.empty()) return "store.data_dir must not be empty";
-  if (busy_timeout_ms < 0) return "store.busy_timeout_ms must be >= 0";
-  return "";
+Status RunStoreOptions::Validate() const {
+  if (data_dir.empty()) return InvalidArgument("store.data_dir must not be empty");
+  if (busy_timeout_ms < 0) return InvalidArgument("store.busy_timeout_ms must be >= 0");
+  return OkStatus();
 }
 
 RunStoreOptions RunStoreOptions::FromYaml(const config::Section& s) {
@@ -17,7 +17,7 @@ RunStoreOptions RunStoreOptions::FromYaml(const config::Section& s) {
   o.store_raw_samples = s.Boolean("store_raw_samples", o.store_raw_samples);
   o.busy_timeout_ms = static_cast<int>(s.Integer("busy_timeout_ms", o.busy_timeout_ms, 0, 600000));
   o.plan_cache_dir = s.String("plan_cache_dir", o.plan_cache_dir);
-  if (std::string why = o.Validate(); !why.empty()) s.Fail("", why);
+  if (Status v = o.Validate(); !v) s.Fail("", v.error().message);
   return o;
 }
 

@@ -298,7 +298,7 @@ RunStore::~RunStore() {
 
 Result<RunStore> RunStore::Create(const settings::RunStoreOptions& options, const NewRun& run,
                                   const std::vector<PlannedPosition>& plan) {
-  if (std::string why = options.Validate(); !why.empty()) return MakeError(Error::Code::kInvalidArgument, why);
+  if (Status s = options.Validate(); !s) return s.error();
   const std::string run_id = run.run_id.empty() ? MakeRunId() : run.run_id;
   if (run_id.find('/') != std::string::npos || run_id == "." || run_id == "..")
     return MakeError(Error::Code::kInvalidArgument, "run id '" + run_id + "' is not a file name");

@@ -8,8 +8,10 @@
 //  * Configuration loaders (`Options::FromYaml`, `LoadDaemonConfig`, the
 //    plan loader) run at start-up and throw config::ConfigError naming the
 //    file, the key path and what is allowed. Nothing else throws on purpose.
-//  * An options struct's `Validate()` is a pure predicate for those loaders
-//    and for fuzzing: "" when valid, else the problem in words.
+//  * An options struct's `Validate()` is a pure check for those loaders and
+//    for fuzzing: a [[nodiscard]] `Status`, ok when valid, else
+//    kInvalidArgument with the problem in words (`InvalidArgument` below).
+//    The loaders turn it into a ConfigError naming the file and key.
 //  * Every operation that can fail at run time — a device request, a store
 //    transaction, a socket, a step of the run loop — returns `Status` or
 //    `Result<T>`. Both are [[nodiscard]]: ignoring one is a compile warning
@@ -122,5 +124,9 @@ struct Ok {};
 using Status = Result<Ok>;
 inline Status OkStatus() { return Ok{}; }
 inline Error MakeError(Error::Code code, std::string message) { return Error{code, std::move(message)}; }
+// What an options struct's Validate() returns for options that are not valid.
+inline Error InvalidArgument(std::string message) {
+  return MakeError(Error::Code::kInvalidArgument, std::move(message));
+}
 
 }  // namespace standcal

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/estimator/model.hpp"
 
 namespace standcal::estimator {
@@ -18,14 +19,14 @@ struct GridAxis {
   // Number of grid values, stop included when it lies on the grid (to 1e-9 of a step).
   int Count() const;
   double Value(int i) const { return start_deg + i * step_deg; }
-  std::string Validate(const std::string& name) const;
+  [[nodiscard]] Status Validate(const std::string& name) const;
 };
 
 // The paper's grid: 1° on [0°, 360°] × [0°, 360°].
 struct Grid {
   GridAxis alpha;
   GridAxis beta;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
   long NumPoints() const { return long(alpha.Count()) * beta.Count(); }
 };
 
@@ -36,7 +37,7 @@ struct SignBounds {
   Eigen::Vector3d v_max = Eigen::Vector3d::Zero();
   double u12 = 0.0, u13 = 0.0, u23 = 0.0;
   double u_max(int p, int j) const;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 // |M_p| − s_p(α, β) (MODEL.md §4): admissible for group p when it exceeds

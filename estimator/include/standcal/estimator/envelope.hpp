@@ -7,13 +7,15 @@
 // plausibility check uses them, and estimates outside them are refused.
 #include <string>
 
+#include "standcal/common/result.hpp"
+
 namespace standcal::estimator {
 
 struct EnvelopeBounds {
   double scale_max = 0.1;          // |U_pp±|: scale errors up to 10 %
   double misalignment_max = 0.05;  // |Γ21|, |Γ31|, |Γ32|, rad
   double bias_max = 0.1;           // |w_p|, fractions of ĝ
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 }  // namespace standcal::estimator

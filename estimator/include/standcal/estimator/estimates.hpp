@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/estimator/plan.hpp"
 
 namespace standcal::estimator {
@@ -46,7 +47,7 @@ struct CoarseOptions {
   double scale_threshold = 2e-3;
   bool force = false;
   bool enabled = true;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 struct CoarseCalibration {
@@ -77,7 +78,7 @@ struct FineStageOptions {
   // Iterate until every target's update is below this fraction of the smallest
   // guaranteed error (without sigma: of 1e-9).
   double update_tolerance = 1e-3;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 struct EstimationOptions {
@@ -86,7 +87,7 @@ struct EstimationOptions {
   CoarseOptions coarse;
   FineStageOptions fine;
   // The a-priori bounds are the plan's (plan.options.bounds, .envelope).
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 // The interval of a target over every parameter vector that fits the data

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/estimator/admissible.hpp"
 #include "standcal/estimator/model.hpp"
 
@@ -43,7 +44,7 @@ struct SolverOptions {
   // Fast solver: a candidate improves the restricted LP when |f̄ᵀλ| exceeds
   // 1 + this; the solve ends when no candidate of the grid does.
   double fast_pricing_tolerance = 1e-12;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 enum class SolveStatus { kOptimal, kInfeasible, kFailed };

@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "standcal/common/result.hpp"
+
 namespace standcal::estimator {
 
 // `plan: {speed_deg_s: [α, β], accel_deg_s2: [α, β], settle_s, dwell_s}`.
@@ -27,7 +29,7 @@ struct MotionOptions {
   // settle (run.block_settle_min_s + 2 × run.block_settle_window_s, the least
   // the settle test can take); no `plan:` key, 0 for `standcal plan`.
   double block_settle_s = 0.0;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 // Time of a rest-to-rest trapezoidal (or triangular) move over `distance_deg`

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/estimator/admissible.hpp"
 #include "standcal/estimator/envelope.hpp"
@@ -53,7 +54,7 @@ struct JointOptions {
   // The defaults of `search` (restarts, local_search_iterations,
   // exchange_time_limit_s, exchange_max_moves); the other keys override them.
   static JointOptions ForSearch(JointSearch search);
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 // The defaults that depend on the command: `standcal plan` keeps the
@@ -78,7 +79,7 @@ struct PlanOptions {
   SolverOptions solver;
   JointOptions joint;    // `plan:` section
   MotionOptions motion;  // `plan:` section (ordering, run time)
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
   // Reads `grid`, `mounting`, `bounds`, `convention`, `sigma`, `solver`, `plan` from the
   // top level of `root` (other top-level keys are left to their owners).
   // Throws config::ConfigError (start-up only).

@@ -1,7 +1,8 @@
 #pragma once
 // Options of the simulator (standsim), one struct per YAML section. Every
 // struct has in-class defaults (the built-in "realistic" stand and block) and a
-// Validate() that returns an error message ("" when valid). Keys and units:
+// Validate() that returns a Status (kInvalidArgument with the problem in words
+// when not valid; standcal/common/result.hpp). Keys and units:
 // docs/simulator.md.
 //
 // Units: small error angles (kappa, alpha_star, epsilon, dalpha, dbeta,
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/drivers/block_format.hpp"
 #include "standcal/drivers/command_set.hpp"
@@ -28,7 +30,7 @@ struct ModbusOptions {
   int port = 0;  // TCP: 0 = any free port on 127.0.0.1
   int unit_id = 1;
   int baud = 115200;  // RTU: used for the inter-frame gap and the server's termios
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 struct StandOptions {
@@ -48,7 +50,7 @@ struct StandOptions {
   double controller_window_deg = 1e-3;          // the controller's own in-position window
   double in_position_time_s = 0.05;             // time inside the window before "in position"
   std::array<double, 2> initial_deg{0.0, 0.0};  // encoder angles at start
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 enum class GammaStructure { kLower, kSymmetric, kGeneral };
@@ -60,7 +62,7 @@ struct WarmupOptions {
   Eigen::Vector3d amplitude{2e-3, -1.5e-3, 3e-3};
   Eigen::Vector3d after_move{0.0, 0.0, 0.0};
   double tau_s = 30.0;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 struct TemperatureOptions {
@@ -68,7 +70,7 @@ struct TemperatureOptions {
   double initial_c = 24.0;
   double rise_c = 1.5;
   double tau_s = 600.0;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 struct BlockOptions {
@@ -92,13 +94,13 @@ struct BlockOptions {
   WarmupOptions warmup;
   Eigen::Vector3d drift{2e-6, -1e-6, 1.5e-6};  // slow linear drift, m/s² per s
   TemperatureOptions temperature;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 struct GravityOptions {
   double g = 9.81562;     // true local gravity, m/s²
   double g_model = 9.81;  // ĝ, the value the estimator uses
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 // Fault knobs (docs/simulator.md, registers 100–119); values are the register
@@ -143,7 +145,7 @@ struct FaultOptions {
   };
   std::vector<Scheduled> schedule;    // sorted by at_s
   bool NeedsStableBlockPath() const;  // a scheduled block_port_gone_ms
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 // `command:` — serve a command-set stand (docs/protocols.md §5) instead of
@@ -158,7 +160,7 @@ struct CommandServerOptions {
   int port = 0;       // TCP on 127.0.0.1; 0 = any free port
   long address = -1;  // the stand's address; -1: the description's default
   long Address() const { return address >= 0 ? address : set.address ? *set.address : -1; }
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 struct SimOptions {
@@ -171,7 +173,7 @@ struct SimOptions {
   GravityOptions gravity;
   FaultOptions faults;
   CommandServerOptions command;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
 };
 
 // Parses the whole file's top level. Unknown keys, wrong types and values out

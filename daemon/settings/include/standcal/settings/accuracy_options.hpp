@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/config/section.hpp"
 
 namespace standcal::settings {
@@ -39,7 +40,7 @@ struct AccuracyOptions {
 
   // The required guaranteed error of a target, if any.
   std::optional<double> RequiredFor(const std::string& target_name) const;
-  std::string Validate() const;  // "" when valid
+  [[nodiscard]] Status Validate() const;
   // Throws config::ConfigError naming the key (start-up only).
   static AccuracyOptions FromYaml(const config::Section& accuracy);
 };

@@ -4,6 +4,8 @@
 #include <limits>
 #include <string>
 
+#include "standcal/common/result.hpp"
+
 namespace standcal::config {
 class Section;
 }
@@ -53,7 +55,7 @@ struct CheckOptions {
   long max_gap_samples = 10;
 
   // "" when consistent, else what is wrong (for people).
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
   // Reads the `checks:` mapping; keys absent keep the defaults above. Unknown
   // keys and out-of-range values throw config::ConfigError (start-up only).
   static CheckOptions FromYaml(const config::Section& checks);

@@ -2,6 +2,8 @@
 // `control:` — the control socket (standcal/control/control_socket.hpp).
 #include <string>
 
+#include "standcal/common/result.hpp"
+
 namespace standcal::config {
 class Section;
 }
@@ -17,7 +19,7 @@ struct ControlSocketOptions {
   int max_request_bytes = 4096;        // a longer line gets an error reply and is closed
   int max_clients = 16;                // more concurrent connections are refused
   int client_idle_timeout_ms = 10000;  // connections idle this long are closed
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
   static ControlSocketOptions FromYaml(const config::Section& control);  // throws ConfigError
 };
 

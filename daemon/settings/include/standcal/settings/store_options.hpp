@@ -2,6 +2,8 @@
 // `store:` — where runs are kept (standcal/store/run_store.hpp).
 #include <string>
 
+#include "standcal/common/result.hpp"
+
 namespace standcal::config {
 class Section;
 }
@@ -15,7 +17,7 @@ struct RunStoreOptions {
   int busy_timeout_ms = 5000;                       // a reader (CLI report) may hold a lock briefly
   // Joint plans kept between runs (estimator/plan_cache.hpp); empty: DIR/plan-cache.
   std::string plan_cache_dir;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
   static RunStoreOptions FromYaml(const config::Section& store);  // throws ConfigError
 };
 
