@@ -108,12 +108,9 @@ double Section::Number(const std::string& key, std::optional<double> default_val
     if (!default_value) Fail(key, "required: a number" + Range(min, max));
     v = *default_value;
   } else {
-    if (!n.IsScalar()) Fail(key, "expected a number" + Range(min, max) + ", got " + Describe(n));
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
+    // convert<>::decode is what as<>() calls, without as<>()'s exception.
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v))
       Fail(key, "expected a number" + Range(min, max) + ", got " + Describe(n));
-    }
     if (!std::isfinite(v)) Fail(key, "expected a finite number, got " + Describe(n));
   }
   if ((min && v < *min) || (max && v > *max))
@@ -131,12 +128,8 @@ long Section::Integer(const std::string& key, std::optional<long> default_value,
     if (!default_value) Fail(key, "required: an integer" + range);
     v = *default_value;
   } else {
-    if (!n.IsScalar()) Fail(key, "expected an integer" + range + ", got " + Describe(n));
-    try {
-      v = n.as<long>();
-    } catch (const YAML::Exception&) {
+    if (!n.IsScalar() || !YAML::convert<long>::decode(n, v))
       Fail(key, "expected an integer" + range + ", got " + Describe(n));
-    }
   }
   if ((min && v < *min) || (max && v > *max)) Fail(key, "expected an integer" + range + ", got " + std::to_string(v));
   return v;
@@ -148,10 +141,8 @@ bool Section::Boolean(const std::string& key, std::optional<bool> default_value)
     if (!default_value) Fail(key, "required: true or false");
     return *default_value;
   }
-  try {
-    if (n.IsScalar()) return n.as<bool>();
-  } catch (const YAML::Exception&) {
-  }
+  bool v = false;
+  if (n.IsScalar() && YAML::convert<bool>::decode(n, v)) return v;
   Fail(key, "expected true or false, got " + Describe(n));
 }
 
@@ -191,13 +182,11 @@ std::vector<double> Section::Numbers(const std::string& key, std::size_t size,
   if (!n.IsSequence() || (size && n.size() != size)) Fail(key, "expected " + want + ", got " + Describe(n));
   std::vector<double> out;
   for (std::size_t i = 0; i < n.size(); ++i) {
-    try {
-      if (!n[i].IsScalar()) throw YAML::Exception(YAML::Mark(), "");
-      out.push_back(n[i].as<double>());
-    } catch (const YAML::Exception&) {
+    double v = 0;
+    if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v))
       Fail(key, "expected " + want + "; element " + std::to_string(i + 1) + " is " + Describe(n[i]));
-    }
-    if (!std::isfinite(out.back())) Fail(key, "element " + std::to_string(i + 1) + " is not finite");
+    if (!std::isfinite(v)) Fail(key, "element " + std::to_string(i + 1) + " is not finite");
+    out.push_back(v);
   }
   return out;
 }
@@ -208,14 +197,16 @@ std::vector<std::vector<double>> Section::NumberRows(const std::string& key, std
   if (!n.IsSequence() || n.size() != rows) Fail(key, "expected " + want + ", got " + Describe(n));
   std::vector<std::vector<double>> out;
   for (std::size_t r = 0; r < rows; ++r) {
-    YAML::Node holder;
-    holder["row"] = n[r];
-    const Section row(file_, KeyPath(key) + "[" + std::to_string(r + 1) + "]", holder);
-    try {
-      out.push_back(row.Numbers("row", cols));
-    } catch (const ConfigError&) {
-      Fail(key, "expected " + want + "; row " + std::to_string(r + 1) + " is " + Describe(n[r]));
+    const YAML::Node row = n[r];
+    bool ok = row.IsSequence() && row.size() == cols;
+    std::vector<double> values;
+    for (std::size_t c = 0; ok && c < cols; ++c) {
+      double v = 0;
+      ok = row[c].IsScalar() && YAML::convert<double>::decode(row[c], v) && std::isfinite(v);
+      values.push_back(v);
     }
+    if (!ok) Fail(key, "expected " + want + "; row " + std::to_string(r + 1) + " is " + Describe(row));
+    out.push_back(std::move(values));
   }
   return out;
 }

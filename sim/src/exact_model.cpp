@@ -5,7 +5,6 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
-#include <stdexcept>
 
 namespace standcal::sim {
 
@@ -135,11 +134,11 @@ estimator::Vector18 ExactTargets(const TrueErrors& e, estimator::Convention c) {
   return estimator::ExactMeasurementModel(c, e.Q).ToTargets(p);
 }
 
-double Truth::Target(estimator::Convention c, const std::string& name) const {
+std::optional<double> Truth::Target(estimator::Convention c, const std::string& name) const {
   const auto& list = c == estimator::Convention::kA1 ? targets_a1 : targets_a2;
   for (const auto& t : list)
     if (t.name == name) return t.value;
-  throw std::out_of_range("no target named '" + name + "'");
+  return std::nullopt;
 }
 
 Truth ComputeTruth(const TrueErrors& e) {

@@ -141,22 +141,22 @@ TEST_CASE("truth: A1 targets are the exact parameters for a lower-triangular Gam
     const auto A1 = Convention::kA1;
     const Eigen::Vector3d theta = CompositeTheta(e);
     const double k = e.g / e.g_model;
-    CHECK(t.Target(A1, "kappa") == Approx(e.kappa).margin(1e-15));
-    CHECK(t.Target(A1, "dalpha_minus_alpha_star") == Approx(e.dalpha - e.alpha_star).margin(1e-15));
-    CHECK(t.Target(A1, "epsilon") == Approx(e.epsilon).margin(1e-15));
-    CHECK(t.Target(A1, "theta3") == Approx(theta(2)).margin(1e-14));
-    CHECK(t.Target(A1, "theta2") == Approx(theta(1)).margin(1e-14));
-    CHECK(t.Target(A1, "theta1") == Approx(theta(0)).margin(1e-14));
-    CHECK(t.Target(A1, "Gamma21") == Approx(k * e.gamma_offdiag(1, 0)).margin(1e-14));
-    CHECK(t.Target(A1, "Gamma31") == Approx(k * e.gamma_offdiag(2, 0)).margin(1e-14));
-    CHECK(t.Target(A1, "Gamma32") == Approx(k * e.gamma_offdiag(2, 1)).margin(1e-14));
+    CHECK(t.Target(A1, "kappa").value() == Approx(e.kappa).margin(1e-15));
+    CHECK(t.Target(A1, "dalpha_minus_alpha_star").value() == Approx(e.dalpha - e.alpha_star).margin(1e-15));
+    CHECK(t.Target(A1, "epsilon").value() == Approx(e.epsilon).margin(1e-15));
+    CHECK(t.Target(A1, "theta3").value() == Approx(theta(2)).margin(1e-14));
+    CHECK(t.Target(A1, "theta2").value() == Approx(theta(1)).margin(1e-14));
+    CHECK(t.Target(A1, "theta1").value() == Approx(theta(0)).margin(1e-14));
+    CHECK(t.Target(A1, "Gamma21").value() == Approx(k * e.gamma_offdiag(1, 0)).margin(1e-14));
+    CHECK(t.Target(A1, "Gamma31").value() == Approx(k * e.gamma_offdiag(2, 0)).margin(1e-14));
+    CHECK(t.Target(A1, "Gamma32").value() == Approx(k * e.gamma_offdiag(2, 1)).margin(1e-14));
     const char* plus[] = {"U11_plus", "U22_plus", "U33_plus"};
     const char* minus[] = {"U11_minus", "U22_minus", "U33_minus"};
     const char* w[] = {"w1", "w2", "w3"};
     for (int p = 0; p < 3; ++p) {
-      CHECK(t.Target(A1, plus[p]) == Approx(k * (1 + e.gamma_plus(p)) - 1).margin(1e-14));
-      CHECK(t.Target(A1, minus[p]) == Approx(k * (1 + e.gamma_minus(p)) - 1).margin(1e-14));
-      CHECK(t.Target(A1, w[p]) == Approx(e.bias(p) / e.g_model).margin(1e-15));
+      CHECK(t.Target(A1, plus[p]).value() == Approx(k * (1 + e.gamma_plus(p)) - 1).margin(1e-14));
+      CHECK(t.Target(A1, minus[p]).value() == Approx(k * (1 + e.gamma_minus(p)) - 1).margin(1e-14));
+      CHECK(t.Target(A1, w[p]).value() == Approx(e.bias(p) / e.g_model).margin(1e-15));
     }
     // MODEL.md §8's first-order truth is kept beside it and differs only at second order.
     const Eigen::Vector3d theta1 = e.vartheta - e.dbeta * e.Q.col(2);
@@ -165,10 +165,11 @@ TEST_CASE("truth: A1 targets are the exact parameters for a lower-triangular Gam
     for (const auto& v : t.first_order_a1) {
       if (v.name == "theta3") CHECK(v.value == Approx(theta1(2)).margin(1e-15));
       if (v.name == "U11_plus") CHECK(v.value == Approx(e.gamma_plus(0) - dg).margin(1e-15));
-      CHECK(std::abs(v.value - t.Target(A1, v.name)) < 1e-5);  // (1e-3)² × a few
+      CHECK(std::abs(v.value - t.Target(A1, v.name).value()) < 1e-5);  // (1e-3)² × a few
     }
     CHECK(t.targets_a1.size() == 18);
     CHECK(t.parameters.size() == 18);
+    CHECK_FALSE(t.Target(A1, "no_such_target").has_value());  // a value, not an exception
   }
 }
 
@@ -179,14 +180,14 @@ TEST_CASE("truth: A2 targets are the exact parameters for a symmetric Gamma", "[
   const auto A2 = estimator::Convention::kA2;
   const Eigen::Vector3d theta = CompositeTheta(e);
   const double k = e.g / e.g_model;
-  CHECK(t.Target(A2, "Gamma21") == Approx(k * e.gamma_offdiag(1, 0)).margin(1e-14));
-  CHECK(t.Target(A2, "Gamma31") == Approx(k * e.gamma_offdiag(2, 0)).margin(1e-14));
-  CHECK(t.Target(A2, "Gamma32") == Approx(k * e.gamma_offdiag(2, 1)).margin(1e-14));
-  CHECK(t.Target(A2, "theta1") == Approx(theta(0)).margin(1e-14));
-  CHECK(t.Target(A2, "theta2") == Approx(theta(1)).margin(1e-14));
-  CHECK(t.Target(A2, "theta3") == Approx(theta(2)).margin(1e-14));
+  CHECK(t.Target(A2, "Gamma21").value() == Approx(k * e.gamma_offdiag(1, 0)).margin(1e-14));
+  CHECK(t.Target(A2, "Gamma31").value() == Approx(k * e.gamma_offdiag(2, 0)).margin(1e-14));
+  CHECK(t.Target(A2, "Gamma32").value() == Approx(k * e.gamma_offdiag(2, 1)).margin(1e-14));
+  CHECK(t.Target(A2, "theta1").value() == Approx(theta(0)).margin(1e-14));
+  CHECK(t.Target(A2, "theta2").value() == Approx(theta(1)).margin(1e-14));
+  CHECK(t.Target(A2, "theta3").value() == Approx(theta(2)).margin(1e-14));
   // And A1 is *not* the physical misalignment here (the convention matters).
-  CHECK(std::abs(t.Target(estimator::Convention::kA1, "Gamma21") - e.gamma_offdiag(1, 0)) > 1e-6);
+  CHECK(std::abs(t.Target(estimator::Convention::kA1, "Gamma21").value() - e.gamma_offdiag(1, 0)) > 1e-6);
 }
 
 TEST_CASE("truth: the exact targets reproduce the simulator's readings through the estimator's model", "[sim][truth]") {
@@ -219,7 +220,7 @@ TEST_CASE("truth YAML round-trips through yaml-cpp", "[sim][truth]") {
   for (int i = 0; i < 18; ++i) CHECK(y["x"][names[i]].as<double>() == t.x(i));
   for (const auto& target : estimator::Targets(estimator::Convention::kA2)) {
     CHECK(y["targets_first_order"]["A2"][target.name].as<double>() == Approx(target.a.dot(t.x)).margin(1e-18));
-    CHECK(y["targets"]["A2"][target.name].as<double>() == t.Target(estimator::Convention::kA2, target.name));
+    CHECK(y["targets"]["A2"][target.name].as<double>() == t.Target(estimator::Convention::kA2, target.name).value());
   }
   CHECK(y["targets"]["A1"].size() == 18);
 }

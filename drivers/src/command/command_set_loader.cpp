@@ -32,12 +32,8 @@ std::map<long, std::string> CodeTexts(const config::Section& parent, const std::
   const config::Section s = parent.Child(key);
   for (const auto& kv : s.node()) {
     long code = 0;
-    try {
-      if (!kv.first.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
-      code = kv.first.as<long>();
-    } catch (const YAML::Exception&) {
+    if (!kv.first.IsScalar() || !YAML::convert<long>::decode(kv.first, code))
       s.Fail("", "keys must be integer codes, e.g. {1: following error}");
-    }
     if (!kv.second.IsScalar()) s.Fail(kv.first.Scalar(), "expected the code's text");
     out[code] = kv.second.Scalar();
   }
@@ -52,12 +48,8 @@ std::map<long, ErrorCodeInfo> ErrorCodes(const config::Section& parent, const st
   if (!s.node().IsMap()) parent.Fail(key, "expected {code: text} or {code: {text, class}}");
   for (const auto& kv : s.node()) {
     long code = 0;
-    try {
-      if (!kv.first.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
-      code = kv.first.as<long>();
-    } catch (const YAML::Exception&) {
+    if (!kv.first.IsScalar() || !YAML::convert<long>::decode(kv.first, code))
       s.Fail("", "keys must be integer codes, e.g. {5: busy} or {5: {text: busy, class: transient}}");
-    }
     ErrorCodeInfo info;
     const std::string k = kv.first.Scalar();
     if (kv.second.IsMap()) {

@@ -6,6 +6,7 @@
 // frame): Rx(t) = [[1,0,0],[0,c,s],[0,-s,c]] etc., as in MODEL.md §8.
 #include <Eigen/Dense>
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -86,8 +87,8 @@ struct Truth {
   // aᵀx̄ (MODEL.md §8's first-order truth), for reference.
   std::vector<NamedValue> first_order_a1;
   std::vector<NamedValue> first_order_a2;
-  // Value of a target by name; throws std::out_of_range if unknown.
-  double Target(estimator::Convention c, const std::string& name) const;
+  // Value of a target by name; nullopt if the convention has no such target.
+  std::optional<double> Target(estimator::Convention c, const std::string& name) const;
 };
 
 Truth ComputeTruth(const TrueErrors& e);
