@@ -39,6 +39,8 @@ find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
+# Text formatting (fmt::format); Debian's spdlog is built on this same libfmt.
+find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)  # header-only; the control protocol and history JSON
 find_package(Threads REQUIRED)
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)

@@ -42,4 +42,4 @@ add_library(standcal::drivers ALIAS standcal_drivers)
 target_include_directories(standcal_drivers PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
 target_link_libraries(standcal_drivers PUBLIC standcal::common standcal::config
-  PRIVATE PkgConfig::MODBUS PkgConfig::SERIALPORT spdlog::spdlog Threads::Threads)
+  PRIVATE PkgConfig::MODBUS PkgConfig::SERIALPORT spdlog::spdlog fmt::fmt Threads::Threads)

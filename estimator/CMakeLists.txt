@@ -6,4 +6,4 @@ add_library(standcal::estimator ALIAS standcal_estimator)
 target_include_directories(standcal_estimator PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
 target_link_libraries(standcal_estimator PUBLIC Eigen3::Eigen standcal::config standcal::common
-  PRIVATE PkgConfig::CLP PkgConfig::IPOPT PkgConfig::CBC)
+  PRIVATE PkgConfig::CLP PkgConfig::IPOPT PkgConfig::CBC fmt::fmt)

@@ -4,7 +4,7 @@
 set -euo pipefail
 PKGS=(build-essential cmake pkg-config git
       libeigen3-dev coinor-libclp-dev coinor-libipopt-dev coinor-libcbc-dev
-      libmodbus-dev libserialport-dev libspdlog-dev libyaml-cpp-dev nlohmann-json3-dev
+      libmodbus-dev libserialport-dev libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev
       catch2 libsqlite3-dev sqlite3 libsystemd-dev
       socat mbpoll dpkg-dev systemd
       clang libclang-rt-14-dev)

@@ -26,7 +26,7 @@ target_include_directories(standcal_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
 target_link_libraries(standcal_sim
   PUBLIC standcal::sim_options standcal::common standcal::config standcal::estimator standcal::drivers Eigen3::Eigen
-  PRIVATE PkgConfig::MODBUS spdlog::spdlog Threads::Threads util)
+  PRIVATE PkgConfig::MODBUS spdlog::spdlog fmt::fmt Threads::Threads util)
 
 add_executable(standsim src/standsim_main.cpp)
 target_link_libraries(standsim PRIVATE standcal::sim standcal::config spdlog::spdlog Threads::Threads)

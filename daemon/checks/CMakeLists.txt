@@ -10,4 +10,5 @@ add_library(standcal_checks
 )
 add_library(standcal::checks ALIAS standcal_checks)
 target_include_directories(standcal_checks PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(standcal_checks PUBLIC standcal::settings standcal::drivers standcal::estimator standcal::common)
+target_link_libraries(standcal_checks PUBLIC standcal::settings standcal::drivers standcal::estimator standcal::common
+  PRIVATE fmt::fmt)

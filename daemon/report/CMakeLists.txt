@@ -16,4 +16,4 @@ add_library(standcal_report
 add_library(standcal::report ALIAS standcal_report)
 target_include_directories(standcal_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
 target_link_libraries(standcal_report PUBLIC standcal::planning standcal::store standcal::checks standcal::settings
-  standcal::estimator PRIVATE standcal::config yaml-cpp nlohmann_json::nlohmann_json)
+  standcal::estimator PRIVATE standcal::config yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)

@@ -14,4 +14,4 @@ add_library(standcal_settings
 add_library(standcal::settings ALIAS standcal_settings)
 target_include_directories(standcal_settings PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(standcal_settings PUBLIC standcal::config standcal::drivers standcal::estimator
-  standcal::sim_options)
+  standcal::sim_options PRIVATE fmt::fmt)

@@ -11,4 +11,4 @@ add_library(standcal_store
 add_library(standcal::store ALIAS standcal_store)
 target_include_directories(standcal_store PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
 target_link_libraries(standcal_store PUBLIC standcal::checks standcal::settings standcal::calibration standcal::common
-  PRIVATE PkgConfig::SQLITE3)
+  PRIVATE PkgConfig::SQLITE3 fmt::fmt)

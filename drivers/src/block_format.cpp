@@ -1,5 +1,6 @@
 #include "standcal/drivers/block_format.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -44,11 +45,7 @@ std::string Range(size_t from, size_t bytes) {
 }
 std::string HexBytes(const std::vector<uint8_t>& b) {
   std::string s;
-  for (uint8_t x : b) {
-    char h[4];
-    std::snprintf(h, sizeof h, "%02X", x);
-    s += (s.empty() ? "" : " ") + std::string(h);
-  }
+  for (uint8_t x : b) s += (s.empty() ? "" : " ") + fmt::format("{:02X}", x);
   return s;
 }
 // Resolves a position that may count from the end (< 0) for a frame of `size` bytes.

@@ -1,5 +1,6 @@
 #include "standcal/drivers/checksum.hpp"
 
+#include <fmt/format.h>
 #include <cstdio>
 
 namespace standcal::drivers {
@@ -12,11 +13,7 @@ uint32_t Reflect(uint32_t v, int bits) {
   return r;
 }
 uint32_t Mask(int width) { return width >= 32 ? 0xFFFFFFFFu : (uint32_t{1} << width) - 1; }
-std::string Hex(uint32_t v) {
-  char b[16];
-  std::snprintf(b, sizeof b, "0x%X", v);
-  return b;
-}
+std::string Hex(uint32_t v) { return fmt::format("0x{:X}", v); }
 struct Preset {
   const char* name;
   ChecksumSpec spec;

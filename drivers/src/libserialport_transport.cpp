@@ -2,6 +2,7 @@
 #include <libserialport.h>
 #include <termios.h>
 
+#include <fmt/format.h>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -30,11 +31,7 @@ std::string SpError(const std::string& what, sp_return rc) {
   }
   return msg;
 }
-std::string Hex4(uint16_t v) {
-  char b[8];
-  std::snprintf(b, sizeof b, "%04x", v);
-  return b;
-}
+std::string Hex4(uint16_t v) { return fmt::format("{:04x}", v); }
 bool ParseHex16(const std::string& s, uint16_t& out) {
   if (s.empty() || s.size() > 4) return false;
   unsigned v = 0;

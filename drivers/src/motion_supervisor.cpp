@@ -1,5 +1,6 @@
 #include "standcal/drivers/motion_supervisor.hpp"
 
+#include <fmt/format.h>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -82,9 +83,7 @@ Result<TurntableStatus> MotionSupervisor::WaitStatus(const char* what,
     if (Clock::now() >= deadline) {
       std::string msg = Where() + ": " + what + " not reached within " + Num(timeout_s, 1) + " s";
       if (st.ok()) {
-        char b[8];
-        std::snprintf(b, sizeof b, "%04x", st->raw);
-        msg += std::string(" (status 0x") + b + ", fault code " + std::to_string(st->fault_code) + " " +
+        msg += fmt::format(" (status 0x{:04x}", st->raw) + ", fault code " + std::to_string(st->fault_code) + " " +
                c_.FaultCodeText(st->fault_code) + ")";
       }
       return MakeError(Error::Code::kTimeout, msg);

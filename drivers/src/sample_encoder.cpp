@@ -1,5 +1,6 @@
 #include "standcal/drivers/sample_encoder.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,9 +11,7 @@ namespace standcal::drivers {
 namespace {
 size_t EncodedSize(const BlockFormat& f) { return f.length.present ? f.min_size : f.size; }
 std::string Number(double v, int decimals, bool plus) {
-  char b[64];
-  std::snprintf(b, sizeof b, plus ? "%+.*f" : "%.*f", decimals, v);
-  return b;
+  return plus ? fmt::format("{:+.{}f}", v, decimals) : fmt::format("{:.{}f}", v, decimals);
 }
 }  // namespace
 
@@ -124,9 +123,7 @@ void SampleEncoder::Encode(const SampleValues& v, std::vector<uint8_t>& out) con
   if (lc.spec.kind != ChecksumSpec::Kind::kNone) {
     const size_t from = std::min(lc.from, line.size());
     const uint32_t sum = checksum_.Compute(reinterpret_cast<const uint8_t*>(line.data()) + from, line.size() - from);
-    char hex[16];
-    std::snprintf(hex, sizeof hex, "%0*X", static_cast<int>(2 * lc.spec.Bytes()), sum);
-    line += lc.separator + hex;
+    line += lc.separator + fmt::format("{:0{}X}", sum, static_cast<int>(2 * lc.spec.Bytes()));
   }
   line += f_.terminator;
   out.insert(out.end(), line.begin(), line.end());

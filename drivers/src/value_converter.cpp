@@ -1,5 +1,6 @@
 #include "standcal/drivers/value_converter.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -49,9 +50,7 @@ std::string Pad(std::string digits, int width) {
   return digits;
 }
 std::string HexText(uint64_t v, int width, bool upper) {
-  char b[32];
-  std::snprintf(b, sizeof b, upper ? "%llX" : "%llx", static_cast<unsigned long long>(v));
-  return Pad(b, width);
+  return Pad(upper ? fmt::format("{:X}", v) : fmt::format("{:x}", v), width);
 }
 // Signed decimal integer text with optional '+' and zero padding of the digits.
 std::string IntText(long long v, int width, bool plus) {
@@ -91,9 +90,7 @@ Result<std::string> ValueConverter::Format(double value) const {
       const double w = value * scale;
       if (!(std::abs(w) < kMaxDecimal))
         return MakeError(Error::Code::kInvalidArgument, "value " + Num(value) + " is beyond the +-1e15 an nr3 holds");
-      char b[64];
-      std::snprintf(b, sizeof b, "%+.*E", decimals, w);
-      return std::string(b);
+      return fmt::format("{:+.{}E}", w, decimals);
     }
     case Kind::kDecimal: {
       // Written in full (no exponent), so bounded: beyond 1e15 the text would
@@ -102,9 +99,7 @@ Result<std::string> ValueConverter::Format(double value) const {
       if (!(std::abs(w) < kMaxDecimal))
         return MakeError(Error::Code::kInvalidArgument,
                          "value " + Num(value) + " is beyond the +-1e15 a decimal holds");
-      char b[64];
-      std::snprintf(b, sizeof b, plus_sign ? "%+.*f" : "%.*f", decimals, w);
-      return std::string(b);
+      return plus_sign ? fmt::format("{:+.{}f}", w, decimals) : fmt::format("{:.{}f}", w, decimals);
     }
     case Kind::kBinaryAngle: {
       const double turns = value / 360.0;

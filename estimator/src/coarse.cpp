@@ -9,6 +9,7 @@
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -155,12 +156,11 @@ CoarseCalibration FitCoarseCalibration(const std::vector<PositionMeasurement>& p
   }
   const double worst = (c.scale - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff();
   c.needed = options.force || worst > options.scale_threshold;
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "coarse calibration %s: scale errors %.3g, %.3g, %.3g (threshold %.3g), biases %.3g, %.3g, %.3g",
-                c.needed ? "applied" : "not needed", c.scale(0) - 1, c.scale(1) - 1, c.scale(2) - 1,
-                options.scale_threshold, c.bias(0) / g_model, c.bias(1) / g_model, c.bias(2) / g_model);
-  c.message = buf;
+  c.message = fmt::format(
+      "coarse calibration {}: scale errors {:.3g}, {:.3g}, {:.3g} (threshold {:.3g}), biases {:.3g}, {:.3g}, "
+      "{:.3g}",
+      c.needed ? "applied" : "not needed", c.scale(0) - 1, c.scale(1) - 1, c.scale(2) - 1, options.scale_threshold,
+      c.bias(0) / g_model, c.bias(1) / g_model, c.bias(2) / g_model);
   return c;
 }
 

@@ -2,6 +2,7 @@
 // method in docs/estimator.md §Estimates from measurements).
 #include "standcal/estimator/estimates.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -56,13 +57,11 @@ Eigen::Vector3d CoarseCalibration::Correct(const Eigen::Vector3d& reading) const
 }
 
 std::string EstimationSummary::BriefReport() const {
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "%s: %d targets from %d positions; coarse calibration %s; "
-                "max change of guaranteed error at reached angles %.3g%%%s%s",
-                ok ? "OK" : "FAILED", targets, positions_used, coarse_applied ? "applied" : "not needed",
-                100 * max_error_change, message.empty() ? "" : "; ", message.c_str());
-  return buf;
+  return fmt::format(
+      "{}: {} targets from {} positions; coarse calibration {}; "
+      "max change of guaranteed error at reached angles {:.3g}%{}{}",
+      ok ? "OK" : "FAILED", targets, positions_used, coarse_applied ? "applied" : "not needed", 100 * max_error_change,
+      message.empty() ? "" : "; ", message);
 }
 
 std::string EstimationResult::Problem() const {
@@ -70,14 +69,13 @@ std::string EstimationResult::Problem() const {
   std::string out;
   for (const auto& v : violations) out += (out.empty() ? "" : "; ") + v;
   if (consistency.checked && !consistency.consistent) {
-    char buf[400];
-    std::snprintf(buf, sizeof buf,
-                  "the measurements are inconsistent with sigma: the smallest sigma any parameter vector fits is "
-                  "%.3g, %.2f times the configured sigma (%d measurements) — an error the position checks did not "
-                  "catch (a slow warm-up or drift, an offset that changed between positions, a faulty channel); "
-                  "the estimates and their bounds are not trustworthy",
-                  consistency.sigma_min, consistency.ratio, consistency.measurements);
-    out += (out.empty() ? "" : "; ") + std::string(buf);
+    out += (out.empty() ? "" : "; ") +
+           fmt::format(
+               "the measurements are inconsistent with sigma: the smallest sigma any parameter vector fits is "
+               "{:.3g}, {:.2f} times the configured sigma ({} measurements) — an error the position checks did not "
+               "catch (a slow warm-up or drift, an offset that changed between positions, a faulty channel); "
+               "the estimates and their bounds are not trustworthy",
+               consistency.sigma_min, consistency.ratio, consistency.measurements);
   } else if (!consistency.checked) {
     out += (out.empty() ? "" : "; ") + std::string("consistency not tested: ") + consistency.message;
   }
@@ -90,11 +88,7 @@ using internal::FineMeasured;
 using internal::FinePoint;
 using internal::FineProblem;
 
-std::string Fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
+std::string Fmt(double v) { return fmt::format("{:.3g}", v); }
 
 // Deletion residuals on blocks of rows (one block per position): see
 // DeletionResiduals below.
@@ -190,10 +184,8 @@ EstimationResult EstimateFromMeasurements(const Plan& plan, const std::vector<Po
     for (const auto& w : plan.targets[k].weights) {
       const int pos = position_of(w.alpha_deg, w.beta_deg);
       if (pos < 0 || !measured.count(pos)) {
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "position alpha %.6g°, beta %.6g° (used by %s) was not measured", w.alpha_deg,
-                      w.beta_deg, plan.targets[k].target.name.c_str());
-        summary.message = buf;
+        summary.message = fmt::format("position alpha {:.6g}°, beta {:.6g}° (used by {}) was not measured", w.alpha_deg,
+                                      w.beta_deg, plan.targets[k].target.name);
         return result;
       }
       auto [it, inserted] = point_index.try_emplace({pos, w.group}, int(problem.points.size()));
@@ -287,13 +279,11 @@ EstimationResult EstimateFromMeasurements(const Plan& plan, const std::vector<Po
       if (used) {
         const FinePoint& pt = problem.points[point_index[{pos, p}]];
         if (!certain || (e0.input(p) > 0) != pt.positive) {
-          char buf[300];
-          std::snprintf(buf, sizeof buf,
-                        "the sign of accelerometer %d's input at position %d is not the one the plan assumed for "
-                        "every parameter vector within the guaranteed errors (input %.3g, uncertainty %.3g): the "
-                        "a-priori bounds (bounds.v_max, bounds.u_max) do not hold for this stand and block",
-                        p + 1, pos + 1, e0.input(p), D);
-          result.violations.push_back(buf);
+          result.violations.push_back(
+              fmt::format("the sign of accelerometer {}'s input at position {} is not the one the plan assumed for "
+                          "every parameter vector within the guaranteed errors (input {:.3g}, uncertainty {:.3g}): the "
+                          "a-priori bounds (bounds.v_max, bounds.u_max) do not hold for this stand and block",
+                          p + 1, pos + 1, e0.input(p), D));
         }
       }
       if (!certain) continue;

@@ -26,6 +26,7 @@
 // not close) falls back to the Clp reference path for that target.
 #include <immintrin.h>
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -561,12 +562,10 @@ class FastSolver : public GuaranteedSolver {
       sol.optimality_gap =
           sol.guaranteed_error > 0 ? (sol.guaranteed_error - sol.lower_bound) / sol.guaranteed_error : 0.0;
       sol.iterations = s.iterations;
-      char buf[256];
-      std::snprintf(buf, sizeof buf,
-                    "fast column generation: %d rounds, %d simplex iterations, pool %d of %ld candidates, "
-                    "certified by pricing every candidate (max |f'lambda| = 1 %+.1e)",
-                    s.rounds, s.iterations, pool.size(), runs.total(), s.max_dot - 1.0);
-      sol.message = buf;
+      sol.message = fmt::format(
+          "fast column generation: {} rounds, {} simplex iterations, pool {} of {} candidates, "
+          "certified by pricing every candidate (max |f'lambda| = 1 {:+.1e})",
+          s.rounds, s.iterations, pool.size(), runs.total(), s.max_dot - 1.0);
       if (sol.optimality_gap <= options_.optimality_tolerance && sol.max_residual < 1e-8) {
         sol.status = SolveStatus::kOptimal;
       } else {

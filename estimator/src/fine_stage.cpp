@@ -1,6 +1,7 @@
 // The fine stage on the exact model (fine_stage.hpp).
 #include "fine_stage.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -118,12 +119,10 @@ FineResult RunFineStage(const FineProblem& problem, const Vector18& start, doubl
     }
     t = out.estimate;
   }
-  char buf[200];
-  std::snprintf(buf, sizeof buf,
-                "the fine stage did not converge in %d iterations (last update %.3g of the smallest guaranteed "
-                "error); the data do not fit the model",
-                options.max_iterations, out.report.last_update_ratio);
-  out.message = buf;
+  out.message = fmt::format(
+      "the fine stage did not converge in {} iterations (last update {:.3g} of the smallest guaranteed "
+      "error); the data do not fit the model",
+      options.max_iterations, out.report.last_update_ratio);
   return out;
 }
 
@@ -170,12 +169,10 @@ GuaranteedErrors ComputeGuaranteedErrors(const FineProblem& problem, const FineR
     int worst = 0;
     for (int k = 0; k < n; ++k)
       if (g.remainder(k) / g.noise(k) > g.remainder(worst) / g.noise(worst)) worst = k;
-    char buf[300];
-    std::snprintf(buf, sizeof buf,
-                  "the linearisation remainder could not be bounded below the noise bound (target %d: remainder "
-                  "%.3g against %.3g): the a-priori bounds (bounds.*) are too wide for the model's curvature",
-                  worst + 1, g.remainder(worst), g.noise(worst));
-    g.message = buf;
+    g.message = fmt::format(
+        "the linearisation remainder could not be bounded below the noise bound (target {}: remainder "
+        "{:.3g} against {:.3g}): the a-priori bounds (bounds.*) are too wide for the model's curvature",
+        worst + 1, g.remainder(worst), g.noise(worst));
   }
   return g;
 }

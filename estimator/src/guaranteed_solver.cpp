@@ -1,5 +1,6 @@
 #include "standcal/estimator/guaranteed_solver.hpp"
 
+#include <fmt/format.h>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -44,11 +45,9 @@ Status SolverOptions::Validate() const {
 }
 
 std::string TargetSolution::BriefReport() const {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%s: %s, guaranteed error %.6f sigma, %zu points, residual %.1e, gap %.1e, %.3f s",
-                target.name.c_str(), ToString(status), guaranteed_error, weights.size(), max_residual, optimality_gap,
-                seconds);
-  return buf;
+  return fmt::format("{}: {}, guaranteed error {:.6f} sigma, {} points, residual {:.1e}, gap {:.1e}, {:.3f} s",
+                     target.name, ToString(status), guaranteed_error, weights.size(), max_residual, optimality_gap,
+                     seconds);
 }
 
 Vector18 UnbiasednessResidual(const Eigen::Matrix3d& Q, const std::vector<WeightedPoint>& weights, const Vector18& a) {

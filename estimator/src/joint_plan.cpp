@@ -7,6 +7,7 @@
 #include <CoinPackedMatrix.hpp>
 #include <OsiClpSolverInterface.hpp>
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -733,11 +734,9 @@ std::string ResolveOnPoints(const AdmissibleSet& set, const std::vector<TargetSo
     const std::vector<TargetSolution> second = MakeSolver(fast)->SolveAll(sub, retry);
     for (size_t q = 0; q < again.size() && q < second.size(); ++q)
       if (second[q].status == SolveStatus::kOptimal && second[q].max_residual < kResidual) {
-        char residual[80];
-        std::snprintf(residual, sizeof residual, "weights unbiased to %.1e only; ", out[again[q]].max_residual);
+        const std::string residual = fmt::format("weights unbiased to {:.1e} only; ", out[again[q]].max_residual);
         const std::string why =
-            (out[again[q]].status == SolveStatus::kOptimal ? std::string(residual) : std::string()) +
-            out[again[q]].message;
+            (out[again[q]].status == SolveStatus::kOptimal ? residual : std::string()) + out[again[q]].message;
         out[again[q]] = second[q];
         out[again[q]].message = "Clp: " + why + "; re-solved: " + second[q].message;
       }
@@ -900,12 +899,10 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
       // The relaxation bounds sets inside this small pool only, with the
       // pool's columns: no bound on the plan, so the lower bound stays the
       // rank bound; its value is reported.
-      char status[240];
-      std::snprintf(status, sizeof status,
-                    "LP relaxation %.2f over the greedy sets' pool (%zu positions), not a bound on the grid; its %zu "
-                    "reweighted supports start the whole-grid exchange (quick search: no MILP)",
-                    relaxation, keys.size(), exchange_starts.size());
-      r.report.milp_status = status;
+      r.report.milp_status = fmt::format(
+          "LP relaxation {:.2f} over the greedy sets' pool ({} positions), not a bound on the grid; its {} "
+          "reweighted supports start the whole-grid exchange (quick search: no MILP)",
+          relaxation, keys.size(), exchange_starts.size());
     } else {
       // Tolerance > 0: far more columns can carry weight and Cbc on the
       // whole sampled pool stalls (LP bound 8.2 against 15 after 60 s on
@@ -959,12 +956,12 @@ JointResult ComputeJointPlan(const AdmissibleSet& set, const std::vector<TargetS
     if (Debug())
       std::fprintf(stderr, "joint: exchange %s: %zu positions, %d moves, %ld LPs (%ld failed), %.1f s\n",
                    x.status.c_str(), x.positions.size(), x.iterations, x.lp_solves, x.lp_failures, x.seconds);
-    char status[200];
-    std::snprintf(status, sizeof status, "%s after %d moves, %ld subset LPs, %.1f s; %d of %zu starts within budget",
-                  x.status.c_str(), x.iterations, x.lp_solves, x.seconds, x.starts, exchange_starts.size());
+    const std::string status =
+        fmt::format("{} after {} moves, {} subset LPs, {:.1f} s; {} of {} starts within budget", x.status, x.iterations,
+                    x.lp_solves, x.seconds, x.starts, exchange_starts.size());
     r.report.exchange_status = x.status == "skipped" ? "skipped: more than " + std::to_string(kExchangeMaxCandidates) +
                                                            " admissible candidates"
-                                                     : std::string(status);
+                                                     : status;
     if (x.positions.size() < best.size()) {
       best = x.positions;
       r.report.exchange_positions = int(best.size());

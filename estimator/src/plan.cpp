@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -149,14 +150,12 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
 }
 
 std::string PlanSummary::BriefReport() const {
-  char buf[320];
-  std::snprintf(buf, sizeof buf,
-                "%s: %d targets, %d positions; %ld admissible candidates of %ld grid points "
-                "(groups %ld/%ld/%ld); admissible set %.2f s, solve %.2f s%s%s",
-                ok ? "OK" : "FAILED", targets_solved, positions, candidates, grid_points, candidates_per_group[0],
-                candidates_per_group[1], candidates_per_group[2], admissible_seconds, solve_seconds,
-                message.empty() ? "" : "; ", message.c_str());
-  return buf;
+  return fmt::format(
+      "{}: {} targets, {} positions; {} admissible candidates of {} grid points "
+      "(groups {}/{}/{}); admissible set {:.2f} s, solve {:.2f} s{}{}",
+      ok ? "OK" : "FAILED", targets_solved, positions, candidates, grid_points, candidates_per_group[0],
+      candidates_per_group[1], candidates_per_group[2], admissible_seconds, solve_seconds, message.empty() ? "" : "; ",
+      message);
 }
 
 std::vector<PlanPosition> UnionOfPositions(const std::vector<TargetSolution>& targets) {
@@ -245,10 +244,8 @@ Plan FinishJointPlan(const PlanOptions& options, const Plan& own, JointResult jr
   for (const auto& t : plan.targets) s.targets_solved += t.status == SolveStatus::kOptimal;
   s.positions = int(plan.positions.size());
   s.ok = jr.ok && s.targets_solved == int(plan.targets.size());
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "joint plan, tolerance %g: %d positions (lower bound %d; union of own plans %d)",
-                options.joint.tolerance, s.positions, plan.joint->lower_bound, plan.joint->union_positions);
-  s.message = buf;
+  s.message = fmt::format("joint plan, tolerance {:g}: {} positions (lower bound {}; union of own plans {})",
+                          options.joint.tolerance, s.positions, plan.joint->lower_bound, plan.joint->union_positions);
   if (plan.joint->source != "computed") s.message += "; " + plan.joint->source;
   if (!jr.message.empty()) s.message += "; " + jr.message;
   return plan;

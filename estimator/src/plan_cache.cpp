@@ -3,6 +3,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <fmt/format.h>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,11 +25,7 @@ double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 // Bumped whenever the search or the entry format changes meaning.
 constexpr int kFormat = 2;  // 2: the quick search's tolerance > 0 path and plan.exchange_max_moves
 
-std::string Num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string Num(double v) { return fmt::format("{:.17g}", v); }
 
 std::string UtcNow() {
   const std::time_t t = std::time(nullptr);
@@ -83,9 +80,7 @@ std::string PlanCacheKeyHash(const std::string& key) {
     h ^= c;
     h *= 1099511628211ull;
   }
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return fmt::format("{:016x}", static_cast<unsigned long long>(h));
 }
 
 PlanCacheEntry MakePlanCacheEntry(const Plan& plan) {

@@ -1,5 +1,6 @@
 #include "standcal/sim/in_process_devices.hpp"
 
+#include <fmt/format.h>
 #include <cmath>
 #include <cstdio>
 
@@ -8,11 +9,7 @@
 namespace standcal::sim {
 
 namespace {
-std::string Deg(double v, int precision = 4) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", precision, v);
-  return b;
-}
+std::string Deg(double v, int precision = 4) { return fmt::format("{:.{}f}", v, precision); }
 std::string Angles(const drivers::AnglePair& a) { return "(" + Deg(a.alpha_deg) + ", " + Deg(a.beta_deg) + ") deg"; }
 std::string FaultText(const drivers::TurntableStatus& s) {
   std::string bits;

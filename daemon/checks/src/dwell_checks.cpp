@@ -1,5 +1,6 @@
 #include "standcal/checks/dwell_checks.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <climits>
 #include <cmath>
@@ -8,11 +9,7 @@
 namespace standcal::checks {
 
 namespace {
-std::string Num(double v, const char* format = "%.3g") {
-  char b[64];
-  std::snprintf(b, sizeof b, format, v);
-  return b;
-}
+std::string Num(double v) { return fmt::format("{:.3g}", v); }
 
 // The smallest (arrival − counter time) over samples [from, to): the host
 // can only add latency, so this lower envelope follows the block's own clock.
@@ -84,7 +81,7 @@ std::string Describe(const Causes& c, bool has_counter) {
   return s;
 }
 
-std::string Percent(double fraction) { return Num(100 * fraction, "%.3g") + " %"; }
+std::string Percent(double fraction) { return Num(100 * fraction) + " %"; }
 
 }  // namespace
 

@@ -1,6 +1,7 @@
 // The block's noise and the σ a dwell guarantees: see noise_characterisation.hpp.
 #include "standcal/checks/noise_characterisation.hpp"
 
+#include <fmt/format.h>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -52,15 +53,12 @@ double NoiseCharacterisation::MaxDrift() const {
 }
 
 std::string NoiseCharacterisation::BriefReport() const {
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "noise characterised over %.0f s (%ld samples per accelerometer at %g Hz): drift ≤ %.3g ĝ/s",
-                duration_s, samples, rate_hz, MaxDrift());
-  std::string s = buf;
-  for (size_t i = 0; i < taus_s.size(); ++i) {
-    std::snprintf(buf, sizeof buf, "%s σ_A(%g s) = %.3g", i == 0 ? ";" : ",", taus_s[i], MaxAllan(i));
-    s += buf;
-  }
+  std::string s = fmt::format(
+      "noise characterised over {:.0f} s ({} samples per accelerometer at {:g} Hz): drift ≤ "
+      "{:.3g} ĝ/s",
+      duration_s, samples, rate_hz, MaxDrift());
+  for (size_t i = 0; i < taus_s.size(); ++i)
+    s += fmt::format("{} σ_A({:g} s) = {:.3g}", i == 0 ? ";" : ",", taus_s[i], MaxAllan(i));
   return s;
 }
 

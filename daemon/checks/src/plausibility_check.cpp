@@ -1,17 +1,14 @@
 // Plausibility of one dwell (plausibility_check.hpp).
 #include "standcal/checks/plausibility_check.hpp"
 
+#include <fmt/format.h>
 #include <cmath>
 #include <cstdio>
 
 namespace standcal::checks {
 
 namespace {
-std::string Fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
+std::string Fmt(double v) { return fmt::format("{:.4g}", v); }
 }  // namespace
 
 PlausibilityLimits MakePlausibilityLimits(const estimator::PlanOptions& plan, double g_model,

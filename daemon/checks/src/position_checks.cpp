@@ -1,5 +1,6 @@
 #include "standcal/checks/position_checks.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,11 +9,7 @@ namespace standcal::checks {
 
 namespace {
 
-std::string Fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
+std::string Fmt(double v) { return fmt::format("{:.3g}", v); }
 
 // Two-pass statistics on centred data: readings near 9.8 m/s² vary by 1e-6
 // relative, so raw sums of squares would lose most of the digits.

@@ -1,5 +1,6 @@
 #include "standcal/report/block_history.hpp"
 
+#include <fmt/format.h>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -23,11 +24,9 @@ bool SameScale(const store::RegisteredRun& a, const store::RegisteredRun& b) {
   return a.reading_unit == b.reading_unit && a.g_model == b.g_model;
 }
 
-std::string Fixed(double v, const char* format) {
+std::string Fixed(double v, fmt::format_string<double> format) {
   if (!std::isfinite(v)) return "-";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
+  return fmt::vformat(format, fmt::make_format_args(v));
 }
 
 // Width in characters of UTF-8 text (± counts once).
@@ -137,7 +136,7 @@ std::string HistoryTable(const BlockHistory& h) {
                                   row.run.stand, row.run.convention};
     for (const auto* s : block) {
       const ParameterValue* p = FindParameter(row.run, s->name);
-      c.push_back(p ? Fixed(p->estimate * 1e6, "%.0f") + "±" + Fixed(p->guaranteed_error * 1e6, "%.0f") : "-");
+      c.push_back(p ? Fixed(p->estimate * 1e6, "{:.0f}") + "±" + Fixed(p->guaranteed_error * 1e6, "{:.0f}") : "-");
     }
     std::string flag;
     if (row.flagged()) {
@@ -164,8 +163,8 @@ std::string HistoryTable(const BlockHistory& h) {
                " " + h.rows[d.earlier].run.run_id + ":";
         for (std::size_t k = 0; k < d.parameters.size(); ++k) {
           const ParameterDisagreement& p = d.parameters[k];
-          out += std::string(k ? "," : "") + " " + p.name + " differs by " + Fixed(p.difference, "%.3g") + " > " +
-                 Fixed(p.allowed, "%.3g") + (p.a_posteriori ? " (a-posteriori intervals)" : "");
+          out += std::string(k ? "," : "") + " " + p.name + " differs by " + Fixed(p.difference, "{:.3g}") + " > " +
+                 Fixed(p.allowed, "{:.3g}") + (p.a_posteriori ? " (a-posteriori intervals)" : "");
         }
         out += "\n";
       }

@@ -1,5 +1,6 @@
 // The report's charts, written as plain SVG text: no plotting library, no
 // external fonts or scripts, so report.html stays one self-contained file.
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -53,9 +54,7 @@ std::string XmlEscape(std::string_view s) {
 
 std::string FormatNumber(double v, int significant) {
   if (std::isnan(v)) return "\u2014";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*g", significant, v);
-  std::string s = buf;
+  std::string s = fmt::format("{:.{}g}", v, significant);
   if (s[0] == '-') s = "\u2212" + s.substr(1);
   return s;
 }

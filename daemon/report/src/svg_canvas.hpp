@@ -3,6 +3,7 @@
 // helpers, shared by the report's charts (report_svg.cpp) and the block
 // history's figure (history_svg.cpp). Plain SVG text: no plotting library,
 // no external fonts or scripts.
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,9 +16,7 @@ namespace standcal::report::charts {
 
 inline constexpr const char* kFont = "DejaVu Sans, Arial, sans-serif";
 inline std::string F(double v) {  // coordinates: 0.1 px is plenty
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f", v);
-  return buf;
+  return fmt::format("{:.1f}", v);
 }
 
 class Svg {
@@ -86,9 +85,7 @@ inline double NiceStep(double range, int target) {
 
 inline std::string Tick(double v) {
   if (std::abs(v) < 1e-12) return "0";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  std::string s = buf;
+  std::string s = fmt::format("{:g}", v);
   if (s[0] == '-') s = "\u2212" + s.substr(1);  // a real minus sign
   return s;
 }

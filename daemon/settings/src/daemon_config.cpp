@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -78,13 +79,7 @@ void LimitCandidateDwells(DaemonConfig& c, const config::Section& accuracy) {
       std::max({double(c.checks.min_samples) / (kept * rate),
                 double(c.checks.min_angle_samples) * c.run.angle_read_interval_s, c.run.angle_read_interval_s});
   const double hi = a.characterisation_s / AccuracyOptions::kCharacterisationPerDwell;
-  // The message is longer than any fixed buffer worth keeping: format the
-  // numbers alone, then join.
-  auto number = [](double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%g", v);
-    return std::string(b);
-  };
+  auto number = [](double v) { return fmt::format("{:g}", v); };
   const std::string range =
       "dwells in [" + number(lo) + ", " + number(hi) +
       "] s: at least checks.min_samples / ((1 − checks.transient_max_fraction) × the block's rate) and "

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -230,9 +231,7 @@ std::string UtcNowIso8601() {
   gmtime_r(&secs, &tm);
   char buf[40];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  char out[48];
-  std::snprintf(out, sizeof out, "%s.%03dZ", buf, static_cast<int>(ms));
-  return out;
+  return fmt::format("{}.{:03}Z", buf, static_cast<int>(ms));
 }
 
 std::string MakeRunId() {
@@ -242,9 +241,7 @@ std::string MakeRunId() {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
   std::random_device rd;
-  char out[48];
-  std::snprintf(out, sizeof out, "%s-%04x", buf, static_cast<unsigned>(rd() & 0xffff));
-  return out;
+  return fmt::format("{}-{:04x}", buf, static_cast<unsigned>(rd() & 0xffff));
 }
 
 MeasuredPosition MakeMeasuredPosition(const PlannedPosition& planned, int attempt, const drivers::AnglePair& reached,

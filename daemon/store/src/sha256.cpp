@@ -1,5 +1,6 @@
 #include "standcal/store/sha256.hpp"
 
+#include <fmt/format.h>
 #include <array>
 #include <cstdint>
 #include <cstdio>
@@ -74,11 +75,7 @@ std::string Sha256Hex(std::string_view data) {
   Compress(h, tail);
   if (tail_len == 128) Compress(h, tail + 64);
   std::string out;
-  char buf[9];
-  for (uint32_t word : h) {
-    std::snprintf(buf, sizeof buf, "%08x", word);
-    out += buf;
-  }
+  for (uint32_t word : h) out += fmt::format("{:08x}", word);
   return out;
 }
 

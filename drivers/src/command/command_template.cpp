@@ -1,5 +1,6 @@
 #include "standcal/drivers/command_template.hpp"
 
+#include <fmt/format.h>
 #include <cmath>
 #include <cstdio>
 
@@ -221,9 +222,7 @@ std::string ShowBytes(std::string_view b, size_t max) {
     if (c < 32) {
       s += std::string("<") + kCtl[c] + ">";
     } else if (c >= 127) {
-      char h[8];
-      std::snprintf(h, sizeof h, "<0x%02X>", c);
-      s += h;
+      s += fmt::format("<0x{:02X}>", c);
     } else {
       s += static_cast<char>(c);
     }
