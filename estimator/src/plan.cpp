@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,16 +20,16 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-std::string PlanOptions::Validate() const {
-  if (auto e = grid.Validate(); !e.empty()) return e;
-  if (auto e = ValidateRotation(Q); !e.empty()) return "mounting.Q: " + e;
-  if (auto e = bounds.Validate(); !e.empty()) return e;
-  if (auto e = envelope.Validate(); !e.empty()) return e;
-  if (sigma && !(*sigma > 0)) return "sigma: must be > 0 (units of z, fractions of g)";
-  if (auto e = solver.Validate(); !e.empty()) return e;
-  if (auto e = joint.Validate(); !e.empty()) return e;
-  if (auto e = motion.Validate(); !e.empty()) return e;
-  return "";
+Status PlanOptions::Validate() const {
+  if (Status s = grid.Validate(); !s) return s;
+  if (auto e = ValidateRotation(Q); !e.empty()) return InvalidArgument("mounting.Q: " + e);
+  if (Status s = bounds.Validate(); !s) return s;
+  if (Status s = envelope.Validate(); !s) return s;
+  if (sigma && !(*sigma > 0)) return InvalidArgument("sigma: must be > 0 (units of z, fractions of g)");
+  if (Status s = solver.Validate(); !s) return s;
+  if (Status s = joint.Validate(); !s) return s;
+  if (Status s = motion.Validate(); !s) return s;
+  return OkStatus();
 }
 
 PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibility_scan_max_points,
@@ -42,11 +43,11 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
       grid.Fail(axis, "expected [start, stop, step] in degrees (e.g. [0, 360, 1]), not a single value");
     const auto v = grid.Numbers(axis, 3, std::vector<double>{g.start_deg, g.stop_deg, g.step_deg});
     g = {v[0], v[1], v[2]};
-    if (auto e = g.Validate(grid.KeyPath(axis)); !e.empty())
+    if (Status s = g.Validate(grid.KeyPath(axis)); !s)
       grid.Fail(axis,
                 "expected [start, stop, step] in degrees with step > 0, start <= stop, "
                 "within [-360, 720]: " +
-                    e);
+                    s.error().message);
   }
 
   const config::Section mounting = root.Child("mounting");
@@ -124,7 +125,7 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   }
   o.motion.settle_s = plan.Number("settle_s", o.motion.settle_s, 0.0, 3600.0);
   o.motion.dwell_s = plan.Number("dwell_s", o.motion.dwell_s, 0.0, 36000.0);
-  if (auto e = o.Validate(); !e.empty()) root.Fail("", e);
+  if (Status s = o.Validate(); !s) root.Fail("", s.error().message);
 
   // A group (accelerometer) without one admissible grid point has no plan:
   // say so here, as a configuration error naming grid and bounds, rather than
@@ -149,14 +150,12 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
 }
 
 std::string PlanSummary::BriefReport() const {
-  char buf[320];
-  std::snprintf(buf, sizeof buf,
-                "%s: %d targets, %d positions; %ld admissible candidates of %ld grid points "
-                "(groups %ld/%ld/%ld); admissible set %.2f s, solve %.2f s%s%s",
-                ok ? "OK" : "FAILED", targets_solved, positions, candidates, grid_points, candidates_per_group[0],
-                candidates_per_group[1], candidates_per_group[2], admissible_seconds, solve_seconds,
-                message.empty() ? "" : "; ", message.c_str());
-  return buf;
+  return fmt::format(
+      "{}: {} targets, {} positions; {} admissible candidates of {} grid points "
+      "(groups {}/{}/{}); admissible set {:.2f} s, solve {:.2f} s{}{}",
+      ok ? "OK" : "FAILED", targets_solved, positions, candidates, grid_points, candidates_per_group[0],
+      candidates_per_group[1], candidates_per_group[2], admissible_seconds, solve_seconds, message.empty() ? "" : "; ",
+      message);
 }
 
 std::vector<PlanPosition> UnionOfPositions(const std::vector<TargetSolution>& targets) {
@@ -245,10 +244,8 @@ Plan FinishJointPlan(const PlanOptions& options, const Plan& own, JointResult jr
   for (const auto& t : plan.targets) s.targets_solved += t.status == SolveStatus::kOptimal;
   s.positions = int(plan.positions.size());
   s.ok = jr.ok && s.targets_solved == int(plan.targets.size());
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "joint plan, tolerance %g: %d positions (lower bound %d; union of own plans %d)",
-                options.joint.tolerance, s.positions, plan.joint->lower_bound, plan.joint->union_positions);
-  s.message = buf;
+  s.message = fmt::format("joint plan, tolerance {:g}: {} positions (lower bound {}; union of own plans {})",
+                          options.joint.tolerance, s.positions, plan.joint->lower_bound, plan.joint->union_positions);
   if (plan.joint->source != "computed") s.message += "; " + plan.joint->source;
   if (!jr.message.empty()) s.message += "; " + jr.message;
   return plan;
@@ -269,7 +266,7 @@ Plan ComputeJointFromOwn(const PlanOptions& options, const Plan& own) {
 }
 
 Plan ComputePlan(const PlanOptions& options) {
-  if (options.joint.joint && options.Validate().empty()) return ComputeJointFromOwn(options, ComputeOwnOptima(options));
+  if (options.joint.joint && options.Validate().ok()) return ComputeJointFromOwn(options, ComputeOwnOptima(options));
   return ComputeOwnPlan(options);
 }
 
@@ -278,8 +275,8 @@ Plan ComputeOwnPlan(const PlanOptions& options) {
   Plan plan;
   plan.options = options;
   PlanSummary& s = plan.summary;
-  if (auto e = options.Validate(); !e.empty()) {
-    s.message = e;
+  if (Status v = options.Validate(); !v) {
+    s.message = v.error().message;
     return plan;
   }
   if (options.solver.kind == SolverKind::kFast) {

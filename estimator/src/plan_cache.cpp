@@ -1,18 +1,17 @@
 // The joint-plan cache and its proof: see plan_cache.hpp.
 #include "standcal/estimator/plan_cache.hpp"
 
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
-#include <atomic>
+#include <fmt/format.h>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
+#include "standcal/common/atomic_file.hpp"
 #include "standcal/estimator/joint_plan.hpp"
 
 namespace standcal::estimator {
@@ -26,11 +25,7 @@ double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 // Bumped whenever the search or the entry format changes meaning.
 constexpr int kFormat = 2;  // 2: the quick search's tolerance > 0 path and plan.exchange_max_moves
 
-std::string Num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string Num(double v) { return fmt::format("{:.17g}", v); }
 
 std::string UtcNow() {
   const std::time_t t = std::time(nullptr);
@@ -85,9 +80,7 @@ std::string PlanCacheKeyHash(const std::string& key) {
     h ^= c;
     h *= 1099511628211ull;
   }
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return fmt::format("{:016x}", static_cast<unsigned long long>(h));
 }
 
 PlanCacheEntry MakePlanCacheEntry(const Plan& plan) {
@@ -227,7 +220,7 @@ Plan JointPlanner::Obtain(const PlanOptions& options, PlanProvenance* how) {
   PlanProvenance& h = how ? *how : local;
   h = {};
   const auto t0 = Clock::now();
-  if (!options.joint.joint || !options.Validate().empty()) {
+  if (!options.joint.joint || !options.Validate().ok()) {
     Plan plan = ComputePlan(options);
     h.wall_seconds = Since(t0);
     return plan;
@@ -285,25 +278,15 @@ Plan JointPlanner::FromCacheOrCompute(const PlanOptions& options, const std::str
   }
   Plan plan = ComputeJointFromOwn(options, OwnOptima(options));
   if (!plan.summary.ok || cache_.dirs.empty()) return plan;
-  // Written beside, then renamed: a reader never sees half an entry, and two
-  // processes computing the same plan at once each write a whole one.
-  static std::atomic<int> counter{0};
+  // Written whole or not at all (standcal/common/atomic_file.hpp): a reader
+  // never sees half an entry, and two processes computing the same plan at
+  // once each write a whole one.
   const fs::path dir = cache_.dirs.front();
   const fs::path file = dir / name;
-  const fs::path tmp = dir / (name + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
   std::error_code ec;
   fs::create_directories(dir, ec);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << PlanCacheEntryToYaml(MakePlanCacheEntry(plan), plan);
-    out.flush();
-    if (!out) ec = std::make_error_code(std::errc::io_error);
-  }
-  if (!ec) fs::rename(tmp, file, ec);
-  if (ec) {
-    const std::string error = ec.message();
-    fs::remove(tmp, ec);
-    note("the plan could not be cached in " + dir.string() + " (" + error + ")");
+  if (Status s = WriteFileAtomically(file, PlanCacheEntryToYaml(MakePlanCacheEntry(plan), plan)); !s) {
+    note("the plan could not be cached in " + dir.string() + " (" + s.error().message + ")");
   } else {
     h.file = file.string();
   }
