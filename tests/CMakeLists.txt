@@ -9,16 +9,33 @@ include(Catch)
 set(STANDCAL_TEST_DATA_DIR ${CMAKE_SOURCE_DIR})
 # Registers a Catch2 executable's cases with ctest, labelled by length: cases
 # tagged [long] (whole plan searches, whole fault/guarantee runs; the longest
-# tenth of the suite) get the ctest label "long", all others "short". The
+# tenth of the suite) get the ctest label "long", all others "short" (or "normal-only", below). The
 # sanitized stage runs the short ones (scripts/test-sanitized.sh,
 # docs/reliability.md); the normal stage the rest (scripts/test.sh).
 # `-w NoTests`: a ctest test whose name matches no case fails instead of
 # passing with "No tests ran" (a ';' in a case's name cuts its ctest name,
 # which then matched nothing and passed; no case name has one now).
+#
+# The sanitized stage runs the short cases of the test binaries listed in
+# STANDCAL_SANITIZED_TESTS: the parts that parse bytes from outside (device
+# streams and replies, files, the control socket), keep data (store, reports,
+# calibration files) or solve (the estimator's own simplex), and the CLI.
+# Only those keep the label "short"; the short cases of the other binaries
+# (the run loop's in-process cases, the e2e runs of the real binaries) get
+# the label "normal-only" and run in the normal stage, so each case runs
+# once (docs/reliability.md, "In CI": why, and what they cost under ASan).
+# `sanitized_tests` builds exactly what the sanitized stage runs.
+set(STANDCAL_SANITIZED_TESTS test_common test_calibration test_estimator test_drivers test_sim test_daemon test_apps)
+add_custom_target(sanitized_tests)
 function(standcal_discover_tests target)
   cmake_parse_arguments(D "" "TEST_PREFIX" "PROPERTIES" ${ARGN})
+  set(short_label normal-only)
+  if(target IN_LIST STANDCAL_SANITIZED_TESTS)
+    set(short_label short)
+    add_dependencies(sanitized_tests ${target})
+  endif()
   catch_discover_tests(${target} TEST_SPEC "~[long]" TEST_PREFIX "${D_TEST_PREFIX}" EXTRA_ARGS -w NoTests
-                       PROPERTIES ${D_PROPERTIES} LABELS short)
+                       PROPERTIES ${D_PROPERTIES} LABELS ${short_label})
   catch_discover_tests(${target} TEST_SPEC "[long]" TEST_PREFIX "${D_TEST_PREFIX}" EXTRA_ARGS -w NoTests
                        PROPERTIES ${D_PROPERTIES} LABELS long)
 endfunction()

@@ -40,7 +40,7 @@ set_tests_properties("e2e: systemd unit passes systemd-analyze verify" PROPERTIE
 add_test(NAME "e2e: data directory unwritable mid-run: no data lost, run failed with the reason, report rewritten later"
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/e2e/data_dir_unwritable_midrun.sh $<TARGET_FILE:standcal>)
 set_tests_properties("e2e: data directory unwritable mid-run: no data lost, run failed with the reason, report rewritten later"
-                     PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+                     PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
 
 # The fault-injection campaign (not a test: scripts/fault-campaign.sh runs it,
 # docs/reliability.md holds its table). Its fast subset is e2e_faults_test.cpp.

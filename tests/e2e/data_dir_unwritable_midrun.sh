@@ -36,7 +36,7 @@ grid: {alpha: [0, 360, 20], beta: [0, 360, 20]}
 mounting: {Q: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}
 bounds: {v_max: [0.005, 0.005, 0.005], u_max: {'12': 0.005, '13': 0.005, '23': 0.005}}
 convention: A1
-sigma: 1.0e-04  # loose enough for 4 s dwells at 200x: the run's only fault is the directory
+sigma: 1.0e-04  # loose enough for 4 s dwells at 100x: the run's only fault is the directory
 plan: {joint: false}  # the per-target union: the test waits for position 10 of its 52
 run: {settle_time_s: 1.0, settle_timeout_s: 60, dwell_s: 4.0, angle_read_interval_s: 0.2,
   max_attempts: 3, g_model: 9.81, order: nearest}
@@ -45,7 +45,7 @@ checks: {accel_spread_max: 0.003, accel_trend_max: 2.0e-05, accel_mean_stability
   min_samples: 200}
 hardware:
   backend: simulated
-  simulator: {seed: 7, time_scale: 200, modbus: {transport: tcp, port: 0}, gravity: {g_model: 9.81}}
+  simulator: {seed: 7, time_scale: 100, modbus: {transport: tcp, port: 0}, gravity: {g_model: 9.81}}
 YAML
 mkdir "$work/data"
 [ ${#as_user[@]} -gt 0 ] && chown 65534:65534 "$work/data"
