@@ -106,18 +106,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (has("turntable"))
     Guarded("TurntableOptions", [&] {
       const auto o = standcal::drivers::TurntableOptions::FromYaml(root.Child("turntable"));
-      CHECK(o.Validate().empty());
-      CHECK(o.registers.Validate().empty());
+      CHECK(o.Validate().ok());
+      CHECK(o.registers.Validate().ok());
     });
   if (has("registers"))  // a bare register map, as `turntable.registers` holds
     Guarded("RegisterMap", [&] {
       const auto m = standcal::drivers::RegisterMap::FromYaml(root.Child("registers"));
-      CHECK(m.Validate().empty());
+      CHECK(m.Validate().ok());
     });
   if (has("block"))
     Guarded("BlockOptions", [&] {
       const auto o = standcal::drivers::BlockOptions::FromYaml(root.Child("block"));
-      CHECK(o.Validate().empty());
+      CHECK(o.Validate().ok());
     });
   if (has("checks"))
     Guarded("CheckOptions", [&] {

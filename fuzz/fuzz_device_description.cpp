@@ -35,7 +35,7 @@ namespace {
 using fuzzcheck::Guarded;
 
 void UseBlockFormat(const BlockFormat& f) {
-  CHECK(f.Validate().empty());
+  CHECK(f.Validate().ok());
   CHECK(!f.Describe().empty());
   CHECK(f.MaxFrameBytes() >= 1 && f.MaxFrameBytes() <= 4096 + 4);
   if (!EncodeProblem(f).empty()) return;
@@ -64,7 +64,7 @@ void UseBlockFormat(const BlockFormat& f) {
 }
 
 void UseCommandSet(const CommandSet& c) {
-  CHECK(c.Validate().empty());
+  CHECK(c.Validate().ok());
   CHECK(!c.Describe().empty());
   TemplateValues v;
   v.Set(TemplateValue::kAddress, c.address ? static_cast<double>(*c.address) : 1.0);

@@ -251,7 +251,8 @@ void FuzzMap(FuzzedDataProvider& in) {
   for (int* bit : {&m.status_bits.enabled, &m.status_bits.moving, &m.status_bits.in_position, &m.status_bits.fault,
                    &m.status_bits.estop, &m.status_bits.limit, &m.status_bits.homed})
     *bit = in.ConsumeIntegralInRange<int>(-3, 18);
-  const std::string why = m.Validate();
+  const standcal::Status valid = m.Validate();
+  const std::string why = valid.ok() ? std::string() : valid.error().message;
   bool bounds_ok = true;
   for (const AxisRegister* r : {&m.alpha_target, &m.beta_target, &m.alpha_actual, &m.beta_actual})
     bounds_ok = bounds_ok && std::isfinite(r->scale) && std::fabs(r->scale) >= 1e-3 && std::fabs(r->scale) <= 1e9 &&

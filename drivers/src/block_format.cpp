@@ -86,7 +86,7 @@ ChecksumSpec ReadChecksumKind(const config::Section& c, bool lines) {
   spec.reflect_in = c.Boolean("reflect_in", false);
   spec.reflect_out = c.Boolean("reflect_out", spec.reflect_in);
   spec.xor_out = static_cast<uint32_t>(c.Integer("xor_out", 0, 0, max));
-  if (auto v = spec.Validate(); !v.empty()) c.Fail("poly", v);
+  if (Status v = spec.Validate(); !v) c.Fail("poly", v.error().message);
   return spec;
 }
 
@@ -213,63 +213,66 @@ BlockFormat BlockFormat::Standard22() {
   return f;
 }
 
-std::string BlockFormat::Validate() const {
+Status BlockFormat::Validate() const {
   for (SampleField a : {SampleField::kA1, SampleField::kA2, SampleField::kA3})
-    if (!field(a).present) return std::string("fields.") + ToString(a) + " is required (the three accelerometers)";
+    if (!field(a).present)
+      return InvalidArgument(std::string("fields.") + ToString(a) + " is required (the three accelerometers)");
   if (validity.present && !field(SampleField::kStatus).present)
-    return "valid: needs a status field (fields.status) to test";
+    return InvalidArgument("valid: needs a status field (fields.status) to test");
   if (field(SampleField::kCounter).present != (counter_bits > 0))
-    return "counter_bits must be given exactly when there is a counter field";
+    return InvalidArgument("counter_bits must be given exactly when there is a counter field");
   for (const auto& f : fields)
     if (f.present && (!std::isfinite(f.scale) || f.scale == 0 || !std::isfinite(f.offset_value)))
-      return "field scales must be finite and non-zero, offsets finite";
+      return InvalidArgument("field scales must be finite and non-zero, offsets finite");
   if (encoding == Encoding::kLines) {
-    if (terminator.empty()) return "terminator must not be empty";
-    if (max_line < 8 || max_line > kMaxFrameBytes) return "max_line must be 8..4096 bytes";
-    if (regex.empty() && delimiter.empty()) return "give a delimiter or a regex";
+    if (terminator.empty()) return InvalidArgument("terminator must not be empty");
+    if (max_line < 8 || max_line > kMaxFrameBytes) return InvalidArgument("max_line must be 8..4096 bytes");
+    if (regex.empty() && delimiter.empty()) return InvalidArgument("give a delimiter or a regex");
     if (delimiter.find_first_of("0123456789+-.eE") != std::string::npos)
-      return "delimiter '" + delimiter + "' contains characters of numbers (digits, sign, point, exponent)";
+      return InvalidArgument("delimiter '" + delimiter +
+                             "' contains characters of numbers (digits, sign, point, exponent)");
     for (const std::string* t : {&delimiter, &prefix, &line_checksum.separator})
       if (!t->empty() && t->find(terminator) != std::string::npos)
-        return "delimiter, prefix and checksum.separator must not contain the terminator";
-    if (columns < 0 || columns > kMaxColumns) return "columns must be 0..64";
+        return InvalidArgument("delimiter, prefix and checksum.separator must not contain the terminator");
+    if (columns < 0 || columns > kMaxColumns) return InvalidArgument("columns must be 0..64");
     std::vector<int> used;
     for (size_t i = 0; i < kSampleFields; ++i) {
       const FieldSpec& f = fields[i];
       if (!f.present) continue;
       if (f.column < 1 || f.column > kMaxColumns)
-        return std::string("fields.") + kFieldNames[i] + ".column must be 1..64";
+        return InvalidArgument(std::string("fields.") + kFieldNames[i] + ".column must be 1..64");
       if (columns > 0 && f.column > columns)
-        return std::string("fields.") + kFieldNames[i] + " is column " + std::to_string(f.column) +
-               " but a line has only " + std::to_string(columns) + " columns";
+        return InvalidArgument(std::string("fields.") + kFieldNames[i] + " is column " + std::to_string(f.column) +
+                               " but a line has only " + std::to_string(columns) + " columns");
       for (size_t j = 0; j < i; ++j)
         if (fields[j].present && fields[j].column == f.column)
-          return std::string("fields.") + kFieldNames[j] + " and fields." + kFieldNames[i] + " are both column " +
-                 std::to_string(f.column);
+          return InvalidArgument(std::string("fields.") + kFieldNames[j] + " and fields." + kFieldNames[i] +
+                                 " are both column " + std::to_string(f.column));
       used.push_back(f.column);
     }
-    if (counter_bits < 0 || counter_bits > 32) return "counter_bits must be 1..32";
+    if (counter_bits < 0 || counter_bits > 32) return InvalidArgument("counter_bits must be 1..32");
     if (line_checksum.spec.kind != ChecksumSpec::Kind::kNone) {
-      if (auto v = line_checksum.spec.Validate(); !v.empty()) return "checksum: " + v;
-      if (line_checksum.separator.empty()) return "checksum.separator must not be empty";
+      if (Status v = line_checksum.spec.Validate(); !v) return InvalidArgument("checksum: " + v.error().message);
+      if (line_checksum.separator.empty()) return InvalidArgument("checksum.separator must not be empty");
     }
-    if (decimals < 0 || decimals > 12) return "decimals must be 0..12";
+    if (decimals < 0 || decimals > 12) return InvalidArgument("decimals must be 0..12");
     if (!regex.empty()) {
       // std::regex matches by backtracking, recursively: a bounded line keeps
       // one match's time and stack bounded.
-      if (max_line > 1024) return "max_line must be <= 1024 with a regex";
+      if (max_line > 1024) return InvalidArgument("max_line must be <= 1024 with a regex");
       const detail::LineRegex re(regex);
-      if (!re.ok()) return "regex does not compile: " + re.error();
+      if (!re.ok()) return InvalidArgument("regex does not compile: " + re.error());
       for (int c : used)
         if (c > re.groups())
-          return "regex has " + std::to_string(re.groups()) + " capture groups but a field uses column " +
-                 std::to_string(c);
+          return InvalidArgument("regex has " + std::to_string(re.groups()) +
+                                 " capture groups but a field uses column " + std::to_string(c));
     }
-    return "";
+    return OkStatus();
   }
   // binary
-  if (sync.empty() || sync.size() > kMaxSync) return "sync must be 1..8 bytes";
-  if (length.present == (size > 0)) return "give either size (fixed frames) or length (length-prefixed), not both";
+  if (sync.empty() || sync.size() > kMaxSync) return InvalidArgument("sync must be 1..8 bytes");
+  if (length.present == (size > 0))
+    return InvalidArgument("give either size (fixed frames) or length (length-prefixed), not both");
   struct Span {
     std::string what;
     size_t from, bytes;
@@ -280,35 +283,36 @@ std::string BlockFormat::Validate() const {
       spans.push_back({std::string("fields.") + kFieldNames[i], fields[i].offset, FieldBytes(fields[i].type)});
   const FieldSpec& counter = field(SampleField::kCounter);
   if (counter.present) {
-    if (IsSigned(counter.type)) return "fields.counter must be an unsigned integer type";
+    if (IsSigned(counter.type)) return InvalidArgument("fields.counter must be an unsigned integer type");
     if (counter_bits < 1 || counter_bits > FieldBits(counter.type))
-      return "counter_bits must be 1.." + std::to_string(FieldBits(counter.type)) + " for a " + ToString(counter.type) +
-             " counter, not " + std::to_string(counter_bits);
+      return InvalidArgument("counter_bits must be 1.." + std::to_string(FieldBits(counter.type)) + " for a " +
+                             ToString(counter.type) + " counter, not " + std::to_string(counter_bits));
   }
   if (field(SampleField::kStatus).present && IsFloat(field(SampleField::kStatus).type))
-    return "fields.status must be an integer type";
+    return InvalidArgument("fields.status must be an integer type");
   size_t smallest = size;
   if (length.present) {
-    if (IsSigned(length.type)) return "length.type must be an unsigned integer type";
-    if (length.unit < 1 || length.unit > 64) return "length.unit must be 1..64";
-    if (max_size > kMaxFrameBytes) return "length.max must be <= 4096";
-    if (min_size < 1 || min_size > max_size) return "need 1 <= length.min <= length.max";
+    if (IsSigned(length.type)) return InvalidArgument("length.type must be an unsigned integer type");
+    if (length.unit < 1 || length.unit > 64) return InvalidArgument("length.unit must be 1..64");
+    if (max_size > kMaxFrameBytes) return InvalidArgument("length.max must be <= 4096");
+    if (min_size < 1 || min_size > max_size) return InvalidArgument("need 1 <= length.min <= length.max");
     const double most = std::ldexp(1.0, static_cast<int>(8 * FieldBytes(length.type))) - 1;
     if ((static_cast<double>(max_size) - static_cast<double>(length.adds)) / static_cast<double>(length.unit) > most)
-      return "length (" + std::string(ToString(length.type)) + ") cannot hold the length of a " +
-             std::to_string(max_size) + "-byte frame (length.max): at most " + std::to_string(static_cast<long>(most)) +
-             " * unit + adds";
+      return InvalidArgument("length (" + std::string(ToString(length.type)) + ") cannot hold the length of a " +
+                             std::to_string(max_size) + "-byte frame (length.max): at most " +
+                             std::to_string(static_cast<long>(most)) + " * unit + adds");
     spans.push_back({"length", length.offset, FieldBytes(length.type)});
     smallest = min_size;
   } else if (size > kMaxFrameBytes) {
-    return "size must be <= 4096 bytes";
+    return InvalidArgument("size must be <= 4096 bytes");
   }
   for (const Span& s : spans)
     if (s.from + s.bytes > smallest)
-      return s.what + " (" + Range(s.from, s.bytes) + ") ends past the " +
-             (length.present ? "shortest (length.min) " : "") + std::to_string(smallest) + "-byte frame";
+      return InvalidArgument(s.what + " (" + Range(s.from, s.bytes) + ") ends past the " +
+                             (length.present ? "shortest (length.min) " : "") + std::to_string(smallest) +
+                             "-byte frame");
   if (checksum.spec.kind != ChecksumSpec::Kind::kNone) {
-    if (auto v = checksum.spec.Validate(); !v.empty()) return "checksum: " + v;
+    if (Status v = checksum.spec.Validate(); !v) return InvalidArgument("checksum: " + v.error().message);
     for (size_t s : {smallest, length.present ? max_size : smallest}) {
       const long at = At(checksum.at, s), from = At(checksum.from, s), to = At(checksum.to, s);
       const long n = static_cast<long>(checksum.spec.Bytes());
@@ -319,11 +323,11 @@ std::string BlockFormat::Validate() const {
                                                  : "length.max") +
                                 ": the total frame size, sync and checksum included)";
       if (at < 0 || at + n > static_cast<long>(s))
-        return "checksum.at " + std::to_string(checksum.at) + " puts the " + std::to_string(n) +
-               "-byte checksum outside " + frame;
+        return InvalidArgument("checksum.at " + std::to_string(checksum.at) + " puts the " + std::to_string(n) +
+                               "-byte checksum outside " + frame);
       if (from < 0 || to > static_cast<long>(s) || from >= to)
-        return "checksum.from/to must give a non-empty byte range inside " + frame;
-      if (at < to && from < at + n) return "checksum covers its own bytes (from/to overlaps at)";
+        return InvalidArgument("checksum.from/to must give a non-empty byte range inside " + frame);
+      if (at < to && from < at + n) return InvalidArgument("checksum covers its own bytes (from/to overlaps at)");
     }
     // Where the checksum sits in the shortest frame, for the overlap test.
     spans.push_back({"checksum", static_cast<size_t>(At(checksum.at, smallest)), checksum.spec.Bytes()});
@@ -332,10 +336,12 @@ std::string BlockFormat::Validate() const {
     for (size_t j = 0; j < i; ++j) {
       const Span &a = spans[j], &b = spans[i];
       if (a.from < b.from + b.bytes && b.from < a.from + a.bytes)
-        return a.what + " (" + Range(a.from, a.bytes) + ") and " + b.what + " (" + Range(b.from, b.bytes) + ") overlap";
+        return InvalidArgument(a.what + " (" + Range(a.from, a.bytes) + ") and " + b.what + " (" +
+                               Range(b.from, b.bytes) + ") overlap");
     }
-  if (length.present && length.offset + FieldBytes(length.type) > min_size) return "length field ends past length.min";
-  return "";
+  if (length.present && length.offset + FieldBytes(length.type) > min_size)
+    return InvalidArgument("length field ends past length.min");
+  return OkStatus();
 }
 
 std::string BlockFormat::Describe() const {
@@ -465,7 +471,7 @@ BlockFormat BlockFormat::FromYaml(const config::Section& s) {
     f.validity.value = static_cast<uint64_t>(v.Integer("value", static_cast<long>(f.validity.mask), 0, 0xFFFFFFFFL));
     if (f.validity.value & ~f.validity.mask) v.Fail("value", "has bits outside mask");
   }
-  if (auto err = f.Validate(); !err.empty()) s.Fail("", err);
+  if (Status err = f.Validate(); !err) s.Fail("", err.error().message);
   return f;
 }
 

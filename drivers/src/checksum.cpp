@@ -70,14 +70,14 @@ std::string ChecksumSpec::Describe() const {
          (reflect_in ? "true" : "false") + " refout " + (reflect_out ? "true" : "false") + " xorout " + Hex(xor_out);
 }
 
-std::string ChecksumSpec::Validate() const {
-  if (kind != Kind::kCrc) return "";
-  if (width < 8 || width > 32) return "CRC width must be 8..32 bits, not " + std::to_string(width);
+Status ChecksumSpec::Validate() const {
+  if (kind != Kind::kCrc) return OkStatus();
+  if (width < 8 || width > 32) return InvalidArgument("CRC width must be 8..32 bits, not " + std::to_string(width));
   const uint32_t m = Mask(width);
   if ((poly & ~m) || (init & ~m) || (xor_out & ~m))
-    return "CRC poly, init and xor_out must fit in " + std::to_string(width) + " bits";
-  if ((poly & 1) == 0) return "CRC poly must be odd (its x^0 term set), not " + Hex(poly);
-  return "";
+    return InvalidArgument("CRC poly, init and xor_out must fit in " + std::to_string(width) + " bits");
+  if ((poly & 1) == 0) return InvalidArgument("CRC poly must be odd (its x^0 term set), not " + Hex(poly));
+  return OkStatus();
 }
 
 bool CrcPreset(const std::string& name, ChecksumSpec& out) {
@@ -96,7 +96,7 @@ std::vector<std::string> CrcPresetNames() {
 }
 
 Checksum::Checksum(const ChecksumSpec& spec) : spec_(spec), mask_(Mask(spec.width)) {
-  if (spec.kind != ChecksumSpec::Kind::kCrc || !spec.Validate().empty()) return;
+  if (spec.kind != ChecksumSpec::Kind::kCrc || !spec.Validate().ok()) return;
   table_.resize(256);
   const int w = spec.width;
   if (spec.reflect_in) {

@@ -132,7 +132,7 @@ std::string LibSerialPortTransport::Describe() const {
 
 Status LibSerialPortTransport::Open() {
   Close();
-  if (auto v = settings_.Validate(); !v.empty()) return MakeError(Error::Code::kInvalidArgument, v);
+  if (Status v = settings_.Validate(); !v) return v.error();
   std::string path = settings_.device;
   if (IsUsbSpec(path)) {
     auto m = ParseUsbMatch(path);

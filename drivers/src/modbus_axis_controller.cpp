@@ -97,7 +97,7 @@ void ModbusAxisController::Disconnect() {
 
 Status ModbusAxisController::ConnectOnce() {
   DropConnection();
-  if (auto v = o_.Validate(); !v.empty()) return MakeError(Error::Code::kInvalidArgument, v);
+  if (Status v = o_.Validate(); !v) return v.error();
   modbus_t* ctx = nullptr;
   if (o_.transport == ModbusTransport::kTcp) {
     ctx = modbus_new_tcp_pi(o_.tcp.host.c_str(), std::to_string(o_.tcp.port).c_str());

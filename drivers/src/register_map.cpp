@@ -151,7 +151,7 @@ Status EncodeAngle(double degrees, const AxisRegister& reg, uint16_t* out) {
   return MakeError(Error::Code::kInternal, "unknown register type");
 }
 
-std::string RegisterMap::Validate() const {
+Status RegisterMap::Validate() const {
   struct Field {
     const char* name;
     uint32_t address;
@@ -172,20 +172,20 @@ std::string RegisterMap::Validate() const {
   };
   for (size_t i = 0; i < f.size(); ++i) {
     if (f[i].address + f[i].words - 1 > 65535)
-      return std::string(f[i].name) + " (" + range(f[i]) + ") goes past register 65535";
+      return InvalidArgument(std::string(f[i].name) + " (" + range(f[i]) + ") goes past register 65535");
     for (size_t j = i + 1; j < f.size(); ++j) {
       const bool overlap = f[i].address < f[j].address + f[j].words && f[j].address < f[i].address + f[i].words;
       if (overlap)
-        return std::string("registers overlap: ") + f[i].name + " (" + range(f[i]) + ") and " + f[j].name + " (" +
-               range(f[j]) + ")";
+        return InvalidArgument(std::string("registers overlap: ") + f[i].name + " (" + range(f[i]) + ") and " +
+                               f[j].name + " (" + range(f[j]) + ")");
     }
   }
   for (auto [name, r] : {std::pair{"alpha_target", &alpha_target}, std::pair{"beta_target", &beta_target},
                          std::pair{"alpha_actual", &alpha_actual}, std::pair{"beta_actual", &beta_actual}}) {
-    if (auto e = ScaleProblem(r->scale); !e.empty()) return std::string(name) + ".scale " + e;
-    if (auto e = OffsetProblem(r->offset); !e.empty()) return std::string(name) + ".offset " + e;
+    if (auto e = ScaleProblem(r->scale); !e.empty()) return InvalidArgument(std::string(name) + ".scale " + e);
+    if (auto e = OffsetProblem(r->offset); !e.empty()) return InvalidArgument(std::string(name) + ".offset " + e);
   }
-  if (auto e = status_bits.Validate(); !e.empty()) return e;
+  if (Status e = status_bits.Validate(); !e) return e;
   const std::vector<std::pair<const char*, uint16_t>> codes = {{"enable", commands.enable},
                                                                {"disable", commands.disable},
                                                                {"move", commands.move},
@@ -196,9 +196,9 @@ std::string RegisterMap::Validate() const {
   for (size_t i = 0; i < codes.size(); ++i)
     for (size_t j = i + 1; j < codes.size(); ++j)
       if (codes[i].second == codes[j].second)
-        return std::string("command codes ") + codes[i].first + " and " + codes[j].first + " are both " +
-               std::to_string(codes[i].second);
-  return "";
+        return InvalidArgument(std::string("command codes ") + codes[i].first + " and " + codes[j].first +
+                               " are both " + std::to_string(codes[i].second));
+  return OkStatus();
 }
 
 namespace {
@@ -257,7 +257,7 @@ RegisterMap RegisterMap::FromYaml(const config::Section& s) {
   fc.RejectUnknownKeys({"address"});
   m.fault_code = U16(fc, "address", m.fault_code);
 
-  if (auto v = m.Validate(); !v.empty()) s.Fail("", v);
+  if (Status v = m.Validate(); !v) s.Fail("", v.error().message);
   return m;
 }
 

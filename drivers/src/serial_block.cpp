@@ -20,24 +20,27 @@ const char* ToString(BlockUnit unit) {
   return "?";
 }
 
-std::string BlockOptions::Validate() const {
-  if (serial.device.empty()) return "block.serial.device is required (a tty path or usb:VID:PID[:SERIAL])";
-  if (auto v = serial.Validate(); !v.empty()) return "block.serial: " + v;
+Status BlockOptions::Validate() const {
+  if (serial.device.empty())
+    return InvalidArgument("block.serial.device is required (a tty path or usb:VID:PID[:SERIAL])");
+  if (Status v = serial.Validate(); !v) return InvalidArgument("block.serial: " + v.error().message);
   if (IsUsbSpec(serial.device)) {
     auto m = ParseUsbMatch(serial.device);
-    if (!m.ok()) return "block.serial.device: " + m.error().message;
+    if (!m.ok()) return InvalidArgument("block.serial.device: " + m.error().message);
   }
-  if (!std::isfinite(scale) || scale == 0) return "block.scale must be a finite non-zero number";
-  if (unit == BlockUnit::kCounts && scale != 1) return "block.scale must be 1 when block.unit is counts";
-  if (!(sample_rate_hz > 0)) return "block.sample_rate_hz must be > 0";
-  if (auto v = format.Validate(); !v.empty()) return "block.format (" + format.source + "): " + v;
+  if (!std::isfinite(scale) || scale == 0) return InvalidArgument("block.scale must be a finite non-zero number");
+  if (unit == BlockUnit::kCounts && scale != 1)
+    return InvalidArgument("block.scale must be 1 when block.unit is counts");
+  if (!(sample_rate_hz > 0)) return InvalidArgument("block.sample_rate_hz must be > 0");
+  if (Status v = format.Validate(); !v)
+    return InvalidArgument("block.format (" + format.source + "): " + v.error().message);
   if (max_read_bytes < format.MaxFrameBytes())
-    return "block.max_read_bytes must be >= " + std::to_string(format.MaxFrameBytes()) +
-           " (the longest frame of block.format " + format.name + ")";
-  if (!(gap_confirm_s > 0)) return "block.gap_confirm_s must be > 0";
-  if (!(buffer_s > 0)) return "block.buffer_s must be > 0";
-  if (!(time_scale > 0)) return "block time_scale must be > 0";
-  return "";
+    return InvalidArgument("block.max_read_bytes must be >= " + std::to_string(format.MaxFrameBytes()) +
+                           " (the longest frame of block.format " + format.name + ")");
+  if (!(gap_confirm_s > 0)) return InvalidArgument("block.gap_confirm_s must be > 0");
+  if (!(buffer_s > 0)) return InvalidArgument("block.buffer_s must be > 0");
+  if (!(time_scale > 0)) return InvalidArgument("block time_scale must be > 0");
+  return OkStatus();
 }
 
 BlockOptions BlockOptions::FromYaml(const config::Section& s) {
@@ -79,8 +82,8 @@ void SerialBlock::RecordError(const Error& e) {
 }
 
 Status SerialBlock::Open() {
-  if (auto v = options_.Validate(); !v.empty()) {
-    Error e = MakeError(Error::Code::kInvalidArgument, v);
+  if (Status v = options_.Validate(); !v) {
+    Error e = v.error();
     RecordError(e);
     return e;
   }

@@ -15,7 +15,7 @@ void SerialFromYaml(const config::Section& ser, SerialSettings& out, TransportKi
          : t == "libserialport" ? TransportKind::kLibSerialPort
                                 : TransportKind::kAuto;
   out.baud = static_cast<int>(ser.Integer("baud", default_baud, 50, 4000000));
-  if (auto v = SerialSettings{"x", out.baud}.Validate(); !v.empty()) ser.Fail("baud", v);
+  if (Status v = SerialSettings{"x", out.baud}.Validate(); !v) ser.Fail("baud", v.error().message);
   out.parity = ser.Choice("parity", {"N", "E", "O"}, "N")[0];
   out.data_bits = static_cast<int>(ser.Integer("data_bits", 8, 5, 8));
   out.stop_bits = static_cast<int>(ser.Integer("stop_bits", 1, 1, 2));

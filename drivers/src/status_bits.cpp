@@ -7,20 +7,20 @@
 
 namespace standcal::drivers {
 
-std::string StatusBits::Validate() const {
+Status StatusBits::Validate() const {
   const std::vector<std::pair<const char*, int>> bits = {
       {"enabled", enabled}, {"moving", moving}, {"in_position", in_position}, {"fault", fault}, {"estop", estop},
       {"limit", limit},     {"homed", homed}};
   for (size_t i = 0; i < bits.size(); ++i) {
     if (bits[i].second < -1 || bits[i].second > 15)
-      return std::string("status bit ") + bits[i].first + " must be 0..15 (or -1: not present)";
+      return InvalidArgument(std::string("status bit ") + bits[i].first + " must be 0..15 (or -1: not present)");
     for (size_t j = i + 1; j < bits.size(); ++j)
       if (bits[i].second >= 0 && bits[i].second == bits[j].second)
-        return std::string("status bits ") + bits[i].first + " and " + bits[j].first + " are both bit " +
-               std::to_string(bits[i].second);
+        return InvalidArgument(std::string("status bits ") + bits[i].first + " and " + bits[j].first +
+                               " are both bit " + std::to_string(bits[i].second));
   }
-  if (moving < 0) return "status bit moving is required";
-  return "";
+  if (moving < 0) return InvalidArgument("status bit moving is required");
+  return OkStatus();
 }
 
 StatusBits StatusBits::FromYaml(const config::Section& s, const StatusBits& d) {

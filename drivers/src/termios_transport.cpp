@@ -22,8 +22,10 @@ bool BaudToSpeed(int baud, speed_t& out) {
     return true;
     B_(1200)
     B_(2400)
-    B_(4800) B_(9600) B_(19200) B_(38400) B_(57600) B_(115200) B_(230400) B_(460800) B_(500000) B_(576000) B_(921600)
-        B_(1000000) B_(1500000) B_(2000000)
+    B_(4800)
+    B_(9600)
+    B_(19200) B_(38400) B_(57600) B_(115200) B_(230400) B_(460800) B_(500000) B_(576000) B_(921600) B_(1000000)
+        B_(1500000) B_(2000000)
 #undef B_
             default : return false;
   }
@@ -31,17 +33,17 @@ bool BaudToSpeed(int baud, speed_t& out) {
 std::string Errno(const std::string& what) { return what + ": " + std::strerror(errno); }
 }  // namespace
 
-std::string SerialSettings::Validate() const {
-  if (device.empty()) return "serial device is empty";
+Status SerialSettings::Validate() const {
+  if (device.empty()) return InvalidArgument("serial device is empty");
   speed_t s;
   if (!BaudToSpeed(baud, s))
-    return "baud " + std::to_string(baud) +
-           " is not supported; allowed: 1200 2400 4800 9600 19200 38400 57600 115200 230400 460800 "
-           "500000 576000 921600 1000000 1500000 2000000";
-  if (parity != 'N' && parity != 'E' && parity != 'O') return "parity must be N, E or O";
-  if (data_bits < 5 || data_bits > 8) return "data_bits must be 5..8";
-  if (stop_bits != 1 && stop_bits != 2) return "stop_bits must be 1 or 2";
-  return "";
+    return InvalidArgument("baud " + std::to_string(baud) +
+                           " is not supported; allowed: 1200 2400 4800 9600 19200 38400 57600 115200 230400 460800 "
+                           "500000 576000 921600 1000000 1500000 2000000");
+  if (parity != 'N' && parity != 'E' && parity != 'O') return InvalidArgument("parity must be N, E or O");
+  if (data_bits < 5 || data_bits > 8) return InvalidArgument("data_bits must be 5..8");
+  if (stop_bits != 1 && stop_bits != 2) return InvalidArgument("stop_bits must be 1 or 2");
+  return OkStatus();
 }
 
 std::string SerialSettings::Framing() const {
@@ -59,7 +61,7 @@ std::string TermiosTransport::Describe() const {
 
 Status TermiosTransport::Open() {
   Close();
-  if (auto v = settings_.Validate(); !v.empty()) return MakeError(Error::Code::kInvalidArgument, v);
+  if (Status v = settings_.Validate(); !v) return v.error();
   std::string dev = settings_.device;
   if (IsUsbSpec(dev)) {  // resolve by USB identity on every Open (survives renumbering)
     auto m = ParseUsbMatch(dev);

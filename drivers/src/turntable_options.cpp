@@ -15,18 +15,20 @@ constexpr const char* kModbusOnly[] = {"transport", "tcp", "rtu", "registers", "
 
 const char* ToString(TurntableProtocol p) { return p == TurntableProtocol::kCommand ? "command" : "modbus"; }
 
-std::string CommandOptions::Validate() const {
-  if (auto v = set.Validate(); !v.empty()) return "turntable.command.description (" + set.source + "): " + v;
+Status CommandOptions::Validate() const {
+  if (Status v = set.Validate(); !v)
+    return InvalidArgument("turntable.command.description (" + set.source + "): " + v.error().message);
   if (set.UsesAddress() && Address() < 0)
-    return "turntable.command.address is required: the command set " + set.name + " sends {address}";
+    return InvalidArgument("turntable.command.address is required: the command set " + set.name + " sends {address}");
   if (transport == Transport::kTcp) {
-    if (host.empty()) return "turntable.command.tcp.host is empty";
-    if (port < 1 || port > 65535) return "turntable.command.tcp.port must be 1..65535";
+    if (host.empty()) return InvalidArgument("turntable.command.tcp.host is empty");
+    if (port < 1 || port > 65535) return InvalidArgument("turntable.command.tcp.port must be 1..65535");
   } else {
-    if (serial.device.empty()) return "turntable.command.serial.device is required for transport serial";
-    if (auto v = serial.Validate(); !v.empty()) return "turntable.command.serial: " + v;
+    if (serial.device.empty())
+      return InvalidArgument("turntable.command.serial.device is required for transport serial");
+    if (Status v = serial.Validate(); !v) return InvalidArgument("turntable.command.serial: " + v.error().message);
   }
-  return "";
+  return OkStatus();
 }
 
 std::string CommandOptions::Describe() const {
@@ -49,37 +51,39 @@ MotionOptions TurntableOptions::Motion() const {
   return m;
 }
 
-std::string TurntableOptions::Validate() const {
+Status TurntableOptions::Validate() const {
   if (protocol == TurntableProtocol::kCommand) {
-    if (auto v = command.Validate(); !v.empty()) return v;
+    if (Status v = command.Validate(); !v) return v;
   } else if (transport == ModbusTransport::kTcp) {
-    if (tcp.host.empty()) return "turntable.tcp.host is empty";
-    if (tcp.port < 1 || tcp.port > 65535) return "turntable.tcp.port must be 1..65535";
-    if (tcp.unit_id < 0 || tcp.unit_id > 255) return "turntable.tcp.unit_id must be 0..255";
+    if (tcp.host.empty()) return InvalidArgument("turntable.tcp.host is empty");
+    if (tcp.port < 1 || tcp.port > 65535) return InvalidArgument("turntable.tcp.port must be 1..65535");
+    if (tcp.unit_id < 0 || tcp.unit_id > 255) return InvalidArgument("turntable.tcp.unit_id must be 0..255");
   } else {
-    if (rtu.device.empty()) return "turntable.rtu.device is required for transport rtu";
-    if (rtu.baud <= 0) return "turntable.rtu.baud must be > 0";
-    if (rtu.parity != 'N' && rtu.parity != 'E' && rtu.parity != 'O') return "turntable.rtu.parity must be N, E or O";
-    if (rtu.data_bits < 5 || rtu.data_bits > 8) return "turntable.rtu.data_bits must be 5..8";
-    if (rtu.stop_bits != 1 && rtu.stop_bits != 2) return "turntable.rtu.stop_bits must be 1 or 2";
-    if (rtu.slave_id < 1 || rtu.slave_id > 247) return "turntable.rtu.slave_id must be 1..247";
+    if (rtu.device.empty()) return InvalidArgument("turntable.rtu.device is required for transport rtu");
+    if (rtu.baud <= 0) return InvalidArgument("turntable.rtu.baud must be > 0");
+    if (rtu.parity != 'N' && rtu.parity != 'E' && rtu.parity != 'O')
+      return InvalidArgument("turntable.rtu.parity must be N, E or O");
+    if (rtu.data_bits < 5 || rtu.data_bits > 8) return InvalidArgument("turntable.rtu.data_bits must be 5..8");
+    if (rtu.stop_bits != 1 && rtu.stop_bits != 2) return InvalidArgument("turntable.rtu.stop_bits must be 1 or 2");
+    if (rtu.slave_id < 1 || rtu.slave_id > 247) return InvalidArgument("turntable.rtu.slave_id must be 1..247");
   }
   if (!(response_timeout_s > 0) || response_timeout_s > 3600)
-    return "turntable.response_timeout_s must be in (0, 3600]";
-  if (!(byte_timeout_s > 0) || byte_timeout_s > 3600) return "turntable.byte_timeout_s must be in (0, 3600]";
-  if (!(deadband_deg > 0) || deadband_deg >= 180) return "turntable.deadband_deg must be in (0, 180)";
-  if (retries < 0) return "turntable.retries must be >= 0";
-  if (!(move_timeout_s > 0)) return "turntable.move_timeout_s must be > 0";
-  if (!(command_timeout_s > 0)) return "turntable.command_timeout_s must be > 0";
-  if (poll_interval_ms < 1) return "turntable.poll_interval_ms must be >= 1";
-  if (move_start_grace_ms < 0) return "turntable.move_start_grace_ms must be >= 0";
-  if (max_poll_errors < 0) return "turntable.max_poll_errors must be >= 0";
+    return InvalidArgument("turntable.response_timeout_s must be in (0, 3600]");
+  if (!(byte_timeout_s > 0) || byte_timeout_s > 3600)
+    return InvalidArgument("turntable.byte_timeout_s must be in (0, 3600]");
+  if (!(deadband_deg > 0) || deadband_deg >= 180) return InvalidArgument("turntable.deadband_deg must be in (0, 180)");
+  if (retries < 0) return InvalidArgument("turntable.retries must be >= 0");
+  if (!(move_timeout_s > 0)) return InvalidArgument("turntable.move_timeout_s must be > 0");
+  if (!(command_timeout_s > 0)) return InvalidArgument("turntable.command_timeout_s must be > 0");
+  if (poll_interval_ms < 1) return InvalidArgument("turntable.poll_interval_ms must be >= 1");
+  if (move_start_grace_ms < 0) return InvalidArgument("turntable.move_start_grace_ms must be >= 0");
+  if (max_poll_errors < 0) return InvalidArgument("turntable.max_poll_errors must be >= 0");
   if (reconnect.initial_ms < 0 || reconnect.max_ms < reconnect.initial_ms)
-    return "turntable.reconnect: need 0 <= initial_ms <= max_ms";
-  if (reconnect.attempts < 1) return "turntable.reconnect.attempts must be >= 1";
+    return InvalidArgument("turntable.reconnect: need 0 <= initial_ms <= max_ms");
+  if (reconnect.attempts < 1) return InvalidArgument("turntable.reconnect.attempts must be >= 1");
   if (protocol == TurntableProtocol::kModbus)
-    if (auto v = registers.Validate(); !v.empty()) return "turntable.registers: " + v;
-  return "";
+    if (Status v = registers.Validate(); !v) return InvalidArgument("turntable.registers: " + v.error().message);
+  return OkStatus();
 }
 
 namespace {
@@ -191,7 +195,7 @@ TurntableOptions TurntableOptions::FromYaml(const config::Section& s) {
     ReadMotion(s, o);
     ReadCommand(s, o);
   }
-  if (auto v = o.Validate(); !v.empty()) s.Fail("", v);
+  if (Status v = o.Validate(); !v) s.Fail("", v.error().message);
   return o;
 }
 

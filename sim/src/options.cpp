@@ -143,7 +143,8 @@ Status BlockOptions::Validate() const {
     return InvalidArgument("block.sample_rate_hz must be in [1, 4000], got " + Num(sample_rate_hz));
   if (!(scale > 0)) return InvalidArgument("block.scale must be > 0 (m/s^2 per count), got " + Num(scale));
   if (30.0 / scale > 2.1e9) return InvalidArgument("block.scale too small: 3 g would overflow int32 counts");
-  if (auto e = format.Validate(); !e.empty()) return InvalidArgument("block.format (" + format.source + "): " + e);
+  if (Status e = format.Validate(); !e)
+    return InvalidArgument("block.format (" + format.source + "): " + e.error().message);
   if (auto e = drivers::EncodeProblem(format); !e.empty())
     return InvalidArgument("block.format " + format.name + ": " + e);
   // Every integer channel must hold 1.5 g (15 m/s^2) at this scale: the
@@ -243,7 +244,8 @@ Status SimOptions::Validate() const {
 
 Status CommandServerOptions::Validate() const {
   if (!enabled) return OkStatus();
-  if (auto e = set.Validate(); !e.empty()) return InvalidArgument("command.description (" + set.source + "): " + e);
+  if (Status e = set.Validate(); !e)
+    return InvalidArgument("command.description (" + set.source + "): " + e.error().message);
   if (set.UsesAddress() && Address() < 0)
     return InvalidArgument("command.address is required: the command set sends {address}");
   if (port < 0 || port > 65535) return InvalidArgument("command.port must be 0..65535");

@@ -62,7 +62,7 @@ TEST_CASE("the shipped standcal-22 description equals the built-in default frame
   CHECK(file.source == kDevices + "/block-standcal-22.yaml");
   builtin.source = file.source;
   CHECK(file == builtin);
-  CHECK(builtin.Validate().empty());
+  CHECK(builtin.Validate().ok());
   CHECK(builtin.MaxFrameBytes() == 22);
   CHECK_THAT(builtin.Describe(), Catch::Contains("22-byte frames, sync A5 5A, CRC-16/CCITT-FALSE, 32-bit counter"));
 }
@@ -71,7 +71,7 @@ TEST_CASE("every shipped block description loads and can be written", "[block_fo
   for (const char* f : {"block-standcal-22.yaml", "block-binary24-crc16modbus.yaml", "block-ascii-nmea-mg.yaml"}) {
     INFO(f);
     const BlockFormat b = BlockFormat::FromYaml(config::Section::LoadFile(kDevices + "/" + f));
-    CHECK(b.Validate().empty());
+    CHECK(b.Validate().ok());
     CHECK(EncodeProblem(b).empty());
   }
   const BlockFormat a = BlockFormat::FromYaml(config::Section::LoadFile(kDevices + "/block-ascii-nmea-mg.yaml"));

@@ -74,9 +74,9 @@ TEST_CASE("sum8, sum16, xor8 and parameter checks", "[checksum]") {
   bad.width = 8;
   bad.init = 0;
   bad.poly = 0x107;
-  CHECK_THAT(bad.Validate(), Catch::Contains("fit in 8 bits"));
+  CHECK_THAT(bad.Validate().error().message, Catch::Contains("fit in 8 bits"));
   bad.poly = 0x06;
-  CHECK_THAT(bad.Validate(), Catch::Contains("odd"));
+  CHECK_THAT(bad.Validate().error().message, Catch::Contains("odd"));
   bad.width = 40;
-  CHECK_THAT(bad.Validate(), Catch::Contains("8..32"));
+  CHECK_THAT(bad.Validate().error().message, Catch::Contains("8..32"));
 }

@@ -205,7 +205,7 @@ TEST_CASE("every shipped description loads, the new ones describe per-axis, mult
                         "turntable-pi-gcs.yaml", "turntable-scpi-nr3.yaml"}) {
     INFO(f);
     const CommandSet s = CommandSet::FromYaml(config::Section::LoadFile(kDevices + "/" + f));
-    CHECK(s.Validate().empty());
+    CHECK(s.Validate().ok());
     CHECK(s.StatusHasFlag("moving"));
   }
   const CommandSet zaber = CommandSet::FromYaml(config::Section::LoadFile(kDevices + "/turntable-zaber-ascii.yaml"));

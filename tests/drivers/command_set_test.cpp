@@ -169,14 +169,14 @@ TEST_CASE("templates write commands and read replies, the same template both way
 
 TEST_CASE("the shipped command sets load and describe their stand", "[command_set]") {
   const CommandSet a = CommandSet::FromYaml(config::Section::LoadFile(kDevices + "/turntable-addressed-bam32.yaml"));
-  CHECK(a.Validate().empty());
+  CHECK(a.Validate().ok());
   CHECK(a.UsesAddress());
   CHECK(a.address == 8);
   CHECK(a.Has(CommandOp::kReadState));
   CHECK(a.StatusHasFlag("homed"));
   CHECK(a.TargetConverter()->Resolution() < 1e-7);
   const CommandSet s = CommandSet::FromYaml(config::Section::LoadFile(kDevices + "/turntable-scpi-decimal.yaml"));
-  CHECK(s.Validate().empty());
+  CHECK(s.Validate().ok());
   CHECK_FALSE(s.UsesAddress());
   CHECK(s.StatusHasFlag("enabled"));
   CHECK(s.errors.size() == 1);
@@ -224,7 +224,7 @@ TEST_CASE("turntable: protocol command keys, Modbus keys refused, deadband vs co
   CHECK(o.protocol == TurntableProtocol::kCommand);
   CHECK(o.command.port == 5025);
   CHECK(o.command.Describe() == "command set scpi-decimal over tcp 10.0.0.5:5025");
-  CHECK(o.Validate().empty());
+  CHECK(o.Validate().ok());
   CHECK(o.Motion().deadband_deg == o.deadband_deg);
   const TurntableOptions s = load("turntable:\n  protocol: command\n  command:\n    description: " + kDevices +
                                   "/turntable-addressed-bam32.yaml\n    transport: serial\n    address: 3\n"

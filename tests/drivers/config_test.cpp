@@ -37,7 +37,7 @@ std::string BlockError(const std::string& yaml) {
 
 TEST_CASE("turntable defaults are valid and slow-controller friendly", "[config]") {
   TurntableOptions o;
-  CHECK(o.Validate() == "");
+  CHECK(o.Validate().ok());
   CHECK(o.response_timeout_s == 2.0);
   CHECK(o.byte_timeout_s == 0.5);
   CHECK_FALSE(o.rtu.rs485);
@@ -142,7 +142,7 @@ TEST_CASE("block YAML is parsed and checked", "[config]") {
   CHECK(o.transport == TransportKind::kAuto);
   CHECK(o.unit == BlockUnit::kG);
   CHECK(o.scale == 1e-7);
-  CHECK(o.Validate() == "");
+  CHECK(o.Validate().ok());
   auto d = ParseBlock("block:\n  serial: {device: usb:0403:6001:A5XK3RJT, transport: libserialport}\n");
   CHECK(d.scale == 1e-6);
   CHECK(d.unit == BlockUnit::kMetresPerSecond2);

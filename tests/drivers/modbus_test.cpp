@@ -86,7 +86,7 @@ TEST_CASE("modbus: RTU device missing, invalid options, rs485 on a pty", "[modbu
 
   TurntableOptions bad;
   bad.deadband_deg = 0;
-  CHECK_THAT(bad.Validate(), Catch::Contains("deadband_deg"));
+  CHECK_THAT(bad.Validate().error().message, Catch::Contains("deadband_deg"));
   ModbusTurntable invalid(bad);
   auto e = invalid.Connect();
   REQUIRE_FALSE(e.ok());

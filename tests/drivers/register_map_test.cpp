@@ -39,7 +39,7 @@ TEST_CASE("default map is the documented one", "[register_map]") {
   CHECK(m.commands.move == 3);
   CHECK(m.commands.fault_reset == 7);
   CHECK(m.status_bits.homed == 6);
-  CHECK(m.Validate() == "");
+  CHECK(m.Validate().ok());
 }
 
 TEST_CASE("int32 big endian: 360 deg is 3,600,000 counts, high word first", "[register_map]") {
@@ -147,24 +147,24 @@ TEST_CASE("angle error is modulo 360", "[register_map]") {
 TEST_CASE("Validate names both overlapping fields", "[register_map]") {
   RegisterMap m;
   m.beta_actual.address = 7;  // 7-8 overlaps alpha_actual 6-7
-  auto v = m.Validate();
+  const std::string v = m.Validate().error().message;
   CHECK_THAT(v, Catch::Contains("alpha_actual (6-7)") && Catch::Contains("beta_actual (7-8)"));
   m = RegisterMap{};
   m.fault_code = 3;  // inside alpha_target 2-3
-  CHECK_THAT(m.Validate(), Catch::Contains("alpha_target") && Catch::Contains("fault_code"));
+  CHECK_THAT(m.Validate().error().message, Catch::Contains("alpha_target") && Catch::Contains("fault_code"));
   m = RegisterMap{};
   m.alpha_actual.type = RegType::kInt16;  // 6 only: no overlap any more with 7
   m.beta_actual.address = 7;
-  CHECK(m.Validate() == "");
+  CHECK(m.Validate().ok());
   m = RegisterMap{};
   m.status_bits.limit = 1;
-  CHECK_THAT(m.Validate(), Catch::Contains("moving") && Catch::Contains("limit"));
+  CHECK_THAT(m.Validate().error().message, Catch::Contains("moving") && Catch::Contains("limit"));
   m = RegisterMap{};
   m.commands.home = 3;
-  CHECK_THAT(m.Validate(), Catch::Contains("move") && Catch::Contains("home"));
+  CHECK_THAT(m.Validate().error().message, Catch::Contains("move") && Catch::Contains("home"));
   m = RegisterMap{};
   m.beta_actual.address = 65535;
-  CHECK_THAT(m.Validate(), Catch::Contains("65535"));
+  CHECK_THAT(m.Validate().error().message, Catch::Contains("65535"));
 }
 
 // Scales and offsets that are finite and non-zero but absurd used to be
@@ -185,25 +185,26 @@ TEST_CASE("Validate refuses non-finite, zero, subnormal and absurd scales and of
     INFO("scale " << s);
     RegisterMap m;
     m.beta_actual.scale = s;
-    const std::string v = m.Validate();
+    const std::string v = m.Validate().error().message;
     CHECK_THAT(v, Catch::Contains("beta_actual.scale") && Catch::Contains("1e-3 <= |scale| <= 1e9"));
   }
   for (double s : {1e-3, -1e-3, 1.0, -10000.0, 1e9, -1e9, 11930464.7}) {
     INFO("scale " << s);
     RegisterMap m;
     m.alpha_target.scale = s;
-    CHECK(m.Validate() == "");
+    CHECK(m.Validate().ok());
   }
   for (double o :
        {361.0, -400.0, 1e300, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
     INFO("offset " << o);
     RegisterMap m;
     m.alpha_actual.offset = o;
-    CHECK_THAT(m.Validate(), Catch::Contains("alpha_actual.offset") && Catch::Contains("|offset| <= 360"));
+    CHECK_THAT(m.Validate().error().message,
+               Catch::Contains("alpha_actual.offset") && Catch::Contains("|offset| <= 360"));
   }
   RegisterMap m;
   m.alpha_actual.offset = -360;
-  CHECK(m.Validate() == "");
+  CHECK(m.Validate().ok());
 }
 
 // Within the allowed range every register value of every type decodes to a

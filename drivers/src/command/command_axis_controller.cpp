@@ -95,7 +95,7 @@ std::string CommandAxisController::FaultCodeText(uint16_t code) const {
 
 Status CommandAxisController::EnsureConnected() {
   if (link_.IsOpen()) return OkStatus();
-  if (auto v = o_.command.Validate(); !v.empty()) return MakeError(Error::Code::kInvalidArgument, v);
+  if (Status v = o_.command.Validate(); !v) return v.error();
   Status s = ConnectWithBackoff(
       o_.reconnect, [this] { return link_.Open(); }, should_abort_, describe_);
   if (!s.ok()) {

@@ -142,10 +142,10 @@ bool CommandSet::StatusHasFlag(const std::string& flag) const {
   return bits[index] >= 0;
 }
 
-std::string CommandSet::Validate() const {
+Status CommandSet::Validate() const {
   const CommandSetProblem p = CheckCommandSet(*this);
-  if (p.what.empty()) return "";
-  return p.key.empty() ? p.what : p.key + ": " + p.what;
+  if (p.what.empty()) return OkStatus();
+  return InvalidArgument(p.key.empty() ? p.what : p.key + ": " + p.what);
 }
 
 CommandSetProblem CheckCommandSet(const CommandSet& c) {
@@ -234,7 +234,7 @@ CommandSetProblem CheckCommandSet(const CommandSet& c) {
         if (!conv || !words.count("status"))
           return problem(where, "must read {status} (or the words of status_flags:)");
         if (conv->kind != ValueConverter::Kind::kTokens) {
-          if (auto e = c.status_bits.Validate(); !e.empty()) return problem("status_bits", e);
+          if (Status e = c.status_bits.Validate(); !e) return problem("status_bits", e.error().message);
         } else if (!conv->tokens.count("moving")) {
           return problem("converters." + conv->name + ".tokens.moving",
                          "required: the token the controller shows while an axis moves");

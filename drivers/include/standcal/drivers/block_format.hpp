@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/checksum.hpp"
 
 namespace standcal::config {
@@ -122,9 +123,9 @@ struct BlockFormat {
   bool HasCounter() const { return counter_bits > 0; }
   // Longest frame or line (with terminator) the parser may have to hold.
   size_t MaxFrameBytes() const;
-  // "" or the first problem: overlapping fields, a frame shorter than its
+  // Ok, or the first problem: overlapping fields, a frame shorter than its
   // fields, a checksum outside the frame, a counter wider than its field, ...
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
   // The largest |counts| all three accelerometer channels can carry: an
   // integer binary field's range through its scale and offset (the
   // converter's limit, where a saturated ADC reads); infinity when a channel

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <string>
 
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/block_format.hpp"
 #include "standcal/drivers/serial_transport.hpp"
 
@@ -44,7 +45,7 @@ struct BlockOptions {
   // simulated backend; 1 for hardware.
   double time_scale = 1.0;
 
-  std::string Validate() const;  // "" or what is wrong
+  [[nodiscard]] Status Validate() const;  // ok, or what is wrong
   // buffer_s in samples at the wall rate (sample_rate_hz × time_scale), at least 1024.
   size_t BufferSamples() const;
   // `section` is the `block:` mapping (e.g. root.Child("block")). Throws

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
+
 namespace standcal::drivers {
 
 struct ChecksumSpec {
@@ -24,8 +26,8 @@ struct ChecksumSpec {
   size_t Bytes() const;
   // "CRC-16 poly 0x1021 init 0xFFFF ...", "sum8", "xor8", "none".
   std::string Describe() const;
-  // "" or what is wrong (width out of range, a parameter wider than the width).
-  std::string Validate() const;
+  // Ok, or what is wrong (width out of range, a parameter wider than the width).
+  [[nodiscard]] Status Validate() const;
   bool operator==(const ChecksumSpec&) const = default;
 };
 

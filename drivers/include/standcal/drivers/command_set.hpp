@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/command_template.hpp"
 #include "standcal/drivers/status_bits.hpp"
 #include "standcal/drivers/status_expression.hpp"
@@ -150,9 +151,9 @@ struct CommandSet {
   const ValueConverter* TargetConverter() const;
   // The status flags the status reply can show.
   bool StatusHasFlag(const std::string& flag) const;
-  // "" or the first problem: a missing operation, a template missing a
+  // Ok, or the first problem: a missing operation, a template missing a
   // needed value, a converter that cannot hold [0, 360] degrees, ...
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
   std::string Describe() const;  // "name (file): 9 operations, reply timeout 500 ms, ..."
 
   // A description mapping (a file's top level or an inline mapping).

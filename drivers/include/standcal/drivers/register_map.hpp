@@ -59,10 +59,10 @@ struct RegisterMap {
   StatusBits status_bits;
   uint16_t fault_code = 10;
 
-  // "" or the problem: overlapping registers (naming both fields), a register
+  // Ok, or the problem: overlapping registers (naming both fields), a register
   // past address 65535, bad scale, a status bit out of range or used twice,
   // duplicate command codes.
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
   // `section` is the `turntable.registers` mapping; missing keys keep the
   // default map. Throws config::ConfigError (also for Validate() problems).
   static RegisterMap FromYaml(const config::Section& section);

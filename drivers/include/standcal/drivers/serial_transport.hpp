@@ -26,7 +26,7 @@ struct SerialSettings {
   char parity = 'N';  // N, E, O
   int data_bits = 8;  // 5..8
   int stop_bits = 1;  // 1, 2
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
   std::string Framing() const;  // "115200 8N1"
 };
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/turntable.hpp"
 
 namespace standcal::config {
@@ -17,8 +18,8 @@ namespace standcal::drivers {
 struct StatusBits {
   int enabled = 0, moving = 1, in_position = 2, fault = 3, estop = 4, limit = 5, homed = 6;
 
-  // "" or the problem: a bit out of range, two flags on one bit, no moving bit.
-  std::string Validate() const;
+  // Ok, or the problem: a bit out of range, two flags on one bit, no moving bit.
+  [[nodiscard]] Status Validate() const;
   // A `bits:` mapping (enabled, moving, ...); missing keys keep `defaults`.
   static StatusBits FromYaml(const config::Section& section, const StatusBits& defaults);
 };

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "standcal/common/result.hpp"
 #include "standcal/drivers/command_set.hpp"
 #include "standcal/drivers/motion_supervisor.hpp"
 #include "standcal/drivers/reconnect_backoff.hpp"
@@ -52,7 +53,7 @@ struct CommandOptions {
 
   // The address in effect (-1: none).
   long Address() const { return address ? *address : set.address ? *set.address : -1; }
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
   std::string Describe() const;  // "command set NAME over tcp 127.0.0.1:4001, address 8"
 };
 
@@ -75,7 +76,7 @@ struct TurntableOptions {
   CommandOptions command;  // protocol command
 
   MotionOptions Motion() const;
-  std::string Validate() const;
+  [[nodiscard]] Status Validate() const;
   // `section` is the `turntable:` mapping (e.g. root.Child("turntable")).
   // Throws config::ConfigError (file, key, allowed values) at start-up only.
   static TurntableOptions FromYaml(const config::Section& section);
