@@ -17,23 +17,15 @@
 #include <vector>
 
 #include "standcal/common/atomic_file.hpp"
+#include "temp_dir.hpp"
 
 using namespace standcal;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string t = (fs::temp_directory_path() / "standcal-atomic-XXXXXX").string();
-    REQUIRE(::mkdtemp(t.data()) != nullptr);
-    path = t;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
+struct TempDir : standcal::testing::ScratchDir {
+  TempDir() : ScratchDir("standcal-atomic") {}
 };
 
 std::string Slurp(const fs::path& file) {

@@ -13,23 +13,14 @@
 #include <string>
 
 #include "standcal/common/file_lock.hpp"
+#include "temp_dir.hpp"
 
 using namespace standcal;
 namespace fs = std::filesystem;
 
 namespace {
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string t = (fs::temp_directory_path() / "standcal-lock-XXXXXX").string();
-    REQUIRE(::mkdtemp(t.data()) != nullptr);
-    path = t;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::permissions(path, fs::perms::owner_all, ec);
-    fs::remove_all(path, ec);
-  }
+struct TempDir : standcal::testing::ScratchDir {
+  TempDir() : ScratchDir("standcal-lock") {}
 };
 }  // namespace
 
