@@ -21,5 +21,5 @@ add_executable(standcal
 )
 target_link_libraries(standcal PRIVATE standcal::service standcal::hardware standcal::run standcal::report
   standcal::planning standcal::control standcal::store standcal::settings standcal::calibration standcal::estimator
-  standcal::config standcal::common spdlog::spdlog CLI11::CLI11)
+  standcal::config standcal::common spdlog::spdlog CLI11::CLI11 fmt::fmt)
 install(TARGETS standcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

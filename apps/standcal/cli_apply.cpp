@@ -2,6 +2,7 @@
 // readings with a calibration file (docs/calibration.md §4).
 #include <unistd.h>
 
+#include <fmt/format.h>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -80,17 +81,9 @@ std::optional<double> ParseNumber(const std::string& s) {
   return v;
 }
 
-std::string Full(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string Full(double v) { return fmt::format("{:.17g}", v); }
 
-std::string Short(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
+std::string Short(double v) { return fmt::format("{:.3g}", v); }
 
 int Fail(const std::string& message) {
   std::fprintf(stderr, "standcal apply: %s\n", message.c_str());

@@ -3,6 +3,7 @@
 // --config FILE; docs/daemon.md §4).
 #include <unistd.h>
 
+#include <fmt/format.h>
 #include <cstdio>
 #include <filesystem>
 
@@ -36,12 +37,10 @@ std::string SocketPath(const CommandArgs& a) {
   return settings::ControlSocketOptions{}.socket_path;
 }
 
-std::string Number(const control::FlatJsonObject& o, const char* key, const char* format) {
+std::string Number(const control::FlatJsonObject& o, const char* key, fmt::format_string<double> format) {
   const control::JsonValue* v = o.Find(key);
   if (!v || v->type != control::JsonValue::Type::kNumber) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v->number);
-  return buf;
+  return fmt::format(format, double{v->number});
 }
 std::string Text(const control::FlatJsonObject& o, const char* key) {
   const control::JsonValue* v = o.Find(key);
@@ -90,9 +89,9 @@ int ControlSocketCommand(const std::string& cmd, const CommandArgs& a) {
   const double d = done && done->type == control::JsonValue::Type::kNumber ? done->number : 0;
   const double t = total && total->type == control::JsonValue::Type::kNumber ? total->number : 0;
   std::printf("run %s: %s\n", Text(o, "run_id").c_str(), Text(o, "phase").c_str());
-  std::printf("position %s of %s (attempt %s), alpha %s°, beta %s°\n", Number(o, "position", "%.0f").c_str(),
-              Number(o, "positions_total", "%.0f").c_str(), Number(o, "attempt", "%.0f").c_str(),
-              Number(o, "planned_alpha_deg", "%.3f").c_str(), Number(o, "planned_beta_deg", "%.3f").c_str());
+  std::printf("position %s of %s (attempt %s), alpha %s°, beta %s°\n", Number(o, "position", "{:.0f}").c_str(),
+              Number(o, "positions_total", "{:.0f}").c_str(), Number(o, "attempt", "{:.0f}").c_str(),
+              Number(o, "planned_alpha_deg", "{:.3f}").c_str(), Number(o, "planned_beta_deg", "{:.3f}").c_str());
   if (isatty(STDOUT_FILENO) && t > 0) {
     const int width = 40, filled = int(width * d / t);
     std::printf("[%s%s] %.0f/%.0f\n", std::string(size_t(filled), '#').c_str(),
@@ -100,12 +99,12 @@ int ControlSocketCommand(const std::string& cmd, const CommandArgs& a) {
   } else {
     std::printf("done %.0f of %.0f\n", d, t);
   }
-  std::printf("ETA %s s; checks: alpha spread %s°, accel spread %s / %s / %s\n", Number(o, "eta_s", "%.0f").c_str(),
-              Number(o, "alpha_spread_deg", "%.2e").c_str(), Number(o, "a1_spread", "%.2e").c_str(),
-              Number(o, "a2_spread", "%.2e").c_str(), Number(o, "a3_spread", "%.2e").c_str());
-  if (Number(o, "consistency_ratio", "%.3f") != "-")
+  std::printf("ETA %s s; checks: alpha spread %s°, accel spread %s / %s / %s\n", Number(o, "eta_s", "{:.0f}").c_str(),
+              Number(o, "alpha_spread_deg", "{:.2e}").c_str(), Number(o, "a1_spread", "{:.2e}").c_str(),
+              Number(o, "a2_spread", "{:.2e}").c_str(), Number(o, "a3_spread", "{:.2e}").c_str());
+  if (Number(o, "consistency_ratio", "{:.3f}") != "-")
     std::printf("consistency: sigma_min / sigma = %s (<= 1: the data fit the model within sigma)\n",
-                Number(o, "consistency_ratio", "%.3f").c_str());
+                Number(o, "consistency_ratio", "{:.3f}").c_str());
   if (!Text(o, "last_error").empty()) std::printf("last error: %s\n", Text(o, "last_error").c_str());
   return run::kExitOk;
 }

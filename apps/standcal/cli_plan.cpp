@@ -1,6 +1,7 @@
 // `standcal plan --config FILE --out DIR [--solver fast|clp|ipopt]`
 // Writes DIR/plan.yaml and DIR/admissible.svg (contracts) and prints
 // the table of targets, guaranteed errors and positions.
+#include <fmt/format.h>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -145,9 +146,7 @@ int PlanCommand(const PlanArgs& args) {
       where = "from the plan cache " + how.file + ", proved in ";
     else
       where = "computed in ";
-    char seconds[32];
-    std::snprintf(seconds, sizeof seconds, "%.1f s", how.wall_seconds);
-    where += seconds;
+    where += fmt::format("{:.1f} s", how.wall_seconds);
     if (!how.from_cache)
       where += how.file.empty() ? (cache_dir.empty() ? " (no plan cache: store.plan_cache_dir, --data-dir or "
                                                        "store.data_dir names the run's)"

@@ -12,4 +12,4 @@ add_library(standcal_planning
 add_library(standcal::planning ALIAS standcal_planning)
 target_include_directories(standcal_planning PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(standcal_planning PUBLIC standcal::settings standcal::store standcal::estimator standcal::common
-  yaml-cpp PRIVATE standcal::config)
+  yaml-cpp PRIVATE standcal::config fmt::fmt)

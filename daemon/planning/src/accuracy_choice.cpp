@@ -1,6 +1,7 @@
 // The choice of an accuracy-driven run: see accuracy_choice.hpp.
 #include "standcal/planning/accuracy_choice.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,11 +10,7 @@ namespace standcal::planning {
 
 namespace {
 
-std::string Fmt(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
+std::string Fmt(fmt::format_string<double> format, double v) { return fmt::format(format, double{v}); }
 
 const AccuracyTargetPrediction* Find(const AccuracyCandidate& c, const std::string& name) {
   for (const auto& t : c.targets)
@@ -28,7 +25,8 @@ double Predicted(const AccuracyCandidate& c, const std::string& name) {
 }
 
 std::string Where(const AccuracyCandidate& c) {
-  return "dwell " + Fmt("%g", c.dwell_s) + " s, tolerance " + Fmt("%g", c.tolerance) + ", σ " + Fmt("%.3g", c.sigma);
+  return "dwell " + Fmt("{:g}", c.dwell_s) + " s, tolerance " + Fmt("{:g}", c.tolerance) + ", σ " +
+         Fmt("{:.3g}", c.sigma);
 }
 
 bool Better(const AccuracyCandidate& a, const AccuracyCandidate& b) {
@@ -59,8 +57,8 @@ AccuracyChoice ChooseAccuracyRun(const std::vector<AccuracyRequirement>& require
       if (p <= r.required) continue;
       if (why.empty() || ratio > worst_ratio[i]) {
         worst_ratio[i] = ratio;
-        why = "misses " + r.name + ": " + Fmt("%.3g", p) + " > " + Fmt("%.3g", r.required) + " (+" +
-              Fmt("%.1f", 100 * (ratio - 1)) + " %)";
+        why = "misses " + r.name + ": " + Fmt("{:.3g}", p) + " > " + Fmt("{:.3g}", r.required) + " (+" +
+              Fmt("{:.1f}", 100 * (ratio - 1)) + " %)";
       }
     }
     if (!why.empty()) {
@@ -79,7 +77,7 @@ AccuracyChoice ChooseAccuracyRun(const std::vector<AccuracyRequirement>& require
         candidates[i].verdict = "chosen";
       else if (candidates[i].feasible)
         candidates[i].verdict =
-            "meets every requirement; " + Fmt("%.0f", candidates[i].bench_time_s - best.bench_time_s) + " s longer";
+            "meets every requirement; " + Fmt("{:.0f}", candidates[i].bench_time_s - best.bench_time_s) + " s longer";
     }
   } else {
     // Refused: name every requirement that no candidate meets, with the best
@@ -92,8 +90,8 @@ AccuracyChoice ChooseAccuracyRun(const std::vector<AccuracyRequirement>& require
       if (best < 0) continue;
       const double p = Predicted(candidates[size_t(best)], r.name);
       if (p <= r.required) continue;
-      missed += std::string(missed.empty() ? "" : "; ") + r.name + " requires " + Fmt("%.3g", r.required) +
-                ", the best reachable is " + Fmt("%.3g", p) + " (" + Where(candidates[size_t(best)]) + ")";
+      missed += std::string(missed.empty() ? "" : "; ") + r.name + " requires " + Fmt("{:.3g}", r.required) +
+                ", the best reachable is " + Fmt("{:.3g}", p) + " (" + Where(candidates[size_t(best)]) + ")";
     }
     if (candidates.empty())
       out.message = "accuracy: no candidate run (no dwell and tolerance to try)";
@@ -114,15 +112,13 @@ AccuracyChoice ChooseAccuracyRun(const std::vector<AccuracyRequirement>& require
 std::string AccuracyChoice::BriefReport() const {
   const AccuracyCandidate* c = Chosen();
   if (!c) return message;
-  char buf[520];
-  std::snprintf(buf, sizeof buf,
-                "accuracy: chose dwell %g s%s, joint-plan tolerance %g: σ = %.3g (coverage k = %g), %d positions, "
-                "predicted bench time %.0f s = the noise characterisation %.0f s + the plan %.0f s "
-                "(%zu candidates, %zu requirements met)",
-                c->dwell_s, c->shortest_dwell ? " (the shortest meeting every requirement)" : "", c->tolerance,
-                c->sigma, coverage, c->positions, c->bench_time_s, c->characterisation_s,
-                c->bench_time_s - c->characterisation_s, candidates.size(), requirements.size());
-  return buf;
+  return fmt::format(
+      "accuracy: chose dwell {:g} s{}, joint-plan tolerance {:g}: σ = {:.3g} (coverage k = {:g}), {} positions, "
+      "predicted bench time {:.0f} s = the noise characterisation {:.0f} s + the plan {:.0f} s "
+      "({} candidates, {} requirements met)",
+      c->dwell_s, c->shortest_dwell ? " (the shortest meeting every requirement)" : "", c->tolerance, c->sigma,
+      coverage, c->positions, c->bench_time_s, c->characterisation_s, c->bench_time_s - c->characterisation_s,
+      candidates.size(), requirements.size());
 }
 
 std::vector<std::string> AccuracyChoice::TableLines() const {
@@ -130,10 +126,9 @@ std::vector<std::string> AccuracyChoice::TableLines() const {
   // bench_s includes the noise characterisation (characterisation_s).
   lines.push_back("  tolerance  dwell_s  search        sigma  positions  bench_s  verdict");
   for (const AccuracyCandidate& c : candidates) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "  %9g  %7.4g  %-8s  %10.3g  %9d  %7.0f  ", c.tolerance, c.dwell_s,
-                  c.shortest_dwell ? "shortest" : "ladder", c.sigma, c.positions, c.bench_time_s);
-    lines.push_back(buf + c.verdict);
+    lines.push_back(fmt::format("  {:9g}  {:7.4g}  {:<8}  {:10.3g}  {:9}  {:7.0f}  ", c.tolerance, c.dwell_s,
+                                c.shortest_dwell ? "shortest" : "ladder", c.sigma, c.positions, c.bench_time_s) +
+                    c.verdict);
   }
   return lines;
 }

@@ -3,6 +3,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <fmt/format.h>
 #include <cstdio>
 #include <filesystem>
 
@@ -16,14 +17,9 @@ namespace fs = std::filesystem;
 constexpr const char* kFileName = "bench_time.yaml";
 
 std::string FormatSeconds(double s) {
-  char buf[48];
-  if (s >= 3600)
-    std::snprintf(buf, sizeof buf, "%.0f s (%.1f h)", s, s / 3600);
-  else if (s >= 120)
-    std::snprintf(buf, sizeof buf, "%.0f s (%.1f min)", s, s / 60);
-  else
-    std::snprintf(buf, sizeof buf, "%.1f s", s);
-  return buf;
+  if (s >= 3600) return fmt::format("{:.0f} s ({:.1f} h)", s, s / 3600);
+  if (s >= 120) return fmt::format("{:.0f} s ({:.1f} min)", s, s / 60);
+  return fmt::format("{:.1f} s", s);
 }
 }  // namespace
 
@@ -103,21 +99,17 @@ Result<BenchTimeRecord> LoadBenchTime(const std::string& run_dir) {
 }
 
 std::string PlanKind(const estimator::Plan& plan) {
-  char buf[200];
   if (plan.joint) {
     if (plan.joint->tolerance > 0)
-      std::snprintf(buf, sizeof buf,
-                    "joint plan (plan.search %s), %zu positions, every target within %g %% of its own optimum",
-                    estimator::ToString(plan.options.joint.search), plan.positions.size(), 100 * plan.joint->tolerance);
-    else
-      std::snprintf(buf, sizeof buf, "joint plan (plan.search %s), %zu positions, every target at its own optimum",
-                    estimator::ToString(plan.options.joint.search), plan.positions.size());
-  } else if (plan.summary.message.rfind("loaded from ", 0) == 0) {
-    std::snprintf(buf, sizeof buf, "%zu positions, %s", plan.positions.size(), plan.summary.message.c_str());
-  } else {
-    std::snprintf(buf, sizeof buf, "%zu positions, the union of the per-target plans", plan.positions.size());
+      return fmt::format("joint plan (plan.search {}), {} positions, every target within {:g} % of its own optimum",
+                         estimator::ToString(plan.options.joint.search), plan.positions.size(),
+                         100 * plan.joint->tolerance);
+    return fmt::format("joint plan (plan.search {}), {} positions, every target at its own optimum",
+                       estimator::ToString(plan.options.joint.search), plan.positions.size());
   }
-  return buf;
+  if (plan.summary.message.rfind("loaded from ", 0) == 0)
+    return fmt::format("{} positions, {}", plan.positions.size(), plan.summary.message);
+  return fmt::format("{} positions, the union of the per-target plans", plan.positions.size());
 }
 
 estimator::Plan PlanTimedWithVerification(const estimator::Plan& plan,
@@ -133,7 +125,6 @@ estimator::Plan PlanTimedWithVerification(const estimator::Plan& plan,
 
 std::vector<std::string> PlanAndBenchTimeLines(const estimator::Plan& plan, const std::string& provenance) {
   std::vector<std::string> lines;
-  char buf[400];
   lines.push_back("Plan: " + PlanKind(plan) + (provenance.empty() ? std::string() : "; " + provenance));
   if (!plan.run_time) return lines;
   const estimator::RunTime& r = *plan.run_time;
@@ -143,11 +134,10 @@ std::vector<std::string> PlanAndBenchTimeLines(const estimator::Plan& plan, cons
                   " positions)");
   if (plan.joint && plan.joint->union_positions > 0 && plan.joint->union_run_time.total_s > 0) {
     const estimator::RunTime& u = plan.joint->union_run_time;
-    std::snprintf(
-        buf, sizeof buf,
-        "  the union of the per-target plans (every target at its optimum): %d positions, %s; joint/union %.2f",
-        u.positions, FormatSeconds(u.total_s).c_str(), r.total_s / u.total_s);
-    lines.push_back(buf);
+    lines.push_back(
+        fmt::format("  the union of the per-target plans (every target at its optimum): {} positions, {}; joint/union "
+                    "{:.2f}",
+                    u.positions, FormatSeconds(u.total_s), r.total_s / u.total_s));
   }
   return lines;
 }

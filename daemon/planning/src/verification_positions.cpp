@@ -2,6 +2,7 @@
 // docs/calibration.md §8.
 #include "standcal/planning/verification_positions.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -56,12 +57,10 @@ VerificationPositions ChooseVerificationPositions(const estimator::Grid& grid,
           return x.nearest_deg < y.nearest_deg;  // the first of equal maxima wins
         });
     if (best == candidates.end() || best->nearest_deg < kVerificationMinSeparationDeg) {
-      char buf[300];
-      std::snprintf(buf, sizeof buf,
-                    "verify.positions: only %d of %d verification positions fit at least %g° from every plan "
-                    "position and from each other on the grid (a finer grid or fewer positions)",
-                    k, count, kVerificationMinSeparationDeg);
-      out.error = buf;
+      out.error = fmt::format(
+          "verify.positions: only {} of {} verification positions fit at least {:g}° from every plan "
+          "position and from each other on the grid (a finer grid or fewer positions)",
+          k, count, kVerificationMinSeparationDeg);
       return out;
     }
     out.min_separation_deg = std::min(out.min_separation_deg, best->nearest_deg);
