@@ -59,25 +59,28 @@ std::vector<std::string> Section(const std::string& help, const std::string& hea
 
 // The commands `standcal --help` lists, "queue pause" for a subcommand: the
 // lower-case words that start a line of its command list.
-std::vector<std::string> ListedCommands(const std::string& help) {
-  static const std::regex command("^  ([a-z][a-z-]*(?: [a-z][a-z-]*)*)(?: |$)");
+// The first group of `pattern` on each line of the help's section `heading`
+// that matches it.
+std::vector<std::string> FirstGroups(const std::string& help, const std::string& heading, const std::regex& pattern) {
   std::vector<std::string> out;
-  for (const std::string& line : Section(help, "Commands:")) {
+  for (const std::string& line : Section(help, heading)) {
     std::smatch m;
-    if (std::regex_search(line, m, command)) out.push_back(m[1].str());
+    if (std::regex_search(line, m, pattern)) out.push_back(m[1].str());
   }
   return out;
+}
+
+std::vector<std::string> ListedCommands(const std::string& help) {
+  static const std::regex command("^  ([a-z][a-z-]*(?: [a-z][a-z-]*)*)(?: |$)");
+  return FirstGroups(help, "Commands:", command);
 }
 
 // The options of a command's help (its "Options:" section, not the options
 // it accepts and ignores), --help excepted.
 std::vector<std::string> Options(const std::string& help) {
   static const std::regex option("^  (?:-[a-z],)?(--[a-z][a-z-]*)");
-  std::vector<std::string> out;
-  for (const std::string& line : Section(help, "Options:")) {
-    std::smatch m;
-    if (std::regex_search(line, m, option) && m[1].str() != "--help") out.push_back(m[1].str());
-  }
+  std::vector<std::string> out = FirstGroups(help, "Options:", option);
+  out.erase(std::remove(out.begin(), out.end(), "--help"), out.end());
   return out;
 }
 
