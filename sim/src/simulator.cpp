@@ -508,10 +508,13 @@ std::string Simulator::Impl::OpenTcp(int port, int* bound_port) {
 }
 
 void Simulator::Impl::CloseTcp() {
-  for (int fd : clients) close(fd);
-  clients.clear();
+  // The listener first: a client that sees its connection closed must find
+  // new connections refused, not queued on a listener about to close (they
+  // would then be reset mid-handshake, which looks like a timeout).
   if (listen_fd >= 0) close(listen_fd);
   listen_fd = -1;
+  for (int fd : clients) close(fd);
+  clients.clear();
   if (ctx) modbus_free(ctx);
   ctx = nullptr;
 }

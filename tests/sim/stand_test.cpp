@@ -308,11 +308,12 @@ TEST_CASE("modbus tcp: fault knobs over the wire", "[sim][modbus][faults]") {
     // tries the refused reconnect inside it.
     REQUIRE(c.Write1(sim::reg::kDisconnectMs, 3000));
     const auto t0 = simtest::Clock::now();
-    // The old connection is closed by the server.
+    // The old connection is closed by the server (a reset or end of stream;
+    // a mere timeout on a loaded machine says nothing about the close).
     CHECK(simtest::WaitUntil(
         [&] {
           std::vector<uint16_t> v;
-          return !c.Read(sim::reg::kStatus, 1, v);
+          return !c.Read(sim::reg::kStatus, 1, v) && errno != ETIMEDOUT;
         },
         2s));
     c.Close();
