@@ -3,6 +3,7 @@
 # socket code: only the drivers' and the simulator's options headers.
 add_library(standcal_settings
   src/accuracy_options.cpp
+  src/block_entries.cpp
   src/check_options.cpp
   src/config_file.cpp
   src/control_options.cpp

@@ -18,6 +18,59 @@ namespace {
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+// `mounting:` — Q (a 3×3 rotation) or angles_deg; absent: `Q` is left as it is.
+void ReadMounting(const config::Section& mounting, Eigen::Matrix3d& Q) {
+  mounting.RejectUnknownKeys({"Q", "angles_deg"});
+  if (mounting.Has("Q") && mounting.Has("angles_deg"))
+    mounting.Fail("Q", "give either Q (3×3 rotation) or angles_deg ([a, b, c]), not both");
+  if (mounting.Has("Q")) {
+    const auto rows = mounting.NumberRows("Q", 3, 3);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) Q(r, c) = rows[r][c];
+    if (auto e = ValidateRotation(Q); !e.empty())
+      mounting.Fail("Q", "expected a rotation matrix (orthonormal, det +1): " + e);
+  } else if (mounting.Has("angles_deg")) {
+    const auto a = mounting.Numbers("angles_deg", 3);
+    Q = MountingFromAngles(a[0] * kDegToRad, a[1] * kDegToRad, a[2] * kDegToRad);
+  }
+}
+
+// The block's own bounds in `bounds:` (the mounting angles' u_max for
+// admissibility, and the envelope); keys not given keep `o`'s values.
+void ReadBlockBounds(const config::Section& bounds, PlanOptions& o) {
+  const config::Section u = bounds.Child("u_max");
+  u.RejectUnknownKeys({"12", "13", "23"});
+  o.bounds.u12 = u.Number("12", o.bounds.u12, 0.0, 0.5);
+  o.bounds.u13 = u.Number("13", o.bounds.u13, 0.0, 0.5);
+  o.bounds.u23 = u.Number("23", o.bounds.u23, 0.0, 0.5);
+  // The envelope (envelope.hpp): not used by the plan.
+  o.envelope.scale_max = bounds.Number("scale_max", o.envelope.scale_max, 1e-6, 0.2);
+  o.envelope.misalignment_max = bounds.Number("misalignment_max", o.envelope.misalignment_max, 1e-6, 0.2);
+  o.envelope.bias_max = bounds.Number("bias_max", o.envelope.bias_max, 1e-6, 0.5);
+}
+
+// A group (accelerometer) without one admissible grid point has no plan:
+// say so at start-up, as a configuration error at `where` naming the bounds,
+// rather than when the plan is computed. Early exit per group; very large
+// grids are left to the plan computation (which reports the same).
+void CheckEveryGroupAdmissible(const config::Section& where, const PlanOptions& o, long max_points,
+                               const std::string& what) {
+  if (o.grid.NumPoints() > max_points) return;
+  const int na = o.grid.alpha.Count(), nb = o.grid.beta.Count();
+  for (int p = 0; p < 3; ++p) {
+    bool found = false;
+    for (int i = 0; i < na && !found; ++i)
+      for (int j = 0; j < nb && !found; ++j)
+        found = SignMargin(o.Q, o.bounds, o.grid.alpha.Value(i) * kDegToRad, o.grid.beta.Value(j) * kDegToRad, p) >
+                kMinSignMargin;
+    if (!found)
+      where.Fail("", "no grid point is admissible for group " + std::to_string(p + 1) + " (accelerometer " +
+                         std::to_string(p + 1) + ") with " + what +
+                         ": widen the grid (grid.alpha, grid.beta) or lower bounds.v_max / bounds.u_max");
+  }
+}
+
 }  // namespace
 
 Status PlanOptions::Validate() const {
@@ -50,20 +103,7 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
                     s.error().message);
   }
 
-  const config::Section mounting = root.Child("mounting");
-  mounting.RejectUnknownKeys({"Q", "angles_deg"});
-  if (mounting.Has("Q") && mounting.Has("angles_deg"))
-    mounting.Fail("Q", "give either Q (3×3 rotation) or angles_deg ([a, b, c]), not both");
-  if (mounting.Has("Q")) {
-    const auto rows = mounting.NumberRows("Q", 3, 3);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) o.Q(r, c) = rows[r][c];
-    if (auto e = ValidateRotation(o.Q); !e.empty())
-      mounting.Fail("Q", "expected a rotation matrix (orthonormal, det +1): " + e);
-  } else if (mounting.Has("angles_deg")) {
-    const auto a = mounting.Numbers("angles_deg", 3);
-    o.Q = MountingFromAngles(a[0] * kDegToRad, a[1] * kDegToRad, a[2] * kDegToRad);
-  }
+  ReadMounting(root.Child("mounting"), o.Q);
 
   const config::Section bounds = root.Child("bounds");
   bounds.RejectUnknownKeys({"v_max", "u_max", "scale_max", "misalignment_max", "bias_max"});
@@ -72,15 +112,7 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
     if (!(v[k] >= 0 && v[k] <= 0.5)) bounds.Fail("v_max", "expected three bounds in radians, each in [0, 0.5]");
     o.bounds.v_max(k) = v[k];
   }
-  const config::Section u = bounds.Child("u_max");
-  u.RejectUnknownKeys({"12", "13", "23"});
-  o.bounds.u12 = u.Number("12", 0.0, 0.0, 0.5);
-  o.bounds.u13 = u.Number("13", 0.0, 0.0, 0.5);
-  o.bounds.u23 = u.Number("23", 0.0, 0.0, 0.5);
-  // The envelope (envelope.hpp): not used by the plan.
-  o.envelope.scale_max = bounds.Number("scale_max", o.envelope.scale_max, 1e-6, 0.2);
-  o.envelope.misalignment_max = bounds.Number("misalignment_max", o.envelope.misalignment_max, 1e-6, 0.2);
-  o.envelope.bias_max = bounds.Number("bias_max", o.envelope.bias_max, 1e-6, 0.5);
+  ReadBlockBounds(bounds, o);
 
   o.convention = *ConventionFromString(root.Choice("convention", {"A1", "A2"}, std::string("A1")));
   if (root.Has("sigma")) o.sigma = root.Number("sigma", std::nullopt, 1e-15, 1.0);
@@ -127,25 +159,24 @@ PlanOptions PlanOptions::FromYaml(const config::Section& root, long admissibilit
   o.motion.dwell_s = plan.Number("dwell_s", o.motion.dwell_s, 0.0, 36000.0);
   if (Status s = o.Validate(); !s) root.Fail("", s.error().message);
 
-  // A group (accelerometer) without one admissible grid point has no plan:
-  // say so here, as a configuration error naming grid and bounds, rather than
-  // when the plan is computed. Early exit per group; very large grids are left
-  // to the plan computation (which reports the same).
-  if (o.grid.NumPoints() <= admissibility_scan_max_points) {
-    const int na = o.grid.alpha.Count(), nb = o.grid.beta.Count();
-    for (int p = 0; p < 3; ++p) {
-      bool found = false;
-      for (int i = 0; i < na && !found; ++i)
-        for (int j = 0; j < nb && !found; ++j)
-          found = SignMargin(o.Q, o.bounds, o.grid.alpha.Value(i) * kDegToRad, o.grid.beta.Value(j) * kDegToRad, p) >
-                  kMinSignMargin;
-      if (!found)
-        grid.Fail("", "no grid point is admissible for group " + std::to_string(p + 1) + " (accelerometer " +
-                          std::to_string(p + 1) +
-                          ") with bounds.v_max / bounds.u_max and this mounting: "
-                          "widen the grid (grid.alpha, grid.beta) or lower bounds.v_max / bounds.u_max");
-    }
-  }
+  CheckEveryGroupAdmissible(grid, o, admissibility_scan_max_points, "bounds.v_max / bounds.u_max and this mounting");
+  return o;
+}
+
+PlanOptions PlanOptions::ForBlock(const PlanOptions& shared, const config::Section& entry,
+                                  long admissibility_scan_max_points) {
+  PlanOptions o = shared;
+  if (!entry.Has("mounting"))
+    entry.Fail("mounting",
+               "required in every blocks entry: {Q: [[..], [..], [..]]} or {angles_deg: [a, b, c]}, "
+               "the block's nominal mounting on the fixture (x_z = Q x_f, MODEL.md §1)");
+  ReadMounting(entry.Child("mounting"), o.Q);
+  const config::Section bounds = entry.Child("bounds");
+  bounds.RejectUnknownKeys({"u_max", "scale_max", "misalignment_max", "bias_max"});
+  ReadBlockBounds(bounds, o);
+  if (Status s = o.Validate(); !s) entry.Fail("", s.error().message);
+  CheckEveryGroupAdmissible(entry, o, admissibility_scan_max_points,
+                            "bounds.v_max, this block's u_max and its mounting");
   return o;
 }
 

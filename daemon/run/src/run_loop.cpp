@@ -156,6 +156,15 @@ std::string RunSummary::BriefReport() const {
 RunSummary ExecuteRun(const settings::DaemonConfig& config, const RunContext& context) {
   const SteadyWallClock host;  // the run's own duration, in real seconds
   const WallTime t0 = host.Now();
+  if (config.blocks.size() > 1) {
+    // Refused before a run exists: nothing is stored, nothing moves.
+    RunSummary refused;
+    refused.message = fmt::format(
+        "{} blocks are configured (blocks:): this version's run measures one block; `standcal plan` computes "
+        "the shared plan of all of them (docs/configuration.md, \"Several blocks\")",
+        config.blocks.size());
+    return refused;
+  }
   RunSession s(config, context);
   RunPlan run;
   RunProgress progress;

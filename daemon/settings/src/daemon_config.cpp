@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "standcal/settings/block_entries.hpp"
 #include "standcal/settings/config_file.hpp"
 #include "standcal/settings/daemon_config.hpp"
 
@@ -155,14 +156,26 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   c.verify = VerifyOptions::FromYaml(root.Child("verify"));
   // The prediction of the bench time uses what the run does at each position.
   c.plan.motion = RunMotion(c.plan.motion, c.run);
+  const std::vector<BlockPlanEntry> entries = ReadBlockEntries(root, c.plan, c.run.block_serial);
+  c.plan = entries.front().plan;
+  c.run.block_serial = entries.front().serial;
   c.hardware = HardwareOptions::FromYaml(root.Child("hardware"));
   YAML::Node turntable = YAML::Clone(root.Child("turntable").node());
-  YAML::Node block = YAML::Clone(root.Child("block").node());
+  YAML::Node block = YAML::Clone(entries.front().device);
   FillSimulatedDeviceSections(c.hardware, file, turntable, block);
+  const std::string block_key = entries.front().key == "block" ? "block" : entries.front().key + ".block";
   c.turntable = drivers::TurntableOptions::FromYaml(config::Section(file, "turntable", turntable));
-  c.block = drivers::BlockOptions::FromYaml(config::Section(file, "block", block));
+  c.block = drivers::BlockOptions::FromYaml(config::Section(file, block_key, block));
   ServeConfiguredDevices(c.hardware, config::Section(file, "turntable", turntable),
-                         config::Section(file, "block", block));
+                         config::Section(file, block_key, block));
+  c.blocks.push_back({entries.front().serial, entries.front().key, c.plan, c.block});
+  for (size_t i = 1; i < entries.size(); ++i) {
+    YAML::Node unused_turntable = YAML::Clone(root.Child("turntable").node());
+    YAML::Node device = YAML::Clone(entries[i].device);
+    FillSimulatedDeviceSections(c.hardware, file, unused_turntable, device);
+    c.blocks.push_back({entries[i].serial, entries[i].key, entries[i].plan,
+                        drivers::BlockOptions::FromYaml(config::Section(file, entries[i].key + ".block", device))});
+  }
   c.checks = CheckOptions::FromYaml(root.Child("checks"));
   // The converter's limit in the block's format (docs/protocols.md §2: int32
   // counts for the default frame; a 24-bit format's channel range; none for

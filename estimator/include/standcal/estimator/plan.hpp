@@ -92,6 +92,13 @@ struct PlanOptions {
   static PlanOptions FromYaml(const config::Section& root,
                               long admissibility_scan_max_points = kAdmissibilityScanMaxPoints,
                               PlanDefaults defaults = PlanDefaults::ForPlanCommand());
+  // One block of several on the fixture (an entry of `blocks:`): `shared`'s
+  // grid, stand bounds (v_max), convention, σ, solver and plan, with the
+  // entry's `mounting` (required) and its own `bounds` (u_max, scale_max,
+  // misalignment_max, bias_max; a key not given keeps `shared`'s). The stand's
+  // v_max is not a block's. Throws config::ConfigError naming the entry.
+  static PlanOptions ForBlock(const PlanOptions& shared, const config::Section& entry,
+                              long admissibility_scan_max_points = kAdmissibilityScanMaxPoints);
 };
 
 struct PlanPosition {

@@ -4,6 +4,7 @@
 // throws (config::ConfigError naming file, key and what is allowed).
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "standcal/drivers/block_options.hpp"
 #include "standcal/drivers/turntable_options.hpp"
@@ -74,6 +75,15 @@ struct QueueOptions {
 // The axes' speeds and accelerations stay plan.speed_deg_s / plan.accel_deg_s2.
 estimator::MotionOptions RunMotion(const estimator::MotionOptions& plan_motion, const RunOptions& run);
 
+// One block on the fixture (block_entries.hpp): its serial, its plan options
+// (the run's grid, σ and plan with its mounting and bounds) and its device.
+struct BlockEntry {
+  std::string serial;
+  std::string key;  // "blocks[2]", or "block" for a file without `blocks:` (messages)
+  estimator::PlanOptions plan;
+  drivers::BlockOptions device;
+};
+
 struct DaemonConfig {
   std::string file;
   std::string text;  // the file's bytes (stored with the run, hashed)
@@ -84,6 +94,10 @@ struct DaemonConfig {
   HardwareOptions hardware;
   drivers::TurntableOptions turntable;
   drivers::BlockOptions block;
+  // Every block on the fixture, 1 to kMaxBlocks (block_entries.hpp). The
+  // first is also `plan` (its mounting and bounds), `block` and
+  // run.block_serial, which is all a file without `blocks:` describes.
+  std::vector<BlockEntry> blocks;
   CheckOptions checks;
   RunStoreOptions store;
   ControlSocketOptions control;
