@@ -136,10 +136,24 @@ int main(int argc, char** argv) {
   std::vector<std::string> configs;
   std::string search;  // empty: the run's default (quick)
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--search") && i + 1 < argc)
+    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
+      std::printf(
+          "usage: bench_plan_time [CONFIG ...] [--search quick|thorough]\n"
+          "  CONFIG: run configurations (default config/paper-2022.yaml and config/demo.yaml)\n");
+      return 0;
+    }
+    if (!std::strcmp(argv[i], "--search")) {
+      if (i + 1 >= argc || (std::strcmp(argv[i + 1], "quick") && std::strcmp(argv[i + 1], "thorough"))) {
+        std::fprintf(stderr, "bench_plan_time: --search takes quick or thorough\n");
+        return 2;
+      }
       search = argv[++i];
-    else
+    } else if (argv[i][0] == '-') {
+      std::fprintf(stderr, "bench_plan_time: unknown option %s (try --help)\n", argv[i]);
+      return 2;
+    } else {
       configs.push_back(argv[i]);
+    }
   }
   if (configs.empty())
     configs = {std::string(STANDCAL_SOURCE_DIR) + "/config/paper-2022.yaml",
@@ -149,8 +163,14 @@ int main(int argc, char** argv) {
       "and to the paper's plans, measured in this run; %ld online CPUs\n",
       sysconf(_SC_NPROCESSORS_ONLN));
   for (const std::string& file : configs) {
-    const auto root = standcal::config::Section::LoadFile(file);
-    PlanOptions o = PlanOptions::FromYaml(root, PlanOptions::kAdmissibilityScanMaxPoints, PlanDefaults::ForRun());
+    PlanOptions o;
+    try {
+      const auto root = standcal::config::Section::LoadFile(file);
+      o = PlanOptions::FromYaml(root, PlanOptions::kAdmissibilityScanMaxPoints, PlanDefaults::ForRun());
+    } catch (const standcal::config::ConfigError& e) {
+      std::fprintf(stderr, "bench_plan_time: configuration error: %s\n", e.what());
+      return 2;
+    }
     if (!search.empty()) {
       const JointOptions preset =
           JointOptions::ForSearch(search == "thorough" ? JointSearch::kThorough : JointSearch::kQuick);

@@ -1,7 +1,5 @@
-# standcal::config — checked YAML access shared by every component's Options loader,
-# and whole-file atomic writes with the error in words (atomic_file.hpp, over
-# standcal::common's).
-add_library(standcal_config src/section.cpp src/atomic_file.cpp)
+# standcal::config — checked YAML access shared by every component's Options loader.
+add_library(standcal_config src/section.cpp)
 add_library(standcal::config ALIAS standcal_config)
 target_include_directories(standcal_config PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -2,7 +2,6 @@
 # per run), the daemon's run queue, the block registry, and the one atomic
 # text-file write (docs/architecture.md). The SQLite wrapper is private.
 add_library(standcal_store
-  src/atomic_text_file.cpp
   src/block_registry.cpp
   src/run_queue.cpp
   src/run_store.cpp

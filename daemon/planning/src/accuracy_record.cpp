@@ -3,8 +3,8 @@
 
 #include <filesystem>
 
+#include "standcal/common/atomic_file.hpp"
 #include "standcal/planning/bench_time.hpp"
-#include "standcal/store/atomic_text_file.hpp"
 
 namespace standcal::planning {
 
@@ -14,9 +14,9 @@ Status WriteAccuracyChoice(const std::string& run_dir, const AccuracyChoice& cho
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   EmitAccuracyYaml(e, choice);
-  return store::WriteTextFile((fs::path(run_dir) / kAccuracyFileName).string(),
-                              "# The choice of this accuracy-driven run (docs/estimator.md §Accuracy-driven runs)\n" +
-                                  std::string(e.c_str()) + "\n");
+  return WriteFileAtomically(fs::path(run_dir) / kAccuracyFileName,
+                             "# The choice of this accuracy-driven run (docs/estimator.md §Accuracy-driven runs)\n" +
+                                 std::string(e.c_str()) + "\n");
 }
 
 Result<AccuracyChoice> LoadAccuracyChoice(const std::string& run_dir) {

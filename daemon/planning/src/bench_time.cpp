@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "standcal/config/atomic_file.hpp"
+#include "standcal/common/atomic_file.hpp"
 #include "standcal/planning/accuracy_record.hpp"
 
 namespace standcal::planning {
@@ -73,8 +73,8 @@ Status BenchTimer::EndAttempt(StandSeconds spent) {
     out << YAML::Key << "total_with_characterisation_s" << YAML::Value << record_.total_with_characterisation_s();
   }
   out << YAML::EndMap;
-  if (std::string e = config::WriteFileAtomically(file_, std::string(out.c_str()) + "\n"); !e.empty())
-    return MakeError(Error::Code::kIo, "bench time record: " + e);
+  if (Status st = WriteFileAtomically(file_, std::string(out.c_str()) + "\n"); !st)
+    return MakeError(Error::Code::kIo, "bench time record: " + st.error().message);
   return OkStatus();
 }
 

@@ -13,7 +13,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "standcal/store/atomic_text_file.hpp"
+#include "standcal/common/atomic_file.hpp"
 #include "standcal/version.hpp"
 
 namespace standcal::run {
@@ -134,8 +134,7 @@ Status CreateRun(RunSession& s, RunPlan& run) {
     return MakeError(created.error().code, message);
   }
   s.store = std::make_unique<store::RunStore>(std::move(created).value());
-  if (auto st =
-          store::WriteTextFile((fs::path(s.store->run_dir()) / "plan.yaml").string(), estimator::PlanToYaml(run.plan));
+  if (auto st = WriteFileAtomically(fs::path(s.store->run_dir()) / "plan.yaml", estimator::PlanToYaml(run.plan));
       !st.ok()) {
     // Without its plan the run can never be resumed, and it holds no
     // measurement yet: remove it rather than leave a run that blocks every
