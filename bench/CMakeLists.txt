@@ -24,3 +24,10 @@ target_include_directories(bench_block_stream PRIVATE ${CMAKE_SOURCE_DIR}/daemon
 target_link_libraries(bench_block_stream PRIVATE standcal::run standcal::drivers standcal::sim spdlog::spdlog)
 target_compile_definitions(bench_block_stream PRIVATE STANDSIM_BINARY="$<TARGET_FILE:standsim>")
 add_dependencies(bench_block_stream standsim)
+# The guarantee with several blocks on one fixture, at the estimator's level:
+# the independent reference model's readings, each block estimated, the
+# stand's errors combined.
+add_executable(bench_guarantee_blocks blocks_guarantee_bench.cpp)
+target_include_directories(bench_guarantee_blocks PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(bench_guarantee_blocks PRIVATE standcal::estimator standcal::config fmt::fmt)
+target_compile_definitions(bench_guarantee_blocks PRIVATE STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <vector>
 
 namespace standcal::reference {
 
@@ -132,6 +133,35 @@ inline Block RandomBlock(std::mt19937_64& rng, const Draw& d) {
   b.g = 9.81;
   b.g_model = 9.81 * (1 + d.g_error * u(rng));
   return b;
+}
+
+// Several blocks on one fixture (docs/estimator.md, "Several blocks"): one
+// stand (κ, α*, ε, Δα, Δβ, g, ĝ of the first draw) shared by `mountings.size()`
+// blocks, each drawn on its own with its nominal mounting Q. θ stays within
+// the draw's bound for every block: ϑ is re-based on the shared Δβ.
+inline std::vector<Block> RandomFixture(std::mt19937_64& rng, const Draw& d,
+                                        const std::vector<Eigen::Matrix3d>& mountings) {
+  std::vector<Block> out;
+  for (const Eigen::Matrix3d& Q : mountings) {
+    Draw own = d;
+    own.random_q = false;
+    Block b = RandomBlock(rng, own);
+    const Eigen::Vector3d theta = b.vartheta - b.dbeta * b.Q.col(2);  // as drawn, Q = I
+    b.Q = Q;
+    if (!out.empty()) {
+      const Block& stand = out.front();
+      b.kappa = stand.kappa;
+      b.alpha_star = stand.alpha_star;
+      b.epsilon = stand.epsilon;
+      b.dalpha = stand.dalpha;
+      b.dbeta = stand.dbeta;
+      b.g = stand.g;
+      b.g_model = stand.g_model;
+    }
+    b.vartheta = theta + b.dbeta * b.Q.col(2);
+    out.push_back(b);
+  }
+  return out;
 }
 
 }  // namespace standcal::reference
