@@ -31,20 +31,23 @@ Eigen::Matrix3d TrueErrors::GammaMinus() const {
   return G;
 }
 
-TrueErrors ErrorsFromOptions(const SimOptions& o) {
+TrueErrors ErrorsFromOptions(const SimOptions& o) { return ErrorsFromOptions(o, 0); }
+
+TrueErrors ErrorsFromOptions(const SimOptions& o, size_t block) {
+  const BlockOptions& b = o.Block(block);
   TrueErrors e;
   e.kappa = o.stand.kappa;
   e.alpha_star = o.stand.alpha_star;
   e.epsilon = o.stand.epsilon;
   e.dalpha = o.stand.dalpha;
   e.dbeta = o.stand.dbeta;
-  e.Q = o.block.Q;
-  e.gamma_plus = o.block.gamma_plus;
-  e.gamma_minus = o.block.gamma_minus;
-  e.gamma_offdiag = o.block.gamma_offdiag;
+  e.Q = b.Q;
+  e.gamma_plus = b.gamma_plus;
+  e.gamma_minus = b.gamma_minus;
+  e.gamma_offdiag = b.gamma_offdiag;
   for (int p = 0; p < 3; ++p) e.gamma_offdiag(p, p) = 0;
-  e.vartheta = o.block.vartheta;
-  e.bias = o.block.bias;
+  e.vartheta = b.vartheta;
+  e.bias = b.bias;
   e.g = o.gravity.g;
   e.g_model = o.gravity.g_model;
   return e;
@@ -217,6 +220,25 @@ std::string TruthToYaml(const Truth& t, const std::vector<std::pair<std::string,
   y << "units:\n";
   for (const auto& v : t.targets_a1) y << "  " << v.name << ": \"" << v.unit << "\"\n";
   return y.str();
+}
+
+std::string TruthToYaml(const std::vector<Truth>& truths,
+                        const std::vector<std::pair<std::string, std::string>>& header,
+                        const std::vector<std::vector<std::pair<std::string, std::string>>>& block_headers) {
+  if (truths.empty()) return TruthToYaml(Truth{}, header);
+  std::string y = TruthToYaml(truths[0], header);
+  y += "# blocks: every block on the fixture, in the order of the simulator's blocks: (blocks[0] is the\n"
+       "# first block, as above): the stand's errors are shared; Q and the block's own errors are not.\n"
+       "blocks:\n";
+  for (size_t i = 0; i < truths.size(); ++i) {
+    y += "  - index: " + std::to_string(i) + "\n";
+    if (i < block_headers.size())
+      for (const auto& [k, v] : block_headers[i]) y += "    " + k + ": " + v + "\n";
+    std::istringstream body(TruthToYaml(truths[i]));
+    for (std::string line; std::getline(body, line);)
+      if (!line.empty() && line[0] != '#') y += "    " + line + "\n";
+  }
+  return y;
 }
 
 }  // namespace standcal::sim

@@ -198,15 +198,15 @@ Result<drivers::MoveReport> InProcessTurntable::MoveTo(drivers::AnglePair target
 }
 
 Result<size_t> InProcessSerialLine::Read(uint8_t* buf, size_t size, std::chrono::milliseconds timeout) {
-  if (!rig_->LineOpen()) return MakeError(Error::Code::kNotConnected, "in-process block line is not open");
+  if (!rig_->LineOpen(block_)) return MakeError(Error::Code::kNotConnected, "in-process block line is not open");
   rig_->CatchUp();
-  if (rig_->LineAvailable() == 0 && !rig_->LineHungUp()) {
+  if (rig_->LineAvailable(block_) == 0 && !rig_->LineHungUp(block_)) {
     rig_->clock().SleepFor(WallSeconds(timeout.count() / 1000.0));
     rig_->CatchUp();
   }
-  if (rig_->LineHungUp() || !rig_->LineOpen())
+  if (rig_->LineHungUp(block_) || !rig_->LineOpen(block_))
     return MakeError(Error::Code::kIo, "in-process block line: hang-up (the port went away)");
-  return rig_->ReadLine(buf, size);
+  return rig_->ReadLine(buf, size, block_);
 }
 
 Status InProcessSerialLine::Write(const uint8_t*, size_t, std::chrono::milliseconds) {
@@ -214,7 +214,7 @@ Status InProcessSerialLine::Write(const uint8_t*, size_t, std::chrono::milliseco
 }
 
 Status InProcessSerialLine::Flush() {
-  rig_->DiscardLine();
+  rig_->DiscardLine(block_);
   return OkStatus();
 }
 

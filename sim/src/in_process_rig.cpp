@@ -7,7 +7,12 @@
 namespace standcal::sim {
 
 InProcessRig::InProcessRig(const SimOptions& options, std::shared_ptr<WallClock> clock, double time_scale)
-    : rig_(options), clock_(std::move(clock)), scale_(time_scale), start_(clock_->Now()) {
+    : rig_(options),
+      clock_(std::move(clock)),
+      scale_(time_scale),
+      start_(clock_->Now()),
+      lines_(rig_.BlockCount()),
+      step_bytes_(rig_.BlockCount()) {
   rig_.SetOwnerFaultHandler([this](const OwnerFault& f) { OnOwnerFault(f); });
   rig_.ApplyStartFaults();
 }
@@ -19,23 +24,29 @@ void InProcessRig::OnOwnerFault(const OwnerFault& f) {
     link_down_until_ = f.value ? now + ms : WallTime{};
   } else if (f.reg == -1) {
     line_gone_until_ = std::max(line_gone_until_, now + ms);
-    if (line_open_) line_hung_up_ = true;
+    for (Line& line : lines_)
+      if (line.open) line.hung_up = true;
   }
 }
 
 void InProcessRig::CatchUp() {
   const double t = Between(start_, clock_->Now()).count() * scale_;
-  step_bytes_.clear();
+  for (auto& bytes : step_bytes_) bytes.clear();
   rig_.AdvanceTo(t, step_bytes_);
-  if (!line_open_ || line_hung_up_ || clock_->Now() < line_gone_until_) return;  // nobody can receive them
-  if (line_read_ > 0 && line_read_ == line_.size()) {
-    line_.clear();
-    line_read_ = 0;
+  const bool gone = clock_->Now() < line_gone_until_;
+  for (size_t i = 0; i < lines_.size(); ++i) {
+    Line& line = lines_[i];
+    const std::vector<uint8_t>& got = step_bytes_[i];
+    if (!line.open || line.hung_up || gone) continue;  // nobody can receive them
+    if (line.read > 0 && line.read == line.bytes.size()) {
+      line.bytes.clear();
+      line.read = 0;
+    }
+    const size_t room = kLineBufferBytes - std::min(kLineBufferBytes, line.Available());
+    const size_t take = std::min(room, got.size());
+    line.bytes.insert(line.bytes.end(), got.begin(), got.begin() + long(take));
+    line.bytes_lost += got.size() - take;
   }
-  const size_t room = kLineBufferBytes - std::min(kLineBufferBytes, LineAvailable());
-  const size_t take = std::min(room, step_bytes_.size());
-  line_.insert(line_.end(), step_bytes_.begin(), step_bytes_.begin() + long(take));
-  line_bytes_lost_ += step_bytes_.size() - take;
 }
 
 Status InProcessRig::Exchange(WallSeconds response_timeout, const char* what) {
@@ -71,42 +82,46 @@ Status InProcessRig::Exchange(WallSeconds response_timeout, const char* what) {
   return OkStatus();
 }
 
-Status InProcessRig::OpenLine() {
+Status InProcessRig::OpenLine(size_t block) {
+  Line& line = lines_.at(block);
   CatchUp();
   if (clock_->Now() < line_gone_until_)
     return MakeError(Error::Code::kNotConnected, "in-process block line: the port is gone (No such file or directory)");
-  line_open_ = true;
-  line_hung_up_ = false;
-  line_.clear();
-  line_read_ = 0;
+  line.open = true;
+  line.hung_up = false;
+  line.bytes.clear();
+  line.read = 0;
   return OkStatus();
 }
 
-void InProcessRig::CloseLine() {
-  line_open_ = false;
-  line_hung_up_ = false;
-  line_.clear();
-  line_read_ = 0;
+void InProcessRig::CloseLine(size_t block) {
+  Line& line = lines_.at(block);
+  line.open = false;
+  line.hung_up = false;
+  line.bytes.clear();
+  line.read = 0;
 }
 
-bool InProcessRig::LineHungUp() {
-  if (!line_hung_up_) return false;
-  CloseLine();
+bool InProcessRig::LineHungUp(size_t block) {
+  if (!lines_.at(block).hung_up) return false;
+  CloseLine(block);
   return true;
 }
 
-size_t InProcessRig::ReadLine(uint8_t* buf, size_t size) {
-  const size_t n = std::min(size, LineAvailable());
+size_t InProcessRig::ReadLine(uint8_t* buf, size_t size, size_t block) {
+  Line& line = lines_.at(block);
+  const size_t n = std::min(size, line.Available());
   if (n == 0) return 0;  // an empty line buffer has no data() to copy from (memcpy of null is undefined)
-  std::memcpy(buf, line_.data() + line_read_, n);
-  line_read_ += n;
+  std::memcpy(buf, line.bytes.data() + line.read, n);
+  line.read += n;
   return n;
 }
 
-void InProcessRig::DiscardLine() {
+void InProcessRig::DiscardLine(size_t block) {
   CatchUp();
-  line_.clear();
-  line_read_ = 0;
+  Line& line = lines_.at(block);
+  line.bytes.clear();
+  line.read = 0;
 }
 
 }  // namespace standcal::sim

@@ -236,10 +236,28 @@ Status SimOptions::Validate() const {
     return InvalidArgument("time_scale must be in [0.01, 10000], got " + Num(time_scale));
   if (!(physics_step_s >= 1e-5 && physics_step_s <= 0.01))
     return InvalidArgument("physics_step_s must be in [1e-5, 0.01], got " + Num(physics_step_s));
-  for (const Status& s : {modbus.Validate(), stand.Validate(), block.Validate(), gravity.Validate(), faults.Validate(),
-                          command.Validate()})
+  for (const Status& s :
+       {modbus.Validate(), stand.Validate(), gravity.Validate(), faults.Validate(), command.Validate()})
     if (!s) return s;
+  if (BlockCount() > kMaxBlocks)
+    return InvalidArgument("blocks: at most " + std::to_string(kMaxBlocks) + " blocks on the fixture, got " +
+                           std::to_string(BlockCount()));
+  for (size_t i = 0; i < BlockCount(); ++i)
+    if (Status s = Block(i).Validate(); !s)
+      return BlockCount() == 1 ? s : InvalidArgument("blocks[" + std::to_string(i) + "]: " + s.error().message);
   return OkStatus();
+}
+
+uint64_t SimOptions::BlockSeed(size_t i) const {
+  const uint64_t first = seed * 2 + 2;
+  if (i == 0) return first;
+  // SplitMix64 of (first, i): well-mixed, so neighbouring seeds and indices
+  // give unrelated streams, and never the stand's seed * 2 + 1 by design of
+  // the mixing (a collision would need a 64-bit coincidence).
+  uint64_t z = first + 0x9e3779b97f4a7c15ULL * (static_cast<uint64_t>(i) + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
 }
 
 Status CommandServerOptions::Validate() const {
@@ -252,46 +270,12 @@ Status CommandServerOptions::Validate() const {
   return OkStatus();
 }
 
-SimOptions LoadSimOptions(const Section& root) {
-  SimOptions o;
-  root.RejectUnknownKeys(
-      {"seed", "time_scale", "physics_step_s", "modbus", "stand", "block", "gravity", "faults", "command"});
-  o.seed = static_cast<uint64_t>(root.Integer("seed", 1, 0));
-  o.time_scale = root.Number("time_scale", o.time_scale, 0.01, 10000);
-  o.physics_step_s = root.Number("physics_step_s", o.physics_step_s, 1e-5, 0.01);
-
-  const Section m = root.Child("modbus");
-  m.RejectUnknownKeys({"transport", "port", "unit_id", "baud"});
-  o.modbus.transport = m.Choice("transport", {"tcp", "rtu"}, "tcp") == "tcp" ? Transport::kTcp : Transport::kRtu;
-  o.modbus.port = static_cast<int>(m.Integer("port", o.modbus.port, 0, 65535));
-  o.modbus.unit_id = static_cast<int>(m.Integer("unit_id", o.modbus.unit_id, 1, 247));
-  o.modbus.baud = static_cast<int>(m.Integer("baud", o.modbus.baud, 1200, 4000000));
-
-  const Section s = root.Child("stand");
-  s.RejectUnknownKeys({"kappa", "alpha_star", "epsilon", "dalpha", "dbeta", "speed_deg_s", "accel_deg_s2", "overshoot",
-                       "settle_time_s", "encoder_noise_deg", "encoder_resolution_deg", "controller_window_deg",
-                       "in_position_time_s", "initial_deg"});
-  StandOptions& st = o.stand;
-  st.kappa = s.Number("kappa", st.kappa, -0.1, 0.1);
-  st.alpha_star = s.Number("alpha_star", st.alpha_star, -0.1, 0.1);
-  st.epsilon = s.Number("epsilon", st.epsilon, -0.1, 0.1);
-  st.dalpha = s.Number("dalpha", st.dalpha, -0.1, 0.1);
-  st.dbeta = s.Number("dbeta", st.dbeta, -0.1, 0.1);
-  st.speed_deg_s = Pair(s, "speed_deg_s", st.speed_deg_s);
-  st.accel_deg_s2 = Pair(s, "accel_deg_s2", st.accel_deg_s2);
-  st.overshoot = s.Number("overshoot", st.overshoot);
-  st.settle_time_s = s.Number("settle_time_s", st.settle_time_s);
-  st.encoder_noise_deg = s.Number("encoder_noise_deg", st.encoder_noise_deg, 0);
-  st.encoder_resolution_deg = s.Number("encoder_resolution_deg", st.encoder_resolution_deg, 0);
-  st.controller_window_deg = s.Number("controller_window_deg", st.controller_window_deg);
-  st.in_position_time_s = s.Number("in_position_time_s", st.in_position_time_s, 0);
-  st.initial_deg = Pair(s, "initial_deg", st.initial_deg);
-  if (Status v = st.Validate(); !v) s.Fail("", v.error().message);
-
-  const Section b = root.Child("block");
+namespace {
+// One block's keys (`block:` or an entry of `blocks:`).
+BlockOptions LoadBlock(const Section& b) {
   b.RejectUnknownKeys({"Q", "mounting", "gamma_plus", "gamma_minus", "gamma_offdiag", "gamma_structure", "vartheta",
                        "bias", "noise", "sample_rate_hz", "scale", "warmup", "drift", "temperature", "format"});
-  BlockOptions& bl = o.block;
+  BlockOptions bl;
   bl.format = drivers::BlockFormat::FromConfig(b, "format");
   if (b.Has("Q") && b.Has("mounting")) b.Fail("Q", "give either Q or mounting, not both");
   if (b.Has("Q")) {
@@ -374,6 +358,69 @@ SimOptions LoadSimOptions(const Section& root) {
   bl.temperature.rise_c = t.Number("rise_c", bl.temperature.rise_c);
   bl.temperature.tau_s = t.Number("tau_s", bl.temperature.tau_s);
   if (Status v = bl.Validate(); !v) b.Fail("", v.error().message);
+
+  return bl;
+}
+}  // namespace
+
+SimOptions LoadSimOptions(const Section& root) {
+  SimOptions o;
+  root.RejectUnknownKeys(
+      {"seed", "time_scale", "physics_step_s", "modbus", "stand", "block", "blocks", "gravity", "faults", "command"});
+  o.seed = static_cast<uint64_t>(root.Integer("seed", 1, 0));
+  o.time_scale = root.Number("time_scale", o.time_scale, 0.01, 10000);
+  o.physics_step_s = root.Number("physics_step_s", o.physics_step_s, 1e-5, 0.01);
+
+  const Section m = root.Child("modbus");
+  m.RejectUnknownKeys({"transport", "port", "unit_id", "baud"});
+  o.modbus.transport = m.Choice("transport", {"tcp", "rtu"}, "tcp") == "tcp" ? Transport::kTcp : Transport::kRtu;
+  o.modbus.port = static_cast<int>(m.Integer("port", o.modbus.port, 0, 65535));
+  o.modbus.unit_id = static_cast<int>(m.Integer("unit_id", o.modbus.unit_id, 1, 247));
+  o.modbus.baud = static_cast<int>(m.Integer("baud", o.modbus.baud, 1200, 4000000));
+
+  const Section s = root.Child("stand");
+  s.RejectUnknownKeys({"kappa", "alpha_star", "epsilon", "dalpha", "dbeta", "speed_deg_s", "accel_deg_s2", "overshoot",
+                       "settle_time_s", "encoder_noise_deg", "encoder_resolution_deg", "controller_window_deg",
+                       "in_position_time_s", "initial_deg"});
+  StandOptions& st = o.stand;
+  st.kappa = s.Number("kappa", st.kappa, -0.1, 0.1);
+  st.alpha_star = s.Number("alpha_star", st.alpha_star, -0.1, 0.1);
+  st.epsilon = s.Number("epsilon", st.epsilon, -0.1, 0.1);
+  st.dalpha = s.Number("dalpha", st.dalpha, -0.1, 0.1);
+  st.dbeta = s.Number("dbeta", st.dbeta, -0.1, 0.1);
+  st.speed_deg_s = Pair(s, "speed_deg_s", st.speed_deg_s);
+  st.accel_deg_s2 = Pair(s, "accel_deg_s2", st.accel_deg_s2);
+  st.overshoot = s.Number("overshoot", st.overshoot);
+  st.settle_time_s = s.Number("settle_time_s", st.settle_time_s);
+  st.encoder_noise_deg = s.Number("encoder_noise_deg", st.encoder_noise_deg, 0);
+  st.encoder_resolution_deg = s.Number("encoder_resolution_deg", st.encoder_resolution_deg, 0);
+  st.controller_window_deg = s.Number("controller_window_deg", st.controller_window_deg);
+  st.in_position_time_s = s.Number("in_position_time_s", st.in_position_time_s, 0);
+  st.initial_deg = Pair(s, "initial_deg", st.initial_deg);
+  if (Status v = st.Validate(); !v) s.Fail("", v.error().message);
+
+  if (root.Has("block") && root.Has("blocks"))
+    root.Fail("blocks", "give either block: (one block) or blocks: (a list of 1 to " +
+                            std::to_string(SimOptions::kMaxBlocks) + " blocks), not both");
+  if (root.Has("blocks")) {
+    const YAML::Node list = root.node()["blocks"];
+    if (!list.IsSequence() || list.size() < 1 || list.size() > SimOptions::kMaxBlocks)
+      root.Fail("blocks", "must be a list of 1 to " + std::to_string(SimOptions::kMaxBlocks) +
+                              " blocks, each with the keys of block: (got " +
+                              (list.IsSequence() ? std::to_string(list.size()) + " entries" : "no list") + ")");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Section e(root.file(), root.KeyPath("blocks") + "[" + std::to_string(i) + "]", list[i]);
+      if (!list[i].IsMap() && !list[i].IsNull())
+        root.Fail("blocks", "entry " + std::to_string(i) + " must be a mapping with the keys of block:");
+      BlockOptions bl = LoadBlock(e);
+      if (i == 0)
+        o.block = std::move(bl);
+      else
+        o.more_blocks.push_back(std::move(bl));
+    }
+  } else {
+    o.block = LoadBlock(root.Child("block"));
+  }
 
   const Section g = root.Child("gravity");
   g.RejectUnknownKeys({"g", "g_model"});

@@ -9,12 +9,17 @@ namespace {
 constexpr double kDegToRad = M_PI / 180.0;
 }
 
-Rig::Rig(const SimOptions& o)
-    : o_(o),
-      errors_(ErrorsFromOptions(o_)),
-      truth_(ComputeTruth(errors_)),
-      stand_(o_.stand, o_.seed * 2 + 1),
-      stream_(o_.block, errors_, o_.seed * 2 + 2) {}
+Rig::Rig(const SimOptions& o) : o_(o), stand_(o_.stand, o_.StandSeed()) {
+  const size_t n = o_.BlockCount();
+  errors_.reserve(n);
+  truths_.reserve(n);
+  streams_.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    errors_.push_back(ErrorsFromOptions(o_, i));
+    truths_.push_back(ComputeTruth(errors_.back()));
+    streams_.emplace_back(o_.Block(i), errors_.back(), o_.BlockSeed(i));
+  }
+}
 
 void Rig::ApplyStartFaults() {
   const FaultOptions& f = o_.faults;
@@ -43,22 +48,28 @@ void Rig::ApplyStartFaults() {
                                            {reg::kBitErrorPpb, f.bit_error_ppb}};
   for (const auto& [a, v] : init)
     if (v) ApplyKnob(a, v);
-  stream_.model().SetVibrationUntil(f.vibration_until_s);
+  for (BlockStream& s : streams_) s.model().SetVibrationUntil(f.vibration_until_s);
 }
 
-void Rig::Step(std::vector<uint8_t>& out) {
+void Rig::Step(std::vector<std::vector<uint8_t>>& outs) {
   const double dt = o_.physics_step_s;
   ++steps_;
   t_ = StepTime(steps_);
   stand_.Step(dt);
-  if (stand_.MovesCompleted() != moves_seen_) {
-    moves_seen_ = stand_.MovesCompleted();
-    stream_.model().MoveEnded(t_);
-    stream_.MoveEnded(t_);
+  const bool move_ended = stand_.MovesCompleted() != moves_seen_;
+  moves_seen_ = stand_.MovesCompleted();
+  // Every block sits on the one fixture: the same angles turned (the stand's
+  // errors are shared), each read through its own mounting and errors.
+  const double alpha = TurnedAlpha(errors_[0], stand_.EncoderTrueDeg(0) * kDegToRad);
+  const double beta = TurnedBeta(errors_[0], stand_.EncoderTrueDeg(1) * kDegToRad);
+  for (size_t i = 0; i < streams_.size(); ++i) {
+    BlockStream& s = streams_[i];
+    if (move_ended) {
+      s.model().MoveEnded(t_);
+      s.MoveEnded(t_);
+    }
+    s.Advance(t_, alpha, beta, outs[i]);
   }
-  const double alpha = TurnedAlpha(errors_, stand_.EncoderTrueDeg(0) * kDegToRad);
-  const double beta = TurnedBeta(errors_, stand_.EncoderTrueDeg(1) * kDegToRad);
-  stream_.Advance(t_, alpha, beta, out);
 }
 
 void Rig::ApplyDueSchedule() {
@@ -78,9 +89,19 @@ void Rig::ApplyDueSchedule() {
 }
 
 uint64_t Rig::AdvanceTo(double t_s, std::vector<uint8_t>& out, uint64_t max_steps) {
+  one_line_.resize(streams_.size());
+  one_line_[0].swap(out);
+  const uint64_t n = AdvanceTo(t_s, one_line_, max_steps);
+  one_line_[0].swap(out);
+  for (auto& bytes : one_line_) bytes.clear();
+  return n;
+}
+
+uint64_t Rig::AdvanceTo(double t_s, std::vector<std::vector<uint8_t>>& outs, uint64_t max_steps) {
+  outs.resize(streams_.size());
   uint64_t n = 0;
   while (n < max_steps && StepTime(steps_ + 1) <= t_s + 1e-12) {
-    Step(out);
+    Step(outs);
     ++n;
     if (next_scheduled_ < o_.faults.schedule.size()) ApplyDueSchedule();
   }
@@ -101,40 +122,40 @@ void Rig::ApplyKnob(int addr, uint16_t v) {
       if (v) stand_.TripDriveFault();
       break;
     case reg::kVibrationUg:
-      stream_.model().SetVibration(v);
+      for (BlockStream& s : streams_) s.model().SetVibration(v);
       break;
     case reg::kExtraDriftUgS:
-      stream_.model().SetExtraDrift(v, t_);
+      for (BlockStream& s : streams_) s.model().SetExtraDrift(v, t_);
       break;
     case reg::kGarbageBytesS:
-      stream_.SetGarbageRate(v);
+      for (BlockStream& s : streams_) s.SetGarbageRate(v);
       break;
     case reg::kDropFrames:
-      stream_.DropFrames(v);
+      for (BlockStream& s : streams_) s.DropFrames(v);
       break;
     case reg::kFreezeMs:
-      stream_.Freeze(v, t_);
+      for (BlockStream& s : streams_) s.Freeze(v, t_);
       break;
     case reg::kCreepMdegS:
       stand_.SetCreep(v);
       break;
     case reg::kOffsetUg:
-      stream_.model().SetOffset(v);
+      for (BlockStream& s : streams_) s.model().SetOffset(v);
       break;
     case reg::kOffsetNextPositionUg:
-      stream_.model().SetOffsetNextPosition(v);
+      for (BlockStream& s : streams_) s.model().SetOffsetNextPosition(v);
       break;
     case reg::kCorruptFrames:
-      stream_.CorruptFrames(v);
+      for (BlockStream& s : streams_) s.CorruptFrames(v);
       break;
     case reg::kAdcHoldNextPositionMs:
-      stream_.HoldNextPosition(v);
+      for (BlockStream& s : streams_) s.HoldNextPosition(v);
       break;
     case reg::kAdcSaturateNextPositionMs:
-      stream_.SaturateNextPosition(v);
+      for (BlockStream& s : streams_) s.SaturateNextPosition(v);
       break;
     case reg::kBitErrorPpb:
-      stream_.SetBitErrorRate(v * 1e-9);
+      for (BlockStream& s : streams_) s.SetBitErrorRate(v * 1e-9);
       break;
     case reg::kResponseDelayMs:
     case reg::kDropRequests:

@@ -41,7 +41,9 @@ struct TrueErrors {
   Eigen::Matrix3d GammaMinus() const;  // diagonal = Γ_pp⁻
 };
 
+// The stand's errors with block `block`'s (0: the first; SimOptions::Block()).
 TrueErrors ErrorsFromOptions(const SimOptions& options);
+TrueErrors ErrorsFromOptions(const SimOptions& options, size_t block);
 
 // Physical angles turned from the encoder readings: α = α̃ − Δα + α*, β = β̃ − Δβ.
 double TurnedAlpha(const TrueErrors& e, double alpha_reading);
@@ -96,5 +98,12 @@ Truth ComputeTruth(const TrueErrors& e);
 // YAML text: physical: {...}, x: {name: value}, targets: {A1: {...}, A2: {...}}.
 // `header` lines (e.g. seed, structure) are written first as key: value.
 std::string TruthToYaml(const Truth& truth, const std::vector<std::pair<std::string, std::string>>& header = {});
+// Several blocks on one stand (standsim's truth.yaml): the first block's truth
+// as above (its layout for readers of one block), then `blocks:`, a list with
+// every block's (index, its `block_headers[i]` lines, physical, x, targets,
+// targets_first_order, units), the first block included.
+std::string TruthToYaml(const std::vector<Truth>& truths,
+                        const std::vector<std::pair<std::string, std::string>>& header,
+                        const std::vector<std::vector<std::pair<std::string, std::string>>>& block_headers);
 
 }  // namespace standcal::sim

@@ -50,20 +50,31 @@ class InProcessTurntable final : public drivers::Turntable {
   drivers::IoStats stats_;
 };
 
+// Block `block`'s line (0: the first; < rig->BlockCount()): one
+// InProcessSerialLine per block on the fixture, each under its own
+// drivers::MakeBlock.
 class InProcessSerialLine final : public drivers::ByteTransport {
  public:
-  explicit InProcessSerialLine(std::shared_ptr<InProcessRig> rig) : rig_(std::move(rig)) {}
-  Status Open() override { return rig_->OpenLine(); }
-  void Close() override { rig_->CloseLine(); }
-  bool IsOpen() const override { return rig_->LineOpen(); }
+  explicit InProcessSerialLine(std::shared_ptr<InProcessRig> rig, size_t block = 0)
+      : rig_(std::move(rig)), block_(block) {}
+  Status Open() override { return rig_->OpenLine(block_); }
+  void Close() override { rig_->CloseLine(block_); }
+  bool IsOpen() const override { return rig_->LineOpen(block_); }
   Result<size_t> Read(uint8_t* buf, size_t size, std::chrono::milliseconds timeout) override;
   Status Write(const uint8_t* buf, size_t size, std::chrono::milliseconds timeout) override;
   Status Flush() override;
-  std::string Describe() const override { return "in-process serial line (fake block)"; }
-  std::string OpenedPath() const override { return IsOpen() ? "in-process" : ""; }
+  std::string Describe() const override {
+    return block_ == 0 ? "in-process serial line (fake block)"
+                       : "in-process serial line (fake block " + std::to_string(block_) + ")";
+  }
+  std::string OpenedPath() const override {
+    return !IsOpen() ? "" : block_ == 0 ? "in-process" : "in-process-" + std::to_string(block_);
+  }
+  size_t block() const { return block_; }
 
  private:
   std::shared_ptr<InProcessRig> rig_;
+  size_t block_ = 0;
 };
 
 }  // namespace standcal::sim

@@ -10,8 +10,9 @@
 // a restarting controller make requests time out, fail or be refused, as
 // standsim's server would) and the block's serial line (a byte buffer the
 // size of a pty's, which overflows when the reader falls behind, and which
-// hangs up for block_port_gone_ms). InProcessTurntable and
-// InProcessSerialLine are the devices on top. One thread only.
+// hangs up for block_port_gone_ms), one line per block on the fixture
+// (SimOptions::Block(i)). InProcessTurntable and InProcessSerialLine (one per
+// block) are the devices on top. One thread only.
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -26,8 +27,9 @@ class InProcessRig {
  public:
   InProcessRig(const SimOptions& options, std::shared_ptr<WallClock> clock, double time_scale = 1.0);
 
-  // Steps the physics to the clock's time; block bytes go to the line.
+  // Steps the physics to the clock's time; each block's bytes go to its line.
   void CatchUp();
+  size_t BlockCount() const { return lines_.size(); }
   Rig& rig() { return rig_; }
   WallClock& clock() { return *clock_; }
   double time_scale() const { return scale_; }
@@ -38,16 +40,17 @@ class InProcessRig {
   // response_timeout_s) and returns what the driver would see.
   Status Exchange(WallSeconds response_timeout, const char* what);
 
-  // ---- the block's serial line ----
-  Status OpenLine();
-  void CloseLine();
-  bool LineOpen() const { return line_open_; }
-  // The line hung up since it was opened (block_port_gone_ms): closed by this.
-  bool LineHungUp();
-  size_t LineAvailable() const { return line_.size() - line_read_; }
-  size_t ReadLine(uint8_t* buf, size_t size);
-  void DiscardLine();
-  uint64_t line_bytes_lost() const { return line_bytes_lost_; }
+  // ---- the blocks' serial lines (`block` < BlockCount(); 0: the first) ----
+  Status OpenLine(size_t block = 0);
+  void CloseLine(size_t block = 0);
+  bool LineOpen(size_t block = 0) const { return lines_.at(block).open; }
+  // The line hung up since it was opened (block_port_gone_ms, every block's
+  // line): closed by this.
+  bool LineHungUp(size_t block = 0);
+  size_t LineAvailable(size_t block = 0) const { return lines_.at(block).Available(); }
+  size_t ReadLine(uint8_t* buf, size_t size, size_t block = 0);
+  void DiscardLine(size_t block = 0);
+  uint64_t line_bytes_lost(size_t block = 0) const { return lines_.at(block).bytes_lost; }
 
   static constexpr size_t kLineBufferBytes = 65536;  // a pty's buffer: more is lost
   static constexpr double kRequestLatencyS = 0.001;  // one Modbus exchange on a local link
@@ -61,12 +64,16 @@ class InProcessRig {
   WallTime start_;
   WallTime link_down_until_{};
   WallTime line_gone_until_{};
-  bool line_open_ = false;
-  bool line_hung_up_ = false;
-  std::vector<uint8_t> step_bytes_;
-  std::vector<uint8_t> line_;
-  size_t line_read_ = 0;
-  uint64_t line_bytes_lost_ = 0;
+  struct Line {
+    bool open = false;
+    bool hung_up = false;
+    std::vector<uint8_t> bytes;
+    size_t read = 0;
+    uint64_t bytes_lost = 0;
+    size_t Available() const { return bytes.size() - read; }
+  };
+  std::vector<Line> lines_;  // per block
+  std::vector<std::vector<uint8_t>> step_bytes_;
 };
 
 }  // namespace standcal::sim

@@ -164,16 +164,33 @@ struct CommandServerOptions {
 };
 
 struct SimOptions {
+  static constexpr size_t kMaxBlocks = 8;  // blocks on the one turntable's fixture
   uint64_t seed = 1;
   double time_scale = 1.0;  // sim seconds per wall second
   double physics_step_s = 1e-3;
   ModbusOptions modbus;
   StandOptions stand;
+  // The blocks on the stand's fixture (`block:`, or `blocks:` a list): each
+  // has its own mounting, errors, random streams and serial line; the stand
+  // and its errors are shared. `block` is the first (the only one with
+  // `block:`), `more_blocks` the others in the order of `blocks:`.
   BlockOptions block;
+  std::vector<BlockOptions> more_blocks;
   GravityOptions gravity;
   FaultOptions faults;
   CommandServerOptions command;
   [[nodiscard]] Status Validate() const;
+
+  size_t BlockCount() const { return 1 + more_blocks.size(); }
+  // Block i (0 = `block`); i < BlockCount().
+  const BlockOptions& Block(size_t i) const { return i == 0 ? block : more_blocks.at(i - 1); }
+  BlockOptions& Block(size_t i) { return i == 0 ? block : more_blocks.at(i - 1); }
+  // The seed of block i's random streams: block 0 keeps the single-block
+  // seed (a one-block run is bit-identical to before `blocks:`), the others
+  // are mixed from the seed and the index so no two blocks share a stream.
+  uint64_t BlockSeed(size_t i) const;
+  // The stand's random stream (encoder noise).
+  uint64_t StandSeed() const { return seed * 2 + 1; }
 };
 
 // Parses the whole file's top level. Unknown keys, wrong types and values out
