@@ -19,8 +19,17 @@ std::string Endpoints::CommandText() const {
 std::vector<std::string> Endpoints::Lines() const {
   std::vector<std::string> l{ModbusText()};
   if (HasCommand()) l.push_back(CommandText());
+  for (size_t i = 1; i < block_paths.size(); ++i)
+    l.push_back("block-serial-" + std::to_string(i) + " " + block_paths[i]);
   l.push_back("block-serial " + block_path);
   return l;
+}
+
+std::vector<std::string> Endpoints::BlockPaths() const {
+  std::vector<std::string> all = block_paths;
+  if (all.empty()) all.emplace_back();
+  all[0] = block_path;
+  return all;
 }
 
 namespace {
@@ -60,11 +69,29 @@ bool Endpoints::Parse(const std::string& line) {
   }
   if (kind == "block-serial") {
     block_path = where;
+    if (block_paths.empty()) block_paths.emplace_back();
+    block_paths[0] = where;
+    return true;
+  }
+  const std::string numbered = "block-serial-";
+  if (kind.rfind(numbered, 0) == 0) {
+    const std::string digits = kind.substr(numbered.size());
+    if (digits.empty() || digits.size() > 2 || digits.find_first_not_of("0123456789") != std::string::npos)
+      return false;
+    const size_t index = std::stoul(digits);
+    if (index < 1 || index >= SimOptions::kMaxBlocks) return false;
+    if (block_paths.size() <= index) block_paths.resize(index + 1);
+    block_paths[index] = where;
     return true;
   }
   return false;
 }
 
-bool Endpoints::Complete() const { return have_modbus_ && !block_path.empty(); }
+bool Endpoints::Complete() const {
+  if (!have_modbus_ || block_path.empty()) return false;
+  for (size_t i = 1; i < block_paths.size(); ++i)
+    if (block_paths[i].empty()) return false;
+  return true;
+}
 
 }  // namespace standcal::sim

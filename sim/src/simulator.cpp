@@ -59,10 +59,17 @@ struct Simulator::Impl final : CommandPort {
   ServerStats stats;
 
   // ---- endpoints ----
-  std::string block_link_dir;  // with a scheduled block_port_gone_ms: ep.block_path is a symlink in here
+  // One serial line per block (SimOptions::Block(i)), written by the physics thread.
+  struct BlockLine {
+    Pty pty;
+    std::vector<uint8_t> backlog;  // bytes the pty has not taken yet
+    std::optional<Clock::time_point> ldisc_full_since;
+  };
+  std::vector<std::unique_ptr<BlockLine>> block_lines;
+  std::string block_link_dir;  // with a scheduled block_port_gone_ms: the block paths are symlinks in here
   bool block_gone = false;     // physics thread only
   Clock::time_point block_back_at{};
-  Pty block_pty, rtu_server_pty, rtu_client_pty;
+  Pty rtu_server_pty, rtu_client_pty;
   std::unique_ptr<PtyRelay> relay;
   modbus_t* ctx = nullptr;
   modbus_mapping_t* map = nullptr;
@@ -88,7 +95,11 @@ struct Simulator::Impl final : CommandPort {
   void RefuseConnectionsLocked(uint16_t ms);
   void BlockPortGone(uint16_t ms);  // physics thread
   void BlockPortBackIfDue();        // physics thread
-  std::string LinkBlockPath();
+  std::string BlockLinkPath(size_t block) const;
+  std::string LinkBlockPath(size_t block);
+  // Hands block `block`'s new bytes to its pty (physics thread).
+  void WriteBlockLine(size_t block, const std::vector<uint8_t>& bytes, uint64_t steps,
+                      Clock::time_point* next_loss_warning);
 
   // modbus
   std::string OpenTcp(int port, int* bound_port);
@@ -225,19 +236,27 @@ void Simulator::Impl::OwnerFaultLocked(const OwnerFault& f) {
   // 100–103 are read where used (Serve).
 }
 
-std::string Simulator::Impl::LinkBlockPath() {
-  const std::string link = block_link_dir + "/block";
+std::string Simulator::Impl::BlockLinkPath(size_t block) const {
+  return block_link_dir + (block == 0 ? std::string("/block") : "/block-" + std::to_string(block));
+}
+
+std::string Simulator::Impl::LinkBlockPath(size_t block) {
+  const std::string link = BlockLinkPath(block);
+  const std::string& target = block_lines[block]->pty.slave_path();
   ::unlink(link.c_str());
-  if (::symlink(block_pty.slave_path().c_str(), link.c_str()) != 0)
-    return "cannot link " + link + " -> " + block_pty.slave_path() + ": " + std::strerror(errno);
+  if (::symlink(target.c_str(), link.c_str()) != 0)
+    return "cannot link " + link + " -> " + target + ": " + std::strerror(errno);
   return "";
 }
 
+// block_port_gone_ms: every block's port goes (one fixture, one harness).
 void Simulator::Impl::BlockPortGone(uint16_t ms) {
   if (block_link_dir.empty()) return;
   if (!block_gone) {
-    ::unlink((block_link_dir + "/block").c_str());
-    block_pty.Close();  // the reader's fd hangs up (EIO / POLLHUP)
+    for (size_t i = 0; i < block_lines.size(); ++i) {
+      ::unlink(BlockLinkPath(i).c_str());
+      block_lines[i]->pty.Close();  // the reader's fd hangs up (EIO / POLLHUP)
+    }
     block_gone = true;
     spdlog::warn("standsim: block port gone for {} ms", ms);
   }
@@ -246,83 +265,91 @@ void Simulator::Impl::BlockPortGone(uint16_t ms) {
 
 void Simulator::Impl::BlockPortBackIfDue() {
   if (!block_gone || Clock::now() < block_back_at) return;
-  if (auto e = block_pty.Open(115200); !e.empty()) {
-    spdlog::warn("standsim: block pty: {}", e);
+  for (size_t i = 0; i < block_lines.size(); ++i) {
+    Pty& pty = block_lines[i]->pty;
+    if (pty.master() >= 0) continue;  // back already (another block's failed)
+    if (auto e = pty.Open(115200); !e.empty()) {
+      spdlog::warn("standsim: block pty: {}", e);
+      return;
+    }
+    if (auto e = LinkBlockPath(i); !e.empty()) spdlog::warn("standsim: {}", e);
+  }
+  block_gone = false;
+  spdlog::warn("standsim: block port back at {}", block_lines[0]->pty.slave_path());
+}
+
+void Simulator::Impl::WriteBlockLine(size_t block, const std::vector<uint8_t>& out, uint64_t steps,
+                                     Clock::time_point* next_loss_warning) {
+  // The line discipline counts as full within a frame or two of its 4 KiB.
+  constexpr size_t kFrameSlack = 512;
+  constexpr size_t kRealPortFlipBytes = 640 * 1024;
+  constexpr auto kReaderStopped = std::chrono::milliseconds(20);
+  BlockLine& line = *block_lines[block];
+  std::vector<uint8_t>& line_backlog = line.backlog;
+  if (block_gone) {
+    line_backlog.clear();  // nobody can receive them
     return;
   }
-  if (auto e = LinkBlockPath(); !e.empty()) spdlog::warn("standsim: {}", e);
-  block_gone = false;
-  spdlog::warn("standsim: block port back at {}", block_pty.slave_path());
+  line_backlog.insert(line_backlog.end(), out.begin(), out.end());
+  if (line_backlog.empty()) return;
+  const size_t n = line.pty.WriteSome(line_backlog.data(), line_backlog.size());
+  line_backlog.erase(line_backlog.begin(), line_backlog.begin() + long(n));
+  // A pty refuses bytes when its 8 KiB flip buffer is full: because its
+  // reader stopped (the line discipline's 4 KiB are full: a real port
+  // overflows too, and the bytes are lost), or because the kernel's
+  // worker that moves them on has not run yet on a loaded host (a real
+  // port's flip buffer holds 640 KiB: nothing is lost there). In the
+  // second case the bytes wait here, up to a real port's flip buffer.
+  // The line discipline full for longer than a reading reader takes to
+  // empty it is a stopped reader (just after the worker ran it is full
+  // for a moment).
+  const bool ldisc_full = line.pty.SlaveQueued() + kFrameSlack >= Pty::kLineDisciplineBytes;
+  const auto now = Clock::now();
+  if (!ldisc_full || line_backlog.empty())
+    line.ldisc_full_since.reset();
+  else if (!line.ldisc_full_since)
+    line.ldisc_full_since = now;
+  const bool reader_stopped = line.ldisc_full_since && now - *line.ldisc_full_since > kReaderStopped;
+  if (!line_backlog.empty() && (reader_stopped || line_backlog.size() > kRealPortFlipBytes)) {
+    uint64_t total = 0;
+    {
+      std::lock_guard<std::mutex> l(mu);
+      total = stats.block_bytes_lost += line_backlog.size();
+    }
+    // Which side fell behind: a batch of many steps is the simulator's
+    // own lag; a batch of one or two, a reader that stopped reading.
+    if (Clock::now() >= *next_loss_warning) {
+      const std::string whose = block_lines.size() == 1 ? "the block's" : "block " + std::to_string(block) + "'s";
+      spdlog::warn("standsim: {} line is full (its reader stopped): {} bytes ({} physics steps) lost, {} so far", whose,
+                   line_backlog.size(), steps, total);
+      *next_loss_warning = Clock::now() + std::chrono::seconds(5);
+    }
+    line_backlog.clear();
+    line.ldisc_full_since.reset();
+  }
 }
 
 void Simulator::Impl::PhysicsLoop() {
   const double dt = o.physics_step_s;
   const auto start = Clock::now();
-  std::vector<uint8_t> out, line_backlog;
+  std::vector<std::vector<uint8_t>> outs(block_lines.size());
   Clock::time_point next_loss_warning{};
-  // The line discipline counts as full within a frame or two of its 4 KiB.
-  constexpr size_t kFrameSlack = 512;
-  constexpr size_t kRealPortFlipBytes = 640 * 1024;
-  constexpr auto kReaderStopped = std::chrono::milliseconds(20);
-  std::optional<Clock::time_point> ldisc_full_since;
   while (!stop) {
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     const auto target_steps = static_cast<uint64_t>(wall * o.time_scale / dt);
-    out.clear();
+    for (auto& out : outs) out.clear();
     uint16_t gone_ms = 0;
     uint64_t steps = 0;
     {
       std::lock_guard<std::mutex> l(mu);
       // Bounded batch so the server thread is never locked out for long.
-      steps = rig.AdvanceTo(rig.StepTime(target_steps), out, 5000);
+      steps = rig.AdvanceTo(rig.StepTime(target_steps), outs, 5000);
       gone_ms = pending_gone_ms;
       pending_gone_ms = 0;
     }
     if (gone_ms) BlockPortGone(gone_ms);
     BlockPortBackIfDue();
-    if (block_gone) {
-      out.clear();  // nobody can receive them
-      line_backlog.clear();
-    }
-    line_backlog.insert(line_backlog.end(), out.begin(), out.end());
-    if (!line_backlog.empty()) {
-      const size_t n = block_pty.WriteSome(line_backlog.data(), line_backlog.size());
-      line_backlog.erase(line_backlog.begin(), line_backlog.begin() + long(n));
-      // A pty refuses bytes when its 8 KiB flip buffer is full: because its
-      // reader stopped (the line discipline's 4 KiB are full: a real port
-      // overflows too, and the bytes are lost), or because the kernel's
-      // worker that moves them on has not run yet on a loaded host (a real
-      // port's flip buffer holds 640 KiB: nothing is lost there). In the
-      // second case the bytes wait here, up to a real port's flip buffer.
-      // The line discipline full for longer than a reading reader takes to
-      // empty it is a stopped reader (just after the worker ran it is full
-      // for a moment).
-      const bool ldisc_full = block_pty.SlaveQueued() + kFrameSlack >= Pty::kLineDisciplineBytes;
-      const auto now = Clock::now();
-      if (!ldisc_full || line_backlog.empty())
-        ldisc_full_since.reset();
-      else if (!ldisc_full_since)
-        ldisc_full_since = now;
-      const bool reader_stopped = ldisc_full_since && now - *ldisc_full_since > kReaderStopped;
-      if (!line_backlog.empty() && (reader_stopped || line_backlog.size() > kRealPortFlipBytes)) {
-        uint64_t total = 0;
-        {
-          std::lock_guard<std::mutex> l(mu);
-          total = stats.block_bytes_lost += line_backlog.size();
-        }
-        // Which side fell behind: a batch of many steps is the simulator's
-        // own lag; a batch of one or two, a reader that stopped reading.
-        if (Clock::now() >= next_loss_warning) {
-          spdlog::warn(
-              "standsim: the block's line is full (its reader stopped): {} bytes ({} physics steps) lost, {} "
-              "so far",
-              line_backlog.size(), steps, total);
-          next_loss_warning = Clock::now() + std::chrono::seconds(5);
-        }
-        line_backlog.clear();
-        ldisc_full_since.reset();
-      }
-    }
+    for (size_t i = 0; i < block_lines.size(); ++i) WriteBlockLine(i, outs[i], steps, &next_loss_warning);
     bool behind;
     {
       std::lock_guard<std::mutex> l(mu);
@@ -605,17 +632,26 @@ std::string Simulator::Impl::Start() {
     command_refuse_pending = false;
   }
   ep.transport = o.modbus.transport;
-  if (auto e = block_pty.Open(115200); !e.empty()) return "block pty: " + e;
-  ep.block_path = block_pty.slave_path();
+  block_lines.clear();
+  ep.block_paths.clear();
+  for (size_t i = 0; i < o.BlockCount(); ++i) {
+    block_lines.push_back(std::make_unique<BlockLine>());
+    if (auto e = block_lines[i]->pty.Open(115200); !e.empty())
+      return (i == 0 ? std::string("block pty: ") : "block " + std::to_string(i) + " pty: ") + e;
+    ep.block_paths.push_back(block_lines[i]->pty.slave_path());
+  }
   if (o.faults.NeedsStableBlockPath()) {
     // The port must come back at the same path: publish a symlink (like
     // /dev/serial/by-id/…) and re-point it at the new pty.
     char dir[] = "/tmp/standsim-XXXXXX";
     if (!::mkdtemp(dir)) return std::string("mkdtemp: ") + std::strerror(errno);
     block_link_dir = dir;
-    if (auto e = LinkBlockPath(); !e.empty()) return e;
-    ep.block_path = block_link_dir + "/block";
+    for (size_t i = 0; i < block_lines.size(); ++i) {
+      if (auto e = LinkBlockPath(i); !e.empty()) return e;
+      ep.block_paths[i] = BlockLinkPath(i);
+    }
   }
+  ep.block_path = ep.block_paths[0];
   if (o.modbus.transport == Transport::kTcp) {
     if (auto e = OpenTcp(o.modbus.port, &ep.tcp_port); !e.empty()) return e;
     if (o.faults.disconnect_ms && !CommandServed())
@@ -675,9 +711,11 @@ void Simulator::Impl::Stop() {
   }
   if (map) modbus_mapping_free(map);
   map = nullptr;
-  block_pty.Close();
+  for (size_t i = 0; i < block_lines.size(); ++i) {
+    block_lines[i]->pty.Close();
+    if (!block_link_dir.empty()) ::unlink(BlockLinkPath(i).c_str());
+  }
   if (!block_link_dir.empty()) {
-    ::unlink((block_link_dir + "/block").c_str());
     ::rmdir(block_link_dir.c_str());
     block_link_dir.clear();
   }
@@ -696,7 +734,8 @@ Status Simulator::Start() {
 void Simulator::Stop() { impl_->Stop(); }
 const Endpoints& Simulator::endpoints() const { return impl_->ep; }
 const SimOptions& Simulator::options() const { return impl_->o; }
-const Truth& Simulator::truth() const { return impl_->rig.truth(); }
+const Truth& Simulator::truth(size_t block) const { return impl_->rig.truth(block); }
+size_t Simulator::BlockCount() const { return impl_->rig.BlockCount(); }
 
 SimSnapshot Simulator::Snapshot() const {
   std::lock_guard<std::mutex> l(impl_->mu);
@@ -711,6 +750,10 @@ SimSnapshot Simulator::Snapshot() const {
   s.fault_code = rig.stand().FaultCode();
   s.block_counter = rig.stream().counter();
   s.block = rig.stream().stats();
+  for (size_t i = 0; i < rig.BlockCount(); ++i) {
+    s.block_counters.push_back(rig.stream(i).counter());
+    s.blocks.push_back(rig.stream(i).stats());
+  }
   s.server = impl_->stats;
   if (impl_->command_server) s.command = impl_->command_server->Stats();
   return s;

@@ -1,4 +1,4 @@
-// standsim: the simulated stand and accelerometer block, served over the real
+// standsim: the simulated stand and accelerometer blocks, served over the real
 // wire protocols (docs/protocols.md, docs/simulator.md).
 #include <signal.h>
 #include <sys/prctl.h>
@@ -23,10 +23,11 @@ void Usage(std::FILE* out) {
   std::fprintf(out,
                "usage: standsim [--config FILE] [--truth-out FILE] [--seed N] [--time-scale X]\n"
                "                [--port N] [--die-with-parent] [--verbose]\n"
-               "Serves a simulated two-axis stand (Modbus TCP/RTU) and accelerometer block\n"
-               "(framed serial stream on a pty). Prints one endpoint a line before serving:\n"
+               "Serves a simulated two-axis stand (Modbus TCP/RTU) and its accelerometer blocks\n"
+               "(a framed serial stream on a pty each). Prints one endpoint a line before serving:\n"
                "  modbus-tcp 127.0.0.1:PORT | modbus-rtu /dev/pts/N\n"
-               "  block-serial /dev/pts/M\n"
+               "  block-serial-I /dev/pts/J   (with several blocks: block I >= 1 of blocks:)\n"
+               "  block-serial /dev/pts/M     (the first block; always the last line)\n"
                "Without --config a built-in default is served (docs/simulator.md).\n");
 }
 }  // namespace
@@ -110,8 +111,16 @@ int main(int argc, char** argv) {
   sim::Simulator simulator(options);
   if (!truth_out.empty()) {
     std::ofstream out(truth_out);
-    out << sim::TruthToYaml(simulator.truth(), {{"seed", std::to_string(options.seed)},
-                                                {"gamma_structure", sim::ToString(options.block.gamma_structure)}});
+    std::vector<sim::Truth> truths;
+    std::vector<std::vector<std::pair<std::string, std::string>>> block_headers;
+    for (size_t i = 0; i < simulator.BlockCount(); ++i) {
+      truths.push_back(simulator.truth(i));
+      block_headers.push_back({{"gamma_structure", sim::ToString(options.Block(i).gamma_structure)}});
+    }
+    out << sim::TruthToYaml(
+        truths,
+        {{"seed", std::to_string(options.seed)}, {"gamma_structure", sim::ToString(options.block.gamma_structure)}},
+        block_headers);
     if (!out) {
       std::fprintf(stderr, "standsim: cannot write %s\n", truth_out.c_str());
       return 1;

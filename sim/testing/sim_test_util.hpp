@@ -180,6 +180,8 @@ class StandsimProcess {
                                                                                         : -1;
   }
   std::string BlockPath() const { return process_.endpoints().block_path; }
+  // Every block's pty (several with `blocks:`), the first block's first.
+  std::vector<std::string> BlockPaths() const { return process_.endpoints().BlockPaths(); }
 
  private:
   standcal::sim::StandsimProcess process_;

@@ -13,7 +13,10 @@ struct Endpoints {
   std::string host = "127.0.0.1";
   int tcp_port = 0;        // TCP: the bound port
   std::string rtu_path;    // RTU: the pty slave the client opens
-  std::string block_path;  // the block stream's pty slave
+  std::string block_path;  // the (first) block stream's pty slave
+  // With several blocks (`blocks:`): every block's pty slave, in the order of
+  // SimOptions::Block(i); [0] is block_path. Empty or one entry: one block.
+  std::vector<std::string> block_paths;
   // With `command:` (a command-set stand, docs/simulator.md): where the
   // command set is served, TCP (command_tcp_port > 0 on command_host) or a
   // pty slave (command_path).
@@ -22,12 +25,17 @@ struct Endpoints {
   std::string command_path;
   // "modbus-tcp 127.0.0.1:PORT" or "modbus-rtu /dev/pts/N", then, when a
   // command set is served, "command-tcp 127.0.0.1:PORT" or
-  // "command-serial /dev/pts/K", then "block-serial /dev/pts/M".
+  // "command-serial /dev/pts/K", then, with several blocks,
+  // "block-serial-I /dev/pts/J" for each block I >= 1 (its index in
+  // `blocks:`), and last "block-serial /dev/pts/M" (the first block's). A
+  // reader of one block stops at block-serial, as before several blocks.
   std::vector<std::string> Lines() const;
   // Takes one printed line; false if it is not an endpoint line.
   bool Parse(const std::string& line);
-  // Both the Modbus and the block endpoint are known.
+  // The Modbus endpoint and every block's are known.
   bool Complete() const;
+  // Every block's path (block_path first), whichever way they were set.
+  std::vector<std::string> BlockPaths() const;
   std::string ModbusText() const;  // "modbus-tcp 127.0.0.1:1502" / "modbus-rtu /dev/pts/4"
   bool HasCommand() const { return command_tcp_port > 0 || !command_path.empty(); }
   // "command-tcp 127.0.0.1:1503" / "command-serial /dev/pts/5"; "" without a command set.

@@ -2,8 +2,8 @@
 // The whole simulator: the stand and the block stepped in a physics thread at
 // a fixed sim-time step (sim time = wall time × time_scale), a Modbus server
 // (TCP on 127.0.0.1 or RTU on a pseudo-terminal) implementing the default
-// register map of docs/protocols.md with the fault knobs 100–139, and the
-// block's frame stream on a pseudo-terminal.
+// register map of docs/protocols.md with the fault knobs 100–139, and each
+// block's frame stream on its own pseudo-terminal.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -36,8 +36,10 @@ struct SimSnapshot {
   double alpha_encoder_deg = 0, beta_encoder_deg = 0;  // noise-free encoder-frame angles
   double alpha_velocity_deg_s = 0, beta_velocity_deg_s = 0;
   uint16_t status = 0, fault_code = 0;
-  uint32_t block_counter = 0;
-  BlockStreamStats block;
+  uint32_t block_counter = 0;            // the first block's
+  BlockStreamStats block;                // the first block's
+  std::vector<uint32_t> block_counters;  // every block's, SimOptions::Block() order
+  std::vector<BlockStreamStats> blocks;
   ServerStats server;
   CommandServerStats command;  // zero unless a command set is served
 };
@@ -56,7 +58,9 @@ class Simulator {
 
   const Endpoints& endpoints() const;
   const SimOptions& options() const;
-  const Truth& truth() const;
+  // Block i's truth (the stand's errors and its own); default the first's.
+  const Truth& truth(size_t block = 0) const;
+  size_t BlockCount() const;
   SimSnapshot Snapshot() const;
 
  private:
