@@ -15,6 +15,7 @@
 #include "standcal/common/virtual_clock.hpp"
 #include "standcal/config/section.hpp"
 #include "standcal/drivers/factory.hpp"
+#include "standcal/sim/endpoints.hpp"
 #include "standcal/sim/in_process_devices.hpp"
 #include "standcal/sim/rig.hpp"
 #include "temp_dir.hpp"
@@ -391,4 +392,39 @@ TEST_CASE("standsim: block: with blocks:, or nine blocks, is a configuration err
   CHECK_THAT(err, Contains(nine));
   CHECK_THAT(err, Contains("blocks"));
   CHECK_THAT(err, Contains("1 to 8"));
+}
+
+TEST_CASE("endpoints: block-serial-I lines before block-serial, parsed into every block's path", "[sim][multiblock]") {
+  sim::Endpoints e;
+  e.tcp_port = 1502;
+  e.block_path = "/dev/pts/7";
+  e.block_paths = {"/dev/pts/7", "/dev/pts/8", "/dev/pts/9"};
+  const auto lines = e.Lines();
+  CHECK(lines == std::vector<std::string>{"modbus-tcp 127.0.0.1:1502", "block-serial-1 /dev/pts/8",
+                                          "block-serial-2 /dev/pts/9", "block-serial /dev/pts/7"});
+  sim::Endpoints read;
+  for (const auto& l : lines) {
+    CHECK_FALSE(read.Complete());
+    CHECK(read.Parse(l));
+  }
+  CHECK(read.Complete());
+  CHECK(read.block_path == "/dev/pts/7");
+  CHECK(read.BlockPaths() == e.block_paths);
+
+  // A reader of one block sees the first block's path and its own lines only.
+  sim::Endpoints one;
+  CHECK(one.Parse("modbus-tcp 127.0.0.1:1502"));
+  CHECK(one.Parse("block-serial /dev/pts/7"));
+  CHECK(one.Complete());
+  CHECK(one.BlockPaths() == std::vector<std::string>{"/dev/pts/7"});
+
+  // A numbered block missing: not complete; indices out of range are not endpoint lines.
+  sim::Endpoints gap;
+  CHECK(gap.Parse("modbus-tcp 127.0.0.1:1502"));
+  CHECK(gap.Parse("block-serial-2 /dev/pts/9"));
+  CHECK(gap.Parse("block-serial /dev/pts/7"));
+  CHECK_FALSE(gap.Complete());
+  for (const char* bad : {"block-serial-0 /dev/pts/1", "block-serial-8 /dev/pts/1", "block-serial-x /dev/pts/1",
+                          "block-serial- /dev/pts/1", "block-serial-1"})
+    CHECK_FALSE(gap.Parse(bad));
 }
