@@ -241,4 +241,15 @@ std::string TruthToYaml(const std::vector<Truth>& truths,
   return y;
 }
 
+std::string TruthFileYaml(const SimOptions& o) {
+  std::vector<Truth> truths;
+  std::vector<std::vector<std::pair<std::string, std::string>>> block_headers;
+  for (size_t i = 0; i < o.BlockCount(); ++i) {
+    truths.push_back(ComputeTruth(ErrorsFromOptions(o, i)));
+    block_headers.push_back({{"gamma_structure", ToString(o.Block(i).gamma_structure)}});
+  }
+  return TruthToYaml(truths, {{"seed", std::to_string(o.seed)}, {"gamma_structure", ToString(o.block.gamma_structure)}},
+                     block_headers);
+}
+
 }  // namespace standcal::sim

@@ -111,16 +111,7 @@ int main(int argc, char** argv) {
   sim::Simulator simulator(options);
   if (!truth_out.empty()) {
     std::ofstream out(truth_out);
-    std::vector<sim::Truth> truths;
-    std::vector<std::vector<std::pair<std::string, std::string>>> block_headers;
-    for (size_t i = 0; i < simulator.BlockCount(); ++i) {
-      truths.push_back(simulator.truth(i));
-      block_headers.push_back({{"gamma_structure", sim::ToString(options.Block(i).gamma_structure)}});
-    }
-    out << sim::TruthToYaml(
-        truths,
-        {{"seed", std::to_string(options.seed)}, {"gamma_structure", sim::ToString(options.block.gamma_structure)}},
-        block_headers);
+    out << sim::TruthFileYaml(options);
     if (!out) {
       std::fprintf(stderr, "standsim: cannot write %s\n", truth_out.c_str());
       return 1;

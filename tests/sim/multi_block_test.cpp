@@ -16,6 +16,7 @@
 #include "standcal/config/section.hpp"
 #include "standcal/drivers/factory.hpp"
 #include "standcal/sim/endpoints.hpp"
+#include "standcal/sim/exact_model.hpp"
 #include "standcal/sim/in_process_devices.hpp"
 #include "standcal/sim/rig.hpp"
 #include "temp_dir.hpp"
@@ -263,6 +264,16 @@ TEST_CASE("in-process rig with two blocks: two block devices, each reading its o
     CHECK(blocks[i]->Stats().samples_missing == 0);
   }
   CHECK((mean[0] - mean[1]).cwiseAbs().maxCoeff() > 1.0);  // the two really read different things
+
+  // The fake backend's truth file: both blocks, each with its own mounting.
+  const YAML::Node truth = YAML::Load(sim::TruthFileYaml(o));
+  REQUIRE(truth["blocks"].size() == 2);
+  for (size_t i = 0; i < 2; ++i) {
+    const reference::Block b = ReferenceFromTruth(truth["blocks"][i]["physical"]);
+    CHECK((b.Q - o.Block(i).Q).cwiseAbs().maxCoeff() < 1e-15);
+    CHECK((b.bias - o.Block(i).bias).cwiseAbs().maxCoeff() < 1e-15);
+  }
+  CHECK(ReferenceFromTruth(truth["physical"]).Q == ReferenceFromTruth(truth["blocks"][0]["physical"]).Q);
 }
 
 // ---------------------------------------------------------------- standsim

@@ -102,6 +102,10 @@ std::string TruthToYaml(const Truth& truth, const std::vector<std::pair<std::str
 // as above (its layout for readers of one block), then `blocks:`, a list with
 // every block's (index, its `block_headers[i]` lines, physical, x, targets,
 // targets_first_order, units), the first block included.
+// The truth file of a run with these options (standsim --truth-out, the fake
+// backend's truth.yaml): every block's truth as above, headed by the seed
+// and the first block's gamma_structure, each block's entry by its own.
+std::string TruthFileYaml(const SimOptions& options);
 std::string TruthToYaml(const std::vector<Truth>& truths,
                         const std::vector<std::pair<std::string, std::string>>& header,
                         const std::vector<std::vector<std::pair<std::string, std::string>>>& block_headers);
