@@ -251,9 +251,9 @@ Status SimOptions::Validate() const {
 uint64_t SimOptions::BlockSeed(size_t i) const {
   const uint64_t first = seed * 2 + 2;
   if (i == 0) return first;
-  // SplitMix64 of (first, i): well-mixed, so neighbouring seeds and indices
-  // give unrelated streams, and never the stand's seed * 2 + 1 by design of
-  // the mixing (a collision would need a 64-bit coincidence).
+  // SplitMix64 of (first, i): well mixed, so neighbouring seeds and indices
+  // give unrelated streams; meeting the stand's seed * 2 + 1 or another
+  // block's seed would take a 64-bit coincidence.
   uint64_t z = first + 0x9e3779b97f4a7c15ULL * (static_cast<uint64_t>(i) + 1);
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;

@@ -267,7 +267,7 @@ void Simulator::Impl::BlockPortBackIfDue() {
   if (!block_gone || Clock::now() < block_back_at) return;
   for (size_t i = 0; i < block_lines.size(); ++i) {
     Pty& pty = block_lines[i]->pty;
-    if (pty.master() >= 0) continue;  // back already (another block's failed)
+    if (pty.master() >= 0) continue;  // reopened on an earlier try (a later block's pty failed then)
     if (auto e = pty.Open(115200); !e.empty()) {
       spdlog::warn("standsim: block pty: {}", e);
       return;
@@ -315,6 +315,8 @@ void Simulator::Impl::WriteBlockLine(size_t block, const std::vector<uint8_t>& o
     {
       std::lock_guard<std::mutex> l(mu);
       total = stats.block_bytes_lost += line_backlog.size();
+      stats.block_bytes_lost_by_block.resize(block_lines.size());
+      stats.block_bytes_lost_by_block[block] += line_backlog.size();
     }
     // Which side fell behind: a batch of many steps is the simulator's
     // own lag; a batch of one or two, a reader that stopped reading.

@@ -19,6 +19,7 @@
 #include "standcal/sim/exact_model.hpp"
 #include "standcal/sim/in_process_devices.hpp"
 #include "standcal/sim/rig.hpp"
+#include "standcal/sim/simulator.hpp"
 #include "temp_dir.hpp"
 
 using namespace standcal;
@@ -438,4 +439,36 @@ TEST_CASE("endpoints: block-serial-I lines before block-serial, parsed into ever
   for (const char* bad : {"block-serial-0 /dev/pts/1", "block-serial-8 /dev/pts/1", "block-serial-x /dev/pts/1",
                           "block-serial- /dev/pts/1", "block-serial-1"})
     CHECK_FALSE(gap.Parse(bad));
+}
+
+TEST_CASE("simulator with two blocks: a line nobody reads loses its bytes, the other block's line loses none",
+          "[sim][multiblock][pty]") {
+  sim::SimOptions o;
+  o.time_scale = 20;  // 2000 frames of 22 bytes per wall second and block: a pty's 18 KiB fill in half a second
+  o.more_blocks.emplace_back();
+  sim::Simulator s(o);
+  REQUIRE(s.Start().ok());
+  REQUIRE(s.BlockCount() == 2);
+  const std::vector<std::string> paths = s.endpoints().BlockPaths();
+  REQUIRE(paths.size() == 2);
+  simtest::BlockReader first(paths[0]);  // block 1's pty is never opened
+  const auto lost = [&](size_t i) {
+    const auto v = s.Snapshot().server.block_bytes_lost_by_block;
+    return i < v.size() ? v[i] : 0;
+  };
+  REQUIRE(simtest::WaitUntil(
+      [&] {
+        first.Pump();
+        return lost(1) > 20000;
+      },
+      10s));
+  const auto until = simtest::Clock::now() + 300ms;
+  while (simtest::Clock::now() < until) first.Pump();
+  CHECK(lost(0) == 0);
+  CHECK(first.stats().samples_missing == 0);
+  CHECK(first.frames().size() > 1000);
+  const sim::SimSnapshot snap = s.Snapshot();
+  REQUIRE(snap.blocks.size() == 2);
+  CHECK(snap.server.block_bytes_lost == lost(1));
+  CHECK(snap.blocks[1].frames_sent == Approx(snap.blocks[0].frames_sent).margin(100));  // both streamed alike
 }

@@ -26,8 +26,9 @@ struct ServerStats {
   uint64_t dropped = 0;        // requests left unanswered (knob 101)
   uint64_t crc_corrupted = 0;  // RTU replies with a corrupted CRC (knob 103)
   uint64_t forced_disconnects = 0;
-  uint64_t block_bytes_lost = 0;  // block bytes the pty could not take (nobody reading)
-  std::string last_rejection;     // why the last command was rejected
+  uint64_t block_bytes_lost = 0;  // block bytes the pty could not take (nobody reading), every block's
+  std::vector<uint64_t> block_bytes_lost_by_block;  // the same per block (empty: none lost)
+  std::string last_rejection;                       // why the last command was rejected
 };
 
 // A consistent snapshot of the simulated state (for tests and logs).
