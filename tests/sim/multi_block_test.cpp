@@ -224,7 +224,7 @@ TEST_CASE("rig with several blocks: the first block's stream is bit-identical to
   CHECK(three.stand().ReadEncoderCounts(0) == one.stand().ReadEncoderCounts(0));
 }
 
-TEST_CASE("in-process rig with two blocks: two block devices, each reading its own mounting and errors",
+TEST_CASE("in-process rig with two blocks: two block devices, each reading its own mounting, errors and format",
           "[sim][multiblock][inprocess]") {
   sim::SimOptions o;
   o.stand.initial_deg = {40, 250};
@@ -234,7 +234,14 @@ TEST_CASE("in-process rig with two blocks: two block devices, each reading its o
   second.Q = MountingQ(0, -90, 30);
   second.bias = Eigen::Vector3d(-0.02, 0.03, 0.01);
   second.vartheta = Eigen::Vector3d(1e-3, 1e-3, -2e-3);
+  // Its own stream format too: a 24-bit frame with a CRC-16 (config/devices).
+  const sim::SimOptions binary24 = Load(std::string("block: {format: ") + STANDCAL_DEVICES_DIR +
+                                        "/block-binary24-crc16modbus.yaml, scale: 2.0e-6}\n");
+  second.format = binary24.block.format;
+  second.scale = binary24.block.scale;
   o.more_blocks.push_back(second);
+  REQUIRE(o.Validate().ok());
+  CHECK(o.Block(1).format.name != o.Block(0).format.name);  // a driver of the other format would read nothing
 
   auto clock = std::make_shared<VirtualWallClock>();
   auto rig = std::make_shared<sim::InProcessRig>(o, clock);
@@ -245,6 +252,7 @@ TEST_CASE("in-process rig with two blocks: two block devices, each reading its o
     b.serial.device = "in-process";
     b.sample_rate_hz = o.Block(i).sample_rate_hz;
     b.scale = o.Block(i).scale;
+    b.format = o.Block(i).format;
     blocks.push_back(drivers::MakeBlock(b, std::make_unique<sim::InProcessSerialLine>(rig, i)));
     REQUIRE(blocks.back()->Open().ok());
   }
@@ -261,6 +269,7 @@ TEST_CASE("in-process rig with two blocks: two block devices, each reading its o
     mean[i] /= double(samples[i].size());
     const Eigen::Vector3d expect = reference::Reading(ReferenceFromOptions(o, i), 40 * kDeg, 250 * kDeg);
     // 1e-3 m/s² white noise over 1000 samples: σ of the mean 3.2e-5.
+    CHECK(blocks[i]->Stats().frames_bad_crc == 0);
     for (int p = 0; p < 3; ++p) CHECK(mean[i](p) == Approx(expect(p)).margin(2e-4));
     CHECK(blocks[i]->Stats().samples_missing == 0);
   }
