@@ -24,3 +24,7 @@ target_include_directories(bench_block_stream PRIVATE ${CMAKE_SOURCE_DIR}/daemon
 target_link_libraries(bench_block_stream PRIVATE standcal::run standcal::drivers standcal::sim spdlog::spdlog)
 target_compile_definitions(bench_block_stream PRIVATE STANDSIM_BINARY="$<TARGET_FILE:standsim>")
 add_dependencies(bench_block_stream standsim)
+# Several blocks in one run: the shared plan against the single-block runs.
+add_executable(bench_multi_block multi_block_bench.cpp)
+target_link_libraries(bench_multi_block PRIVATE standcal::estimator standcal::config)
+target_compile_definitions(bench_multi_block PRIVATE STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,407 @@
+// Several blocks in one run: see multi_block_plan.hpp for the model and method.
+#include "standcal/estimator/multi_block_plan.hpp"
+
+#include <ClpSimplex.hpp>
+#include <CoinPackedMatrix.hpp>
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <random>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "standcal/estimator/joint_plan.hpp"
+
+namespace standcal::estimator {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// As the single-block search (joint_plan.cpp): exactly tight is 1 − |f̄ᵀλ̂| ≤
+// 1e-7, the budget keeps a relative 1e-6 for the LP's tolerances, and at
+// tolerance > 0 columns up to twice the tolerance in dual slack qualify.
+constexpr double kTightSlack = 1e-7;
+constexpr double kExactSlack = 1e-6;
+// Pool: positions by popularity ((block, target) pairs tight there) up to
+// about this many, besides the single plans and the own supports.
+constexpr long kPoolPositions = 3000;
+constexpr int kRestarts = 24;
+
+bool SameGrid(const Grid& a, const Grid& b) {
+  auto same = [](const GridAxis& x, const GridAxis& y) {
+    return x.start_deg == y.start_deg && x.stop_deg == y.stop_deg && x.step_deg == y.step_deg;
+  };
+  return same(a.alpha, b.alpha) && same(a.beta, b.beta);
+}
+bool SameSolver(const SolverOptions& a, const SolverOptions& b) {
+  return a.kind == b.kind && a.support_threshold == b.support_threshold && a.polish == b.polish &&
+         a.clp_warm_start == b.clp_warm_start && a.ipopt_tolerance == b.ipopt_tolerance &&
+         a.ipopt_max_iterations == b.ipopt_max_iterations && a.optimality_tolerance == b.optimality_tolerance &&
+         a.fast_pricing_tolerance == b.fast_pricing_tolerance;
+}
+bool SameJoint(const JointOptions& a, const JointOptions& b) {
+  return a.joint == b.joint && a.search == b.search && a.tolerance == b.tolerance &&
+         a.milp_time_limit_s == b.milp_time_limit_s && a.pool_slack == b.pool_slack && a.restarts == b.restarts &&
+         a.local_search_iterations == b.local_search_iterations && a.exchange_time_limit_s == b.exchange_time_limit_s &&
+         a.exchange_max_moves == b.exchange_max_moves;
+}
+bool SameMotion(const MotionOptions& a, const MotionOptions& b) {
+  return a.speed_deg_s == b.speed_deg_s && a.accel_deg_s2 == b.accel_deg_s2 && a.settle_s == b.settle_s &&
+         a.dwell_s == b.dwell_s && a.block_settle_s == b.block_settle_s;
+}
+
+using Point = std::pair<int, int>;  // (alpha index, beta index)
+Point PointOf(const Grid& g, double alpha_deg, double beta_deg) {
+  return {int(std::llround((alpha_deg - g.alpha.start_deg) / g.alpha.step_deg)),
+          int(std::llround((beta_deg - g.beta.start_deg) / g.beta.step_deg))};
+}
+std::vector<Point> PointsOf(const Grid& g, const std::vector<PlanPosition>& ps) {
+  std::vector<Point> out;
+  for (const auto& p : ps) out.push_back(PointOf(g, p.alpha_deg, p.beta_deg));
+  return out;
+}
+
+// One (block, target)'s feasibility LP over its pool columns, as TargetModel
+// in joint_plan.cpp: w ≥ 0 on signed columns s·f̄_j, Σ w s f̄ = a, Σ w ≤ budget.
+struct Model {
+  std::vector<std::vector<int>> columns_at;  // per pool position
+  std::vector<int> position;                 // per column
+  ClpSimplex lp;
+  bool Ok() const { return lp.status() == 0; }
+  bool Uses(int p) const {
+    const double* x = lp.primalColumnSolution();
+    for (int c : columns_at[p])
+      if (x[c] > 1e-12) return true;
+    return false;
+  }
+  void Set(int p, bool on) {
+    for (int c : columns_at[p]) lp.setColumnUpper(c, on ? COIN_DBL_MAX : 0.0);
+  }
+};
+
+class MultiSearch {
+ public:
+  MultiSearch(const std::vector<AdmissibleSet>& sets, const std::vector<const Plan*>& own,
+              const std::vector<Point>& must, double tolerance)
+      : tol_(std::max(tolerance, 0.0)) {
+    const Grid& g = sets[0].grid;
+    nb_ = g.beta.Count();
+    const double slack = tol_ <= 0 ? kTightSlack : std::max(2 * tol_, kTightSlack);
+    // Duals normalised to feasibility on each block's grid, popularity of each position.
+    lambda_.resize(sets.size());
+    std::unordered_map<long, int> popularity;
+    for (size_t b = 0; b < sets.size(); ++b) {
+      const auto& targets = own[b]->targets;
+      std::vector<double> maxabs(targets.size(), 0.0);
+      for (const auto& c : sets[b].candidates) {
+        const Vector18 f = sets[b].RegressorOf(c);
+        for (size_t k = 0; k < targets.size(); ++k) maxabs[k] = std::max(maxabs[k], std::abs(f.dot(targets[k].dual)));
+      }
+      for (size_t k = 0; k < targets.size(); ++k) lambda_[b].push_back(targets[k].dual / std::max(maxabs[k], 1e-300));
+      std::unordered_map<long, uint32_t> mask;
+      for (const auto& c : sets[b].candidates) {
+        const Vector18 f = sets[b].RegressorOf(c);
+        for (size_t k = 0; k < targets.size(); ++k)
+          if (1.0 - std::abs(f.dot(lambda_[b][k])) <= kTightSlack) mask[Key(c)] |= 1u << k;
+      }
+      for (const auto& [key, m] : mask) popularity[key] += __builtin_popcount(m);
+    }
+    // Pool: the positions every plan may need (the single plans, the own
+    // supports: with all their columns, so the pool is feasible at any
+    // tolerance), then the most popular positions.
+    std::map<long, int> pool;
+    std::unordered_set<long> full;
+    for (const auto& p : must) full.insert(Key(p));
+    for (size_t b = 0; b < sets.size(); ++b)
+      for (const auto& t : own[b]->targets)
+        for (const auto& w : t.weights) full.insert(Key(PointOf(g, w.alpha_deg, w.beta_deg)));
+    for (long key : full) pool.emplace(key, 0);
+    std::vector<long> by_popularity;
+    for (const auto& [key, n] : popularity) by_popularity.push_back(key);
+    std::sort(by_popularity.begin(), by_popularity.end(),
+              [&](long a, long b) { return popularity[a] != popularity[b] ? popularity[a] > popularity[b] : a < b; });
+    for (long key : by_popularity) {
+      if (long(pool.size()) >= kPoolPositions) break;
+      pool.emplace(key, 0);
+    }
+    for (auto& [key, id] : pool) {
+      id = int(keys_.size());
+      keys_.push_back(key);
+      popularity_.push_back(popularity.count(key) ? popularity[key] : 0);
+    }
+    const int P = int(keys_.size());
+    for (size_t b = 0; b < sets.size(); ++b)
+      for (size_t k = 0; k < own[b]->targets.size(); ++k) {
+        const TargetSolution& s = own[b]->targets[k];
+        Model& m = models_.emplace_back();
+        m.columns_at.assign(P, {});
+        std::vector<int> rows, cols;
+        std::vector<double> vals;
+        for (const auto& c : sets[b].candidates) {
+          const auto it = pool.find(Key(c));
+          if (it == pool.end()) continue;
+          const Vector18 f = sets[b].RegressorOf(c);
+          const double d = f.dot(lambda_[b][k]);
+          const bool all = full.count(it->first) > 0;
+          for (const double sign : {1.0, -1.0}) {
+            if (!all && 1.0 - sign * d > slack) continue;
+            const int col = int(m.position.size());
+            m.position.push_back(it->second);
+            m.columns_at[it->second].push_back(col);
+            for (int i = 0; i < kNumParameters; ++i)
+              if (f(i) != 0.0) {
+                rows.push_back(i);
+                cols.push_back(col);
+                vals.push_back(sign * f(i));
+              }
+            rows.push_back(kNumParameters);
+            cols.push_back(col);
+            vals.push_back(1.0);
+          }
+        }
+        const int n = int(m.position.size());
+        CoinPackedMatrix matrix(true, rows.data(), cols.data(), vals.data(), CoinBigIndex(vals.size()));
+        matrix.setDimensions(kNumParameters + 1, n);
+        std::vector<double> lo(n, 0.0), up(n, COIN_DBL_MAX), cost(n, 1.0);
+        std::vector<double> rlo(s.target.a.data(), s.target.a.data() + kNumParameters), rup = rlo;
+        rlo.push_back(-COIN_DBL_MAX);
+        rup.push_back(s.guaranteed_error * (1 + tol_) * (1 + kExactSlack));
+        m.lp.setLogLevel(0);
+        m.lp.loadProblem(matrix, lo.data(), up.data(), cost.data(), rlo.data(), rup.data());
+        m.lp.scaling(0);  // as joint_plan.cpp: scaled Clp misreported optimality on these models
+      }
+  }
+
+  int pool_positions() const { return int(keys_.size()); }
+
+  // Randomised greedy removal (as JointSolver::Search): even restarts drop
+  // the least popular positions first, odd ones in a random order; costs
+  // steer every LP's vertex towards popular positions. The smallest set.
+  std::vector<Point> Search(int restarts, std::mt19937& rng) {
+    const int P = int(keys_.size());
+    std::vector<int> best;
+    for (int r = 0; r < restarts; ++r) {
+      std::vector<int> order(P);
+      std::iota(order.begin(), order.end(), 0);
+      std::shuffle(order.begin(), order.end(), rng);
+      if (r % 2 == 0)
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return popularity_[a] < popularity_[b]; });
+      std::uniform_real_distribution<double> noise(0.5, 1.5);
+      std::vector<double> cost(P);
+      for (int p = 0; p < P; ++p) cost[p] = noise(rng) / (1.0 + popularity_[p]);
+      bool feasible = true;
+      for (auto& m : models_) {
+        for (size_t c = 0; c < m.position.size(); ++c) m.lp.setObjectiveCoefficient(int(c), cost[m.position[c]]);
+        for (int p = 0; p < P; ++p) m.Set(p, true);
+        m.lp.dual();
+        feasible = feasible && m.Ok();
+      }
+      if (!feasible) return {};
+      std::vector<char> in(P, 1);
+      for (int p : order)
+        if (TryRemove(p)) in[p] = 0;
+      std::vector<int> found;
+      for (int p = 0; p < P; ++p)
+        if (in[p]) found.push_back(p);
+      if (best.empty() || found.size() < best.size()) best = std::move(found);
+    }
+    std::vector<Point> out;
+    for (int p : best) out.push_back({int(keys_[p] / nb_), int(keys_[p] % nb_)});
+    return out;
+  }
+
+ private:
+  long Key(const Candidate& c) const { return long(c.alpha_index) * nb_ + c.beta_index; }
+  long Key(const Point& p) const { return long(p.first) * nb_ + p.second; }
+
+  // Drops p when every model whose solution uses it stays feasible without it.
+  bool TryRemove(int p) {
+    std::vector<Model*> affected;
+    for (auto& m : models_)
+      if (m.Uses(p)) affected.push_back(&m);
+    size_t done = 0;
+    bool ok = true;
+    for (Model* m : affected) {
+      m->Set(p, false);
+      m->lp.dual();
+      ++done;
+      if (!m->Ok()) {
+        ok = false;
+        break;
+      }
+    }
+    if (ok) {
+      for (auto& m : models_) m.Set(p, false);
+      return true;
+    }
+    for (size_t i = 0; i < done; ++i) {
+      affected[i]->Set(p, true);
+      affected[i]->lp.dual();
+    }
+    return false;
+  }
+
+  double tol_ = 0;
+  int nb_ = 0;
+  std::vector<std::vector<Vector18>> lambda_;
+  std::vector<long> keys_;
+  std::vector<int> popularity_;
+  std::vector<Model> models_;  // block-major, targets in order
+};
+
+RunTime RunTimeOf(const Plan& p) {
+  return p.run_time ? *p.run_time : ExpectedRunTime(OrderForMoveTime(p.positions, p.options.motion), p.options.motion);
+}
+
+// Every block re-solved on `points`; the shared positions (union of the
+// blocks' supports, visiting order) and each block's plan on them.
+std::string Finish(const std::vector<PlanOptions>& blocks, const std::vector<AdmissibleSet>& sets,
+                   const std::vector<const Plan*>& own, const std::vector<Point>& points, MultiBlockPlan& out) {
+  const PlanOptions& o = blocks[0];
+  std::string bad;
+  out.blocks.assign(blocks.size(), Plan{});
+  std::vector<TargetSolution> all;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    Plan& plan = out.blocks[b];
+    plan.options = blocks[b];
+    plan.summary = own[b]->summary;
+    const std::string why = ResolveOnPoints(sets[b], own[b]->targets, points, o.joint.joint ? o.joint.tolerance : 0.0,
+                                            o.solver, plan.targets);
+    if (!why.empty()) bad += fmt::format("{}block {}: {}", bad.empty() ? "" : "; ", b + 1, why);
+    for (TargetSolution t : plan.targets) {
+      t.target.name = fmt::format("block{}.{}", b + 1, t.target.name);
+      all.push_back(std::move(t));
+    }
+  }
+  out.positions = OrderForMoveTime(UnionOfPositions(all), o.motion);
+  out.run_time = ExpectedRunTime(out.positions, o.motion);
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    Plan& plan = out.blocks[b];
+    // The block's positions are the shared ones (it is read at each), with its own targets and groups.
+    std::map<Point, PlanPosition> used;
+    for (const auto& p : UnionOfPositions(plan.targets)) used[PointOf(o.grid, p.alpha_deg, p.beta_deg)] = p;
+    for (const auto& p : out.positions) {
+      auto it = used.find(PointOf(o.grid, p.alpha_deg, p.beta_deg));
+      plan.positions.push_back(it != used.end() ? it->second : PlanPosition{p.alpha_deg, p.beta_deg, {}, {}});
+    }
+    plan.run_time = out.run_time;
+    JointReport report;
+    report.tolerance = o.joint.tolerance;
+    report.source = fmt::format("multi-block plan, block {} of {}", b + 1, blocks.size());
+    report.targets = CompareWithOwn(own[b]->targets, plan.targets);
+    report.union_positions = int(own[b]->positions.size());
+    plan.joint = std::move(report);
+    PlanSummary& s = plan.summary;
+    s.targets_solved = 0;
+    for (const auto& t : plan.targets) s.targets_solved += t.status == SolveStatus::kOptimal;
+    s.positions = int(plan.positions.size());
+    s.ok = bad.empty() && s.targets_solved == int(plan.targets.size());
+    s.message = fmt::format("multi-block plan, block {} of {}: {} shared positions", b + 1, blocks.size(), s.positions);
+  }
+  return bad;
+}
+
+}  // namespace
+
+Status ValidateMultiBlock(const std::vector<PlanOptions>& blocks) {
+  if (blocks.empty() || blocks.size() > size_t(kMaxBlocks))
+    return InvalidArgument(fmt::format("a multi-block plan takes 1 to {} blocks, not {}", kMaxBlocks, blocks.size()));
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    if (Status s = blocks[b].Validate(); !s)
+      return InvalidArgument(fmt::format("block {}: {}", b + 1, s.error().message));
+    const PlanOptions& x = blocks[0];
+    const PlanOptions& y = blocks[b];
+    const char* differs = !SameGrid(x.grid, y.grid)          ? "grid"
+                          : x.convention != y.convention     ? "convention"
+                          : x.sigma != y.sigma               ? "sigma"
+                          : !SameSolver(x.solver, y.solver)  ? "solver"
+                          : !SameJoint(x.joint, y.joint)     ? "plan (joint search options)"
+                          : !SameMotion(x.motion, y.motion)  ? "plan (motion options)"
+                          : x.bounds.v_max != y.bounds.v_max ? "bounds.v_max (the stand is shared)"
+                                                             : nullptr;
+    if (differs)
+      return InvalidArgument(
+          fmt::format("block {}: {} differs from block 1's; the blocks share the stand, so only "
+                      "mounting.Q, bounds.u_max and the envelope may differ",
+                      b + 1, differs));
+  }
+  return OkStatus();
+}
+
+MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks) {
+  const auto t0 = Clock::now();
+  MultiBlockPlan out;
+  if (Status s = ValidateMultiBlock(blocks); !s) {
+    out.message = s.error().message;
+    return out;
+  }
+  const PlanOptions& o = blocks[0];
+  // Each block's own optima (the certificates) and single-block plan (the baseline).
+  std::vector<Plan> own(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    own[b] = o.joint.joint ? ComputeOwnOptima(blocks[b]) : ComputePlan(blocks[b]);
+    out.single_plans.push_back(o.joint.joint ? ComputeJointFromOwn(blocks[b], own[b]) : own[b]);
+    if (!out.single_plans[b].summary.ok) {
+      out.message = fmt::format("block {}: {}", b + 1, out.single_plans[b].summary.message);
+      return out;
+    }
+    out.single_run_times.push_back(RunTimeOf(out.single_plans[b]));
+    out.single_total_s += out.single_run_times[b].total_s;
+  }
+  if (blocks.size() == 1) {
+    // One block: exactly the single-block plan.
+    out.blocks = out.single_plans;
+    out.positions = o.joint.joint ? out.blocks[0].positions : OrderForMoveTime(out.blocks[0].positions, o.motion);
+    out.run_time = out.single_run_times[0];
+    out.ok = true;
+    out.message = out.blocks[0].summary.message;
+    out.seconds = Since(t0);
+    return out;
+  }
+  std::vector<AdmissibleSet> sets;
+  for (const auto& b : blocks) sets.push_back(BuildAdmissibleSet(b.grid, b.Q, b.bounds));
+  std::vector<const Plan*> own_ptr;
+  for (const auto& p : own) own_ptr.push_back(&p);
+  // The union of the single plans: every block within tolerance (its own plan is there).
+  std::vector<Point> fallback;
+  for (const auto& p : out.single_plans)
+    for (const Point& q : PointsOf(o.grid, p.positions)) fallback.push_back(q);
+  std::sort(fallback.begin(), fallback.end());
+  fallback.erase(std::unique(fallback.begin(), fallback.end()), fallback.end());
+  std::vector<Point> chosen = fallback;
+  if (o.joint.joint) {
+    MultiSearch search(sets, own_ptr, fallback, o.joint.tolerance);
+    out.pool_positions = search.pool_positions();
+    std::mt19937 rng(20221);  // fixed seed: the same plan every time
+    const std::vector<Point> found = search.Search(std::min(kRestarts, std::max(o.joint.restarts, 1)), rng);
+    if (!found.empty() && found.size() < chosen.size()) chosen = found;
+  }
+  std::string bad = Finish(blocks, sets, own_ptr, chosen, out);
+  if (!bad.empty() && chosen != fallback) {
+    out.message = "the certified re-solve refused the searched set (" + bad + "); fell back to the single plans' union";
+    bad = Finish(blocks, sets, own_ptr, fallback, out);
+  }
+  out.ok = bad.empty();
+  if (!out.ok) out.message = "re-solved on the shared positions, not within tolerance: " + bad;
+  if (out.ok && out.message.empty())
+    out.message =
+        fmt::format("{} blocks, {} shared positions ({:.0f} s) against {} single runs ({:.0f} s together)",
+                    blocks.size(), out.positions.size(), out.run_time.total_s, blocks.size(), out.single_total_s);
+  out.seconds = Since(t0);
+  return out;
+}
+
+double BlockError(const MultiBlockPlan& plan, int b, const std::string& name) {
+  if (b < 0 || b >= int(plan.blocks.size())) return -1;
+  for (const auto& t : plan.blocks[size_t(b)].targets)
+    if (t.target.name == name) return t.guaranteed_error;
+  return -1;
+}
+
+}  // namespace standcal::estimator
