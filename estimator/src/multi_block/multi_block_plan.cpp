@@ -132,6 +132,7 @@ class MultiSearch {
     }
     for (auto& [key, id] : pool) {
       id = int(keys_.size());
+      id_.emplace(key, id);
       keys_.push_back(key);
       popularity_.push_back(popularity.count(key) ? popularity[key] : 0);
     }
@@ -183,18 +184,27 @@ class MultiSearch {
   // Randomised greedy removal (as JointSolver::Search): even restarts drop
   // the least popular positions first, odd ones in a random order; costs
   // steer every LP's vertex towards popular positions. The smallest set.
-  std::vector<Point> Search(int restarts, std::mt19937& rng) {
+  std::vector<Point> Search(int restarts, const std::vector<std::vector<Point>>& prefer, std::mt19937& rng) {
     const int P = int(keys_.size());
     std::vector<int> best;
     for (int r = 0; r < restarts; ++r) {
       std::vector<int> order(P);
       std::iota(order.begin(), order.end(), 0);
       std::shuffle(order.begin(), order.end(), rng);
-      if (r % 2 == 0)
-        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return popularity_[a] < popularity_[b]; });
+      // The first restarts keep one block's single plan to the end (when it
+      // serves every block, as for mountings that permute the axes, the
+      // greedy finds it); then even restarts drop the least popular first.
+      std::vector<char> keep(P, 0);
+      if (r < int(prefer.size()))
+        for (const Point& q : prefer[size_t(r)])
+          if (auto it = id_.find(Key(q)); it != id_.end()) keep[size_t(it->second)] = 1;
+      if (r < int(prefer.size()) || r % 2 == 0)
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+          return keep[a] != keep[b] ? keep[a] < keep[b] : popularity_[a] < popularity_[b];
+        });
       std::uniform_real_distribution<double> noise(0.5, 1.5);
       std::vector<double> cost(P);
-      for (int p = 0; p < P; ++p) cost[p] = noise(rng) / (1.0 + popularity_[p]);
+      for (int p = 0; p < P; ++p) cost[p] = noise(rng) / (1.0 + popularity_[p] + (keep[p] ? 18.0 : 0.0));
       bool feasible = true;
       for (auto& m : models_) {
         for (size_t c = 0; c < m.position.size(); ++c) m.lp.setObjectiveCoefficient(int(c), cost[m.position[c]]);
@@ -251,6 +261,7 @@ class MultiSearch {
   int nb_ = 0;
   std::vector<std::vector<Vector18>> lambda_;
   std::vector<long> keys_;
+  std::unordered_map<long, int> id_;  // key → pool position
   std::vector<int> popularity_;
   std::vector<Model> models_;  // block-major, targets in order
 };
@@ -379,7 +390,10 @@ MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks) {
     MultiSearch search(sets, own_ptr, fallback, o.joint.tolerance);
     out.pool_positions = search.pool_positions();
     std::mt19937 rng(20221);  // fixed seed: the same plan every time
-    const std::vector<Point> found = search.Search(std::min(kRestarts, std::max(o.joint.restarts, 1)), rng);
+    std::vector<std::vector<Point>> prefer;
+    for (const auto& p : out.single_plans) prefer.push_back(PointsOf(o.grid, p.positions));
+    const int restarts = std::min(kRestarts, std::max(o.joint.restarts, 1)) + int(blocks.size());
+    const std::vector<Point> found = search.Search(restarts, prefer, rng);
     if (!found.empty() && found.size() < chosen.size()) chosen = found;
   }
   std::string bad = Finish(blocks, sets, own_ptr, chosen, out);
