@@ -1,4 +1,5 @@
-// bench_multi_block [CONFIG] [--step DEG] [--tolerance T] [--other generic|rz90] [--max-blocks N]
+// bench_multi_block [CONFIG] [--step DEG] [--tolerance T] [--other generic|rz90] [--search quick|thorough]
+//                   [--max-blocks N]
 //
 // Several blocks in one run (multi_block_plan.hpp) on a configuration's grid
 // and bounds (default config/demo.yaml, the run's plan defaults: joint, quick
@@ -25,7 +26,7 @@ using namespace standcal::estimator;
 int main(int argc, char** argv) {
   std::string config = std::string(STANDCAL_SOURCE_DIR) + "/config/demo.yaml";
   double step = 0, tolerance = -1;
-  std::string other = "generic";
+  std::string other = "generic", search;
   int max_blocks = 4;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--step") && i + 1 < argc)
@@ -34,6 +35,8 @@ int main(int argc, char** argv) {
       tolerance = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--other") && i + 1 < argc)
       other = argv[++i];
+    else if (!std::strcmp(argv[i], "--search") && i + 1 < argc)
+      search = argv[++i];
     else if (!std::strcmp(argv[i], "--max-blocks") && i + 1 < argc)
       max_blocks = std::atoi(argv[++i]);
     else
@@ -43,6 +46,12 @@ int main(int argc, char** argv) {
                                            PlanOptions::kAdmissibilityScanMaxPoints, PlanDefaults::ForRun());
   if (step > 0) base.grid.alpha.step_deg = base.grid.beta.step_deg = step;
   if (tolerance >= 0) base.joint.tolerance = tolerance;
+  if (!search.empty()) {
+    const double tol = base.joint.tolerance;
+    base.joint = JointOptions::ForSearch(search == "thorough" ? JointSearch::kThorough : JointSearch::kQuick);
+    base.joint.joint = true;
+    base.joint.tolerance = tol;
+  }
   Eigen::Matrix3d permutation, third, rx180 = Eigen::Vector3d(1, -1, -1).asDiagonal();
   permutation << 0, 1, 0, 0, 0, 1, 1, 0, 0;
   if (other == "rz90")
@@ -107,6 +116,11 @@ int main(int argc, char** argv) {
       line += buf;
     }
     stand_lines.push_back(line);
+    if (n == mountings.size() || int(n) == max_blocks)
+      for (size_t b = 0; b < n; ++b)
+        if (const auto& j = plan.single_plans[b].joint)
+          std::printf("   single plan of block %zu: %d positions, lower bound %d (over %s)\n", b + 1,
+                      plan.single_run_times[b].positions, j->lower_bound, j->LowerBoundScope().c_str());
     std::fflush(stdout);
   }
   std::printf("\nstand errors: best guaranteed bound over the blocks vs the identity block's single run (rad):\n");
