@@ -130,7 +130,7 @@ TEST_CASE("multi-block plan: a generic mounting within tolerance", "[multi_block
   const Eigen::Matrix3d generic = MountingFromAngles(30 * kDegToRad, 20 * kDegToRad, 45 * kDegToRad);
   std::vector<PlanOptions> blocks = {Options(kStep, Eigen::Matrix3d::Identity(), 0.05), Options(kStep, generic, 0.05)};
   blocks[1].bounds.u12 = 0.004;  // block bounds may differ
-  const MultiBlockPlan plan = ComputeMultiBlockPlan(blocks);
+  const MultiBlockPlan plan = ComputeMultiBlockPlan(blocks, 200);
   CheckPlan(plan, blocks);
   // Never worse than running the blocks one after the other.
   CHECK(plan.positions.size() <= size_t(plan.single_run_times[0].positions + plan.single_run_times[1].positions));

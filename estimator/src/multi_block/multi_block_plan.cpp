@@ -184,7 +184,8 @@ class MultiSearch {
   // Randomised greedy removal (as JointSolver::Search): even restarts drop
   // the least popular positions first, odd ones in a random order; costs
   // steer every LP's vertex towards popular positions. The smallest set.
-  std::vector<Point> Search(int restarts, const std::vector<std::vector<Point>>& prefer, std::mt19937& rng) {
+  std::vector<Point> Search(int restarts, int swap_moves, const std::vector<std::vector<Point>>& prefer,
+                            std::mt19937& rng) {
     const int P = int(keys_.size());
     std::vector<int> best;
     for (int r = 0; r < restarts; ++r) {
@@ -221,9 +222,51 @@ class MultiSearch {
         if (in[p]) found.push_back(p);
       if (best.empty() || found.size() < best.size()) best = std::move(found);
     }
+    if (!best.empty() && swap_moves > 0) best = LocalSearch(best, swap_moves, rng);
     std::vector<Point> out;
     for (int p : best) out.push_back({int(keys_[p] / nb_), int(keys_[p] % nb_)});
     return out;
+  }
+
+  // Plateau local search (as JointSolver::LocalSearch): swap a chosen
+  // position for an unchosen one when every target stays within budget, then
+  // try to drop each chosen one; the smallest set seen.
+  std::vector<int> LocalSearch(std::vector<int> best, int moves, std::mt19937& rng) {
+    const int P = int(keys_.size());
+    std::vector<char> in(P, 0);
+    for (int p : best) in[size_t(p)] = 1;
+    for (auto& m : models_) {
+      for (int p = 0; p < P; ++p) m.Set(p, in[size_t(p)] != 0);
+      m.lp.dual();
+    }
+    std::vector<int> cur = best;
+    for (int it = 0; it < moves && cur.size() > 1 && int(cur.size()) < P; ++it) {
+      const int p = cur[std::uniform_int_distribution<size_t>(0, cur.size() - 1)(rng)];
+      int q = 0;
+      do q = std::uniform_int_distribution<int>(0, P - 1)(rng);
+      while (in[size_t(q)]);
+      for (auto& m : models_) m.Set(q, true);  // adding a position never hurts
+      in[size_t(q)] = 1;
+      if (!TryRemove(p)) {
+        if (TryRemove(q)) in[size_t(q)] = 0;  // back to the set before the move
+        cur.clear();
+        for (int r = 0; r < P; ++r)
+          if (in[size_t(r)]) cur.push_back(r);
+        continue;
+      }
+      in[size_t(p)] = 0;
+      cur.clear();
+      for (int r = 0; r < P; ++r)
+        if (in[size_t(r)]) cur.push_back(r);
+      std::shuffle(cur.begin(), cur.end(), rng);
+      for (int r : cur)
+        if (TryRemove(r)) in[size_t(r)] = 0;
+      cur.clear();
+      for (int r = 0; r < P; ++r)
+        if (in[size_t(r)]) cur.push_back(r);
+      if (cur.size() < best.size()) best = cur;
+    }
+    return best;
   }
 
  private:
@@ -345,7 +388,7 @@ Status ValidateMultiBlock(const std::vector<PlanOptions>& blocks) {
   return OkStatus();
 }
 
-MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks) {
+MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, int swap_moves) {
   const auto t0 = Clock::now();
   MultiBlockPlan out;
   if (Status s = ValidateMultiBlock(blocks); !s) {
@@ -393,7 +436,7 @@ MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks) {
     std::vector<std::vector<Point>> prefer;
     for (const auto& p : out.single_plans) prefer.push_back(PointsOf(o.grid, p.positions));
     const int restarts = std::min(kRestarts, std::max(o.joint.restarts, 1)) + int(blocks.size());
-    const std::vector<Point> found = search.Search(restarts, prefer, rng);
+    const std::vector<Point> found = search.Search(restarts, swap_moves, prefer, rng);
     if (!found.empty() && found.size() < chosen.size()) chosen = found;
   }
   std::string bad = Finish(blocks, sets, own_ptr, chosen, out);

@@ -18,7 +18,8 @@
 // tight for the most (block, target) pairs; one feasibility LP per (block,
 // target) over its columns in the pool, exactly as the single-block search
 // (joint_plan.hpp, step 3), and randomised greedy removal from the pool
-// (fixed seed) keeping the set of least expected run time; then every block
+// (fixed seed; the first restarts keep one block's single plan to the end),
+// then a plateau local search of swap moves; the smallest set; then every block
 // re-solved on the chosen positions. The union of the single plans is always
 // within tolerance, so it is the fallback.
 #include <string>
@@ -53,8 +54,10 @@ struct MultiBlockPlan {
 
 // The shared plan of 1–kMaxBlocks blocks. With one block the result is
 // ComputePlan's (same positions). With plan.joint false every block keeps its
-// per-target plan and the positions are their union.
-MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks);
+// per-target plan and the positions are their union. `swap_moves`: moves of
+// the local search after the greedy restarts (0: none).
+inline constexpr int kMultiBlockSwapMoves = 3000;
+MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, int swap_moves = kMultiBlockSwapMoves);
 
 // Block b's guaranteed error of target `name` on the plan (Σ|w|, units of σ;
 // < 0 when the block has no such target).
