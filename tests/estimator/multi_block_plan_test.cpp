@@ -17,6 +17,7 @@ using namespace standcal::estimator;
 namespace {
 
 constexpr double kStep = 30;  // degrees: seconds per case
+const MultiBlockOptions kFewSwaps{200, true};
 
 // The demo's bounds (config/demo.yaml) on a coarse grid, the run's quick
 // joint search with less work (the suite also runs under ASan).
@@ -108,7 +109,7 @@ TEST_CASE("multi-block plan: one block gives ComputePlan's positions", "[multi_b
 TEST_CASE("multi-block plan: axis-permuted blocks share the stand positions", "[multi_block]") {
   const std::vector<PlanOptions> blocks = {Options(kStep, Eigen::Matrix3d::Identity(), 0),
                                            Options(kStep, Permutation(), 0), Options(kStep, RotZ90(), 0)};
-  const MultiBlockPlan plan = ComputeMultiBlockPlan(blocks);
+  const MultiBlockPlan plan = ComputeMultiBlockPlan(blocks, kFewSwaps);
   CheckPlan(plan, blocks);
   REQUIRE(plan.single_run_times.size() == 3);
   // Each of these mountings only relabels the stand's axes for the block, so
@@ -130,8 +131,24 @@ TEST_CASE("multi-block plan: a generic mounting within tolerance", "[multi_block
   const Eigen::Matrix3d generic = MountingFromAngles(30 * kDegToRad, 20 * kDegToRad, 45 * kDegToRad);
   std::vector<PlanOptions> blocks = {Options(kStep, Eigen::Matrix3d::Identity(), 0.05), Options(kStep, generic, 0.05)};
   blocks[1].bounds.u12 = 0.004;  // block bounds may differ
-  const MultiBlockPlan plan = ComputeMultiBlockPlan(blocks, 200);
+  const MultiBlockPlan plan = ComputeMultiBlockPlan(blocks, kFewSwaps);
   CheckPlan(plan, blocks);
+  // The stand targets of the first block stay at its own optimum, so the
+  // stand's bound is never wider than the first block's single run gives.
+  PlanOptions own_options = blocks[0];
+  own_options.joint.joint = false;
+  const Plan own = ComputePlan(own_options);
+  int stand = 0;
+  for (size_t k = 0; k < own.targets.size(); ++k) {
+    const Vector18& a = own.targets[k].target.a;
+    if (!(a.tail(15).isZero() && IsStandTarget(a))) continue;
+    ++stand;
+    INFO(own.targets[k].target.name);
+    CHECK(plan.blocks[0].targets[k].guaranteed_error <= own.targets[k].guaranteed_error * (1 + 1e-6));
+    CHECK(std::min(BlockError(plan, 0, own.targets[k].target.name), BlockError(plan, 1, own.targets[k].target.name)) <=
+          plan.single_plans[0].targets[k].guaranteed_error * (1 + 1e-9));
+  }
+  CHECK(stand == 3);
   // Never worse than running the blocks one after the other.
   CHECK(plan.positions.size() <= size_t(plan.single_run_times[0].positions + plan.single_run_times[1].positions));
 }

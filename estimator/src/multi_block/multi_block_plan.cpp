@@ -87,8 +87,9 @@ struct Model {
 
 class MultiSearch {
  public:
+  // exact_stand: block 1's stand targets at tolerance 0 (MultiBlockOptions).
   MultiSearch(const std::vector<AdmissibleSet>& sets, const std::vector<const Plan*>& own,
-              const std::vector<Point>& must, double tolerance)
+              const std::vector<Point>& must, double tolerance, bool exact_stand)
       : tol_(std::max(tolerance, 0.0)) {
     const Grid& g = sets[0].grid;
     nb_ = g.beta.Count();
@@ -172,7 +173,8 @@ class MultiSearch {
         std::vector<double> lo(n, 0.0), up(n, COIN_DBL_MAX), cost(n, 1.0);
         std::vector<double> rlo(s.target.a.data(), s.target.a.data() + kNumParameters), rup = rlo;
         rlo.push_back(-COIN_DBL_MAX);
-        rup.push_back(s.guaranteed_error * (1 + tol_) * (1 + kExactSlack));
+        const bool exact = exact_stand && b == 0 && IsStandTarget(s.target.a);
+        rup.push_back(s.guaranteed_error * (1 + (exact ? 0.0 : tol_)) * (1 + kExactSlack));
         m.lp.setLogLevel(0);
         m.lp.loadProblem(matrix, lo.data(), up.data(), cost.data(), rlo.data(), rup.data());
         m.lp.scaling(0);  // as joint_plan.cpp: scaled Clp misreported optimality on these models
@@ -316,7 +318,8 @@ RunTime RunTimeOf(const Plan& p) {
 // Every block re-solved on `points`; the shared positions (union of the
 // blocks' supports, visiting order) and each block's plan on them.
 std::string Finish(const std::vector<PlanOptions>& blocks, const std::vector<AdmissibleSet>& sets,
-                   const std::vector<const Plan*>& own, const std::vector<Point>& points, MultiBlockPlan& out) {
+                   const std::vector<const Plan*>& own, const std::vector<Point>& points, bool exact_stand,
+                   MultiBlockPlan& out) {
   const PlanOptions& o = blocks[0];
   std::string bad;
   out.blocks.assign(blocks.size(), Plan{});
@@ -328,6 +331,11 @@ std::string Finish(const std::vector<PlanOptions>& blocks, const std::vector<Adm
     const std::string why = ResolveOnPoints(sets[b], own[b]->targets, points, o.joint.joint ? o.joint.tolerance : 0.0,
                                             o.solver, plan.targets);
     if (!why.empty()) bad += fmt::format("{}block {}: {}", bad.empty() ? "" : "; ", b + 1, why);
+    for (size_t k = 0; exact_stand && b == 0 && k < plan.targets.size(); ++k)
+      if (IsStandTarget(plan.targets[k].target.a) &&
+          plan.targets[k].guaranteed_error > own[b]->targets[k].guaranteed_error * (1 + kExactSlack) + 1e-9)
+        bad +=
+            fmt::format("{}block 1: {} not at its own optimum", bad.empty() ? "" : "; ", plan.targets[k].target.name);
     for (TargetSolution t : plan.targets) {
       t.target.name = fmt::format("block{}.{}", b + 1, t.target.name);
       all.push_back(std::move(t));
@@ -388,7 +396,7 @@ Status ValidateMultiBlock(const std::vector<PlanOptions>& blocks) {
   return OkStatus();
 }
 
-MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, int swap_moves) {
+MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, const MultiBlockOptions& search) {
   const auto t0 = Clock::now();
   MultiBlockPlan out;
   if (Status s = ValidateMultiBlock(blocks); !s) {
@@ -426,23 +434,28 @@ MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, int
   std::vector<Point> fallback;
   for (const auto& p : out.single_plans)
     for (const Point& q : PointsOf(o.grid, p.positions)) fallback.push_back(q);
+  // Block 1's stand targets at their own optimum: their own supports join the fallback.
+  const bool exact_stand = search.stand_at_optimum && o.joint.joint && o.joint.tolerance > 0;
+  for (const auto& t : own[0].targets)
+    if (exact_stand && IsStandTarget(t.target.a))
+      for (const auto& w : t.weights) fallback.push_back(PointOf(o.grid, w.alpha_deg, w.beta_deg));
   std::sort(fallback.begin(), fallback.end());
   fallback.erase(std::unique(fallback.begin(), fallback.end()), fallback.end());
   std::vector<Point> chosen = fallback;
   if (o.joint.joint) {
-    MultiSearch search(sets, own_ptr, fallback, o.joint.tolerance);
-    out.pool_positions = search.pool_positions();
+    MultiSearch ms(sets, own_ptr, fallback, o.joint.tolerance, exact_stand);
+    out.pool_positions = ms.pool_positions();
     std::mt19937 rng(20221);  // fixed seed: the same plan every time
     std::vector<std::vector<Point>> prefer;
     for (const auto& p : out.single_plans) prefer.push_back(PointsOf(o.grid, p.positions));
     const int restarts = std::min(kRestarts, std::max(o.joint.restarts, 1)) + int(blocks.size());
-    const std::vector<Point> found = search.Search(restarts, swap_moves, prefer, rng);
+    const std::vector<Point> found = ms.Search(restarts, search.swap_moves, prefer, rng);
     if (!found.empty() && found.size() < chosen.size()) chosen = found;
   }
-  std::string bad = Finish(blocks, sets, own_ptr, chosen, out);
+  std::string bad = Finish(blocks, sets, own_ptr, chosen, exact_stand, out);
   if (!bad.empty() && chosen != fallback) {
     out.message = "the certified re-solve refused the searched set (" + bad + "); fell back to the single plans' union";
-    bad = Finish(blocks, sets, own_ptr, fallback, out);
+    bad = Finish(blocks, sets, own_ptr, fallback, exact_stand, out);
   }
   out.ok = bad.empty();
   if (!out.ok) out.message = "re-solved on the shared positions, not within tolerance: " + bad;
@@ -453,6 +466,8 @@ MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, int
   out.seconds = Since(t0);
   return out;
 }
+
+bool IsStandTarget(const Vector18& a) { return a.tail(kNumParameters - 3).isZero() && !a.head(3).isZero(); }
 
 double BlockError(const MultiBlockPlan& plan, int b, const std::string& name) {
   if (b < 0 || b >= int(plan.blocks.size())) return -1;

@@ -52,12 +52,24 @@ struct MultiBlockPlan {
 // bounds.v_max must be equal (the stand is shared). Names the first that differs.
 [[nodiscard]] Status ValidateMultiBlock(const std::vector<PlanOptions>& blocks);
 
+// How hard the shared plan searches, and what it keeps exact.
+struct MultiBlockOptions {
+  // Swap moves of the plateau local search after the greedy restarts (0: none).
+  int swap_moves = 3000;
+  // plan.tolerance > 0: keep the stand targets (κ, Δα − α*, ε: those whose a
+  // touches only x̄_1..3) of the first block at their own optimum, so the
+  // stand's bound (the best block's) is never wider than a single run of
+  // that block gives. List the reference block first.
+  bool stand_at_optimum = true;
+};
+
 // The shared plan of 1–kMaxBlocks blocks. With one block the result is
 // ComputePlan's (same positions). With plan.joint false every block keeps its
-// per-target plan and the positions are their union. `swap_moves`: moves of
-// the local search after the greedy restarts (0: none).
-inline constexpr int kMultiBlockSwapMoves = 3000;
-MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, int swap_moves = kMultiBlockSwapMoves);
+// per-target plan and the positions are their union.
+MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, const MultiBlockOptions& search = {});
+
+// Whether target a is a stand error's: a touches only x̄_1..3 (κ, Δα − α*, ε).
+bool IsStandTarget(const Vector18& a);
 
 // Block b's guaranteed error of target `name` on the plan (Σ|w|, units of σ;
 // < 0 when the block has no such target).
