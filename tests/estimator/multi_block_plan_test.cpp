@@ -153,6 +153,19 @@ TEST_CASE("multi-block plan: a generic mounting within tolerance", "[multi_block
   CHECK(plan.positions.size() <= size_t(plan.single_run_times[0].positions + plan.single_run_times[1].positions));
 }
 
+TEST_CASE("multi-block plan: without plan.joint, the union of the blocks' per-target plans", "[multi_block]") {
+  std::vector<PlanOptions> blocks = {Options(kStep, Eigen::Matrix3d::Identity(), 0), Options(kStep, Permutation(), 0)};
+  for (auto& b : blocks) b.joint.joint = false;
+  const MultiBlockPlan plan = ComputeMultiBlockPlan(blocks);
+  CheckPlan(plan, blocks);
+  std::set<Point> expected;
+  for (const auto& b : blocks)
+    for (const auto& p : ComputePlan(b).positions) expected.insert(At(p.alpha_deg, p.beta_deg));
+  std::set<Point> got;
+  for (const auto& p : plan.positions) got.insert(At(p.alpha_deg, p.beta_deg));
+  CHECK(got == expected);
+}
+
 TEST_CASE("multi-block plan: shared options must agree", "[multi_block]") {
   std::vector<PlanOptions> blocks = {Options(kStep, Eigen::Matrix3d::Identity(), 0),
                                      Options(kStep / 2, Permutation(), 0)};

@@ -328,8 +328,11 @@ std::string Finish(const std::vector<PlanOptions>& blocks, const std::vector<Adm
     Plan& plan = out.blocks[b];
     plan.options = blocks[b];
     plan.summary = own[b]->summary;
-    const std::string why = ResolveOnPoints(sets[b], own[b]->targets, points, o.joint.joint ? o.joint.tolerance : 0.0,
-                                            o.solver, plan.targets);
+    // Without plan.joint each block keeps its per-target plans (their supports make up `points`).
+    plan.targets = own[b]->targets;
+    const std::string why =
+        o.joint.joint ? ResolveOnPoints(sets[b], own[b]->targets, points, o.joint.tolerance, o.solver, plan.targets)
+                      : std::string();
     if (!why.empty()) bad += fmt::format("{}block {}: {}", bad.empty() ? "" : "; ", b + 1, why);
     for (size_t k = 0; exact_stand && b == 0 && k < plan.targets.size(); ++k)
       if (IsStandTarget(plan.targets[k].target.a) &&
