@@ -35,9 +35,12 @@ inline constexpr int kMaxBlocks = 8;
 struct MultiBlockPlan {
   bool ok = false;
   std::string message;
-  std::vector<PlanPosition> positions;  // shared, in visiting order (options.motion); groups/targets of all blocks
-  std::vector<Plan> blocks;             // each block's plan on exactly these positions, every target certified
-  RunTime run_time;                     // the shared positions' expected run time
+  // Shared, in visiting order (options.motion): the union of every block's
+  // estimators' supports, targets named "block<b>.<name>" (1-based b), groups
+  // of all blocks together.
+  std::vector<PlanPosition> positions;
+  std::vector<Plan> blocks;  // each block's plan on exactly these positions, every target certified
+  RunTime run_time;          // the shared positions' expected run time
   // For comparison: each block's own single-block plan (ComputePlan) and its
   // expected run time, and their sum.
   std::vector<Plan> single_plans;
@@ -64,8 +67,9 @@ struct MultiBlockOptions {
 };
 
 // The shared plan of 1–kMaxBlocks blocks. With one block the result is
-// ComputePlan's (same positions). With plan.joint false every block keeps its
-// per-target plan and the positions are their union.
+// ComputePlan's (same positions; stand_at_optimum does not apply). With
+// plan.joint false every block keeps its per-target plans and the positions
+// are their union.
 MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, const MultiBlockOptions& search = {});
 
 // Whether target a is a stand error's: a touches only x̄_1..3 (κ, Δα − α*, ε).
