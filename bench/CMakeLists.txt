@@ -31,3 +31,7 @@ add_executable(bench_guarantee_blocks blocks_guarantee_bench.cpp)
 target_include_directories(bench_guarantee_blocks PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(bench_guarantee_blocks PRIVATE standcal::estimator standcal::config fmt::fmt)
 target_compile_definitions(bench_guarantee_blocks PRIVATE STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Several blocks in one run: the shared plan against the single-block runs.
+add_executable(bench_multi_block multi_block_bench.cpp)
+target_link_libraries(bench_multi_block PRIVATE standcal::estimator standcal::config)
+target_compile_definitions(bench_multi_block PRIVATE STANDCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -12,11 +12,13 @@
 #include <vector>
 
 #include "standcal/config/section.hpp"
+#include "standcal/estimator/multi_block_plan.hpp"
 #include "standcal/estimator/plan.hpp"
 
 namespace standcal::settings {
 
-inline constexpr int kMaxBlocks = 8;
+// The fixture holds at most estimator::kMaxBlocks blocks (multi_block_plan.hpp).
+inline constexpr int kMaxBlocks = estimator::kMaxBlocks;
 
 // What the plan needs of one block: its serial and its plan options (the
 // run's grid, σ, solver and plan with this block's mounting and bounds).
