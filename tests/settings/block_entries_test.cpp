@@ -12,11 +12,13 @@ using namespace standcal::settings;
 using Catch::Contains;
 
 namespace {
-const char* kBase =
+const std::string kPlan =
     "grid: {alpha: [0, 360, 20], beta: [0, 360, 20]}\n"
     "sigma: 2.0e-5\n"
-    "bounds: {v_max: [0.005, 0.005, 0.005], u_max: {'12': 0.004, '13': 0.004, '23': 0.004}, bias_max: 0.08}\n"
-    "hardware: {backend: fake}\n";
+    "bounds: {v_max: [0.005, 0.005, 0.005], u_max: {'12': 0.004, '13': 0.004, '23': 0.004}, bias_max: 0.08}\n";
+const std::string kBase = kPlan + "hardware: {backend: fake}\n";
+// Three blocks on the fake stand: one simulated block per blocks: entry.
+const std::string kBaseThree = kPlan + "hardware: {backend: fake, simulator: {blocks: [{}, {}, {}]}}\n";
 
 const char* kThree =
     "blocks:\n"
@@ -53,9 +55,9 @@ TEST_CASE("blocks: a file without it is one block: the top-level mounting, block
   CHECK(c.blocks[0].plan.envelope.bias_max == 0.08);
 }
 
-TEST_CASE("blocks: each entry's serial, mounting and own bounds; the rest shared; the first is the run's block",
+TEST_CASE("blocks: each entry's serial, mounting and own bounds, the rest shared, the first is the run's block",
           "[daemon][config][blocks]") {
-  const DaemonConfig c = ParseDaemonConfig(std::string(kBase) + "run: {g_model: 9.81}\n" + kThree, "t.yaml");
+  const DaemonConfig c = ParseDaemonConfig(std::string(kBaseThree) + "run: {g_model: 9.81}\n" + kThree, "t.yaml");
   REQUIRE(c.blocks.size() == 3);
   CHECK(c.blocks[0].serial == "A-1");
   CHECK(c.blocks[1].serial == "A-2");
@@ -114,4 +116,42 @@ TEST_CASE("blocks: refused shapes name the key and what is allowed", "[daemon][c
   CHECK_THAT(ConfigErrorOf(base + "blocks:\n  - {serial: A, mounting: {Q: [[1, 1, 0], [0, 1, 0], [0, 0, 1]]}}\n"),
              Contains("blocks[1].mounting.Q: ") && Contains("rotation"));
   CHECK_THAT(ConfigErrorOf(base + "blocks: {serial: A}\n"), Contains("blocks: ") && Contains("a list"));
+}
+
+TEST_CASE("blocks: a simulated stand has one simulated block per blocks: entry", "[daemon][config][blocks]") {
+  const std::string two =
+      "blocks:\n  - {serial: A, mounting: {Q: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}}\n"
+      "  - {serial: B, mounting: {Q: [[0, 1, 0], [0, 0, 1], [1, 0, 0]]}}\n";
+  const std::string plan = kPlan + "run: {g_model: 9.81}\n";
+  for (const char* backend : {"fake", "simulated"}) {
+    INFO(backend);
+    // Two blocks, the legacy single simulated block: refused, naming the key and both counts.
+    CHECK_THAT(ConfigErrorOf(plan + "hardware: {backend: " + backend + "}\n" + two),
+               Contains("hardware.simulator.blocks: ") && Contains("2 blocks") && Contains("has 1"));
+    CHECK_THAT(ConfigErrorOf(plan + "hardware: {backend: " + backend + ", simulator: {blocks: [{}, {}, {}]}}\n" + two),
+               Contains("hardware.simulator.blocks: ") && Contains("has 3"));
+    CHECK(ConfigErrorOf(plan + "hardware: {backend: " + backend + ", simulator: {blocks: [{}, {}]}}\n" + two) ==
+          "(no error)");
+  }
+  // One blocks: entry with the legacy hardware.simulator.block keeps working.
+  const DaemonConfig one =
+      ParseDaemonConfig(plan +
+                            "hardware: {backend: fake, simulator: {block: {sample_rate_hz: 250}}}\n"
+                            "blocks:\n  - {serial: A, mounting: {Q: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}}\n",
+                        "t.yaml");
+  REQUIRE(one.blocks.size() == 1);
+  CHECK(one.block.sample_rate_hz == 250);
+  // Each block's device streams at its own simulated block's rate and scale.
+  const DaemonConfig c =
+      ParseDaemonConfig(plan +
+                            "hardware: {backend: fake, simulator: {blocks: [{sample_rate_hz: 200, scale: 1.0e-6}, "
+                            "{sample_rate_hz: 400, scale: 2.0e-6}]}}\n" +
+                            two,
+                        "t.yaml");
+  REQUIRE(c.blocks.size() == 2);
+  CHECK(c.blocks[0].device.sample_rate_hz == 200);
+  CHECK(c.blocks[1].device.sample_rate_hz == 400);
+  CHECK(c.blocks[0].device.scale == 1.0e-6);
+  CHECK(c.blocks[1].device.scale == 2.0e-6);
+  CHECK(c.block.sample_rate_hz == 200);
 }

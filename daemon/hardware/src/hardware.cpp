@@ -11,23 +11,40 @@
 
 namespace standcal::hardware {
 
+std::vector<std::string> BlockNames(const settings::DaemonConfig& config) {
+  std::vector<std::string> names;
+  for (const auto& b : config.blocks) names.push_back(b.key + " (serial " + b.serial + ")");
+  return names;
+}
+
 namespace {
 Result<run::Hardware> MakeRealHardware(const settings::DaemonConfig& config) {
   run::Hardware h;
   h.clock = std::make_shared<SteadyWallClock>();
   h.turntable = drivers::MakeTurntable(config.turntable);
   h.block = drivers::MakeBlock(config.block);
-  h.description = "real hardware";
+  for (size_t i = 1; i < config.blocks.size(); ++i)
+    h.more_blocks.push_back(drivers::MakeBlock(config.blocks[i].device));
+  h.block_names = BlockNames(config);
+  h.description =
+      config.blocks.size() > 1 ? "real hardware, " + std::to_string(config.blocks.size()) + " blocks" : "real hardware";
   return h;
+}
+}  // namespace
+
+namespace {
+// ", 3 blocks" with several blocks, else nothing (a simulated stand has no ports to list).
+std::string BlockCount(const settings::DaemonConfig& config) {
+  return config.blocks.size() > 1 ? ", " + std::to_string(config.blocks.size()) + " blocks" : "";
 }
 }  // namespace
 
 std::string DescribeStand(const settings::DaemonConfig& config) {
   switch (config.hardware.backend) {
     case settings::Backend::kSimulated:
-      return "stand: simulated (standsim, started by this process)";
+      return "stand: simulated (standsim, started by this process)" + BlockCount(config);
     case settings::Backend::kFake:
-      return "stand: the in-process fake";
+      return "stand: the in-process fake" + BlockCount(config);
     case settings::Backend::kReal:
       break;
   }
@@ -39,7 +56,11 @@ std::string DescribeStand(const settings::DaemonConfig& config) {
     stand = "modbus-tcp " + t.tcp.host + ":" + std::to_string(t.tcp.port);
   else
     stand = "modbus-rtu " + t.rtu.device;
-  return "stand: " + stand + ", block " + config.block.serial.device;
+  if (config.blocks.size() <= 1) return "stand: " + stand + ", block " + config.block.serial.device;
+  // Several blocks: every port this process takes (ConnectHardware opens each).
+  std::string ports = config.block.serial.device;
+  for (size_t i = 1; i < config.blocks.size(); ++i) ports += ", " + config.blocks[i].device.serial.device;
+  return "stand: " + stand + ", blocks " + ports;
 }
 
 Result<run::Hardware> MakeHardware(const settings::DaemonConfig& config, const std::string& run_dir) {

@@ -20,6 +20,12 @@ Result<run::Hardware> MakeFakeHardware(const settings::DaemonConfig& config, con
   h.time = TimeBase(1.0);
   h.turntable = std::make_unique<sim::InProcessTurntable>(rig, config.turntable);
   h.block = drivers::MakeBlock(config.block, std::make_unique<sim::InProcessSerialLine>(rig));
+  // The fixture's other blocks, each on its own line of the rig (the
+  // configuration has one simulated block per `blocks:` entry).
+  for (size_t i = 1; i < config.blocks.size() && i < rig->BlockCount(); ++i)
+    h.more_blocks.push_back(
+        drivers::MakeBlock(config.blocks[i].device, std::make_unique<sim::InProcessSerialLine>(rig, i)));
+  h.block_names = BlockNames(config);
   h.description =
       "in-process fake stand and block (virtual clock, seed " + std::to_string(config.hardware.simulator.seed) + ")";
   if (parts) *parts = {clock, rig};

@@ -2,7 +2,9 @@
 // standsim: its configuration file in the run directory, the launcher
 // (sim::StandsimProcess, --truth-out, --die-with-parent), its endpoints
 // replacing the placeholder devices, and its time_scale as the TimeBase.
+#include <algorithm>
 #include <filesystem>
+#include <vector>
 
 #include "hardware_backends.hpp"
 #include "standcal/common/atomic_file.hpp"
@@ -18,11 +20,9 @@ Status WriteSimulatorFiles(const settings::DaemonConfig& config, const std::stri
   if (auto s = WriteFileAtomically(fs::path(run_dir) / "simulator.yaml", config.hardware.simulator_yaml); !s.ok())
     return s;
   if (!with_truth) return OkStatus();
-  const sim::SimOptions& o = config.hardware.simulator;
-  const std::string truth =
-      sim::TruthToYaml(sim::ComputeTruth(sim::ErrorsFromOptions(o)),
-                       {{"seed", std::to_string(o.seed)}, {"gamma_structure", sim::ToString(o.block.gamma_structure)}});
-  return WriteFileAtomically(fs::path(run_dir) / "truth.yaml", truth);
+  // The same file standsim writes (--truth-out): the first block's truth at
+  // the top level, every block's under `blocks:`.
+  return WriteFileAtomically(fs::path(run_dir) / "truth.yaml", sim::TruthFileYaml(config.hardware.simulator));
 }
 
 Result<run::Hardware> MakeSimulatedHardware(const settings::DaemonConfig& config, const std::string& run_dir) {
@@ -68,20 +68,37 @@ Result<run::Hardware> MakeSimulatedHardware(const settings::DaemonConfig& config
       turntable_at = e.CommandText();
       break;
   }
-  drivers::BlockOptions bl = config.block;
-  bl.serial.device = e.block_path;
-  bl.transport = drivers::TransportKind::kTermios;  // libserialport cannot open ptys
-  // Samples arrive time_scale times faster than the nominal rate: what a
-  // format without a counter judges gaps against (ArrivalGapDetector).
-  bl.time_scale = config.hardware.simulator.time_scale;
+  // One pty per simulated block, in the order of blocks: ([0] is block-serial).
+  const std::vector<std::string> paths = e.BlockPaths();
+  const size_t blocks = std::max<size_t>(1, config.blocks.size());
+  if (paths.size() < blocks)
+    return MakeError(Error::Code::kInternal, program + " printed " + std::to_string(paths.size()) +
+                                                 " block endpoint(s) (block-serial, block-serial-I) for " +
+                                                 std::to_string(blocks) + " configured blocks");
+  const auto block_at = [&](const drivers::BlockOptions& configured, const std::string& path) {
+    drivers::BlockOptions bl = configured;
+    bl.serial.device = path;
+    bl.transport = drivers::TransportKind::kTermios;  // libserialport cannot open ptys
+    // Samples arrive time_scale times faster than the nominal rate: what a
+    // format without a counter judges gaps against (ArrivalGapDetector).
+    bl.time_scale = config.hardware.simulator.time_scale;
+    return drivers::MakeBlock(bl);
+  };
   run::Hardware h;
   h.keep_alive = process;
   h.clock = std::make_shared<SteadyWallClock>();
   h.time = TimeBase(config.hardware.simulator.time_scale);
   h.turntable = drivers::MakeTurntable(tt);
-  h.block = drivers::MakeBlock(bl);
-  h.description = "simulator pid " + std::to_string(process->pid()) + ": " + turntable_at + ", block " + e.block_path +
-                  ", time scale " + std::to_string(h.time.stand_per_wall());
+  h.block = block_at(config.block, paths[0]);
+  std::string block_paths = paths[0];
+  for (size_t i = 1; i < config.blocks.size(); ++i) {
+    h.more_blocks.push_back(block_at(config.blocks[i].device, paths[i]));
+    block_paths += ", " + paths[i];
+  }
+  h.block_names = BlockNames(config);
+  h.description = "simulator pid " + std::to_string(process->pid()) + ": " + turntable_at +
+                  (config.blocks.size() > 1 ? ", blocks " : ", block ") + block_paths + ", time scale " +
+                  std::to_string(h.time.stand_per_wall());
   return h;
 }
 

@@ -160,22 +160,38 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   c.plan = entries.front().plan;
   c.run.block_serial = entries.front().serial;
   c.hardware = HardwareOptions::FromYaml(root.Child("hardware"));
-  YAML::Node turntable = YAML::Clone(root.Child("turntable").node());
-  YAML::Node block = YAML::Clone(entries.front().device);
-  FillSimulatedDeviceSections(c.hardware, file, turntable, block);
-  const std::string block_key = entries.front().key == "block" ? "block" : entries.front().key + ".block";
-  c.turntable = drivers::TurntableOptions::FromYaml(config::Section(file, "turntable", turntable));
-  c.block = drivers::BlockOptions::FromYaml(config::Section(file, block_key, block));
-  ServeConfiguredDevices(c.hardware, config::Section(file, "turntable", turntable),
-                         config::Section(file, block_key, block));
-  c.blocks.push_back({entries.front().serial, entries.front().key, c.plan, c.block});
-  for (size_t i = 1; i < entries.size(); ++i) {
-    YAML::Node unused_turntable = YAML::Clone(root.Child("turntable").node());
-    YAML::Node device = YAML::Clone(entries[i].device);
-    FillSimulatedDeviceSections(c.hardware, file, unused_turntable, device);
-    c.blocks.push_back({entries[i].serial, entries[i].key, entries[i].plan,
-                        drivers::BlockOptions::FromYaml(config::Section(file, entries[i].key + ".block", device))});
+  // A simulated stand carries the configured blocks: one simulated block per
+  // `blocks:` entry, in the same order (docs/configuration.md, "Several
+  // blocks"); a block the simulator does not serve could never be read.
+  if (c.hardware.Simulated() && c.hardware.simulator.BlockCount() != entries.size()) {
+    const size_t n = c.hardware.simulator.BlockCount();
+    root.Child("hardware")
+        .Child("simulator")
+        .Fail("blocks", "one simulated block per blocks: entry with hardware.backend " +
+                            std::string(ToString(c.hardware.backend)) + ": the configuration lists " +
+                            std::to_string(entries.size()) + " block" + (entries.size() == 1 ? "" : "s") +
+                            " but the simulator has " + std::to_string(n) +
+                            " (give hardware.simulator.blocks: a list of " + std::to_string(entries.size()) +
+                            " entries, in the order of blocks:)");
   }
+  YAML::Node turntable = YAML::Clone(root.Child("turntable").node());
+  std::vector<YAML::Node> devices;
+  std::vector<std::string> device_keys;
+  for (size_t i = 0; i < entries.size(); ++i) {
+    YAML::Node device = YAML::Clone(entries[i].device);
+    YAML::Node unused_turntable = YAML::Clone(root.Child("turntable").node());
+    FillSimulatedDeviceSections(c.hardware, file, i == 0 ? turntable : unused_turntable, device, i);
+    devices.push_back(device);
+    device_keys.push_back(entries[i].key == "block" ? "block" : entries[i].key + ".block");
+  }
+  c.turntable = drivers::TurntableOptions::FromYaml(config::Section(file, "turntable", turntable));
+  std::vector<config::Section> device_sections;
+  for (size_t i = 0; i < devices.size(); ++i) device_sections.emplace_back(file, device_keys[i], devices[i]);
+  ServeConfiguredDevices(c.hardware, config::Section(file, "turntable", turntable), device_sections);
+  for (size_t i = 0; i < entries.size(); ++i)
+    c.blocks.push_back(
+        {entries[i].serial, entries[i].key, entries[i].plan, drivers::BlockOptions::FromYaml(device_sections[i])});
+  c.block = c.blocks.front().device;
   c.checks = CheckOptions::FromYaml(root.Child("checks"));
   // The converter's limit in the block's format (docs/protocols.md §2: int32
   // counts for the default frame; a 24-bit format's channel range; none for

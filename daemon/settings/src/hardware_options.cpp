@@ -37,7 +37,7 @@ HardwareOptions HardwareOptions::FromYaml(const config::Section& s) {
 }
 
 void FillSimulatedDeviceSections(const HardwareOptions& hardware, const std::string& file, YAML::Node& turntable,
-                                 YAML::Node& block) {
+                                 YAML::Node& block, size_t block_index) {
   if (!hardware.Simulated()) return;
   if (!turntable.IsMap()) turntable = YAML::Node(YAML::NodeType::Map);
   if (!block.IsMap()) block = YAML::Node(YAML::NodeType::Map);
@@ -65,8 +65,11 @@ void FillSimulatedDeviceSections(const HardwareOptions& hardware, const std::str
   }
   if (!block["serial"].IsMap()) block["serial"] = YAML::Node(YAML::NodeType::Map);
   block["serial"]["device"] = "/dev/null";
-  block["sample_rate_hz"] = hardware.simulator.block.sample_rate_hz;
-  block["scale"] = hardware.simulator.block.scale;
+  // Block i streams what the simulator's block i does (its own rate and scale).
+  const sim::BlockOptions& simulated =
+      hardware.simulator.Block(block_index < hardware.simulator.BlockCount() ? block_index : 0);
+  block["sample_rate_hz"] = simulated.sample_rate_hz;
+  block["scale"] = simulated.scale;
   block["unit"] = "m/s2";
 }
 
@@ -91,6 +94,11 @@ YAML::Node PortableDescription(const config::Section& parent, const std::string&
 }  // namespace
 
 void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& turntable, const config::Section& block) {
+  ServeConfiguredDevices(hardware, turntable, std::vector<config::Section>{block});
+}
+
+void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& turntable,
+                            const std::vector<config::Section>& blocks) {
   if (!hardware.Simulated()) return;
   YAML::Node sim =
       hardware.simulator_yaml.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::Load(hardware.simulator_yaml);
@@ -109,10 +117,23 @@ void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& tu
       changed = true;
     }
   }
-  if (block.Has("format")) {
-    if (!sim["block"].IsMap()) sim["block"] = YAML::Node(YAML::NodeType::Map);
-    if (!sim["block"]["format"]) {
-      sim["block"]["format"] = PortableDescription(block, "format");
+  // Each simulated block streams its own block's format: with
+  // hardware.simulator.blocks entry i serves blocks[i], with the single
+  // hardware.simulator.block the first block.
+  const bool list = sim["blocks"].IsSequence();
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    if (!blocks[i].Has("format")) continue;
+    YAML::Node served;
+    if (list) {
+      if (i >= sim["blocks"].size() || !sim["blocks"][i].IsMap()) continue;
+      served = sim["blocks"][i];
+    } else {
+      if (i > 0) break;
+      if (!sim["block"].IsMap()) sim["block"] = YAML::Node(YAML::NodeType::Map);
+      served = sim["block"];
+    }
+    if (!served["format"]) {
+      served["format"] = PortableDescription(blocks[i], "format");
       changed = true;
     }
   }

@@ -16,4 +16,14 @@ namespace standcal::report {
 std::vector<std::pair<std::string, double>> SimulatedTruth(const settings::DaemonConfig& config,
                                                            const std::string& run_dir);
 
+// Block `block`'s true target values (0: the first; `blocks:` order of the
+// configuration and of hardware.simulator.blocks) from truth.yaml's
+// `blocks:` list, in the convention of that block's plan
+// (config.blocks[block].plan, config.plan when the configuration lists none).
+// A truth file written before `blocks:` (no list) has the first block's only
+// at its top level. Empty for real hardware, without a truth file, or for a
+// block the file does not list.
+std::vector<std::pair<std::string, double>> SimulatedTruthOfBlock(const settings::DaemonConfig& config,
+                                                                  const std::string& run_dir, size_t block);
+
 }  // namespace standcal::report

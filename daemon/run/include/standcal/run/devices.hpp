@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "standcal/common/clock.hpp"
 #include "standcal/common/result.hpp"
@@ -23,7 +24,17 @@ struct Hardware {
   std::shared_ptr<WallClock> clock;
   TimeBase time;  // stand seconds per wall second
   std::unique_ptr<drivers::Turntable> turntable;
+  // The first block of the fixture (config.blocks[0]): the one the run
+  // measures.
   std::unique_ptr<drivers::AccelerometerBlock> block;
+  // The fixture's other blocks, config.blocks[1..N-1] in `blocks:` order
+  // (docs/configuration.md, "Several blocks"); empty with one block. Opened
+  // by ConnectHardware with the first; this version's run refuses several
+  // blocks before it builds its hardware, so nothing else reads them yet.
+  std::vector<std::unique_ptr<drivers::AccelerometerBlock>> more_blocks;
+  // For messages, one per block (block, then more_blocks): where it was
+  // configured and its serial, e.g. "blocks[2] (serial A-2)"; may be empty.
+  std::vector<std::string> block_names;
   std::string description;  // one line for the run's events: what the devices are
 };
 
@@ -31,9 +42,11 @@ struct Hardware {
 // holds what a simulated backend writes (simulator.yaml, truth.yaml).
 using HardwareMaker = std::function<Result<Hardware>(const settings::DaemonConfig& config, const std::string& run_dir)>;
 
-// Opens the block (its port exclusively), then connects the turntable and
-// enables the axes. When the block cannot be opened the turntable is not
-// spoken to and is released (hardware.turntable is null then).
+// Opens the blocks (each port exclusively: the first, then more_blocks),
+// then connects the turntable and enables the axes. When a block cannot be
+// opened the turntable is not spoken to and is released (hardware.turntable
+// is null then); with several blocks the error names the block
+// (block_names).
 Status ConnectHardware(Hardware& hardware);
 
 }  // namespace standcal::run

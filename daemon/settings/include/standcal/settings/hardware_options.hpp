@@ -35,9 +35,12 @@ struct HardwareOptions {
 // unit from the simulator's, into copies of the two sections.
 // `file` is the configuration file (for messages). With turntable.protocol
 // command the placeholders are the command set's link
-// (turntable.command.transport / tcp / serial).
+// (turntable.command.transport / tcp / serial). `block_index`: which of the
+// fixture's blocks `block` is (`blocks:` order); its rate and scale are the
+// simulator's block of that index (hardware.simulator.blocks[i], or the one
+// hardware.simulator.block for the first).
 void FillSimulatedDeviceSections(const HardwareOptions& hardware, const std::string& file, YAML::Node& turntable,
-                                 YAML::Node& block);
+                                 YAML::Node& block, size_t block_index = 0);
 
 // With a simulated backend the simulator speaks what the devices are
 // configured to speak: the turntable's command set (turntable.protocol:
@@ -48,7 +51,12 @@ void FillSimulatedDeviceSections(const HardwareOptions& hardware, const std::str
 // relative description path is made absolute (from the configuration file's
 // folder): the simulator reads its copy of the options from the run
 // directory. `hardware.simulator` is parsed again with them.
+// With several blocks (`blocks:`) and hardware.simulator.blocks, simulated
+// block i serves blocks[i]'s format; with the single hardware.simulator.block
+// only the first block's is served.
 void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& turntable, const config::Section& block);
+void ServeConfiguredDevices(HardwareOptions& hardware, const config::Section& turntable,
+                            const std::vector<config::Section>& blocks);
 
 // What the run store records as the stand (run.stand for real hardware).
 std::string StandName(const HardwareOptions& hardware, const std::string& configured_stand);
