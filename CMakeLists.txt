@@ -98,6 +98,7 @@ install(FILES config/standcal.example.yaml config/demo.yaml config/paper-2022.ya
 # The shipped device descriptions, next to the examples that name them.
 install(DIRECTORY config/devices DESTINATION ${CMAKE_INSTALL_DATADIR}/standcal/examples)
 install(FILES README.md docs/daemon.md docs/protocols.md docs/estimator.md docs/simulator.md docs/calibration.md
+        docs/configuration.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(CODE "
   set(dest \"\$ENV{DESTDIR}/etc/standcal/standcal.yaml\")
