@@ -187,10 +187,12 @@ DaemonConfig ParseDaemonConfig(const std::string& text, const std::string& file)
   c.turntable = drivers::TurntableOptions::FromYaml(config::Section(file, "turntable", turntable));
   std::vector<config::Section> device_sections;
   for (size_t i = 0; i < devices.size(); ++i) device_sections.emplace_back(file, device_keys[i], devices[i]);
-  ServeConfiguredDevices(c.hardware, config::Section(file, "turntable", turntable), device_sections);
+  // The blocks' own sections first: a bad block.format is reported at its
+  // key, not as the simulator's copy of it.
   for (size_t i = 0; i < entries.size(); ++i)
     c.blocks.push_back(
         {entries[i].serial, entries[i].key, entries[i].plan, drivers::BlockOptions::FromYaml(device_sections[i])});
+  ServeConfiguredDevices(c.hardware, config::Section(file, "turntable", turntable), device_sections);
   c.block = c.blocks.front().device;
   c.checks = CheckOptions::FromYaml(root.Child("checks"));
   // The converter's limit in the block's format (docs/protocols.md §2: int32
