@@ -209,3 +209,16 @@ TEST_CASE("several blocks: a block that cannot be opened is named, and the turnt
   CHECK_THAT(connected.error().message, Catch::Contains("blocks[2] (serial MB-2)"));
   CHECK(hw->turntable == nullptr);
 }
+
+TEST_CASE("several blocks: this version's run refuses them before it stores anything or builds its hardware",
+          "[runloop][hardware][blocks]") {
+  Harness h;
+  h.yaml = BlocksYaml(2, 2);
+  int built = 0;
+  h.on_hardware = [&](FakeHardware&) { ++built; };
+  const RunSummary s = h.Run();
+  CHECK_FALSE(s.completed);
+  CHECK_THAT(s.message, Catch::Contains("2 blocks are configured") && Catch::Contains("measures one block"));
+  CHECK(built == 0);
+  CHECK(fs::is_empty(h.data()));
+}
