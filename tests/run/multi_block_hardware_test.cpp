@@ -222,3 +222,28 @@ TEST_CASE("several blocks: this version's run refuses them before it stores anyt
   CHECK(built == 0);
   CHECK(fs::is_empty(h.data()));
 }
+
+TEST_CASE("backend real, two blocks: one driver per entry, and the lock's description lists both ports",
+          "[runloop][hardware][blocks]") {
+  YAML::Node y = BlocksYaml(2, 0);
+  y["hardware"] = YAML::Load("{backend: real}");
+  y["turntable"]["transport"] = "tcp";
+  y["turntable"]["tcp"] = YAML::Load("{host: 10.0.0.7, port: 502}");
+  y["blocks"][0]["block"] = YAML::Load("{serial: {device: /dev/ttyUSB0}}");
+  y["blocks"][1]["block"] = YAML::Load("{serial: {device: /dev/ttyUSB1}}");
+  const DaemonConfig c = Parse(y);
+  REQUIRE(c.blocks.size() == 2);
+  CHECK(DescribeStand(c) == "stand: modbus-tcp 10.0.0.7:502, blocks /dev/ttyUSB0, /dev/ttyUSB1");
+  auto hw = MakeHardware(c, "/nonexistent-run-dir");
+  REQUIRE(hw.ok());
+  REQUIRE(hw->more_blocks.size() == 1);
+  CHECK_THAT(hw->block->Describe(), Catch::Contains("/dev/ttyUSB0"));
+  CHECK_THAT(hw->more_blocks[0]->Describe(), Catch::Contains("/dev/ttyUSB1"));
+  // One block keeps the description the lock has always had.
+  YAML::Node one = BaseYaml();
+  one["hardware"] = YAML::Load("{backend: real}");
+  one["turntable"]["transport"] = "tcp";
+  one["turntable"]["tcp"] = YAML::Load("{host: 10.0.0.7, port: 502}");
+  one["block"]["serial"]["device"] = "/dev/ttyUSB0";
+  CHECK(DescribeStand(Parse(one)) == "stand: modbus-tcp 10.0.0.7:502, block /dev/ttyUSB0");
+}
