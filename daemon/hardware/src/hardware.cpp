@@ -30,9 +30,7 @@ Result<run::Hardware> MakeRealHardware(const settings::DaemonConfig& config) {
       config.blocks.size() > 1 ? "real hardware, " + std::to_string(config.blocks.size()) + " blocks" : "real hardware";
   return h;
 }
-}  // namespace
 
-namespace {
 // ", 3 blocks" with several blocks, else nothing (a simulated stand has no ports to list).
 std::string BlockCount(const settings::DaemonConfig& config) {
   return config.blocks.size() > 1 ? ", " + std::to_string(config.blocks.size()) + " blocks" : "";

@@ -5,13 +5,17 @@
 // the TimeBase relating stand seconds to wall seconds.
 //
 //   real       drivers::MakeTurntable / MakeBlock for the `turntable:` and
-//              `block:` sections; the steady clock; stand time = wall time.
+//              `block:` sections (with `blocks:` one MakeBlock per entry,
+//              run::Hardware::more_blocks); the steady clock; stand time =
+//              wall time.
 //   simulated  standsim started as a child (hardware_simulated.cpp: its
 //              configuration and truth files in the run directory, its
 //              endpoints, its time_scale), and the same real drivers
 //              connected to it.
 //   fake       the in-process stand and block (sim/in_process_devices.hpp)
 //              on a virtual clock (hardware_fake.cpp).
+// Both simulated backends have one simulated block per `blocks:` entry
+// (docs/configuration.md, "Several blocks"), each on its own line.
 #include <functional>
 #include <memory>
 #include <string>
@@ -34,7 +38,8 @@ namespace standcal::hardware {
 
 // What the configured backend drives, in one line for the data directory's
 // lock (docs/daemon.md §9, "One process per stand"): "stand: modbus-tcp
-// 10.0.0.7:502, block /dev/ttyUSB0", "stand: simulated (standsim)". A TCP
+// 10.0.0.7:502, block /dev/ttyUSB0", "stand: simulated (standsim)"; with
+// several blocks every block's port ("…, blocks /dev/ttyUSB0, /dev/ttyUSB1"). A TCP
 // stand cannot be locked itself; a process refused by the lock reads it here.
 std::string DescribeStand(const settings::DaemonConfig& config);
 
