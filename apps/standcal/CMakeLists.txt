@@ -14,6 +14,7 @@ add_executable(standcal
   cli_daemon.cpp
   cli_history.cpp
   cli_plan.cpp
+  cli_plan_blocks.cpp
   cli_queue.cpp
   cli_report.cpp
   cli_run.cpp

@@ -1,6 +1,7 @@
 // `standcal plan --config FILE --out DIR [--solver fast|clp|ipopt]`
 // Writes DIR/plan.yaml and DIR/admissible.svg (contracts) and prints
-// the table of targets, guaranteed errors and positions.
+// the table of targets, guaranteed errors and positions. A file with several
+// blocks (`blocks:`) gets their shared plan instead (cli_plan_blocks.cpp).
 #include <fmt/format.h>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "cli_plan_blocks.hpp"
 #include "command_line.hpp"
 #include "standcal/common/atomic_file.hpp"
 #include "standcal/estimator/plan.hpp"
@@ -82,6 +84,7 @@ int PlanCommand(const PlanArgs& args) {
   // The run's defaults (docs/daemon.md §6, Plan), so that the preview is the
   // plan the run of the same file measures.
   estimator::PlanOptions options;
+  std::vector<settings::BlockPlanEntry> blocks;
   std::string cache_dir;
   bool accuracy_driven = false;
   try {
@@ -89,6 +92,8 @@ int PlanCommand(const PlanArgs& args) {
     settings::RejectUnknownTopLevelKeys(root);
     options = estimator::PlanOptions::FromYaml(root, estimator::PlanOptions::kAdmissibilityScanMaxPoints,
                                                estimator::PlanDefaults::ForRun());
+    blocks = settings::ReadBlockEntries(root, options, "block");
+    options = blocks.front().plan;
     const config::Section store = root.Child("store");
     if (store.IsDefined() && store.Has("plan_cache_dir"))
       cache_dir = store.String("plan_cache_dir");
@@ -111,6 +116,13 @@ int PlanCommand(const PlanArgs& args) {
     std::fprintf(stderr, "standcal plan: cannot create output directory %s: %s\n", out_dir.c_str(),
                  ec.message().c_str());
     return run::kExitFailed;
+  }
+  if (blocks.size() > 1) {
+    for (auto& b : blocks) {
+      b.plan.solver.kind = options.solver.kind;
+      if (union_plan) b.plan.joint.joint = false;
+    }
+    return PlanSeveralBlocks(blocks, out_dir);
   }
 
   std::printf(

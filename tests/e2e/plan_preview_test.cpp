@@ -57,3 +57,59 @@ TEST_CASE("standcal plan previews the plan standcal run measures, --union the pe
   REQUIRE(Standcal({"plan", "--help"}, dir / "log3") == 0);
   CHECK(ReadFile(dir / "log3").find("--union") != std::string::npos);
 }
+
+TEST_CASE("standcal plan of several blocks: one shared plan and each block's plan; standcal run refuses the file",
+          "[e2e][plan][blocks]") {
+  const fs::path dir = TempDir("blocks");
+  const fs::path config = WriteConfig(dir, [&](YAML::Node& c) {
+    c["hardware"]["backend"] = "fake";
+    c.remove("mounting");
+    c["run"].remove("block_serial");
+    const char* mountings[3] = {"[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "[[0, 1, 0], [0, 0, 1], [1, 0, 0]]",
+                                "[[0, 1, 0], [-1, 0, 0], [0, 0, 1]]"};
+    YAML::Node sim_block = c["hardware"]["simulator"]["block"];
+    c["hardware"]["simulator"].remove("block");
+    for (int b = 0; b < 3; ++b) {
+      YAML::Node entry;
+      entry["serial"] = "SN-" + std::to_string(b + 1);
+      entry["mounting"]["Q"] = YAML::Load(mountings[b]);
+      c["blocks"].push_back(entry);
+      YAML::Node simulated = YAML::Clone(sim_block);
+      simulated["Q"] = YAML::Load(mountings[b]);
+      c["hardware"]["simulator"]["blocks"].push_back(simulated);
+    }
+  });
+  REQUIRE(Standcal({"plan", "--config", config.string(), "--out", (dir / "preview").string()}, dir / "log0") == 0);
+  const std::string log = ReadFile(dir / "log0");
+  INFO(log);
+  const YAML::Node shared = YAML::LoadFile((dir / "preview" / "blocks.yaml").string());
+  const size_t positions = shared["positions"].size();
+  CHECK(positions > 0);
+  REQUIRE(shared["blocks"].size() == 3);
+  // One run of three blocks at most half of three single-block runs (identity,
+  // axis permutation, 90° about z on the 10° grid).
+  const double ratio = shared["bench_time"]["ratio_to_single_runs"].as<double>();
+  CHECK(ratio > 0);
+  CHECK(ratio <= 0.5);
+  for (int b = 0; b < 3; ++b) {
+    const std::string serial = "SN-" + std::to_string(b + 1);
+    CHECK(shared["blocks"][b]["serial"].as<std::string>() == serial);
+    // Each block's plan is on exactly the shared positions.
+    const Positions own = PositionsOf(dir / "preview" / serial / "plan.yaml");
+    CHECK(own.size() == positions);
+    CHECK(fs::exists(dir / "preview" / serial / "admissible.svg"));
+    CHECK(shared["blocks"][b]["worst_ratio_to_own_optimum"].as<double>() <= 1.0 + 0.1 + 1e-6);
+  }
+  CHECK_FALSE(fs::exists(dir / "preview" / "plan.yaml"));
+
+  // The run loop measures one block in this version: refused before anything is stored.
+  CHECK(Standcal({"run", "--config", config.string(), "--data-dir", (dir / "data").string()}, dir / "log1") != 0);
+  const std::string run_log = ReadFile(dir / "log1");
+  INFO(run_log);
+  CHECK(run_log.find("3 blocks are configured") != std::string::npos);
+  bool any_run = false;
+  if (fs::exists(dir / "data"))
+    for (const auto& e : fs::directory_iterator(dir / "data"))
+      if (fs::exists(e.path() / "run.sqlite")) any_run = true;
+  CHECK_FALSE(any_run);
+}
