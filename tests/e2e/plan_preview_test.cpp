@@ -58,7 +58,7 @@ TEST_CASE("standcal plan previews the plan standcal run measures, --union the pe
   CHECK(ReadFile(dir / "log3").find("--union") != std::string::npos);
 }
 
-TEST_CASE("standcal plan of several blocks: one shared plan and each block's plan; standcal run refuses the file",
+TEST_CASE("standcal plan of several blocks: one shared plan and each block's plan, standcal run refuses the file",
           "[e2e][plan][blocks]") {
   const fs::path dir = TempDir("blocks");
   const fs::path config = WriteConfig(dir, [&](YAML::Node& c) {

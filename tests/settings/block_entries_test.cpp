@@ -53,7 +53,7 @@ TEST_CASE("blocks: a file without it is one block: the top-level mounting, block
   CHECK(c.blocks[0].plan.envelope.bias_max == 0.08);
 }
 
-TEST_CASE("blocks: each entry's serial, mounting and own bounds; the rest shared; the first is the run's block",
+TEST_CASE("blocks: each entry's serial, mounting and own bounds, the rest shared, the first is the run's block",
           "[daemon][config][blocks]") {
   const DaemonConfig c = ParseDaemonConfig(std::string(kBase) + "run: {g_model: 9.81}\n" + kThree, "t.yaml");
   REQUIRE(c.blocks.size() == 3);
