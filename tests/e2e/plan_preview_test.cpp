@@ -102,6 +102,23 @@ TEST_CASE("standcal plan of several blocks: one shared plan and each block's pla
   }
   CHECK_FALSE(fs::exists(dir / "preview" / "plan.yaml"));
 
+  // A block's plan is a single-block run's plan: SN-2's mounting, alone, measuring SN-2/plan.yaml completes.
+  const fs::path single_dir = dir / "single";
+  fs::create_directories(single_dir);
+  const fs::path single = WriteConfig(single_dir, [&](YAML::Node& c) {
+    c["hardware"]["backend"] = "fake";
+    c["mounting"]["Q"] = YAML::Load("[[0, 1, 0], [0, 0, 1], [1, 0, 0]]");
+    c["hardware"]["simulator"]["block"]["Q"] = YAML::Load("[[0, 1, 0], [0, 0, 1], [1, 0, 0]]");
+    c["run"]["block_serial"] = "SN-2";
+    c["run"]["plan_file"] = (dir / "preview" / "SN-2" / "plan.yaml").string();
+  });
+  REQUIRE(Standcal({"run", "--config", single.string(), "--data-dir", (single_dir / "data").string()},
+                   single_dir / "log") == 0);
+  const std::string single_log = ReadFile(single_dir / "log");
+  INFO(single_log);
+  CHECK(single_log.find("18 of 18 estimates lie within their guaranteed bounds") != std::string::npos);
+  CHECK(PositionsOf(RunDir(single_dir / "data") / "plan.yaml") == PositionsOf(dir / "preview" / "SN-2" / "plan.yaml"));
+
   // The run loop measures one block in this version: refused before anything is stored.
   CHECK(Standcal({"run", "--config", config.string(), "--data-dir", (dir / "data").string()}, dir / "log1") != 0);
   const std::string run_log = ReadFile(dir / "log1");
