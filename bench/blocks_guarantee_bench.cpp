@@ -73,33 +73,20 @@ int main(int argc, char** argv) {
   base.grid.alpha = {0, 360, grid};
   base.grid.beta = {0, 360, grid};
   base.sigma = sigma;
-  const std::vector<Eigen::Matrix3d> mountings = testing::FixtureMountings();
-  std::vector<estimator::Plan> plans;
-  for (const auto& Q : mountings) {
-    estimator::PlanOptions o = base;
-    o.Q = Q;
-    plans.push_back(estimator::ComputePlan(o));
-    if (!plans.back().summary.ok) {
-      std::fprintf(stderr, "bench_guarantee_blocks: no plan: %s\n", plans.back().summary.message.c_str());
+  const std::vector<estimator::Plan> plans = testing::FixturePlans(base);
+  for (const auto& plan : plans)
+    if (!plan.summary.ok) {
+      std::fprintf(stderr, "bench_guarantee_blocks: no plan: %s\n", plan.summary.message.c_str());
       return 1;
     }
-  }
   std::mt19937_64 rng(seed);
   ref::Draw draw;
   int blocks = 0, trusted = 0, silent = 0, stand = 0, stand_wrong = 0, runs_by_size[5] = {0, 0, 0, 0, 0};
   std::vector<double> ratios, widths;
   std::vector<std::string> refusals, wrong;
   for (int run = 0; run < runs; ++run) {
-    const int n = 2 + run % 3;
-    ++runs_by_size[n];
-    std::vector<Eigen::Matrix3d> q;
-    std::vector<const estimator::Plan*> p;
-    for (int b = 0; b < n; ++b) {
-      const size_t m = size_t(run + b) % mountings.size();
-      q.push_back(mountings[m]);
-      p.push_back(&plans[m]);
-    }
-    const auto outcome = testing::RunFixture(ref::RandomFixture(rng, draw, q), p, sigma, rng);
+    ++runs_by_size[2 + run % 3];
+    const auto outcome = testing::RunNthFixture(run, plans, sigma, draw, rng);
     blocks += outcome.blocks;
     trusted += outcome.trustworthy;
     silent += outcome.silent_wrong;

@@ -21,32 +21,14 @@ TEST_CASE("several blocks: every trusted estimate of every block and the combine
   base.grid.beta = {0, 360, 15};
   const double sigma = 2e-5;
   base.sigma = sigma;
-  const std::vector<Eigen::Matrix3d> mountings = testing::FixtureMountings();
-  std::vector<estimator::Plan> plans;
-  for (const auto& Q : mountings) {
-    estimator::PlanOptions o = base;
-    o.Q = Q;
-    plans.push_back(estimator::ComputePlan(o));
-    REQUIRE(plans.back().summary.ok);
-  }
+  const std::vector<estimator::Plan> plans = testing::FixturePlans(base);
+  for (const auto& plan : plans) REQUIRE(plan.summary.ok);
   std::mt19937_64 rng(2024);
   ref::Draw draw;  // inside demo.yaml's bounds (v_max, u_max 0.005; scale 0.1; misalignment 0.05; bias 0.1)
   int blocks = 0, trusted = 0, silent = 0, stand_combined = 0, stand_wrong = 0;
   double width_ratio = 0;
   for (int run = 0; run < 6; ++run) {
-    const int n = 2 + run % 3;
-    std::vector<Eigen::Matrix3d> q;
-    std::vector<const estimator::Plan*> p;
-    for (int b = 0; b < n; ++b) {
-      const size_t m = size_t(run + b) % mountings.size();
-      q.push_back(mountings[m]);
-      p.push_back(&plans[m]);
-    }
-    const auto fixture = ref::RandomFixture(rng, draw, q);
-    // The shared stand really is shared, the mountings really differ.
-    REQUIRE(fixture[1].kappa == fixture[0].kappa);
-    REQUIRE((fixture[1].Q - fixture[0].Q).norm() > 0.5);
-    const auto outcome = testing::RunFixture(fixture, p, sigma, rng);
+    const auto outcome = testing::RunNthFixture(run, plans, sigma, draw, rng);
     for (const auto& line : outcome.wrong) UNSCOPED_INFO(line);
     for (const auto& line : outcome.refusals) UNSCOPED_INFO(line);
     blocks += outcome.blocks;
@@ -64,4 +46,23 @@ TEST_CASE("several blocks: every trusted estimate of every block and the combine
   CHECK(trusted == blocks);
   CHECK(stand_combined == 18);
   CHECK(width_ratio <= 1.0);
+}
+
+TEST_CASE("several blocks: the reference fixture shares the stand and keeps every block inside the bounds",
+          "[estimator][blocks]") {
+  std::mt19937_64 rng(7);
+  const ref::Draw draw;
+  const auto mountings = testing::FixtureMountings();
+  const auto fixture = ref::RandomFixture(rng, draw, {mountings[0], mountings[1], mountings[2]});
+  REQUIRE(fixture.size() == 3);
+  for (const auto& b : fixture) {
+    CHECK(b.kappa == fixture[0].kappa);
+    CHECK(b.dbeta == fixture[0].dbeta);
+    CHECK(b.g_model == fixture[0].g_model);
+    // θ (targets 13–15) within the draw's bound for every mounting: ϑ is re-based on the shared Δβ.
+    const auto t = ref::Targets(b);
+    for (int k = 12; k < 15; ++k) CHECK(std::abs(t(k)) <= draw.angle * (1 + 1e-3));
+  }
+  CHECK((fixture[1].Q - fixture[0].Q).norm() > 0.5);
+  CHECK(fixture[1].gamma_plus != fixture[0].gamma_plus);
 }

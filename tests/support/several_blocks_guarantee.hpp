@@ -23,13 +23,13 @@ namespace standcal::testing {
 
 struct FixtureOutcome {
   int blocks = 0;
-  int trustworthy = 0;                // blocks whose estimation can be trusted (Trustworthy())
-  int silent_wrong = 0;               // trusted blocks with an estimate or interval missing the truth
-  std::vector<std::string> refusals;  // why the others were not trusted
-  std::vector<std::string> wrong;     // what missed, one line each
-  std::vector<double> ratios;         // |error| / guaranteed error of every trusted estimate
-  int stand_combined = 0;             // stand errors combined from ≥ 2 trusted blocks
-  int stand_wrong = 0;                // combined (or contradictory) where the truth is outside
+  int trustworthy = 0;                     // blocks whose estimation can be trusted (Trustworthy())
+  int silent_wrong = 0;                    // trusted blocks with an estimate or interval missing the truth
+  std::vector<std::string> refusals;       // why the others were not trusted
+  std::vector<std::string> wrong;          // what missed, one line each
+  std::vector<double> ratios;              // |error| / guaranteed error of every trusted estimate
+  int stand_combined = 0;                  // stand errors combined from ≥ 2 trusted blocks
+  int stand_wrong = 0;                     // combined (or contradictory) where the truth is outside
   std::vector<double> stand_width_ratios;  // combined half-width / narrowest block's (≤ 1)
 };
 
@@ -122,6 +122,33 @@ inline std::vector<Eigen::Matrix3d> FixtureMountings() {
   perm << 0, 1, 0, 0, 0, 1, 1, 0, 0;
   return {Eigen::Matrix3d::Identity(), perm, estimator::MountingFromAngles(30 * d, 20 * d, 45 * d),
           estimator::MountingFromAngles(180 * d, 0, 0), estimator::MountingFromAngles(0, 0, 90 * d)};
+}
+
+// The plan of each of FixtureMountings() on `base`'s grid, bounds and σ.
+inline std::vector<estimator::Plan> FixturePlans(const estimator::PlanOptions& base) {
+  std::vector<estimator::Plan> plans;
+  for (const auto& Q : FixtureMountings()) {
+    estimator::PlanOptions o = base;
+    o.Q = Q;
+    plans.push_back(estimator::ComputePlan(o));
+  }
+  return plans;
+}
+
+// Fixture number `run` of a sequence: 2 + run % 3 blocks, their mountings
+// FixtureMountings() from index `run` on (so consecutive blocks differ).
+inline FixtureOutcome RunNthFixture(int run, const std::vector<estimator::Plan>& plans, double sigma,
+                                    const reference::Draw& draw, std::mt19937_64& rng) {
+  const std::vector<Eigen::Matrix3d> mountings = FixtureMountings();
+  const int n = 2 + run % 3;
+  std::vector<Eigen::Matrix3d> q;
+  std::vector<const estimator::Plan*> p;
+  for (int b = 0; b < n; ++b) {
+    const size_t m = size_t(run + b) % mountings.size();
+    q.push_back(mountings[m]);
+    p.push_back(&plans[m]);
+  }
+  return RunFixture(reference::RandomFixture(rng, draw, q), p, sigma, rng);
 }
 
 }  // namespace standcal::testing
