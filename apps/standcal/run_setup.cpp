@@ -1,5 +1,7 @@
 #include "run_setup.hpp"
 
+#include <fmt/format.h>
+
 #include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -48,6 +50,15 @@ Result<RunSetup> PrepareRun(const std::string& name, const CommandArgs& a, bool 
   } catch (const config::ConfigError& e) {
     return MakeError(Error::Code::kInvalidArgument, std::string("configuration error: ") + e.what());
   }
+  // The run measures one block in this version (docs/configuration.md,
+  // "Several blocks"): said before the data directory is touched. A queued
+  // run of such a file is refused by the run itself.
+  if (!daemon_mode && setup.config.blocks.size() > 1)
+    return MakeError(Error::Code::kInvalidArgument,
+                     fmt::format("{}: blocks: {} blocks are configured: this version's `standcal run` measures one "
+                                 "block; `standcal plan --config {} --out DIR` computes their shared plan "
+                                 "(docs/configuration.md, \"Several blocks\")",
+                                 a.config, setup.config.blocks.size(), a.config));
   spdlog::set_default_logger(spdlog::stderr_color_mt("standcal"));
   spdlog::set_pattern(daemon_mode ? "%l: %v" : "%H:%M:%S %l: %v");  // the journal adds its own time stamps
   if (!daemon_mode) spdlog::set_level(spdlog::level::warn);

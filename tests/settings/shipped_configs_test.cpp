@@ -37,3 +37,16 @@ TEST_CASE("shipped configs: the command-set example serves its own descriptions 
   // The saturation check follows the 24-bit channels (not int32 counts).
   CHECK(c.checks.accel_abs_max == Approx(8388607 * 2e-6).epsilon(1e-9));
 }
+
+TEST_CASE("shipped configs: the several-blocks demo lists three blocks, each simulated, each with its own mounting") {
+  const std::string dir = STANDCAL_SHIPPED_CONFIG_DIR;
+  const settings::DaemonConfig c = settings::LoadDaemonConfig(dir + "/demo-blocks.yaml");
+  REQUIRE(c.blocks.size() == 3);
+  CHECK(c.blocks[0].serial == "SIM-0001");
+  CHECK(c.blocks[2].serial == "SIM-0003");
+  CHECK(c.hardware.simulator.BlockCount() == 3);
+  for (size_t i = 0; i < 3; ++i) CHECK((c.blocks[i].plan.Q - c.hardware.simulator.Block(i).Q).norm() == 0);
+  CHECK((c.blocks[1].plan.Q - c.blocks[0].plan.Q).norm() > 1);
+  CHECK(c.blocks[2].plan.envelope.bias_max == 0.05);
+  CHECK(c.blocks[1].plan.envelope.bias_max == 0.1);
+}
