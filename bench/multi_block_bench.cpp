@@ -102,6 +102,9 @@ int main(int argc, char** argv) {
                 plan.run_time.total_s, singles.c_str(), plan.single_total_s,
                 plan.run_time.total_s / plan.single_total_s, per_block / identity_single_s,
                 per_block / (plan.single_total_s / double(n)), seconds);
+    if (!plan.exchange_status.empty())
+      std::printf("   pool %d positions, pool search %d, whole-grid exchange: %s\n", plan.pool_positions,
+                  plan.searched_positions, plan.exchange_status.c_str());
     std::string line = "  N=" + std::to_string(n) + ":";
     for (int k = 0; k < 3; ++k) {
       double best = -1;

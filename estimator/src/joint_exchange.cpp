@@ -42,6 +42,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <numeric>
 
 #include "separable_regressor.hpp"
@@ -97,7 +98,6 @@ class Exchange {
     for (size_t j = 0; j < set.candidates.size(); ++j)
       members_[size_t(fill[size_t(PointOf(set.candidates[j]))]++)] = int(j);
     slot_.assign(set.candidates.size(), -1);
-    score_.assign(points, 0.0);
   }
 
   int points() const { return na_ * nb_; }
@@ -142,15 +142,11 @@ class Exchange {
     return s;
   }
 
-  // The grid points outside the set and not just removed (`excluded`) that
-  // the violated targets' duals price best: Σ over the violated k and the
-  // point's candidates of (|f̄ᵀy_k| − 1)/B_k when positive, the rate at
-  // which weight there would lower the penalty. At most `count`, best first
-  // (ties: lower index first).
-  template <typename Excluded>
-  std::vector<int> Price(const std::vector<int>& violated, const std::vector<Solved>& st, int count,
-                         Excluded excluded) {
-    std::fill(score_.begin(), score_.end(), 0.0);
+  // Adds to score[g], for every grid point g, the rate at which weight
+  // there would lower the penalty of the violated targets `violated` (with
+  // their duals y): Σ over them and the point's candidates of
+  // (|f̄ᵀy_k| − 1)/B_k when positive.
+  void Score(const std::vector<int>& violated, const std::vector<const Vector18*>& y_of, double* score) {
     const int V = int(violated.size());
     // Per violated target, group and sign of M_p: C with f̄ᵀy/B_k = A(α)ᵀ C B(β).
     coef_.resize(size_t(V) * 6);
@@ -159,7 +155,7 @@ class Exchange {
       const int k = violated[size_t(v)];
       const double inv = 1.0 / budget_[size_t(k)];
       thr_[size_t(v)] = inv;
-      const Vector18 y = st[size_t(k)].lambda * inv;
+      const Vector18 y = *y_of[size_t(v)] * inv;
       for (int p = 0; p < 3; ++p)
         for (int m = 0; m < 2; ++m)
           coef_[size_t(v) * 6 + size_t(p) * 2 + size_t(m)] = internal::DotCoef(factored_, y, p, m);
@@ -172,7 +168,7 @@ class Exchange {
         const Eigen::RowVector3d rr = internal::RowOf(coef_[c], ca, sa);
         rows_[3 * c] = rr(0), rows_[3 * c + 1] = rr(1), rows_[3 * c + 2] = rr(2);
       }
-      double* row = score_.data() + size_t(i) * size_t(nb_);
+      double* row = score + size_t(i) * size_t(nb_);
       for (int64_t q = runs_.row_start[size_t(i)]; q < runs_.row_start[size_t(i) + 1]; ++q) {
         const internal::Run& run = runs_.runs[size_t(q)];
         const size_t cls = size_t(run.group) * 2 + size_t(run.minus);
@@ -185,17 +181,6 @@ class Exchange {
         }
       }
     }
-    scored_.clear();
-    for (int g = 0; g < points(); ++g)
-      if (score_[size_t(g)] > 0 && !excluded(g)) scored_.push_back({score_[size_t(g)], g});
-    auto better = [](const std::pair<double, int>& x, const std::pair<double, int>& y) {
-      return x.first > y.first || (x.first == y.first && x.second < y.second);
-    };
-    const size_t top = std::min(scored_.size(), size_t(count));
-    std::partial_sort(scored_.begin(), scored_.begin() + long(top), scored_.end(), better);
-    std::vector<int> out;
-    for (size_t i = 0; i < top; ++i) out.push_back(scored_[i].second);
-    return out;
   }
 
   int PointOf(const Candidate& c) const { return c.alpha_index * nb_ + c.beta_index; }
@@ -220,8 +205,6 @@ class Exchange {
   std::vector<int> members_;  // candidate indices, grouped by grid point
   std::vector<int> slot_;     // candidate → regressors_ index (computed on first use)
   std::vector<Vector18, Eigen::aligned_allocator<Vector18>> regressors_;
-  std::vector<double> score_;  // per grid point
-  std::vector<std::pair<double, int>> scored_;
   std::vector<internal::Coef, Eigen::aligned_allocator<internal::Coef>> coef_;  // pricing scratch
   std::vector<double> thr_, rows_;
   long solves_ = 0;
@@ -233,20 +216,83 @@ class Exchange {
 ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vector18>& targets,
                                  const std::vector<double>& budget, const std::vector<std::vector<long>>& starts,
                                  double seconds, int max_moves) {
+  return WholeGridExchange(std::vector<ExchangeBlock>{ExchangeBlock{&set, targets, budget}}, starts, seconds,
+                           max_moves);
+}
+
+ExchangeResult WholeGridExchange(const std::vector<ExchangeBlock>& blocks, const std::vector<std::vector<long>>& starts,
+                                 double seconds, int max_moves) {
   const auto t0 = Clock::now();
   ExchangeResult r;
   if (!starts.empty()) r.positions = starts.front();
-  if (long(set.candidates.size()) > kExchangeMaxCandidates) {
-    r.status = "skipped";
-    return r;
-  }
-  if (starts.empty() || seconds <= 0) {
+  for (const auto& b : blocks)
+    if (long(b.set->candidates.size()) > kExchangeMaxCandidates) {
+      r.status = "skipped";
+      return r;
+    }
+  if (blocks.empty() || starts.empty() || seconds <= 0) {
     r.status = "nothing to do";
     return r;
   }
-  Exchange x(set, targets, budget);
-  const int K = x.K();
-  const int G = x.points();
+  // One Exchange per block; the search's targets are the (block, target)
+  // pairs, block-major: pair i is target loc[i] of block blk[i].
+  const int B = int(blocks.size());
+  std::vector<std::unique_ptr<Exchange>> xs;
+  std::vector<int> blk, loc;
+  for (int b = 0; b < B; ++b) {
+    xs.push_back(
+        std::make_unique<Exchange>(*blocks[size_t(b)].set, blocks[size_t(b)].targets, blocks[size_t(b)].budget));
+    for (int k = 0; k < xs.back()->K(); ++k) blk.push_back(b), loc.push_back(k);
+  }
+  const int K = int(blk.size());
+  const int G = xs[0]->points();
+  for (const auto& x : xs)
+    if (x->points() != G) {
+      r.status = "blocks on different grids";
+      return r;
+    }
+  auto budget_of = [&](int i) { return blocks[size_t(blk[size_t(i)])].budget[size_t(loc[size_t(i)])]; };
+  auto excess = [&](int i, double value) { return xs[size_t(blk[size_t(i)])]->Excess(loc[size_t(i)], value); };
+  auto has_candidates = [&](long g) {
+    for (const auto& x : xs)
+      if (x->HasCandidates(g)) return true;
+    return false;
+  };
+  using BlockColumns = std::vector<Columns>;  // per block
+  auto columns_of = [&](const std::vector<int>& positions, BlockColumns& c) {
+    for (int b = 0; b < B; ++b) xs[size_t(b)]->ColumnsOf(positions, c[size_t(b)]);
+  };
+  auto solve = [&](int i, const BlockColumns& c, const internal::SubsetBasis& warm) {
+    const size_t b = size_t(blk[size_t(i)]);
+    return xs[b]->Solve(loc[size_t(i)], c[b], warm);
+  };
+  std::vector<double> score(size_t(G), 0.0);
+  std::vector<std::pair<double, int>> scored;
+  // The grid points outside the set and not just removed (`excluded`) that
+  // the violated pairs' duals price best (Exchange::Score, summed over the
+  // blocks). At most `count`, best first (ties: lower index first).
+  auto price = [&](const std::vector<int>& violated, const std::vector<Solved>& s, int count, auto excluded) {
+    std::fill(score.begin(), score.end(), 0.0);
+    std::vector<int> local;
+    std::vector<const Vector18*> y;
+    for (int b = 0; b < B; ++b) {
+      local.clear(), y.clear();
+      for (int i : violated)
+        if (blk[size_t(i)] == b) local.push_back(loc[size_t(i)]), y.push_back(&s[size_t(i)].lambda);
+      if (!local.empty()) xs[size_t(b)]->Score(local, y, score.data());
+    }
+    scored.clear();
+    for (int g = 0; g < G; ++g)
+      if (score[size_t(g)] > 0 && !excluded(g)) scored.push_back({score[size_t(g)], g});
+    auto better = [](const std::pair<double, int>& p, const std::pair<double, int>& q) {
+      return p.first > q.first || (p.first == q.first && p.second < q.second);
+    };
+    const size_t top = std::min(scored.size(), size_t(count));
+    std::partial_sort(scored.begin(), scored.begin() + long(top), scored.end(), better);
+    std::vector<int> out;
+    for (size_t i = 0; i < top; ++i) out.push_back(scored[i].second);
+    return out;
+  };
 
   constexpr int kProbes = 32;       // whole-grid positions tried exactly per move
   constexpr int kTabu = 6;          // moves during which a swapped pair may not swap back
@@ -258,26 +304,26 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
   std::vector<int> added_at(size_t(G), -1000), removed_at(size_t(G), -1000);
   std::vector<char> in(size_t(G), 0);  // cur's members (the set before the move under evaluation)
 
-  Columns cols, rest_cols, probe_cols;
+  BlockColumns cols(static_cast<size_t>(B)), rest_cols(static_cast<size_t>(B)), probe_cols(static_cast<size_t>(B));
   std::vector<Solved> st(static_cast<size_t>(K)), st_rest(static_cast<size_t>(K));
   // Every target on `cur`, warm-started from its last basis.
   auto solve_all = [&]() {
-    x.ColumnsOf(cur, cols);
-    for (int k = 0; k < K; ++k) st[size_t(k)] = x.Solve(k, cols, st[size_t(k)].basis);
+    columns_of(cur, cols);
+    for (int k = 0; k < K; ++k) st[size_t(k)] = solve(k, cols, st[size_t(k)].basis);
   };
   auto penalty = [&](const std::vector<Solved>& s) {
     double phi = 0;
-    for (int k = 0; k < K; ++k) phi += x.Excess(k, s[size_t(k)].value);
+    for (int k = 0; k < K; ++k) phi += excess(k, s[size_t(k)].value);
     return phi;
   };
   // The targets on cur without its member `out` (only those using it re-solved).
   auto solve_rest = [&](int out) {
     std::vector<int> rest = cur;
     rest.erase(rest.begin() + out);
-    x.ColumnsOf(rest, rest_cols);
+    columns_of(rest, rest_cols);
     for (int k = 0; k < K; ++k)
       st_rest[size_t(k)] =
-          st[size_t(k)].Uses(cur[size_t(out)]) ? x.Solve(k, rest_cols, st[size_t(k)].basis) : st[size_t(k)];
+          st[size_t(k)].Uses(cur[size_t(out)]) ? solve(k, rest_cols, st[size_t(k)].basis) : st[size_t(k)];
   };
   // The members of cur (solved in st) ranked by what their loss costs: Φ
   // first, then the total load Σ_k v_k/B_k, so that among the drops that keep
@@ -292,7 +338,7 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
     for (int u = 0; u < int(cur.size()); ++u) {
       solve_rest(u);
       double load = 0;
-      for (int k = 0; k < K; ++k) load += st_rest[size_t(k)].value / budget[size_t(k)];
+      for (int k = 0; k < K; ++k) load += st_rest[size_t(k)].value / budget_of(k);
       drops.push_back({penalty(st_rest), load, u});
     }
     std::stable_sort(drops.begin(), drops.end(),
@@ -306,7 +352,7 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
   for (const auto& start : starts) {
     cur.clear();
     for (long g : start)
-      if (x.HasCandidates(g)) cur.push_back(int(g));
+      if (has_candidates(g)) cur.push_back(int(g));
     std::sort(cur.begin(), cur.end());
     cur.erase(std::unique(cur.begin(), cur.end()), cur.end());
     if (cur.empty()) continue;
@@ -377,18 +423,24 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
         solve_rest(out);
         std::vector<int> violated;
         for (int k = 0; k < K; ++k)
-          if (x.Excess(k, st_rest[size_t(k)].value) > 0) violated.push_back(k);
+          if (excess(k, st_rest[size_t(k)].value) > 0) violated.push_back(k);
         if (violated.empty()) continue;  // cannot happen: cur itself is over budget
-        const std::vector<int> probes = x.Price(violated, st_rest, kProbes, [&](int g) {
+        const std::vector<int> probes = price(violated, st_rest, kProbes, [&](int g) {
           return in[size_t(g)] || iteration - removed_at[size_t(g)] < kTabu;
         });
         // Adding a probe only lowers v_k: the targets within budget stay within.
+        // Only the blocks with a violated target need the probe's columns.
+        std::vector<char> needs(size_t(B), 0);
+        for (int k : violated) needs[size_t(blk[size_t(k)])] = 1;
         for (int q : probes) {
-          probe_cols = rest_cols;
-          x.AddColumns(q, probe_cols);
+          for (int b = 0; b < B; ++b)
+            if (needs[size_t(b)]) {
+              probe_cols[size_t(b)] = rest_cols[size_t(b)];
+              xs[size_t(b)]->AddColumns(q, probe_cols[size_t(b)]);
+            }
           double phi = 0;
           for (int k : violated) {
-            phi += x.Excess(k, x.Solve(k, probe_cols, st_rest[size_t(k)].basis).value);
+            phi += excess(k, solve(k, probe_cols, st_rest[size_t(k)].basis).value);
             if (phi >= move_phi - 1e-12) break;  // cannot beat the best move
           }
           if (phi < move_phi - 1e-12) {
@@ -429,8 +481,7 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
   }
   std::sort(r.positions.begin(), r.positions.end());
   r.iterations = iteration;
-  r.lp_solves = x.solves();
-  r.lp_failures = x.failures();
+  for (const auto& x : xs) r.lp_solves += x->solves(), r.lp_failures += x->failures();
   r.seconds = Since(t0);
   r.status = timed_out ? "time limit" : out_of_moves ? "move limit" : "stalled";
   return r;

@@ -14,6 +14,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "joint_exchange.hpp"
 #include "standcal/estimator/joint_plan.hpp"
 
 namespace standcal::estimator {
@@ -32,6 +33,10 @@ constexpr double kExactSlack = 1e-6;
 // about this many, besides the single plans and the own supports.
 constexpr long kPoolPositions = 3000;
 constexpr int kRestarts = 24;
+// The whole-grid exchange's budgets: (1 + tolerance)·opt, or opt for the
+// targets kept at their optimum, times this much for the subset simplex's
+// rounding (the certified re-solve allows kExactSlack).
+constexpr double kExchangeSlack = 1e-8;
 
 bool SameGrid(const Grid& a, const Grid& b) {
   auto same = [](const GridAxis& x, const GridAxis& y) {
@@ -454,8 +459,45 @@ MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, con
     const int restarts = std::min(kRestarts, std::max(o.joint.restarts, 1)) + int(blocks.size());
     const std::vector<Point> found = ms.Search(restarts, search.swap_moves, prefer, rng);
     if (!found.empty() && found.size() < chosen.size()) chosen = found;
+    out.searched_positions = int(chosen.size());
+  }
+  // The whole-grid exchange (joint_exchange.hpp) for every block at once,
+  // from the pool search's set and from the union of the single plans: it
+  // reaches positions of the whole grid that no pool holds, which a block
+  // whose mounting shares few positions with the others needs.
+  std::vector<Point> searched = chosen;
+  if (o.joint.joint && search.exchange && o.joint.exchange_time_limit_s > 0) {
+    std::vector<ExchangeBlock> xb(blocks.size());
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      xb[b].set = &sets[b];
+      for (const auto& t : own[b].targets) {
+        const bool exact = exact_stand && b == 0 && IsStandTarget(t.target.a);
+        xb[b].targets.push_back(t.target.a);
+        xb[b].budget.push_back(t.guaranteed_error * (1 + (exact ? 0.0 : std::max(o.joint.tolerance, 0.0))) *
+                               (1 + kExchangeSlack));
+      }
+    }
+    const long nb = o.grid.beta.Count();
+    auto keys = [&](const std::vector<Point>& ps) {
+      std::vector<long> k;
+      for (const Point& p : ps) k.push_back(long(p.first) * nb + p.second);
+      return k;
+    };
+    const ExchangeResult x = WholeGridExchange(xb, {keys(chosen), keys(fallback)}, o.joint.exchange_time_limit_s,
+                                               o.joint.exchange_max_moves);
+    out.exchange_status = fmt::format("{} after {} moves, {} subset LPs, {:.1f} s; {} of 2 starts within budget",
+                                      x.status, x.iterations, x.lp_solves, x.seconds, x.starts);
+    if (!x.positions.empty() && x.positions.size() < chosen.size()) {
+      chosen.clear();
+      for (long k : x.positions) chosen.push_back({int(k / nb), int(k % nb)});
+    }
   }
   std::string bad = Finish(blocks, sets, own_ptr, chosen, exact_stand, out);
+  if (!bad.empty() && chosen != searched) {
+    out.message = "the certified re-solve refused the exchanged set (" + bad + "); fell back to the searched set";
+    chosen = searched;
+    bad = Finish(blocks, sets, own_ptr, chosen, exact_stand, out);
+  }
   if (!bad.empty() && chosen != fallback) {
     out.message = "the certified re-solve refused the searched set (" + bad + "); fell back to the single plans' union";
     bad = Finish(blocks, sets, own_ptr, fallback, exact_stand, out);

@@ -19,8 +19,11 @@
 // target) over its columns in the pool, exactly as the single-block search
 // (joint_plan.hpp, step 3), and randomised greedy removal from the pool
 // (fixed seed; the first restarts keep one block's single plan to the end),
-// then a plateau local search of swap moves; the smallest set; then every block
-// re-solved on the chosen positions. The union of the single plans is always
+// then a plateau local search of swap moves; the smallest set; then the
+// whole-grid exchange of joint_exchange.hpp over every block's targets at once
+// (positions anywhere on the grid, priced by the violated (block, target)
+// pairs' duals, accepted by exact subset LPs), from that set and from the
+// single plans' union; then every block re-solved on the chosen positions. The union of the single plans is always
 // within tolerance, so it is the fallback.
 #include <string>
 #include <vector>
@@ -46,8 +49,10 @@ struct MultiBlockPlan {
   std::vector<Plan> single_plans;
   std::vector<RunTime> single_run_times;
   double single_total_s = 0;
-  int pool_positions = 0;  // positions of the search's pool
-  double seconds = 0;      // wall seconds of the whole computation
+  int pool_positions = 0;       // positions of the search's pool
+  int searched_positions = 0;   // positions the pool search found (before the exchange)
+  std::string exchange_status;  // the whole-grid exchange's ("" when it did not run)
+  double seconds = 0;           // wall seconds of the whole computation
 };
 
 // One PlanOptions per block: Q, bounds.u12/u13/u23 and envelope may differ;
@@ -64,6 +69,10 @@ struct MultiBlockOptions {
   // stand's bound (the best block's) is never wider than a single run of
   // that block gives. List the reference block first.
   bool stand_at_optimum = true;
+  // The whole-grid exchange for all blocks at once after the pool search
+  // (plan.exchange_time_limit_s and plan.exchange_max_moves; none when the
+  // time limit is 0).
+  bool exchange = true;
 };
 
 // The shared plan of 1–kMaxBlocks blocks. With one block the result is
