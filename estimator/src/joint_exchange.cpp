@@ -221,7 +221,7 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
 }
 
 ExchangeResult WholeGridExchange(const std::vector<ExchangeBlock>& blocks, const std::vector<std::vector<long>>& starts,
-                                 double seconds, int max_moves) {
+                                 double seconds, int max_moves, bool grow) {
   const auto t0 = Clock::now();
   ExchangeResult r;
   if (!starts.empty()) r.positions = starts.front();
@@ -298,6 +298,7 @@ ExchangeResult WholeGridExchange(const std::vector<ExchangeBlock>& blocks, const
   constexpr int kTabu = 6;          // moves during which a swapped pair may not swap back
   constexpr int kStall = 40;        // moves without a new lowest penalty before giving up
   constexpr int kDropAttempts = 3;  // walks from one within-budget set, each from another drop
+  constexpr int kGrowStalls = 6;    // positions added in a row without lowering Φ while growing a start
   constexpr double kWithin = 1e-9;  // penalty counted as 0 (Clp, which certifies the result, works to 1e-7)
 
   std::vector<int> cur;
@@ -357,6 +358,54 @@ ExchangeResult WholeGridExchange(const std::vector<ExchangeBlock>& blocks, const
     cur.erase(std::unique(cur.begin(), cur.end()), cur.end());
     if (cur.empty()) continue;
     solve_all();
+    if (grow && !(penalty(st) <= kWithin)) {
+      // Grow the start: add the whole-grid position that lowers Φ most (the
+      // best-priced kProbes tried exactly) until every target is within budget.
+      const size_t limit = cur.size() + 4 * kNumParameters;
+      double phi = penalty(st);
+      int stalls = 0;
+      while (phi > kWithin && cur.size() < limit) {
+        std::vector<int> violated;
+        for (int k = 0; k < K; ++k)
+          if (excess(k, st[size_t(k)].value) > 0) violated.push_back(k);
+        const std::vector<int> probes =
+            price(violated, st, kProbes, [&](int g) { return std::binary_search(cur.begin(), cur.end(), g); });
+        std::vector<char> needs(size_t(B), 0);
+        for (int k : violated) needs[size_t(blk[size_t(k)])] = 1;
+        int add = -1;
+        double add_phi = phi;
+        for (int q : probes) {
+          for (int b = 0; b < B; ++b)
+            if (needs[size_t(b)]) {
+              probe_cols[size_t(b)] = cols[size_t(b)];
+              xs[size_t(b)]->AddColumns(q, probe_cols[size_t(b)]);
+            }
+          double p = 0;
+          for (int k : violated) {
+            p += excess(k, solve(k, probe_cols, st[size_t(k)].basis).value);
+            if (p >= add_phi - 1e-12) break;
+          }
+          if (p < add_phi - 1e-12) add_phi = p, add = q;
+        }
+        // No single probe lowers Φ (a degenerate vertex: the dual prices
+        // columns that enter at step 0): add the best-priced one anyway, a
+        // few times in a row, since adding never raises Φ and the descent
+        // drops what is not needed.
+        if (add < 0 && !probes.empty() && ++stalls <= kGrowStalls) add = probes.front();
+        if (add < 0) {
+          if (Debug())
+            std::fprintf(stderr, "joint exchange: grow stalled: %zu violated, %zu probes, penalty %.4g\n",
+                         violated.size(), probes.size(), phi);
+          break;
+        }
+        if (add_phi < phi - 1e-12) stalls = 0;
+        cur.insert(std::lower_bound(cur.begin(), cur.end(), add), add);
+        solve_all();
+        phi = penalty(st);
+      }
+      if (Debug())
+        std::fprintf(stderr, "joint exchange: a start grown to %zu positions, penalty %.4g\n", cur.size(), phi);
+    }
     if (!(penalty(st) <= kWithin)) {
       if (Debug()) std::fprintf(stderr, "joint exchange: a start of %zu positions is not within budget\n", cur.size());
       continue;

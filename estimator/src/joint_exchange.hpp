@@ -48,8 +48,11 @@ struct ExchangeBlock {
 // within budget when every target of every block is, each block's targets
 // using only that block's candidates at the set's positions; a grid point is
 // priced by the sum over the violated (block, target) pairs of its rate, over
-// that block's candidates there. With one block it is the search above.
+// that block's candidates there. With one block and grow false it is the
+// search above. grow: a start not within budget is first grown, adding the
+// whole-grid position that lowers the penalty most (priced as the moves'
+// probes) until it is, instead of being skipped.
 ExchangeResult WholeGridExchange(const std::vector<ExchangeBlock>& blocks, const std::vector<std::vector<long>>& starts,
-                                 double seconds, int max_moves = 0);
+                                 double seconds, int max_moves = 0, bool grow = false);
 
 }  // namespace standcal::estimator

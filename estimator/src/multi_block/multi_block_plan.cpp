@@ -33,6 +33,9 @@ constexpr double kExactSlack = 1e-6;
 // about this many, besides the single plans and the own supports.
 constexpr long kPoolPositions = 3000;
 constexpr int kRestarts = 24;
+// At tolerance > 0, a pair counts towards a position's popularity when its
+// dual slack there is at most this many tolerances (the LPs' columns: 2).
+constexpr double kPopularSlack = 1.0;
 // The whole-grid exchange's budgets: (1 + tolerance)·opt, or opt for the
 // targets kept at their optimum, times this much for the subset simplex's
 // rounding (the certified re-solve allows kExactSlack).
@@ -99,6 +102,11 @@ class MultiSearch {
     const Grid& g = sets[0].grid;
     nb_ = g.beta.Count();
     const double slack = tol_ <= 0 ? kTightSlack : std::max(2 * tol_, kTightSlack);
+    // At tolerance > 0 a position is popular for the (block, target) pairs
+    // whose columns there the LPs may use (within `slack`), not only the
+    // exactly tight ones: a position nearly tight for several blocks at once
+    // is what a shared plan of mountings with few common tight positions needs.
+    const double popular_slack = tol_ <= 0 ? kTightSlack : tol_ * kPopularSlack;
     // Duals normalised to feasibility on each block's grid, popularity of each position.
     lambda_.resize(sets.size());
     std::unordered_map<long, int> popularity;
@@ -114,7 +122,7 @@ class MultiSearch {
       for (const auto& c : sets[b].candidates) {
         const Vector18 f = sets[b].RegressorOf(c);
         for (size_t k = 0; k < targets.size(); ++k)
-          if (1.0 - std::abs(f.dot(lambda_[b][k])) <= kTightSlack) mask[Key(c)] |= 1u << k;
+          if (1.0 - std::abs(f.dot(lambda_[b][k])) <= popular_slack) mask[Key(c)] |= 1u << k;
       }
       for (const auto& [key, m] : mask) popularity[key] += __builtin_popcount(m);
     }
@@ -483,10 +491,33 @@ MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, con
       for (const Point& p : ps) k.push_back(long(p.first) * nb + p.second);
       return k;
     };
-    const ExchangeResult x = WholeGridExchange(xb, {keys(chosen), keys(fallback)}, o.joint.exchange_time_limit_s,
-                                               o.joint.exchange_max_moves);
-    out.exchange_status = fmt::format("{} after {} moves, {} subset LPs, {:.1f} s; {} of 2 starts within budget",
-                                      x.status, x.iterations, x.lp_solves, x.seconds, x.starts);
+    // Starts: the pool search's set, the single plans' union, and each
+    // block's single plan grown until every block is within budget (the
+    // largest single plan first: the hardest block's positions are the ones
+    // the others can least do without).
+    std::vector<std::vector<long>> starts{keys(chosen), keys(fallback)};
+    std::vector<size_t> by_size(blocks.size());
+    std::iota(by_size.begin(), by_size.end(), size_t(0));
+    std::stable_sort(by_size.begin(), by_size.end(), [&](size_t a, size_t b) {
+      return out.single_plans[a].positions.size() > out.single_plans[b].positions.size();
+    });
+    // With block 1's stand targets at their optimum their own supports join
+    // each start (a single position seldom lowers a target held at its
+    // optimum, so growing alone stalls there).
+    std::vector<Point> stand_supports;
+    for (const auto& t : own[0].targets)
+      if (exact_stand && IsStandTarget(t.target.a))
+        for (const auto& w : t.weights) stand_supports.push_back(PointOf(o.grid, w.alpha_deg, w.beta_deg));
+    for (size_t b : by_size) {
+      std::vector<Point> start = PointsOf(o.grid, out.single_plans[b].positions);
+      start.insert(start.end(), stand_supports.begin(), stand_supports.end());
+      starts.push_back(keys(start));
+    }
+    // More blocks, more targets over budget after each drop: moves in proportion.
+    const int moves = o.joint.exchange_max_moves * int(blocks.size());
+    const ExchangeResult x = WholeGridExchange(xb, starts, o.joint.exchange_time_limit_s, moves, true);
+    out.exchange_status = fmt::format("{} after {} moves, {} subset LPs, {:.1f} s; {} of {} starts within budget",
+                                      x.status, x.iterations, x.lp_solves, x.seconds, x.starts, starts.size());
     if (!x.positions.empty() && x.positions.size() < chosen.size()) {
       chosen.clear();
       for (long k : x.positions) chosen.push_back({int(k / nb), int(k % nb)});
