@@ -259,12 +259,21 @@ ExchangeResult WholeGridExchange(const std::vector<ExchangeBlock>& blocks, const
     return false;
   };
   using BlockColumns = std::vector<Columns>;  // per block
+  BlockColumns cols(static_cast<size_t>(B)), rest_cols(static_cast<size_t>(B)), probe_cols(static_cast<size_t>(B));
   auto columns_of = [&](const std::vector<int>& positions, BlockColumns& c) {
     for (int b = 0; b < B; ++b) xs[size_t(b)]->ColumnsOf(positions, c[size_t(b)]);
   };
   auto solve = [&](int i, const BlockColumns& c, const internal::SubsetBasis& warm) {
     const size_t b = size_t(blk[size_t(i)]);
     return xs[b]->Solve(loc[size_t(i)], c[b], warm);
+  };
+  // probe_cols: `base` and the position q, for the blocks of the pairs `violated` (the only ones solved on it).
+  auto probe_columns = [&](const std::vector<int>& violated, const BlockColumns& base, int q) {
+    std::vector<char> needs(size_t(B), 0);
+    for (int k : violated) needs[size_t(blk[size_t(k)])] = 1;
+    for (int b = 0; b < B; ++b)
+      if (needs[size_t(b)])
+        probe_cols[size_t(b)] = base[size_t(b)], xs[size_t(b)]->AddColumns(q, probe_cols[size_t(b)]);
   };
   std::vector<double> score(size_t(G), 0.0);
   std::vector<std::pair<double, int>> scored;
@@ -305,7 +314,6 @@ ExchangeResult WholeGridExchange(const std::vector<ExchangeBlock>& blocks, const
   std::vector<int> added_at(size_t(G), -1000), removed_at(size_t(G), -1000);
   std::vector<char> in(size_t(G), 0);  // cur's members (the set before the move under evaluation)
 
-  BlockColumns cols(static_cast<size_t>(B)), rest_cols(static_cast<size_t>(B)), probe_cols(static_cast<size_t>(B));
   std::vector<Solved> st(static_cast<size_t>(K)), st_rest(static_cast<size_t>(K));
   // Every target on `cur`, warm-started from its last basis.
   auto solve_all = [&]() {
@@ -370,16 +378,10 @@ ExchangeResult WholeGridExchange(const std::vector<ExchangeBlock>& blocks, const
           if (excess(k, st[size_t(k)].value) > 0) violated.push_back(k);
         const std::vector<int> probes =
             price(violated, st, kProbes, [&](int g) { return std::binary_search(cur.begin(), cur.end(), g); });
-        std::vector<char> needs(size_t(B), 0);
-        for (int k : violated) needs[size_t(blk[size_t(k)])] = 1;
         int add = -1;
         double add_phi = phi;
         for (int q : probes) {
-          for (int b = 0; b < B; ++b)
-            if (needs[size_t(b)]) {
-              probe_cols[size_t(b)] = cols[size_t(b)];
-              xs[size_t(b)]->AddColumns(q, probe_cols[size_t(b)]);
-            }
+          probe_columns(violated, cols, q);
           double p = 0;
           for (int k : violated) {
             p += excess(k, solve(k, probe_cols, st[size_t(k)].basis).value);
@@ -392,12 +394,7 @@ ExchangeResult WholeGridExchange(const std::vector<ExchangeBlock>& blocks, const
         // few times in a row, since adding never raises Φ and the descent
         // drops what is not needed.
         if (add < 0 && !probes.empty() && ++stalls <= kGrowStalls) add = probes.front();
-        if (add < 0) {
-          if (Debug())
-            std::fprintf(stderr, "joint exchange: grow stalled: %zu violated, %zu probes, penalty %.4g\n",
-                         violated.size(), probes.size(), phi);
-          break;
-        }
+        if (add < 0) break;
         if (add_phi < phi - 1e-12) stalls = 0;
         cur.insert(std::lower_bound(cur.begin(), cur.end(), add), add);
         solve_all();
@@ -478,15 +475,8 @@ ExchangeResult WholeGridExchange(const std::vector<ExchangeBlock>& blocks, const
           return in[size_t(g)] || iteration - removed_at[size_t(g)] < kTabu;
         });
         // Adding a probe only lowers v_k: the targets within budget stay within.
-        // Only the blocks with a violated target need the probe's columns.
-        std::vector<char> needs(size_t(B), 0);
-        for (int k : violated) needs[size_t(blk[size_t(k)])] = 1;
         for (int q : probes) {
-          for (int b = 0; b < B; ++b)
-            if (needs[size_t(b)]) {
-              probe_cols[size_t(b)] = rest_cols[size_t(b)];
-              xs[size_t(b)]->AddColumns(q, probe_cols[size_t(b)]);
-            }
+          probe_columns(violated, rest_cols, q);
           double phi = 0;
           for (int k : violated) {
             phi += excess(k, solve(k, probe_cols, st_rest[size_t(k)].basis).value);

@@ -36,22 +36,18 @@ ExchangeResult WholeGridExchange(const AdmissibleSet& set, const std::vector<Vec
                                  const std::vector<double>& budget, const std::vector<std::vector<long>>& starts,
                                  double seconds, int max_moves = 0);
 
-// One block of a shared plan (docs/estimator.md §Several blocks): its
-// admissible set (every block's on the same grid), targets and budgets.
+// One block of a shared plan (docs/estimator.md §Several blocks; all on one grid).
 struct ExchangeBlock {
   const AdmissibleSet* set = nullptr;
   std::vector<Vector18> targets;
   std::vector<double> budget;
 };
 
-// The same search for several blocks read at the same positions: a set is
-// within budget when every target of every block is, each block's targets
-// using only that block's candidates at the set's positions; a grid point is
-// priced by the sum over the violated (block, target) pairs of its rate, over
-// that block's candidates there. With one block and grow false it is the
-// search above. grow: a start not within budget is first grown, adding the
-// whole-grid position that lowers the penalty most (priced as the moves'
-// probes) until it is, instead of being skipped.
+// The same search for blocks read at the same positions: within budget when
+// every target of every block is (on that block's candidates at the set's
+// positions); a grid point priced by the sum over the violated (block, target)
+// pairs. One block, grow false: the search above. grow: a start not within
+// budget is first grown (adding the best probe) until it is, not skipped.
 ExchangeResult WholeGridExchange(const std::vector<ExchangeBlock>& blocks, const std::vector<std::vector<long>>& starts,
                                  double seconds, int max_moves = 0, bool grow = false);
 

@@ -474,7 +474,9 @@ MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, con
   // reaches positions of the whole grid that no pool holds, which a block
   // whose mounting shares few positions with the others needs.
   std::vector<Point> searched = chosen;
-  if (o.joint.joint && search.exchange && o.joint.exchange_time_limit_s > 0) {
+  // Not at tolerance 0 (as the single-block search): measured on the demo's
+  // grid it found nothing smaller there and ran into its time limit.
+  if (o.joint.joint && search.exchange && o.joint.tolerance > 0 && o.joint.exchange_time_limit_s > 0) {
     std::vector<ExchangeBlock> xb(blocks.size());
     for (size_t b = 0; b < blocks.size(); ++b) {
       xb[b].set = &sets[b];

@@ -69,9 +69,9 @@ struct MultiBlockOptions {
   // stand's bound (the best block's) is never wider than a single run of
   // that block gives. List the reference block first.
   bool stand_at_optimum = true;
-  // The whole-grid exchange for all blocks at once after the pool search
-  // (plan.exchange_time_limit_s and plan.exchange_max_moves; none when the
-  // time limit is 0).
+  // The whole-grid exchange for all blocks at once after the pool search, at
+  // plan.tolerance > 0 (plan.exchange_time_limit_s; N × plan.exchange_max_moves
+  // moves; none when the time limit is 0).
   bool exchange = true;
 };
 
