@@ -118,6 +118,7 @@ TEST_CASE("multi-block plan: axis-permuted blocks share the stand positions", "[
   for (const auto& r : plan.single_run_times) singles += size_t(r.positions);
   CHECK(plan.positions.size() * 2 <= singles);
   CHECK(plan.run_time.total_s <= 0.5 * plan.single_total_s);
+  CHECK(plan.exchange_status.empty());  // no whole-grid exchange at tolerance 0
   // The stand's bound is the best block's: here at the identity block's own optimum.
   for (int k = 0; k < 3; ++k) {
     const std::string name = plan.blocks[0].targets[size_t(k)].target.name;
@@ -151,6 +152,11 @@ TEST_CASE("multi-block plan: a generic mounting within tolerance", "[multi_block
   CHECK(stand == 3);
   // Never worse than running the blocks one after the other.
   CHECK(plan.positions.size() <= size_t(plan.single_run_times[0].positions + plan.single_run_times[1].positions));
+  // At tolerance > 0 the whole-grid exchange runs after the pool search, and
+  // its set (certified above) is no larger than the pool search's.
+  CHECK(!plan.exchange_status.empty());
+  CHECK(plan.searched_positions > 0);
+  CHECK(plan.positions.size() <= size_t(plan.searched_positions));
 }
 
 TEST_CASE("multi-block plan: without plan.joint, the union of the blocks' per-target plans", "[multi_block]") {
