@@ -14,6 +14,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "joint_exchange.hpp"
 #include "standcal/estimator/joint_plan.hpp"
 
 namespace standcal::estimator {
@@ -32,6 +33,13 @@ constexpr double kExactSlack = 1e-6;
 // about this many, besides the single plans and the own supports.
 constexpr long kPoolPositions = 3000;
 constexpr int kRestarts = 24;
+// At tolerance > 0, a pair counts towards a position's popularity when its
+// dual slack there is at most this many tolerances (the LPs' columns: 2).
+constexpr double kPopularSlack = 1.0;
+// The whole-grid exchange's budgets: (1 + tolerance)·opt, or opt for the
+// targets kept at their optimum, times this much for the subset simplex's
+// rounding (the certified re-solve allows kExactSlack).
+constexpr double kExchangeSlack = 1e-8;
 
 bool SameGrid(const Grid& a, const Grid& b) {
   auto same = [](const GridAxis& x, const GridAxis& y) {
@@ -94,6 +102,11 @@ class MultiSearch {
     const Grid& g = sets[0].grid;
     nb_ = g.beta.Count();
     const double slack = tol_ <= 0 ? kTightSlack : std::max(2 * tol_, kTightSlack);
+    // At tolerance > 0 a position is popular for the (block, target) pairs
+    // whose columns there the LPs may use (within `slack`), not only the
+    // exactly tight ones: a position nearly tight for several blocks at once
+    // is what a shared plan of mountings with few common tight positions needs.
+    const double popular_slack = tol_ <= 0 ? kTightSlack : tol_ * kPopularSlack;
     // Duals normalised to feasibility on each block's grid, popularity of each position.
     lambda_.resize(sets.size());
     std::unordered_map<long, int> popularity;
@@ -109,7 +122,7 @@ class MultiSearch {
       for (const auto& c : sets[b].candidates) {
         const Vector18 f = sets[b].RegressorOf(c);
         for (size_t k = 0; k < targets.size(); ++k)
-          if (1.0 - std::abs(f.dot(lambda_[b][k])) <= kTightSlack) mask[Key(c)] |= 1u << k;
+          if (1.0 - std::abs(f.dot(lambda_[b][k])) <= popular_slack) mask[Key(c)] |= 1u << k;
       }
       for (const auto& [key, m] : mask) popularity[key] += __builtin_popcount(m);
     }
@@ -454,8 +467,70 @@ MultiBlockPlan ComputeMultiBlockPlan(const std::vector<PlanOptions>& blocks, con
     const int restarts = std::min(kRestarts, std::max(o.joint.restarts, 1)) + int(blocks.size());
     const std::vector<Point> found = ms.Search(restarts, search.swap_moves, prefer, rng);
     if (!found.empty() && found.size() < chosen.size()) chosen = found;
+    out.searched_positions = int(chosen.size());
+  }
+  // The whole-grid exchange (joint_exchange.hpp) for every block at once,
+  // from the pool search's set and from the union of the single plans: it
+  // reaches positions of the whole grid that no pool holds, which a block
+  // whose mounting shares few positions with the others needs.
+  std::vector<Point> searched = chosen;
+  // Not at tolerance 0 (as the single-block search): measured on the demo's
+  // grid it found nothing smaller there and ran into its time limit.
+  if (o.joint.joint && search.exchange && o.joint.tolerance > 0 && o.joint.exchange_time_limit_s > 0) {
+    std::vector<ExchangeBlock> xb(blocks.size());
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      xb[b].set = &sets[b];
+      for (const auto& t : own[b].targets) {
+        const bool exact = exact_stand && b == 0 && IsStandTarget(t.target.a);
+        xb[b].targets.push_back(t.target.a);
+        xb[b].budget.push_back(t.guaranteed_error * (1 + (exact ? 0.0 : std::max(o.joint.tolerance, 0.0))) *
+                               (1 + kExchangeSlack));
+      }
+    }
+    const long nb = o.grid.beta.Count();
+    auto keys = [&](const std::vector<Point>& ps) {
+      std::vector<long> k;
+      for (const Point& p : ps) k.push_back(long(p.first) * nb + p.second);
+      return k;
+    };
+    // Starts: the pool search's set, the single plans' union, and each
+    // block's single plan grown until every block is within budget (the
+    // largest single plan first: the hardest block's positions are the ones
+    // the others can least do without).
+    std::vector<std::vector<long>> starts{keys(chosen), keys(fallback)};
+    std::vector<size_t> by_size(blocks.size());
+    std::iota(by_size.begin(), by_size.end(), size_t(0));
+    std::stable_sort(by_size.begin(), by_size.end(), [&](size_t a, size_t b) {
+      return out.single_plans[a].positions.size() > out.single_plans[b].positions.size();
+    });
+    // With block 1's stand targets at their optimum their own supports join
+    // each start (a single position seldom lowers a target held at its
+    // optimum, so growing alone stalls there).
+    std::vector<Point> stand_supports;
+    for (const auto& t : own[0].targets)
+      if (exact_stand && IsStandTarget(t.target.a))
+        for (const auto& w : t.weights) stand_supports.push_back(PointOf(o.grid, w.alpha_deg, w.beta_deg));
+    for (size_t b : by_size) {
+      std::vector<Point> start = PointsOf(o.grid, out.single_plans[b].positions);
+      start.insert(start.end(), stand_supports.begin(), stand_supports.end());
+      starts.push_back(keys(start));
+    }
+    // More blocks, more targets over budget after each drop: moves in proportion.
+    const int moves = o.joint.exchange_max_moves * int(blocks.size());
+    const ExchangeResult x = WholeGridExchange(xb, starts, o.joint.exchange_time_limit_s, moves, true);
+    out.exchange_status = fmt::format("{} after {} moves, {} subset LPs, {:.1f} s; {} of {} starts within budget",
+                                      x.status, x.iterations, x.lp_solves, x.seconds, x.starts, starts.size());
+    if (!x.positions.empty() && x.positions.size() < chosen.size()) {
+      chosen.clear();
+      for (long k : x.positions) chosen.push_back({int(k / nb), int(k % nb)});
+    }
   }
   std::string bad = Finish(blocks, sets, own_ptr, chosen, exact_stand, out);
+  if (!bad.empty() && chosen != searched) {
+    out.message = "the certified re-solve refused the exchanged set (" + bad + "); fell back to the searched set";
+    chosen = searched;
+    bad = Finish(blocks, sets, own_ptr, chosen, exact_stand, out);
+  }
   if (!bad.empty() && chosen != fallback) {
     out.message = "the certified re-solve refused the searched set (" + bad + "); fell back to the single plans' union";
     bad = Finish(blocks, sets, own_ptr, fallback, exact_stand, out);
