@@ -6,6 +6,7 @@
 // gives each block's targets.
 #include <array>
 
+#include "reference_from_sim.hpp"
 #include "reference_model.hpp"
 #include "runloop_util.hpp"
 #include "standcal/drivers/factory.hpp"
@@ -65,22 +66,7 @@ DaemonConfig Parse(const YAML::Node& yaml) {
 // What the simulated block `i` reads at encoder angles (α̃, β̃), from the
 // simulator's options through the independent model, m/s².
 Eigen::Vector3d ReferenceReading(const sim::SimOptions& o, size_t i, double alpha_reading, double beta_reading) {
-  reference::Block b;
-  b.kappa = o.stand.kappa;
-  b.alpha_star = o.stand.alpha_star;
-  b.epsilon = o.stand.epsilon;
-  b.dalpha = o.stand.dalpha;
-  b.dbeta = o.stand.dbeta;
-  const sim::BlockOptions& s = o.Block(i);
-  b.Q = s.Q;
-  b.gamma_plus = s.gamma_plus;
-  b.gamma_minus = s.gamma_minus;
-  b.gamma_off = s.gamma_offdiag;
-  b.vartheta = s.vartheta;
-  b.bias = s.bias;
-  b.g = o.gravity.g;
-  b.g_model = o.gravity.g_model;
-  return reference::Reading(b, alpha_reading, beta_reading);
+  return reference::Reading(reference::FromSimOptions(o, i), alpha_reading, beta_reading);
 }
 
 // The mean of `n` samples of `block`, m/s² (the fake line advances the virtual clock).

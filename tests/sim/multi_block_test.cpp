@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 
+#include "reference_from_sim.hpp"
 #include "reference_model.hpp"
 #include "sim_test_util.hpp"
 #include "standcal/common/virtual_clock.hpp"
@@ -45,27 +46,6 @@ uint64_t Fnv1a(const std::vector<uint8_t>& bytes) {
   uint64_t h = 1469598103934665603ULL;
   for (uint8_t b : bytes) h = (h ^ b) * 1099511628211ULL;
   return h;
-}
-
-// The reference model's block from the simulator's options (not its truth).
-reference::Block ReferenceFromOptions(const sim::SimOptions& o, size_t i) {
-  const sim::BlockOptions& b = o.Block(i);
-  reference::Block r;
-  r.kappa = o.stand.kappa;
-  r.alpha_star = o.stand.alpha_star;
-  r.epsilon = o.stand.epsilon;
-  r.dalpha = o.stand.dalpha;
-  r.dbeta = o.stand.dbeta;
-  r.Q = b.Q;
-  r.gamma_plus = b.gamma_plus;
-  r.gamma_minus = b.gamma_minus;
-  r.gamma_off = b.gamma_offdiag;
-  for (int p = 0; p < 3; ++p) r.gamma_off(p, p) = 0;
-  r.vartheta = b.vartheta;
-  r.bias = b.bias;
-  r.g = o.gravity.g;
-  r.g_model = o.gravity.g_model;
-  return r;
 }
 
 // The reference model's block from one block's `physical:` in truth.yaml.
@@ -267,7 +247,7 @@ TEST_CASE("in-process rig with two blocks: two block devices, each reading its o
     mean[i].setZero();
     for (const auto& s : samples[i]) mean[i] += Eigen::Vector3d(s.reading[0], s.reading[1], s.reading[2]);
     mean[i] /= double(samples[i].size());
-    const Eigen::Vector3d expect = reference::Reading(ReferenceFromOptions(o, i), 40 * kDeg, 250 * kDeg);
+    const Eigen::Vector3d expect = reference::Reading(reference::FromSimOptions(o, i), 40 * kDeg, 250 * kDeg);
     // 1e-3 m/s² white noise over 1000 samples: σ of the mean 3.2e-5.
     CHECK(blocks[i]->Stats().frames_bad_crc == 0);
     for (int p = 0; p < 3; ++p) CHECK(mean[i](p) == Approx(expect(p)).margin(2e-4));
