@@ -22,6 +22,7 @@
 #include <unordered_map>
 
 #include "joint_exchange.hpp"
+#include "position_lp.hpp"
 #include "solvers.hpp"
 
 namespace standcal::estimator {
@@ -49,25 +50,11 @@ constexpr double kExactSlack = 1e-6;
 // product allows (1 − s·f̄_jᵀλ̂ ≤ pool slack), so at tolerance 0 every column
 // is tight and Σ w = aᵀλ̂ = the optimum for any feasible w; at tolerance > 0
 // the objective is Σ|w| and is compared with the budget (1 + tol)·opt.
-// Removing a position sets its columns' upper bounds to 0, so a re-check is
-// a warm-started dual simplex from the previous basis (bounds changed only).
-struct TargetModel {
-  std::vector<int> position;                 // per column: pool position id
-  std::vector<std::vector<int>> columns_at;  // per pool position: its columns
-  ClpSimplex lp;
+// Removing a position: PositionLp (position_lp.hpp).
+struct TargetModel : internal::PositionLp {
   double budget = 0;
   // Row 18 is the budget Σ w ≤ B, so feasibility is all that is asked; the
   // objective only steers which vertex (which positions) the target uses.
-  bool Ok() const { return lp.status() == 0; }
-  bool Uses(int p) const {
-    const double* x = lp.primalColumnSolution();
-    for (int c : columns_at[p])
-      if (x[c] > 1e-12) return true;
-    return false;
-  }
-  void SetPosition(int p, bool on) {
-    for (int c : columns_at[p]) lp.setColumnUpper(c, on ? COIN_DBL_MAX : 0.0);
-  }
 };
 
 class JointSolver {

@@ -15,6 +15,7 @@
 #include <unordered_set>
 
 #include "joint_exchange.hpp"
+#include "position_lp.hpp"
 #include "standcal/estimator/joint_plan.hpp"
 
 namespace standcal::estimator {
@@ -75,23 +76,8 @@ std::vector<Point> PointsOf(const Grid& g, const std::vector<PlanPosition>& ps) 
   return out;
 }
 
-// One (block, target)'s feasibility LP over its pool columns, as TargetModel
-// in joint_plan.cpp: w ≥ 0 on signed columns s·f̄_j, Σ w s f̄ = a, Σ w ≤ budget.
-struct Model {
-  std::vector<std::vector<int>> columns_at;  // per pool position
-  std::vector<int> position;                 // per column
-  ClpSimplex lp;
-  bool Ok() const { return lp.status() == 0; }
-  bool Uses(int p) const {
-    const double* x = lp.primalColumnSolution();
-    for (int c : columns_at[p])
-      if (x[c] > 1e-12) return true;
-    return false;
-  }
-  void Set(int p, bool on) {
-    for (int c : columns_at[p]) lp.setColumnUpper(c, on ? COIN_DBL_MAX : 0.0);
-  }
-};
+// One (block, target)'s feasibility LP over its pool columns (position_lp.hpp).
+using Model = internal::PositionLp;
 
 class MultiSearch {
  public:
@@ -224,7 +210,7 @@ class MultiSearch {
       bool feasible = true;
       for (auto& m : models_) {
         for (size_t c = 0; c < m.position.size(); ++c) m.lp.setObjectiveCoefficient(int(c), cost[m.position[c]]);
-        for (int p = 0; p < P; ++p) m.Set(p, true);
+        for (int p = 0; p < P; ++p) m.SetPosition(p, true);
         m.lp.dual();
         feasible = feasible && m.Ok();
       }
@@ -251,7 +237,7 @@ class MultiSearch {
     std::vector<char> in(P, 0);
     for (int p : best) in[size_t(p)] = 1;
     for (auto& m : models_) {
-      for (int p = 0; p < P; ++p) m.Set(p, in[size_t(p)] != 0);
+      for (int p = 0; p < P; ++p) m.SetPosition(p, in[size_t(p)] != 0);
       m.lp.dual();
     }
     std::vector<int> cur = best;
@@ -260,7 +246,7 @@ class MultiSearch {
       int q = 0;
       do q = std::uniform_int_distribution<int>(0, P - 1)(rng);
       while (in[size_t(q)]);
-      for (auto& m : models_) m.Set(q, true);  // adding a position never hurts
+      for (auto& m : models_) m.SetPosition(q, true);  // adding a position never hurts
       in[size_t(q)] = 1;
       if (!TryRemove(p)) {
         if (TryRemove(q)) in[size_t(q)] = 0;  // back to the set before the move
@@ -296,7 +282,7 @@ class MultiSearch {
     size_t done = 0;
     bool ok = true;
     for (Model* m : affected) {
-      m->Set(p, false);
+      m->SetPosition(p, false);
       m->lp.dual();
       ++done;
       if (!m->Ok()) {
@@ -305,11 +291,11 @@ class MultiSearch {
       }
     }
     if (ok) {
-      for (auto& m : models_) m.Set(p, false);
+      for (auto& m : models_) m.SetPosition(p, false);
       return true;
     }
     for (size_t i = 0; i < done; ++i) {
-      affected[i]->Set(p, true);
+      affected[i]->SetPosition(p, true);
       affected[i]->lp.dual();
     }
     return false;
